@@ -1,0 +1,270 @@
+//! Bodies: sets of generalized coordinates with inertia.
+//!
+//! Every body gives the vertical position, vertical velocity and Jacobian row
+//! (∂z/∂q) of any body-fixed point, its generalized accelerations from the
+//! generalized forces (mass matrix and velocity terms included), its kinetic
+//! energy and its gravitational potential energy. The model never writes an
+//! equation of motion for a vehicle: it sums element forces through these rows.
+//!
+//! Coordinates (see `docs/conventions.md`): `z` is the height of the centre of
+//! mass [m], `pitch` α [rad] is positive nose-up, `roll` φ [rad] is positive
+//! left side up. A body-fixed point `(x, y)` (x forward, y left, in the plane
+//! of the centre of mass) sits at height
+//! `z + x·sin α + y·cos α·sin φ` with exact kinematics (the body pitches
+//! first, then rolls about its pitched x axis) and `z + x·α + y·φ` with
+//! small-angle kinematics.
+
+use crate::error::{positive, ParamError};
+
+/// How rotations map to point heights.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum Kinematics {
+    /// Exact rotation kinematics, with the configuration-dependent mass matrix
+    /// and velocity terms that go with them.
+    #[default]
+    Exact,
+    /// Linearised: `sin α ≈ α`, `cos α ≈ 1`; constant mass matrix, no velocity terms.
+    SmallAngle,
+}
+
+/// The inertia and degrees of freedom of a body.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Body {
+    /// A point mass that moves vertically: 1 DOF (`z`). A wheel, a seat.
+    PointMass {
+        /// Mass [kg].
+        mass: f64,
+    },
+    /// A rigid body that heaves and pitches: 2 DOF (`z`, `pitch`).
+    Planar {
+        /// Mass [kg].
+        mass: f64,
+        /// Pitch inertia about the centre of mass [kg·m²].
+        i_yy: f64,
+        /// Rotation kinematics.
+        kinematics: Kinematics,
+    },
+    /// A rigid body that heaves, pitches and rolls (no yaw): 3 DOF (`z`, `pitch`, `roll`).
+    Rigid {
+        /// Mass [kg].
+        mass: f64,
+        /// Roll inertia about the centre of mass [kg·m²].
+        i_xx: f64,
+        /// Pitch inertia about the centre of mass [kg·m²].
+        i_yy: f64,
+        /// Yaw inertia about the centre of mass [kg·m²]; enters through roll–pitch coupling.
+        i_zz: f64,
+        /// Rotation kinematics.
+        kinematics: Kinematics,
+    },
+}
+
+/// Height, vertical velocity and Jacobian row of a body-fixed point.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct PointState {
+    /// Height [m].
+    pub z: f64,
+    /// Vertical velocity [m/s].
+    pub z_dot: f64,
+    /// ∂z/∂q for the body's coordinates (unused entries are zero).
+    pub jac: [f64; 3],
+}
+
+const NAMES_1: [&str; 1] = ["z"];
+const NAMES_2: [&str; 2] = ["z", "pitch"];
+const NAMES_3: [&str; 3] = ["z", "pitch", "roll"];
+
+impl Body {
+    /// Checks every parameter; called when the body is added to a model.
+    pub fn validate(&self) -> Result<(), ParamError> {
+        match *self {
+            Body::PointMass { mass } => {
+                positive("mass", mass, "kg")?;
+            }
+            Body::Planar { mass, i_yy, .. } => {
+                positive("mass", mass, "kg")?;
+                positive("i_yy", i_yy, "kg·m²")?;
+            }
+            Body::Rigid {
+                mass,
+                i_xx,
+                i_yy,
+                i_zz,
+                ..
+            } => {
+                positive("mass", mass, "kg")?;
+                positive("i_xx", i_xx, "kg·m²")?;
+                positive("i_yy", i_yy, "kg·m²")?;
+                positive("i_zz", i_zz, "kg·m²")?;
+            }
+        }
+        Ok(())
+    }
+
+    /// Number of generalized coordinates.
+    pub fn ndof(&self) -> usize {
+        match self {
+            Body::PointMass { .. } => 1,
+            Body::Planar { .. } => 2,
+            Body::Rigid { .. } => 3,
+        }
+    }
+
+    /// Names of the generalized coordinates, in state order.
+    pub fn dof_names(&self) -> &'static [&'static str] {
+        match self {
+            Body::PointMass { .. } => &NAMES_1,
+            Body::Planar { .. } => &NAMES_2,
+            Body::Rigid { .. } => &NAMES_3,
+        }
+    }
+
+    /// Unit of generalized coordinate `i`.
+    pub fn dof_unit(&self, i: usize) -> &'static str {
+        if i == 0 {
+            "m"
+        } else {
+            "rad"
+        }
+    }
+
+    /// Mass [kg].
+    pub fn mass(&self) -> f64 {
+        match *self {
+            Body::PointMass { mass } | Body::Planar { mass, .. } | Body::Rigid { mass, .. } => {
+                mass
+            }
+        }
+    }
+
+    /// Whether the body can carry a point at lateral offset `y` and longitudinal offset `x`.
+    pub(crate) fn check_point(&self, x: f64, y: f64) -> Result<(), String> {
+        if !x.is_finite() || !y.is_finite() {
+            return Err("offsets must be finite".into());
+        }
+        match self {
+            Body::PointMass { .. } if x != 0.0 || y != 0.0 => {
+                Err("a point mass has one point, at [0, 0]".into())
+            }
+            Body::Planar { .. } if y != 0.0 => {
+                Err("a planar body does not roll: its points lie at y = 0".into())
+            }
+            _ => Ok(()),
+        }
+    }
+
+    /// Height, velocity and Jacobian row of body point `(x, y)` at coordinates
+    /// `q` and velocities `qd` (slices of this body's length).
+    #[inline]
+    pub fn point(&self, x: f64, y: f64, q: &[f64], qd: &[f64]) -> PointState {
+        match self {
+            Body::PointMass { .. } => PointState {
+                z: q[0],
+                z_dot: qd[0],
+                jac: [1.0, 0.0, 0.0],
+            },
+            Body::Planar { kinematics, .. } => {
+                let (s, c) = match kinematics {
+                    Kinematics::Exact => q[1].sin_cos(),
+                    Kinematics::SmallAngle => (q[1], 1.0),
+                };
+                let j1 = x * c;
+                PointState {
+                    z: q[0] + x * s,
+                    z_dot: qd[0] + j1 * qd[1],
+                    jac: [1.0, j1, 0.0],
+                }
+            }
+            Body::Rigid { kinematics, .. } => {
+                let (z, j1, j2) = match kinematics {
+                    Kinematics::Exact => {
+                        let (sa, ca) = q[1].sin_cos();
+                        let (sp, cp) = q[2].sin_cos();
+                        (
+                            q[0] + x * sa + y * ca * sp,
+                            x * ca - y * sa * sp,
+                            y * ca * cp,
+                        )
+                    }
+                    Kinematics::SmallAngle => (q[0] + x * q[1] + y * q[2], x, y),
+                };
+                PointState {
+                    z,
+                    z_dot: qd[0] + j1 * qd[1] + j2 * qd[2],
+                    jac: [1.0, j1, j2],
+                }
+            }
+        }
+    }
+
+    /// Generalized accelerations from the generalized forces `f` (element forces
+    /// only; gravity is added here): solves `M(q)·q̈ = f − M·g·e_z − h(q, q̇)`.
+    ///
+    /// The exact rigid body has kinetic energy
+    /// `½·(m·ż² + (I_yy·cos²φ + I_zz·sin²φ)·α̇² + I_xx·φ̇²)`; Lagrange's equations
+    /// give the velocity terms `(I_zz − I_yy)·sin 2φ·φ̇·α̇` in pitch and
+    /// `−½·(I_zz − I_yy)·sin 2φ·α̇²` in roll.
+    #[inline]
+    pub fn accelerations(&self, gravity: f64, q: &[f64], qd: &[f64], f: &[f64], qdd: &mut [f64]) {
+        match *self {
+            Body::PointMass { mass } => {
+                qdd[0] = f[0] / mass - gravity;
+            }
+            Body::Planar { mass, i_yy, .. } => {
+                qdd[0] = f[0] / mass - gravity;
+                qdd[1] = f[1] / i_yy;
+            }
+            Body::Rigid {
+                mass,
+                i_xx,
+                i_yy,
+                i_zz,
+                kinematics,
+            } => {
+                qdd[0] = f[0] / mass - gravity;
+                match kinematics {
+                    Kinematics::Exact => {
+                        let (sp, cp) = q[2].sin_cos();
+                        let m_pitch = i_yy * cp * cp + i_zz * sp * sp;
+                        let dm = (i_zz - i_yy) * 2.0 * sp * cp; // ∂M_αα/∂φ
+                        qdd[1] = (f[1] - dm * qd[2] * qd[1]) / m_pitch;
+                        qdd[2] = (f[2] + 0.5 * dm * qd[1] * qd[1]) / i_xx;
+                    }
+                    Kinematics::SmallAngle => {
+                        qdd[1] = f[1] / i_yy;
+                        qdd[2] = f[2] / i_xx;
+                    }
+                }
+            }
+        }
+    }
+
+    /// Kinetic energy [J].
+    pub fn kinetic_energy(&self, q: &[f64], qd: &[f64]) -> f64 {
+        match *self {
+            Body::PointMass { mass } => 0.5 * mass * qd[0] * qd[0],
+            Body::Planar { mass, i_yy, .. } => 0.5 * (mass * qd[0] * qd[0] + i_yy * qd[1] * qd[1]),
+            Body::Rigid {
+                mass,
+                i_xx,
+                i_yy,
+                i_zz,
+                kinematics,
+            } => {
+                let m_pitch = match kinematics {
+                    Kinematics::Exact => {
+                        let (sp, cp) = q[2].sin_cos();
+                        i_yy * cp * cp + i_zz * sp * sp
+                    }
+                    Kinematics::SmallAngle => i_yy,
+                };
+                0.5 * (mass * qd[0] * qd[0] + m_pitch * qd[1] * qd[1] + i_xx * qd[2] * qd[2])
+            }
+        }
+    }
+
+    /// Gravitational potential energy [J] relative to `z = 0`.
+    pub fn gravity_energy(&self, gravity: f64, q: &[f64]) -> f64 {
+        self.mass() * gravity * q[0]
+    }
+}

@@ -1,0 +1,162 @@
+//! Output channels: names, units and sign conventions, and the allocation-free
+//! routine that fills one row of them.
+//!
+//! Order: `t`; per body and coordinate `<body>.<dof>`, `_dot`, `_ddot`
+//! (deviation from static, velocity, acceleration); per contact
+//! `road.<contact>.z`, `road.<contact>.z_dot`; per element
+//! `<element>.deflection`, `.rate`, `.force` (deviations from static) and, where
+//! asked for, `.load` (the total force, e.g. a tire's normal load).
+
+use crate::model::{Model, Workspace};
+
+/// What a channel measures.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Quantity {
+    /// Time.
+    Time,
+    /// Coordinate `dof` of a body: deviation from static (0), velocity (1), acceleration (2).
+    Body {
+        /// Index into `q`.
+        coord: usize,
+        /// Derivative order.
+        order: u8,
+    },
+    /// Road height (0) or vertical velocity (1) under a contact.
+    Road {
+        /// Contact index.
+        contact: usize,
+        /// Derivative order.
+        order: u8,
+    },
+    /// Element deflection from static [m].
+    Deflection(usize),
+    /// Element rate [m/s].
+    Rate(usize),
+    /// Element force deviation from static [N].
+    Force(usize),
+    /// Element total force [N].
+    Load(usize),
+}
+
+/// One output channel.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Channel {
+    /// Name, e.g. `body.pitch_dot`.
+    pub name: String,
+    /// SI unit.
+    pub unit: &'static str,
+    /// Meaning and sign convention.
+    pub description: String,
+    /// What is measured.
+    pub quantity: Quantity,
+}
+
+pub(crate) fn channel_list(model: &Model) -> Vec<Channel> {
+    let mut ch = vec![Channel {
+        name: "t".into(),
+        unit: "s",
+        description: "time".into(),
+        quantity: Quantity::Time,
+    }];
+    for (id, name, body) in model.bodies() {
+        let o = model.body_offset(id);
+        for (k, dof) in body.dof_names().iter().enumerate() {
+            let unit = body.dof_unit(k);
+            let sign = match *dof {
+                "z" => "up positive, from static",
+                "pitch" => "nose-up positive, from static",
+                _ => "left side up positive, from static",
+            };
+            let units = [unit, if unit == "m" { "m/s" } else { "rad/s" }, if unit == "m" { "m/s^2" } else { "rad/s^2" }];
+            for (order, suffix) in ["", "_dot", "_ddot"].iter().enumerate() {
+                let what = ["", "rate of ", "acceleration of "][order];
+                ch.push(Channel {
+                    name: format!("{name}.{dof}{suffix}"),
+                    unit: units[order],
+                    description: format!("{what}{name} {dof} ({sign})"),
+                    quantity: Quantity::Body {
+                        coord: o + k,
+                        order: order as u8,
+                    },
+                });
+            }
+        }
+    }
+    for (i, c) in model.contacts.iter().enumerate() {
+        for (order, (suffix, unit)) in [("z", "m"), ("z_dot", "m/s")].into_iter().enumerate() {
+            ch.push(Channel {
+                name: format!("road.{}.{suffix}", c.name),
+                unit,
+                description: format!("road {} under contact {} (up positive)", ["height", "vertical velocity"][order], c.name),
+                quantity: Quantity::Road {
+                    contact: i,
+                    order: order as u8,
+                },
+            });
+        }
+    }
+    for (i, el) in model.elements.iter().enumerate() {
+        let n = &el.name;
+        ch.push(Channel {
+            name: format!("{n}.deflection"),
+            unit: "m",
+            description: format!("{n} extension from static (positive: extended)"),
+            quantity: Quantity::Deflection(i),
+        });
+        ch.push(Channel {
+            name: format!("{n}.rate"),
+            unit: "m/s",
+            description: format!("{n} extension rate (positive: extending)"),
+            quantity: Quantity::Rate(i),
+        });
+        ch.push(Channel {
+            name: format!("{n}.force"),
+            unit: "N",
+            description: format!("{n} force change from static (positive: pushes its anchors apart)"),
+            quantity: Quantity::Force(i),
+        });
+        if el.options.load_channel {
+            ch.push(Channel {
+                name: format!("{n}.load"),
+                unit: "N",
+                description: format!("{n} total force (positive: pushes its anchors apart; a tire's normal load, >= 0)"),
+                quantity: Quantity::Load(i),
+            });
+        }
+    }
+    ch
+}
+
+impl Model {
+    /// Every output channel, in row order (the first is `t`).
+    pub fn channels(&self) -> &[Channel] {
+        &self.channels
+    }
+
+    /// Index of a channel by name.
+    pub fn channel_index(&self, name: &str) -> Option<usize> {
+        self.channels.iter().position(|c| c.name == name)
+    }
+
+    /// Fills `out` (length `channels().len()`) with the channels at `(t, x)`.
+    /// Does not allocate.
+    pub fn outputs(&self, ws: &mut Workspace, t: f64, x: &[f64], out: &mut [f64]) {
+        assert_eq!(out.len(), self.channels.len(), "output row length");
+        self.evaluate(ws, t, x);
+        let n = self.ndof;
+        for (o, c) in out.iter_mut().zip(&self.channels) {
+            *o = match c.quantity {
+                Quantity::Time => t,
+                Quantity::Body { coord, order: 0 } => x[coord] - self.q_static[coord],
+                Quantity::Body { coord, order: 1 } => x[n + coord],
+                Quantity::Body { coord, .. } => ws.qdd[coord],
+                Quantity::Road { contact, order: 0 } => ws.road[contact].0,
+                Quantity::Road { contact, .. } => ws.road[contact].1,
+                Quantity::Deflection(i) => ws.ext[i] - self.e_static[i],
+                Quantity::Rate(i) => ws.rate[i],
+                Quantity::Force(i) => ws.force[i] - self.f_static[i],
+                Quantity::Load(i) => ws.force[i],
+            };
+        }
+    }
+}

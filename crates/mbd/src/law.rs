@@ -1,0 +1,491 @@
+//! Force laws: small values that map an element's extension and rate to a force.
+//!
+//! Sign convention (`docs/conventions.md`): the *extension* `e` [m] of an element
+//! grows when its anchors move apart, the *rate* `v = ė` [m/s] is positive when
+//! extending, and the *force* `f` [N] is positive when the element pushes its
+//! anchors apart (a loaded spring or tire, a damper resisting compression).
+//! A linear spring is `f = −k·e`, the paper's quadratic damper is
+//! `f = −c·v·|v|`, and a tire's normal load is `f ≥ 0`.
+//!
+//! Every law also gives its stored potential energy `V(e)` and its dissipated
+//! power `D(e, v) ≥ 0`, so that for every element
+//! `−f·v = dV/dt + D` (the work the bodies do on the element is stored or
+//! dissipated). That identity is what the energy audit builds on.
+
+use std::fmt;
+
+use crate::error::{non_negative, positive, ParamError};
+use crate::table::MonotoneTable;
+
+/// A law's force and its partial derivatives.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct LawEval {
+    /// Push force [N].
+    pub force: f64,
+    /// ∂f/∂e [N/m].
+    pub d_extension: f64,
+    /// ∂f/∂v [N·s/m].
+    pub d_rate: f64,
+}
+
+/// A force law. Implement it to add a law of your own (see `docs/extending.md`).
+///
+/// Implementations must not allocate and must return finite values for finite
+/// input: they run inside the right-hand side.
+pub trait ForceLaw: Send + Sync + fmt::Debug {
+    /// Force and derivatives at extension `e` [m] and rate `v` [m/s].
+    fn eval(&self, e: f64, v: f64) -> LawEval;
+    /// Stored potential energy `V(e)` [J]; zero for a pure damper.
+    fn potential(&self, e: f64) -> f64;
+    /// Dissipated power `D(e, v)` [W], such that `−f·v = V'(e)·v + D`.
+    fn dissipation(&self, e: f64, v: f64) -> f64;
+}
+
+/// `f = −k·e`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LinearSpring {
+    /// Stiffness [N/m].
+    pub stiffness: f64,
+}
+
+impl LinearSpring {
+    /// A linear spring of stiffness `k` [N/m] (`k ≥ 0`; zero is allowed, e.g. no anti-roll bar).
+    pub fn new(k: f64) -> Result<Self, ParamError> {
+        Ok(LinearSpring {
+            stiffness: non_negative("stiffness", k, "N/m")?,
+        })
+    }
+}
+
+impl ForceLaw for LinearSpring {
+    #[inline]
+    fn eval(&self, e: f64, _v: f64) -> LawEval {
+        LawEval {
+            force: -self.stiffness * e,
+            d_extension: -self.stiffness,
+            d_rate: 0.0,
+        }
+    }
+    fn potential(&self, e: f64) -> f64 {
+        0.5 * self.stiffness * e * e
+    }
+    fn dissipation(&self, _e: f64, _v: f64) -> f64 {
+        0.0
+    }
+}
+
+/// A nonlinear spring from a force–extension table (monotone cubic interpolation).
+#[derive(Clone, Debug, PartialEq)]
+pub struct TableSpring {
+    table: MonotoneTable,
+}
+
+impl TableSpring {
+    /// `extension` [m] strictly increasing, `force` [N] push force, non-increasing
+    /// (the spring pushes harder the more it is compressed).
+    pub fn new(extension: Vec<f64>, force: Vec<f64>) -> Result<Self, ParamError> {
+        let table = MonotoneTable::new(extension, force, ("extension", "force"))?;
+        if !table.is_non_increasing() {
+            return Err(ParamError::new(
+                "force",
+                format!("{:?}", table.y()),
+                "must not increase with extension (a spring with negative stiffness is unstable)",
+            ));
+        }
+        Ok(TableSpring { table })
+    }
+}
+
+impl ForceLaw for TableSpring {
+    #[inline]
+    fn eval(&self, e: f64, _v: f64) -> LawEval {
+        let (f, df) = self.table.eval(e);
+        LawEval {
+            force: f,
+            d_extension: df,
+            d_rate: 0.0,
+        }
+    }
+    fn potential(&self, e: f64) -> f64 {
+        // V(e) = −∫₀ᵉ f de.
+        -(self.table.integral(e) - self.table.integral(0.0))
+    }
+    fn dissipation(&self, _e: f64, _v: f64) -> f64 {
+        0.0
+    }
+}
+
+/// Damper laws: force from rate only.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum DamperShape {
+    /// `f = −c·v`.
+    Linear,
+    /// `f = −c·v·|v|` (the paper's law).
+    Quadratic,
+}
+
+/// A damper with separate compression (`v < 0`) and rebound (`v > 0`) coefficients;
+/// symmetric when both are equal.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Damper {
+    /// Linear [N·s/m] or quadratic [N·s²/m²] law.
+    pub shape: DamperShape,
+    /// Coefficient in compression.
+    pub compression: f64,
+    /// Coefficient in rebound.
+    pub rebound: f64,
+}
+
+impl Damper {
+    /// A symmetric damper.
+    pub fn new(shape: DamperShape, c: f64) -> Result<Self, ParamError> {
+        Self::asymmetric(shape, c, c)
+    }
+
+    /// An asymmetric damper.
+    pub fn asymmetric(shape: DamperShape, compression: f64, rebound: f64) -> Result<Self, ParamError> {
+        let unit = match shape {
+            DamperShape::Linear => "N·s/m",
+            DamperShape::Quadratic => "N·s²/m²",
+        };
+        Ok(Damper {
+            shape,
+            compression: non_negative("compression", compression, unit)?,
+            rebound: non_negative("rebound", rebound, unit)?,
+        })
+    }
+}
+
+impl ForceLaw for Damper {
+    #[inline]
+    fn eval(&self, _e: f64, v: f64) -> LawEval {
+        let c = if v < 0.0 { self.compression } else { self.rebound };
+        let (force, d_rate) = match self.shape {
+            DamperShape::Linear => (-c * v, -c),
+            DamperShape::Quadratic => (-c * v * v.abs(), -2.0 * c * v.abs()),
+        };
+        LawEval {
+            force,
+            d_extension: 0.0,
+            d_rate,
+        }
+    }
+    fn potential(&self, _e: f64) -> f64 {
+        0.0
+    }
+    fn dissipation(&self, e: f64, v: f64) -> f64 {
+        -self.eval(e, v).force * v
+    }
+}
+
+/// A damper from a force–rate table (monotone cubic interpolation).
+#[derive(Clone, Debug, PartialEq)]
+pub struct TableDamper {
+    table: MonotoneTable,
+}
+
+impl TableDamper {
+    /// `rate` [m/s] strictly increasing and containing 0, `force` [N] push force,
+    /// non-increasing and 0 at rate 0, so the damper only dissipates.
+    pub fn new(rate: Vec<f64>, force: Vec<f64>) -> Result<Self, ParamError> {
+        let table = MonotoneTable::new(rate, force, ("rate", "force"))?;
+        if !table.is_non_increasing() {
+            return Err(ParamError::new(
+                "force",
+                format!("{:?}", table.y()),
+                "must not increase with rate (push force: negative in rebound, positive in compression)",
+            ));
+        }
+        match table.x().iter().position(|&v| v == 0.0) {
+            Some(i) if table.y()[i] == 0.0 => {}
+            _ => {
+                return Err(ParamError::new(
+                    "rate",
+                    format!("{:?}", table.x()),
+                    "must contain 0 with force 0 (a damper at rest exerts no force)",
+                ))
+            }
+        }
+        Ok(TableDamper { table })
+    }
+}
+
+impl ForceLaw for TableDamper {
+    #[inline]
+    fn eval(&self, _e: f64, v: f64) -> LawEval {
+        let (f, df) = self.table.eval(v);
+        LawEval {
+            force: f,
+            d_extension: 0.0,
+            d_rate: df,
+        }
+    }
+    fn potential(&self, _e: f64) -> f64 {
+        0.0
+    }
+    fn dissipation(&self, e: f64, v: f64) -> f64 {
+        -self.eval(e, v).force * v
+    }
+}
+
+/// Which way a bump stop acts.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum BumperSide {
+    /// Engages in compression, past `e < −gap`; pushes apart.
+    Jounce,
+    /// Engages in extension, past `e > gap`; pulls together.
+    Rebound,
+}
+
+/// A bump stop: a spring that acts only past a gap. Usually measured from static
+/// equilibrium (the gap is "mm beyond static").
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Bumper {
+    /// Side.
+    pub side: BumperSide,
+    /// Free travel before contact [m].
+    pub gap: f64,
+    /// Contact stiffness [N/m].
+    pub stiffness: f64,
+}
+
+impl Bumper {
+    /// A bump stop with `gap ≥ 0` [m] and `stiffness > 0` [N/m].
+    pub fn new(side: BumperSide, gap: f64, stiffness: f64) -> Result<Self, ParamError> {
+        Ok(Bumper {
+            side,
+            gap: non_negative("gap", gap, "m")?,
+            stiffness: positive("stiffness", stiffness, "N/m")?,
+        })
+    }
+
+    /// Penetration past the gap (≥ 0) and the sign of the push.
+    #[inline]
+    fn penetration(&self, e: f64) -> (f64, f64) {
+        match self.side {
+            BumperSide::Jounce => ((-e - self.gap).max(0.0), 1.0),
+            BumperSide::Rebound => ((e - self.gap).max(0.0), -1.0),
+        }
+    }
+}
+
+impl ForceLaw for Bumper {
+    #[inline]
+    fn eval(&self, e: f64, _v: f64) -> LawEval {
+        let (p, sign) = self.penetration(e);
+        LawEval {
+            force: sign * self.stiffness * p,
+            d_extension: if p > 0.0 { -self.stiffness } else { 0.0 },
+            d_rate: 0.0,
+        }
+    }
+    fn potential(&self, e: f64) -> f64 {
+        let (p, _) = self.penetration(e);
+        0.5 * self.stiffness * p * p
+    }
+    fn dissipation(&self, _e: f64, _v: f64) -> f64 {
+        0.0
+    }
+}
+
+/// A tire's vertical law: spring and damper in parallel that push and never pull.
+///
+/// `e` is the tire's extension from undeflected. In contact (`e < 0`) the normal
+/// force is `max(0, −k·e − c·v)`: spring and damping part together, clipped at zero,
+/// as in `reference-case.md`. Out of contact (`e ≥ 0`) it is zero, so the damper
+/// cannot pull a wheel down before it touches the road.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Tire {
+    /// Vertical stiffness [N/m].
+    pub stiffness: f64,
+    /// Vertical damping [N·s/m].
+    pub damping: f64,
+}
+
+impl Tire {
+    /// A tire with `stiffness > 0` [N/m] and `damping ≥ 0` [N·s/m].
+    pub fn new(stiffness: f64, damping: f64) -> Result<Self, ParamError> {
+        Ok(Tire {
+            stiffness: positive("stiffness", stiffness, "N/m")?,
+            damping: non_negative("damping", damping, "N·s/m")?,
+        })
+    }
+}
+
+impl ForceLaw for Tire {
+    #[inline]
+    fn eval(&self, e: f64, v: f64) -> LawEval {
+        let f = -self.stiffness * e - self.damping * v;
+        if e < 0.0 && f > 0.0 {
+            LawEval {
+                force: f,
+                d_extension: -self.stiffness,
+                d_rate: -self.damping,
+            }
+        } else {
+            LawEval::default()
+        }
+    }
+    fn potential(&self, e: f64) -> f64 {
+        if e < 0.0 {
+            0.5 * self.stiffness * e * e
+        } else {
+            0.0
+        }
+    }
+    fn dissipation(&self, e: f64, v: f64) -> f64 {
+        // −f·v − V'(e)·v: c·v² in contact; −k·e·v (> 0) while the wheel lifts off
+        // with the tire still compressed.
+        let dv = if e < 0.0 { self.stiffness * e } else { 0.0 };
+        -self.eval(e, v).force * v - dv * v
+    }
+}
+
+/// A law multiplied by a constant factor: the bicycle model lumps two corners of
+/// an axle into one by scaling every force (fact 1 of `reference-case.md`).
+#[derive(Debug)]
+pub struct Scaled<L: ?Sized> {
+    /// The factor (2 for two corners).
+    pub factor: f64,
+    /// The scaled law.
+    pub inner: Box<L>,
+}
+
+impl Scaled<dyn ForceLaw> {
+    /// `factor · inner`; `factor > 0`.
+    pub fn new(factor: f64, inner: Box<dyn ForceLaw>) -> Result<Self, ParamError> {
+        Ok(Scaled {
+            factor: positive("factor", factor, "-")?,
+            inner,
+        })
+    }
+}
+
+impl ForceLaw for Scaled<dyn ForceLaw> {
+    #[inline]
+    fn eval(&self, e: f64, v: f64) -> LawEval {
+        let l = self.inner.eval(e, v);
+        LawEval {
+            force: self.factor * l.force,
+            d_extension: self.factor * l.d_extension,
+            d_rate: self.factor * l.d_rate,
+        }
+    }
+    fn potential(&self, e: f64) -> f64 {
+        self.factor * self.inner.potential(e)
+    }
+    fn dissipation(&self, e: f64, v: f64) -> f64 {
+        self.factor * self.inner.dissipation(e, v)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn all_laws() -> Vec<Box<dyn ForceLaw>> {
+        vec![
+            Box::new(LinearSpring::new(30570.0).unwrap()),
+            Box::new(TableSpring::new(vec![-0.2, -0.1, 0.0, 0.1], vec![9000.0, 3000.0, 0.0, -2000.0]).unwrap()),
+            Box::new(Damper::new(DamperShape::Linear, 1500.0).unwrap()),
+            Box::new(Damper::new(DamperShape::Quadratic, 3000.0).unwrap()),
+            Box::new(Damper::asymmetric(DamperShape::Quadratic, 1000.0, 3000.0).unwrap()),
+            Box::new(Damper::asymmetric(DamperShape::Linear, 800.0, 2400.0).unwrap()),
+            Box::new(TableDamper::new(vec![-1.0, 0.0, 0.5, 1.0], vec![1500.0, 0.0, -1200.0, -2000.0]).unwrap()),
+            Box::new(Bumper::new(BumperSide::Jounce, 0.06, 3e5).unwrap()),
+            Box::new(Bumper::new(BumperSide::Rebound, 0.08, 3e5).unwrap()),
+            Box::new(Tire::new(228000.0, 100.0).unwrap()),
+            Box::new(Scaled::new(2.0, Box::new(Tire::new(228000.0, 100.0).unwrap())).unwrap()),
+        ]
+    }
+
+    /// Points away from every kink of every law (kinks at e = 0, ±gap, knots; v = 0 and
+    /// the tire's lift-off line), so central differences are valid.
+    const POINTS: [(f64, f64); 6] = [(-0.15, -0.7), (-0.033, 0.21), (0.013, -0.4), (0.123, 0.77), (-0.071, -0.03), (-0.009, 0.45)];
+
+    #[test]
+    fn derivatives_match_central_differences() {
+        // Step 1e-7: truncation error ~ h²·f''' ≲ 1e-14·|f'''|, round-off ~ 1e-16·|f|/h ≈ 1e-9·|f|;
+        // relative tolerance 1e-6 of the largest term covers both with margin.
+        let h = 1e-7;
+        for law in all_laws() {
+            for &(e, v) in &POINTS {
+                let l = law.eval(e, v);
+                let de = (law.eval(e + h, v).force - law.eval(e - h, v).force) / (2.0 * h);
+                let dv = (law.eval(e, v + h).force - law.eval(e, v - h).force) / (2.0 * h);
+                let scale = 1.0 + l.force.abs() + l.d_extension.abs() + l.d_rate.abs();
+                assert!((de - l.d_extension).abs() < 1e-6 * scale, "{law:?} at {e},{v}: {de} vs {}", l.d_extension);
+                assert!((dv - l.d_rate).abs() < 1e-6 * scale, "{law:?} at {e},{v}: {dv} vs {}", l.d_rate);
+            }
+        }
+    }
+
+    #[test]
+    fn energy_identity_holds_and_dampers_only_dissipate() {
+        // −f·v = V'(e)·v + D, with V' from a central difference (error ~1e-14·V''').
+        let h = 1e-6;
+        for law in all_laws() {
+            for &(e, v) in &POINTS {
+                let f = law.eval(e, v).force;
+                let dvde = (law.potential(e + h) - law.potential(e - h)) / (2.0 * h);
+                let d = law.dissipation(e, v);
+                assert!(d >= -1e-9, "{law:?} produces energy at {e},{v}: {d}");
+                let lhs = -f * v;
+                let rhs = dvde * v + d;
+                assert!((lhs - rhs).abs() < 1e-5 * (1.0 + lhs.abs()), "{law:?} at {e},{v}: {lhs} vs {rhs}");
+            }
+        }
+    }
+
+    #[test]
+    fn the_energy_identity_catches_a_wrong_potential() {
+        // Negative control: a spring whose potential is off by 10 % breaks the identity.
+        #[derive(Debug)]
+        struct Wrong;
+        impl ForceLaw for Wrong {
+            fn eval(&self, e: f64, _v: f64) -> LawEval {
+                LawEval { force: -1000.0 * e, d_extension: -1000.0, d_rate: 0.0 }
+            }
+            fn potential(&self, e: f64) -> f64 {
+                0.55 * 1000.0 * e * e
+            }
+            fn dissipation(&self, _e: f64, _v: f64) -> f64 {
+                0.0
+            }
+        }
+        let (e, v) = (0.1, 0.5);
+        let h = 1e-6;
+        let dvde = (Wrong.potential(e + h) - Wrong.potential(e - h)) / (2.0 * h);
+        assert!((-Wrong.eval(e, v).force * v - dvde * v).abs() > 1.0);
+    }
+
+    #[test]
+    fn paper_laws_have_the_documented_values() {
+        // Quadratic damper at 0.5 m/s compression: |f| = c·v² = 3000·0.25 = 750 N, pushing apart.
+        let d = Damper::new(DamperShape::Quadratic, 3000.0).unwrap();
+        assert_eq!(d.eval(0.0, -0.5).force, 750.0);
+        assert_eq!(d.eval(0.0, 0.5).force, -750.0);
+        // Tire: 1 cm compression, at rest: 2280 N; lifted off: 0.
+        let t = Tire::new(228000.0, 100.0).unwrap();
+        assert!((t.eval(-0.01, 0.0).force - 2280.0).abs() < 1e-9);
+        assert_eq!(t.eval(0.001, -1.0).force, 0.0);
+        assert_eq!(t.eval(-0.001, 10.0).force, 0.0, "rebounding faster than the tire recovers");
+        // Jounce bumper: 1 cm past a 6 cm gap → 3000 N.
+        let b = Bumper::new(BumperSide::Jounce, 0.06, 3e5).unwrap();
+        assert_eq!(b.eval(-0.05, 0.0).force, 0.0);
+        assert!((b.eval(-0.07, 0.0).force - 3000.0).abs() < 1e-9);
+    }
+
+    #[test]
+    fn rejects_unphysical_parameters() {
+        assert!(LinearSpring::new(-1.0).is_err());
+        assert!(LinearSpring::new(f64::NAN).is_err());
+        assert!(Damper::new(DamperShape::Quadratic, -3.0).is_err());
+        assert!(Bumper::new(BumperSide::Jounce, -0.01, 3e5).is_err());
+        assert!(Tire::new(0.0, 100.0).is_err());
+        assert!(Tire::new(1e5, f64::INFINITY).is_err());
+        assert!(TableDamper::new(vec![-1.0, 1.0], vec![1.0, -1.0]).is_err(), "no point at rate 0");
+        assert!(TableDamper::new(vec![-1.0, 0.0, 1.0], vec![-1.0, 0.0, 1.0]).is_err(), "produces energy");
+        assert!(TableSpring::new(vec![-1.0, 0.0, 1.0], vec![-1.0, 0.0, 1.0]).is_err(), "negative stiffness");
+    }
+}

@@ -1,0 +1,32 @@
+//! # jounce-mbd — the generic vertical multibody core
+//!
+//! Bodies ([`Body`]) carry generalized coordinates and inertia; force elements
+//! join anchors (body points, road contacts, the ground) through a [`Measure`]
+//! and compute their force with a [`ForceLaw`]; road contacts read a [`Profile`]
+//! at a station that moves at constant speed. A [`ModelBuilder`] validates all
+//! of it, solves the static equilibrium under gravity and returns an immutable
+//! [`Model`]. The state holds only integrated variables; a [`Workspace`] holds
+//! everything derived, so [`Model::rhs`] neither allocates nor fails.
+//!
+//! No vehicle appears here: the quarter, half and full car are assembled from
+//! these parts in `jounce-vehicles`.
+
+pub mod body;
+pub mod channels;
+pub mod element;
+mod equilibrium;
+pub mod error;
+pub mod ids;
+pub mod law;
+pub mod model;
+pub mod road;
+pub mod table;
+
+pub use body::{Body, Kinematics, PointState};
+pub use channels::{Channel, Quantity};
+pub use element::{Anchor, ElementOptions, Measure, Origin};
+pub use error::{BuildError, ParamError};
+pub use ids::{BodyId, ContactId, ElementId, PointId, TrackId};
+pub use law::{Bumper, BumperSide, Damper, DamperShape, ForceLaw, LawEval, LinearSpring, Scaled, TableDamper, TableSpring, Tire};
+pub use model::{Energy, Model, ModelBuilder, Workspace};
+pub use road::Profile;

@@ -1,0 +1,515 @@
+//! The model: bodies + points + road contacts + force elements, built once,
+//! validated, and put at static equilibrium. Immutable afterwards.
+//!
+//! State layout: `x = [q, q̇]`, with `q` the bodies' generalized coordinates in
+//! the order the bodies were added (each body's coordinates in its
+//! [`Body::dof_names`] order). The integrated coordinates are absolute — zero is
+//! the free configuration where every `Origin::Free` element is at its free
+//! length — and outputs subtract the static equilibrium.
+
+use std::collections::HashSet;
+
+use crate::body::{Body, PointState};
+use crate::element::{Anchor, ElementOptions, Measure, Origin, PointDef, Term};
+use crate::error::{finite, BuildError};
+use crate::ids::{BodyId, ContactId, ElementId, PointId, TrackId};
+use crate::law::ForceLaw;
+use crate::road::{check_speed, Profile};
+
+#[derive(Debug)]
+pub(crate) struct BodyDef {
+    pub name: String,
+    pub body: Body,
+    /// Offset of the body's first coordinate in `q`.
+    pub offset: usize,
+}
+
+#[derive(Debug)]
+pub(crate) struct ContactDef {
+    pub name: String,
+    pub track: usize,
+    /// Station at t = 0 [m].
+    pub x0: f64,
+}
+
+#[derive(Debug)]
+pub(crate) struct ElementDef {
+    pub name: String,
+    pub law: Box<dyn ForceLaw>,
+    pub options: ElementOptions,
+    /// Range into `Model::terms`.
+    pub terms: (usize, usize),
+    /// Subtracted from the raw extension before the law sees it [m].
+    pub e_ref: f64,
+}
+
+/// Collects bodies, points, tracks, contacts and elements, then builds a [`Model`].
+#[derive(Debug)]
+pub struct ModelBuilder {
+    gravity: f64,
+    speed: f64,
+    bodies: Vec<BodyDef>,
+    points: Vec<PointDef>,
+    tracks: Vec<Profile>,
+    contacts: Vec<ContactDef>,
+    elements: Vec<(String, Measure, Box<dyn ForceLaw>, ElementOptions)>,
+    names: HashSet<String>,
+    ndof: usize,
+}
+
+impl ModelBuilder {
+    /// A builder with gravity `g` [m/s²] and road speed `v` [m/s] (the speed at which
+    /// every contact travels along its track).
+    pub fn new(gravity: f64, speed: f64) -> Result<Self, BuildError> {
+        let param = |source| BuildError::Param {
+            owner: "model".into(),
+            source,
+        };
+        crate::error::non_negative("gravity", gravity, "m/s²").map_err(param)?;
+        check_speed(speed).map_err(param)?;
+        Ok(ModelBuilder {
+            gravity,
+            speed,
+            bodies: vec![],
+            points: vec![],
+            tracks: vec![],
+            contacts: vec![],
+            elements: vec![],
+            names: HashSet::new(),
+            ndof: 0,
+        })
+    }
+
+    fn claim(&mut self, name: &str) -> Result<(), BuildError> {
+        if !self.names.insert(name.to_string()) {
+            return Err(BuildError::DuplicateName { name: name.into() });
+        }
+        Ok(())
+    }
+
+    /// Adds a body named `name` (its coordinates become channels `<name>.<dof>`).
+    pub fn body(&mut self, name: &str, body: Body) -> Result<BodyId, BuildError> {
+        body.validate().map_err(|source| BuildError::Param {
+            owner: name.into(),
+            source,
+        })?;
+        self.claim(name)?;
+        let id = BodyId(self.bodies.len());
+        let offset = self.ndof;
+        self.ndof += body.ndof();
+        self.bodies.push(BodyDef {
+            name: name.into(),
+            body,
+            offset,
+        });
+        Ok(id)
+    }
+
+    /// Adds a body-fixed point at `(x, y)` [m] from the body's centre of mass.
+    pub fn point(&mut self, body: BodyId, x: f64, y: f64) -> Result<PointId, BuildError> {
+        let def = &self.bodies[body.0];
+        def.body.check_point(x, y).map_err(|reason| BuildError::BadPoint {
+            body: def.name.clone(),
+            x,
+            y,
+            reason,
+        })?;
+        self.points.push(PointDef { body, x, y });
+        Ok(PointId(self.points.len() - 1))
+    }
+
+    /// The centre of mass of `body` as an anchor point.
+    pub fn center(&mut self, body: BodyId) -> Result<PointId, BuildError> {
+        self.point(body, 0.0, 0.0)
+    }
+
+    /// Adds a road track.
+    pub fn track(&mut self, profile: Profile) -> Result<TrackId, BuildError> {
+        profile.validate().map_err(|source| BuildError::Param {
+            owner: format!("track {}", self.tracks.len()),
+            source,
+        })?;
+        self.tracks.push(profile);
+        Ok(TrackId(self.tracks.len() - 1))
+    }
+
+    /// Adds a road contact named `name` on `track`, at station `x0` [m] at t = 0
+    /// (channels `road.<name>.z`, `road.<name>.z_dot`).
+    pub fn contact(&mut self, name: &str, track: TrackId, x0: f64) -> Result<ContactId, BuildError> {
+        finite("x0", x0).map_err(|source| BuildError::Param {
+            owner: format!("contact {name}"),
+            source,
+        })?;
+        self.claim(&format!("road.{name}"))?;
+        self.contacts.push(ContactDef {
+            name: name.into(),
+            track: track.0,
+            x0,
+        });
+        Ok(ContactId(self.contacts.len() - 1))
+    }
+
+    /// Adds a force element named `name` (channels `<name>.deflection`, `.rate`, `.force`).
+    pub fn element(
+        &mut self,
+        name: &str,
+        measure: Measure,
+        law: Box<dyn ForceLaw>,
+        options: ElementOptions,
+    ) -> Result<ElementId, BuildError> {
+        if !measure.terms.iter().any(|(a, c)| matches!(a, Anchor::Point(_)) && *c != 0.0) {
+            return Err(BuildError::ElementActsOnNoBody { element: name.into() });
+        }
+        for (_, c) in &measure.terms {
+            finite("coefficient", *c).map_err(|source| BuildError::Param {
+                owner: name.into(),
+                source,
+            })?;
+        }
+        let l = law.eval(0.0, 0.0);
+        if !(l.force.is_finite() && l.d_extension.is_finite() && l.d_rate.is_finite()) {
+            return Err(BuildError::NonFiniteLaw { element: name.into() });
+        }
+        if options.origin == Origin::Static && l.force != 0.0 {
+            return Err(BuildError::StaticOriginPreload {
+                element: name.into(),
+                force: l.force,
+            });
+        }
+        self.claim(name)?;
+        self.elements.push((name.into(), measure, law, options));
+        Ok(ElementId(self.elements.len() - 1))
+    }
+
+    /// Number of generalized coordinates so far.
+    pub fn ndof(&self) -> usize {
+        self.ndof
+    }
+
+    /// Validates, solves the static equilibrium, and returns the immutable model.
+    pub fn build(self) -> Result<Model, BuildError> {
+        if self.bodies.is_empty() {
+            return Err(BuildError::Empty);
+        }
+        let mut terms = vec![];
+        let mut elements = vec![];
+        for (name, measure, law, options) in self.elements {
+            let start = terms.len();
+            for (anchor, coeff) in measure.terms {
+                match anchor {
+                    Anchor::Point(p) => terms.push(Term::Point { point: p.0, coeff }),
+                    Anchor::Road(c) => terms.push(Term::Road { contact: c.0, coeff }),
+                    Anchor::Ground => {}
+                }
+            }
+            elements.push(ElementDef {
+                name,
+                law,
+                options,
+                terms: (start, terms.len()),
+                e_ref: 0.0,
+            });
+        }
+        let breakpoint_times = breakpoint_times(&self.tracks, &self.contacts, self.speed);
+        let mut model = Model {
+            gravity: self.gravity,
+            speed: self.speed,
+            bodies: self.bodies,
+            points: self.points,
+            tracks: self.tracks,
+            contacts: self.contacts,
+            elements,
+            terms,
+            ndof: self.ndof,
+            q_static: vec![],
+            e_static: vec![],
+            f_static: vec![],
+            breakpoint_times,
+            channels: vec![],
+        };
+        crate::equilibrium::settle(&mut model)?;
+        model.channels = crate::channels::channel_list(&model);
+        Ok(model)
+    }
+}
+
+fn breakpoint_times(tracks: &[Profile], contacts: &[ContactDef], speed: f64) -> Vec<f64> {
+    if speed <= 0.0 {
+        return vec![];
+    }
+    let mut t: Vec<f64> = contacts
+        .iter()
+        .flat_map(|c| tracks[c.track].breakpoints().into_iter().map(move |s| (s - c.x0) / speed))
+        .filter(|t| *t > 0.0)
+        .collect();
+    t.sort_by(f64::total_cmp);
+    t.dedup();
+    t
+}
+
+/// An immutable, validated model at static equilibrium.
+#[derive(Debug)]
+pub struct Model {
+    pub(crate) gravity: f64,
+    pub(crate) speed: f64,
+    pub(crate) bodies: Vec<BodyDef>,
+    pub(crate) points: Vec<PointDef>,
+    pub(crate) tracks: Vec<Profile>,
+    pub(crate) contacts: Vec<ContactDef>,
+    pub(crate) elements: Vec<ElementDef>,
+    pub(crate) terms: Vec<Term>,
+    pub(crate) ndof: usize,
+    pub(crate) q_static: Vec<f64>,
+    pub(crate) e_static: Vec<f64>,
+    pub(crate) f_static: Vec<f64>,
+    pub(crate) breakpoint_times: Vec<f64>,
+    pub(crate) channels: Vec<crate::channels::Channel>,
+}
+
+/// Everything derived from a state, preallocated once per model.
+#[derive(Clone, Debug)]
+pub struct Workspace {
+    pub(crate) points: Vec<PointState>,
+    pub(crate) road: Vec<(f64, f64)>,
+    /// Per element: raw extension minus `e_ref` [m], rate [m/s], force [N].
+    pub(crate) ext: Vec<f64>,
+    pub(crate) rate: Vec<f64>,
+    pub(crate) force: Vec<f64>,
+    pub(crate) gen_force: Vec<f64>,
+    pub(crate) qdd: Vec<f64>,
+    /// Current solver interval, used to pick road pieces at breakpoints.
+    pub(crate) segment: Option<(f64, f64)>,
+    /// Skip `Origin::Static` elements (during the equilibrium solve only).
+    pub(crate) skip_static: bool,
+}
+
+impl Model {
+    /// Number of generalized coordinates.
+    pub fn ndof(&self) -> usize {
+        self.ndof
+    }
+
+    /// Length of the state vector `[q, q̇]`.
+    pub fn nstates(&self) -> usize {
+        2 * self.ndof
+    }
+
+    /// Gravity [m/s²].
+    pub fn gravity(&self) -> f64 {
+        self.gravity
+    }
+
+    /// Road speed [m/s].
+    pub fn speed(&self) -> f64 {
+        self.speed
+    }
+
+    /// A fresh workspace for this model.
+    pub fn workspace(&self) -> Workspace {
+        Workspace {
+            points: vec![PointState::default(); self.points.len()],
+            road: vec![(0.0, 0.0); self.contacts.len()],
+            ext: vec![0.0; self.elements.len()],
+            rate: vec![0.0; self.elements.len()],
+            force: vec![0.0; self.elements.len()],
+            gen_force: vec![0.0; self.ndof],
+            qdd: vec![0.0; self.ndof],
+            segment: None,
+            skip_static: false,
+        }
+    }
+
+    /// The static-equilibrium state (at rest), absolute coordinates.
+    pub fn static_state(&self) -> Vec<f64> {
+        let mut x = self.q_static.clone();
+        x.resize(2 * self.ndof, 0.0);
+        x
+    }
+
+    /// Static generalized coordinates (absolute).
+    pub fn q_static(&self) -> &[f64] {
+        &self.q_static
+    }
+
+    /// Times [s] after 0 when some contact crosses a road breakpoint, ascending.
+    pub fn breakpoint_times(&self) -> &[f64] {
+        &self.breakpoint_times
+    }
+
+    /// Bodies with their names.
+    pub fn bodies(&self) -> impl Iterator<Item = (BodyId, &str, &Body)> {
+        self.bodies.iter().enumerate().map(|(i, b)| (BodyId(i), b.name.as_str(), &b.body))
+    }
+
+    /// Offset of `body`'s first coordinate in `q`.
+    pub fn body_offset(&self, body: BodyId) -> usize {
+        self.bodies[body.0].offset
+    }
+
+    /// Looks a body up by name.
+    pub fn body_by_name(&self, name: &str) -> Option<BodyId> {
+        self.bodies.iter().position(|b| b.name == name).map(BodyId)
+    }
+
+    /// Element names, in order.
+    pub fn element_names(&self) -> impl Iterator<Item = (ElementId, &str)> {
+        self.elements.iter().enumerate().map(|(i, e)| (ElementId(i), e.name.as_str()))
+    }
+
+    /// Looks an element up by name.
+    pub fn element_by_name(&self, name: &str) -> Option<ElementId> {
+        self.elements.iter().position(|e| e.name == name).map(ElementId)
+    }
+
+    /// The law of an element.
+    pub fn law(&self, element: ElementId) -> &dyn ForceLaw {
+        self.elements[element.0].law.as_ref()
+    }
+
+    /// Extension of an element at static equilibrium, as its law sees it [m]
+    /// (for a spring: from its free length, negative when compressed).
+    pub fn static_extension(&self, element: ElementId) -> f64 {
+        self.e_static[element.0]
+    }
+
+    /// Force of an element at static equilibrium [N] (its preload).
+    pub fn static_force(&self, element: ElementId) -> f64 {
+        self.f_static[element.0]
+    }
+
+    /// Sets the solver interval `[t0, t1]`: road pieces are then chosen by the
+    /// interval's midpoint, so stages on a breakpoint see the interval's own piece.
+    #[inline]
+    pub fn set_segment(&self, ws: &mut Workspace, t0: f64, t1: f64) {
+        ws.segment = Some((t0, t1));
+    }
+
+    /// Clears the solver interval.
+    pub fn clear_segment(&self, ws: &mut Workspace) {
+        ws.segment = None;
+    }
+
+    /// Computes every derived quantity at time `t` [s] and state `x` into `ws`.
+    /// Does not allocate.
+    pub fn evaluate(&self, ws: &mut Workspace, t: f64, x: &[f64]) {
+        assert_eq!(x.len(), 2 * self.ndof, "state length");
+        let (q, qd) = x.split_at(self.ndof);
+        for (ps, p) in ws.points.iter_mut().zip(&self.points) {
+            let b = &self.bodies[p.body.0];
+            let n = b.body.ndof();
+            let o = b.offset;
+            *ps = b.body.point(p.x, p.y, &q[o..o + n], &qd[o..o + n]);
+        }
+        let t_branch = ws.segment.map_or(t, |(a, b)| 0.5 * (a + b));
+        for (r, c) in ws.road.iter_mut().zip(&self.contacts) {
+            let x = c.x0 + self.speed * t;
+            let xb = c.x0 + self.speed * t_branch;
+            let (z, slope) = self.tracks[c.track].eval(x, xb);
+            *r = (z, slope * self.speed);
+        }
+        ws.gen_force.iter_mut().for_each(|f| *f = 0.0);
+        for (i, el) in self.elements.iter().enumerate() {
+            let terms = &self.terms[el.terms.0..el.terms.1];
+            let (mut e, mut v) = (-el.e_ref, 0.0);
+            for term in terms {
+                match *term {
+                    Term::Point { point, coeff } => {
+                        e += coeff * ws.points[point].z;
+                        v += coeff * ws.points[point].z_dot;
+                    }
+                    Term::Road { contact, coeff } => {
+                        e += coeff * ws.road[contact].0;
+                        v += coeff * ws.road[contact].1;
+                    }
+                }
+            }
+            let f = if ws.skip_static && el.options.origin == Origin::Static {
+                0.0
+            } else {
+                el.law.eval(e, v).force
+            };
+            ws.ext[i] = e;
+            ws.rate[i] = v;
+            ws.force[i] = f;
+            for term in terms {
+                if let Term::Point { point, coeff } = *term {
+                    let p = &self.points[point];
+                    let b = &self.bodies[p.body.0];
+                    let jac = &ws.points[point].jac;
+                    for (j, g) in ws.gen_force[b.offset..b.offset + b.body.ndof()].iter_mut().enumerate() {
+                        *g += f * coeff * jac[j];
+                    }
+                }
+            }
+        }
+        for b in &self.bodies {
+            let r = b.offset..b.offset + b.body.ndof();
+            b.body
+                .accelerations(self.gravity, &q[r.clone()], &qd[r.clone()], &ws.gen_force[r.clone()], &mut ws.qdd[r]);
+        }
+    }
+
+    /// The right-hand side `ẋ = f(t, x)`. Does not allocate, cannot fail.
+    #[inline]
+    pub fn rhs(&self, ws: &mut Workspace, t: f64, x: &[f64], dx: &mut [f64]) {
+        self.evaluate(ws, t, x);
+        let n = self.ndof;
+        dx[..n].copy_from_slice(&x[n..]);
+        dx[n..].copy_from_slice(&ws.qdd);
+    }
+
+    /// Generalized accelerations of the last [`Model::evaluate`].
+    pub fn accelerations<'w>(&self, ws: &'w Workspace) -> &'w [f64] {
+        &ws.qdd
+    }
+
+    /// Generalized element forces (gravity excluded) of the last evaluation.
+    pub fn generalized_forces<'w>(&self, ws: &'w Workspace) -> &'w [f64] {
+        &ws.gen_force
+    }
+
+    /// Energy bookkeeping at `(t, x)`; see [`Energy`].
+    pub fn energy(&self, ws: &mut Workspace, t: f64, x: &[f64]) -> Energy {
+        self.evaluate(ws, t, x);
+        let (q, qd) = x.split_at(self.ndof);
+        let mut en = Energy::default();
+        for b in &self.bodies {
+            let r = b.offset..b.offset + b.body.ndof();
+            en.kinetic += b.body.kinetic_energy(&q[r.clone()], &qd[r.clone()]);
+            en.gravity += b.body.gravity_energy(self.gravity, &q[r]);
+        }
+        for (i, el) in self.elements.iter().enumerate() {
+            en.elastic += el.law.potential(ws.ext[i]);
+            en.dissipation += el.law.dissipation(ws.ext[i], ws.rate[i]);
+            // Power the road puts in: −f·(∂e/∂t from the road terms).
+            for term in &self.terms[el.terms.0..el.terms.1] {
+                if let Term::Road { contact, coeff } = *term {
+                    en.road_power -= ws.force[i] * coeff * ws.road[contact].1;
+                }
+            }
+        }
+        en
+    }
+}
+
+/// Energy bookkeeping of a state: `d/dt (kinetic + gravity + elastic) = road_power − dissipation`.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Energy {
+    /// Kinetic energy of all bodies [J].
+    pub kinetic: f64,
+    /// Gravitational potential energy relative to `q = 0` [J].
+    pub gravity: f64,
+    /// Potential energy stored in all elements [J].
+    pub elastic: f64,
+    /// Power dissipated by all elements [W] (≥ 0).
+    pub dissipation: f64,
+    /// Power the road does on the vehicle [W].
+    pub road_power: f64,
+}
+
+impl Energy {
+    /// Kinetic + gravitational + elastic [J].
+    pub fn total(&self) -> f64 {
+        self.kinetic + self.gravity + self.elastic
+    }
+}
