@@ -1,1 +1,22 @@
+//! # jounce — a workbench for vehicle ride (vertical) dynamics
+//!
+//! This facade re-exports the workspace crates:
+//! - [`mbd`]: the generic multibody core (bodies, force elements and laws, road
+//!   contacts, static equilibrium, outputs);
+//! - [`solvers`]: the solver trait, RK4 and the run helpers;
+//! - [`vehicles`]: vehicle specs, presets, and the quarter/bicycle/full assemblies.
+//!
+//! ```
+//! use jounce::solvers::{Rk4, Trace};
+//! use jounce::vehicles::{build, reference_case, Layout};
+//!
+//! let model = build(&reference_case(), Layout::Bicycle).unwrap();
+//! let trace = Trace::record(&model, &mut Rk4::new(1e-3), 0.5).unwrap();
+//! let pitch = trace.column("body.pitch");
+//! assert_eq!(pitch.len(), 501);
+//! assert_eq!(pitch[0], 0.0); // starts at static equilibrium
+//! ```
 
+pub use jounce_mbd as mbd;
+pub use jounce_solvers as solvers;
+pub use jounce_vehicles as vehicles;

@@ -410,7 +410,7 @@ impl Model {
         ws.gen_force.iter_mut().for_each(|f| *f = 0.0);
         for (i, el) in self.elements.iter().enumerate() {
             let terms = &self.terms[el.terms.0..el.terms.1];
-            let (mut e, mut v) = (-el.e_ref, 0.0);
+            let (mut e, mut v) = (0.0, 0.0);
             for term in terms {
                 match *term {
                     Term::Point { point, coeff } => {
@@ -423,6 +423,7 @@ impl Model {
                     }
                 }
             }
+            e -= el.e_ref;
             let f = if ws.skip_static && el.options.origin == Origin::Static {
                 0.0
             } else {

@@ -1,1 +1,117 @@
+//! # jounce-solvers — interchangeable ODE solvers behind one trait
+//!
+//! Every solver integrates an [`OdeSystem`] and reports the state to an
+//! [`Observer`] on its output grid; [`simulate`] turns those states into rows of
+//! a model's output channels. The fixed-step classical [`Rk4`] is the paper's
+//! method, written here: it lands exactly on every road breakpoint (the rear
+//! road starts with a kink at t = A/v) and allocates nothing per step.
 
+mod rk4;
+mod system;
+
+use std::error::Error as StdError;
+use std::time::Duration;
+
+use thiserror::Error;
+
+pub use rk4::{Rk4, Rk4Stepper};
+pub use system::{simulate, ModelSystem, Trace};
+
+/// A first-order system `ẋ = f(t, x)`.
+pub trait OdeSystem {
+    /// Length of the state.
+    fn dim(&self) -> usize;
+    /// Evaluates `dx = f(t, x)`. Must not allocate or fail.
+    fn rhs(&mut self, t: f64, x: &[f64], dx: &mut [f64]);
+    /// Tells the system that the solver integrates the interval `[t0, t1]`, on
+    /// which it is smooth (so piecewise inputs use that interval's piece even
+    /// at its ends), or `None` for pointwise evaluation.
+    fn set_segment(&mut self, _segment: Option<(f64, f64)>) {}
+    /// Times where `f` is not smooth, ascending.
+    fn breakpoints(&self) -> &[f64] {
+        &[]
+    }
+}
+
+/// Receives the state at each output time.
+pub trait Observer {
+    /// Called with the time [s] and state; an error stops the run.
+    fn observe(&mut self, t: f64, x: &[f64]) -> Result<(), Box<dyn StdError + Send + Sync>>;
+}
+
+impl<F> Observer for F
+where
+    F: FnMut(f64, &[f64]) -> Result<(), Box<dyn StdError + Send + Sync>>,
+{
+    fn observe(&mut self, t: f64, x: &[f64]) -> Result<(), Box<dyn StdError + Send + Sync>> {
+        self(t, x)
+    }
+}
+
+/// Cost of a run.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct SolverStats {
+    /// Accepted steps (a step split at a breakpoint counts as two).
+    pub steps: u64,
+    /// Rejected steps (adaptive solvers).
+    pub rejected_steps: u64,
+    /// Right-hand-side evaluations.
+    pub rhs_evals: u64,
+    /// Jacobian evaluations.
+    pub jac_evals: u64,
+    /// LU factorisations.
+    pub lu_factorizations: u64,
+    /// State events located.
+    pub events: u64,
+    /// Wall-clock time of the integration.
+    pub wall_time: Duration,
+}
+
+/// Why a run stopped.
+#[derive(Debug, Error)]
+pub enum SolverError {
+    /// A setting is out of range.
+    #[error("{what} = {value}: {reason}")]
+    Settings {
+        /// Setting name.
+        what: &'static str,
+        /// Its value.
+        value: String,
+        /// Why it is refused.
+        reason: String,
+    },
+    /// The state became NaN or infinite: the method is unstable at this step, or the model blew up.
+    #[error("the state became non-finite between t = {t_last_good} s and t = {t_failed} s (unstable step or model); last good state {state:?}")]
+    NonFinite {
+        /// Last time with a finite state [s].
+        t_last_good: f64,
+        /// End of the step that failed [s].
+        t_failed: f64,
+        /// The last finite state.
+        state: Vec<f64>,
+    },
+    /// The observer (e.g. a file writer) failed.
+    #[error("output failed at t = {t} s: {source}")]
+    Observer {
+        /// Time of the failed output [s].
+        t: f64,
+        /// The underlying error.
+        source: Box<dyn StdError + Send + Sync>,
+    },
+}
+
+/// A solver: integrates a system from `t0` to `t_end`, calling the observer on its grid.
+pub trait Solver {
+    /// Short name (`rk4`).
+    fn name(&self) -> &'static str;
+    /// Integrates `sys` from `(t0, x)` to `t_end`; `x` holds the final state afterwards
+    /// (or the last good state on error).
+    fn solve<S: OdeSystem, O: Observer>(
+        &mut self,
+        sys: &mut S,
+        t0: f64,
+        t_end: f64,
+        x: &mut [f64],
+        observer: &mut O,
+    ) -> Result<SolverStats, SolverError>;
+}

@@ -1,0 +1,221 @@
+//! The classical fixed-step Runge–Kutta method of order 4, with breakpoint stepping.
+
+use std::time::Instant;
+
+use crate::{Observer, OdeSystem, Solver, SolverError, SolverStats};
+
+/// The work buffers of one RK4 step; [`Rk4Stepper::step`] does not allocate.
+#[derive(Clone, Debug)]
+pub struct Rk4Stepper {
+    k1: Vec<f64>,
+    k2: Vec<f64>,
+    k3: Vec<f64>,
+    k4: Vec<f64>,
+    tmp: Vec<f64>,
+}
+
+impl Rk4Stepper {
+    /// Buffers for a state of length `dim`.
+    pub fn new(dim: usize) -> Self {
+        Rk4Stepper {
+            k1: vec![0.0; dim],
+            k2: vec![0.0; dim],
+            k3: vec![0.0; dim],
+            k4: vec![0.0; dim],
+            tmp: vec![0.0; dim],
+        }
+    }
+
+    /// One step of size `h` from `(t, x)`, in place. Does not allocate.
+    #[inline]
+    pub fn step<S: OdeSystem>(&mut self, sys: &mut S, t: f64, h: f64, x: &mut [f64]) {
+        let n = x.len();
+        assert_eq!(n, self.k1.len(), "state length");
+        sys.rhs(t, x, &mut self.k1);
+        for i in 0..n {
+            self.tmp[i] = x[i] + 0.5 * h * self.k1[i];
+        }
+        sys.rhs(t + 0.5 * h, &self.tmp, &mut self.k2);
+        for i in 0..n {
+            self.tmp[i] = x[i] + 0.5 * h * self.k2[i];
+        }
+        sys.rhs(t + 0.5 * h, &self.tmp, &mut self.k3);
+        for i in 0..n {
+            self.tmp[i] = x[i] + h * self.k3[i];
+        }
+        sys.rhs(t + h, &self.tmp, &mut self.k4);
+        for i in 0..n {
+            x[i] += h / 6.0 * (self.k1[i] + 2.0 * (self.k2[i] + self.k3[i]) + self.k4[i]);
+        }
+    }
+}
+
+/// Fixed-step RK4 on the grid `t0 + k·dt`, reporting every `every` steps.
+///
+/// With `step_onto_breakpoints` (the default) a grid step that contains a
+/// breakpoint of the system is split there, and each piece is integrated on its
+/// own smooth interval: the output grid stays uniform and the method keeps its
+/// order across the kink.
+#[derive(Clone, Debug)]
+pub struct Rk4 {
+    /// Step [s].
+    pub dt: f64,
+    /// Output every `every` steps (the last state is always reported).
+    pub every: usize,
+    /// Split steps at breakpoints.
+    pub step_onto_breakpoints: bool,
+}
+
+impl Rk4 {
+    /// RK4 with step `dt` [s], output every step, breakpoint stepping on.
+    pub fn new(dt: f64) -> Self {
+        Rk4 {
+            dt,
+            every: 1,
+            step_onto_breakpoints: true,
+        }
+    }
+}
+
+impl Solver for Rk4 {
+    fn name(&self) -> &'static str {
+        "rk4"
+    }
+
+    fn solve<S: OdeSystem, O: Observer>(
+        &mut self,
+        sys: &mut S,
+        t0: f64,
+        t_end: f64,
+        x: &mut [f64],
+        observer: &mut O,
+    ) -> Result<SolverStats, SolverError> {
+        if !(self.dt.is_finite() && self.dt > 0.0) {
+            return Err(SolverError::Settings {
+                what: "dt",
+                value: self.dt.to_string(),
+                reason: "must be a positive number of seconds".into(),
+            });
+        }
+        if self.every == 0 {
+            return Err(SolverError::Settings {
+                what: "every",
+                value: "0".into(),
+                reason: "must be at least 1".into(),
+            });
+        }
+        if !(t_end.is_finite() && t0.is_finite() && t_end > t0) {
+            return Err(SolverError::Settings {
+                what: "t_end",
+                value: t_end.to_string(),
+                reason: format!("must be a finite time after t0 = {t0} s"),
+            });
+        }
+        let start = Instant::now();
+        let span = t_end - t0;
+        // Number of steps: a span within 1e-9 steps of a whole number is that number.
+        let n_steps = ((span / self.dt) - 1e-9).ceil().max(1.0) as u64;
+        let mut stepper = Rk4Stepper::new(x.len());
+        let mut last_good = x.to_vec();
+        let bps = sys.breakpoints().to_vec();
+        let mut bp = bps.partition_point(|&b| b <= t0);
+        let mut stats = SolverStats::default();
+        let emit = |obs: &mut O, t: f64, x: &[f64]| obs.observe(t, x).map_err(|source| SolverError::Observer { t, source });
+        emit(observer, t0, x)?;
+        // Breakpoints closer than this to a grid point coincide with it.
+        let tol = 1e-9 * self.dt;
+        for k in 0..n_steps {
+            let a = t0 + k as f64 * self.dt;
+            let b = if k + 1 == n_steps { t_end } else { t0 + (k + 1) as f64 * self.dt };
+            let mut s = a;
+            if self.step_onto_breakpoints {
+                while bp < bps.len() && bps[bp] < b - tol {
+                    let tb = bps[bp];
+                    bp += 1;
+                    if tb <= s + tol {
+                        continue;
+                    }
+                    sys.set_segment(Some((s, tb)));
+                    stepper.step(sys, s, tb - s, x);
+                    stats.steps += 1;
+                    s = tb;
+                }
+                sys.set_segment(Some((s, b)));
+            } else {
+                sys.set_segment(None);
+            }
+            stepper.step(sys, s, b - s, x);
+            stats.steps += 1;
+            if x.iter().any(|v| !v.is_finite()) {
+                x.copy_from_slice(&last_good);
+                return Err(SolverError::NonFinite {
+                    t_last_good: a,
+                    t_failed: b,
+                    state: last_good,
+                });
+            }
+            last_good.copy_from_slice(x);
+            if (k + 1) % self.every as u64 == 0 || k + 1 == n_steps {
+                emit(observer, b, x)?;
+            }
+        }
+        sys.set_segment(None);
+        stats.rhs_evals = 4 * stats.steps;
+        stats.wall_time = start.elapsed();
+        Ok(stats)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// ẋ = λx: one RK4 step multiplies by the degree-4 Taylor polynomial of e^{λh}.
+    struct Exp(f64);
+    impl OdeSystem for Exp {
+        fn dim(&self) -> usize {
+            1
+        }
+        fn rhs(&mut self, _t: f64, x: &[f64], dx: &mut [f64]) {
+            dx[0] = self.0 * x[0];
+        }
+    }
+
+    #[test]
+    fn one_step_is_the_fourth_order_taylor_polynomial() {
+        let (l, h) = (-3.0, 0.1);
+        let mut x = [1.0];
+        Rk4Stepper::new(1).step(&mut Exp(l), 0.0, h, &mut x);
+        let z: f64 = l * h;
+        let p = 1.0 + z + z * z / 2.0 + z.powi(3) / 6.0 + z.powi(4) / 24.0;
+        assert!((x[0] - p).abs() < 1e-15);
+    }
+
+    #[test]
+    fn grid_output_and_bad_settings() {
+        let mut times = vec![];
+        let mut obs = |t: f64, _x: &[f64]| -> Result<(), Box<dyn std::error::Error + Send + Sync>> {
+            times.push(t);
+            Ok(())
+        };
+        let mut solver = Rk4 { dt: 0.1, every: 2, step_onto_breakpoints: true };
+        let mut x = [1.0];
+        let stats = solver.solve(&mut Exp(-1.0), 0.0, 1.0, &mut x, &mut obs).unwrap();
+        assert!(Rk4::new(-1.0).solve(&mut Exp(-1.0), 0.0, 1.0, &mut [1.0], &mut obs).is_err());
+        assert!(Rk4::new(0.1).solve(&mut Exp(-1.0), 0.0, f64::NAN, &mut [1.0], &mut obs).is_err());
+        assert_eq!(stats.steps, 10);
+        assert_eq!(times.len(), 6);
+        assert!((times[5] - 1.0).abs() < 1e-15);
+        assert!((x[0] - (-1.0f64).exp()).abs() < 1e-6, "10 steps of 0.1: error ~ h^4/120 · 10");
+    }
+
+    #[test]
+    fn instability_is_reported_not_returned_as_nan() {
+        // λh = −300·0.1 = −30 is far outside RK4's stability interval (≈ −2.79).
+        let mut x = [1.0];
+        let mut obs = |_t: f64, _x: &[f64]| -> Result<(), Box<dyn std::error::Error + Send + Sync>> { Ok(()) };
+        let err = Rk4::new(0.1).solve(&mut Exp(-300.0), 0.0, 100.0, &mut x, &mut obs).unwrap_err();
+        assert!(matches!(err, SolverError::NonFinite { .. }), "{err}");
+        assert!(x[0].is_finite());
+    }
+}

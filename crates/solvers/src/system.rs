@@ -1,0 +1,102 @@
+//! The bridge between a [`Model`] and the solvers, and the output rows.
+
+use std::error::Error as StdError;
+
+use jounce_mbd::{Model, Workspace};
+
+use crate::{OdeSystem, Solver, SolverError, SolverStats};
+
+/// A model and its workspace, seen as an [`OdeSystem`].
+#[derive(Debug)]
+pub struct ModelSystem<'m> {
+    /// The model.
+    pub model: &'m Model,
+    /// Its workspace.
+    pub ws: Workspace,
+}
+
+impl<'m> ModelSystem<'m> {
+    /// A system with a fresh workspace.
+    pub fn new(model: &'m Model) -> Self {
+        ModelSystem {
+            model,
+            ws: model.workspace(),
+        }
+    }
+}
+
+impl OdeSystem for ModelSystem<'_> {
+    fn dim(&self) -> usize {
+        self.model.nstates()
+    }
+    #[inline]
+    fn rhs(&mut self, t: f64, x: &[f64], dx: &mut [f64]) {
+        self.model.rhs(&mut self.ws, t, x, dx);
+    }
+    fn set_segment(&mut self, segment: Option<(f64, f64)>) {
+        match segment {
+            Some((a, b)) => self.model.set_segment(&mut self.ws, a, b),
+            None => self.model.clear_segment(&mut self.ws),
+        }
+    }
+    fn breakpoints(&self) -> &[f64] {
+        self.model.breakpoint_times()
+    }
+}
+
+/// Runs `model` from static equilibrium at t = 0 to `t_end` [s] and hands each output
+/// row (the model's channels, `t` first) to `row`. Rows are streamed, never buffered.
+pub fn simulate<S, F>(model: &Model, solver: &mut S, t_end: f64, mut row: F) -> Result<SolverStats, SolverError>
+where
+    S: Solver,
+    F: FnMut(&[f64]) -> Result<(), Box<dyn StdError + Send + Sync>>,
+{
+    let mut x = model.static_state();
+    let mut sys = ModelSystem::new(model);
+    let mut out_ws = model.workspace();
+    let mut buf = vec![0.0; model.channels().len()];
+    let mut obs = |t: f64, x: &[f64]| -> Result<(), Box<dyn StdError + Send + Sync>> {
+        // Outputs at a grid time are evaluated pointwise: at a breakpoint the
+        // accelerations are those of the piece that starts there.
+        model.outputs(&mut out_ws, t, x, &mut buf);
+        row(&buf)
+    };
+    solver.solve(&mut sys, 0.0, t_end, &mut x, &mut obs)
+}
+
+/// A whole run held in memory (for tests and small studies; the CLI streams instead).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Trace {
+    /// Channel names, `t` first.
+    pub names: Vec<String>,
+    /// One row per output time.
+    pub rows: Vec<Vec<f64>>,
+    /// Cost of the run.
+    pub stats: SolverStats,
+}
+
+impl Trace {
+    /// Runs `model` and keeps every row.
+    pub fn record<S: Solver>(model: &Model, solver: &mut S, t_end: f64) -> Result<Trace, SolverError> {
+        let mut rows = vec![];
+        let stats = simulate(model, solver, t_end, |r| {
+            rows.push(r.to_vec());
+            Ok(())
+        })?;
+        Ok(Trace {
+            names: model.channels().iter().map(|c| c.name.clone()).collect(),
+            rows,
+            stats,
+        })
+    }
+
+    /// A channel's values over time; panics on an unknown name (a test helper).
+    pub fn column(&self, name: &str) -> Vec<f64> {
+        let i = self
+            .names
+            .iter()
+            .position(|n| n == name)
+            .unwrap_or_else(|| panic!("no channel `{name}`"));
+        self.rows.iter().map(|r| r[i]).collect()
+    }
+}

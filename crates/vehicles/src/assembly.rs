@@ -1,0 +1,253 @@
+//! The three cars, assembled from generic parts by one corner builder.
+//!
+//! No equation of motion is written here: a car is a body, four (or two, or one)
+//! corners — wheel, spring, damper, bump stops, tire — and road contacts. The
+//! bicycle is the model *equivalent to the symmetric full car*: each axle lumps
+//! its two corners (2·m', and every law scaled by 2), with the whole body's M
+//! and I_yy (fact 1 of `reference-case.md`).
+
+use jounce_mbd::{Body, BodyId, BumperSide, ContactId, ElementId, ElementOptions, Measure, Model, ModelBuilder, Origin, PointId, Scaled, TrackId};
+
+use crate::spec::{ConfigError, CornerSpec, VehicleSpec};
+
+/// Which axle.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Axle {
+    /// Front.
+    Front,
+    /// Rear.
+    Rear,
+}
+
+impl Axle {
+    /// `front` or `rear`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Axle::Front => "front",
+            Axle::Rear => "rear",
+        }
+    }
+}
+
+/// Which model of the vehicle.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Layout {
+    /// One corner with its share of the sprung mass (2 DOF).
+    Quarter(Axle),
+    /// Bounce, pitch and two lumped wheel hops (4 DOF).
+    Bicycle,
+    /// Bounce, pitch, roll and four wheel hops (7 DOF).
+    Full,
+}
+
+/// The handles of one assembled corner.
+#[derive(Clone, Debug)]
+pub struct CornerHandles {
+    /// `front`, `rear_left`, …
+    pub name: String,
+    /// The wheel body.
+    pub wheel: BodyId,
+    /// The wheel's centre.
+    pub wheel_point: PointId,
+    /// Where the strut attaches on the body.
+    pub body_point: PointId,
+    /// The road contact.
+    pub contact: ContactId,
+    /// Spring, damper, tire and (where configured) bump stops.
+    pub spring: ElementId,
+    /// Damper.
+    pub damper: ElementId,
+    /// Tire.
+    pub tire: ElementId,
+}
+
+/// A vehicle being assembled: add your own bodies and elements to `builder`
+/// (a seat, an engine on mounts), then [`Assembly::build`].
+#[derive(Debug)]
+pub struct Assembly {
+    /// The generic builder holding the vehicle so far.
+    pub builder: ModelBuilder,
+    /// The sprung body.
+    pub body: BodyId,
+    /// The corners.
+    pub corners: Vec<CornerHandles>,
+    /// The layout.
+    pub layout: Layout,
+}
+
+impl Assembly {
+    /// Validates and solves the static equilibrium.
+    pub fn build(self) -> Result<Model, ConfigError> {
+        Ok(self.builder.build()?)
+    }
+}
+
+/// Builds a layout of `spec` at static equilibrium.
+pub fn build(spec: &VehicleSpec, layout: Layout) -> Result<Model, ConfigError> {
+    assemble(spec, layout)?.build()
+}
+
+/// Assembles a layout of `spec` without building it.
+pub fn assemble(spec: &VehicleSpec, layout: Layout) -> Result<Assembly, ConfigError> {
+    spec.validate()?;
+    let (a, b) = spec.body.geometry()?;
+    let wheelbase = a + b;
+    let speed = spec.speed();
+    let mut mb = ModelBuilder::new(spec.gravity, speed)?;
+    let left = mb.track(spec.road.left.to_profile(speed, "road.left")?)?;
+    let right = match &spec.road.right {
+        Some(r) if *r != spec.road.left => {
+            if layout != Layout::Full {
+                return Err(ConfigError::Invalid {
+                    key: "road.right".into(),
+                    value: format!("{r:?}"),
+                    reason: "differs from road.left, but the bicycle and quarter car see one track; use the full car".into(),
+                });
+            }
+            mb.track(r.to_profile(speed, "road.right")?)?
+        }
+        _ => left,
+    };
+    let kin = spec.body.kinematics();
+    let m = spec.body.mass;
+    let mut corners = vec![];
+    let body;
+    match layout {
+        Layout::Quarter(axle) => {
+            // The corner's static load: the lever rule holds exactly for the rigid body
+            // (moments about the CG balance as F_f·a·cos α = F_r·b·cos α).
+            let share = match axle {
+                Axle::Front => b / wheelbase,
+                Axle::Rear => a / wheelbase,
+            };
+            body = mb.body("body", Body::PointMass { mass: 0.5 * m * share })?;
+            let p = mb.center(body)?;
+            let (corner, x0) = axle_data(spec, axle, wheelbase);
+            corners.push(add_corner(&mut mb, axle.name(), corner, axle.name(), p, left, x0, 1.0)?);
+        }
+        Layout::Bicycle => {
+            body = mb.body(
+                "body",
+                Body::Planar {
+                    mass: m,
+                    i_yy: spec.body.i_yy,
+                    kinematics: kin,
+                },
+            )?;
+            for (axle, x) in [(Axle::Front, a), (Axle::Rear, -b)] {
+                let p = mb.point(body, x, 0.0)?;
+                let (corner, x0) = axle_data(spec, axle, wheelbase);
+                corners.push(add_corner(&mut mb, axle.name(), corner, axle.name(), p, left, x0, 2.0)?);
+            }
+        }
+        Layout::Full => {
+            body = mb.body(
+                "body",
+                Body::Rigid {
+                    mass: m,
+                    i_xx: spec.body.i_xx,
+                    i_yy: spec.body.i_yy,
+                    i_zz: spec.body.i_zz,
+                    kinematics: kin,
+                },
+            )?;
+            for (axle, x, track) in [(Axle::Front, a, spec.body.track_front), (Axle::Rear, -b, spec.body.track_rear)] {
+                let (corner, x0) = axle_data(spec, axle, wheelbase);
+                let mut pair = vec![];
+                for (side, y, road) in [("left", 0.5 * track, left), ("right", -0.5 * track, right)] {
+                    let p = mb.point(body, x, y)?;
+                    let name = format!("{}_{side}", axle.name());
+                    pair.push(add_corner(&mut mb, &name, corner, axle.name(), p, road, x0, 1.0)?);
+                }
+                if let Some(k) = corner.antiroll {
+                    // The bar twists with the difference of the two suspension deflections.
+                    let (l, r) = (&pair[0], &pair[1]);
+                    let measure = Measure::between(l.body_point, l.wheel_point).minus(&Measure::between(r.body_point, r.wheel_point));
+                    let law = jounce_mbd::LinearSpring::new(k).map_err(|e| ConfigError::at(axle.name(), e))?;
+                    mb.element(&format!("antiroll.{}", axle.name()), measure, Box::new(law), ElementOptions::default())?;
+                }
+                corners.extend(pair);
+            }
+        }
+    }
+    Ok(Assembly {
+        builder: mb,
+        body,
+        corners,
+        layout,
+    })
+}
+
+fn axle_data(spec: &VehicleSpec, axle: Axle, wheelbase: f64) -> (&CornerSpec, f64) {
+    // Stations at t = 0: the front axle at 0, the rear a wheelbase behind.
+    match axle {
+        Axle::Front => (&spec.front, 0.0),
+        Axle::Rear => (&spec.rear, -wheelbase),
+    }
+}
+
+/// The one corner builder: wheel, spring, damper, bump stops and tire between
+/// `body_point` and a contact on `track` at station `x0`, every mass and force
+/// multiplied by `scale` (2 to lump an axle).
+#[allow(clippy::too_many_arguments)]
+fn add_corner(
+    mb: &mut ModelBuilder,
+    name: &str,
+    spec: &CornerSpec,
+    key: &str,
+    body_point: PointId,
+    track: TrackId,
+    x0: f64,
+    scale: f64,
+) -> Result<CornerHandles, ConfigError> {
+    let scaled = |law: Box<dyn jounce_mbd::ForceLaw>| -> Result<Box<dyn jounce_mbd::ForceLaw>, ConfigError> {
+        if scale == 1.0 {
+            Ok(law)
+        } else {
+            Ok(Box::new(Scaled::new(scale, law).map_err(|e| ConfigError::at(key, e))?))
+        }
+    };
+    let wheel = mb.body(
+        &format!("wheel.{name}"),
+        Body::PointMass {
+            mass: scale * spec.unsprung_mass,
+        },
+    )?;
+    let wheel_point = mb.center(wheel)?;
+    let contact = mb.contact(name, track, x0)?;
+    let strut = Measure::between(body_point, wheel_point);
+    let spring = mb.element(&format!("spring.{name}"), strut.clone(), scaled(spec.spring.to_law(&format!("{key}.spring"))?)?, ElementOptions::default())?;
+    let damper = mb.element(&format!("damper.{name}"), strut.clone(), scaled(spec.damper.to_law(&format!("{key}.damper"))?)?, ElementOptions::default())?;
+    let stop = ElementOptions {
+        origin: Origin::Static,
+        load_channel: false,
+    };
+    for (side, b, kind) in [
+        (BumperSide::Jounce, &spec.bumper_jounce, "bumper_jounce"),
+        (BumperSide::Rebound, &spec.bumper_rebound, "bumper_rebound"),
+    ] {
+        if let Some(b) = b {
+            let law = scaled(b.to_law(side, &format!("{key}.{kind}"))?)?;
+            mb.element(&format!("{kind}.{name}"), strut.clone(), law, stop)?;
+        }
+    }
+    let tire = mb.element(
+        &format!("tire.{name}"),
+        Measure::between(wheel_point, contact),
+        scaled(spec.tire.to_law(&format!("{key}.tire"))?)?,
+        ElementOptions {
+            origin: Origin::Free,
+            load_channel: true,
+        },
+    )?;
+    Ok(CornerHandles {
+        name: name.into(),
+        wheel,
+        wheel_point,
+        body_point,
+        contact,
+        spring,
+        damper,
+        tire,
+    })
+}

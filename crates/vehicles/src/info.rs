@@ -1,0 +1,49 @@
+//! A plain-text summary of a model at static equilibrium (`jounce info`).
+
+use std::fmt::Write;
+
+use jounce_mbd::Model;
+
+/// DOFs, static coordinates, and each element's static extension and preload;
+/// tire preloads are the static wheel loads.
+pub fn info(model: &Model) -> String {
+    let mut s = String::new();
+    let g = model.gravity();
+    let _ = writeln!(s, "degrees of freedom: {} (states: {})", model.ndof(), model.nstates());
+    let _ = writeln!(s, "speed: {:.6} m/s ({:.3} km/h), gravity {g} m/s^2", model.speed(), model.speed() * 3.6);
+    let _ = writeln!(s, "\nbodies (static coordinates, absolute from the free configuration):");
+    for (id, name, body) in model.bodies() {
+        let o = model.body_offset(id);
+        let coords: Vec<String> = body
+            .dof_names()
+            .iter()
+            .enumerate()
+            .map(|(k, d)| format!("{d} = {:+.6e} {}", model.q_static()[o + k], body.dof_unit(k)))
+            .collect();
+        let _ = writeln!(s, "  {name:<22} mass {:>9.3} kg  {}", body.mass(), coords.join(", "));
+    }
+    let _ = writeln!(s, "\nelements at static equilibrium (extension as the law sees it; preload = force, + pushes apart):");
+    for (id, name) in model.element_names() {
+        let _ = writeln!(
+            s,
+            "  {name:<24} extension {:+.6e} m   preload {:+.6e} N",
+            model.static_extension(id),
+            model.static_force(id) + 0.0 // prints −0 as 0
+        );
+    }
+    let _ = writeln!(s, "\nstatic wheel loads (tire normal force):");
+    let mut total = 0.0;
+    for (id, name) in model.element_names() {
+        if let Some(corner) = name.strip_prefix("tire.") {
+            let f = model.static_force(id);
+            total += f;
+            let _ = writeln!(s, "  {corner:<12} {f:>12.3} N  ({:.3} kg)", f / g);
+        }
+    }
+    let _ = writeln!(s, "  {:<12} {total:>12.3} N  ({:.3} kg)", "total", total / g);
+    if !model.breakpoint_times().is_empty() {
+        let t: Vec<String> = model.breakpoint_times().iter().take(8).map(|t| format!("{t:.6}")).collect();
+        let _ = writeln!(s, "\nroad breakpoints [s]: {}", t.join(", "));
+    }
+    s
+}
