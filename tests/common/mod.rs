@@ -1,0 +1,47 @@
+//! Helpers shared by the integration tests.
+#![allow(dead_code)]
+
+use jounce::mbd::Model;
+use jounce::solvers::{Rk4, Trace};
+use jounce::vehicles::spec::{DamperSpec, ProfileSpec};
+use jounce::vehicles::{build, reference_case, Layout, VehicleSpec};
+
+/// Largest absolute value of a column.
+pub fn peak(v: &[f64]) -> f64 {
+    v.iter().fold(0.0f64, |m, x| m.max(x.abs()))
+}
+
+/// Largest absolute difference of two columns.
+pub fn max_diff(a: &[f64], b: &[f64]) -> f64 {
+    assert_eq!(a.len(), b.len());
+    a.iter().zip(b).fold(0.0f64, |m, (x, y)| m.max((x - y).abs()))
+}
+
+/// Runs RK4 at `dt` to `t_end` and keeps every row.
+pub fn run(model: &Model, dt: f64, t_end: f64) -> Trace {
+    Trace::record(model, &mut Rk4::new(dt), t_end).expect("run succeeds")
+}
+
+/// The reference vehicle made smooth: linear dampers (the quadratic law is only C¹ at
+/// rest), no bump stops, and a 1 cm sine road that began long before t = 0, so no
+/// road kink lies in the run and the tire never leaves the road.
+pub fn smooth_spec() -> VehicleSpec {
+    let mut s = reference_case();
+    for c in [&mut s.front, &mut s.rear] {
+        c.damper = DamperSpec::Linear { c: 1500.0 };
+        c.bumper_jounce = None;
+        c.bumper_rebound = None;
+    }
+    s.road.left = ProfileSpec::Sine {
+        amplitude: 0.01,
+        frequency: Some(3.0),
+        wavelength: None,
+        start: -1000.0,
+    };
+    s
+}
+
+/// Builds a layout, panicking with the error message on failure.
+pub fn model(spec: &VehicleSpec, layout: Layout) -> Model {
+    build(spec, layout).unwrap_or_else(|e| panic!("{e}"))
+}
