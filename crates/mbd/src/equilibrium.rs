@@ -2,7 +2,9 @@
 //! rest, `q̈(q, q̇ = 0) = 0`, with a central-difference Jacobian and a small dense
 //! LU solve (nalgebra). Spring and tire preloads are what comes out; nothing is
 //! hand-set. Elements measured from static equilibrium (bump stops) are left
-//! out of the solve and then referenced to its result.
+//! out of the solve and then referenced to its result. The road is frozen at its
+//! t = 0 height: at rest, the road's own velocity at t = 0 (the sine starts
+//! with a slope) is not part of the static state.
 
 use nalgebra::{DMatrix, DVector};
 
@@ -20,8 +22,18 @@ const MAX_ITER: usize = 100;
 pub(crate) fn settle(model: &mut Model) -> Result<(), BuildError> {
     let n = model.ndof;
     let mut ws = model.workspace();
-    ws.skip_static = true;
+    ws.equilibrium = true;
     let mut x = vec![0.0; 2 * n];
+    // Initial guess: the free configuration lowered onto the lowest road point under
+    // any contact, so that no tire starts in the air (a wheel hanging above the road
+    // has no stiffness and would make the first Jacobian singular).
+    model.evaluate(&mut ws, 0.0, &x);
+    let lowest = ws.road.iter().map(|r| r.0).fold(f64::INFINITY, f64::min);
+    if lowest.is_finite() {
+        for b in &model.bodies {
+            x[b.offset] = lowest;
+        }
+    }
     let mut r = vec![0.0; n];
     let residual = |ws: &mut crate::Workspace, x: &[f64], r: &mut [f64]| {
         model.evaluate(ws, 0.0, x);
@@ -91,7 +103,9 @@ pub(crate) fn settle(model: &mut Model) -> Result<(), BuildError> {
             el.e_ref = *e;
         }
     }
-    ws.skip_static = false;
+    // The reported static values, still on the frozen road (the road velocity at
+    // t = 0 belongs to the first instant of the run, not to the static state);
+    // the static-origin elements now see zero extension and exert no force.
     model.evaluate(&mut ws, 0.0, &x);
     model.e_static = ws.ext.clone();
     model.f_static = ws.force.clone();

@@ -279,8 +279,9 @@ pub struct Workspace {
     pub(crate) qdd: Vec<f64>,
     /// Current solver interval, used to pick road pieces at breakpoints.
     pub(crate) segment: Option<(f64, f64)>,
-    /// Skip `Origin::Static` elements (during the equilibrium solve only).
-    pub(crate) skip_static: bool,
+    /// Equilibrium mode (the static solve only): `Origin::Static` elements are left
+    /// out and the road is frozen at its t = 0 height (no road velocity).
+    pub(crate) equilibrium: bool,
 }
 
 impl Model {
@@ -315,7 +316,7 @@ impl Model {
             gen_force: vec![0.0; self.ndof],
             qdd: vec![0.0; self.ndof],
             segment: None,
-            skip_static: false,
+            equilibrium: false,
         }
     }
 
@@ -405,7 +406,8 @@ impl Model {
             let x = c.x0 + self.speed * t;
             let xb = c.x0 + self.speed * t_branch;
             let (z, slope) = self.tracks[c.track].eval(x, xb);
-            *r = (z, slope * self.speed);
+            let rate = if ws.equilibrium { 0.0 } else { slope * self.speed };
+            *r = (z, rate);
         }
         ws.gen_force.iter_mut().for_each(|f| *f = 0.0);
         for (i, el) in self.elements.iter().enumerate() {
@@ -424,7 +426,7 @@ impl Model {
                 }
             }
             e -= el.e_ref;
-            let f = if ws.skip_static && el.options.origin == Origin::Static {
+            let f = if ws.equilibrium && el.options.origin == Origin::Static {
                 0.0
             } else {
                 el.law.eval(e, v).force

@@ -1,0 +1,98 @@
+//! The hot paths do not allocate: a counting global allocator watches `rhs`,
+//! `outputs`, one RK4 step and whole RK4 runs (whose allocations must not grow
+//! with the number of steps).
+
+mod common;
+
+use std::alloc::{GlobalAlloc, Layout as AllocLayout, System};
+use std::cell::Cell;
+
+use jounce::solvers::{ModelSystem, Rk4, Rk4Stepper, Solver};
+use jounce::vehicles::{reference_case, Axle, Layout};
+
+struct Counting;
+
+thread_local! {
+    // Per thread, so that other tests running in parallel do not count.
+    static ALLOCS: Cell<u64> = const { Cell::new(0) };
+}
+
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: AllocLayout) -> *mut u8 {
+        ALLOCS.with(|c| c.set(c.get() + 1));
+        unsafe { System.alloc(layout) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: AllocLayout) {
+        unsafe { System.dealloc(ptr, layout) }
+    }
+    unsafe fn realloc(&self, ptr: *mut u8, layout: AllocLayout, new_size: usize) -> *mut u8 {
+        ALLOCS.with(|c| c.set(c.get() + 1));
+        unsafe { System.realloc(ptr, layout, new_size) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+fn allocations<R>(f: impl FnOnce() -> R) -> (u64, R) {
+    let before = ALLOCS.with(|c| c.get());
+    let r = f();
+    (ALLOCS.with(|c| c.get()) - before, r)
+}
+
+const LAYOUTS: [Layout; 4] = [Layout::Quarter(Axle::Front), Layout::Quarter(Axle::Rear), Layout::Bicycle, Layout::Full];
+
+#[test]
+fn the_counter_counts() {
+    // Negative control: an allocation is seen.
+    let (n, v) = allocations(|| vec![1.0f64; 16]);
+    assert_eq!(n, 1);
+    assert_eq!(v.len(), 16);
+}
+
+#[test]
+fn rhs_and_outputs_do_not_allocate() {
+    for layout in LAYOUTS {
+        let model = common::model(&reference_case(), layout);
+        let mut ws = model.workspace();
+        let mut x = model.static_state();
+        x[model.ndof()] = 0.3; // moving, so every law runs off its rest branch
+        let mut dx = vec![0.0; x.len()];
+        let mut out = vec![0.0; model.channels().len()];
+        let (n, ()) = allocations(|| {
+            for i in 0..1000 {
+                let t = i as f64 * 1e-3;
+                model.set_segment(&mut ws, t, t + 1e-3);
+                model.rhs(&mut ws, t, &x, &mut dx);
+                model.outputs(&mut ws, t, &x, &mut out);
+            }
+        });
+        assert_eq!(n, 0, "{layout:?}");
+        assert!(dx.iter().all(|v| v.is_finite()));
+    }
+}
+
+#[test]
+fn an_rk4_step_does_not_allocate_and_a_run_allocates_only_at_start() {
+    for layout in LAYOUTS {
+        let model = common::model(&reference_case(), layout);
+        let mut sys = ModelSystem::new(&model);
+        let mut x = model.static_state();
+        let mut stepper = Rk4Stepper::new(x.len());
+        let (n, ()) = allocations(|| {
+            for i in 0..1000 {
+                stepper.step(&mut sys, i as f64 * 1e-3, 1e-3, &mut x);
+            }
+        });
+        assert_eq!(n, 0, "{layout:?}");
+        // A whole run: the same number of allocations for 100 and for 2000 steps
+        // (the buffers are made once), including the breakpoint at A/v.
+        let run = |t_end: f64| {
+            let mut x = model.static_state();
+            let mut sys = ModelSystem::new(&model);
+            let mut obs = |_t: f64, _x: &[f64]| -> Result<(), Box<dyn std::error::Error + Send + Sync>> { Ok(()) };
+            allocations(|| Rk4::new(1e-3).solve(&mut sys, 0.0, t_end, &mut x, &mut obs).unwrap()).0
+        };
+        assert_eq!(run(0.1), run(2.0), "{layout:?}");
+    }
+}
