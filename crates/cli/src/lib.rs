@@ -8,7 +8,7 @@ use std::path::{Path, PathBuf};
 use anyhow::{Context, Result};
 use clap::{Parser, Subcommand, ValueEnum};
 use jounce_mbd::Model;
-use jounce_solvers::{simulate, Rk4};
+use jounce_solvers::{simulate, Rk4, SolverError};
 use jounce_vehicles::{Axle, ConfigError, Layout, VehicleSpec};
 
 /// jounce — vehicle ride dynamics you can check.
@@ -121,8 +121,15 @@ where
     match execute(cli) {
         Ok(()) => 0,
         Err(e) => {
+            // A closed pipe (`jounce simulate | head`) is the reader's choice, not a failure.
+            if e.chain().any(|c| c.downcast_ref::<io::Error>().is_some_and(|io| io.kind() == io::ErrorKind::BrokenPipe)) {
+                return 0;
+            }
             eprintln!("error: {e:#}");
-            if e.chain().any(|c| c.downcast_ref::<ConfigError>().is_some()) {
+            let bad_input = e.chain().any(|c| {
+                c.downcast_ref::<ConfigError>().is_some() || matches!(c.downcast_ref::<SolverError>(), Some(SolverError::Settings { .. }))
+            });
+            if bad_input {
                 2
             } else {
                 1
@@ -159,8 +166,27 @@ fn execute(cli: Cli) -> Result<()> {
             every,
             output,
         } => {
-            let model = case.model()?;
             let SolverArg::Rk4 = solver;
+            // Settings are checked before any output file is created.
+            for (what, value, ok) in [("dt", dt, dt.is_finite() && dt > 0.0), ("t_end", t_end, t_end.is_finite() && t_end > 0.0)] {
+                if !ok {
+                    return Err(SolverError::Settings {
+                        what,
+                        value: value.to_string(),
+                        reason: "must be a positive, finite number of seconds".into(),
+                    }
+                    .into());
+                }
+            }
+            if every == 0 {
+                return Err(SolverError::Settings {
+                    what: "every",
+                    value: "0".into(),
+                    reason: "must be at least 1".into(),
+                }
+                .into());
+            }
+            let model = case.model()?;
             let mut rk4 = Rk4 {
                 dt,
                 every,

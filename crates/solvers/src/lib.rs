@@ -91,7 +91,7 @@ pub enum SolverError {
         state: Vec<f64>,
     },
     /// The observer (e.g. a file writer) failed.
-    #[error("output failed at t = {t} s: {source}")]
+    #[error("output failed at t = {t} s")]
     Observer {
         /// Time of the failed output [s].
         t: f64,

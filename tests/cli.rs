@@ -1,0 +1,161 @@
+//! The `jounce` binary: the reference case by default, atomic output, and a clear
+//! error with exit code 2 (and no output file) for every kind of bad config.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn jounce(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_jounce")).args(args).output().expect("the binary runs")
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+fn example_config() -> String {
+    let o = jounce(&["example-config"]);
+    assert!(o.status.success());
+    String::from_utf8(o.stdout).unwrap()
+}
+
+/// Writes `text` as a config in a fresh directory; returns (dir guard, config path, output path).
+fn config(text: &str) -> (tempfile::TempDir, PathBuf, PathBuf) {
+    let dir = tempfile::tempdir().unwrap();
+    let cfg = dir.path().join("car.toml");
+    std::fs::write(&cfg, text).unwrap();
+    let out = dir.path().join("out.csv");
+    (dir, cfg, out)
+}
+
+/// Replaces exactly one line that starts with `prefix`.
+fn edit(text: &str, prefix: &str, new_line: &str) -> String {
+    let mut hits = 0;
+    let lines: Vec<String> = text
+        .lines()
+        .map(|l| {
+            if l.starts_with(prefix) && hits == 0 {
+                hits += 1;
+                new_line.to_string()
+            } else {
+                l.to_string()
+            }
+        })
+        .collect();
+    assert_eq!(hits, 1, "no line starts with {prefix}");
+    lines.join("\n")
+}
+
+fn only_file_is(dir: &Path, name: &str) {
+    let names: Vec<String> = std::fs::read_dir(dir).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).collect();
+    assert_eq!(names, vec![name.to_string()], "no output and no temporary file may be left behind");
+}
+
+#[test]
+fn simulate_runs_the_reference_case_by_default() {
+    let o = jounce(&["simulate"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = String::from_utf8(o.stdout).unwrap();
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    assert_eq!(&header[..4], &["t", "body.z", "body.z_dot", "body.z_ddot"]);
+    for name in ["body.pitch", "wheel.front.z", "wheel.rear.z_ddot", "spring.front.deflection", "damper.rear.rate", "tire.front.force", "tire.front.load", "bumper_jounce.rear.force", "bumper_rebound.front.force"] {
+        assert!(header.contains(&name), "missing {name}");
+    }
+    let rows: Vec<Vec<f64>> = lines.map(|l| l.split(',').map(|v| v.parse().unwrap()).collect()).collect();
+    // 0..5 s at 1 ms: 5001 rows.
+    assert_eq!(rows.len(), 5001);
+    assert_eq!(rows[0][0], 0.0);
+    assert!((rows[5000][0] - 5.0).abs() < 1e-12);
+    // Same numbers as the library run (the CSV is a faithful, round-trip print).
+    let model = jounce::vehicles::build(&jounce::vehicles::reference_case(), jounce::vehicles::Layout::Bicycle).unwrap();
+    let tr = jounce::solvers::Trace::record(&model, &mut jounce::solvers::Rk4::new(1e-3), 5.0).unwrap();
+    assert_eq!(tr.rows, rows);
+}
+
+#[test]
+fn simulate_writes_files_and_honours_options() {
+    let (dir, cfg, out) = config(&example_config());
+    let o = jounce(&["simulate", "--model", "full", "--config", cfg.to_str().unwrap(), "--dt", "0.002", "--t-end", "1", "--every", "10", "-o", out.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = std::fs::read_to_string(&out).unwrap();
+    // 1 s at 2 ms = 500 steps, every 10th plus t = 0: 51 rows and a header.
+    assert_eq!(text.lines().count(), 52);
+    assert!(text.lines().next().unwrap().contains("body.roll"));
+    assert!(text.lines().next().unwrap().contains("wheel.rear_right.z"));
+    drop(dir);
+    let q = jounce(&["simulate", "--model", "quarter", "--corner", "rear", "--t-end", "0.1"]);
+    assert!(q.status.success());
+    assert!(String::from_utf8_lossy(&q.stdout).starts_with("t,body.z,body.z_dot,body.z_ddot,wheel.rear.z"));
+}
+
+#[test]
+fn the_example_config_is_the_reference_case() {
+    let (_dir, cfg, _) = config(&example_config());
+    let from_file = jounce(&["simulate", "--config", cfg.to_str().unwrap(), "--t-end", "0.5"]);
+    let preset = jounce(&["simulate", "--t-end", "0.5"]);
+    assert!(from_file.status.success());
+    assert_eq!(from_file.stdout, preset.stdout);
+}
+
+#[test]
+fn info_and_channels_describe_the_model() {
+    let o = jounce(&["info"]);
+    assert!(o.status.success());
+    let text = String::from_utf8(o.stdout).unwrap();
+    assert!(text.contains("degrees of freedom: 4"));
+    // Static wheel load of the lumped front axle: M·g·b/wheelbase + 2·m'·g = 8202.370 N.
+    assert!(text.contains("8202.370 N"), "{text}");
+    let o = jounce(&["channels", "--model", "full"]);
+    let text = String::from_utf8(o.stdout).unwrap();
+    assert!(text.contains("body.roll_ddot"));
+    assert!(text.contains("rad/s^2"));
+    assert!(text.contains("left side up positive"));
+}
+
+/// Each kind of bad config: exit code 2, a message naming key, value and reason, no file.
+#[test]
+fn bad_configs_are_refused_with_key_value_and_reason() {
+    let ok = example_config();
+    let cases: Vec<(&str, String, Vec<&str>)> = vec![
+        ("negative mass", edit(&ok, "mass = 1276.0", "mass = -5.0"), vec!["body.mass", "-5", "must be positive"]),
+        ("zero stiffness", edit(&ok, "spring = {", "spring = { type = \"linear\", stiffness = 0.0 }"), vec!["front.spring.stiffness", "0", "must be positive"]),
+        ("zero inertia", edit(&ok, "i_xx = 536.6", "i_xx = 0.0"), vec!["body.i_xx", "0", "must be positive"]),
+        ("NaN", edit(&ok, "mass = 1276.0", "mass = nan"), vec!["body.mass", "NaN", "finite"]),
+        ("infinity", edit(&ok, "i_yy = 1523.0", "i_yy = inf"), vec!["body.i_yy", "inf", "finite"]),
+        ("negative gap", edit(&ok, "bumper_jounce = {", "bumper_jounce = { gap = -0.01, stiffness = 300000.0 }"), vec!["front.bumper_jounce.gap", "-0.01", "must not be negative"]),
+        ("geometry", edit(&ok, "a = 1.016", "a = 1.016\nb = 1.6"), vec!["body.wheelbase", "2.578", "does not add up", "2.616"]),
+        ("unknown key", edit(&ok, "gravity = 9.81", "gravity = 9.81\ncolour = \"red\""), vec!["unknown field `colour`", "line 11", "red"]),
+        ("unknown law key", edit(&ok, "damper = {", "damper = { type = \"quadratic\", c = 3000.0, k = 1.0 }"), vec!["unknown field `k`", "expected `c`"]),
+        ("missing field", edit(&ok, "i_yy = 1523.0", ""), vec!["missing field `i_yy`", "[body]"]),
+        ("unknown law", edit(&ok, "damper = {", "damper = { type = \"magic\", c = 1.0 }"), vec!["magic", "unknown variant"]),
+        ("wrong type", edit(&ok, "mass = 1276.0", "mass = \"heavy\""), vec!["mass", "heavy", "invalid type"]),
+        ("different roads on the bicycle", format!("{ok}\nright = {{ type = \"flat\" }}\n"), vec!["road.right", "Flat", "use the full car"]),
+    ];
+    for (what, text, needles) in cases {
+        let (dir, cfg, out) = config(&text);
+        let o = jounce(&["simulate", "--config", cfg.to_str().unwrap(), "-o", out.to_str().unwrap()]);
+        let err = stderr(&o);
+        assert_eq!(o.status.code(), Some(2), "{what}: {err}");
+        for n in needles {
+            assert!(err.contains(n), "{what}: `{n}` not in: {err}");
+        }
+        assert!(!err.contains("panicked"), "{what}: {err}");
+        only_file_is(dir.path(), "car.toml");
+    }
+}
+
+#[test]
+fn a_run_that_fails_midway_leaves_no_file() {
+    // RK4 at 50 ms is unstable for the wheel hop (ω·dt ≈ 4.3 > 2.8): the state blows up.
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out.csv");
+    let o = jounce(&["simulate", "--dt", "0.05", "-o", out.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(stderr(&o).contains("non-finite"), "{}", stderr(&o));
+    assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 0);
+    // And a bad setting is refused before anything runs.
+    let o = jounce(&["simulate", "--dt=-0.001", "-o", out.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("dt = -0.001"));
+    assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 0);
+}
