@@ -29,24 +29,25 @@ impl Rk4Stepper {
     /// One step of size `h` from `(t, x)`, in place. Does not allocate.
     #[inline]
     pub fn step<S: OdeSystem>(&mut self, sys: &mut S, t: f64, h: f64, x: &mut [f64]) {
-        let n = x.len();
-        assert_eq!(n, self.k1.len(), "state length");
+        assert_eq!(x.len(), self.k1.len(), "state length");
         sys.rhs(t, x, &mut self.k1);
-        for i in 0..n {
-            self.tmp[i] = x[i] + 0.5 * h * self.k1[i];
-        }
+        stage(&mut self.tmp, x, 0.5 * h, &self.k1);
         sys.rhs(t + 0.5 * h, &self.tmp, &mut self.k2);
-        for i in 0..n {
-            self.tmp[i] = x[i] + 0.5 * h * self.k2[i];
-        }
+        stage(&mut self.tmp, x, 0.5 * h, &self.k2);
         sys.rhs(t + 0.5 * h, &self.tmp, &mut self.k3);
-        for i in 0..n {
-            self.tmp[i] = x[i] + h * self.k3[i];
-        }
+        stage(&mut self.tmp, x, h, &self.k3);
         sys.rhs(t + h, &self.tmp, &mut self.k4);
-        for i in 0..n {
-            x[i] += h / 6.0 * (self.k1[i] + 2.0 * (self.k2[i] + self.k3[i]) + self.k4[i]);
+        for (((xi, a), (b, c)), d) in x.iter_mut().zip(&self.k1).zip(self.k2.iter().zip(&self.k3)).zip(&self.k4) {
+            *xi += h / 6.0 * (a + 2.0 * (b + c) + d);
         }
+    }
+}
+
+/// `out = x + a·k`.
+#[inline]
+fn stage(out: &mut [f64], x: &[f64], a: f64, k: &[f64]) {
+    for ((o, xi), ki) in out.iter_mut().zip(x).zip(k) {
+        *o = xi + a * ki;
     }
 }
 
