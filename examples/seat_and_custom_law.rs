@@ -20,11 +20,7 @@ pub struct ProgressiveSpring {
 impl ForceLaw for ProgressiveSpring {
     fn eval(&self, e: f64, _v: f64) -> LawEval {
         let r = e / self.e0;
-        LawEval {
-            force: -self.k * e * (1.0 + r * r),
-            d_extension: -self.k * (1.0 + 3.0 * r * r),
-            d_rate: 0.0,
-        }
+        LawEval { force: -self.k * e * (1.0 + r * r), d_extension: -self.k * (1.0 + 3.0 * r * r), d_rate: 0.0 }
     }
     fn potential(&self, e: f64) -> f64 {
         // V = ∫ k·e·(1 + e²/e0²) de
@@ -48,10 +44,20 @@ pub fn seat_model() -> Model {
     let seat_point = b.center(seat).unwrap();
     let mount = b.point(asm.body, SEAT_X, 0.0).unwrap();
     let cushion = Measure::between(seat_point, mount);
-    b.element("cushion.seat", cushion.clone(), Box::new(ProgressiveSpring { k: 40_000.0, e0: 0.03 }), ElementOptions::default())
-        .unwrap();
-    b.element("damper.seat", cushion, Box::new(Damper::new(DamperShape::Linear, 600.0).unwrap()), ElementOptions::default())
-        .unwrap();
+    b.element(
+        "cushion.seat",
+        cushion.clone(),
+        Box::new(ProgressiveSpring { k: 40_000.0, e0: 0.03 }),
+        ElementOptions::default(),
+    )
+    .unwrap();
+    b.element(
+        "damper.seat",
+        cushion,
+        Box::new(Damper::new(DamperShape::Linear, 600.0).unwrap()),
+        ElementOptions::default(),
+    )
+    .unwrap();
     asm.build().expect("static equilibrium with the driver aboard")
 }
 
@@ -64,7 +70,11 @@ fn main() {
     let trace = Trace::record(&model, &mut Rk4::new(1e-3), 5.0).expect("run");
     let body = trace.column("body.z_ddot");
     let seat = trace.column("seat.z_ddot");
-    println!("{} DOF; cushion preload {:.1} N", model.ndof(), model.static_force(model.element_by_name("cushion.seat").unwrap()));
+    println!(
+        "{} DOF; cushion preload {:.1} N",
+        model.ndof(),
+        model.static_force(model.element_by_name("cushion.seat").unwrap())
+    );
     println!("RMS vertical acceleration: body CG {:.3} m/s², seat {:.3} m/s²", rms(&body), rms(&seat));
 }
 
@@ -90,7 +100,8 @@ mod tests {
     fn the_driver_weighs_on_the_tires() {
         // The static tire loads carry every mass: (M + 2·m' + 2·m'' + seat)·g.
         let m = seat_model();
-        let total: f64 = ["tire.front", "tire.rear"].iter().map(|n| m.static_force(m.element_by_name(n).unwrap())).sum();
+        let total: f64 =
+            ["tire.front", "tire.rear"].iter().map(|n| m.static_force(m.element_by_name(n).unwrap())).sum();
         let expected = (1276.0 + 63.0 + 60.0 + SEAT_MASS) * 9.81;
         assert!((total - expected).abs() < 1e-9 * expected, "{total} vs {expected}");
         // The cushion carries the seat: preload = m_seat·g.

@@ -46,7 +46,8 @@ fn edit(text: &str, prefix: &str, new_line: &str) -> String {
 }
 
 fn only_file_is(dir: &Path, name: &str) {
-    let names: Vec<String> = std::fs::read_dir(dir).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).collect();
+    let names: Vec<String> =
+        std::fs::read_dir(dir).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).collect();
     assert_eq!(names, vec![name.to_string()], "no output and no temporary file may be left behind");
 }
 
@@ -58,7 +59,17 @@ fn simulate_runs_the_reference_case_by_default() {
     let mut lines = text.lines();
     let header: Vec<&str> = lines.next().unwrap().split(',').collect();
     assert_eq!(&header[..4], &["t", "body.z", "body.z_dot", "body.z_ddot"]);
-    for name in ["body.pitch", "wheel.front.z", "wheel.rear.z_ddot", "spring.front.deflection", "damper.rear.rate", "tire.front.force", "tire.front.load", "bumper_jounce.rear.force", "bumper_rebound.front.force"] {
+    for name in [
+        "body.pitch",
+        "wheel.front.z",
+        "wheel.rear.z_ddot",
+        "spring.front.deflection",
+        "damper.rear.rate",
+        "tire.front.force",
+        "tire.front.load",
+        "bumper_jounce.rear.force",
+        "bumper_rebound.front.force",
+    ] {
         assert!(header.contains(&name), "missing {name}");
     }
     let rows: Vec<Vec<f64>> = lines.map(|l| l.split(',').map(|v| v.parse().unwrap()).collect()).collect();
@@ -67,7 +78,8 @@ fn simulate_runs_the_reference_case_by_default() {
     assert_eq!(rows[0][0], 0.0);
     assert!((rows[5000][0] - 5.0).abs() < 1e-12);
     // Same numbers as the library run (the CSV is a faithful, round-trip print).
-    let model = jounce::vehicles::build(&jounce::vehicles::reference_case(), jounce::vehicles::Layout::Bicycle).unwrap();
+    let model =
+        jounce::vehicles::build(&jounce::vehicles::reference_case(), jounce::vehicles::Layout::Bicycle).unwrap();
     let tr = jounce::solvers::Trace::record(&model, &mut jounce::solvers::Rk4::new(1e-3), 5.0).unwrap();
     assert_eq!(tr.rows, rows);
 }
@@ -75,7 +87,21 @@ fn simulate_runs_the_reference_case_by_default() {
 #[test]
 fn simulate_writes_files_and_honours_options() {
     let (dir, cfg, out) = config(&example_config());
-    let o = jounce(&["simulate", "--model", "full", "--config", cfg.to_str().unwrap(), "--dt", "0.002", "--t-end", "1", "--every", "10", "-o", out.to_str().unwrap()]);
+    let o = jounce(&[
+        "simulate",
+        "--model",
+        "full",
+        "--config",
+        cfg.to_str().unwrap(),
+        "--dt",
+        "0.002",
+        "--t-end",
+        "1",
+        "--every",
+        "10",
+        "-o",
+        out.to_str().unwrap(),
+    ]);
     assert!(o.status.success(), "{}", stderr(&o));
     let text = std::fs::read_to_string(&out).unwrap();
     // 1 s at 2 ms = 500 steps, every 10th plus t = 0: 51 rows and a header.
@@ -118,18 +144,46 @@ fn bad_configs_are_refused_with_key_value_and_reason() {
     let ok = example_config();
     let cases: Vec<(&str, String, Vec<&str>)> = vec![
         ("negative mass", edit(&ok, "mass = 1276.0", "mass = -5.0"), vec!["body.mass", "-5", "must be positive"]),
-        ("zero stiffness", edit(&ok, "spring = {", "spring = { type = \"linear\", stiffness = 0.0 }"), vec!["front.spring.stiffness", "0", "must be positive"]),
+        (
+            "zero stiffness",
+            edit(&ok, "spring = {", "spring = { type = \"linear\", stiffness = 0.0 }"),
+            vec!["front.spring.stiffness", "0", "must be positive"],
+        ),
         ("zero inertia", edit(&ok, "i_xx = 536.6", "i_xx = 0.0"), vec!["body.i_xx", "0", "must be positive"]),
         ("NaN", edit(&ok, "mass = 1276.0", "mass = nan"), vec!["body.mass", "NaN", "finite"]),
         ("infinity", edit(&ok, "i_yy = 1523.0", "i_yy = inf"), vec!["body.i_yy", "inf", "finite"]),
-        ("negative gap", edit(&ok, "bumper_jounce = {", "bumper_jounce = { gap = -0.01, stiffness = 300000.0 }"), vec!["front.bumper_jounce.gap", "-0.01", "must not be negative"]),
-        ("geometry", edit(&ok, "a = 1.016", "a = 1.016\nb = 1.6"), vec!["body.wheelbase", "2.578", "does not add up", "2.616"]),
-        ("unknown key", edit(&ok, "gravity = 9.81", "gravity = 9.81\ncolour = \"red\""), vec!["unknown field `colour`", "line 11", "red"]),
-        ("unknown law key", edit(&ok, "damper = {", "damper = { type = \"quadratic\", c = 3000.0, k = 1.0 }"), vec!["unknown field `k`", "expected `c`"]),
+        (
+            "negative gap",
+            edit(&ok, "bumper_jounce = {", "bumper_jounce = { gap = -0.01, stiffness = 300000.0 }"),
+            vec!["front.bumper_jounce.gap", "-0.01", "must not be negative"],
+        ),
+        (
+            "geometry",
+            edit(&ok, "a = 1.016", "a = 1.016\nb = 1.6"),
+            vec!["body.wheelbase", "2.578", "does not add up", "2.616"],
+        ),
+        (
+            "unknown key",
+            edit(&ok, "gravity = 9.81", "gravity = 9.81\ncolour = \"red\""),
+            vec!["unknown field `colour`", "line 11", "red"],
+        ),
+        (
+            "unknown law key",
+            edit(&ok, "damper = {", "damper = { type = \"quadratic\", c = 3000.0, k = 1.0 }"),
+            vec!["unknown field `k`", "expected `c`"],
+        ),
         ("missing field", edit(&ok, "i_yy = 1523.0", ""), vec!["missing field `i_yy`", "[body]"]),
-        ("unknown law", edit(&ok, "damper = {", "damper = { type = \"magic\", c = 1.0 }"), vec!["magic", "unknown variant"]),
+        (
+            "unknown law",
+            edit(&ok, "damper = {", "damper = { type = \"magic\", c = 1.0 }"),
+            vec!["magic", "unknown variant"],
+        ),
         ("wrong type", edit(&ok, "mass = 1276.0", "mass = \"heavy\""), vec!["mass", "heavy", "invalid type"]),
-        ("different roads on the bicycle", format!("{ok}\nright = {{ type = \"flat\" }}\n"), vec!["road.right", "Flat", "use the full car"]),
+        (
+            "different roads on the bicycle",
+            format!("{ok}\nright = {{ type = \"flat\" }}\n"),
+            vec!["road.right", "Flat", "use the full car"],
+        ),
     ];
     for (what, text, needles) in cases {
         let (dir, cfg, out) = config(&text);

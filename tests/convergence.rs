@@ -16,11 +16,7 @@ const GRID: f64 = 8e-3;
 fn positions(model: &Model, dt: f64, t_end: f64, breakpoints: bool) -> Vec<Vec<f64>> {
     let mut x = model.static_state();
     let mut sys = ModelSystem::new(model);
-    let mut solver = Rk4 {
-        dt,
-        every: (GRID / dt).round() as usize,
-        step_onto_breakpoints: breakpoints,
-    };
+    let mut solver = Rk4 { dt, every: (GRID / dt).round() as usize, step_onto_breakpoints: breakpoints };
     let mut rows = vec![];
     let n = model.ndof();
     let mut obs = |_t: f64, x: &[f64]| -> Result<(), Box<dyn std::error::Error + Send + Sync>> {
@@ -37,7 +33,13 @@ fn err(a: &[Vec<f64>], b: &[Vec<f64>]) -> f64 {
     a.iter().zip(b).flat_map(|(x, y)| x.iter().zip(y)).fold(0.0f64, |m, (x, y)| m.max((x - y).abs()))
 }
 
-fn observed_orders(model: &Model, dts: &[f64], t_end: f64, breakpoints: bool, reference_dt: f64) -> (Vec<f64>, Vec<f64>) {
+fn observed_orders(
+    model: &Model,
+    dts: &[f64],
+    t_end: f64,
+    breakpoints: bool,
+    reference_dt: f64,
+) -> (Vec<f64>, Vec<f64>) {
     let reference = positions(model, reference_dt, t_end, true);
     let errors: Vec<f64> = dts.iter().map(|&dt| err(&positions(model, dt, t_end, breakpoints), &reference)).collect();
     let orders = errors.windows(2).map(|w| (w[0] / w[1]).log2()).collect();
@@ -53,12 +55,8 @@ fn rk4_is_fourth_order_on_a_smooth_case() {
         let mut spec = smooth_spec();
         if layout == Layout::Full {
             // Different left and right roads make the full car roll (a stronger test).
-            spec.road.right = Some(ProfileSpec::Sine {
-                amplitude: 0.008,
-                frequency: Some(2.3),
-                wavelength: None,
-                start: -1000.0,
-            });
+            spec.road.right =
+                Some(ProfileSpec::Sine { amplitude: 0.008, frequency: Some(2.3), wavelength: None, start: -1000.0 });
         }
         let m = model(&spec, layout);
         let (errors, orders) = observed_orders(&m, &[2e-3, 1e-3, 5e-4], 1.0, true, 1e-3 / 32.0);

@@ -66,11 +66,7 @@ fn full_car_equals_bicycle_on_the_reference_case() {
 fn negative_control_an_asymmetric_road_breaks_the_equivalence() {
     // A 2 cm bump under the right wheels only: the full car rolls, the bicycle cannot.
     let mut spec = reference_case();
-    spec.road.right = Some(ProfileSpec::Bump {
-        height: 0.02,
-        length: 1.0,
-        start: 5.0,
-    });
+    spec.road.right = Some(ProfileSpec::Bump { height: 0.02, length: 1.0, start: 5.0 });
     spec.road.left = ProfileSpec::Flat;
     let full = run(&model(&spec, Layout::Full), 1e-3, 1.0);
     let mut sym = spec.clone();
@@ -121,14 +117,10 @@ fn random_spec() -> impl Strategy<Value = VehicleSpec> {
             s.front.tire.stiffness = ktf;
             s.rear.unsprung_mass = mr;
             s.rear.spring = jounce::vehicles::spec::SpringSpec::Linear { stiffness: kr };
-            s.rear.damper = jounce::vehicles::spec::DamperSpec::AsymmetricQuadratic { compression: 0.5 * cr, rebound: cr };
+            s.rear.damper =
+                jounce::vehicles::spec::DamperSpec::AsymmetricQuadratic { compression: 0.5 * cr, rebound: cr };
             s.speed_kmh = v;
-            s.road.left = ProfileSpec::Sine {
-                amplitude: amp,
-                frequency: Some(freq),
-                wavelength: None,
-                start: 0.0,
-            };
+            s.road.left = ProfileSpec::Sine { amplitude: amp, frequency: Some(freq), wavelength: None, start: 0.0 };
             s
         })
 }

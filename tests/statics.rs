@@ -45,7 +45,12 @@ fn static_deflections_are_load_over_stiffness() {
             let (_, load, mw) = sprung.iter().find(|(n, ..)| c.starts_with(n)).unwrap();
             let spring = el(&m, &format!("spring.{c}"));
             let tire = el(&m, &format!("tire.{c}"));
-            assert!(close(m.static_force(spring), scale * load), "{layout:?} {c}: {} vs {}", m.static_force(spring), scale * load);
+            assert!(
+                close(m.static_force(spring), scale * load),
+                "{layout:?} {c}: {} vs {}",
+                m.static_force(spring),
+                scale * load
+            );
             assert!(close(m.static_extension(spring), -load / K), "{layout:?} {c}");
             let wheel_load = load + mw * G;
             assert!(close(m.static_force(tire), scale * wheel_load), "{layout:?} {c}");
@@ -80,7 +85,9 @@ fn runs_start_at_rest_at_equilibrium() {
             if name == "t" || name.ends_with(".load") || name.starts_with("road.") {
                 continue;
             }
-            if (name.starts_with("tire.front") && (name.ends_with(".rate") || name.ends_with(".force"))) || (name.starts_with("wheel.front") && name.ends_with("z_ddot")) {
+            if (name.starts_with("tire.front") && (name.ends_with(".rate") || name.ends_with(".force")))
+                || (name.starts_with("wheel.front") && name.ends_with("z_ddot"))
+            {
                 // The road under a front wheel starts moving at t = 0 (the sine starts with
                 // its steepest slope): the tire's rate is the road's, and its damping part
                 // c0·|rate| is the only force change, which accelerates the front wheels

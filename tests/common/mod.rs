@@ -32,12 +32,7 @@ pub fn smooth_spec() -> VehicleSpec {
         c.bumper_jounce = None;
         c.bumper_rebound = None;
     }
-    s.road.left = ProfileSpec::Sine {
-        amplitude: 0.01,
-        frequency: Some(3.0),
-        wavelength: None,
-        start: -1000.0,
-    };
+    s.road.left = ProfileSpec::Sine { amplitude: 0.01, frequency: Some(3.0), wavelength: None, start: -1000.0 };
     s
 }
 

@@ -122,12 +122,14 @@ where
         Ok(()) => 0,
         Err(e) => {
             // A closed pipe (`jounce simulate | head`) is the reader's choice, not a failure.
-            if e.chain().any(|c| c.downcast_ref::<io::Error>().is_some_and(|io| io.kind() == io::ErrorKind::BrokenPipe)) {
+            if e.chain().any(|c| c.downcast_ref::<io::Error>().is_some_and(|io| io.kind() == io::ErrorKind::BrokenPipe))
+            {
                 return 0;
             }
             eprintln!("error: {e:#}");
             let bad_input = e.chain().any(|c| {
-                c.downcast_ref::<ConfigError>().is_some() || matches!(c.downcast_ref::<SolverError>(), Some(SolverError::Settings { .. }))
+                c.downcast_ref::<ConfigError>().is_some()
+                    || matches!(c.downcast_ref::<SolverError>(), Some(SolverError::Settings { .. }))
             });
             if bad_input {
                 2
@@ -158,17 +160,12 @@ fn execute(cli: Cli) -> Result<()> {
             }
             Ok(())
         }
-        Command::Simulate {
-            case,
-            solver,
-            dt,
-            t_end,
-            every,
-            output,
-        } => {
+        Command::Simulate { case, solver, dt, t_end, every, output } => {
             let SolverArg::Rk4 = solver;
             // Settings are checked before any output file is created.
-            for (what, value, ok) in [("dt", dt, dt.is_finite() && dt > 0.0), ("t_end", t_end, t_end.is_finite() && t_end > 0.0)] {
+            for (what, value, ok) in
+                [("dt", dt, dt.is_finite() && dt > 0.0), ("t_end", t_end, t_end.is_finite() && t_end > 0.0)]
+            {
                 if !ok {
                     return Err(SolverError::Settings {
                         what,
@@ -187,11 +184,7 @@ fn execute(cli: Cli) -> Result<()> {
                 .into());
             }
             let model = case.model()?;
-            let mut rk4 = Rk4 {
-                dt,
-                every,
-                step_onto_breakpoints: true,
-            };
+            let mut rk4 = Rk4 { dt, every, step_onto_breakpoints: true };
             match output {
                 None => {
                     let stdout = io::stdout();
@@ -225,7 +218,10 @@ fn write_csv<W: Write>(model: &Model, solver: &mut Rk4, t_end: f64, w: &mut W) -
 
 /// Writes through a temporary file in the target's directory and renames it
 /// into place only when `body` succeeded: a failed run leaves nothing behind.
-fn write_atomically(path: &Path, body: impl FnOnce(&mut BufWriter<&mut tempfile::NamedTempFile>) -> Result<()>) -> Result<()> {
+fn write_atomically(
+    path: &Path,
+    body: impl FnOnce(&mut BufWriter<&mut tempfile::NamedTempFile>) -> Result<()>,
+) -> Result<()> {
     let dir = match path.parent() {
         Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
         _ => PathBuf::from("."),

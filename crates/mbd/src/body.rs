@@ -85,13 +85,7 @@ impl Body {
                 positive("mass", mass, "kg")?;
                 positive("i_yy", i_yy, "kg·m²")?;
             }
-            Body::Rigid {
-                mass,
-                i_xx,
-                i_yy,
-                i_zz,
-                ..
-            } => {
+            Body::Rigid { mass, i_xx, i_yy, i_zz, .. } => {
                 positive("mass", mass, "kg")?;
                 positive("i_xx", i_xx, "kg·m²")?;
                 positive("i_yy", i_yy, "kg·m²")?;
@@ -131,9 +125,7 @@ impl Body {
     /// Mass [kg].
     pub fn mass(&self) -> f64 {
         match *self {
-            Body::PointMass { mass } | Body::Planar { mass, .. } | Body::Rigid { mass, .. } => {
-                mass
-            }
+            Body::PointMass { mass } | Body::Planar { mass, .. } | Body::Rigid { mass, .. } => mass,
         }
     }
 
@@ -143,12 +135,8 @@ impl Body {
             return Err("offsets must be finite".into());
         }
         match self {
-            Body::PointMass { .. } if x != 0.0 || y != 0.0 => {
-                Err("a point mass has one point, at [0, 0]".into())
-            }
-            Body::Planar { .. } if y != 0.0 => {
-                Err("a planar body does not roll: its points lie at y = 0".into())
-            }
+            Body::PointMass { .. } if x != 0.0 || y != 0.0 => Err("a point mass has one point, at [0, 0]".into()),
+            Body::Planar { .. } if y != 0.0 => Err("a planar body does not roll: its points lie at y = 0".into()),
             _ => Ok(()),
         }
     }
@@ -158,41 +146,25 @@ impl Body {
     #[inline]
     pub fn point(&self, x: f64, y: f64, q: &[f64], qd: &[f64]) -> PointState {
         match self {
-            Body::PointMass { .. } => PointState {
-                z: q[0],
-                z_dot: qd[0],
-                jac: [1.0, 0.0, 0.0],
-            },
+            Body::PointMass { .. } => PointState { z: q[0], z_dot: qd[0], jac: [1.0, 0.0, 0.0] },
             Body::Planar { kinematics, .. } => {
                 let (s, c) = match kinematics {
                     Kinematics::Exact => q[1].sin_cos(),
                     Kinematics::SmallAngle => (q[1], 1.0),
                 };
                 let j1 = x * c;
-                PointState {
-                    z: q[0] + x * s,
-                    z_dot: qd[0] + j1 * qd[1],
-                    jac: [1.0, j1, 0.0],
-                }
+                PointState { z: q[0] + x * s, z_dot: qd[0] + j1 * qd[1], jac: [1.0, j1, 0.0] }
             }
             Body::Rigid { kinematics, .. } => {
                 let (z, j1, j2) = match kinematics {
                     Kinematics::Exact => {
                         let (sa, ca) = q[1].sin_cos();
                         let (sp, cp) = q[2].sin_cos();
-                        (
-                            q[0] + x * sa + y * ca * sp,
-                            x * ca - y * sa * sp,
-                            y * ca * cp,
-                        )
+                        (q[0] + x * sa + y * ca * sp, x * ca - y * sa * sp, y * ca * cp)
                     }
                     Kinematics::SmallAngle => (q[0] + x * q[1] + y * q[2], x, y),
                 };
-                PointState {
-                    z,
-                    z_dot: qd[0] + j1 * qd[1] + j2 * qd[2],
-                    jac: [1.0, j1, j2],
-                }
+                PointState { z, z_dot: qd[0] + j1 * qd[1] + j2 * qd[2], jac: [1.0, j1, j2] }
             }
         }
     }
@@ -214,13 +186,7 @@ impl Body {
                 qdd[0] = f[0] / mass - gravity;
                 qdd[1] = f[1] / i_yy;
             }
-            Body::Rigid {
-                mass,
-                i_xx,
-                i_yy,
-                i_zz,
-                kinematics,
-            } => {
+            Body::Rigid { mass, i_xx, i_yy, i_zz, kinematics } => {
                 qdd[0] = f[0] / mass - gravity;
                 match kinematics {
                     Kinematics::Exact => {
@@ -244,13 +210,7 @@ impl Body {
         match *self {
             Body::PointMass { mass } => 0.5 * mass * qd[0] * qd[0],
             Body::Planar { mass, i_yy, .. } => 0.5 * (mass * qd[0] * qd[0] + i_yy * qd[1] * qd[1]),
-            Body::Rigid {
-                mass,
-                i_xx,
-                i_yy,
-                i_zz,
-                kinematics,
-            } => {
+            Body::Rigid { mass, i_xx, i_yy, i_zz, kinematics } => {
                 let m_pitch = match kinematics {
                     Kinematics::Exact => {
                         let (sp, cp) = q[2].sin_cos();

@@ -52,12 +52,7 @@ pub struct Channel {
 }
 
 pub(crate) fn channel_list(model: &Model) -> Vec<Channel> {
-    let mut ch = vec![Channel {
-        name: "t".into(),
-        unit: "s",
-        description: "time".into(),
-        quantity: Quantity::Time,
-    }];
+    let mut ch = vec![Channel { name: "t".into(), unit: "s", description: "time".into(), quantity: Quantity::Time }];
     for (id, name, body) in model.bodies() {
         let o = model.body_offset(id);
         for (k, dof) in body.dof_names().iter().enumerate() {
@@ -67,17 +62,15 @@ pub(crate) fn channel_list(model: &Model) -> Vec<Channel> {
                 "pitch" => "nose-up positive, from static",
                 _ => "left side up positive, from static",
             };
-            let units = [unit, if unit == "m" { "m/s" } else { "rad/s" }, if unit == "m" { "m/s^2" } else { "rad/s^2" }];
+            let units =
+                [unit, if unit == "m" { "m/s" } else { "rad/s" }, if unit == "m" { "m/s^2" } else { "rad/s^2" }];
             for (order, suffix) in ["", "_dot", "_ddot"].iter().enumerate() {
                 let what = ["", "rate of ", "acceleration of "][order];
                 ch.push(Channel {
                     name: format!("{name}.{dof}{suffix}"),
                     unit: units[order],
                     description: format!("{what}{name} {dof} ({sign})"),
-                    quantity: Quantity::Body {
-                        coord: o + k,
-                        order: order as u8,
-                    },
+                    quantity: Quantity::Body { coord: o + k, order: order as u8 },
                 });
             }
         }
@@ -87,11 +80,12 @@ pub(crate) fn channel_list(model: &Model) -> Vec<Channel> {
             ch.push(Channel {
                 name: format!("road.{}.{suffix}", c.name),
                 unit,
-                description: format!("road {} under contact {} (up positive)", ["height", "vertical velocity"][order], c.name),
-                quantity: Quantity::Road {
-                    contact: i,
-                    order: order as u8,
-                },
+                description: format!(
+                    "road {} under contact {} (up positive)",
+                    ["height", "vertical velocity"][order],
+                    c.name
+                ),
+                quantity: Quantity::Road { contact: i, order: order as u8 },
             });
         }
     }
@@ -119,7 +113,9 @@ pub(crate) fn channel_list(model: &Model) -> Vec<Channel> {
             ch.push(Channel {
                 name: format!("{n}.load"),
                 unit: "N",
-                description: format!("{n} total force (positive: pushes its anchors apart; a tire's normal load, >= 0)"),
+                description: format!(
+                    "{n} total force (positive: pushes its anchors apart; a tire's normal load, >= 0)"
+                ),
                 quantity: Quantity::Load(i),
             });
         }

@@ -41,9 +41,7 @@ pub struct Measure {
 impl Measure {
     /// `z(upper) − z(lower)`: extension of a strut, a tire or a seat cushion.
     pub fn between(upper: impl Into<Anchor>, lower: impl Into<Anchor>) -> Self {
-        Measure {
-            terms: vec![(upper.into(), 1.0), (lower.into(), -1.0)],
-        }
+        Measure { terms: vec![(upper.into(), 1.0), (lower.into(), -1.0)] }
     }
 
     /// `self − other`: e.g. left minus right suspension deflection (an anti-roll bar).

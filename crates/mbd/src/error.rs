@@ -18,11 +18,7 @@ pub struct ParamError {
 impl ParamError {
     /// Builds a parameter error.
     pub fn new(what: impl Into<String>, value: impl ToString, reason: impl Into<String>) -> Self {
-        ParamError {
-            what: what.into(),
-            value: value.to_string(),
-            reason: reason.into(),
-        }
+        ParamError { what: what.into(), value: value.to_string(), reason: reason.into() }
     }
 }
 

@@ -51,20 +51,14 @@ pub struct LinearSpring {
 impl LinearSpring {
     /// A linear spring of stiffness `k` [N/m] (`k ≥ 0`; zero is allowed, e.g. no anti-roll bar).
     pub fn new(k: f64) -> Result<Self, ParamError> {
-        Ok(LinearSpring {
-            stiffness: non_negative("stiffness", k, "N/m")?,
-        })
+        Ok(LinearSpring { stiffness: non_negative("stiffness", k, "N/m")? })
     }
 }
 
 impl ForceLaw for LinearSpring {
     #[inline]
     fn eval(&self, e: f64, _v: f64) -> LawEval {
-        LawEval {
-            force: -self.stiffness * e,
-            d_extension: -self.stiffness,
-            d_rate: 0.0,
-        }
+        LawEval { force: -self.stiffness * e, d_extension: -self.stiffness, d_rate: 0.0 }
     }
     fn potential(&self, e: f64) -> f64 {
         0.5 * self.stiffness * e * e
@@ -100,11 +94,7 @@ impl ForceLaw for TableSpring {
     #[inline]
     fn eval(&self, e: f64, _v: f64) -> LawEval {
         let (f, df) = self.table.eval(e);
-        LawEval {
-            force: f,
-            d_extension: df,
-            d_rate: 0.0,
-        }
+        LawEval { force: f, d_extension: df, d_rate: 0.0 }
     }
     fn potential(&self, e: f64) -> f64 {
         // V(e) = −∫₀ᵉ f de.
@@ -164,11 +154,7 @@ impl ForceLaw for Damper {
             DamperShape::Linear => (-c * v, -c),
             DamperShape::Quadratic => (-c * v * v.abs(), -2.0 * c * v.abs()),
         };
-        LawEval {
-            force,
-            d_extension: 0.0,
-            d_rate,
-        }
+        LawEval { force, d_extension: 0.0, d_rate }
     }
     fn potential(&self, _e: f64) -> f64 {
         0.0
@@ -214,11 +200,7 @@ impl ForceLaw for TableDamper {
     #[inline]
     fn eval(&self, _e: f64, v: f64) -> LawEval {
         let (f, df) = self.table.eval(v);
-        LawEval {
-            force: f,
-            d_extension: 0.0,
-            d_rate: df,
-        }
+        LawEval { force: f, d_extension: 0.0, d_rate: df }
     }
     fn potential(&self, _e: f64) -> f64 {
         0.0
@@ -252,11 +234,7 @@ pub struct Bumper {
 impl Bumper {
     /// A bump stop with `gap ≥ 0` [m] and `stiffness > 0` [N/m].
     pub fn new(side: BumperSide, gap: f64, stiffness: f64) -> Result<Self, ParamError> {
-        Ok(Bumper {
-            side,
-            gap: non_negative("gap", gap, "m")?,
-            stiffness: positive("stiffness", stiffness, "N/m")?,
-        })
+        Ok(Bumper { side, gap: non_negative("gap", gap, "m")?, stiffness: positive("stiffness", stiffness, "N/m")? })
     }
 
     /// Penetration past the gap (≥ 0) and the sign of the push.
@@ -317,11 +295,7 @@ impl ForceLaw for Tire {
     fn eval(&self, e: f64, v: f64) -> LawEval {
         let f = -self.stiffness * e - self.damping * v;
         if e < 0.0 && f > 0.0 {
-            LawEval {
-                force: f,
-                d_extension: -self.stiffness,
-                d_rate: -self.damping,
-            }
+            LawEval { force: f, d_extension: -self.stiffness, d_rate: -self.damping }
         } else {
             LawEval::default()
         }
@@ -354,10 +328,7 @@ pub struct Scaled<L: ?Sized> {
 impl Scaled<dyn ForceLaw> {
     /// `factor · inner`; `factor > 0`.
     pub fn new(factor: f64, inner: Box<dyn ForceLaw>) -> Result<Self, ParamError> {
-        Ok(Scaled {
-            factor: positive("factor", factor, "-")?,
-            inner,
-        })
+        Ok(Scaled { factor: positive("factor", factor, "-")?, inner })
     }
 }
 
@@ -401,7 +372,8 @@ mod tests {
 
     /// Points away from every kink of every law (kinks at e = 0, ±gap, knots; v = 0 and
     /// the tire's lift-off line), so central differences are valid.
-    const POINTS: [(f64, f64); 6] = [(-0.15, -0.7), (-0.033, 0.21), (0.013, -0.4), (0.123, 0.77), (-0.071, -0.03), (-0.009, 0.45)];
+    const POINTS: [(f64, f64); 6] =
+        [(-0.15, -0.7), (-0.033, 0.21), (0.013, -0.4), (0.123, 0.77), (-0.071, -0.03), (-0.009, 0.45)];
 
     #[test]
     fn derivatives_match_central_differences() {

@@ -27,6 +27,8 @@ pub use channels::{Channel, Quantity};
 pub use element::{Anchor, ElementOptions, Measure, Origin};
 pub use error::{BuildError, ParamError};
 pub use ids::{BodyId, ContactId, ElementId, PointId, TrackId};
-pub use law::{Bumper, BumperSide, Damper, DamperShape, ForceLaw, LawEval, LinearSpring, Scaled, TableDamper, TableSpring, Tire};
+pub use law::{
+    Bumper, BumperSide, Damper, DamperShape, ForceLaw, LawEval, LinearSpring, Scaled, TableDamper, TableSpring, Tire,
+};
 pub use model::{Energy, Model, ModelBuilder, Workspace};
 pub use road::Profile;

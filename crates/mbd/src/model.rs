@@ -61,10 +61,7 @@ impl ModelBuilder {
     /// A builder with gravity `g` [m/s²] and road speed `v` [m/s] (the speed at which
     /// every contact travels along its track).
     pub fn new(gravity: f64, speed: f64) -> Result<Self, BuildError> {
-        let param = |source| BuildError::Param {
-            owner: "model".into(),
-            source,
-        };
+        let param = |source| BuildError::Param { owner: "model".into(), source };
         crate::error::non_negative("gravity", gravity, "m/s²").map_err(param)?;
         check_speed(speed).map_err(param)?;
         Ok(ModelBuilder {
@@ -89,31 +86,19 @@ impl ModelBuilder {
 
     /// Adds a body named `name` (its coordinates become channels `<name>.<dof>`).
     pub fn body(&mut self, name: &str, body: Body) -> Result<BodyId, BuildError> {
-        body.validate().map_err(|source| BuildError::Param {
-            owner: name.into(),
-            source,
-        })?;
+        body.validate().map_err(|source| BuildError::Param { owner: name.into(), source })?;
         self.claim(name)?;
         let id = BodyId(self.bodies.len());
         let offset = self.ndof;
         self.ndof += body.ndof();
-        self.bodies.push(BodyDef {
-            name: name.into(),
-            body,
-            offset,
-        });
+        self.bodies.push(BodyDef { name: name.into(), body, offset });
         Ok(id)
     }
 
     /// Adds a body-fixed point at `(x, y)` [m] from the body's centre of mass.
     pub fn point(&mut self, body: BodyId, x: f64, y: f64) -> Result<PointId, BuildError> {
         let def = &self.bodies[body.0];
-        def.body.check_point(x, y).map_err(|reason| BuildError::BadPoint {
-            body: def.name.clone(),
-            x,
-            y,
-            reason,
-        })?;
+        def.body.check_point(x, y).map_err(|reason| BuildError::BadPoint { body: def.name.clone(), x, y, reason })?;
         self.points.push(PointDef { body, x, y });
         Ok(PointId(self.points.len() - 1))
     }
@@ -125,10 +110,9 @@ impl ModelBuilder {
 
     /// Adds a road track.
     pub fn track(&mut self, profile: Profile) -> Result<TrackId, BuildError> {
-        profile.validate().map_err(|source| BuildError::Param {
-            owner: format!("track {}", self.tracks.len()),
-            source,
-        })?;
+        profile
+            .validate()
+            .map_err(|source| BuildError::Param { owner: format!("track {}", self.tracks.len()), source })?;
         self.tracks.push(profile);
         Ok(TrackId(self.tracks.len() - 1))
     }
@@ -136,16 +120,9 @@ impl ModelBuilder {
     /// Adds a road contact named `name` on `track`, at station `x0` [m] at t = 0
     /// (channels `road.<name>.z`, `road.<name>.z_dot`).
     pub fn contact(&mut self, name: &str, track: TrackId, x0: f64) -> Result<ContactId, BuildError> {
-        finite("x0", x0).map_err(|source| BuildError::Param {
-            owner: format!("contact {name}"),
-            source,
-        })?;
+        finite("x0", x0).map_err(|source| BuildError::Param { owner: format!("contact {name}"), source })?;
         self.claim(&format!("road.{name}"))?;
-        self.contacts.push(ContactDef {
-            name: name.into(),
-            track: track.0,
-            x0,
-        });
+        self.contacts.push(ContactDef { name: name.into(), track: track.0, x0 });
         Ok(ContactId(self.contacts.len() - 1))
     }
 
@@ -161,20 +138,14 @@ impl ModelBuilder {
             return Err(BuildError::ElementActsOnNoBody { element: name.into() });
         }
         for (_, c) in &measure.terms {
-            finite("coefficient", *c).map_err(|source| BuildError::Param {
-                owner: name.into(),
-                source,
-            })?;
+            finite("coefficient", *c).map_err(|source| BuildError::Param { owner: name.into(), source })?;
         }
         let l = law.eval(0.0, 0.0);
         if !(l.force.is_finite() && l.d_extension.is_finite() && l.d_rate.is_finite()) {
             return Err(BuildError::NonFiniteLaw { element: name.into() });
         }
         if options.origin == Origin::Static && l.force != 0.0 {
-            return Err(BuildError::StaticOriginPreload {
-                element: name.into(),
-                force: l.force,
-            });
+            return Err(BuildError::StaticOriginPreload { element: name.into(), force: l.force });
         }
         self.claim(name)?;
         self.elements.push((name.into(), measure, law, options));
@@ -202,13 +173,7 @@ impl ModelBuilder {
                     Anchor::Ground => {}
                 }
             }
-            elements.push(ElementDef {
-                name,
-                law,
-                options,
-                terms: (start, terms.len()),
-                e_ref: 0.0,
-            });
+            elements.push(ElementDef { name, law, options, terms: (start, terms.len()), e_ref: 0.0 });
         }
         let breakpoint_times = breakpoint_times(&self.tracks, &self.contacts, self.speed);
         let mut model = Model {
@@ -426,11 +391,7 @@ impl Model {
                 }
             }
             e -= el.e_ref;
-            let f = if ws.equilibrium && el.options.origin == Origin::Static {
-                0.0
-            } else {
-                el.law.eval(e, v).force
-            };
+            let f = if ws.equilibrium && el.options.origin == Origin::Static { 0.0 } else { el.law.eval(e, v).force };
             ws.ext[i] = e;
             ws.rate[i] = v;
             ws.force[i] = f;
@@ -447,8 +408,7 @@ impl Model {
         }
         for b in &self.bodies {
             let r = b.offset..b.offset + b.body.ndof();
-            b.body
-                .accelerations(self.gravity, &q[r.clone()], &qd[r.clone()], &ws.gen_force[r.clone()], &mut ws.qdd[r]);
+            b.body.accelerations(self.gravity, &q[r.clone()], &qd[r.clone()], &ws.gen_force[r.clone()], &mut ws.qdd[r]);
         }
     }
 

@@ -53,11 +53,7 @@ impl Profile {
     pub fn sine_at_speed(amplitude: f64, frequency: f64, speed: f64, start: f64) -> Result<Self, ParamError> {
         positive("frequency", frequency, "Hz")?;
         positive("speed", speed, "m/s")?;
-        let p = Profile::Sine {
-            amplitude,
-            wavelength: speed / frequency,
-            start,
-        };
+        let p = Profile::Sine { amplitude, wavelength: speed / frequency, start };
         p.validate()?;
         Ok(p)
     }
@@ -66,11 +62,7 @@ impl Profile {
     pub fn validate(&self) -> Result<(), ParamError> {
         match *self {
             Profile::Flat => Ok(()),
-            Profile::Sine {
-                amplitude,
-                wavelength,
-                start,
-            } => {
+            Profile::Sine { amplitude, wavelength, start } => {
                 finite("amplitude", amplitude)?;
                 positive("wavelength", wavelength, "m")?;
                 finite("start", start)?;
@@ -103,11 +95,7 @@ impl Profile {
     pub fn eval(&self, x: f64, branch: f64) -> (f64, f64) {
         match *self {
             Profile::Flat => (0.0, 0.0),
-            Profile::Sine {
-                amplitude,
-                wavelength,
-                start,
-            } => {
+            Profile::Sine { amplitude, wavelength, start } => {
                 if branch < start {
                     (0.0, 0.0)
                 } else {

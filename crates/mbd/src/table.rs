@@ -136,8 +136,7 @@ impl MonotoneTable {
         let a10 = 0.25 * t4 - 2.0 * t3 / 3.0 + 0.5 * t2;
         let a01 = -0.5 * t4 + t3;
         let a11 = 0.25 * t4 - t3 / 3.0;
-        self.cum[i]
-            + h * (a00 * self.y[i] + a10 * h * self.m[i] + a01 * self.y[i + 1] + a11 * h * self.m[i + 1])
+        self.cum[i] + h * (a00 * self.y[i] + a10 * h * self.m[i] + a01 * self.y[i + 1] + a11 * h * self.m[i + 1])
     }
 }
 
@@ -172,7 +171,9 @@ mod tests {
 
     #[test]
     fn stays_monotone_and_integral_matches_quadrature() {
-        let t = MonotoneTable::new(vec![-1.0, -0.1, 0.0, 0.1, 1.0], vec![4000.0, 900.0, 0.0, -500.0, -1500.0], ("v", "f")).unwrap();
+        let t =
+            MonotoneTable::new(vec![-1.0, -0.1, 0.0, 0.1, 1.0], vec![4000.0, 900.0, 0.0, -500.0, -1500.0], ("v", "f"))
+                .unwrap();
         let mut prev = f64::INFINITY;
         let mut quad = 0.0;
         let n = 20000;

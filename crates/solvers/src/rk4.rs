@@ -70,11 +70,7 @@ pub struct Rk4 {
 impl Rk4 {
     /// RK4 with step `dt` [s], output every step, breakpoint stepping on.
     pub fn new(dt: f64) -> Self {
-        Rk4 {
-            dt,
-            every: 1,
-            step_onto_breakpoints: true,
-        }
+        Rk4 { dt, every: 1, step_onto_breakpoints: true }
     }
 }
 
@@ -121,7 +117,8 @@ impl Solver for Rk4 {
         let bps = sys.breakpoints().to_vec();
         let mut bp = bps.partition_point(|&b| b <= t0);
         let mut stats = SolverStats::default();
-        let emit = |obs: &mut O, t: f64, x: &[f64]| obs.observe(t, x).map_err(|source| SolverError::Observer { t, source });
+        let emit =
+            |obs: &mut O, t: f64, x: &[f64]| obs.observe(t, x).map_err(|source| SolverError::Observer { t, source });
         emit(observer, t0, x)?;
         // Breakpoints closer than this to a grid point coincide with it.
         let tol = 1e-9 * self.dt;
@@ -149,11 +146,7 @@ impl Solver for Rk4 {
             stats.steps += 1;
             if x.iter().any(|v| !v.is_finite()) {
                 x.copy_from_slice(&last_good);
-                return Err(SolverError::NonFinite {
-                    t_last_good: a,
-                    t_failed: b,
-                    state: last_good,
-                });
+                return Err(SolverError::NonFinite { t_last_good: a, t_failed: b, state: last_good });
             }
             last_good.copy_from_slice(x);
             if (k + 1) % self.every as u64 == 0 || k + 1 == n_steps {

@@ -18,10 +18,7 @@ pub struct ModelSystem<'m> {
 impl<'m> ModelSystem<'m> {
     /// A system with a fresh workspace.
     pub fn new(model: &'m Model) -> Self {
-        ModelSystem {
-            model,
-            ws: model.workspace(),
-        }
+        ModelSystem { model, ws: model.workspace() }
     }
 }
 
@@ -83,20 +80,12 @@ impl Trace {
             rows.push(r.to_vec());
             Ok(())
         })?;
-        Ok(Trace {
-            names: model.channels().iter().map(|c| c.name.clone()).collect(),
-            rows,
-            stats,
-        })
+        Ok(Trace { names: model.channels().iter().map(|c| c.name.clone()).collect(), rows, stats })
     }
 
     /// A channel's values over time; panics on an unknown name (a test helper).
     pub fn column(&self, name: &str) -> Vec<f64> {
-        let i = self
-            .names
-            .iter()
-            .position(|n| n == name)
-            .unwrap_or_else(|| panic!("no channel `{name}`"));
+        let i = self.names.iter().position(|n| n == name).unwrap_or_else(|| panic!("no channel `{name}`"));
         self.rows.iter().map(|r| r[i]).collect()
     }
 }

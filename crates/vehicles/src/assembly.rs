@@ -6,7 +6,10 @@
 //! its two corners (2·m', and every law scaled by 2), with the whole body's M
 //! and I_yy (fact 1 of `reference-case.md`).
 
-use jounce_mbd::{Body, BodyId, BumperSide, ContactId, ElementId, ElementOptions, Measure, Model, ModelBuilder, Origin, PointId, Scaled, TrackId};
+use jounce_mbd::{
+    Body, BodyId, BumperSide, ContactId, ElementId, ElementOptions, Measure, Model, ModelBuilder, Origin, PointId,
+    Scaled, TrackId,
+};
 
 use crate::spec::{ConfigError, CornerSpec, VehicleSpec};
 
@@ -101,7 +104,8 @@ pub fn assemble(spec: &VehicleSpec, layout: Layout) -> Result<Assembly, ConfigEr
                 return Err(ConfigError::Invalid {
                     key: "road.right".into(),
                     value: format!("{r:?}"),
-                    reason: "differs from road.left, but the bicycle and quarter car see one track; use the full car".into(),
+                    reason: "differs from road.left, but the bicycle and quarter car see one track; use the full car"
+                        .into(),
                 });
             }
             mb.track(r.to_profile(speed, "road.right")?)?
@@ -126,14 +130,7 @@ pub fn assemble(spec: &VehicleSpec, layout: Layout) -> Result<Assembly, ConfigEr
             corners.push(add_corner(&mut mb, axle.name(), corner, axle.name(), p, left, x0, 1.0)?);
         }
         Layout::Bicycle => {
-            body = mb.body(
-                "body",
-                Body::Planar {
-                    mass: m,
-                    i_yy: spec.body.i_yy,
-                    kinematics: kin,
-                },
-            )?;
+            body = mb.body("body", Body::Planar { mass: m, i_yy: spec.body.i_yy, kinematics: kin })?;
             for (axle, x) in [(Axle::Front, a), (Axle::Rear, -b)] {
                 let p = mb.point(body, x, 0.0)?;
                 let (corner, x0) = axle_data(spec, axle, wheelbase);
@@ -162,20 +159,21 @@ pub fn assemble(spec: &VehicleSpec, layout: Layout) -> Result<Assembly, ConfigEr
                 if let Some(k) = corner.antiroll {
                     // The bar twists with the difference of the two suspension deflections.
                     let (l, r) = (&pair[0], &pair[1]);
-                    let measure = Measure::between(l.body_point, l.wheel_point).minus(&Measure::between(r.body_point, r.wheel_point));
+                    let measure = Measure::between(l.body_point, l.wheel_point)
+                        .minus(&Measure::between(r.body_point, r.wheel_point));
                     let law = jounce_mbd::LinearSpring::new(k).map_err(|e| ConfigError::at(axle.name(), e))?;
-                    mb.element(&format!("antiroll.{}", axle.name()), measure, Box::new(law), ElementOptions::default())?;
+                    mb.element(
+                        &format!("antiroll.{}", axle.name()),
+                        measure,
+                        Box::new(law),
+                        ElementOptions::default(),
+                    )?;
                 }
                 corners.extend(pair);
             }
         }
     }
-    Ok(Assembly {
-        builder: mb,
-        body,
-        corners,
-        layout,
-    })
+    Ok(Assembly { builder: mb, body, corners, layout })
 }
 
 fn axle_data(spec: &VehicleSpec, axle: Axle, wheelbase: f64) -> (&CornerSpec, f64) {
@@ -207,21 +205,23 @@ fn add_corner(
             Ok(Box::new(Scaled::new(scale, law).map_err(|e| ConfigError::at(key, e))?))
         }
     };
-    let wheel = mb.body(
-        &format!("wheel.{name}"),
-        Body::PointMass {
-            mass: scale * spec.unsprung_mass,
-        },
-    )?;
+    let wheel = mb.body(&format!("wheel.{name}"), Body::PointMass { mass: scale * spec.unsprung_mass })?;
     let wheel_point = mb.center(wheel)?;
     let contact = mb.contact(name, track, x0)?;
     let strut = Measure::between(body_point, wheel_point);
-    let spring = mb.element(&format!("spring.{name}"), strut.clone(), scaled(spec.spring.to_law(&format!("{key}.spring"))?)?, ElementOptions::default())?;
-    let damper = mb.element(&format!("damper.{name}"), strut.clone(), scaled(spec.damper.to_law(&format!("{key}.damper"))?)?, ElementOptions::default())?;
-    let stop = ElementOptions {
-        origin: Origin::Static,
-        load_channel: false,
-    };
+    let spring = mb.element(
+        &format!("spring.{name}"),
+        strut.clone(),
+        scaled(spec.spring.to_law(&format!("{key}.spring"))?)?,
+        ElementOptions::default(),
+    )?;
+    let damper = mb.element(
+        &format!("damper.{name}"),
+        strut.clone(),
+        scaled(spec.damper.to_law(&format!("{key}.damper"))?)?,
+        ElementOptions::default(),
+    )?;
+    let stop = ElementOptions { origin: Origin::Static, load_channel: false };
     for (side, b, kind) in [
         (BumperSide::Jounce, &spec.bumper_jounce, "bumper_jounce"),
         (BumperSide::Rebound, &spec.bumper_rebound, "bumper_rebound"),
@@ -235,19 +235,7 @@ fn add_corner(
         &format!("tire.{name}"),
         Measure::between(wheel_point, contact),
         scaled(spec.tire.to_law(&format!("{key}.tire"))?)?,
-        ElementOptions {
-            origin: Origin::Free,
-            load_channel: true,
-        },
+        ElementOptions { origin: Origin::Free, load_channel: true },
     )?;
-    Ok(CornerHandles {
-        name: name.into(),
-        wheel,
-        wheel_point,
-        body_point,
-        contact,
-        spring,
-        damper,
-        tire,
-    })
+    Ok(CornerHandles { name: name.into(), wheel, wheel_point, body_point, contact, spring, damper, tire })
 }

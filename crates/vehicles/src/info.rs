@@ -22,7 +22,10 @@ pub fn info(model: &Model) -> String {
             .collect();
         let _ = writeln!(s, "  {name:<22} mass {:>9.3} kg  {}", body.mass(), coords.join(", "));
     }
-    let _ = writeln!(s, "\nelements at static equilibrium (extension as the law sees it; preload = force, + pushes apart):");
+    let _ = writeln!(
+        s,
+        "\nelements at static equilibrium (extension as the law sees it; preload = force, + pushes apart):"
+    );
     for (id, name) in model.element_names() {
         let _ = writeln!(
             s,

@@ -4,7 +4,10 @@
 //! value and the reason.
 
 use jounce_mbd::error::{non_negative, positive};
-use jounce_mbd::{Bumper, BumperSide, Damper, DamperShape, ForceLaw, Kinematics, LinearSpring, ParamError, Profile, TableDamper, TableSpring, Tire};
+use jounce_mbd::{
+    Bumper, BumperSide, Damper, DamperShape, ForceLaw, Kinematics, LinearSpring, ParamError, Profile, TableDamper,
+    TableSpring, Tire,
+};
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
@@ -251,11 +254,7 @@ pub enum ConfigError {
 
 impl ConfigError {
     pub(crate) fn at(prefix: &str, e: ParamError) -> Self {
-        ConfigError::Invalid {
-            key: format!("{prefix}.{}", e.what),
-            value: e.value,
-            reason: e.reason,
-        }
+        ConfigError::Invalid { key: format!("{prefix}.{}", e.what), value: e.value, reason: e.reason }
     }
 }
 
@@ -266,20 +265,16 @@ fn chk(prefix: &str, r: Result<f64, ParamError>) -> Result<f64, ConfigError> {
 impl VehicleSpec {
     /// Parses a TOML document; `origin` names it in errors.
     pub fn from_toml(text: &str, origin: &str) -> Result<Self, ConfigError> {
-        let spec: VehicleSpec = toml::from_str(text).map_err(|e| ConfigError::Parse {
-            origin: origin.into(),
-            message: e.to_string().trim_end().to_string(),
-        })?;
+        let spec: VehicleSpec = toml::from_str(text)
+            .map_err(|e| ConfigError::Parse { origin: origin.into(), message: e.to_string().trim_end().to_string() })?;
         spec.validate()?;
         Ok(spec)
     }
 
     /// Reads and validates a TOML file.
     pub fn from_file(path: &std::path::Path) -> Result<Self, ConfigError> {
-        let text = std::fs::read_to_string(path).map_err(|source| ConfigError::Io {
-            path: path.display().to_string(),
-            source,
-        })?;
+        let text = std::fs::read_to_string(path)
+            .map_err(|source| ConfigError::Io { path: path.display().to_string(), source })?;
         Self::from_toml(&text, &path.display().to_string())
     }
 
@@ -314,11 +309,9 @@ impl VehicleSpec {
 
 fn strip_root(e: ConfigError) -> ConfigError {
     match e {
-        ConfigError::Invalid { key, value, reason } => ConfigError::Invalid {
-            key: key.trim_start_matches('.').to_string(),
-            value,
-            reason,
-        },
+        ConfigError::Invalid { key, value, reason } => {
+            ConfigError::Invalid { key: key.trim_start_matches('.').to_string(), value, reason }
+        }
         other => other,
     }
 }
@@ -448,12 +441,7 @@ impl ProfileSpec {
         let at = |e| ConfigError::at(key, e);
         let p = match *self {
             ProfileSpec::Flat => Profile::Flat,
-            ProfileSpec::Sine {
-                amplitude,
-                frequency,
-                wavelength,
-                start,
-            } => match (frequency, wavelength) {
+            ProfileSpec::Sine { amplitude, frequency, wavelength, start } => match (frequency, wavelength) {
                 (Some(f), None) => {
                     chk(key, positive("frequency", f, "Hz"))?;
                     if speed <= 0.0 {
@@ -465,11 +453,7 @@ impl ProfileSpec {
                     }
                     Profile::sine_at_speed(amplitude, f, speed, start).map_err(at)?
                 }
-                (None, Some(w)) => Profile::Sine {
-                    amplitude,
-                    wavelength: w,
-                    start,
-                },
+                (None, Some(w)) => Profile::Sine { amplitude, wavelength: w, start },
                 _ => {
                     return Err(ConfigError::Invalid {
                         key: format!("{key}.frequency"),

@@ -1,0 +1,76 @@
+//! Cost of the generic core on the reference case: one right-hand side, one RK4
+//! step, and a whole 5 s run at 1 ms, for the quarter car, the bicycle and the full
+//! car. Setup stays outside the timed region; inputs pass through `black_box`.
+//! (The solver comparison and the hand-written baseline belong to the benchmark
+//! issue; this is the foundation's own measurement.)
+
+use std::hint::black_box;
+
+use criterion::{criterion_group, criterion_main, Criterion};
+use jounce::solvers::{ModelSystem, Rk4, Rk4Stepper, Solver};
+use jounce::vehicles::{build, reference_case, Axle, Layout};
+
+fn layouts() -> [(&'static str, Layout); 3] {
+    [("quarter", Layout::Quarter(Axle::Front)), ("bicycle", Layout::Bicycle), ("full", Layout::Full)]
+}
+
+fn rhs(c: &mut Criterion) {
+    let mut g = c.benchmark_group("rhs");
+    for (name, layout) in layouts() {
+        let model = build(&reference_case(), layout).unwrap();
+        let mut ws = model.workspace();
+        let mut x = model.static_state();
+        x[model.ndof()] = 0.1;
+        let mut dx = vec![0.0; x.len()];
+        g.bench_function(name, |b| {
+            b.iter(|| {
+                model.rhs(&mut ws, black_box(0.3), black_box(&x), &mut dx);
+                black_box(&dx);
+            })
+        });
+    }
+    g.finish();
+}
+
+fn rk4_step(c: &mut Criterion) {
+    let mut g = c.benchmark_group("rk4_step");
+    for (name, layout) in layouts() {
+        let model = build(&reference_case(), layout).unwrap();
+        let mut sys = ModelSystem::new(&model);
+        let mut stepper = Rk4Stepper::new(model.nstates());
+        let x0 = model.static_state();
+        let mut x = x0.clone();
+        g.bench_function(name, |b| {
+            b.iter(|| {
+                x.copy_from_slice(&x0);
+                stepper.step(&mut sys, black_box(0.3), black_box(1e-3), &mut x);
+                black_box(&x);
+            })
+        });
+    }
+    g.finish();
+}
+
+fn whole_run(c: &mut Criterion) {
+    let mut g = c.benchmark_group("run_5s_rk4_1ms");
+    g.sample_size(20);
+    for (name, layout) in layouts() {
+        let model = build(&reference_case(), layout).unwrap();
+        g.bench_function(name, |b| {
+            b.iter(|| {
+                let mut x = model.static_state();
+                let mut sys = ModelSystem::new(&model);
+                let mut obs = |_t: f64, x: &[f64]| -> Result<(), Box<dyn std::error::Error + Send + Sync>> {
+                    black_box(x);
+                    Ok(())
+                };
+                Rk4::new(black_box(1e-3)).solve(&mut sys, 0.0, 5.0, &mut x, &mut obs).unwrap();
+                x
+            })
+        });
+    }
+    g.finish();
+}
+
+criterion_group!(benches, rhs, rk4_step, whole_run);
+criterion_main!(benches);
