@@ -20,3 +20,8 @@
 pub use jounce_mbd as mbd;
 pub use jounce_solvers as solvers;
 pub use jounce_vehicles as vehicles;
+
+/// The README's Rust example is compiled and run as a doctest.
+#[cfg(doctest)]
+#[doc = include_str!("../README.md")]
+mod readme {}

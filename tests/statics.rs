@@ -131,3 +131,45 @@ fn the_rear_wheel_meets_the_road_a_wheelbase_later() {
     // The front starts at once.
     assert!(peak(&tr.column("road.front.z")[..10]) > 0.0);
 }
+
+/// Force balance from recorded channels only (the paper's Figs. 7–8): each wheel's
+/// m·z̈ equals tire force minus strut forces, and the body's M·z̈ and I_yy·α̈ equal
+/// the strut forces and their moments. Forces are changes from static, so gravity
+/// and the preloads cancel exactly (Σ f_static·x = 0 at equilibrium).
+#[test]
+fn force_balance_holds_on_recorded_channels() {
+    let spec = reference_case();
+    let m = model(&spec, Layout::Bicycle);
+    let tr = run(&m, 1e-3, 5.0);
+    let col = |n: &str| tr.column(n);
+    let strut = |c: &str| -> Vec<f64> {
+        let parts: Vec<Vec<f64>> = ["spring", "damper", "bumper_jounce", "bumper_rebound"].iter().map(|k| col(&format!("{k}.{c}.force"))).collect();
+        (0..tr.rows.len()).map(|i| parts.iter().map(|p| p[i]).sum()).collect()
+    };
+    let (sf, sr) = (strut("front"), strut("rear"));
+    let pitch: Vec<f64> = col("body.pitch").iter().map(|p| p + m.q_static()[1]).collect();
+    let mut worst = 0.0f64;
+    let mut scale = 0.0f64;
+    for (name, mass, c, s) in [("front", 2.0 * MF, "front", &sf), ("rear", 2.0 * MR, "rear", &sr)] {
+        let acc = col(&format!("wheel.{name}.z_ddot"));
+        let tire = col(&format!("tire.{c}.force"));
+        for i in 0..acc.len() {
+            worst = worst.max((mass * acc[i] - (tire[i] - s[i])).abs());
+            scale = scale.max(tire[i].abs());
+        }
+    }
+    let (zdd, add) = (col("body.z_ddot"), col("body.pitch_ddot"));
+    for i in 0..zdd.len() {
+        worst = worst.max((M * zdd[i] - (sf[i] + sr[i])).abs());
+        let moment = (sf[i] * A - sr[i] * B) * pitch[i].cos();
+        worst = worst.max((1523.0 * add[i] - moment).abs() / A);
+    }
+    // Round-off of sums of forces ~1e4 N: 1e-9 of the peak force is ~1e-5 N.
+    assert!(worst < 1e-9 * scale, "residual {worst:e} N of peak {scale:e} N");
+    // Negative control: the balance with the damper force scaled by 1.1 fails.
+    let df = col("damper.front.force");
+    let acc = col("wheel.front.z_ddot");
+    let tire = col("tire.front.force");
+    let off = (0..acc.len()).fold(0.0f64, |w, i| w.max((2.0 * MF * acc[i] - (tire[i] - sf[i] - 0.1 * df[i])).abs()));
+    assert!(off > 1e-3 * scale, "{off}");
+}
