@@ -143,7 +143,10 @@ fn force_balance_holds_on_recorded_channels() {
     let tr = run(&m, 1e-3, 5.0);
     let col = |n: &str| tr.column(n);
     let strut = |c: &str| -> Vec<f64> {
-        let parts: Vec<Vec<f64>> = ["spring", "damper", "bumper_jounce", "bumper_rebound"].iter().map(|k| col(&format!("{k}.{c}.force"))).collect();
+        let parts: Vec<Vec<f64>> = ["spring", "damper", "bumper_jounce", "bumper_rebound"]
+            .iter()
+            .map(|k| col(&format!("{k}.{c}.force")))
+            .collect();
         (0..tr.rows.len()).map(|i| parts.iter().map(|p| p[i]).sum()).collect()
     };
     let (sf, sr) = (strut("front"), strut("rear"));
