@@ -70,6 +70,23 @@ pub struct PointState {
     pub jac: [f64; 3],
 }
 
+/// A body's diagonal mass matrix and velocity terms with their partials (unused
+/// entries zero): `m[i]` = M_ii, `h[i]`, `dm_dq[i][k]` = ∂M_ii/∂q_k,
+/// `dh_dq[i][k]` = ∂h_i/∂q_k, `dh_dqd[i][k]` = ∂h_i/∂q̇_k.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Inertia {
+    /// Diagonal of the mass matrix [kg or kg·m²].
+    pub m: [f64; 3],
+    /// Velocity terms [N or N·m].
+    pub h: [f64; 3],
+    /// ∂M_ii/∂q_k.
+    pub dm_dq: [[f64; 3]; 3],
+    /// ∂h_i/∂q_k.
+    pub dh_dq: [[f64; 3]; 3],
+    /// ∂h_i/∂q̇_k.
+    pub dh_dqd: [[f64; 3]; 3],
+}
+
 const NAMES_1: [&str; 1] = ["z"];
 const NAMES_2: [&str; 2] = ["z", "pitch"];
 const NAMES_3: [&str; 3] = ["z", "pitch", "roll"];
@@ -169,58 +186,85 @@ impl Body {
         }
     }
 
-    /// Generalized accelerations from the generalized forces `f` (element forces
-    /// only; gravity is added here): solves `M(q)·q̈ = f − M·g·e_z − h(q, q̇)`.
+    /// Diagonal mass matrix, velocity terms and their partial derivatives at `(q, q̇)`.
     ///
     /// The exact rigid body has kinetic energy
     /// `½·(m·ż² + (I_yy·cos²φ + I_zz·sin²φ)·α̇² + I_xx·φ̇²)`; Lagrange's equations
-    /// give the velocity terms `(I_zz − I_yy)·sin 2φ·φ̇·α̇` in pitch and
-    /// `−½·(I_zz − I_yy)·sin 2φ·α̇²` in roll.
+    /// give the velocity terms `h_pitch = (I_zz − I_yy)·sin 2φ·φ̇·α̇` and
+    /// `h_roll = −½·(I_zz − I_yy)·sin 2φ·α̇²`, so that `M·q̈ + h = Q − m·g·e_z`.
+    /// Every body kind here has a diagonal mass matrix (products of inertia are zero).
     #[inline]
-    pub fn accelerations(&self, gravity: f64, q: &[f64], qd: &[f64], f: &[f64], qdd: &mut [f64]) {
+    pub fn inertia(&self, q: &[f64], qd: &[f64]) -> Inertia {
+        let mut r = Inertia::default();
         match *self {
-            Body::PointMass { mass } => {
-                qdd[0] = f[0] / mass - gravity;
-            }
-            Body::Planar { mass, i_yy, .. } => {
-                qdd[0] = f[0] / mass - gravity;
-                qdd[1] = f[1] / i_yy;
-            }
-            Body::Rigid { mass, i_xx, i_yy, i_zz, kinematics } => {
-                qdd[0] = f[0] / mass - gravity;
-                match kinematics {
-                    Kinematics::Exact => {
-                        let (sp, cp) = q[2].sin_cos();
-                        let m_pitch = i_yy * cp * cp + i_zz * sp * sp;
-                        let dm = (i_zz - i_yy) * 2.0 * sp * cp; // ∂M_αα/∂φ
-                        qdd[1] = (f[1] - dm * qd[2] * qd[1]) / m_pitch;
-                        qdd[2] = (f[2] + 0.5 * dm * qd[1] * qd[1]) / i_xx;
-                    }
-                    Kinematics::SmallAngle => {
-                        qdd[1] = f[1] / i_yy;
-                        qdd[2] = f[2] / i_xx;
-                    }
+            Body::PointMass { mass } => r.m[0] = mass,
+            Body::Planar { mass, i_yy, .. } => r.m = [mass, i_yy, 0.0],
+            Body::Rigid {
+                mass,
+                i_xx,
+                i_yy,
+                i_zz,
+                kinematics,
+            } => match kinematics {
+                Kinematics::Exact => {
+                    let (sp, cp) = q[2].sin_cos();
+                    let dm = (i_zz - i_yy) * 2.0 * sp * cp; // ∂M_αα/∂φ = (I_zz − I_yy)·sin 2φ
+                    let d2m = (i_zz - i_yy) * 2.0 * (cp * cp - sp * sp); // ∂²M_αα/∂φ²
+                    r.m = [mass, i_yy * cp * cp + i_zz * sp * sp, i_xx];
+                    r.h = [0.0, dm * qd[2] * qd[1], -0.5 * dm * qd[1] * qd[1]];
+                    r.dm_dq[1][2] = dm;
+                    r.dh_dq[1][2] = d2m * qd[2] * qd[1];
+                    r.dh_dq[2][2] = -0.5 * d2m * qd[1] * qd[1];
+                    r.dh_dqd[1][1] = dm * qd[2];
+                    r.dh_dqd[1][2] = dm * qd[1];
+                    r.dh_dqd[2][1] = -dm * qd[1];
                 }
-            }
+                Kinematics::SmallAngle => r.m = [mass, i_yy, i_xx],
+            },
         }
+        r
     }
 
-    /// Kinetic energy [J].
-    pub fn kinetic_energy(&self, q: &[f64], qd: &[f64]) -> f64 {
-        match *self {
-            Body::PointMass { mass } => 0.5 * mass * qd[0] * qd[0],
-            Body::Planar { mass, i_yy, .. } => 0.5 * (mass * qd[0] * qd[0] + i_yy * qd[1] * qd[1]),
-            Body::Rigid { mass, i_xx, i_yy, i_zz, kinematics } => {
-                let m_pitch = match kinematics {
-                    Kinematics::Exact => {
-                        let (sp, cp) = q[2].sin_cos();
-                        i_yy * cp * cp + i_zz * sp * sp
-                    }
-                    Kinematics::SmallAngle => i_yy,
-                };
-                0.5 * (mass * qd[0] * qd[0] + m_pitch * qd[1] * qd[1] + i_xx * qd[2] * qd[2])
-            }
+    /// Generalized accelerations from the generalized forces `f` (element forces
+    /// only; gravity is added here): solves `M(q)·q̈ = f − M·g·e_z − h(q, q̇)`.
+    #[inline]
+    pub fn accelerations(&self, gravity: f64, q: &[f64], qd: &[f64], f: &[f64], qdd: &mut [f64]) {
+        let r = self.inertia(q, qd);
+        for (i, a) in qdd.iter_mut().enumerate() {
+            *a = (f[i] - r.h[i]) / r.m[i];
         }
+        qdd[0] -= gravity;
+    }
+
+    /// Second derivatives ∂²z/∂q∂q of the height of body point `(x, y)`.
+    #[inline]
+    pub fn point_hessian(&self, x: f64, y: f64, q: &[f64]) -> [[f64; 3]; 3] {
+        let mut h = [[0.0; 3]; 3];
+        match self {
+            Body::Planar {
+                kinematics: Kinematics::Exact,
+                ..
+            } => h[1][1] = -x * q[1].sin(),
+            Body::Rigid {
+                kinematics: Kinematics::Exact,
+                ..
+            } => {
+                let (sa, ca) = q[1].sin_cos();
+                let (sp, cp) = q[2].sin_cos();
+                h[1][1] = -x * sa - y * ca * sp;
+                h[1][2] = -y * sa * cp;
+                h[2][1] = h[1][2];
+                h[2][2] = -y * ca * sp;
+            }
+            _ => {}
+        }
+        h
+    }
+
+    /// Kinetic energy [J]: `½·q̇ᵀ·M(q)·q̇`.
+    pub fn kinetic_energy(&self, q: &[f64], qd: &[f64]) -> f64 {
+        let m = self.inertia(q, qd).m;
+        0.5 * qd.iter().zip(m).map(|(v, m)| m * v * v).sum::<f64>()
     }
 
     /// Gravitational potential energy [J] relative to `z = 0`.

@@ -17,12 +17,13 @@ pub mod element;
 mod equilibrium;
 pub mod error;
 pub mod ids;
+mod jacobian;
 pub mod law;
 pub mod model;
 pub mod road;
 pub mod table;
 
-pub use body::{Body, Kinematics, PointState};
+pub use body::{Body, Inertia, Kinematics, PointState};
 pub use channels::{Channel, Quantity};
 pub use element::{Anchor, ElementOptions, Measure, Origin};
 pub use error::{BuildError, ParamError};

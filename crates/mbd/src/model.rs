@@ -240,8 +240,11 @@ pub struct Workspace {
     pub(crate) ext: Vec<f64>,
     pub(crate) rate: Vec<f64>,
     pub(crate) force: Vec<f64>,
+    /// Per element: the law's partial derivatives ∂f/∂e, ∂f/∂v.
+    pub(crate) tangent: Vec<(f64, f64)>,
     pub(crate) gen_force: Vec<f64>,
     pub(crate) qdd: Vec<f64>,
+    pub(crate) jac: crate::jacobian::JacobianScratch,
     /// Current solver interval, used to pick road pieces at breakpoints.
     pub(crate) segment: Option<(f64, f64)>,
     /// Equilibrium mode (the static solve only): `Origin::Static` elements are left
@@ -278,6 +281,8 @@ impl Model {
             ext: vec![0.0; self.elements.len()],
             rate: vec![0.0; self.elements.len()],
             force: vec![0.0; self.elements.len()],
+            tangent: vec![(0.0, 0.0); self.elements.len()],
+            jac: crate::jacobian::JacobianScratch::new(self.ndof, self.points.len()),
             gen_force: vec![0.0; self.ndof],
             qdd: vec![0.0; self.ndof],
             segment: None,
@@ -391,7 +396,13 @@ impl Model {
                 }
             }
             e -= el.e_ref;
-            let f = if ws.equilibrium && el.options.origin == Origin::Static { 0.0 } else { el.law.eval(e, v).force };
+            let l = if ws.equilibrium && el.options.origin == Origin::Static {
+                crate::LawEval::default()
+            } else {
+                el.law.eval(e, v)
+            };
+            let f = l.force;
+            ws.tangent[i] = (l.d_extension, l.d_rate);
             ws.ext[i] = e;
             ws.rate[i] = v;
             ws.force[i] = f;

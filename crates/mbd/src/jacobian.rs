@@ -1,0 +1,127 @@
+//! The analytic Jacobian ∂ẋ/∂x of the right-hand side, assembled from the same
+//! parts as the right-hand side: each element contributes through its geometry
+//! (the Jacobian rows and Hessians of its anchor points) and its law's tangents
+//! (∂f/∂e, ∂f/∂v); each body through its mass matrix and velocity terms.
+//!
+//! With `G = ∂e/∂q` (the element's generalized direction) and `w = ∂v/∂q =
+//! Σ cᵢ·Hᵢ·q̇` (Hᵢ the Hessian of anchor point i's height), an element with force
+//! `f(e, v)` adds to `Q = f·G`:
+//! `∂Q/∂q += f_e·G·Gᵀ + f_v·G·wᵀ + f·Σ cᵢ·Hᵢ` and `∂Q/∂q̇ += f_v·G·Gᵀ`.
+//! Each body then maps `q̈ᵢ = (Qᵢ − hᵢ)/Mᵢᵢ − g·δᵢ₀` through the quotient rule.
+
+use crate::element::Term;
+use crate::model::{Model, Workspace};
+
+/// Preallocated buffers of the Jacobian.
+#[derive(Clone, Debug)]
+pub(crate) struct JacobianScratch {
+    g: Vec<f64>,
+    w: Vec<f64>,
+    /// ∂Q/∂q and ∂Q/∂q̇, row-major ndof × ndof.
+    dq: Vec<f64>,
+    dqd: Vec<f64>,
+    hess: Vec<[[f64; 3]; 3]>,
+}
+
+impl JacobianScratch {
+    pub(crate) fn new(ndof: usize, npoints: usize) -> Self {
+        JacobianScratch {
+            g: vec![0.0; ndof],
+            w: vec![0.0; ndof],
+            dq: vec![0.0; ndof * ndof],
+            dqd: vec![0.0; ndof * ndof],
+            hess: vec![[[0.0; 3]; 3]; npoints],
+        }
+    }
+}
+
+impl Model {
+    /// The Jacobian `J = ∂ẋ/∂x` at `(t, x)`, written column-major into `jac`
+    /// (length `nstates²`: `jac[i + j·nstates] = ∂ẋᵢ/∂xⱼ`). Does not allocate.
+    ///
+    /// At the kinks of a law (a tire lifting off, a bump stop engaging) it uses the
+    /// law's own one-sided tangent.
+    pub fn jacobian(&self, ws: &mut Workspace, t: f64, x: &[f64], jac: &mut [f64]) {
+        let n = self.ndof;
+        let ns = 2 * n;
+        assert_eq!(jac.len(), ns * ns, "Jacobian length");
+        self.evaluate(ws, t, x);
+        let (q, qd) = x.split_at(n);
+        let Workspace {
+            points,
+            force,
+            tangent,
+            jac: s,
+            ..
+        } = ws;
+        for (h, p) in s.hess.iter_mut().zip(&self.points) {
+            let b = &self.bodies[p.body.0];
+            *h = b.body.point_hessian(p.x, p.y, &q[b.offset..b.offset + b.body.ndof()]);
+        }
+        s.dq.iter_mut().for_each(|v| *v = 0.0);
+        s.dqd.iter_mut().for_each(|v| *v = 0.0);
+        for (i, el) in self.elements.iter().enumerate() {
+            let (fe, fv) = tangent[i];
+            let f = force[i];
+            if fe == 0.0 && fv == 0.0 && f == 0.0 {
+                continue;
+            }
+            s.g.iter_mut().for_each(|v| *v = 0.0);
+            s.w.iter_mut().for_each(|v| *v = 0.0);
+            let terms = &self.terms[el.terms.0..el.terms.1];
+            for term in terms {
+                if let Term::Point { point, coeff } = *term {
+                    let b = &self.bodies[self.points[point].body.0];
+                    let (o, nb) = (b.offset, b.body.ndof());
+                    let h = &s.hess[point];
+                    for j in 0..nb {
+                        s.g[o + j] += coeff * points[point].jac[j];
+                        let hq: f64 = (0..nb).map(|k| h[j][k] * qd[o + k]).sum();
+                        s.w[o + j] += coeff * hq;
+                        if f != 0.0 {
+                            for k in 0..nb {
+                                s.dq[(o + j) * n + o + k] += f * coeff * h[j][k];
+                            }
+                        }
+                    }
+                }
+            }
+            for r in 0..n {
+                let gr = s.g[r];
+                if gr == 0.0 {
+                    continue;
+                }
+                for c in 0..n {
+                    s.dq[r * n + c] += gr * (fe * s.g[c] + fv * s.w[c]);
+                    s.dqd[r * n + c] += fv * gr * s.g[c];
+                }
+            }
+        }
+        jac.iter_mut().for_each(|v| *v = 0.0);
+        for i in 0..n {
+            jac[i + (n + i) * ns] = 1.0; // ∂q̇/∂q̇
+        }
+        for b in &self.bodies {
+            let (o, nb) = (b.offset, b.body.ndof());
+            let inertia = b.body.inertia(&q[o..o + nb], &qd[o..o + nb]);
+            for i in 0..nb {
+                let row = o + i;
+                let m = inertia.m[i];
+                let net = ws.gen_force[row] - inertia.h[i]; // M_ii·(q̈_i + g·δ_i0)
+                for c in 0..n {
+                    let mut dq = s.dq[row * n + c];
+                    let mut dqd = s.dqd[row * n + c];
+                    let mut dm = 0.0;
+                    if (o..o + nb).contains(&c) {
+                        let k = c - o;
+                        dq -= inertia.dh_dq[i][k];
+                        dqd -= inertia.dh_dqd[i][k];
+                        dm = inertia.dm_dq[i][k];
+                    }
+                    jac[(n + row) + c * ns] = dq / m - net * dm / (m * m);
+                    jac[(n + row) + (n + c) * ns] = dqd / m;
+                }
+            }
+        }
+    }
+}
