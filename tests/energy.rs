@@ -88,6 +88,9 @@ impl OdeSystem for MissingVelocityTerms<'_> {
     fn dim(&self) -> usize {
         self.inner.dim()
     }
+    fn jacobian(&mut self, t: f64, x: &[f64], jac: &mut [f64]) {
+        self.inner.jacobian(t, x, jac); // not used by RK4
+    }
     fn rhs(&mut self, t: f64, x: &[f64], dx: &mut [f64]) {
         self.inner.rhs(t, x, dx);
         let n = self.inner.model.ndof();

@@ -39,6 +39,14 @@ pub trait ForceLaw: Send + Sync + fmt::Debug {
     fn potential(&self, e: f64) -> f64;
     /// Dissipated power `D(e, v)` [W], such that `−f·v = V'(e)·v + D`.
     fn dissipation(&self, e: f64, v: f64) -> f64;
+    /// Number of switching functions: kinks of the law (a stop engaging, a tire
+    /// touching or leaving the road) that solvers may locate as state events.
+    fn n_switches(&self) -> usize {
+        0
+    }
+    /// The switching functions at `(e, v)` into `out` (length `n_switches()`): each
+    /// changes sign where the law switches branch.
+    fn switches(&self, _e: f64, _v: f64, _out: &mut [f64]) {}
 }
 
 /// `f = −k·e`.
@@ -248,6 +256,15 @@ impl Bumper {
 }
 
 impl ForceLaw for Bumper {
+    fn n_switches(&self) -> usize {
+        1
+    }
+    fn switches(&self, e: f64, _v: f64, out: &mut [f64]) {
+        out[0] = match self.side {
+            BumperSide::Jounce => e + self.gap,
+            BumperSide::Rebound => e - self.gap,
+        };
+    }
     #[inline]
     fn eval(&self, e: f64, _v: f64) -> LawEval {
         let (p, sign) = self.penetration(e);
@@ -291,6 +308,17 @@ impl Tire {
 }
 
 impl ForceLaw for Tire {
+    /// Contact (`e = 0`) and lift-off of a compressed tire (`−k·e − c·v = 0`).
+    fn n_switches(&self) -> usize {
+        2
+    }
+    fn switches(&self, e: f64, v: f64, out: &mut [f64]) {
+        out[0] = e;
+        // Only meaningful in contact; held positive in the air so that a wheel's
+        // vertical speed changing sign there is not taken for a lift-off.
+        let f = -self.stiffness * e - self.damping * v;
+        out[1] = if e < 0.0 { f } else { f.abs().max(1.0) };
+    }
     #[inline]
     fn eval(&self, e: f64, v: f64) -> LawEval {
         let f = -self.stiffness * e - self.damping * v;
@@ -347,6 +375,12 @@ impl ForceLaw for Scaled<dyn ForceLaw> {
     }
     fn dissipation(&self, e: f64, v: f64) -> f64 {
         self.factor * self.inner.dissipation(e, v)
+    }
+    fn n_switches(&self) -> usize {
+        self.inner.n_switches()
+    }
+    fn switches(&self, e: f64, v: f64, out: &mut [f64]) {
+        self.inner.switches(e, v, out)
     }
 }
 

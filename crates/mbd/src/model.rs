@@ -442,6 +442,35 @@ impl Model {
         &ws.gen_force
     }
 
+    /// Number of switching functions of all elements (see [`ForceLaw::switches`]).
+    pub fn n_switches(&self) -> usize {
+        self.elements.iter().map(|e| e.law.n_switches()).sum()
+    }
+
+    /// The element that owns switching function `k`.
+    pub fn switch_owner(&self, mut k: usize) -> Option<ElementId> {
+        for (i, e) in self.elements.iter().enumerate() {
+            let n = e.law.n_switches();
+            if k < n {
+                return Some(ElementId(i));
+            }
+            k -= n;
+        }
+        None
+    }
+
+    /// All switching functions at `(t, x)` into `out` (length [`Model::n_switches`]).
+    /// Does not allocate.
+    pub fn switches(&self, ws: &mut Workspace, t: f64, x: &[f64], out: &mut [f64]) {
+        self.evaluate(ws, t, x);
+        let mut k = 0;
+        for (i, el) in self.elements.iter().enumerate() {
+            let n = el.law.n_switches();
+            el.law.switches(ws.ext[i], ws.rate[i], &mut out[k..k + n]);
+            k += n;
+        }
+    }
+
     /// Energy bookkeeping at `(t, x)`; see [`Energy`].
     pub fn energy(&self, ws: &mut Workspace, t: f64, x: &[f64]) -> Energy {
         self.evaluate(ws, t, x);

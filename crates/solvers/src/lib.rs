@@ -6,6 +6,7 @@
 //! method, written here: it lands exactly on every road breakpoint (the rear
 //! road starts with a kink at t = A/v) and allocates nothing per step.
 
+mod adaptive;
 mod rk4;
 mod system;
 
@@ -14,6 +15,7 @@ use std::time::Duration;
 
 use thiserror::Error;
 
+pub use adaptive::{Adaptive, Atol, Backend, Event, Method};
 pub use rk4::{Rk4, Rk4Stepper};
 pub use system::{simulate, ModelSystem, Trace};
 
@@ -23,6 +25,20 @@ pub trait OdeSystem {
     fn dim(&self) -> usize;
     /// Evaluates `dx = f(t, x)`. Must not allocate or fail.
     fn rhs(&mut self, t: f64, x: &[f64], dx: &mut [f64]);
+    /// The Jacobian ∂f/∂x at `(t, x)`, column-major (`jac[i + j·dim] = ∂fᵢ/∂xⱼ`).
+    /// Must not allocate or fail.
+    fn jacobian(&mut self, t: f64, x: &[f64], jac: &mut [f64]);
+    /// Number of switching functions (state events; see [`OdeSystem::switches`]).
+    fn n_switches(&self) -> usize {
+        0
+    }
+    /// Switching functions at `(t, x)`: each changes sign where `f` switches branch
+    /// (a bump stop engaging, a tire leaving the road).
+    fn switches(&mut self, _t: f64, _x: &[f64], _out: &mut [f64]) {}
+    /// A name for switching function `k`, for event reports.
+    fn switch_name(&self, _k: usize) -> String {
+        String::new()
+    }
     /// Tells the system that the solver integrates the interval `[t0, t1]`, on
     /// which it is smooth (so piecewise inputs use that interval's piece even
     /// at its ends), or `None` for pointwise evaluation.
@@ -89,6 +105,16 @@ pub enum SolverError {
         t_failed: f64,
         /// The last finite state.
         state: Vec<f64>,
+    },
+    /// The solver failed (step size too small, Newton divergence, too many steps).
+    #[error("the solver failed at t = {t} s: {message}; last good state {state:?}")]
+    Failed {
+        /// Time of the last good state [s].
+        t: f64,
+        /// The last good state.
+        state: Vec<f64>,
+        /// The solver's message.
+        message: String,
     },
     /// The observer (e.g. a file writer) failed.
     #[error("output failed at t = {t} s")]

@@ -72,6 +72,12 @@ impl Rk4 {
     pub fn new(dt: f64) -> Self {
         Rk4 { dt, every: 1, step_onto_breakpoints: true }
     }
+
+    /// The same, reporting every `every`-th step.
+    pub fn with_every(mut self, every: usize) -> Self {
+        self.every = every;
+        self
+    }
 }
 
 impl Solver for Rk4 {
@@ -172,6 +178,9 @@ mod tests {
         }
         fn rhs(&mut self, _t: f64, x: &[f64], dx: &mut [f64]) {
             dx[0] = self.0 * x[0];
+        }
+        fn jacobian(&mut self, _t: f64, _x: &[f64], jac: &mut [f64]) {
+            jac[0] = self.0;
         }
     }
 

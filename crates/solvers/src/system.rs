@@ -30,6 +30,20 @@ impl OdeSystem for ModelSystem<'_> {
     fn rhs(&mut self, t: f64, x: &[f64], dx: &mut [f64]) {
         self.model.rhs(&mut self.ws, t, x, dx);
     }
+    #[inline]
+    fn jacobian(&mut self, t: f64, x: &[f64], jac: &mut [f64]) {
+        self.model.jacobian(&mut self.ws, t, x, jac);
+    }
+    fn n_switches(&self) -> usize {
+        self.model.n_switches()
+    }
+    fn switches(&mut self, t: f64, x: &[f64], out: &mut [f64]) {
+        self.model.switches(&mut self.ws, t, x, out);
+    }
+    fn switch_name(&self, k: usize) -> String {
+        let id = self.model.switch_owner(k);
+        id.and_then(|id| self.model.element_names().nth(id.index())).map(|(_, n)| n.to_string()).unwrap_or_default()
+    }
     fn set_segment(&mut self, segment: Option<(f64, f64)>) {
         match segment {
             Some((a, b)) => self.model.set_segment(&mut self.ws, a, b),
