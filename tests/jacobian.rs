@@ -12,8 +12,10 @@ use proptest::prelude::*;
 fn every_law_spec(kin: KinematicsSpec) -> VehicleSpec {
     let mut s = reference_case();
     s.body.kinematics = kin;
-    s.front.spring = SpringSpec::Table { extension: vec![-0.3, -0.15, 0.0, 0.1], force: vec![11000.0, 4400.0, 0.0, -3000.0] };
-    s.front.damper = DamperSpec::Table { rate: vec![-1.0, -0.2, 0.0, 0.3, 1.0], force: vec![2500.0, 900.0, 0.0, -1100.0, -3000.0] };
+    s.front.spring =
+        SpringSpec::Table { extension: vec![-0.3, -0.15, 0.0, 0.1], force: vec![11000.0, 4400.0, 0.0, -3000.0] };
+    s.front.damper =
+        DamperSpec::Table { rate: vec![-1.0, -0.2, 0.0, 0.3, 1.0], force: vec![2500.0, 900.0, 0.0, -1100.0, -3000.0] };
     s.rear.damper = DamperSpec::AsymmetricQuadratic { compression: 1500.0, rebound: 4000.0 };
     s.front.antiroll = Some(15000.0);
     s.rear.antiroll = Some(8000.0);

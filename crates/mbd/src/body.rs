@@ -199,13 +199,7 @@ impl Body {
         match *self {
             Body::PointMass { mass } => r.m[0] = mass,
             Body::Planar { mass, i_yy, .. } => r.m = [mass, i_yy, 0.0],
-            Body::Rigid {
-                mass,
-                i_xx,
-                i_yy,
-                i_zz,
-                kinematics,
-            } => match kinematics {
+            Body::Rigid { mass, i_xx, i_yy, i_zz, kinematics } => match kinematics {
                 Kinematics::Exact => {
                     let (sp, cp) = q[2].sin_cos();
                     let dm = (i_zz - i_yy) * 2.0 * sp * cp; // ∂M_αα/∂φ = (I_zz − I_yy)·sin 2φ
@@ -241,14 +235,8 @@ impl Body {
     pub fn point_hessian(&self, x: f64, y: f64, q: &[f64]) -> [[f64; 3]; 3] {
         let mut h = [[0.0; 3]; 3];
         match self {
-            Body::Planar {
-                kinematics: Kinematics::Exact,
-                ..
-            } => h[1][1] = -x * q[1].sin(),
-            Body::Rigid {
-                kinematics: Kinematics::Exact,
-                ..
-            } => {
+            Body::Planar { kinematics: Kinematics::Exact, .. } => h[1][1] = -x * q[1].sin(),
+            Body::Rigid { kinematics: Kinematics::Exact, .. } => {
                 let (sa, ca) = q[1].sin_cos();
                 let (sp, cp) = q[2].sin_cos();
                 h[1][1] = -x * sa - y * ca * sp;

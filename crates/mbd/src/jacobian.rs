@@ -47,13 +47,7 @@ impl Model {
         assert_eq!(jac.len(), ns * ns, "Jacobian length");
         self.evaluate(ws, t, x);
         let (q, qd) = x.split_at(n);
-        let Workspace {
-            points,
-            force,
-            tangent,
-            jac: s,
-            ..
-        } = ws;
+        let Workspace { points, force, tangent, jac: s, .. } = ws;
         for (h, p) in s.hess.iter_mut().zip(&self.points) {
             let b = &self.bodies[p.body.0];
             *h = b.body.point_hessian(p.x, p.y, &q[b.offset..b.offset + b.body.ndof()]);

@@ -204,12 +204,12 @@ impl Solver for Adaptive {
             shared.sys.borrow_mut().set_segment(Some((t, seg_end)));
             let remaining = self.max_steps.saturating_sub(stats.steps as usize);
             let (stop, t_reached, h_last) = match self.backend {
-                Backend::Nalgebra => self.segment_nalgebra(
-                    &shared, t, seg_end, h, remaining, x, &mut grid, observer, &mut stats,
-                )?,
-                Backend::Faer => self.segment_faer(
-                    &shared, t, seg_end, h, remaining, x, &mut grid, observer, &mut stats,
-                )?,
+                Backend::Nalgebra => {
+                    self.segment_nalgebra(&shared, t, seg_end, h, remaining, x, &mut grid, observer, &mut stats)?
+                }
+                Backend::Faer => {
+                    self.segment_faer(&shared, t, seg_end, h, remaining, x, &mut grid, observer, &mut stats)?
+                }
             };
             if let Stop::Event(te, k) = stop {
                 stats.events += 1;
@@ -233,7 +233,9 @@ impl Adaptive {
             return bad("rtol", self.rtol.to_string(), "must be a positive number");
         }
         match &self.atol {
-            Atol::Scalar(a) if !(a.is_finite() && *a > 0.0) => return bad("atol", a.to_string(), "must be a positive number"),
+            Atol::Scalar(a) if !(a.is_finite() && *a > 0.0) => {
+                return bad("atol", a.to_string(), "must be a positive number")
+            }
             Atol::PerState(v) if v.len() != n => {
                 return bad("atol", format!("{} values", v.len()), &format!("needs one value per state ({n})"))
             }
@@ -266,7 +268,7 @@ impl Adaptive {
 macro_rules! segment_impl {
     ($name:ident, $M:ty, $LS:ty) => {
         impl Adaptive {
-    /// Integrates one smooth segment `[t, seg_end]` with a fresh diffsol problem.
+            /// Integrates one smooth segment `[t, seg_end]` with a fresh diffsol problem.
             #[allow(clippy::too_many_arguments)]
             fn $name<S, O>(
                 &self,
@@ -351,7 +353,7 @@ macro_rules! segment_impl {
                 };
                 result
             }
-                }
+        }
     };
 }
 
@@ -383,10 +385,18 @@ where
             *xi = y.get_index(i);
         }
     };
-    let fail = |t: f64, x: &[f64], e: DiffsolError| SolverError::Failed { t, state: x.to_vec(), message: e.to_string() };
+    let fail =
+        |t: f64, x: &[f64], e: DiffsolError| SolverError::Failed { t, state: x.to_vec(), message: e.to_string() };
     solver.set_stop_time(seg_end).map_err(|e| fail(t_start, x, e))?;
     let tol = 1e-12 * seg_end.abs().max(1.0);
-    let emit_until = |solver: &M, upto: f64, inclusive: bool, grid: &mut Grid, obs: &mut O, buf: &mut Eqn::V, row: &mut Vec<f64>| -> Result<(), SolverError> {
+    let emit_until = |solver: &M,
+                      upto: f64,
+                      inclusive: bool,
+                      grid: &mut Grid,
+                      obs: &mut O,
+                      buf: &mut Eqn::V,
+                      row: &mut Vec<f64>|
+     -> Result<(), SolverError> {
         while let Some(tg) = grid.peek() {
             let ok = if inclusive { tg <= upto + tol } else { tg < upto - tol };
             if !ok {

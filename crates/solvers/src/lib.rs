@@ -7,8 +7,10 @@
 //! road starts with a kink at t = A/v) and allocates nothing per step.
 
 mod adaptive;
+mod dense;
 mod rk4;
 mod system;
+mod trapezoid;
 
 use std::error::Error as StdError;
 use std::time::Duration;
@@ -18,6 +20,7 @@ use thiserror::Error;
 pub use adaptive::{Adaptive, Atol, Backend, Event, Method};
 pub use rk4::{Rk4, Rk4Stepper};
 pub use system::{simulate, ModelSystem, Trace};
+pub use trapezoid::{StepFailure, Trapezoid, TrapezoidStepper};
 
 /// A first-order system `ẋ = f(t, x)`.
 pub trait OdeSystem {

@@ -93,14 +93,41 @@ impl Solver for Rk4 {
         x: &mut [f64],
         observer: &mut O,
     ) -> Result<SolverStats, SolverError> {
-        if !(self.dt.is_finite() && self.dt > 0.0) {
+        let start = Instant::now();
+        let grid = FixedGrid::new(self.dt, self.every, t0, t_end)?;
+        let mut stepper = Rk4Stepper::new(x.len());
+        let mut steps = 0u64;
+        grid.run(sys, x, observer, self.step_onto_breakpoints, |sys, s, h, x| {
+            stepper.step(sys, s, h, x);
+            steps += 1;
+            Ok(())
+        })?;
+        Ok(SolverStats { steps, rhs_evals: 4 * steps, wall_time: start.elapsed(), ..SolverStats::default() })
+    }
+}
+
+/// The uniform grid `t0 + k·dt` of the fixed-step methods, with breakpoint stepping:
+/// a grid step that contains a breakpoint of the system is split there, and each
+/// piece is integrated on its own smooth interval, so the output grid stays uniform
+/// and the method keeps its order across the kink.
+pub(crate) struct FixedGrid {
+    dt: f64,
+    every: usize,
+    t0: f64,
+    t_end: f64,
+    n_steps: u64,
+}
+
+impl FixedGrid {
+    pub(crate) fn new(dt: f64, every: usize, t0: f64, t_end: f64) -> Result<Self, SolverError> {
+        if !(dt.is_finite() && dt > 0.0) {
             return Err(SolverError::Settings {
                 what: "dt",
-                value: self.dt.to_string(),
+                value: dt.to_string(),
                 reason: "must be a positive number of seconds".into(),
             });
         }
-        if self.every == 0 {
+        if every == 0 {
             return Err(SolverError::Settings {
                 what: "every",
                 value: "0".into(),
@@ -114,55 +141,75 @@ impl Solver for Rk4 {
                 reason: format!("must be a finite time after t0 = {t0} s"),
             });
         }
-        let start = Instant::now();
-        let span = t_end - t0;
-        // Number of steps: a span within 1e-9 steps of a whole number is that number.
-        let n_steps = ((span / self.dt) - 1e-9).ceil().max(1.0) as u64;
-        let mut stepper = Rk4Stepper::new(x.len());
+        // A span within 1e-9 steps of a whole number of steps is that number.
+        let n_steps = (((t_end - t0) / dt) - 1e-9).ceil().max(1.0) as u64;
+        Ok(FixedGrid { dt, every, t0, t_end, n_steps })
+    }
+
+    /// Steps `x` over the grid with `step(sys, t, h, x)`, reporting to `observer`.
+    /// A step that fails or leaves a non-finite state ends the run with the last
+    /// good state in `x`.
+    pub(crate) fn run<S, O, F>(
+        &self,
+        sys: &mut S,
+        x: &mut [f64],
+        observer: &mut O,
+        breakpoints: bool,
+        mut step: F,
+    ) -> Result<(), SolverError>
+    where
+        S: OdeSystem,
+        O: Observer,
+        F: FnMut(&mut S, f64, f64, &mut [f64]) -> Result<(), String>,
+    {
         let mut last_good = x.to_vec();
         let bps = sys.breakpoints().to_vec();
-        let mut bp = bps.partition_point(|&b| b <= t0);
-        let mut stats = SolverStats::default();
+        let mut bp = bps.partition_point(|&b| b <= self.t0);
         let emit =
             |obs: &mut O, t: f64, x: &[f64]| obs.observe(t, x).map_err(|source| SolverError::Observer { t, source });
-        emit(observer, t0, x)?;
+        emit(observer, self.t0, x)?;
         // Breakpoints closer than this to a grid point coincide with it.
         let tol = 1e-9 * self.dt;
-        for k in 0..n_steps {
-            let a = t0 + k as f64 * self.dt;
-            let b = if k + 1 == n_steps { t_end } else { t0 + (k + 1) as f64 * self.dt };
+        for k in 0..self.n_steps {
+            let a = self.t0 + k as f64 * self.dt;
+            let b = if k + 1 == self.n_steps { self.t_end } else { self.t0 + (k + 1) as f64 * self.dt };
             let mut s = a;
-            if self.step_onto_breakpoints {
-                while bp < bps.len() && bps[bp] < b - tol {
+            let mut outcome = Ok(());
+            if breakpoints {
+                while bp < bps.len() && bps[bp] < b - tol && outcome.is_ok() {
                     let tb = bps[bp];
                     bp += 1;
                     if tb <= s + tol {
                         continue;
                     }
                     sys.set_segment(Some((s, tb)));
-                    stepper.step(sys, s, tb - s, x);
-                    stats.steps += 1;
+                    outcome = step(sys, s, tb - s, x);
                     s = tb;
                 }
                 sys.set_segment(Some((s, b)));
             } else {
                 sys.set_segment(None);
             }
-            stepper.step(sys, s, b - s, x);
-            stats.steps += 1;
+            if outcome.is_ok() {
+                outcome = step(sys, s, b - s, x);
+            }
+            if let Err(message) = outcome {
+                x.copy_from_slice(&last_good);
+                sys.set_segment(None);
+                return Err(SolverError::Failed { t: a, state: last_good, message });
+            }
             if x.iter().any(|v| !v.is_finite()) {
                 x.copy_from_slice(&last_good);
+                sys.set_segment(None);
                 return Err(SolverError::NonFinite { t_last_good: a, t_failed: b, state: last_good });
             }
             last_good.copy_from_slice(x);
-            if (k + 1) % self.every as u64 == 0 || k + 1 == n_steps {
+            if (k + 1) % self.every as u64 == 0 || k + 1 == self.n_steps {
                 emit(observer, b, x)?;
             }
         }
         sys.set_segment(None);
-        stats.rhs_evals = 4 * stats.steps;
-        stats.wall_time = start.elapsed();
-        Ok(stats)
+        Ok(())
     }
 }
 

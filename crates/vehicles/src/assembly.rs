@@ -208,7 +208,23 @@ fn add_corner(
     let wheel = mb.body(&format!("wheel.{name}"), Body::PointMass { mass: scale * spec.unsprung_mass })?;
     let wheel_point = mb.center(wheel)?;
     let contact = mb.contact(name, track, x0)?;
-    let strut = Measure::between(body_point, wheel_point);
+    // The strut's upper end: the body, or a top mount on its bushing.
+    let upper = match &spec.top_mount {
+        None => body_point,
+        Some(m) => {
+            let mount = mb.body(&format!("mount.{name}"), Body::PointMass { mass: scale * m.mass })?;
+            let mount_point = mb.center(mount)?;
+            let bushing = Measure::between(body_point, mount_point);
+            let key = format!("{key}.top_mount");
+            let k = jounce_mbd::LinearSpring::new(m.stiffness).map_err(|e| ConfigError::at(&key, e))?;
+            let c = jounce_mbd::Damper::new(jounce_mbd::DamperShape::Linear, m.damping)
+                .map_err(|e| ConfigError::at(&key, e))?;
+            mb.element(&format!("bushing.{name}"), bushing.clone(), scaled(Box::new(k))?, ElementOptions::default())?;
+            mb.element(&format!("bushing_damper.{name}"), bushing, scaled(Box::new(c))?, ElementOptions::default())?;
+            mount_point
+        }
+    };
+    let strut = Measure::between(upper, wheel_point);
     let spring = mb.element(
         &format!("spring.{name}"),
         strut.clone(),

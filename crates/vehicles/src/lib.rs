@@ -17,6 +17,21 @@ pub use spec::{ConfigError, VehicleSpec};
 /// The reference case as a commented TOML config (what `jounce example-config` prints).
 pub const REFERENCE_TOML: &str = include_str!("../presets/reference.toml");
 
+/// The stiff variant: the reference car with a 1 kg strut top mount on a 3e7 N/m
+/// bushing at every corner.
+pub const STIFF_TOML: &str = include_str!("../presets/stiff.toml");
+
+/// The named presets: `(name, TOML)`.
+pub const PRESETS: [(&str, &str); 2] = [("reference", REFERENCE_TOML), ("stiff", STIFF_TOML)];
+
+/// A named preset (`reference`, `stiff`).
+pub fn preset(name: &str) -> Option<VehicleSpec> {
+    PRESETS
+        .iter()
+        .find(|(n, _)| *n == name)
+        .map(|(n, text)| VehicleSpec::from_toml(text, &format!("{n} preset")).expect("the presets are valid"))
+}
+
 /// The reference case of `reference-case.md`: the paper's C-Class hatchback on a
 /// 3 cm, 3 Hz sine at 60 km/h. Parsed from [`REFERENCE_TOML`], so the preset and
 /// the example config cannot disagree.

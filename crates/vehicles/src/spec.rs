@@ -90,6 +90,22 @@ pub struct CornerSpec {
     /// Anti-roll bar rate at the wheels [N/m] (full car only).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub antiroll: Option<f64>,
+    /// Strut top mount: a small mass on a stiff bushing between the body and the
+    /// spring and damper (absent: they attach to the body directly).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub top_mount: Option<TopMountSpec>,
+}
+
+/// A strut top mount.
+#[derive(Clone, Copy, Debug, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct TopMountSpec {
+    /// Mass of the mount and damper rod [kg].
+    pub mass: f64,
+    /// Bushing stiffness [N/m].
+    pub stiffness: f64,
+    /// Bushing damping [N·s/m].
+    pub damping: f64,
 }
 
 /// A suspension spring law.
@@ -377,6 +393,12 @@ impl CornerSpec {
         }
         if let Some(k) = self.antiroll {
             chk(name, non_negative("antiroll", k, "N/m"))?;
+        }
+        if let Some(m) = &self.top_mount {
+            let key = format!("{name}.top_mount");
+            chk(&key, positive("mass", m.mass, "kg"))?;
+            chk(&key, positive("stiffness", m.stiffness, "N/m"))?;
+            chk(&key, non_negative("damping", m.damping, "N s/m"))?;
         }
         Ok(())
     }
