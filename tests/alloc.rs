@@ -7,7 +7,7 @@ mod common;
 use std::alloc::{GlobalAlloc, Layout as AllocLayout, System};
 use std::cell::Cell;
 
-use jounce::solvers::{ModelSystem, Rk4, Rk4Stepper, Solver};
+use jounce::solvers::{ModelSystem, Rk4, Rk4Stepper, Solver, TrapezoidStepper};
 use jounce::vehicles::{reference_case, Axle, Layout};
 
 struct Counting;
@@ -94,5 +94,19 @@ fn an_rk4_step_does_not_allocate_and_a_run_allocates_only_at_start() {
             allocations(|| Rk4::new(1e-3).solve(&mut sys, 0.0, t_end, &mut x, &mut obs).unwrap()).0
         };
         assert_eq!(run(0.1), run(2.0), "{layout:?}");
+        // The fixed-step implicit method: Jacobian, LU and Newton in preallocated buffers.
+        let mut trap = TrapezoidStepper::new(x.len());
+        let mut x = model.static_state();
+        let (n, ()) = allocations(|| {
+            for i in 0..1000 {
+                trap.step(&mut sys, i as f64 * 1e-3, 1e-3, &mut x).unwrap();
+            }
+        });
+        assert_eq!(n, 0, "{layout:?} trapezoid");
+        // The Jacobian alone.
+        let mut ws = model.workspace();
+        let mut jac = vec![0.0; x.len() * x.len()];
+        let (n, ()) = allocations(|| model.jacobian(&mut ws, 0.2, &x, &mut jac));
+        assert_eq!(n, 0, "{layout:?} jacobian");
     }
 }

@@ -105,3 +105,34 @@ fn stepping_onto_breakpoints_keeps_order_four_across_a_road_kink() {
     }
     assert!(with[1] * 100.0 < without[1]);
 }
+
+#[test]
+fn the_trapezoid_is_second_order_on_a_smooth_case() {
+    // Same smooth case and error measure as RK4 above; the trapezoid's error constant
+    // (h²/12·|x'''|) is large enough that 2–0.5 ms is well inside the asymptotic range.
+    use jounce::solvers::Trapezoid;
+    for layout in [Layout::Bicycle, Layout::Full] {
+        let m = model(&smooth_spec(), layout);
+        let run = |dt: f64| {
+            let mut x = m.static_state();
+            let mut sys = ModelSystem::new(&m);
+            let mut s = Trapezoid::new(dt);
+            s.every = (GRID / dt).round() as usize;
+            let mut rows = vec![];
+            let n = m.ndof();
+            let mut obs = |_t: f64, x: &[f64]| -> Result<(), Box<dyn std::error::Error + Send + Sync>> {
+                rows.push(x[..n].to_vec());
+                Ok(())
+            };
+            s.solve(&mut sys, 0.0, 1.0, &mut x, &mut obs).unwrap();
+            rows
+        };
+        let reference = positions(&m, 1e-3 / 32.0, 1.0, true);
+        let errors: Vec<f64> = [2e-3, 1e-3, 5e-4].iter().map(|&dt| err(&run(dt), &reference)).collect();
+        let orders: Vec<f64> = errors.windows(2).map(|w| (w[0] / w[1]).log2()).collect();
+        eprintln!("trapezoid {layout:?}: errors {errors:?}, orders {orders:.3?}");
+        for p in &orders {
+            assert!((1.9..2.1).contains(p), "{layout:?}: observed order {p}");
+        }
+    }
+}
