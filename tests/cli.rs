@@ -205,11 +205,84 @@ fn a_run_that_fails_midway_leaves_no_file() {
     let out = dir.path().join("out.csv");
     let o = jounce(&["simulate", "--dt", "0.05", "-o", out.to_str().unwrap()]);
     assert_eq!(o.status.code(), Some(1));
-    assert!(stderr(&o).contains("non-finite"), "{}", stderr(&o));
+    assert!(stderr(&o).contains("blew up"), "{}", stderr(&o));
     assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 0);
     // And a bad setting is refused before anything runs.
     let o = jounce(&["simulate", "--dt=-0.001", "-o", out.to_str().unwrap()]);
     assert_eq!(o.status.code(), Some(2));
     assert!(stderr(&o).contains("dt = -0.001"));
+    assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 0);
+}
+
+#[test]
+fn every_solver_runs_from_the_command_line_and_reports_statistics() {
+    for solver in ["rk4", "trapezoid", "tsit45", "bdf", "esdirk34", "trbdf2"] {
+        let o = jounce(&["simulate", "--solver", solver, "--t-end", "0.5", "--every", "10", "--stats"]);
+        assert!(o.status.success(), "{solver}: {}", stderr(&o));
+        // 0.5 s on a 10 ms grid: 51 rows and the header.
+        assert_eq!(String::from_utf8_lossy(&o.stdout).lines().count(), 52, "{solver}");
+        let err = stderr(&o);
+        assert!(err.contains(&format!("\"solver\": \"{solver}\"")) && err.contains("\"rhs_evals\": "), "{err}");
+    }
+    // Events: a 12 cm bump engages the jounce stops; they appear in the statistics.
+    let (dir, cfg, out) = config(&edit(
+        &example_config(),
+        "left = {",
+        "left = { type = \"bump\", height = 0.12, length = 1.5, start = 3.0 }",
+    ));
+    let o = jounce(&[
+        "simulate",
+        "--config",
+        cfg.to_str().unwrap(),
+        "--solver",
+        "bdf",
+        "--events",
+        "--stats",
+        "--t-end",
+        "0.6",
+        "-o",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(stderr(&o).contains("\"element\": \"bumper_jounce.front\""), "{}", stderr(&o));
+    drop(dir);
+}
+
+#[test]
+fn the_stiff_preset_needs_an_implicit_solver() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("stiff.csv");
+    let o = jounce(&["simulate", "--preset", "stiff", "-o", out.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(1), "RK4 at 1 ms blows up on the stiff preset");
+    assert!(stderr(&o).contains("blew up"));
+    assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 0, "no half-written CSV");
+    let o = jounce(&["simulate", "--preset", "stiff", "--solver", "bdf", "-o", out.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(std::fs::read_to_string(&out).unwrap().lines().count(), 5002);
+    let cfg = String::from_utf8(jounce(&["example-config", "--preset", "stiff"]).stdout).unwrap();
+    assert!(cfg.contains("top_mount = { mass = 1.0, stiffness = 3.0e7"));
+}
+
+#[test]
+fn solver_failures_and_bad_settings_leave_no_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out.csv");
+    let o = jounce(&["simulate", "--solver", "bdf", "--max-steps", "50", "-o", out.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(
+        stderr(&o).contains("maximum number of timesteps") && stderr(&o).contains("last good state"),
+        "{}",
+        stderr(&o)
+    );
+    for bad in [
+        vec!["--solver", "bdf", "--rtol", "0"],
+        vec!["--solver", "rk4", "--events"],
+        vec!["--solver", "bdf", "--atol=-1"],
+    ] {
+        let mut args = vec!["simulate", "-o", out.to_str().unwrap()];
+        args.extend(bad.iter());
+        let o = jounce(&args);
+        assert_eq!(o.status.code(), Some(2), "{bad:?}: {}", stderr(&o));
+    }
     assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 0);
 }

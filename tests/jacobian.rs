@@ -79,10 +79,10 @@ proptest! {
             let m = build(&every_law_spec(kin), layout).unwrap();
             let n = m.ndof();
             let mut x = m.static_state();
-            for i in 0..n {
-                x[i] += dq[i];
-                x[n + i] = dqd[i];
+            for (xi, d) in x.iter_mut().zip(&dq).take(n) {
+                *xi += d;
             }
+            x[n..2 * n].copy_from_slice(&dqd[..n]);
             if n >= 4 && layout != Layout::Quarter(Axle::Rear) && layout != Layout::Quarter(Axle::Front) {
                 x[1] += angles[0];
                 if layout == Layout::Full { x[2] += angles[1]; }

@@ -8,7 +8,7 @@ use std::path::{Path, PathBuf};
 use anyhow::{Context, Result};
 use clap::{Parser, Subcommand, ValueEnum};
 use jounce_mbd::Model;
-use jounce_solvers::{simulate, Rk4, SolverError};
+use jounce_solvers::{simulate, Adaptive, Atol, Backend, Method, Rk4, Solver, SolverError, SolverStats, Trapezoid};
 use jounce_vehicles::{Axle, ConfigError, Layout, VehicleSpec};
 
 /// jounce — vehicle ride dynamics you can check.
@@ -25,18 +25,11 @@ enum Command {
     Simulate {
         #[command(flatten)]
         case: CaseArgs,
-        /// Solver.
-        #[arg(long, value_enum, default_value_t = SolverArg::Rk4)]
-        solver: SolverArg,
-        /// Fixed step [s].
-        #[arg(long, default_value_t = 1e-3)]
-        dt: f64,
+        #[command(flatten)]
+        solver: SolverArgs,
         /// End time [s].
         #[arg(long, default_value_t = 5.0)]
         t_end: f64,
-        /// Write every N-th step.
-        #[arg(long, default_value_t = 1)]
-        every: usize,
         /// Output file (default: stdout). Written to a temporary file and renamed on success.
         #[arg(short, long)]
         output: Option<PathBuf>,
@@ -46,8 +39,12 @@ enum Command {
         #[command(flatten)]
         case: CaseArgs,
     },
-    /// Prints a complete, commented TOML config of the reference case.
-    ExampleConfig,
+    /// Prints a complete, commented TOML config of a preset (the reference case by default).
+    ExampleConfig {
+        /// Preset.
+        #[arg(long, value_enum, default_value_t = PresetArg::Reference)]
+        preset: PresetArg,
+    },
     /// Prints DOFs, static wheel loads, static deflections and preloads.
     Info {
         #[command(flatten)]
@@ -63,9 +60,64 @@ struct CaseArgs {
     /// Corner of the quarter car.
     #[arg(long, value_enum, default_value_t = CornerArg::Front)]
     corner: CornerArg,
-    /// Vehicle config (TOML); the reference case when absent.
-    #[arg(long)]
+    /// Vehicle config (TOML); a preset when absent.
+    #[arg(long, conflicts_with = "preset")]
     config: Option<PathBuf>,
+    /// Named preset: the reference case, or its stiff variant (strut top mounts on 3e7 N/m bushings).
+    #[arg(long, value_enum)]
+    preset: Option<PresetArg>,
+}
+
+#[derive(Debug, Clone, Copy, ValueEnum)]
+enum PresetArg {
+    Reference,
+    Stiff,
+}
+
+impl PresetArg {
+    fn name(self) -> &'static str {
+        match self {
+            PresetArg::Reference => "reference",
+            PresetArg::Stiff => "stiff",
+        }
+    }
+}
+
+#[derive(Debug, clap::Args)]
+struct SolverArgs {
+    /// Solver.
+    #[arg(long, value_enum, default_value_t = SolverArg::Rk4)]
+    solver: SolverArg,
+    /// Step of the fixed-step solvers [s]; for the adaptive ones, the output grid spacing is dt·every.
+    #[arg(long, default_value_t = 1e-3)]
+    dt: f64,
+    /// Write every N-th step (every N-th grid point).
+    #[arg(long, default_value_t = 1)]
+    every: usize,
+    /// Relative tolerance of the adaptive solvers.
+    #[arg(long, default_value_t = 1e-6)]
+    rtol: f64,
+    /// Absolute tolerance of the adaptive solvers [m, rad, m/s, rad/s]; default rtol/100.
+    #[arg(long)]
+    atol: Option<f64>,
+    /// Maximum number of steps of the adaptive solvers.
+    #[arg(long, default_value_t = 10_000_000)]
+    max_steps: usize,
+    /// Locate state events (bump stops engaging, tires leaving or touching the road) and restart on them.
+    #[arg(long)]
+    events: bool,
+    /// Linear algebra of the adaptive implicit solvers.
+    #[arg(long, value_enum, default_value_t = BackendArg::Nalgebra)]
+    backend: BackendArg,
+    /// Print the solver statistics as JSON on stderr.
+    #[arg(long)]
+    stats: bool,
+}
+
+#[derive(Debug, Clone, Copy, ValueEnum)]
+enum BackendArg {
+    Nalgebra,
+    Faer,
 }
 
 #[derive(Debug, Clone, Copy, ValueEnum)]
@@ -85,13 +137,23 @@ enum CornerArg {
 enum SolverArg {
     /// Classical fixed-step Runge–Kutta 4, stepping onto road breakpoints.
     Rk4,
+    /// Fixed-step implicit trapezoid with Newton on the analytic Jacobian.
+    Trapezoid,
+    /// diffsol's adaptive explicit Tsitouras 5(4).
+    Tsit45,
+    /// diffsol's adaptive variable-order BDF.
+    Bdf,
+    /// diffsol's adaptive ESDIRK34.
+    Esdirk34,
+    /// diffsol's adaptive TR-BDF2.
+    Trbdf2,
 }
 
 impl CaseArgs {
     fn model(&self) -> Result<Model, ConfigError> {
         let spec = match &self.config {
             Some(p) => VehicleSpec::from_file(p)?,
-            None => jounce_vehicles::reference_case(),
+            None => jounce_vehicles::preset(self.preset.unwrap_or(PresetArg::Reference).name()).expect("known preset"),
         };
         let layout = match self.model {
             ModelArg::Quarter => Layout::Quarter(match self.corner {
@@ -142,8 +204,9 @@ where
 
 fn execute(cli: Cli) -> Result<()> {
     match cli.command {
-        Command::ExampleConfig => {
-            print!("{}", jounce_vehicles::REFERENCE_TOML);
+        Command::ExampleConfig { preset } => {
+            let (_, text) = jounce_vehicles::PRESETS.iter().find(|(n, _)| *n == preset.name()).expect("known preset");
+            print!("{text}");
             Ok(())
         }
         Command::Info { case } => {
@@ -160,49 +223,138 @@ fn execute(cli: Cli) -> Result<()> {
             }
             Ok(())
         }
-        Command::Simulate { case, solver, dt, t_end, every, output } => {
-            let SolverArg::Rk4 = solver;
+        Command::Simulate { case, solver, t_end, output } => {
             // Settings are checked before any output file is created.
-            for (what, value, ok) in
-                [("dt", dt, dt.is_finite() && dt > 0.0), ("t_end", t_end, t_end.is_finite() && t_end > 0.0)]
-            {
-                if !ok {
-                    return Err(SolverError::Settings {
-                        what,
-                        value: value.to_string(),
-                        reason: "must be a positive, finite number of seconds".into(),
-                    }
-                    .into());
-                }
-            }
-            if every == 0 {
-                return Err(SolverError::Settings {
-                    what: "every",
-                    value: "0".into(),
-                    reason: "must be at least 1".into(),
-                }
-                .into());
-            }
+            let mut run = solver.build(t_end)?;
             let model = case.model()?;
-            let mut rk4 = Rk4 { dt, every, step_onto_breakpoints: true };
-            match output {
+            let stats = match output {
                 None => {
                     let stdout = io::stdout();
                     let mut w = BufWriter::new(stdout.lock());
-                    write_csv(&model, &mut rk4, t_end, &mut w)?;
+                    let stats = run.write_csv(&model, t_end, &mut w)?;
                     w.flush()?;
-                    Ok(())
+                    stats
                 }
-                Some(path) => write_atomically(&path, |w| write_csv(&model, &mut rk4, t_end, w)),
+                Some(path) => {
+                    let mut stats = SolverStats::default();
+                    write_atomically(&path, |w| {
+                        stats = run.write_csv(&model, t_end, w)?;
+                        Ok(())
+                    })?;
+                    stats
+                }
+            };
+            if solver.stats {
+                eprintln!("{}", run.stats_json(&stats));
             }
+            Ok(())
         }
     }
 }
 
-fn write_csv<W: Write>(model: &Model, solver: &mut Rk4, t_end: f64, w: &mut W) -> Result<()> {
+/// A configured solver of any kind.
+enum AnySolver {
+    Rk4(Rk4),
+    Trapezoid(Trapezoid),
+    Adaptive(Adaptive),
+}
+
+fn setting(what: &'static str, value: impl ToString, reason: &str) -> anyhow::Error {
+    SolverError::Settings { what, value: value.to_string(), reason: reason.into() }.into()
+}
+
+impl SolverArgs {
+    fn build(&self, t_end: f64) -> Result<AnySolver> {
+        let positive = |v: f64| v.is_finite() && v > 0.0;
+        if !positive(self.dt) {
+            return Err(setting("dt", self.dt, "must be a positive, finite number of seconds"));
+        }
+        if !positive(t_end) {
+            return Err(setting("t_end", t_end, "must be a positive, finite number of seconds"));
+        }
+        if self.every == 0 {
+            return Err(setting("every", 0, "must be at least 1"));
+        }
+        if !positive(self.rtol) {
+            return Err(setting("rtol", self.rtol, "must be a positive number"));
+        }
+        let atol = self.atol.unwrap_or(1e-2 * self.rtol);
+        if !positive(atol) {
+            return Err(setting("atol", atol, "must be a positive number"));
+        }
+        if self.events && matches!(self.solver, SolverArg::Rk4 | SolverArg::Trapezoid) {
+            return Err(setting(
+                "events",
+                true,
+                "state events need an adaptive solver (tsit45, bdf, esdirk34, trbdf2)",
+            ));
+        }
+        let method = match self.solver {
+            SolverArg::Rk4 => return Ok(AnySolver::Rk4(Rk4::new(self.dt).with_every(self.every))),
+            SolverArg::Trapezoid => {
+                let mut t = Trapezoid::new(self.dt);
+                t.every = self.every;
+                return Ok(AnySolver::Trapezoid(t));
+            }
+            SolverArg::Tsit45 => Method::Tsit45,
+            SolverArg::Bdf => Method::Bdf,
+            SolverArg::Esdirk34 => Method::Esdirk34,
+            SolverArg::Trbdf2 => Method::TrBdf2,
+        };
+        let mut a = Adaptive::new(method);
+        a.rtol = self.rtol;
+        a.atol = Atol::Scalar(atol);
+        a.dt_out = self.dt * self.every as f64;
+        a.max_steps = self.max_steps;
+        a.events = self.events;
+        a.backend = match self.backend {
+            BackendArg::Nalgebra => Backend::Nalgebra,
+            BackendArg::Faer => Backend::Faer,
+        };
+        Ok(AnySolver::Adaptive(a))
+    }
+}
+
+impl AnySolver {
+    fn write_csv<W: Write>(&mut self, model: &Model, t_end: f64, w: &mut W) -> Result<SolverStats> {
+        match self {
+            AnySolver::Rk4(s) => write_csv(model, s, t_end, w),
+            AnySolver::Trapezoid(s) => write_csv(model, s, t_end, w),
+            AnySolver::Adaptive(s) => write_csv(model, s, t_end, w),
+        }
+    }
+
+    /// The statistics (and located events) as one JSON object.
+    fn stats_json(&self, st: &SolverStats) -> String {
+        let name = match self {
+            AnySolver::Rk4(s) => s.name(),
+            AnySolver::Trapezoid(s) => s.name(),
+            AnySolver::Adaptive(s) => s.name(),
+        };
+        let events: Vec<String> = match self {
+            AnySolver::Adaptive(s) => {
+                s.found.iter().map(|e| format!("{{\"t\": {:e}, \"element\": \"{}\"}}", e.t, e.name)).collect()
+            }
+            _ => vec![],
+        };
+        format!(
+            "{{\"solver\": \"{name}\", \"steps\": {}, \"rejected_steps\": {}, \"rhs_evals\": {}, \"jac_evals\": {}, \"lu_factorizations\": {}, \"events\": {}, \"wall_time_s\": {:e}, \"event_list\": [{}]}}",
+            st.steps,
+            st.rejected_steps,
+            st.rhs_evals,
+            st.jac_evals,
+            st.lu_factorizations,
+            st.events,
+            st.wall_time.as_secs_f64(),
+            events.join(", ")
+        )
+    }
+}
+
+fn write_csv<S: Solver, W: Write>(model: &Model, solver: &mut S, t_end: f64, w: &mut W) -> Result<SolverStats> {
     let names: Vec<&str> = model.channels().iter().map(|c| c.name.as_str()).collect();
     writeln!(w, "{}", names.join(","))?;
-    simulate(model, solver, t_end, |row| {
+    let stats = simulate(model, solver, t_end, |row| {
         for (i, v) in row.iter().enumerate() {
             if i > 0 {
                 w.write_all(b",")?;
@@ -213,7 +365,7 @@ fn write_csv<W: Write>(model: &Model, solver: &mut Rk4, t_end: f64, w: &mut W) -
         Ok(())
     })
     .context("simulation failed")?;
-    Ok(())
+    Ok(stats)
 }
 
 /// Writes through a temporary file in the target's directory and renames it

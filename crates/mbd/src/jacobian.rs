@@ -41,6 +41,8 @@ impl Model {
     ///
     /// At the kinks of a law (a tire lifting off, a bump stop engaging) it uses the
     /// law's own one-sided tangent.
+    // Index loops mirror the block formulas above (rows and columns of dense blocks).
+    #[allow(clippy::needless_range_loop)]
     pub fn jacobian(&self, ws: &mut Workspace, t: f64, x: &[f64], jac: &mut [f64]) {
         let n = self.ndof;
         let ns = 2 * n;

@@ -1,6 +1,9 @@
 //! In-place dense LU with partial pivoting for the fixed-step implicit method:
 //! its buffers are made once, so a step never allocates (nalgebra's `lu()` does).
 
+// Index loops are the textbook LU; iterators would obscure the row/column roles.
+#![allow(clippy::needless_range_loop)]
+
 /// Factorizes the column-major `n × n` matrix `a` in place (`a[i + j·n]`), recording
 /// row swaps in `piv`. Returns `false` if a pivot is zero (singular matrix).
 pub(crate) fn lu_factor(a: &mut [f64], n: usize, piv: &mut [usize]) -> bool {

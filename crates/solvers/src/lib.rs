@@ -18,7 +18,7 @@ use std::time::Duration;
 use thiserror::Error;
 
 pub use adaptive::{Adaptive, Atol, Backend, Event, Method};
-pub use rk4::{Rk4, Rk4Stepper};
+pub use rk4::{Rk4, Rk4Stepper, BLOW_UP};
 pub use system::{simulate, ModelSystem, Trace};
 pub use trapezoid::{StepFailure, Trapezoid, TrapezoidStepper};
 
@@ -100,7 +100,7 @@ pub enum SolverError {
         reason: String,
     },
     /// The state became NaN or infinite: the method is unstable at this step, or the model blew up.
-    #[error("the state became non-finite between t = {t_last_good} s and t = {t_failed} s (unstable step or model); last good state {state:?}")]
+    #[error("the state blew up (non-finite, or beyond 1e6 for a fixed-step method) between t = {t_last_good} s and t = {t_failed} s: an unstable step or model; last good state {state:?}")]
     NonFinite {
         /// Last time with a finite state [s].
         t_last_good: f64,

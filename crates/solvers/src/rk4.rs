@@ -106,6 +106,11 @@ impl Solver for Rk4 {
     }
 }
 
+/// A state entry beyond this magnitude (in the model's SI units: m, rad, m/s)
+/// counts as blown up, like a NaN: an unstable fixed step grows without bound and
+/// would otherwise run on for many steps before overflowing.
+pub const BLOW_UP: f64 = 1e6;
+
 /// The uniform grid `t0 + k·dt` of the fixed-step methods, with breakpoint stepping:
 /// a grid step that contains a breakpoint of the system is split there, and each
 /// piece is integrated on its own smooth interval, so the output grid stays uniform
@@ -198,7 +203,7 @@ impl FixedGrid {
                 sys.set_segment(None);
                 return Err(SolverError::Failed { t: a, state: last_good, message });
             }
-            if x.iter().any(|v| !v.is_finite()) {
+            if x.iter().any(|v| v.is_nan() || v.abs() > BLOW_UP) {
                 x.copy_from_slice(&last_good);
                 sys.set_segment(None);
                 return Err(SolverError::NonFinite { t_last_good: a, t_failed: b, state: last_good });

@@ -10,6 +10,9 @@
 //! Being A-stable but not L-stable, the trapezoid lets the stiffest modes ring
 //! (its amplification tends to −1); use BDF or TR-BDF2 where that matters.
 
+// Index loops mirror the formulas over the state's components.
+#![allow(clippy::needless_range_loop)]
+
 use std::time::Instant;
 
 use crate::dense::{lu_factor, lu_solve};
@@ -85,7 +88,7 @@ impl TrapezoidStepper {
             let mut converged = true;
             for i in 0..self.n {
                 self.y[i] -= self.r[i];
-                if !(self.r[i].abs() <= self.tol * (1.0 + self.y[i].abs())) {
+                if self.r[i].is_nan() || self.r[i].abs() > self.tol * (1.0 + self.y[i].abs()) {
                     converged = false;
                 }
             }
