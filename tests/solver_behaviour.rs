@@ -109,13 +109,14 @@ fn failures_are_structured_errors_with_time_and_last_good_state() {
 #[test]
 fn the_stiff_preset_defeats_rk4_at_one_millisecond_but_not_the_implicit_solvers() {
     let m = common::model(&preset("stiff").unwrap(), Layout::Bicycle);
-    // The 1 kg top mount on 3e7 N/m: ω ≈ 5477 rad/s, ω·dt = 5.5 at 1 ms, beyond RK4's
-    // stability limit of 2.79: the run must stop with an error, not return NaNs.
+    // The 1 kg top mount on 3e7 N/m: ω ≈ 5477 rad/s, ω·dt = 5.5 at 1 ms, far beyond
+    // RK4's stability limit (≈ 2.8): the run must stop with an error, not return NaNs.
     match Trace::record(&m, &mut Rk4::new(1e-3), 5.0) {
         Err(SolverError::NonFinite { t_last_good, .. }) => assert!(t_last_good < 0.1),
         other => panic!("RK4 at 1 ms must blow up: {other:?}"),
     }
-    // RK4 needs dt < 2.79/5477 = 0.51 ms (measured: stable at 0.5 ms).
+    // RK4 needs |λ|·dt inside its stability region: λ = −1479 ± 5274i (ζ = 0.27), which
+    // allows dt ≈ 0.49 ms; measured: unstable at 0.50 ms, stable at 0.48 ms.
     let tight = Trace::record(&m, &mut Rk4::new(1e-5).with_every(100), 5.0).unwrap();
     let body = [1usize, 4]; // body.z and body.pitch columns
     let check = |tr: &Trace, who: &str, bound: f64| {
@@ -128,7 +129,8 @@ fn the_stiff_preset_defeats_rk4_at_one_millisecond_but_not_the_implicit_solvers(
         eprintln!("stiff {who}: body error {e:.2e}, {} steps, {} rhs", tr.stats.steps, tr.stats.rhs_evals);
         assert!(e < bound, "{who}: {e}");
     };
-    assert!(Trace::record(&m, &mut Rk4::new(5e-4), 5.0).is_ok());
+    assert!(Trace::record(&m, &mut Rk4::new(4.8e-4), 5.0).is_ok());
+    assert!(Trace::record(&m, &mut Rk4::new(5e-4), 5.0).is_err());
     // Implicit solvers at rtol 1e-6: body motion within 1e-6 m / rad (measured ≤ 2e-7);
     // the trapezoid at 1 ms within its O(h²) error (measured 5e-6).
     for method in [Method::Bdf, Method::Esdirk34, Method::TrBdf2] {
