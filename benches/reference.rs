@@ -72,5 +72,79 @@ fn whole_run(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, rhs, rk4_step, whole_run);
+/// A generic chain of `n` point masses on springs and dampers over a bumpy road:
+/// a model larger than any car, to see where faer's linear algebra starts to pay.
+fn chain(n: usize) -> jounce::mbd::Model {
+    use jounce::mbd::{Body, Damper, DamperShape, ElementOptions, LinearSpring, Measure, ModelBuilder, Profile, Tire};
+    let mut b = ModelBuilder::new(9.81, 10.0).unwrap();
+    let track = b.track(Profile::Bump { height: 0.05, length: 2.0, start: 1.0 }).unwrap();
+    let contact = b.contact("c", track, 0.0).unwrap();
+    let mut below = None;
+    for i in 0..n {
+        let body = b.body(&format!("m{i}"), Body::PointMass { mass: 10.0 + i as f64 }).unwrap();
+        let p = b.center(body).unwrap();
+        match below {
+            None => {
+                b.element(
+                    "tire",
+                    Measure::between(p, contact),
+                    Box::new(Tire::new(2e5, 100.0).unwrap()),
+                    ElementOptions::default(),
+                )
+                .unwrap();
+            }
+            Some(q) => {
+                b.element(
+                    &format!("k{i}"),
+                    Measure::between(p, q),
+                    Box::new(LinearSpring::new(5e4).unwrap()),
+                    ElementOptions::default(),
+                )
+                .unwrap();
+                b.element(
+                    &format!("c{i}"),
+                    Measure::between(p, q),
+                    Box::new(Damper::new(DamperShape::Linear, 200.0).unwrap()),
+                    ElementOptions::default(),
+                )
+                .unwrap();
+            }
+        }
+        below = Some(p);
+    }
+    b.build().unwrap()
+}
+
+fn bdf_backend(c: &mut Criterion) {
+    use jounce::solvers::{Adaptive, Backend, Method};
+    let mut g = c.benchmark_group("bdf_backend");
+    g.sample_size(10);
+    let models = [
+        ("bicycle", build(&reference_case(), Layout::Bicycle).unwrap(), 5.0),
+        ("full", build(&reference_case(), Layout::Full).unwrap(), 5.0),
+        ("chain20", chain(20), 1.0),
+        ("chain60", chain(60), 1.0),
+    ];
+    for (name, model, t_end) in &models {
+        for (bname, backend) in [("nalgebra", Backend::Nalgebra), ("faer", Backend::Faer)] {
+            g.bench_function(format!("{name}/{bname}"), |b| {
+                b.iter(|| {
+                    let mut s = Adaptive::new(Method::Bdf);
+                    s.backend = backend;
+                    s.dt_out = 1e-2;
+                    let mut x = model.static_state();
+                    let mut sys = ModelSystem::new(model);
+                    let mut obs = |_t: f64, x: &[f64]| -> Result<(), Box<dyn std::error::Error + Send + Sync>> {
+                        black_box(x);
+                        Ok(())
+                    };
+                    s.solve(&mut sys, 0.0, *t_end, &mut x, &mut obs).unwrap()
+                })
+            });
+        }
+    }
+    g.finish();
+}
+
+criterion_group!(benches, rhs, rk4_step, whole_run, bdf_backend);
 criterion_main!(benches);
