@@ -24,14 +24,13 @@ fn timed<S: Solver + Clone>(model: &Model, solver: &S, t_end: f64) -> Result<(Tr
     Ok((last.unwrap(), times[2]))
 }
 
-fn position_error(a: &Trace, b: &Trace, model: &Model) -> f64 {
+fn position_error(a: &Trace, b: &Trace) -> f64 {
     let cols: Vec<usize> = (0..a.names.len())
         .filter(|&i| {
             let n = &a.names[i];
             (n.starts_with("body.") || n.starts_with("wheel.")) && !n.contains("_dot") && !n.contains("_ddot")
         })
         .collect();
-    let _ = model;
     a.rows.iter().zip(&b.rows).flat_map(|(x, y)| cols.iter().map(move |&c| (x[c] - y[c]).abs())).fold(0.0, f64::max)
 }
 
@@ -48,7 +47,7 @@ fn main() {
     println!("case: {which}, 5 s, output every 1 ms; error: max |Δ| of body and wheel positions [m, rad]\n");
     println!("| solver | setting | wall time [ms] | RHS evals | steps | error |");
     println!("|---|---|---:|---:|---:|---:|");
-    let mut line = |name: &str, setting: &str, r: Result<(Trace, Duration), String>| match r {
+    let line = |name: &str, setting: &str, r: Result<(Trace, Duration), String>| match r {
         Ok((tr, t)) => {
             let st: SolverStats = tr.stats;
             println!(
@@ -56,7 +55,7 @@ fn main() {
                 t.as_secs_f64() * 1e3,
                 st.rhs_evals,
                 st.steps,
-                position_error(&tr, &tight, &model)
+                position_error(&tr, &tight)
             );
         }
         Err(e) => println!("| {name} | {setting} | fails: {} | | | |", e.chars().take(60).collect::<String>()),
