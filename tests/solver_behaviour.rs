@@ -151,6 +151,8 @@ fn state_events_are_located_where_the_switching_function_crosses_zero() {
     s.dt_out = 1e-4;
     let tr = Trace::record(&m, &mut s, 0.6).unwrap();
     assert!(tr.stats.events as usize == s.found.len() && !s.found.is_empty());
+    assert_eq!(tr.events, s.found, "the result carries the events");
+    assert_eq!(tr.states.len(), tr.rows.len());
     let names: Vec<&str> = s.found.iter().map(|e| e.name.as_str()).collect();
     assert!(names.contains(&"bumper_jounce.front") && names.contains(&"tire.front"), "{names:?}");
     // The first jounce-stop engagement: where deflection + gap changes sign on the dense

@@ -100,6 +100,9 @@ struct SolverArgs {
     /// Absolute tolerance of the adaptive solvers [m, rad, m/s, rad/s]; default rtol/100.
     #[arg(long)]
     atol: Option<f64>,
+    /// Initial step of the adaptive solvers [s] (default: diffsol's estimate).
+    #[arg(long)]
+    h0: Option<f64>,
     /// Maximum number of steps of the adaptive solvers.
     #[arg(long, default_value_t = 10_000_000)]
     max_steps: usize,
@@ -282,6 +285,9 @@ impl SolverArgs {
         if !positive(atol) {
             return Err(setting("atol", atol, "must be a positive number"));
         }
+        if let Some(h) = self.h0.filter(|h| !positive(*h)) {
+            return Err(setting("h0", h, "must be a positive number of seconds"));
+        }
         if self.events && matches!(self.solver, SolverArg::Rk4 | SolverArg::Trapezoid) {
             return Err(setting(
                 "events",
@@ -306,6 +312,7 @@ impl SolverArgs {
         a.atol = Atol::Scalar(atol);
         a.dt_out = self.dt * self.every as f64;
         a.max_steps = self.max_steps;
+        a.h0 = self.h0;
         a.events = self.events;
         a.backend = match self.backend {
             BackendArg::Nalgebra => Backend::Nalgebra,

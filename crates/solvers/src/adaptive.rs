@@ -167,6 +167,9 @@ impl Solver for Adaptive {
     fn name(&self) -> &'static str {
         self.method.name()
     }
+    fn events(&self) -> &[Event] {
+        &self.found
+    }
 
     fn solve<S: OdeSystem, O: Observer>(
         &mut self,

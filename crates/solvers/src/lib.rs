@@ -19,7 +19,7 @@ use thiserror::Error;
 
 pub use adaptive::{Adaptive, Atol, Backend, Event, Method};
 pub use rk4::{Rk4, Rk4Stepper, BLOW_UP};
-pub use system::{simulate, ModelSystem, Trace};
+pub use system::{simulate, simulate_states, ModelSystem, Trace};
 pub use trapezoid::{StepFailure, Trapezoid, TrapezoidStepper};
 
 /// A first-order system `ẋ = f(t, x)`.
@@ -133,6 +133,10 @@ pub enum SolverError {
 pub trait Solver {
     /// Short name (`rk4`).
     fn name(&self) -> &'static str;
+    /// State events located by the last run (none for solvers that do not look).
+    fn events(&self) -> &[Event] {
+        &[]
+    }
     /// Integrates `sys` from `(t0, x)` to `t_end`; `x` holds the final state afterwards
     /// (or the last good state on error).
     fn solve<S: OdeSystem, O: Observer>(

@@ -62,6 +62,15 @@ where
     S: Solver,
     F: FnMut(&[f64]) -> Result<(), Box<dyn StdError + Send + Sync>>,
 {
+    simulate_states(model, solver, t_end, |r, _x| row(r))
+}
+
+/// As [`simulate`], handing each output row together with the integrated state.
+pub fn simulate_states<S, F>(model: &Model, solver: &mut S, t_end: f64, mut row: F) -> Result<SolverStats, SolverError>
+where
+    S: Solver,
+    F: FnMut(&[f64], &[f64]) -> Result<(), Box<dyn StdError + Send + Sync>>,
+{
     let mut x = model.static_state();
     let mut sys = ModelSystem::new(model);
     let mut out_ws = model.workspace();
@@ -70,7 +79,7 @@ where
         // Outputs at a grid time are evaluated pointwise: at a breakpoint the
         // accelerations are those of the piece that starts there.
         model.outputs(&mut out_ws, t, x, &mut buf);
-        row(&buf)
+        row(&buf, x)
     };
     solver.solve(&mut sys, 0.0, t_end, &mut x, &mut obs)
 }
@@ -82,6 +91,10 @@ pub struct Trace {
     pub names: Vec<String>,
     /// One row per output time.
     pub rows: Vec<Vec<f64>>,
+    /// The integrated state `[q, q̇]` (absolute coordinates) at each output time.
+    pub states: Vec<Vec<f64>>,
+    /// State events located during the run (adaptive solvers with events on).
+    pub events: Vec<crate::Event>,
     /// Cost of the run.
     pub stats: SolverStats,
 }
@@ -89,12 +102,19 @@ pub struct Trace {
 impl Trace {
     /// Runs `model` and keeps every row.
     pub fn record<S: Solver>(model: &Model, solver: &mut S, t_end: f64) -> Result<Trace, SolverError> {
-        let mut rows = vec![];
-        let stats = simulate(model, solver, t_end, |r| {
+        let (mut rows, mut states) = (vec![], vec![]);
+        let stats = simulate_states(model, solver, t_end, |r, x| {
             rows.push(r.to_vec());
+            states.push(x.to_vec());
             Ok(())
         })?;
-        Ok(Trace { names: model.channels().iter().map(|c| c.name.clone()).collect(), rows, stats })
+        Ok(Trace {
+            names: model.channels().iter().map(|c| c.name.clone()).collect(),
+            rows,
+            states,
+            events: solver.events().to_vec(),
+            stats,
+        })
     }
 
     /// A channel's values over time; panics on an unknown name (a test helper).
