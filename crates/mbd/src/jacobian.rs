@@ -121,3 +121,46 @@ impl Model {
         }
     }
 }
+
+impl Model {
+    /// Number of road contacts.
+    pub fn ncontacts(&self) -> usize {
+        self.contacts.len()
+    }
+
+    /// Delay of each contact behind the first station [s]: contact `c` sees at time `t`
+    /// the road the station x = 0 saw at `t − delay` (`−x0 / speed`).
+    pub fn contact_delays(&self) -> Vec<f64> {
+        self.contacts.iter().map(|c| if self.speed > 0.0 { -c.x0 / self.speed } else { 0.0 }).collect()
+    }
+
+    /// The input matrices of the road: `b_height[i + c·nstates] = ∂ẋᵢ/∂z_road,c` and
+    /// `b_rate[i + c·nstates] = ∂ẋᵢ/∂ż_road,c` at `(t, x)`, from the same law tangents
+    /// and geometry as the Jacobian (column-major, `nstates × ncontacts`).
+    pub fn road_input_matrices(&self, ws: &mut Workspace, t: f64, x: &[f64], b_height: &mut [f64], b_rate: &mut [f64]) {
+        let n = self.ndof;
+        let ns = 2 * n;
+        self.evaluate(ws, t, x);
+        b_height.iter_mut().for_each(|v| *v = 0.0);
+        b_rate.iter_mut().for_each(|v| *v = 0.0);
+        let (q, qd) = x.split_at(n);
+        for (i, el) in self.elements.iter().enumerate() {
+            let (fe, fv) = ws.tangent[i];
+            let terms = &self.terms[el.terms.0..el.terms.1];
+            for road in terms {
+                let Term::Road { contact, coeff: cr } = *road else { continue };
+                for term in terms {
+                    let Term::Point { point, coeff } = *term else { continue };
+                    let b = &self.bodies[self.points[point].body.0];
+                    let nb = b.body.ndof();
+                    let m = b.body.inertia(&q[b.offset..b.offset + nb], &qd[b.offset..b.offset + nb]).m;
+                    for (j, &g) in ws.points[point].jac[..nb].iter().enumerate() {
+                        let row = n + b.offset + j;
+                        b_height[row + contact * ns] += fe * cr * coeff * g / m[j];
+                        b_rate[row + contact * ns] += fv * cr * coeff * g / m[j];
+                    }
+                }
+            }
+        }
+    }
+}

@@ -442,6 +442,32 @@ impl Model {
         &ws.gen_force
     }
 
+    /// The generalized direction `∂e/∂q` of `element` at state `x` into `out`
+    /// (length `ndof`): its force contributes `f·∂e/∂q` to the generalized forces.
+    /// Call after [`Model::evaluate`] at the same state (it reads the point rows).
+    pub fn element_direction(&self, ws: &Workspace, element: ElementId, out: &mut [f64]) {
+        out.iter_mut().for_each(|v| *v = 0.0);
+        let el = &self.elements[element.0];
+        for term in &self.terms[el.terms.0..el.terms.1] {
+            if let Term::Point { point, coeff } = *term {
+                let b = &self.bodies[self.points[point].body.0];
+                for j in 0..b.body.ndof() {
+                    out[b.offset + j] += coeff * ws.points[point].jac[j];
+                }
+            }
+        }
+    }
+
+    /// Largest |q̈| [m/s² or rad/s²] at the static state, at rest on the road frozen at
+    /// its t = 0 heights: the residual of the equilibrium solve.
+    pub fn equilibrium_residual(&self) -> f64 {
+        let mut ws = self.workspace();
+        ws.equilibrium = true;
+        let x = self.static_state();
+        self.evaluate(&mut ws, 0.0, &x);
+        ws.qdd.iter().fold(0.0f64, |m, v| m.max(v.abs()))
+    }
+
     /// Number of switching functions of all elements (see [`ForceLaw::switches`]).
     pub fn n_switches(&self) -> usize {
         self.elements.iter().map(|e| e.law.n_switches()).sum()

@@ -1,0 +1,502 @@
+//! The trace-based and multi-model checks.
+
+use jounce_mbd::{Model, Quantity};
+use jounce_solvers::{Adaptive, Atol, Method, ModelSystem, OdeSystem, Rk4, Solver, Trace, Trapezoid};
+use jounce_vehicles::spec::{DamperSpec, KinematicsSpec, ProfileSpec};
+use jounce_vehicles::{build, Axle, ConfigError, Layout, VehicleSpec};
+
+use crate::report::{CheckResult, Comparison};
+
+/// The integrated state rebuilt from recorded channels only: positions are the
+/// deviation channels plus the static coordinates, velocities the `_dot` channels.
+/// Also returns the recorded accelerations and each element's total force.
+pub fn state_from_channels(model: &Model, row: &[f64]) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
+    let n = model.ndof();
+    let mut x = vec![0.0; 2 * n];
+    let mut qdd = vec![0.0; n];
+    let f_static: Vec<f64> = model.element_names().map(|(id, _)| model.static_force(id)).collect();
+    let mut forces = vec![0.0; f_static.len()];
+    for (c, v) in model.channels().iter().zip(row) {
+        match c.quantity {
+            Quantity::Body { coord, order: 0 } => x[coord] = v + model.q_static()[coord],
+            Quantity::Body { coord, order: 1 } => x[n + coord] = *v,
+            Quantity::Body { coord, .. } => qdd[coord] = *v,
+            Quantity::Force(i) => forces[i] = v + f_static[i],
+            _ => {}
+        }
+    }
+    (x, qdd, forces)
+}
+
+/// Check 1 — force balance per body coordinate, the paper's Figs. 7–8: `M·q̈ + h + m·g`
+/// against the sum of recorded element forces along their directions, from the
+/// recorded channels of `trace`; the residual relative to the peak generalized force.
+pub fn force_balance(model: &Model, trace: &Trace) -> CheckResult {
+    let n = model.ndof();
+    let mut ws = model.workspace();
+    let mut dir = vec![0.0; n];
+    let (mut worst, mut scale) = (0.0f64, 0.0f64);
+    let ids: Vec<_> = model.element_names().map(|(id, _)| id).collect();
+    for row in &trace.rows {
+        let (x, qdd, forces) = state_from_channels(model, row);
+        model.evaluate(&mut ws, row[0], &x);
+        let mut sum = vec![0.0; n];
+        for (&id, f) in ids.iter().zip(&forces) {
+            model.element_direction(&ws, id, &mut dir);
+            for i in 0..n {
+                sum[i] += f * dir[i];
+            }
+        }
+        for (bid, _, body) in model.bodies() {
+            let o = model.body_offset(bid);
+            let nb = body.ndof();
+            let inertia = body.inertia(&x[o..o + nb], &x[n + o..n + o + nb]);
+            for k in 0..nb {
+                let gravity = if k == 0 { body.mass() * model.gravity() } else { 0.0 };
+                let lhs = inertia.m[k] * qdd[o + k] + inertia.h[k] + gravity;
+                worst = worst.max((lhs - sum[o + k]).abs());
+                scale = scale.max(sum[o + k].abs());
+            }
+        }
+    }
+    CheckResult::at_most(
+        "force-balance",
+        "every body's inertial force equals the sum of the recorded element forces acting on it",
+        worst / scale,
+        1e-10,
+        "round-off: sums of ~10 recorded forces of 1e2–1e4 N, each exact to ~1e-16 relative; a 1 % mass error gives ~1e-2",
+        "rel",
+    )
+}
+
+/// Check 2 — damping-law consistency, the paper's Fig. 11: every recorded damper
+/// (rate, force) point lies on the configured law; one result per damper.
+pub fn damping_law(model: &Model, trace: &Trace) -> Vec<CheckResult> {
+    let mut out = vec![];
+    for (id, name) in model.element_names() {
+        if !name.starts_with("damper.") {
+            continue;
+        }
+        let ch = |q: &str| model.channel_index(&format!("{name}.{q}")).expect("damper channels");
+        let (ci, cd, cf) = (ch("rate"), ch("deflection"), ch("force"));
+        let law = model.law(id);
+        let (mut worst, mut peak) = (0.0f64, 0.0f64);
+        let (mut compression, mut rebound) = (0, 0);
+        for row in &trace.rows {
+            let v = row[ci];
+            let e = row[cd] + model.static_extension(id);
+            let f = row[cf] + model.static_force(id);
+            worst = worst.max((f - law.eval(e, v).force).abs());
+            peak = peak.max(f.abs());
+            compression += usize::from(v < 0.0);
+            rebound += usize::from(v > 0.0);
+        }
+        let mut r = CheckResult::at_most(
+            &format!("damping-law/{name}"),
+            "every recorded damper force equals the configured law at the recorded rate, in compression and rebound",
+            worst / peak.max(1e-300),
+            1e-12,
+            "the recorded force and rate are printed at full precision; any law difference (damping ×1.1) gives ~0.1",
+            "rel",
+        );
+        // A law check on one side only proves nothing about the other.
+        if compression == 0 || rebound == 0 {
+            r.passed = false;
+            r.claim += " (FAILED: the run did not visit both compression and rebound)";
+        }
+        out.push(r);
+    }
+    out
+}
+
+/// Largest difference between matching channels of two traces, each relative to
+/// the peak of the reference channel; `pairs` maps (a name, b name, factor on a).
+pub fn trace_residual(a: &Trace, b: &Trace, pairs: &[(String, String, f64)]) -> f64 {
+    let mut worst = 0.0f64;
+    for (na, nb, fac) in pairs {
+        let ca = a.column(na);
+        let cb = b.column(nb);
+        let peak = cb.iter().fold(0.0f64, |m, v| m.max(v.abs())).max(1e-300);
+        let d = ca.iter().zip(&cb).fold(0.0f64, |m, (x, y)| m.max((fac * x - y).abs()));
+        worst = worst.max(d / peak);
+    }
+    worst
+}
+
+/// Channel pairs full car → bicycle: body channels directly, each corner against its
+/// axle (forces ×2: the bicycle lumps two corners).
+pub fn full_to_bicycle_pairs(bicycle: &Model) -> Vec<(String, String, f64)> {
+    let mut pairs = vec![];
+    for c in bicycle.channels() {
+        let name = &c.name;
+        if name == "t" || name.starts_with("road.") {
+            continue;
+        }
+        if name.starts_with("body.") {
+            pairs.push((name.clone(), name.clone(), 1.0));
+            continue;
+        }
+        for side in ["left", "right"] {
+            let full =
+                name.replacen(".front", &format!(".front_{side}"), 1).replacen(".rear", &format!(".rear_{side}"), 1);
+            let factor = if matches!(c.quantity, Quantity::Force(_) | Quantity::Load(_)) { 2.0 } else { 1.0 };
+            pairs.push((full, name.clone(), factor));
+        }
+    }
+    pairs
+}
+
+fn solver_runs() -> Vec<(&'static str, Box<dyn Fn(&Model, f64) -> Trace>)> {
+    let adaptive = |m: Method| {
+        move |model: &Model, t: f64| {
+            let mut s = Adaptive::new(m);
+            s.rtol = 1e-8;
+            s.atol = Atol::Scalar(1e-10);
+            Trace::record(model, &mut s, t).expect("adaptive run")
+        }
+    };
+    vec![
+        ("rk4", Box::new(|m: &Model, t: f64| Trace::record(m, &mut Rk4::new(1e-3), t).expect("rk4"))),
+        ("trapezoid", Box::new(|m: &Model, t: f64| Trace::record(m, &mut Trapezoid::new(1e-3), t).expect("trapezoid"))),
+        ("tsit45", Box::new(adaptive(Method::Tsit45))),
+        ("bdf", Box::new(adaptive(Method::Bdf))),
+        ("esdirk34", Box::new(adaptive(Method::Esdirk34))),
+        ("trbdf2", Box::new(adaptive(Method::TrBdf2))),
+    ]
+}
+
+/// Check 3 — equivalences. For the full car and the bicycle: the symmetric full car
+/// reproduces the bicycle, for every solver. For the quarter car: with dynamic index 1
+/// (I_yy = M·a·b) the bicycle is two independent quarter cars, to round-off with
+/// small-angle kinematics and to O(α²) with exact ones.
+pub fn equivalence(spec: &VehicleSpec, layout: Layout) -> Result<Vec<CheckResult>, ConfigError> {
+    let mut out = vec![];
+    match layout {
+        Layout::Full | Layout::Bicycle => {
+            let mut sym = spec.clone();
+            sym.road.right = None;
+            let full = build(&sym, Layout::Full)?;
+            let bike = build(&sym, Layout::Bicycle)?;
+            let pairs = full_to_bicycle_pairs(&bike);
+            for (name, run) in solver_runs() {
+                let r = trace_residual(&run(&full, 2.0), &run(&bike, 2.0), &pairs);
+                let (tol, reason) = if matches!(name, "rk4" | "trapezoid") {
+                    (1e-10, "same steps on both models: round-off only (measured ~1e-14)")
+                } else {
+                    (1e-5, "adaptive steps differ (the full car has more states in the error norm): within 1e3·rtol = 1e-5 of each channel's peak")
+                };
+                out.push(CheckResult::at_most(
+                    &format!("equivalence/full-bicycle/{name}"),
+                    "the left–right symmetric full car reproduces the bicycle (body, every wheel, forces per corner ×2)",
+                    r,
+                    tol,
+                    reason,
+                    "rel",
+                ));
+            }
+        }
+        Layout::Quarter(_) => {
+            for (kin, tol, reason) in [
+                (
+                    KinematicsSpec::SmallAngle,
+                    1e-8,
+                    "small-angle kinematics decouple exactly; round-off, amplified where dampers and tires switch branch (measured 8e-10)",
+                ),
+                (KinematicsSpec::Exact, 2e-3, "exact kinematics couple at O(α²): α ≤ 0.02 rad here, α² = 4e-4, with a factor 5 of margin"),
+            ] {
+                let r = index_one_residual(spec, kin, 1.0)?;
+                out.push(CheckResult::at_most(
+                    &format!("equivalence/index-one/{kin:?}").to_lowercase(),
+                    "with I_yy = M·a·b the bicycle is two independent quarter cars (body points and wheels)",
+                    r,
+                    tol,
+                    reason,
+                    "rel",
+                ));
+            }
+        }
+    }
+    Ok(out)
+}
+
+/// Residual between the index-one bicycle (I_yy = factor·M·a·b) and the two quarter cars.
+pub fn index_one_residual(spec: &VehicleSpec, kin: KinematicsSpec, factor: f64) -> Result<f64, ConfigError> {
+    let (a, b) = spec.body.geometry()?;
+    let mut s = spec.clone();
+    s.road.right = None;
+    s.body.kinematics = kin;
+    s.body.i_yy = factor * s.body.mass * a * b;
+    let bike = build(&s, Layout::Bicycle)?;
+    let tb = Trace::record(&bike, &mut Rk4::new(1e-3), 5.0).expect("bicycle run");
+    let z = tb.column("body.z");
+    let p = tb.column("body.pitch");
+    let ps = bike.q_static()[1];
+    let mut worst = 0.0f64;
+    for (axle, arm) in [(Axle::Front, a), (Axle::Rear, -b)] {
+        let q = build(&s, Layout::Quarter(axle))?;
+        let tq = Trace::record(&q, &mut Rk4::new(1e-3), 5.0).expect("quarter run");
+        let zq = tq.column("body.z");
+        // Body point deviation from static: z + x·sin α (exact) or z + x·α (small angle).
+        let point: Vec<f64> = z
+            .iter()
+            .zip(&p)
+            .map(|(z, p)| match kin {
+                KinematicsSpec::Exact => z + arm * ((p + ps).sin() - ps.sin()),
+                KinematicsSpec::SmallAngle => z + arm * p,
+            })
+            .collect();
+        let peak = zq.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        let d = point.iter().zip(&zq).fold(0.0f64, |m, (x, y)| m.max((x - y).abs()));
+        worst = worst.max(d / peak);
+        let wheel = format!("wheel.{}.z", axle.name());
+        let (wb, wq) = (tb.column(&wheel), tq.column(&wheel));
+        let peak = wq.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        worst = worst.max(wb.iter().zip(&wq).fold(0.0f64, |m, (x, y)| m.max((x - y).abs())) / peak);
+    }
+    Ok(worst)
+}
+
+/// The spec without damping, road or bump stops: a conservative system.
+pub fn conservative(spec: &VehicleSpec) -> VehicleSpec {
+    let mut s = spec.clone();
+    for c in [&mut s.front, &mut s.rear] {
+        c.damper = DamperSpec::Linear { c: 0.0 };
+        c.tire.damping = 0.0;
+        c.bumper_jounce = None;
+        c.bumper_rebound = None;
+        if let Some(m) = &mut c.top_mount {
+            m.damping = 0.0;
+        }
+    }
+    s.road.left = ProfileSpec::Flat;
+    s.road.right = None;
+    s
+}
+
+/// The static state kicked by velocities small enough that no tire leaves the road:
+/// heave 0.05 m/s, pitch 0.2 rad/s, roll 0.5 rad/s (where the body has them).
+pub fn kicked(model: &Model) -> Vec<f64> {
+    let mut x = model.static_state();
+    let n = model.ndof();
+    if let Some((id, _, body)) = model.bodies().next() {
+        let o = model.body_offset(id);
+        for (k, v) in [0.05, 0.2, 0.5].iter().enumerate().take(body.ndof()) {
+            x[n + o + k] = *v;
+        }
+    }
+    x
+}
+
+/// Largest |E(t) − E(0)| over 2 s relative to the initial kinetic energy, integrating
+/// `sys` (the model itself, or a perturbed system for a negative control) with RK4
+/// at 0.1 ms and booking the energy with `model`.
+pub fn energy_drift<S: OdeSystem>(model: &Model, sys: &mut S) -> f64 {
+    let x0 = kicked(model);
+    let mut ws = model.workspace();
+    let e0 = model.energy(&mut ws, 0.0, &x0);
+    let mut worst = 0.0f64;
+    let mut x = x0;
+    let mut obs = |t: f64, x: &[f64]| -> Result<(), Box<dyn std::error::Error + Send + Sync>> {
+        worst = worst.max((model.energy(&mut ws, t, x).total() - e0.total()).abs());
+        Ok(())
+    };
+    Rk4::new(1e-4).solve(sys, 0.0, 2.0, &mut x, &mut obs).expect("conservative run");
+    worst / e0.kinetic
+}
+
+/// Check 4a — undamped and unforced, the energy is conserved to the integrator's accuracy.
+pub fn energy_conservation(spec: &VehicleSpec, layout: Layout) -> Result<CheckResult, ConfigError> {
+    let model = build(&conservative(spec), layout)?;
+    let d = energy_drift(&model, &mut ModelSystem::new(&model));
+    Ok(CheckResult::at_most(
+        "energy/conservation",
+        "without damping and road input, kinetic + gravitational + elastic energy stays constant",
+        d,
+        1e-9,
+        "RK4 at 0.1 ms: ≲(ω·dt)⁴·ω·T/120 ≈ 5e-9 for the wheel hop at worst (measured ~3e-13); a missing velocity term gives ~1e-4",
+        "rel",
+    ))
+}
+
+/// Energy-balance residual of `model` over `[0, t_end]` with RK4 at 0.1 ms:
+/// |ΔE − ∫(road power − k·dissipation) dt| relative to ∫ dissipation dt (trapezoidal
+/// quadrature on the steps, which keeps the road kinks on the grid's step splits).
+pub fn energy_balance_residual(model: &Model, t_end: f64, dissipation_factor: f64) -> f64 {
+    let mut ws = model.workspace();
+    let (mut times, mut total, mut net, mut diss) = (vec![], vec![], vec![], vec![]);
+    let mut x = model.static_state();
+    let mut obs = |t: f64, x: &[f64]| -> Result<(), Box<dyn std::error::Error + Send + Sync>> {
+        let e = model.energy(&mut ws, t, x);
+        times.push(t);
+        total.push(e.total());
+        net.push(e.road_power - dissipation_factor * e.dissipation);
+        diss.push(e.dissipation);
+        Ok(())
+    };
+    Rk4::new(1e-4).solve(&mut ModelSystem::new(model), 0.0, t_end, &mut x, &mut obs).expect("balance run");
+    let trap = |y: &[f64]| -> f64 { (1..y.len()).map(|i| 0.5 * (y[i] + y[i - 1]) * (times[i] - times[i - 1])).sum() };
+    (total[total.len() - 1] - total[0] - trap(&net)).abs() / trap(&diss)
+}
+
+/// Check 4b — damped and forced, energy change = road work − dissipation.
+pub fn energy_balance(model: &Model, t_end: f64) -> CheckResult {
+    CheckResult::at_most(
+        "energy/balance",
+        "the change of kinetic + potential energy equals the road's work minus the dissipated energy",
+        energy_balance_residual(model, t_end, 1.0),
+        1e-4,
+        "trapezoidal quadrature of power on 0.1 ms steps: O(dt²·ω²/12) ≈ 6e-6 relative for the wheel hop, with kinks at road breakpoints and damper reversals; booking damping ×1.1 gives 0.1",
+        "rel",
+    )
+}
+
+/// Check 8 — convergence: RK4 shows order 4 and the trapezoid order 2 on a smooth
+/// variant of the case; BDF's error falls in proportion to its tolerance.
+pub fn convergence(spec: &VehicleSpec, layout: Layout) -> Result<Vec<CheckResult>, ConfigError> {
+    let model = build(&smooth(spec), layout)?;
+    let rk4 = |h: f64| -> Box<dyn FnMut(&Model, f64) -> Trace> {
+        Box::new(move |m: &Model, t: f64| Trace::record(m, &mut Rk4::new(h), t).expect("rk4"))
+    };
+    let trap = |h: f64| -> Box<dyn FnMut(&Model, f64) -> Trace> {
+        Box::new(move |m: &Model, t: f64| Trace::record(m, &mut Trapezoid::new(h), t).expect("trapezoid"))
+    };
+    let p4 = observed_order_simple(&model, &rk4, 2e-3);
+    let p2 = observed_order_simple(&model, &trap, 2e-3);
+    let bdf = |rtol: f64| {
+        let mut s = Adaptive::new(Method::Bdf);
+        s.rtol = rtol;
+        s.atol = Atol::Scalar(1e-2 * rtol);
+        s.dt_out = 8e-3;
+        Trace::record(&model, &mut s, 1.0).expect("bdf")
+    };
+    let reference = Trace::record(&model, &mut Rk4::new(1e-3 / 32.0).with_every(256), 1.0).expect("reference");
+    let err = |tr: &Trace| -> f64 {
+        tr.states
+            .iter()
+            .zip(&reference.states)
+            .flat_map(|(x, y)| x.iter().zip(y).map(|(p, q)| (p - q).abs()))
+            .fold(0.0, f64::max)
+    };
+    let slope = (err(&bdf(1e-5)) / err(&bdf(1e-8))).log10() / 3.0;
+    Ok(vec![
+        CheckResult::new(
+            "convergence/rk4-order",
+            "RK4's error falls as dt⁴ on a smooth case",
+            p4,
+            4.0,
+            0.2,
+            "halving 2 ms → 1 ms is inside the asymptotic range (ω·dt ≤ 0.17); measured 4.01–4.05",
+            "order",
+            Comparison::Near,
+        ),
+        CheckResult::new(
+            "convergence/trapezoid-order",
+            "the implicit trapezoid's error falls as dt²",
+            p2,
+            2.0,
+            0.1,
+            "its h²/12 error constant dominates at 2 ms → 1 ms; measured 2.00",
+            "order",
+            Comparison::Near,
+        ),
+        CheckResult::new(
+            "convergence/bdf-tolerance",
+            "BDF's global error scales with its tolerance (log-log slope over rtol 1e-5 → 1e-8)",
+            slope,
+            1.0,
+            0.35,
+            "variable-order BDF is only roughly tolerance-proportional; a solver ignoring its tolerance gives a slope near 0",
+            "slope",
+            Comparison::Near,
+        ),
+    ])
+}
+
+fn observed_order_simple(model: &Model, make: &dyn Fn(f64) -> Box<dyn FnMut(&Model, f64) -> Trace>, dt: f64) -> f64 {
+    let t_end = 1.0;
+    let reference = make(dt / 64.0)(model, t_end);
+    let err = |h: f64| -> f64 {
+        let tr = make(h)(model, t_end);
+        let stride = (dt / h).round() as usize * 4;
+        let rstride = stride * (h / (dt / 64.0)).round() as usize;
+        let a: Vec<&Vec<f64>> = tr.states.iter().step_by(stride).collect();
+        let b: Vec<&Vec<f64>> = reference.states.iter().step_by(rstride).collect();
+        a.iter().zip(&b).flat_map(|(x, y)| x.iter().zip(y.iter()).map(|(p, q)| (p - q).abs())).fold(0.0, f64::max)
+    };
+    (err(dt) / err(dt / 2.0)).log2()
+}
+
+/// The case made smooth for convergence orders: linear dampers (the quadratic law is
+/// only C¹ at rest), no bump stops, and a 1 cm sine road that began long before t = 0.
+pub fn smooth(spec: &VehicleSpec) -> VehicleSpec {
+    let mut s = spec.clone();
+    for c in [&mut s.front, &mut s.rear] {
+        c.damper = DamperSpec::Linear { c: 1500.0 };
+        c.bumper_jounce = None;
+        c.bumper_rebound = None;
+    }
+    s.road.left = ProfileSpec::Sine { amplitude: 0.01, frequency: None, wavelength: Some(5.0), start: -1000.0 };
+    s.road.right = None;
+    s
+}
+
+/// Check 9 — static equilibrium: the equations of motion vanish there, the tires carry
+/// the whole weight, and linear springs sit at load/stiffness with the lever-rule load.
+pub fn statics(spec: &VehicleSpec, layout: Layout, model: &Model) -> Vec<CheckResult> {
+    let mut out = vec![];
+    let weight: f64 = model.bodies().map(|(_, _, b)| b.mass() * model.gravity()).sum();
+    let tire: f64 =
+        model.element_names().filter(|(_, n)| n.starts_with("tire.")).map(|(id, _)| model.static_force(id)).sum();
+    out.push(CheckResult::at_most(
+        "statics/residual",
+        "the accelerations vanish at the computed equilibrium (at rest, road frozen)",
+        model.equilibrium_residual() / model.gravity(),
+        1e-12,
+        "Newton stops at updates below 1e-13 m; the residual is round-off of forces over masses",
+        "g",
+    ));
+    out.push(CheckResult::new(
+        "statics/tire-loads",
+        "the static tire loads add up to the total weight",
+        tire,
+        weight,
+        1e-9 * weight,
+        "exact in theory; round-off of the equilibrium solve",
+        "N",
+        Comparison::Near,
+    ));
+    out.extend(lever_rule(spec, layout, model));
+    out
+}
+
+fn lever_rule(spec: &VehicleSpec, layout: Layout, model: &Model) -> Vec<CheckResult> {
+    let Ok((a, b)) = spec.body.geometry() else { return vec![] };
+    let wb = a + b;
+    let g = spec.gravity;
+    let mut worst = 0.0f64;
+    let mut any = false;
+    for (id, name) in model.element_names() {
+        let Some(corner) = name.strip_prefix("spring.") else { continue };
+        let (axle, share) = if corner.starts_with("front") { (&spec.front, b / wb) } else { (&spec.rear, a / wb) };
+        let jounce_vehicles::spec::SpringSpec::Linear { stiffness } = axle.spring else { continue };
+        if axle.top_mount.is_some() {
+            continue;
+        }
+        let scale = if layout == Layout::Bicycle { 2.0 } else { 1.0 };
+        let load = 0.5 * spec.body.mass * g * share * scale;
+        let expected = -load / (scale * stiffness);
+        worst = worst.max((model.static_extension(id) - expected).abs() / expected.abs());
+        any = true;
+    }
+    if !any {
+        return vec![];
+    }
+    vec![CheckResult::at_most(
+        "statics/spring-deflection",
+        "each linear spring's static deflection is its lever-rule load over its stiffness",
+        worst,
+        1e-9,
+        "the lever rule is exact for the pitched rigid body (moments scale with cos α alike); Newton converges to round-off",
+        "rel",
+    )]
+}

@@ -1,0 +1,45 @@
+//! # jounce-validation — the checks that make jounce a verification workbench
+//!
+//! Each check tests one claim about a model and returns [`CheckResult`]s: an id,
+//! the claim in one sentence, the measured figure, the reference figure, the
+//! tolerance with its reason, and the verdict. [`validate`] runs all of them for a
+//! vehicle and layout; the test suite and `jounce validate` share it. Every check
+//! function takes its inputs explicitly (model, trace, spec), so the tests can hand
+//! it a deliberately perturbed model — a flipped sign, damping ×1.1, a missing
+//! term — that it must fail (`validation/tests/negative_controls.rs`).
+//!
+//! See `docs/validation.md` for each check and its tolerance.
+
+pub mod checks;
+pub mod linear;
+pub mod paper;
+mod report;
+pub mod snapshot;
+
+pub use report::{CheckResult, Report};
+
+use jounce_solvers::{Rk4, Trace};
+use jounce_vehicles::{ConfigError, Layout, VehicleSpec};
+
+/// The run every trace-based check reads: RK4 at 1 ms over 0–5 s (the paper's setting).
+pub fn reference_trace(model: &jounce_mbd::Model) -> Trace {
+    Trace::record(model, &mut Rk4::new(1e-3), 5.0).expect("RK4 at 1 ms runs the non-stiff cases")
+}
+
+/// Runs every check for `spec` built as `layout`.
+pub fn validate(spec: &VehicleSpec, layout: Layout, case: &str) -> Result<Report, ConfigError> {
+    let model = jounce_vehicles::build(spec, layout)?;
+    let trace = reference_trace(&model);
+    let mut results = vec![];
+    results.push(checks::force_balance(&model, &trace));
+    results.extend(checks::damping_law(&model, &trace));
+    results.extend(checks::equivalence(spec, layout)?);
+    results.push(checks::energy_conservation(spec, layout)?);
+    results.push(checks::energy_balance(&model, 5.0));
+    results.extend(paper::exhibit(spec)?);
+    results.extend(linear::modes_check(spec, layout)?);
+    results.extend(linear::frf_check(spec, layout)?);
+    results.extend(checks::convergence(spec, layout)?);
+    results.extend(checks::statics(spec, layout, &model));
+    Ok(Report { case: case.to_string(), layout: format!("{layout:?}"), results })
+}
