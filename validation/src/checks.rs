@@ -318,24 +318,53 @@ pub fn energy_conservation(spec: &VehicleSpec, layout: Layout) -> Result<CheckRe
     ))
 }
 
+/// A model with its energy books as two extra states: the net power into it
+/// (road power − k·dissipation) and the dissipation alone, integrated by the same
+/// solver as the motion, so the books share the integrator's accuracy even across
+/// the kinks of bump stops and tire lift-off.
+struct Books<'m> {
+    inner: ModelSystem<'m>,
+    ws: jounce_mbd::Workspace,
+    factor: f64,
+}
+
+impl OdeSystem for Books<'_> {
+    fn dim(&self) -> usize {
+        self.inner.dim() + 2
+    }
+    fn rhs(&mut self, t: f64, x: &[f64], dx: &mut [f64]) {
+        let n = self.inner.dim();
+        self.inner.rhs(t, &x[..n], &mut dx[..n]);
+        self.ws.clone_from(&self.inner.ws);
+        let e = self.inner.model.energy(&mut self.ws, t, &x[..n]);
+        dx[n] = e.road_power - self.factor * e.dissipation;
+        dx[n + 1] = e.dissipation;
+    }
+    fn jacobian(&mut self, _t: f64, _x: &[f64], jac: &mut [f64]) {
+        jac.iter_mut().for_each(|v| *v = f64::NAN); // RK4 only
+    }
+    fn set_segment(&mut self, segment: Option<(f64, f64)>) {
+        self.inner.set_segment(segment);
+    }
+    fn breakpoints(&self) -> &[f64] {
+        self.inner.breakpoints()
+    }
+}
+
 /// Energy-balance residual of `model` over `[0, t_end]` with RK4 at 0.1 ms:
-/// |ΔE − ∫(road power − k·dissipation) dt| relative to ∫ dissipation dt (trapezoidal
-/// quadrature on the steps, which keeps the road kinks on the grid's step splits).
+/// |ΔE − ∫(road power − k·dissipation) dt| relative to ∫ dissipation dt, the
+/// integrals carried as extra states of the same RK4 run.
 pub fn energy_balance_residual(model: &Model, t_end: f64, dissipation_factor: f64) -> f64 {
-    let mut ws = model.workspace();
-    let (mut times, mut total, mut net, mut diss) = (vec![], vec![], vec![], vec![]);
+    let mut books = Books { inner: ModelSystem::new(model), ws: model.workspace(), factor: dissipation_factor };
+    let n = model.nstates();
     let mut x = model.static_state();
-    let mut obs = |t: f64, x: &[f64]| -> Result<(), Box<dyn std::error::Error + Send + Sync>> {
-        let e = model.energy(&mut ws, t, x);
-        times.push(t);
-        total.push(e.total());
-        net.push(e.road_power - dissipation_factor * e.dissipation);
-        diss.push(e.dissipation);
-        Ok(())
-    };
-    Rk4::new(1e-4).solve(&mut ModelSystem::new(model), 0.0, t_end, &mut x, &mut obs).expect("balance run");
-    let trap = |y: &[f64]| -> f64 { (1..y.len()).map(|i| 0.5 * (y[i] + y[i - 1]) * (times[i] - times[i - 1])).sum() };
-    (total[total.len() - 1] - total[0] - trap(&net)).abs() / trap(&diss)
+    x.extend([0.0, 0.0]);
+    let mut ws = model.workspace();
+    let e0 = model.energy(&mut ws, 0.0, &x[..n]).total();
+    let mut obs = |_t: f64, _x: &[f64]| -> Result<(), Box<dyn std::error::Error + Send + Sync>> { Ok(()) };
+    Rk4::new(1e-4).with_every(usize::MAX).solve(&mut books, 0.0, t_end, &mut x, &mut obs).expect("balance run");
+    let e1 = model.energy(&mut ws, t_end, &x[..n]).total();
+    (e1 - e0 - x[n]).abs() / x[n + 1]
 }
 
 /// Check 4b — damped and forced, energy change = road work − dissipation.
@@ -344,8 +373,8 @@ pub fn energy_balance(model: &Model, t_end: f64) -> CheckResult {
         "energy/balance",
         "the change of kinetic + potential energy equals the road's work minus the dissipated energy",
         energy_balance_residual(model, t_end, 1.0),
-        1e-4,
-        "trapezoidal quadrature of power on 0.1 ms steps: O(dt²·ω²/12) ≈ 6e-6 relative for the wheel hop, with kinks at road breakpoints and damper reversals; booking damping ×1.1 gives 0.1",
+        1e-6,
+        "the books are integrated with the motion by RK4 at 0.1 ms, so their error is the integrator's: 1.7e-12 on the reference case; bump stops or lift-off inside a step cost RK4 its order (up to 1.2e-7 measured over random cars); booking damping ×1.1 gives 0.1",
         "rel",
     )
 }

@@ -100,7 +100,7 @@ fn energy_conservation_fails_with_a_missing_velocity_term() {
 fn energy_balance_fails_with_misbooked_damping() {
     for layout in [Layout::Quarter(Axle::Rear), Layout::Bicycle, Layout::Full] {
         let m = model(&reference_case(), layout);
-        assert!(checks::energy_balance_residual(&m, 2.0, 1.0) < 1e-4, "{layout:?}");
+        assert!(checks::energy_balance_residual(&m, 2.0, 1.0) < 1e-6, "{layout:?}");
         assert!(checks::energy_balance_residual(&m, 2.0, 1.1) > 1e-2, "{layout:?}");
     }
 }
