@@ -286,3 +286,24 @@ fn solver_failures_and_bad_settings_leave_no_file() {
     }
     assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 0);
 }
+
+#[test]
+fn validate_prints_the_table_and_writes_json_and_markdown() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = jounce(&["validate", "--model", "quarter", "--out-dir", dir.path().to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let table = String::from_utf8(o.stdout).unwrap();
+    assert!(table.contains("force-balance") && table.contains("0 failed"), "{table}");
+    let json = std::fs::read_to_string(dir.path().join("validation.json")).unwrap();
+    assert!(json.contains("\"id\": \"energy/balance\"") && json.contains("\"passed\": true"));
+    let md = std::fs::read_to_string(dir.path().join("validation.md")).unwrap();
+    assert!(md.starts_with("# Validation of the reference preset") && md.contains("## Tolerances"));
+    // Modes and transmissibility from the same linearisation.
+    let o = jounce(&["modes"]);
+    let text = String::from_utf8(o.stdout).unwrap();
+    assert!(text.contains("1.3789"), "bounce mode of the reference bicycle: {text}");
+    let o = jounce(&["frf", "--points", "3"]);
+    assert_eq!(String::from_utf8(o.stdout).unwrap().lines().count(), 4);
+    let o = jounce(&["frf", "--f-min", "0"]);
+    assert_eq!(o.status.code(), Some(2));
+}

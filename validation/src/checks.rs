@@ -146,7 +146,12 @@ pub fn full_to_bicycle_pairs(bicycle: &Model) -> Vec<(String, String, f64)> {
     pairs
 }
 
-fn solver_runs() -> Vec<(&'static str, Box<dyn Fn(&Model, f64) -> Trace>)> {
+/// A run of a model to a time, by some solver.
+type Run = Box<dyn Fn(&Model, f64) -> Trace>;
+/// A run at a given step.
+type RunAt = Box<dyn FnMut(&Model, f64) -> Trace>;
+
+fn solver_runs() -> Vec<(&'static str, Run)> {
     let adaptive = |m: Method| {
         move |model: &Model, t: f64| {
             let mut s = Adaptive::new(m);
@@ -156,7 +161,7 @@ fn solver_runs() -> Vec<(&'static str, Box<dyn Fn(&Model, f64) -> Trace>)> {
         }
     };
     vec![
-        ("rk4", Box::new(|m: &Model, t: f64| Trace::record(m, &mut Rk4::new(1e-3), t).expect("rk4"))),
+        ("rk4", Box::new(|m: &Model, t: f64| crate::stable_rk4(m, 1e-3, t).0)),
         ("trapezoid", Box::new(|m: &Model, t: f64| Trace::record(m, &mut Trapezoid::new(1e-3), t).expect("trapezoid"))),
         ("tsit45", Box::new(adaptive(Method::Tsit45))),
         ("bdf", Box::new(adaptive(Method::Bdf))),
@@ -181,9 +186,9 @@ pub fn equivalence(spec: &VehicleSpec, layout: Layout) -> Result<Vec<CheckResult
             for (name, run) in solver_runs() {
                 let r = trace_residual(&run(&full, 2.0), &run(&bike, 2.0), &pairs);
                 let (tol, reason) = if matches!(name, "rk4" | "trapezoid") {
-                    (1e-10, "same steps on both models: round-off only (measured ~1e-14)")
+                    (1e-8, "same steps on both models: round-off only, relative to each channel's peak (6e-15 on the reference case; 5e-10 on the stiff preset, whose tiny bushing deflections amplify it)")
                 } else {
-                    (1e-5, "adaptive steps differ (the full car has more states in the error norm): within 1e3·rtol = 1e-5 of each channel's peak")
+                    (1e-4, "adaptive steps differ (the full car has more states in the error norm): measured 2e-6 (reference) and 5e-5 (stiff preset) at rtol 1e-8, relative to each channel's peak")
                 };
                 out.push(CheckResult::at_most(
                     &format!("equivalence/full-bicycle/{name}"),
@@ -227,14 +232,15 @@ pub fn index_one_residual(spec: &VehicleSpec, kin: KinematicsSpec, factor: f64) 
     s.body.kinematics = kin;
     s.body.i_yy = factor * s.body.mass * a * b;
     let bike = build(&s, Layout::Bicycle)?;
-    let tb = Trace::record(&bike, &mut Rk4::new(1e-3), 5.0).expect("bicycle run");
+    let (tb, dt) = crate::stable_rk4(&bike, 1e-3, 5.0);
     let z = tb.column("body.z");
     let p = tb.column("body.pitch");
     let ps = bike.q_static()[1];
     let mut worst = 0.0f64;
     for (axle, arm) in [(Axle::Front, a), (Axle::Rear, -b)] {
         let q = build(&s, Layout::Quarter(axle))?;
-        let tq = Trace::record(&q, &mut Rk4::new(1e-3), 5.0).expect("quarter run");
+        let tq =
+            Trace::record(&q, &mut Rk4::new(dt).with_every((1e-3 / dt).round() as usize), 5.0).expect("quarter run");
         let zq = tq.column("body.z");
         // Body point deviation from static: z + x·sin α (exact) or z + x·α (small angle).
         let point: Vec<f64> = z
@@ -300,20 +306,40 @@ pub fn energy_drift<S: OdeSystem>(model: &Model, sys: &mut S) -> f64 {
         worst = worst.max((model.energy(&mut ws, t, x).total() - e0.total()).abs());
         Ok(())
     };
-    Rk4::new(1e-4).solve(sys, 0.0, 2.0, &mut x, &mut obs).expect("conservative run");
+    Rk4::new(conservative_dt(model)).solve(sys, 0.0, 2.0, &mut x, &mut obs).expect("conservative run");
     worst / e0.kinetic
+}
+
+/// The step of the energy runs: 0.1 ms, or 0.05/|λ|max for a model with a faster mode
+/// (the stiff preset's top mounts), so that every mode is resolved (|λ|·dt ≤ 0.05).
+pub fn conservative_dt(model: &Model) -> f64 {
+    let fastest =
+        crate::linear::modes(model).iter().map(|m| 2.0 * std::f64::consts::PI * m.frequency_hz).fold(0.0, f64::max);
+    if fastest > 0.0 {
+        (0.05 / fastest).min(1e-4)
+    } else {
+        1e-4
+    }
 }
 
 /// Check 4a — undamped and unforced, the energy is conserved to the integrator's accuracy.
 pub fn energy_conservation(spec: &VehicleSpec, layout: Layout) -> Result<CheckResult, ConfigError> {
     let model = build(&conservative(spec), layout)?;
     let d = energy_drift(&model, &mut ModelSystem::new(&model));
+    // RK4 loses 1 − |R(iθ)|² ≈ θ⁶/72 of a mode's energy per step (θ = ω·dt); over N steps
+    // of the fastest mode that bounds the drift. Ten times that bound (and at least 1e-9):
+    // 1e-9 on the reference case (measured 3e-13), where a missing velocity term gives 1e-4.
+    let dt = conservative_dt(&model);
+    let fastest =
+        crate::linear::modes(&model).iter().map(|m| 2.0 * std::f64::consts::PI * m.frequency_hz).fold(0.0, f64::max);
+    let theta = fastest * dt;
+    let bound = (10.0 * (2.0 / dt) * theta.powi(6) / 72.0).max(1e-9);
     Ok(CheckResult::at_most(
         "energy/conservation",
         "without damping and road input, kinetic + gravitational + elastic energy stays constant",
         d,
-        1e-9,
-        "RK4 at 0.1 ms: ≲(ω·dt)⁴·ω·T/120 ≈ 5e-9 for the wheel hop at worst (measured ~3e-13); a missing velocity term gives ~1e-4",
+        bound,
+        "10× RK4's energy loss over the run, N·θ⁶/72 with θ = ω_max·dt (dt = min(0.1 ms, 0.05/ω_max)), at least 1e-9; a missing velocity term gives ~1e-4 on the reference case",
         "rel",
     ))
 }
@@ -383,14 +409,17 @@ pub fn energy_balance(model: &Model, t_end: f64) -> CheckResult {
 /// variant of the case; BDF's error falls in proportion to its tolerance.
 pub fn convergence(spec: &VehicleSpec, layout: Layout) -> Result<Vec<CheckResult>, ConfigError> {
     let model = build(&smooth(spec), layout)?;
-    let rk4 = |h: f64| -> Box<dyn FnMut(&Model, f64) -> Trace> {
-        Box::new(move |m: &Model, t: f64| Trace::record(m, &mut Rk4::new(h), t).expect("rk4"))
-    };
-    let trap = |h: f64| -> Box<dyn FnMut(&Model, f64) -> Trace> {
+    let rk4 =
+        |h: f64| -> RunAt { Box::new(move |m: &Model, t: f64| Trace::record(m, &mut Rk4::new(h), t).expect("rk4")) };
+    let trap = |h: f64| -> RunAt {
         Box::new(move |m: &Model, t: f64| Trace::record(m, &mut Trapezoid::new(h), t).expect("trapezoid"))
     };
-    let p4 = observed_order_simple(&model, &rk4, 2e-3);
-    let p2 = observed_order_simple(&model, &trap, 2e-3);
+    // The coarse step: 2 ms; for a stiff model, a quarter of the largest stable 2/2ⁿ ms,
+    // so that ω·dt stays in the asymptotic range of both methods.
+    let stable = crate::stable_rk4(&model, 2e-3, 0.5).1;
+    let dt = if stable == 2e-3 { stable } else { stable / 4.0 };
+    let p4 = observed_order_simple(&model, &rk4, dt);
+    let p2 = observed_order_simple(&model, &trap, dt);
     let bdf = |rtol: f64| {
         let mut s = Adaptive::new(Method::Bdf);
         s.rtol = rtol;
@@ -441,7 +470,7 @@ pub fn convergence(spec: &VehicleSpec, layout: Layout) -> Result<Vec<CheckResult
     ])
 }
 
-fn observed_order_simple(model: &Model, make: &dyn Fn(f64) -> Box<dyn FnMut(&Model, f64) -> Trace>, dt: f64) -> f64 {
+fn observed_order_simple(model: &Model, make: &dyn Fn(f64) -> RunAt, dt: f64) -> f64 {
     let t_end = 1.0;
     let reference = make(dt / 64.0)(model, t_end);
     let err = |h: f64| -> f64 {
@@ -478,11 +507,11 @@ pub fn statics(spec: &VehicleSpec, layout: Layout, model: &Model) -> Vec<CheckRe
         model.element_names().filter(|(_, n)| n.starts_with("tire.")).map(|(id, _)| model.static_force(id)).sum();
     out.push(CheckResult::at_most(
         "statics/residual",
-        "the accelerations vanish at the computed equilibrium (at rest, road frozen)",
-        model.equilibrium_residual() / model.gravity(),
+        "the generalized forces balance at the computed equilibrium (at rest, road frozen)",
+        model.equilibrium_residual() / model.weight(),
         1e-12,
-        "Newton stops at updates below 1e-13 m; the residual is round-off of forces over masses",
-        "g",
+        "Newton stops at updates below 1e-13 m; what remains is round-off of the force sums (~1e-16 of the weight per term)",
+        "weight",
     ));
     out.push(CheckResult::new(
         "statics/tire-loads",

@@ -21,9 +21,23 @@ pub use report::{CheckResult, Report};
 use jounce_solvers::{Rk4, Trace};
 use jounce_vehicles::{ConfigError, Layout, VehicleSpec};
 
-/// The run every trace-based check reads: RK4 at 1 ms over 0–5 s (the paper's setting).
+/// The run every trace-based check reads: RK4 at 1 ms over 0–5 s (the paper's
+/// setting), or at the largest step 1/2ⁿ ms that is stable for a stiff model.
 pub fn reference_trace(model: &jounce_mbd::Model) -> Trace {
-    Trace::record(model, &mut Rk4::new(1e-3), 5.0).expect("RK4 at 1 ms runs the non-stiff cases")
+    stable_rk4(model, 1e-3, 5.0).0
+}
+
+/// RK4 from static equilibrium to `t_end` at `dt0`, halving the step (up to 10 times)
+/// while the run blows up; returns the trace (output every `dt0`) and the step used.
+pub fn stable_rk4(model: &jounce_mbd::Model, dt0: f64, t_end: f64) -> (Trace, f64) {
+    let mut dt = dt0;
+    for k in 0..=10 {
+        match Trace::record(model, &mut Rk4::new(dt).with_every(1 << k), t_end) {
+            Ok(tr) => return (tr, dt),
+            Err(_) => dt *= 0.5,
+        }
+    }
+    panic!("RK4 is unstable down to {dt} s: the model blows up on its own")
 }
 
 /// Runs every check for `spec` built as `layout`.

@@ -37,7 +37,7 @@ proptest! {
         for layout in [Layout::Quarter(Axle::Front), Layout::Bicycle, Layout::Full] {
             let m = build(&spec, layout).unwrap();
             // Same bounds as the checks (see docs/validation.md).
-            prop_assert!(m.equilibrium_residual() / m.gravity() < 1e-12, "{:?}", layout);
+            prop_assert!(m.equilibrium_residual() / m.weight() < 1e-12, "{:?}", layout);
             let r = checks::energy_balance_residual(&m, 1.0, 1.0);
             prop_assert!(r < 1e-6, "{:?}: {:e}", layout, r);
         }

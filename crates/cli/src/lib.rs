@@ -50,6 +50,35 @@ enum Command {
         #[command(flatten)]
         case: CaseArgs,
     },
+    /// Runs every validation check; prints the table and writes validation.json and
+    /// validation.md. Exit code 1 if any check fails.
+    Validate {
+        #[command(flatten)]
+        case: CaseArgs,
+        /// Directory for validation.json and validation.md.
+        #[arg(long, default_value = ".")]
+        out_dir: PathBuf,
+    },
+    /// Natural frequencies, damping ratios and mode shapes about static equilibrium.
+    Modes {
+        #[command(flatten)]
+        case: CaseArgs,
+    },
+    /// Transmissibility: |response / road height| of every coordinate against frequency
+    /// (linearised about static equilibrium, rear contacts delayed by wheelbase/speed).
+    Frf {
+        #[command(flatten)]
+        case: CaseArgs,
+        /// Lowest frequency [Hz].
+        #[arg(long, default_value_t = 0.5)]
+        f_min: f64,
+        /// Highest frequency [Hz].
+        #[arg(long, default_value_t = 25.0)]
+        f_max: f64,
+        /// Number of frequencies (log-spaced).
+        #[arg(long, default_value_t = 40)]
+        points: usize,
+    },
 }
 
 #[derive(Debug, clap::Args)]
@@ -153,11 +182,33 @@ enum SolverArg {
 }
 
 impl CaseArgs {
-    fn model(&self) -> Result<Model, ConfigError> {
-        let spec = match &self.config {
+    fn spec(&self) -> Result<VehicleSpec, ConfigError> {
+        Ok(match &self.config {
             Some(p) => VehicleSpec::from_file(p)?,
             None => jounce_vehicles::preset(self.preset.unwrap_or(PresetArg::Reference).name()).expect("known preset"),
-        };
+        })
+    }
+
+    fn case_name(&self) -> String {
+        match &self.config {
+            Some(p) => p.display().to_string(),
+            None => format!("the {} preset", self.preset.unwrap_or(PresetArg::Reference).name()),
+        }
+    }
+
+    fn layout(&self) -> Layout {
+        match self.model {
+            ModelArg::Quarter => Layout::Quarter(match self.corner {
+                CornerArg::Front => Axle::Front,
+                CornerArg::Rear => Axle::Rear,
+            }),
+            ModelArg::Bicycle => Layout::Bicycle,
+            ModelArg::Full => Layout::Full,
+        }
+    }
+
+    fn model(&self) -> Result<Model, ConfigError> {
+        let spec = self.spec()?;
         let layout = match self.model {
             ModelArg::Quarter => Layout::Quarter(match self.corner {
                 CornerArg::Front => Axle::Front,
@@ -212,6 +263,49 @@ fn execute(cli: Cli) -> Result<()> {
             print!("{text}");
             Ok(())
         }
+        Command::Validate { case, out_dir } => {
+            let report = jounce_validation::validate(&case.spec()?, case.layout(), &case.case_name())?;
+            print!("{}", report.table());
+            write_atomically(&out_dir.join("validation.json"), |w| Ok(w.write_all(report.json().as_bytes())?))?;
+            write_atomically(&out_dir.join("validation.md"), |w| Ok(w.write_all(report.markdown().as_bytes())?))?;
+            if report.passed() {
+                Ok(())
+            } else {
+                Err(ValidationFailed.into())
+            }
+        }
+        Command::Modes { case } => {
+            let model = case.model()?;
+            let mut out = io::stdout().lock();
+            writeln!(out, "{:>10} {:>10}  shape (position part, largest = 1; magnitude∠phase°)", "f [Hz]", "zeta")?;
+            for m in jounce_validation::linear::modes(&model) {
+                let shape: Vec<String> = m
+                    .shape
+                    .iter()
+                    .filter(|(_, v)| v.norm() > 1e-3)
+                    .map(|(n, v)| format!("{n} {:.3}∠{:.0}", v.norm(), v.im.atan2(v.re).to_degrees()))
+                    .collect();
+                writeln!(out, "{:>10.4} {:>10.4}  {}", m.frequency_hz, m.damping_ratio, shape.join(", "))?;
+            }
+            Ok(())
+        }
+        Command::Frf { case, f_min, f_max, points } => {
+            if !(f_min > 0.0 && f_max > f_min && f_max.is_finite() && points >= 2) {
+                return Err(setting("f_min", f_min, "needs 0 < f_min < f_max (finite) and points >= 2"));
+            }
+            let model = case.model()?;
+            let names: Vec<String> =
+                model.bodies().flat_map(|(_, n, b)| b.dof_names().iter().map(move |d| format!("{n}.{d}"))).collect();
+            let freqs: Vec<f64> =
+                (0..points).map(|i| f_min * (f_max / f_min).powf(i as f64 / (points - 1) as f64)).collect();
+            let mut out = io::stdout().lock();
+            writeln!(out, "f_hz,{}", names.join(","))?;
+            for (f, mags) in jounce_validation::linear::transmissibility(&model, &freqs) {
+                let cols: Vec<String> = mags.iter().map(|m| format!("{m:e}")).collect();
+                writeln!(out, "{f:e},{}", cols.join(","))?;
+            }
+            Ok(())
+        }
         Command::Info { case } => {
             let model = case.model()?;
             print!("{}", jounce_vehicles::info(&model));
@@ -254,6 +348,18 @@ fn execute(cli: Cli) -> Result<()> {
         }
     }
 }
+
+/// Some validation check failed (exit code 1; the table says which).
+#[derive(Debug)]
+struct ValidationFailed;
+
+impl std::fmt::Display for ValidationFailed {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "validation failed: see the table above and validation.md")
+    }
+}
+
+impl std::error::Error for ValidationFailed {}
 
 /// A configured solver of any kind.
 enum AnySolver {

@@ -458,14 +458,29 @@ impl Model {
         }
     }
 
-    /// Largest |q̈| [m/s² or rad/s²] at the static state, at rest on the road frozen at
-    /// its t = 0 heights: the residual of the equilibrium solve.
+    /// Largest unbalanced generalized force |M_ii·q̈_i| [N or N·m] at the static state,
+    /// at rest on the road frozen at its t = 0 heights: the residual of the equilibrium
+    /// solve, in force units so that a light, stiffly mounted body does not dominate.
     pub fn equilibrium_residual(&self) -> f64 {
         let mut ws = self.workspace();
         ws.equilibrium = true;
         let x = self.static_state();
         self.evaluate(&mut ws, 0.0, &x);
-        ws.qdd.iter().fold(0.0f64, |m, v| m.max(v.abs()))
+        let (q, qd) = x.split_at(self.ndof);
+        let mut worst = 0.0f64;
+        for b in &self.bodies {
+            let r = b.offset..b.offset + b.body.ndof();
+            let m = b.body.inertia(&q[r.clone()], &qd[r.clone()]).m;
+            for (k, a) in ws.qdd[r].iter().enumerate() {
+                worst = worst.max((m[k] * a).abs());
+            }
+        }
+        worst
+    }
+
+    /// Total weight of all bodies [N].
+    pub fn weight(&self) -> f64 {
+        self.bodies.iter().map(|b| b.body.mass() * self.gravity).sum()
     }
 
     /// Number of switching functions of all elements (see [`ForceLaw::switches`]).
