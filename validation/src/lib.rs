@@ -16,7 +16,7 @@ pub mod paper;
 mod report;
 pub mod snapshot;
 
-pub use report::{CheckResult, Report};
+pub use report::{CheckResult, Comparison, Report};
 
 use jounce_solvers::{Rk4, Trace};
 use jounce_vehicles::{ConfigError, Layout, VehicleSpec};

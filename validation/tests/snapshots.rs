@@ -28,25 +28,31 @@ fn reference_trace_of_the_bicycle() {
 #[test]
 fn reference_trace_of_the_full_car() {
     let m = build(&reference_case(), Layout::Full).unwrap();
-    let channels =
-        ["t", "body.z", "body.pitch", "body.roll", "wheel.front_left.z", "wheel.rear_right.z", "tire.front_left.load"];
+    // No roll: the symmetric car's roll is round-off (~1e-17 rad, its digits are noise);
+    // tests/equivalence.rs bounds it instead.
+    let channels = ["t", "body.z", "body.pitch", "wheel.front_left.z", "wheel.rear_right.z", "tire.front_left.load"];
     insta::assert_snapshot!(snapshot_text(&reference_trace(&m), &channels, 100, 4));
 }
 
 #[test]
 fn validation_figures_of_the_reference_case() {
-    // Ids, verdicts, references and tolerances exactly; measured figures to one
-    // significant digit (round-off residuals move in their last digits).
+    // Ids, verdicts, references and tolerances; the measured figure to 4 digits where it
+    // is a physical quantity (orders, ratios, growth rates, loads), and not at all where
+    // it is a residual at round-off level, whose digits are noise.
     let r = validate(&reference_case(), Layout::Bicycle, "reference").unwrap();
     let text: String = r
         .results
         .iter()
         .map(|c| {
+            let measured = match c.comparison {
+                jounce_validation::Comparison::AtMost => "residual".to_string(),
+                _ => round_sig(c.measured, 4),
+            };
             format!(
-                "{} {} measured~{} reference={} tol={}\n",
+                "{} {} measured={} reference={} tol={}\n",
                 c.id,
                 if c.passed { "pass" } else { "FAIL" },
-                round_sig(c.measured, 1),
+                measured,
                 round_sig(c.reference, 4),
                 round_sig(c.tolerance, 2)
             )

@@ -87,6 +87,16 @@ pub struct Inertia {
     pub dh_dqd: [[f64; 3]; 3],
 }
 
+/// A body's `[sin α, cos α, sin φ, cos φ]` (see [`Body::trig`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Trig(pub [f64; 4]);
+
+impl Default for Trig {
+    fn default() -> Self {
+        Trig([0.0, 1.0, 0.0, 1.0])
+    }
+}
+
 const NAMES_1: [&str; 1] = ["z"];
 const NAMES_2: [&str; 2] = ["z", "pitch"];
 const NAMES_3: [&str; 3] = ["z", "pitch", "roll"];
@@ -162,24 +172,48 @@ impl Body {
     /// `q` and velocities `qd` (slices of this body's length).
     #[inline]
     pub fn point(&self, x: f64, y: f64, q: &[f64], qd: &[f64]) -> PointState {
+        self.point_with(&self.trig(q), x, y, q, qd)
+    }
+
+    /// The sines and cosines of the body's angles, computed once per evaluation and
+    /// shared by all its points: `[sin α, cos α, sin φ, cos φ]` (exact kinematics) or
+    /// `[α, 1, φ, 1]` (small angles); unused entries 0 and 1.
+    #[inline]
+    pub fn trig(&self, q: &[f64]) -> Trig {
+        match self {
+            Body::PointMass { .. } => Trig([0.0, 1.0, 0.0, 1.0]),
+            Body::Planar { kinematics, .. } => match kinematics {
+                Kinematics::Exact => {
+                    let (s, c) = q[1].sin_cos();
+                    Trig([s, c, 0.0, 1.0])
+                }
+                Kinematics::SmallAngle => Trig([q[1], 1.0, 0.0, 1.0]),
+            },
+            Body::Rigid { kinematics, .. } => match kinematics {
+                Kinematics::Exact => {
+                    let (sa, ca) = q[1].sin_cos();
+                    let (sp, cp) = q[2].sin_cos();
+                    Trig([sa, ca, sp, cp])
+                }
+                Kinematics::SmallAngle => Trig([q[1], 1.0, q[2], 1.0]),
+            },
+        }
+    }
+
+    /// [`Body::point`] with the body's [`Body::trig`] already computed.
+    #[inline(always)]
+    pub fn point_with(&self, t: &Trig, x: f64, y: f64, q: &[f64], qd: &[f64]) -> PointState {
+        let [sa, ca, sp, cp] = t.0;
         match self {
             Body::PointMass { .. } => PointState { z: q[0], z_dot: qd[0], jac: [1.0, 0.0, 0.0] },
-            Body::Planar { kinematics, .. } => {
-                let (s, c) = match kinematics {
-                    Kinematics::Exact => q[1].sin_cos(),
-                    Kinematics::SmallAngle => (q[1], 1.0),
-                };
-                let j1 = x * c;
-                PointState { z: q[0] + x * s, z_dot: qd[0] + j1 * qd[1], jac: [1.0, j1, 0.0] }
+            Body::Planar { .. } => {
+                let j1 = x * ca;
+                PointState { z: q[0] + x * sa, z_dot: qd[0] + j1 * qd[1], jac: [1.0, j1, 0.0] }
             }
             Body::Rigid { kinematics, .. } => {
                 let (z, j1, j2) = match kinematics {
-                    Kinematics::Exact => {
-                        let (sa, ca) = q[1].sin_cos();
-                        let (sp, cp) = q[2].sin_cos();
-                        (q[0] + x * sa + y * ca * sp, x * ca - y * sa * sp, y * ca * cp)
-                    }
-                    Kinematics::SmallAngle => (q[0] + x * q[1] + y * q[2], x, y),
+                    Kinematics::Exact => (q[0] + x * sa + y * ca * sp, x * ca - y * sa * sp, y * ca * cp),
+                    Kinematics::SmallAngle => (q[0] + x * sa + y * sp, x, y),
                 };
                 PointState { z, z_dot: qd[0] + j1 * qd[1] + j2 * qd[2], jac: [1.0, j1, j2] }
             }
@@ -223,11 +257,37 @@ impl Body {
     /// only; gravity is added here): solves `M(q)·q̈ = f − M·g·e_z − h(q, q̇)`.
     #[inline]
     pub fn accelerations(&self, gravity: f64, q: &[f64], qd: &[f64], f: &[f64], qdd: &mut [f64]) {
-        let r = self.inertia(q, qd);
-        for (i, a) in qdd.iter_mut().enumerate() {
-            *a = (f[i] - r.h[i]) / r.m[i];
+        self.accelerations_with(&self.trig(q), gravity, qd, f, qdd);
+    }
+
+    /// [`Body::accelerations`] with the body's [`Body::trig`] already computed: the
+    /// mass diagonal and velocity terms of [`Body::inertia`], without their derivatives.
+    #[inline(always)]
+    pub fn accelerations_with(&self, t: &Trig, gravity: f64, qd: &[f64], f: &[f64], qdd: &mut [f64]) {
+        match *self {
+            Body::PointMass { mass } => qdd[0] = f[0] / mass - gravity,
+            Body::Planar { mass, i_yy, .. } => {
+                qdd[0] = f[0] / mass - gravity;
+                qdd[1] = f[1] / i_yy;
+            }
+            Body::Rigid { mass, i_xx, i_yy, i_zz, kinematics } => {
+                qdd[0] = f[0] / mass - gravity;
+                match kinematics {
+                    Kinematics::Exact => {
+                        let [_, _, sp, cp] = t.0;
+                        // Same expressions as `inertia`: M_αα and ∂M_αα/∂φ.
+                        let dm = (i_zz - i_yy) * 2.0 * sp * cp;
+                        let m_pitch = i_yy * cp * cp + i_zz * sp * sp;
+                        qdd[1] = (f[1] - dm * qd[2] * qd[1]) / m_pitch;
+                        qdd[2] = (f[2] - (-0.5 * dm * qd[1] * qd[1])) / i_xx;
+                    }
+                    Kinematics::SmallAngle => {
+                        qdd[1] = f[1] / i_yy;
+                        qdd[2] = f[2] / i_xx;
+                    }
+                }
+            }
         }
-        qdd[0] -= gravity;
     }
 
     /// Second derivatives ∂²z/∂q∂q of the height of body point `(x, y)`.

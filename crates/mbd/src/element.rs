@@ -94,6 +94,16 @@ pub(crate) struct PointDef {
 /// One term of an element's measure, flattened for the hot path.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub(crate) enum Term {
-    Point { point: usize, coeff: f64 },
-    Road { contact: usize, coeff: f64 },
+    /// A body point: its index, the coefficient, and its body's first coordinate and
+    /// number of coordinates (copied here so the hot loop needs no lookups).
+    Point {
+        point: usize,
+        coeff: f64,
+        offset: usize,
+        ndof: usize,
+    },
+    Road {
+        contact: usize,
+        coeff: f64,
+    },
 }

@@ -66,7 +66,7 @@ impl Model {
             s.w.iter_mut().for_each(|v| *v = 0.0);
             let terms = &self.terms[el.terms.0..el.terms.1];
             for term in terms {
-                if let Term::Point { point, coeff } = *term {
+                if let Term::Point { point, coeff, .. } = *term {
                     let b = &self.bodies[self.points[point].body.0];
                     let (o, nb) = (b.offset, b.body.ndof());
                     let h = &s.hess[point];
@@ -150,7 +150,7 @@ impl Model {
             for road in terms {
                 let Term::Road { contact, coeff: cr } = *road else { continue };
                 for term in terms {
-                    let Term::Point { point, coeff } = *term else { continue };
+                    let Term::Point { point, coeff, .. } = *term else { continue };
                     let b = &self.bodies[self.points[point].body.0];
                     let nb = b.body.ndof();
                     let m = b.body.inertia(&q[b.offset..b.offset + nb], &qd[b.offset..b.offset + nb]).m;

@@ -47,6 +47,44 @@ pub trait ForceLaw: Send + Sync + fmt::Debug {
     /// The switching functions at `(e, v)` into `out` (length `n_switches()`): each
     /// changes sign where the law switches branch.
     fn switches(&self, _e: f64, _v: f64, _out: &mut [f64]) {}
+    /// For jounce's own laws: a factor and a copy as a [`BuiltinLaw`], which the model
+    /// evaluates without dynamic dispatch. Laws of your own keep the default `None`.
+    fn builtin(&self) -> Option<(f64, BuiltinLaw)> {
+        None
+    }
+}
+
+/// jounce's own laws as one enum: the right-hand side calls them through a `match`
+/// (inlined) rather than a virtual call. Results are bitwise those of the trait.
+#[derive(Clone, Debug, PartialEq)]
+pub enum BuiltinLaw {
+    /// [`LinearSpring`].
+    Linear(LinearSpring),
+    /// [`TableSpring`].
+    TableSpring(TableSpring),
+    /// [`Damper`].
+    Damper(Damper),
+    /// [`TableDamper`].
+    TableDamper(TableDamper),
+    /// [`Bumper`].
+    Bumper(Bumper),
+    /// [`Tire`].
+    Tire(Tire),
+}
+
+impl BuiltinLaw {
+    /// The law's force and tangents.
+    #[inline(always)]
+    pub fn eval(&self, e: f64, v: f64) -> LawEval {
+        match self {
+            BuiltinLaw::Linear(l) => l.eval(e, v),
+            BuiltinLaw::TableSpring(l) => l.eval(e, v),
+            BuiltinLaw::Damper(l) => l.eval(e, v),
+            BuiltinLaw::TableDamper(l) => l.eval(e, v),
+            BuiltinLaw::Bumper(l) => l.eval(e, v),
+            BuiltinLaw::Tire(l) => l.eval(e, v),
+        }
+    }
 }
 
 /// `f = −k·e`.
@@ -64,6 +102,9 @@ impl LinearSpring {
 }
 
 impl ForceLaw for LinearSpring {
+    fn builtin(&self) -> Option<(f64, BuiltinLaw)> {
+        Some((1.0, BuiltinLaw::Linear(*self)))
+    }
     #[inline]
     fn eval(&self, e: f64, _v: f64) -> LawEval {
         LawEval { force: -self.stiffness * e, d_extension: -self.stiffness, d_rate: 0.0 }
@@ -99,6 +140,9 @@ impl TableSpring {
 }
 
 impl ForceLaw for TableSpring {
+    fn builtin(&self) -> Option<(f64, BuiltinLaw)> {
+        Some((1.0, BuiltinLaw::TableSpring(self.clone())))
+    }
     #[inline]
     fn eval(&self, e: f64, _v: f64) -> LawEval {
         let (f, df) = self.table.eval(e);
@@ -155,6 +199,9 @@ impl Damper {
 }
 
 impl ForceLaw for Damper {
+    fn builtin(&self) -> Option<(f64, BuiltinLaw)> {
+        Some((1.0, BuiltinLaw::Damper(*self)))
+    }
     #[inline]
     fn eval(&self, _e: f64, v: f64) -> LawEval {
         let c = if v < 0.0 { self.compression } else { self.rebound };
@@ -205,6 +252,9 @@ impl TableDamper {
 }
 
 impl ForceLaw for TableDamper {
+    fn builtin(&self) -> Option<(f64, BuiltinLaw)> {
+        Some((1.0, BuiltinLaw::TableDamper(self.clone())))
+    }
     #[inline]
     fn eval(&self, _e: f64, v: f64) -> LawEval {
         let (f, df) = self.table.eval(v);
@@ -256,6 +306,9 @@ impl Bumper {
 }
 
 impl ForceLaw for Bumper {
+    fn builtin(&self) -> Option<(f64, BuiltinLaw)> {
+        Some((1.0, BuiltinLaw::Bumper(*self)))
+    }
     fn n_switches(&self) -> usize {
         1
     }
@@ -308,6 +361,9 @@ impl Tire {
 }
 
 impl ForceLaw for Tire {
+    fn builtin(&self) -> Option<(f64, BuiltinLaw)> {
+        Some((1.0, BuiltinLaw::Tire(*self)))
+    }
     /// Contact (`e = 0`) and lift-off of a compressed tire (`−k·e − c·v = 0`).
     fn n_switches(&self) -> usize {
         2
@@ -378,6 +434,9 @@ impl ForceLaw for Scaled<dyn ForceLaw> {
     }
     fn n_switches(&self) -> usize {
         self.inner.n_switches()
+    }
+    fn builtin(&self) -> Option<(f64, BuiltinLaw)> {
+        self.inner.builtin().map(|(f, l)| (self.factor * f, l))
     }
     fn switches(&self, e: f64, v: f64, out: &mut [f64]) {
         self.inner.switches(e, v, out)

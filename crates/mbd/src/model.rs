@@ -36,11 +36,21 @@ pub(crate) struct ContactDef {
 pub(crate) struct ElementDef {
     pub name: String,
     pub law: Box<dyn ForceLaw>,
+    /// The law as the hot path evaluates it.
+    pub kernel: Kernel,
     pub options: ElementOptions,
     /// Range into `Model::terms`.
     pub terms: (usize, usize),
     /// Subtracted from the raw extension before the law sees it [m].
     pub e_ref: f64,
+}
+
+/// How the right-hand side evaluates an element's law: a built-in law by `match`
+/// (times its factor), any other through the trait object.
+#[derive(Debug)]
+pub(crate) enum Kernel {
+    Builtin(f64, crate::law::BuiltinLaw),
+    Dyn,
 }
 
 /// Collects bodies, points, tracks, contacts and elements, then builds a [`Model`].
@@ -168,12 +178,30 @@ impl ModelBuilder {
             let start = terms.len();
             for (anchor, coeff) in measure.terms {
                 match anchor {
-                    Anchor::Point(p) => terms.push(Term::Point { point: p.0, coeff }),
+                    Anchor::Point(p) => {
+                        let b = &self.bodies[self.points[p.0].body.0];
+                        terms.push(Term::Point { point: p.0, coeff, offset: b.offset, ndof: b.body.ndof() })
+                    }
                     Anchor::Road(c) => terms.push(Term::Road { contact: c.0, coeff }),
                     Anchor::Ground => {}
                 }
             }
-            elements.push(ElementDef { name, law, options, terms: (start, terms.len()), e_ref: 0.0 });
+            let kernel = match law.builtin() {
+                Some((f, b)) => Kernel::Builtin(f, b),
+                None => Kernel::Dyn,
+            };
+            elements.push(ElementDef { name, law, kernel, options, terms: (start, terms.len()), e_ref: 0.0 });
+        }
+        let mut groups: Vec<(usize, usize)> = vec![];
+        for (i, el) in elements.iter().enumerate() {
+            let same = groups.last().is_some_and(|&(first, _)| {
+                let f: &ElementDef = &elements[first];
+                terms[f.terms.0..f.terms.1] == terms[el.terms.0..el.terms.1]
+            });
+            match groups.last_mut() {
+                Some(g) if same => g.1 = i + 1,
+                _ => groups.push((i, i + 1)),
+            }
         }
         let breakpoint_times = breakpoint_times(&self.tracks, &self.contacts, self.speed);
         let mut model = Model {
@@ -185,6 +213,7 @@ impl ModelBuilder {
             contacts: self.contacts,
             elements,
             terms,
+            groups,
             ndof: self.ndof,
             q_static: vec![],
             e_static: vec![],
@@ -223,6 +252,10 @@ pub struct Model {
     pub(crate) contacts: Vec<ContactDef>,
     pub(crate) elements: Vec<ElementDef>,
     pub(crate) terms: Vec<Term>,
+    /// Runs of consecutive elements with the same measure (a corner's spring, damper
+    /// and bump stops share the strut): the measure is evaluated once per run and the
+    /// summed force applied once.
+    pub(crate) groups: Vec<(usize, usize)>,
     pub(crate) ndof: usize,
     pub(crate) q_static: Vec<f64>,
     pub(crate) e_static: Vec<f64>,
@@ -235,6 +268,8 @@ pub struct Model {
 #[derive(Clone, Debug)]
 pub struct Workspace {
     pub(crate) points: Vec<PointState>,
+    /// Per body: the sines and cosines of its angles.
+    pub(crate) trig: Vec<crate::body::Trig>,
     pub(crate) road: Vec<(f64, f64)>,
     /// Per element: raw extension minus `e_ref` [m], rate [m/s], force [N].
     pub(crate) ext: Vec<f64>,
@@ -277,6 +312,7 @@ impl Model {
     pub fn workspace(&self) -> Workspace {
         Workspace {
             points: vec![PointState::default(); self.points.len()],
+            trig: vec![crate::body::Trig::default(); self.bodies.len()],
             road: vec![(0.0, 0.0); self.contacts.len()],
             ext: vec![0.0; self.elements.len()],
             rate: vec![0.0; self.elements.len()],
@@ -365,11 +401,14 @@ impl Model {
     pub fn evaluate(&self, ws: &mut Workspace, t: f64, x: &[f64]) {
         assert_eq!(x.len(), 2 * self.ndof, "state length");
         let (q, qd) = x.split_at(self.ndof);
+        for (t, b) in ws.trig.iter_mut().zip(&self.bodies) {
+            *t = b.body.trig(&q[b.offset..b.offset + b.body.ndof()]);
+        }
         for (ps, p) in ws.points.iter_mut().zip(&self.points) {
             let b = &self.bodies[p.body.0];
             let n = b.body.ndof();
             let o = b.offset;
-            *ps = b.body.point(p.x, p.y, &q[o..o + n], &qd[o..o + n]);
+            *ps = b.body.point_with(&ws.trig[p.body.0], p.x, p.y, &q[o..o + n], &qd[o..o + n]);
         }
         let t_branch = ws.segment.map_or(t, |(a, b)| 0.5 * (a + b));
         for (r, c) in ws.road.iter_mut().zip(&self.contacts) {
@@ -380,46 +419,56 @@ impl Model {
             *r = (z, rate);
         }
         ws.gen_force.iter_mut().for_each(|f| *f = 0.0);
-        for (i, el) in self.elements.iter().enumerate() {
-            let terms = &self.terms[el.terms.0..el.terms.1];
-            let (mut e, mut v) = (0.0, 0.0);
+        for &(first, end) in &self.groups {
+            let span = self.elements[first].terms;
+            let terms = &self.terms[span.0..span.1];
+            let (mut raw, mut v) = (0.0, 0.0);
             for term in terms {
                 match *term {
-                    Term::Point { point, coeff } => {
-                        e += coeff * ws.points[point].z;
-                        v += coeff * ws.points[point].z_dot;
+                    Term::Point { point, coeff, .. } => {
+                        let p = &ws.points[point];
+                        raw += coeff * p.z;
+                        v += coeff * p.z_dot;
                     }
                     Term::Road { contact, coeff } => {
-                        e += coeff * ws.road[contact].0;
+                        raw += coeff * ws.road[contact].0;
                         v += coeff * ws.road[contact].1;
                     }
                 }
             }
-            e -= el.e_ref;
-            let l = if ws.equilibrium && el.options.origin == Origin::Static {
-                crate::LawEval::default()
-            } else {
-                el.law.eval(e, v)
-            };
-            let f = l.force;
-            ws.tangent[i] = (l.d_extension, l.d_rate);
-            ws.ext[i] = e;
-            ws.rate[i] = v;
-            ws.force[i] = f;
+            let mut f_sum = 0.0;
+            for (i, el) in self.elements[first..end].iter().enumerate().map(|(k, el)| (first + k, el)) {
+                let e = raw - el.e_ref;
+                let l = if ws.equilibrium && el.options.origin == Origin::Static {
+                    crate::LawEval::default()
+                } else {
+                    match &el.kernel {
+                        Kernel::Builtin(f, law) if *f == 1.0 => law.eval(e, v),
+                        Kernel::Builtin(f, law) => {
+                            let l = law.eval(e, v);
+                            crate::LawEval { force: f * l.force, d_extension: f * l.d_extension, d_rate: f * l.d_rate }
+                        }
+                        Kernel::Dyn => el.law.eval(e, v),
+                    }
+                };
+                ws.tangent[i] = (l.d_extension, l.d_rate);
+                ws.ext[i] = e;
+                ws.rate[i] = v;
+                ws.force[i] = l.force;
+                f_sum += l.force;
+            }
             for term in terms {
-                if let Term::Point { point, coeff } = *term {
-                    let p = &self.points[point];
-                    let b = &self.bodies[p.body.0];
-                    let jac = &ws.points[point].jac;
-                    for (j, g) in ws.gen_force[b.offset..b.offset + b.body.ndof()].iter_mut().enumerate() {
-                        *g += f * coeff * jac[j];
+                if let Term::Point { point, coeff, offset, ndof } = *term {
+                    let fc = f_sum * coeff;
+                    for (g, j) in ws.gen_force[offset..offset + ndof].iter_mut().zip(&ws.points[point].jac) {
+                        *g += fc * j;
                     }
                 }
             }
         }
-        for b in &self.bodies {
+        for (b, t) in self.bodies.iter().zip(&ws.trig) {
             let r = b.offset..b.offset + b.body.ndof();
-            b.body.accelerations(self.gravity, &q[r.clone()], &qd[r.clone()], &ws.gen_force[r.clone()], &mut ws.qdd[r]);
+            b.body.accelerations_with(t, self.gravity, &qd[r.clone()], &ws.gen_force[r.clone()], &mut ws.qdd[r]);
         }
     }
 
@@ -449,7 +498,7 @@ impl Model {
         out.iter_mut().for_each(|v| *v = 0.0);
         let el = &self.elements[element.0];
         for term in &self.terms[el.terms.0..el.terms.1] {
-            if let Term::Point { point, coeff } = *term {
+            if let Term::Point { point, coeff, .. } = *term {
                 let b = &self.bodies[self.points[point].body.0];
                 for j in 0..b.body.ndof() {
                     out[b.offset + j] += coeff * ws.points[point].jac[j];

@@ -1,0 +1,73 @@
+//! The cost of abstraction: the generic bicycle against the same bicycle typed out
+//! (benches/common/handwritten.rs), RHS and a whole 5 s RK4 run at 1 ms, measured in
+//! the same run. Report the ratio generic / hand-written (target ≤ 1.3).
+
+#[path = "common/handwritten.rs"]
+mod handwritten;
+
+use std::hint::black_box;
+
+use criterion::{criterion_group, criterion_main, Criterion};
+use jounce::solvers::{ModelSystem, Rk4, Solver};
+use jounce::vehicles::{build, reference_case, Layout};
+
+fn rhs(c: &mut Criterion) {
+    let model = build(&reference_case(), Layout::Bicycle).unwrap();
+    let hand = handwritten::Bicycle::reference();
+    let mut ws = model.workspace();
+    let mut x = model.static_state();
+    x[4] = 0.1;
+    x[5] = 0.05;
+    let mut xa = [0.0; 8];
+    xa.copy_from_slice(&x);
+    let mut dx = vec![0.0; 8];
+    let mut dxa = [0.0; 8];
+    let mut g = c.benchmark_group("abstraction_rhs");
+    g.bench_function("generic", |b| {
+        b.iter(|| {
+            model.rhs(&mut ws, black_box(0.3), black_box(&x), &mut dx);
+            black_box(&dx);
+        })
+    });
+    g.bench_function("handwritten", |b| {
+        b.iter(|| {
+            hand.rhs(black_box(0.3), black_box(0.3), black_box(&xa), &mut dxa);
+            black_box(&dxa);
+        })
+    });
+    g.finish();
+}
+
+fn run(c: &mut Criterion) {
+    let model = build(&reference_case(), Layout::Bicycle).unwrap();
+    let hand = handwritten::Bicycle::reference();
+    let x0 = model.static_state();
+    let mut g = c.benchmark_group("abstraction_run_5s");
+    g.sample_size(20);
+    g.bench_function("generic", |b| {
+        b.iter(|| {
+            let mut x = x0.clone();
+            let mut sys = ModelSystem::new(&model);
+            let mut obs = |_t: f64, x: &[f64]| -> Result<(), Box<dyn std::error::Error + Send + Sync>> {
+                black_box(x);
+                Ok(())
+            };
+            Rk4::new(black_box(1e-3)).solve(&mut sys, 0.0, 5.0, &mut x, &mut obs).unwrap();
+            x
+        })
+    });
+    g.bench_function("handwritten", |b| {
+        b.iter(|| {
+            let mut x = [0.0; 8];
+            x.copy_from_slice(&x0);
+            hand.run(black_box(1e-3), 5.0, &mut x, |_t, x| {
+                black_box(x);
+            });
+            x
+        })
+    });
+    g.finish();
+}
+
+criterion_group!(benches, rhs, run);
+criterion_main!(benches);
