@@ -8,7 +8,7 @@ mod handwritten;
 use std::hint::black_box;
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use jounce::solvers::{ModelSystem, Rk4, Solver};
+use jounce::solvers::{Adaptive, Method, ModelSystem, OdeSystem, Rk4, Solver};
 use jounce::vehicles::{build, reference_case, Layout};
 
 fn rhs(c: &mut Criterion) {
@@ -69,5 +69,81 @@ fn run(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, rhs, run);
+/// The hand-written bicycle as a system for diffsol: its right-hand side, and a
+/// central-difference Jacobian (diffsol asks for ~80 Jacobians in 5 s, so their cost,
+/// 16 right-hand sides each, is negligible next to the ~6000 right-hand sides).
+struct HandSystem {
+    hand: handwritten::Bicycle,
+    kink: [f64; 1],
+    mid: Option<f64>,
+}
+
+impl OdeSystem for HandSystem {
+    fn dim(&self) -> usize {
+        8
+    }
+    fn rhs(&mut self, t: f64, x: &[f64], dx: &mut [f64]) {
+        let mut xa = [0.0; 8];
+        xa.copy_from_slice(x);
+        let mut d = [0.0; 8];
+        self.hand.rhs(t, self.mid.unwrap_or(t), &xa, &mut d);
+        dx.copy_from_slice(&d);
+    }
+    fn jacobian(&mut self, t: f64, x: &[f64], jac: &mut [f64]) {
+        let h = 1e-7;
+        let (mut fp, mut fm) = ([0.0; 8], [0.0; 8]);
+        let mut xp = [0.0; 8];
+        xp.copy_from_slice(x);
+        for j in 0..8 {
+            xp[j] = x[j] + h;
+            self.rhs(t, &xp, &mut fp);
+            xp[j] = x[j] - h;
+            self.rhs(t, &xp, &mut fm);
+            xp[j] = x[j];
+            for i in 0..8 {
+                jac[i + 8 * j] = (fp[i] - fm[i]) / (2.0 * h);
+            }
+        }
+    }
+    fn set_segment(&mut self, segment: Option<(f64, f64)>) {
+        self.mid = segment.map(|(a, b)| 0.5 * (a + b));
+    }
+    fn breakpoints(&self) -> &[f64] {
+        &self.kink
+    }
+}
+
+fn diffsol_bdf(c: &mut Criterion) {
+    let model = build(&reference_case(), Layout::Bicycle).unwrap();
+    let x0 = model.static_state();
+    let hand = handwritten::Bicycle::reference();
+    let mut g = c.benchmark_group("abstraction_bdf_5s");
+    g.sample_size(20);
+    let solver = || {
+        let mut s = Adaptive::new(Method::Bdf);
+        s.dt_out = 1e-2;
+        s
+    };
+    let obs = |_t: f64, x: &[f64]| -> Result<(), Box<dyn std::error::Error + Send + Sync>> {
+        black_box(x);
+        Ok(())
+    };
+    g.bench_function("generic", |b| {
+        b.iter(|| {
+            let mut x = x0.clone();
+            let mut sys = ModelSystem::new(&model);
+            solver().solve(&mut sys, 0.0, 5.0, &mut x, &mut obs.clone()).unwrap()
+        })
+    });
+    g.bench_function("handwritten", |b| {
+        b.iter(|| {
+            let mut x = x0.clone();
+            let mut sys = HandSystem { hand, kink: [hand.rear_kink()], mid: None };
+            solver().solve(&mut sys, 0.0, 5.0, &mut x, &mut obs.clone()).unwrap()
+        })
+    });
+    g.finish();
+}
+
+criterion_group!(benches, rhs, run, diffsol_bdf);
 criterion_main!(benches);

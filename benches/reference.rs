@@ -146,5 +146,65 @@ fn bdf_backend(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, rhs, rk4_step, whole_run, bdf_backend);
+fn jacobian(c: &mut Criterion) {
+    let mut g = c.benchmark_group("jacobian");
+    for (name, layout) in layouts() {
+        let model = build(&reference_case(), layout).unwrap();
+        let mut ws = model.workspace();
+        let mut x = model.static_state();
+        x[model.ndof()] = 0.1;
+        let mut jac = vec![0.0; x.len() * x.len()];
+        g.bench_function(name, |b| {
+            b.iter(|| {
+                model.jacobian(&mut ws, black_box(0.3), black_box(&x), &mut jac);
+                black_box(&jac);
+            })
+        });
+    }
+    g.finish();
+}
+
+fn every_solver(c: &mut Criterion) {
+    use jounce::solvers::{Adaptive, Atol, Method, Trapezoid};
+    let mut g = c.benchmark_group("solver_5s");
+    g.sample_size(10);
+    for (name, layout) in layouts() {
+        let model = build(&reference_case(), layout).unwrap();
+        let run = |s: &mut dyn FnMut(&mut ModelSystem<'_>, &mut Vec<f64>)| {
+            let mut x = model.static_state();
+            let mut sys = ModelSystem::new(&model);
+            s(&mut sys, &mut x);
+            x
+        };
+        let mut obs = |_t: f64, x: &[f64]| -> Result<(), Box<dyn std::error::Error + Send + Sync>> {
+            black_box(x);
+            Ok(())
+        };
+        g.bench_function(format!("{name}/trapezoid/1ms"), |b| {
+            b.iter(|| {
+                run(&mut |sys, x| {
+                    black_box(Trapezoid::new(1e-3).solve(sys, 0.0, 5.0, x, &mut obs).unwrap());
+                })
+            })
+        });
+        for method in [Method::Tsit45, Method::Bdf, Method::Esdirk34, Method::TrBdf2] {
+            for rtol in [1e-6, 1e-9] {
+                g.bench_function(format!("{name}/{}/{rtol:e}", method.name()), |b| {
+                    b.iter(|| {
+                        run(&mut |sys, x| {
+                            let mut s = Adaptive::new(method);
+                            s.rtol = rtol;
+                            s.atol = Atol::Scalar(1e-2 * rtol);
+                            s.dt_out = 1e-3;
+                            black_box(s.solve(sys, 0.0, 5.0, x, &mut obs).unwrap());
+                        })
+                    })
+                });
+            }
+        }
+    }
+    g.finish();
+}
+
+criterion_group!(benches, rhs, jacobian, rk4_step, whole_run, every_solver, bdf_backend);
 criterion_main!(benches);

@@ -12,13 +12,17 @@ use jounce::vehicles::{build, reference_case, Layout};
 fn peak_rss_kb() -> u64 {
     std::fs::read_to_string("/proc/self/status")
         .ok()
-        .and_then(|s| s.lines().find(|l| l.starts_with("VmHWM:")).and_then(|l| l.split_whitespace().nth(1)?.parse().ok()))
+        .and_then(|s| {
+            s.lines().find(|l| l.starts_with("VmHWM:")).and_then(|l| l.split_whitespace().nth(1)?.parse().ok())
+        })
         .unwrap_or(0)
 }
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let seconds: f64 = std::env::args().nth(1).and_then(|s| s.parse().ok()).unwrap_or(3600.0);
-    let path = std::env::args().nth(2).unwrap_or_else(|| std::env::temp_dir().join("jounce_long_run.csv").display().to_string());
+    let path = std::env::args()
+        .nth(2)
+        .unwrap_or_else(|| std::env::temp_dir().join("jounce_long_run.csv").display().to_string());
     let model = build(&reference_case(), Layout::Full)?;
     let before = peak_rss_kb();
     let start = std::time::Instant::now();

@@ -60,6 +60,12 @@ fn main() {
     lat.sort_unstable();
     let p = |q: f64| lat[((steps as f64 * q) as usize).min(steps - 1)] as f64 / 1e3;
     println!("full car, RK4 at 1 ms, {steps} steps: allocations during stepping: {allocs}");
-    println!("latency [µs]: p50 {:.2}  p99 {:.2}  p99.9 {:.2}  max {:.2}", p(0.5), p(0.99), p(0.999), *lat.last().unwrap() as f64 / 1e3);
+    println!(
+        "latency [µs]: p50 {:.2}  p99 {:.2}  p99.9 {:.2}  max {:.2}",
+        p(0.5),
+        p(0.99),
+        p(0.999),
+        *lat.last().unwrap() as f64 / 1e3
+    );
     println!("real-time margin at p99.9: {:.0}x (1 ms budget)", 1000.0 / p(0.999));
 }

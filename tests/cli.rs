@@ -307,3 +307,26 @@ fn validate_prints_the_table_and_writes_json_and_markdown() {
     let o = jounce(&["frf", "--f-min", "0"]);
     assert_eq!(o.status.code(), Some(2));
 }
+
+#[test]
+fn work_precision_writes_csv_and_svg() {
+    let dir = tempfile::tempdir().unwrap();
+    let (csv, svg) = (dir.path().join("wp.csv"), dir.path().join("wp.svg"));
+    let o = jounce(&[
+        "bench",
+        "work-precision",
+        "--t-end",
+        "0.2",
+        "-o",
+        csv.to_str().unwrap(),
+        "--plot",
+        svg.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = std::fs::read_to_string(&csv).unwrap();
+    // 2 fixed-step methods × 5 steps + 4 adaptive × 8 tolerances, and the header.
+    assert_eq!(text.lines().count(), 1 + 10 + 32);
+    assert!(text.lines().skip(1).all(|l| l.split(',').count() == 5));
+    let plot = std::fs::read_to_string(&svg).unwrap();
+    assert!(plot.starts_with("<svg") && plot.trim_end().ends_with("</svg>") && plot.contains("polyline"));
+}

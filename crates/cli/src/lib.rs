@@ -2,6 +2,8 @@
 //! structured errors. Exit codes: 0 success, 1 a run that failed (solver, I/O),
 //! 2 bad input (config, options).
 
+mod workprecision;
+
 use std::io::{self, BufWriter, Write};
 use std::path::{Path, PathBuf};
 
@@ -59,6 +61,11 @@ enum Command {
         #[arg(long, default_value = ".")]
         out_dir: PathBuf,
     },
+    /// Solver benchmarks.
+    Bench {
+        #[command(subcommand)]
+        what: BenchCommand,
+    },
     /// Natural frequencies, damping ratios and mode shapes about static equilibrium.
     Modes {
         #[command(flatten)]
@@ -78,6 +85,25 @@ enum Command {
         /// Number of frequencies (log-spaced).
         #[arg(long, default_value_t = 40)]
         points: usize,
+    },
+}
+
+#[derive(Debug, Subcommand)]
+enum BenchCommand {
+    /// Work-precision diagram: error against wall time for every solver over a ladder of
+    /// tolerances (steps for the fixed-step methods); CSV and an SVG log–log plot.
+    WorkPrecision {
+        #[command(flatten)]
+        case: CaseArgs,
+        /// End time [s].
+        #[arg(long, default_value_t = 5.0)]
+        t_end: f64,
+        /// CSV output.
+        #[arg(short, long, default_value = "work_precision.csv")]
+        output: PathBuf,
+        /// SVG plot.
+        #[arg(long, default_value = "work_precision.svg")]
+        plot: PathBuf,
     },
 }
 
@@ -273,6 +299,20 @@ fn execute(cli: Cli) -> Result<()> {
             } else {
                 Err(ValidationFailed.into())
             }
+        }
+        Command::Bench { what: BenchCommand::WorkPrecision { case, t_end, output, plot } } => {
+            if !(t_end.is_finite() && t_end > 0.0) {
+                return Err(setting("t_end", t_end, "must be a positive, finite number of seconds"));
+            }
+            let model = case.model()?;
+            let points = workprecision::run(&model, t_end);
+            let table = workprecision::csv(&points);
+            print!("{table}");
+            write_atomically(&output, |w| Ok(w.write_all(table.as_bytes())?))?;
+            let title = format!("work-precision, {} ({:?}), {t_end} s", case.case_name(), case.layout());
+            let svg = workprecision::svg(&points, &title);
+            write_atomically(&plot, |w| Ok(w.write_all(svg.as_bytes())?))?;
+            Ok(())
         }
         Command::Modes { case } => {
             let model = case.model()?;
