@@ -148,10 +148,10 @@ impl Model {
                 Quantity::Body { coord, .. } => ws.qdd[coord],
                 Quantity::Road { contact, order: 0 } => ws.road[contact].0,
                 Quantity::Road { contact, .. } => ws.road[contact].1,
-                Quantity::Deflection(i) => ws.ext[i] - self.e_static[i],
-                Quantity::Rate(i) => ws.rate[i],
-                Quantity::Force(i) => ws.force[i] - self.f_static[i],
-                Quantity::Load(i) => ws.force[i],
+                Quantity::Deflection(i) => ws.el[i].ext - self.e_static[i],
+                Quantity::Rate(i) => ws.el[i].rate,
+                Quantity::Force(i) => ws.el[i].force - self.f_static[i],
+                Quantity::Load(i) => ws.el[i].force,
             };
         }
     }

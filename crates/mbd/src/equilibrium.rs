@@ -97,7 +97,7 @@ pub(crate) fn settle(model: &mut Model) -> Result<(), BuildError> {
         });
     }
     model.q_static = x[..n].to_vec();
-    let e_raw = ws.ext.clone();
+    let e_raw: Vec<f64> = ws.el.iter().map(|s| s.ext).collect();
     for (el, e) in model.elements.iter_mut().zip(&e_raw) {
         if el.options.origin == Origin::Static {
             el.e_ref = *e;
@@ -107,8 +107,8 @@ pub(crate) fn settle(model: &mut Model) -> Result<(), BuildError> {
     // t = 0 belongs to the first instant of the run, not to the static state);
     // the static-origin elements now see zero extension and exert no force.
     model.evaluate(&mut ws, 0.0, &x);
-    model.e_static = ws.ext.clone();
-    model.f_static = ws.force.clone();
+    model.e_static = ws.el.iter().map(|s| s.ext).collect();
+    model.f_static = ws.el.iter().map(|s| s.force).collect();
     Ok(())
 }
 

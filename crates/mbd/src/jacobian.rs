@@ -49,7 +49,7 @@ impl Model {
         assert_eq!(jac.len(), ns * ns, "Jacobian length");
         self.evaluate(ws, t, x);
         let (q, qd) = x.split_at(n);
-        let Workspace { points, force, tangent, jac: s, .. } = ws;
+        let Workspace { points, el: states, jac: s, .. } = ws;
         for (h, p) in s.hess.iter_mut().zip(&self.points) {
             let b = &self.bodies[p.body.0];
             *h = b.body.point_hessian(p.x, p.y, &q[b.offset..b.offset + b.body.ndof()]);
@@ -57,8 +57,7 @@ impl Model {
         s.dq.iter_mut().for_each(|v| *v = 0.0);
         s.dqd.iter_mut().for_each(|v| *v = 0.0);
         for (i, el) in self.elements.iter().enumerate() {
-            let (fe, fv) = tangent[i];
-            let f = force[i];
+            let (fe, fv, f) = (states[i].d_ext, states[i].d_rate, states[i].force);
             if fe == 0.0 && fv == 0.0 && f == 0.0 {
                 continue;
             }
@@ -145,7 +144,7 @@ impl Model {
         b_rate.iter_mut().for_each(|v| *v = 0.0);
         let (q, qd) = x.split_at(n);
         for (i, el) in self.elements.iter().enumerate() {
-            let (fe, fv) = ws.tangent[i];
+            let (fe, fv) = (ws.el[i].d_ext, ws.el[i].d_rate);
             let terms = &self.terms[el.terms.0..el.terms.1];
             for road in terms {
                 let Term::Road { contact, coeff: cr } = *road else { continue };

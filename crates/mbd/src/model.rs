@@ -264,6 +264,21 @@ pub struct Model {
     pub(crate) channels: Vec<crate::channels::Channel>,
 }
 
+/// What one element's law saw and gave in the last evaluation.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub(crate) struct ElementState {
+    /// Extension as the law sees it (raw minus `e_ref`) [m].
+    pub ext: f64,
+    /// Rate [m/s].
+    pub rate: f64,
+    /// Force [N].
+    pub force: f64,
+    /// ∂f/∂e [N/m].
+    pub d_ext: f64,
+    /// ∂f/∂v [N·s/m].
+    pub d_rate: f64,
+}
+
 /// Everything derived from a state, preallocated once per model.
 #[derive(Clone, Debug)]
 pub struct Workspace {
@@ -271,12 +286,8 @@ pub struct Workspace {
     /// Per body: the sines and cosines of its angles.
     pub(crate) trig: Vec<crate::body::Trig>,
     pub(crate) road: Vec<(f64, f64)>,
-    /// Per element: raw extension minus `e_ref` [m], rate [m/s], force [N].
-    pub(crate) ext: Vec<f64>,
-    pub(crate) rate: Vec<f64>,
-    pub(crate) force: Vec<f64>,
-    /// Per element: the law's partial derivatives ∂f/∂e, ∂f/∂v.
-    pub(crate) tangent: Vec<(f64, f64)>,
+    /// Per element: what its law saw and gave.
+    pub(crate) el: Vec<ElementState>,
     pub(crate) gen_force: Vec<f64>,
     pub(crate) qdd: Vec<f64>,
     pub(crate) jac: crate::jacobian::JacobianScratch,
@@ -314,10 +325,7 @@ impl Model {
             points: vec![PointState::default(); self.points.len()],
             trig: vec![crate::body::Trig::default(); self.bodies.len()],
             road: vec![(0.0, 0.0); self.contacts.len()],
-            ext: vec![0.0; self.elements.len()],
-            rate: vec![0.0; self.elements.len()],
-            force: vec![0.0; self.elements.len()],
-            tangent: vec![(0.0, 0.0); self.elements.len()],
+            el: vec![ElementState::default(); self.elements.len()],
             jac: crate::jacobian::JacobianScratch::new(self.ndof, self.points.len()),
             gen_force: vec![0.0; self.ndof],
             qdd: vec![0.0; self.ndof],
@@ -437,7 +445,7 @@ impl Model {
                 }
             }
             let mut f_sum = 0.0;
-            for (i, el) in self.elements[first..end].iter().enumerate().map(|(k, el)| (first + k, el)) {
+            for (st, el) in ws.el[first..end].iter_mut().zip(&self.elements[first..end]) {
                 let e = raw - el.e_ref;
                 let l = if ws.equilibrium && el.options.origin == Origin::Static {
                     crate::LawEval::default()
@@ -451,10 +459,7 @@ impl Model {
                         Kernel::Dyn => el.law.eval(e, v),
                     }
                 };
-                ws.tangent[i] = (l.d_extension, l.d_rate);
-                ws.ext[i] = e;
-                ws.rate[i] = v;
-                ws.force[i] = l.force;
+                *st = ElementState { ext: e, rate: v, force: l.force, d_ext: l.d_extension, d_rate: l.d_rate };
                 f_sum += l.force;
             }
             for term in terms {
@@ -556,7 +561,7 @@ impl Model {
         let mut k = 0;
         for (i, el) in self.elements.iter().enumerate() {
             let n = el.law.n_switches();
-            el.law.switches(ws.ext[i], ws.rate[i], &mut out[k..k + n]);
+            el.law.switches(ws.el[i].ext, ws.el[i].rate, &mut out[k..k + n]);
             k += n;
         }
     }
@@ -572,12 +577,13 @@ impl Model {
             en.gravity += b.body.gravity_energy(self.gravity, &q[r]);
         }
         for (i, el) in self.elements.iter().enumerate() {
-            en.elastic += el.law.potential(ws.ext[i]);
-            en.dissipation += el.law.dissipation(ws.ext[i], ws.rate[i]);
+            let st = ws.el[i];
+            en.elastic += el.law.potential(st.ext);
+            en.dissipation += el.law.dissipation(st.ext, st.rate);
             // Power the road puts in: −f·(∂e/∂t from the road terms).
             for term in &self.terms[el.terms.0..el.terms.1] {
                 if let Term::Road { contact, coeff } = *term {
-                    en.road_power -= ws.force[i] * coeff * ws.road[contact].1;
+                    en.road_power -= st.force * coeff * ws.road[contact].1;
                 }
             }
         }
