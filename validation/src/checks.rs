@@ -188,7 +188,7 @@ pub fn equivalence(spec: &VehicleSpec, layout: Layout) -> Result<Vec<CheckResult
                 let (tol, reason) = if matches!(name, "rk4" | "trapezoid") {
                     (1e-8, "same steps on both models: round-off only, relative to each channel's peak (6e-15 on the reference case; 5e-10 on the stiff preset, whose tiny bushing deflections amplify it)")
                 } else {
-                    (1e-4, "adaptive steps differ (the full car has more states in the error norm): measured 2e-6 (reference) and 5e-5 (stiff preset) at rtol 1e-8, relative to each channel's peak")
+                    (1e-3, "adaptive steps differ (the full car has more states in the error norm); relative to each channel's peak at rtol 1e-8: 2e-6 on the reference case, 5e-5 on the stiff preset and 1.7e-4 with tables and bars, largest in the tiny bushing channels; an asymmetry gives O(1)")
                 };
                 out.push(CheckResult::at_most(
                     &format!("equivalence/full-bicycle/{name}"),

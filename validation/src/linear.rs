@@ -129,6 +129,10 @@ pub fn modes_check(spec: &VehicleSpec, layout: Layout) -> Result<Vec<CheckResult
     let base = undamped_linear(spec);
     let (a, b) = base.body.geometry()?;
     let (measured, claim) = match layout {
+        Layout::Quarter(_) | Layout::Bicycle if quarter_frequencies(&base, 1.0)?.is_empty() => {
+            // No closed form without linear springs.
+            return Ok(vec![]);
+        }
         Layout::Quarter(axle) => {
             let m = build(&base, Layout::Quarter(axle))?;
             let all = quarter_frequencies(&base, 1.0)?;
@@ -217,6 +221,11 @@ pub fn frf_spec(spec: &VehicleSpec, f: f64) -> VehicleSpec {
 /// projected on sin and cos) equals the complex solve, in amplitude and phase, for
 /// body heave and every wheel, the rear wheels' delay included.
 pub fn frf_check(spec: &VehicleSpec, layout: Layout) -> Result<Vec<CheckResult>, ConfigError> {
+    // The frequency response is a property of linear laws: with a table spring the
+    // time-domain run is nonlinear and the comparison would be meaningless.
+    if linear_k(&spec.front.spring).is_none() || linear_k(&spec.rear.spring).is_none() {
+        return Ok(vec![]);
+    }
     let worst = frf_residual(spec, layout, false)?;
     Ok(vec![CheckResult::at_most(
         "frf/time-domain",

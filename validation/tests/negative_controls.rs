@@ -194,3 +194,22 @@ fn the_whole_validation_passes_on_the_reference_case_for_every_vehicle() {
         }
     }
 }
+
+#[test]
+fn validation_runs_on_tables_bars_and_top_mounts() {
+    // A car that is not the paper's: table spring and damper, anti-roll bars, and the
+    // stiff preset's top mounts. Every check that applies passes; the linear-only ones
+    // (frequency response, closed-form modes) and the paper's exhibit step aside.
+    use jounce_vehicles::spec::SpringSpec;
+    let mut s = jounce_vehicles::preset("stiff").unwrap();
+    s.front.spring =
+        SpringSpec::Table { extension: vec![-0.3, -0.15, 0.0, 0.1], force: vec![11000.0, 4400.0, 0.0, -3000.0] };
+    s.front.damper =
+        DamperSpec::Table { rate: vec![-1.0, -0.2, 0.0, 0.3, 1.0], force: vec![2500.0, 900.0, 0.0, -1100.0, -3000.0] };
+    s.front.antiroll = Some(12000.0);
+    for layout in [Layout::Quarter(Axle::Front), Layout::Full] {
+        let r = jounce_validation::validate(&s, layout, "tables").unwrap();
+        assert!(r.passed(), "{}", r.table());
+        assert!(!r.results.iter().any(|c| c.id.starts_with("frf") || c.id.starts_with("paper")));
+    }
+}
