@@ -126,8 +126,14 @@ fn random_spec() -> impl Strategy<Value = VehicleSpec> {
         })
 }
 
+/// A fixed seed, so that CI is reproducible; set `PROPTEST_RNG_SEED` to explore others.
+fn seed() -> proptest::test_runner::RngSeed {
+    let fixed = std::env::var("PROPTEST_RNG_SEED").ok().and_then(|s| s.parse().ok()).unwrap_or(0x6a6f_756e_6365);
+    proptest::test_runner::RngSeed::Fixed(fixed)
+}
+
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 24, ..ProptestConfig::default() })]
+    #![proptest_config(ProptestConfig { cases: 24, rng_seed: seed(), ..ProptestConfig::default() })]
 
     #[test]
     fn full_car_equals_bicycle_for_random_parameters(spec in random_spec()) {

@@ -62,8 +62,14 @@ fn layouts() -> [Layout; 4] {
     [Layout::Quarter(Axle::Front), Layout::Quarter(Axle::Rear), Layout::Bicycle, Layout::Full]
 }
 
+/// A fixed seed, so that CI is reproducible; set `PROPTEST_RNG_SEED` to explore others.
+fn seed() -> proptest::test_runner::RngSeed {
+    let fixed = std::env::var("PROPTEST_RNG_SEED").ok().and_then(|s| s.parse().ok()).unwrap_or(0x6a6f_756e_6365);
+    proptest::test_runner::RngSeed::Fixed(fixed)
+}
+
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 64, ..ProptestConfig::default() })]
+    #![proptest_config(ProptestConfig { cases: 64, rng_seed: seed(), ..ProptestConfig::default() })]
 
     #[test]
     fn analytic_jacobian_matches_finite_differences(
@@ -95,7 +101,12 @@ proptest! {
             let mut ws = m.workspace();
             let mut out = vec![0.0; m.channels().len()];
             m.outputs(&mut ws, t, &x, &mut out);
-            let near_kink = m.channels().iter().zip(&out).any(|(c, v)| {
+            let tire_touch = m.element_names().filter(|(_, n)| n.starts_with("tire.")).any(|(id, n)| {
+                // A tire at the contact point (extension from undeflected ≈ 0) is on its kink.
+                let i = m.channel_index(&format!("{n}.deflection")).unwrap();
+                (out[i] + m.static_extension(id)).abs() < 1e-4
+            });
+            let near_kink = tire_touch || m.channels().iter().zip(&out).any(|(c, v)| {
                 let d = *v;
                 (c.name.starts_with("bumper_jounce") && c.name.ends_with("deflection") && (d + 0.06).abs() < 1e-4)
                     || (c.name.starts_with("bumper_rebound") && c.name.ends_with("deflection") && (d - 0.08).abs() < 1e-4)

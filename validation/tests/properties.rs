@@ -29,8 +29,14 @@ fn random_spec() -> impl Strategy<Value = VehicleSpec> {
         })
 }
 
+/// A fixed seed, so that CI is reproducible; set `PROPTEST_RNG_SEED` to explore others.
+fn seed() -> proptest::test_runner::RngSeed {
+    let fixed = std::env::var("PROPTEST_RNG_SEED").ok().and_then(|s| s.parse().ok()).unwrap_or(0x6a6f_756e_6365);
+    proptest::test_runner::RngSeed::Fixed(fixed)
+}
+
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 12, ..ProptestConfig::default() })]
+    #![proptest_config(ProptestConfig { cases: 12, rng_seed: seed(), ..ProptestConfig::default() })]
 
     #[test]
     fn energy_balance_and_equilibrium_hold(spec in random_spec()) {
