@@ -8,7 +8,7 @@ mod handwritten;
 use std::hint::black_box;
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use jounce::solvers::{Adaptive, Method, ModelSystem, OdeSystem, Rk4, Solver};
+use jounce::solvers::{difference_jacobian, Adaptive, DifferenceWork, Method, ModelSystem, OdeSystem, Rk4, Solver};
 use jounce::vehicles::{build, reference_case, Layout};
 
 fn rhs(c: &mut Criterion) {
@@ -76,6 +76,7 @@ struct HandSystem {
     hand: handwritten::Bicycle,
     kink: [f64; 1],
     mid: Option<f64>,
+    work: DifferenceWork,
 }
 
 impl OdeSystem for HandSystem {
@@ -90,20 +91,9 @@ impl OdeSystem for HandSystem {
         dx.copy_from_slice(&d);
     }
     fn jacobian(&mut self, t: f64, x: &[f64], jac: &mut [f64]) {
-        let h = 1e-7;
-        let (mut fp, mut fm) = ([0.0; 8], [0.0; 8]);
-        let mut xp = [0.0; 8];
-        xp.copy_from_slice(x);
-        for j in 0..8 {
-            xp[j] = x[j] + h;
-            self.rhs(t, &xp, &mut fp);
-            xp[j] = x[j] - h;
-            self.rhs(t, &xp, &mut fm);
-            xp[j] = x[j];
-            for i in 0..8 {
-                jac[i + 8 * j] = (fp[i] - fm[i]) / (2.0 * h);
-            }
-        }
+        let mut work = std::mem::take(&mut self.work);
+        difference_jacobian(self, t, x, 1e-7, jac, &mut work);
+        self.work = work;
     }
     fn set_segment(&mut self, segment: Option<(f64, f64)>) {
         self.mid = segment.map(|(a, b)| 0.5 * (a + b));
@@ -138,7 +128,7 @@ fn diffsol_bdf(c: &mut Criterion) {
     g.bench_function("handwritten", |b| {
         b.iter(|| {
             let mut x = x0.clone();
-            let mut sys = HandSystem { hand, kink: [hand.rear_kink()], mid: None };
+            let mut sys = HandSystem { hand, kink: [hand.rear_kink()], mid: None, work: DifferenceWork::new(8) };
             solver().solve(&mut sys, 0.0, 5.0, &mut x, &mut obs.clone()).unwrap()
         })
     });

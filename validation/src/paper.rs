@@ -35,7 +35,7 @@ pub struct PaperBicycle {
     road: Profile,
     breakpoints: Vec<f64>,
     segment: Option<(f64, f64)>,
-    buf: [Vec<f64>; 2],
+    work: jounce_solvers::DifferenceWork,
 }
 
 #[derive(Clone, Copy, Debug)]
@@ -97,7 +97,7 @@ impl PaperBicycle {
             road,
             breakpoints,
             segment: None,
-            buf: [vec![0.0; 8], vec![0.0; 8]],
+            work: jounce_solvers::DifferenceWork::new(8),
         })
     }
 }
@@ -170,22 +170,9 @@ impl OdeSystem for PaperBicycle {
     }
     fn jacobian(&mut self, t: f64, x: &[f64], jac: &mut [f64]) {
         // Central differences, step 1e-7 (the exhibit only needs its eigenvalues).
-        let h = 1e-7;
-        let mut xp = [0.0; 8];
-        xp.copy_from_slice(x);
-        let [fp, fm] = std::mem::take(&mut self.buf);
-        let (mut fp, mut fm) = (fp, fm);
-        for j in 0..8 {
-            xp[j] = x[j] + h;
-            self.rhs(t, &xp, &mut fp);
-            xp[j] = x[j] - h;
-            self.rhs(t, &xp, &mut fm);
-            xp[j] = x[j];
-            for i in 0..8 {
-                jac[i + 8 * j] = (fp[i] - fm[i]) / (2.0 * h);
-            }
-        }
-        self.buf = [fp, fm];
+        let mut work = std::mem::take(&mut self.work);
+        jounce_solvers::difference_jacobian(self, t, x, 1e-7, jac, &mut work);
+        self.work = work;
     }
     fn set_segment(&mut self, segment: Option<(f64, f64)>) {
         self.segment = segment;

@@ -67,6 +67,46 @@ where
     }
 }
 
+/// Buffers for [`difference_jacobian`]: three vectors of the state's length.
+#[derive(Clone, Debug, Default)]
+pub struct DifferenceWork {
+    x: Vec<f64>,
+    fp: Vec<f64>,
+    fm: Vec<f64>,
+}
+
+impl DifferenceWork {
+    /// Buffers for a state of length `n`.
+    pub fn new(n: usize) -> Self {
+        DifferenceWork { x: vec![0.0; n], fp: vec![0.0; n], fm: vec![0.0; n] }
+    }
+}
+
+/// ∂f/∂x by central differences of step `h`, column-major into `jac`, for systems
+/// without an analytic Jacobian (the typed-out baselines and exhibits); allocation-free
+/// given `work`. Truncation error O(h²·f'''), round-off O(ε·|f|/h).
+pub fn difference_jacobian<S: OdeSystem + ?Sized>(
+    sys: &mut S,
+    t: f64,
+    x: &[f64],
+    h: f64,
+    jac: &mut [f64],
+    work: &mut DifferenceWork,
+) {
+    let n = x.len();
+    work.x.copy_from_slice(x);
+    for j in 0..n {
+        work.x[j] = x[j] + h;
+        sys.rhs(t, &work.x, &mut work.fp);
+        work.x[j] = x[j] - h;
+        sys.rhs(t, &work.x, &mut work.fm);
+        work.x[j] = x[j];
+        for (i, (p, m)) in work.fp.iter().zip(&work.fm).enumerate() {
+            jac[i + j * n] = (p - m) / (2.0 * h);
+        }
+    }
+}
+
 /// Cost of a run.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct SolverStats {
@@ -147,4 +187,38 @@ pub trait Solver {
         x: &mut [f64],
         observer: &mut O,
     ) -> Result<SolverStats, SolverError>;
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// ẋ₀ = x₀·x₁, ẋ₁ = sin x₀: J = [[x₁, x₀], [cos x₀, 0]].
+    struct Nonlinear;
+    impl OdeSystem for Nonlinear {
+        fn dim(&self) -> usize {
+            2
+        }
+        fn rhs(&mut self, _t: f64, x: &[f64], dx: &mut [f64]) {
+            dx[0] = x[0] * x[1];
+            dx[1] = x[0].sin();
+        }
+        fn jacobian(&mut self, t: f64, x: &[f64], jac: &mut [f64]) {
+            difference_jacobian(self, t, x, 1e-6, jac, &mut DifferenceWork::new(2));
+        }
+    }
+
+    #[test]
+    fn difference_jacobian_matches_the_analytic_one() {
+        let x = [0.7, -1.3];
+        let mut j = [0.0; 4];
+        Nonlinear.jacobian(0.0, &x, &mut j);
+        // Step 1e-6: truncation ~1e-12·|f'''| ≈ 1e-12, round-off ~1e-16/1e-6 = 1e-10.
+        let exact = [x[1], x[0].cos(), x[0], 0.0];
+        for (a, b) in j.iter().zip(exact) {
+            assert!((a - b).abs() < 1e-8, "{a} vs {b}");
+        }
+        // Negative control: the same comparison catches a wrong entry.
+        assert!((j[2] - x[1]).abs() > 1e-3);
+    }
 }
