@@ -348,6 +348,12 @@ fn execute(cli: Cli) -> Result<()> {
         }
         Command::Info { case } => {
             let model = case.model()?;
+            let what = match case.layout() {
+                Layout::Bicycle => "bicycle: each axle lumps its two corners (masses and forces ×2)",
+                Layout::Full => "full car: one element per corner",
+                Layout::Quarter(_) => "quarter car: one corner, its share of the sprung mass",
+            };
+            println!("{}, {what}", case.case_name());
             print!("{}", jounce_vehicles::info(&model));
             Ok(())
         }
