@@ -213,3 +213,27 @@ fn validation_runs_on_tables_bars_and_top_mounts() {
         assert!(!r.results.iter().any(|c| c.id.starts_with("frf") || c.id.starts_with("paper")));
     }
 }
+
+#[test]
+fn tire_loads_fail_when_something_else_carries_weight() {
+    // A 50 kg mass hung from the ground (not from the car): the tires no longer carry
+    // the whole weight of the model's bodies.
+    use jounce_mbd::{Anchor, Body, ElementOptions, LinearSpring, Measure};
+    let spec = reference_case();
+    let mut asm = jounce_vehicles::assemble(&spec, Layout::Bicycle).unwrap();
+    let b = &mut asm.builder;
+    let hanger = b.body("hanger", Body::PointMass { mass: 50.0 }).unwrap();
+    let p = b.center(hanger).unwrap();
+    b.element(
+        "hook",
+        Measure::between(p, Anchor::Ground),
+        Box::new(LinearSpring::new(1e4).unwrap()),
+        ElementOptions::default(),
+    )
+    .unwrap();
+    let m = asm.build().unwrap();
+    let loads = checks::statics(&spec, Layout::Bicycle, &m);
+    let r = loads.iter().find(|r| r.id == "statics/tire-loads").unwrap();
+    assert!(!r.passed, "{} vs {}", r.measured, r.reference);
+    assert!(loads.iter().find(|r| r.id == "statics/residual").unwrap().passed);
+}
