@@ -229,28 +229,41 @@ impl Body {
     /// Every body kind here has a diagonal mass matrix (products of inertia are zero).
     #[inline]
     pub fn inertia(&self, q: &[f64], qd: &[f64]) -> Inertia {
-        let mut r = Inertia::default();
-        match *self {
-            Body::PointMass { mass } => r.m[0] = mass,
-            Body::Planar { mass, i_yy, .. } => r.m = [mass, i_yy, 0.0],
-            Body::Rigid { mass, i_xx, i_yy, i_zz, kinematics } => match kinematics {
-                Kinematics::Exact => {
-                    let (sp, cp) = q[2].sin_cos();
-                    let dm = (i_zz - i_yy) * 2.0 * sp * cp; // ∂M_αα/∂φ = (I_zz − I_yy)·sin 2φ
-                    let d2m = (i_zz - i_yy) * 2.0 * (cp * cp - sp * sp); // ∂²M_αα/∂φ²
-                    r.m = [mass, i_yy * cp * cp + i_zz * sp * sp, i_xx];
-                    r.h = [0.0, dm * qd[2] * qd[1], -0.5 * dm * qd[1] * qd[1]];
-                    r.dm_dq[1][2] = dm;
-                    r.dh_dq[1][2] = d2m * qd[2] * qd[1];
-                    r.dh_dq[2][2] = -0.5 * d2m * qd[1] * qd[1];
-                    r.dh_dqd[1][1] = dm * qd[2];
-                    r.dh_dqd[1][2] = dm * qd[1];
-                    r.dh_dqd[2][1] = -dm * qd[1];
-                }
-                Kinematics::SmallAngle => r.m = [mass, i_yy, i_xx],
-            },
+        let [_, _, sp, cp] = self.trig(q).0;
+        let (m, h, dm) = self.mass_h(sp, cp, qd);
+        let mut r = Inertia { m, h, ..Inertia::default() };
+        if let Body::Rigid { i_yy, i_zz, kinematics: Kinematics::Exact, .. } = *self {
+            let d2m = (i_zz - i_yy) * 2.0 * (cp * cp - sp * sp); // ∂²M_αα/∂φ²
+            r.dm_dq[1][2] = dm;
+            r.dh_dq[1][2] = d2m * qd[2] * qd[1];
+            r.dh_dq[2][2] = -0.5 * d2m * qd[1] * qd[1];
+            r.dh_dqd[1][1] = dm * qd[2];
+            r.dh_dqd[1][2] = dm * qd[1];
+            r.dh_dqd[2][1] = -dm * qd[1];
         }
         r
+    }
+
+    /// The mass diagonal, the velocity terms and ∂M_αα/∂φ from the roll angle's sine
+    /// and cosine: the one place these formulas are written, shared by
+    /// [`Body::inertia`] and the hot path [`Body::accelerations_with`].
+    #[inline(always)]
+    fn mass_h(&self, sp: f64, cp: f64, qd: &[f64]) -> ([f64; 3], [f64; 3], f64) {
+        match *self {
+            Body::PointMass { mass } => ([mass, 0.0, 0.0], [0.0; 3], 0.0),
+            Body::Planar { mass, i_yy, .. } => ([mass, i_yy, 0.0], [0.0; 3], 0.0),
+            Body::Rigid { mass, i_xx, i_yy, i_zz, kinematics } => match kinematics {
+                Kinematics::Exact => {
+                    let dm = (i_zz - i_yy) * 2.0 * sp * cp; // ∂M_αα/∂φ = (I_zz − I_yy)·sin 2φ
+                    (
+                        [mass, i_yy * cp * cp + i_zz * sp * sp, i_xx],
+                        [0.0, dm * qd[2] * qd[1], -0.5 * dm * qd[1] * qd[1]],
+                        dm,
+                    )
+                }
+                Kinematics::SmallAngle => ([mass, i_yy, i_xx], [0.0; 3], 0.0),
+            },
+        }
     }
 
     /// Generalized accelerations from the generalized forces `f` (element forces
@@ -260,34 +273,14 @@ impl Body {
         self.accelerations_with(&self.trig(q), gravity, qd, f, qdd);
     }
 
-    /// [`Body::accelerations`] with the body's [`Body::trig`] already computed: the
-    /// mass diagonal and velocity terms of [`Body::inertia`], without their derivatives.
+    /// [`Body::accelerations`] with the body's [`Body::trig`] already computed.
     #[inline(always)]
     pub fn accelerations_with(&self, t: &Trig, gravity: f64, qd: &[f64], f: &[f64], qdd: &mut [f64]) {
-        match *self {
-            Body::PointMass { mass } => qdd[0] = f[0] / mass - gravity,
-            Body::Planar { mass, i_yy, .. } => {
-                qdd[0] = f[0] / mass - gravity;
-                qdd[1] = f[1] / i_yy;
-            }
-            Body::Rigid { mass, i_xx, i_yy, i_zz, kinematics } => {
-                qdd[0] = f[0] / mass - gravity;
-                match kinematics {
-                    Kinematics::Exact => {
-                        let [_, _, sp, cp] = t.0;
-                        // Same expressions as `inertia`: M_αα and ∂M_αα/∂φ.
-                        let dm = (i_zz - i_yy) * 2.0 * sp * cp;
-                        let m_pitch = i_yy * cp * cp + i_zz * sp * sp;
-                        qdd[1] = (f[1] - dm * qd[2] * qd[1]) / m_pitch;
-                        qdd[2] = (f[2] - (-0.5 * dm * qd[1] * qd[1])) / i_xx;
-                    }
-                    Kinematics::SmallAngle => {
-                        qdd[1] = f[1] / i_yy;
-                        qdd[2] = f[2] / i_xx;
-                    }
-                }
-            }
+        let (m, h, _) = self.mass_h(t.0[2], t.0[3], qd);
+        for (i, a) in qdd.iter_mut().enumerate() {
+            *a = (f[i] - h[i]) / m[i];
         }
+        qdd[0] -= gravity;
     }
 
     /// Second derivatives ∂²z/∂q∂q of the height of body point `(x, y)`.
