@@ -8,36 +8,16 @@ mod common;
 
 use jounce::mbd::Model;
 use jounce::solvers::{ModelSystem, OdeSystem, Rk4, Solver};
-use jounce::vehicles::spec::{DamperSpec, ProfileSpec};
 use jounce::vehicles::{reference_case, Axle, Layout, VehicleSpec};
+// The kick: heave 0.05 m/s, pitch 0.2 rad/s, roll 0.5 rad/s — as much roll as the tires
+// allow without leaving the road (a lift-off is a kink that would cost RK4 its order;
+// the drift check asserts it does not happen).
+use jounce_validation::checks::kicked;
 
+/// The reference car without damping, bump stops (their kinks at contact would cost
+/// RK4 its order, tested elsewhere; here the point is the bodies' kinematics) or road.
 fn conservative_spec() -> VehicleSpec {
-    let mut s = reference_case();
-    for c in [&mut s.front, &mut s.rear] {
-        c.damper = DamperSpec::Linear { c: 0.0 };
-        c.tire.damping = 0.0;
-        // The bump stops' kinks at contact would cost RK4 its order (tested elsewhere);
-        // here the point is the bodies' kinematics.
-        c.bumper_jounce = None;
-        c.bumper_rebound = None;
-    }
-    s.road.left = ProfileSpec::Flat;
-    s
-}
-
-/// Static state plus velocities: heave 0.05 m/s, pitch 0.2 rad/s, roll 0.5 rad/s — as
-/// much roll as the tires allow without leaving the road (a lift-off is a kink that
-/// would cost RK4 its order; the drift check asserts it does not happen).
-fn kicked(model: &Model) -> Vec<f64> {
-    let mut x = model.static_state();
-    let n = model.ndof();
-    let kicks = [0.05, 0.2, 0.5];
-    let body = model.body_by_name("body").unwrap();
-    let (_, _, b) = model.bodies().nth(body.index()).unwrap();
-    for (k, v) in kicks.iter().enumerate().take(b.ndof()) {
-        x[n + model.body_offset(body) + k] = *v;
-    }
-    x
+    jounce_validation::checks::conservative(&reference_case())
 }
 
 /// Largest |E(t) − E(0)| over a 2 s run, relative to the initial kinetic energy.
