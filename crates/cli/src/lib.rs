@@ -420,26 +420,16 @@ fn setting(what: &'static str, value: impl ToString, reason: &str) -> anyhow::Er
 
 impl SolverArgs {
     fn build(&self, t_end: f64) -> Result<AnySolver> {
-        let positive = |v: f64| v.is_finite() && v > 0.0;
-        if !positive(self.dt) {
+        // `dt` and `every` are checked here as the options they are: for the adaptive
+        // solvers they only set the output grid (`dt_out`). The rest is each solver's
+        // own `check_settings`, called below.
+        if !(self.dt.is_finite() && self.dt > 0.0) {
             return Err(setting("dt", self.dt, "must be a positive, finite number of seconds"));
-        }
-        if !positive(t_end) {
-            return Err(setting("t_end", t_end, "must be a positive, finite number of seconds"));
         }
         if self.every == 0 {
             return Err(setting("every", 0, "must be at least 1"));
         }
-        if !positive(self.rtol) {
-            return Err(setting("rtol", self.rtol, "must be a positive number"));
-        }
         let atol = self.atol.unwrap_or(1e-2 * self.rtol);
-        if !positive(atol) {
-            return Err(setting("atol", atol, "must be a positive number"));
-        }
-        if let Some(h) = self.h0.filter(|h| !positive(*h)) {
-            return Err(setting("h0", h, "must be a positive number of seconds"));
-        }
         if self.events && matches!(self.solver, SolverArg::Rk4 | SolverArg::Trapezoid) {
             return Err(setting(
                 "events",
@@ -448,11 +438,11 @@ impl SolverArgs {
             ));
         }
         let method = match self.solver {
-            SolverArg::Rk4 => return Ok(AnySolver::Rk4(Rk4::new(self.dt).with_every(self.every))),
+            SolverArg::Rk4 => return AnySolver::Rk4(Rk4::new(self.dt).with_every(self.every)).checked(t_end),
             SolverArg::Trapezoid => {
                 let mut t = Trapezoid::new(self.dt);
                 t.every = self.every;
-                return Ok(AnySolver::Trapezoid(t));
+                return AnySolver::Trapezoid(t).checked(t_end);
             }
             SolverArg::Tsit45 => Method::Tsit45,
             SolverArg::Bdf => Method::Bdf,
@@ -470,11 +460,23 @@ impl SolverArgs {
             BackendArg::Nalgebra => Backend::Nalgebra,
             BackendArg::Faer => Backend::Faer,
         };
-        Ok(AnySolver::Adaptive(a))
+        AnySolver::Adaptive(a).checked(t_end)
     }
 }
 
 impl AnySolver {
+    /// The solver, if its settings are valid for a run to `t_end` (any state length:
+    /// the CLI gives scalar tolerances).
+    fn checked(self, t_end: f64) -> Result<Self> {
+        let r = match &self {
+            AnySolver::Rk4(s) => s.check_settings(0, 0.0, t_end),
+            AnySolver::Trapezoid(s) => s.check_settings(0, 0.0, t_end),
+            AnySolver::Adaptive(s) => s.check_settings(0, 0.0, t_end),
+        };
+        r?;
+        Ok(self)
+    }
+
     fn write_csv<W: Write>(&mut self, model: &Model, t_end: f64, w: &mut W) -> Result<SolverStats> {
         match self {
             AnySolver::Rk4(s) => write_csv(model, s, t_end, w),

@@ -171,6 +171,10 @@ impl Solver for Adaptive {
         &self.found
     }
 
+    fn check_settings(&self, dim: usize, t0: f64, t_end: f64) -> Result<(), SolverError> {
+        self.check(dim, t0, t_end)
+    }
+
     fn solve<S: OdeSystem, O: Observer>(
         &mut self,
         sys: &mut S,

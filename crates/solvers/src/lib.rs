@@ -173,6 +173,10 @@ pub enum SolverError {
 pub trait Solver {
     /// Short name (`rk4`).
     fn name(&self) -> &'static str;
+    /// Checks the settings for a run of a `dim`-state system over `[t0, t_end]`, the
+    /// same check [`Solver::solve`] starts with, so a caller can refuse bad settings
+    /// before it writes anything.
+    fn check_settings(&self, dim: usize, t0: f64, t_end: f64) -> Result<(), SolverError>;
     /// State events located by the last run (none for solvers that do not look).
     fn events(&self) -> &[Event] {
         &[]

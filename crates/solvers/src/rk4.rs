@@ -85,6 +85,10 @@ impl Solver for Rk4 {
         "rk4"
     }
 
+    fn check_settings(&self, _dim: usize, t0: f64, t_end: f64) -> Result<(), SolverError> {
+        FixedGrid::new(self.dt, self.every, t0, t_end).map(|_| ())
+    }
+
     fn solve<S: OdeSystem, O: Observer>(
         &mut self,
         sys: &mut S,

@@ -153,6 +153,10 @@ impl Solver for Trapezoid {
         "trapezoid"
     }
 
+    fn check_settings(&self, _dim: usize, t0: f64, t_end: f64) -> Result<(), SolverError> {
+        crate::rk4::FixedGrid::new(self.dt, self.every, t0, t_end).map(|_| ())
+    }
+
     fn solve<S: OdeSystem, O: Observer>(
         &mut self,
         sys: &mut S,
