@@ -4,7 +4,9 @@
 //! - [`mbd`]: the generic multibody core (bodies, force elements and laws, road
 //!   contacts, static equilibrium, outputs);
 //! - [`solvers`]: the solver trait, RK4 and the run helpers;
-//! - [`vehicles`]: vehicle specs, presets, and the quarter/bicycle/full assemblies.
+//! - [`vehicles`]: vehicle specs, presets, and the quarter/bicycle/full assemblies;
+//! - [`validation`]: the checks (force balance, damping law, equivalence, energy, …);
+//! - [`figures`]: the seed paper's Figs. 3–11 as data, SVG and PNG, and the HTML report.
 //!
 //! ```
 //! use jounce::solvers::{Rk4, Trace};
@@ -17,8 +19,10 @@
 //! assert_eq!(pitch[0], 0.0); // starts at static equilibrium
 //! ```
 
+pub use jounce_figures as figures;
 pub use jounce_mbd as mbd;
 pub use jounce_solvers as solvers;
+pub use jounce_validation as validation;
 pub use jounce_vehicles as vehicles;
 
 /// The README's Rust example is compiled and run as a doctest.

@@ -28,35 +28,67 @@ pub fn state_from_channels(model: &Model, row: &[f64]) -> (Vec<f64>, Vec<f64>, V
     (x, qdd, forces)
 }
 
+/// Both sides of every body coordinate's equation of motion at every recorded row,
+/// rebuilt from the recorded channels only (the paper's Figs. 7–8 plot them).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Balance {
+    /// `M·q̈ + h` per row and coordinate [N or N·m]: the inertial force.
+    pub inertial: Vec<Vec<f64>>,
+    /// `m·g` on a body's vertical coordinate, 0 elsewhere [N].
+    pub weight: Vec<f64>,
+    /// The sum of the recorded total element forces along their directions, per row
+    /// and coordinate [N or N·m].
+    pub applied: Vec<Vec<f64>>,
+}
+
+impl Balance {
+    /// Reads `trace` (recorded by `model`).
+    pub fn of(model: &Model, trace: &Trace) -> Self {
+        let n = model.ndof();
+        let mut ws = model.workspace();
+        let mut dir = vec![0.0; n];
+        let ids: Vec<_> = model.element_names().map(|(id, _)| id).collect();
+        let mut weight = vec![0.0; n];
+        for (bid, _, body) in model.bodies() {
+            weight[model.body_offset(bid)] = body.mass() * model.gravity();
+        }
+        let (mut inertial, mut applied) = (vec![], vec![]);
+        for row in &trace.rows {
+            let (x, qdd, forces) = state_from_channels(model, row);
+            model.evaluate(&mut ws, row[0], &x);
+            let mut sum = vec![0.0; n];
+            for (&id, f) in ids.iter().zip(&forces) {
+                model.element_direction(&ws, id, &mut dir);
+                for i in 0..n {
+                    sum[i] += f * dir[i];
+                }
+            }
+            let mut lhs = vec![0.0; n];
+            for (bid, _, body) in model.bodies() {
+                let o = model.body_offset(bid);
+                let nb = body.ndof();
+                let inertia = body.inertia(&x[o..o + nb], &x[n + o..n + o + nb]);
+                for k in 0..nb {
+                    lhs[o + k] = inertia.m[k] * qdd[o + k] + inertia.h[k];
+                }
+            }
+            inertial.push(lhs);
+            applied.push(sum);
+        }
+        Balance { inertial, weight, applied }
+    }
+}
+
 /// Check 1 — force balance per body coordinate, the paper's Figs. 7–8: `M·q̈ + h + m·g`
 /// against the sum of recorded element forces along their directions, from the
 /// recorded channels of `trace`; the residual relative to the peak generalized force.
 pub fn force_balance(model: &Model, trace: &Trace) -> CheckResult {
-    let n = model.ndof();
-    let mut ws = model.workspace();
-    let mut dir = vec![0.0; n];
+    let b = Balance::of(model, trace);
     let (mut worst, mut scale) = (0.0f64, 0.0f64);
-    let ids: Vec<_> = model.element_names().map(|(id, _)| id).collect();
-    for row in &trace.rows {
-        let (x, qdd, forces) = state_from_channels(model, row);
-        model.evaluate(&mut ws, row[0], &x);
-        let mut sum = vec![0.0; n];
-        for (&id, f) in ids.iter().zip(&forces) {
-            model.element_direction(&ws, id, &mut dir);
-            for i in 0..n {
-                sum[i] += f * dir[i];
-            }
-        }
-        for (bid, _, body) in model.bodies() {
-            let o = model.body_offset(bid);
-            let nb = body.ndof();
-            let inertia = body.inertia(&x[o..o + nb], &x[n + o..n + o + nb]);
-            for k in 0..nb {
-                let gravity = if k == 0 { body.mass() * model.gravity() } else { 0.0 };
-                let lhs = inertia.m[k] * qdd[o + k] + inertia.h[k] + gravity;
-                worst = worst.max((lhs - sum[o + k]).abs());
-                scale = scale.max(sum[o + k].abs());
-            }
+    for (lhs, sum) in b.inertial.iter().zip(&b.applied) {
+        for k in 0..lhs.len() {
+            worst = worst.max((lhs[k] + b.weight[k] - sum[k]).abs());
+            scale = scale.max(sum[k].abs());
         }
     }
     CheckResult::at_most(

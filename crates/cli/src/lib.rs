@@ -10,7 +10,9 @@ use std::path::{Path, PathBuf};
 use anyhow::{Context, Result};
 use clap::{Parser, Subcommand, ValueEnum};
 use jounce_mbd::Model;
-use jounce_solvers::{simulate, Adaptive, Atol, Backend, Method, Rk4, Solver, SolverError, SolverStats, Trapezoid};
+use jounce_solvers::{
+    simulate, Adaptive, Atol, Backend, Method, Rk4, Solver, SolverError, SolverStats, Trace, Trapezoid,
+};
 use jounce_vehicles::{Axle, ConfigError, Layout, VehicleSpec};
 
 /// jounce — vehicle ride dynamics you can check.
@@ -35,6 +37,49 @@ enum Command {
         /// Output file (default: stdout). Written to a temporary file and renamed on success.
         #[arg(short, long)]
         output: Option<PathBuf>,
+    },
+    /// Draws the seed paper's Figs. 3–11 for a case and solver as SVG and PNG, and with
+    /// --data the data behind each figure as CSV.
+    Plot {
+        #[command(flatten)]
+        case: CaseArgs,
+        #[command(flatten)]
+        solver: SolverArgs,
+        /// End time [s].
+        #[arg(long, default_value_t = 5.0)]
+        t_end: f64,
+        /// Figure number (3–11, the paper's numbering).
+        #[arg(long, required_unless_present = "all", conflicts_with = "all", allow_negative_numbers = true)]
+        fig: Option<i64>,
+        /// Every figure that applies to the model.
+        #[arg(long)]
+        all: bool,
+        /// Directory for the files (fig03_displacements.svg, …).
+        #[arg(long, default_value = ".")]
+        out_dir: PathBuf,
+        /// Image formats.
+        #[arg(long, value_enum, default_value_t = FormatArg::Both)]
+        format: FormatArg,
+        /// Also write each figure's data as CSV beside it.
+        #[arg(long)]
+        data: bool,
+    },
+    /// Writes one self-contained HTML report: parameters, statics, the validation table,
+    /// solver statistics and every figure (inline SVG).
+    Report {
+        #[command(flatten)]
+        case: CaseArgs,
+        #[command(flatten)]
+        solver: SolverArgs,
+        /// End time [s].
+        #[arg(long, default_value_t = 5.0)]
+        t_end: f64,
+        /// Output file.
+        #[arg(short, long, default_value = "report.html")]
+        output: PathBuf,
+        /// Leave out the validation table (it runs every check, ~10 s).
+        #[arg(long)]
+        no_validation: bool,
     },
     /// Lists every output channel of a model with unit and sign convention.
     Channels {
@@ -172,6 +217,13 @@ struct SolverArgs {
     stats: bool,
 }
 
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+enum FormatArg {
+    Svg,
+    Png,
+    Both,
+}
+
 #[derive(Debug, Clone, Copy, ValueEnum)]
 enum BackendArg {
     Nalgebra,
@@ -234,16 +286,26 @@ impl CaseArgs {
     }
 
     fn model(&self) -> Result<Model, ConfigError> {
-        let spec = self.spec()?;
-        let layout = match self.model {
-            ModelArg::Quarter => Layout::Quarter(match self.corner {
-                CornerArg::Front => Axle::Front,
-                CornerArg::Rear => Axle::Rear,
-            }),
-            ModelArg::Bicycle => Layout::Bicycle,
-            ModelArg::Full => Layout::Full,
-        };
-        jounce_vehicles::build(&spec, layout)
+        jounce_vehicles::build(&self.spec()?, self.layout())
+    }
+
+    /// The vehicle parameters as TOML text: the config file, or the preset's text.
+    fn parameters(&self) -> Result<String> {
+        Ok(match &self.config {
+            Some(p) => std::fs::read_to_string(p).with_context(|| format!("cannot read {}", p.display()))?,
+            None => {
+                let name = self.preset.unwrap_or(PresetArg::Reference).name();
+                jounce_vehicles::PRESETS.iter().find(|(n, _)| *n == name).expect("known preset").1.to_string()
+            }
+        })
+    }
+
+    fn model_description(&self) -> &'static str {
+        match self.layout() {
+            Layout::Bicycle => "bicycle: each axle lumps its two corners (masses and forces ×2)",
+            Layout::Full => "full car: one element per corner",
+            Layout::Quarter(_) => "quarter car: one corner, its share of the sprung mass",
+        }
     }
 }
 
@@ -271,6 +333,7 @@ where
             eprintln!("error: {e:#}");
             let bad_input = e.chain().any(|c| {
                 c.downcast_ref::<ConfigError>().is_some()
+                    || c.downcast_ref::<BadInput>().is_some()
                     || matches!(c.downcast_ref::<SolverError>(), Some(SolverError::Settings { .. }))
             });
             if bad_input {
@@ -346,14 +409,92 @@ fn execute(cli: Cli) -> Result<()> {
             }
             Ok(())
         }
+        Command::Plot { case, solver, t_end, fig, all, out_dir, format, data } => {
+            let mut run = solver.build(t_end)?;
+            // Figure numbers are checked before anything runs or is written.
+            if let Some(n) = fig {
+                if !u8::try_from(n).is_ok_and(|n| jounce_figures::NUMBERS.contains(&n)) {
+                    return Err(BadInput(jounce_figures::FigureError::Unknown { number: n }.to_string()).into());
+                }
+            }
+            if !out_dir.is_dir() {
+                return Err(anyhow::anyhow!("output directory {} does not exist", out_dir.display()));
+            }
+            let model = case.model()?;
+            let trace = run.record(&model, t_end)?;
+            let numbers: Vec<i64> = match fig {
+                Some(n) => vec![n],
+                None => jounce_figures::NUMBERS.iter().map(|&n| i64::from(n)).collect(),
+            };
+            for n in numbers {
+                let f = match jounce_figures::figure(&model, &trace, n) {
+                    Ok(f) => f,
+                    Err(e @ jounce_figures::FigureError::NotApplicable { .. }) if all => {
+                        eprintln!("skipped: {e}");
+                        continue;
+                    }
+                    Err(e @ jounce_figures::FigureError::NotApplicable { .. }) => {
+                        return Err(BadInput(e.to_string()).into())
+                    }
+                    Err(e) => return Err(e.into()),
+                };
+                let stem = out_dir.join(f.stem());
+                if format != FormatArg::Png {
+                    let svg = jounce_figures::render_svg(&f)?;
+                    write_atomically(&stem.with_extension("svg"), |w| Ok(w.write_all(svg.as_bytes())?))?;
+                }
+                if format != FormatArg::Svg {
+                    let png = jounce_figures::render_png(&f)?;
+                    write_atomically(&stem.with_extension("png"), |w| Ok(w.write_all(&png)?))?;
+                }
+                if data {
+                    write_atomically(&stem.with_extension("csv"), |w| Ok(w.write_all(f.csv().as_bytes())?))?;
+                }
+                eprintln!("wrote {}.*", stem.display());
+            }
+            Ok(())
+        }
+        Command::Report { case, solver, t_end, output, no_validation } => {
+            let mut run = solver.build(t_end)?;
+            let model = case.model()?;
+            let spec = case.spec()?;
+            let parameters = case.parameters()?;
+            let trace = run.record(&model, t_end)?;
+            let validation = if no_validation {
+                None
+            } else {
+                Some(jounce_validation::validate(&spec, case.layout(), &case.case_name())?)
+            };
+            let (mut figures, mut skipped) = (vec![], vec![]);
+            for &n in &jounce_figures::NUMBERS {
+                match jounce_figures::figure(&model, &trace, i64::from(n)) {
+                    Ok(f) => {
+                        let svg = jounce_figures::render_svg(&f)?;
+                        figures.push((f, svg));
+                    }
+                    Err(e @ jounce_figures::FigureError::NotApplicable { .. }) => skipped.push(e.to_string()),
+                    Err(e) => return Err(e.into()),
+                }
+            }
+            let input = jounce_figures::report::ReportInput {
+                case: case.case_name(),
+                model: case.model_description().into(),
+                parameters,
+                statics: jounce_vehicles::info(&model),
+                solver: solver.describe(),
+                stats: trace.stats,
+                validation: validation.as_ref(),
+                figures: &figures,
+                skipped: &skipped,
+            };
+            let html = jounce_figures::report::html(&input);
+            write_atomically(&output, |w| Ok(w.write_all(html.as_bytes())?))?;
+            eprintln!("wrote {}", output.display());
+            Ok(())
+        }
         Command::Info { case } => {
             let model = case.model()?;
-            let what = match case.layout() {
-                Layout::Bicycle => "bicycle: each axle lumps its two corners (masses and forces ×2)",
-                Layout::Full => "full car: one element per corner",
-                Layout::Quarter(_) => "quarter car: one corner, its share of the sprung mass",
-            };
-            println!("{}, {what}", case.case_name());
+            println!("{}, {}", case.case_name(), case.model_description());
             print!("{}", jounce_vehicles::info(&model));
             Ok(())
         }
@@ -407,6 +548,37 @@ impl std::fmt::Display for ValidationFailed {
 
 impl std::error::Error for ValidationFailed {}
 
+/// An option value that is out of range (exit code 2), e.g. a figure number.
+#[derive(Debug)]
+struct BadInput(String);
+
+impl std::fmt::Display for BadInput {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
+impl std::error::Error for BadInput {}
+
+/// A progress bar over simulated time on stderr, drawn only when stderr is a
+/// terminal: piped or redirected output (and CSV on stdout) never sees it.
+fn progress(t_end: f64) -> indicatif::ProgressBar {
+    use std::io::IsTerminal;
+    if !io::stderr().is_terminal() {
+        return indicatif::ProgressBar::hidden();
+    }
+    let pb = indicatif::ProgressBar::with_draw_target(
+        Some((t_end * 1e3).ceil() as u64),
+        indicatif::ProgressDrawTarget::stderr(),
+    );
+    pb.set_style(
+        indicatif::ProgressStyle::with_template("{spinner} simulated {pos}/{len} ms [{bar:40}] {elapsed} (eta {eta})")
+            .expect("constant template")
+            .progress_chars("=> "),
+    );
+    pb
+}
+
 /// A configured solver of any kind.
 enum AnySolver {
     Rk4(Rk4),
@@ -419,6 +591,23 @@ fn setting(what: &'static str, value: impl ToString, reason: &str) -> anyhow::Er
 }
 
 impl SolverArgs {
+    /// The solver and the settings that matter for it, in one line.
+    fn describe(&self) -> String {
+        let name = format!("{:?}", self.solver).to_lowercase();
+        match self.solver {
+            SolverArg::Rk4 | SolverArg::Trapezoid => {
+                format!("{name}, dt {} ms, output every {} step(s)", self.dt * 1e3, self.every)
+            }
+            _ => format!(
+                "{name}, rtol {:e}, atol {:e}, output every {} ms{}",
+                self.rtol,
+                self.atol.unwrap_or(1e-2 * self.rtol),
+                self.dt * self.every as f64 * 1e3,
+                if self.events { ", state events located" } else { "" }
+            ),
+        }
+    }
+
     fn build(&self, t_end: f64) -> Result<AnySolver> {
         // `dt` and `every` are checked here as the options they are: for the adaptive
         // solvers they only set the output grid (`dt_out`). The rest is each solver's
@@ -477,6 +666,19 @@ impl AnySolver {
         Ok(self)
     }
 
+    /// Runs `model` and keeps the whole trace (figures, report), showing progress.
+    fn record(&mut self, model: &Model, t_end: f64) -> Result<Trace> {
+        let pb = progress(t_end);
+        let tick = |t: f64| pb.set_position((t * 1e3) as u64);
+        let r = match self {
+            AnySolver::Rk4(s) => Trace::record_with(model, s, t_end, tick),
+            AnySolver::Trapezoid(s) => Trace::record_with(model, s, t_end, tick),
+            AnySolver::Adaptive(s) => Trace::record_with(model, s, t_end, tick),
+        };
+        pb.finish_and_clear();
+        r.context("simulation failed")
+    }
+
     fn write_csv<W: Write>(&mut self, model: &Model, t_end: f64, w: &mut W) -> Result<SolverStats> {
         match self {
             AnySolver::Rk4(s) => write_csv(model, s, t_end, w),
@@ -515,7 +717,9 @@ impl AnySolver {
 fn write_csv<S: Solver, W: Write>(model: &Model, solver: &mut S, t_end: f64, w: &mut W) -> Result<SolverStats> {
     let names: Vec<&str> = model.channels().iter().map(|c| c.name.as_str()).collect();
     writeln!(w, "{}", names.join(","))?;
+    let pb = progress(t_end);
     let stats = simulate(model, solver, t_end, |row| {
+        pb.set_position((row[0] * 1e3) as u64);
         for (i, v) in row.iter().enumerate() {
             if i > 0 {
                 w.write_all(b",")?;
@@ -525,8 +729,9 @@ fn write_csv<S: Solver, W: Write>(model: &Model, solver: &mut S, t_end: f64, w: 
         w.write_all(b"\n")?;
         Ok(())
     })
-    .context("simulation failed")?;
-    Ok(stats)
+    .context("simulation failed");
+    pb.finish_and_clear();
+    Ok(stats?)
 }
 
 /// Writes through a temporary file in the target's directory and renames it

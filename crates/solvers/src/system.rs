@@ -102,8 +102,20 @@ pub struct Trace {
 impl Trace {
     /// Runs `model` and keeps every row.
     pub fn record<S: Solver>(model: &Model, solver: &mut S, t_end: f64) -> Result<Trace, SolverError> {
+        Self::record_with(model, solver, t_end, |_| {})
+    }
+
+    /// As [`Trace::record`], calling `progress` with the time [s] of every output row
+    /// (a progress bar's hook).
+    pub fn record_with<S: Solver>(
+        model: &Model,
+        solver: &mut S,
+        t_end: f64,
+        mut progress: impl FnMut(f64),
+    ) -> Result<Trace, SolverError> {
         let (mut rows, mut states) = (vec![], vec![]);
         let stats = simulate_states(model, solver, t_end, |r, x| {
+            progress(r[0]);
             rows.push(r.to_vec());
             states.push(x.to_vec());
             Ok(())

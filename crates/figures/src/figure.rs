@@ -1,0 +1,529 @@
+//! What each figure shows, as data: columns taken from the recorded channels (or
+//! derived from them, saying how) and panels of series over those columns.
+
+use std::f64::consts::PI;
+use std::fmt::Write as _;
+
+use jounce_mbd::Model;
+use jounce_solvers::Trace;
+use jounce_validation::checks::Balance;
+use thiserror::Error;
+
+/// The figure numbers, the seed paper's Figs. 3–11.
+pub const NUMBERS: [u8; 9] = [3, 4, 5, 6, 7, 8, 9, 10, 11];
+
+const MM: f64 = 1e3;
+const KN: f64 = 1e-3;
+const DEG: f64 = 180.0 / PI;
+
+/// Why a figure cannot be made.
+#[derive(Debug, Error, Clone, PartialEq)]
+pub enum FigureError {
+    /// Not one of [`NUMBERS`].
+    #[error("figure {number}: no such figure; the figures are 3–11, numbered as in the seed paper")]
+    Unknown {
+        /// The number asked for.
+        number: i64,
+    },
+    /// The model lacks what the figure shows (e.g. pitch on a quarter car).
+    #[error("figure {number} ({title}) does not apply to this model: {reason}")]
+    NotApplicable {
+        /// The figure.
+        number: u8,
+        /// Its title.
+        title: &'static str,
+        /// What is missing.
+        reason: String,
+    },
+    /// The trace lacks a channel the model declares (a trace of another model).
+    #[error("figure {number}: the trace has no channel `{channel}` (was it recorded from this model?)")]
+    MissingChannel {
+        /// The figure.
+        number: u8,
+        /// The channel.
+        channel: String,
+    },
+    /// The trace has no rows.
+    #[error("figure {number}: the trace is empty")]
+    Empty {
+        /// The figure.
+        number: u8,
+    },
+    /// plotters failed to draw.
+    #[error("drawing figure {number} failed: {message}")]
+    Render {
+        /// The figure.
+        number: u8,
+        /// plotters' message.
+        message: String,
+    },
+}
+
+/// Where a column's values come from.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Source {
+    /// A recorded channel times `scale` (unit conversion only).
+    Channel {
+        /// Channel name.
+        name: String,
+        /// Factor on the channel's SI value.
+        scale: f64,
+    },
+    /// Computed from several channels; the text says how.
+    Derived(String),
+}
+
+/// One column of a figure's data, one value per trace row.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Column {
+    /// Name without unit, e.g. `body.z`.
+    pub name: String,
+    /// Unit of the values, e.g. `mm`.
+    pub unit: &'static str,
+    /// The values.
+    pub values: Vec<f64>,
+    /// Where they come from.
+    pub source: Source,
+}
+
+/// How a series is drawn.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Style {
+    /// A line through the points in time order.
+    Line,
+    /// A wide pale line, for a series another one is expected to cover exactly
+    /// (m·z̈ under ΣF − m·g): both stay visible.
+    Under,
+    /// Dots (the damping law's simulated points).
+    Points,
+}
+
+/// A series: columns `x` and `y` (indices into [`Figure::columns`]).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Series {
+    /// Legend text.
+    pub label: String,
+    /// x column.
+    pub x: usize,
+    /// y column.
+    pub y: usize,
+    /// Line or dots.
+    pub style: Style,
+}
+
+/// A curve that is not recorded data (the configured damping law, sampled).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Curve {
+    /// Legend text.
+    pub label: String,
+    /// (x, y) samples in panel units.
+    pub points: Vec<(f64, f64)>,
+}
+
+/// One plot of a figure.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Panel {
+    /// Panel title.
+    pub title: String,
+    /// x-axis label with unit.
+    pub x_label: String,
+    /// y-axis label with unit.
+    pub y_label: String,
+    /// Recorded series.
+    pub series: Vec<Series>,
+    /// Curves drawn under the series.
+    pub curves: Vec<Curve>,
+}
+
+/// A figure: its data and its panels, laid out row-major on a grid.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Figure {
+    /// The seed paper's figure number.
+    pub number: u8,
+    /// Short name for file names, e.g. `displacements`.
+    pub slug: &'static str,
+    /// Title.
+    pub title: String,
+    /// Data; `columns[0]` is time [s].
+    pub columns: Vec<Column>,
+    /// Panels, row-major on `grid`.
+    pub panels: Vec<Panel>,
+    /// (rows, columns) of panels.
+    pub grid: (usize, usize),
+}
+
+/// Height of the title strip [px].
+pub(crate) const TITLE_H: u32 = 44;
+/// Height of one panel [px] when there are several rows, and of a lone row.
+pub(crate) const PANEL_H: u32 = 340;
+const LONE_ROW_H: u32 = 480;
+
+impl Figure {
+    /// The image size [px]: 1100 wide for one panel column, 1500 for two; 340 per
+    /// panel row (480 for a lone row) plus the title strip.
+    pub fn size(&self) -> (u32, u32) {
+        let w = if self.grid.1 == 1 { 1100 } else { 1500 };
+        let rows = self.grid.0 as u32;
+        (w, TITLE_H + if rows == 1 { LONE_ROW_H } else { PANEL_H * rows })
+    }
+
+    /// File stem, e.g. `fig03_displacements`.
+    pub fn stem(&self) -> String {
+        format!("fig{:02}_{}", self.number, self.slug)
+    }
+
+    /// The data behind the figure as CSV: one column per [`Column`], headed
+    /// `name [unit]`, one row per trace row, values at full precision.
+    pub fn csv(&self) -> String {
+        let mut s = String::new();
+        let head: Vec<String> = self.columns.iter().map(|c| format!("{} [{}]", c.name, c.unit)).collect();
+        s.push_str(&head.join(","));
+        s.push('\n');
+        for r in 0..self.columns[0].values.len() {
+            for (i, c) in self.columns.iter().enumerate() {
+                if i > 0 {
+                    s.push(',');
+                }
+                let _ = write!(s, "{:e}", c.values[r]);
+            }
+            s.push('\n');
+        }
+        s
+    }
+}
+
+/// A corner of the model, found from its `tire.<corner>` elements: `front`, `rear`,
+/// or `front_left` … `rear_right`.
+#[derive(Clone, Debug)]
+struct Corner {
+    name: String,
+    axle: String,
+    side: String,
+}
+
+fn corners(model: &Model) -> Vec<Corner> {
+    model
+        .element_names()
+        .filter_map(|(_, n)| n.strip_prefix("tire."))
+        .map(|c| {
+            let (axle, side) = c.split_once('_').unwrap_or((c, ""));
+            Corner { name: c.to_string(), axle: axle.to_string(), side: side.to_string() }
+        })
+        .collect()
+}
+
+fn distinct(v: impl Iterator<Item = String>) -> Vec<String> {
+    let mut out: Vec<String> = vec![];
+    for s in v {
+        if !out.contains(&s) {
+            out.push(s);
+        }
+    }
+    out
+}
+
+fn side_title(side: &str) -> String {
+    if side.is_empty() {
+        String::new()
+    } else {
+        format!(" — {side} side")
+    }
+}
+
+/// Collects columns (each channel once) while the panels are assembled.
+struct Builder<'a> {
+    number: u8,
+    trace: &'a Trace,
+    columns: Vec<Column>,
+}
+
+impl<'a> Builder<'a> {
+    fn new(number: u8, trace: &'a Trace) -> Self {
+        let t = trace.rows.iter().map(|r| r[0]).collect();
+        let time =
+            Column { name: "t".into(), unit: "s", values: t, source: Source::Channel { name: "t".into(), scale: 1.0 } };
+        Builder { number, trace, columns: vec![time] }
+    }
+
+    fn has(&self, channel: &str) -> bool {
+        self.trace.names.iter().any(|n| n == channel)
+    }
+
+    /// The column of `channel` × `scale`, added on first use.
+    fn channel(&mut self, channel: &str, scale: f64, unit: &'static str) -> Result<usize, FigureError> {
+        if let Some(i) = self.columns.iter().position(|c| c.name == channel && c.unit == unit) {
+            return Ok(i);
+        }
+        let j = self
+            .trace
+            .names
+            .iter()
+            .position(|n| n == channel)
+            .ok_or_else(|| FigureError::MissingChannel { number: self.number, channel: channel.to_string() })?;
+        let values = self.trace.rows.iter().map(|r| r[j] * scale).collect();
+        self.columns.push(Column {
+            name: channel.to_string(),
+            unit,
+            values,
+            source: Source::Channel { name: channel.to_string(), scale },
+        });
+        Ok(self.columns.len() - 1)
+    }
+
+    fn derived(&mut self, name: String, unit: &'static str, values: Vec<f64>, how: String) -> usize {
+        self.columns.push(Column { name, unit, values, source: Source::Derived(how) });
+        self.columns.len() - 1
+    }
+
+    /// A time-series panel of `(label, channel)` pairs.
+    fn time_panel(
+        &mut self,
+        title: String,
+        y_label: &str,
+        unit: &'static str,
+        scale: f64,
+        items: &[(String, String)],
+    ) -> Result<Panel, FigureError> {
+        let mut series = vec![];
+        for (label, ch) in items {
+            let y = self.channel(ch, scale, unit)?;
+            series.push(Series { label: label.clone(), x: 0, y, style: Style::Line });
+        }
+        Ok(Panel {
+            title,
+            x_label: "time t [s]".into(),
+            y_label: format!("{y_label} [{unit}]"),
+            series,
+            curves: vec![],
+        })
+    }
+
+    fn finish(self, slug: &'static str, title: String, panels: Vec<Panel>, cols: usize) -> Figure {
+        let cols = cols.clamp(1, panels.len().max(1));
+        let rows = panels.len().div_ceil(cols);
+        Figure { number: self.number, slug, title, columns: self.columns, panels, grid: (rows, cols) }
+    }
+}
+
+/// Titles of the figures, as in the seed paper.
+fn title_of(number: u8) -> &'static str {
+    match number {
+        3 => "vertical displacements",
+        4 => "vertical accelerations",
+        5 => "pitch angle",
+        6 => "pitch rate",
+        7 => "front vertical forces and force balance",
+        8 => "rear vertical forces and force balance",
+        9 => "suspension and tire deflections",
+        10 => "damper rates",
+        _ => "damping law",
+    }
+}
+
+/// Builds figure `number` (3–11) of `trace`, recorded from `model`.
+///
+/// - 3 body CG, wheel and road heights [mm]; 4 body and wheel accelerations [mm/s²];
+/// - 5 pitch angle [°] and 6 pitch rate [°/s] (with roll panels where the body rolls);
+/// - 7 / 8 the vertical forces on each front / rear wheel [kN] (every element acting
+///   on it that is not zero over the run, as changes from static), the wheel's force
+///   balance `m·z̈` against `ΣF − m·g` [kN], and their difference [N];
+/// - 9 suspension (spring) and tire deflections [mm], extension positive, per corner;
+/// - 10 damper extension rates [mm/s];
+/// - 11 each damper's simulated (rate, force) points on its configured law.
+///
+/// One panel per side (full car: left, right) or per corner where the paper's figure
+/// shows one; the quarter car has no pitch (Figs. 5–6) and one axle (7 or 8).
+pub fn figure(model: &Model, trace: &Trace, number: i64) -> Result<Figure, FigureError> {
+    let n = u8::try_from(number).ok().filter(|n| NUMBERS.contains(n)).ok_or(FigureError::Unknown { number })?;
+    if trace.rows.is_empty() {
+        return Err(FigureError::Empty { number: n });
+    }
+    let title = title_of(n);
+    let na = |reason: String| FigureError::NotApplicable { number: n, title, reason };
+    let cs = corners(model);
+    if cs.is_empty() {
+        return Err(na("it has no `tire.*` elements, so no wheels to show".into()));
+    }
+    let sides = distinct(cs.iter().map(|c| c.side.clone()));
+    let axles = distinct(cs.iter().map(|c| c.axle.clone()));
+    let at = |axle: &str, side: &str| cs.iter().find(|c| c.axle == axle && c.side == side);
+    let mut b = Builder::new(n, trace);
+    let fig_title = format!("Fig. {n} — {title}");
+    match n {
+        3 | 4 => {
+            let (suffix, what, unit, label) = if n == 3 {
+                ("z", "height", "mm", "vertical displacement")
+            } else {
+                ("z_ddot", "acceleration", "mm/s²", "vertical acceleration")
+            };
+            let mut panels = vec![];
+            for s in &sides {
+                let mut items = vec![(format!("body CG {what}"), format!("body.{suffix}"))];
+                for a in &axles {
+                    if let Some(c) = at(a, s) {
+                        items.push((format!("wheel {}", c.name), format!("wheel.{}.{suffix}", c.name)));
+                    }
+                }
+                if n == 3 {
+                    for a in &axles {
+                        if let Some(c) = at(a, s) {
+                            items.push((format!("road {}", c.name), format!("road.{}.z", c.name)));
+                        }
+                    }
+                }
+                let t = format!("body CG, wheels{}{}", if n == 3 { " and road" } else { "" }, side_title(s));
+                panels.push(b.time_panel(t, label, unit, MM, &items)?);
+            }
+            Ok(b.finish(if n == 3 { "displacements" } else { "accelerations" }, fig_title, panels, sides.len()))
+        }
+        5 | 6 => {
+            let (suffix, unit, label) = if n == 5 { ("", "°", "angle") } else { ("_dot", "°/s", "rate") };
+            if !b.has("body.pitch") {
+                return Err(na("the body has no pitch coordinate (a quarter car)".into()));
+            }
+            let mut panels = vec![];
+            for (coord, sense) in [("pitch", "nose up +"), ("roll", "left side up +")] {
+                let ch = format!("body.{coord}{suffix}");
+                if b.has(&ch) {
+                    let t = format!("body {coord} {label} ({sense})");
+                    panels.push(b.time_panel(
+                        t,
+                        &format!("{coord} {label}"),
+                        unit,
+                        DEG,
+                        &[(format!("{coord} {label}"), ch)],
+                    )?);
+                }
+            }
+            let cols = panels.len();
+            Ok(b.finish(if n == 5 { "pitch_angle" } else { "pitch_rate" }, fig_title, panels, cols))
+        }
+        7 | 8 => {
+            let axle = if n == 7 { "front" } else { "rear" };
+            let on_axle: Vec<&Corner> = cs.iter().filter(|c| c.axle == axle).collect();
+            if on_axle.is_empty() {
+                return Err(na(format!("the model has no {axle} wheel")));
+            }
+            let balance = Balance::of(model, trace);
+            let (mut forces, mut sums, mut diffs) = (vec![], vec![], vec![]);
+            for c in &on_axle {
+                let wheel = format!("wheel.{}", c.name);
+                let body = model.body_by_name(&wheel).ok_or_else(|| na(format!("no body `{wheel}`")))?;
+                let o = model.body_offset(body);
+                // Every element acting on the wheel's vertical coordinate at static equilibrium.
+                let mut ws = model.workspace();
+                model.evaluate(&mut ws, 0.0, &model.static_state());
+                let mut dir = vec![0.0; model.ndof()];
+                let mut items = vec![];
+                for (id, name) in model.element_names() {
+                    model.element_direction(&ws, id, &mut dir);
+                    let ch = format!("{name}.force");
+                    let j = b.trace.names.iter().position(|x| *x == ch);
+                    let acts = j.is_some_and(|j| trace.rows.iter().any(|r| r[j] != 0.0));
+                    if dir[o] != 0.0 && acts {
+                        items.push((name.to_string(), ch));
+                    }
+                }
+                let t = format!("forces on wheel {} (change from static; + pushes apart)", c.name);
+                forces.push(b.time_panel(t, "force", "kN", KN, &items)?);
+                let m_zdd: Vec<f64> = balance.inertial.iter().map(|r| r[o] * KN).collect();
+                let sum: Vec<f64> = balance.applied.iter().map(|r| (r[o] - balance.weight[o]) * KN).collect();
+                let diff: Vec<f64> = balance
+                    .inertial
+                    .iter()
+                    .zip(&balance.applied)
+                    .map(|(i, a)| i[o] + balance.weight[o] - a[o])
+                    .collect();
+                let how = "from the recorded channels: the wheel's mass times its recorded acceleration";
+                let xi = b.derived(format!("{wheel}.m_zddot"), "kN", m_zdd, how.into());
+                let how = "sum of the recorded total element forces along the wheel's vertical, minus its weight";
+                let yi = b.derived(format!("{wheel}.sum_forces"), "kN", sum, how.into());
+                let how = "m·z̈ − (ΣF − m·g), the force-balance residual";
+                let di = b.derived(format!("{wheel}.balance_difference"), "N", diff, how.into());
+                sums.push(Panel {
+                    title: format!("force balance of wheel {}", c.name),
+                    x_label: "time t [s]".into(),
+                    y_label: "force [kN]".into(),
+                    series: vec![
+                        Series { label: "m·z̈".into(), x: 0, y: xi, style: Style::Under },
+                        Series { label: "ΣF − m·g".into(), x: 0, y: yi, style: Style::Line },
+                    ],
+                    curves: vec![],
+                });
+                diffs.push(Panel {
+                    title: format!("force-balance difference of wheel {}", c.name),
+                    x_label: "time t [s]".into(),
+                    y_label: "m·z̈ − (ΣF − m·g) [N]".into(),
+                    series: vec![Series { label: "difference".into(), x: 0, y: di, style: Style::Line }],
+                    curves: vec![],
+                });
+            }
+            let cols = on_axle.len();
+            let panels = forces.into_iter().chain(sums).chain(diffs).collect();
+            Ok(b.finish(if n == 7 { "front_forces" } else { "rear_forces" }, fig_title, panels, cols))
+        }
+        9 => {
+            let mut panels = vec![];
+            for c in &cs {
+                let items = [
+                    ("suspension (spring)".to_string(), format!("spring.{}.deflection", c.name)),
+                    ("tire".to_string(), format!("tire.{}.deflection", c.name)),
+                ];
+                let t = format!("corner {}: deflection from static (+ extended, − jounce)", c.name);
+                panels.push(b.time_panel(t, "deflection", "mm", MM, &items)?);
+            }
+            Ok(b.finish("deflections", fig_title, panels, sides.len()))
+        }
+        10 => {
+            let mut panels = vec![];
+            for s in &sides {
+                let items: Vec<(String, String)> = axles
+                    .iter()
+                    .filter_map(|a| at(a, s))
+                    .map(|c| (format!("damper {}", c.name), format!("damper.{}.rate", c.name)))
+                    .collect();
+                let t = format!("damper extension rates (+ rebound, − compression){}", side_title(s));
+                panels.push(b.time_panel(t, "rate", "mm/s", MM, &items)?);
+            }
+            Ok(b.finish("damper_rates", fig_title, panels, sides.len()))
+        }
+        _ => {
+            let mut panels = vec![];
+            for c in &cs {
+                let name = format!("damper.{}", c.name);
+                let Some(id) = model.element_by_name(&name) else { continue };
+                let vi = b.channel(&format!("{name}.rate"), MM, "mm/s")?;
+                let fi = b.channel(&format!("{name}.force"), KN, "kN")?;
+                let di = b.channel(&format!("{name}.deflection"), 1.0, "m")?;
+                let (law, e0, f0) = (model.law(id), model.static_extension(id), model.static_force(id));
+                let at_points: Vec<f64> = b.columns[vi]
+                    .values
+                    .iter()
+                    .zip(&b.columns[di].values)
+                    .map(|(v, d)| (law.eval(e0 + d, v / MM).force - f0) * KN)
+                    .collect();
+                let how =
+                    format!("the configured law of {name} at each recorded (extension, rate), change from static");
+                b.derived(format!("{name}.law_force"), "kN", at_points, how);
+                let (lo, hi) = b.columns[vi].values.iter().fold((0.0f64, 0.0f64), |(l, h), v| (l.min(*v), h.max(*v)));
+                let pad = 0.1 * (hi - lo).max(1.0);
+                let (lo, hi) = (lo - pad, hi + pad);
+                let curve = (0..=200)
+                    .map(|k| lo + (hi - lo) * k as f64 / 200.0)
+                    .map(|v| (v, (law.eval(e0, v / MM).force - f0) * KN))
+                    .collect();
+                panels.push(Panel {
+                    title: format!("{name}: force against rate"),
+                    x_label: "extension rate [mm/s] (+ rebound)".into(),
+                    y_label: "damper force [kN] (+ pushes apart)".into(),
+                    series: vec![Series { label: "simulated points".into(), x: vi, y: fi, style: Style::Points }],
+                    curves: vec![Curve { label: "configured law (at static extension)".into(), points: curve }],
+                });
+            }
+            if panels.is_empty() {
+                return Err(na("it has no `damper.*` elements".into()));
+            }
+            Ok(b.finish("damping_law", fig_title, panels, sides.len()))
+        }
+    }
+}

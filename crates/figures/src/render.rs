@@ -1,0 +1,207 @@
+//! Drawing a [`Figure`] with plotters, to SVG text or PNG bytes.
+
+use std::sync::Once;
+
+use plotters::coord::Shift;
+use plotters::prelude::*;
+use plotters::style::{register_font, FontStyle};
+
+use crate::figure::{Figure, FigureError, Panel, Style, TITLE_H};
+
+static FONT: &[u8] = include_bytes!("../assets/DejaVuSans.ttf");
+static REGISTER: Once = Once::new();
+
+/// plotters measures text with the embedded font for every backend (the SVG keeps the
+/// text as text; the PNG rasterises it).
+fn register() {
+    REGISTER.call_once(|| {
+        // The font is a compile-time constant checked by the tests; failure is a build defect.
+        register_font("sans-serif", FontStyle::Normal, FONT).unwrap_or_else(|_| panic!("embedded font unreadable"));
+    });
+}
+
+/// A colour-blind-safe palette (Okabe–Ito), in legend order.
+const PALETTE: [RGBColor; 8] = [
+    RGBColor(0, 114, 178),
+    RGBColor(213, 94, 0),
+    RGBColor(0, 158, 115),
+    RGBColor(204, 121, 167),
+    RGBColor(230, 159, 0),
+    RGBColor(86, 180, 233),
+    RGBColor(0, 0, 0),
+    RGBColor(240, 228, 66),
+];
+
+/// The figure as a standalone SVG document of [`Figure::size`].
+pub fn render_svg(fig: &Figure) -> Result<String, FigureError> {
+    register();
+    let mut s = String::new();
+    {
+        let root = SVGBackend::with_string(&mut s, fig.size()).into_drawing_area();
+        draw(fig, &root)?;
+        root.present().map_err(|e| err(fig, e))?;
+    }
+    Ok(s)
+}
+
+/// The figure as PNG bytes (8-bit RGB) of [`Figure::size`].
+pub fn render_png(fig: &Figure) -> Result<Vec<u8>, FigureError> {
+    register();
+    let (w, h) = fig.size();
+    let mut rgb = vec![255u8; w as usize * h as usize * 3];
+    {
+        let root = BitMapBackend::with_buffer(&mut rgb, (w, h)).into_drawing_area();
+        draw(fig, &root)?;
+        root.present().map_err(|e| err(fig, e))?;
+    }
+    let mut out = vec![];
+    let mut enc = png::Encoder::new(&mut out, w, h);
+    enc.set_color(png::ColorType::Rgb);
+    enc.set_depth(png::BitDepth::Eight);
+    enc.set_compression(png::Compression::Best);
+    let mut wr = enc.write_header().map_err(|e| err(fig, e))?;
+    wr.write_image_data(&rgb).map_err(|e| err(fig, e))?;
+    wr.finish().map_err(|e| err(fig, e))?;
+    Ok(out)
+}
+
+fn err(fig: &Figure, e: impl std::fmt::Display) -> FigureError {
+    FigureError::Render { number: fig.number, message: e.to_string() }
+}
+
+fn draw<DB: DrawingBackend>(fig: &Figure, root: &DrawingArea<DB, Shift>) -> Result<(), FigureError> {
+    root.fill(&WHITE).map_err(|e| err(fig, e))?;
+    let (title, body) = root.split_vertically(TITLE_H);
+    title
+        .draw(&Text::new(fig.title.clone(), (16, 10), ("sans-serif", 24).into_font().color(&BLACK)))
+        .map_err(|e| err(fig, e))?;
+    for (panel, area) in fig.panels.iter().zip(body.split_evenly(fig.grid)) {
+        draw_panel(fig, panel, &area).map_err(|e| err(fig, e))?;
+    }
+    Ok(())
+}
+
+/// Axis range of `values` with 5 % padding; a flat signal gets a visible band.
+fn range(values: impl Iterator<Item = f64>) -> (f64, f64) {
+    let (lo, hi) =
+        values.filter(|v| v.is_finite()).fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), v| (l.min(v), h.max(v)));
+    if !lo.is_finite() {
+        return (-1.0, 1.0);
+    }
+    let span = hi - lo;
+    let pad = if span > 0.0 { 0.05 * span } else { lo.abs().max(1e-300) * 0.5 + f64::MIN_POSITIVE };
+    if span == 0.0 && lo == 0.0 {
+        return (-1.0, 1.0);
+    }
+    (lo - pad, hi + pad)
+}
+
+/// Tick labels readable at any magnitude: plain for 1e-2…1e5, scientific otherwise
+/// (the force-balance difference lives near 1e-12 N).
+fn tick(v: f64, span: f64) -> String {
+    let m = v.abs().max(span);
+    if v == 0.0 || v.abs() < 1e-3 * span {
+        "0".into()
+    } else if !(1e-2..1e5).contains(&m) {
+        format!("{v:.1e}")
+    } else if span < 1.0 {
+        format!("{v:.3}")
+    } else if span < 100.0 {
+        format!("{v:.1}")
+    } else {
+        format!("{v:.0}")
+    }
+}
+
+fn draw_panel<DB: DrawingBackend>(
+    fig: &Figure,
+    panel: &Panel,
+    area: &DrawingArea<DB, Shift>,
+) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
+    let col = |i: usize| &fig.columns[i].values;
+    let xs = panel
+        .series
+        .iter()
+        .flat_map(|s| col(s.x).iter().copied())
+        .chain(panel.curves.iter().flat_map(|c| c.points.iter().map(|p| p.0)));
+    let (x0, x1) = if panel.series.iter().all(|s| s.x == 0) {
+        // Time axes run exactly over the run.
+        let t = col(0);
+        (t[0], t[t.len() - 1].max(t[0] + 1e-9))
+    } else {
+        range(xs)
+    };
+    let ys = panel
+        .series
+        .iter()
+        .flat_map(|s| col(s.y).iter().copied())
+        .chain(panel.curves.iter().flat_map(|c| c.points.iter().map(|p| p.1)));
+    let (y0, y1) = range(ys);
+    let (xspan, yspan) = (x1 - x0, y1 - y0);
+    let xf = move |v: &f64| tick(*v, xspan);
+    let yf = move |v: &f64| tick(*v, yspan);
+    let mut chart = ChartBuilder::on(area)
+        .caption(panel.title.clone(), ("sans-serif", 17))
+        .margin(12)
+        .x_label_area_size(46)
+        .y_label_area_size(78)
+        .build_cartesian_2d(x0..x1, y0..y1)?;
+    chart
+        .configure_mesh()
+        .x_desc(panel.x_label.clone())
+        .y_desc(panel.y_label.clone())
+        .x_label_formatter(&xf)
+        .y_label_formatter(&yf)
+        .label_style(("sans-serif", 14))
+        .axis_desc_style(("sans-serif", 15))
+        .light_line_style(RGBColor(238, 238, 238))
+        .max_light_lines(4)
+        .draw()?;
+    let mut k = 0;
+    for c in &panel.curves {
+        let color = RGBColor(120, 120, 120);
+        chart
+            .draw_series(LineSeries::new(c.points.iter().copied(), color.stroke_width(2)))?
+            .label(c.label.clone())
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 22, y)], color.stroke_width(2)));
+    }
+    for s in &panel.series {
+        let color = PALETTE[k % PALETTE.len()];
+        k += 1;
+        let pts = col(s.x).iter().copied().zip(col(s.y).iter().copied());
+        match s.style {
+            Style::Under => {
+                let pale = color.mix(0.35);
+                chart
+                    .draw_series(LineSeries::new(pts, pale.stroke_width(7)))?
+                    .label(s.label.clone())
+                    .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 22, y)], pale.stroke_width(7)));
+            }
+            Style::Line => {
+                chart
+                    .draw_series(LineSeries::new(pts, color.stroke_width(2)))?
+                    .label(s.label.clone())
+                    .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 22, y)], color.stroke_width(2)));
+            }
+            Style::Points => {
+                // A dot per distinct pixel: thousands of samples on one curve would
+                // otherwise repeat the same circles (a 2 MB SVG for the same picture).
+                let mut seen = std::collections::HashSet::new();
+                let coord = chart.as_coord_spec().clone();
+                let pts = pts.filter(move |p| seen.insert(coord.translate(p)));
+                chart
+                    .draw_series(pts.map(|p| Circle::new(p, 2, color.filled())))?
+                    .label(s.label.clone())
+                    .legend(move |(x, y)| Circle::new((x + 11, y), 3, color.filled()));
+            }
+        }
+    }
+    chart
+        .configure_series_labels()
+        .position(SeriesLabelPosition::UpperRight)
+        .background_style(WHITE.mix(0.85))
+        .border_style(RGBColor(160, 160, 160))
+        .label_font(("sans-serif", 14))
+        .draw()?;
+    Ok(())
+}
