@@ -330,3 +330,146 @@ fn work_precision_writes_csv_and_svg() {
     let plot = std::fs::read_to_string(&svg).unwrap();
     assert!(plot.starts_with("<svg") && plot.trim_end().ends_with("</svg>") && plot.contains("polyline"));
 }
+
+fn png_dims(path: &Path) -> (u32, u32) {
+    let b = std::fs::read(path).unwrap();
+    assert_eq!(&b[..8], b"\x89PNG\r\n\x1a\n", "{} is a PNG", path.display());
+    let be = |i: usize| u32::from_be_bytes(b[i..i + 4].try_into().unwrap());
+    (be(16), be(20))
+}
+
+/// The column `name` of a CSV text.
+fn csv_column(text: &str, name: &str) -> Vec<f64> {
+    let mut lines = text.lines();
+    let head: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let j = head.iter().position(|h| *h == name).unwrap_or_else(|| panic!("no column {name} in {head:?}"));
+    lines.map(|l| l.split(',').nth(j).unwrap().parse().unwrap()).collect()
+}
+
+#[test]
+fn plot_writes_every_figure_and_its_data_from_the_simulated_channels() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path().to_str().unwrap();
+    let o = jounce(&["plot", "--all", "--data", "--out-dir", d]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let stems = [
+        "fig03_displacements",
+        "fig04_accelerations",
+        "fig05_pitch_angle",
+        "fig06_pitch_rate",
+        "fig07_front_forces",
+        "fig08_rear_forces",
+        "fig09_deflections",
+        "fig10_damper_rates",
+        "fig11_damping_law",
+    ];
+    let mut names: Vec<String> =
+        std::fs::read_dir(dir.path()).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).collect();
+    names.sort();
+    let mut want: Vec<String> = stems.iter().flat_map(|s| ["csv", "png", "svg"].map(|e| format!("{s}.{e}"))).collect();
+    want.sort();
+    assert_eq!(names, want);
+    // Fig. 3 has one panel (1100 × 44 + 480); Fig. 7 three rows (1100 × 44 + 3·340).
+    assert_eq!(png_dims(&dir.path().join("fig03_displacements.png")), (1100, 524));
+    assert_eq!(png_dims(&dir.path().join("fig07_front_forces.png")), (1100, 1064));
+    let svg = std::fs::read_to_string(dir.path().join("fig07_front_forces.svg")).unwrap();
+    assert!(svg.contains("width=\"1100\"") && svg.contains("height=\"1064\""));
+    // The data behind Fig. 3 is `jounce simulate`'s output in millimetres.
+    let sim = jounce(&["simulate"]);
+    assert!(sim.status.success());
+    let sim = String::from_utf8(sim.stdout).unwrap();
+    let fig = std::fs::read_to_string(dir.path().join("fig03_displacements.csv")).unwrap();
+    for ch in ["body.z", "wheel.front.z", "wheel.rear.z", "road.rear.z"] {
+        let mm: Vec<f64> = csv_column(&sim, ch).iter().map(|v| v * 1e3).collect();
+        assert_eq!(csv_column(&fig, &format!("{ch} [mm]")), mm, "{ch}");
+    }
+    assert_eq!(csv_column(&fig, "t [s]"), csv_column(&sim, "t"));
+
+    // One figure, one format, another model and solver.
+    let dir2 = tempfile::tempdir().unwrap();
+    let d2 = dir2.path().to_str().unwrap();
+    let o = jounce(&["plot", "--model", "full", "--solver", "bdf", "--fig", "7", "--format", "png", "--out-dir", d2]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    only_file_is(dir2.path(), "fig07_front_forces.png");
+    // Two corners side by side, three rows.
+    assert_eq!(png_dims(&dir2.path().join("fig07_front_forces.png")), (1500, 1064));
+}
+
+#[test]
+fn plot_refuses_bad_figure_numbers_and_unwritable_paths() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path().to_str().unwrap();
+    for n in ["2", "12", "-3"] {
+        let o = jounce(&["plot", "--fig", n, "--out-dir", d]);
+        assert_eq!(o.status.code(), Some(2), "fig {n}");
+        assert!(stderr(&o).contains(&format!("figure {n}: no such figure; the figures are 3–11")), "{}", stderr(&o));
+    }
+    let o = jounce(&["plot", "--model", "quarter", "--fig", "5", "--out-dir", d]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("figure 5 (pitch angle) does not apply to this model"), "{}", stderr(&o));
+    let o = jounce(&["plot", "--out-dir", d]);
+    assert_eq!(o.status.code(), Some(2), "--fig or --all is required: {}", stderr(&o));
+    assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 0, "nothing written");
+
+    let missing = dir.path().join("no/such/dir");
+    let o = jounce(&["plot", "--fig", "3", "--out-dir", missing.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(stderr(&o).contains("no/such/dir") && stderr(&o).contains("does not exist"), "{}", stderr(&o));
+    // A directory squatting on the output name: the write fails, naming the path, and
+    // no temporary file stays behind.
+    std::fs::create_dir(dir.path().join("fig03_displacements.svg")).unwrap();
+    let o = jounce(&["plot", "--fig", "3", "--format", "svg", "--out-dir", d]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(stderr(&o).contains("fig03_displacements.svg"), "{}", stderr(&o));
+    only_file_is(dir.path(), "fig03_displacements.svg");
+}
+
+#[test]
+fn report_is_one_self_contained_html_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("report.html");
+    let o = jounce(&["report", "-o", out.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let html = std::fs::read_to_string(&out).unwrap();
+    assert!(html.starts_with("<!DOCTYPE html>") && html.trim_end().ends_with("</html>"));
+    assert_eq!(html.matches("<svg").count(), 9, "Figs. 3–11 inline");
+    for part in [
+        "id=\"validation\"",
+        "force-balance",
+        "damping-law/damper.front",
+        "all passed",
+        "RHS evaluations",
+        "spring.front",
+    ] {
+        assert!(html.contains(part), "report lacks {part}");
+    }
+    // Nothing is fetched from elsewhere: no scripts, stylesheets, images or fonts by URL.
+    for bad in ["<script", "<link", "<img", "src=", "url(", "@import"] {
+        assert!(!html.contains(bad), "report contains {bad}");
+    }
+    for href in html.split("href=\"").skip(1) {
+        assert!(href.starts_with('#'), "only in-page links: {}", &href[..href.len().min(40)]);
+    }
+    // The quarter car: six figures, and the three that do not apply say why.
+    let out2 = dir.path().join("quarter.html");
+    let o = jounce(&["report", "--model", "quarter", "--no-validation", "-o", out2.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let html = std::fs::read_to_string(&out2).unwrap();
+    assert_eq!(html.matches("<svg").count(), 6);
+    assert_eq!(html.matches("does not apply to this model").count(), 3);
+    assert!(!html.contains("id=\"validation\""));
+}
+
+#[test]
+fn progress_never_reaches_piped_output() {
+    // stderr is a pipe here, as in any script: no progress bar, no control characters.
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("run.csv");
+    let o = jounce(&["simulate", "-o", out.to_str().unwrap()]);
+    assert!(o.status.success());
+    assert!(o.stderr.is_empty(), "stderr: {:?}", stderr(&o));
+    let o = jounce(&["simulate", "--t-end", "0.01"]);
+    let text = String::from_utf8(o.stdout).unwrap();
+    assert!(text.starts_with("t,body.z,") && !text.contains('\r') && !text.contains('\u{1b}'));
+    assert!(o.stderr.is_empty());
+}

@@ -731,7 +731,7 @@ fn write_csv<S: Solver, W: Write>(model: &Model, solver: &mut S, t_end: f64, w: 
     })
     .context("simulation failed");
     pb.finish_and_clear();
-    Ok(stats?)
+    stats
 }
 
 /// Writes through a temporary file in the target's directory and renames it

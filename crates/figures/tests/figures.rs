@@ -234,3 +234,46 @@ fn bad_figure_numbers_and_foreign_traces_are_refused() {
     let empty = Trace { rows: vec![], states: vec![], ..trace.clone() };
     assert_eq!(figure(&model, &empty, 3).unwrap_err(), FigureError::Empty { number: 3 });
 }
+
+/// The outline of every figure of the reference bicycle and full car — size, panels,
+/// axis labels, legends, and each column's source and range (4 significant digits;
+/// round-off columns shown only as below 1e-10) — pinned so
+/// that a change to what a figure shows appears in review. Correctness is checked by
+/// the tests above, not by this snapshot.
+#[test]
+fn figure_outlines_of_the_reference_case() {
+    use jounce_validation::snapshot::round_sig;
+    use std::fmt::Write;
+    let spec = reference_case();
+    let mut text = String::new();
+    for layout in [Layout::Bicycle, Layout::Full] {
+        let model = build(&spec, layout).unwrap();
+        let trace = Trace::record(&model, &mut Rk4::new(1e-3), 5.0).unwrap();
+        for n in NUMBERS {
+            let f = figure(&model, &trace, i64::from(n)).unwrap();
+            let (w, h) = f.size();
+            let _ = writeln!(text, "{layout:?} {} {w}x{h} grid {:?}", f.stem(), f.grid);
+            for p in &f.panels {
+                let labels: Vec<&str> = p.series.iter().map(|s| s.label.as_str()).collect();
+                let _ = writeln!(text, "  panel {:?} x {:?} y {:?} series {labels:?}", p.title, p.x_label, p.y_label);
+            }
+            for c in &f.columns {
+                let src = match &c.source {
+                    Source::Channel { name, scale } => format!("{name} x {scale:e}"),
+                    Source::Derived(_) => "derived".into(),
+                };
+                // Round-off columns (balance difference, the symmetric car's roll) are
+                // noise in every digit: only their bound is pinned.
+                let range = if peak(&c.values) < 1e-10 {
+                    "|x| < 1e-10".to_string()
+                } else {
+                    let lo = c.values.iter().copied().fold(f64::INFINITY, f64::min);
+                    let hi = c.values.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+                    format!("[{}, {}]", round_sig(lo, 4), round_sig(hi, 4))
+                };
+                let _ = writeln!(text, "  column {} [{}] <- {src} {range}", c.name, c.unit);
+            }
+        }
+    }
+    insta::assert_snapshot!(text);
+}

@@ -1,0 +1,42 @@
+//! The committed figures under docs/figures/ are what the code draws today for the
+//! reference case (byte for byte: rendering is deterministic — IEEE arithmetic, an
+//! embedded font, a pinned Cargo.lock), and the README shows every one of them.
+//! A change to the physics, a solver or the plots that alters a figure fails here
+//! until the figures are regenerated (the README gives the command).
+
+use std::path::Path;
+
+use jounce::figures::{figure, render_png, NUMBERS};
+use jounce::solvers::{Rk4, Trace};
+use jounce::vehicles::{build, reference_case, Layout};
+
+#[test]
+fn committed_figures_are_current() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let readme = std::fs::read_to_string(root.join("README.md")).unwrap();
+    for (layout, dir) in [(Layout::Bicycle, "bicycle"), (Layout::Full, "full")] {
+        let model = build(&reference_case(), layout).unwrap();
+        // What `jounce plot --all` runs by default: RK4 at 1 ms over 0–5 s.
+        let trace = Trace::record(&model, &mut Rk4::new(1e-3), 5.0).unwrap();
+        let mut expected = vec![];
+        for n in NUMBERS {
+            let f = figure(&model, &trace, i64::from(n)).unwrap();
+            let name = format!("{}.png", f.stem());
+            let path = root.join("docs/figures").join(dir).join(&name);
+            let committed = std::fs::read(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+            let drawn = render_png(&f).unwrap();
+            assert!(committed == drawn, "{} is stale: regenerate it (README, Figures)", path.display());
+            if layout == Layout::Bicycle {
+                assert!(readme.contains(&format!("docs/figures/{dir}/{name}")), "README shows {name}");
+            }
+            expected.push(name);
+        }
+        let mut present: Vec<String> = std::fs::read_dir(root.join("docs/figures").join(dir))
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .collect();
+        present.sort();
+        expected.sort();
+        assert_eq!(present, expected, "docs/figures/{dir} holds exactly the current figures");
+    }
+}
