@@ -21,14 +21,15 @@ fn main() {
         for i in 0..n {
             let t = 0.3 + 1e-9 * i as f64;
             hand.rhs(t, t, std::hint::black_box(&xa), &mut dx);
-            acc += dx[5];
+            // All of ẋ is used: otherwise the road (which only the wheels feel) is dead code.
+            acc += std::hint::black_box(&mut dx)[5];
         }
     } else {
         let mut ws = model.workspace();
         let mut dx = vec![0.0; x.len()];
         for i in 0..n {
             model.rhs(&mut ws, 0.3 + 1e-9 * i as f64, std::hint::black_box(&x), &mut dx);
-            acc += dx[5];
+            acc += std::hint::black_box(&mut dx)[5];
         }
     }
     println!("{acc}");

@@ -260,7 +260,7 @@ fn the_stiff_preset_needs_an_implicit_solver() {
     assert!(o.status.success(), "{}", stderr(&o));
     assert_eq!(std::fs::read_to_string(&out).unwrap().lines().count(), 5002);
     let cfg = String::from_utf8(jounce(&["example-config", "--preset", "stiff"]).stdout).unwrap();
-    assert!(cfg.contains("top_mount = { mass = 1.0, stiffness = 3.0e7"));
+    assert!(cfg.contains("top_mount = { mass = 1.0, stiffness = 3.0e8, damping = 3.0e4 }"));
 }
 
 #[test]

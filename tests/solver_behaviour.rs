@@ -109,14 +109,14 @@ fn failures_are_structured_errors_with_time_and_last_good_state() {
 #[test]
 fn the_stiff_preset_defeats_rk4_at_one_millisecond_but_not_the_implicit_solvers() {
     let m = common::model(&preset("stiff").unwrap(), Layout::Bicycle);
-    // The 1 kg top mount on 3e7 N/m: ω ≈ 5477 rad/s, ω·dt = 5.5 at 1 ms, far beyond
-    // RK4's stability limit (≈ 2.8): the run must stop with an error, not return NaNs.
+    // The 1 kg top mount on 3e8 N/m and 3e4 N·s/m: λ = −15 000 ± 8 660i 1/s (|λ| =
+    // 17 300), |λ|·dt = 17 at 1 ms, far beyond RK4's stability limit (≈ 2.6 along that
+    // direction): the run must stop with an error, not return NaNs.
     match Trace::record(&m, &mut Rk4::new(1e-3), 5.0) {
         Err(SolverError::NonFinite { t_last_good, .. }) => assert!(t_last_good < 0.1),
         other => panic!("RK4 at 1 ms must blow up: {other:?}"),
     }
-    // RK4 needs |λ|·dt inside its stability region: λ = −1479 ± 5274i (ζ = 0.27), which
-    // allows dt ≈ 0.49 ms; measured: unstable at 0.50 ms, stable at 0.48 ms.
+    // The limit, dt ≈ 2.6 / 17 300 = 0.15 ms: measured unstable at 0.150 ms, stable at 0.145 ms.
     let tight = Trace::record(&m, &mut Rk4::new(1e-5).with_every(100), 5.0).unwrap();
     let body = [1usize, 4]; // body.z and body.pitch columns
     let check = |tr: &Trace, who: &str, bound: f64| {
@@ -129,8 +129,8 @@ fn the_stiff_preset_defeats_rk4_at_one_millisecond_but_not_the_implicit_solvers(
         eprintln!("stiff {who}: body error {e:.2e}, {} steps, {} rhs", tr.stats.steps, tr.stats.rhs_evals);
         assert!(e < bound, "{who}: {e}");
     };
-    assert!(Trace::record(&m, &mut Rk4::new(4.8e-4), 5.0).is_ok());
-    assert!(Trace::record(&m, &mut Rk4::new(5e-4), 5.0).is_err());
+    assert!(Trace::record(&m, &mut Rk4::new(1.45e-4), 5.0).is_ok());
+    assert!(Trace::record(&m, &mut Rk4::new(1.5e-4), 5.0).is_err());
     // Implicit solvers at rtol 1e-6: body motion within 1e-6 m / rad (measured ≤ 2e-7);
     // the trapezoid at 1 ms within its O(h²) error (measured 5e-6).
     for method in [Method::Bdf, Method::Esdirk34, Method::TrBdf2] {
@@ -138,6 +138,19 @@ fn the_stiff_preset_defeats_rk4_at_one_millisecond_but_not_the_implicit_solvers(
         check(&tr, method.name(), 1e-6);
     }
     check(&Trace::record(&m, &mut Trapezoid::new(1e-3), 5.0).unwrap(), "trapezoid", 2e-5);
+    // Stiffness is what an explicit adaptive method shows as steps that do not grow
+    // when the tolerance is loosened: TSIT45 is held by stability (~0.2 ms), not
+    // accuracy, and spends over 10× BDF's RHS evaluations (measured 22× at 1e-6).
+    let run = |method, rtol: f64| {
+        let mut s = Adaptive::new(method);
+        s.rtol = rtol;
+        s.atol = Atol::Scalar(1e-2 * rtol);
+        Trace::record(&m, &mut s, 5.0).unwrap().stats
+    };
+    let (loose, tight_tol) = (run(Method::Tsit45, 1e-3), run(Method::Tsit45, 1e-6));
+    assert!(loose.steps as f64 > 0.9 * tight_tol.steps as f64, "{} vs {}", loose.steps, tight_tol.steps);
+    let bdf = run(Method::Bdf, 1e-6);
+    assert!(tight_tol.rhs_evals > 10 * bdf.rhs_evals, "{} vs {}", tight_tol.rhs_evals, bdf.rhs_evals);
 }
 
 #[test]

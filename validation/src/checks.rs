@@ -218,7 +218,7 @@ pub fn equivalence(spec: &VehicleSpec, layout: Layout) -> Result<Vec<CheckResult
             for (name, run) in solver_runs() {
                 let r = trace_residual(&run(&full, 2.0), &run(&bike, 2.0), &pairs);
                 let (tol, reason) = if matches!(name, "rk4" | "trapezoid") {
-                    (1e-8, "same steps on both models: round-off only, relative to each channel's peak (6e-15 on the reference case; 5e-10 on the stiff preset, whose tiny bushing deflections amplify it)")
+                    (1e-6, "same steps on both models: round-off only, relative to each channel's peak (6e-15 on the reference case; up to 1.6e-8 on the stiff preset with tables and bars, where round-off of ~0.1 m absolute positions is read against bushing deflections of ~1e-6 m); an asymmetry gives O(1)")
                 } else {
                     (1e-3, "adaptive steps differ (the full car has more states in the error norm); relative to each channel's peak at rtol 1e-8: 2e-6 on the reference case, 5e-5 on the stiff preset and 1.7e-4 with tables and bars, largest in the tiny bushing channels; an asymmetry gives O(1)")
                 };
@@ -409,20 +409,27 @@ impl OdeSystem for Books<'_> {
     }
 }
 
-/// Energy-balance residual of `model` over `[0, t_end]` with RK4 at 0.1 ms:
+/// Energy-balance residual of `model` over `[0, t_end]` with RK4 at 0.1 ms (or the
+/// largest step 0.1 ms / 2ⁿ that is stable for a stiff model):
 /// |ΔE − ∫(road power − k·dissipation) dt| relative to ∫ dissipation dt, the
 /// integrals carried as extra states of the same RK4 run.
 pub fn energy_balance_residual(model: &Model, t_end: f64, dissipation_factor: f64) -> f64 {
     let mut books = Books { inner: ModelSystem::new(model), ws: model.workspace(), factor: dissipation_factor };
     let n = model.nstates();
-    let mut x = model.static_state();
-    x.extend([0.0, 0.0]);
     let mut ws = model.workspace();
-    let e0 = model.energy(&mut ws, 0.0, &x[..n]).total();
     let mut obs = |_t: f64, _x: &[f64]| -> Result<(), Box<dyn std::error::Error + Send + Sync>> { Ok(()) };
-    Rk4::new(1e-4).with_every(usize::MAX).solve(&mut books, 0.0, t_end, &mut x, &mut obs).expect("balance run");
-    let e1 = model.energy(&mut ws, t_end, &x[..n]).total();
-    (e1 - e0 - x[n]).abs() / x[n + 1]
+    let mut dt = 1e-4;
+    for _ in 0..=10 {
+        let mut x = model.static_state();
+        x.extend([0.0, 0.0]);
+        let e0 = model.energy(&mut ws, 0.0, &x[..n]).total();
+        if Rk4::new(dt).with_every(usize::MAX).solve(&mut books, 0.0, t_end, &mut x, &mut obs).is_ok() {
+            let e1 = model.energy(&mut ws, t_end, &x[..n]).total();
+            return (e1 - e0 - x[n]).abs() / x[n + 1];
+        }
+        dt *= 0.5;
+    }
+    panic!("RK4 is unstable down to {dt} s: the model blows up on its own")
 }
 
 /// Check 4b — damped and forced, energy change = road work − dissipation.
@@ -446,10 +453,19 @@ pub fn convergence(spec: &VehicleSpec, layout: Layout) -> Result<Vec<CheckResult
     let trap = |h: f64| -> RunAt {
         Box::new(move |m: &Model, t: f64| Trace::record(m, &mut Trapezoid::new(h), t).expect("trapezoid"))
     };
-    // The coarse step: 2 ms; for a stiff model, a quarter of the largest stable 2/2ⁿ ms,
-    // so that ω·dt stays in the asymptotic range of both methods.
+    // The coarse step: 2 ms; for a stiff model, a quarter of the largest stable
+    // 2/2ⁿ ms. There the fast mode's (λ·dt)⁵ term still shows (|λ|·dt ≈ 0.5 on the
+    // stiff preset: RK4 "order" 4.4), and a smaller step runs into round-off
+    // (differences of 1e-11 on 1e5 steps) before it becomes asymptotic: the stiff
+    // window is narrow, so its RK4 tolerance is wider.
     let stable = crate::stable_rk4(&model, 2e-3, 0.5).1;
-    let dt = if stable == 2e-3 { stable } else { stable / 4.0 };
+    let stiff = stable < 2e-3;
+    let dt = if stiff { stable / 4.0 } else { stable };
+    let (rk4_tol, rk4_reason) = if stiff {
+        (0.5, "stiff model: at |λ|·dt ≈ 0.5 the fast mode's next term adds ~0.4 (stiff preset: 4.40); a first-order error gives ~1")
+    } else {
+        (0.2, "halving 2 ms → 1 ms → 0.5 ms is inside the asymptotic range (ω·dt ≤ 0.17); measured 4.01–4.05")
+    };
     let p4 = observed_order_simple(&model, &rk4, dt);
     let p2 = observed_order_simple(&model, &trap, dt);
     let bdf = |rtol: f64| {
@@ -459,7 +475,10 @@ pub fn convergence(spec: &VehicleSpec, layout: Layout) -> Result<Vec<CheckResult
         s.dt_out = 8e-3;
         Trace::record(&model, &mut s, 1.0).expect("bdf")
     };
-    let reference = Trace::record(&model, &mut Rk4::new(1e-3 / 32.0).with_every(256), 1.0).expect("reference");
+    // RK4 at 1/32 ms (or an eighth of a stiff model's coarse step), output every 8 ms.
+    let h_ref = (1e-3 / 32.0f64).min(dt / 8.0);
+    let every = (8e-3 / h_ref).round() as usize;
+    let reference = Trace::record(&model, &mut Rk4::new(h_ref).with_every(every), 1.0).expect("reference");
     let err = |tr: &Trace| -> f64 {
         tr.states
             .iter()
@@ -474,8 +493,8 @@ pub fn convergence(spec: &VehicleSpec, layout: Layout) -> Result<Vec<CheckResult
             "RK4's error falls as dt⁴ on a smooth case",
             p4,
             4.0,
-            0.2,
-            "halving 2 ms → 1 ms is inside the asymptotic range (ω·dt ≤ 0.17); measured 4.01–4.05",
+            rk4_tol,
+            rk4_reason,
             "order",
             Comparison::Near,
         ),
@@ -485,7 +504,7 @@ pub fn convergence(spec: &VehicleSpec, layout: Layout) -> Result<Vec<CheckResult
             p2,
             2.0,
             0.1,
-            "its h²/12 error constant dominates at 2 ms → 1 ms; measured 2.00",
+            "its h²/12 error constant dominates at 2 ms → 1 ms → 0.5 ms; measured 2.00",
             "order",
             Comparison::Near,
         ),
@@ -502,18 +521,18 @@ pub fn convergence(spec: &VehicleSpec, layout: Layout) -> Result<Vec<CheckResult
     ])
 }
 
+/// The observed order from three runs at `dt`, `dt/2`, `dt/4` (Richardson, no
+/// reference solution needed): `log2(|y(dt) − y(dt/2)| / |y(dt/2) − y(dt/4)|)`, the
+/// differences taken as the largest over all states on every 4th coarse step.
 fn observed_order_simple(model: &Model, make: &dyn Fn(f64) -> RunAt, dt: f64) -> f64 {
     let t_end = 1.0;
-    let reference = make(dt / 64.0)(model, t_end);
-    let err = |h: f64| -> f64 {
-        let tr = make(h)(model, t_end);
-        let stride = (dt / h).round() as usize * 4;
-        let rstride = stride * (h / (dt / 64.0)).round() as usize;
-        let a: Vec<&Vec<f64>> = tr.states.iter().step_by(stride).collect();
-        let b: Vec<&Vec<f64>> = reference.states.iter().step_by(rstride).collect();
-        a.iter().zip(&b).flat_map(|(x, y)| x.iter().zip(y.iter()).map(|(p, q)| (p - q).abs())).fold(0.0, f64::max)
+    let runs: Vec<Trace> = [1.0, 2.0, 4.0].iter().map(|k| make(dt / k)(model, t_end)).collect();
+    let diff = |a: &Trace, fa: usize, b: &Trace, fb: usize| -> f64 {
+        let a = a.states.iter().step_by(4 * fa);
+        let b = b.states.iter().step_by(4 * fb);
+        a.zip(b).flat_map(|(x, y)| x.iter().zip(y.iter()).map(|(p, q)| (p - q).abs())).fold(0.0, f64::max)
     };
-    (err(dt) / err(dt / 2.0)).log2()
+    (diff(&runs[0], 1, &runs[1], 2) / diff(&runs[1], 2, &runs[2], 4)).log2()
 }
 
 /// The case made smooth for convergence orders: linear dampers (the quadratic law is

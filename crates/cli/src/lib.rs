@@ -163,7 +163,7 @@ struct CaseArgs {
     /// Vehicle config (TOML); a preset when absent.
     #[arg(long, conflicts_with = "preset")]
     config: Option<PathBuf>,
-    /// Named preset: the reference case, or its stiff variant (strut top mounts on 3e7 N/m bushings).
+    /// Named preset: the reference case, or its stiff variant (strut top mounts on 3e8 N/m bushings).
     #[arg(long, value_enum)]
     preset: Option<PresetArg>,
 }
@@ -368,7 +368,8 @@ fn execute(cli: Cli) -> Result<()> {
                 return Err(setting("t_end", t_end, "must be a positive, finite number of seconds"));
             }
             let model = case.model()?;
-            let points = workprecision::run(&model, t_end);
+            let points = workprecision::run(&model, t_end)
+                .context("the work-precision reference (RK4 at 1/64 ms) failed: the model is too stiff for it")?;
             let table = workprecision::csv(&points);
             print!("{table}");
             write_atomically(&output, |w| Ok(w.write_all(table.as_bytes())?))?;

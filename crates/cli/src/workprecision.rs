@@ -7,7 +7,7 @@ use std::fmt::Write as _;
 use std::time::Duration;
 
 use jounce_mbd::Model;
-use jounce_solvers::{Adaptive, Atol, Method, Rk4, Solver, Trace, Trapezoid};
+use jounce_solvers::{Adaptive, Atol, Method, Rk4, Solver, SolverError, Trace, Trapezoid};
 
 /// One point of the diagram.
 #[derive(Clone, Debug)]
@@ -45,12 +45,11 @@ fn timed<S: Solver + Clone>(model: &Model, solver: &S, t_end: f64) -> Option<(Tr
 }
 
 /// Runs the ladders on `model` over `[0, t_end]`.
-pub fn run(model: &Model, t_end: f64) -> Vec<Point> {
-    // Reference: RK4 at 1/64 ms (stable even for the stiff preset, whose limit is 0.48 ms),
+pub fn run(model: &Model, t_end: f64) -> Result<Vec<Point>, SolverError> {
+    // Reference: RK4 at 1/64 ms (stable even for the stiff preset, whose limit is 0.145 ms),
     // reported on the same 10 ms grid as every run.
-    let Ok(reference) = Trace::record(model, &mut Rk4::new(1e-3 / 64.0).with_every(640), t_end) else {
-        return vec![];
-    };
+    // A model too stiff for it gets the solver's error, not an empty diagram.
+    let reference = Trace::record(model, &mut Rk4::new(1e-3 / 64.0).with_every(640), t_end)?;
     let ref_pos = positions(model, &reference);
     let err = |tr: &Trace| -> f64 {
         let p = positions(model, tr);
@@ -81,7 +80,7 @@ pub fn run(model: &Model, t_end: f64) -> Vec<Point> {
             push(method.name(), format!("rtol {rtol:e}"), timed(model, &s, t_end));
         }
     }
-    out
+    Ok(out)
 }
 
 /// The points as CSV.

@@ -1,6 +1,8 @@
-//! Static equilibrium under gravity: Newton on the generalized accelerations at
-//! rest, `q̈(q, q̇ = 0) = 0`, with a central-difference Jacobian and a small dense
-//! LU solve (nalgebra). Spring and tire preloads are what comes out; nothing is
+//! Static equilibrium under gravity: Newton on the unbalanced generalized forces at
+//! rest, `M·q̈(q, q̇ = 0) = 0`, with a central-difference Jacobian (the stiffness
+//! matrix) and a small dense LU solve (nalgebra). The residual is in force units so
+//! that a light, stiffly mounted body (a 1 kg strut mount on a 1e9 N/m bushing) does
+//! not dominate the line search: in accelerations its rows are 1e9 times louder. Spring and tire preloads are what comes out; nothing is
 //! hand-set. Elements measured from static equilibrium (bump stops) are left
 //! out of the solve and then referenced to its result. The road is frozen at its
 //! t = 0 height: at rest, the road's own velocity at t = 0 (the sine starts
@@ -37,7 +39,13 @@ pub(crate) fn settle(model: &mut Model) -> Result<(), BuildError> {
     let mut r = vec![0.0; n];
     let residual = |ws: &mut crate::Workspace, x: &[f64], r: &mut [f64]| {
         model.evaluate(ws, 0.0, x);
-        r.copy_from_slice(&ws.qdd);
+        for b in &model.bodies {
+            let k = b.offset..b.offset + b.body.ndof();
+            let m = b.body.inertia(&x[k.clone()], &x[n + k.start..n + k.end]).m;
+            for (j, i) in k.enumerate() {
+                r[i] = m[j] * ws.qdd[i];
+            }
+        }
     };
     residual(&mut ws, &x, &mut r);
     let mut norm = inf_norm(&r);
@@ -87,13 +95,14 @@ pub(crate) fn settle(model: &mut Model) -> Result<(), BuildError> {
     }
     if !converged || !norm.is_finite() {
         return Err(BuildError::Equilibrium {
-            reason: format!("Newton did not converge in {MAX_ITER} iterations (residual {norm:.3e} m/s²)"),
+            reason: format!("Newton did not converge in {MAX_ITER} iterations (residual {norm:.3e} N)"),
         });
     }
-    // Residual bound: a few ulps of gravity per coordinate (the unit of q̈).
-    if norm > 1e-9 * model.gravity.max(1.0) {
+    // Residual bound: 1e-10 of the total weight (round-off of sums of preloads of
+    // that size is ~1e-16 of it).
+    if norm > 1e-10 * model.weight().max(1.0) {
         return Err(BuildError::Equilibrium {
-            reason: format!("residual {norm:.3e} m/s² after convergence (a singular or discontinuous support?)"),
+            reason: format!("residual {norm:.3e} N after convergence (a singular or discontinuous support?)"),
         });
     }
     model.q_static = x[..n].to_vec();

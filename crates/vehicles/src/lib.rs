@@ -17,8 +17,8 @@ pub use spec::{ConfigError, VehicleSpec};
 /// The reference case as a commented TOML config (what `jounce example-config` prints).
 pub const REFERENCE_TOML: &str = include_str!("../presets/reference.toml");
 
-/// The stiff variant: the reference car with a 1 kg strut top mount on a 3e7 N/m
-/// bushing at every corner.
+/// The stiff variant: the reference car with a 1 kg strut top mount on a 3e8 N/m,
+/// 3e4 N·s/m bushing at every corner (a 2.8 kHz mode that RK4 at 1 ms cannot carry).
 pub const STIFF_TOML: &str = include_str!("../presets/stiff.toml");
 
 /// The named presets: `(name, TOML)`.
