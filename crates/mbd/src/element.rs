@@ -89,6 +89,8 @@ pub(crate) struct PointDef {
     pub body: BodyId,
     pub x: f64,
     pub y: f64,
+    /// The body's first coordinate in `q` (copied here for the hot loop).
+    pub offset: usize,
 }
 
 /// One term of an element's measure, flattened for the hot path.

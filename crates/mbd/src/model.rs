@@ -109,7 +109,7 @@ impl ModelBuilder {
     pub fn point(&mut self, body: BodyId, x: f64, y: f64) -> Result<PointId, BuildError> {
         let def = &self.bodies[body.0];
         def.body.check_point(x, y).map_err(|reason| BuildError::BadPoint { body: def.name.clone(), x, y, reason })?;
-        self.points.push(PointDef { body, x, y });
+        self.points.push(PointDef { body, x, y, offset: def.offset });
         Ok(PointId(self.points.len() - 1))
     }
 
@@ -407,16 +407,24 @@ impl Model {
     /// Computes every derived quantity at time `t` [s] and state `x` into `ws`.
     /// Does not allocate.
     pub fn evaluate(&self, ws: &mut Workspace, t: f64, x: &[f64]) {
+        self.evaluate_impl::<true>(ws, t, x);
+    }
+
+    /// The one evaluation of the model. With `RECORD` it keeps what every element's
+    /// law saw and gave (outputs, Jacobian, energy, switches read those records); the
+    /// right-hand side runs it without: it needs only the summed forces, and the laws'
+    /// tangents (inlined `eval`s whose unused results the compiler drops) and the
+    /// per-element stores are then dead work.
+    #[inline(always)]
+    fn evaluate_impl<const RECORD: bool>(&self, ws: &mut Workspace, t: f64, x: &[f64]) {
         assert_eq!(x.len(), 2 * self.ndof, "state length");
         let (q, qd) = x.split_at(self.ndof);
         for (t, b) in ws.trig.iter_mut().zip(&self.bodies) {
             *t = b.body.trig(&q[b.offset..b.offset + b.body.ndof()]);
         }
         for (ps, p) in ws.points.iter_mut().zip(&self.points) {
-            let b = &self.bodies[p.body.0];
-            let n = b.body.ndof();
-            let o = b.offset;
-            *ps = b.body.point_with(&ws.trig[p.body.0], p.x, p.y, &q[o..o + n], &qd[o..o + n]);
+            let (b, o) = (&self.bodies[p.body.0].body, p.offset);
+            *ps = b.point_with(&ws.trig[p.body.0], p.x, p.y, &q[o..], &qd[o..]);
         }
         let t_branch = ws.segment.map_or(t, |(a, b)| 0.5 * (a + b));
         for (r, c) in ws.road.iter_mut().zip(&self.contacts) {
@@ -447,7 +455,7 @@ impl Model {
             let mut f_sum = 0.0;
             for (st, el) in ws.el[first..end].iter_mut().zip(&self.elements[first..end]) {
                 let e = raw - el.e_ref;
-                let l = if ws.equilibrium && el.options.origin == Origin::Static {
+                let l = if RECORD && ws.equilibrium && el.options.origin == Origin::Static {
                     crate::LawEval::default()
                 } else {
                     match &el.kernel {
@@ -459,7 +467,9 @@ impl Model {
                         Kernel::Dyn => el.law.eval(e, v),
                     }
                 };
-                *st = ElementState { ext: e, rate: v, force: l.force, d_ext: l.d_extension, d_rate: l.d_rate };
+                if RECORD {
+                    *st = ElementState { ext: e, rate: v, force: l.force, d_ext: l.d_extension, d_rate: l.d_rate };
+                }
                 f_sum += l.force;
             }
             for term in terms {
@@ -477,10 +487,16 @@ impl Model {
         }
     }
 
-    /// The right-hand side `ẋ = f(t, x)`. Does not allocate, cannot fail.
+    /// The right-hand side `ẋ = f(t, x)`. Does not allocate, cannot fail. It leaves
+    /// the workspace's per-element records as they were: read element results after
+    /// [`Model::evaluate`] (the outputs, the Jacobian and the energy call it themselves).
     #[inline]
     pub fn rhs(&self, ws: &mut Workspace, t: f64, x: &[f64], dx: &mut [f64]) {
-        self.evaluate(ws, t, x);
+        if ws.equilibrium {
+            self.evaluate_impl::<true>(ws, t, x);
+        } else {
+            self.evaluate_impl::<false>(ws, t, x);
+        }
         let n = self.ndof;
         dx[..n].copy_from_slice(&x[n..]);
         dx[n..].copy_from_slice(&ws.qdd);
