@@ -8,7 +8,7 @@ mod handwritten;
 use std::hint::black_box;
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use jounce::solvers::{difference_jacobian, Adaptive, DifferenceWork, Method, ModelSystem, OdeSystem, Rk4, Solver};
+use jounce::solvers::{Adaptive, Method, ModelSystem, Rk4, Solver};
 use jounce::vehicles::{build, reference_case, Layout};
 
 fn rhs(c: &mut Criterion) {
@@ -69,40 +69,6 @@ fn run(c: &mut Criterion) {
     g.finish();
 }
 
-/// The hand-written bicycle as a system for diffsol: its right-hand side, and a
-/// central-difference Jacobian (diffsol asks for ~80 Jacobians in 5 s, so their cost,
-/// 16 right-hand sides each, is negligible next to the ~6000 right-hand sides).
-struct HandSystem {
-    hand: handwritten::Bicycle,
-    kink: [f64; 1],
-    mid: Option<f64>,
-    work: DifferenceWork,
-}
-
-impl OdeSystem for HandSystem {
-    fn dim(&self) -> usize {
-        8
-    }
-    fn rhs(&mut self, t: f64, x: &[f64], dx: &mut [f64]) {
-        let mut xa = [0.0; 8];
-        xa.copy_from_slice(x);
-        let mut d = [0.0; 8];
-        self.hand.rhs(t, self.mid.unwrap_or(t), &xa, &mut d);
-        dx.copy_from_slice(&d);
-    }
-    fn jacobian(&mut self, t: f64, x: &[f64], jac: &mut [f64]) {
-        let mut work = std::mem::take(&mut self.work);
-        difference_jacobian(self, t, x, 1e-7, jac, &mut work);
-        self.work = work;
-    }
-    fn set_segment(&mut self, segment: Option<(f64, f64)>) {
-        self.mid = segment.map(|(a, b)| 0.5 * (a + b));
-    }
-    fn breakpoints(&self) -> &[f64] {
-        &self.kink
-    }
-}
-
 fn diffsol_bdf(c: &mut Criterion) {
     let model = build(&reference_case(), Layout::Bicycle).unwrap();
     let x0 = model.static_state();
@@ -128,7 +94,7 @@ fn diffsol_bdf(c: &mut Criterion) {
     g.bench_function("handwritten", |b| {
         b.iter(|| {
             let mut x = x0.clone();
-            let mut sys = HandSystem { hand, kink: [hand.rear_kink()], mid: None, work: DifferenceWork::new(8) };
+            let mut sys = handwritten::HandSystem::new(hand);
             solver().solve(&mut sys, 0.0, 5.0, &mut x, &mut obs.clone()).unwrap()
         })
     });

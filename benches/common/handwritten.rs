@@ -7,6 +7,8 @@
 
 use std::f64::consts::PI;
 
+use jounce::solvers::{difference_jacobian, DifferenceWork, OdeSystem};
+
 /// Reference-case parameters, each axle lumped (two corners).
 #[derive(Clone, Copy, Debug)]
 pub struct Bicycle {
@@ -140,5 +142,46 @@ impl Bicycle {
             }
             out(b, x);
         }
+    }
+}
+
+/// The hand-written bicycle as a system for diffsol: its right-hand side, and a
+/// central-difference Jacobian (diffsol asks for ~80 Jacobians in 5 s, so their cost,
+/// 16 right-hand sides each, is negligible next to the ~6000 right-hand sides).
+pub struct HandSystem {
+    hand: Bicycle,
+    kink: [f64; 1],
+    mid: Option<f64>,
+    work: DifferenceWork,
+}
+
+impl HandSystem {
+    /// The system of `hand`, its rear kink as the one breakpoint.
+    pub fn new(hand: Bicycle) -> Self {
+        HandSystem { hand, kink: [hand.rear_kink()], mid: None, work: DifferenceWork::new(8) }
+    }
+}
+
+impl OdeSystem for HandSystem {
+    fn dim(&self) -> usize {
+        8
+    }
+    fn rhs(&mut self, t: f64, x: &[f64], dx: &mut [f64]) {
+        let mut xa = [0.0; 8];
+        xa.copy_from_slice(x);
+        let mut d = [0.0; 8];
+        self.hand.rhs(t, self.mid.unwrap_or(t), &xa, &mut d);
+        dx.copy_from_slice(&d);
+    }
+    fn jacobian(&mut self, t: f64, x: &[f64], jac: &mut [f64]) {
+        let mut work = std::mem::take(&mut self.work);
+        difference_jacobian(self, t, x, 1e-7, jac, &mut work);
+        self.work = work;
+    }
+    fn set_segment(&mut self, segment: Option<(f64, f64)>) {
+        self.mid = segment.map(|(a, b)| 0.5 * (a + b));
+    }
+    fn breakpoints(&self) -> &[f64] {
+        &self.kink
     }
 }
