@@ -28,12 +28,7 @@ enum Command {
     /// Runs a case and writes its channels as CSV (stdout, or -o FILE written atomically).
     Simulate {
         #[command(flatten)]
-        case: CaseArgs,
-        #[command(flatten)]
-        solver: SolverArgs,
-        /// End time [s].
-        #[arg(long, default_value_t = 5.0)]
-        t_end: f64,
+        run: RunArgs,
         /// Output file (default: stdout). Written to a temporary file and renamed on success.
         #[arg(short, long)]
         output: Option<PathBuf>,
@@ -42,12 +37,7 @@ enum Command {
     /// --data the data behind each figure as CSV.
     Plot {
         #[command(flatten)]
-        case: CaseArgs,
-        #[command(flatten)]
-        solver: SolverArgs,
-        /// End time [s].
-        #[arg(long, default_value_t = 5.0)]
-        t_end: f64,
+        run: RunArgs,
         /// Figure number (3–11, the paper's numbering).
         #[arg(long, required_unless_present = "all", conflicts_with = "all", allow_negative_numbers = true)]
         fig: Option<i64>,
@@ -68,12 +58,7 @@ enum Command {
     /// solver statistics and every figure (inline SVG).
     Report {
         #[command(flatten)]
-        case: CaseArgs,
-        #[command(flatten)]
-        solver: SolverArgs,
-        /// End time [s].
-        #[arg(long, default_value_t = 5.0)]
-        t_end: f64,
+        run: RunArgs,
         /// Output file.
         #[arg(short, long, default_value = "report.html")]
         output: PathBuf,
@@ -150,6 +135,18 @@ enum BenchCommand {
         #[arg(long, default_value = "work_precision.svg")]
         plot: PathBuf,
     },
+}
+
+/// A run: which case, which solver, how long.
+#[derive(Debug, clap::Args)]
+struct RunArgs {
+    #[command(flatten)]
+    case: CaseArgs,
+    #[command(flatten)]
+    solver: SolverArgs,
+    /// End time [s].
+    #[arg(long, default_value_t = 5.0)]
+    t_end: f64,
 }
 
 #[derive(Debug, clap::Args)]
@@ -410,7 +407,7 @@ fn execute(cli: Cli) -> Result<()> {
             }
             Ok(())
         }
-        Command::Plot { case, solver, t_end, fig, all, out_dir, format, data } => {
+        Command::Plot { run: RunArgs { case, solver, t_end }, fig, all, out_dir, format, data } => {
             let mut run = solver.build(t_end)?;
             // Figure numbers are checked before anything runs or is written.
             if let Some(n) = fig {
@@ -455,7 +452,7 @@ fn execute(cli: Cli) -> Result<()> {
             }
             Ok(())
         }
-        Command::Report { case, solver, t_end, output, no_validation } => {
+        Command::Report { run: RunArgs { case, solver, t_end }, output, no_validation } => {
             let mut run = solver.build(t_end)?;
             let model = case.model()?;
             let spec = case.spec()?;
@@ -508,7 +505,7 @@ fn execute(cli: Cli) -> Result<()> {
             }
             Ok(())
         }
-        Command::Simulate { case, solver, t_end, output } => {
+        Command::Simulate { run: RunArgs { case, solver, t_end }, output } => {
             // Settings are checked before any output file is created.
             let mut run = solver.build(t_end)?;
             let model = case.model()?;
