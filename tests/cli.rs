@@ -309,7 +309,7 @@ fn validate_prints_the_table_and_writes_json_and_markdown() {
 }
 
 #[test]
-fn work_precision_writes_csv_and_svg() {
+fn work_precision_writes_csv_svg_and_png() {
     let dir = tempfile::tempdir().unwrap();
     let (csv, svg) = (dir.path().join("wp.csv"), dir.path().join("wp.svg"));
     let o = jounce(&[
@@ -321,8 +321,11 @@ fn work_precision_writes_csv_and_svg() {
         csv.to_str().unwrap(),
         "--plot",
         svg.to_str().unwrap(),
+        "--plot",
+        dir.path().join("wp.png").to_str().unwrap(),
     ]);
     assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(png_dims(&dir.path().join("wp.png")), (900, 600));
     let text = std::fs::read_to_string(&csv).unwrap();
     // 2 fixed-step methods × 5 steps + 4 adaptive × 8 tolerances, and the header.
     assert_eq!(text.lines().count(), 1 + 10 + 32);

@@ -131,9 +131,9 @@ enum BenchCommand {
         /// CSV output.
         #[arg(short, long, default_value = "work_precision.csv")]
         output: PathBuf,
-        /// SVG plot.
+        /// The diagram: PNG if the name ends in .png, SVG otherwise (repeat for both).
         #[arg(long, default_value = "work_precision.svg")]
-        plot: PathBuf,
+        plot: Vec<PathBuf>,
     },
 }
 
@@ -371,8 +371,14 @@ fn execute(cli: Cli) -> Result<()> {
             print!("{table}");
             write_atomically(&output, |w| Ok(w.write_all(table.as_bytes())?))?;
             let title = format!("work-precision, {} ({:?}), {t_end} s", case.case_name(), case.layout());
-            let svg = workprecision::svg(&points, &title);
-            write_atomically(&plot, |w| Ok(w.write_all(svg.as_bytes())?))?;
+            let diagram = workprecision::diagram(&points, &title);
+            for path in &plot {
+                let bytes = match path.extension().and_then(|e| e.to_str()) {
+                    Some("png") => diagram.png()?,
+                    _ => diagram.svg()?.into_bytes(),
+                };
+                write_atomically(path, |w| Ok(w.write_all(&bytes)?))?;
+            }
             Ok(())
         }
         Command::Modes { case } => {

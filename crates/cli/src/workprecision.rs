@@ -1,8 +1,7 @@
 //! `jounce bench work-precision`: for each solver a ladder of tolerances (or steps),
 //! the error against a tight reference, the wall time (median of 3 runs) and the RHS
-//! evaluations; CSV and a log–log diagram (error against time) in plain SVG.
+//! evaluations; CSV and a log–log diagram (error against time), SVG or PNG.
 
-use std::f64::consts::LN_10;
 use std::fmt::Write as _;
 use std::time::Duration;
 
@@ -92,75 +91,22 @@ pub fn csv(points: &[Point]) -> String {
     s
 }
 
-/// A log–log work-precision diagram: error (x) against wall time (y), one line per solver.
-pub fn svg(points: &[Point], title: &str) -> String {
-    let ok: Vec<&Point> = points.iter().filter(|p| p.error.is_finite() && p.error > 0.0 && p.wall > 0.0).collect();
-    let (w, h, l, r, t, b) = (820.0, 560.0, 90.0, 170.0, 50.0, 70.0);
-    let lg = |v: f64| v.ln() / LN_10;
-    let (mut x0, mut x1) = (f64::INFINITY, f64::NEG_INFINITY);
-    let (mut y0, mut y1) = (f64::INFINITY, f64::NEG_INFINITY);
-    for p in &ok {
-        x0 = x0.min(lg(p.error).floor());
-        x1 = x1.max(lg(p.error).ceil());
-        y0 = y0.min(lg(p.wall).floor());
-        y1 = y1.max(lg(p.wall).ceil());
-    }
-    if ok.is_empty() {
-        (x0, x1, y0, y1) = (-10.0, 0.0, -4.0, 0.0);
-    }
-    let px = |e: f64| l + (lg(e) - x0) / (x1 - x0).max(1.0) * (w - l - r);
-    let py = |s: f64| h - b - (lg(s) - y0) / (y1 - y0).max(1.0) * (h - t - b);
-    let mut s = format!(
-        "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{w}\" height=\"{h}\" font-family=\"sans-serif\" font-size=\"13\">\n<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n<text x=\"{}\" y=\"28\" text-anchor=\"middle\" font-size=\"16\">{title}</text>\n",
-        (l + w - r) / 2.0
-    );
-    for d in (x0 as i32)..=(x1 as i32) {
-        let x = px(10f64.powi(d));
-        let _ = writeln!(s, "<line x1=\"{x:.1}\" y1=\"{t}\" x2=\"{x:.1}\" y2=\"{}\" stroke=\"#ddd\"/><text x=\"{x:.1}\" y=\"{}\" text-anchor=\"middle\">1e{d}</text>", h - b, h - b + 18.0);
-    }
-    for d in (y0 as i32)..=(y1 as i32) {
-        let y = py(10f64.powi(d));
-        let _ = writeln!(s, "<line x1=\"{l}\" y1=\"{y:.1}\" x2=\"{}\" y2=\"{y:.1}\" stroke=\"#ddd\"/><text x=\"{}\" y=\"{:.1}\" text-anchor=\"end\">1e{d}</text>", w - r, l - 8.0, y + 4.0);
-    }
-    let _ = writeln!(
-        s,
-        "<rect x=\"{l}\" y=\"{t}\" width=\"{}\" height=\"{}\" fill=\"none\" stroke=\"black\"/>",
-        w - l - r,
-        h - t - b
-    );
-    let _ = writeln!(
-        s,
-        "<text x=\"{}\" y=\"{}\" text-anchor=\"middle\">max position error against the reference [m, rad]</text>",
-        (l + w - r) / 2.0,
-        h - 20.0
-    );
-    let _ = writeln!(
-        s,
-        "<text transform=\"translate(24 {}) rotate(-90)\" text-anchor=\"middle\">wall time, median of 3 [s]</text>",
-        (t + h - b) / 2.0
-    );
-    let colors = ["#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b"];
-    let mut names: Vec<&str> = vec![];
+/// The log–log work-precision diagram: error (x) against wall time (y), one line per
+/// solver (failed runs left out).
+pub fn diagram(points: &[Point], title: &str) -> jounce_figures::LogLog {
+    let mut lines: Vec<(String, Vec<(f64, f64)>)> = vec![];
     for p in points {
-        if !names.contains(&p.solver) {
-            names.push(p.solver);
+        if !lines.iter().any(|(n, _)| n == p.solver) {
+            lines.push((p.solver.to_string(), vec![]));
+        }
+        if p.error.is_finite() && p.error > 0.0 && p.wall > 0.0 {
+            lines.iter_mut().find(|(n, _)| n == p.solver).expect("just added").1.push((p.error, p.wall));
         }
     }
-    for (i, name) in names.iter().enumerate() {
-        let c = colors[i % colors.len()];
-        let pts: Vec<String> =
-            ok.iter().filter(|p| p.solver == *name).map(|p| format!("{:.1},{:.1}", px(p.error), py(p.wall))).collect();
-        if !pts.is_empty() {
-            let _ =
-                writeln!(s, "<polyline fill=\"none\" stroke=\"{c}\" stroke-width=\"2\" points=\"{}\"/>", pts.join(" "));
-            for q in &pts {
-                let (a, bb) = q.split_once(',').unwrap_or(("0", "0"));
-                let _ = writeln!(s, "<circle cx=\"{a}\" cy=\"{bb}\" r=\"3.5\" fill=\"{c}\"/>");
-            }
-        }
-        let ly = t + 20.0 + 22.0 * i as f64;
-        let _ = writeln!(s, "<line x1=\"{}\" y1=\"{ly}\" x2=\"{}\" y2=\"{ly}\" stroke=\"{c}\" stroke-width=\"3\"/><text x=\"{}\" y=\"{}\">{name}</text>", w - r + 15.0, w - r + 40.0, w - r + 48.0, ly + 4.0);
+    jounce_figures::LogLog {
+        title: title.to_string(),
+        x_label: "max position error against the reference [m, rad]".into(),
+        y_label: "wall time, median of 3 [s]".into(),
+        lines,
     }
-    s.push_str("</svg>\n");
-    s
 }

@@ -49,6 +49,12 @@ pub enum FigureError {
         /// The figure.
         number: u8,
     },
+    /// plotters failed to draw a log–log plot.
+    #[error("drawing the plot failed: {message}")]
+    Plot {
+        /// plotters' message.
+        message: String,
+    },
     /// plotters failed to draw.
     #[error("drawing figure {number} failed: {message}")]
     Render {

@@ -9,15 +9,17 @@
 //! one panel per corner or side). [`render_svg`] and [`render_png`] draw a figure with
 //! plotters; [`Figure::csv`] writes the data behind it; [`report::html`] puts the case,
 //! the validation table, the solver statistics and every figure into one
-//! self-contained HTML file.
+//! self-contained HTML file. [`LogLog`] draws the work-precision diagrams.
 //!
 //! Rendering text in a PNG needs a font: DejaVu Sans is embedded
 //! (`assets/DejaVuSans.ttf`, free licence in `assets/DejaVuSans-LICENSE.txt`) so the
 //! figures look the same on every machine and nothing is looked up at run time.
 
 mod figure;
+mod loglog;
 mod render;
 pub mod report;
 
 pub use figure::{figure, Column, Curve, Figure, FigureError, Panel, Series, Source, Style, NUMBERS};
+pub use loglog::{LogLog, LOGLOG_SIZE};
 pub use render::{render_png, render_svg};

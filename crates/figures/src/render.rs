@@ -13,7 +13,7 @@ static REGISTER: Once = Once::new();
 
 /// plotters measures text with the embedded font for every backend (the SVG keeps the
 /// text as text; the PNG rasterises it).
-fn register() {
+pub(crate) fn register() {
     REGISTER.call_once(|| {
         // The font is a compile-time constant checked by the tests; failure is a build defect.
         register_font("sans-serif", FontStyle::Normal, FONT).unwrap_or_else(|_| panic!("embedded font unreadable"));
@@ -21,7 +21,7 @@ fn register() {
 }
 
 /// A colour-blind-safe palette (Okabe–Ito), in legend order.
-const PALETTE: [RGBColor; 8] = [
+pub(crate) const PALETTE: [RGBColor; 8] = [
     RGBColor(0, 114, 178),
     RGBColor(213, 94, 0),
     RGBColor(0, 158, 115),
@@ -54,14 +54,19 @@ pub fn render_png(fig: &Figure) -> Result<Vec<u8>, FigureError> {
         draw(fig, &root)?;
         root.present().map_err(|e| err(fig, e))?;
     }
+    encode_png(&rgb, w, h).map_err(|e| err(fig, e))
+}
+
+/// 8-bit RGB pixels as PNG bytes, best compression (the figures are line art).
+pub(crate) fn encode_png(rgb: &[u8], w: u32, h: u32) -> Result<Vec<u8>, png::EncodingError> {
     let mut out = vec![];
     let mut enc = png::Encoder::new(&mut out, w, h);
     enc.set_color(png::ColorType::Rgb);
     enc.set_depth(png::BitDepth::Eight);
     enc.set_compression(png::Compression::Best);
-    let mut wr = enc.write_header().map_err(|e| err(fig, e))?;
-    wr.write_image_data(&rgb).map_err(|e| err(fig, e))?;
-    wr.finish().map_err(|e| err(fig, e))?;
+    let mut wr = enc.write_header()?;
+    wr.write_image_data(rgb)?;
+    wr.finish()?;
     Ok(out)
 }
 

@@ -277,3 +277,25 @@ fn figure_outlines_of_the_reference_case() {
     }
     insta::assert_snapshot!(text);
 }
+
+#[test]
+fn log_log_plots_skip_unplottable_points_and_keep_their_size() {
+    use jounce_figures::{LogLog, LOGLOG_SIZE};
+    let p = LogLog {
+        title: "work-precision".into(),
+        x_label: "error [m]".into(),
+        y_label: "time [s]".into(),
+        lines: vec![
+            ("bdf".into(), vec![(1e-6, 2e-3), (1e-9, 5e-3)]),
+            // A failed run (NaN) and a zero error cannot sit on log axes: left out, not drawn at 0.
+            ("rk4".into(), vec![(f64::NAN, 1e-3), (0.0, 1e-3), (1e-8, 1e-3)]),
+            ("never".into(), vec![]),
+        ],
+    };
+    let svg = p.svg().unwrap();
+    assert_eq!(svg_size(&svg), LOGLOG_SIZE);
+    assert!(svg.contains("bdf") && svg.contains("rk4"));
+    assert!(!svg.contains("never"), "a series with no point has no legend entry");
+    assert!(!svg.contains("NaN"));
+    assert_eq!(png_size(&p.png().unwrap()), LOGLOG_SIZE);
+}

@@ -1,0 +1,115 @@
+//! Log–log line plots (the work-precision diagrams of `jounce bench work-precision`):
+//! one line with markers per named series, drawn with the same backends, font and
+//! palette as the paper's figures.
+
+use plotters::prelude::*;
+
+use crate::figure::FigureError;
+use crate::render::{register, PALETTE};
+
+/// A log–log plot of named point series.
+#[derive(Clone, Debug, PartialEq)]
+pub struct LogLog {
+    /// Title.
+    pub title: String,
+    /// x-axis label with unit.
+    pub x_label: String,
+    /// y-axis label with unit.
+    pub y_label: String,
+    /// (legend, points); points with a non-positive or non-finite coordinate are skipped.
+    pub lines: Vec<(String, Vec<(f64, f64)>)>,
+}
+
+/// Size of a log–log plot [px].
+pub const LOGLOG_SIZE: (u32, u32) = (900, 600);
+
+fn err(e: impl std::fmt::Display) -> FigureError {
+    FigureError::Plot { message: e.to_string() }
+}
+
+/// Whole decades around the positive, finite values (one decade at least).
+fn decades(values: impl Iterator<Item = f64>) -> (f64, f64) {
+    let (lo, hi) = values
+        .filter(|v| v.is_finite() && *v > 0.0)
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), v| (l.min(v), h.max(v)));
+    if !lo.is_finite() {
+        return (1e-10, 1.0);
+    }
+    let (a, b) = (lo.log10().floor(), hi.log10().ceil());
+    (10f64.powf(a), 10f64.powf(if b > a { b } else { a + 1.0 }))
+}
+
+fn draw<DB: DrawingBackend>(p: &LogLog, root: &DrawingArea<DB, plotters::coord::Shift>) -> Result<(), FigureError> {
+    root.fill(&WHITE).map_err(err)?;
+    let ok = |&(x, y): &(f64, f64)| x.is_finite() && y.is_finite() && x > 0.0 && y > 0.0;
+    let (x0, x1) = decades(p.lines.iter().flat_map(|l| l.1.iter().filter(|q| ok(q)).map(|q| q.0)));
+    let (y0, y1) = decades(p.lines.iter().flat_map(|l| l.1.iter().filter(|q| ok(q)).map(|q| q.1)));
+    let mut chart = ChartBuilder::on(root)
+        .caption(p.title.clone(), ("sans-serif", 18))
+        .margin(14)
+        .x_label_area_size(50)
+        .y_label_area_size(80)
+        .build_cartesian_2d((x0..x1).log_scale(), (y0..y1).log_scale())
+        .map_err(err)?;
+    let fmt = |v: &f64| format!("{v:.0e}");
+    chart
+        .configure_mesh()
+        .x_desc(p.x_label.clone())
+        .y_desc(p.y_label.clone())
+        .x_label_formatter(&fmt)
+        .y_label_formatter(&fmt)
+        .label_style(("sans-serif", 14))
+        .axis_desc_style(("sans-serif", 15))
+        .light_line_style(RGBColor(238, 238, 238))
+        .draw()
+        .map_err(err)?;
+    for (k, (label, pts)) in p.lines.iter().enumerate() {
+        let color = PALETTE[k % PALETTE.len()];
+        let pts: Vec<(f64, f64)> = pts.iter().copied().filter(|q| ok(q)).collect();
+        if pts.is_empty() {
+            continue;
+        }
+        chart
+            .draw_series(LineSeries::new(pts.iter().copied(), color.stroke_width(2)))
+            .map_err(err)?
+            .label(label.clone())
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 22, y)], color.stroke_width(3)));
+        chart.draw_series(pts.iter().map(|&q| Circle::new(q, 4, color.filled()))).map_err(err)?;
+    }
+    chart
+        .configure_series_labels()
+        .position(SeriesLabelPosition::UpperRight)
+        .background_style(WHITE.mix(0.85))
+        .border_style(RGBColor(160, 160, 160))
+        .label_font(("sans-serif", 14))
+        .draw()
+        .map_err(err)?;
+    Ok(())
+}
+
+impl LogLog {
+    /// The plot as an SVG document of [`LOGLOG_SIZE`].
+    pub fn svg(&self) -> Result<String, FigureError> {
+        register();
+        let mut s = String::new();
+        {
+            let root = SVGBackend::with_string(&mut s, LOGLOG_SIZE).into_drawing_area();
+            draw(self, &root)?;
+            root.present().map_err(err)?;
+        }
+        Ok(s)
+    }
+
+    /// The plot as PNG bytes of [`LOGLOG_SIZE`].
+    pub fn png(&self) -> Result<Vec<u8>, FigureError> {
+        register();
+        let (w, h) = LOGLOG_SIZE;
+        let mut rgb = vec![255u8; w as usize * h as usize * 3];
+        {
+            let root = BitMapBackend::with_buffer(&mut rgb, (w, h)).into_drawing_area();
+            draw(self, &root)?;
+            root.present().map_err(err)?;
+        }
+        crate::render::encode_png(&rgb, w, h).map_err(err)
+    }
+}
