@@ -16,7 +16,8 @@ pub struct LogLog {
     pub x_label: String,
     /// y-axis label with unit.
     pub y_label: String,
-    /// (legend, points); points with a non-positive or non-finite coordinate are skipped.
+    /// (legend, points); points with a non-positive or non-finite coordinate are skipped,
+    /// and a series left with none is named in the legend as having no successful run.
     pub lines: Vec<(String, Vec<(f64, f64)>)>,
 }
 
@@ -66,13 +67,12 @@ fn draw<DB: DrawingBackend>(p: &LogLog, root: &DrawingArea<DB, plotters::coord::
     for (k, (label, pts)) in p.lines.iter().enumerate() {
         let color = PALETTE[k % PALETTE.len()];
         let pts: Vec<(f64, f64)> = pts.iter().copied().filter(|q| ok(q)).collect();
-        if pts.is_empty() {
-            continue;
-        }
+        // A series with nothing to draw (every run failed) still says so in the legend.
+        let label = if pts.is_empty() { format!("{label} (no successful run)") } else { label.clone() };
         chart
             .draw_series(LineSeries::new(pts.iter().copied(), color.stroke_width(2)))
             .map_err(err)?
-            .label(label.clone())
+            .label(label)
             .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 22, y)], color.stroke_width(3)));
         chart.draw_series(pts.iter().map(|&q| Circle::new(q, 4, color.filled()))).map_err(err)?;
     }

@@ -295,7 +295,7 @@ fn log_log_plots_skip_unplottable_points_and_keep_their_size() {
     let svg = p.svg().unwrap();
     assert_eq!(svg_size(&svg), LOGLOG_SIZE);
     assert!(svg.contains("bdf") && svg.contains("rk4"));
-    assert!(!svg.contains("never"), "a series with no point has no legend entry");
+    assert!(svg.contains("never (no successful run)"), "a series with no point says so in the legend");
     assert!(!svg.contains("NaN"));
     assert_eq!(png_size(&p.png().unwrap()), LOGLOG_SIZE);
 }
