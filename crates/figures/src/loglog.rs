@@ -5,7 +5,7 @@
 use plotters::prelude::*;
 
 use crate::figure::FigureError;
-use crate::render::{register, PALETTE};
+use crate::render::{house_legend, house_style, to_png, to_svg, Draw, PALETTE};
 
 /// A log–log plot of named point series.
 #[derive(Clone, Debug, PartialEq)]
@@ -53,15 +53,9 @@ fn draw<DB: DrawingBackend>(p: &LogLog, root: &DrawingArea<DB, plotters::coord::
         .build_cartesian_2d((x0..x1).log_scale(), (y0..y1).log_scale())
         .map_err(err)?;
     let fmt = |v: &f64| format!("{v:.0e}");
-    chart
-        .configure_mesh()
-        .x_desc(p.x_label.clone())
-        .y_desc(p.y_label.clone())
+    house_style(&mut chart.configure_mesh(), &p.x_label, &p.y_label)
         .x_label_formatter(&fmt)
         .y_label_formatter(&fmt)
-        .label_style(("sans-serif", 14))
-        .axis_desc_style(("sans-serif", 15))
-        .light_line_style(RGBColor(238, 238, 238))
         .draw()
         .map_err(err)?;
     for (k, (label, pts)) in p.lines.iter().enumerate() {
@@ -76,40 +70,27 @@ fn draw<DB: DrawingBackend>(p: &LogLog, root: &DrawingArea<DB, plotters::coord::
             .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 22, y)], color.stroke_width(3)));
         chart.draw_series(pts.iter().map(|&q| Circle::new(q, 4, color.filled()))).map_err(err)?;
     }
-    chart
-        .configure_series_labels()
-        .position(SeriesLabelPosition::UpperRight)
-        .background_style(WHITE.mix(0.85))
-        .border_style(RGBColor(160, 160, 160))
-        .label_font(("sans-serif", 14))
-        .draw()
-        .map_err(err)?;
+    house_legend(&mut chart).map_err(err)?;
     Ok(())
+}
+
+impl Draw for LogLog {
+    fn size(&self) -> (u32, u32) {
+        LOGLOG_SIZE
+    }
+    fn draw_on<DB: DrawingBackend>(&self, root: &DrawingArea<DB, plotters::coord::Shift>) -> Result<(), String> {
+        draw(self, root).map_err(|e| e.to_string())
+    }
 }
 
 impl LogLog {
     /// The plot as an SVG document of [`LOGLOG_SIZE`].
     pub fn svg(&self) -> Result<String, FigureError> {
-        register();
-        let mut s = String::new();
-        {
-            let root = SVGBackend::with_string(&mut s, LOGLOG_SIZE).into_drawing_area();
-            draw(self, &root)?;
-            root.present().map_err(err)?;
-        }
-        Ok(s)
+        to_svg(self).map_err(|message| FigureError::Plot { message })
     }
 
     /// The plot as PNG bytes of [`LOGLOG_SIZE`].
     pub fn png(&self) -> Result<Vec<u8>, FigureError> {
-        register();
-        let (w, h) = LOGLOG_SIZE;
-        let mut rgb = vec![255u8; w as usize * h as usize * 3];
-        {
-            let root = BitMapBackend::with_buffer(&mut rgb, (w, h)).into_drawing_area();
-            draw(self, &root)?;
-            root.present().map_err(err)?;
-        }
-        crate::render::encode_png(&rgb, w, h).map_err(err)
+        to_png(self).map_err(|message| FigureError::Plot { message })
     }
 }

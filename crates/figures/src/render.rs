@@ -2,7 +2,9 @@
 
 use std::sync::Once;
 
-use plotters::coord::Shift;
+use plotters::chart::MeshStyle;
+use plotters::coord::ranged1d::ValueFormatter;
+use plotters::coord::{CoordTranslate, Shift};
 use plotters::prelude::*;
 use plotters::style::{register_font, FontStyle};
 
@@ -32,42 +34,82 @@ pub(crate) const PALETTE: [RGBColor; 8] = [
     RGBColor(240, 228, 66),
 ];
 
-/// The figure as a standalone SVG document of [`Figure::size`].
-pub fn render_svg(fig: &Figure) -> Result<String, FigureError> {
+/// Something drawn on one canvas of a fixed size: a figure or a log–log plot.
+pub(crate) trait Draw {
+    /// Canvas size [px].
+    fn size(&self) -> (u32, u32);
+    /// Draws onto `root` (any backend); plotters' errors as text.
+    fn draw_on<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String>;
+}
+
+/// `d` as a standalone SVG document.
+pub(crate) fn to_svg(d: &impl Draw) -> Result<String, String> {
     register();
     let mut s = String::new();
     {
-        let root = SVGBackend::with_string(&mut s, fig.size()).into_drawing_area();
-        draw(fig, &root)?;
-        root.present().map_err(|e| err(fig, e))?;
+        let root = SVGBackend::with_string(&mut s, d.size()).into_drawing_area();
+        d.draw_on(&root)?;
+        root.present().map_err(|e| e.to_string())?;
     }
     Ok(s)
 }
 
-/// The figure as PNG bytes (8-bit RGB) of [`Figure::size`].
-pub fn render_png(fig: &Figure) -> Result<Vec<u8>, FigureError> {
+/// `d` as PNG bytes (8-bit RGB, best compression: the figures are line art).
+pub(crate) fn to_png(d: &impl Draw) -> Result<Vec<u8>, String> {
     register();
-    let (w, h) = fig.size();
+    let (w, h) = d.size();
     let mut rgb = vec![255u8; w as usize * h as usize * 3];
     {
         let root = BitMapBackend::with_buffer(&mut rgb, (w, h)).into_drawing_area();
-        draw(fig, &root)?;
-        root.present().map_err(|e| err(fig, e))?;
+        d.draw_on(&root)?;
+        root.present().map_err(|e| e.to_string())?;
     }
-    encode_png(&rgb, w, h).map_err(|e| err(fig, e))
-}
-
-/// 8-bit RGB pixels as PNG bytes, best compression (the figures are line art).
-pub(crate) fn encode_png(rgb: &[u8], w: u32, h: u32) -> Result<Vec<u8>, png::EncodingError> {
     let mut out = vec![];
     let mut enc = png::Encoder::new(&mut out, w, h);
     enc.set_color(png::ColorType::Rgb);
     enc.set_depth(png::BitDepth::Eight);
     enc.set_compression(png::Compression::Best);
-    let mut wr = enc.write_header()?;
-    wr.write_image_data(rgb)?;
-    wr.finish()?;
+    let mut wr = enc.write_header().map_err(|e| e.to_string())?;
+    wr.write_image_data(&rgb).map_err(|e| e.to_string())?;
+    wr.finish().map_err(|e| e.to_string())?;
     Ok(out)
+}
+
+/// The house style of every axis: labels with units, one font, a faint fine grid.
+pub(crate) fn house_style<'m, 'a, 'b, X, Y, XT, YT, DB>(
+    mesh: &'m mut MeshStyle<'a, 'b, X, Y, DB>,
+    x_label: &str,
+    y_label: &str,
+) -> &'m mut MeshStyle<'a, 'b, X, Y, DB>
+where
+    X: Ranged<ValueType = XT> + ValueFormatter<XT>,
+    Y: Ranged<ValueType = YT> + ValueFormatter<YT>,
+    DB: DrawingBackend,
+{
+    mesh.x_desc(x_label)
+        .y_desc(y_label)
+        .label_style(("sans-serif", 14))
+        .axis_desc_style(("sans-serif", 15))
+        .light_line_style(RGBColor(238, 238, 238))
+}
+
+impl Draw for Figure {
+    fn size(&self) -> (u32, u32) {
+        Figure::size(self)
+    }
+    fn draw_on<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String> {
+        draw(self, root).map_err(|e| e.to_string())
+    }
+}
+
+/// The figure as a standalone SVG document of [`Figure::size`].
+pub fn render_svg(fig: &Figure) -> Result<String, FigureError> {
+    to_svg(fig).map_err(|message| FigureError::Render { number: fig.number, message })
+}
+
+/// The figure as PNG bytes (8-bit RGB) of [`Figure::size`].
+pub fn render_png(fig: &Figure) -> Result<Vec<u8>, FigureError> {
+    to_png(fig).map_err(|message| FigureError::Render { number: fig.number, message })
 }
 
 fn err(fig: &Figure, e: impl std::fmt::Display) -> FigureError {
@@ -151,15 +193,9 @@ fn draw_panel<DB: DrawingBackend>(
         .x_label_area_size(46)
         .y_label_area_size(78)
         .build_cartesian_2d(x0..x1, y0..y1)?;
-    chart
-        .configure_mesh()
-        .x_desc(panel.x_label.clone())
-        .y_desc(panel.y_label.clone())
+    house_style(&mut chart.configure_mesh(), &panel.x_label, &panel.y_label)
         .x_label_formatter(&xf)
         .y_label_formatter(&yf)
-        .label_style(("sans-serif", 14))
-        .axis_desc_style(("sans-serif", 15))
-        .light_line_style(RGBColor(238, 238, 238))
         .max_light_lines(4)
         .draw()?;
     let mut k = 0;
@@ -201,12 +237,22 @@ fn draw_panel<DB: DrawingBackend>(
             }
         }
     }
+    house_legend(&mut chart)
+}
+
+/// The house legend: upper right, on a translucent white box.
+pub(crate) fn house_legend<'a, DB, CT>(
+    chart: &mut ChartContext<'a, DB, CT>,
+) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>>
+where
+    DB: DrawingBackend + 'a,
+    CT: CoordTranslate,
+{
     chart
         .configure_series_labels()
         .position(SeriesLabelPosition::UpperRight)
         .background_style(WHITE.mix(0.85))
         .border_style(RGBColor(160, 160, 160))
         .label_font(("sans-serif", 14))
-        .draw()?;
-    Ok(())
+        .draw()
 }
