@@ -418,18 +418,14 @@ pub fn energy_balance_residual(model: &Model, t_end: f64, dissipation_factor: f6
     let n = model.nstates();
     let mut ws = model.workspace();
     let mut obs = |_t: f64, _x: &[f64]| -> Result<(), Box<dyn std::error::Error + Send + Sync>> { Ok(()) };
-    let mut dt = 1e-4;
-    for _ in 0..=10 {
+    let (x, _) = crate::largest_stable(1e-4, |dt, _| {
         let mut x = model.static_state();
         x.extend([0.0, 0.0]);
-        let e0 = model.energy(&mut ws, 0.0, &x[..n]).total();
-        if Rk4::new(dt).with_every(usize::MAX).solve(&mut books, 0.0, t_end, &mut x, &mut obs).is_ok() {
-            let e1 = model.energy(&mut ws, t_end, &x[..n]).total();
-            return (e1 - e0 - x[n]).abs() / x[n + 1];
-        }
-        dt *= 0.5;
-    }
-    panic!("RK4 is unstable down to {dt} s: the model blows up on its own")
+        Rk4::new(dt).with_every(usize::MAX).solve(&mut books, 0.0, t_end, &mut x, &mut obs).map(|_| x)
+    });
+    let e0 = model.energy(&mut ws, 0.0, &model.static_state()).total();
+    let e1 = model.energy(&mut ws, t_end, &x[..n]).total();
+    (e1 - e0 - x[n]).abs() / x[n + 1]
 }
 
 /// Check 4b — damped and forced, energy change = road work − dissipation.

@@ -30,12 +30,19 @@ pub fn reference_trace(model: &jounce_mbd::Model) -> Trace {
 /// RK4 from static equilibrium to `t_end` at `dt0`, halving the step (up to 10 times)
 /// while the run blows up; returns the trace (output every `dt0`) and the step used.
 pub fn stable_rk4(model: &jounce_mbd::Model, dt0: f64, t_end: f64) -> (Trace, f64) {
+    largest_stable(dt0, |dt, k| Trace::record(model, &mut Rk4::new(dt).with_every(1 << k), t_end))
+}
+
+/// Runs `run(dt0 / 2ᵏ, k)` for k = 0, 1, … 10 until it succeeds (a fixed-step run of a
+/// stiff model fails by blowing up); returns its result and the step used. Panics if
+/// no step down to dt0/1024 works: then the model blows up on its own.
+pub fn largest_stable<T, E>(dt0: f64, mut run: impl FnMut(f64, u32) -> Result<T, E>) -> (T, f64) {
     let mut dt = dt0;
     for k in 0..=10 {
-        match Trace::record(model, &mut Rk4::new(dt).with_every(1 << k), t_end) {
-            Ok(tr) => return (tr, dt),
-            Err(_) => dt *= 0.5,
+        if let Ok(r) = run(dt, k) {
+            return (r, dt);
         }
+        dt *= 0.5;
     }
     panic!("RK4 is unstable down to {dt} s: the model blows up on its own")
 }
