@@ -410,6 +410,10 @@ fn plot_refuses_bad_figure_numbers_and_unwritable_paths() {
     let o = jounce(&["plot", "--model", "quarter", "--fig", "5", "--out-dir", d]);
     assert_eq!(o.status.code(), Some(2));
     assert!(stderr(&o).contains("figure 5 (pitch angle) does not apply to this model"), "{}", stderr(&o));
+    // Refused before the run: on the stiff preset RK4 at 1 ms would blow up (exit 1).
+    let o = jounce(&["plot", "--preset", "stiff", "--model", "quarter", "--fig", "6", "--out-dir", d]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("does not apply") && !stderr(&o).contains("simulation failed"));
     let o = jounce(&["plot", "--out-dir", d]);
     assert_eq!(o.status.code(), Some(2), "--fig or --all is required: {}", stderr(&o));
     assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 0, "nothing written");

@@ -415,16 +415,14 @@ fn execute(cli: Cli) -> Result<()> {
         }
         Command::Plot { run: RunArgs { case, solver, t_end }, fig, all, out_dir, format, data } => {
             let mut run = solver.build(t_end)?;
-            // Figure numbers are checked before anything runs or is written.
-            if let Some(n) = fig {
-                if !u8::try_from(n).is_ok_and(|n| jounce_figures::NUMBERS.contains(&n)) {
-                    return Err(BadInput(jounce_figures::FigureError::Unknown { number: n }.to_string()).into());
-                }
-            }
             if !out_dir.is_dir() {
                 return Err(anyhow::anyhow!("output directory {} does not exist", out_dir.display()));
             }
             let model = case.model()?;
+            // A figure that does not exist, or not for this model, is refused before the run.
+            if let Some(n) = fig {
+                jounce_figures::applies(&model, n).map_err(|e| BadInput(e.to_string()))?;
+            }
             let trace = run.record(&model, t_end)?;
             let numbers: Vec<i64> = match fig {
                 Some(n) => vec![n],
@@ -436,9 +434,6 @@ fn execute(cli: Cli) -> Result<()> {
                     Err(e @ jounce_figures::FigureError::NotApplicable { .. }) if all => {
                         eprintln!("skipped: {e}");
                         continue;
-                    }
-                    Err(e @ jounce_figures::FigureError::NotApplicable { .. }) => {
-                        return Err(BadInput(e.to_string()).into())
                     }
                     Err(e) => return Err(e.into()),
                 };

@@ -326,6 +326,27 @@ fn title_of(number: u8) -> &'static str {
     }
 }
 
+/// Whether figure `number` can be drawn for `model` — decided from the model alone, so
+/// a command can refuse before it simulates. Returns the number as a [`NUMBERS`] entry.
+pub fn applies(model: &Model, number: i64) -> Result<u8, FigureError> {
+    let n = u8::try_from(number).ok().filter(|n| NUMBERS.contains(n)).ok_or(FigureError::Unknown { number })?;
+    let na = |reason: &str| Err(FigureError::NotApplicable { number: n, title: title_of(n), reason: reason.into() });
+    let cs = corners(model);
+    let has_channel = |name: &str| model.channels().iter().any(|c| c.name == name);
+    if cs.is_empty() {
+        return na("it has no `tire.*` elements, so no wheels to show");
+    }
+    match n {
+        5 | 6 if !has_channel("body.pitch") => na("the body has no pitch coordinate (a quarter car)"),
+        7 if !cs.iter().any(|c| c.axle == "front") => na("the model has no front wheel"),
+        8 if !cs.iter().any(|c| c.axle == "rear") => na("the model has no rear wheel"),
+        11 if !cs.iter().any(|c| model.element_by_name(&format!("damper.{}", c.name)).is_some()) => {
+            na("it has no `damper.*` elements")
+        }
+        _ => Ok(n),
+    }
+}
+
 /// Builds figure `number` (3–11) of `trace`, recorded from `model`.
 ///
 /// - 3 body CG, wheel and road heights [mm]; 4 body and wheel accelerations [mm/s²];
@@ -340,16 +361,13 @@ fn title_of(number: u8) -> &'static str {
 /// One panel per side (full car: left, right) or per corner where the paper's figure
 /// shows one; the quarter car has no pitch (Figs. 5–6) and one axle (7 or 8).
 pub fn figure(model: &Model, trace: &Trace, number: i64) -> Result<Figure, FigureError> {
-    let n = u8::try_from(number).ok().filter(|n| NUMBERS.contains(n)).ok_or(FigureError::Unknown { number })?;
+    let n = applies(model, number)?;
     if trace.rows.is_empty() {
         return Err(FigureError::Empty { number: n });
     }
     let title = title_of(n);
     let na = |reason: String| FigureError::NotApplicable { number: n, title, reason };
     let cs = corners(model);
-    if cs.is_empty() {
-        return Err(na("it has no `tire.*` elements, so no wheels to show".into()));
-    }
     let sides = distinct(cs.iter().map(|c| c.side.clone()));
     let axles = distinct(cs.iter().map(|c| c.axle.clone()));
     let at = |axle: &str, side: &str| cs.iter().find(|c| c.axle == axle && c.side == side);
@@ -384,9 +402,6 @@ pub fn figure(model: &Model, trace: &Trace, number: i64) -> Result<Figure, Figur
         }
         5 | 6 => {
             let (suffix, unit, label) = if n == 5 { ("", "°", "angle") } else { ("_dot", "°/s", "rate") };
-            if !b.has("body.pitch") {
-                return Err(na("the body has no pitch coordinate (a quarter car)".into()));
-            }
             let mut panels = vec![];
             for (coord, sense) in [("pitch", "nose up +"), ("roll", "left side up +")] {
                 let ch = format!("body.{coord}{suffix}");
@@ -407,9 +422,6 @@ pub fn figure(model: &Model, trace: &Trace, number: i64) -> Result<Figure, Figur
         7 | 8 => {
             let axle = if n == 7 { "front" } else { "rear" };
             let on_axle: Vec<&Corner> = cs.iter().filter(|c| c.axle == axle).collect();
-            if on_axle.is_empty() {
-                return Err(na(format!("the model has no {axle} wheel")));
-            }
             let balance = Balance::of(model, trace);
             let (mut forces, mut sums, mut diffs) = (vec![], vec![], vec![]);
             for c in &on_axle {
@@ -525,9 +537,6 @@ pub fn figure(model: &Model, trace: &Trace, number: i64) -> Result<Figure, Figur
                     series: vec![Series { label: "simulated points".into(), x: vi, y: fi, style: Style::Points }],
                     curves: vec![Curve { label: "configured law (at static extension)".into(), points: curve }],
                 });
-            }
-            if panels.is_empty() {
-                return Err(na("it has no `damper.*` elements".into()));
             }
             Ok(b.finish("damping_law", fig_title, panels, sides.len()))
         }

@@ -20,6 +20,6 @@ mod loglog;
 mod render;
 pub mod report;
 
-pub use figure::{figure, Column, Curve, Figure, FigureError, Panel, Series, Source, Style, NUMBERS};
+pub use figure::{applies, figure, Column, Curve, Figure, FigureError, Panel, Series, Source, Style, NUMBERS};
 pub use loglog::{LogLog, LOGLOG_SIZE};
 pub use render::{render_png, render_svg};

@@ -299,3 +299,17 @@ fn log_log_plots_skip_unplottable_points_and_keep_their_size() {
     assert!(!svg.contains("NaN"));
     assert_eq!(png_size(&p.png().unwrap()), LOGLOG_SIZE);
 }
+
+#[test]
+fn applicability_is_decided_from_the_model_alone() {
+    use jounce_figures::applies;
+    let spec = reference_case();
+    for layout in LAYOUTS {
+        let model = build(&spec, layout).unwrap();
+        for n in NUMBERS {
+            let r = applies(&model, i64::from(n));
+            assert_eq!(r.is_err(), not_applicable(layout).contains(&n), "{layout:?} fig {n}: {r:?}");
+        }
+        assert_eq!(applies(&model, 2), Err(FigureError::Unknown { number: 2 }));
+    }
+}
