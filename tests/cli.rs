@@ -468,6 +468,31 @@ fn report_is_one_self_contained_html_file() {
 }
 
 #[test]
+fn errors_say_each_cause_once() {
+    let o = jounce(&["info", "--config", "/no/such/car.toml"]);
+    assert_eq!(o.status.code(), Some(2));
+    let e = stderr(&o);
+    assert!(e.contains("cannot read /no/such/car.toml"), "{e}");
+    assert_eq!(e.matches("No such file or directory").count(), 1, "{e}");
+}
+
+#[test]
+fn the_stiff_preset_validates_and_an_unbuildable_car_is_an_error_not_a_panic() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path().to_str().unwrap();
+    let o = jounce(&["validate", "--preset", "stiff", "--out-dir", d]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(String::from_utf8_lossy(&o.stdout).contains("0 failed"));
+    // A bushing of 1e14 N/m: no static equilibrium is found; a clear error, exit 2.
+    let cfg = String::from_utf8(jounce(&["example-config", "--preset", "stiff"]).stdout).unwrap();
+    let cfg = cfg.replace("stiffness = 3.0e8", "stiffness = 1.0e14");
+    let (_dir, path, _) = config(&cfg);
+    let o = jounce(&["validate", "--config", path.to_str().unwrap(), "--out-dir", d]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("static equilibrium not found") && !stderr(&o).contains("panicked"));
+}
+
+#[test]
 fn progress_never_reaches_piped_output() {
     // stderr is a pipe here, as in any script: no progress bar, no control characters.
     let dir = tempfile::tempdir().unwrap();

@@ -3,9 +3,10 @@
 use jounce_mbd::{Model, Quantity};
 use jounce_solvers::{Adaptive, Atol, Method, ModelSystem, OdeSystem, Rk4, Solver, Trace, Trapezoid};
 use jounce_vehicles::spec::{DamperSpec, KinematicsSpec, ProfileSpec};
-use jounce_vehicles::{build, Axle, ConfigError, Layout, VehicleSpec};
+use jounce_vehicles::{build, Axle, Layout, VehicleSpec};
 
 use crate::report::{CheckResult, Comparison};
+use crate::{run_failed, ValidationError};
 
 /// The integrated state rebuilt from recorded channels only: positions are the
 /// deviation channels plus the static coordinates, velocities the `_dot` channels.
@@ -179,9 +180,9 @@ pub fn full_to_bicycle_pairs(bicycle: &Model) -> Vec<(String, String, f64)> {
 }
 
 /// A run of a model to a time, by some solver.
-type Run = Box<dyn Fn(&Model, f64) -> Trace>;
+type Run = Box<dyn Fn(&Model, f64) -> Result<Trace, ValidationError>>;
 /// A run at a given step.
-type RunAt = Box<dyn FnMut(&Model, f64) -> Trace>;
+type RunAt = Box<dyn FnMut(&Model, f64) -> Result<Trace, ValidationError>>;
 
 fn solver_runs() -> Vec<(&'static str, Run)> {
     let adaptive = |m: Method| {
@@ -189,12 +190,17 @@ fn solver_runs() -> Vec<(&'static str, Run)> {
             let mut s = Adaptive::new(m);
             s.rtol = 1e-8;
             s.atol = Atol::Scalar(1e-10);
-            Trace::record(model, &mut s, t).expect("adaptive run")
+            Trace::record(model, &mut s, t).map_err(run_failed("adaptive run"))
         }
     };
     vec![
-        ("rk4", Box::new(|m: &Model, t: f64| crate::stable_rk4(m, 1e-3, t).0)),
-        ("trapezoid", Box::new(|m: &Model, t: f64| Trace::record(m, &mut Trapezoid::new(1e-3), t).expect("trapezoid"))),
+        ("rk4", Box::new(|m: &Model, t: f64| Ok(crate::stable_rk4(m, 1e-3, t)?.0))),
+        (
+            "trapezoid",
+            Box::new(|m: &Model, t: f64| {
+                Trace::record(m, &mut Trapezoid::new(1e-3), t).map_err(run_failed("trapezoid run"))
+            }),
+        ),
         ("tsit45", Box::new(adaptive(Method::Tsit45))),
         ("bdf", Box::new(adaptive(Method::Bdf))),
         ("esdirk34", Box::new(adaptive(Method::Esdirk34))),
@@ -206,7 +212,7 @@ fn solver_runs() -> Vec<(&'static str, Run)> {
 /// reproduces the bicycle, for every solver. For the quarter car: with dynamic index 1
 /// (I_yy = M·a·b) the bicycle is two independent quarter cars, to round-off with
 /// small-angle kinematics and to O(α²) with exact ones.
-pub fn equivalence(spec: &VehicleSpec, layout: Layout) -> Result<Vec<CheckResult>, ConfigError> {
+pub fn equivalence(spec: &VehicleSpec, layout: Layout) -> Result<Vec<CheckResult>, ValidationError> {
     let mut out = vec![];
     match layout {
         Layout::Full | Layout::Bicycle => {
@@ -216,7 +222,7 @@ pub fn equivalence(spec: &VehicleSpec, layout: Layout) -> Result<Vec<CheckResult
             let bike = build(&sym, Layout::Bicycle)?;
             let pairs = full_to_bicycle_pairs(&bike);
             for (name, run) in solver_runs() {
-                let r = trace_residual(&run(&full, 2.0), &run(&bike, 2.0), &pairs);
+                let r = trace_residual(&run(&full, 2.0)?, &run(&bike, 2.0)?, &pairs);
                 let (tol, reason) = if matches!(name, "rk4" | "trapezoid") {
                     (1e-6, "same steps on both models: round-off only, relative to each channel's peak (6e-15 on the reference case; up to 1.6e-8 on the stiff preset with tables and bars, where round-off of ~0.1 m absolute positions is read against bushing deflections of ~1e-6 m); an asymmetry gives O(1)")
                 } else {
@@ -257,22 +263,22 @@ pub fn equivalence(spec: &VehicleSpec, layout: Layout) -> Result<Vec<CheckResult
 }
 
 /// Residual between the index-one bicycle (I_yy = factor·M·a·b) and the two quarter cars.
-pub fn index_one_residual(spec: &VehicleSpec, kin: KinematicsSpec, factor: f64) -> Result<f64, ConfigError> {
+pub fn index_one_residual(spec: &VehicleSpec, kin: KinematicsSpec, factor: f64) -> Result<f64, ValidationError> {
     let (a, b) = spec.body.geometry()?;
     let mut s = spec.clone();
     s.road.right = None;
     s.body.kinematics = kin;
     s.body.i_yy = factor * s.body.mass * a * b;
     let bike = build(&s, Layout::Bicycle)?;
-    let (tb, dt) = crate::stable_rk4(&bike, 1e-3, 5.0);
+    let (tb, dt) = crate::stable_rk4(&bike, 1e-3, 5.0)?;
     let z = tb.column("body.z");
     let p = tb.column("body.pitch");
     let ps = bike.q_static()[1];
     let mut worst = 0.0f64;
     for (axle, arm) in [(Axle::Front, a), (Axle::Rear, -b)] {
         let q = build(&s, Layout::Quarter(axle))?;
-        let tq =
-            Trace::record(&q, &mut Rk4::new(dt).with_every((1e-3 / dt).round() as usize), 5.0).expect("quarter run");
+        let tq = Trace::record(&q, &mut Rk4::new(dt).with_every((1e-3 / dt).round() as usize), 5.0)
+            .map_err(run_failed("quarter run"))?;
         let zq = tq.column("body.z");
         // Body point deviation from static: z + x·sin α (exact) or z + x·α (small angle).
         let point: Vec<f64> = z
@@ -328,7 +334,7 @@ pub fn kicked(model: &Model) -> Vec<f64> {
 /// Largest |E(t) − E(0)| over 2 s relative to the initial kinetic energy, integrating
 /// `sys` (the model itself, or a perturbed system for a negative control) with RK4
 /// at 0.1 ms and booking the energy with `model`.
-pub fn energy_drift<S: OdeSystem>(model: &Model, sys: &mut S) -> f64 {
+pub fn energy_drift<S: OdeSystem>(model: &Model, sys: &mut S) -> Result<f64, ValidationError> {
     let x0 = kicked(model);
     let mut ws = model.workspace();
     let e0 = model.energy(&mut ws, 0.0, &x0);
@@ -338,8 +344,8 @@ pub fn energy_drift<S: OdeSystem>(model: &Model, sys: &mut S) -> f64 {
         worst = worst.max((model.energy(&mut ws, t, x).total() - e0.total()).abs());
         Ok(())
     };
-    Rk4::new(conservative_dt(model)).solve(sys, 0.0, 2.0, &mut x, &mut obs).expect("conservative run");
-    worst / e0.kinetic
+    Rk4::new(conservative_dt(model)).solve(sys, 0.0, 2.0, &mut x, &mut obs).map_err(run_failed("conservative run"))?;
+    Ok(worst / e0.kinetic)
 }
 
 /// The step of the energy runs: 0.1 ms, or 0.05/|λ|max for a model with a faster mode
@@ -355,9 +361,9 @@ pub fn conservative_dt(model: &Model) -> f64 {
 }
 
 /// Check 4a — undamped and unforced, the energy is conserved to the integrator's accuracy.
-pub fn energy_conservation(spec: &VehicleSpec, layout: Layout) -> Result<CheckResult, ConfigError> {
+pub fn energy_conservation(spec: &VehicleSpec, layout: Layout) -> Result<CheckResult, ValidationError> {
     let model = build(&conservative(spec), layout)?;
-    let d = energy_drift(&model, &mut ModelSystem::new(&model));
+    let d = energy_drift(&model, &mut ModelSystem::new(&model))?;
     // RK4 loses 1 − |R(iθ)|² ≈ θ⁶/72 of a mode's energy per step (θ = ω·dt); over N steps
     // of the fastest mode that bounds the drift. Ten times that bound (and at least 1e-9):
     // 1e-9 on the reference case (measured 3e-13), where a missing velocity term gives 1e-4.
@@ -413,7 +419,7 @@ impl OdeSystem for Books<'_> {
 /// largest step 0.1 ms / 2ⁿ that is stable for a stiff model):
 /// |ΔE − ∫(road power − k·dissipation) dt| relative to ∫ dissipation dt, the
 /// integrals carried as extra states of the same RK4 run.
-pub fn energy_balance_residual(model: &Model, t_end: f64, dissipation_factor: f64) -> f64 {
+pub fn energy_balance_residual(model: &Model, t_end: f64, dissipation_factor: f64) -> Result<f64, ValidationError> {
     let mut books = Books { inner: ModelSystem::new(model), ws: model.workspace(), factor: dissipation_factor };
     let n = model.nstates();
     let mut ws = model.workspace();
@@ -422,39 +428,42 @@ pub fn energy_balance_residual(model: &Model, t_end: f64, dissipation_factor: f6
         let mut x = model.static_state();
         x.extend([0.0, 0.0]);
         Rk4::new(dt).with_every(usize::MAX).solve(&mut books, 0.0, t_end, &mut x, &mut obs).map(|_| x)
-    });
+    })?;
     let e0 = model.energy(&mut ws, 0.0, &model.static_state()).total();
     let e1 = model.energy(&mut ws, t_end, &x[..n]).total();
-    (e1 - e0 - x[n]).abs() / x[n + 1]
+    Ok((e1 - e0 - x[n]).abs() / x[n + 1])
 }
 
 /// Check 4b — damped and forced, energy change = road work − dissipation.
-pub fn energy_balance(model: &Model, t_end: f64) -> CheckResult {
-    CheckResult::at_most(
+pub fn energy_balance(model: &Model, t_end: f64) -> Result<CheckResult, ValidationError> {
+    Ok(CheckResult::at_most(
         "energy/balance",
         "the change of kinetic + potential energy equals the road's work minus the dissipated energy",
-        energy_balance_residual(model, t_end, 1.0),
+        energy_balance_residual(model, t_end, 1.0)?,
         1e-6,
         "the books are integrated with the motion by RK4 at 0.1 ms, so their error is the integrator's: 1.7e-12 on the reference case; bump stops or lift-off inside a step cost RK4 its order (up to 1.2e-7 measured over random cars); booking damping ×1.1 gives 0.1",
         "rel",
-    )
+    ))
 }
 
 /// Check 8 — convergence: RK4 shows order 4 and the trapezoid order 2 on a smooth
 /// variant of the case; BDF's error falls in proportion to its tolerance.
-pub fn convergence(spec: &VehicleSpec, layout: Layout) -> Result<Vec<CheckResult>, ConfigError> {
+pub fn convergence(spec: &VehicleSpec, layout: Layout) -> Result<Vec<CheckResult>, ValidationError> {
     let model = build(&smooth(spec), layout)?;
-    let rk4 =
-        |h: f64| -> RunAt { Box::new(move |m: &Model, t: f64| Trace::record(m, &mut Rk4::new(h), t).expect("rk4")) };
+    let rk4 = |h: f64| -> RunAt {
+        Box::new(move |m: &Model, t: f64| Trace::record(m, &mut Rk4::new(h), t).map_err(run_failed("rk4 run")))
+    };
     let trap = |h: f64| -> RunAt {
-        Box::new(move |m: &Model, t: f64| Trace::record(m, &mut Trapezoid::new(h), t).expect("trapezoid"))
+        Box::new(move |m: &Model, t: f64| {
+            Trace::record(m, &mut Trapezoid::new(h), t).map_err(run_failed("trapezoid run"))
+        })
     };
     // The coarse step: 2 ms; for a stiff model, a quarter of the largest stable
     // 2/2ⁿ ms. There the fast mode's (λ·dt)⁵ term still shows (|λ|·dt ≈ 0.5 on the
     // stiff preset: RK4 "order" 4.4), and a smaller step runs into round-off
     // (differences of 1e-11 on 1e5 steps) before it becomes asymptotic: the stiff
     // window is narrow, so its RK4 tolerance is wider.
-    let stable = crate::stable_rk4(&model, 2e-3, 0.5).1;
+    let stable = crate::stable_rk4(&model, 2e-3, 0.5)?.1;
     let stiff = stable < 2e-3;
     let dt = if stiff { stable / 4.0 } else { stable };
     let (rk4_tol, rk4_reason) = if stiff {
@@ -462,19 +471,20 @@ pub fn convergence(spec: &VehicleSpec, layout: Layout) -> Result<Vec<CheckResult
     } else {
         (0.2, "halving 2 ms → 1 ms → 0.5 ms is inside the asymptotic range (ω·dt ≤ 0.17); measured 4.01–4.05")
     };
-    let p4 = observed_order_simple(&model, &rk4, dt);
-    let p2 = observed_order_simple(&model, &trap, dt);
+    let p4 = observed_order_simple(&model, &rk4, dt)?;
+    let p2 = observed_order_simple(&model, &trap, dt)?;
     let bdf = |rtol: f64| {
         let mut s = Adaptive::new(Method::Bdf);
         s.rtol = rtol;
         s.atol = Atol::Scalar(1e-2 * rtol);
         s.dt_out = 8e-3;
-        Trace::record(&model, &mut s, 1.0).expect("bdf")
+        Trace::record(&model, &mut s, 1.0).map_err(run_failed("bdf run"))
     };
     // RK4 at 1/32 ms (or an eighth of a stiff model's coarse step), output every 8 ms.
     let h_ref = (1e-3 / 32.0f64).min(dt / 8.0);
     let every = (8e-3 / h_ref).round() as usize;
-    let reference = Trace::record(&model, &mut Rk4::new(h_ref).with_every(every), 1.0).expect("reference");
+    let reference =
+        Trace::record(&model, &mut Rk4::new(h_ref).with_every(every), 1.0).map_err(run_failed("reference run"))?;
     let err = |tr: &Trace| -> f64 {
         tr.states
             .iter()
@@ -482,7 +492,7 @@ pub fn convergence(spec: &VehicleSpec, layout: Layout) -> Result<Vec<CheckResult
             .flat_map(|(x, y)| x.iter().zip(y).map(|(p, q)| (p - q).abs()))
             .fold(0.0, f64::max)
     };
-    let slope = (err(&bdf(1e-5)) / err(&bdf(1e-8))).log10() / 3.0;
+    let slope = (err(&bdf(1e-5)?) / err(&bdf(1e-8)?)).log10() / 3.0;
     Ok(vec![
         CheckResult::new(
             "convergence/rk4-order",
@@ -520,15 +530,15 @@ pub fn convergence(spec: &VehicleSpec, layout: Layout) -> Result<Vec<CheckResult
 /// The observed order from three runs at `dt`, `dt/2`, `dt/4` (Richardson, no
 /// reference solution needed): `log2(|y(dt) − y(dt/2)| / |y(dt/2) − y(dt/4)|)`, the
 /// differences taken as the largest over all states on every 4th coarse step.
-fn observed_order_simple(model: &Model, make: &dyn Fn(f64) -> RunAt, dt: f64) -> f64 {
+fn observed_order_simple(model: &Model, make: &dyn Fn(f64) -> RunAt, dt: f64) -> Result<f64, ValidationError> {
     let t_end = 1.0;
-    let runs: Vec<Trace> = [1.0, 2.0, 4.0].iter().map(|k| make(dt / k)(model, t_end)).collect();
+    let runs = [1.0, 2.0, 4.0].iter().map(|k| make(dt / k)(model, t_end)).collect::<Result<Vec<Trace>, _>>()?;
     let diff = |a: &Trace, fa: usize, b: &Trace, fb: usize| -> f64 {
         let a = a.states.iter().step_by(4 * fa);
         let b = b.states.iter().step_by(4 * fb);
         a.zip(b).flat_map(|(x, y)| x.iter().zip(y.iter()).map(|(p, q)| (p - q).abs())).fold(0.0, f64::max)
     };
-    (diff(&runs[0], 1, &runs[1], 2) / diff(&runs[1], 2, &runs[2], 4)).log2()
+    Ok((diff(&runs[0], 1, &runs[1], 2) / diff(&runs[1], 2, &runs[2], 4)).log2())
 }
 
 /// The case made smooth for convergence orders: linear dampers (the quadratic law is

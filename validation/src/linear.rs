@@ -11,6 +11,8 @@ use jounce_solvers::{Rk4, Trace};
 use jounce_vehicles::spec::{DamperSpec, KinematicsSpec, ProfileSpec};
 use jounce_vehicles::{build, Axle, ConfigError, Layout, VehicleSpec};
 
+use crate::ValidationError;
+
 use crate::report::CheckResult;
 
 /// One mode of the linearised model.
@@ -220,7 +222,7 @@ pub fn frf_spec(spec: &VehicleSpec, f: f64) -> VehicleSpec {
 /// Check 7 — the steady-state harmonic response of a long run (its last two periods,
 /// projected on sin and cos) equals the complex solve, in amplitude and phase, for
 /// body heave and every wheel, the rear wheels' delay included.
-pub fn frf_check(spec: &VehicleSpec, layout: Layout) -> Result<Vec<CheckResult>, ConfigError> {
+pub fn frf_check(spec: &VehicleSpec, layout: Layout) -> Result<Vec<CheckResult>, ValidationError> {
     // The frequency response is a property of linear laws: with a table spring the
     // time-domain run is nonlinear and the comparison would be meaningless.
     if linear_k(&spec.front.spring).is_none() || linear_k(&spec.rear.spring).is_none() {
@@ -240,7 +242,7 @@ pub fn frf_check(spec: &VehicleSpec, layout: Layout) -> Result<Vec<CheckResult>,
 /// Largest relative difference (per excited coordinate) between the complex solve and
 /// the steady-state tail of a time-domain run; `ignore_delays` drops the contacts'
 /// delays from the solve (a negative control).
-pub fn frf_residual(spec: &VehicleSpec, layout: Layout, ignore_delays: bool) -> Result<f64, ConfigError> {
+pub fn frf_residual(spec: &VehicleSpec, layout: Layout, ignore_delays: bool) -> Result<f64, ValidationError> {
     // [Hz] between the body modes and the wheel hop; its period, 0.625 s, is a whole
     // number of 0.25 ms steps, so the projection below sums over whole periods.
     let f = 1.6;
@@ -249,7 +251,9 @@ pub fn frf_residual(spec: &VehicleSpec, layout: Layout, ignore_delays: bool) -> 
     let x = if ignore_delays { frf_with_delays(&model, f, &vec![0.0; model.ncontacts()]) } else { frf(&model, f) };
     let period = 1.0 / f;
     let t_end = 20.0 * period;
-    let tr = Trace::record(&model, &mut Rk4::new(1e-3 / 4.0), t_end).expect("linear run");
+    // RK4 at 0.25 ms, or at the largest stable 0.25/2ⁿ ms with rows still every 0.25 ms.
+    let (tr, _) =
+        crate::largest_stable(1e-3 / 4.0, |dt, k| Trace::record(&model, &mut Rk4::new(dt).with_every(1 << k), t_end))?;
     // Road at the front station: 0.005·sin(2π·f·(t − t₀)) with the sine's phase at t:
     // station x = v·t − (−1000 m) ⇒ phase offset 2π·f·1000/v.
     let v = s.speed();

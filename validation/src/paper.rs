@@ -13,7 +13,9 @@
 use jounce_mbd::Profile;
 use jounce_solvers::{ModelSystem, OdeSystem, Rk4, Solver, Trace};
 use jounce_vehicles::spec::{DamperSpec, SpringSpec};
-use jounce_vehicles::{build, ConfigError, Layout, VehicleSpec};
+use jounce_vehicles::{build, Layout, VehicleSpec};
+
+use crate::{run_failed, ValidationError};
 
 use crate::report::{CheckResult, Comparison};
 
@@ -194,7 +196,7 @@ pub fn growth_rate<S: OdeSystem>(sys: &mut S, x: &[f64]) -> f64 {
 /// The exhibit: the printed sign is unstable (growth rate reported); corrected and
 /// lumped, the typed-out equations match the generic bicycle to round-off; and taken
 /// literally (one corner per axle) the body frequencies drop by about √2.
-pub fn exhibit(spec: &VehicleSpec) -> Result<Vec<CheckResult>, ConfigError> {
+pub fn exhibit(spec: &VehicleSpec) -> Result<Vec<CheckResult>, ValidationError> {
     let mut sym = spec.clone();
     sym.road.right = None;
     let model = build(&sym, Layout::Bicycle)?;
@@ -226,7 +228,7 @@ pub fn exhibit(spec: &VehicleSpec) -> Result<Vec<CheckResult>, ConfigError> {
     out.push(CheckResult::at_most(
         "paper/matches-generic",
         "the typed-out equations, sign corrected and axles lumped, reproduce the generic bicycle",
-        typed_vs_generic(&model, &mut corrected, 5.0),
+        typed_vs_generic(&model, &mut corrected, 5.0)?,
         1e-10,
         "the same RK4 steps on the same arithmetic up to the order of additions: round-off (measured ~1e-14)",
         "rel",
@@ -258,15 +260,19 @@ pub fn exhibit(spec: &VehicleSpec) -> Result<Vec<CheckResult>, ConfigError> {
 
 /// Largest difference of every state between the typed-out system and the model
 /// (same RK4 at 1 ms), relative to each state's peak deviation from static.
-pub fn typed_vs_generic<S: OdeSystem>(model: &jounce_mbd::Model, typed: &mut S, t_end: f64) -> f64 {
-    let generic = Trace::record(model, &mut Rk4::new(1e-3), t_end).expect("generic run");
+pub fn typed_vs_generic<S: OdeSystem>(
+    model: &jounce_mbd::Model,
+    typed: &mut S,
+    t_end: f64,
+) -> Result<f64, ValidationError> {
+    let generic = Trace::record(model, &mut Rk4::new(1e-3), t_end).map_err(run_failed("generic run"))?;
     let mut x = model.static_state();
     let mut states = vec![];
     let mut obs = |_t: f64, x: &[f64]| -> Result<(), Box<dyn std::error::Error + Send + Sync>> {
         states.push(x.to_vec());
         Ok(())
     };
-    Rk4::new(1e-3).solve(typed, 0.0, t_end, &mut x, &mut obs).expect("typed run");
+    Rk4::new(1e-3).solve(typed, 0.0, t_end, &mut x, &mut obs).map_err(run_failed("typed-out run"))?;
     let xs = model.static_state();
     let n = xs.len();
     let mut worst = 0.0f64;
@@ -276,5 +282,5 @@ pub fn typed_vs_generic<S: OdeSystem>(model: &jounce_mbd::Model, typed: &mut S, 
         worst = worst.max(d / peak);
     }
     let _ = ModelSystem::new(model);
-    worst
+    Ok(worst)
 }

@@ -22,7 +22,7 @@ fn force_balance_fails_with_a_wrong_mass() {
     // The trace of the nominal car, judged with a model whose wheels are 10 % heavier.
     for layout in [Layout::Quarter(Axle::Front), Layout::Bicycle, Layout::Full] {
         let nominal = model(&reference_case(), layout);
-        let trace = reference_trace(&nominal);
+        let trace = reference_trace(&nominal).unwrap();
         assert!(checks::force_balance(&nominal, &trace).passed, "{layout:?}");
         let heavy = model(&with(|s| s.front.unsprung_mass *= 1.1), layout);
         let r = checks::force_balance(&heavy, &trace);
@@ -33,7 +33,7 @@ fn force_balance_fails_with_a_wrong_mass() {
 #[test]
 fn damping_law_fails_with_damping_times_1_1() {
     let nominal = model(&reference_case(), Layout::Full);
-    let trace = reference_trace(&nominal);
+    let trace = reference_trace(&nominal).unwrap();
     assert!(checks::damping_law(&nominal, &trace).iter().all(|r| r.passed));
     let stiffer = model(&with(|s| s.rear.damper = DamperSpec::Quadratic { c: 3300.0 }), Layout::Full);
     let rs = checks::damping_law(&stiffer, &trace);
@@ -91,8 +91,9 @@ impl OdeSystem for MissingVelocityTerms<'_> {
 fn energy_conservation_fails_with_a_missing_velocity_term() {
     let spec = checks::conservative(&reference_case());
     let m = model(&spec, Layout::Full);
-    assert!(checks::energy_drift(&m, &mut ModelSystem::new(&m)) < 1e-9);
-    let d = checks::energy_drift(&m, &mut MissingVelocityTerms { inner: ModelSystem::new(&m), spec: spec.clone() });
+    assert!(checks::energy_drift(&m, &mut ModelSystem::new(&m)).unwrap() < 1e-9);
+    let d = checks::energy_drift(&m, &mut MissingVelocityTerms { inner: ModelSystem::new(&m), spec: spec.clone() })
+        .unwrap();
     assert!(d > 1e-6, "{d}");
 }
 
@@ -100,8 +101,8 @@ fn energy_conservation_fails_with_a_missing_velocity_term() {
 fn energy_balance_fails_with_misbooked_damping() {
     for layout in [Layout::Quarter(Axle::Rear), Layout::Bicycle, Layout::Full] {
         let m = model(&reference_case(), layout);
-        assert!(checks::energy_balance_residual(&m, 2.0, 1.0) < 1e-6, "{layout:?}");
-        assert!(checks::energy_balance_residual(&m, 2.0, 1.1) > 1e-2, "{layout:?}");
+        assert!(checks::energy_balance_residual(&m, 2.0, 1.0).unwrap() < 1e-6, "{layout:?}");
+        assert!(checks::energy_balance_residual(&m, 2.0, 1.1).unwrap() > 1e-2, "{layout:?}");
     }
 }
 
@@ -115,7 +116,7 @@ fn the_paper_checks_fail_the_wrong_way_round() {
     assert!(paper::growth_rate(&mut paper::PaperBicycle::new(&spec, -1.0, true).unwrap(), &x0) > 1.0);
     // Typed out literally (one corner per axle) it is not the generic bicycle.
     let mut literal = paper::PaperBicycle::new(&spec, 1.0, false).unwrap();
-    assert!(paper::typed_vs_generic(&bike, &mut literal, 1.0) > 1e-2);
+    assert!(paper::typed_vs_generic(&bike, &mut literal, 1.0).unwrap() > 1e-2);
 }
 
 #[test]
@@ -236,4 +237,17 @@ fn tire_loads_fail_when_something_else_carries_weight() {
     let r = loads.iter().find(|r| r.id == "statics/tire-loads").unwrap();
     assert!(!r.passed, "{} vs {}", r.measured, r.reference);
     assert!(loads.iter().find(|r| r.id == "statics/residual").unwrap().passed);
+}
+
+#[test]
+fn a_model_rk4_cannot_carry_is_an_error_not_a_panic() {
+    // Every step fails: after dt0 … dt0/1024 the helper gives up with the smallest step tried.
+    let r = jounce_validation::largest_stable(1e-3, |_, _| Err::<(), _>("blew up"));
+    match r {
+        Err(jounce_validation::ValidationError::Unstable { dt }) => assert_eq!(dt, 1e-3 / 1024.0),
+        other => panic!("expected Unstable, got {other:?}"),
+    }
+    // The k-th attempt runs at dt0/2ᵏ: the first success is returned with its step.
+    let (k, dt) = jounce_validation::largest_stable(1e-3, |dt, k| if dt < 3e-4 { Ok(k) } else { Err(()) }).unwrap();
+    assert_eq!((k, dt), (2, 2.5e-4));
 }

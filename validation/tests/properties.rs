@@ -44,7 +44,7 @@ proptest! {
             let m = build(&spec, layout).unwrap();
             // Same bounds as the checks (see docs/validation.md).
             prop_assert!(m.equilibrium_residual() / m.weight() < 1e-12, "{:?}", layout);
-            let r = checks::energy_balance_residual(&m, 1.0, 1.0);
+            let r = checks::energy_balance_residual(&m, 1.0, 1.0).unwrap();
             prop_assert!(r < 1e-6, "{:?}: {:e}", layout, r);
         }
     }

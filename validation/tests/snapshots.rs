@@ -22,7 +22,7 @@ fn reference_trace_of_the_bicycle() {
     // Every 100 ms, 4 significant digits: the RK4 error at 1 ms is ~1e-8 m on ~1e-2 m
     // signals (6 digits), so round-off and solver changes within that do not show.
     let m = build(&reference_case(), Layout::Bicycle).unwrap();
-    insta::assert_snapshot!(snapshot_text(&reference_trace(&m), &CHANNELS, 100, 4));
+    insta::assert_snapshot!(snapshot_text(&reference_trace(&m).unwrap(), &CHANNELS, 100, 4));
 }
 
 #[test]
@@ -31,7 +31,7 @@ fn reference_trace_of_the_full_car() {
     // No roll: the symmetric car's roll is round-off (~1e-17 rad, its digits are noise);
     // tests/equivalence.rs bounds it instead.
     let channels = ["t", "body.z", "body.pitch", "wheel.front_left.z", "wheel.rear_right.z", "tire.front_left.load"];
-    insta::assert_snapshot!(snapshot_text(&reference_trace(&m), &channels, 100, 4));
+    insta::assert_snapshot!(snapshot_text(&reference_trace(&m).unwrap(), &channels, 100, 4));
 }
 
 #[test]

@@ -327,9 +327,24 @@ where
             {
                 return 0;
             }
-            eprintln!("error: {e:#}");
+            // The chain of causes, each said once: library errors often repeat their
+            // source in their own message ("cannot read x: No such file"), and `{:#}`
+            // would print it again.
+            let mut msg = e.to_string();
+            for cause in e.chain().skip(1) {
+                let s = cause.to_string();
+                if !msg.contains(&s) {
+                    msg.push_str(": ");
+                    msg.push_str(&s);
+                }
+            }
+            eprintln!("error: {msg}");
             let bad_input = e.chain().any(|c| {
                 c.downcast_ref::<ConfigError>().is_some()
+                    || matches!(
+                        c.downcast_ref::<jounce_validation::ValidationError>(),
+                        Some(jounce_validation::ValidationError::Config(_))
+                    )
                     || c.downcast_ref::<BadInput>().is_some()
                     || matches!(c.downcast_ref::<SolverError>(), Some(SolverError::Settings { .. }))
             });
