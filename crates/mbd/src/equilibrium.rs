@@ -2,11 +2,12 @@
 //! rest, `M·q̈(q, q̇ = 0) = 0`, with a central-difference Jacobian (the stiffness
 //! matrix) and a small dense LU solve (nalgebra). The residual is in force units so
 //! that a light, stiffly mounted body (a 1 kg strut mount on a 1e9 N/m bushing) does
-//! not dominate the line search: in accelerations its rows are 1e9 times louder. Spring and tire preloads are what comes out; nothing is
-//! hand-set. Elements measured from static equilibrium (bump stops) are left
-//! out of the solve and then referenced to its result. The road is frozen at its
-//! t = 0 height: at rest, the road's own velocity at t = 0 (the sine starts
-//! with a slope) is not part of the static state.
+//! not dominate the line search: in accelerations its rows are 1e9 times louder.
+//! Spring and tire preloads are what comes out; nothing is hand-set. Elements
+//! measured from static equilibrium (bump stops) are left out of the solve and then
+//! referenced to its result. The road is frozen at its t = 0 height: at rest, the
+//! road's own velocity at t = 0 (the sine starts with a slope) is not part of the
+//! static state.
 
 use nalgebra::{DMatrix, DVector};
 
@@ -37,16 +38,7 @@ pub(crate) fn settle(model: &mut Model) -> Result<(), BuildError> {
         }
     }
     let mut r = vec![0.0; n];
-    let residual = |ws: &mut crate::Workspace, x: &[f64], r: &mut [f64]| {
-        model.evaluate(ws, 0.0, x);
-        for b in &model.bodies {
-            let k = b.offset..b.offset + b.body.ndof();
-            let m = b.body.inertia(&x[k.clone()], &x[n + k.start..n + k.end]).m;
-            for (j, i) in k.enumerate() {
-                r[i] = m[j] * ws.qdd[i];
-            }
-        }
-    };
+    let residual = |ws: &mut crate::Workspace, x: &[f64], r: &mut [f64]| model.unbalanced_forces(ws, x, r);
     residual(&mut ws, &x, &mut r);
     let mut norm = inf_norm(&r);
     let mut converged = false;

@@ -455,6 +455,9 @@ impl Model {
             let mut f_sum = 0.0;
             for (st, el) in ws.el[first..end].iter_mut().zip(&self.elements[first..end]) {
                 let e = raw - el.e_ref;
+                // Only the recording evaluation serves the static solve (`rhs` sends it
+                // there), so the run's hot path pays nothing for this test (measured
+                // +50 instructions per bicycle RHS when it is made in both).
                 let l = if RECORD && ws.equilibrium && el.options.origin == Origin::Static {
                     crate::LawEval::default()
                 } else {
@@ -534,18 +537,24 @@ impl Model {
     pub fn equilibrium_residual(&self) -> f64 {
         let mut ws = self.workspace();
         ws.equilibrium = true;
-        let x = self.static_state();
-        self.evaluate(&mut ws, 0.0, &x);
+        let mut r = vec![0.0; self.ndof];
+        self.unbalanced_forces(&mut ws, &self.static_state(), &mut r);
+        r.iter().fold(0.0f64, |m, v| m.max(v.abs()))
+    }
+
+    /// The unbalanced generalized forces `M_ii·q̈_i` [N or N·m] at `(t = 0, x)` into
+    /// `out`: the residual of the static solve (with `ws.equilibrium` set), in force
+    /// units so that a light, stiffly mounted body does not dominate it.
+    pub(crate) fn unbalanced_forces(&self, ws: &mut Workspace, x: &[f64], out: &mut [f64]) {
+        self.evaluate(ws, 0.0, x);
         let (q, qd) = x.split_at(self.ndof);
-        let mut worst = 0.0f64;
         for b in &self.bodies {
             let r = b.offset..b.offset + b.body.ndof();
             let m = b.body.inertia(&q[r.clone()], &qd[r.clone()]).m;
-            for (k, a) in ws.qdd[r].iter().enumerate() {
-                worst = worst.max((m[k] * a).abs());
+            for (k, i) in r.enumerate() {
+                out[i] = m[k] * ws.qdd[i];
             }
         }
-        worst
     }
 
     /// Total weight of all bodies [N].
