@@ -25,7 +25,9 @@ use jounce_vehicles::{ConfigError, Layout, VehicleSpec};
 #[derive(Debug, thiserror::Error)]
 pub enum ValidationError {
     /// The vehicle (or a variant the checks derive from it) is not a valid config.
-    #[error(transparent)]
+    /// (Not `transparent`: the config error stays in the source chain, where the CLI
+    /// looks for it to choose exit code 2.)
+    #[error("{0}")]
     Config(#[from] ConfigError),
     /// A run a check needs failed.
     #[error("{what} failed: {source}")]

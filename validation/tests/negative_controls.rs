@@ -251,3 +251,12 @@ fn a_model_rk4_cannot_carry_is_an_error_not_a_panic() {
     let (k, dt) = jounce_validation::largest_stable(1e-3, |dt, k| if dt < 3e-4 { Ok(k) } else { Err(()) }).unwrap();
     assert_eq!((k, dt), (2, 2.5e-4));
 }
+
+#[test]
+fn a_config_error_stays_in_the_source_chain() {
+    // The CLI picks exit code 2 by finding a ConfigError among the causes.
+    let cfg = jounce_vehicles::VehicleSpec::from_toml("gravity = ", "t.toml").unwrap_err();
+    let e = jounce_validation::ValidationError::from(cfg);
+    let source = std::error::Error::source(&e).expect("the config error is the source");
+    assert!(source.downcast_ref::<jounce_vehicles::ConfigError>().is_some());
+}

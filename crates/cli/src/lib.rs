@@ -341,10 +341,6 @@ where
             eprintln!("error: {msg}");
             let bad_input = e.chain().any(|c| {
                 c.downcast_ref::<ConfigError>().is_some()
-                    || matches!(
-                        c.downcast_ref::<jounce_validation::ValidationError>(),
-                        Some(jounce_validation::ValidationError::Config(_))
-                    )
                     || c.downcast_ref::<BadInput>().is_some()
                     || matches!(c.downcast_ref::<SolverError>(), Some(SolverError::Settings { .. }))
             });

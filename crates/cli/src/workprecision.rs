@@ -96,11 +96,12 @@ pub fn csv(points: &[Point]) -> String {
 pub fn diagram(points: &[Point], title: &str) -> jounce_figures::LogLog {
     let mut lines: Vec<(String, Vec<(f64, f64)>)> = vec![];
     for p in points {
-        if !lines.iter().any(|(n, _)| n == p.solver) {
+        let i = lines.iter().position(|(n, _)| n == p.solver).unwrap_or_else(|| {
             lines.push((p.solver.to_string(), vec![]));
-        }
+            lines.len() - 1
+        });
         if p.error.is_finite() && p.error > 0.0 && p.wall > 0.0 {
-            lines.iter_mut().find(|(n, _)| n == p.solver).expect("just added").1.push((p.error, p.wall));
+            lines[i].1.push((p.error, p.wall));
         }
     }
     jounce_figures::LogLog {
