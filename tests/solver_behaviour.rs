@@ -151,6 +151,23 @@ fn the_stiff_preset_defeats_rk4_at_one_millisecond_but_not_the_implicit_solvers(
     assert!(loose.steps as f64 > 0.9 * tight_tol.steps as f64, "{} vs {}", loose.steps, tight_tol.steps);
     let bdf = run(Method::Bdf, 1e-6);
     assert!(tight_tol.rhs_evals > 10 * bdf.rhs_evals, "{} vs {}", tight_tol.rhs_evals, bdf.rhs_evals);
+    // Negative control: on the (non-stiff) reference case the same loosening cuts
+    // TSIT45's work (work-precision CSV: 2728 against 8146 RHS), so the test above sees
+    // stiffness, not a solver that ignores its tolerance.
+    let reference = common::model(&reference_case(), Layout::Bicycle);
+    let run_ref = |rtol: f64| {
+        let mut s = Adaptive::new(Method::Tsit45);
+        s.rtol = rtol;
+        s.atol = Atol::Scalar(1e-2 * rtol);
+        Trace::record(&reference, &mut s, 5.0).unwrap().stats
+    };
+    let (loose, tight_tol) = (run_ref(1e-3), run_ref(1e-6));
+    assert!(
+        (loose.rhs_evals as f64) < 0.5 * tight_tol.rhs_evals as f64,
+        "{} vs {}",
+        loose.rhs_evals,
+        tight_tol.rhs_evals
+    );
 }
 
 #[test]
