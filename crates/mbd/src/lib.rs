@@ -22,6 +22,7 @@ pub mod law;
 pub mod model;
 pub mod road;
 pub mod table;
+mod tape;
 
 pub use body::{Body, Inertia, Kinematics, PointState};
 pub use channels::{Channel, Quantity};

@@ -45,6 +45,21 @@ pub(crate) struct ElementDef {
     pub e_ref: f64,
 }
 
+impl ElementDef {
+    /// The element's law at extension `e` [m] (raw minus `e_ref`) and rate `v` [m/s].
+    #[inline(always)]
+    pub(crate) fn eval(&self, e: f64, v: f64) -> crate::LawEval {
+        match &self.kernel {
+            Kernel::Builtin(f, law) if *f == 1.0 => law.eval(e, v),
+            Kernel::Builtin(f, law) => {
+                let l = law.eval(e, v);
+                crate::LawEval { force: f * l.force, d_extension: f * l.d_extension, d_rate: f * l.d_rate }
+            }
+            Kernel::Dyn => self.law.eval(e, v),
+        }
+    }
+}
+
 /// How the right-hand side evaluates an element's law: a built-in law by `match`
 /// (times its factor), any other through the trait object.
 #[derive(Debug)]
@@ -220,9 +235,11 @@ impl ModelBuilder {
             f_static: vec![],
             breakpoint_times,
             channels: vec![],
+            tape: crate::tape::Tape::default(),
         };
         crate::equilibrium::settle(&mut model)?;
         model.channels = crate::channels::channel_list(&model);
+        model.tape = crate::tape::Tape::compile(&model);
         Ok(model)
     }
 }
@@ -262,6 +279,8 @@ pub struct Model {
     pub(crate) f_static: Vec<f64>,
     pub(crate) breakpoint_times: Vec<f64>,
     pub(crate) channels: Vec<crate::channels::Channel>,
+    /// The right-hand side compiled after the static solve.
+    pub(crate) tape: crate::tape::Tape,
 }
 
 /// What one element's law saw and gave in the last evaluation.
@@ -296,6 +315,8 @@ pub struct Workspace {
     /// Equilibrium mode (the static solve only): `Origin::Static` elements are left
     /// out and the road is frozen at its t = 0 height (no road velocity).
     pub(crate) equilibrium: bool,
+    /// The compiled right-hand side's anchors and Jacobian entries.
+    pub(crate) tape: crate::tape::TapeScratch,
 }
 
 impl Model {
@@ -331,6 +352,7 @@ impl Model {
             qdd: vec![0.0; self.ndof],
             segment: None,
             equilibrium: false,
+            tape: crate::tape::TapeScratch::new(&self.tape),
         }
     }
 
@@ -461,14 +483,7 @@ impl Model {
                 let l = if RECORD && ws.equilibrium && el.options.origin == Origin::Static {
                     crate::LawEval::default()
                 } else {
-                    match &el.kernel {
-                        Kernel::Builtin(f, law) if *f == 1.0 => law.eval(e, v),
-                        Kernel::Builtin(f, law) => {
-                            let l = law.eval(e, v);
-                            crate::LawEval { force: f * l.force, d_extension: f * l.d_extension, d_rate: f * l.d_rate }
-                        }
-                        Kernel::Dyn => el.law.eval(e, v),
-                    }
+                    el.eval(e, v)
                 };
                 if RECORD {
                     *st = ElementState { ext: e, rate: v, force: l.force, d_ext: l.d_extension, d_rate: l.d_rate };
@@ -493,13 +508,27 @@ impl Model {
     /// The right-hand side `ẋ = f(t, x)`. Does not allocate, cannot fail. It leaves
     /// the workspace's per-element records as they were: read element results after
     /// [`Model::evaluate`] (the outputs, the Jacobian and the energy call it themselves).
+    ///
+    /// It runs the model's tape (`tape.rs`, compiled when the model is built): the same arithmetic as
+    /// [`Model::rhs_reference`], with the model's structure resolved at build time.
     #[inline]
     pub fn rhs(&self, ws: &mut Workspace, t: f64, x: &[f64], dx: &mut [f64]) {
+        assert_eq!(x.len(), 2 * self.ndof, "state length");
         if ws.equilibrium {
             self.evaluate_impl::<true>(ws, t, x);
+            let n = self.ndof;
+            dx[..n].copy_from_slice(&x[n..]);
+            dx[n..].copy_from_slice(&ws.qdd);
         } else {
-            self.evaluate_impl::<false>(ws, t, x);
+            self.tape.rhs(self, ws, t, x, dx);
         }
+    }
+
+    /// The right-hand side by the general evaluation (what [`Model::evaluate`] does,
+    /// without per-element records): the oracle of the compiled [`Model::rhs`], equal
+    /// to it bitwise up to the sign of zeros. Slower; for tests and audits.
+    pub fn rhs_reference(&self, ws: &mut Workspace, t: f64, x: &[f64], dx: &mut [f64]) {
+        self.evaluate_impl::<false>(ws, t, x);
         let n = self.ndof;
         dx[..n].copy_from_slice(&x[n..]);
         dx[n..].copy_from_slice(&ws.qdd);

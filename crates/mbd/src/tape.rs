@@ -1,0 +1,429 @@
+//! The right-hand side compiled to a tape: the model's evaluation with every
+//! decision that depends only on the model taken once, when it is built.
+//!
+//! [`Model::evaluate`](crate::Model::evaluate) walks bodies, points, contacts, element
+//! groups and laws through the model's own data: each point asks its body's kind, each
+//! term whether it is a point or a road, each element whether its law is built in and
+//! scaled. Those answers never change after the build, yet the walk pays for them at
+//! every call; for the bicycle that walk cost three times a hand-written right-hand
+//! side (docs/performance.md). The tape asks them once and keeps flat lists of the
+//! work that is left:
+//!
+//! - *anchors*: one `(z, ż)` slot per generalized coordinate, per point that is not a
+//!   body's reference point, and per road contact. A point at a body's origin (every
+//!   wheel) needs no work at all: its slot is its coordinate's.
+//! - *terms*: `(anchor, coefficient)`, so a measure reads points and roads alike.
+//! - *laws* with their constants unpacked (no `Box`, no nested `match`); laws other
+//!   than jounce's own, and tables, go through the element as before.
+//! - *scatter* entries `(dof, Jacobian slot, coefficient)`: the generalized force of a
+//!   group is `f·c·∂z/∂q` for each coordinate its points move.
+//!
+//! Every floating-point operation is the one the general evaluation makes, in the
+//! same order, so the two agree bitwise (up to the sign of a zero, where a point at a
+//! body's origin skips adding `0·sin α`); `Model::rhs_reference` keeps the general
+//! evaluation as the tape's oracle and a test compares them on every layout.
+
+use std::f64::consts::PI;
+
+use crate::body::{Body, Kinematics};
+use crate::element::Term;
+use crate::law::{BuiltinLaw, DamperShape};
+use crate::model::{Kernel, Model};
+use crate::road::Profile;
+
+/// Jacobian slot 0 always holds 1.0 (`∂z/∂z` of every point).
+const ONE: usize = 0;
+
+#[derive(Clone, Copy, Debug)]
+enum Angles {
+    /// Exact pitch from coordinate `dof`.
+    Pitch { body: usize, dof: usize },
+    /// Exact pitch and roll from `dof`, `dof + 1`.
+    PitchRoll { body: usize, dof: usize },
+    /// Small angles: the "sines" are the angles, the "cosines" 1.
+    Small { body: usize, dof: usize, ndof: usize },
+}
+
+#[derive(Clone, Copy, Debug)]
+enum Point {
+    /// On a planar body: `z = q₀ + x·sin α`, `∂z/∂α = x·cos α`.
+    Planar { anchor: usize, body: usize, dof: usize, x: f64, j1: usize },
+    /// On a rigid body (exact or small-angle kinematics).
+    Rigid { anchor: usize, body: usize, dof: usize, x: f64, y: f64, exact: bool, j1: usize, j2: usize },
+}
+
+#[derive(Clone, Copy, Debug)]
+enum Road {
+    Flat,
+    /// `k = 2π/λ` and `a·k` as `Profile::eval` computes them.
+    Sine {
+        amplitude: f64,
+        k: f64,
+        ak: f64,
+        start: f64,
+    },
+    /// Any other profile, evaluated by the profile itself.
+    Other(usize),
+}
+
+#[derive(Clone, Copy, Debug)]
+struct Contact {
+    x0: f64,
+    road: Road,
+    anchor: usize,
+}
+
+#[derive(Clone, Copy, Debug)]
+enum Law {
+    Linear {
+        k: f64,
+    },
+    DamperLinear {
+        compression: f64,
+        rebound: f64,
+    },
+    DamperQuadratic {
+        compression: f64,
+        rebound: f64,
+    },
+    /// `k·max(−e − gap, 0)`.
+    BumperJounce {
+        gap: f64,
+        k: f64,
+    },
+    /// `−k·max(e − gap, 0)`.
+    BumperRebound {
+        gap: f64,
+        k: f64,
+    },
+    Tire {
+        k: f64,
+        c: f64,
+    },
+    /// Through the element (tables, laws of your own).
+    Element(usize),
+}
+
+#[derive(Clone, Copy, Debug)]
+struct LawOp {
+    /// Scale of a built-in law (1 when unscaled; `1·f` is `f` exactly).
+    factor: f64,
+    e_ref: f64,
+    law: Law,
+}
+
+#[derive(Clone, Copy, Debug)]
+enum Accel {
+    Point {
+        dof: usize,
+        m: f64,
+    },
+    Planar {
+        dof: usize,
+        m: f64,
+        i: f64,
+    },
+    /// Through the body (its mass matrix depends on roll).
+    Body(usize),
+}
+
+#[derive(Clone, Copy, Debug)]
+struct Group {
+    terms: (usize, usize),
+    laws: (usize, usize),
+    scatter: (usize, usize),
+}
+
+/// The compiled right-hand side of one model.
+#[derive(Debug, Default)]
+pub(crate) struct Tape {
+    angles: Vec<Angles>,
+    points: Vec<Point>,
+    contacts: Vec<Contact>,
+    terms: Vec<(usize, f64)>,
+    laws: Vec<LawOp>,
+    scatter: Vec<(usize, usize, f64)>,
+    groups: Vec<Group>,
+    accel: Vec<Accel>,
+    /// Number of anchor slots.
+    pub(crate) n_anchors: usize,
+    /// Number of Jacobian slots (slot 0 is the constant 1).
+    pub(crate) n_jac: usize,
+}
+
+/// The tape's scratch, part of the [`Workspace`](crate::Workspace).
+#[derive(Clone, Debug, Default)]
+pub(crate) struct TapeScratch {
+    pub anchors: Vec<[f64; 2]>,
+    pub jac: Vec<f64>,
+}
+
+impl TapeScratch {
+    pub fn new(tape: &Tape) -> Self {
+        // A default (not yet compiled) tape still gets its constant slot.
+        let mut jac = vec![0.0; tape.n_jac.max(1)];
+        jac[ONE] = 1.0;
+        TapeScratch { anchors: vec![[0.0; 2]; tape.n_anchors], jac }
+    }
+}
+
+impl Tape {
+    /// Compiles `model` (after its static solve: the elements' `e_ref` are final).
+    pub(crate) fn compile(model: &Model) -> Tape {
+        let mut tape = Tape { n_jac: 1, ..Tape::default() };
+        let n = model.ndof;
+        tape.n_anchors = n;
+        for (i, b) in model.bodies.iter().enumerate() {
+            let dof = b.offset + 1;
+            match b.body {
+                Body::PointMass { .. } => {}
+                Body::Planar { kinematics: Kinematics::Exact, .. } => tape.angles.push(Angles::Pitch { body: i, dof }),
+                Body::Rigid { kinematics: Kinematics::Exact, .. } => {
+                    tape.angles.push(Angles::PitchRoll { body: i, dof })
+                }
+                Body::Planar { kinematics: Kinematics::SmallAngle, .. }
+                | Body::Rigid { kinematics: Kinematics::SmallAngle, .. } => {
+                    tape.angles.push(Angles::Small { body: i, dof, ndof: b.body.ndof() - 1 })
+                }
+            }
+            tape.accel.push(match b.body {
+                Body::PointMass { mass } => Accel::Point { dof: b.offset, m: mass },
+                Body::Planar { mass, i_yy, .. } => Accel::Planar { dof: b.offset, m: mass, i: i_yy },
+                Body::Rigid { .. } => Accel::Body(i),
+            });
+        }
+        // Per model point: its anchor slot and the Jacobian slots of its coordinates.
+        let mut point_slots: Vec<(usize, [usize; 3])> = Vec::with_capacity(model.points.len());
+        for p in &model.points {
+            let b = &model.bodies[p.body.0];
+            if p.x == 0.0 && p.y == 0.0 {
+                // At the body's origin: z and ż are its first coordinate's; the angle
+                // rows are 0 (the general evaluation adds 0·sin α and 0·ω, exactly 0).
+                point_slots.push((b.offset, [ONE, usize::MAX, usize::MAX]));
+                continue;
+            }
+            let anchor = tape.n_anchors;
+            tape.n_anchors += 1;
+            let (j1, j2) = (tape.n_jac, tape.n_jac + 1);
+            match b.body {
+                Body::PointMass { .. } => unreachable!("a point mass has only its origin (checked when added)"),
+                Body::Planar { .. } => {
+                    tape.n_jac += 1;
+                    tape.points.push(Point::Planar { anchor, body: p.body.0, dof: p.offset, x: p.x, j1 });
+                    point_slots.push((anchor, [ONE, j1, usize::MAX]));
+                }
+                Body::Rigid { kinematics, .. } => {
+                    tape.n_jac += 2;
+                    let exact = kinematics == Kinematics::Exact;
+                    tape.points.push(Point::Rigid {
+                        anchor,
+                        body: p.body.0,
+                        dof: p.offset,
+                        x: p.x,
+                        y: p.y,
+                        exact,
+                        j1,
+                        j2,
+                    });
+                    point_slots.push((anchor, [ONE, j1, j2]));
+                }
+            }
+        }
+        for (i, c) in model.contacts.iter().enumerate() {
+            let road = match model.tracks[c.track] {
+                Profile::Flat => Road::Flat,
+                Profile::Sine { amplitude, wavelength, start } => {
+                    let k = 2.0 * PI / wavelength;
+                    Road::Sine { amplitude, k, ak: amplitude * k, start }
+                }
+                _ => Road::Other(c.track),
+            };
+            tape.contacts.push(Contact { x0: c.x0, road, anchor: tape.n_anchors + i });
+        }
+        tape.n_anchors += model.contacts.len();
+        for &(first, end) in &model.groups {
+            let span = model.elements[first].terms;
+            let (t0, s0, l0) = (tape.terms.len(), tape.scatter.len(), tape.laws.len());
+            for term in &model.terms[span.0..span.1] {
+                match *term {
+                    Term::Point { point, coeff, offset, ndof } => {
+                        let (anchor, jac) = point_slots[point];
+                        tape.terms.push((anchor, coeff));
+                        for (k, &slot) in jac.iter().enumerate().take(ndof) {
+                            if slot != usize::MAX {
+                                tape.scatter.push((offset + k, slot, coeff));
+                            }
+                        }
+                    }
+                    Term::Road { contact, coeff } => tape.terms.push((tape.contacts[contact].anchor, coeff)),
+                }
+            }
+            for (i, el) in model.elements[first..end].iter().enumerate() {
+                let (factor, law) = match &el.kernel {
+                    Kernel::Builtin(f, law) => (*f, builtin(law).unwrap_or(Law::Element(first + i))),
+                    Kernel::Dyn => (1.0, Law::Element(first + i)),
+                };
+                let factor = if matches!(law, Law::Element(_)) { 1.0 } else { factor };
+                tape.laws.push(LawOp { factor, e_ref: el.e_ref, law });
+            }
+            tape.groups.push(Group {
+                terms: (t0, tape.terms.len()),
+                laws: (l0, tape.laws.len()),
+                scatter: (s0, tape.scatter.len()),
+            });
+        }
+        tape
+    }
+}
+
+/// A built-in law with its constants unpacked; `None` for tables (left to the element).
+fn builtin(law: &BuiltinLaw) -> Option<Law> {
+    Some(match *law {
+        BuiltinLaw::Linear(l) => Law::Linear { k: l.stiffness },
+        BuiltinLaw::Damper(d) => match d.shape {
+            DamperShape::Linear => Law::DamperLinear { compression: d.compression, rebound: d.rebound },
+            DamperShape::Quadratic => Law::DamperQuadratic { compression: d.compression, rebound: d.rebound },
+        },
+        BuiltinLaw::Bumper(b) => match b.side {
+            crate::law::BumperSide::Jounce => Law::BumperJounce { gap: b.gap, k: b.stiffness },
+            crate::law::BumperSide::Rebound => Law::BumperRebound { gap: b.gap, k: b.stiffness },
+        },
+        BuiltinLaw::Tire(t) => Law::Tire { k: t.stiffness, c: t.damping },
+        BuiltinLaw::TableSpring(_) | BuiltinLaw::TableDamper(_) => return None,
+    })
+}
+
+impl LawOp {
+    /// The law's force [N], the same operations as the law's own `eval`.
+    #[inline(always)]
+    fn force(&self, model: &Model, e: f64, v: f64) -> f64 {
+        match self.law {
+            Law::Linear { k } => -k * e,
+            Law::DamperLinear { compression, rebound } => {
+                let c = if v < 0.0 { compression } else { rebound };
+                -c * v
+            }
+            Law::DamperQuadratic { compression, rebound } => {
+                let c = if v < 0.0 { compression } else { rebound };
+                -c * v * v.abs()
+            }
+            // The law's `sign·k·p` with sign ±1: `(±1·k)·p` is `(±k)·p` exactly.
+            Law::BumperJounce { gap, k } => k * (-e - gap).max(0.0),
+            Law::BumperRebound { gap, k } => -k * (e - gap).max(0.0),
+            Law::Tire { k, c } => {
+                let f = -k * e - c * v;
+                if e < 0.0 && f > 0.0 {
+                    f
+                } else {
+                    0.0
+                }
+            }
+            Law::Element(i) => model.elements[i].eval(e, v).force,
+        }
+    }
+}
+
+impl Tape {
+    /// `ẋ = f(t, x)` for `model` (outside the static solve). Does not allocate.
+    #[inline(always)]
+    pub(crate) fn rhs(&self, model: &Model, ws: &mut crate::Workspace, t: f64, x: &[f64], dx: &mut [f64]) {
+        let n = model.ndof;
+        let (q, qd) = x.split_at(n);
+        let anchors = &mut ws.tape.anchors[..];
+        let jac = &mut ws.tape.jac[..];
+        for ((a, &z), &zd) in anchors[..n].iter_mut().zip(q).zip(qd) {
+            *a = [z, zd];
+        }
+        for op in &self.angles {
+            match *op {
+                Angles::Pitch { body, dof } => {
+                    let (s, c) = q[dof].sin_cos();
+                    ws.trig[body] = crate::body::Trig([s, c, 0.0, 1.0]);
+                }
+                Angles::PitchRoll { body, dof } => {
+                    let (sa, ca) = q[dof].sin_cos();
+                    let (sp, cp) = q[dof + 1].sin_cos();
+                    ws.trig[body] = crate::body::Trig([sa, ca, sp, cp]);
+                }
+                Angles::Small { body, dof, ndof } => {
+                    let roll = if ndof == 2 { q[dof + 1] } else { 0.0 };
+                    ws.trig[body] = crate::body::Trig([q[dof], 1.0, roll, 1.0]);
+                }
+            }
+        }
+        for p in &self.points {
+            match *p {
+                Point::Planar { anchor, body, dof, x, j1 } => {
+                    let [sa, ca, _, _] = ws.trig[body].0;
+                    let j = x * ca;
+                    anchors[anchor] = [q[dof] + x * sa, qd[dof] + j * qd[dof + 1]];
+                    jac[j1] = j;
+                }
+                Point::Rigid { anchor, body, dof, x, y, exact, j1, j2 } => {
+                    let [sa, ca, sp, cp] = ws.trig[body].0;
+                    let (z, a, b) = if exact {
+                        (q[dof] + x * sa + y * ca * sp, x * ca - y * sa * sp, y * ca * cp)
+                    } else {
+                        (q[dof] + x * sa + y * sp, x, y)
+                    };
+                    anchors[anchor] = [z, qd[dof] + a * qd[dof + 1] + b * qd[dof + 2]];
+                    jac[j1] = a;
+                    jac[j2] = b;
+                }
+            }
+        }
+        let speed = model.speed;
+        let t_branch = ws.segment.map_or(t, |(a, b)| 0.5 * (a + b));
+        for c in &self.contacts {
+            let xs = c.x0 + speed * t;
+            let xb = c.x0 + speed * t_branch;
+            let (z, slope) = match c.road {
+                Road::Flat => (0.0, 0.0),
+                Road::Sine { amplitude, k, ak, start } => {
+                    if xb < start {
+                        (0.0, 0.0)
+                    } else {
+                        let (s, co) = (k * (xs - start)).sin_cos();
+                        (amplitude * s, ak * co)
+                    }
+                }
+                Road::Other(track) => model.tracks[track].eval(xs, xb),
+            };
+            anchors[c.anchor] = [z, slope * speed];
+        }
+        let gen = &mut ws.gen_force[..];
+        gen.iter_mut().for_each(|f| *f = 0.0);
+        for g in &self.groups {
+            let (mut raw, mut v) = (0.0, 0.0);
+            for &(a, c) in &self.terms[g.terms.0..g.terms.1] {
+                let [z, zd] = anchors[a];
+                raw += c * z;
+                v += c * zd;
+            }
+            let mut f = 0.0;
+            for l in &self.laws[g.laws.0..g.laws.1] {
+                f += l.factor * l.force(model, raw - l.e_ref, v);
+            }
+            for &(dof, slot, c) in &self.scatter[g.scatter.0..g.scatter.1] {
+                gen[dof] += f * c * jac[slot];
+            }
+        }
+        let (dq, dqd) = dx.split_at_mut(n);
+        dq.copy_from_slice(qd);
+        let gravity = model.gravity;
+        for a in &self.accel {
+            match *a {
+                Accel::Point { dof, m } => dqd[dof] = gen[dof] / m - gravity,
+                Accel::Planar { dof, m, i } => {
+                    dqd[dof] = gen[dof] / m - gravity;
+                    dqd[dof + 1] = gen[dof + 1] / i;
+                }
+                Accel::Body(b) => {
+                    let def = &model.bodies[b];
+                    let r = def.offset..def.offset + def.body.ndof();
+                    def.body.accelerations_with(&ws.trig[b], gravity, &qd[r.clone()], &gen[r.clone()], &mut dqd[r]);
+                }
+            }
+        }
+    }
+}

@@ -1,0 +1,163 @@
+//! The compiled right-hand side (`Model::rhs`, the model's tape) against the general
+//! evaluation it was compiled from (`Model::rhs_reference`): the same arithmetic in the
+//! same order, so equal bitwise (`==`, which takes −0 for 0: a point at a body's
+//! origin skips adding `0·sin α`). Every layout, both kinematics, every law kind, every
+//! road profile, a law of one's own, random states and times, inside and outside a
+//! solver interval.
+
+use jounce::mbd::{Body, ElementOptions, ForceLaw, LawEval, Measure, Model};
+use jounce::vehicles::spec::{DamperSpec, KinematicsSpec, ProfileSpec, SpringSpec};
+use jounce::vehicles::{assemble, build, preset, reference_case, Axle, Layout, VehicleSpec};
+use proptest::prelude::*;
+
+const LAYOUTS: [Layout; 4] = [Layout::Quarter(Axle::Front), Layout::Quarter(Axle::Rear), Layout::Bicycle, Layout::Full];
+
+/// Tables, asymmetric dampers, anti-roll bars, and a bump on the road (profiles the tape leaves to `Profile::eval`).
+fn every_law_spec(kin: KinematicsSpec) -> VehicleSpec {
+    let mut s = reference_case();
+    s.body.kinematics = kin;
+    s.front.spring =
+        SpringSpec::Table { extension: vec![-0.3, -0.15, 0.0, 0.1], force: vec![11000.0, 4400.0, 0.0, -3000.0] };
+    s.front.damper =
+        DamperSpec::Table { rate: vec![-1.0, -0.2, 0.0, 0.3, 1.0], force: vec![2500.0, 900.0, 0.0, -1100.0, -3000.0] };
+    s.rear.damper = DamperSpec::AsymmetricQuadratic { compression: 1500.0, rebound: 4000.0 };
+    s.front.antiroll = Some(15000.0);
+    s.rear.antiroll = Some(8000.0);
+    s.road.left = ProfileSpec::Bump { height: 0.05, length: 2.0, start: 5.0 };
+    s
+}
+
+/// Only the full car has two tracks: a ramp on its right.
+fn two_track_spec() -> VehicleSpec {
+    let mut s = every_law_spec(KinematicsSpec::Exact);
+    s.road.right = Some(ProfileSpec::SmoothStep { height: 0.04, length: 3.0, start: 8.0 });
+    s
+}
+
+fn flat_linear_spec() -> VehicleSpec {
+    let mut s = reference_case();
+    s.road.left = ProfileSpec::Flat;
+    s.front.damper = DamperSpec::Linear { c: 1500.0 };
+    s
+}
+
+#[derive(Debug)]
+struct Cushion;
+
+impl ForceLaw for Cushion {
+    fn eval(&self, e: f64, v: f64) -> LawEval {
+        LawEval { force: -4e4 * e * (1.0 + e * e / 9e-4) - 300.0 * v, d_extension: 0.0, d_rate: -300.0 }
+    }
+    fn potential(&self, e: f64) -> f64 {
+        2e4 * e * e
+    }
+    fn dissipation(&self, _e: f64, v: f64) -> f64 {
+        300.0 * v * v
+    }
+}
+
+/// The reference full car with a seat on a law of one's own, ahead and to the left.
+fn custom_law_model() -> Model {
+    let mut asm = assemble(&reference_case(), Layout::Full).unwrap();
+    let b = &mut asm.builder;
+    let seat = b.body("seat", Body::PointMass { mass: 80.0 }).unwrap();
+    let seat_point = b.center(seat).unwrap();
+    let mount = b.point(asm.body, 0.3, 0.4).unwrap();
+    b.element("cushion.seat", Measure::between(seat_point, mount), Box::new(Cushion), ElementOptions::default())
+        .unwrap();
+    asm.builder.build().unwrap()
+}
+
+fn models() -> Vec<(String, Model)> {
+    let mut specs = vec![
+        ("reference".to_string(), reference_case()),
+        ("stiff".to_string(), preset("stiff").unwrap()),
+        ("flat-linear".to_string(), flat_linear_spec()),
+        ("every-law-exact".to_string(), every_law_spec(KinematicsSpec::Exact)),
+        ("every-law-small".to_string(), every_law_spec(KinematicsSpec::SmallAngle)),
+    ];
+    let mut out = vec![
+        ("custom-law".to_string(), custom_law_model()),
+        ("two-track".to_string(), build(&two_track_spec(), Layout::Full).unwrap()),
+    ];
+    for (name, spec) in specs.drain(..) {
+        for layout in LAYOUTS {
+            out.push((format!("{name} {layout:?}"), build(&spec, layout).unwrap()));
+        }
+    }
+    out
+}
+
+/// The state `static + perturbation`, the perturbation cycled from `d`.
+fn state(m: &Model, d: &[f64]) -> Vec<f64> {
+    let mut x = m.static_state();
+    for (i, xi) in x.iter_mut().enumerate() {
+        *xi += d[i % d.len()];
+    }
+    x
+}
+
+fn compare(m: &Model, t: f64, x: &[f64], segment: Option<(f64, f64)>) -> Result<(), String> {
+    let (mut ws, mut wr) = (m.workspace(), m.workspace());
+    if let Some((a, b)) = segment {
+        m.set_segment(&mut ws, a, b);
+        m.set_segment(&mut wr, a, b);
+    }
+    let (mut dt, mut dr) = (vec![f64::NAN; x.len()], vec![f64::NAN; x.len()]);
+    m.rhs(&mut ws, t, x, &mut dt);
+    m.rhs_reference(&mut wr, t, x, &mut dr);
+    // Both leave the same generalized forces behind (`Model::generalized_forces`).
+    if dt == dr && m.generalized_forces(&ws) == m.generalized_forces(&wr) {
+        Ok(())
+    } else {
+        Err(format!("t = {t}, x = {x:?}:\n tape      {dt:?}\n reference {dr:?}"))
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 64, ..ProptestConfig::default() })]
+    #[test]
+    fn tape_equals_the_general_evaluation(
+        d in proptest::collection::vec(-0.08..0.08f64, 1..17),
+        t in 0.0..1.5f64,
+        h in 1e-4..2e-3f64,
+        in_step in any::<bool>(),
+    ) {
+        for (name, m) in models() {
+            let x = state(&m, &d);
+            let segment = in_step.then_some((t, t + h));
+            compare(&m, t, &x, segment).map_err(|e| TestCaseError::fail(format!("{name}: {e}")))?;
+        }
+    }
+}
+
+/// On the road's kinks (station 0 of the sine, the ends of the bump and ramp) the
+/// interval picks the piece; the tape must pick the same one.
+#[test]
+fn tape_picks_the_same_road_piece_at_breakpoints() {
+    for (name, m) in models() {
+        let x = state(&m, &[0.01, -0.02, 0.03]);
+        for &tb in m.breakpoint_times() {
+            for seg in [None, Some((tb, tb + 1e-3)), Some((tb - 1e-3, tb))] {
+                compare(&m, tb, &x, seg).unwrap_or_else(|e| panic!("{name}: {e}"));
+            }
+        }
+    }
+}
+
+/// Negative control: the comparison sees a difference of one law constant (a tape
+/// compiled from a car whose rear damper is 1 % harder).
+#[test]
+fn a_one_percent_change_is_seen() {
+    let spec = every_law_spec(KinematicsSpec::Exact);
+    let mut other = spec.clone();
+    other.rear.damper = DamperSpec::AsymmetricQuadratic { compression: 1515.0, rebound: 4040.0 };
+    let (m, m2) = (build(&spec, Layout::Full).unwrap(), build(&other, Layout::Full).unwrap());
+    let mut x = m.static_state();
+    let n = m.ndof();
+    x[n..].iter_mut().for_each(|v| *v = 0.3);
+    let (mut a, mut b) = (vec![0.0; 2 * n], vec![0.0; 2 * n]);
+    m2.rhs(&mut m2.workspace(), 0.1, &x, &mut a);
+    m.rhs_reference(&mut m.workspace(), 0.1, &x, &mut b);
+    assert_ne!(a, b);
+}
