@@ -161,3 +161,26 @@ fn a_one_percent_change_is_seen() {
     m.rhs_reference(&mut m.workspace(), 0.1, &x, &mut b);
     assert_ne!(a, b);
 }
+
+/// The tape indexes its scratch without bounds checks, so a workspace (or state) of
+/// another model must be refused before any indexing.
+#[test]
+#[should_panic(expected = "workspace of another model")]
+fn a_workspace_of_another_model_is_refused() {
+    let (bicycle, quarter) = (
+        build(&reference_case(), Layout::Bicycle).unwrap(),
+        build(&reference_case(), Layout::Quarter(Axle::Front)).unwrap(),
+    );
+    let x = bicycle.static_state();
+    let mut dx = vec![0.0; x.len()];
+    bicycle.rhs(&mut quarter.workspace(), 0.0, &x, &mut dx);
+}
+
+#[test]
+#[should_panic(expected = "workspace of another model")]
+fn a_short_derivative_is_refused() {
+    let m = build(&reference_case(), Layout::Bicycle).unwrap();
+    let x = m.static_state();
+    let mut dx = vec![0.0; x.len() - 1];
+    m.rhs(&mut m.workspace(), 0.0, &x, &mut dx);
+}

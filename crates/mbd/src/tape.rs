@@ -106,6 +106,11 @@ enum Law {
 
 #[derive(Clone, Copy, Debug)]
 struct LawOp {
+    /// The group whose measure the law reads and whose force it adds to.
+    group: usize,
+    /// The group's first law: it sets the group's force instead of adding (`0 + f` is
+    /// `f`).
+    first: bool,
     /// Scale of a built-in law (1 when unscaled; `1·f` is `f` exactly).
     factor: f64,
     e_ref: f64,
@@ -127,11 +132,30 @@ enum Accel {
     Body(usize),
 }
 
+/// A measure of two terms (struts, tires): `c₀·z₀ + c₁·z₁` and the same of `ż`.
 #[derive(Clone, Copy, Debug)]
-struct Group {
+struct Measure2 {
+    group: usize,
+    a: [usize; 2],
+    c: [f64; 2],
+}
+
+/// A measure of any number of terms (anti-roll bars), a range into `terms`.
+#[derive(Clone, Copy, Debug)]
+struct MeasureN {
+    group: usize,
     terms: (usize, usize),
-    laws: (usize, usize),
-    scatter: (usize, usize),
+}
+
+/// `gen[dof] += f_group · c · jac[slot]`.
+#[derive(Clone, Copy, Debug)]
+struct Scatter {
+    /// The coordinate's first entry: stores instead of adding to 0.
+    first: bool,
+    dof: usize,
+    group: usize,
+    slot: usize,
+    c: f64,
 }
 
 /// The compiled right-hand side of one model.
@@ -140,10 +164,14 @@ pub(crate) struct Tape {
     angles: Vec<Angles>,
     points: Vec<Point>,
     contacts: Vec<Contact>,
+    measures2: Vec<Measure2>,
+    measures: Vec<MeasureN>,
     terms: Vec<(usize, f64)>,
     laws: Vec<LawOp>,
-    scatter: Vec<(usize, usize, f64)>,
-    groups: Vec<Group>,
+    scatter: Vec<Scatter>,
+    /// Coordinates no element moves: their generalized force is 0.
+    untouched: Vec<usize>,
+    n_groups: usize,
     accel: Vec<Accel>,
     /// Number of anchor slots.
     pub(crate) n_anchors: usize,
@@ -156,6 +184,9 @@ pub(crate) struct Tape {
 pub(crate) struct TapeScratch {
     pub anchors: Vec<[f64; 2]>,
     pub jac: Vec<f64>,
+    /// Per group: its measure's `(e, ė)` (before `e_ref`) and its summed force [N].
+    pub measure: Vec<[f64; 2]>,
+    pub force: Vec<f64>,
 }
 
 impl TapeScratch {
@@ -163,7 +194,12 @@ impl TapeScratch {
         // A default (not yet compiled) tape still gets its constant slot.
         let mut jac = vec![0.0; tape.n_jac.max(1)];
         jac[ONE] = 1.0;
-        TapeScratch { anchors: vec![[0.0; 2]; tape.n_anchors], jac }
+        TapeScratch {
+            anchors: vec![[0.0; 2]; tape.n_anchors],
+            jac,
+            measure: vec![[0.0; 2]; tape.n_groups],
+            force: vec![0.0; tape.n_groups],
+        }
     }
 }
 
@@ -241,22 +277,30 @@ impl Tape {
             tape.contacts.push(Contact { x0: c.x0, road, anchor: tape.n_anchors + i });
         }
         tape.n_anchors += model.contacts.len();
-        for &(first, end) in &model.groups {
+        tape.n_groups = model.groups.len();
+        for (group, &(first, end)) in model.groups.iter().enumerate() {
             let span = model.elements[first].terms;
-            let (t0, s0, l0) = (tape.terms.len(), tape.scatter.len(), tape.laws.len());
+            let mut terms = vec![];
             for term in &model.terms[span.0..span.1] {
                 match *term {
                     Term::Point { point, coeff, offset, ndof } => {
                         let (anchor, jac) = point_slots[point];
-                        tape.terms.push((anchor, coeff));
+                        terms.push((anchor, coeff));
                         for (k, &slot) in jac.iter().enumerate().take(ndof) {
                             if slot != usize::MAX {
-                                tape.scatter.push((offset + k, slot, coeff));
+                                tape.scatter.push(Scatter { first: false, dof: offset + k, group, slot, c: coeff });
                             }
                         }
                     }
-                    Term::Road { contact, coeff } => tape.terms.push((tape.contacts[contact].anchor, coeff)),
+                    Term::Road { contact, coeff } => terms.push((tape.contacts[contact].anchor, coeff)),
                 }
+            }
+            if let [(a0, c0), (a1, c1)] = terms[..] {
+                tape.measures2.push(Measure2 { group, a: [a0, a1], c: [c0, c1] });
+            } else {
+                let t0 = tape.terms.len();
+                tape.terms.extend(terms);
+                tape.measures.push(MeasureN { group, terms: (t0, tape.terms.len()) });
             }
             for (i, el) in model.elements[first..end].iter().enumerate() {
                 let (factor, law) = match &el.kernel {
@@ -264,14 +308,16 @@ impl Tape {
                     Kernel::Dyn => (1.0, Law::Element(first + i)),
                 };
                 let factor = if matches!(law, Law::Element(_)) { 1.0 } else { factor };
-                tape.laws.push(LawOp { factor, e_ref: el.e_ref, law });
+                tape.laws.push(LawOp { group, first: i == 0, factor, e_ref: el.e_ref, law });
             }
-            tape.groups.push(Group {
-                terms: (t0, tape.terms.len()),
-                laws: (l0, tape.laws.len()),
-                scatter: (s0, tape.scatter.len()),
-            });
         }
+        let mut touched = vec![false; n];
+        for s in &mut tape.scatter {
+            s.first = !touched[s.dof];
+            touched[s.dof] = true;
+        }
+        tape.untouched = (0..n).filter(|&i| !touched[i]).collect();
+        tape.check(model);
         tape
     }
 }
@@ -324,51 +370,135 @@ impl LawOp {
 }
 
 impl Tape {
+    /// Checks every index of the tape against the lengths of what it indexes: the
+    /// invariant that lets [`Tape::rhs`] index without bounds checks. A failure is a
+    /// bug of `compile`, never a property of the user's model.
+    fn check(&self, model: &Model) {
+        let (n, nb, ng) = (model.ndof, model.bodies.len(), self.n_groups);
+        let anchor = |a: usize| assert!(a < self.n_anchors, "tape: anchor {a}");
+        let jac = |j: usize| assert!(j < self.n_jac.max(1), "tape: Jacobian slot {j}");
+        for a in &self.angles {
+            let (body, last) = match *a {
+                Angles::Pitch { body, dof } => (body, dof),
+                Angles::PitchRoll { body, dof } => (body, dof + 1),
+                Angles::Small { body, dof, ndof } => (body, dof + ndof - 1),
+            };
+            assert!(body < nb && last < n, "tape: angles {a:?}");
+        }
+        for p in &self.points {
+            match *p {
+                Point::Planar { anchor: a, body, dof, j1, .. } => {
+                    assert!(body < nb && dof + 1 < n, "tape: point {p:?}");
+                    anchor(a);
+                    jac(j1);
+                }
+                Point::Rigid { anchor: a, body, dof, j1, j2, .. } => {
+                    assert!(body < nb && dof + 2 < n, "tape: point {p:?}");
+                    anchor(a);
+                    jac(j1);
+                    jac(j2);
+                }
+            }
+        }
+        for c in &self.contacts {
+            anchor(c.anchor);
+            if let Road::Other(t) = c.road {
+                assert!(t < model.tracks.len(), "tape: track {t}");
+            }
+        }
+        for m in &self.measures2 {
+            assert!(m.group < ng, "tape: group {}", m.group);
+            m.a.iter().for_each(|&a| anchor(a));
+        }
+        for m in &self.measures {
+            assert!(m.group < ng && m.terms.0 <= m.terms.1 && m.terms.1 <= self.terms.len(), "tape: {m:?}");
+        }
+        self.terms.iter().for_each(|&(a, _)| anchor(a));
+        for l in &self.laws {
+            assert!(l.group < ng, "tape: group {}", l.group);
+            if let Law::Element(i) = l.law {
+                assert!(i < model.elements.len(), "tape: element {i}");
+            }
+        }
+        for s in &self.scatter {
+            assert!(s.dof < n && s.group < ng, "tape: {s:?}");
+            jac(s.slot);
+        }
+        for z in &self.untouched {
+            assert!(*z < n, "tape: dof {z}");
+        }
+        for a in &self.accel {
+            match *a {
+                Accel::Point { dof, .. } => assert!(dof < n, "tape: {a:?}"),
+                Accel::Planar { dof, .. } => assert!(dof + 1 < n, "tape: {a:?}"),
+                Accel::Body(b) => assert!(b < nb, "tape: {a:?}"),
+            }
+        }
+    }
+
     /// `ẋ = f(t, x)` for `model` (outside the static solve). Does not allocate.
+    ///
+    /// Indexing is unchecked (`get`, `get_mut`): [`Tape::check`] proved every index in
+    /// range of a scratch of this tape's sizes when the tape was compiled, and the
+    /// asserts below make sure the scratch and the state have those sizes (a workspace
+    /// of another model fails them).
     #[inline(always)]
     pub(crate) fn rhs(&self, model: &Model, ws: &mut crate::Workspace, t: f64, x: &[f64], dx: &mut [f64]) {
         let n = model.ndof;
+        let sc = &mut ws.tape;
+        assert!(
+            x.len() == 2 * n
+                && dx.len() == 2 * n
+                && sc.anchors.len() == self.n_anchors
+                && sc.jac.len() == self.n_jac.max(1)
+                && sc.measure.len() == self.n_groups
+                && sc.force.len() == self.n_groups
+                && ws.gen_force.len() == n
+                && ws.trig.len() == model.bodies.len(),
+            "state, derivative or workspace of another model"
+        );
         let (q, qd) = x.split_at(n);
-        let anchors = &mut ws.tape.anchors[..];
-        let jac = &mut ws.tape.jac[..];
+        let anchors = &mut sc.anchors[..];
+        let jac = &mut sc.jac[..];
+        let trig = &mut ws.trig[..];
         for ((a, &z), &zd) in anchors[..n].iter_mut().zip(q).zip(qd) {
             *a = [z, zd];
         }
         for op in &self.angles {
             match *op {
                 Angles::Pitch { body, dof } => {
-                    let (s, c) = q[dof].sin_cos();
-                    ws.trig[body] = crate::body::Trig([s, c, 0.0, 1.0]);
+                    let (s, c) = get(q, dof).sin_cos();
+                    *get_mut(trig, body) = crate::body::Trig([s, c, 0.0, 1.0]);
                 }
                 Angles::PitchRoll { body, dof } => {
-                    let (sa, ca) = q[dof].sin_cos();
-                    let (sp, cp) = q[dof + 1].sin_cos();
-                    ws.trig[body] = crate::body::Trig([sa, ca, sp, cp]);
+                    let (sa, ca) = get(q, dof).sin_cos();
+                    let (sp, cp) = get(q, dof + 1).sin_cos();
+                    *get_mut(trig, body) = crate::body::Trig([sa, ca, sp, cp]);
                 }
                 Angles::Small { body, dof, ndof } => {
-                    let roll = if ndof == 2 { q[dof + 1] } else { 0.0 };
-                    ws.trig[body] = crate::body::Trig([q[dof], 1.0, roll, 1.0]);
+                    let roll = if ndof == 2 { *get(q, dof + 1) } else { 0.0 };
+                    *get_mut(trig, body) = crate::body::Trig([*get(q, dof), 1.0, roll, 1.0]);
                 }
             }
         }
         for p in &self.points {
             match *p {
                 Point::Planar { anchor, body, dof, x, j1 } => {
-                    let [sa, ca, _, _] = ws.trig[body].0;
+                    let [sa, ca, _, _] = get(trig, body).0;
                     let j = x * ca;
-                    anchors[anchor] = [q[dof] + x * sa, qd[dof] + j * qd[dof + 1]];
-                    jac[j1] = j;
+                    *get_mut(anchors, anchor) = [get(q, dof) + x * sa, get(qd, dof) + j * get(qd, dof + 1)];
+                    *get_mut(jac, j1) = j;
                 }
                 Point::Rigid { anchor, body, dof, x, y, exact, j1, j2 } => {
-                    let [sa, ca, sp, cp] = ws.trig[body].0;
+                    let [sa, ca, sp, cp] = get(trig, body).0;
                     let (z, a, b) = if exact {
-                        (q[dof] + x * sa + y * ca * sp, x * ca - y * sa * sp, y * ca * cp)
+                        (get(q, dof) + x * sa + y * ca * sp, x * ca - y * sa * sp, y * ca * cp)
                     } else {
-                        (q[dof] + x * sa + y * sp, x, y)
+                        (get(q, dof) + x * sa + y * sp, x, y)
                     };
-                    anchors[anchor] = [z, qd[dof] + a * qd[dof + 1] + b * qd[dof + 2]];
-                    jac[j1] = a;
-                    jac[j2] = b;
+                    *get_mut(anchors, anchor) = [z, get(qd, dof) + a * get(qd, dof + 1) + b * get(qd, dof + 2)];
+                    *get_mut(jac, j1) = a;
+                    *get_mut(jac, j2) = b;
                 }
             }
         }
@@ -387,25 +517,48 @@ impl Tape {
                         (amplitude * s, ak * co)
                     }
                 }
-                Road::Other(track) => model.tracks[track].eval(xs, xb),
+                Road::Other(track) => get(&model.tracks, track).eval(xs, xb),
             };
-            anchors[c.anchor] = [z, slope * speed];
+            *get_mut(anchors, c.anchor) = [z, slope * speed];
         }
-        let gen = &mut ws.gen_force[..];
-        gen.iter_mut().for_each(|f| *f = 0.0);
-        for g in &self.groups {
+        // The general evaluation sums from 0: `0 + c₀·z₀` is `c₀·z₀` (up to a zero's sign).
+        let measure = &mut sc.measure[..];
+        for m in &self.measures2 {
+            let ([z0, zd0], [z1, zd1]) = (*get(anchors, m.a[0]), *get(anchors, m.a[1]));
+            *get_mut(measure, m.group) = [m.c[0] * z0 + m.c[1] * z1, m.c[0] * zd0 + m.c[1] * zd1];
+        }
+        for m in &self.measures {
             let (mut raw, mut v) = (0.0, 0.0);
-            for &(a, c) in &self.terms[g.terms.0..g.terms.1] {
-                let [z, zd] = anchors[a];
+            for &(a, c) in &self.terms[m.terms.0..m.terms.1] {
+                let [z, zd] = *get(anchors, a);
                 raw += c * z;
                 v += c * zd;
             }
-            let mut f = 0.0;
-            for l in &self.laws[g.laws.0..g.laws.1] {
-                f += l.factor * l.force(model, raw - l.e_ref, v);
+            *get_mut(measure, m.group) = [raw, v];
+        }
+        let force = &mut sc.force[..];
+        for l in &self.laws {
+            let [raw, v] = *get(measure, l.group);
+            let f = l.factor * l.force(model, raw - l.e_ref, v);
+            let fg = get_mut(force, l.group);
+            if l.first {
+                *fg = f;
+            } else {
+                *fg += f;
             }
-            for &(dof, slot, c) in &self.scatter[g.scatter.0..g.scatter.1] {
-                gen[dof] += f * c * jac[slot];
+        }
+        // Each coordinate's first contribution is stored, not added to 0.
+        let gen = &mut ws.gen_force[..];
+        for &z in &self.untouched {
+            *get_mut(gen, z) = 0.0;
+        }
+        for s in &self.scatter {
+            let df = *get(force, s.group) * s.c * *get(jac, s.slot);
+            let g = get_mut(gen, s.dof);
+            if s.first {
+                *g = df;
+            } else {
+                *g += df;
             }
         }
         let (dq, dqd) = dx.split_at_mut(n);
@@ -413,17 +566,35 @@ impl Tape {
         let gravity = model.gravity;
         for a in &self.accel {
             match *a {
-                Accel::Point { dof, m } => dqd[dof] = gen[dof] / m - gravity,
+                Accel::Point { dof, m } => *get_mut(dqd, dof) = get(gen, dof) / m - gravity,
                 Accel::Planar { dof, m, i } => {
-                    dqd[dof] = gen[dof] / m - gravity;
-                    dqd[dof + 1] = gen[dof + 1] / i;
+                    *get_mut(dqd, dof) = get(gen, dof) / m - gravity;
+                    *get_mut(dqd, dof + 1) = get(gen, dof + 1) / i;
                 }
                 Accel::Body(b) => {
                     let def = &model.bodies[b];
                     let r = def.offset..def.offset + def.body.ndof();
-                    def.body.accelerations_with(&ws.trig[b], gravity, &qd[r.clone()], &gen[r.clone()], &mut dqd[r]);
+                    def.body.accelerations_with(&trig[b], gravity, &qd[r.clone()], &gen[r.clone()], &mut dqd[r]);
                 }
             }
         }
     }
+}
+
+/// `s[i]` without the bounds check. Sound because every index in a tape was checked
+/// against the lengths of the scratch it indexes when the tape was compiled
+/// ([`Tape::check`]), and [`Tape::rhs`] checks that the scratch has those lengths.
+#[inline(always)]
+fn get<T>(s: &[T], i: usize) -> &T {
+    debug_assert!(i < s.len());
+    // SAFETY: see above; `i < s.len()`.
+    unsafe { s.get_unchecked(i) }
+}
+
+/// `&mut s[i]` without the bounds check; see [`get`].
+#[inline(always)]
+fn get_mut<T>(s: &mut [T], i: usize) -> &mut T {
+    debug_assert!(i < s.len());
+    // SAFETY: as for `get`.
+    unsafe { s.get_unchecked_mut(i) }
 }
