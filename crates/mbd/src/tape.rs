@@ -132,6 +132,81 @@ enum Accel {
     Body(usize),
 }
 
+/// A strut's laws fused into one: a linear spring, a damper and the two bump stops,
+/// each optional, in that order (the order a strut is assembled in). An absent law
+/// has a zero coefficient and adds ±0, which leaves the sum unchanged; a present
+/// one is the same arithmetic as its own [`LawOp`].
+#[derive(Clone, Copy, Debug)]
+struct Strut {
+    group: usize,
+    /// Spring: factor, stiffness [N/m], e_ref [m].
+    spring: [f64; 3],
+    /// Damper: factor, compression and rebound coefficients; `quadratic` picks the law.
+    damper: [f64; 3],
+    quadratic: bool,
+    /// Jounce stop: factor, gap [m], stiffness [N/m], e_ref [m].
+    jounce: [f64; 4],
+    /// Rebound stop: factor, gap [m], stiffness [N/m], e_ref [m].
+    rebound: [f64; 4],
+}
+
+impl Strut {
+    /// The fused law of `laws` (one group's, in order), if they fit the pattern and
+    /// are more than one (a single law is as fast on its own).
+    fn fuse(group: usize, laws: &[LawOp]) -> Option<Strut> {
+        let mut st = Strut {
+            group,
+            spring: [1.0, 0.0, 0.0],
+            damper: [1.0, 0.0, 0.0],
+            quadratic: false,
+            jounce: [1.0, 0.0, 0.0, 0.0],
+            rebound: [1.0, 0.0, 0.0, 0.0],
+        };
+        let mut stage = 0;
+        for l in laws {
+            let at = match l.law {
+                Law::Linear { k } => {
+                    st.spring = [l.factor, k, l.e_ref];
+                    0
+                }
+                Law::DamperLinear { compression, rebound } | Law::DamperQuadratic { compression, rebound } => {
+                    st.quadratic = matches!(l.law, Law::DamperQuadratic { .. });
+                    st.damper = [l.factor, compression, rebound];
+                    1
+                }
+                Law::BumperJounce { gap, k } => {
+                    st.jounce = [l.factor, gap, k, l.e_ref];
+                    2
+                }
+                Law::BumperRebound { gap, k } => {
+                    st.rebound = [l.factor, gap, k, l.e_ref];
+                    3
+                }
+                _ => return None,
+            };
+            if at < stage {
+                return None;
+            }
+            stage = at + 1;
+        }
+        (laws.len() > 1).then_some(st)
+    }
+
+    #[inline(always)]
+    fn force(&self, raw: f64, v: f64) -> f64 {
+        let [fs, k, es] = self.spring;
+        let [fd, cc, cr] = self.damper;
+        let [fj, gj, kj, ej] = self.jounce;
+        let [fr, gr, kr, er] = self.rebound;
+        let c = if v < 0.0 { cc } else { cr };
+        let damper = if self.quadratic { -c * v * v.abs() } else { -c * v };
+        fs * (-k * (raw - es))
+            + fd * damper
+            + fj * (kj * (-(raw - ej) - gj).max(0.0))
+            + fr * (-kr * ((raw - er) - gr).max(0.0))
+    }
+}
+
 /// A measure of two terms (struts, tires): `c₀·z₀ + c₁·z₁` and the same of `ż`.
 #[derive(Clone, Copy, Debug)]
 struct Measure2 {
@@ -168,6 +243,7 @@ pub(crate) struct Tape {
     measures: Vec<MeasureN>,
     terms: Vec<(usize, f64)>,
     laws: Vec<LawOp>,
+    struts: Vec<Strut>,
     scatter: Vec<Scatter>,
     /// Coordinates no element moves: their generalized force is 0.
     untouched: Vec<usize>,
@@ -302,13 +378,21 @@ impl Tape {
                 tape.terms.extend(terms);
                 tape.measures.push(MeasureN { group, terms: (t0, tape.terms.len()) });
             }
-            for (i, el) in model.elements[first..end].iter().enumerate() {
-                let (factor, law) = match &el.kernel {
-                    Kernel::Builtin(f, law) => (*f, builtin(law).unwrap_or(Law::Element(first + i))),
-                    Kernel::Dyn => (1.0, Law::Element(first + i)),
-                };
-                let factor = if matches!(law, Law::Element(_)) { 1.0 } else { factor };
-                tape.laws.push(LawOp { group, first: i == 0, factor, e_ref: el.e_ref, law });
+            let laws: Vec<LawOp> = model.elements[first..end]
+                .iter()
+                .enumerate()
+                .map(|(i, el)| {
+                    let (factor, law) = match &el.kernel {
+                        Kernel::Builtin(f, law) => (*f, builtin(law).unwrap_or(Law::Element(first + i))),
+                        Kernel::Dyn => (1.0, Law::Element(first + i)),
+                    };
+                    let factor = if matches!(law, Law::Element(_)) { 1.0 } else { factor };
+                    LawOp { group, first: i == 0, factor, e_ref: el.e_ref, law }
+                })
+                .collect();
+            match Strut::fuse(group, &laws) {
+                Some(strut) => tape.struts.push(strut),
+                None => tape.laws.extend(laws),
             }
         }
         let mut touched = vec![false; n];
@@ -419,6 +503,9 @@ impl Tape {
             if let Law::Element(i) = l.law {
                 assert!(i < model.elements.len(), "tape: element {i}");
             }
+        }
+        for s in &self.struts {
+            assert!(s.group < ng, "tape: group {}", s.group);
         }
         for s in &self.scatter {
             assert!(s.dof < n && s.group < ng, "tape: {s:?}");
@@ -537,6 +624,10 @@ impl Tape {
             *get_mut(measure, m.group) = [raw, v];
         }
         let force = &mut sc.force[..];
+        for s in &self.struts {
+            let [raw, v] = *get(measure, s.group);
+            *get_mut(force, s.group) = s.force(raw, v);
+        }
         for l in &self.laws {
             let [raw, v] = *get(measure, l.group);
             let f = l.factor * l.force(model, raw - l.e_ref, v);
