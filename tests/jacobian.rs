@@ -4,23 +4,12 @@
 
 mod common;
 
-use jounce::mbd::Model;
-use jounce::vehicles::spec::{DamperSpec, KinematicsSpec, SpringSpec};
-use jounce::vehicles::{build, reference_case, Axle, Layout, VehicleSpec};
-use proptest::prelude::*;
+use common::every_law_spec;
 
-fn every_law_spec(kin: KinematicsSpec) -> VehicleSpec {
-    let mut s = reference_case();
-    s.body.kinematics = kin;
-    s.front.spring =
-        SpringSpec::Table { extension: vec![-0.3, -0.15, 0.0, 0.1], force: vec![11000.0, 4400.0, 0.0, -3000.0] };
-    s.front.damper =
-        DamperSpec::Table { rate: vec![-1.0, -0.2, 0.0, 0.3, 1.0], force: vec![2500.0, 900.0, 0.0, -1100.0, -3000.0] };
-    s.rear.damper = DamperSpec::AsymmetricQuadratic { compression: 1500.0, rebound: 4000.0 };
-    s.front.antiroll = Some(15000.0);
-    s.rear.antiroll = Some(8000.0);
-    s
-}
+use jounce::mbd::Model;
+use jounce::vehicles::spec::{DamperSpec, KinematicsSpec};
+use jounce::vehicles::{build, Axle, Layout};
+use proptest::prelude::*;
 
 /// Max |J_analytic − J_fd| over each row, relative to 1 + the row's largest entry,
 /// with J_analytic from `analytic` and the differences from `model`'s right-hand side.

@@ -5,24 +5,19 @@
 //! road profile, a law of one's own, random states and times, inside and outside a
 //! solver interval.
 
+mod common;
+
 use jounce::mbd::{Body, ElementOptions, ForceLaw, LawEval, Measure, Model};
-use jounce::vehicles::spec::{DamperSpec, KinematicsSpec, ProfileSpec, SpringSpec};
+use jounce::vehicles::spec::{DamperSpec, KinematicsSpec, ProfileSpec};
 use jounce::vehicles::{assemble, build, preset, reference_case, Axle, Layout, VehicleSpec};
 use proptest::prelude::*;
 
 const LAYOUTS: [Layout; 4] = [Layout::Quarter(Axle::Front), Layout::Quarter(Axle::Rear), Layout::Bicycle, Layout::Full];
 
-/// Tables, asymmetric dampers, anti-roll bars, and a bump on the road (profiles the tape leaves to `Profile::eval`).
+/// Every law kind (`common::every_law_spec`) on a bump (a profile the tape leaves to
+/// `Profile::eval`).
 fn every_law_spec(kin: KinematicsSpec) -> VehicleSpec {
-    let mut s = reference_case();
-    s.body.kinematics = kin;
-    s.front.spring =
-        SpringSpec::Table { extension: vec![-0.3, -0.15, 0.0, 0.1], force: vec![11000.0, 4400.0, 0.0, -3000.0] };
-    s.front.damper =
-        DamperSpec::Table { rate: vec![-1.0, -0.2, 0.0, 0.3, 1.0], force: vec![2500.0, 900.0, 0.0, -1100.0, -3000.0] };
-    s.rear.damper = DamperSpec::AsymmetricQuadratic { compression: 1500.0, rebound: 4000.0 };
-    s.front.antiroll = Some(15000.0);
-    s.rear.antiroll = Some(8000.0);
+    let mut s = common::every_law_spec(kin);
     s.road.left = ProfileSpec::Bump { height: 0.05, length: 2.0, start: 5.0 };
     s
 }

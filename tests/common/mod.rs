@@ -3,7 +3,7 @@
 
 use jounce::mbd::Model;
 use jounce::solvers::{Rk4, Trace};
-use jounce::vehicles::spec::{DamperSpec, ProfileSpec};
+use jounce::vehicles::spec::{DamperSpec, KinematicsSpec, ProfileSpec, SpringSpec};
 use jounce::vehicles::{build, reference_case, Layout, VehicleSpec};
 
 /// Largest absolute value of a column.
@@ -39,4 +39,19 @@ pub fn smooth_spec() -> VehicleSpec {
 /// Builds a layout, panicking with the error message on failure.
 pub fn model(spec: &VehicleSpec, layout: Layout) -> Model {
     build(spec, layout).unwrap_or_else(|e| panic!("{e}"))
+}
+
+/// The reference car with every law kind: a table spring and a table damper in front,
+/// an asymmetric quadratic damper behind, anti-roll bars on both axles.
+pub fn every_law_spec(kin: KinematicsSpec) -> VehicleSpec {
+    let mut s = reference_case();
+    s.body.kinematics = kin;
+    s.front.spring =
+        SpringSpec::Table { extension: vec![-0.3, -0.15, 0.0, 0.1], force: vec![11000.0, 4400.0, 0.0, -3000.0] };
+    s.front.damper =
+        DamperSpec::Table { rate: vec![-1.0, -0.2, 0.0, 0.3, 1.0], force: vec![2500.0, 900.0, 0.0, -1100.0, -3000.0] };
+    s.rear.damper = DamperSpec::AsymmetricQuadratic { compression: 1500.0, rebound: 4000.0 };
+    s.front.antiroll = Some(15000.0);
+    s.rear.antiroll = Some(8000.0);
+    s
 }

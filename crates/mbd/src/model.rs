@@ -506,8 +506,10 @@ impl Model {
     }
 
     /// The right-hand side `ẋ = f(t, x)`. Does not allocate, cannot fail. It leaves
-    /// the workspace's per-element records as they were: read element results after
-    /// [`Model::evaluate`] (the outputs, the Jacobian and the energy call it themselves).
+    /// the workspace's per-element records, point rows and [`Model::accelerations`] as
+    /// they were: read those after [`Model::evaluate`] (the outputs, the Jacobian and
+    /// the energy call it themselves). It panics if `x`, `dx` or `ws` belong to a model
+    /// of other sizes.
     ///
     /// It runs the model's tape (`tape.rs`, compiled when the model is built): the same arithmetic as
     /// [`Model::rhs_reference`], with the model's structure resolved at build time.
