@@ -1,4 +1,5 @@
-//! The compiled right-hand side (`Model::rhs`, the model's tape) against the general
+//! The compiled right-hand side (`Model::rhs`: the model's tape as machine code) and the
+//! interpreted tape (`Model::rhs_interpreted`) against the general
 //! evaluation it was compiled from (`Model::rhs_reference`): the same arithmetic in the
 //! same order, so equal bitwise (`==`, which takes −0 for 0: a point at a body's
 //! origin skips adding `0·sin α`). Every layout, both kinematics, every law kind, every
@@ -98,14 +99,20 @@ fn compare(m: &Model, t: f64, x: &[f64], segment: Option<(f64, f64)>) -> Result<
         m.set_segment(&mut ws, a, b);
         m.set_segment(&mut wr, a, b);
     }
-    let (mut dt, mut dr) = (vec![f64::NAN; x.len()], vec![f64::NAN; x.len()]);
+    let mut wi = m.workspace();
+    if let Some((a, b)) = segment {
+        m.set_segment(&mut wi, a, b);
+    }
+    let (mut dt, mut dr, mut di) = (vec![f64::NAN; x.len()], vec![f64::NAN; x.len()], vec![f64::NAN; x.len()]);
     m.rhs(&mut ws, t, x, &mut dt);
     m.rhs_reference(&mut wr, t, x, &mut dr);
-    // Both leave the same generalized forces behind (`Model::generalized_forces`).
-    if dt == dr && m.generalized_forces(&ws) == m.generalized_forces(&wr) {
+    m.rhs_interpreted(&mut wi, t, x, &mut di);
+    // All leave the same generalized forces behind (`Model::generalized_forces`).
+    let gen = |w| m.generalized_forces(w).to_vec();
+    if dt == dr && di == dr && gen(&ws) == gen(&wr) && gen(&wi) == gen(&wr) {
         Ok(())
     } else {
-        Err(format!("t = {t}, x = {x:?}:\n tape      {dt:?}\n reference {dr:?}"))
+        Err(format!("t = {t}, x = {x:?}:\n rhs         {dt:?}\n interpreted {di:?}\n reference   {dr:?}"))
     }
 }
 
@@ -155,6 +162,16 @@ fn a_one_percent_change_is_seen() {
     m2.rhs(&mut m2.workspace(), 0.1, &x, &mut a);
     m.rhs_reference(&mut m.workspace(), 0.1, &x, &mut b);
     assert_ne!(a, b);
+}
+
+/// The comparisons above are of compiled code wherever it can be compiled: every
+/// built-in model on this host (x86-64 or AArch64), not a model with a law of one's own.
+#[test]
+#[cfg(any(target_arch = "x86_64", target_arch = "aarch64"))]
+fn built_in_models_run_compiled() {
+    for (name, m) in models() {
+        assert_eq!(m.rhs_is_compiled(), name != "custom-law", "{name}");
+    }
 }
 
 /// The tape indexes its scratch without bounds checks, so a workspace (or state) of

@@ -526,6 +526,20 @@ impl Model {
         }
     }
 
+    /// The right-hand side by the interpreted tape, also where [`Model::rhs`] runs it as
+    /// machine code: the compiled code's oracle in tests, bitwise equal to it.
+    pub fn rhs_interpreted(&self, ws: &mut Workspace, t: f64, x: &[f64], dx: &mut [f64]) {
+        assert!(!ws.equilibrium, "the static solve has its own evaluation");
+        self.tape.interpret(self, ws, t, x, dx);
+    }
+
+    /// Whether [`Model::rhs`] runs as machine code (compiled when the model was built);
+    /// `false` for a model with a law of your own, or on a host the compiler does not
+    /// support, where the interpreted tape runs.
+    pub fn rhs_is_compiled(&self) -> bool {
+        self.tape.is_compiled()
+    }
+
     /// The right-hand side by the general evaluation (what [`Model::evaluate`] does,
     /// without per-element records): the oracle of the compiled [`Model::rhs`], equal
     /// to it bitwise up to the sign of zeros. Slower; for tests and audits.

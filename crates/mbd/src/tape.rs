@@ -25,6 +25,9 @@
 
 use std::f64::consts::PI;
 
+#[path = "tape_jit.rs"]
+mod jit;
+
 use crate::body::{Body, Kinematics};
 use crate::element::Term;
 use crate::law::{BuiltinLaw, DamperShape};
@@ -253,6 +256,8 @@ pub(crate) struct Tape {
     pub(crate) n_anchors: usize,
     /// Number of Jacobian slots (slot 0 is the constant 1).
     pub(crate) n_jac: usize,
+    /// The tape as machine code, where it could be compiled.
+    jit: Option<jit::Jit>,
 }
 
 /// The tape's scratch, part of the [`Workspace`](crate::Workspace).
@@ -263,6 +268,8 @@ pub(crate) struct TapeScratch {
     /// Per group: its measure's `(e, ė)` (before `e_ref`) and its summed force [N].
     pub measure: Vec<[f64; 2]>,
     pub force: Vec<f64>,
+    /// The compiled code's scratch (results of calls back into Rust).
+    pub jit: Vec<f64>,
 }
 
 impl TapeScratch {
@@ -275,6 +282,7 @@ impl TapeScratch {
             jac,
             measure: vec![[0.0; 2]; tape.n_groups],
             force: vec![0.0; tape.n_groups],
+            jit: vec![0.0; jit::SCRATCH],
         }
     }
 }
@@ -402,6 +410,7 @@ impl Tape {
         }
         tape.untouched = (0..n).filter(|&i| !touched[i]).collect();
         tape.check(model);
+        tape.jit = jit::Jit::compile(&tape, model);
         tape
     }
 }
@@ -531,6 +540,32 @@ impl Tape {
     /// of another model fails them).
     #[inline(always)]
     pub(crate) fn rhs(&self, model: &Model, ws: &mut crate::Workspace, t: f64, x: &[f64], dx: &mut [f64]) {
+        match &self.jit {
+            Some(jit) => {
+                let n = model.ndof;
+                assert!(
+                    x.len() == 2 * n
+                        && dx.len() == 2 * n
+                        && ws.gen_force.len() == n
+                        && ws.tape.jit.len() == jit::SCRATCH,
+                    "state, derivative or workspace of another model"
+                );
+                // SAFETY: the lengths are the ones the code was compiled for (just checked),
+                // and `model` is the model it was compiled from (the tape is its field).
+                unsafe { jit.call(model, ws, t, x, dx) }
+            }
+            None => self.interpret(model, ws, t, x, dx),
+        }
+    }
+
+    /// Whether the tape runs as machine code.
+    pub(crate) fn is_compiled(&self) -> bool {
+        self.jit.is_some()
+    }
+
+    /// The tape interpreted (also where it could not be compiled).
+    #[inline(always)]
+    pub(crate) fn interpret(&self, model: &Model, ws: &mut crate::Workspace, t: f64, x: &[f64], dx: &mut [f64]) {
         let n = model.ndof;
         let sc = &mut ws.tape;
         assert!(
