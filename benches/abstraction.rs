@@ -1,6 +1,9 @@
 //! The cost of abstraction: the generic bicycle against the same bicycle typed out
 //! (benches/common/handwritten.rs), RHS and a whole 5 s RK4 run at 1 ms, measured in
-//! the same run. Report the ratio generic / hand-written (target ≤ 1.3).
+//! the same run. Report the ratio generic / hand-written (target ≤ 1.3). "generic" is
+//! the model's right-hand side compiled to machine code (`Model::compile_rhs`, done
+//! outside the timed region); "interpreted" is its tape, what a model runs until it is
+//! compiled.
 
 #[path = "common/handwritten.rs"]
 mod handwritten;
@@ -13,6 +16,9 @@ use jounce::vehicles::{build, reference_case, Layout};
 
 fn rhs(c: &mut Criterion) {
     let model = build(&reference_case(), Layout::Bicycle).unwrap();
+    let interpreted = build(&reference_case(), Layout::Bicycle).unwrap();
+    assert!(model.compile_rhs(), "the bicycle compiles on this host");
+    let mut wi = interpreted.workspace();
     let hand = handwritten::Bicycle::reference();
     let mut ws = model.workspace();
     let mut x = model.static_state();
@@ -29,6 +35,12 @@ fn rhs(c: &mut Criterion) {
             black_box(&dx);
         })
     });
+    g.bench_function("interpreted", |b| {
+        b.iter(|| {
+            interpreted.rhs(&mut wi, black_box(0.3), black_box(&x), &mut dx);
+            black_box(&dx);
+        })
+    });
     g.bench_function("handwritten", |b| {
         b.iter(|| {
             hand.rhs(black_box(0.3), black_box(0.3), black_box(&xa), &mut dxa);
@@ -40,6 +52,7 @@ fn rhs(c: &mut Criterion) {
 
 fn run(c: &mut Criterion) {
     let model = build(&reference_case(), Layout::Bicycle).unwrap();
+    model.compile_rhs();
     let hand = handwritten::Bicycle::reference();
     let x0 = model.static_state();
     let mut g = c.benchmark_group("abstraction_run_5s");
@@ -71,6 +84,7 @@ fn run(c: &mut Criterion) {
 
 fn diffsol_bdf(c: &mut Criterion) {
     let model = build(&reference_case(), Layout::Bicycle).unwrap();
+    model.compile_rhs();
     let x0 = model.static_state();
     let hand = handwritten::Bicycle::reference();
     let mut g = c.benchmark_group("abstraction_bdf_5s");

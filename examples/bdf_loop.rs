@@ -21,6 +21,9 @@ fn main() {
         let mut sys = handwritten::HandSystem::new(handwritten::Bicycle::reference());
         s.solve(&mut sys, 0.0, 5.0, &mut x, &mut obs).unwrap()
     } else {
+        // The compiled right-hand side; its compiling (~6.6 M instructions) is counted
+        // too, and makes up most of what is left of the gap.
+        model.compile_rhs();
         let mut sys = ModelSystem::new(&model);
         s.solve(&mut sys, 0.0, 5.0, &mut x, &mut obs).unwrap()
     };

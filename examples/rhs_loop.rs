@@ -1,5 +1,5 @@
-//! A tight loop over the bicycle's right-hand side — generic, or the benchmarks'
-//! hand-written baseline with `hand` — for instruction-count profiling:
+//! A tight loop over the bicycle's right-hand side — generic (compiled), the interpreted tape
+//! with `tape`, or the benchmarks' hand-written baseline with `hand` — for instruction-count profiling:
 //! `valgrind --tool=callgrind target/release/examples/rhs_loop [hand]`.
 #[path = "../benches/common/handwritten.rs"]
 mod handwritten;
@@ -24,7 +24,15 @@ fn main() {
             // All of ẋ is used: otherwise the road (which only the wheels feel) is dead code.
             acc += std::hint::black_box(&mut dx)[5];
         }
+    } else if std::env::args().nth(1).as_deref() == Some("tape") {
+        let mut ws = model.workspace();
+        let mut dx = vec![0.0; x.len()];
+        for i in 0..n {
+            model.rhs_interpreted(&mut ws, 0.3 + 1e-9 * i as f64, std::hint::black_box(&x), &mut dx);
+            acc += std::hint::black_box(&mut dx)[5];
+        }
     } else {
+        model.compile_rhs();
         let mut ws = model.workspace();
         let mut dx = vec![0.0; x.len()];
         for i in 0..n {

@@ -81,6 +81,11 @@ fn models() -> Vec<(String, Model)> {
             out.push((format!("{name} {layout:?}"), build(&spec, layout).unwrap()));
         }
     }
+    // Compiled where it can be (`built_in_models_run_compiled`): `rhs` is then the
+    // machine code, `rhs_interpreted` the tape.
+    for (_, m) in &out {
+        m.compile_rhs();
+    }
     out
 }
 
@@ -171,7 +176,29 @@ fn a_one_percent_change_is_seen() {
 fn built_in_models_run_compiled() {
     for (name, m) in models() {
         assert_eq!(m.rhs_is_compiled(), name != "custom-law", "{name}");
+        assert_eq!(m.compile_rhs(), name != "custom-law", "{name}: a second call answers the same");
     }
+    // Not compiled until asked: a model's build stays cheap for short runs.
+    assert!(!build(&reference_case(), Layout::Bicycle).unwrap().rhs_is_compiled());
+}
+
+/// A fixed-step run long enough compiles the model on its own, and short runs do not
+/// (`OdeSystem::expect_evaluations`, break-even `COMPILE_BREAK_EVEN`).
+#[test]
+#[cfg(any(target_arch = "x86_64", target_arch = "aarch64"))]
+fn long_fixed_step_runs_compile_the_model() {
+    use jounce::solvers::{ModelSystem, Rk4, Solver, COMPILE_BREAK_EVEN};
+    let m = build(&reference_case(), Layout::Quarter(Axle::Front)).unwrap();
+    let mut obs = |_t: f64, _x: &[f64]| -> Result<(), Box<dyn std::error::Error + Send + Sync>> { Ok(()) };
+    let dt = 1e-3;
+    let short = (COMPILE_BREAK_EVEN / 4 - 100) as f64 * dt;
+    let mut x = m.static_state();
+    Rk4::new(dt).solve(&mut ModelSystem::new(&m), 0.0, short, &mut x, &mut obs).unwrap();
+    assert!(!m.rhs_is_compiled());
+    let long = (COMPILE_BREAK_EVEN / 4 + 100) as f64 * dt;
+    let mut x = m.static_state();
+    Rk4::new(dt).solve(&mut ModelSystem::new(&m), 0.0, long, &mut x, &mut obs).unwrap();
+    assert!(m.rhs_is_compiled());
 }
 
 /// The tape indexes its scratch without bounds checks, so a workspace (or state) of

@@ -533,9 +533,22 @@ impl Model {
         self.tape.interpret(self, ws, t, x, dx);
     }
 
-    /// Whether [`Model::rhs`] runs as machine code (compiled when the model was built);
-    /// `false` for a model with a law of your own, or on a host the compiler does not
-    /// support, where the interpreted tape runs.
+    /// Compiles the right-hand side to machine code (Cranelift), once; returns whether
+    /// [`Model::rhs`] now runs it. Results are bitwise those of the interpreted tape.
+    ///
+    /// It pays for long runs only: compiling costs ~0.75 ms for the bicycle and
+    /// ~1.5 ms for the full car (15–20× the model's build), and saves ~22 and ~40 ns per
+    /// evaluation (docs/performance.md), so it breaks even near 35 000 evaluations —
+    /// 9 simulated seconds of RK4 at 1 ms. Fixed-step solvers ask for it themselves
+    /// beyond that (`OdeSystem::expect_evaluations`); real-time loops should call it
+    /// before they start. `false` (and the interpreted tape runs) for a model with a law
+    /// of your own, whose panics could not unwind through generated code, or on a host
+    /// Cranelift does not support.
+    pub fn compile_rhs(&self) -> bool {
+        self.tape.compile_machine_code(self)
+    }
+
+    /// Whether [`Model::rhs`] runs as machine code ([`Model::compile_rhs`]).
     pub fn rhs_is_compiled(&self) -> bool {
         self.tape.is_compiled()
     }

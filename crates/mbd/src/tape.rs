@@ -256,8 +256,9 @@ pub(crate) struct Tape {
     pub(crate) n_anchors: usize,
     /// Number of Jacobian slots (slot 0 is the constant 1).
     pub(crate) n_jac: usize,
-    /// The tape as machine code, where it could be compiled.
-    jit: Option<jit::Jit>,
+    /// The tape as machine code, once asked for ([`Tape::compile_machine_code`]) and
+    /// where it could be compiled.
+    jit: std::sync::OnceLock<Option<jit::Jit>>,
 }
 
 /// The tape's scratch, part of the [`Workspace`](crate::Workspace).
@@ -410,7 +411,6 @@ impl Tape {
         }
         tape.untouched = (0..n).filter(|&i| !touched[i]).collect();
         tape.check(model);
-        tape.jit = jit::Jit::compile(&tape, model);
         tape
     }
 }
@@ -540,8 +540,8 @@ impl Tape {
     /// of another model fails them).
     #[inline(always)]
     pub(crate) fn rhs(&self, model: &Model, ws: &mut crate::Workspace, t: f64, x: &[f64], dx: &mut [f64]) {
-        match &self.jit {
-            Some(jit) => {
+        match self.jit.get() {
+            Some(Some(jit)) => {
                 let n = model.ndof;
                 assert!(
                     x.len() == 2 * n
@@ -554,13 +554,19 @@ impl Tape {
                 // and `model` is the model it was compiled from (the tape is its field).
                 unsafe { jit.call(model, ws, t, x, dx) }
             }
-            None => self.interpret(model, ws, t, x, dx),
+            _ => self.interpret(model, ws, t, x, dx),
         }
     }
 
     /// Whether the tape runs as machine code.
     pub(crate) fn is_compiled(&self) -> bool {
-        self.jit.is_some()
+        matches!(self.jit.get(), Some(Some(_)))
+    }
+
+    /// Compiles the tape to machine code (once; later calls return at once). Whether
+    /// it now runs compiled.
+    pub(crate) fn compile_machine_code(&self, model: &Model) -> bool {
+        self.jit.get_or_init(|| jit::Jit::compile(self, model)).is_some()
     }
 
     /// The tape interpreted (also where it could not be compiled).

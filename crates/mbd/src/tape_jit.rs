@@ -64,13 +64,14 @@ impl Drop for Jit {
     }
 }
 
-extern "C" fn sin_cos(x: f64, out: *mut f64) {
+/// Two doubles returned in registers (`xmm0`, `xmm1` in the System V ABI, which is
+/// also how Cranelift returns two `f64`s).
+#[repr(C)]
+struct Pair(f64, f64);
+
+extern "C" fn sin_cos(x: f64) -> Pair {
     let (s, c) = x.sin_cos();
-    // SAFETY: `out` is the scratch the caller of the generated code provides, length ≥ 2.
-    unsafe {
-        *out = s;
-        *out.add(1) = c;
-    }
+    Pair(s, c)
 }
 
 extern "C" fn element_force(model: *const Model, i: usize, e: f64, v: f64) -> f64 {
@@ -133,7 +134,10 @@ impl Jit {
     /// # Safety
     /// `x` and `dx` hold `2·ndof`, `ws.gen_force` `ndof` and `ws.tape.jit` [`SCRATCH`]
     /// doubles of the model this was compiled for, which `model` is.
-    #[inline(always)]
+    // Not inlined: inlined into some callers' loops (the criterion bench's among them)
+    // the same code ran at 100–140 ns per bicycle RHS instead of 48 ns. The cause is
+    // not pinned down (this VM has no hardware counters); a frame of its own avoids it.
+    #[inline(never)]
     pub(crate) unsafe fn call(&self, model: &Model, ws: &mut crate::Workspace, t: f64, x: &[f64], dx: &mut [f64]) {
         let tb = ws.segment.map_or(t, |(a, b)| 0.5 * (a + b));
         let (gen, scratch) = (ws.gen_force.as_mut_ptr(), ws.tape.jit.as_mut_ptr());
@@ -189,20 +193,18 @@ impl Emit<'_> {
         let c = self.b.ins().fcmp(FloatCC::GreaterThan, a, zero);
         self.select(c, a, zero)
     }
-    fn call(&mut self, f: usize, params: &[types::Type], ret: Option<types::Type>, args: &[Value]) -> Option<Value> {
+    fn call(&mut self, f: usize, params: &[types::Type], rets: &[types::Type], args: &[Value]) -> Vec<Value> {
         let mut sig = Signature::new(self.call_conv);
         sig.params.extend(params.iter().map(|&t| AbiParam::new(t)));
-        sig.returns.extend(ret.map(AbiParam::new));
+        sig.returns.extend(rets.iter().map(|&t| AbiParam::new(t)));
         let sig = self.b.import_signature(sig);
         let callee = self.b.ins().iconst(self.ptr, f as i64);
         let inst = self.b.ins().call_indirect(sig, callee, args);
-        self.b.inst_results(inst).first().copied()
+        self.b.inst_results(inst).to_vec()
     }
     fn sin_cos(&mut self, a: Value) -> (Value, Value) {
-        let ptr = self.ptr;
-        let scratch = self.scratch;
-        self.call(sin_cos as *const () as usize, &[types::F64, ptr], None, &[a, scratch]);
-        (self.load(scratch, 0), self.load(scratch, 1))
+        let r = self.call(sin_cos as *const () as usize, &[types::F64], &[types::F64, types::F64], &[a]);
+        (r[0], r[1])
     }
     fn usize(&mut self, i: usize) -> Value {
         self.b.ins().iconst(self.ptr, i as i64)
@@ -304,7 +306,7 @@ impl Emit<'_> {
                     self.call(
                         road as *const () as usize,
                         &[ptr, ptr, types::F64, types::F64, ptr],
-                        None,
+                        &[],
                         &[model_ptr, tr, xs, xb, scratch],
                     );
                     (self.load(scratch, 0), self.load(scratch, 1))
@@ -403,10 +405,9 @@ impl Emit<'_> {
                     self.call(
                         element_force as *const () as usize,
                         &[ptr, ptr, types::F64, types::F64],
-                        Some(types::F64),
+                        &[types::F64],
                         &[model_ptr, iv, e, v],
-                    )
-                    .expect("one result")
+                    )[0]
                 }
             };
             let f = self.kmul(l.factor, f);
