@@ -540,7 +540,8 @@ impl Model {
     /// ~1.5 ms for the full car (15–20× the model's build), and saves ~22 and ~40 ns per
     /// evaluation (docs/performance.md), so it breaks even near 35 000 evaluations —
     /// 9 simulated seconds of RK4 at 1 ms. Fixed-step solvers ask for it themselves
-    /// beyond that (`OdeSystem::expect_evaluations`); real-time loops should call it
+    /// beyond that (`OdeSystem::expect_evaluations`); adaptive ones cannot know their
+    /// count, so call it before a long adaptive run; real-time loops should call it
     /// before they start. `false` (and the interpreted tape runs) for a model with a law
     /// of your own, whose panics could not unwind through generated code, or on a host
     /// Cranelift does not support.
