@@ -64,8 +64,9 @@ impl Drop for Jit {
     }
 }
 
-/// Two doubles returned in registers (`xmm0`, `xmm1` in the System V ABI, which is
-/// also how Cranelift returns two `f64`s).
+/// Two doubles returned in registers (`xmm0`, `xmm1` in System V, `d0`, `d1` in
+/// AAPCS64, which is also how Cranelift returns two `f64`s; not on Windows, see
+/// `Jit::compile`).
 #[repr(C)]
 struct Pair(f64, f64);
 
@@ -93,6 +94,12 @@ impl Jit {
     /// your own, or a host or a failure of Cranelift).
     pub(crate) fn compile(tape: &Tape, model: &Model) -> Option<Jit> {
         if model.elements.iter().any(|e| matches!(e.kernel, Kernel::Dyn)) {
+            return None;
+        }
+        // `sin_cos` returns its pair in two registers, as System V and AAPCS64 return a
+        // struct of two doubles; Windows x64 returns it through memory, which the
+        // generated call does not expect. The tape runs there (not tested on Windows).
+        if cfg!(windows) {
             return None;
         }
         let mut flags = settings::builder();
