@@ -170,9 +170,10 @@ fn a_one_percent_change_is_seen() {
 }
 
 /// The comparisons above are of compiled code wherever it can be compiled: every
-/// built-in model on this host (x86-64 or AArch64), not a model with a law of one's own.
+/// built-in model on this host (x86-64 or AArch64, not Windows), not a model with a law
+/// of one's own.
 #[test]
-#[cfg(any(target_arch = "x86_64", target_arch = "aarch64"))]
+#[cfg(all(any(target_arch = "x86_64", target_arch = "aarch64"), not(windows)))]
 fn built_in_models_run_compiled() {
     for (name, m) in models() {
         assert_eq!(m.rhs_is_compiled(), name != "custom-law", "{name}");
@@ -185,7 +186,7 @@ fn built_in_models_run_compiled() {
 /// A fixed-step run long enough compiles the model on its own, and short runs do not
 /// (`OdeSystem::expect_evaluations`, break-even `COMPILE_BREAK_EVEN`).
 #[test]
-#[cfg(any(target_arch = "x86_64", target_arch = "aarch64"))]
+#[cfg(all(any(target_arch = "x86_64", target_arch = "aarch64"), not(windows)))]
 fn long_fixed_step_runs_compile_the_model() {
     use jounce::solvers::{ModelSystem, Rk4, Solver, COMPILE_BREAK_EVEN};
     let m = build(&reference_case(), Layout::Quarter(Axle::Front)).unwrap();
