@@ -22,6 +22,10 @@
 //! same order, so the two agree bitwise (up to the sign of a zero, where a point at a
 //! body's origin skips adding `0·sin α`); `Model::rhs_reference` keeps the general
 //! evaluation as the tape's oracle and a test compares them on every layout.
+//!
+//! On request (`Model::compile_rhs`) the tape is translated to machine code
+//! (`tape_jit.rs`); the interpreted tape (`Model::rhs_interpreted`) is then that code's
+//! oracle, with the same bitwise test.
 
 use std::f64::consts::PI;
 
