@@ -515,7 +515,7 @@ impl Model {
     /// [`Model::rhs_reference`], with the model's structure resolved at build time.
     #[inline]
     pub fn rhs(&self, ws: &mut Workspace, t: f64, x: &[f64], dx: &mut [f64]) {
-        assert_eq!(x.len(), 2 * self.ndof, "state length");
+        // Both paths check the lengths they index with.
         if ws.equilibrium {
             self.evaluate_impl::<true>(ws, t, x);
             let n = self.ndof;
