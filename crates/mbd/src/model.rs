@@ -515,14 +515,27 @@ impl Model {
     /// [`Model::rhs_reference`], with the model's structure resolved at build time.
     #[inline]
     pub fn rhs(&self, ws: &mut Workspace, t: f64, x: &[f64], dx: &mut [f64]) {
-        // Both paths check the lengths they index with.
+        // The compiled path is the only one inlined into callers: with the others
+        // inlined too, every caller (a solver's `OdeSystem::rhs`) set up their frame —
+        // six saved registers and ~450 bytes of stack, ~50 instructions a call — to run
+        // only this one (callgrind, examples/rk4_loop.rs).
+        if !ws.equilibrium && self.tape.run_compiled(self, ws, t, x, dx) {
+            return;
+        }
+        self.rhs_uncompiled(ws, t, x, dx);
+    }
+
+    /// [`Model::rhs`] where it does not run compiled: the static solve's evaluation, or
+    /// the interpreted tape. Both check the lengths they index with.
+    #[inline(never)]
+    fn rhs_uncompiled(&self, ws: &mut Workspace, t: f64, x: &[f64], dx: &mut [f64]) {
         if ws.equilibrium {
             self.evaluate_impl::<true>(ws, t, x);
             let n = self.ndof;
             dx[..n].copy_from_slice(&x[n..]);
             dx[n..].copy_from_slice(&ws.qdd);
         } else {
-            self.tape.rhs(self, ws, t, x, dx);
+            self.tape.interpret(self, ws, t, x, dx);
         }
     }
 

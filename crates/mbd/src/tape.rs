@@ -536,30 +536,27 @@ impl Tape {
         }
     }
 
-    /// `ẋ = f(t, x)` for `model` (outside the static solve). Does not allocate.
-    ///
-    /// Indexing is unchecked (`get`, `get_mut`): [`Tape::check`] proved every index in
-    /// range of a scratch of this tape's sizes when the tape was compiled, and the
-    /// asserts below make sure the scratch and the state have those sizes (a workspace
-    /// of another model fails them).
+    /// `ẋ = f(t, x)` for `model` (outside the static solve) by the compiled code, if the
+    /// tape is compiled: whether it ran. Does not allocate.
     #[inline(always)]
-    pub(crate) fn rhs(&self, model: &Model, ws: &mut crate::Workspace, t: f64, x: &[f64], dx: &mut [f64]) {
-        match self.jit.get() {
-            Some(Some(jit)) => {
-                let n = model.ndof;
-                assert!(
-                    x.len() == 2 * n
-                        && dx.len() == 2 * n
-                        && ws.gen_force.len() == n
-                        && ws.tape.jit.len() == jit::SCRATCH,
-                    "state, derivative or workspace of another model"
-                );
-                // SAFETY: the lengths are the ones the code was compiled for (just checked),
-                // and `model` is the model it was compiled from (the tape is its field).
-                unsafe { jit.call(model, ws, t, x, dx) }
-            }
-            _ => self.interpret(model, ws, t, x, dx),
-        }
+    pub(crate) fn run_compiled(
+        &self,
+        model: &Model,
+        ws: &mut crate::Workspace,
+        t: f64,
+        x: &[f64],
+        dx: &mut [f64],
+    ) -> bool {
+        let Some(Some(jit)) = self.jit.get() else { return false };
+        let n = model.ndof;
+        assert!(
+            x.len() == 2 * n && dx.len() == 2 * n && ws.gen_force.len() == n && ws.tape.jit.len() == jit::SCRATCH,
+            "state, derivative or workspace of another model"
+        );
+        // SAFETY: the lengths are the ones the code was compiled for (just checked),
+        // and `model` is the model it was compiled from (the tape is its field).
+        unsafe { jit.call(model, ws, t, x, dx) };
+        true
     }
 
     /// Whether the tape runs as machine code.
@@ -573,7 +570,12 @@ impl Tape {
         self.jit.get_or_init(|| jit::Jit::compile(self, model)).is_some()
     }
 
-    /// The tape interpreted (also where it could not be compiled).
+    /// The tape interpreted (also where it could not be compiled). Does not allocate.
+    ///
+    /// Indexing is unchecked (`get`, `get_mut`): [`Tape::check`] proved every index in
+    /// range of a scratch of this tape's sizes when the tape was compiled, and the
+    /// asserts below make sure the scratch and the state have those sizes (a workspace
+    /// of another model fails them).
     #[inline(always)]
     pub(crate) fn interpret(&self, model: &Model, ws: &mut crate::Workspace, t: f64, x: &[f64], dx: &mut [f64]) {
         let n = model.ndof;

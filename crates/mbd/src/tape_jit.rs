@@ -8,12 +8,17 @@
 //! every intermediate in a register: the tape is the intermediate representation, and
 //! this module only translates it.
 //!
-//! The translation keeps the tape's floating-point operations and their order (no
-//! fused multiply–adds, no reassociation), so `Model::rhs` through this code equals the
-//! tape and the general evaluation bitwise (up to the sign of a zero; `tests/tape.rs`).
-//! Two choices are made branch-free with `select`, which is the same value: the road's
-//! sine is evaluated before its start and then discarded, and `max(·, 0)` is a compare
-//! and select.
+//! The translation keeps the tape's floating-point operations and the order of every
+//! chain of them (no fused multiply–adds, no reassociation), so `Model::rhs` through this
+//! code equals the tape and the general evaluation bitwise (up to the sign of a zero;
+//! `tests/tape.rs`). It departs from the tape only where the result is exactly the same:
+//! - a multiply by ±1 is dropped or becomes a negation, `x + (−1)·y` becomes `x − y`,
+//!   and a damper's `−c` is a negated constant; every such multiply was a step of
+//!   latency on the right-hand side's critical path (−6 % of a bicycle RK4 run);
+//! - the roads, which depend on the time only, come first;
+//! - two choices are branch-free with `select`, which is the same value: the road's sine
+//!   is evaluated before its start and then discarded, and `max(·, 0)` is a compare and
+//!   select.
 //!
 //! It calls back into Rust only for `sin_cos` (the same libm call as the tape), road
 //! profiles other than the sine, and table laws — none of which panic. Laws of your own
@@ -177,10 +182,31 @@ impl Emit<'_> {
     fn mul(&mut self, a: Value, b: Value) -> Value {
         self.b.ins().fmul(a, b)
     }
-    /// `k·a` for a constant `k`.
+    /// `k·a` for a constant `k`. By ±1 it is `a` or `−a` exactly, so no multiply is
+    /// emitted: each would add its latency to the right-hand side's dependency chain.
     fn kmul(&mut self, k: f64, a: Value) -> Value {
+        if k == 1.0 {
+            return a;
+        }
+        if k == -1.0 {
+            return self.b.ins().fneg(a);
+        }
         let k = self.c(k);
         self.mul(k, a)
+    }
+    /// `c₀·a + c₁·b` as the tape computes it, with a coefficient −1 turned into a
+    /// subtraction: `x + (−1)·y` is `x − y` exactly (and the sum commutes exactly).
+    fn lin2(&mut self, c: [f64; 2], a: Value, b: Value) -> Value {
+        if c[1] == -1.0 {
+            let ta = self.kmul(c[0], a);
+            self.sub(ta, b)
+        } else if c[0] == -1.0 {
+            let tb = self.kmul(c[1], b);
+            self.sub(tb, a)
+        } else {
+            let (ta, tb) = (self.kmul(c[0], a), self.kmul(c[1], b));
+            self.add(ta, tb)
+        }
     }
     fn load(&mut self, base: Value, i: usize) -> Value {
         self.b.ins().load(types::F64, MemFlagsData::trusted(), base, (8 * i) as i32)
@@ -228,6 +254,44 @@ impl Emit<'_> {
             anchors[i] = Some((q[i], qd[i]));
         }
         let (zero, one) = (self.c(0.0), self.c(1.0));
+        // Roads first: they depend on the time only, so their sine calls can start while
+        // the state (the previous stage's result) is still on its way (−2 % of a bicycle
+        // RK4 run against the tape's order, where they came after the points).
+        let speed = model.speed;
+        for c in &tape.contacts {
+            let st = self.kmul(speed, t);
+            let x0 = self.c(c.x0);
+            let xs = self.add(x0, st);
+            let sb = self.kmul(speed, tb);
+            let xb = self.add(x0, sb);
+            let (z, slope) = match c.road {
+                Road::Flat => (zero, zero),
+                Road::Sine { amplitude, k, ak, start } => {
+                    let st = self.c(start);
+                    let d = self.sub(xs, st);
+                    let arg = self.kmul(k, d);
+                    let (s, co) = self.sin_cos(arg);
+                    let z = self.kmul(amplitude, s);
+                    let sl = self.kmul(ak, co);
+                    let before = self.lt(xb, st);
+                    (self.select(before, zero, z), self.select(before, zero, sl))
+                }
+                Road::Other(track) => {
+                    let (ptr, model_ptr, scratch) = (self.ptr, self.model, self.scratch);
+                    let tr = self.usize(track);
+                    self.call(
+                        road as *const () as usize,
+                        &[ptr, ptr, types::F64, types::F64, ptr],
+                        &[],
+                        &[model_ptr, tr, xs, xb, scratch],
+                    );
+                    (self.load(scratch, 0), self.load(scratch, 1))
+                }
+            };
+            let rate = self.kmul(speed, slope);
+            // `slope * speed` in the tape: the product commutes exactly.
+            anchors[c.anchor] = Some((z, rate));
+        }
         let mut trig = vec![[zero, one, zero, one]; model.bodies.len()];
         for a in &tape.angles {
             match *a {
@@ -288,49 +352,12 @@ impl Emit<'_> {
                 }
             }
         }
-        let speed = model.speed;
-        for c in &tape.contacts {
-            let st = self.kmul(speed, t);
-            let x0 = self.c(c.x0);
-            let xs = self.add(x0, st);
-            let sb = self.kmul(speed, tb);
-            let xb = self.add(x0, sb);
-            let (z, slope) = match c.road {
-                Road::Flat => (zero, zero),
-                Road::Sine { amplitude, k, ak, start } => {
-                    let st = self.c(start);
-                    let d = self.sub(xs, st);
-                    let arg = self.kmul(k, d);
-                    let (s, co) = self.sin_cos(arg);
-                    let z = self.kmul(amplitude, s);
-                    let sl = self.kmul(ak, co);
-                    let before = self.lt(xb, st);
-                    (self.select(before, zero, z), self.select(before, zero, sl))
-                }
-                Road::Other(track) => {
-                    let (ptr, model_ptr, scratch) = (self.ptr, self.model, self.scratch);
-                    let tr = self.usize(track);
-                    self.call(
-                        road as *const () as usize,
-                        &[ptr, ptr, types::F64, types::F64, ptr],
-                        &[],
-                        &[model_ptr, tr, xs, xb, scratch],
-                    );
-                    (self.load(scratch, 0), self.load(scratch, 1))
-                }
-            };
-            let rate = self.kmul(speed, slope);
-            // `slope * speed` in the tape: the product commutes exactly.
-            anchors[c.anchor] = Some((z, rate));
-        }
         let anchor = |a: usize| anchors[a].expect("every anchor is set before the measures (Tape::check)");
         let mut measure: Vec<Option<(Value, Value)>> = vec![None; tape.n_groups];
         for m in &tape.measures2 {
             let ((z0, zd0), (z1, zd1)) = (anchor(m.a[0]), anchor(m.a[1]));
-            let (a, bb) = (self.kmul(m.c[0], z0), self.kmul(m.c[1], z1));
-            let raw = self.add(a, bb);
-            let (a, bb) = (self.kmul(m.c[0], zd0), self.kmul(m.c[1], zd1));
-            let v = self.add(a, bb);
+            let raw = self.lin2(m.c, z0, z1);
+            let v = self.lin2(m.c, zd0, zd1);
             measure[m.group] = Some((raw, v));
         }
         for m in &tape.measures {
@@ -428,12 +455,16 @@ impl Emit<'_> {
             gen[z] = Some(zero);
         }
         for s in &tape.scatter {
-            let fc = self.kmul(s.c, force[s.group].expect("a force"));
-            // `(f·c)·1` is `f·c` exactly.
+            let f = force[s.group].expect("a force");
+            // `(c·f)·1` is `c·f` exactly; with c = −1, `g + (−f)·j` is `g − f·j` exactly.
+            let prev = gen[s.dof].filter(|_| !s.first);
+            let (c, subtract) = if s.c == -1.0 && prev.is_some() { (1.0, true) } else { (s.c, false) };
+            let fc = self.kmul(c, f);
             let df = if s.slot == ONE { fc } else { self.mul(fc, jac[s.slot].expect("a Jacobian entry")) };
-            gen[s.dof] = Some(match gen[s.dof] {
-                Some(prev) if !s.first => self.add(prev, df),
-                _ => df,
+            gen[s.dof] = Some(match prev {
+                Some(prev) if subtract => self.sub(prev, df),
+                Some(prev) => self.add(prev, df),
+                None => df,
             });
         }
         let gen: Vec<Value> = gen.into_iter().map(|g| g.expect("every coordinate's force")).collect();
@@ -513,9 +544,9 @@ impl Emit<'_> {
     fn damper(&mut self, v: Value, compression: f64, rebound: f64, quadratic: bool) -> Value {
         let zero = self.c(0.0);
         let neg = self.lt(v, zero);
-        let (cc, cr) = (self.c(compression), self.c(rebound));
-        let c = self.select(neg, cc, cr);
-        let nc = self.b.ins().fneg(c);
+        // `−(c)` of the selected constant is the selected negated constant, exactly.
+        let (cc, cr) = (self.c(-compression), self.c(-rebound));
+        let nc = self.select(neg, cc, cr);
         let f = self.mul(nc, v);
         if quadratic {
             let av = self.b.ins().fabs(v);

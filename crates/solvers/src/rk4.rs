@@ -37,25 +37,73 @@ impl Rk4Stepper {
         sys.rhs(t + 0.5 * h, &self.tmp, &mut self.k3);
         stage(&mut self.tmp, x, h, &self.k3);
         sys.rhs(t + h, &self.tmp, &mut self.k4);
-        // Indexed over slices cut to one length: no bounds checks in the loop (the `zip`
-        // chain it replaces cost ~70 more instructions a step on the bicycle).
-        let n = x.len();
-        let (k1, k2, k3, k4) = (&self.k1[..n], &self.k2[..n], &self.k3[..n], &self.k4[..n]);
-        let w = h / 6.0;
-        for i in 0..n {
-            x[i] += w * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i]);
-        }
+        update(x, h / 6.0, &self.k1, &self.k2, &self.k3, &self.k4);
     }
 }
 
-/// `out = x + a·k`.
+/// The stage loops run over chunks of this many entries, each a fixed-length loop the
+/// compiler turns into straight vector code; the remainder (`len % LANES`) runs scalar.
+/// Indexed or zipped loops over run-time lengths stayed scalar and, with their counters,
+/// cost ~200 instructions a bicycle step (callgrind, examples/rk4_loop.rs).
+const LANES: usize = 2;
+
+/// `out = x + a·k`, entry by entry (the same operations in every lane).
 #[inline]
 fn stage(out: &mut [f64], x: &[f64], a: f64, k: &[f64]) {
     let n = out.len();
-    let (x, k) = (&x[..n], &k[..n]);
-    for i in 0..n {
-        out[i] = x[i] + a * k[i];
+    let (oc, or) = out.as_chunks_mut::<LANES>();
+    let (xc, xr) = x[..n].as_chunks::<LANES>();
+    let (kc, kr) = k[..n].as_chunks::<LANES>();
+    for ((o, x), k) in oc.iter_mut().zip(xc).zip(kc) {
+        for j in 0..LANES {
+            o[j] = x[j] + a * k[j];
+        }
     }
+    for ((o, x), k) in or.iter_mut().zip(xr).zip(kr) {
+        *o = x + a * k;
+    }
+}
+
+/// `x += w·(k1 + 2·(k2 + k3) + k4)`, entry by entry.
+#[inline]
+fn update(x: &mut [f64], w: f64, k1: &[f64], k2: &[f64], k3: &[f64], k4: &[f64]) {
+    let n = x.len();
+    let (xc, xr) = x.as_chunks_mut::<LANES>();
+    let (c1, r1) = k1[..n].as_chunks::<LANES>();
+    let (c2, r2) = k2[..n].as_chunks::<LANES>();
+    let (c3, r3) = k3[..n].as_chunks::<LANES>();
+    let (c4, r4) = k4[..n].as_chunks::<LANES>();
+    for ((((x, k1), k2), k3), k4) in xc.iter_mut().zip(c1).zip(c2).zip(c3).zip(c4) {
+        for j in 0..LANES {
+            x[j] += w * (k1[j] + 2.0 * (k2[j] + k3[j]) + k4[j]);
+        }
+    }
+    for ((((x, k1), k2), k3), k4) in xr.iter_mut().zip(r1).zip(r2).zip(r3).zip(r4) {
+        *x += w * (k1 + 2.0 * (k2 + k3) + k4);
+    }
+}
+
+/// Copies `x` into `save` and says whether it is sound: no entry NaN or beyond
+/// [`BLOW_UP`] in magnitude (`!(|v| <= BLOW_UP)` is true for NaN too). One pass without
+/// early exit, in lanes, so it runs as vector code and is no `memcpy`.
+#[inline]
+fn keep(x: &[f64], save: &mut [f64]) -> bool {
+    let n = x.len();
+    let (xc, xr) = x.as_chunks::<LANES>();
+    let (sc, sr) = save[..n].as_chunks_mut::<LANES>();
+    let mut bad = [false; LANES];
+    for (x, s) in xc.iter().zip(sc) {
+        for j in 0..LANES {
+            bad[j] |= !(x[j].abs() <= BLOW_UP);
+            s[j] = x[j];
+        }
+    }
+    let mut tail = false;
+    for (x, s) in xr.iter().zip(sr) {
+        tail |= !(x.abs() <= BLOW_UP);
+        *s = *x;
+    }
+    !(tail || bad.iter().any(|&b| b))
 }
 
 /// Fixed-step RK4 on the grid `t0 + k·dt`, reporting every `every` steps.
@@ -179,7 +227,14 @@ impl FixedGrid {
         O: Observer,
         F: FnMut(&mut S, f64, f64, &mut [f64]) -> Result<(), String>,
     {
-        let mut last_good = x.to_vec();
+        // The state at the start of the current grid step, kept in two buffers used in
+        // turn: `keep` below checks a new state and saves it into the spare one in a
+        // single pass. A `copy_from_slice` each step cost more than its work: the copy of
+        // a short run-time length goes through `memcpy`, whose wide loads cannot take the
+        // state from the step's narrow stores still in flight, and glibc's picks AVX-512
+        // on machines that have it (examples/rk4_loop.rs: ~15 % of a bicycle run).
+        let mut good = [x.to_vec(), x.to_vec()];
+        let mut cur = 0;
         let bps = sys.breakpoints().to_vec();
         let mut bp = bps.partition_point(|&b| b <= self.t0);
         let emit =
@@ -187,6 +242,7 @@ impl FixedGrid {
         emit(observer, self.t0, x)?;
         // Breakpoints closer than this to a grid point coincide with it.
         let tol = 1e-9 * self.dt;
+        let mut to_output = self.every;
         for k in 0..self.n_steps {
             let a = self.t0 + k as f64 * self.dt;
             let b = if k + 1 == self.n_steps { self.t_end } else { self.t0 + (k + 1) as f64 * self.dt };
@@ -211,18 +267,25 @@ impl FixedGrid {
                 outcome = step(sys, s, b - s, x);
             }
             if let Err(message) = outcome {
+                let [g0, g1] = good;
+                let last_good = if cur == 0 { g0 } else { g1 };
                 x.copy_from_slice(&last_good);
                 sys.set_segment(None);
                 return Err(SolverError::Failed { t: a, state: last_good, message });
             }
-            if x.iter().any(|v| v.is_nan() || v.abs() > BLOW_UP) {
+            if !keep(x, &mut good[cur ^ 1]) {
+                let [g0, g1] = good;
+                let last_good = if cur == 0 { g0 } else { g1 };
                 x.copy_from_slice(&last_good);
                 sys.set_segment(None);
                 return Err(SolverError::NonFinite { t_last_good: a, t_failed: b, state: last_good });
             }
-            last_good.copy_from_slice(x);
-            if (k + 1) % self.every as u64 == 0 || k + 1 == self.n_steps {
+            cur ^= 1;
+            // A countdown, not `(k + 1) % every`: a 64-bit division every step.
+            to_output -= 1;
+            if to_output == 0 || k + 1 == self.n_steps {
                 emit(observer, b, x)?;
+                to_output = self.every;
             }
         }
         sys.set_segment(None);
