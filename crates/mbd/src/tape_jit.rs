@@ -14,7 +14,7 @@
 //! `tests/tape.rs`). It departs from the tape only where the result is exactly the same:
 //! - a multiply by ±1 is dropped or becomes a negation, `x + (−1)·y` becomes `x − y`,
 //!   and a damper's `−c` is a negated constant; every such multiply was a step of
-//!   latency on the right-hand side's critical path (−6 % of a bicycle RK4 run);
+//!   latency on the right-hand side's critical path (−4 % of a bicycle RK4 run);
 //! - the roads, which depend on the time only, come first;
 //! - two choices are branch-free with `select`, which is the same value: the road's sine
 //!   is evaluated before its start and then discarded, and `max(·, 0)` is a compare and
