@@ -311,6 +311,25 @@ mod tests {
         }
     }
 
+    /// ẋ = λx entry by entry, for states of any length.
+    struct ExpN(f64, usize);
+    impl OdeSystem for ExpN {
+        fn dim(&self) -> usize {
+            self.1
+        }
+        fn rhs(&mut self, _t: f64, x: &[f64], dx: &mut [f64]) {
+            for (d, v) in dx.iter_mut().zip(x) {
+                *d = self.0 * v;
+            }
+        }
+        fn jacobian(&mut self, _t: f64, _x: &[f64], jac: &mut [f64]) {
+            jac.fill(0.0);
+            for i in 0..self.1 {
+                jac[i * self.1 + i] = self.0;
+            }
+        }
+    }
+
     #[test]
     fn one_step_is_the_fourth_order_taylor_polynomial() {
         let (l, h) = (-3.0, 0.1);
@@ -347,5 +366,23 @@ mod tests {
         let err = Rk4::new(0.1).solve(&mut Exp(-300.0), 0.0, 100.0, &mut x, &mut obs).unwrap_err();
         assert!(matches!(err, SolverError::NonFinite { .. }), "{err}");
         assert!(x[0].is_finite());
+    }
+
+    #[test]
+    fn a_blow_up_hands_back_the_state_of_the_last_good_step() {
+        // One step multiplies by R(−30) = 1 − 30 + 450 − 4500 + 33 750 = 29 671: the
+        // state passes BLOW_UP = 1e6 at the second step (8.8e8), so t_last_good = 0.1 and
+        // the state is that of a run that stops there, bitwise (the same operations).
+        let mut obs = |_t: f64, _x: &[f64]| -> Result<(), Box<dyn std::error::Error + Send + Sync>> { Ok(()) };
+        // Three entries: whole lanes and a remainder in the stage loops and the check.
+        let mut x = [1.0, -2.0, 0.5];
+        let err = Rk4::new(0.1).solve(&mut ExpN(-300.0, 3), 0.0, 10.0, &mut x, &mut obs).unwrap_err();
+        let SolverError::NonFinite { t_last_good, t_failed, state } = err else { panic!("{err}") };
+        assert_eq!((t_last_good, t_failed), (0.1, 0.2));
+        let mut one = [1.0, -2.0, 0.5];
+        Rk4::new(0.1).solve(&mut ExpN(-300.0, 3), 0.0, 0.1, &mut one, &mut obs).unwrap();
+        assert_eq!(state, one);
+        assert_eq!(x, one, "the caller's state is the last good one too");
+        assert!((one[0] / 29_671.0 - 1.0).abs() < 1e-12, "{}", one[0]);
     }
 }
