@@ -247,12 +247,7 @@ impl Emit<'_> {
     fn body(&mut self, tape: &Tape, model: &Model, t: Value, tb: Value) {
         let n = model.ndof;
         let (x, dx, gen_ptr) = (self.x, self.dx, self.gen);
-        let q: Vec<Value> = (0..n).map(|i| self.load(x, i)).collect();
-        let qd: Vec<Value> = (0..n).map(|i| self.load(x, n + i)).collect();
         let mut anchors: Vec<Option<(Value, Value)>> = vec![None; tape.n_anchors];
-        for i in 0..n {
-            anchors[i] = Some((q[i], qd[i]));
-        }
         let (zero, one) = (self.c(0.0), self.c(1.0));
         // Roads first: they depend on the time only, so their sine calls can start while
         // the state (the previous stage's result) is still on its way (−2 % of a bicycle
@@ -292,22 +287,35 @@ impl Emit<'_> {
             // `slope * speed` in the tape: the product commutes exactly.
             anchors[c.anchor] = Some((z, rate));
         }
+        // The angles' sines next, each loading only its own coordinate; the state is
+        // loaded after the last call, so none of it is kept (spilled) across one: every
+        // register holding a double is the callee's to clobber.
         let mut trig = vec![[zero, one, zero, one]; model.bodies.len()];
         for a in &tape.angles {
             match *a {
                 Angles::Pitch { body, dof } => {
-                    let (s, c) = self.sin_cos(q[dof]);
+                    let pitch = self.load(x, dof);
+                    let (s, c) = self.sin_cos(pitch);
                     trig[body] = [s, c, zero, one];
                 }
                 Angles::PitchRoll { body, dof } => {
-                    let (sa, ca) = self.sin_cos(q[dof]);
-                    let (sp, cp) = self.sin_cos(q[dof + 1]);
+                    let (pitch, roll) = (self.load(x, dof), self.load(x, dof + 1));
+                    let (sa, ca) = self.sin_cos(pitch);
+                    let (sp, cp) = self.sin_cos(roll);
                     trig[body] = [sa, ca, sp, cp];
                 }
-                Angles::Small { body, dof, ndof } => {
-                    let roll = if ndof == 2 { q[dof + 1] } else { zero };
-                    trig[body] = [q[dof], one, roll, one];
-                }
+                Angles::Small { .. } => {}
+            }
+        }
+        let q: Vec<Value> = (0..n).map(|i| self.load(x, i)).collect();
+        let qd: Vec<Value> = (0..n).map(|i| self.load(x, n + i)).collect();
+        for i in 0..n {
+            anchors[i] = Some((q[i], qd[i]));
+        }
+        for a in &tape.angles {
+            if let Angles::Small { body, dof, ndof } = *a {
+                let roll = if ndof == 2 { q[dof + 1] } else { zero };
+                trig[body] = [q[dof], one, roll, one];
             }
         }
         let mut jac: Vec<Option<Value>> = vec![None; tape.n_jac.max(1)];
