@@ -16,13 +16,16 @@ fn layouts() -> [(&'static str, Layout); 3] {
 
 fn rhs(c: &mut Criterion) {
     let mut g = c.benchmark_group("rhs");
-    for (name, layout) in layouts() {
+    for ((name, layout), compiled) in layouts().into_iter().flat_map(|l| [(l, false), (l, true)]) {
         let model = build(&reference_case(), layout).unwrap();
+        if compiled && !model.compile_rhs() {
+            continue; // a host where the tape runs interpreted
+        }
         let mut ws = model.workspace();
         let mut x = model.static_state();
         x[model.ndof()] = 0.1;
         let mut dx = vec![0.0; x.len()];
-        g.bench_function(name, |b| {
+        g.bench_function(if compiled { format!("{name}/compiled") } else { name.to_string() }, |b| {
             b.iter(|| {
                 model.rhs(&mut ws, black_box(0.3), black_box(&x), &mut dx);
                 black_box(&dx);
@@ -54,9 +57,14 @@ fn rk4_step(c: &mut Criterion) {
 fn whole_run(c: &mut Criterion) {
     let mut g = c.benchmark_group("run_5s_rk4_1ms");
     g.sample_size(20);
-    for (name, layout) in layouts() {
+    // The interpreted tape (a 5-s run stays below `COMPILE_BREAK_EVEN`), and the model
+    // compiled beforehand, as a longer run or a sweep that compiles once would run it.
+    for ((name, layout), compiled) in layouts().into_iter().flat_map(|l| [(l, false), (l, true)]) {
         let model = build(&reference_case(), layout).unwrap();
-        g.bench_function(name, |b| {
+        if compiled && !model.compile_rhs() {
+            continue; // a host where the tape runs interpreted
+        }
+        g.bench_function(if compiled { format!("{name}/compiled") } else { name.to_string() }, |b| {
             b.iter(|| {
                 let mut x = model.static_state();
                 let mut sys = ModelSystem::new(&model);
