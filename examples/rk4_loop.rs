@@ -1,7 +1,7 @@
 //! Whole 5-s RK4 runs (dt 1 ms) of the bicycle — generic, or the benchmarks' hand-written
 //! baseline with `hand` — for instruction-count profiling, the reproducible companion of
 //! `cargo bench --bench abstraction -- abstraction_run_5s`:
-//! `valgrind --tool=callgrind target/release/examples/rk4_loop [hand] [runs]`.
+//! `valgrind --tool=callgrind target/release/examples/rk4_loop [hand|plain|tape] [runs]`.
 //! Divide the total by runs × 5000 steps for instructions per step.
 //!
 //! With `plain`, the generic (compiled) right-hand side is driven by the hand-written
@@ -20,7 +20,10 @@ fn main() {
     let hand_mode = args.iter().any(|a| a == "hand");
     let runs: usize = args.iter().find_map(|a| a.parse().ok()).unwrap_or(20);
     let model = build(&reference_case(), Layout::Bicycle).unwrap();
-    model.compile_rhs();
+    // `tape`: the interpreted tape (what a 5-s run uses unless compiled beforehand).
+    if !args.iter().any(|a| a == "tape") {
+        model.compile_rhs();
+    }
     let x0 = model.static_state();
     let mut acc = 0.0;
     for _ in 0..runs {

@@ -83,8 +83,14 @@ fn update(x: &mut [f64], w: f64, k1: &[f64], k2: &[f64], k3: &[f64], k4: &[f64])
     }
 }
 
-/// Copies `x` into `save` and says whether it is sound: no entry NaN or beyond
-/// [`BLOW_UP`] in magnitude (`!(|v| <= BLOW_UP)` is true for NaN too). One pass without
+/// Whether a state entry is sound: not NaN, and within [`BLOW_UP`] in magnitude (a NaN
+/// compares false).
+#[inline]
+fn sound(v: f64) -> bool {
+    v.abs() <= BLOW_UP
+}
+
+/// Copies `x` into `save` and says whether every entry is [`sound`]. One pass without
 /// early exit, in lanes, so it runs as vector code and is no `memcpy`.
 #[inline]
 fn keep(x: &[f64], save: &mut [f64]) -> bool {
@@ -93,15 +99,15 @@ fn keep(x: &[f64], save: &mut [f64]) -> bool {
     let (sc, sr) = save[..n].as_chunks_mut::<LANES>();
     let mut bad = [false; LANES];
     for (x, s) in xc.iter().zip(sc) {
+        *s = *x;
         for j in 0..LANES {
-            bad[j] |= !(x[j].abs() <= BLOW_UP);
-            s[j] = x[j];
+            bad[j] |= !sound(x[j]);
         }
     }
     let mut tail = false;
     for (x, s) in xr.iter().zip(sr) {
-        tail |= !(x.abs() <= BLOW_UP);
         *s = *x;
+        tail |= !sound(*x);
     }
     !(tail || bad.iter().any(|&b| b))
 }
