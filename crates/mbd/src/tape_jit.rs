@@ -1,9 +1,9 @@
-//! The tape compiled to machine code (Cranelift), when the model is built.
+//! The tape compiled to machine code (Cranelift), on request (`Model::compile_rhs`).
 //!
 //! The interpreted tape still walks lists: per law it loads the law's constants and its
 //! group's measure, dispatches on the kind, and stores the force; per scatter entry it
-//! loads three indices. Those are the ~780 instructions per bicycle RHS the tape costs
-//! above a hand-written one (docs/performance.md). Here each tape entry becomes the
+//! loads three indices. Those are the ~600 instructions per bicycle RHS the tape costs
+//! above a hand-written one (1165 against 557, docs/performance.md). Here each tape entry becomes the
 //! same arithmetic as straight-line code, with the model's constants as immediates and
 //! every intermediate in a register: the tape is the intermediate representation, and
 //! this module only translates it.
