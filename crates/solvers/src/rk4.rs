@@ -273,15 +273,13 @@ impl FixedGrid {
                 outcome = step(sys, s, b - s, x);
             }
             if let Err(message) = outcome {
-                let [g0, g1] = good;
-                let last_good = if cur == 0 { g0 } else { g1 };
+                let last_good = std::mem::take(&mut good[cur]);
                 x.copy_from_slice(&last_good);
                 sys.set_segment(None);
                 return Err(SolverError::Failed { t: a, state: last_good, message });
             }
             if !keep(x, &mut good[cur ^ 1]) {
-                let [g0, g1] = good;
-                let last_good = if cur == 0 { g0 } else { g1 };
+                let last_good = std::mem::take(&mut good[cur]);
                 x.copy_from_slice(&last_good);
                 sys.set_segment(None);
                 return Err(SolverError::NonFinite { t_last_good: a, t_failed: b, state: last_good });
