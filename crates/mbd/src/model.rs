@@ -517,7 +517,7 @@ impl Model {
     pub fn rhs(&self, ws: &mut Workspace, t: f64, x: &[f64], dx: &mut [f64]) {
         // The compiled path is the only one inlined into callers: with the others
         // inlined too, every caller (a solver's `OdeSystem::rhs`) set up their frame —
-        // six saved registers and ~450 bytes of stack, ~50 instructions a call — to run
+        // six saved registers and ~450 bytes of stack, ~28 instructions a call — to run
         // only this one (callgrind, examples/rk4_loop.rs).
         if !ws.equilibrium && self.tape.run_compiled(self, ws, t, x, dx) {
             return;

@@ -3,10 +3,10 @@
 //! The interpreted tape still walks lists: per law it loads the law's constants and its
 //! group's measure, dispatches on the kind, and stores the force; per scatter entry it
 //! loads three indices. Those are the ~600 instructions per bicycle RHS the tape costs
-//! above a hand-written one (1165 against 557, docs/performance.md). Here each tape entry becomes the
-//! same arithmetic as straight-line code, with the model's constants as immediates and
-//! every intermediate in a register: the tape is the intermediate representation, and
-//! this module only translates it.
+//! above a hand-written one (1165 against 557, docs/performance.md). Here each tape
+//! entry becomes the same arithmetic as straight-line code, with the model's constants
+//! as immediates and every intermediate in a register: the tape is the intermediate
+//! representation, and this module only translates it.
 //!
 //! The translation keeps the tape's floating-point operations and the order of every
 //! chain of them (no fused multiply–adds, no reassociation), so `Model::rhs` through this

@@ -43,8 +43,8 @@ impl Rk4Stepper {
 
 /// The stage loops run over chunks of this many entries, each a fixed-length loop the
 /// compiler turns into straight vector code; the remainder (`len % LANES`) runs scalar.
-/// Indexed or zipped loops over run-time lengths stayed scalar and, with their counters,
-/// cost ~200 instructions a bicycle step (callgrind, examples/rk4_loop.rs).
+/// Indexed loops over run-time lengths stayed scalar; lanes of two were the fastest of
+/// one, two and four (examples/rk4_loop.rs, alternated runs), by a few per cent.
 const LANES: usize = 2;
 
 /// `out = x + a·k`, entry by entry (the same operations in every lane).
@@ -238,7 +238,7 @@ impl FixedGrid {
         // single pass. A `copy_from_slice` each step cost more than its work: the copy of
         // a short run-time length goes through `memcpy`, whose wide loads cannot take the
         // state from the step's narrow stores still in flight, and glibc's picks AVX-512
-        // on machines that have it (examples/rk4_loop.rs: ~15 % of a bicycle run).
+        // on machines that have it (examples/rk4_loop.rs: ~12 % of a compiled bicycle run).
         let mut good = [x.to_vec(), x.to_vec()];
         let mut cur = 0;
         let bps = sys.breakpoints().to_vec();
