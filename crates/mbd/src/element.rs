@@ -71,6 +71,13 @@ pub enum Origin {
     /// From static equilibrium: the law must exert no force there (a bump stop
     /// whose gap is given "beyond static"). The equilibrium is solved without it.
     Static,
+    /// From an installed length that the static solve finds: the element's offset is
+    /// an unknown of the design-position solve, chosen so that static equilibrium lands
+    /// on the coordinates held by [`ModelBuilder::pin`](crate::ModelBuilder::pin) (a
+    /// spring whose seat is set so the car stands at its design ride height and
+    /// attitude). A model needs one `Installed` element per pinned coordinate and per
+    /// [`ModelBuilder::tie`](crate::ModelBuilder::tie).
+    Installed,
 }
 
 /// Options of an element.

@@ -1,6 +1,13 @@
 //! Static equilibrium under gravity: Newton on the unbalanced generalized forces at
 //! rest, `M·q̈(q, q̇ = 0) = 0`, with a central-difference Jacobian (the stiffness
-//! matrix) and a small dense LU solve (nalgebra). The residual is in force units so
+//! matrix) and a small dense LU solve (nalgebra).
+//!
+//! With a design position the same Newton solves a different square system: the
+//! pinned coordinates are held at their values and the offsets of the
+//! `Origin::Installed` elements (a spring's installed length) become unknowns in their
+//! place, with the ties as extra conditions. A car is then built the way Adams Car's
+//! ride-height installation and CarSim's design load build it: at its design attitude,
+//! with the preloads that hold it there. The residual is in force units so
 //! that a light, stiffly mounted body (a 1 kg strut mount on a 1e9 N/m bushing) does
 //! not dominate the line search: in accelerations its rows are 1e9 times louder.
 //! Spring and tire preloads are what comes out; nothing is hand-set. Elements
@@ -37,42 +44,62 @@ pub(crate) fn settle(model: &mut Model) -> Result<(), BuildError> {
             x[b.offset] = lowest;
         }
     }
-    let mut r = vec![0.0; n];
-    let residual = |ws: &mut crate::Workspace, x: &[f64], r: &mut [f64]| model.unbalanced_forces(ws, x, r);
-    residual(&mut ws, &x, &mut r);
+    // The unknowns: every coordinate that is not pinned, then the offset of every
+    // installed element (its installed length). The conditions: every coordinate's
+    // force balance, then the ties. `build` has checked that they are as many.
+    for p in &model.pins {
+        x[p.coord] = p.value;
+    }
+    let unknowns: Vec<Unknown> = (0..n)
+        .filter(|i| !model.pins.iter().any(|p| p.coord == *i))
+        .map(Unknown::Coord)
+        .chain(
+            model
+                .elements
+                .iter()
+                .enumerate()
+                .filter(|(_, e)| e.options.origin == Origin::Installed)
+                .map(|(i, _)| Unknown::Offset(i)),
+        )
+        .collect();
+    let m = n + model.ties.len();
+    debug_assert_eq!(unknowns.len(), m, "checked in build");
+    let mut u: Vec<f64> = unknowns.iter().map(|k| get(model, &x, *k)).collect();
+    let mut r = vec![0.0; m];
+    residual(model, &mut ws, &unknowns, &u, &mut x, &mut r);
     let mut norm = inf_norm(&r);
     let mut converged = false;
+    let mut rp = vec![0.0; m];
+    let mut rm = vec![0.0; m];
     for _ in 0..MAX_ITER {
-        let mut jac = DMatrix::<f64>::zeros(n, n);
-        let mut rp = vec![0.0; n];
-        let mut rm = vec![0.0; n];
-        for j in 0..n {
-            let q0 = x[j];
-            x[j] = q0 + FD_STEP;
-            residual(&mut ws, &x, &mut rp);
-            x[j] = q0 - FD_STEP;
-            residual(&mut ws, &x, &mut rm);
-            x[j] = q0;
-            for i in 0..n {
+        let mut jac = DMatrix::<f64>::zeros(m, m);
+        for j in 0..m {
+            let u0 = u[j];
+            u[j] = u0 + FD_STEP;
+            residual(model, &mut ws, &unknowns, &u, &mut x, &mut rp);
+            u[j] = u0 - FD_STEP;
+            residual(model, &mut ws, &unknowns, &u, &mut x, &mut rm);
+            u[j] = u0;
+            for i in 0..m {
                 jac[(i, j)] = (rp[i] - rm[i]) / (2.0 * FD_STEP);
             }
         }
         let lu = jac.clone().lu();
-        let Some(dq) = lu.solve(&DVector::from_column_slice(&r)) else {
-            return Err(singular(model, &jac));
+        let Some(du) = lu.solve(&DVector::from_column_slice(&r)) else {
+            return Err(singular(model, &unknowns, &jac));
         };
-        if dq.iter().any(|v| !v.is_finite()) {
-            return Err(singular(model, &jac));
+        if du.iter().any(|v| !v.is_finite()) {
+            return Err(singular(model, &unknowns, &jac));
         }
         // Backtracking: halve the step until the residual decreases (tire lift-off and
         // bump stops make the residual only piecewise smooth).
         let mut lambda = 1.0;
-        let q_old: Vec<f64> = x[..n].to_vec();
+        let u_old = u.clone();
         loop {
-            for i in 0..n {
-                x[i] = q_old[i] - lambda * dq[i];
+            for i in 0..m {
+                u[i] = u_old[i] - lambda * du[i];
             }
-            residual(&mut ws, &x, &mut r);
+            residual(model, &mut ws, &unknowns, &u, &mut x, &mut r);
             let new_norm = inf_norm(&r);
             if new_norm <= norm || lambda < 1e-6 {
                 norm = new_norm;
@@ -80,7 +107,7 @@ pub(crate) fn settle(model: &mut Model) -> Result<(), BuildError> {
             }
             lambda *= 0.5;
         }
-        if lambda * dq.amax() < STEP_TOL {
+        if lambda * du.amax() < STEP_TOL {
             converged = true;
             break;
         }
@@ -97,8 +124,11 @@ pub(crate) fn settle(model: &mut Model) -> Result<(), BuildError> {
             reason: format!("residual {norm:.3e} N after convergence (a singular or discontinuous support?)"),
         });
     }
+    // The last residual call left the solution in `x` and the offsets; pinned
+    // coordinates were never touched, so they hold their values exactly.
+    residual(model, &mut ws, &unknowns, &u, &mut x, &mut r);
     model.q_static = x[..n].to_vec();
-    let e_raw: Vec<f64> = ws.el.iter().map(|s| s.ext).collect();
+    let e_raw: Vec<f64> = ws.el.iter().zip(&model.elements).map(|(s, el)| s.ext + el.e_ref).collect();
     for (el, e) in model.elements.iter_mut().zip(&e_raw) {
         if el.options.origin == Origin::Static {
             el.e_ref = *e;
@@ -113,23 +143,68 @@ pub(crate) fn settle(model: &mut Model) -> Result<(), BuildError> {
     Ok(())
 }
 
+/// One unknown of the static solve.
+#[derive(Clone, Copy, Debug)]
+enum Unknown {
+    /// A generalized coordinate that is not pinned.
+    Coord(usize),
+    /// The offset (installed length) of an `Origin::Installed` element.
+    Offset(usize),
+}
+
+fn get(model: &Model, x: &[f64], k: Unknown) -> f64 {
+    match k {
+        Unknown::Coord(i) => x[i],
+        Unknown::Offset(e) => model.elements[e].e_ref,
+    }
+}
+
+/// The static solve's residual at unknowns `u` into `r`: each coordinate's
+/// unbalanced force (force units: see the module docs), then each tie's imbalance
+/// [N]. Writes `u` into the state `x` and the installed elements' offsets.
+fn residual(model: &mut Model, ws: &mut crate::Workspace, unknowns: &[Unknown], u: &[f64], x: &mut [f64], r: &mut [f64]) {
+    for (k, v) in unknowns.iter().zip(u) {
+        match *k {
+            Unknown::Coord(i) => x[i] = *v,
+            Unknown::Offset(e) => model.elements[e].e_ref = *v,
+        }
+    }
+    let n = model.ndof;
+    model.unbalanced_forces(ws, x, &mut r[..n]);
+    for (out, tie) in r[n..].iter_mut().zip(&model.ties) {
+        *out = tie.terms.iter().map(|(e, c)| c * ws.el[e.0].force).sum::<f64>() - tie.value;
+    }
+}
+
 fn inf_norm(v: &[f64]) -> f64 {
     v.iter().fold(0.0f64, |m, x| m.max(x.abs()))
 }
 
-fn singular(model: &Model, jac: &DMatrix<f64>) -> BuildError {
-    // Name a coordinate that nothing stiffens: its column is (numerically) zero.
-    let mut unsupported = vec![];
-    for (id, name, body) in model.bodies() {
-        let o = model.body_offset(id);
-        for (k, dof) in body.dof_names().iter().enumerate() {
-            if jac.column(o + k).amax() == 0.0 {
-                unsupported.push(format!("{name}.{dof}"));
-            }
+fn singular(model: &Model, unknowns: &[Unknown], jac: &DMatrix<f64>) -> BuildError {
+    // Name an unknown that nothing stiffens: its column is (numerically) zero.
+    let mut coords = vec![];
+    for (_, name, body) in model.bodies() {
+        for dof in body.dof_names() {
+            coords.push(format!("{name}.{dof}"));
         }
     }
+    let unsupported: Vec<String> = unknowns
+        .iter()
+        .enumerate()
+        .filter(|(j, _)| jac.column(*j).amax() == 0.0)
+        .map(|(_, k)| match *k {
+            Unknown::Coord(i) => coords[i].clone(),
+            Unknown::Offset(e) => format!("the installed length of `{}`", model.elements[e].name),
+        })
+        .collect();
     let reason = if unsupported.is_empty() {
-        "the stiffness matrix is singular".to_string()
+        if model.pins.is_empty() {
+            "the stiffness matrix is singular".to_string()
+        } else {
+            "the stiffness matrix is singular: the installed elements cannot hold the pinned coordinates \
+             independently"
+                .to_string()
+        }
     } else {
         format!("nothing supports {} (the stiffness matrix is singular)", unsupported.join(", "))
     };

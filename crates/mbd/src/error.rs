@@ -107,6 +107,13 @@ pub enum BuildError {
         /// What went wrong (singular stiffness: a body that nothing supports; no convergence).
         reason: String,
     },
+    /// The design position is not well posed (unknowns and conditions do not match), or
+    /// names a coordinate twice or one that does not exist.
+    #[error("design position: {reason}")]
+    Design {
+        /// What is wrong, naming the coordinates and elements.
+        reason: String,
+    },
     /// A model with no body.
     #[error("a model needs at least one body")]
     Empty,

@@ -80,6 +80,33 @@ pub struct ModelBuilder {
     elements: Vec<(String, Measure, Box<dyn ForceLaw>, ElementOptions)>,
     names: HashSet<String>,
     ndof: usize,
+    pins: Vec<Pin>,
+    ties: Vec<Tie>,
+}
+
+/// A generalized coordinate held at a given value by the static solve (the design
+/// position), with the `Origin::Installed` elements' offsets solved instead.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Pin {
+    /// Index into `q`.
+    pub coord: usize,
+    /// `<body>.<dof>`.
+    pub name: String,
+    /// The coordinate's static value [m or rad].
+    pub value: f64,
+}
+
+/// A linear condition on static element forces, `Σ cᵢ·F_static(elementᵢ) = value`
+/// [N], that closes a design-position solve whose pins leave installed lengths free
+/// (four corner springs hold three body coordinates; the fourth condition is a tie).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Tie {
+    /// Name, for reports and errors.
+    pub name: String,
+    /// `(element, coefficient)`.
+    pub terms: Vec<(ElementId, f64)>,
+    /// Right-hand side [N].
+    pub value: f64,
 }
 
 impl ModelBuilder {
@@ -99,7 +126,50 @@ impl ModelBuilder {
             elements: vec![],
             names: HashSet::new(),
             ndof: 0,
+            pins: vec![],
+            ties: vec![],
         })
+    }
+
+    /// Holds coordinate `dof` (index into [`Body::dof_names`]) of `body` at `value`
+    /// [m or rad] at static equilibrium: the design position. The static solve then
+    /// finds the installed lengths of the [`Origin::Installed`] elements instead of
+    /// this coordinate; `build` refuses a model whose installed elements do not number
+    /// its pins plus its ties.
+    pub fn pin(&mut self, body: BodyId, dof: usize, value: f64) -> Result<(), BuildError> {
+        let def = &self.bodies[body.0];
+        let names = def.body.dof_names();
+        let Some(d) = names.get(dof) else {
+            return Err(BuildError::Design {
+                reason: format!("body `{}` has no coordinate {dof} (it has {})", def.name, names.join(", ")),
+            });
+        };
+        let name = format!("{}.{d}", def.name);
+        finite(d, value).map_err(|source| BuildError::Param { owner: name.clone(), source })?;
+        let coord = def.offset + dof;
+        if self.pins.iter().any(|p| p.coord == coord) {
+            return Err(BuildError::Design { reason: format!("`{name}` is pinned twice") });
+        }
+        self.pins.push(Pin { coord, name, value });
+        Ok(())
+    }
+
+    /// Adds a condition `Σ cᵢ·F_static(elementᵢ) = value` [N] to the design-position
+    /// solve (see [`Tie`]).
+    pub fn tie(&mut self, name: &str, terms: Vec<(ElementId, f64)>, value: f64) -> Result<(), BuildError> {
+        let param = |source| BuildError::Param { owner: format!("tie {name}"), source };
+        finite("value", value).map_err(param)?;
+        for (e, c) in &terms {
+            finite("coefficient", *c).map_err(param)?;
+            if e.0 >= self.elements.len() {
+                return Err(BuildError::Design { reason: format!("tie `{name}` names an element not in this model") });
+            }
+        }
+        if terms.iter().all(|(_, c)| *c == 0.0) {
+            return Err(BuildError::Design { reason: format!("tie `{name}` has no non-zero coefficient") });
+        }
+        self.ties.push(Tie { name: name.into(), terms, value });
+        Ok(())
     }
 
     fn claim(&mut self, name: &str) -> Result<(), BuildError> {
@@ -218,6 +288,19 @@ impl ModelBuilder {
                 _ => groups.push((i, i + 1)),
             }
         }
+        let installed = elements.iter().filter(|e| e.options.origin == Origin::Installed).count();
+        if installed != self.pins.len() + self.ties.len() {
+            let names: Vec<&str> = self.pins.iter().map(|p| p.name.as_str()).collect();
+            return Err(BuildError::Design {
+                reason: format!(
+                    "{installed} installed element(s) for {} pinned coordinate(s) [{}] and {} tie(s): \
+                     the static solve needs one installed length per condition",
+                    self.pins.len(),
+                    names.join(", "),
+                    self.ties.len()
+                ),
+            });
+        }
         let breakpoint_times = breakpoint_times(&self.tracks, &self.contacts, self.speed);
         let mut model = Model {
             gravity: self.gravity,
@@ -236,6 +319,8 @@ impl ModelBuilder {
             breakpoint_times,
             channels: vec![],
             tape: crate::tape::Tape::default(),
+            pins: self.pins,
+            ties: self.ties,
         };
         crate::equilibrium::settle(&mut model)?;
         model.channels = crate::channels::channel_list(&model);
@@ -281,6 +366,10 @@ pub struct Model {
     pub(crate) channels: Vec<crate::channels::Channel>,
     /// The right-hand side compiled after the static solve.
     pub(crate) tape: crate::tape::Tape,
+    /// Coordinates held by the static solve (the design position).
+    pub(crate) pins: Vec<Pin>,
+    /// Conditions on static forces that close the design-position solve.
+    pub(crate) ties: Vec<Tie>,
 }
 
 /// What one element's law saw and gave in the last evaluation.
@@ -412,6 +501,31 @@ impl Model {
     /// Force of an element at static equilibrium [N] (its preload).
     pub fn static_force(&self, element: ElementId) -> f64 {
         self.f_static[element.0]
+    }
+
+    /// Where an element's extension is measured from [m]: the value of its measure
+    /// (e.g. strut top minus wheel centre, in absolute coordinates) at which its law
+    /// sees zero extension — a spring's free length, in the measure's coordinates. Zero
+    /// for [`Origin::Free`]; the static measure for [`Origin::Static`]; solved by the
+    /// design-position solve for [`Origin::Installed`].
+    pub fn extension_offset(&self, element: ElementId) -> f64 {
+        self.elements[element.0].e_ref
+    }
+
+    /// How an element's extension is measured.
+    pub fn origin(&self, element: ElementId) -> Origin {
+        self.elements[element.0].options.origin
+    }
+
+    /// The coordinates held at static equilibrium (the design position); empty when
+    /// gravity alone sets the static state.
+    pub fn pins(&self) -> &[Pin] {
+        &self.pins
+    }
+
+    /// The conditions on static forces of the design-position solve.
+    pub fn ties(&self) -> &[Tie] {
+        &self.ties
     }
 
     /// Sets the solver interval `[t0, t1]`: road pieces are then chosen by the

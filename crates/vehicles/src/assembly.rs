@@ -11,7 +11,7 @@ use jounce_mbd::{
     Scaled, TrackId,
 };
 
-use crate::spec::{ConfigError, CornerSpec, VehicleSpec};
+use crate::spec::{AttitudeSpec, ConfigError, CornerSpec, VehicleSpec, CORNER_NAMES};
 
 /// Which axle.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -112,68 +112,133 @@ pub fn assemble(spec: &VehicleSpec, layout: Layout) -> Result<Assembly, ConfigEr
         }
         _ => left,
     };
+    refuse_unrepresentable(spec, layout)?;
     let kin = spec.body.kinematics();
-    let m = spec.body.mass;
+    let mp = spec.mass_properties();
+    let given = spec.design.attitude == AttitudeSpec::Given;
+    // Springs: installed lengths solved for the design position, or one free length.
+    let spring_origin = if given { Origin::Installed } else { Origin::Free };
     let mut corners = vec![];
     let body;
+    // Axle positions from the combined CG (the payload moves it).
+    let (xf, xr) = (a - mp.cx, -b - mp.cx);
     match layout {
         Layout::Quarter(axle) => {
             // The corner's static load: the lever rule holds exactly for the rigid body
             // (moments about the CG balance as F_f·a·cos α = F_r·b·cos α).
             let share = match axle {
-                Axle::Front => b / wheelbase,
-                Axle::Rear => a / wheelbase,
+                Axle::Front => -xr / wheelbase,
+                Axle::Rear => xf / wheelbase,
             };
-            body = mb.body("body", Body::PointMass { mass: 0.5 * m * share })?;
+            body = mb.body("body", Body::PointMass { mass: 0.5 * mp.mass * share })?;
             let p = mb.center(body)?;
             let (corner, x0) = axle_data(spec, axle, wheelbase);
-            corners.push(add_corner(&mut mb, axle.name(), corner, axle.name(), p, left, x0, 1.0)?);
+            corners.push(add_corner(&mut mb, axle.name(), corner, axle.name(), p, left, x0, 1.0, spring_origin)?);
+            if given {
+                mb.pin(body, 0, 0.0)?;
+            }
         }
         Layout::Bicycle => {
-            body = mb.body("body", Body::Planar { mass: m, i_yy: spec.body.i_yy, kinematics: kin })?;
-            for (axle, x) in [(Axle::Front, a), (Axle::Rear, -b)] {
+            body = mb.body("body", Body::Planar { mass: mp.mass, i_yy: mp.i_yy, kinematics: kin })?;
+            for (axle, x) in [(Axle::Front, xf), (Axle::Rear, xr)] {
                 let p = mb.point(body, x, 0.0)?;
                 let (corner, x0) = axle_data(spec, axle, wheelbase);
-                corners.push(add_corner(&mut mb, axle.name(), corner, axle.name(), p, left, x0, 2.0)?);
+                corners.push(add_corner(&mut mb, axle.name(), corner, axle.name(), p, left, x0, 2.0, spring_origin)?);
+            }
+            if given {
+                mb.pin(body, 0, 0.0)?;
+                mb.pin(body, 1, spec.design.pitch_deg.to_radians())?;
             }
         }
         Layout::Full => {
             body = mb.body(
                 "body",
-                Body::Rigid {
-                    mass: m,
-                    i_xx: spec.body.i_xx,
-                    i_yy: spec.body.i_yy,
-                    i_zz: spec.body.i_zz,
-                    kinematics: kin,
-                },
+                Body::Rigid { mass: mp.mass, i_xx: mp.i_xx, i_yy: mp.i_yy, i_zz: mp.i_zz, kinematics: kin },
             )?;
-            for (axle, x, track) in [(Axle::Front, a, spec.body.track_front), (Axle::Rear, -b, spec.body.track_rear)] {
-                let (corner, x0) = axle_data(spec, axle, wheelbase);
+            // Lateral positions from the combined CG: the centreline lies y_cg + cy to its right.
+            let yc = spec.body.y_cg + mp.cy;
+            for (axle, x, track) in [(Axle::Front, xf, spec.body.track_front), (Axle::Rear, xr, spec.body.track_rear)] {
+                let (axle_spec, x0) = axle_data(spec, axle, wheelbase);
                 let mut pair = vec![];
-                for (side, y, road) in [("left", 0.5 * track, left), ("right", -0.5 * track, right)] {
+                for (side, y, road) in [("left", 0.5 * track - yc, left), ("right", -0.5 * track - yc, right)] {
                     let p = mb.point(body, x, y)?;
                     let name = format!("{}_{side}", axle.name());
-                    pair.push(add_corner(&mut mb, &name, corner, axle.name(), p, road, x0, 1.0)?);
+                    let corner = spec.corner(&name);
+                    let key = if spec.corner_override(&name).is_some() { name.clone() } else { axle.name().into() };
+                    pair.push(add_corner(&mut mb, &name, &corner, &key, p, road, x0, 1.0, spring_origin)?);
                 }
-                if let Some(k) = corner.antiroll {
+                if let Some(k) = axle_spec.antiroll {
                     // The bar twists with the difference of the two suspension deflections.
+                    // At the design position its links are set so that it is unloaded there.
                     let (l, r) = (&pair[0], &pair[1]);
                     let measure = Measure::between(l.body_point, l.wheel_point)
                         .minus(&Measure::between(r.body_point, r.wheel_point));
                     let law = jounce_mbd::LinearSpring::new(k).map_err(|e| ConfigError::at(axle.name(), e))?;
+                    let origin = if given { Origin::Static } else { Origin::Free };
                     mb.element(
                         &format!("antiroll.{}", axle.name()),
                         measure,
                         Box::new(law),
-                        ElementOptions::default(),
+                        ElementOptions { origin, load_channel: false },
                     )?;
                 }
                 corners.extend(pair);
             }
+            if given {
+                mb.pin(body, 0, 0.0)?;
+                mb.pin(body, 1, spec.design.pitch_deg.to_radians())?;
+                mb.pin(body, 2, spec.design.roll_deg.to_radians())?;
+                // Four springs hold three body coordinates: the fourth condition is the
+                // diagonal balance a corner-weighting setup aims for, 50 % cross weight
+                // on the tire contact patches (front-left + rear-right = front-right +
+                // rear-left). A symmetric car meets it by symmetry.
+                let tire = |n: &str| corners.iter().find(|c| c.name == n).map(|c| c.tire).expect("four corners");
+                let terms = vec![
+                    (tire("front_left"), 1.0),
+                    (tire("front_right"), -1.0),
+                    (tire("rear_left"), -1.0),
+                    (tire("rear_right"), 1.0),
+                ];
+                mb.tie("cross_weight", terms, 0.0)?;
+            }
         }
     }
     Ok(Assembly { builder: mb, body, corners, layout })
+}
+
+/// Refuses what a layout cannot represent, naming the key: the bicycle and the quarter
+/// car have one corner per axle and no roll, the quarter car no attitude at all.
+fn refuse_unrepresentable(spec: &VehicleSpec, layout: Layout) -> Result<(), ConfigError> {
+    if layout == Layout::Full {
+        return Ok(());
+    }
+    let what = match layout {
+        Layout::Bicycle => "the bicycle model",
+        _ => "the quarter car",
+    };
+    let refuse = |key: String, value: String, why: &str| {
+        Err(ConfigError::Invalid { key, value, reason: format!("{what} cannot represent {why}; use the full car") })
+    };
+    for name in CORNER_NAMES {
+        if let Some(o) = spec.corner_override(name) {
+            return refuse(name.into(), format!("{o:?}"), "a corner that differs from its axle");
+        }
+    }
+    if spec.body.y_cg != 0.0 {
+        return refuse("body.y_cg".into(), spec.body.y_cg.to_string(), "a lateral CG offset");
+    }
+    for (i, p) in spec.payload.iter().enumerate() {
+        if p.y != 0.0 {
+            return refuse(format!("payload[{i}].y"), p.y.to_string(), "a payload off the centreline");
+        }
+    }
+    if spec.design.roll_deg != 0.0 {
+        return refuse("design.roll_deg".into(), spec.design.roll_deg.to_string(), "a roll angle");
+    }
+    if matches!(layout, Layout::Quarter(_)) && spec.design.pitch_deg != 0.0 {
+        return refuse("design.pitch_deg".into(), spec.design.pitch_deg.to_string(), "a pitch angle");
+    }
+    Ok(())
 }
 
 fn axle_data(spec: &VehicleSpec, axle: Axle, wheelbase: f64) -> (&CornerSpec, f64) {
@@ -197,6 +262,7 @@ fn add_corner(
     track: TrackId,
     x0: f64,
     scale: f64,
+    spring_origin: Origin,
 ) -> Result<CornerHandles, ConfigError> {
     let scaled = |law: Box<dyn jounce_mbd::ForceLaw>| -> Result<Box<dyn jounce_mbd::ForceLaw>, ConfigError> {
         if scale == 1.0 {
@@ -229,7 +295,7 @@ fn add_corner(
         &format!("spring.{name}"),
         strut.clone(),
         scaled(spec.spring.to_law(&format!("{key}.spring"))?)?,
-        ElementOptions::default(),
+        ElementOptions { origin: spring_origin, load_channel: false },
     )?;
     let damper = mb.element(
         &format!("damper.{name}"),

@@ -2,7 +2,7 @@
 
 use std::fmt::Write;
 
-use jounce_mbd::Model;
+use jounce_mbd::{Model, Origin};
 
 /// DOFs, static coordinates, and each element's static extension and preload;
 /// tire preloads are the static wheel loads.
@@ -11,7 +11,32 @@ pub fn info(model: &Model) -> String {
     let g = model.gravity();
     let _ = writeln!(s, "degrees of freedom: {} (states: {})", model.ndof(), model.nstates());
     let _ = writeln!(s, "speed: {:.6} m/s ({:.3} km/h), gravity {g} m/s^2", model.speed(), model.speed() * 3.6);
-    let _ = writeln!(s, "\nbodies (static coordinates, absolute from the free configuration):");
+    if model.pins().is_empty() {
+        let _ = writeln!(s, "static position: from gravity (every spring at its free length at zero; nothing held)");
+    } else {
+        let held: Vec<String> = model.pins().iter().map(|p| format!("{} = {:+.6e}", p.name, p.value)).collect();
+        let ties: Vec<&str> = model.ties().iter().map(|t| t.name.as_str()).collect();
+        let _ = writeln!(
+            s,
+            "static position: design position, held at {}{}; installed lengths (preloads) solved",
+            held.join(", "),
+            if ties.is_empty() { String::new() } else { format!(" with {}", ties.join(", ")) }
+        );
+    }
+    for (id, name, body) in model.bodies() {
+        let o = model.body_offset(id);
+        let angles: Vec<String> = body
+            .dof_names()
+            .iter()
+            .enumerate()
+            .filter(|(_, d)| **d != "z")
+            .map(|(k, d)| format!("{d} {:+.9}°", model.q_static()[o + k].to_degrees()))
+            .collect();
+        if !angles.is_empty() {
+            let _ = writeln!(s, "static attitude of {name}: {}", angles.join(", "));
+        }
+    }
+    let _ = writeln!(s, "\nbodies (static coordinates, absolute: zero is the body's design position):");
     for (id, name, body) in model.bodies() {
         let o = model.body_offset(id);
         let coords: Vec<String> = body
@@ -24,14 +49,21 @@ pub fn info(model: &Model) -> String {
     }
     let _ = writeln!(
         s,
-        "\nelements at static equilibrium (extension as the law sees it; preload = force, + pushes apart):"
+        "\nelements at static equilibrium (extension as the law sees it; preload = force, + pushes apart;\n\
+         offset = the measure at which the law sees zero extension: solved for installed springs):"
     );
     for (id, name) in model.element_names() {
+        let origin = match model.origin(id) {
+            Origin::Free => "free",
+            Origin::Static => "static",
+            Origin::Installed => "installed",
+        };
         let _ = writeln!(
             s,
-            "  {name:<24} extension {:+.6e} m   preload {:+.6e} N",
+            "  {name:<26} {origin:<9} extension {:+.6e} m   preload {:+.6e} N   offset {:+.6e} m",
             model.static_extension(id),
-            model.static_force(id) + 0.0 // prints −0 as 0
+            model.static_force(id) + 0.0, // prints −0 as 0
+            model.extension_offset(id) + 0.0
         );
     }
     let _ = writeln!(s, "\nstatic wheel loads (tire normal force):");

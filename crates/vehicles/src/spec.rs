@@ -3,7 +3,7 @@
 //! profiles of `jounce-mbd`. Every error names the key (as a dotted path), the
 //! value and the reason.
 
-use jounce_mbd::error::{non_negative, positive};
+use jounce_mbd::error::{finite, non_negative, positive};
 use jounce_mbd::{
     Bumper, BumperSide, Damper, DamperShape, ForceLaw, Kinematics, LinearSpring, ParamError, Profile, TableDamper,
     TableSpring, Tire,
@@ -25,8 +25,153 @@ pub struct VehicleSpec {
     pub front: CornerSpec,
     /// One rear corner.
     pub rear: CornerSpec,
+    /// Per-corner overrides of the axle values (full car only).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub front_left: Option<CornerOverrideSpec>,
+    /// See `front_left`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub front_right: Option<CornerOverrideSpec>,
+    /// See `front_left`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub rear_left: Option<CornerOverrideSpec>,
+    /// See `front_left`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub rear_right: Option<CornerOverrideSpec>,
+    /// Point masses carried by the body (a driver, luggage).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub payload: Vec<PayloadSpec>,
+    /// Where the car stands at static equilibrium.
+    #[serde(default, skip_serializing_if = "DesignSpec::is_default")]
+    pub design: DesignSpec,
     /// The road.
     pub road: RoadSpec,
+}
+
+/// The design position: the body's attitude at static equilibrium.
+#[derive(Clone, Copy, Debug, PartialEq, Default, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct DesignSpec {
+    /// How the static attitude is found.
+    #[serde(default)]
+    pub attitude: AttitudeSpec,
+    /// Static pitch, nose-up positive [deg] (a rake angle); `attitude = "given"` only.
+    #[serde(default)]
+    pub pitch_deg: f64,
+    /// Static roll, left side up positive [deg]; `attitude = "given"`, full car only.
+    #[serde(default)]
+    pub roll_deg: f64,
+}
+
+impl DesignSpec {
+    fn is_default(&self) -> bool {
+        *self == DesignSpec::default()
+    }
+}
+
+/// How the static attitude is found.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Deserialize, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum AttitudeSpec {
+    /// The body stands at the given attitude (`pitch_deg`, `roll_deg`) and its CG at
+    /// the coordinates' zero; the build solves each spring's installed length (preload)
+    /// so that static equilibrium is exactly there. The default: it is how a real car
+    /// is built and how Adams Car and CarSim place one.
+    #[default]
+    Given,
+    /// Every spring at the same free length with the body level and its CG at zero;
+    /// gravity sets the static attitude (the reference car then sits nose-down).
+    Gravity,
+}
+
+/// A point mass carried by the body, in the plane of its CG.
+#[derive(Clone, Copy, Debug, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct PayloadSpec {
+    /// [kg]
+    pub mass: f64,
+    /// Forward of the (empty) body's CG [m].
+    pub x: f64,
+    /// Left of the (empty) body's CG [m].
+    #[serde(default)]
+    pub y: f64,
+}
+
+/// Per-corner values that replace the axle's (`front` or `rear`); what is left out
+/// is the axle's. The anti-roll bar is per axle and stays in `front` / `rear`.
+#[derive(Clone, Debug, PartialEq, Default, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct CornerOverrideSpec {
+    /// Unsprung mass of this wheel [kg].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub unsprung_mass: Option<f64>,
+    /// Suspension spring.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub spring: Option<SpringSpec>,
+    /// Suspension damper.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub damper: Option<DamperSpec>,
+    /// Tire.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub tire: Option<TireSpec>,
+    /// Jounce bump stop.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub bumper_jounce: Option<BumperSpec>,
+    /// Rebound bump stop.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub bumper_rebound: Option<BumperSpec>,
+    /// Strut top mount.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub top_mount: Option<TopMountSpec>,
+}
+
+impl CornerOverrideSpec {
+    /// `axle` with this override's values in place of its own.
+    pub fn apply(&self, axle: &CornerSpec) -> CornerSpec {
+        let mut c = axle.clone();
+        if let Some(m) = self.unsprung_mass {
+            c.unsprung_mass = m;
+        }
+        if let Some(v) = &self.spring {
+            c.spring = v.clone();
+        }
+        if let Some(v) = &self.damper {
+            c.damper = v.clone();
+        }
+        if let Some(v) = self.tire {
+            c.tire = v;
+        }
+        if let Some(v) = self.bumper_jounce {
+            c.bumper_jounce = Some(v);
+        }
+        if let Some(v) = self.bumper_rebound {
+            c.bumper_rebound = Some(v);
+        }
+        if let Some(v) = self.top_mount {
+            c.top_mount = Some(v);
+        }
+        c
+    }
+}
+
+/// The four corners of the full car.
+pub const CORNER_NAMES: [&str; 4] = ["front_left", "front_right", "rear_left", "rear_right"];
+
+/// The body with its payload: mass, CG and inertias about the combined CG. Products of
+/// inertia are left out (see docs/conventions.md).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct MassProperties {
+    /// [kg]
+    pub mass: f64,
+    /// Combined CG forward of the empty body's CG [m].
+    pub cx: f64,
+    /// Combined CG left of the empty body's CG [m].
+    pub cy: f64,
+    /// Roll inertia about the combined CG [kg·m²].
+    pub i_xx: f64,
+    /// Pitch inertia about the combined CG [kg·m²].
+    pub i_yy: f64,
+    /// Yaw inertia about the combined CG [kg·m²].
+    pub i_zz: f64,
 }
 
 /// The sprung body.
@@ -53,6 +198,10 @@ pub struct BodySpec {
     pub track_front: f64,
     /// Rear track width [m].
     pub track_rear: f64,
+    /// Lateral CG offset, left of the centreline between the wheels positive [m] (full
+    /// car only).
+    #[serde(default)]
+    pub y_cg: f64,
     /// Rotation kinematics.
     #[serde(default)]
     pub kinematics: KinematicsSpec,
@@ -234,6 +383,9 @@ pub enum ProfileSpec {
     },
 }
 
+/// Largest design pitch or roll [deg] (see `DesignSpec`).
+pub const MAX_ATTITUDE_DEG: f64 = 10.0;
+
 /// Why a config was refused.
 #[derive(Debug, Error)]
 pub enum ConfigError {
@@ -299,6 +451,44 @@ impl VehicleSpec {
         self.speed_kmh / 3.6
     }
 
+    /// The override of a full-car corner (`front_left`, …), if any.
+    pub fn corner_override(&self, name: &str) -> Option<&CornerOverrideSpec> {
+        match name {
+            "front_left" => self.front_left.as_ref(),
+            "front_right" => self.front_right.as_ref(),
+            "rear_left" => self.rear_left.as_ref(),
+            "rear_right" => self.rear_right.as_ref(),
+            _ => None,
+        }
+    }
+
+    /// The corner `name` of the full car (`front_left`, …): its axle's values with its
+    /// override applied.
+    pub fn corner(&self, name: &str) -> CornerSpec {
+        let axle = if name.starts_with("front") { &self.front } else { &self.rear };
+        self.corner_override(name).map_or_else(|| axle.clone(), |o| o.apply(axle))
+    }
+
+    /// The body with its payload (parallel-axis terms; no products of inertia).
+    pub fn mass_properties(&self) -> MassProperties {
+        let b = &self.body;
+        let mass = b.mass + self.payload.iter().map(|p| p.mass).sum::<f64>();
+        let cx = self.payload.iter().map(|p| p.mass * p.x).sum::<f64>() / mass;
+        let cy = self.payload.iter().map(|p| p.mass * p.y).sum::<f64>() / mass;
+        let (mut i_xx, mut i_yy, mut i_zz) = (
+            b.i_xx + b.mass * cy * cy,
+            b.i_yy + b.mass * cx * cx,
+            b.i_zz + b.mass * (cx * cx + cy * cy),
+        );
+        for p in &self.payload {
+            let (dx, dy) = (p.x - cx, p.y - cy);
+            i_xx += p.mass * dy * dy;
+            i_yy += p.mass * dx * dx;
+            i_zz += p.mass * (dx * dx + dy * dy);
+        }
+        MassProperties { mass, cx, cy, i_xx, i_yy, i_zz }
+    }
+
     /// Checks every value; the laws and profiles are built (and dropped) so that
     /// what is checked is exactly what will run.
     pub fn validate(&self) -> Result<(), ConfigError> {
@@ -314,6 +504,73 @@ impl VehicleSpec {
         chk("body", positive("track_rear", b.track_rear, "m"))?;
         for (name, c) in [("front", &self.front), ("rear", &self.rear)] {
             c.validate(name)?;
+        }
+        for name in CORNER_NAMES {
+            if self.corner_override(name).is_some() {
+                self.corner(name).validate(name)?;
+            }
+        }
+        let (a, bb) = self.body.geometry()?;
+        let half = 0.5 * b.track_front.min(b.track_rear);
+        chk("body", finite("y_cg", b.y_cg))?;
+        if b.y_cg.abs() >= half {
+            return Err(ConfigError::Invalid {
+                key: "body.y_cg".into(),
+                value: b.y_cg.to_string(),
+                reason: format!("the CG must lie between the wheels (|y_cg| < {half} m, half the narrower track)"),
+            });
+        }
+        let half_wide = 0.5 * b.track_front.max(b.track_rear);
+        for (i, p) in self.payload.iter().enumerate() {
+            let key = format!("payload[{i}]");
+            chk(&key, positive("mass", p.mass, "kg"))?;
+            chk(&key, finite("x", p.x))?;
+            chk(&key, finite("y", p.y))?;
+            if p.x > a || p.x < -bb {
+                return Err(ConfigError::Invalid {
+                    key: format!("{key}.x"),
+                    value: p.x.to_string(),
+                    reason: format!(
+                        "outside the body: a payload sits between the axles, -b = {} m <= x <= a = {a} m from the CG",
+                        -bb
+                    ),
+                });
+            }
+            if (p.y + b.y_cg).abs() > half_wide {
+                return Err(ConfigError::Invalid {
+                    key: format!("{key}.y"),
+                    value: p.y.to_string(),
+                    reason: format!(
+                        "outside the body: {} m from the centreline, beyond half the wider track ({half_wide} m)",
+                        p.y + b.y_cg
+                    ),
+                });
+            }
+        }
+        let d = &self.design;
+        chk("design", finite("pitch_deg", d.pitch_deg))?;
+        chk("design", finite("roll_deg", d.roll_deg))?;
+        for (what, v) in [("pitch_deg", d.pitch_deg), ("roll_deg", d.roll_deg)] {
+            if d.attitude == AttitudeSpec::Gravity && v != 0.0 {
+                return Err(ConfigError::Invalid {
+                    key: format!("design.{what}"),
+                    value: v.to_string(),
+                    reason: "with attitude = \"gravity\" gravity sets the attitude; give it only with \"given\""
+                        .into(),
+                });
+            }
+            // Struts, tires and wheels move vertically (docs/conventions.md): a design
+            // attitude beyond a few degrees is outside what a ride model represents.
+            if v.abs() > MAX_ATTITUDE_DEG {
+                return Err(ConfigError::Invalid {
+                    key: format!("design.{what}"),
+                    value: v.to_string(),
+                    reason: format!(
+                        "beyond ±{MAX_ATTITUDE_DEG}°: struts and tires of a ride model act vertically, so a \
+                         design attitude is a few degrees at most"
+                    ),
+                });
+            }
         }
         self.road.left.to_profile(self.speed(), "road.left")?;
         if let Some(r) = &self.road.right {
