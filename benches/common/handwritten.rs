@@ -23,8 +23,11 @@ pub struct Bicycle {
     c: [f64; 2],
     kt: [f64; 2],
     ct: [f64; 2],
-    /// Static spring extension (bump stops are measured from it) [m].
+    /// Strut extension `z_point − z_wheel` at static (bump stops are measured from it) [m].
     e0: [f64; 2],
+    /// Strut extension at which the spring is at its free length [m]: the installed
+    /// length that holds the body level at z = 0 (the design position).
+    e_free: [f64; 2],
     amp: f64,
     wavenumber: f64,
 }
@@ -37,6 +40,12 @@ impl Bicycle {
         let g = 9.81;
         let k = 2.0 * 30570.0;
         let v = 60.0 / 3.6;
+        let (mw, kt) = ([2.0 * 31.5, 2.0 * 30.0], 2.0 * 228000.0);
+        // Design position: body level at z = 0; each spring carries its lever-rule load,
+        // each tire that plus its wheel's weight, so the strut's static extension is the
+        // wheel's sag below zero and the spring's free length lies load/k beyond it.
+        let load = [m * g * b / wb, m * g * a / wb];
+        let e0 = [(load[0] + mw[0] * g) / kt, (load[1] + mw[1] * g) / kt];
         Bicycle {
             m,
             i: 1523.0,
@@ -44,12 +53,13 @@ impl Bicycle {
             b,
             g,
             v,
-            mw: [2.0 * 31.5, 2.0 * 30.0],
+            mw,
             k: [k, k],
             c: [2.0 * 3000.0; 2],
-            kt: [2.0 * 228000.0; 2],
+            kt: [kt; 2],
             ct: [2.0 * 100.0; 2],
-            e0: [-m * g * b / wb / k, -m * g * a / wb / k],
+            e0,
+            e_free: [e0[0] + load[0] / k, e0[1] + load[1] / k],
             amp: 0.03,
             wavenumber: 2.0 * PI * 3.0 / v,
         }
@@ -82,7 +92,7 @@ impl Bicycle {
             let d = e - self.e0[k];
             let jounce = 2.0 * 300000.0 * (-d - 0.06).max(0.0);
             let rebound = -2.0 * 300000.0 * (d - 0.08).max(0.0);
-            f[k] = -self.k[k] * e - self.c[k] * v * v.abs() + jounce + rebound;
+            f[k] = -self.k[k] * (e - self.e_free[k]) - self.c[k] * v * v.abs() + jounce + rebound;
             let (zr, vr) = if x0[k] + self.v * tb < 0.0 {
                 (0.0, 0.0)
             } else {

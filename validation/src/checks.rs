@@ -580,38 +580,154 @@ pub fn statics(spec: &VehicleSpec, layout: Layout, model: &Model) -> Vec<CheckRe
         "N",
         Comparison::Near,
     ));
+    if spec.design.attitude == jounce_vehicles::spec::AttitudeSpec::Given {
+        out.push(design_attitude(spec, model));
+    }
     out.extend(lever_rule(spec, layout, model));
     out
 }
 
-fn lever_rule(spec: &VehicleSpec, layout: Layout, model: &Model) -> Vec<CheckResult> {
-    let Ok((a, b)) = spec.body.geometry() else { return vec![] };
+/// The body's static coordinates against the design position of the spec: CG at zero,
+/// pitch and roll as given.
+fn design_attitude(spec: &VehicleSpec, model: &Model) -> CheckResult {
+    let mut worst = f64::INFINITY;
+    if let Some(body) = model.body_by_name("body") {
+        let o = model.body_offset(body);
+        let (_, _, b) = model.bodies().nth(body.index()).expect("the body exists");
+        let want = [0.0, spec.design.pitch_deg.to_radians(), spec.design.roll_deg.to_radians()];
+        worst = (0..b.ndof()).map(|k| (model.q_static()[o + k] - want[k]).abs()).fold(0.0, f64::max);
+    }
+    CheckResult::at_most(
+        "statics/design-position",
+        "the body stands at its design position at static equilibrium (CG at zero, pitch and roll as given)",
+        worst,
+        0.0,
+        "the static solve holds these coordinates and solves the springs' installed lengths instead: exact",
+        "m|rad",
+    )
+}
+
+/// One corner's static loads by closed-form statics [N].
+#[derive(Clone, Debug, PartialEq)]
+pub struct CornerLoad {
+    /// `front`, `rear_left`, …
+    pub corner: String,
+    /// Tire normal load.
+    pub tire: f64,
+    /// Spring preload (anti-roll bars are unloaded at static).
+    pub spring: f64,
+}
+
+/// The static corner loads of a layout by statics alone, independent of the model:
+/// the whole car (body with payload at its combined CG, wheels and strut mounts at the
+/// corners) stands on its tires. Two axles give the fore–aft split (moments about the
+/// CG); the full car's left–right split per axle needs a fourth condition, the 50 %
+/// cross weight of the design position (front-left + rear-right = front-right +
+/// rear-left). Each spring then carries its tire's load less its wheel's weight.
+/// `None` where statics alone does not fix the loads: an asymmetric full car with its
+/// attitude from gravity (the split then follows the roll stiffnesses).
+pub fn corner_loads(spec: &VehicleSpec, layout: Layout) -> Option<Vec<CornerLoad>> {
+    let (a, b) = spec.body.geometry().ok()?;
     let wb = a + b;
     let g = spec.gravity;
-    let mut worst = 0.0f64;
-    let mut any = false;
-    for (id, name) in model.element_names() {
-        let Some(corner) = name.strip_prefix("spring.") else { continue };
-        let (axle, share) = if corner.starts_with("front") { (&spec.front, b / wb) } else { (&spec.rear, a / wb) };
-        let jounce_vehicles::spec::SpringSpec::Linear { stiffness } = axle.spring else { continue };
-        if axle.top_mount.is_some() {
-            continue;
+    let mp = spec.mass_properties();
+    let given = spec.design.attitude == jounce_vehicles::spec::AttitudeSpec::Given;
+    let symmetric = spec.body.y_cg == 0.0
+        && mp.cy == 0.0
+        && jounce_vehicles::spec::CORNER_NAMES.iter().all(|n| spec.corner_override(n).is_none());
+    if layout == Layout::Full && !given && !symmetric {
+        return None;
+    }
+    let corner_mass = |c: &jounce_vehicles::spec::CornerSpec| c.unsprung_mass + c.top_mount.map_or(0.0, |m| m.mass);
+    match layout {
+        Layout::Full => {
+            let names = jounce_vehicles::spec::CORNER_NAMES;
+            let corners: Vec<_> = names.iter().map(|n| spec.corner(n)).collect();
+            let xs = [a, a, -b, -b];
+            let (tf, tr) = (spec.body.track_front, spec.body.track_rear);
+            let ys = [0.5 * tf, -0.5 * tf, 0.5 * tr, -0.5 * tr].map(|y| y - spec.body.y_cg);
+            let mut w = mp.mass * g;
+            let (mut mx, mut my) = (w * mp.cx, w * mp.cy);
+            for (i, c) in corners.iter().enumerate() {
+                let wi = corner_mass(c) * g;
+                w += wi;
+                mx += wi * xs[i];
+                my += wi * ys[i];
+            }
+            // Fore–aft: F + R = W, a·F − b·R = Mx. Left–right: the same difference d on
+            // both axles (cross weight), with (t_f + t_r)/2·d − y_cg·W = My.
+            let front = (mx + b * w) / wb;
+            let rear = w - front;
+            let d = 2.0 * (my + spec.body.y_cg * w) / (tf + tr);
+            let tires = [0.5 * (front + d), 0.5 * (front - d), 0.5 * (rear + d), 0.5 * (rear - d)];
+            Some(
+                names
+                    .iter()
+                    .zip(corners.iter().zip(tires))
+                    .map(|(n, (c, t))| CornerLoad {
+                        corner: n.to_string(),
+                        tire: t,
+                        spring: t - c.unsprung_mass * g,
+                    })
+                    .collect(),
+            )
         }
-        let scale = if layout == Layout::Bicycle { 2.0 } else { 1.0 };
-        let load = 0.5 * spec.body.mass * g * share * scale;
-        let expected = -load / (scale * stiffness);
-        worst = worst.max((model.static_extension(id) - expected).abs() / expected.abs());
-        any = true;
+        Layout::Bicycle | Layout::Quarter(_) => {
+            // Sprung loads by the lever rule about the combined CG; the bicycle lumps
+            // two corners per axle, the quarter car carries one.
+            let scale = if layout == Layout::Bicycle { 2.0 } else { 1.0 };
+            let sprung = [mp.mass * g * (b + mp.cx) / wb, mp.mass * g * (a - mp.cx) / wb];
+            let axles = [(Axle::Front, &spec.front, sprung[0]), (Axle::Rear, &spec.rear, sprung[1])];
+            Some(
+                axles
+                    .into_iter()
+                    .filter(|(axle, ..)| layout == Layout::Bicycle || layout == Layout::Quarter(*axle))
+                    .map(|(axle, c, load)| {
+                        let spring = 0.5 * scale * load + scale * c.top_mount.map_or(0.0, |m| m.mass) * g;
+                        CornerLoad { corner: axle.name().into(), tire: spring + scale * c.unsprung_mass * g, spring }
+                    })
+                    .collect(),
+            )
+        }
     }
-    if !any {
-        return vec![];
+}
+
+fn lever_rule(spec: &VehicleSpec, layout: Layout, model: &Model) -> Vec<CheckResult> {
+    let Some(loads) = corner_loads(spec, layout) else { return vec![] };
+    let mut out = vec![];
+    let (mut worst, mut worst_defl, mut any_linear) = (0.0f64, 0.0f64, false);
+    let scale = if layout == Layout::Bicycle { 2.0 } else { 1.0 };
+    for l in &loads {
+        let (Some(spring), Some(tire)) =
+            (model.element_by_name(&format!("spring.{}", l.corner)), model.element_by_name(&format!("tire.{}", l.corner)))
+        else {
+            return vec![];
+        };
+        worst = worst.max((model.static_force(tire) - l.tire).abs().max((model.static_force(spring) - l.spring).abs()));
+        let corner = if layout == Layout::Full { spec.corner(&l.corner) } else if l.corner == "front" { spec.front.clone() } else { spec.rear.clone() };
+        if let jounce_vehicles::spec::SpringSpec::Linear { stiffness } = corner.spring {
+            let expected = -l.spring / (scale * stiffness);
+            worst_defl = worst_defl.max((model.static_extension(spring) - expected).abs() / expected.abs());
+            any_linear = true;
+        }
     }
-    vec![CheckResult::at_most(
-        "statics/spring-deflection",
-        "each linear spring's static deflection is its lever-rule load over its stiffness",
+    out.push(CheckResult::at_most(
+        "statics/corner-loads",
+        "each tire and spring carries its corner load by closed-form statics (fore-aft moments; 50 % cross weight)",
         worst,
         1e-9,
-        "the lever rule is exact for the pitched rigid body (moments scale with cos α alike); Newton converges to round-off",
-        "rel",
-    )]
+        "statics is exact: the loads differ by round-off of the equilibrium solve (~1e-12 N on kN loads)",
+        "N",
+    ));
+    if any_linear {
+        out.push(CheckResult::at_most(
+            "statics/spring-deflection",
+            "each linear spring's static deflection is its corner load over its stiffness",
+            worst_defl,
+            1e-9,
+            "load over rate is exact for a linear law; Newton converges to round-off",
+            "rel",
+        ));
+    }
+    out
 }

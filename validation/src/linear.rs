@@ -20,13 +20,16 @@ use crate::report::CheckResult;
 pub struct Mode {
     /// Undamped natural frequency |λ|/2π [Hz].
     pub frequency_hz: f64,
+    /// Damped natural frequency Im λ/2π [Hz] (0 for an overdamped, real mode).
+    pub damped_frequency_hz: f64,
     /// Damping ratio −Re λ / |λ|.
     pub damping_ratio: f64,
     /// Position part of the eigenvector, largest component 1: (coordinate name, value).
     pub shape: Vec<(String, c64)>,
 }
 
-/// The state matrix ∂ẋ/∂x at the static equilibrium, column-major.
+/// The state matrix ∂ẋ/∂x at the static equilibrium (the design position, unless the
+/// model was built with the attitude from gravity), column-major.
 pub fn state_matrix(model: &Model) -> Vec<f64> {
     let ns = model.nstates();
     let mut a = vec![0.0; ns * ns];
@@ -63,6 +66,7 @@ pub fn modes(model: &Model) -> Vec<Mode> {
         }
         out.push(Mode {
             frequency_hz: mag / (2.0 * PI),
+            damped_frequency_hz: l.im / (2.0 * PI),
             damping_ratio: if mag > 0.0 { -l.re / mag } else { 0.0 },
             shape,
         });

@@ -12,7 +12,7 @@
 
 use jounce_mbd::Profile;
 use jounce_solvers::{ModelSystem, OdeSystem, Rk4, Solver, Trace};
-use jounce_vehicles::spec::{DamperSpec, SpringSpec};
+use jounce_vehicles::spec::{AttitudeSpec, DamperSpec, SpringSpec};
 use jounce_vehicles::{build, Layout, VehicleSpec};
 
 use crate::{run_failed, ValidationError};
@@ -24,6 +24,8 @@ use crate::report::{CheckResult, Comparison};
 pub struct PaperBicycle {
     /// +1 corrected, −1 as printed.
     pub pitch_sign: f64,
+    /// Static pitch at the design position [rad]; `None`: the attitude from gravity.
+    design_pitch: Option<f64>,
     m: f64,
     i: f64,
     a: f64,
@@ -49,7 +51,12 @@ struct Axle {
     ct: f64,
     jounce: Option<(f64, f64)>,
     rebound: Option<(f64, f64)>,
+    /// Strut extension `z_point − z_wheel` at static [m] (the bump stops' origin).
     e_static: f64,
+    /// Strut extension at which the spring is at its free length [m].
+    e_free: f64,
+    /// Wheel height at static [m].
+    z_wheel: f64,
 }
 
 impl PaperBicycle {
@@ -60,21 +67,42 @@ impl PaperBicycle {
         let wb = a + b;
         let f = if lumped { 2.0 } else { 1.0 };
         let g = spec.gravity;
-        let mk = |c: &jounce_vehicles::spec::CornerSpec, share: f64| -> Option<Axle> {
+        // The static state in closed form. Design position (the default): the body
+        // stands at its design pitch θ with its CG at zero, each spring carries its
+        // lever-rule load (exact for the pitched rigid body: both moments scale with
+        // cos θ) and its free length follows. Attitude from gravity: every spring is at
+        // its free length at zero and the body sinks and pitches by the load over the
+        // rate.
+        let given = spec.design.attitude == AttitudeSpec::Given;
+        let theta = if given { spec.design.pitch_deg.to_radians() } else { 0.0 };
+        let mk = |c: &jounce_vehicles::spec::CornerSpec, share: f64, arm: f64| -> Option<Axle> {
             let SpringSpec::Linear { stiffness } = c.spring else { return None };
             let DamperSpec::Quadratic { c: cd } = c.damper else { return None };
+            let (k, kt) = (f * stiffness, f * c.tire.stiffness);
+            let load = spec.body.mass * g * share;
+            let z_wheel = -(load + f * c.unsprung_mass * g) / kt;
+            let (e_static, e_free) = if given {
+                let e = arm * theta.sin() - z_wheel;
+                (e, e + load / k)
+            } else {
+                (-load / k, 0.0)
+            };
             Some(Axle {
                 m: f * c.unsprung_mass,
-                k: f * stiffness,
+                k,
                 c: f * cd,
-                kt: f * c.tire.stiffness,
+                kt,
                 ct: f * c.tire.damping,
                 jounce: c.bumper_jounce.map(|b| (b.gap, f * b.stiffness)),
                 rebound: c.bumper_rebound.map(|b| (b.gap, f * b.stiffness)),
-                // Lever rule: the axle carries M·g·share; its spring of rate f·k.
-                e_static: -spec.body.mass * g * share / (f * stiffness),
+                e_static,
+                e_free,
+                z_wheel,
             })
         };
+        if !spec.payload.is_empty() {
+            return None; // not the paper's car
+        }
         if c_has_top_mount(spec) {
             return None;
         }
@@ -88,6 +116,7 @@ impl PaperBicycle {
         breakpoints.sort_by(f64::total_cmp);
         Some(PaperBicycle {
             pitch_sign,
+            design_pitch: given.then_some(theta),
             m: spec.body.mass,
             i: spec.body.i_yy,
             a,
@@ -95,7 +124,7 @@ impl PaperBicycle {
             g,
             v: speed,
             wheelbase: wb,
-            axle: [mk(&spec.front, b / wb)?, mk(&spec.rear, a / wb)?],
+            axle: [mk(&spec.front, b / wb, a)?, mk(&spec.rear, a / wb, -b)?],
             road,
             breakpoints,
             segment: None,
@@ -110,21 +139,20 @@ fn c_has_top_mount(spec: &VehicleSpec) -> bool {
 
 impl PaperBicycle {
     /// Its own static equilibrium, in closed form: each spring carries its lever-rule
-    /// load, each tire that plus its wheel's weight; the body follows from the two
-    /// body-point heights (z = (b·z₁ + a·z₂)/A, sin α = (z₁ − z₂)/A).
+    /// load, each tire that plus its wheel's weight. At the design position the body
+    /// stands at its design pitch with its CG at zero; with the attitude from gravity
+    /// it follows from the two body-point heights (z = (b·z₁ + a·z₂)/A,
+    /// sin α = (z₁ − z₂)/A).
     pub fn static_state(&self) -> Vec<f64> {
-        let wb = self.wheelbase;
-        let mut zp = [0.0; 2];
-        let mut zw = [0.0; 2];
-        for (k, share) in [self.b / wb, self.a / wb].into_iter().enumerate() {
-            let ax = &self.axle[k];
-            let load = self.m * self.g * share;
-            zw[k] = -(load + ax.m * self.g) / ax.kt;
-            zp[k] = zw[k] + ax.e_static;
-        }
-        let z = (self.b * zp[0] + self.a * zp[1]) / wb;
-        let alpha = ((zp[0] - zp[1]) / wb).asin();
-        vec![z, alpha, zw[0], zw[1], 0.0, 0.0, 0.0, 0.0]
+        let [f, r] = &self.axle;
+        let (z, alpha) = match self.design_pitch {
+            Some(theta) => (0.0, theta),
+            None => {
+                let (z1, z2) = (f.z_wheel + f.e_static, r.z_wheel + r.e_static);
+                ((self.b * z1 + self.a * z2) / self.wheelbase, ((z1 - z2) / self.wheelbase).asin())
+            }
+        };
+        vec![z, alpha, f.z_wheel, r.z_wheel, 0.0, 0.0, 0.0, 0.0]
     }
 }
 
@@ -149,7 +177,7 @@ impl OdeSystem for PaperBicycle {
             let ax = &self.axle[k];
             let e = zp - zw;
             let v = zpd - zwd;
-            let mut push = -ax.k * e - ax.c * v * v.abs();
+            let mut push = -ax.k * (e - ax.e_free) - ax.c * v * v.abs();
             let d = e - ax.e_static;
             if let Some((gap, kb)) = ax.jounce {
                 push += kb * (-d - gap).max(0.0);

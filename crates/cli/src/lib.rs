@@ -395,7 +395,18 @@ fn execute(cli: Cli) -> Result<()> {
         Command::Modes { case } => {
             let model = case.model()?;
             let mut out = io::stdout().lock();
-            writeln!(out, "{:>10} {:>10}  shape (position part, largest = 1; magnitude∠phase°)", "f [Hz]", "zeta")?;
+            let about = if model.pins().is_empty() {
+                "static equilibrium, attitude from gravity"
+            } else {
+                "static equilibrium at the design position"
+            };
+            writeln!(out, "# modes linearised about {about}; quadratic dampers have no linear part at rest")?;
+            writeln!(out, "# f_n = |λ|/2π undamped natural frequency, f_d = Im λ/2π damped natural frequency")?;
+            writeln!(
+                out,
+                "{:>10} {:>10} {:>10}  shape (position part, largest = 1; magnitude∠phase°)",
+                "f_n [Hz]", "f_d [Hz]", "zeta"
+            )?;
             for m in jounce_validation::linear::modes(&model) {
                 let shape: Vec<String> = m
                     .shape
@@ -403,7 +414,14 @@ fn execute(cli: Cli) -> Result<()> {
                     .filter(|(_, v)| v.norm() > 1e-3)
                     .map(|(n, v)| format!("{n} {:.3}∠{:.0}", v.norm(), v.im.atan2(v.re).to_degrees()))
                     .collect();
-                writeln!(out, "{:>10.4} {:>10.4}  {}", m.frequency_hz, m.damping_ratio, shape.join(", "))?;
+                writeln!(
+                    out,
+                    "{:>10.4} {:>10.4} {:>10.4}  {}",
+                    m.frequency_hz,
+                    m.damped_frequency_hz,
+                    m.damping_ratio,
+                    shape.join(", ")
+                )?;
             }
             Ok(())
         }

@@ -76,12 +76,40 @@ pub struct Assembly {
     pub corners: Vec<CornerHandles>,
     /// The layout.
     pub layout: Layout,
+    /// The design attitude as given (`None`: the attitude from gravity), for errors.
+    design: Option<String>,
 }
 
 impl Assembly {
-    /// Validates and solves the static equilibrium.
+    /// Validates and solves the static equilibrium. At the design position, a car whose
+    /// springs or tires would have to pull to hold it there is refused, naming the
+    /// design and the element.
     pub fn build(self) -> Result<Model, ConfigError> {
-        Ok(self.builder.build()?)
+        let Some(design) = self.design else { return Ok(self.builder.build()?) };
+        let unreachable = |reason: String| ConfigError::Invalid {
+            key: "design.attitude".into(),
+            value: design.clone(),
+            reason: format!("the springs cannot hold the body at this design position: {reason}"),
+        };
+        let model = self.builder.build().map_err(|e| match e {
+            jounce_mbd::BuildError::Equilibrium { reason } => unreachable(reason),
+            other => ConfigError::Build(other),
+        })?;
+        for c in &self.corners {
+            for (id, what) in [(c.spring, "spring"), (c.tire, "tire")] {
+                let f = model.static_force(id);
+                // Coil springs and tires push; one that must pull (or carry nothing) to
+                // hold the attitude means the load lies outside what the corners support.
+                if f <= 0.0 {
+                    return Err(unreachable(format!(
+                        "the {what} of corner {} would have to carry {f:.3} N (it can only push); move the CG \
+                         or payload inside the wheels",
+                        c.name
+                    )));
+                }
+            }
+        }
+        Ok(model)
     }
 }
 
@@ -114,6 +142,7 @@ pub fn assemble(spec: &VehicleSpec, layout: Layout) -> Result<Assembly, ConfigEr
     };
     refuse_unrepresentable(spec, layout)?;
     let kin = spec.body.kinematics();
+    let m = spec.body.mass;
     let mp = spec.mass_properties();
     let given = spec.design.attitude == AttitudeSpec::Given;
     // Springs: installed lengths solved for the design position, or one free length.
@@ -203,7 +232,11 @@ pub fn assemble(spec: &VehicleSpec, layout: Layout) -> Result<Assembly, ConfigEr
             }
         }
     }
-    Ok(Assembly { builder: mb, body, corners, layout })
+    let design = given.then(|| {
+        let d = &spec.design;
+        format!("given (pitch_deg = {}, roll_deg = {}; {} kg of payload)", d.pitch_deg, d.roll_deg, mp.mass - m)
+    });
+    Ok(Assembly { builder: mb, body, corners, layout, design })
 }
 
 /// Refuses what a layout cannot represent, naming the key: the bicycle and the quarter
