@@ -301,7 +301,9 @@ fn validate_prints_the_table_and_writes_json_and_markdown() {
     // Modes and transmissibility from the same linearisation.
     let o = jounce(&["modes"]);
     let text = String::from_utf8(o.stdout).unwrap();
-    assert!(text.contains("1.3789"), "bounce mode of the reference bicycle: {text}");
+    // About the design position (level body); natural and damped frequencies labelled.
+    assert!(text.contains("design position") && text.contains("f_n [Hz]") && text.contains("f_d [Hz]"), "{text}");
+    assert!(text.contains("1.3790"), "bounce mode of the reference bicycle: {text}");
     let o = jounce(&["frf", "--points", "3"]);
     assert_eq!(String::from_utf8(o.stdout).unwrap().lines().count(), 4);
     let o = jounce(&["frf", "--f-min", "0"]);
@@ -485,7 +487,9 @@ fn the_stiff_preset_validates_and_an_unbuildable_car_is_an_error_not_a_panic() {
     assert!(String::from_utf8_lossy(&o.stdout).contains("0 failed"));
     // A bushing of 1e14 N/m: no static equilibrium is found; a clear error, exit 2.
     let cfg = String::from_utf8(jounce(&["example-config", "--preset", "stiff"]).stdout).unwrap();
-    let cfg = cfg.replace("stiffness = 3.0e8", "stiffness = 1.0e14");
+    // With the attitude from gravity the body's own coordinates are unknowns of the
+    // solve beside the bushing's, and Newton fails on the 1e14 conditioning.
+    let cfg = cfg.replace("stiffness = 3.0e8", "stiffness = 1.0e14").replace("attitude = \"given\"", "attitude = \"gravity\"");
     let (_dir, path, _) = config(&cfg);
     let o = jounce(&["validate", "--config", path.to_str().unwrap(), "--out-dir", d]);
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));

@@ -62,10 +62,13 @@ fn static_deflections_are_load_over_stiffness() {
 }
 
 #[test]
-fn the_reference_car_sits_nose_down_by_the_spring_difference() {
-    // Front springs carry more (b > a) with equal rates, so the body pitches nose-down:
+fn with_the_attitude_from_gravity_the_reference_car_sits_nose_down_by_the_spring_difference() {
+    // Every spring at one free length (attitude = "gravity", not the default): front
+    // springs carry more (b > a) with equal rates, so the body pitches nose-down:
     // sin α = (z_front − z_rear)/wheelbase with each corner sinking by load/k + wheel load/k_t.
-    let m = model(&reference_case(), Layout::Bicycle);
+    let mut spec = reference_case();
+    spec.design.attitude = jounce::vehicles::spec::AttitudeSpec::Gravity;
+    let m = model(&spec, Layout::Bicycle);
     let sink = |load: f64, mw: f64| load / K + (load + mw * G) / KT;
     let zf = -sink(M * G * B / (2.0 * WB), MF);
     let zr = -sink(M * G * A / (2.0 * WB), MR);
