@@ -130,7 +130,10 @@ fn info_and_channels_describe_the_model() {
     let text = String::from_utf8(o.stdout).unwrap();
     assert!(text.contains("degrees of freedom: 4"));
     // Static wheel load of the lumped front axle: M·g·b/wheelbase + 2·m'·g = 8202.370 N.
-    assert!(text.contains("8202.370 N"), "{text}");
+    assert!(text.contains("8202.370"), "{text}");
+    // At the design position: held, level, and the springs' installed lengths solved.
+    assert!(text.contains("static position: design position") && text.contains("pitch +0.000000000°"), "{text}");
+    assert!(text.contains("spring.front") && text.contains("installed"), "{text}");
     let o = jounce(&["channels", "--model", "full"]);
     let text = String::from_utf8(o.stdout).unwrap();
     assert!(text.contains("body.roll_ddot"));
@@ -184,6 +187,36 @@ fn bad_configs_are_refused_with_key_value_and_reason() {
             format!("{ok}\nright = {{ type = \"flat\" }}\n"),
             vec!["road.right", "Flat", "use the full car"],
         ),
+        (
+            "payload outside the body",
+            format!("{ok}\n[[payload]]\nmass = 80.0\nx = 2.0\n"),
+            vec!["payload[0].x", "2", "outside the body"],
+        ),
+        (
+            "a corner override for the bicycle",
+            format!("{ok}\n[front_left]\nspring = {{ type = \"linear\", stiffness = 32000.0 }}\n"),
+            vec!["front_left", "32000", "bicycle model cannot represent", "use the full car"],
+        ),
+        (
+            "a roll angle for the bicycle",
+            edit(&ok, "roll_deg = 0.0", "roll_deg = 1.0"),
+            vec!["design.roll_deg", "1", "cannot represent a roll angle"],
+        ),
+        (
+            "a design pitch too large",
+            edit(&ok, "pitch_deg = 0.0", "pitch_deg = 30.0"),
+            vec!["design.pitch_deg", "30", "10°"],
+        ),
+        (
+            "a pitch with the attitude from gravity",
+            edit(&edit(&ok, "attitude = \"given\"", "attitude = \"gravity\""), "pitch_deg = 0.0", "pitch_deg = 1.0"),
+            vec!["design.pitch_deg", "1", "gravity sets the attitude"],
+        ),
+        (
+            "an unknown attitude",
+            edit(&ok, "attitude = \"given\"", "attitude = \"level\""),
+            vec!["level", "unknown variant", "given", "gravity"],
+        ),
     ];
     for (what, text, needles) in cases {
         let (dir, cfg, out) = config(&text);
@@ -195,6 +228,51 @@ fn bad_configs_are_refused_with_key_value_and_reason() {
         }
         assert!(!err.contains("panicked"), "{what}: {err}");
         only_file_is(dir.path(), "car.toml");
+    }
+}
+
+/// A design position the springs cannot reach: a 2.5 t load over the rear-right wheel
+/// would need the front-left tire to pull.
+#[test]
+fn an_unreachable_design_position_is_refused_naming_the_design() {
+    let text = format!("{}\n[[payload]]\nmass = 2500.0\nx = -1.5\ny = -0.75\n", example_config());
+    let (dir, cfg, out) = config(&text);
+    let o = jounce(&["simulate", "--model", "full", "--config", cfg.to_str().unwrap(), "-o", out.to_str().unwrap()]);
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(err.contains("design.attitude") && err.contains("cannot hold the body"), "{err}");
+    assert!(!err.contains("panicked"), "{err}");
+    only_file_is(dir.path(), "car.toml");
+}
+
+/// `jounce info` of an asymmetric full car (lateral CG offset, a driver, an overridden
+/// corner, a bar) prints the corner loads of closed-form statics to 1e-9 N, and the
+/// body level.
+#[test]
+fn info_gives_the_closed_form_corner_loads_of_an_asymmetric_car() {
+    let text = example_config()
+        .replace("# y_cg = 0.0 ", "y_cg = 0.04 ")
+        .replace("# [[payload]]\n# mass = 75.0", "[[payload]]\nmass = 90.0")
+        .replace("# x = 0.2 ", "x = 0.25 ")
+        .replace("# y = 0.35 ", "y = 0.37 ")
+        .replace("# [front_left]\n# spring", "[front_left]\nspring")
+        .replace("# antiroll = 0.0 ", "antiroll = 15000.0 ");
+    let spec = jounce::vehicles::VehicleSpec::from_toml(&text, "test").unwrap();
+    assert!(
+        spec.body.y_cg == 0.04 && spec.payload.len() == 1 && spec.front_left.is_some() && spec.front.antiroll.is_some()
+    );
+    let (_dir, cfg, _) = config(&text);
+    let o = jounce(&["info", "--model", "full", "--config", cfg.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let info = String::from_utf8(o.stdout).unwrap();
+    assert!(info.contains("static attitude of body: pitch +0.000000000°, roll +0.000000000°"), "{info}");
+    let loads = jounce::validation::checks::corner_loads(&spec, jounce::vehicles::Layout::Full).unwrap();
+    let section = info.split("static wheel loads").nth(1).unwrap();
+    for l in &loads {
+        let line = section.lines().find(|x| x.trim_start().starts_with(&l.corner)).unwrap();
+        let printed: f64 = line.split_whitespace().nth(1).unwrap().parse().unwrap();
+        // Printed with 9 decimals (±5e-10 N); the solve agrees with statics to ~1e-12 N.
+        assert!((printed - l.tire).abs() < 1e-9, "{}: {printed} vs {}", l.corner, l.tire);
     }
 }
 
@@ -489,7 +567,9 @@ fn the_stiff_preset_validates_and_an_unbuildable_car_is_an_error_not_a_panic() {
     let cfg = String::from_utf8(jounce(&["example-config", "--preset", "stiff"]).stdout).unwrap();
     // With the attitude from gravity the body's own coordinates are unknowns of the
     // solve beside the bushing's, and Newton fails on the 1e14 conditioning.
-    let cfg = cfg.replace("stiffness = 3.0e8", "stiffness = 1.0e14").replace("attitude = \"given\"", "attitude = \"gravity\"");
+    let cfg = cfg
+        .replace("stiffness = 3.0e8", "stiffness = 1.0e14")
+        .replace("attitude = \"given\"", "attitude = \"gravity\"");
     let (_dir, path, _) = config(&cfg);
     let o = jounce(&["validate", "--config", path.to_str().unwrap(), "--out-dir", d]);
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));

@@ -165,7 +165,8 @@ fn a_rake_angle_is_held_and_the_springs_carry_the_same_loads() {
     // the springs carry the level car's loads.
     let level = model(&reference_case(), Layout::Bicycle);
     for c in ["spring.front", "spring.rear", "tire.front", "tire.rear"] {
-        let (a, b) = (m.static_force(m.element_by_name(c).unwrap()), level.static_force(level.element_by_name(c).unwrap()));
+        let (a, b) =
+            (m.static_force(m.element_by_name(c).unwrap()), level.static_force(level.element_by_name(c).unwrap()));
         assert!((a - b).abs() < 1e-9 * b, "{c}: {a} vs {b}");
     }
     // The installed lengths differ: the front strut is shorter by a·sin θ.
@@ -187,5 +188,38 @@ fn symmetric_full_car_and_bicycle_agree_at_the_design_position() {
         let pf = full.static_force(full.element_by_name(&format!("spring.{f}")).unwrap());
         let pb = bike.static_force(bike.element_by_name(&format!("spring.{b}")).unwrap());
         assert!((2.0 * pf - pb).abs() < 1e-9, "{f}: {pf} vs {pb}");
+    }
+}
+
+/// The core's design-position solve without any vehicle: a 10 kg mass on an installed
+/// spring to the ground, held at z = 0.25 m. Statics: the spring carries m·g, so its
+/// free length sits m·g/k above the held height.
+#[test]
+fn the_core_solves_installed_lengths_for_pinned_coordinates_and_refuses_a_mismatch() {
+    use jounce::mbd::{Anchor, Body, BuildError, ElementOptions, LinearSpring, Measure, ModelBuilder, Origin};
+    let (m, k, g) = (10.0, 2000.0, 9.81);
+    let make = |pin: bool, origin: Origin| -> Result<Model, BuildError> {
+        let mut b = ModelBuilder::new(g, 0.0)?;
+        let body = b.body("mass", Body::PointMass { mass: m })?;
+        let p = b.center(body)?;
+        let opts = ElementOptions { origin, load_channel: false };
+        b.element("spring", Measure::between(p, Anchor::Ground), Box::new(LinearSpring::new(k).unwrap()), opts)?;
+        if pin {
+            b.pin(body, 0, 0.25)?;
+        }
+        b.build()
+    };
+    let model = make(true, Origin::Installed).unwrap();
+    let s = model.element_by_name("spring").unwrap();
+    assert_eq!(model.q_static(), &[0.25]);
+    assert!((model.static_force(s) - m * g).abs() < 1e-12, "{}", model.static_force(s));
+    assert!((model.extension_offset(s) - (0.25 + m * g / k)).abs() < 1e-15, "{}", model.extension_offset(s));
+    // Negative control: free, the same spring sags the mass to −m·g/k.
+    let free = make(false, Origin::Free).unwrap();
+    assert!((free.q_static()[0] + m * g / k).abs() < 1e-15);
+    // A pin without an installed element (or the reverse) is not a square problem.
+    for (pin, origin) in [(true, Origin::Free), (false, Origin::Installed)] {
+        let e = make(pin, origin).unwrap_err();
+        assert!(matches!(e, BuildError::Design { .. }) && e.to_string().contains("installed element"), "{e}");
     }
 }

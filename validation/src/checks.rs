@@ -312,6 +312,19 @@ pub fn conservative(spec: &VehicleSpec) -> VehicleSpec {
             m.damping = 0.0;
         }
     }
+    for o in [&mut s.front_left, &mut s.front_right, &mut s.rear_left, &mut s.rear_right].into_iter().flatten() {
+        if o.damper.is_some() {
+            o.damper = Some(DamperSpec::Linear { c: 0.0 });
+        }
+        if let Some(t) = &mut o.tire {
+            t.damping = 0.0;
+        }
+        o.bumper_jounce = None;
+        o.bumper_rebound = None;
+        if let Some(m) = &mut o.top_mount {
+            m.damping = 0.0;
+        }
+    }
     s.road.left = ProfileSpec::Flat;
     s.road.right = None;
     s
@@ -664,11 +677,7 @@ pub fn corner_loads(spec: &VehicleSpec, layout: Layout) -> Option<Vec<CornerLoad
                 names
                     .iter()
                     .zip(corners.iter().zip(tires))
-                    .map(|(n, (c, t))| CornerLoad {
-                        corner: n.to_string(),
-                        tire: t,
-                        spring: t - c.unsprung_mass * g,
-                    })
+                    .map(|(n, (c, t))| CornerLoad { corner: n.to_string(), tire: t, spring: t - c.unsprung_mass * g })
                     .collect(),
             )
         }
@@ -698,13 +707,20 @@ fn lever_rule(spec: &VehicleSpec, layout: Layout, model: &Model) -> Vec<CheckRes
     let (mut worst, mut worst_defl, mut any_linear) = (0.0f64, 0.0f64, false);
     let scale = if layout == Layout::Bicycle { 2.0 } else { 1.0 };
     for l in &loads {
-        let (Some(spring), Some(tire)) =
-            (model.element_by_name(&format!("spring.{}", l.corner)), model.element_by_name(&format!("tire.{}", l.corner)))
-        else {
+        let (Some(spring), Some(tire)) = (
+            model.element_by_name(&format!("spring.{}", l.corner)),
+            model.element_by_name(&format!("tire.{}", l.corner)),
+        ) else {
             return vec![];
         };
         worst = worst.max((model.static_force(tire) - l.tire).abs().max((model.static_force(spring) - l.spring).abs()));
-        let corner = if layout == Layout::Full { spec.corner(&l.corner) } else if l.corner == "front" { spec.front.clone() } else { spec.rear.clone() };
+        let corner = if layout == Layout::Full {
+            spec.corner(&l.corner)
+        } else if l.corner == "front" {
+            spec.front.clone()
+        } else {
+            spec.rear.clone()
+        };
         if let jounce_vehicles::spec::SpringSpec::Linear { stiffness } = corner.spring {
             let expected = -l.spring / (scale * stiffness);
             worst_defl = worst_defl.max((model.static_extension(spring) - expected).abs() / expected.abs());

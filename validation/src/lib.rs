@@ -91,12 +91,22 @@ pub fn validate(spec: &VehicleSpec, layout: Layout, case: &str) -> Result<Report
     let mut results = vec![];
     results.push(checks::force_balance(&model, &trace));
     results.extend(checks::damping_law(&model, &trace));
-    results.extend(checks::equivalence(spec, layout)?);
+    // The equivalences, the paper's exhibit and the modes' closed forms are about the
+    // paper's car: a left–right symmetric car without payload (the bicycle and the
+    // quarter cars it reduces to). An asymmetric full car is checked by what holds for
+    // any car: force balance, damping law, energy, convergence, and statics against
+    // closed-form corner loads at its design position.
+    let papers_car = spec.left_right_symmetric() && spec.payload.is_empty();
+    if papers_car {
+        results.extend(checks::equivalence(spec, layout)?);
+    }
     results.push(checks::energy_conservation(spec, layout)?);
     results.push(checks::energy_balance(&model, 5.0)?);
-    results.extend(paper::exhibit(spec)?);
-    results.extend(linear::modes_check(spec, layout)?);
-    results.extend(linear::frf_check(spec, layout)?);
+    if papers_car {
+        results.extend(paper::exhibit(spec)?);
+        results.extend(linear::modes_check(spec, layout)?);
+        results.extend(linear::frf_check(spec, layout)?);
+    }
     results.extend(checks::convergence(spec, layout)?);
     results.extend(checks::statics(spec, layout, &model));
     Ok(Report { case: case.to_string(), layout: format!("{layout:?}"), results })

@@ -183,6 +183,66 @@ fn statics_fail_with_the_axles_swapped() {
 }
 
 #[test]
+fn the_design_position_check_fails_on_a_car_whose_attitude_gravity_set() {
+    // The same car built with every spring at one free length sits 1.09° nose-down.
+    let gravity = with(|s| s.design.attitude = jounce_vehicles::spec::AttitudeSpec::Gravity);
+    let m = model(&gravity, Layout::Bicycle);
+    let rs = checks::statics(&reference_case(), Layout::Bicycle, &m);
+    let r = rs.iter().find(|r| r.id == "statics/design-position").unwrap();
+    assert!(!r.passed && r.measured > 0.018, "{}", r.measured);
+    // A rake asked for and not built fails too.
+    let raked = with(|s| s.design.pitch_deg = 0.5);
+    let m = model(&reference_case(), Layout::Bicycle);
+    assert!(checks::statics(&raked, Layout::Bicycle, &m)
+        .iter()
+        .any(|r| r.id == "statics/design-position" && !r.passed));
+}
+
+/// An asymmetric full car: lateral CG offset, a driver, a stiffer corner, a bar.
+fn asymmetric() -> VehicleSpec {
+    with(|s| {
+        s.body.y_cg = 0.04;
+        s.payload = vec![jounce_vehicles::spec::PayloadSpec { mass: 90.0, x: 0.25, y: 0.37 }];
+        s.front.antiroll = Some(15000.0);
+        s.rear_left = Some(jounce_vehicles::spec::CornerOverrideSpec {
+            spring: Some(jounce_vehicles::spec::SpringSpec::Linear { stiffness: 36000.0 }),
+            ..Default::default()
+        });
+    })
+}
+
+#[test]
+fn corner_loads_fail_with_the_driver_on_the_other_side() {
+    let s = asymmetric();
+    let m = model(&s, Layout::Full);
+    assert!(checks::statics(&s, Layout::Full, &m).iter().all(|r| r.passed));
+    // The driver moved to the right: the corner loads by statics are ~60 N apart from
+    // the model's; the residual and the total load still pass.
+    let mirrored = with(|t| {
+        *t = s.clone();
+        t.payload[0].y = -0.37;
+    });
+    let rs = checks::statics(&mirrored, Layout::Full, &m);
+    let r = rs.iter().find(|r| r.id == "statics/corner-loads").unwrap();
+    assert!(!r.passed && r.measured > 10.0, "{}", r.measured);
+    assert!(rs.iter().find(|r| r.id == "statics/tire-loads").unwrap().passed);
+}
+
+#[test]
+fn an_asymmetric_full_car_passes_the_checks_that_hold_for_any_car() {
+    let r = jounce_validation::validate(&asymmetric(), Layout::Full, "asymmetric").unwrap();
+    assert!(r.passed(), "{}", r.table());
+    let ids: Vec<&str> = r.results.iter().map(|c| c.id.as_str()).collect();
+    for id in
+        ["force-balance", "energy/conservation", "energy/balance", "statics/design-position", "statics/corner-loads"]
+    {
+        assert!(ids.contains(&id), "no {id}: {ids:?}");
+    }
+    // The bicycle-based families are left out, not failed: the bicycle cannot be built.
+    assert!(!ids.iter().any(|i| i.starts_with("equivalence") || i.starts_with("paper")), "{ids:?}");
+}
+
+#[test]
 fn the_whole_validation_passes_on_the_reference_case_for_every_vehicle() {
     for layout in [Layout::Quarter(Axle::Front), Layout::Quarter(Axle::Rear), Layout::Bicycle, Layout::Full] {
         let r = jounce_validation::validate(&reference_case(), layout, "reference").unwrap();

@@ -162,7 +162,14 @@ fn get(model: &Model, x: &[f64], k: Unknown) -> f64 {
 /// The static solve's residual at unknowns `u` into `r`: each coordinate's
 /// unbalanced force (force units: see the module docs), then each tie's imbalance
 /// [N]. Writes `u` into the state `x` and the installed elements' offsets.
-fn residual(model: &mut Model, ws: &mut crate::Workspace, unknowns: &[Unknown], u: &[f64], x: &mut [f64], r: &mut [f64]) {
+fn residual(
+    model: &mut Model,
+    ws: &mut crate::Workspace,
+    unknowns: &[Unknown],
+    u: &[f64],
+    x: &mut [f64],
+    r: &mut [f64],
+) {
     for (k, v) in unknowns.iter().zip(u) {
         match *k {
             Unknown::Coord(i) => x[i] = *v,

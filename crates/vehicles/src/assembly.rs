@@ -254,7 +254,12 @@ fn refuse_unrepresentable(spec: &VehicleSpec, layout: Layout) -> Result<(), Conf
     };
     for name in CORNER_NAMES {
         if let Some(o) = spec.corner_override(name) {
-            return refuse(name.into(), format!("{o:?}"), "a corner that differs from its axle");
+            let keys = toml::to_string(o).unwrap_or_default().replace('\n', "; ");
+            return refuse(
+                name.into(),
+                format!("{{ {} }}", keys.trim_end_matches("; ")),
+                "a corner that differs from its axle",
+            );
         }
     }
     if spec.body.y_cg != 0.0 {

@@ -60,7 +60,7 @@ pub fn info(model: &Model) -> String {
         };
         let _ = writeln!(
             s,
-            "  {name:<26} {origin:<9} extension {:+.6e} m   preload {:+.6e} N   offset {:+.6e} m",
+            "  {name:<26} {origin:<9} extension {:+.9e} m   preload {:+18.9} N   offset {:+.9e} m",
             model.static_extension(id),
             model.static_force(id) + 0.0, // prints −0 as 0
             model.extension_offset(id) + 0.0
@@ -72,10 +72,10 @@ pub fn info(model: &Model) -> String {
         if let Some(corner) = name.strip_prefix("tire.") {
             let f = model.static_force(id);
             total += f;
-            let _ = writeln!(s, "  {corner:<12} {f:>12.3} N  ({:.3} kg)", f / g);
+            let _ = writeln!(s, "  {corner:<12} {f:>18.9} N  ({:.3} kg)", f / g);
         }
     }
-    let _ = writeln!(s, "  {:<12} {total:>12.3} N  ({:.3} kg)", "total", total / g);
+    let _ = writeln!(s, "  {:<12} {total:>18.9} N  ({:.3} kg)", "total", total / g);
     if !model.breakpoint_times().is_empty() {
         let t: Vec<String> = model.breakpoint_times().iter().take(8).map(|t| format!("{t:.6}")).collect();
         let _ = writeln!(s, "\nroad breakpoints [s]: {}", t.join(", "));

@@ -469,17 +469,25 @@ impl VehicleSpec {
         self.corner_override(name).map_or_else(|| axle.clone(), |o| o.apply(axle))
     }
 
+    /// Whether the full car of this spec is left–right symmetric, so that the bicycle
+    /// (and the quarter car) represent it: no corner overrides, no lateral CG offset or
+    /// off-centre payload, no design roll, one road for both tracks.
+    pub fn left_right_symmetric(&self) -> bool {
+        CORNER_NAMES.iter().all(|n| self.corner_override(n).is_none())
+            && self.body.y_cg == 0.0
+            && self.payload.iter().all(|p| p.y == 0.0)
+            && self.design.roll_deg == 0.0
+            && self.road.right.as_ref().is_none_or(|r| *r == self.road.left)
+    }
+
     /// The body with its payload (parallel-axis terms; no products of inertia).
     pub fn mass_properties(&self) -> MassProperties {
         let b = &self.body;
         let mass = b.mass + self.payload.iter().map(|p| p.mass).sum::<f64>();
         let cx = self.payload.iter().map(|p| p.mass * p.x).sum::<f64>() / mass;
         let cy = self.payload.iter().map(|p| p.mass * p.y).sum::<f64>() / mass;
-        let (mut i_xx, mut i_yy, mut i_zz) = (
-            b.i_xx + b.mass * cy * cy,
-            b.i_yy + b.mass * cx * cx,
-            b.i_zz + b.mass * (cx * cx + cy * cy),
-        );
+        let (mut i_xx, mut i_yy, mut i_zz) =
+            (b.i_xx + b.mass * cy * cy, b.i_yy + b.mass * cx * cx, b.i_zz + b.mass * (cx * cx + cy * cy));
         for p in &self.payload {
             let (dx, dy) = (p.x - cx, p.y - cy);
             i_xx += p.mass * dy * dy;
@@ -555,8 +563,7 @@ impl VehicleSpec {
                 return Err(ConfigError::Invalid {
                     key: format!("design.{what}"),
                     value: v.to_string(),
-                    reason: "with attitude = \"gravity\" gravity sets the attitude; give it only with \"given\""
-                        .into(),
+                    reason: "with attitude = \"gravity\" gravity sets the attitude; give it only with \"given\"".into(),
                 });
             }
             // Struts, tires and wheels move vertically (docs/conventions.md): a design
