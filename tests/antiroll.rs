@@ -30,7 +30,7 @@ fn the_bar_is_inert_without_roll_and_acts_on_the_twist() {
     assert!(peak(&tr.column("antiroll.front.force")) < 1e-9, "symmetric road: no twist");
     // One-sided bump: the bar twists, and its force is −rate × (left − right deflection).
     let mut spec = with_bars(20_000.0, 10_000.0);
-    spec.road.left = ProfileSpec::Flat;
+    spec.road.left = ProfileSpec::Flat {};
     spec.road.right = Some(ProfileSpec::Bump { height: 0.03, length: 2.0, start: 2.0 });
     let tr = run(&model(&spec, Layout::Full), 1e-3, 1.5);
     let f = tr.column("antiroll.front.force");
@@ -73,7 +73,7 @@ fn the_bars_stiffen_roll_as_the_series_springs_predict() {
             c.damper = DamperSpec::Linear { c: 0.0 };
             c.tire.damping = 0.0;
         }
-        s.road.left = ProfileSpec::Flat;
+        s.road.left = ProfileSpec::Flat {};
         s
     };
     let (kf, kr) = (20_000.0, 10_000.0);

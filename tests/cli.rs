@@ -281,7 +281,7 @@ fn a_run_that_fails_midway_leaves_no_file() {
     // RK4 at 50 ms is unstable for the wheel hop (ω·dt ≈ 4.3 > 2.8): the state blows up.
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("out.csv");
-    let o = jounce(&["simulate", "--dt", "0.05", "-o", out.to_str().unwrap()]);
+    let o = jounce(&["simulate", "--dt", "0.05", "--allow-unstable", "-o", out.to_str().unwrap()]);
     assert_eq!(o.status.code(), Some(1));
     assert!(stderr(&o).contains("blew up"), "{}", stderr(&o));
     assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 0);
@@ -330,9 +330,16 @@ fn every_solver_runs_from_the_command_line_and_reports_statistics() {
 fn the_stiff_preset_needs_an_implicit_solver() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("stiff.csv");
+    // RK4 at 1 ms is refused before the run: the bushing mode (|λ| = 1.74e4 1/s) bounds
+    // RK4's step at 0.164 ms (h·|λ| within RK4's stability region, 2.8 on the axes).
     let o = jounce(&["simulate", "--preset", "stiff", "-o", out.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("stability bound") && stderr(&o).contains("1.6362e-4 s"), "{}", stderr(&o));
+    assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 0);
+    // Insisted on, it blows up, as the bound says.
+    let o = jounce(&["simulate", "--preset", "stiff", "--allow-unstable", "-o", out.to_str().unwrap()]);
     assert_eq!(o.status.code(), Some(1), "RK4 at 1 ms blows up on the stiff preset");
-    assert!(stderr(&o).contains("blew up"));
+    assert!(stderr(&o).contains("blew up") && stderr(&o).contains("warning: RK4"), "{}", stderr(&o));
     assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 0, "no half-written CSV");
     let o = jounce(&["simulate", "--preset", "stiff", "--solver", "bdf", "-o", out.to_str().unwrap()]);
     assert!(o.status.success(), "{}", stderr(&o));
@@ -409,7 +416,9 @@ fn work_precision_writes_csv_svg_and_png() {
     let text = std::fs::read_to_string(&csv).unwrap();
     // 2 fixed-step methods × 5 steps + 4 adaptive × 8 tolerances, and the header.
     assert_eq!(text.lines().count(), 1 + 10 + 32);
-    assert!(text.lines().skip(1).all(|l| l.split(',').count() == 5));
+    // solver, setting, error, wall time, RHS evaluations, and why a point is missing
+    // (empty: every run of the reference case succeeds).
+    assert!(text.lines().skip(1).all(|l| l.split(',').count() == 6 && l.ends_with(',')), "{text}");
     let plot = std::fs::read_to_string(&svg).unwrap();
     assert!(plot.starts_with("<svg") && plot.trim_end().ends_with("</svg>") && plot.contains("polyline"));
 }
@@ -500,7 +509,7 @@ fn plot_refuses_bad_figure_numbers_and_unwritable_paths() {
 
     let missing = dir.path().join("no/such/dir");
     let o = jounce(&["plot", "--fig", "3", "--out-dir", missing.to_str().unwrap()]);
-    assert_eq!(o.status.code(), Some(1));
+    assert_eq!(o.status.code(), Some(2));
     assert!(stderr(&o).contains("no/such/dir") && stderr(&o).contains("does not exist"), "{}", stderr(&o));
     // A directory squatting on the output name: the write fails, naming the path, and
     // no temporary file stays behind.

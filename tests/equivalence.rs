@@ -68,7 +68,7 @@ fn negative_control_an_asymmetric_road_breaks_the_equivalence() {
     // A 2 cm bump under the right wheels only: the full car rolls, the bicycle cannot.
     let mut spec = reference_case();
     spec.road.right = Some(ProfileSpec::Bump { height: 0.02, length: 1.0, start: 5.0 });
-    spec.road.left = ProfileSpec::Flat;
+    spec.road.left = ProfileSpec::Flat {};
     let full = run(&model(&spec, Layout::Full), 1e-3, 1.0);
     let mut sym = spec.clone();
     sym.road.right = None;

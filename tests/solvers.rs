@@ -131,7 +131,7 @@ fn linear_spec() -> VehicleSpec {
         c.bumper_rebound = None;
         c.antiroll = Some(5000.0);
     }
-    s.road.left = ProfileSpec::Flat;
+    s.road.left = ProfileSpec::Flat {};
     s
 }
 

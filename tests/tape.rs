@@ -32,7 +32,7 @@ fn two_track_spec() -> VehicleSpec {
 
 fn flat_linear_spec() -> VehicleSpec {
     let mut s = reference_case();
-    s.road.left = ProfileSpec::Flat;
+    s.road.left = ProfileSpec::Flat {};
     s.front.damper = DamperSpec::Linear { c: 1500.0 };
     s
 }

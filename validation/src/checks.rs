@@ -325,7 +325,7 @@ pub fn conservative(spec: &VehicleSpec) -> VehicleSpec {
             m.damping = 0.0;
         }
     }
-    s.road.left = ProfileSpec::Flat;
+    s.road.left = ProfileSpec::Flat {};
     s.road.right = None;
     s
 }

@@ -109,5 +109,5 @@ pub fn validate(spec: &VehicleSpec, layout: Layout, case: &str) -> Result<Report
     }
     results.extend(checks::convergence(spec, layout)?);
     results.extend(checks::statics(spec, layout, &model));
-    Ok(Report { case: case.to_string(), layout: format!("{layout:?}"), results })
+    Ok(Report { case: case.to_string(), layout: layout.to_string(), results })
 }

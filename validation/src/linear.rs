@@ -37,6 +37,17 @@ pub fn state_matrix(model: &Model) -> Vec<f64> {
     a
 }
 
+/// Eigenvalues `(re, im)` [1/s] of the state matrix at static equilibrium.
+pub fn eigenvalues(model: &Model) -> Vec<(f64, f64)> {
+    let ns = model.nstates();
+    let a = state_matrix(model);
+    let m = faer::Mat::<f64>::from_fn(ns, ns, |i, j| a[i + j * ns]);
+    match m.eigenvalues() {
+        Ok(v) => v.iter().map(|l| (l.re, l.im)).collect(),
+        Err(_) => vec![],
+    }
+}
+
 /// Modes of `model` about static equilibrium, by ascending frequency (one per
 /// conjugate pair; real eigenvalues appear as overdamped modes).
 pub fn modes(model: &Model) -> Vec<Mode> {

@@ -44,7 +44,7 @@ fn damping_law_fails_with_damping_times_1_1() {
 #[test]
 fn equivalence_fails_on_an_asymmetric_road_and_off_index_one() {
     let bump = with(|s| {
-        s.road.left = ProfileSpec::Flat;
+        s.road.left = ProfileSpec::Flat {};
         s.road.right = Some(ProfileSpec::Bump { height: 0.02, length: 1.0, start: 5.0 });
     });
     let full = model(&bump, Layout::Full);

@@ -2,10 +2,12 @@
 //! structured errors. Exit codes: 0 success, 1 a run that failed (solver, I/O),
 //! 2 bad input (config, options).
 
+mod guards;
+mod output;
 mod workprecision;
 
 use std::io::{self, BufWriter, Write};
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 use anyhow::{Context, Result};
 use clap::{Parser, Subcommand, ValueEnum};
@@ -107,13 +109,13 @@ enum Command {
         #[command(flatten)]
         case: CaseArgs,
         /// Lowest frequency [Hz].
-        #[arg(long, default_value_t = 0.5)]
+        #[arg(long, default_value_t = 0.5, allow_negative_numbers = true)]
         f_min: f64,
         /// Highest frequency [Hz].
-        #[arg(long, default_value_t = 25.0)]
+        #[arg(long, default_value_t = 25.0, allow_negative_numbers = true)]
         f_max: f64,
         /// Number of frequencies (log-spaced).
-        #[arg(long, default_value_t = 40)]
+        #[arg(long, default_value_t = 40, allow_negative_numbers = true)]
         points: usize,
     },
 }
@@ -126,8 +128,11 @@ enum BenchCommand {
         #[command(flatten)]
         case: CaseArgs,
         /// End time [s].
-        #[arg(long, default_value_t = 5.0)]
+        #[arg(long, default_value_t = 5.0, allow_negative_numbers = true)]
         t_end: f64,
+        /// Run even when the reference run's estimate exceeds 1e8 steps.
+        #[arg(long)]
+        allow_large: bool,
         /// CSV output.
         #[arg(short, long, default_value = "work_precision.csv")]
         output: PathBuf,
@@ -145,8 +150,14 @@ struct RunArgs {
     #[command(flatten)]
     solver: SolverArgs,
     /// End time [s].
-    #[arg(long, default_value_t = 5.0)]
+    #[arg(long, default_value_t = 5.0, allow_negative_numbers = true)]
     t_end: f64,
+    /// Run even when the estimate exceeds 1e8 steps, 1e7 rows or 2 GiB of output.
+    #[arg(long)]
+    allow_large: bool,
+    /// Run RK4 even beyond its stability bound at static equilibrium (a warning instead of a refusal).
+    #[arg(long)]
+    allow_unstable: bool,
 }
 
 #[derive(Debug, clap::Args)]
@@ -154,9 +165,9 @@ struct CaseArgs {
     /// Vehicle model.
     #[arg(long, value_enum, default_value_t = ModelArg::Bicycle)]
     model: ModelArg,
-    /// Corner of the quarter car.
-    #[arg(long, value_enum, default_value_t = CornerArg::Front)]
-    corner: CornerArg,
+    /// Corner of the quarter car [default: front].
+    #[arg(long, value_enum)]
+    corner: Option<CornerArg>,
     /// Vehicle config (TOML); a preset when absent.
     #[arg(long, conflicts_with = "preset")]
     config: Option<PathBuf>,
@@ -186,29 +197,29 @@ struct SolverArgs {
     #[arg(long, value_enum, default_value_t = SolverArg::Rk4)]
     solver: SolverArg,
     /// Step of the fixed-step solvers [s]; for the adaptive ones, the output grid spacing is dt·every.
-    #[arg(long, default_value_t = 1e-3)]
+    #[arg(long, default_value_t = 1e-3, allow_negative_numbers = true)]
     dt: f64,
     /// Write every N-th step (every N-th grid point).
-    #[arg(long, default_value_t = 1)]
+    #[arg(long, default_value_t = 1, allow_negative_numbers = true)]
     every: usize,
-    /// Relative tolerance of the adaptive solvers.
-    #[arg(long, default_value_t = 1e-6)]
-    rtol: f64,
-    /// Absolute tolerance of the adaptive solvers [m, rad, m/s, rad/s]; default rtol/100.
-    #[arg(long)]
+    /// Relative tolerance of the adaptive solvers, in [1e-12, 1e-2] [default: 1e-6].
+    #[arg(long, allow_negative_numbers = true)]
+    rtol: Option<f64>,
+    /// Absolute tolerance of the adaptive solvers [m, rad, m/s, rad/s], in [1e-15, 1e-2]; default rtol/100.
+    #[arg(long, allow_negative_numbers = true)]
     atol: Option<f64>,
     /// Initial step of the adaptive solvers [s] (default: diffsol's estimate).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     h0: Option<f64>,
-    /// Maximum number of steps of the adaptive solvers.
-    #[arg(long, default_value_t = 10_000_000)]
-    max_steps: usize,
+    /// Maximum number of steps of the adaptive solvers [default: 10000000].
+    #[arg(long, allow_negative_numbers = true)]
+    max_steps: Option<usize>,
     /// Locate state events (bump stops engaging, tires leaving or touching the road) and restart on them.
     #[arg(long)]
     events: bool,
-    /// Linear algebra of the adaptive implicit solvers.
-    #[arg(long, value_enum, default_value_t = BackendArg::Nalgebra)]
-    backend: BackendArg,
+    /// Linear algebra of the adaptive implicit solvers [default: nalgebra].
+    #[arg(long, value_enum)]
+    backend: Option<BackendArg>,
     /// Print the solver statistics as JSON on stderr.
     #[arg(long)]
     stats: bool,
@@ -273,7 +284,7 @@ impl CaseArgs {
 
     fn layout(&self) -> Layout {
         match self.model {
-            ModelArg::Quarter => Layout::Quarter(match self.corner {
+            ModelArg::Quarter => Layout::Quarter(match self.corner.unwrap_or(CornerArg::Front) {
                 CornerArg::Front => Axle::Front,
                 CornerArg::Rear => Axle::Rear,
             }),
@@ -353,42 +364,75 @@ where
     }
 }
 
+/// A warning on stderr (an option that does not apply, a run insisted on).
+fn warn(msg: &str) {
+    let _ = io::stderr().write_all(format!("warning: {msg}\n").as_bytes());
+}
+
+/// Warns about options that the command's case does not use.
+fn warn_ignored_case_options(command: &Command) {
+    let case = match command {
+        Command::Simulate { run, .. } | Command::Plot { run, .. } | Command::Report { run, .. } => &run.case,
+        Command::Channels { case }
+        | Command::Info { case }
+        | Command::Validate { case, .. }
+        | Command::Modes { case }
+        | Command::Frf { case, .. } => case,
+        Command::Bench { what: BenchCommand::WorkPrecision { case, .. } } => case,
+        Command::ExampleConfig { .. } => return,
+    };
+    if case.corner.is_some() && !matches!(case.model, ModelArg::Quarter) {
+        warn("--corner only applies to --model quarter; ignored");
+    }
+}
+
 fn execute(cli: Cli) -> Result<()> {
+    warn_ignored_case_options(&cli.command);
     match cli.command {
         Command::ExampleConfig { preset } => {
             let (_, text) = jounce_vehicles::PRESETS.iter().find(|(n, _)| *n == preset.name()).expect("known preset");
-            print!("{text}");
+            io::stdout().lock().write_all(text.as_bytes())?;
             Ok(())
         }
         Command::Validate { case, out_dir } => {
             let report = jounce_validation::validate(&case.spec()?, case.layout(), &case.case_name())?;
-            print!("{}", report.table());
-            write_atomically(&out_dir.join("validation.json"), |w| Ok(w.write_all(report.json().as_bytes())?))?;
-            write_atomically(&out_dir.join("validation.md"), |w| Ok(w.write_all(report.markdown().as_bytes())?))?;
+            io::stdout().lock().write_all(report.table().as_bytes())?;
+            output::write_output(&out_dir.join("validation.json"), |w| Ok(w.write_all(report.json().as_bytes())?))?;
+            output::write_output(&out_dir.join("validation.md"), |w| Ok(w.write_all(report.markdown().as_bytes())?))?;
             if report.passed() {
                 Ok(())
             } else {
                 Err(ValidationFailed.into())
             }
         }
-        Command::Bench { what: BenchCommand::WorkPrecision { case, t_end, output, plot } } => {
+        Command::Bench { what: BenchCommand::WorkPrecision { case, t_end, allow_large, output, plot } } => {
             if !(t_end.is_finite() && t_end > 0.0) {
                 return Err(setting("t_end", t_end, "must be a positive, finite number of seconds"));
             }
             let model = case.model()?;
+            // The costliest run of the ladder is its reference, RK4 at 1/64 ms kept in memory.
+            let plan = guards::Plan {
+                fixed_dt: Some(workprecision::REFERENCE_DT),
+                dt_out: workprecision::GRID,
+                t_end,
+                output: Some(output.clone()),
+                in_memory: true,
+                allow_large,
+            };
+            guards::check_size(&model, &plan)?;
             let points = workprecision::run(&model, t_end)
                 .context("the work-precision reference (RK4 at 1/64 ms) failed: the model is too stiff for it")?;
             let table = workprecision::csv(&points);
-            print!("{table}");
-            write_atomically(&output, |w| Ok(w.write_all(table.as_bytes())?))?;
-            let title = format!("work-precision, {} ({:?}), {t_end} s", case.case_name(), case.layout());
+            io::stdout().lock().write_all(table.as_bytes())?;
+            output::write_output(&output, |w| Ok(w.write_all(table.as_bytes())?))?;
+            let title = format!("work-precision, {} ({}), {t_end} s", case.case_name(), case.layout());
             let diagram = workprecision::diagram(&points, &title);
             for path in &plot {
                 let bytes = match path.extension().and_then(|e| e.to_str()) {
                     Some("png") => diagram.png()?,
                     _ => diagram.svg()?.into_bytes(),
                 };
-                write_atomically(path, |w| Ok(w.write_all(&bytes)?))?;
+                output::write_output(path, |w| Ok(w.write_all(&bytes)?))?;
             }
             Ok(())
         }
@@ -426,8 +470,14 @@ fn execute(cli: Cli) -> Result<()> {
             Ok(())
         }
         Command::Frf { case, f_min, f_max, points } => {
-            if !(f_min > 0.0 && f_max > f_min && f_max.is_finite() && points >= 2) {
-                return Err(setting("f_min", f_min, "needs 0 < f_min < f_max (finite) and points >= 2"));
+            if !(f_min.is_finite() && f_min > 0.0) {
+                return Err(setting("f_min", f_min, "must be a positive, finite frequency [Hz]"));
+            }
+            if !(f_max.is_finite() && f_max > f_min) {
+                return Err(setting("f_max", f_max, &format!("must be finite and above f_min = {f_min} Hz")));
+            }
+            if points < 2 {
+                return Err(setting("points", points, "needs at least 2 frequencies"));
             }
             let model = case.model()?;
             let names: Vec<String> =
@@ -442,16 +492,22 @@ fn execute(cli: Cli) -> Result<()> {
             }
             Ok(())
         }
-        Command::Plot { run: RunArgs { case, solver, t_end }, fig, all, out_dir, format, data } => {
+        Command::Plot { run: args, fig, all, out_dir, format, data } => {
+            let RunArgs { case, solver, t_end, .. } = &args;
+            let t_end = *t_end;
             let mut run = solver.build(t_end)?;
+            if out_dir.exists() && !out_dir.is_dir() {
+                return Err(BadInput(format!("--out-dir {} is a file, not a directory", out_dir.display())).into());
+            }
             if !out_dir.is_dir() {
-                return Err(anyhow::anyhow!("output directory {} does not exist", out_dir.display()));
+                return Err(BadInput(format!("output directory {} does not exist", out_dir.display())).into());
             }
             let model = case.model()?;
             // A figure that does not exist, or not for this model, is refused before the run.
             if let Some(n) = fig {
                 jounce_figures::applies(&model, n).map_err(|e| BadInput(e.to_string()))?;
             }
+            solver.guard(&model, &args, None, true)?;
             let trace = run.record(&model, t_end)?;
             let numbers: Vec<i64> = match fig {
                 Some(n) => vec![n],
@@ -469,22 +525,25 @@ fn execute(cli: Cli) -> Result<()> {
                 let stem = out_dir.join(f.stem());
                 if format != FormatArg::Png {
                     let svg = jounce_figures::render_svg(&f)?;
-                    write_atomically(&stem.with_extension("svg"), |w| Ok(w.write_all(svg.as_bytes())?))?;
+                    output::write_output(&stem.with_extension("svg"), |w| Ok(w.write_all(svg.as_bytes())?))?;
                 }
                 if format != FormatArg::Svg {
                     let png = jounce_figures::render_png(&f)?;
-                    write_atomically(&stem.with_extension("png"), |w| Ok(w.write_all(&png)?))?;
+                    output::write_output(&stem.with_extension("png"), |w| Ok(w.write_all(&png)?))?;
                 }
                 if data {
-                    write_atomically(&stem.with_extension("csv"), |w| Ok(w.write_all(f.csv().as_bytes())?))?;
+                    output::write_output(&stem.with_extension("csv"), |w| Ok(w.write_all(f.csv().as_bytes())?))?;
                 }
                 eprintln!("wrote {}.*", stem.display());
             }
             Ok(())
         }
-        Command::Report { run: RunArgs { case, solver, t_end }, output, no_validation } => {
+        Command::Report { run: args, output, no_validation } => {
+            let RunArgs { case, solver, t_end, .. } = &args;
+            let t_end = *t_end;
             let mut run = solver.build(t_end)?;
             let model = case.model()?;
+            solver.guard(&model, &args, None, true)?;
             let spec = case.spec()?;
             let parameters = case.parameters()?;
             let trace = run.record(&model, t_end)?;
@@ -516,14 +575,16 @@ fn execute(cli: Cli) -> Result<()> {
                 skipped: &skipped,
             };
             let html = jounce_figures::report::html(&input);
-            write_atomically(&output, |w| Ok(w.write_all(html.as_bytes())?))?;
+            output::write_output(&output, |w| Ok(w.write_all(html.as_bytes())?))?;
             eprintln!("wrote {}", output.display());
             Ok(())
         }
         Command::Info { case } => {
             let model = case.model()?;
-            println!("{}, {}", case.case_name(), case.model_description());
-            print!("{}", jounce_vehicles::info(&model));
+            let mut out = io::stdout().lock();
+            writeln!(out, "{}, {}", case.case_name(), case.model_description())?;
+            out.write_all(jounce_vehicles::info(&model).as_bytes())?;
+            out.flush()?;
             Ok(())
         }
         Command::Channels { case } => {
@@ -535,10 +596,13 @@ fn execute(cli: Cli) -> Result<()> {
             }
             Ok(())
         }
-        Command::Simulate { run: RunArgs { case, solver, t_end }, output } => {
+        Command::Simulate { run: args, output } => {
+            let RunArgs { case, solver, t_end, .. } = &args;
+            let t_end = *t_end;
             // Settings are checked before any output file is created.
             let mut run = solver.build(t_end)?;
             let model = case.model()?;
+            solver.guard(&model, &args, output.as_deref(), false)?;
             let stats = match output {
                 None => {
                     let stdout = io::stdout();
@@ -549,7 +613,7 @@ fn execute(cli: Cli) -> Result<()> {
                 }
                 Some(path) => {
                     let mut stats = SolverStats::default();
-                    write_atomically(&path, |w| {
+                    output::write_output(&path, |w| {
                         stats = run.write_csv(&model, t_end, w)?;
                         Ok(())
                     })?;
@@ -619,6 +683,29 @@ fn setting(what: &'static str, value: impl ToString, reason: &str) -> anyhow::Er
 }
 
 impl SolverArgs {
+    fn rtol(&self) -> f64 {
+        self.rtol.unwrap_or(1e-6)
+    }
+
+    /// The checks made before a run of `model` starts (`guards.rs`): time resolution,
+    /// work and output size, and RK4's stability bound.
+    fn guard(&self, model: &Model, run: &RunArgs, output: Option<&std::path::Path>, in_memory: bool) -> Result<()> {
+        let fixed = matches!(self.solver, SolverArg::Rk4 | SolverArg::Trapezoid);
+        let plan = guards::Plan {
+            fixed_dt: fixed.then_some(self.dt),
+            dt_out: self.dt * self.every as f64,
+            t_end: run.t_end,
+            output: output.map(|p| p.to_path_buf()),
+            in_memory,
+            allow_large: run.allow_large,
+        };
+        guards::check_size(model, &plan)?;
+        if matches!(self.solver, SolverArg::Rk4) {
+            guards::check_rk4_stability(model, self.dt, run.allow_unstable)?;
+        }
+        Ok(())
+    }
+
     /// The solver and the settings that matter for it, in one line.
     fn describe(&self) -> String {
         let name = format!("{:?}", self.solver).to_lowercase();
@@ -628,8 +715,8 @@ impl SolverArgs {
             }
             _ => format!(
                 "{name}, rtol {:e}, atol {:e}, output every {} ms{}",
-                self.rtol,
-                self.atol.unwrap_or(1e-2 * self.rtol),
+                self.rtol(),
+                self.atol.unwrap_or(1e-2 * self.rtol()),
                 self.dt * self.every as f64 * 1e3,
                 if self.events { ", state events located" } else { "" }
             ),
@@ -646,7 +733,27 @@ impl SolverArgs {
         if self.every == 0 {
             return Err(setting("every", 0, "must be at least 1"));
         }
-        let atol = self.atol.unwrap_or(1e-2 * self.rtol);
+        let atol = self.atol.unwrap_or(1e-2 * self.rtol());
+        if matches!(self.solver, SolverArg::Rk4 | SolverArg::Trapezoid) {
+            let given: Vec<&str> = [
+                ("--rtol", self.rtol.is_some()),
+                ("--atol", self.atol.is_some()),
+                ("--h0", self.h0.is_some()),
+                ("--max-steps", self.max_steps.is_some()),
+                ("--backend", self.backend.is_some()),
+            ]
+            .into_iter()
+            .filter_map(|(n, g)| g.then_some(n))
+            .collect();
+            if !given.is_empty() {
+                warn(&format!(
+                    "{} {} only to the adaptive solvers; ignored by {} (fixed step --dt)",
+                    given.join(", "),
+                    if given.len() == 1 { "applies" } else { "apply" },
+                    format!("{:?}", self.solver).to_lowercase()
+                ));
+            }
+        }
         if self.events && matches!(self.solver, SolverArg::Rk4 | SolverArg::Trapezoid) {
             return Err(setting(
                 "events",
@@ -667,13 +774,13 @@ impl SolverArgs {
             SolverArg::Trbdf2 => Method::TrBdf2,
         };
         let mut a = Adaptive::new(method);
-        a.rtol = self.rtol;
+        a.rtol = self.rtol();
         a.atol = Atol::Scalar(atol);
         a.dt_out = self.dt * self.every as f64;
-        a.max_steps = self.max_steps;
+        a.max_steps = self.max_steps.unwrap_or(10_000_000);
         a.h0 = self.h0;
         a.events = self.events;
-        a.backend = match self.backend {
+        a.backend = match self.backend.unwrap_or(BackendArg::Nalgebra) {
             BackendArg::Nalgebra => Backend::Nalgebra,
             BackendArg::Faer => Backend::Faer,
         };
@@ -707,7 +814,7 @@ impl AnySolver {
         r.context("simulation failed")
     }
 
-    fn write_csv<W: Write>(&mut self, model: &Model, t_end: f64, w: &mut W) -> Result<SolverStats> {
+    fn write_csv<W: Write + ?Sized>(&mut self, model: &Model, t_end: f64, w: &mut W) -> Result<SolverStats> {
         match self {
             AnySolver::Rk4(s) => write_csv(model, s, t_end, w),
             AnySolver::Trapezoid(s) => write_csv(model, s, t_end, w),
@@ -742,7 +849,12 @@ impl AnySolver {
     }
 }
 
-fn write_csv<S: Solver, W: Write>(model: &Model, solver: &mut S, t_end: f64, w: &mut W) -> Result<SolverStats> {
+fn write_csv<S: Solver, W: Write + ?Sized>(
+    model: &Model,
+    solver: &mut S,
+    t_end: f64,
+    w: &mut W,
+) -> Result<SolverStats> {
     let names: Vec<&str> = model.channels().iter().map(|c| c.name.as_str()).collect();
     writeln!(w, "{}", names.join(","))?;
     let pb = progress(t_end);
@@ -760,34 +872,4 @@ fn write_csv<S: Solver, W: Write>(model: &Model, solver: &mut S, t_end: f64, w: 
     .context("simulation failed");
     pb.finish_and_clear();
     stats
-}
-
-/// Writes through a temporary file in the target's directory and renames it
-/// into place only when `body` succeeded: a failed run leaves nothing behind.
-fn write_atomically(
-    path: &Path,
-    body: impl FnOnce(&mut BufWriter<&mut tempfile::NamedTempFile>) -> Result<()>,
-) -> Result<()> {
-    let dir = match path.parent() {
-        Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
-        _ => PathBuf::from("."),
-    };
-    let mut tmp = tempfile::Builder::new()
-        .prefix(".jounce-")
-        .suffix(".tmp")
-        .tempfile_in(&dir)
-        .with_context(|| format!("cannot create a file in {}", dir.display()))?;
-    {
-        let mut w = BufWriter::new(&mut tmp);
-        body(&mut w)?;
-        w.flush()?;
-    }
-    // A temporary file is private (0600); the result is an ordinary output file.
-    #[cfg(unix)]
-    {
-        use std::os::unix::fs::PermissionsExt;
-        tmp.as_file().set_permissions(std::fs::Permissions::from_mode(0o644))?;
-    }
-    tmp.persist(path).with_context(|| format!("cannot write {}", path.display()))?;
-    Ok(())
 }

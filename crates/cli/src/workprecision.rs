@@ -21,26 +21,31 @@ pub struct Point {
     pub wall: f64,
     /// RHS evaluations.
     pub rhs: u64,
+    /// Why the run has no error and time (empty when it ran).
+    pub failure: String,
 }
 
-const GRID: f64 = 1e-2;
+/// The grid every run of the ladder is compared on [s].
+pub const GRID: f64 = 1e-2;
+/// The reference's step: RK4 at 1/64 ms [s].
+pub const REFERENCE_DT: f64 = 1e-3 / 64.0;
 
 fn positions(model: &Model, tr: &Trace) -> Vec<Vec<f64>> {
     tr.states.iter().map(|s| s[..model.ndof()].to_vec()).collect()
 }
 
-fn timed<S: Solver + Clone>(model: &Model, solver: &S, t_end: f64) -> Option<(Trace, Duration)> {
+fn timed<S: Solver + Clone>(model: &Model, solver: &S, t_end: f64) -> Result<(Trace, Duration), String> {
     let mut times = vec![];
     let mut last = None;
     for _ in 0..3 {
         let mut s = solver.clone();
         let start = std::time::Instant::now();
-        let tr = Trace::record(model, &mut s, t_end).ok()?;
+        let tr = Trace::record(model, &mut s, t_end).map_err(|e| e.to_string())?;
         times.push(start.elapsed());
         last = Some(tr);
     }
     times.sort();
-    Some((last?, times[1]))
+    Ok((last.expect("three runs"), times[1]))
 }
 
 /// Runs the ladders on `model` over `[0, t_end]`.
@@ -48,23 +53,35 @@ pub fn run(model: &Model, t_end: f64) -> Result<Vec<Point>, SolverError> {
     // Reference: RK4 at 1/64 ms (stable even for the stiff preset, whose limit is 0.145 ms),
     // reported on the same 10 ms grid as every run.
     // A model too stiff for it gets the solver's error, not an empty diagram.
-    let reference = Trace::record(model, &mut Rk4::new(1e-3 / 64.0).with_every(640), t_end)?;
+    let reference = Trace::record(model, &mut Rk4::new(REFERENCE_DT).with_every(640), t_end)?;
     let ref_pos = positions(model, &reference);
     let err = |tr: &Trace| -> f64 {
         let p = positions(model, tr);
         p.iter().zip(&ref_pos).flat_map(|(a, b)| a.iter().zip(b).map(|(x, y)| (x - y).abs())).fold(0.0, f64::max)
     };
     let mut out = vec![];
-    let mut push = |solver: &'static str, setting: String, r: Option<(Trace, Duration)>| {
-        let (error, wall, rhs) = match r {
-            Some((tr, t)) => (err(&tr), t.as_secs_f64(), tr.stats.rhs_evals),
-            None => (f64::NAN, f64::NAN, 0),
+    let mut push = |solver: &'static str, setting: String, r: Result<(Trace, Duration), String>| {
+        let (error, wall, rhs, failure) = match r {
+            Ok((tr, t)) => (err(&tr), t.as_secs_f64(), tr.stats.rhs_evals, String::new()),
+            Err(why) => {
+                // Said where it happens, not only as NaN in a table.
+                let _ = std::io::Write::write_all(
+                    &mut std::io::stderr(),
+                    format!("warning: {solver} {setting}: no point ({why})\n").as_bytes(),
+                );
+                (f64::NAN, f64::NAN, 0, why)
+            }
         };
-        out.push(Point { solver, setting, error, wall, rhs });
+        out.push(Point { solver, setting, error, wall, rhs, failure });
     };
+    let rk4_max = crate::guards::rk4_stable_step(&jounce_validation::linear::eigenvalues(model));
     for dt in [4e-3, 2e-3, 1e-3, 5e-4, 2.5e-4] {
         let every = (GRID / dt).round() as usize;
-        push("rk4", format!("dt {dt:e}"), timed(model, &Rk4::new(dt).with_every(every), t_end));
+        let rk4 = match rk4_max {
+            Some(h) if dt > h => Err(format!("beyond RK4's stability bound dt <= {h:.4e} s at static equilibrium")),
+            _ => timed(model, &Rk4::new(dt).with_every(every), t_end),
+        };
+        push("rk4", format!("dt {dt:e}"), rk4);
         let mut t = Trapezoid::new(dt);
         t.every = every;
         push("trapezoid", format!("dt {dt:e}"), timed(model, &t, t_end));
@@ -84,9 +101,11 @@ pub fn run(model: &Model, t_end: f64) -> Result<Vec<Point>, SolverError> {
 
 /// The points as CSV.
 pub fn csv(points: &[Point]) -> String {
-    let mut s = String::from("solver,setting,error,wall_time_s,rhs_evals\n");
+    let mut s = String::from("solver,setting,error,wall_time_s,rhs_evals,failure\n");
     for p in points {
-        let _ = writeln!(s, "{},{},{:e},{:e},{}", p.solver, p.setting, p.error, p.wall, p.rhs);
+        let why = p.failure.replace('"', "'");
+        let why = if why.is_empty() { why } else { format!("\"{}\"", why.chars().take(200).collect::<String>()) };
+        let _ = writeln!(s, "{},{},{:e},{:e},{},{why}", p.solver, p.setting, p.error, p.wall, p.rhs);
     }
     s
 }

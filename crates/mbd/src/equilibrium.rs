@@ -113,8 +113,33 @@ pub(crate) fn settle(model: &mut Model) -> Result<(), BuildError> {
         }
     }
     if !converged || !norm.is_finite() {
+        // Name the likely culprit: the stiffest element against the softest, whose
+        // ratio sets the conditioning of the stiffness matrix.
+        let (mut stiff, mut soft) = ((f64::NEG_INFINITY, ""), (f64::INFINITY, ""));
+        for (st, el) in ws.el.iter().zip(&model.elements) {
+            let k = st.d_ext.abs();
+            if k > stiff.0 {
+                stiff = (k, el.name.as_str());
+            }
+            if k > 0.0 && k < soft.0 {
+                soft = (k, el.name.as_str());
+            }
+        }
+        let culprit = if stiff.0.is_finite() && soft.0.is_finite() {
+            format!(
+                "; the stiffest element is `{}` ({:.3e} N/m) and the softest `{}` ({:.3e} N/m): a ratio of {:.1e} \
+                 leaves the force balance to round-off (join so stiff a part rigidly, or soften it)",
+                stiff.1,
+                stiff.0,
+                soft.1,
+                soft.0,
+                stiff.0 / soft.0
+            )
+        } else {
+            String::new()
+        };
         return Err(BuildError::Equilibrium {
-            reason: format!("Newton did not converge in {MAX_ITER} iterations (residual {norm:.3e} N)"),
+            reason: format!("Newton did not converge in {MAX_ITER} iterations (residual {norm:.3e} N){culprit}"),
         });
     }
     // Residual bound: 1e-10 of the total weight (round-off of sums of preloads of

@@ -128,6 +128,11 @@ enum Stop {
     Event(f64, usize),
 }
 
+/// The relative tolerances an adaptive run accepts (see `Adaptive::check_settings`).
+pub const RTOL_RANGE: (f64, f64) = (1e-12, 1e-2);
+/// The absolute tolerances an adaptive run accepts [m, rad, m/s, rad/s].
+pub const ATOL_RANGE: (f64, f64) = (1e-15, 1e-2);
+
 /// The output grid: `t0 + k·dt`, the last point clamped to `t_end`.
 struct Grid {
     t0: f64,
@@ -239,9 +244,32 @@ impl Adaptive {
         if !(self.rtol.is_finite() && self.rtol > 0.0) {
             return bad("rtol", self.rtol.to_string(), "must be a positive number");
         }
+        if !(RTOL_RANGE.0..=RTOL_RANGE.1).contains(&self.rtol) {
+            return bad(
+                "rtol",
+                self.rtol.to_string(),
+                &format!(
+                    "must lie in [{:e}, {:e}]: above, the error control no longer resolves the run (a \
+                     tolerance of 1 lets a 3 cm road give metres); below, it asks for less than the \
+                     round-off of the states' sums",
+                    RTOL_RANGE.0, RTOL_RANGE.1
+                ),
+            );
+        }
+        let atol_ok = |a: f64| a.is_finite() && (ATOL_RANGE.0..=ATOL_RANGE.1).contains(&a);
+        let atol_reason = format!(
+            "must lie in [{:e}, {:e}] [m, rad, m/s, rad/s]: a centimetre is as coarse as a ride answer can be, \
+             and below 1e-15 the absolute floor is round-off",
+            ATOL_RANGE.0, ATOL_RANGE.1
+        );
         match &self.atol {
             Atol::Scalar(a) if !(a.is_finite() && *a > 0.0) => {
                 return bad("atol", a.to_string(), "must be a positive number")
+            }
+            Atol::Scalar(a) if !atol_ok(*a) => return bad("atol", a.to_string(), &atol_reason),
+            Atol::PerState(v) if v.iter().any(|a| a.is_finite() && *a > 0.0 && !atol_ok(*a)) => {
+                let a = v.iter().find(|a| !atol_ok(**a)).copied().unwrap_or(f64::NAN);
+                return bad("atol", a.to_string(), &atol_reason);
             }
             Atol::PerState(v) if v.len() != n => {
                 return bad("atol", format!("{} values", v.len()), &format!("needs one value per state ({n})"))
@@ -434,7 +462,12 @@ where
         };
         let _ = before;
         let st = solver.state();
-        if (0..n).any(|i| !st.y.get_index(i).is_finite()) {
+        // The same blow-up rule as the fixed-step methods: NaN, infinite, or beyond
+        // `BLOW_UP` in SI units (no car moves a kilometre or spins at 1e6 rad/s).
+        if (0..n).any(|i| {
+            let v = st.y.get_index(i);
+            !v.is_finite() || v.abs() > crate::rk4::BLOW_UP
+        }) {
             let t = st.t;
             accumulate(stats, solver.get_statistics());
             return Err(SolverError::NonFinite { t_last_good: t_start, t_failed: t, state: x.to_vec() });

@@ -17,7 +17,7 @@ use std::time::Duration;
 
 use thiserror::Error;
 
-pub use adaptive::{Adaptive, Atol, Backend, Event, Method};
+pub use adaptive::{Adaptive, Atol, Backend, Event, Method, ATOL_RANGE, RTOL_RANGE};
 pub use rk4::{Rk4, Rk4Stepper, BLOW_UP};
 pub use system::{simulate, simulate_states, ModelSystem, Trace, COMPILE_BREAK_EVEN};
 pub use trapezoid::{StepFailure, Trapezoid, TrapezoidStepper};
@@ -145,7 +145,7 @@ pub enum SolverError {
         reason: String,
     },
     /// The state became NaN or infinite: the method is unstable at this step, or the model blew up.
-    #[error("the state blew up (non-finite, or beyond 1e6 for a fixed-step method) between t = {t_last_good} s and t = {t_failed} s: an unstable step or model; last good state {state:?}")]
+    #[error("the state blew up (non-finite, or beyond 1e6 in SI units) between t = {t_last_good} s and t = {t_failed} s: an unstable step or model; last good state {state:?}")]
     NonFinite {
         /// Last time with a finite state [s].
         t_last_good: f64,

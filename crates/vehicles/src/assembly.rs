@@ -43,6 +43,17 @@ pub enum Layout {
     Full,
 }
 
+impl std::fmt::Display for Layout {
+    /// In the CLI's words: `quarter car (front)`, `bicycle`, `full car`.
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Layout::Quarter(axle) => write!(f, "quarter car ({})", axle.name()),
+            Layout::Bicycle => f.write_str("bicycle"),
+            Layout::Full => f.write_str("full car"),
+        }
+    }
+}
+
 /// The handles of one assembled corner.
 #[derive(Clone, Debug)]
 pub struct CornerHandles {
@@ -62,6 +73,8 @@ pub struct CornerHandles {
     pub damper: ElementId,
     /// Tire.
     pub tire: ElementId,
+    /// The config key its values come from (`front`, or `front_left` when overridden).
+    pub key: String,
 }
 
 /// A vehicle being assembled: add your own bodies and elements to `builder`
@@ -85,6 +98,14 @@ impl Assembly {
     /// springs or tires would have to pull to hold it there is refused, naming the
     /// design and the element.
     pub fn build(self) -> Result<Model, ConfigError> {
+        let corners = self.corners.clone();
+        let body = self.body;
+        let model = self.build_unchecked()?;
+        static_state_is_a_car(&model, body, &corners)?;
+        Ok(model)
+    }
+
+    fn build_unchecked(self) -> Result<Model, ConfigError> {
         let Some(design) = self.design else { return Ok(self.builder.build()?) };
         let unreachable = |reason: String| ConfigError::Invalid {
             key: "design.attitude".into(),
@@ -239,6 +260,63 @@ pub fn assemble(spec: &VehicleSpec, layout: Layout) -> Result<Assembly, ConfigEr
     Ok(Assembly { builder: mb, body, corners, layout, design })
 }
 
+/// Largest static compression of a suspension spring from its free length [m]: no
+/// car's coil spring is longer than this, so more means a rate in the wrong unit.
+pub const MAX_SPRING_COMPRESSION: f64 = 1.0;
+/// Largest static tire deflection [m]: a tire's section is 0.1–0.2 m high.
+pub const MAX_TIRE_DEFLECTION: f64 = 0.2;
+
+/// Refuses a static state that no car has — a spring compressed further than any
+/// spring is long, a wheel sunk into the road, a body tipped beyond the design range —
+/// naming the element, the number and the key (a 1 N/m spring sags a body by
+/// kilometres and pitches it by −90°, which would otherwise simulate with exit 0).
+fn static_state_is_a_car(model: &Model, body: BodyId, corners: &[CornerHandles]) -> Result<(), ConfigError> {
+    for c in corners {
+        let compression = -model.static_extension(c.spring);
+        if compression > MAX_SPRING_COMPRESSION {
+            return Err(ConfigError::Invalid {
+                key: format!("{}.spring", c.key),
+                value: format!("static compression {compression:.4e} m"),
+                reason: format!(
+                    "the spring of corner {} is compressed by more than any suspension spring is long \
+                     ({MAX_SPRING_COMPRESSION} m) to carry its {:.1} N: is its rate in N/m?",
+                    c.name,
+                    model.static_force(c.spring)
+                ),
+            });
+        }
+        let deflection = -model.static_extension(c.tire);
+        if deflection > MAX_TIRE_DEFLECTION {
+            return Err(ConfigError::Invalid {
+                key: format!("{}.tire.stiffness", c.key),
+                value: format!("static deflection {deflection:.4e} m"),
+                reason: format!(
+                    "the wheel of corner {} sinks into the road by more than a tire is high \
+                     ({MAX_TIRE_DEFLECTION} m): is the stiffness in N/m?",
+                    c.name
+                ),
+            });
+        }
+    }
+    let o = model.body_offset(body);
+    let (_, _, b) = model.bodies().nth(body.index()).expect("the body exists");
+    for (k, dof) in b.dof_names().iter().enumerate().skip(1) {
+        let deg = model.q_static()[o + k].to_degrees();
+        if deg.abs() > crate::spec::MAX_ATTITUDE_DEG {
+            return Err(ConfigError::Invalid {
+                key: "design.attitude".into(),
+                value: format!("static {dof} {deg:.3}°"),
+                reason: format!(
+                    "the body settles beyond ±{}° (struts and tires of a ride model act vertically): check the \
+                     springs' rates, or build it at its design position",
+                    crate::spec::MAX_ATTITUDE_DEG
+                ),
+            });
+        }
+    }
+    Ok(())
+}
+
 /// Refuses what a layout cannot represent, naming the key: the bicycle and the quarter
 /// car have one corner per axle and no roll, the quarter car no attitude at all.
 fn refuse_unrepresentable(spec: &VehicleSpec, layout: Layout) -> Result<(), ConfigError> {
@@ -357,5 +435,15 @@ fn add_corner(
         scaled(spec.tire.to_law(&format!("{key}.tire"))?)?,
         ElementOptions { origin: Origin::Free, load_channel: true },
     )?;
-    Ok(CornerHandles { name: name.into(), wheel, wheel_point, body_point, contact, spring, damper, tire })
+    Ok(CornerHandles {
+        name: name.into(),
+        wheel,
+        wheel_point,
+        body_point,
+        contact,
+        spring,
+        damper,
+        tire,
+        key: key.into(),
+    })
 }

@@ -347,8 +347,8 @@ pub struct RoadSpec {
 #[derive(Clone, Debug, PartialEq, Deserialize, Serialize)]
 #[serde(tag = "type", rename_all = "snake_case", deny_unknown_fields)]
 pub enum ProfileSpec {
-    /// Flat.
-    Flat,
+    /// Flat (a table with only `type`: `{ type = "flat" }`).
+    Flat {},
     /// A sine from `start` on; give `frequency` [Hz at the vehicle speed] or `wavelength` [m].
     Sine {
         /// [m]
@@ -383,6 +383,11 @@ pub enum ProfileSpec {
     },
 }
 
+/// Largest mass a config may give [kg]: 1000 t, beyond any road vehicle. Beyond it the
+/// static solve loses its footing in round-off and would report a singular stiffness
+/// instead of the culprit.
+pub const MAX_MASS: f64 = 1e6;
+
 /// Largest design pitch or roll [deg] (see `DesignSpec`).
 pub const MAX_ATTITUDE_DEG: f64 = 10.0;
 
@@ -398,7 +403,7 @@ pub enum ConfigError {
         source: std::io::Error,
     },
     /// Not valid TOML, an unknown key, a missing field or a value of the wrong type.
-    #[error("{origin}: {message}")]
+    #[error("{origin}: {}", cut_lines(message))]
     Parse {
         /// File path or `config`.
         origin: String,
@@ -406,7 +411,7 @@ pub enum ConfigError {
         message: String,
     },
     /// A value that is not physical.
-    #[error("{key} = {value}: {reason}")]
+    #[error("{key} = {}: {reason}", cut(value))]
     Invalid {
         /// Dotted key path, e.g. `front.spring.stiffness`.
         key: String,
@@ -418,6 +423,35 @@ pub enum ConfigError {
     /// The model could not be assembled (e.g. no static equilibrium).
     #[error("model: {0}")]
     Build(#[from] jounce_mbd::BuildError),
+}
+
+/// Longest value an error message echoes [characters]; longer ones (a 100 000-point
+/// table) are cut, with their length said.
+pub const MAX_SHOWN: usize = 200;
+
+/// `value`, or its first [`MAX_SHOWN`] characters and its length.
+pub fn cut(value: &str) -> String {
+    let n = value.chars().count();
+    if n <= MAX_SHOWN {
+        return value.to_string();
+    }
+    let head: String = value.chars().take(MAX_SHOWN).collect();
+    format!("{head}… ({n} characters in all)")
+}
+
+fn cut_lines(message: &str) -> String {
+    message.lines().map(cut).collect::<Vec<_>>().join("\n")
+}
+
+/// The parser's message in the config's words: serde names the Rust types it expected.
+fn in_config_words(message: String) -> String {
+    message
+        .replace(
+            "internally tagged enum ProfileSpec",
+            "a road profile table { type = \"sine\" | \"bump\" | \"smooth_step\" | \"flat\", ... }",
+        )
+        .replace("internally tagged enum SpringSpec", "a spring table { type = \"linear\" | \"table\", ... }")
+        .replace("internally tagged enum DamperSpec", "a damper table { type = \"linear\" | \"quadratic\" | ..., ... }")
 }
 
 impl ConfigError {
@@ -433,8 +467,10 @@ fn chk(prefix: &str, r: Result<f64, ParamError>) -> Result<f64, ConfigError> {
 impl VehicleSpec {
     /// Parses a TOML document; `origin` names it in errors.
     pub fn from_toml(text: &str, origin: &str) -> Result<Self, ConfigError> {
-        let spec: VehicleSpec = toml::from_str(text)
-            .map_err(|e| ConfigError::Parse { origin: origin.into(), message: e.to_string().trim_end().to_string() })?;
+        let spec: VehicleSpec = toml::from_str(text).map_err(|e| ConfigError::Parse {
+            origin: origin.into(),
+            message: in_config_words(e.to_string().trim_end().to_string()),
+        })?;
         spec.validate()?;
         Ok(spec)
     }
@@ -505,6 +541,21 @@ impl VehicleSpec {
         self.body.geometry()?;
         let b = &self.body;
         chk("body", positive("mass", b.mass, "kg"))?;
+        for (key, m) in std::iter::once(("body.mass".to_string(), b.mass))
+            .chain(self.payload.iter().enumerate().map(|(i, p)| (format!("payload[{i}].mass"), p.mass)))
+            .chain([
+                ("front.unsprung_mass".to_string(), self.front.unsprung_mass),
+                ("rear.unsprung_mass".to_string(), self.rear.unsprung_mass),
+            ])
+        {
+            if m > MAX_MASS {
+                return Err(ConfigError::Invalid {
+                    key,
+                    value: format!("{m:e}"),
+                    reason: format!("heavier than any road vehicle (at most {MAX_MASS:e} kg): is it in kg?"),
+                });
+            }
+        }
         chk("body", positive("i_xx", b.i_xx, "kg m^2"))?;
         chk("body", positive("i_yy", b.i_yy, "kg m^2"))?;
         chk("body", positive("i_zz", b.i_zz, "kg m^2"))?;
@@ -726,7 +777,7 @@ impl ProfileSpec {
     pub fn to_profile(&self, speed: f64, key: &str) -> Result<Profile, ConfigError> {
         let at = |e| ConfigError::at(key, e);
         let p = match *self {
-            ProfileSpec::Flat => Profile::Flat,
+            ProfileSpec::Flat {} => Profile::Flat,
             ProfileSpec::Sine { amplitude, frequency, wavelength, start } => match (frequency, wavelength) {
                 (Some(f), None) => {
                     chk(key, positive("frequency", f, "Hz"))?;
@@ -743,7 +794,11 @@ impl ProfileSpec {
                 _ => {
                     return Err(ConfigError::Invalid {
                         key: format!("{key}.frequency"),
-                        value: format!("{frequency:?} / wavelength {wavelength:?}"),
+                        value: match (frequency, wavelength) {
+                            (None, None) => "neither given".into(),
+                            (Some(f), Some(w)) => format!("{f} Hz and wavelength = {w} m"),
+                            _ => unreachable!("the other arms take one of them"),
+                        },
                         reason: "give exactly one of `frequency` [Hz] and `wavelength` [m]".into(),
                     })
                 }

@@ -1,0 +1,317 @@
+//! Hostile but realistic input, one test per class of failure (issue "hostile input"):
+//! no panic, no hang, no destroyed or left-behind file, no nonsense written with exit 0.
+//! Each test runs the issue's example and one more.
+
+use std::path::Path;
+use std::process::{Command, Output, Stdio};
+
+use proptest::prelude::*;
+
+fn jounce(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_jounce")).args(args).output().expect("the binary runs")
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+fn example() -> String {
+    String::from_utf8(jounce(&["example-config"]).stdout).unwrap()
+}
+
+fn refused(o: &Output, needles: &[&str]) {
+    let e = stderr(o);
+    assert_eq!(o.status.code(), Some(2), "{e}");
+    for n in needles {
+        assert!(e.contains(n), "`{n}` not in: {e}");
+    }
+    assert!(!e.contains("panicked"), "{e}");
+}
+
+fn no_file_but(dir: &Path, keep: &[&str]) {
+    let names: Vec<String> =
+        std::fs::read_dir(dir).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).collect();
+    assert!(names.iter().all(|n| keep.contains(&n.as_str())), "left behind: {names:?}");
+}
+
+#[cfg(unix)]
+#[test]
+fn outputs_that_are_not_regular_files_are_written_in_place_not_replaced() {
+    use std::os::unix::fs::FileTypeExt;
+    // /dev/null stays a character device (as root, a rename would have replaced it).
+    let o = jounce(&["simulate", "--every", "100", "-o", "/dev/null"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(std::fs::metadata("/dev/null").unwrap().file_type().is_char_device());
+    // A FIFO: the rows arrive through it and it stays a FIFO.
+    let dir = tempfile::tempdir().unwrap();
+    let fifo = dir.path().join("rows");
+    assert!(Command::new("mkfifo").arg(&fifo).status().unwrap().success());
+    let reader = {
+        let fifo = fifo.clone();
+        std::thread::spawn(move || std::fs::read_to_string(fifo).unwrap())
+    };
+    let o = jounce(&["simulate", "--every", "100", "-o", fifo.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = reader.join().unwrap();
+    assert_eq!(text.lines().count(), 1 + 51, "header and rows 0, 0.1, …, 5 s");
+    assert!(std::fs::metadata(&fifo).unwrap().file_type().is_fifo());
+    no_file_but(dir.path(), &["rows"]);
+}
+
+#[cfg(unix)]
+#[test]
+fn a_terminating_signal_removes_the_partial_output() {
+    for (signal, code) in [("-TERM", 143), ("-INT", 130)] {
+        let dir = tempfile::tempdir().unwrap();
+        let out = dir.path().join("long.csv");
+        // A 1000-s run writes for far longer than the half second before the signal.
+        let child = Command::new(env!("CARGO_BIN_EXE_jounce"))
+            .args(["simulate", "--t-end", "1000", "-o", out.to_str().unwrap()])
+            .stderr(Stdio::piped())
+            .spawn()
+            .unwrap();
+        // Wait until the temporary file exists, so the signal lands mid-write.
+        let start = std::time::Instant::now();
+        while std::fs::read_dir(dir.path()).unwrap().count() == 0 && start.elapsed().as_secs() < 20 {
+            std::thread::sleep(std::time::Duration::from_millis(20));
+        }
+        std::thread::sleep(std::time::Duration::from_millis(300));
+        assert!(Command::new("kill").args([signal, &child.id().to_string()]).status().unwrap().success());
+        let o = child.wait_with_output().unwrap();
+        assert_eq!(o.status.code(), Some(code), "{signal}: {}", stderr(&o));
+        assert!(stderr(&o).contains("interrupted: removed the partial output"), "{}", stderr(&o));
+        no_file_but(dir.path(), &[]);
+    }
+}
+
+#[test]
+fn a_closed_pipe_is_a_quiet_success_and_a_full_disk_an_error() {
+    for args in [&["info"][..], &["example-config"], &["channels", "--model", "full"]] {
+        let mut child = Command::new(env!("CARGO_BIN_EXE_jounce"))
+            .args(args)
+            .stdout(Stdio::piped())
+            .stderr(Stdio::piped())
+            .spawn()
+            .unwrap();
+        drop(child.stdout.take()); // the reader goes away before anything is written
+        let o = child.wait_with_output().unwrap();
+        assert_eq!(o.status.code(), Some(0), "{args:?}: {}", stderr(&o));
+        assert!(stderr(&o).is_empty(), "{args:?}: {}", stderr(&o));
+    }
+    if Path::new("/dev/full").exists() {
+        for args in [&["example-config"][..], &["info"]] {
+            let full = std::fs::OpenOptions::new().write(true).open("/dev/full").unwrap();
+            let o = Command::new(env!("CARGO_BIN_EXE_jounce")).args(args).stdout(full).output().unwrap();
+            assert_eq!(o.status.code(), Some(1), "{args:?}");
+            assert!(stderr(&o).contains("No space left") && !stderr(&o).contains("panicked"), "{}", stderr(&o));
+        }
+    }
+}
+
+#[test]
+fn runs_that_could_not_finish_are_refused_with_their_estimate() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out.csv");
+    let o = out.to_str().unwrap();
+    refused(&jounce(&["simulate", "--dt", "5e-324", "-o", o]), &["below the time's resolution"]);
+    refused(&jounce(&["simulate", "--dt", "1e-12", "--t-end", "1", "-o", o]), &["1.000e12 steps"]);
+    refused(&jounce(&["simulate", "--t-end", "1e9", "-o", o]), &["1.000e12 steps"]);
+    refused(&jounce(&["simulate", "--solver", "bdf", "--dt", "1e-9", "-o", o]), &["5.000e9 rows"]);
+    refused(&jounce(&["bench", "work-precision", "--t-end", "1e6", "-o", o]), &["6.400e10 steps", "--allow-large"]);
+    // One more: 2e7 rows to stdout is over the row limit, and --allow-large lifts it
+    // (checked with a run small enough to finish: the limit is what is tested).
+    refused(&jounce(&["simulate", "--dt", "1e-5", "--t-end", "200"]), &["2.000e7 steps", "--allow-large"]);
+    no_file_but(dir.path(), &[]);
+}
+
+#[test]
+fn tolerances_and_steps_that_give_nonsense_are_refused() {
+    refused(&jounce(&["simulate", "--solver", "tsit45", "--rtol", "1e10"]), &["rtol = 10000000000", "[1e-12, 1e-2]"]);
+    refused(&jounce(&["simulate", "--solver", "bdf", "--atol", "1"]), &["atol = 1", "[1e-15, 1e-2]"]);
+    // RK4 beyond its stability bound: the stiff preset at 0.2 ms (bound 0.164 ms), and
+    // the reference car at 30 ms (its wheel hop bounds the step near 30 ms).
+    refused(&jounce(&["simulate", "--preset", "stiff", "--dt", "2e-4"]), &["stability bound", "1.6362e-4 s"]);
+    let o = jounce(&["simulate", "--dt", "0.04"]);
+    refused(&o, &["stability bound", "--allow-unstable"]);
+    // The trapezoid is A-stable: the same step is accepted.
+    let o = jounce(&["simulate", "--preset", "stiff", "--solver", "trapezoid", "--dt", "2e-4", "-o", "/dev/null"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+}
+
+#[test]
+fn static_states_that_no_car_has_are_refused() {
+    let soft = example().replacen(
+        "spring = { type = \"linear\", stiffness = 30570.0 }",
+        "spring = { type = \"linear\", stiffness = 1.0 }",
+        1,
+    );
+    let dir = tempfile::tempdir().unwrap();
+    for (name, text) in [
+        ("given", soft.clone()),
+        ("gravity", soft.replace("attitude = \"given\"", "attitude = \"gravity\"")),
+        ("soft tire", example().replacen("tire = { stiffness = 228000.0", "tire = { stiffness = 100.0", 1)),
+    ] {
+        let cfg = dir.path().join(format!("{}.toml", name.replace(' ', "_")));
+        std::fs::write(&cfg, text).unwrap();
+        let o =
+            jounce(&["simulate", "--config", cfg.to_str().unwrap(), "-o", dir.path().join("o.csv").to_str().unwrap()]);
+        if name == "soft tire" {
+            refused(&o, &["front.tire.stiffness", "sinks into the road"]);
+        } else {
+            refused(&o, &["front.spring", "compressed by more than any suspension spring is long"]);
+        }
+        let o = jounce(&["modes", "--config", cfg.to_str().unwrap()]);
+        assert_eq!(o.status.code(), Some(2), "{name}: modes refuses it too");
+    }
+    no_file_but(dir.path(), &["given.toml", "gravity.toml", "soft_tire.toml"]);
+}
+
+#[test]
+fn work_precision_says_why_a_point_is_missing() {
+    let dir = tempfile::tempdir().unwrap();
+    let csv = dir.path().join("wp.csv");
+    let svg = dir.path().join("wp.svg");
+    let o = jounce(&[
+        "bench",
+        "work-precision",
+        "--preset",
+        "stiff",
+        "--model",
+        "quarter",
+        "--t-end",
+        "0.05",
+        "-o",
+        csv.to_str().unwrap(),
+        "--plot",
+        svg.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(stderr(&o).contains("warning: rk4 dt 1e-3: no point (beyond RK4's stability bound"), "{}", stderr(&o));
+    let text = std::fs::read_to_string(&csv).unwrap();
+    for line in text.lines().filter(|l| l.contains("NaN")) {
+        assert!(line.contains("\"beyond RK4's stability bound") || line.contains('"'), "NaN without a reason: {line}");
+    }
+    assert!(text.lines().any(|l| l.starts_with("rk4,") && l.contains("NaN")), "{text}");
+}
+
+#[test]
+fn keys_and_options_are_never_silently_ignored_or_misnamed() {
+    let dir = tempfile::tempdir().unwrap();
+    let write = |name: &str, text: String| {
+        let p = dir.path().join(name);
+        std::fs::write(&p, text).unwrap();
+        p
+    };
+    let sine = "left = { type = \"sine\", amplitude = 0.03, frequency = 3.0, start = 0.0 }";
+    let flat = write("flat.toml", example().replace(sine, "left = { type = \"flat\", colour = 1 }"));
+    refused(&jounce(&["info", "--config", flat.to_str().unwrap()]), &["unknown field `colour`"]);
+    let both = write(
+        "both.toml",
+        example().replace(sine, "left = { type = \"sine\", amplitude = 0.03, frequency = 3.0, wavelength = 2.0 }"),
+    );
+    let o = jounce(&["info", "--config", both.to_str().unwrap()]);
+    refused(&o, &["road.left.frequency", "3 Hz and wavelength = 2 m"]);
+    assert!(!stderr(&o).contains("Some("), "{}", stderr(&o));
+    let three = write("three.toml", example().replace(sine, "left = 3"));
+    let o = jounce(&["info", "--config", three.to_str().unwrap()]);
+    refused(&o, &["a road profile table"]);
+    assert!(!stderr(&o).contains("internally tagged"), "{}", stderr(&o));
+    // Options that do not apply: a warning, once, and the run goes on.
+    let o = jounce(&["simulate", "--rtol", "1e-3", "--backend", "faer", "-o", "/dev/null"]);
+    assert!(o.status.success());
+    assert_eq!(
+        stderr(&o).matches("warning: --rtol, --backend apply only to the adaptive solvers").count(),
+        1,
+        "{}",
+        stderr(&o)
+    );
+    let o = jounce(&["info", "--corner", "rear"]);
+    assert!(o.status.success() && stderr(&o).contains("--corner only applies to --model quarter"), "{}", stderr(&o));
+    // Negative numbers in the space-separated form reach the range check.
+    refused(&jounce(&["simulate", "--dt", "-0.001"]), &["dt = -0.001", "positive"]);
+    refused(&jounce(&["frf", "--f-min", "-1"]), &["f_min = -1"]);
+    // The real culprit named.
+    refused(&jounce(&["frf", "--points", "0"]), &["points = 0"]);
+    let heavy = write("heavy.toml", example().replace("mass = 1276.0", "mass = 1e300"));
+    refused(
+        &jounce(&["info", "--config", heavy.to_str().unwrap()]),
+        &["body.mass = 1e300", "heavier than any road vehicle"],
+    );
+    let stiff = String::from_utf8(jounce(&["example-config", "--preset", "stiff"]).stdout).unwrap();
+    let stiff = write(
+        "stiff.toml",
+        stiff
+            .replace("stiffness = 3.0e8", "stiffness = 1.0e14")
+            .replace("attitude = \"given\"", "attitude = \"gravity\""),
+    );
+    refused(&jounce(&["info", "--config", stiff.to_str().unwrap()]), &["the stiffest element is `bushing.front`"]);
+    let file = write("a_file", String::new());
+    refused(&jounce(&["plot", "--all", "--out-dir", file.to_str().unwrap()]), &["is a file, not a directory"]);
+    // A 100 000-point table refused: its value is cut, with its length said.
+    let xs: Vec<String> = (0..100_000).map(|i| format!("{}", i as f64 * 1e-6)).collect();
+    let fs: Vec<String> = (0..100_000).map(|i| format!("{}", if i == 5 { 1.0 } else { -(i as f64) })).collect();
+    let table =
+        format!("spring = {{ type = \"table\", extension = [{}], force = [{}] }}", xs.join(", "), fs.join(", "));
+    let big = write("big.toml", example().replacen("spring = { type = \"linear\", stiffness = 30570.0 }", &table, 1));
+    let o = jounce(&["info", "--config", big.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2), "{}", &stderr(&o)[..stderr(&o).len().min(500)]);
+    assert!(stderr(&o).len() < 2000, "{} bytes of message", stderr(&o).len());
+    // The layout in the config's words.
+    let o = jounce(&["validate", "--model", "quarter", "--out-dir", dir.path().to_str().unwrap()]);
+    let table = String::from_utf8_lossy(&o.stdout);
+    assert!(table.contains("(quarter car (front))") && !table.contains("Quarter(Front)"), "{table}");
+}
+
+/// Mutations of the example config (numbers replaced by extreme values, lines dropped
+/// or doubled): parsing, building every layout, `info` and a short run never panic.
+fn mutate(text: &str, line: usize, kind: u8, value: &str) -> String {
+    let mut lines: Vec<String> = text.lines().map(str::to_string).collect();
+    let i = line % lines.len();
+    match kind % 3 {
+        0 => {
+            // The first number on the line becomes `value`.
+            let l = &lines[i];
+            if let Some(start) = l.find(|c: char| c.is_ascii_digit()) {
+                let end = l[start..]
+                    .find(|c: char| !(c.is_ascii_digit() || c == '.' || c == 'e' || c == '-'))
+                    .map_or(l.len(), |e| start + e);
+                lines[i] = format!("{}{value}{}", &l[..start], &l[end..]);
+            }
+        }
+        1 => {
+            lines.remove(i);
+        }
+        _ => {
+            let l = lines[i].clone();
+            lines.insert(i, l);
+        }
+    }
+    lines.join("\n")
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 400, failure_persistence: None, ..ProptestConfig::default() })]
+    #[test]
+    fn mutated_configs_never_panic(
+        edits in proptest::collection::vec((0usize..200, 0u8..3, prop::sample::select(vec![
+            "0", "-1", "1e300", "-1e300", "1e-300", "nan", "inf", "-inf", "1e14", "0.0", "3", "1e6", "-0.0", "\"x\"",
+        ])), 1..4)
+    ) {
+        use jounce::vehicles::{build, Axle, Layout, VehicleSpec};
+        let mut text = String::from(jounce::vehicles::REFERENCE_TOML);
+        for (line, kind, value) in &edits {
+            text = mutate(&text, *line, *kind, value);
+        }
+        let r = std::panic::catch_unwind(|| {
+            if let Ok(spec) = VehicleSpec::from_toml(&text, "fuzz") {
+                for layout in [Layout::Quarter(Axle::Front), Layout::Bicycle, Layout::Full] {
+                    if let Ok(m) = build(&spec, layout) {
+                        let _ = jounce::vehicles::info(&m);
+                        let _ = jounce::solvers::Trace::record(&m, &mut jounce::solvers::Rk4::new(1e-3), 0.02);
+                    }
+                }
+            }
+        });
+        prop_assert!(r.is_ok(), "panicked on:\n{text}");
+    }
+}
