@@ -315,3 +315,84 @@ proptest! {
         prop_assert!(r.is_ok(), "panicked on:\n{text}");
     }
 }
+
+/// An adaptive solver stops a run that blows up, as the fixed-step ones do: ẋ = x from
+/// 1 passes 1e6 (`BLOW_UP`) at t = ln 1e6 = 13.8 s, long before it overflows.
+#[test]
+fn adaptive_runs_that_blow_up_stop_with_an_error() {
+    use jounce::solvers::{Adaptive, Method, OdeSystem, Solver, SolverError};
+    struct Growth;
+    impl OdeSystem for Growth {
+        fn dim(&self) -> usize {
+            1
+        }
+        fn rhs(&mut self, _t: f64, x: &[f64], dx: &mut [f64]) {
+            dx[0] = x[0];
+        }
+        fn jacobian(&mut self, _t: f64, _x: &[f64], jac: &mut [f64]) {
+            jac[0] = 1.0;
+        }
+    }
+    for method in [Method::Tsit45, Method::Bdf] {
+        let mut s = Adaptive::new(method);
+        s.dt_out = 0.1;
+        let mut x = [1.0];
+        let mut last = 0.0;
+        let mut obs = |t: f64, _x: &[f64]| -> Result<(), Box<dyn std::error::Error + Send + Sync>> {
+            last = t;
+            Ok(())
+        };
+        let e = s.solve(&mut Growth, 0.0, 30.0, &mut x, &mut obs).unwrap_err();
+        assert!(matches!(e, SolverError::NonFinite { .. }), "{method:?}: {e}");
+        // Stopped near ln 1e6, not at 30 s (e^30 = 1e13 would have been written).
+        assert!((13.0..14.5).contains(&last), "{method:?}: last output at {last} s");
+    }
+}
+
+/// `validate` accepts what `simulate` accepts: a soft tire (25 kN/m, deflecting 16 cm)
+/// once failed the frequency-response check because its slow body modes had not
+/// settled within the check's run.
+#[test]
+fn validate_agrees_with_simulate_on_a_soft_tire() {
+    let dir = tempfile::tempdir().unwrap();
+    let cfg = dir.path().join("soft_tire.toml");
+    std::fs::write(&cfg, example().replace("tire = { stiffness = 228000.0", "tire = { stiffness = 25000.0")).unwrap();
+    let c = cfg.to_str().unwrap();
+    let o = jounce(&["simulate", "--config", c, "-o", "/dev/null"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let o = jounce(&["validate", "--config", c, "--out-dir", dir.path().to_str().unwrap()]);
+    assert!(o.status.success(), "{}\n{}", String::from_utf8_lossy(&o.stdout), stderr(&o));
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 48, failure_persistence: None, ..ProptestConfig::default() })]
+    /// Argument vectors over every quick subcommand and option, with extreme values:
+    /// the binary exits 0, 1 or 2 and never panics.
+    #[test]
+    fn arbitrary_arguments_never_panic(
+        command in prop::sample::select(vec!["simulate", "info", "channels", "modes", "frf", "example-config"]),
+        options in proptest::collection::vec((
+            prop::sample::select(vec![
+                "--dt", "--t-end", "--every", "--rtol", "--atol", "--h0", "--max-steps", "--solver", "--model",
+                "--corner", "--points", "--f-min", "--f-max", "--preset", "--backend",
+            ]),
+            prop::sample::select(vec![
+                "0", "-1", "1e-3", "2e-2", "0.5", "3", "nan", "inf", "-inf", "1e300", "1e-300", "5e-324", "rk4",
+                "bdf", "tsit45", "trapezoid", "full", "quarter", "rear", "stiff", "faer", "", "x",
+            ]),
+        ), 0..5)
+    ) {
+        let mut args: Vec<String> = vec![command.to_string()];
+        for (k, v) in &options {
+            args.push(k.to_string());
+            args.push(v.to_string());
+        }
+        if command == "simulate" {
+            args.extend(["-o".to_string(), "/dev/null".to_string()]);
+        }
+        let o = Command::new(env!("CARGO_BIN_EXE_jounce")).args(&args).output().unwrap();
+        let e = stderr(&o);
+        prop_assert!(matches!(o.status.code(), Some(0..=2)), "{args:?}: {:?} {e}", o.status.code());
+        prop_assert!(!e.contains("panicked"), "{args:?}: {e}");
+    }
+}

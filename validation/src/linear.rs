@@ -249,7 +249,7 @@ pub fn frf_check(spec: &VehicleSpec, layout: Layout) -> Result<Vec<CheckResult>,
         "the tail of a long sine run equals the complex frequency response (amplitude and phase, rear delay included)",
         worst,
         1e-6,
-        "measured 3e-9. RK4 at 0.25 ms (error ~1e-10); transients decayed after 18 periods (ζ·ω·t > 20); the projection sums exactly two periods of samples (discrete orthogonality), leaving the O(dt) endpoint weighting, ~1e-5",
+        "measured 3e-11. RK4 at 0.25 ms (error ~1e-10); the run lasts until every transient has decayed to e^-25 (at least 20 periods); the projection sums exactly two periods of samples (discrete orthogonality), leaving the O(dt) endpoint weighting, ~1e-5",
         "rel",
     )])
 }
@@ -265,7 +265,12 @@ pub fn frf_residual(spec: &VehicleSpec, layout: Layout, ignore_delays: bool) -> 
     let model = build(&s, layout)?;
     let x = if ignore_delays { frf_with_delays(&model, f, &vec![0.0; model.ncontacts()]) } else { frf(&model, f) };
     let period = 1.0 / f;
-    let t_end = 20.0 * period;
+    // Long enough for every transient to decay to e^-25 (~1e-11) of its start: the
+    // slowest mode's decay rate σ = −max Re λ sets it, and 20 periods are the least
+    // (a soft tire's slow, lightly damped body modes need more; capped at 400 periods).
+    let sigma = eigenvalues(&model).iter().map(|l| -l.0).filter(|s| *s > 0.0).fold(f64::INFINITY, f64::min);
+    let periods = if sigma.is_finite() { (25.0 / (sigma * period)).ceil().clamp(20.0, 400.0) } else { 20.0 };
+    let t_end = periods * period;
     // RK4 at 0.25 ms, or at the largest stable 0.25/2ⁿ ms with rows still every 0.25 ms.
     let (tr, _) =
         crate::largest_stable(1e-3 / 4.0, |dt, k| Trace::record(&model, &mut Rk4::new(dt).with_every(1 << k), t_end))?;
