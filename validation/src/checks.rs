@@ -2,11 +2,12 @@
 
 use jounce_mbd::{Model, Quantity};
 use jounce_solvers::{Adaptive, Atol, Method, ModelSystem, OdeSystem, Rk4, Solver, Trace, Trapezoid};
-use jounce_vehicles::spec::{DamperSpec, KinematicsSpec, ProfileSpec};
+use jounce_vehicles::spec::KinematicsSpec;
 use jounce_vehicles::{build, Axle, Layout, VehicleSpec};
 
 use crate::report::{CheckResult, Comparison};
-use crate::{run_failed, ValidationError};
+use crate::runs::{run_failed, ValidationError};
+pub use crate::variants::{conservative, smooth};
 
 /// The integrated state rebuilt from recorded channels only: positions are the
 /// deviation channels plus the static coordinates, velocities the `_dot` channels.
@@ -194,7 +195,7 @@ fn solver_runs() -> Vec<(&'static str, Run)> {
         }
     };
     vec![
-        ("rk4", Box::new(|m: &Model, t: f64| Ok(crate::stable_rk4(m, 1e-3, t)?.0))),
+        ("rk4", Box::new(|m: &Model, t: f64| Ok(crate::runs::stable_rk4(m, 1e-3, t)?.0))),
         (
             "trapezoid",
             Box::new(|m: &Model, t: f64| {
@@ -270,7 +271,7 @@ pub fn index_one_residual(spec: &VehicleSpec, kin: KinematicsSpec, factor: f64) 
     s.body.kinematics = kin;
     s.body.i_yy = factor * s.body.mass * a * b;
     let bike = build(&s, Layout::Bicycle)?;
-    let (tb, dt) = crate::stable_rk4(&bike, 1e-3, 5.0)?;
+    let (tb, dt) = crate::runs::stable_rk4(&bike, 1e-3, 5.0)?;
     let z = tb.column("body.z");
     let p = tb.column("body.pitch");
     let ps = bike.q_static()[1];
@@ -298,36 +299,6 @@ pub fn index_one_residual(spec: &VehicleSpec, kin: KinematicsSpec, factor: f64) 
         worst = worst.max(wb.iter().zip(&wq).fold(0.0f64, |m, (x, y)| m.max((x - y).abs())) / peak);
     }
     Ok(worst)
-}
-
-/// The spec without damping, road or bump stops: a conservative system.
-pub fn conservative(spec: &VehicleSpec) -> VehicleSpec {
-    let mut s = spec.clone();
-    for c in [&mut s.front, &mut s.rear] {
-        c.damper = DamperSpec::Linear { c: 0.0 };
-        c.tire.damping = 0.0;
-        c.bumper_jounce = None;
-        c.bumper_rebound = None;
-        if let Some(m) = &mut c.top_mount {
-            m.damping = 0.0;
-        }
-    }
-    for o in [&mut s.front_left, &mut s.front_right, &mut s.rear_left, &mut s.rear_right].into_iter().flatten() {
-        if o.damper.is_some() {
-            o.damper = Some(DamperSpec::Linear { c: 0.0 });
-        }
-        if let Some(t) = &mut o.tire {
-            t.damping = 0.0;
-        }
-        o.bumper_jounce = None;
-        o.bumper_rebound = None;
-        if let Some(m) = &mut o.top_mount {
-            m.damping = 0.0;
-        }
-    }
-    s.road.left = ProfileSpec::Flat {};
-    s.road.right = None;
-    s
 }
 
 /// The static state kicked by velocities small enough that no tire leaves the road:
@@ -437,7 +408,7 @@ pub fn energy_balance_residual(model: &Model, t_end: f64, dissipation_factor: f6
     let n = model.nstates();
     let mut ws = model.workspace();
     let mut obs = |_t: f64, _x: &[f64]| -> Result<(), Box<dyn std::error::Error + Send + Sync>> { Ok(()) };
-    let (x, _) = crate::largest_stable(1e-4, |dt, _| {
+    let (x, _) = crate::runs::largest_stable(1e-4, |dt, _| {
         let mut x = model.static_state();
         x.extend([0.0, 0.0]);
         Rk4::new(dt).with_every(usize::MAX).solve(&mut books, 0.0, t_end, &mut x, &mut obs).map(|_| x)
@@ -476,7 +447,7 @@ pub fn convergence(spec: &VehicleSpec, layout: Layout) -> Result<Vec<CheckResult
     // stiff preset: RK4 "order" 4.4), and a smaller step runs into round-off
     // (differences of 1e-11 on 1e5 steps) before it becomes asymptotic: the stiff
     // window is narrow, so its RK4 tolerance is wider.
-    let stable = crate::stable_rk4(&model, 2e-3, 0.5)?.1;
+    let stable = crate::runs::stable_rk4(&model, 2e-3, 0.5)?.1;
     let stiff = stable < 2e-3;
     let dt = if stiff { stable / 4.0 } else { stable };
     let (rk4_tol, rk4_reason) = if stiff {
@@ -552,20 +523,6 @@ fn observed_order_simple(model: &Model, make: &dyn Fn(f64) -> RunAt, dt: f64) ->
         a.zip(b).flat_map(|(x, y)| x.iter().zip(y.iter()).map(|(p, q)| (p - q).abs())).fold(0.0, f64::max)
     };
     Ok((diff(&runs[0], 1, &runs[1], 2) / diff(&runs[1], 2, &runs[2], 4)).log2())
-}
-
-/// The case made smooth for convergence orders: linear dampers (the quadratic law is
-/// only C¹ at rest), no bump stops, and a 1 cm sine road that began long before t = 0.
-pub fn smooth(spec: &VehicleSpec) -> VehicleSpec {
-    let mut s = spec.clone();
-    for c in [&mut s.front, &mut s.rear] {
-        c.damper = DamperSpec::Linear { c: 1500.0 };
-        c.bumper_jounce = None;
-        c.bumper_rebound = None;
-    }
-    s.road.left = ProfileSpec::Sine { amplitude: 0.01, frequency: None, wavelength: Some(5.0), start: -1000.0 };
-    s.road.right = None;
-    s
 }
 
 /// Check 9 — static equilibrium: the equations of motion vanish there, the tires carry

@@ -11,7 +11,7 @@ use jounce_solvers::{Rk4, Trace};
 use jounce_vehicles::spec::{DamperSpec, KinematicsSpec, ProfileSpec};
 use jounce_vehicles::{build, Axle, ConfigError, Layout, VehicleSpec};
 
-use crate::ValidationError;
+use crate::runs::ValidationError;
 
 use crate::report::CheckResult;
 
@@ -99,7 +99,7 @@ pub fn quarter_car_frequencies(m_s: f64, m_u: f64, k: f64, kt: f64) -> [f64; 2] 
 /// A linear, undamped variant of the spec: small-angle kinematics, no dampers or
 /// tire damping, no bump stops or bars, a flat road.
 fn undamped_linear(spec: &VehicleSpec) -> VehicleSpec {
-    let mut s = crate::checks::conservative(spec);
+    let mut s = crate::variants::conservative(spec);
     s.body.kinematics = KinematicsSpec::SmallAngle;
     for c in [&mut s.front, &mut s.rear] {
         c.antiroll = None;
@@ -272,8 +272,9 @@ pub fn frf_residual(spec: &VehicleSpec, layout: Layout, ignore_delays: bool) -> 
     let periods = if sigma.is_finite() { (25.0 / (sigma * period)).ceil().clamp(20.0, 400.0) } else { 20.0 };
     let t_end = periods * period;
     // RK4 at 0.25 ms, or at the largest stable 0.25/2ⁿ ms with rows still every 0.25 ms.
-    let (tr, _) =
-        crate::largest_stable(1e-3 / 4.0, |dt, k| Trace::record(&model, &mut Rk4::new(dt).with_every(1 << k), t_end))?;
+    let (tr, _) = crate::runs::largest_stable(1e-3 / 4.0, |dt, k| {
+        Trace::record(&model, &mut Rk4::new(dt).with_every(1 << k), t_end)
+    })?;
     // Road at the front station: 0.005·sin(2π·f·(t − t₀)) with the sine's phase at t:
     // station x = v·t − (−1000 m) ⇒ phase offset 2π·f·1000/v.
     let v = s.speed();

@@ -15,7 +15,7 @@ use jounce_solvers::{ModelSystem, OdeSystem, Rk4, Solver, Trace};
 use jounce_vehicles::spec::{AttitudeSpec, DamperSpec, SpringSpec};
 use jounce_vehicles::{build, Layout, VehicleSpec};
 
-use crate::{run_failed, ValidationError};
+use crate::runs::{run_failed, ValidationError};
 
 use crate::report::{CheckResult, Comparison};
 

@@ -1,0 +1,425 @@
+//! The command line's arguments: subcommands, the case (model, config, preset) and the
+//! solver settings, and how they turn into a vehicle spec, a model and a solver.
+
+use std::path::PathBuf;
+
+use anyhow::{Context, Result};
+use clap::{Parser, Subcommand, ValueEnum};
+use jounce_mbd::Model;
+use jounce_solvers::{Adaptive, Atol, Backend, Method, Rk4, Trapezoid};
+use jounce_vehicles::{Axle, ConfigError, Layout, VehicleSpec};
+
+use crate::solver::{setting, AnySolver};
+use crate::{guards, warn};
+
+/// jounce — vehicle ride dynamics you can check.
+#[derive(Debug, Parser)]
+#[command(name = "jounce", version, about)]
+pub struct Cli {
+    #[command(subcommand)]
+    pub(crate) command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+pub(crate) enum Command {
+    /// Runs a case and writes its channels as CSV (stdout, or -o FILE written atomically).
+    Simulate {
+        #[command(flatten)]
+        run: RunArgs,
+        /// Output file (default: stdout). Written to a temporary file and renamed on success.
+        #[arg(short, long)]
+        output: Option<PathBuf>,
+    },
+    /// Draws the seed paper's Figs. 3–11 for a case and solver as SVG and PNG, and with
+    /// --data the data behind each figure as CSV.
+    Plot {
+        #[command(flatten)]
+        run: RunArgs,
+        /// Figure number (3–11, the paper's numbering).
+        #[arg(long, required_unless_present = "all", conflicts_with = "all", allow_negative_numbers = true)]
+        fig: Option<i64>,
+        /// Every figure that applies to the model.
+        #[arg(long)]
+        all: bool,
+        /// Directory for the files (fig03_displacements.svg, …).
+        #[arg(long, default_value = ".")]
+        out_dir: PathBuf,
+        /// Image formats.
+        #[arg(long, value_enum, default_value_t = FormatArg::Both)]
+        format: FormatArg,
+        /// Also write each figure's data as CSV beside it.
+        #[arg(long)]
+        data: bool,
+    },
+    /// Writes one self-contained HTML report: parameters, statics, the validation table,
+    /// solver statistics and every figure (inline SVG).
+    Report {
+        #[command(flatten)]
+        run: RunArgs,
+        /// Output file.
+        #[arg(short, long, default_value = "report.html")]
+        output: PathBuf,
+        /// Leave out the validation table (it runs every check, ~10 s).
+        #[arg(long)]
+        no_validation: bool,
+    },
+    /// Lists every output channel of a model with unit and sign convention.
+    Channels {
+        #[command(flatten)]
+        case: CaseArgs,
+    },
+    /// Prints a complete, commented TOML config of a preset (the reference case by default).
+    ExampleConfig {
+        /// Preset.
+        #[arg(long, value_enum, default_value_t = PresetArg::Reference)]
+        preset: PresetArg,
+    },
+    /// Prints DOFs, static wheel loads, static deflections and preloads.
+    Info {
+        #[command(flatten)]
+        case: CaseArgs,
+    },
+    /// Runs every validation check; prints the table and writes validation.json and
+    /// validation.md. Exit code 1 if any check fails.
+    Validate {
+        #[command(flatten)]
+        case: CaseArgs,
+        /// Directory for validation.json and validation.md.
+        #[arg(long, default_value = ".")]
+        out_dir: PathBuf,
+    },
+    /// Solver benchmarks.
+    Bench {
+        #[command(subcommand)]
+        what: BenchCommand,
+    },
+    /// Natural frequencies, damping ratios and mode shapes about static equilibrium.
+    Modes {
+        #[command(flatten)]
+        case: CaseArgs,
+    },
+    /// Transmissibility: |response / road height| of every coordinate against frequency
+    /// (linearised about static equilibrium, rear contacts delayed by wheelbase/speed).
+    Frf {
+        #[command(flatten)]
+        case: CaseArgs,
+        /// Lowest frequency [Hz].
+        #[arg(long, default_value_t = 0.5, allow_negative_numbers = true)]
+        f_min: f64,
+        /// Highest frequency [Hz].
+        #[arg(long, default_value_t = 25.0, allow_negative_numbers = true)]
+        f_max: f64,
+        /// Number of frequencies (log-spaced).
+        #[arg(long, default_value_t = 40, allow_negative_numbers = true)]
+        points: usize,
+    },
+}
+
+#[derive(Debug, Subcommand)]
+pub(crate) enum BenchCommand {
+    /// Work-precision diagram: error against wall time for every solver over a ladder of
+    /// tolerances (steps for the fixed-step methods); CSV and an SVG log–log plot.
+    WorkPrecision {
+        #[command(flatten)]
+        case: CaseArgs,
+        /// End time [s].
+        #[arg(long, default_value_t = 5.0, allow_negative_numbers = true)]
+        t_end: f64,
+        /// Run even when the reference run's estimate exceeds 1e8 steps.
+        #[arg(long)]
+        allow_large: bool,
+        /// CSV output.
+        #[arg(short, long, default_value = "work_precision.csv")]
+        output: PathBuf,
+        /// The diagram: PNG if the name ends in .png, SVG otherwise (repeat for both).
+        #[arg(long, default_value = "work_precision.svg")]
+        plot: Vec<PathBuf>,
+    },
+}
+
+/// A run: which case, which solver, how long.
+#[derive(Debug, clap::Args)]
+pub(crate) struct RunArgs {
+    #[command(flatten)]
+    pub(crate) case: CaseArgs,
+    #[command(flatten)]
+    pub(crate) solver: SolverArgs,
+    /// End time [s].
+    #[arg(long, default_value_t = 5.0, allow_negative_numbers = true)]
+    pub(crate) t_end: f64,
+    /// Run even when the estimate exceeds 1e8 steps, 1e7 rows or 2 GiB of output.
+    #[arg(long)]
+    pub(crate) allow_large: bool,
+    /// Run RK4 even beyond its stability bound at static equilibrium (a warning instead of a refusal).
+    #[arg(long)]
+    pub(crate) allow_unstable: bool,
+}
+
+#[derive(Debug, clap::Args)]
+pub(crate) struct CaseArgs {
+    /// Vehicle model.
+    #[arg(long, value_enum, default_value_t = ModelArg::Bicycle)]
+    pub(crate) model: ModelArg,
+    /// Corner of the quarter car [default: front].
+    #[arg(long, value_enum)]
+    pub(crate) corner: Option<CornerArg>,
+    /// Vehicle config (TOML); a preset when absent.
+    #[arg(long, conflicts_with = "preset")]
+    pub(crate) config: Option<PathBuf>,
+    /// Named preset: the reference case, or its stiff variant (strut top mounts on 3e8 N/m bushings).
+    #[arg(long, value_enum)]
+    pub(crate) preset: Option<PresetArg>,
+}
+
+#[derive(Debug, Clone, Copy, ValueEnum)]
+pub(crate) enum PresetArg {
+    Reference,
+    Stiff,
+}
+
+impl PresetArg {
+    pub(crate) fn name(self) -> &'static str {
+        match self {
+            PresetArg::Reference => "reference",
+            PresetArg::Stiff => "stiff",
+        }
+    }
+}
+
+#[derive(Debug, clap::Args)]
+pub(crate) struct SolverArgs {
+    /// Solver.
+    #[arg(long, value_enum, default_value_t = SolverArg::Rk4)]
+    pub(crate) solver: SolverArg,
+    /// Step of the fixed-step solvers [s]; for the adaptive ones, the output grid spacing is dt·every.
+    #[arg(long, default_value_t = 1e-3, allow_negative_numbers = true)]
+    pub(crate) dt: f64,
+    /// Write every N-th step (every N-th grid point).
+    #[arg(long, default_value_t = 1, allow_negative_numbers = true)]
+    pub(crate) every: usize,
+    /// Relative tolerance of the adaptive solvers, in [1e-12, 1e-2] [default: 1e-6].
+    #[arg(long, allow_negative_numbers = true)]
+    pub(crate) rtol: Option<f64>,
+    /// Absolute tolerance of the adaptive solvers [m, rad, m/s, rad/s], in [1e-15, 1e-2]; default rtol/100.
+    #[arg(long, allow_negative_numbers = true)]
+    pub(crate) atol: Option<f64>,
+    /// Initial step of the adaptive solvers [s] (default: diffsol's estimate).
+    #[arg(long, allow_negative_numbers = true)]
+    pub(crate) h0: Option<f64>,
+    /// Maximum number of steps of the adaptive solvers [default: 10000000].
+    #[arg(long, allow_negative_numbers = true)]
+    pub(crate) max_steps: Option<usize>,
+    /// Locate state events (bump stops engaging, tires leaving or touching the road) and restart on them.
+    #[arg(long)]
+    pub(crate) events: bool,
+    /// Linear algebra of the adaptive implicit solvers [default: nalgebra].
+    #[arg(long, value_enum)]
+    pub(crate) backend: Option<BackendArg>,
+    /// Print the solver statistics as JSON on stderr.
+    #[arg(long)]
+    pub(crate) stats: bool,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub(crate) enum FormatArg {
+    Svg,
+    Png,
+    Both,
+}
+
+#[derive(Debug, Clone, Copy, ValueEnum)]
+pub(crate) enum BackendArg {
+    Nalgebra,
+    Faer,
+}
+
+#[derive(Debug, Clone, Copy, ValueEnum)]
+pub(crate) enum ModelArg {
+    Quarter,
+    Bicycle,
+    Full,
+}
+
+#[derive(Debug, Clone, Copy, ValueEnum)]
+pub(crate) enum CornerArg {
+    Front,
+    Rear,
+}
+
+#[derive(Debug, Clone, Copy, ValueEnum)]
+pub(crate) enum SolverArg {
+    /// Classical fixed-step Runge–Kutta 4, stepping onto road breakpoints.
+    Rk4,
+    /// Fixed-step implicit trapezoid with Newton on the analytic Jacobian.
+    Trapezoid,
+    /// diffsol's adaptive explicit Tsitouras 5(4).
+    Tsit45,
+    /// diffsol's adaptive variable-order BDF.
+    Bdf,
+    /// diffsol's adaptive ESDIRK34.
+    Esdirk34,
+    /// diffsol's adaptive TR-BDF2.
+    Trbdf2,
+}
+
+impl CaseArgs {
+    pub(crate) fn spec(&self) -> Result<VehicleSpec, ConfigError> {
+        Ok(match &self.config {
+            Some(p) => VehicleSpec::from_file(p)?,
+            None => jounce_vehicles::preset(self.preset.unwrap_or(PresetArg::Reference).name()).expect("known preset"),
+        })
+    }
+
+    pub(crate) fn case_name(&self) -> String {
+        match &self.config {
+            Some(p) => p.display().to_string(),
+            None => format!("the {} preset", self.preset.unwrap_or(PresetArg::Reference).name()),
+        }
+    }
+
+    pub(crate) fn layout(&self) -> Layout {
+        match self.model {
+            ModelArg::Quarter => Layout::Quarter(match self.corner.unwrap_or(CornerArg::Front) {
+                CornerArg::Front => Axle::Front,
+                CornerArg::Rear => Axle::Rear,
+            }),
+            ModelArg::Bicycle => Layout::Bicycle,
+            ModelArg::Full => Layout::Full,
+        }
+    }
+
+    pub(crate) fn model(&self) -> Result<Model, ConfigError> {
+        jounce_vehicles::build(&self.spec()?, self.layout())
+    }
+
+    /// The vehicle parameters as TOML text: the config file, or the preset's text.
+    pub(crate) fn parameters(&self) -> Result<String> {
+        Ok(match &self.config {
+            Some(p) => std::fs::read_to_string(p).with_context(|| format!("cannot read {}", p.display()))?,
+            None => {
+                let name = self.preset.unwrap_or(PresetArg::Reference).name();
+                jounce_vehicles::PRESETS.iter().find(|(n, _)| *n == name).expect("known preset").1.to_string()
+            }
+        })
+    }
+
+    pub(crate) fn model_description(&self) -> &'static str {
+        match self.layout() {
+            Layout::Bicycle => "bicycle: each axle lumps its two corners (masses and forces ×2)",
+            Layout::Full => "full car: one element per corner",
+            Layout::Quarter(_) => "quarter car: one corner, its share of the sprung mass",
+        }
+    }
+}
+
+impl SolverArgs {
+    pub(crate) fn rtol(&self) -> f64 {
+        self.rtol.unwrap_or(1e-6)
+    }
+
+    /// The checks made before a run of `model` starts (`guards.rs`): time resolution,
+    /// work and output size, and RK4's stability bound.
+    pub(crate) fn guard(
+        &self,
+        model: &Model,
+        run: &RunArgs,
+        output: Option<&std::path::Path>,
+        in_memory: bool,
+    ) -> Result<()> {
+        let fixed = matches!(self.solver, SolverArg::Rk4 | SolverArg::Trapezoid);
+        let plan = guards::Plan {
+            fixed_dt: fixed.then_some(self.dt),
+            dt_out: self.dt * self.every as f64,
+            t_end: run.t_end,
+            output: output.map(|p| p.to_path_buf()),
+            in_memory,
+            allow_large: run.allow_large,
+        };
+        guards::check_size(model, &plan)?;
+        if matches!(self.solver, SolverArg::Rk4) {
+            guards::check_rk4_stability(model, self.dt, run.allow_unstable)?;
+        }
+        Ok(())
+    }
+
+    /// The solver and the settings that matter for it, in one line.
+    pub(crate) fn describe(&self) -> String {
+        let name = format!("{:?}", self.solver).to_lowercase();
+        match self.solver {
+            SolverArg::Rk4 | SolverArg::Trapezoid => {
+                format!("{name}, dt {} ms, output every {} step(s)", self.dt * 1e3, self.every)
+            }
+            _ => format!(
+                "{name}, rtol {:e}, atol {:e}, output every {} ms{}",
+                self.rtol(),
+                self.atol.unwrap_or(1e-2 * self.rtol()),
+                self.dt * self.every as f64 * 1e3,
+                if self.events { ", state events located" } else { "" }
+            ),
+        }
+    }
+
+    pub(crate) fn build(&self, t_end: f64) -> Result<AnySolver> {
+        // `dt` and `every` are checked here as the options they are: for the adaptive
+        // solvers they only set the output grid (`dt_out`). The rest is each solver's
+        // own `check_settings`, called below.
+        if !(self.dt.is_finite() && self.dt > 0.0) {
+            return Err(setting("dt", self.dt, "must be a positive, finite number of seconds"));
+        }
+        if self.every == 0 {
+            return Err(setting("every", 0, "must be at least 1"));
+        }
+        let atol = self.atol.unwrap_or(1e-2 * self.rtol());
+        if matches!(self.solver, SolverArg::Rk4 | SolverArg::Trapezoid) {
+            let given: Vec<&str> = [
+                ("--rtol", self.rtol.is_some()),
+                ("--atol", self.atol.is_some()),
+                ("--h0", self.h0.is_some()),
+                ("--max-steps", self.max_steps.is_some()),
+                ("--backend", self.backend.is_some()),
+            ]
+            .into_iter()
+            .filter_map(|(n, g)| g.then_some(n))
+            .collect();
+            if !given.is_empty() {
+                warn(&format!(
+                    "{} {} only to the adaptive solvers; ignored by {} (fixed step --dt)",
+                    given.join(", "),
+                    if given.len() == 1 { "applies" } else { "apply" },
+                    format!("{:?}", self.solver).to_lowercase()
+                ));
+            }
+        }
+        if self.events && matches!(self.solver, SolverArg::Rk4 | SolverArg::Trapezoid) {
+            return Err(setting(
+                "events",
+                true,
+                "state events need an adaptive solver (tsit45, bdf, esdirk34, trbdf2)",
+            ));
+        }
+        let method = match self.solver {
+            SolverArg::Rk4 => return AnySolver::Rk4(Rk4::new(self.dt).with_every(self.every)).checked(t_end),
+            SolverArg::Trapezoid => {
+                let mut t = Trapezoid::new(self.dt);
+                t.every = self.every;
+                return AnySolver::Trapezoid(t).checked(t_end);
+            }
+            SolverArg::Tsit45 => Method::Tsit45,
+            SolverArg::Bdf => Method::Bdf,
+            SolverArg::Esdirk34 => Method::Esdirk34,
+            SolverArg::Trbdf2 => Method::TrBdf2,
+        };
+        let mut a = Adaptive::new(method);
+        a.rtol = self.rtol();
+        a.atol = Atol::Scalar(atol);
+        a.dt_out = self.dt * self.every as f64;
+        a.max_steps = self.max_steps.unwrap_or(10_000_000);
+        a.h0 = self.h0;
+        a.events = self.events;
+        a.backend = match self.backend.unwrap_or(BackendArg::Nalgebra) {
+            BackendArg::Nalgebra => Backend::Nalgebra,
+            BackendArg::Faer => Backend::Faer,
+        };
+        AnySolver::Adaptive(a).checked(t_end)
+    }
+}

@@ -1,0 +1,63 @@
+//! The `plot` command(s).
+
+use std::path::PathBuf;
+
+use anyhow::Result;
+
+use crate::args::*;
+use crate::{output, BadInput};
+
+/// `jounce plot`: the paper's figures for a case and solver.
+pub(crate) fn plot(
+    args: RunArgs,
+    fig: Option<i64>,
+    all: bool,
+    out_dir: PathBuf,
+    format: FormatArg,
+    data: bool,
+) -> Result<()> {
+    let RunArgs { case, solver, t_end, .. } = &args;
+    let t_end = *t_end;
+    let mut run = solver.build(t_end)?;
+    if out_dir.exists() && !out_dir.is_dir() {
+        return Err(BadInput(format!("--out-dir {} is a file, not a directory", out_dir.display())).into());
+    }
+    if !out_dir.is_dir() {
+        return Err(BadInput(format!("output directory {} does not exist", out_dir.display())).into());
+    }
+    let model = case.model()?;
+    // A figure that does not exist, or not for this model, is refused before the run.
+    if let Some(n) = fig {
+        jounce_figures::applies(&model, n).map_err(|e| BadInput(e.to_string()))?;
+    }
+    solver.guard(&model, &args, None, true)?;
+    let trace = run.record(&model, t_end)?;
+    let numbers: Vec<i64> = match fig {
+        Some(n) => vec![n],
+        None => jounce_figures::NUMBERS.iter().map(|&n| i64::from(n)).collect(),
+    };
+    for n in numbers {
+        let f = match jounce_figures::figure(&model, &trace, n) {
+            Ok(f) => f,
+            Err(e @ jounce_figures::FigureError::NotApplicable { .. }) if all => {
+                eprintln!("skipped: {e}");
+                continue;
+            }
+            Err(e) => return Err(e.into()),
+        };
+        let stem = out_dir.join(f.stem());
+        if format != FormatArg::Png {
+            let svg = jounce_figures::render_svg(&f)?;
+            output::write_output(&stem.with_extension("svg"), |w| Ok(w.write_all(svg.as_bytes())?))?;
+        }
+        if format != FormatArg::Svg {
+            let png = jounce_figures::render_png(&f)?;
+            output::write_output(&stem.with_extension("png"), |w| Ok(w.write_all(&png)?))?;
+        }
+        if data {
+            output::write_output(&stem.with_extension("csv"), |w| Ok(w.write_all(f.csv().as_bytes())?))?;
+        }
+        eprintln!("wrote {}.*", stem.display());
+    }
+    Ok(())
+}

@@ -1,0 +1,48 @@
+//! The `report` command(s).
+
+use std::path::PathBuf;
+
+use anyhow::Result;
+
+use crate::args::*;
+use crate::output;
+
+/// `jounce report`: one self-contained HTML report.
+pub(crate) fn report(args: RunArgs, output: PathBuf, no_validation: bool) -> Result<()> {
+    let RunArgs { case, solver, t_end, .. } = &args;
+    let t_end = *t_end;
+    let mut run = solver.build(t_end)?;
+    let model = case.model()?;
+    solver.guard(&model, &args, None, true)?;
+    let spec = case.spec()?;
+    let parameters = case.parameters()?;
+    let trace = run.record(&model, t_end)?;
+    let validation =
+        if no_validation { None } else { Some(jounce_validation::validate(&spec, case.layout(), &case.case_name())?) };
+    let (mut figures, mut skipped) = (vec![], vec![]);
+    for &n in &jounce_figures::NUMBERS {
+        match jounce_figures::figure(&model, &trace, i64::from(n)) {
+            Ok(f) => {
+                let svg = jounce_figures::render_svg(&f)?;
+                figures.push((f, svg));
+            }
+            Err(e @ jounce_figures::FigureError::NotApplicable { .. }) => skipped.push(e.to_string()),
+            Err(e) => return Err(e.into()),
+        }
+    }
+    let input = jounce_figures::report::ReportInput {
+        case: case.case_name(),
+        model: case.model_description().into(),
+        parameters,
+        statics: jounce_vehicles::info(&model),
+        solver: solver.describe(),
+        stats: trace.stats,
+        validation: validation.as_ref(),
+        figures: &figures,
+        skipped: &skipped,
+    };
+    let html = jounce_figures::report::html(&input);
+    output::write_output(&output, |w| Ok(w.write_all(html.as_bytes())?))?;
+    eprintln!("wrote {}", output.display());
+    Ok(())
+}
