@@ -7,7 +7,7 @@ mod common;
 use common::{max_diff, model, peak, run};
 use jounce::solvers::Trace;
 use jounce::vehicles::spec::ProfileSpec;
-use jounce::vehicles::{reference_case, Layout, VehicleSpec};
+use jounce::vehicles::{reference_case, Layout};
 use proptest::prelude::*;
 
 /// Largest difference between a full-car channel set and the bicycle, relative to the
@@ -98,45 +98,11 @@ fn negative_control_the_paper_literal_bicycle_is_not_the_full_car() {
     assert!(equivalence_residual(&full, &bike) > 1e-2);
 }
 
-fn random_spec() -> impl Strategy<Value = VehicleSpec> {
-    (
-        (800.0..2500.0f64, 800.0..3000.0f64, 0.8..1.6f64, 0.8..1.8f64),
-        (20.0..60.0f64, 15000.0..60000.0f64, 500.0..6000.0f64, 150000.0..350000.0f64),
-        (20.0..60.0f64, 15000.0..60000.0f64, 500.0..6000.0f64),
-        (20.0..120.0f64, 0.005..0.04f64, 0.5..8.0f64),
-    )
-        .prop_map(|((m, iyy, a, b), (mf, kf, cf, ktf), (mr, kr, cr), (v, amp, freq))| {
-            let mut s = reference_case();
-            s.body.mass = m;
-            s.body.i_yy = iyy;
-            s.body.a = a;
-            s.body.b = Some(b);
-            s.body.wheelbase = None;
-            s.front.unsprung_mass = mf;
-            s.front.spring = jounce::vehicles::spec::SpringSpec::Linear { stiffness: kf };
-            s.front.damper = jounce::vehicles::spec::DamperSpec::Quadratic { c: cf };
-            s.front.tire.stiffness = ktf;
-            s.rear.unsprung_mass = mr;
-            s.rear.spring = jounce::vehicles::spec::SpringSpec::Linear { stiffness: kr };
-            s.rear.damper =
-                jounce::vehicles::spec::DamperSpec::AsymmetricQuadratic { compression: 0.5 * cr, rebound: cr };
-            s.speed_kmh = v;
-            s.road.left = ProfileSpec::Sine { amplitude: amp, frequency: Some(freq), wavelength: None, start: 0.0 };
-            s
-        })
-}
-
-/// A fixed seed, so that CI is reproducible; set `PROPTEST_RNG_SEED` to explore others.
-fn seed() -> proptest::test_runner::RngSeed {
-    let fixed = std::env::var("PROPTEST_RNG_SEED").ok().and_then(|s| s.parse().ok()).unwrap_or(0x6a6f_756e_6365);
-    proptest::test_runner::RngSeed::Fixed(fixed)
-}
-
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 24, rng_seed: seed(), ..ProptestConfig::default() })]
+    #![proptest_config(jounce_testkit::config(24))]
 
     #[test]
-    fn full_car_equals_bicycle_for_random_parameters(spec in random_spec()) {
+    fn full_car_equals_bicycle_for_random_parameters(spec in jounce_testkit::random_case()) {
         let full = run(&model(&spec, Layout::Full), 1e-3, 1.5);
         let bike = run(&model(&spec, Layout::Bicycle), 1e-3, 1.5);
         let r = equivalence_residual(&full, &bike);

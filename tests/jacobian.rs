@@ -51,14 +51,8 @@ fn layouts() -> [Layout; 4] {
     [Layout::Quarter(Axle::Front), Layout::Quarter(Axle::Rear), Layout::Bicycle, Layout::Full]
 }
 
-/// A fixed seed, so that CI is reproducible; set `PROPTEST_RNG_SEED` to explore others.
-fn seed() -> proptest::test_runner::RngSeed {
-    let fixed = std::env::var("PROPTEST_RNG_SEED").ok().and_then(|s| s.parse().ok()).unwrap_or(0x6a6f_756e_6365);
-    proptest::test_runner::RngSeed::Fixed(fixed)
-}
-
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 64, rng_seed: seed(), ..ProptestConfig::default() })]
+    #![proptest_config(jounce_testkit::config(64))]
 
     #[test]
     fn analytic_jacobian_matches_finite_differences(
