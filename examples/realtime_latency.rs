@@ -3,6 +3,8 @@
 //! proves no step allocates. Prints p50, p99, p99.9 and max latency.
 //!
 //! Run: `cargo run --release --example realtime_latency [-- steps]`
+// The workspace denies `unsafe_code`; a counting global allocator implements the unsafe `GlobalAlloc` trait.
+#![allow(unsafe_code)]
 
 use std::alloc::{GlobalAlloc, Layout as AllocLayout, System};
 use std::sync::atomic::{AtomicU64, Ordering};

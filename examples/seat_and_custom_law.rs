@@ -13,7 +13,7 @@ use jounce::vehicles::{assemble, reference_case, Layout};
 pub struct ProgressiveSpring {
     /// Initial stiffness [N/m].
     pub k: f64,
-    /// Extension at which the stiffness has doubled [m].
+    /// Extension at which the stiffness has doubled \[m\].
     pub e0: f64,
 }
 
@@ -31,9 +31,9 @@ impl ForceLaw for ProgressiveSpring {
     }
 }
 
-/// Driver-plus-seat mass [kg] and where the seat stands, ahead of the CG [m].
+/// Driver-plus-seat mass \[kg\] and where the seat stands, ahead of the CG \[m\].
 pub const SEAT_MASS: f64 = 80.0;
-/// Longitudinal position of the seat from the CG [m].
+/// Longitudinal position of the seat from the CG \[m\].
 pub const SEAT_X: f64 = 0.3;
 
 /// The reference bicycle with a seat on a progressive cushion and a linear damper.

@@ -1,6 +1,8 @@
 //! The hot paths do not allocate: a counting global allocator watches `rhs`,
 //! `outputs`, one RK4 step and whole RK4 runs (whose allocations must not grow
 //! with the number of steps).
+// The workspace denies `unsafe_code`; a counting global allocator implements the unsafe `GlobalAlloc` trait.
+#![allow(unsafe_code)]
 
 mod common;
 

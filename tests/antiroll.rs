@@ -43,7 +43,7 @@ fn the_bar_is_inert_without_roll_and_acts_on_the_twist() {
 }
 
 /// Time of the first downward zero crossing of the roll after a roll kick: half a
-/// period of the roll mode [s] (linear interpolation between 0.1 ms samples).
+/// period of the roll mode \[s\] (linear interpolation between 0.1 ms samples).
 fn half_roll_period(m: &Model) -> f64 {
     let mut x = m.static_state();
     x[m.ndof() + 2] = 0.05; // roll rate [rad/s]: small, linear

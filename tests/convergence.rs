@@ -8,7 +8,7 @@ use jounce::solvers::{ModelSystem, Rk4, Solver};
 use jounce::vehicles::spec::ProfileSpec;
 use jounce::vehicles::{reference_case, Layout};
 
-/// Output spacing shared by every run [s]; errors are compared on this grid.
+/// Output spacing shared by every run \[s\]; errors are compared on this grid.
 const GRID: f64 = 8e-3;
 
 /// Positions (the first `ndof` states) on the shared output grid, integrating from

@@ -9,7 +9,7 @@ use jounce::vehicles::spec::ProfileSpec;
 use jounce::vehicles::{preset, reference_case, Layout};
 
 /// A damped oscillator ẍ + 2ζω·ẋ + ω²·x = 0 with optional fake breakpoints (it is
-/// smooth everywhere) and an optional NaN after `nan_after` [s].
+/// smooth everywhere) and an optional NaN after `nan_after` \[s\].
 struct Oscillator {
     breakpoints: Vec<f64>,
     nan_after: f64,

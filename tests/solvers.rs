@@ -13,7 +13,7 @@ use nalgebra::DMatrix;
 /// Global error bound, in local tolerances (see `check`).
 const K_TOL: f64 = 2000.0;
 
-/// Output grid of every comparison [s].
+/// Output grid of every comparison \[s\].
 const GRID: f64 = 1e-2;
 
 #[derive(Clone, Copy, Debug)]

@@ -23,9 +23,9 @@ pub struct Bicycle {
     c: [f64; 2],
     kt: [f64; 2],
     ct: [f64; 2],
-    /// Strut extension `z_point − z_wheel` at static (bump stops are measured from it) [m].
+    /// Strut extension `z_point − z_wheel` at static (bump stops are measured from it) \[m\].
     e0: [f64; 2],
-    /// Strut extension at which the spring is at its free length [m]: the installed
+    /// Strut extension at which the spring is at its free length \[m\]: the installed
     /// length that holds the body level at z = 0 (the design position).
     e_free: [f64; 2],
     amp: f64,
@@ -71,7 +71,7 @@ impl Bicycle {
         self
     }
 
-    /// Time the rear wheel reaches the start of the sine [s].
+    /// Time the rear wheel reaches the start of the sine \[s\].
     pub fn rear_kink(&self) -> f64 {
         (self.a + self.b) / self.v
     }

@@ -36,7 +36,7 @@ pub fn state_from_channels(model: &Model, row: &[f64]) -> (Vec<f64>, Vec<f64>, V
 pub struct Balance {
     /// `M·q̈ + h` per row and coordinate [N or N·m]: the inertial force.
     pub inertial: Vec<Vec<f64>>,
-    /// `m·g` on a body's vertical coordinate, 0 elsewhere [N].
+    /// `m·g` on a body's vertical coordinate, 0 elsewhere \[N\].
     pub weight: Vec<f64>,
     /// The sum of the recorded total element forces along their directions, per row
     /// and coordinate [N or N·m].
@@ -577,7 +577,7 @@ fn design_attitude(spec: &VehicleSpec, model: &Model) -> CheckResult {
     )
 }
 
-/// One corner's static loads by closed-form statics [N].
+/// One corner's static loads by closed-form statics \[N\].
 #[derive(Clone, Debug, PartialEq)]
 pub struct CornerLoad {
     /// `front`, `rear_left`, …

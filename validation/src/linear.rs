@@ -18,9 +18,9 @@ use crate::report::CheckResult;
 /// One mode of the linearised model.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Mode {
-    /// Undamped natural frequency |λ|/2π [Hz].
+    /// Undamped natural frequency |λ|/2π \[Hz\].
     pub frequency_hz: f64,
-    /// Damped natural frequency Im λ/2π [Hz] (0 for an overdamped, real mode).
+    /// Damped natural frequency Im λ/2π \[Hz\] (0 for an overdamped, real mode).
     pub damped_frequency_hz: f64,
     /// Damping ratio −Re λ / |λ|.
     pub damping_ratio: f64,
@@ -86,7 +86,7 @@ pub fn modes(model: &Model) -> Vec<Mode> {
     out
 }
 
-/// Undamped quarter-car natural frequencies [Hz] (closed form): the roots of
+/// Undamped quarter-car natural frequencies \[Hz\] (closed form): the roots of
 /// `m_s·m_u·ω⁴ − (k·m_u + (k + k_t)·m_s)·ω² + k·k_t = 0`.
 pub fn quarter_car_frequencies(m_s: f64, m_u: f64, k: f64, kt: f64) -> [f64; 2] {
     let a = m_s * m_u;
@@ -189,13 +189,13 @@ pub fn modes_check(spec: &VehicleSpec, layout: Layout) -> Result<Vec<CheckResult
 }
 
 /// The frequency response of every state to a unit road height at the front station
-/// at `f` [Hz]: `X = (iω·I − A)⁻¹·Σ_c e^{−iωτ_c}·(b_h,c + iω·b_r,c)`, the rear contacts
+/// at `f` \[Hz\]: `X = (iω·I − A)⁻¹·Σ_c e^{−iωτ_c}·(b_h,c + iω·b_r,c)`, the rear contacts
 /// delayed by τ_c = wheelbase / v (a phase).
 pub fn frf(model: &Model, f: f64) -> Vec<c64> {
     frf_with_delays(model, f, &model.contact_delays())
 }
 
-/// [`frf`] with the contacts' delays given [s] (a negative control passes zeros).
+/// [`frf`] with the contacts' delays given \[s\] (a negative control passes zeros).
 pub fn frf_with_delays(model: &Model, f: f64, delays: &[f64]) -> Vec<c64> {
     let ns = model.nstates();
     let nc = model.ncontacts();
@@ -308,7 +308,7 @@ pub fn frf_residual(spec: &VehicleSpec, layout: Layout, ignore_delays: bool) -> 
     Ok(worst)
 }
 
-/// Transmissibility: |X_i / z_road| of every coordinate at each frequency [Hz].
+/// Transmissibility: |X_i / z_road| of every coordinate at each frequency \[Hz\].
 pub fn transmissibility(model: &Model, freqs: &[f64]) -> Vec<(f64, Vec<f64>)> {
     freqs.iter().map(|&f| (f, frf(model, f)[..model.ndof()].iter().map(|v| v.norm()).collect())).collect()
 }

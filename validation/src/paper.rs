@@ -24,7 +24,7 @@ use crate::report::{CheckResult, Comparison};
 pub struct PaperBicycle {
     /// +1 corrected, −1 as printed.
     pub pitch_sign: f64,
-    /// Static pitch at the design position [rad]; `None`: the attitude from gravity.
+    /// Static pitch at the design position \[rad\]; `None`: the attitude from gravity.
     design_pitch: Option<f64>,
     m: f64,
     i: f64,
@@ -51,11 +51,11 @@ struct Axle {
     ct: f64,
     jounce: Option<(f64, f64)>,
     rebound: Option<(f64, f64)>,
-    /// Strut extension `z_point − z_wheel` at static [m] (the bump stops' origin).
+    /// Strut extension `z_point − z_wheel` at static \[m\] (the bump stops' origin).
     e_static: f64,
-    /// Strut extension at which the spring is at its free length [m].
+    /// Strut extension at which the spring is at its free length \[m\].
     e_free: f64,
-    /// Wheel height at static [m].
+    /// Wheel height at static \[m\].
     z_wheel: f64,
 }
 

@@ -26,7 +26,7 @@ pub enum ValidationError {
         "RK4 is unstable down to {dt:e} s: the model blows up on its own, or is too stiff for the RK4-based checks"
     )]
     Unstable {
-        /// The smallest step tried [s].
+        /// The smallest step tried \[s\].
         dt: f64,
     },
 }

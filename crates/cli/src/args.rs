@@ -103,10 +103,10 @@ pub(crate) enum Command {
     Frf {
         #[command(flatten)]
         case: CaseArgs,
-        /// Lowest frequency [Hz].
+        /// Lowest frequency \[Hz\].
         #[arg(long, default_value_t = 0.5, allow_negative_numbers = true)]
         f_min: f64,
-        /// Highest frequency [Hz].
+        /// Highest frequency \[Hz\].
         #[arg(long, default_value_t = 25.0, allow_negative_numbers = true)]
         f_max: f64,
         /// Number of frequencies (log-spaced).
@@ -122,7 +122,7 @@ pub(crate) enum BenchCommand {
     WorkPrecision {
         #[command(flatten)]
         case: CaseArgs,
-        /// End time [s].
+        /// End time \[s\].
         #[arg(long, default_value_t = 5.0, allow_negative_numbers = true)]
         t_end: f64,
         /// Run even when the reference run's estimate exceeds 1e8 steps.
@@ -144,7 +144,7 @@ pub(crate) struct RunArgs {
     pub(crate) case: CaseArgs,
     #[command(flatten)]
     pub(crate) solver: SolverArgs,
-    /// End time [s].
+    /// End time \[s\].
     #[arg(long, default_value_t = 5.0, allow_negative_numbers = true)]
     pub(crate) t_end: f64,
     /// Run even when the estimate exceeds 1e8 steps, 1e7 rows or 2 GiB of output.
@@ -191,7 +191,7 @@ pub(crate) struct SolverArgs {
     /// Solver.
     #[arg(long, value_enum, default_value_t = SolverArg::Rk4)]
     pub(crate) solver: SolverArg,
-    /// Step of the fixed-step solvers [s]; for the adaptive ones, the output grid spacing is dt·every.
+    /// Step of the fixed-step solvers \[s\]; for the adaptive ones, the output grid spacing is dt·every.
     #[arg(long, default_value_t = 1e-3, allow_negative_numbers = true)]
     pub(crate) dt: f64,
     /// Write every N-th step (every N-th grid point).
@@ -203,7 +203,7 @@ pub(crate) struct SolverArgs {
     /// Absolute tolerance of the adaptive solvers [m, rad, m/s, rad/s], in [1e-15, 1e-2]; default rtol/100.
     #[arg(long, allow_negative_numbers = true)]
     pub(crate) atol: Option<f64>,
-    /// Initial step of the adaptive solvers [s] (default: diffsol's estimate).
+    /// Initial step of the adaptive solvers \[s\] (default: diffsol's estimate).
     #[arg(long, allow_negative_numbers = true)]
     pub(crate) h0: Option<f64>,
     /// Maximum number of steps of the adaptive solvers [default: 10000000].

@@ -34,9 +34,9 @@ pub(crate) const MIN_STEP_FRACTION: f64 = 1e-12;
 
 /// How a run will step and write.
 pub(crate) struct Plan {
-    /// Fixed step [s], or `None` for an adaptive run.
+    /// Fixed step \[s\], or `None` for an adaptive run.
     pub fixed_dt: Option<f64>,
-    /// Output grid spacing [s].
+    /// Output grid spacing \[s\].
     pub dt_out: f64,
     pub t_end: f64,
     /// Where the CSV goes (`None`: stdout or memory).
@@ -121,7 +121,7 @@ fn rk4_gain(re: f64, im: f64) -> f64 {
     (a * a + b * b).sqrt()
 }
 
-/// The largest step [s] at which RK4 is stable for every decaying or oscillating mode
+/// The largest step \[s\] at which RK4 is stable for every decaying or oscillating mode
 /// of `eigenvalues` (those with Re λ > 0 grow whatever the step and are left out), by
 /// bisection along each eigenvalue's ray; `None` if nothing bounds the step.
 pub(crate) fn rk4_stable_step(eigenvalues: &[(f64, f64)]) -> Option<f64> {

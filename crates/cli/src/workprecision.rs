@@ -17,7 +17,7 @@ pub struct Point {
     pub setting: String,
     /// Largest position error against the reference on a 10 ms grid [m or rad]; NaN if the run failed.
     pub error: f64,
-    /// Median wall time of 3 runs [s].
+    /// Median wall time of 3 runs \[s\].
     pub wall: f64,
     /// RHS evaluations.
     pub rhs: u64,
@@ -25,9 +25,9 @@ pub struct Point {
     pub failure: String,
 }
 
-/// The grid every run of the ladder is compared on [s].
+/// The grid every run of the ladder is compared on \[s\].
 pub const GRID: f64 = 1e-2;
-/// The reference's step: RK4 at 1/64 ms [s].
+/// The reference's step: RK4 at 1/64 ms \[s\].
 pub const REFERENCE_DT: f64 = 1e-3 / 64.0;
 
 fn positions(model: &Model, tr: &Trace) -> Vec<Vec<f64>> {

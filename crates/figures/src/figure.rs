@@ -150,7 +150,7 @@ pub struct Figure {
     pub slug: &'static str,
     /// Title.
     pub title: String,
-    /// Data; `columns[0]` is time [s].
+    /// Data; `columns[0]` is time \[s\].
     pub columns: Vec<Column>,
     /// Panels, row-major on `grid`.
     pub panels: Vec<Panel>,
@@ -158,14 +158,14 @@ pub struct Figure {
     pub grid: (usize, usize),
 }
 
-/// Height of the title strip [px].
+/// Height of the title strip \[px\].
 pub(crate) const TITLE_H: u32 = 44;
-/// Height of one panel [px] when there are several rows, and of a lone row.
+/// Height of one panel \[px\] when there are several rows, and of a lone row.
 pub(crate) const PANEL_H: u32 = 340;
 const LONE_ROW_H: u32 = 480;
 
 impl Figure {
-    /// The image size [px]: 1100 wide for one panel column, 1500 for two; 340 per
+    /// The image size \[px\]: 1100 wide for one panel column, 1500 for two; 340 per
     /// panel row (480 for a lone row) plus the title strip.
     pub fn size(&self) -> (u32, u32) {
         let w = if self.grid.1 == 1 { 1100 } else { 1500 };
@@ -349,12 +349,12 @@ pub fn applies(model: &Model, number: i64) -> Result<u8, FigureError> {
 
 /// Builds figure `number` (3–11) of `trace`, recorded from `model`.
 ///
-/// - 3 body CG, wheel and road heights [mm]; 4 body and wheel accelerations [mm/s²];
+/// - 3 body CG, wheel and road heights \[mm\]; 4 body and wheel accelerations [mm/s²];
 /// - 5 pitch angle [°] and 6 pitch rate [°/s] (with roll panels where the body rolls);
-/// - 7 / 8 the vertical forces on each front / rear wheel [kN] (every element acting
+/// - 7 / 8 the vertical forces on each front / rear wheel \[kN\] (every element acting
 ///   on it that is not zero over the run, as changes from static), the wheel's force
-///   balance `m·z̈` against `ΣF − m·g` [kN], and their difference [N];
-/// - 9 suspension (spring) and tire deflections [mm], extension positive, per corner;
+///   balance `m·z̈` against `ΣF − m·g` \[kN\], and their difference \[N\];
+/// - 9 suspension (spring) and tire deflections \[mm\], extension positive, per corner;
 /// - 10 damper extension rates [mm/s];
 /// - 11 each damper's simulated (rate, force) points on its configured law.
 ///

@@ -21,7 +21,7 @@ pub struct LogLog {
     pub lines: Vec<(String, Vec<(f64, f64)>)>,
 }
 
-/// Size of a log–log plot [px].
+/// Size of a log–log plot \[px\].
 pub const LOGLOG_SIZE: (u32, u32) = (900, 600);
 
 fn err(e: impl std::fmt::Display) -> FigureError {

@@ -36,7 +36,7 @@ pub(crate) const PALETTE: [RGBColor; 8] = [
 
 /// Something drawn on one canvas of a fixed size: a figure or a log–log plot.
 pub(crate) trait Draw {
-    /// Canvas size [px].
+    /// Canvas size \[px\].
     fn size(&self) -> (u32, u32);
     /// Draws onto `root` (any backend); plotters' errors as text.
     fn draw_on<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String>;

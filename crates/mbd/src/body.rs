@@ -7,7 +7,7 @@
 //! equation of motion for a vehicle: it sums element forces through these rows.
 //!
 //! Coordinates (see `docs/conventions.md`): `z` is the height of the centre of
-//! mass [m], `pitch` α [rad] is positive nose-up, `roll` φ [rad] is positive
+//! mass \[m\], `pitch` α \[rad\] is positive nose-up, `roll` φ \[rad\] is positive
 //! left side up. A body-fixed point `(x, y)` (x forward, y left, in the plane
 //! of the centre of mass) sits at height
 //! `z + x·sin α + y·cos α·sin φ` with exact kinematics (the body pitches
@@ -32,12 +32,12 @@ pub enum Kinematics {
 pub enum Body {
     /// A point mass that moves vertically: 1 DOF (`z`). A wheel, a seat.
     PointMass {
-        /// Mass [kg].
+        /// Mass \[kg\].
         mass: f64,
     },
     /// A rigid body that heaves and pitches: 2 DOF (`z`, `pitch`).
     Planar {
-        /// Mass [kg].
+        /// Mass \[kg\].
         mass: f64,
         /// Pitch inertia about the centre of mass [kg·m²].
         i_yy: f64,
@@ -46,7 +46,7 @@ pub enum Body {
     },
     /// A rigid body that heaves, pitches and rolls (no yaw): 3 DOF (`z`, `pitch`, `roll`).
     Rigid {
-        /// Mass [kg].
+        /// Mass \[kg\].
         mass: f64,
         /// Roll inertia about the centre of mass [kg·m²].
         i_xx: f64,
@@ -62,7 +62,7 @@ pub enum Body {
 /// Height, vertical velocity and Jacobian row of a body-fixed point.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct PointState {
-    /// Height [m].
+    /// Height \[m\].
     pub z: f64,
     /// Vertical velocity [m/s].
     pub z_dot: f64,
@@ -149,7 +149,7 @@ impl Body {
         }
     }
 
-    /// Mass [kg].
+    /// Mass \[kg\].
     pub fn mass(&self) -> f64 {
         match *self {
             Body::PointMass { mass } | Body::Planar { mass, .. } | Body::Rigid { mass, .. } => mass,
@@ -302,13 +302,13 @@ impl Body {
         h
     }
 
-    /// Kinetic energy [J]: `½·q̇ᵀ·M(q)·q̇`.
+    /// Kinetic energy \[J\]: `½·q̇ᵀ·M(q)·q̇`.
     pub fn kinetic_energy(&self, q: &[f64], qd: &[f64]) -> f64 {
         let m = self.inertia(q, qd).m;
         0.5 * qd.iter().zip(m).map(|(v, m)| m * v * v).sum::<f64>()
     }
 
-    /// Gravitational potential energy [J] relative to `z = 0`.
+    /// Gravitational potential energy \[J\] relative to `z = 0`.
     pub fn gravity_energy(&self, gravity: f64, q: &[f64]) -> f64 {
         self.mass() * gravity * q[0]
     }

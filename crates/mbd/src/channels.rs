@@ -28,13 +28,13 @@ pub enum Quantity {
         /// Derivative order.
         order: u8,
     },
-    /// Element deflection from static [m].
+    /// Element deflection from static \[m\].
     Deflection(usize),
     /// Element rate [m/s].
     Rate(usize),
-    /// Element force deviation from static [N].
+    /// Element force deviation from static \[N\].
     Force(usize),
-    /// Element total force [N].
+    /// Element total force \[N\].
     Load(usize),
 }
 

@@ -186,7 +186,7 @@ fn get(model: &Model, x: &[f64], k: Unknown) -> f64 {
 
 /// The static solve's residual at unknowns `u` into `r`: each coordinate's
 /// unbalanced force (force units: see the module docs), then each tie's imbalance
-/// [N]. Writes `u` into the state `x` and the installed elements' offsets.
+/// \[N\]. Writes `u` into the state `x` and the installed elements' offsets.
 fn residual(
     model: &mut Model,
     ws: &mut crate::Workspace,

@@ -73,9 +73,9 @@ pub enum BuildError {
     BadPoint {
         /// Body name.
         body: String,
-        /// Longitudinal offset [m].
+        /// Longitudinal offset \[m\].
         x: f64,
-        /// Lateral offset [m].
+        /// Lateral offset \[m\].
         y: f64,
         /// Why it is refused.
         reason: String,
@@ -92,7 +92,7 @@ pub enum BuildError {
     StaticOriginPreload {
         /// Element name.
         element: String,
-        /// The law's force at zero deflection and rate [N].
+        /// The law's force at zero deflection and rate \[N\].
         force: f64,
     },
     /// An element's law returned a non-finite force or derivative at the free configuration.

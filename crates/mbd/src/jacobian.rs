@@ -127,7 +127,7 @@ impl Model {
         self.contacts.len()
     }
 
-    /// Delay of each contact behind the first station [s]: contact `c` sees at time `t`
+    /// Delay of each contact behind the first station \[s\]: contact `c` sees at time `t`
     /// the road the station x = 0 saw at `t − delay` (`−x0 / speed`).
     pub fn contact_delays(&self) -> Vec<f64> {
         self.contacts.iter().map(|c| if self.speed > 0.0 { -c.x0 / self.speed } else { 0.0 }).collect()

@@ -1,8 +1,8 @@
 //! Force laws: small values that map an element's extension and rate to a force.
 //!
-//! Sign convention (`docs/conventions.md`): the *extension* `e` [m] of an element
+//! Sign convention (`docs/conventions.md`): the *extension* `e` \[m\] of an element
 //! grows when its anchors move apart, the *rate* `v = ė` [m/s] is positive when
-//! extending, and the *force* `f` [N] is positive when the element pushes its
+//! extending, and the *force* `f` \[N\] is positive when the element pushes its
 //! anchors apart (a loaded spring or tire, a damper resisting compression).
 //! A linear spring is `f = −k·e`, the paper's quadratic damper is
 //! `f = −c·v·|v|`, and a tire's normal load is `f ≥ 0`.
@@ -20,7 +20,7 @@ use crate::table::MonotoneTable;
 /// A law's force and its partial derivatives.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct LawEval {
-    /// Push force [N].
+    /// Push force \[N\].
     pub force: f64,
     /// ∂f/∂e [N/m].
     pub d_extension: f64,
@@ -33,11 +33,11 @@ pub struct LawEval {
 /// Implementations must not allocate and must return finite values for finite
 /// input: they run inside the right-hand side.
 pub trait ForceLaw: Send + Sync + fmt::Debug {
-    /// Force and derivatives at extension `e` [m] and rate `v` [m/s].
+    /// Force and derivatives at extension `e` \[m\] and rate `v` [m/s].
     fn eval(&self, e: f64, v: f64) -> LawEval;
-    /// Stored potential energy `V(e)` [J]; zero for a pure damper.
+    /// Stored potential energy `V(e)` \[J\]; zero for a pure damper.
     fn potential(&self, e: f64) -> f64;
-    /// Dissipated power `D(e, v)` [W], such that `−f·v = V'(e)·v + D`.
+    /// Dissipated power `D(e, v)` \[W\], such that `−f·v = V'(e)·v + D`.
     fn dissipation(&self, e: f64, v: f64) -> f64;
     /// Number of switching functions: kinks of the law (a stop engaging, a tire
     /// touching or leaving the road) that solvers may locate as state events.
@@ -124,7 +124,7 @@ pub struct TableSpring {
 }
 
 impl TableSpring {
-    /// `extension` [m] strictly increasing, `force` [N] push force, non-increasing
+    /// `extension` \[m\] strictly increasing, `force` \[N\] push force, non-increasing
     /// (the spring pushes harder the more it is compressed).
     pub fn new(extension: Vec<f64>, force: Vec<f64>) -> Result<Self, ParamError> {
         let table = MonotoneTable::new(extension, force, ("extension", "force"))?;
@@ -226,7 +226,7 @@ pub struct TableDamper {
 }
 
 impl TableDamper {
-    /// `rate` [m/s] strictly increasing and containing 0, `force` [N] push force,
+    /// `rate` [m/s] strictly increasing and containing 0, `force` \[N\] push force,
     /// non-increasing and 0 at rate 0, so the damper only dissipates.
     pub fn new(rate: Vec<f64>, force: Vec<f64>) -> Result<Self, ParamError> {
         let table = MonotoneTable::new(rate, force, ("rate", "force"))?;
@@ -283,14 +283,14 @@ pub enum BumperSide {
 pub struct Bumper {
     /// Side.
     pub side: BumperSide,
-    /// Free travel before contact [m].
+    /// Free travel before contact \[m\].
     pub gap: f64,
     /// Contact stiffness [N/m].
     pub stiffness: f64,
 }
 
 impl Bumper {
-    /// A bump stop with `gap ≥ 0` [m] and `stiffness > 0` [N/m].
+    /// A bump stop with `gap ≥ 0` \[m\] and `stiffness > 0` [N/m].
     pub fn new(side: BumperSide, gap: f64, stiffness: f64) -> Result<Self, ParamError> {
         Ok(Bumper { side, gap: non_negative("gap", gap, "m")?, stiffness: positive("stiffness", stiffness, "N/m")? })
     }

@@ -28,7 +28,7 @@ pub(crate) struct BodyDef {
 pub(crate) struct ContactDef {
     pub name: String,
     pub track: usize,
-    /// Station at t = 0 [m].
+    /// Station at t = 0 \[m\].
     pub x0: f64,
 }
 
@@ -41,12 +41,12 @@ pub(crate) struct ElementDef {
     pub options: ElementOptions,
     /// Range into `Model::terms`.
     pub terms: (usize, usize),
-    /// Subtracted from the raw extension before the law sees it [m].
+    /// Subtracted from the raw extension before the law sees it \[m\].
     pub e_ref: f64,
 }
 
 impl ElementDef {
-    /// The element's law at extension `e` [m] (raw minus `e_ref`) and rate `v` [m/s].
+    /// The element's law at extension `e` \[m\] (raw minus `e_ref`) and rate `v` [m/s].
     #[inline(always)]
     pub(crate) fn eval(&self, e: f64, v: f64) -> crate::LawEval {
         match &self.kernel {
@@ -97,7 +97,7 @@ pub struct Pin {
 }
 
 /// A linear condition on static element forces, `Σ cᵢ·F_static(elementᵢ) = value`
-/// [N], that closes a design-position solve whose pins leave installed lengths free
+/// \[N\], that closes a design-position solve whose pins leave installed lengths free
 /// (four corner springs hold three body coordinates; the fourth condition is a tie).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Tie {
@@ -105,7 +105,7 @@ pub struct Tie {
     pub name: String,
     /// `(element, coefficient)`.
     pub terms: Vec<(ElementId, f64)>,
-    /// Right-hand side [N].
+    /// Right-hand side \[N\].
     pub value: f64,
 }
 
@@ -154,7 +154,7 @@ impl ModelBuilder {
         Ok(())
     }
 
-    /// Adds a condition `Σ cᵢ·F_static(elementᵢ) = value` [N] to the design-position
+    /// Adds a condition `Σ cᵢ·F_static(elementᵢ) = value` \[N\] to the design-position
     /// solve (see [`Tie`]).
     pub fn tie(&mut self, name: &str, terms: Vec<(ElementId, f64)>, value: f64) -> Result<(), BuildError> {
         let param = |source| BuildError::Param { owner: format!("tie {name}"), source };
@@ -190,7 +190,7 @@ impl ModelBuilder {
         Ok(id)
     }
 
-    /// Adds a body-fixed point at `(x, y)` [m] from the body's centre of mass.
+    /// Adds a body-fixed point at `(x, y)` \[m\] from the body's centre of mass.
     pub fn point(&mut self, body: BodyId, x: f64, y: f64) -> Result<PointId, BuildError> {
         let def = &self.bodies[body.0];
         def.body.check_point(x, y).map_err(|reason| BuildError::BadPoint { body: def.name.clone(), x, y, reason })?;
@@ -212,7 +212,7 @@ impl ModelBuilder {
         Ok(TrackId(self.tracks.len() - 1))
     }
 
-    /// Adds a road contact named `name` on `track`, at station `x0` [m] at t = 0
+    /// Adds a road contact named `name` on `track`, at station `x0` \[m\] at t = 0
     /// (channels `road.<name>.z`, `road.<name>.z_dot`).
     pub fn contact(&mut self, name: &str, track: TrackId, x0: f64) -> Result<ContactId, BuildError> {
         finite("x0", x0).map_err(|source| BuildError::Param { owner: format!("contact {name}"), source })?;
@@ -375,11 +375,11 @@ pub struct Model {
 /// What one element's law saw and gave in the last evaluation.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub(crate) struct ElementState {
-    /// Extension as the law sees it (raw minus `e_ref`) [m].
+    /// Extension as the law sees it (raw minus `e_ref`) \[m\].
     pub ext: f64,
     /// Rate [m/s].
     pub rate: f64,
-    /// Force [N].
+    /// Force \[N\].
     pub force: f64,
     /// ∂f/∂e [N/m].
     pub d_ext: f64,
@@ -457,7 +457,7 @@ impl Model {
         &self.q_static
     }
 
-    /// Times [s] after 0 when some contact crosses a road breakpoint, ascending.
+    /// Times \[s\] after 0 when some contact crosses a road breakpoint, ascending.
     pub fn breakpoint_times(&self) -> &[f64] {
         &self.breakpoint_times
     }
@@ -492,18 +492,18 @@ impl Model {
         self.elements[element.0].law.as_ref()
     }
 
-    /// Extension of an element at static equilibrium, as its law sees it [m]
+    /// Extension of an element at static equilibrium, as its law sees it \[m\]
     /// (for a spring: from its free length, negative when compressed).
     pub fn static_extension(&self, element: ElementId) -> f64 {
         self.e_static[element.0]
     }
 
-    /// Force of an element at static equilibrium [N] (its preload).
+    /// Force of an element at static equilibrium \[N\] (its preload).
     pub fn static_force(&self, element: ElementId) -> f64 {
         self.f_static[element.0]
     }
 
-    /// Where an element's extension is measured from [m]: the value of its measure
+    /// Where an element's extension is measured from \[m\]: the value of its measure
     /// (e.g. strut top minus wheel centre, in absolute coordinates) at which its law
     /// sees zero extension — a spring's free length, in the measure's coordinates. Zero
     /// for [`Origin::Free`]; the static measure for [`Origin::Static`]; solved by the
@@ -540,7 +540,7 @@ impl Model {
         ws.segment = None;
     }
 
-    /// Computes every derived quantity at time `t` [s] and state `x` into `ws`.
+    /// Computes every derived quantity at time `t` \[s\] and state `x` into `ws`.
     /// Does not allocate.
     pub fn evaluate(&self, ws: &mut Workspace, t: f64, x: &[f64]) {
         self.evaluate_impl::<true>(ws, t, x);
@@ -743,7 +743,7 @@ impl Model {
         }
     }
 
-    /// Total weight of all bodies [N].
+    /// Total weight of all bodies \[N\].
     pub fn weight(&self) -> f64 {
         self.bodies.iter().map(|b| b.body.mass() * self.gravity).sum()
     }
@@ -805,20 +805,20 @@ impl Model {
 /// Energy bookkeeping of a state: `d/dt (kinetic + gravity + elastic) = road_power − dissipation`.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Energy {
-    /// Kinetic energy of all bodies [J].
+    /// Kinetic energy of all bodies \[J\].
     pub kinetic: f64,
-    /// Gravitational potential energy relative to `q = 0` [J].
+    /// Gravitational potential energy relative to `q = 0` \[J\].
     pub gravity: f64,
-    /// Potential energy stored in all elements [J].
+    /// Potential energy stored in all elements \[J\].
     pub elastic: f64,
-    /// Power dissipated by all elements [W] (≥ 0).
+    /// Power dissipated by all elements \[W\] (≥ 0).
     pub dissipation: f64,
-    /// Power the road does on the vehicle [W].
+    /// Power the road does on the vehicle \[W\].
     pub road_power: f64,
 }
 
 impl Energy {
-    /// Kinetic + gravitational + elastic [J].
+    /// Kinetic + gravitational + elastic \[J\].
     pub fn total(&self) -> f64 {
         self.kinetic + self.gravity + self.elastic
     }

@@ -1,4 +1,4 @@
-//! Road profiles: height `z0(x)` [m] along the station `x` [m].
+//! Road profiles: height `z0(x)` \[m\] along the station `x` \[m\].
 //!
 //! Each profile is piecewise smooth and reports its breakpoints — the stations
 //! where it is not smooth — so that solvers can step onto them. Every piece is an
@@ -19,37 +19,37 @@ pub enum Profile {
     Flat,
     /// `z0 = amplitude · sin(2π·(x − start)/wavelength)` for `x ≥ start`, flat before.
     Sine {
-        /// Amplitude [m].
+        /// Amplitude \[m\].
         amplitude: f64,
-        /// Wavelength [m].
+        /// Wavelength \[m\].
         wavelength: f64,
-        /// Station where the sine begins [m].
+        /// Station where the sine begins \[m\].
         start: f64,
     },
     /// A raised-cosine bump `z0 = height/2 · (1 − cos(2π·s/length))` for
     /// `0 ≤ s = x − start ≤ length`, flat elsewhere.
     Bump {
-        /// Height [m] (negative for a pothole).
+        /// Height \[m\] (negative for a pothole).
         height: f64,
-        /// Length [m].
+        /// Length \[m\].
         length: f64,
-        /// Station where the bump begins [m].
+        /// Station where the bump begins \[m\].
         start: f64,
     },
     /// A smoothed step `z0 = height · (3σ² − 2σ³)`, `σ = (x − start)/length`, over
     /// `0 ≤ σ ≤ 1`; 0 before and `height` after.
     SmoothStep {
-        /// Height [m].
+        /// Height \[m\].
         height: f64,
-        /// Length of the ramp [m].
+        /// Length of the ramp \[m\].
         length: f64,
-        /// Station where the ramp begins [m].
+        /// Station where the ramp begins \[m\].
         start: f64,
     },
 }
 
 impl Profile {
-    /// A sine given by its frequency [Hz] at speed `speed` [m/s]: wavelength = speed / frequency.
+    /// A sine given by its frequency \[Hz\] at speed `speed` [m/s]: wavelength = speed / frequency.
     pub fn sine_at_speed(amplitude: f64, frequency: f64, speed: f64, start: f64) -> Result<Self, ParamError> {
         positive("frequency", frequency, "Hz")?;
         positive("speed", speed, "m/s")?;
@@ -77,7 +77,7 @@ impl Profile {
         }
     }
 
-    /// Stations where the profile is not smooth [m], ascending.
+    /// Stations where the profile is not smooth \[m\], ascending.
     pub fn breakpoints(&self) -> Vec<f64> {
         match *self {
             Profile::Flat => vec![],
@@ -88,7 +88,7 @@ impl Profile {
         }
     }
 
-    /// Height [m] and slope dz0/dx [-] at station `x`, on the piece that contains
+    /// Height \[m\] and slope dz0/dx [-] at station `x`, on the piece that contains
     /// `branch` (pass `branch = x` outside a solver step; a station exactly on a
     /// breakpoint then takes the piece that starts there).
     #[inline]

@@ -146,14 +146,14 @@ enum Accel {
 #[derive(Clone, Copy, Debug)]
 struct Strut {
     group: usize,
-    /// Spring: factor, stiffness [N/m], e_ref [m].
+    /// Spring: factor, stiffness [N/m], e_ref \[m\].
     spring: [f64; 3],
     /// Damper: factor, compression and rebound coefficients; `quadratic` picks the law.
     damper: [f64; 3],
     quadratic: bool,
-    /// Jounce stop: factor, gap [m], stiffness [N/m], e_ref [m].
+    /// Jounce stop: factor, gap \[m\], stiffness [N/m], e_ref \[m\].
     jounce: [f64; 4],
-    /// Rebound stop: factor, gap [m], stiffness [N/m], e_ref [m].
+    /// Rebound stop: factor, gap \[m\], stiffness [N/m], e_ref \[m\].
     rebound: [f64; 4],
 }
 
@@ -270,7 +270,7 @@ pub(crate) struct Tape {
 pub(crate) struct TapeScratch {
     pub anchors: Vec<[f64; 2]>,
     pub jac: Vec<f64>,
-    /// Per group: its measure's `(e, ė)` (before `e_ref`) and its summed force [N].
+    /// Per group: its measure's `(e, ė)` (before `e_ref`) and its summed force \[N\].
     pub measure: Vec<[f64; 2]>,
     pub force: Vec<f64>,
     /// The compiled code's scratch (results of calls back into Rust).
@@ -437,7 +437,7 @@ fn builtin(law: &BuiltinLaw) -> Option<Law> {
 }
 
 impl LawOp {
-    /// The law's force [N], the same operations as the law's own `eval`.
+    /// The law's force \[N\], the same operations as the law's own `eval`.
     #[inline(always)]
     fn force(&self, model: &Model, e: f64, v: f64) -> f64 {
         match self.law {

@@ -71,7 +71,7 @@ pub enum Atol {
 /// A state event found during a run.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Event {
-    /// Time [s].
+    /// Time \[s\].
     pub t: f64,
     /// Index of the switching function.
     pub switch: usize,
@@ -88,12 +88,12 @@ pub struct Adaptive {
     pub rtol: f64,
     /// Absolute tolerance.
     pub atol: Atol,
-    /// Initial step [s]; diffsol's default when `None`.
+    /// Initial step \[s\]; diffsol's default when `None`.
     pub h0: Option<f64>,
     /// Maximum number of steps per run (diffsol's own default, 5000, is far too low
     /// for 5 s of a stiff car).
     pub max_steps: usize,
-    /// Output grid spacing [s].
+    /// Output grid spacing \[s\].
     pub dt_out: f64,
     /// Locate state events (and restart on them).
     pub events: bool,

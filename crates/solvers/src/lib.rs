@@ -59,7 +59,7 @@ pub trait OdeSystem {
 
 /// Receives the state at each output time.
 pub trait Observer {
-    /// Called with the time [s] and state; an error stops the run.
+    /// Called with the time \[s\] and state; an error stops the run.
     fn observe(&mut self, t: f64, x: &[f64]) -> Result<(), Box<dyn StdError + Send + Sync>>;
 }
 
@@ -147,9 +147,9 @@ pub enum SolverError {
     /// The state became NaN or infinite: the method is unstable at this step, or the model blew up.
     #[error("the state blew up (non-finite, or beyond 1e6 in SI units) between t = {t_last_good} s and t = {t_failed} s: an unstable step or model; last good state {state:?}")]
     NonFinite {
-        /// Last time with a finite state [s].
+        /// Last time with a finite state \[s\].
         t_last_good: f64,
-        /// End of the step that failed [s].
+        /// End of the step that failed \[s\].
         t_failed: f64,
         /// The last finite state.
         state: Vec<f64>,
@@ -157,7 +157,7 @@ pub enum SolverError {
     /// The solver failed (step size too small, Newton divergence, too many steps).
     #[error("the solver failed at t = {t} s: {message}; last good state {state:?}")]
     Failed {
-        /// Time of the last good state [s].
+        /// Time of the last good state \[s\].
         t: f64,
         /// The last good state.
         state: Vec<f64>,
@@ -167,7 +167,7 @@ pub enum SolverError {
     /// The observer (e.g. a file writer) failed.
     #[error("output failed at t = {t} s")]
     Observer {
-        /// Time of the failed output [s].
+        /// Time of the failed output \[s\].
         t: f64,
         /// The underlying error.
         source: Box<dyn StdError + Send + Sync>,

@@ -120,7 +120,7 @@ fn keep(x: &[f64], save: &mut [f64]) -> bool {
 /// order across the kink.
 #[derive(Clone, Debug)]
 pub struct Rk4 {
-    /// Step [s].
+    /// Step \[s\].
     pub dt: f64,
     /// Output every `every` steps (the last state is always reported).
     pub every: usize,
@@ -129,7 +129,7 @@ pub struct Rk4 {
 }
 
 impl Rk4 {
-    /// RK4 with step `dt` [s], output every step, breakpoint stepping on.
+    /// RK4 with step `dt` \[s\], output every step, breakpoint stepping on.
     pub fn new(dt: f64) -> Self {
         Rk4 { dt, every: 1, step_onto_breakpoints: true }
     }

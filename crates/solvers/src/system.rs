@@ -64,7 +64,7 @@ impl OdeSystem for ModelSystem<'_> {
 /// ~0.75–1.5 ms of compiling against ~22–40 ns saved per evaluation).
 pub const COMPILE_BREAK_EVEN: u64 = 40_000;
 
-/// Runs `model` from static equilibrium at t = 0 to `t_end` [s] and hands each output
+/// Runs `model` from static equilibrium at t = 0 to `t_end` \[s\] and hands each output
 /// row (the model's channels, `t` first) to `row`. Rows are streamed, never buffered.
 pub fn simulate<S, F>(model: &Model, solver: &mut S, t_end: f64, mut row: F) -> Result<SolverStats, SolverError>
 where
@@ -114,7 +114,7 @@ impl Trace {
         Self::record_with(model, solver, t_end, |_| {})
     }
 
-    /// As [`Trace::record`], calling `progress` with the time [s] of every output row
+    /// As [`Trace::record`], calling `progress` with the time \[s\] of every output row
     /// (a progress bar's hook).
     pub fn record_with<S: Solver>(
         model: &Model,

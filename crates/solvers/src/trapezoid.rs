@@ -131,7 +131,7 @@ impl TrapezoidStepper {
 /// The fixed-step implicit trapezoidal rule on the grid `t0 + k·dt`.
 #[derive(Clone, Debug)]
 pub struct Trapezoid {
-    /// Step [s].
+    /// Step \[s\].
     pub dt: f64,
     /// Output every `every` steps.
     pub every: usize,
@@ -142,7 +142,7 @@ pub struct Trapezoid {
 }
 
 impl Trapezoid {
-    /// Step `dt` [s], output every step, cap 8 Newton iterations.
+    /// Step `dt` \[s\], output every step, cap 8 Newton iterations.
     pub fn new(dt: f64) -> Self {
         Trapezoid { dt, every: 1, step_onto_breakpoints: true, max_iter: 8 }
     }

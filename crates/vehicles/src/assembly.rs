@@ -260,10 +260,10 @@ pub fn assemble(spec: &VehicleSpec, layout: Layout) -> Result<Assembly, ConfigEr
     Ok(Assembly { builder: mb, body, corners, layout, design })
 }
 
-/// Largest static compression of a suspension spring from its free length [m]: no
+/// Largest static compression of a suspension spring from its free length \[m\]: no
 /// car's coil spring is longer than this, so more means a rate in the wrong unit.
 pub const MAX_SPRING_COMPRESSION: f64 = 1.0;
-/// Largest static tire deflection [m]: a tire's section is 0.1–0.2 m high.
+/// Largest static tire deflection \[m\]: a tire's section is 0.1–0.2 m high.
 pub const MAX_TIRE_DEFLECTION: f64 = 0.2;
 
 /// Refuses a static state that no car has — a spring compressed further than any

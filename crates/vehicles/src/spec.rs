@@ -54,10 +54,10 @@ pub struct DesignSpec {
     /// How the static attitude is found.
     #[serde(default)]
     pub attitude: AttitudeSpec,
-    /// Static pitch, nose-up positive [deg] (a rake angle); `attitude = "given"` only.
+    /// Static pitch, nose-up positive \[deg\] (a rake angle); `attitude = "given"` only.
     #[serde(default)]
     pub pitch_deg: f64,
-    /// Static roll, left side up positive [deg]; `attitude = "given"`, full car only.
+    /// Static roll, left side up positive \[deg\]; `attitude = "given"`, full car only.
     #[serde(default)]
     pub roll_deg: f64,
 }
@@ -87,11 +87,11 @@ pub enum AttitudeSpec {
 #[derive(Clone, Copy, Debug, PartialEq, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct PayloadSpec {
-    /// [kg]
+    /// \[kg\]
     pub mass: f64,
-    /// Forward of the (empty) body's CG [m].
+    /// Forward of the (empty) body's CG \[m\].
     pub x: f64,
-    /// Left of the (empty) body's CG [m].
+    /// Left of the (empty) body's CG \[m\].
     #[serde(default)]
     pub y: f64,
 }
@@ -101,7 +101,7 @@ pub struct PayloadSpec {
 #[derive(Clone, Debug, PartialEq, Default, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct CornerOverrideSpec {
-    /// Unsprung mass of this wheel [kg].
+    /// Unsprung mass of this wheel \[kg\].
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub unsprung_mass: Option<f64>,
     /// Suspension spring.
@@ -160,11 +160,11 @@ pub const CORNER_NAMES: [&str; 4] = ["front_left", "front_right", "rear_left", "
 /// inertia are left out (see docs/conventions.md).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct MassProperties {
-    /// [kg]
+    /// \[kg\]
     pub mass: f64,
-    /// Combined CG forward of the empty body's CG [m].
+    /// Combined CG forward of the empty body's CG \[m\].
     pub cx: f64,
-    /// Combined CG left of the empty body's CG [m].
+    /// Combined CG left of the empty body's CG \[m\].
     pub cy: f64,
     /// Roll inertia about the combined CG [kg·m²].
     pub i_xx: f64,
@@ -178,7 +178,7 @@ pub struct MassProperties {
 #[derive(Clone, Debug, PartialEq, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct BodySpec {
-    /// Mass [kg].
+    /// Mass \[kg\].
     pub mass: f64,
     /// Roll inertia about the CG [kg·m²].
     pub i_xx: f64,
@@ -186,19 +186,19 @@ pub struct BodySpec {
     pub i_yy: f64,
     /// Yaw inertia about the CG [kg·m²].
     pub i_zz: f64,
-    /// CG to front axle [m].
+    /// CG to front axle \[m\].
     pub a: f64,
-    /// CG to rear axle [m]; give it or `wheelbase` (or both, if they add up).
+    /// CG to rear axle \[m\]; give it or `wheelbase` (or both, if they add up).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub b: Option<f64>,
-    /// Wheelbase [m].
+    /// Wheelbase \[m\].
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub wheelbase: Option<f64>,
-    /// Front track width [m].
+    /// Front track width \[m\].
     pub track_front: f64,
-    /// Rear track width [m].
+    /// Rear track width \[m\].
     pub track_rear: f64,
-    /// Lateral CG offset, left of the centreline between the wheels positive [m] (full
+    /// Lateral CG offset, left of the centreline between the wheels positive \[m\] (full
     /// car only).
     #[serde(default)]
     pub y_cg: f64,
@@ -222,7 +222,7 @@ pub enum KinematicsSpec {
 #[derive(Clone, Debug, PartialEq, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct CornerSpec {
-    /// Unsprung mass of one wheel [kg].
+    /// Unsprung mass of one wheel \[kg\].
     pub unsprung_mass: f64,
     /// Suspension spring.
     pub spring: SpringSpec,
@@ -249,7 +249,7 @@ pub struct CornerSpec {
 #[derive(Clone, Copy, Debug, PartialEq, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct TopMountSpec {
-    /// Mass of the mount and damper rod [kg].
+    /// Mass of the mount and damper rod \[kg\].
     pub mass: f64,
     /// Bushing stiffness [N/m].
     pub stiffness: f64,
@@ -266,11 +266,11 @@ pub enum SpringSpec {
         /// [N/m]
         stiffness: f64,
     },
-    /// Force [N] (push, positive when compressed) against extension from free length [m].
+    /// Force \[N\] (push, positive when compressed) against extension from free length \[m\].
     Table {
-        /// [m], strictly increasing.
+        /// \[m\], strictly increasing.
         extension: Vec<f64>,
-        /// [N], non-increasing.
+        /// \[N\], non-increasing.
         force: Vec<f64>,
     },
 }
@@ -303,11 +303,11 @@ pub enum DamperSpec {
         /// In rebound.
         rebound: f64,
     },
-    /// Force [N] (push) against extension rate [m/s], monotone, through (0, 0).
+    /// Force \[N\] (push) against extension rate [m/s], monotone, through (0, 0).
     Table {
         /// [m/s], strictly increasing, contains 0.
         rate: Vec<f64>,
-        /// [N], non-increasing, 0 at rate 0.
+        /// \[N\], non-increasing, 0 at rate 0.
         force: Vec<f64>,
     },
 }
@@ -326,7 +326,7 @@ pub struct TireSpec {
 #[derive(Clone, Copy, Debug, PartialEq, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct BumperSpec {
-    /// Travel beyond static before contact [m].
+    /// Travel beyond static before contact \[m\].
     pub gap: f64,
     /// Contact stiffness [N/m].
     pub stiffness: f64,
@@ -349,46 +349,46 @@ pub struct RoadSpec {
 pub enum ProfileSpec {
     /// Flat (a table with only `type`: `{ type = "flat" }`).
     Flat {},
-    /// A sine from `start` on; give `frequency` [Hz at the vehicle speed] or `wavelength` [m].
+    /// A sine from `start` on; give `frequency` [Hz at the vehicle speed] or `wavelength` \[m\].
     Sine {
-        /// [m]
+        /// \[m\]
         amplitude: f64,
-        /// [Hz]
+        /// \[Hz\]
         #[serde(default, skip_serializing_if = "Option::is_none")]
         frequency: Option<f64>,
-        /// [m]
+        /// \[m\]
         #[serde(default, skip_serializing_if = "Option::is_none")]
         wavelength: Option<f64>,
-        /// [m], default 0.
+        /// \[m\], default 0.
         #[serde(default)]
         start: f64,
     },
     /// A raised-cosine bump.
     Bump {
-        /// [m]
+        /// \[m\]
         height: f64,
-        /// [m]
+        /// \[m\]
         length: f64,
-        /// [m]
+        /// \[m\]
         start: f64,
     },
     /// A cubic ramp.
     SmoothStep {
-        /// [m]
+        /// \[m\]
         height: f64,
-        /// [m]
+        /// \[m\]
         length: f64,
-        /// [m]
+        /// \[m\]
         start: f64,
     },
 }
 
-/// Largest mass a config may give [kg]: 1000 t, beyond any road vehicle. Beyond it the
+/// Largest mass a config may give \[kg\]: 1000 t, beyond any road vehicle. Beyond it the
 /// static solve loses its footing in round-off and would report a singular stiffness
 /// instead of the culprit.
 pub const MAX_MASS: f64 = 1e6;
 
-/// Largest design pitch or roll [deg] (see `DesignSpec`).
+/// Largest design pitch or roll \[deg\] (see `DesignSpec`).
 pub const MAX_ATTITUDE_DEG: f64 = 10.0;
 
 /// Why a config was refused.
@@ -425,7 +425,7 @@ pub enum ConfigError {
     Build(#[from] jounce_mbd::BuildError),
 }
 
-/// Longest value an error message echoes [characters]; longer ones (a 100 000-point
+/// Longest value an error message echoes \[characters\]; longer ones (a 100 000-point
 /// table) are cut, with their length said.
 pub const MAX_SHOWN: usize = 200;
 
@@ -648,7 +648,7 @@ fn strip_root(e: ConfigError) -> ConfigError {
 }
 
 impl BodySpec {
-    /// `(a, b)` [m], checking that the geometry adds up.
+    /// `(a, b)` \[m\], checking that the geometry adds up.
     pub fn geometry(&self) -> Result<(f64, f64), ConfigError> {
         let a = chk("body", positive("a", self.a, "m"))?;
         match (self.b, self.wheelbase) {
