@@ -183,22 +183,24 @@ fn built_in_models_run_compiled() {
     assert!(!build(&reference_case(), Layout::Bicycle).unwrap().rhs_is_compiled());
 }
 
-/// A fixed-step run long enough compiles the model on its own, and short runs do not
-/// (`OdeSystem::expect_evaluations`, break-even `COMPILE_BREAK_EVEN`).
+/// The caller decides when to compile: `compile_rhs_for` compiles for a run of at
+/// least `COMPILE_BREAK_EVEN` evaluations and not below; a solver run never compiles
+/// on its own (solvers know nothing of code generation).
 #[test]
 #[cfg(all(any(target_arch = "x86_64", target_arch = "aarch64"), not(windows)))]
-fn long_fixed_step_runs_compile_the_model() {
-    use jounce::solvers::{ModelSystem, Rk4, Solver, COMPILE_BREAK_EVEN};
+fn the_caller_compiles_for_long_runs_and_solvers_never_do() {
+    use jounce::mbd::COMPILE_BREAK_EVEN;
+    use jounce::solvers::{ModelSystem, Rk4, Solver};
     let m = build(&reference_case(), Layout::Quarter(Axle::Front)).unwrap();
     let mut obs = |_t: f64, _x: &[f64]| -> Result<(), Box<dyn std::error::Error + Send + Sync>> { Ok(()) };
     let dt = 1e-3;
-    let short = (COMPILE_BREAK_EVEN / 4 - 100) as f64 * dt;
-    let mut x = m.static_state();
-    Rk4::new(dt).solve(&mut ModelSystem::new(&m), 0.0, short, &mut x, &mut obs).unwrap();
-    assert!(!m.rhs_is_compiled());
     let long = (COMPILE_BREAK_EVEN / 4 + 100) as f64 * dt;
     let mut x = m.static_state();
     Rk4::new(dt).solve(&mut ModelSystem::new(&m), 0.0, long, &mut x, &mut obs).unwrap();
+    assert!(!m.rhs_is_compiled(), "a solver compiled the model");
+    assert!(!m.compile_rhs_for(COMPILE_BREAK_EVEN - 1));
+    assert!(!m.rhs_is_compiled());
+    assert!(m.compile_rhs_for(COMPILE_BREAK_EVEN));
     assert!(m.rhs_is_compiled());
 }
 

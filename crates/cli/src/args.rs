@@ -317,8 +317,9 @@ impl SolverArgs {
         self.rtol.unwrap_or(1e-6)
     }
 
-    /// The checks made before a run of `model` starts (`guards.rs`): time resolution,
-    /// work and output size, and RK4's stability bound.
+    /// What is done before a run of `model` starts: the checks of `guards.rs` (time
+    /// resolution, work and output size, RK4's stability bound), and compiling the
+    /// right-hand side where the run is long enough for it to pay.
     pub(crate) fn guard(
         &self,
         model: &Model,
@@ -338,6 +339,12 @@ impl SolverArgs {
         guards::check_size(model, &plan)?;
         if matches!(self.solver, SolverArg::Rk4) {
             guards::check_rk4_stability(model, self.dt, run.allow_unstable)?;
+        }
+        // Compiling the right-hand side pays beyond COMPILE_BREAK_EVEN evaluations: a
+        // fixed-step run knows its count (four per RK4 step; the trapezoid's Newton makes
+        // about as many); an adaptive run does not, and stays interpreted.
+        if fixed {
+            model.compile_rhs_for((4.0 * run.t_end / self.dt) as u64);
         }
         Ok(())
     }

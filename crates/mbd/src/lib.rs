@@ -32,5 +32,5 @@ pub use ids::{BodyId, ContactId, ElementId, PointId, TrackId};
 pub use law::{
     Bumper, BumperSide, Damper, DamperShape, ForceLaw, LawEval, LinearSpring, Scaled, TableDamper, TableSpring, Tire,
 };
-pub use model::{Energy, Model, ModelBuilder, Pin, Tie, Workspace};
+pub use model::{Energy, Model, ModelBuilder, Pin, Tie, Workspace, COMPILE_BREAK_EVEN};
 pub use road::Profile;

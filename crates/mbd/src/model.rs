@@ -343,6 +343,11 @@ fn breakpoint_times(tracks: &[Profile], contacts: &[ContactDef], speed: f64) -> 
     t
 }
 
+/// Right-hand side evaluations beyond which compiling the model's pays for itself
+/// (`Model::compile_rhs`: ~0.75–1.5 ms of compiling against ~22–40 ns saved per
+/// evaluation, docs/performance.md).
+pub const COMPILE_BREAK_EVEN: u64 = 40_000;
+
 /// An immutable, validated model at static equilibrium.
 #[derive(Debug)]
 pub struct Model {
@@ -666,14 +671,26 @@ impl Model {
     /// It pays for long runs only: compiling costs ~0.75 ms for the bicycle and
     /// ~1.5 ms for the full car (15–20× the model's build), and saves ~22 and ~40 ns per
     /// evaluation (docs/performance.md), so it breaks even near 35 000 evaluations —
-    /// 9 simulated seconds of RK4 at 1 ms. Fixed-step solvers ask for it themselves
-    /// beyond that (`OdeSystem::expect_evaluations`); adaptive ones cannot know their
-    /// count, so call it before a long adaptive run; real-time loops should call it
-    /// before they start. `false` (and the interpreted tape runs) for a model with a law
+    /// 9 simulated seconds of RK4 at 1 ms ([`COMPILE_BREAK_EVEN`],
+    /// [`Model::compile_rhs_for`]). The caller decides: the CLI compiles fixed-step runs
+    /// beyond the break-even; call it before a long adaptive run (whose count is not
+    /// known in advance) and before a real-time loop starts. `false` (and the interpreted tape runs) for a model with a law
     /// of your own, whose panics could not unwind through generated code, or on a host
     /// Cranelift does not support.
     pub fn compile_rhs(&self) -> bool {
         self.tape.compile_machine_code(self)
+    }
+
+    /// Compiles the right-hand side ([`Model::compile_rhs`]) if a run is expected to
+    /// make at least [`COMPILE_BREAK_EVEN`] evaluations, where compiling pays for
+    /// itself; returns whether [`Model::rhs`] runs compiled. The caller that knows the
+    /// run's length decides (the CLI for fixed-step runs); solvers know nothing of it.
+    pub fn compile_rhs_for(&self, evaluations: u64) -> bool {
+        if evaluations >= COMPILE_BREAK_EVEN {
+            self.compile_rhs()
+        } else {
+            self.rhs_is_compiled()
+        }
     }
 
     /// Whether [`Model::rhs`] runs as machine code ([`Model::compile_rhs`]).

@@ -19,7 +19,7 @@ use thiserror::Error;
 
 pub use adaptive::{Adaptive, Atol, Backend, Event, Method, ATOL_RANGE, RTOL_RANGE};
 pub use rk4::{Rk4, Rk4Stepper, BLOW_UP};
-pub use system::{simulate, simulate_states, ModelSystem, Trace, COMPILE_BREAK_EVEN};
+pub use system::{simulate, simulate_states, ModelSystem, Trace};
 pub use trapezoid::{StepFailure, Trapezoid, TrapezoidStepper};
 
 /// A first-order system `ẋ = f(t, x)`.
@@ -50,11 +50,6 @@ pub trait OdeSystem {
     fn breakpoints(&self) -> &[f64] {
         &[]
     }
-    /// Told by a solver, before it starts, how many right-hand sides it will evaluate
-    /// (fixed-step methods know): a system may prepare a faster evaluation that pays
-    /// only for long runs (`ModelSystem` compiles the model's right-hand side). Must not
-    /// change any result.
-    fn expect_evaluations(&mut self, _n: u64) {}
 }
 
 /// Receives the state at each output time.

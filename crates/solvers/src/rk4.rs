@@ -160,7 +160,6 @@ impl Solver for Rk4 {
     ) -> Result<SolverStats, SolverError> {
         let start = Instant::now();
         let grid = FixedGrid::new(self.dt, self.every, t0, t_end)?;
-        sys.expect_evaluations(4 * grid.n_steps);
         let mut stepper = Rk4Stepper::new(x.len());
         let mut steps = 0u64;
         grid.run(sys, x, observer, self.step_onto_breakpoints, |sys, s, h, x| {

@@ -53,16 +53,7 @@ impl OdeSystem for ModelSystem<'_> {
     fn breakpoints(&self) -> &[f64] {
         self.model.breakpoint_times()
     }
-    fn expect_evaluations(&mut self, n: u64) {
-        if n >= COMPILE_BREAK_EVEN {
-            self.model.compile_rhs();
-        }
-    }
 }
-
-/// Right-hand sides beyond which compiling the model's pays for itself (`Model::compile_rhs`:
-/// ~0.75–1.5 ms of compiling against ~22–40 ns saved per evaluation).
-pub const COMPILE_BREAK_EVEN: u64 = 40_000;
 
 /// Runs `model` from static equilibrium at t = 0 to `t_end` \[s\] and hands each output
 /// row (the model's channels, `t` first) to `row`. Rows are streamed, never buffered.
