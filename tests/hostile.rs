@@ -290,7 +290,7 @@ fn mutate(text: &str, line: usize, kind: u8, value: &str) -> String {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 400, failure_persistence: None, ..ProptestConfig::default() })]
+    #![proptest_config(ProptestConfig { failure_persistence: None, ..jounce_testkit::config(400) })]
     #[test]
     fn mutated_configs_never_panic(
         edits in proptest::collection::vec((0usize..200, 0u8..3, prop::sample::select(vec![
@@ -365,7 +365,7 @@ fn validate_agrees_with_simulate_on_a_soft_tire() {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 48, failure_persistence: None, ..ProptestConfig::default() })]
+    #![proptest_config(ProptestConfig { failure_persistence: None, ..jounce_testkit::config(48) })]
     /// Argument vectors over every quick subcommand and option, with extreme values:
     /// the binary exits 0, 1 or 2 and never panics.
     #[test]
