@@ -237,6 +237,12 @@ fn keys_and_options_are_never_silently_ignored_or_misnamed() {
         &jounce(&["info", "--config", heavy.to_str().unwrap()]),
         &["body.mass = 1e300", "heavier than any road vehicle"],
     );
+    // The same bound on every corner, an override's too (one check in the corner's validation).
+    let heavy_corner = write("heavy_corner.toml", format!("{}\n[front_left]\nunsprung_mass = 1e300\n", example()));
+    refused(
+        &jounce(&["info", "--model", "full", "--config", heavy_corner.to_str().unwrap()]),
+        &["front_left.unsprung_mass = 1e300", "heavier than any road vehicle"],
+    );
     let stiff = String::from_utf8(jounce(&["example-config", "--preset", "stiff"]).stdout).unwrap();
     let stiff = write(
         "stiff.toml",

@@ -602,10 +602,7 @@ pub fn corner_loads(spec: &VehicleSpec, layout: Layout) -> Option<Vec<CornerLoad
     let g = spec.gravity;
     let mp = spec.mass_properties();
     let given = spec.design.attitude == jounce_vehicles::spec::AttitudeSpec::Given;
-    let symmetric = spec.body.y_cg == 0.0
-        && mp.cy == 0.0
-        && jounce_vehicles::spec::CORNER_NAMES.iter().all(|n| spec.corner_override(n).is_none());
-    if layout == Layout::Full && !given && !symmetric {
+    if layout == Layout::Full && !given && !spec.left_right_symmetric() {
         return None;
     }
     let corner_mass = |c: &jounce_vehicles::spec::CornerSpec| c.unsprung_mass + c.top_mount.map_or(0.0, |m| m.mass);

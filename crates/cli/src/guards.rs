@@ -14,8 +14,6 @@
 //!   for some eigenvalue λ with Re λ ≤ 0, R(z) = 1 + z + z²/2 + z³/6 + z⁴/24 being
 //!   RK4's amplification factor; the message gives the largest stable step.
 
-use std::path::Path;
-
 use anyhow::Result;
 use jounce_mbd::Model;
 
@@ -66,10 +64,7 @@ pub(crate) fn check_size(model: &Model, plan: &Plan) -> Result<()> {
         None => format!("{rows:.3e} rows, ~{} {what}", human(bytes)),
     };
     if let Some(path) = &plan.output {
-        let dir = match path.parent() {
-            Some(d) if !d.as_os_str().is_empty() => d,
-            _ => Path::new("."),
-        };
+        let dir = crate::output::directory_of(path);
         if !crate::output::is_special(path) {
             if let Ok(free) = fs4::available_space(dir) {
                 if bytes > free as f64 {
@@ -164,7 +159,7 @@ pub(crate) fn check_rk4_stability(model: &Model, dt: f64, allow_unstable: bool) 
          an implicit solver (--solver trapezoid or bdf), or --allow-unstable to run it anyway"
     );
     if allow_unstable {
-        let _ = std::io::Write::write_all(&mut std::io::stderr(), format!("warning: {msg}\n").as_bytes());
+        crate::warn(&msg);
         return Ok(());
     }
     Err(BadInput(msg).into())

@@ -69,6 +69,14 @@ pub(crate) fn is_special(path: &Path) -> bool {
     std::fs::metadata(path).is_ok_and(|m| !m.is_file() && !m.is_dir())
 }
 
+/// The directory a file at `path` lands in (`.` for a bare file name).
+pub(crate) fn directory_of(path: &Path) -> &Path {
+    match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d,
+        _ => Path::new("."),
+    }
+}
+
 /// Writes `path` with `body`: atomically for regular files, in place for anything else
 /// (see the module docs). A directory is refused by name.
 pub(crate) fn write_output(path: &Path, body: impl FnOnce(&mut dyn Write) -> Result<()>) -> Result<()> {
@@ -83,17 +91,14 @@ pub(crate) fn write_output(path: &Path, body: impl FnOnce(&mut dyn Write) -> Res
         w.flush().with_context(|| format!("cannot write {}", path.display()))?;
         return Ok(());
     }
-    let dir = match path.parent() {
-        Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
-        _ => PathBuf::from("."),
-    };
+    let dir = directory_of(path);
     if !dir.is_dir() {
         return Err(anyhow::anyhow!("cannot write {}: {} is not a directory", path.display(), dir.display()));
     }
     let mut tmp = tempfile::Builder::new()
         .prefix(".jounce-")
         .suffix(".tmp")
-        .tempfile_in(&dir)
+        .tempfile_in(dir)
         .with_context(|| format!("cannot create a file in {}", dir.display()))?;
     let guard = Registered::new(tmp.path());
     {

@@ -65,10 +65,7 @@ pub fn run(model: &Model, t_end: f64) -> Result<Vec<Point>, SolverError> {
             Ok((tr, t)) => (err(&tr), t.as_secs_f64(), tr.stats.rhs_evals, String::new()),
             Err(why) => {
                 // Said where it happens, not only as NaN in a table.
-                let _ = std::io::Write::write_all(
-                    &mut std::io::stderr(),
-                    format!("warning: {solver} {setting}: no point ({why})\n").as_bytes(),
-                );
+                crate::warn(&format!("{solver} {setting}: no point ({why})"));
                 (f64::NAN, f64::NAN, 0, why)
             }
         };

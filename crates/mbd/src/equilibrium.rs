@@ -149,9 +149,9 @@ pub(crate) fn settle(model: &mut Model) -> Result<(), BuildError> {
             reason: format!("residual {norm:.3e} N after convergence (a singular or discontinuous support?)"),
         });
     }
-    // The last residual call left the solution in `x` and the offsets; pinned
-    // coordinates were never touched, so they hold their values exactly.
-    residual(model, &mut ws, &unknowns, &u, &mut x, &mut r);
+    // The last residual call (the accepted Newton step) left the solution in `x`, the
+    // offsets and `ws`; pinned coordinates were never touched, so they hold their
+    // values exactly.
     model.q_static = x[..n].to_vec();
     let e_raw: Vec<f64> = ws.el.iter().zip(&model.elements).map(|(s, el)| s.ext + el.e_ref).collect();
     for (el, e) in model.elements.iter_mut().zip(&e_raw) {

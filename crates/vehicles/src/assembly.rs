@@ -98,38 +98,37 @@ impl Assembly {
     /// springs or tires would have to pull to hold it there is refused, naming the
     /// design and the element.
     pub fn build(self) -> Result<Model, ConfigError> {
-        let corners = self.corners.clone();
-        let body = self.body;
-        let model = self.build_unchecked()?;
-        static_state_is_a_car(&model, body, &corners)?;
-        Ok(model)
-    }
-
-    fn build_unchecked(self) -> Result<Model, ConfigError> {
-        let Some(design) = self.design else { return Ok(self.builder.build()?) };
-        let unreachable = |reason: String| ConfigError::Invalid {
+        let Assembly { builder, body, corners, design, .. } = self;
+        let unreachable = |design: &str, reason: String| ConfigError::Invalid {
             key: "design.attitude".into(),
-            value: design.clone(),
+            value: design.to_string(),
             reason: format!("the springs cannot hold the body at this design position: {reason}"),
         };
-        let model = self.builder.build().map_err(|e| match e {
-            jounce_mbd::BuildError::Equilibrium { reason } => unreachable(reason),
-            other => ConfigError::Build(other),
+        let model = builder.build().map_err(|e| match (&design, e) {
+            (Some(d), jounce_mbd::BuildError::Equilibrium { reason }) => unreachable(d, reason),
+            (_, other) => ConfigError::Build(other),
         })?;
-        for c in &self.corners {
-            for (id, what) in [(c.spring, "spring"), (c.tire, "tire")] {
-                let f = model.static_force(id);
-                // Coil springs and tires push; one that must pull (or carry nothing) to
-                // hold the attitude means the load lies outside what the corners support.
-                if f <= 0.0 {
-                    return Err(unreachable(format!(
-                        "the {what} of corner {} would have to carry {f:.3} N (it can only push); move the CG \
-                         or payload inside the wheels",
-                        c.name
-                    )));
+        if let Some(d) = &design {
+            for c in &corners {
+                for (id, what) in [(c.spring, "spring"), (c.tire, "tire")] {
+                    let f = model.static_force(id);
+                    // Coil springs and tires push; one that must pull (or carry nothing)
+                    // to hold the attitude means the load lies outside what the corners
+                    // support.
+                    if f <= 0.0 {
+                        return Err(unreachable(
+                            d,
+                            format!(
+                                "the {what} of corner {} would have to carry {f:.3} N (it can only push); move \
+                                 the CG or payload inside the wheels",
+                                c.name
+                            ),
+                        ));
+                    }
                 }
             }
         }
+        static_state_is_a_car(&model, body, &corners)?;
         Ok(model)
     }
 }

@@ -538,24 +538,10 @@ impl VehicleSpec {
     pub fn validate(&self) -> Result<(), ConfigError> {
         chk("", positive("gravity", self.gravity, "m/s^2")).map_err(strip_root)?;
         chk("", non_negative("speed_kmh", self.speed_kmh, "km/h")).map_err(strip_root)?;
-        self.body.geometry()?;
+        let (a, bb) = self.body.geometry()?;
         let b = &self.body;
         chk("body", positive("mass", b.mass, "kg"))?;
-        for (key, m) in std::iter::once(("body.mass".to_string(), b.mass))
-            .chain(self.payload.iter().enumerate().map(|(i, p)| (format!("payload[{i}].mass"), p.mass)))
-            .chain([
-                ("front.unsprung_mass".to_string(), self.front.unsprung_mass),
-                ("rear.unsprung_mass".to_string(), self.rear.unsprung_mass),
-            ])
-        {
-            if m > MAX_MASS {
-                return Err(ConfigError::Invalid {
-                    key,
-                    value: format!("{m:e}"),
-                    reason: format!("heavier than any road vehicle (at most {MAX_MASS:e} kg): is it in kg?"),
-                });
-            }
-        }
+        at_most_mass("body.mass", b.mass)?;
         chk("body", positive("i_xx", b.i_xx, "kg m^2"))?;
         chk("body", positive("i_yy", b.i_yy, "kg m^2"))?;
         chk("body", positive("i_zz", b.i_zz, "kg m^2"))?;
@@ -569,7 +555,6 @@ impl VehicleSpec {
                 self.corner(name).validate(name)?;
             }
         }
-        let (a, bb) = self.body.geometry()?;
         let half = 0.5 * b.track_front.min(b.track_rear);
         chk("body", finite("y_cg", b.y_cg))?;
         if b.y_cg.abs() >= half {
@@ -583,6 +568,7 @@ impl VehicleSpec {
         for (i, p) in self.payload.iter().enumerate() {
             let key = format!("payload[{i}]");
             chk(&key, positive("mass", p.mass, "kg"))?;
+            at_most_mass(&format!("{key}.mass"), p.mass)?;
             chk(&key, finite("x", p.x))?;
             chk(&key, finite("y", p.y))?;
             if p.x > a || p.x < -bb {
@@ -636,6 +622,19 @@ impl VehicleSpec {
         }
         Ok(())
     }
+}
+
+/// Refuses a mass beyond [`MAX_MASS`], naming its key: one check for the body, every
+/// corner (axle or override) and every payload.
+fn at_most_mass(key: &str, m: f64) -> Result<(), ConfigError> {
+    if m > MAX_MASS {
+        return Err(ConfigError::Invalid {
+            key: key.into(),
+            value: format!("{m:e}"),
+            reason: format!("heavier than any road vehicle (at most {MAX_MASS:e} kg): is it in kg?"),
+        });
+    }
+    Ok(())
 }
 
 fn strip_root(e: ConfigError) -> ConfigError {
@@ -697,6 +696,7 @@ impl BodySpec {
 impl CornerSpec {
     fn validate(&self, name: &str) -> Result<(), ConfigError> {
         chk(name, positive("unsprung_mass", self.unsprung_mass, "kg"))?;
+        at_most_mass(&format!("{name}.unsprung_mass"), self.unsprung_mass)?;
         self.spring.to_law(&format!("{name}.spring"))?;
         self.damper.to_law(&format!("{name}.damper"))?;
         self.tire.to_law(&format!("{name}.tire"))?;
@@ -712,6 +712,7 @@ impl CornerSpec {
         if let Some(m) = &self.top_mount {
             let key = format!("{name}.top_mount");
             chk(&key, positive("mass", m.mass, "kg"))?;
+            at_most_mass(&format!("{key}.mass"), m.mass)?;
             chk(&key, positive("stiffness", m.stiffness, "N/m"))?;
             chk(&key, non_negative("damping", m.damping, "N s/m"))?;
         }
