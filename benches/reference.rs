@@ -18,7 +18,7 @@ fn rhs(c: &mut Criterion) {
     let mut g = c.benchmark_group("rhs");
     for ((name, layout), compiled) in layouts().into_iter().flat_map(|l| [(l, false), (l, true)]) {
         let model = build(&reference_case(), layout).unwrap();
-        if compiled && !model.compile_rhs() {
+        if compiled && !jounce::jit::compile(&model) {
             continue; // a host where the tape runs interpreted
         }
         let mut ws = model.workspace();
@@ -61,7 +61,7 @@ fn whole_run(c: &mut Criterion) {
     // compiled beforehand, as a longer run or a sweep that compiles once would run it.
     for ((name, layout), compiled) in layouts().into_iter().flat_map(|l| [(l, false), (l, true)]) {
         let model = build(&reference_case(), layout).unwrap();
-        if compiled && !model.compile_rhs() {
+        if compiled && !jounce::jit::compile(&model) {
             continue; // a host where the tape runs interpreted
         }
         g.bench_function(if compiled { format!("{name}/compiled") } else { name.to_string() }, |b| {

@@ -22,7 +22,7 @@ fn main() {
     let model = build(&reference_case(), Layout::Bicycle).unwrap();
     // `tape`: the interpreted tape (what a 5-s run uses unless compiled beforehand).
     if !args.iter().any(|a| a == "tape") {
-        model.compile_rhs();
+        jounce::jit::compile(&model);
     }
     let x0 = model.static_state();
     let mut acc = 0.0;

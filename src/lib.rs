@@ -6,7 +6,8 @@
 //! - [`solvers`]: the solver trait, RK4 and the run helpers;
 //! - [`vehicles`]: vehicle specs, presets, and the quarter/bicycle/full assemblies;
 //! - [`validation`]: the checks (force balance, damping law, equivalence, energy, …);
-//! - [`figures`]: the seed paper's Figs. 3–11 as data, SVG and PNG, and the HTML report.
+//! - [`figures`]: the seed paper's Figs. 3–11 as data, SVG and PNG, and the HTML report;
+//! - [`jit`] (feature `jit`, on by default): a model's right-hand side as machine code.
 //!
 //! ```
 //! use jounce::solvers::{Rk4, Trace};
@@ -20,6 +21,8 @@
 //! ```
 
 pub use jounce_figures as figures;
+#[cfg(feature = "jit")]
+pub use jounce_jit as jit;
 pub use jounce_mbd as mbd;
 pub use jounce_solvers as solvers;
 pub use jounce_validation as validation;

@@ -202,7 +202,7 @@ fn the_core_solves_installed_lengths_for_pinned_coordinates_and_refuses_a_mismat
         let mut b = ModelBuilder::new(g, 0.0)?;
         let body = b.body("mass", Body::PointMass { mass: m })?;
         let p = b.center(body)?;
-        let opts = ElementOptions { origin, load_channel: false };
+        let opts = ElementOptions { origin, load_channel: false, ..ElementOptions::default() };
         b.element("spring", Measure::between(p, Anchor::Ground), Box::new(LinearSpring::new(k).unwrap()), opts)?;
         if pin {
             b.pin(body, 0, 0.25)?;

@@ -113,14 +113,13 @@ pub fn damping_law(model: &Model, trace: &Trace) -> Vec<CheckResult> {
         }
         let ch = |q: &str| model.channel_index(&format!("{name}.{q}")).expect("damper channels");
         let (ci, cd, cf) = (ch("rate"), ch("deflection"), ch("force"));
-        let law = model.law(id);
         let (mut worst, mut peak) = (0.0f64, 0.0f64);
         let (mut compression, mut rebound) = (0, 0);
         for row in &trace.rows {
             let v = row[ci];
             let e = row[cd] + model.static_extension(id);
             let f = row[cf] + model.static_force(id);
-            worst = worst.max((f - law.eval(e, v).force).abs());
+            worst = worst.max((f - model.law_eval(id, e, v).force).abs());
             peak = peak.max(f.abs());
             compression += usize::from(v < 0.0);
             rebound += usize::from(v > 0.0);

@@ -340,12 +340,16 @@ impl SolverArgs {
         if matches!(self.solver, SolverArg::Rk4) {
             guards::check_rk4_stability(model, self.dt, run.allow_unstable)?;
         }
-        // Compiling the right-hand side pays beyond COMPILE_BREAK_EVEN evaluations: a
-        // fixed-step run knows its count (four per RK4 step; the trapezoid's Newton makes
-        // about as many); an adaptive run does not, and stays interpreted.
+        // Compiling the right-hand side pays beyond `jounce_jit::COMPILE_BREAK_EVEN`
+        // evaluations: a fixed-step run knows its count (four per RK4 step; the
+        // trapezoid's Newton makes about as many); an adaptive run does not, and stays
+        // interpreted.
+        #[cfg(feature = "jit")]
         if fixed {
-            model.compile_rhs_for((4.0 * run.t_end / self.dt) as u64);
+            jounce_jit::compile_for(model, (4.0 * run.t_end / self.dt) as u64);
         }
+        #[cfg(not(feature = "jit"))]
+        let _ = fixed;
         Ok(())
     }
 

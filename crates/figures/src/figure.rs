@@ -513,12 +513,12 @@ pub fn figure(model: &Model, trace: &Trace, number: i64) -> Result<Figure, Figur
                 let vi = b.channel(&format!("{name}.rate"), MM, "mm/s")?;
                 let fi = b.channel(&format!("{name}.force"), KN, "kN")?;
                 let di = b.channel(&format!("{name}.deflection"), 1.0, "m")?;
-                let (law, e0, f0) = (model.law(id), model.static_extension(id), model.static_force(id));
+                let (e0, f0) = (model.static_extension(id), model.static_force(id));
                 let at_points: Vec<f64> = b.columns[vi]
                     .values
                     .iter()
                     .zip(&b.columns[di].values)
-                    .map(|(v, d)| (law.eval(e0 + d, v / MM).force - f0) * KN)
+                    .map(|(v, d)| (model.law_eval(id, e0 + d, v / MM).force - f0) * KN)
                     .collect();
                 let how =
                     format!("the configured law of {name} at each recorded (extension, rate), change from static");
@@ -528,7 +528,7 @@ pub fn figure(model: &Model, trace: &Trace, number: i64) -> Result<Figure, Figur
                 let (lo, hi) = (lo - pad, hi + pad);
                 let curve = (0..=200)
                     .map(|k| lo + (hi - lo) * k as f64 / 200.0)
-                    .map(|v| (v, (law.eval(e0, v / MM).force - f0) * KN))
+                    .map(|v| (v, (model.law_eval(id, e0, v / MM).force - f0) * KN))
                     .collect();
                 panels.push(Panel {
                     title: format!("{name}: force against rate"),

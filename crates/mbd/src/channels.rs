@@ -7,49 +7,8 @@
 //! `<element>.deflection`, `.rate`, `.force` (deviations from static) and, where
 //! asked for, `.load` (the total force, e.g. a tire's normal load).
 
-use crate::model::{Model, Workspace};
-
-/// What a channel measures.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Quantity {
-    /// Time.
-    Time,
-    /// Coordinate `dof` of a body: deviation from static (0), velocity (1), acceleration (2).
-    Body {
-        /// Index into `q`.
-        coord: usize,
-        /// Derivative order.
-        order: u8,
-    },
-    /// Road height (0) or vertical velocity (1) under a contact.
-    Road {
-        /// Contact index.
-        contact: usize,
-        /// Derivative order.
-        order: u8,
-    },
-    /// Element deflection from static \[m\].
-    Deflection(usize),
-    /// Element rate [m/s].
-    Rate(usize),
-    /// Element force deviation from static \[N\].
-    Force(usize),
-    /// Element total force \[N\].
-    Load(usize),
-}
-
-/// One output channel.
-#[derive(Clone, Debug, PartialEq)]
-pub struct Channel {
-    /// Name, e.g. `body.pitch_dot`.
-    pub name: String,
-    /// SI unit.
-    pub unit: &'static str,
-    /// Meaning and sign convention.
-    pub description: String,
-    /// What is measured.
-    pub quantity: Quantity,
-}
+use crate::model::{Channel, Model, Quantity};
+use crate::workspace::Workspace;
 
 pub(crate) fn channel_list(model: &Model) -> Vec<Channel> {
     let mut ch = vec![Channel { name: "t".into(), unit: "s", description: "time".into(), quantity: Quantity::Time }];
@@ -124,16 +83,6 @@ pub(crate) fn channel_list(model: &Model) -> Vec<Channel> {
 }
 
 impl Model {
-    /// Every output channel, in row order (the first is `t`).
-    pub fn channels(&self) -> &[Channel] {
-        &self.channels
-    }
-
-    /// Index of a channel by name.
-    pub fn channel_index(&self, name: &str) -> Option<usize> {
-        self.channels.iter().position(|c| c.name == name)
-    }
-
     /// Fills `out` (length `channels().len()`) with the channels at `(t, x)`.
     /// Does not allocate.
     pub fn outputs(&self, ws: &mut Workspace, t: f64, x: &[f64], out: &mut [f64]) {
@@ -146,12 +95,11 @@ impl Model {
                 Quantity::Body { coord, order: 0 } => x[coord] - self.q_static[coord],
                 Quantity::Body { coord, order: 1 } => x[n + coord],
                 Quantity::Body { coord, .. } => ws.qdd[coord],
-                Quantity::Road { contact, order: 0 } => ws.road[contact].0,
-                Quantity::Road { contact, .. } => ws.road[contact].1,
-                Quantity::Deflection(i) => ws.el[i].ext - self.e_static[i],
-                Quantity::Rate(i) => ws.el[i].rate,
-                Quantity::Force(i) => ws.el[i].force - self.f_static[i],
-                Quantity::Load(i) => ws.el[i].force,
+                Quantity::Road { contact, order } => ws.anchors[self.contacts[contact].anchor][order as usize],
+                Quantity::Deflection(i) => ws.records[i].ext - self.e_static[i],
+                Quantity::Rate(i) => ws.records[i].rate,
+                Quantity::Force(i) => ws.records[i].force - self.f_static[i],
+                Quantity::Load(i) => ws.records[i].force,
             };
         }
     }

@@ -7,7 +7,7 @@
 //! right suspension deflections) are the same code. Its generalized force is
 //! `Q = f · ∂e/∂q`, acting along every anchor's Jacobian row.
 
-use crate::ids::{BodyId, ContactId, PointId};
+use crate::ids::{ContactId, PointId};
 
 /// One end of a force element.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -81,38 +81,22 @@ pub enum Origin {
 }
 
 /// Options of an element.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ElementOptions {
     /// Origin of the extension.
     pub origin: Origin,
     /// Whether to report the total force as a `.load` channel beside the
     /// deviation from static (`.force`): a tire's normal load.
     pub load_channel: bool,
+    /// How many identical elements in parallel this one stands for \[-\] (> 0; 1 by
+    /// default): its force, tangents, stored energy and dissipated power are its law's
+    /// times this. The bicycle lumps the two corners of an axle into one with 2 (fact 1
+    /// of `reference-case.md`).
+    pub scale: f64,
 }
 
-/// A body attached to a point.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub(crate) struct PointDef {
-    pub body: BodyId,
-    pub x: f64,
-    pub y: f64,
-    /// The body's first coordinate in `q` (copied here for the hot loop).
-    pub offset: usize,
-}
-
-/// One term of an element's measure, flattened for the hot path.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub(crate) enum Term {
-    /// A body point: its index, the coefficient, and its body's first coordinate and
-    /// number of coordinates (copied here so the hot loop needs no lookups).
-    Point {
-        point: usize,
-        coeff: f64,
-        offset: usize,
-        ndof: usize,
-    },
-    Road {
-        contact: usize,
-        coeff: f64,
-    },
+impl Default for ElementOptions {
+    fn default() -> Self {
+        ElementOptions { origin: Origin::Free, load_channel: false, scale: 1.0 }
+    }
 }

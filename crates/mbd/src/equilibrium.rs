@@ -21,6 +21,7 @@ use nalgebra::{DMatrix, DVector};
 use crate::element::Origin;
 use crate::error::BuildError;
 use crate::model::Model;
+use crate::workspace::Workspace;
 
 /// Step of the central differences [m or rad]: truncation ~h²·|q̈'''| and round-off
 /// ~1e-16·|q̈|/h balance near 1e-6 for coordinates of order 0.1–1.
@@ -32,13 +33,12 @@ const MAX_ITER: usize = 100;
 pub(crate) fn settle(model: &mut Model) -> Result<(), BuildError> {
     let n = model.ndof;
     let mut ws = model.workspace();
-    ws.equilibrium = true;
     let mut x = vec![0.0; 2 * n];
     // Initial guess: the free configuration lowered onto the lowest road point under
     // any contact, so that no tire starts in the air (a wheel hanging above the road
     // has no stiffness and would make the first Jacobian singular).
-    model.evaluate(&mut ws, 0.0, &x);
-    let lowest = ws.road.iter().map(|r| r.0).fold(f64::INFINITY, f64::min);
+    model.evaluate_at_rest(&mut ws, &x);
+    let lowest = model.contacts.iter().map(|c| ws.anchors[c.anchor][0]).fold(f64::INFINITY, f64::min);
     if lowest.is_finite() {
         for b in &model.bodies {
             x[b.offset] = lowest;
@@ -116,7 +116,7 @@ pub(crate) fn settle(model: &mut Model) -> Result<(), BuildError> {
         // Name the likely culprit: the stiffest element against the softest, whose
         // ratio sets the conditioning of the stiffness matrix.
         let (mut stiff, mut soft) = ((f64::NEG_INFINITY, ""), (f64::INFINITY, ""));
-        for (st, el) in ws.el.iter().zip(&model.elements) {
+        for (st, el) in ws.records.iter().zip(&model.elements) {
             let k = st.d_ext.abs();
             if k > stiff.0 {
                 stiff = (k, el.name.as_str());
@@ -153,7 +153,7 @@ pub(crate) fn settle(model: &mut Model) -> Result<(), BuildError> {
     // offsets and `ws`; pinned coordinates were never touched, so they hold their
     // values exactly.
     model.q_static = x[..n].to_vec();
-    let e_raw: Vec<f64> = ws.el.iter().zip(&model.elements).map(|(s, el)| s.ext + el.e_ref).collect();
+    let e_raw: Vec<f64> = ws.records.iter().zip(&model.elements).map(|(s, el)| s.ext + el.e_ref).collect();
     for (el, e) in model.elements.iter_mut().zip(&e_raw) {
         if el.options.origin == Origin::Static {
             el.e_ref = *e;
@@ -162,9 +162,9 @@ pub(crate) fn settle(model: &mut Model) -> Result<(), BuildError> {
     // The reported static values, still on the frozen road (the road velocity at
     // t = 0 belongs to the first instant of the run, not to the static state);
     // the static-origin elements now see zero extension and exert no force.
-    model.evaluate(&mut ws, 0.0, &x);
-    model.e_static = ws.el.iter().map(|s| s.ext).collect();
-    model.f_static = ws.el.iter().map(|s| s.force).collect();
+    model.evaluate_at_rest(&mut ws, &x);
+    model.e_static = ws.records.iter().map(|s| s.ext).collect();
+    model.f_static = ws.records.iter().map(|s| s.force).collect();
     Ok(())
 }
 
@@ -187,14 +187,7 @@ fn get(model: &Model, x: &[f64], k: Unknown) -> f64 {
 /// The static solve's residual at unknowns `u` into `r`: each coordinate's
 /// unbalanced force (force units: see the module docs), then each tie's imbalance
 /// \[N\]. Writes `u` into the state `x` and the installed elements' offsets.
-fn residual(
-    model: &mut Model,
-    ws: &mut crate::Workspace,
-    unknowns: &[Unknown],
-    u: &[f64],
-    x: &mut [f64],
-    r: &mut [f64],
-) {
+fn residual(model: &mut Model, ws: &mut Workspace, unknowns: &[Unknown], u: &[f64], x: &mut [f64], r: &mut [f64]) {
     for (k, v) in unknowns.iter().zip(u) {
         match *k {
             Unknown::Coord(i) => x[i] = *v,
@@ -204,7 +197,7 @@ fn residual(
     let n = model.ndof;
     model.unbalanced_forces(ws, x, &mut r[..n]);
     for (out, tie) in r[n..].iter_mut().zip(&model.ties) {
-        *out = tie.terms.iter().map(|(e, c)| c * ws.el[e.0].force).sum::<f64>() - tie.value;
+        *out = tie.terms.iter().map(|(e, c)| c * ws.records[e.0].force).sum::<f64>() - tie.value;
     }
 }
 
@@ -241,4 +234,30 @@ fn singular(model: &Model, unknowns: &[Unknown], jac: &DMatrix<f64>) -> BuildErr
         format!("nothing supports {} (the stiffness matrix is singular)", unsupported.join(", "))
     };
     BuildError::Equilibrium { reason }
+}
+
+impl Model {
+    /// Largest unbalanced generalized force |M_ii·q̈_i| [N or N·m] at the static state,
+    /// at rest on the road frozen at its t = 0 heights: the residual of the equilibrium
+    /// solve, in force units so that a light, stiffly mounted body does not dominate.
+    pub fn equilibrium_residual(&self) -> f64 {
+        let mut ws = self.workspace();
+        let mut r = vec![0.0; self.ndof];
+        self.unbalanced_forces(&mut ws, &self.static_state(), &mut r);
+        inf_norm(&r)
+    }
+
+    /// The unbalanced generalized forces `M_ii·q̈_i` [N or N·m] at rest at `(t = 0, x)`
+    /// into `out`: the residual of the static solve.
+    fn unbalanced_forces(&self, ws: &mut Workspace, x: &[f64], out: &mut [f64]) {
+        self.evaluate_at_rest(ws, x);
+        let (q, qd) = x.split_at(self.ndof);
+        for b in &self.bodies {
+            let r = b.offset..b.offset + b.body.ndof();
+            let m = b.body.inertia(&q[r.clone()], &qd[r.clone()]).m;
+            for (k, i) in r.enumerate() {
+                out[i] = m[k] * ws.qdd[i];
+            }
+        }
+    }
 }

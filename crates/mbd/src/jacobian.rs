@@ -9,31 +9,9 @@
 //! `∂Q/∂q += f_e·G·Gᵀ + f_v·G·wᵀ + f·Σ cᵢ·Hᵢ` and `∂Q/∂q̇ += f_v·G·Gᵀ`.
 //! Each body then maps `q̈ᵢ = (Qᵢ − hᵢ)/Mᵢᵢ − g·δᵢ₀` through the quotient rule.
 
-use crate::element::Term;
-use crate::model::{Model, Workspace};
-
-/// Preallocated buffers of the Jacobian.
-#[derive(Clone, Debug)]
-pub(crate) struct JacobianScratch {
-    g: Vec<f64>,
-    w: Vec<f64>,
-    /// ∂Q/∂q and ∂Q/∂q̇, row-major ndof × ndof.
-    dq: Vec<f64>,
-    dqd: Vec<f64>,
-    hess: Vec<[[f64; 3]; 3]>,
-}
-
-impl JacobianScratch {
-    pub(crate) fn new(ndof: usize, npoints: usize) -> Self {
-        JacobianScratch {
-            g: vec![0.0; ndof],
-            w: vec![0.0; ndof],
-            dq: vec![0.0; ndof * ndof],
-            dqd: vec![0.0; ndof * ndof],
-            hess: vec![[[0.0; 3]; 3]; npoints],
-        }
-    }
-}
+use crate::element::Anchor;
+use crate::model::Model;
+use crate::workspace::Workspace;
 
 impl Model {
     /// The Jacobian `J = ∂ẋ/∂x` at `(t, x)`, written column-major into `jac`
@@ -49,28 +27,28 @@ impl Model {
         assert_eq!(jac.len(), ns * ns, "Jacobian length");
         self.evaluate(ws, t, x);
         let (q, qd) = x.split_at(n);
-        let Workspace { points, el: states, jac: s, .. } = ws;
+        let Workspace { jac: slots, records, jacobian: s, .. } = ws;
         for (h, p) in s.hess.iter_mut().zip(&self.points) {
             let b = &self.bodies[p.body.0];
             *h = b.body.point_hessian(p.x, p.y, &q[b.offset..b.offset + b.body.ndof()]);
         }
         s.dq.iter_mut().for_each(|v| *v = 0.0);
         s.dqd.iter_mut().for_each(|v| *v = 0.0);
-        for (i, el) in self.elements.iter().enumerate() {
-            let (fe, fv, f) = (states[i].d_ext, states[i].d_rate, states[i].force);
+        for (el, r) in self.elements.iter().zip(records.iter()) {
+            let (fe, fv, f) = (r.d_ext, r.d_rate, r.force);
             if fe == 0.0 && fv == 0.0 && f == 0.0 {
                 continue;
             }
             s.g.iter_mut().for_each(|v| *v = 0.0);
             s.w.iter_mut().for_each(|v| *v = 0.0);
-            let terms = &self.terms[el.terms.0..el.terms.1];
-            for term in terms {
-                if let Term::Point { point, coeff, .. } = *term {
-                    let b = &self.bodies[self.points[point].body.0];
-                    let (o, nb) = (b.offset, b.body.ndof());
-                    let h = &s.hess[point];
+            let g = &self.groups[el.group];
+            for term in &self.terms[g.terms.0..g.terms.1] {
+                if let Anchor::Point(p) = term.at {
+                    let (pd, coeff) = (&self.points[p.0], term.coeff);
+                    let (o, nb) = (pd.offset, self.bodies[pd.body.0].body.ndof());
+                    let h = &s.hess[p.0];
                     for j in 0..nb {
-                        s.g[o + j] += coeff * points[point].jac[j];
+                        s.g[o + j] += coeff * slots[pd.slots[j]];
                         let hq: f64 = (0..nb).map(|k| h[j][k] * qd[o + k]).sum();
                         s.w[o + j] += coeff * hq;
                         if f != 0.0 {
@@ -122,17 +100,6 @@ impl Model {
 }
 
 impl Model {
-    /// Number of road contacts.
-    pub fn ncontacts(&self) -> usize {
-        self.contacts.len()
-    }
-
-    /// Delay of each contact behind the first station \[s\]: contact `c` sees at time `t`
-    /// the road the station x = 0 saw at `t − delay` (`−x0 / speed`).
-    pub fn contact_delays(&self) -> Vec<f64> {
-        self.contacts.iter().map(|c| if self.speed > 0.0 { -c.x0 / self.speed } else { 0.0 }).collect()
-    }
-
     /// The input matrices of the road: `b_height[i + c·nstates] = ∂ẋᵢ/∂z_road,c` and
     /// `b_rate[i + c·nstates] = ∂ẋᵢ/∂ż_road,c` at `(t, x)`, from the same law tangents
     /// and geometry as the Jacobian (column-major, `nstates × ncontacts`).
@@ -143,20 +110,23 @@ impl Model {
         b_height.iter_mut().for_each(|v| *v = 0.0);
         b_rate.iter_mut().for_each(|v| *v = 0.0);
         let (q, qd) = x.split_at(n);
-        for (i, el) in self.elements.iter().enumerate() {
-            let (fe, fv) = (ws.el[i].d_ext, ws.el[i].d_rate);
-            let terms = &self.terms[el.terms.0..el.terms.1];
+        for (el, r) in self.elements.iter().zip(&ws.records) {
+            let (fe, fv) = (r.d_ext, r.d_rate);
+            let g = &self.groups[el.group];
+            let terms = &self.terms[g.terms.0..g.terms.1];
             for road in terms {
-                let Term::Road { contact, coeff: cr } = *road else { continue };
+                let Anchor::Road(contact) = road.at else { continue };
                 for term in terms {
-                    let Term::Point { point, coeff, .. } = *term else { continue };
-                    let b = &self.bodies[self.points[point].body.0];
+                    let Anchor::Point(p) = term.at else { continue };
+                    let pd = &self.points[p.0];
+                    let b = &self.bodies[pd.body.0];
                     let nb = b.body.ndof();
                     let m = b.body.inertia(&q[b.offset..b.offset + nb], &qd[b.offset..b.offset + nb]).m;
-                    for (j, &g) in ws.points[point].jac[..nb].iter().enumerate() {
+                    for (j, &slot) in pd.slots[..nb].iter().enumerate() {
+                        let (gj, col) = (ws.jac[slot], contact.0 * ns);
                         let row = n + b.offset + j;
-                        b_height[row + contact * ns] += fe * cr * coeff * g / m[j];
-                        b_rate[row + contact * ns] += fv * cr * coeff * g / m[j];
+                        b_height[row + col] += fe * road.coeff * term.coeff * gj / m[j];
+                        b_rate[row + col] += fv * road.coeff * term.coeff * gj / m[j];
                     }
                 }
             }

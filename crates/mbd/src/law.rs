@@ -47,44 +47,6 @@ pub trait ForceLaw: Send + Sync + fmt::Debug {
     /// The switching functions at `(e, v)` into `out` (length `n_switches()`): each
     /// changes sign where the law switches branch.
     fn switches(&self, _e: f64, _v: f64, _out: &mut [f64]) {}
-    /// For jounce's own laws: a factor and a copy as a [`BuiltinLaw`], which the model
-    /// evaluates without dynamic dispatch. Laws of your own keep the default `None`.
-    fn builtin(&self) -> Option<(f64, BuiltinLaw)> {
-        None
-    }
-}
-
-/// jounce's own laws as one enum: the right-hand side calls them through a `match`
-/// (inlined) rather than a virtual call. Results are bitwise those of the trait.
-#[derive(Clone, Debug, PartialEq)]
-pub enum BuiltinLaw {
-    /// [`LinearSpring`].
-    Linear(LinearSpring),
-    /// [`TableSpring`].
-    TableSpring(TableSpring),
-    /// [`Damper`].
-    Damper(Damper),
-    /// [`TableDamper`].
-    TableDamper(TableDamper),
-    /// [`Bumper`].
-    Bumper(Bumper),
-    /// [`Tire`].
-    Tire(Tire),
-}
-
-impl BuiltinLaw {
-    /// The law's force and tangents.
-    #[inline(always)]
-    pub fn eval(&self, e: f64, v: f64) -> LawEval {
-        match self {
-            BuiltinLaw::Linear(l) => l.eval(e, v),
-            BuiltinLaw::TableSpring(l) => l.eval(e, v),
-            BuiltinLaw::Damper(l) => l.eval(e, v),
-            BuiltinLaw::TableDamper(l) => l.eval(e, v),
-            BuiltinLaw::Bumper(l) => l.eval(e, v),
-            BuiltinLaw::Tire(l) => l.eval(e, v),
-        }
-    }
 }
 
 /// `f = −k·e`.
@@ -102,9 +64,6 @@ impl LinearSpring {
 }
 
 impl ForceLaw for LinearSpring {
-    fn builtin(&self) -> Option<(f64, BuiltinLaw)> {
-        Some((1.0, BuiltinLaw::Linear(*self)))
-    }
     #[inline]
     fn eval(&self, e: f64, _v: f64) -> LawEval {
         LawEval { force: -self.stiffness * e, d_extension: -self.stiffness, d_rate: 0.0 }
@@ -140,9 +99,6 @@ impl TableSpring {
 }
 
 impl ForceLaw for TableSpring {
-    fn builtin(&self) -> Option<(f64, BuiltinLaw)> {
-        Some((1.0, BuiltinLaw::TableSpring(self.clone())))
-    }
     #[inline]
     fn eval(&self, e: f64, _v: f64) -> LawEval {
         let (f, df) = self.table.eval(e);
@@ -199,9 +155,6 @@ impl Damper {
 }
 
 impl ForceLaw for Damper {
-    fn builtin(&self) -> Option<(f64, BuiltinLaw)> {
-        Some((1.0, BuiltinLaw::Damper(*self)))
-    }
     #[inline]
     fn eval(&self, _e: f64, v: f64) -> LawEval {
         let c = if v < 0.0 { self.compression } else { self.rebound };
@@ -252,9 +205,6 @@ impl TableDamper {
 }
 
 impl ForceLaw for TableDamper {
-    fn builtin(&self) -> Option<(f64, BuiltinLaw)> {
-        Some((1.0, BuiltinLaw::TableDamper(self.clone())))
-    }
     #[inline]
     fn eval(&self, _e: f64, v: f64) -> LawEval {
         let (f, df) = self.table.eval(v);
@@ -306,9 +256,6 @@ impl Bumper {
 }
 
 impl ForceLaw for Bumper {
-    fn builtin(&self) -> Option<(f64, BuiltinLaw)> {
-        Some((1.0, BuiltinLaw::Bumper(*self)))
-    }
     fn n_switches(&self) -> usize {
         1
     }
@@ -361,9 +308,6 @@ impl Tire {
 }
 
 impl ForceLaw for Tire {
-    fn builtin(&self) -> Option<(f64, BuiltinLaw)> {
-        Some((1.0, BuiltinLaw::Tire(*self)))
-    }
     /// Contact (`e = 0`) and lift-off of a compressed tire (`−k·e − c·v = 0`).
     fn n_switches(&self) -> usize {
         2
@@ -399,47 +343,88 @@ impl ForceLaw for Tire {
     }
 }
 
-/// A law multiplied by a constant factor: the bicycle model lumps two corners of
-/// an axle into one by scaling every force (fact 1 of `reference-case.md`).
+/// A force law as a model holds it: one of jounce's own, evaluated through a `match`
+/// the compiler inlines, or one of yours behind [`ForceLaw`] (`Law::Custom`). The
+/// one name for "a law" in the core: the builder takes it, the evaluation runs it, a
+/// code generator (`jounce-jit`) reads its constants.
+///
+/// Adding a built-in law is this file only: its struct and [`ForceLaw`] impl, a
+/// variant here, and its name in `each_law!` (docs/extending.md).
 #[derive(Debug)]
-pub struct Scaled<L: ?Sized> {
-    /// The factor (2 for two corners).
-    pub factor: f64,
-    /// The scaled law.
-    pub inner: Box<L>,
+pub enum Law {
+    /// [`LinearSpring`].
+    Linear(LinearSpring),
+    /// [`TableSpring`].
+    TableSpring(TableSpring),
+    /// [`Damper`].
+    Damper(Damper),
+    /// [`TableDamper`].
+    TableDamper(TableDamper),
+    /// [`Bumper`].
+    Bumper(Bumper),
+    /// [`Tire`].
+    Tire(Tire),
+    /// A law of your own.
+    Custom(Box<dyn ForceLaw>),
 }
 
-impl Scaled<dyn ForceLaw> {
-    /// `factor · inner`; `factor > 0`.
-    pub fn new(factor: f64, inner: Box<dyn ForceLaw>) -> Result<Self, ParamError> {
-        Ok(Scaled { factor: positive("factor", factor, "-")?, inner })
+/// Runs `$body` with `$l` bound to the law inside any variant of [`Law`], and gives
+/// each built-in law its `From` conversion: the one list of the built-in laws.
+macro_rules! each_law {
+    ($($variant:ident($ty:ty)),* $(,)?) => {
+        macro_rules! dispatch {
+            ($law:expr, $l:ident => $body:expr) => {
+                match $law {
+                    $(Law::$variant($l) => $body,)*
+                    Law::Custom($l) => $body,
+                }
+            };
+        }
+        $(impl From<$ty> for Law {
+            fn from(l: $ty) -> Law {
+                Law::$variant(l)
+            }
+        })*
+    };
+}
+
+each_law!(
+    Linear(LinearSpring),
+    TableSpring(TableSpring),
+    Damper(Damper),
+    TableDamper(TableDamper),
+    Bumper(Bumper),
+    Tire(Tire),
+);
+
+impl From<Box<dyn ForceLaw>> for Law {
+    fn from(l: Box<dyn ForceLaw>) -> Law {
+        Law::Custom(l)
     }
 }
 
-impl ForceLaw for Scaled<dyn ForceLaw> {
-    #[inline]
+impl<L: ForceLaw + 'static> From<Box<L>> for Law {
+    fn from(l: Box<L>) -> Law {
+        Law::Custom(l)
+    }
+}
+
+impl ForceLaw for Law {
+    #[inline(always)]
     fn eval(&self, e: f64, v: f64) -> LawEval {
-        let l = self.inner.eval(e, v);
-        LawEval {
-            force: self.factor * l.force,
-            d_extension: self.factor * l.d_extension,
-            d_rate: self.factor * l.d_rate,
-        }
+        dispatch!(self, l => l.eval(e, v))
     }
     fn potential(&self, e: f64) -> f64 {
-        self.factor * self.inner.potential(e)
+        dispatch!(self, l => l.potential(e))
     }
     fn dissipation(&self, e: f64, v: f64) -> f64 {
-        self.factor * self.inner.dissipation(e, v)
+        dispatch!(self, l => l.dissipation(e, v))
     }
     fn n_switches(&self) -> usize {
-        self.inner.n_switches()
-    }
-    fn builtin(&self) -> Option<(f64, BuiltinLaw)> {
-        self.inner.builtin().map(|(f, l)| (self.factor * f, l))
+        dispatch!(self, l => l.n_switches())
     }
     fn switches(&self, e: f64, v: f64, out: &mut [f64]) {
-        self.inner.switches(e, v, out)
+        dispatch!(self, l => l.switches(e, v, out))
     }
 }
 
@@ -447,19 +432,19 @@ impl ForceLaw for Scaled<dyn ForceLaw> {
 mod tests {
     use super::*;
 
-    fn all_laws() -> Vec<Box<dyn ForceLaw>> {
+    fn all_laws() -> Vec<Law> {
         vec![
-            Box::new(LinearSpring::new(30570.0).unwrap()),
-            Box::new(TableSpring::new(vec![-0.2, -0.1, 0.0, 0.1], vec![9000.0, 3000.0, 0.0, -2000.0]).unwrap()),
-            Box::new(Damper::new(DamperShape::Linear, 1500.0).unwrap()),
-            Box::new(Damper::new(DamperShape::Quadratic, 3000.0).unwrap()),
-            Box::new(Damper::asymmetric(DamperShape::Quadratic, 1000.0, 3000.0).unwrap()),
-            Box::new(Damper::asymmetric(DamperShape::Linear, 800.0, 2400.0).unwrap()),
-            Box::new(TableDamper::new(vec![-1.0, 0.0, 0.5, 1.0], vec![1500.0, 0.0, -1200.0, -2000.0]).unwrap()),
-            Box::new(Bumper::new(BumperSide::Jounce, 0.06, 3e5).unwrap()),
-            Box::new(Bumper::new(BumperSide::Rebound, 0.08, 3e5).unwrap()),
-            Box::new(Tire::new(228000.0, 100.0).unwrap()),
-            Box::new(Scaled::new(2.0, Box::new(Tire::new(228000.0, 100.0).unwrap())).unwrap()),
+            LinearSpring::new(30570.0).unwrap().into(),
+            TableSpring::new(vec![-0.2, -0.1, 0.0, 0.1], vec![9000.0, 3000.0, 0.0, -2000.0]).unwrap().into(),
+            Damper::new(DamperShape::Linear, 1500.0).unwrap().into(),
+            Damper::new(DamperShape::Quadratic, 3000.0).unwrap().into(),
+            Damper::asymmetric(DamperShape::Quadratic, 1000.0, 3000.0).unwrap().into(),
+            Damper::asymmetric(DamperShape::Linear, 800.0, 2400.0).unwrap().into(),
+            TableDamper::new(vec![-1.0, 0.0, 0.5, 1.0], vec![1500.0, 0.0, -1200.0, -2000.0]).unwrap().into(),
+            Bumper::new(BumperSide::Jounce, 0.06, 3e5).unwrap().into(),
+            Bumper::new(BumperSide::Rebound, 0.08, 3e5).unwrap().into(),
+            Tire::new(228000.0, 100.0).unwrap().into(),
+            Law::Custom(Box::new(Tire::new(228000.0, 100.0).unwrap())),
         ]
     }
 

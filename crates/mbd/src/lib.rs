@@ -12,25 +12,31 @@
 //! these parts in `jounce-vehicles`.
 
 pub mod body;
+mod build;
 pub mod channels;
 pub mod element;
 mod equilibrium;
 pub mod error;
+mod eval;
 pub mod ids;
 mod jacobian;
 pub mod law;
 pub mod model;
 pub mod road;
 pub mod table;
-mod tape;
+mod workspace;
 
-pub use body::{Body, Inertia, Kinematics, PointState};
-pub use channels::{Channel, Quantity};
+pub use body::{Body, Inertia, Kinematics, PointState, Trig};
+pub use build::ModelBuilder;
 pub use element::{Anchor, ElementOptions, Measure, Origin};
 pub use error::{BuildError, ParamError};
 pub use ids::{BodyId, ContactId, ElementId, PointId, TrackId};
 pub use law::{
-    Bumper, BumperSide, Damper, DamperShape, ForceLaw, LawEval, LinearSpring, Scaled, TableDamper, TableSpring, Tire,
+    Bumper, BumperSide, Damper, DamperShape, ForceLaw, Law, LawEval, LinearSpring, TableDamper, TableSpring, Tire,
 };
-pub use model::{Energy, Model, ModelBuilder, Pin, Tie, Workspace, COMPILE_BREAK_EVEN};
-pub use road::Profile;
+pub use model::{
+    BodyDef, Channel, CompiledRhs, ContactDef, ElementDef, Energy, Group, Model, Pin, PointDef, Quantity, Scatter,
+    Term, Tie,
+};
+pub use road::{Profile, Track};
+pub use workspace::Workspace;

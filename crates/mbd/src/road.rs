@@ -96,13 +96,8 @@ impl Profile {
         match *self {
             Profile::Flat => (0.0, 0.0),
             Profile::Sine { amplitude, wavelength, start } => {
-                if branch < start {
-                    (0.0, 0.0)
-                } else {
-                    let k = 2.0 * PI / wavelength;
-                    let (s, c) = (k * (x - start)).sin_cos();
-                    (amplitude * s, amplitude * k * c)
-                }
+                let k = 2.0 * PI / wavelength;
+                sine(amplitude, k, amplitude * k, start, x, branch)
             }
             Profile::Bump { height, length, start } => {
                 if branch < start || branch >= start + length {
@@ -123,6 +118,65 @@ impl Profile {
                     (height * s * s * (3.0 - 2.0 * s), height * 6.0 * s * (1.0 - s) / length)
                 }
             }
+        }
+    }
+}
+
+/// `amplitude·sin(k·(x − start))` and its slope `ak·cos(…)` (`ak = amplitude·k`), flat
+/// before `start`: the one sine of [`Profile::eval`] and [`Track::eval`].
+#[inline(always)]
+fn sine(amplitude: f64, k: f64, ak: f64, start: f64, x: f64, branch: f64) -> (f64, f64) {
+    if branch < start {
+        (0.0, 0.0)
+    } else {
+        let (s, c) = (k * (x - start)).sin_cos();
+        (amplitude * s, ak * c)
+    }
+}
+
+/// A profile as a model holds it, with the constants its evaluation needs computed
+/// once (a sine's wavenumber `k = 2π/λ` and `amplitude·k`): the same values, bitwise,
+/// as [`Profile::eval`] at every call.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Track {
+    profile: Profile,
+    /// `[k, amplitude·k]` of a sine; unused otherwise.
+    constants: [f64; 2],
+}
+
+impl Track {
+    /// Prepares `profile` (already validated).
+    pub fn new(profile: Profile) -> Track {
+        let constants = match profile {
+            Profile::Sine { amplitude, wavelength, .. } => {
+                let k = 2.0 * PI / wavelength;
+                [k, amplitude * k]
+            }
+            _ => [0.0; 2],
+        };
+        Track { profile, constants }
+    }
+
+    /// The profile.
+    pub fn profile(&self) -> &Profile {
+        &self.profile
+    }
+
+    /// A sine's `[k, amplitude·k]` as the evaluation uses them (for code generators).
+    pub fn sine_constants(&self) -> [f64; 2] {
+        self.constants
+    }
+
+    /// [`Profile::eval`], with the constants computed once.
+    #[inline(always)]
+    pub fn eval(&self, x: f64, branch: f64) -> (f64, f64) {
+        match self.profile {
+            Profile::Flat => (0.0, 0.0),
+            Profile::Sine { amplitude, start, .. } => {
+                let [k, ak] = self.constants;
+                sine(amplitude, k, ak, start, x, branch)
+            }
+            _ => self.profile.eval(x, branch),
         }
     }
 }

@@ -8,7 +8,7 @@
 
 use jounce_mbd::{
     Body, BodyId, BumperSide, ContactId, ElementId, ElementOptions, Measure, Model, ModelBuilder, Origin, PointId,
-    Scaled, TrackId,
+    TrackId,
 };
 
 use crate::spec::{AttitudeSpec, ConfigError, CornerSpec, VehicleSpec, CORNER_NAMES};
@@ -227,8 +227,8 @@ pub fn assemble(spec: &VehicleSpec, layout: Layout) -> Result<Assembly, ConfigEr
                     mb.element(
                         &format!("antiroll.{}", axle.name()),
                         measure,
-                        Box::new(law),
-                        ElementOptions { origin, load_channel: false },
+                        law,
+                        ElementOptions { origin, ..ElementOptions::default() },
                     )?;
                 }
                 corners.extend(pair);
@@ -379,13 +379,8 @@ fn add_corner(
     scale: f64,
     spring_origin: Origin,
 ) -> Result<CornerHandles, ConfigError> {
-    let scaled = |law: Box<dyn jounce_mbd::ForceLaw>| -> Result<Box<dyn jounce_mbd::ForceLaw>, ConfigError> {
-        if scale == 1.0 {
-            Ok(law)
-        } else {
-            Ok(Box::new(Scaled::new(scale, law).map_err(|e| ConfigError::at(key, e))?))
-        }
-    };
+    // The bicycle's element stands for the two corners of its axle (fact 1).
+    let options = |origin, load_channel| ElementOptions { origin, load_channel, scale };
     let wheel = mb.body(&format!("wheel.{name}"), Body::PointMass { mass: scale * spec.unsprung_mass })?;
     let wheel_point = mb.center(wheel)?;
     let contact = mb.contact(name, track, x0)?;
@@ -400,8 +395,8 @@ fn add_corner(
             let k = jounce_mbd::LinearSpring::new(m.stiffness).map_err(|e| ConfigError::at(&key, e))?;
             let c = jounce_mbd::Damper::new(jounce_mbd::DamperShape::Linear, m.damping)
                 .map_err(|e| ConfigError::at(&key, e))?;
-            mb.element(&format!("bushing.{name}"), bushing.clone(), scaled(Box::new(k))?, ElementOptions::default())?;
-            mb.element(&format!("bushing_damper.{name}"), bushing, scaled(Box::new(c))?, ElementOptions::default())?;
+            mb.element(&format!("bushing.{name}"), bushing.clone(), k, options(Origin::Free, false))?;
+            mb.element(&format!("bushing_damper.{name}"), bushing, c, options(Origin::Free, false))?;
             mount_point
         }
     };
@@ -409,30 +404,30 @@ fn add_corner(
     let spring = mb.element(
         &format!("spring.{name}"),
         strut.clone(),
-        scaled(spec.spring.to_law(&format!("{key}.spring"))?)?,
-        ElementOptions { origin: spring_origin, load_channel: false },
+        spec.spring.to_law(&format!("{key}.spring"))?,
+        options(spring_origin, false),
     )?;
     let damper = mb.element(
         &format!("damper.{name}"),
         strut.clone(),
-        scaled(spec.damper.to_law(&format!("{key}.damper"))?)?,
-        ElementOptions::default(),
+        spec.damper.to_law(&format!("{key}.damper"))?,
+        options(Origin::Free, false),
     )?;
-    let stop = ElementOptions { origin: Origin::Static, load_channel: false };
+    let stop = options(Origin::Static, false);
     for (side, b, kind) in [
         (BumperSide::Jounce, &spec.bumper_jounce, "bumper_jounce"),
         (BumperSide::Rebound, &spec.bumper_rebound, "bumper_rebound"),
     ] {
         if let Some(b) = b {
-            let law = scaled(b.to_law(side, &format!("{key}.{kind}"))?)?;
+            let law = b.to_law(side, &format!("{key}.{kind}"))?;
             mb.element(&format!("{kind}.{name}"), strut.clone(), law, stop)?;
         }
     }
     let tire = mb.element(
         &format!("tire.{name}"),
         Measure::between(wheel_point, contact),
-        scaled(spec.tire.to_law(&format!("{key}.tire"))?)?,
-        ElementOptions { origin: Origin::Free, load_channel: true },
+        spec.tire.to_law(&format!("{key}.tire"))?,
+        options(Origin::Free, true),
     )?;
     Ok(CornerHandles {
         name: name.into(),

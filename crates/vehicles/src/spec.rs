@@ -5,7 +5,7 @@
 
 use jounce_mbd::error::{finite, non_negative, positive};
 use jounce_mbd::{
-    Bumper, BumperSide, Damper, DamperShape, ForceLaw, Kinematics, LinearSpring, ParamError, Profile, TableDamper,
+    Bumper, BumperSide, Damper, DamperShape, Kinematics, Law, LinearSpring, ParamError, Profile, TableDamper,
     TableSpring, Tire,
 };
 use serde::{Deserialize, Serialize};
@@ -722,14 +722,14 @@ impl CornerSpec {
 
 impl SpringSpec {
     /// The law; `key` prefixes error keys.
-    pub fn to_law(&self, key: &str) -> Result<Box<dyn ForceLaw>, ConfigError> {
+    pub fn to_law(&self, key: &str) -> Result<Law, ConfigError> {
         Ok(match self {
             SpringSpec::Linear { stiffness } => {
                 chk(key, positive("stiffness", *stiffness, "N/m"))?;
-                Box::new(LinearSpring::new(*stiffness).map_err(|e| ConfigError::at(key, e))?)
+                LinearSpring::new(*stiffness).map_err(|e| ConfigError::at(key, e))?.into()
             }
             SpringSpec::Table { extension, force } => {
-                Box::new(TableSpring::new(extension.clone(), force.clone()).map_err(|e| ConfigError::at(key, e))?)
+                TableSpring::new(extension.clone(), force.clone()).map_err(|e| ConfigError::at(key, e))?.into()
             }
         })
     }
@@ -737,39 +737,39 @@ impl SpringSpec {
 
 impl DamperSpec {
     /// The law; `key` prefixes error keys.
-    pub fn to_law(&self, key: &str) -> Result<Box<dyn ForceLaw>, ConfigError> {
+    pub fn to_law(&self, key: &str) -> Result<Law, ConfigError> {
         let at = |e| ConfigError::at(key, e);
         Ok(match self {
             DamperSpec::Linear { c } => {
                 chk(key, non_negative("c", *c, "N s/m"))?;
-                Box::new(Damper::new(DamperShape::Linear, *c).map_err(at)?)
+                Damper::new(DamperShape::Linear, *c).map_err(at)?.into()
             }
             DamperSpec::Quadratic { c } => {
                 chk(key, non_negative("c", *c, "N s^2/m^2"))?;
-                Box::new(Damper::new(DamperShape::Quadratic, *c).map_err(at)?)
+                Damper::new(DamperShape::Quadratic, *c).map_err(at)?.into()
             }
             DamperSpec::AsymmetricLinear { compression, rebound } => {
-                Box::new(Damper::asymmetric(DamperShape::Linear, *compression, *rebound).map_err(at)?)
+                Damper::asymmetric(DamperShape::Linear, *compression, *rebound).map_err(at)?.into()
             }
             DamperSpec::AsymmetricQuadratic { compression, rebound } => {
-                Box::new(Damper::asymmetric(DamperShape::Quadratic, *compression, *rebound).map_err(at)?)
+                Damper::asymmetric(DamperShape::Quadratic, *compression, *rebound).map_err(at)?.into()
             }
-            DamperSpec::Table { rate, force } => Box::new(TableDamper::new(rate.clone(), force.clone()).map_err(at)?),
+            DamperSpec::Table { rate, force } => TableDamper::new(rate.clone(), force.clone()).map_err(at)?.into(),
         })
     }
 }
 
 impl TireSpec {
     /// The law.
-    pub fn to_law(&self, key: &str) -> Result<Box<dyn ForceLaw>, ConfigError> {
-        Ok(Box::new(Tire::new(self.stiffness, self.damping).map_err(|e| ConfigError::at(key, e))?))
+    pub fn to_law(&self, key: &str) -> Result<Law, ConfigError> {
+        Ok(Tire::new(self.stiffness, self.damping).map_err(|e| ConfigError::at(key, e))?.into())
     }
 }
 
 impl BumperSpec {
     /// The law.
-    pub fn to_law(&self, side: BumperSide, key: &str) -> Result<Box<dyn ForceLaw>, ConfigError> {
-        Ok(Box::new(Bumper::new(side, self.gap, self.stiffness).map_err(|e| ConfigError::at(key, e))?))
+    pub fn to_law(&self, side: BumperSide, key: &str) -> Result<Law, ConfigError> {
+        Ok(Bumper::new(side, self.gap, self.stiffness).map_err(|e| ConfigError::at(key, e))?.into())
     }
 }
 

@@ -1,10 +1,11 @@
-//! The compiled right-hand side (`Model::rhs`: the model's tape as machine code) and the
-//! interpreted tape (`Model::rhs_interpreted`) against the general
-//! evaluation it was compiled from (`Model::rhs_reference`): the same arithmetic in the
-//! same order, so equal bitwise (`==`, which takes −0 for 0: a point at a body's
-//! origin skips adding `0·sin α`). Every layout, both kinematics, every law kind, every
-//! road profile, a law of one's own, random states and times, inside and outside a
-//! solver interval.
+//! The compiled right-hand side (`Model::rhs` once `jounce::jit::compile` installed the
+//! model's lists as machine code) against the core's one evaluation it was translated
+//! from (`Model::rhs_interpreted`), and the evaluation's recording mode
+//! (`Model::evaluate`, which the outputs, energy and Jacobian read) against its
+//! right-hand side: the same arithmetic in the same order, so equal bitwise (compared
+//! by their bits, so that even the sign of a zero counts). Every layout, both
+//! kinematics, every law kind, every road profile, a law of one's own, random states
+//! and times, inside and outside a solver interval.
 
 mod common;
 
@@ -84,7 +85,7 @@ fn models() -> Vec<(String, Model)> {
     // Compiled where it can be (`built_in_models_run_compiled`): `rhs` is then the
     // machine code, `rhs_interpreted` the tape.
     for (_, m) in &out {
-        m.compile_rhs();
+        jounce::jit::compile(m);
     }
     out
 }
@@ -98,33 +99,43 @@ fn state(m: &Model, d: &[f64]) -> Vec<f64> {
     x
 }
 
+fn bits(v: &[f64]) -> Vec<u64> {
+    v.iter().map(|x| x.to_bits()).collect()
+}
+
 fn compare(m: &Model, t: f64, x: &[f64], segment: Option<(f64, f64)>) -> Result<(), String> {
-    let (mut ws, mut wr) = (m.workspace(), m.workspace());
+    let (mut wc, mut wi, mut wr) = (m.workspace(), m.workspace(), m.workspace());
     if let Some((a, b)) = segment {
-        m.set_segment(&mut ws, a, b);
-        m.set_segment(&mut wr, a, b);
+        for w in [&mut wc, &mut wi, &mut wr] {
+            m.set_segment(w, a, b);
+        }
     }
-    let mut wi = m.workspace();
-    if let Some((a, b)) = segment {
-        m.set_segment(&mut wi, a, b);
-    }
-    let (mut dt, mut dr, mut di) = (vec![f64::NAN; x.len()], vec![f64::NAN; x.len()], vec![f64::NAN; x.len()]);
-    m.rhs(&mut ws, t, x, &mut dt);
-    m.rhs_reference(&mut wr, t, x, &mut dr);
+    let (mut dc, mut di) = (vec![f64::NAN; x.len()], vec![f64::NAN; x.len()]);
+    m.rhs(&mut wc, t, x, &mut dc);
     m.rhs_interpreted(&mut wi, t, x, &mut di);
-    // All leave the same generalized forces behind (`Model::generalized_forces`).
-    let gen = |w| m.generalized_forces(w).to_vec();
-    if dt == dr && di == dr && gen(&ws) == gen(&wr) && gen(&wi) == gen(&wr) {
+    m.evaluate(&mut wr, t, x);
+    let n = m.ndof();
+    // Both leave the same generalized forces behind (`Model::generalized_forces`), and
+    // the recording evaluation's accelerations are the right-hand side's.
+    let gen = |w| bits(m.generalized_forces(w));
+    if bits(&dc) == bits(&di)
+        && gen(&wc) == gen(&wi)
+        && gen(&wr) == gen(&wi)
+        && bits(m.accelerations(&wr)) == bits(&di[n..])
+    {
         Ok(())
     } else {
-        Err(format!("t = {t}, x = {x:?}:\n rhs         {dt:?}\n interpreted {di:?}\n reference   {dr:?}"))
+        Err(format!(
+            "t = {t}, x = {x:?}:\n compiled    {dc:?}\n interpreted {di:?}\n recorded    {:?}",
+            m.accelerations(&wr)
+        ))
     }
 }
 
 proptest! {
     #![proptest_config(ProptestConfig { cases: 64, ..ProptestConfig::default() })]
     #[test]
-    fn tape_equals_the_general_evaluation(
+    fn compiled_code_equals_the_evaluation(
         d in proptest::collection::vec(-0.08..0.08f64, 1..17),
         t in 0.0..1.5f64,
         h in 1e-4..2e-3f64,
@@ -139,9 +150,9 @@ proptest! {
 }
 
 /// On the road's kinks (station 0 of the sine, the ends of the bump and ramp) the
-/// interval picks the piece; the tape must pick the same one.
+/// interval picks the piece; the compiled code must pick the same one.
 #[test]
-fn tape_picks_the_same_road_piece_at_breakpoints() {
+fn compiled_code_picks_the_same_road_piece_at_breakpoints() {
     for (name, m) in models() {
         let x = state(&m, &[0.01, -0.02, 0.03]);
         for &tb in m.breakpoint_times() {
@@ -152,7 +163,7 @@ fn tape_picks_the_same_road_piece_at_breakpoints() {
     }
 }
 
-/// Negative control: the comparison sees a difference of one law constant (a tape
+/// Negative control: the comparison sees a difference of one law constant (code
 /// compiled from a car whose rear damper is 1 % harder).
 #[test]
 fn a_one_percent_change_is_seen() {
@@ -164,8 +175,9 @@ fn a_one_percent_change_is_seen() {
     let n = m.ndof();
     x[n..].iter_mut().for_each(|v| *v = 0.3);
     let (mut a, mut b) = (vec![0.0; 2 * n], vec![0.0; 2 * n]);
+    assert!(jounce::jit::compile(&m2));
     m2.rhs(&mut m2.workspace(), 0.1, &x, &mut a);
-    m.rhs_reference(&mut m.workspace(), 0.1, &x, &mut b);
+    m.rhs_interpreted(&mut m.workspace(), 0.1, &x, &mut b);
     assert_ne!(a, b);
 }
 
@@ -177,19 +189,19 @@ fn a_one_percent_change_is_seen() {
 fn built_in_models_run_compiled() {
     for (name, m) in models() {
         assert_eq!(m.rhs_is_compiled(), name != "custom-law", "{name}");
-        assert_eq!(m.compile_rhs(), name != "custom-law", "{name}: a second call answers the same");
+        assert_eq!(jounce::jit::compile(&m), name != "custom-law", "{name}: a second call answers the same");
     }
     // Not compiled until asked: a model's build stays cheap for short runs.
     assert!(!build(&reference_case(), Layout::Bicycle).unwrap().rhs_is_compiled());
 }
 
-/// The caller decides when to compile: `compile_rhs_for` compiles for a run of at
+/// The caller decides when to compile: `jit::compile_for` compiles for a run of at
 /// least `COMPILE_BREAK_EVEN` evaluations and not below; a solver run never compiles
 /// on its own (solvers know nothing of code generation).
 #[test]
 #[cfg(all(any(target_arch = "x86_64", target_arch = "aarch64"), not(windows)))]
 fn the_caller_compiles_for_long_runs_and_solvers_never_do() {
-    use jounce::mbd::COMPILE_BREAK_EVEN;
+    use jounce::jit::COMPILE_BREAK_EVEN;
     use jounce::solvers::{ModelSystem, Rk4, Solver};
     let m = build(&reference_case(), Layout::Quarter(Axle::Front)).unwrap();
     let mut obs = |_t: f64, _x: &[f64]| -> Result<(), Box<dyn std::error::Error + Send + Sync>> { Ok(()) };
@@ -198,14 +210,14 @@ fn the_caller_compiles_for_long_runs_and_solvers_never_do() {
     let mut x = m.static_state();
     Rk4::new(dt).solve(&mut ModelSystem::new(&m), 0.0, long, &mut x, &mut obs).unwrap();
     assert!(!m.rhs_is_compiled(), "a solver compiled the model");
-    assert!(!m.compile_rhs_for(COMPILE_BREAK_EVEN - 1));
+    assert!(!jounce::jit::compile_for(&m, COMPILE_BREAK_EVEN - 1));
     assert!(!m.rhs_is_compiled());
-    assert!(m.compile_rhs_for(COMPILE_BREAK_EVEN));
+    assert!(jounce::jit::compile_for(&m, COMPILE_BREAK_EVEN));
     assert!(m.rhs_is_compiled());
 }
 
-/// The tape indexes its scratch without bounds checks, so a workspace (or state) of
-/// another model must be refused before any indexing.
+/// A workspace (or state) of another model is refused before any indexing, by the
+/// evaluation and by the compiled code (which indexes nothing it has not checked).
 #[test]
 #[should_panic(expected = "workspace of another model")]
 fn a_workspace_of_another_model_is_refused() {
@@ -225,4 +237,31 @@ fn a_short_derivative_is_refused() {
     let x = m.static_state();
     let mut dx = vec![0.0; x.len() - 1];
     m.rhs(&mut m.workspace(), 0.0, &x, &mut dx);
+}
+
+#[test]
+#[should_panic(expected = "workspace of another model")]
+fn compiled_code_refuses_a_workspace_of_another_model() {
+    let (bicycle, quarter) = (
+        build(&reference_case(), Layout::Bicycle).unwrap(),
+        build(&reference_case(), Layout::Quarter(Axle::Front)).unwrap(),
+    );
+    assert!(jounce::jit::compile(&bicycle));
+    let x = bicycle.static_state();
+    let mut dx = vec![0.0; x.len()];
+    bicycle.rhs(&mut quarter.workspace(), 0.0, &x, &mut dx);
+}
+
+/// Code compiled for one model refuses to run on another of the same sizes (its
+/// constants are the first model's): `CompiledRhs` checks the model's id.
+#[test]
+#[should_panic(expected = "another model")]
+fn compiled_code_refuses_another_model_of_the_same_sizes() {
+    let (a, b) =
+        (build(&reference_case(), Layout::Bicycle).unwrap(), build(&reference_case(), Layout::Bicycle).unwrap());
+    assert!(jounce::jit::compile(&a));
+    let code = a.compiled_rhs().expect("installed");
+    let x = b.static_state();
+    let (mut dx, mut gen) = (vec![0.0; x.len()], vec![0.0; b.ndof()]);
+    code.rhs(&b, 0.0, 0.0, &x, &mut dx, &mut gen);
 }

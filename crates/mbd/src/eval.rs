@@ -1,0 +1,245 @@
+//! The one evaluation of a model: from a state to the anchors' heights, the groups'
+//! measures and forces, the generalized forces and the accelerations, walking the
+//! model's flat lists (`model.rs`). Everything else reads it: the right-hand side runs
+//! it without records; the outputs, energy, switching functions, the Jacobian's inputs
+//! and the static solve run it with every element's record kept. Generated code
+//! (`jounce-jit`) translates these same lists and is checked against this function,
+//! bitwise.
+//!
+//! Every sum starts from −0.0, which is exactly the identity of floating-point
+//! addition (`−0 + x = x` for every `x`, zeros included), so a sum of one term is that
+//! term bit for bit, as straight-line code that stores the first term computes it.
+
+use crate::element::Origin;
+use crate::ids::ElementId;
+use crate::law::{ForceLaw, LawEval};
+use crate::model::{Energy, Model};
+use crate::workspace::{ElementRecord, Workspace};
+
+/// What an evaluation keeps and how it sees the road.
+trait Mode {
+    /// Keep every element's record (extension, rate, force, tangents).
+    const RECORD: bool;
+    /// At rest for the static solve: the road frozen at its height (no road velocity),
+    /// `Origin::Static` elements left out.
+    const AT_REST: bool;
+}
+
+/// The right-hand side: summed forces only.
+struct Rhs;
+/// Outputs, energy, switches, the Jacobian's inputs.
+struct Record;
+/// The static solve.
+struct AtRest;
+
+impl Mode for Rhs {
+    const RECORD: bool = false;
+    const AT_REST: bool = false;
+}
+impl Mode for Record {
+    const RECORD: bool = true;
+    const AT_REST: bool = false;
+}
+impl Mode for AtRest {
+    const RECORD: bool = true;
+    const AT_REST: bool = true;
+}
+
+impl Model {
+    /// The evaluation: every derived quantity at `(t, x)` into `ws`, the generalized
+    /// accelerations into `qdd`. Without records the laws' tangents and the
+    /// per-element stores are dead code, which the compiler drops.
+    #[inline(always)]
+    fn run<M: Mode>(&self, ws: &mut Workspace, t: f64, x: &[f64], qdd: &mut [f64]) {
+        let n = self.ndof;
+        assert!(
+            x.len() == 2 * n && qdd.len() == n && ws.anchors.len() == self.n_anchors && ws.gen_force.len() == n,
+            "state, derivative or workspace of another model"
+        );
+        let (q, qd) = x.split_at(n);
+        let Workspace { anchors, jac, trig, records, gen_force, segment, .. } = ws;
+        for ((a, &z), &zd) in anchors.iter_mut().zip(q).zip(qd) {
+            *a = [z, zd];
+        }
+        for &b in &self.rotating {
+            let def = &self.bodies[b];
+            trig[b] = def.body.trig(&q[def.offset..]);
+        }
+        for &p in &self.moving {
+            let pd = &self.points[p];
+            let b = pd.body.0;
+            let o = pd.offset;
+            let s = self.bodies[b].body.point_with(&trig[b], pd.x, pd.y, &q[o..], &qd[o..]);
+            anchors[pd.anchor] = [s.z, s.z_dot];
+            // A planar body's third entry is 0 and lands in the zero slot.
+            jac[pd.slots[1]] = s.jac[1];
+            jac[pd.slots[2]] = s.jac[2];
+        }
+        let speed = self.speed;
+        let t_branch = segment.map_or(t, |(a, b)| 0.5 * (a + b));
+        for c in &self.contacts {
+            let (z, slope) = self.tracks[c.track].eval(c.x0 + speed * t, c.x0 + speed * t_branch);
+            anchors[c.anchor] = [z, if M::AT_REST { 0.0 } else { slope * speed }];
+        }
+        gen_force.fill(-0.0);
+        for g in &self.groups {
+            let (mut raw, mut v) = (-0.0, -0.0);
+            for term in &self.terms[g.terms.0..g.terms.1] {
+                let [z, zd] = anchors[term.anchor];
+                raw += term.coeff * z;
+                v += term.coeff * zd;
+            }
+            let mut f_sum = -0.0;
+            for &i in &self.members[g.members.0..g.members.1] {
+                let el = &self.elements[i];
+                let e = raw - el.e_ref;
+                let l = if M::AT_REST && el.options.origin == Origin::Static {
+                    LawEval::default()
+                } else {
+                    el.law.eval(e, v)
+                };
+                let s = el.options.scale;
+                let f = s * l.force;
+                if M::RECORD {
+                    records[i] =
+                        ElementRecord { ext: e, rate: v, force: f, d_ext: s * l.d_extension, d_rate: s * l.d_rate };
+                }
+                f_sum += f;
+            }
+            for s in &self.scatter[g.scatter.0..g.scatter.1] {
+                gen_force[s.dof] += f_sum * s.coeff * jac[s.slot];
+            }
+        }
+        for (b, tr) in self.bodies.iter().zip(trig.iter()) {
+            let r = b.offset..b.offset + b.body.ndof();
+            b.body.accelerations_with(tr, self.gravity, &qd[r.clone()], &gen_force[r.clone()], &mut qdd[r]);
+        }
+    }
+
+    /// A recording evaluation, the accelerations into the workspace.
+    fn run_recorded<M: Mode>(&self, ws: &mut Workspace, t: f64, x: &[f64]) {
+        // Taking the buffer out (and back) moves a pointer; nothing is allocated.
+        let mut qdd = std::mem::take(&mut ws.qdd);
+        self.run::<M>(ws, t, x, &mut qdd);
+        ws.qdd = qdd;
+    }
+
+    /// Computes every derived quantity at time `t` \[s\] and state `x` into `ws`: what
+    /// the outputs, the energy, the switching functions and the Jacobian read. Does not
+    /// allocate.
+    pub fn evaluate(&self, ws: &mut Workspace, t: f64, x: &[f64]) {
+        self.run_recorded::<Record>(ws, t, x);
+    }
+
+    /// The static solve's evaluation at `(t = 0, x)`: the road frozen at its height,
+    /// `Origin::Static` elements left out.
+    pub(crate) fn evaluate_at_rest(&self, ws: &mut Workspace, x: &[f64]) {
+        self.run_recorded::<AtRest>(ws, 0.0, x);
+    }
+
+    /// The right-hand side `ẋ = f(t, x)`. Does not allocate, cannot fail. It leaves the
+    /// generalized forces in the workspace ([`Model::generalized_forces`]) but not the
+    /// per-element records or [`Model::accelerations`]: read those after
+    /// [`Model::evaluate`]. It panics if `x`, `dx` or `ws` belong to a model of other
+    /// sizes.
+    ///
+    /// It runs generated code where some is installed ([`Model::install_compiled`],
+    /// `jounce-jit`), the evaluation otherwise ([`Model::rhs_interpreted`]); the two
+    /// agree bitwise.
+    #[inline]
+    pub fn rhs(&self, ws: &mut Workspace, t: f64, x: &[f64], dx: &mut [f64]) {
+        // Only the compiled branch is inlined into callers: with the evaluation inlined
+        // too, every caller (a solver's `OdeSystem::rhs`) set up its frame — six saved
+        // registers and ~450 bytes of stack — to run only the compiled one.
+        if let Some(code) = self.compiled.get() {
+            let tb = ws.segment.map_or(t, |(a, b)| 0.5 * (a + b));
+            code.rhs(self, t, tb, x, dx, &mut ws.gen_force);
+            return;
+        }
+        self.rhs_interpreted(ws, t, x, dx);
+    }
+
+    /// The right-hand side by the evaluation, also where generated code is installed:
+    /// that code's oracle.
+    #[inline(never)]
+    pub fn rhs_interpreted(&self, ws: &mut Workspace, t: f64, x: &[f64], dx: &mut [f64]) {
+        let n = self.ndof;
+        assert!(x.len() == 2 * n && dx.len() == 2 * n, "state, derivative or workspace of another model");
+        let (dq, dqd) = dx.split_at_mut(n);
+        dq.copy_from_slice(&x[n..]);
+        self.run::<Rhs>(ws, t, x, dqd);
+    }
+
+    /// An element's law at extension `e` \[m\] and rate `v` [m/s], its scale included:
+    /// the force the element exerts there.
+    pub fn law_eval(&self, element: ElementId, e: f64, v: f64) -> LawEval {
+        let el = &self.elements[element.0];
+        let (s, l) = (el.options.scale, el.law.eval(e, v));
+        LawEval { force: s * l.force, d_extension: s * l.d_extension, d_rate: s * l.d_rate }
+    }
+
+    /// The generalized direction `∂e/∂q` of `element` at state `x` into `out`
+    /// (length `ndof`): its force contributes `f·∂e/∂q` to the generalized forces.
+    /// Call after [`Model::evaluate`] at the same state (it reads the point rows).
+    pub fn element_direction(&self, ws: &Workspace, element: ElementId, out: &mut [f64]) {
+        out.iter_mut().for_each(|v| *v = 0.0);
+        let g = &self.groups[self.elements[element.0].group];
+        for s in &self.scatter[g.scatter.0..g.scatter.1] {
+            out[s.dof] += s.coeff * ws.jac[s.slot];
+        }
+    }
+
+    /// Number of switching functions of all elements (see [`ForceLaw::switches`]).
+    pub fn n_switches(&self) -> usize {
+        self.elements.iter().map(|e| e.law.n_switches()).sum()
+    }
+
+    /// The element that owns switching function `k`.
+    pub fn switch_owner(&self, mut k: usize) -> Option<ElementId> {
+        for (i, e) in self.elements.iter().enumerate() {
+            let n = e.law.n_switches();
+            if k < n {
+                return Some(ElementId(i));
+            }
+            k -= n;
+        }
+        None
+    }
+
+    /// All switching functions at `(t, x)` into `out` (length [`Model::n_switches`]).
+    /// Does not allocate.
+    pub fn switches(&self, ws: &mut Workspace, t: f64, x: &[f64], out: &mut [f64]) {
+        self.evaluate(ws, t, x);
+        let mut k = 0;
+        for (el, r) in self.elements.iter().zip(&ws.records) {
+            let n = el.law.n_switches();
+            el.law.switches(r.ext, r.rate, &mut out[k..k + n]);
+            k += n;
+        }
+    }
+
+    /// Energy bookkeeping at `(t, x)`; see [`Energy`].
+    pub fn energy(&self, ws: &mut Workspace, t: f64, x: &[f64]) -> Energy {
+        self.evaluate(ws, t, x);
+        let (q, qd) = x.split_at(self.ndof);
+        let mut en = Energy::default();
+        for b in &self.bodies {
+            let r = b.offset..b.offset + b.body.ndof();
+            en.kinetic += b.body.kinetic_energy(&q[r.clone()], &qd[r.clone()]);
+            en.gravity += b.body.gravity_energy(self.gravity, &q[r]);
+        }
+        for (el, st) in self.elements.iter().zip(&ws.records) {
+            let s = el.options.scale;
+            en.elastic += s * el.law.potential(st.ext);
+            en.dissipation += s * el.law.dissipation(st.ext, st.rate);
+            // Power the road puts in: −f·(∂e/∂t from the road terms).
+            let g = &self.groups[el.group];
+            for term in &self.terms[g.terms.0..g.terms.1] {
+                if let crate::element::Anchor::Road(_) = term.at {
+                    en.road_power -= st.force * term.coeff * ws.anchors[term.anchor][1];
+                }
+            }
+        }
+        en
+    }
+}

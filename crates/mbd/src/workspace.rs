@@ -1,0 +1,80 @@
+//! The workspace: every buffer an evaluation writes, allocated once per model
+//! ([`Model::workspace`](crate::Model::workspace)), so that the right-hand side, the
+//! outputs, the energy and the Jacobian never allocate.
+
+use crate::body::Trig;
+
+/// Jacobian slot that always holds 1.0 (`∂z/∂z` of every point).
+pub(crate) const ONE: usize = 0;
+/// Jacobian slot that always holds 0.0 (the angle rows of a point at a body's origin).
+pub(crate) const ZERO: usize = 1;
+
+/// What one element's law saw and gave in the last recording evaluation.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub(crate) struct ElementRecord {
+    /// Extension as the law sees it (raw minus the element's offset) \[m\].
+    pub ext: f64,
+    /// Rate [m/s].
+    pub rate: f64,
+    /// Force, the element's scale included \[N\].
+    pub force: f64,
+    /// ∂f/∂e [N/m].
+    pub d_ext: f64,
+    /// ∂f/∂v [N·s/m].
+    pub d_rate: f64,
+}
+
+/// Buffers of the analytic Jacobian.
+#[derive(Clone, Debug)]
+pub(crate) struct JacobianScratch {
+    pub g: Vec<f64>,
+    pub w: Vec<f64>,
+    /// ∂Q/∂q and ∂Q/∂q̇, row-major ndof × ndof.
+    pub dq: Vec<f64>,
+    pub dqd: Vec<f64>,
+    /// Per model point: its height's Hessian in its body's coordinates.
+    pub hess: Vec<[[f64; 3]; 3]>,
+}
+
+/// Everything derived from a state, preallocated once per model.
+#[derive(Clone, Debug)]
+pub struct Workspace {
+    /// Per anchor slot (coordinates, points off a body's origin, road contacts): `[z, ż]`.
+    pub(crate) anchors: Vec<[f64; 2]>,
+    /// Jacobian entries ∂z/∂q of the points off a body's origin; slot [`ONE`] holds 1
+    /// and slot [`ZERO`] 0.
+    pub(crate) jac: Vec<f64>,
+    /// Per body: the sines and cosines of its angles.
+    pub(crate) trig: Vec<Trig>,
+    /// Per element: what its law saw and gave (recording evaluations only).
+    pub(crate) records: Vec<ElementRecord>,
+    pub(crate) gen_force: Vec<f64>,
+    pub(crate) qdd: Vec<f64>,
+    pub(crate) jacobian: JacobianScratch,
+    /// Current solver interval, used to pick road pieces at breakpoints.
+    pub(crate) segment: Option<(f64, f64)>,
+}
+
+impl Workspace {
+    /// Buffers of the given sizes.
+    pub(crate) fn new(ndof: usize, bodies: usize, points: usize, anchors: usize, jac: usize, elements: usize) -> Self {
+        let mut j = vec![0.0; jac.max(2)];
+        j[ONE] = 1.0;
+        Workspace {
+            anchors: vec![[0.0; 2]; anchors],
+            jac: j,
+            trig: vec![Trig::default(); bodies],
+            records: vec![ElementRecord::default(); elements],
+            gen_force: vec![0.0; ndof],
+            qdd: vec![0.0; ndof],
+            jacobian: JacobianScratch {
+                g: vec![0.0; ndof],
+                w: vec![0.0; ndof],
+                dq: vec![0.0; ndof * ndof],
+                dqd: vec![0.0; ndof * ndof],
+                hess: vec![[[0.0; 3]; 3]; points],
+            },
+            segment: None,
+        }
+    }
+}
