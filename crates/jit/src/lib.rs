@@ -136,7 +136,7 @@ extern "C" fn sin_cos(x: f64) -> Pair {
 extern "C" fn law_force(model: *const Model, i: usize, e: f64, v: f64) -> f64 {
     // SAFETY: `model` is the `&Model` the generated code was called with; `i` is one of
     // its elements (taken from it when the code was generated).
-    unsafe { (&*model).elements()[i].law.eval(e, v).force }
+    unsafe { (&*model).law_of_member(i).eval(e, v).force }
 }
 
 extern "C" fn road(model: *const Model, track: usize, xs: f64, xb: f64, out: *mut f64) {
@@ -152,7 +152,7 @@ impl Jit {
     /// Compiles `model`; `None` where the evaluation must run instead (a law of your
     /// own, or a host or a failure of Cranelift).
     fn compile(model: &Model) -> Option<Jit> {
-        if model.elements().iter().any(|e| matches!(e.law, Law::Custom(_))) {
+        if model.groups().iter().flat_map(|g| model.group_members(g)).any(|m| matches!(m.law, Law::Custom(_))) {
             return None;
         }
         // `sin_cos` returns its pair in two registers, as System V and AAPCS64 return a
@@ -362,10 +362,9 @@ impl Emit<'_> {
             }
         }
         let mut jac: Vec<Option<Value>> = vec![None; model.n_jacobian_slots()];
-        for &p in model.moving_points() {
-            let pd = model.points()[p];
-            let (b, dof, x, y) = (pd.body.index(), pd.offset, pd.x, pd.y);
-            match bodies[b].body {
+        for (k, pd) in model.moving_points().iter().enumerate() {
+            let (b, dof, x, y, anchor) = (pd.body, pd.offset, pd.x, pd.y, n + k);
+            match pd.kind {
                 Body::PointMass { .. } => unreachable!("a point mass has only its origin (checked when added)"),
                 Body::Planar { .. } => {
                     let [sa, ca, _, _] = trig[b];
@@ -374,8 +373,8 @@ impl Emit<'_> {
                     let z = self.add(q[dof], xs);
                     let jw = self.mul(j, qd[dof + 1]);
                     let zd = self.add(qd[dof], jw);
-                    anchors[pd.anchor] = Some((z, zd));
-                    jac[pd.slots[1]] = Some(j);
+                    anchors[anchor] = Some((z, zd));
+                    jac[pd.slots[0]] = Some(j);
                 }
                 Body::Rigid { kinematics, .. } => {
                     let [sa, ca, sp, cp] = trig[b];
@@ -400,9 +399,9 @@ impl Emit<'_> {
                     let s1 = self.add(qd[dof], w1);
                     let w2 = self.mul(bb, qd[dof + 2]);
                     let zd = self.add(s1, w2);
-                    anchors[pd.anchor] = Some((z, zd));
-                    jac[pd.slots[1]] = Some(a);
-                    jac[pd.slots[2]] = Some(bb);
+                    anchors[anchor] = Some((z, zd));
+                    jac[pd.slots[0]] = Some(a);
+                    jac[pd.slots[1]] = Some(bb);
                 }
             }
         }
@@ -424,12 +423,11 @@ impl Emit<'_> {
                 }
             };
             let mut f_sum: Option<Value> = None;
-            for &i in model.group_members(g) {
-                let el = &model.elements()[i];
-                let er = self.c(el.e_ref);
+            for (k, m) in model.group_members(g).iter().enumerate() {
+                let er = self.c(m.e_ref);
                 let e = self.sub(raw, er);
-                let f = self.law(&el.law, i, e, v);
-                let f = self.kmul(el.options.scale, f);
+                let f = self.law(&m.law, g.members.0 + k, e, v);
+                let f = self.kmul(m.scale, f);
                 f_sum = Some(match f_sum {
                     Some(prev) => self.add(prev, f),
                     None => f,
@@ -521,7 +519,7 @@ impl Emit<'_> {
         self.add(acc, cz)
     }
 
-    /// Element `i`'s law at `(e, v)`, unscaled: the same operations as the law's own
+    /// Member `i`'s law at `(e, v)`, unscaled: the same operations as the law's own
     /// `eval`, or a call to it for the laws not translated here (tables).
     fn law(&mut self, law: &Law, i: usize, e: Value, v: Value) -> Value {
         let zero = self.c(0.0);

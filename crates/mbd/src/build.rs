@@ -10,7 +10,9 @@ use crate::element::{Anchor, ElementOptions, Measure, Origin};
 use crate::error::{finite, positive, BuildError};
 use crate::ids::{BodyId, ContactId, ElementId, PointId, TrackId};
 use crate::law::{ForceLaw, Law};
-use crate::model::{BodyDef, ContactDef, ElementDef, Group, Model, Pin, PointDef, Scatter, Term, Tie};
+use crate::model::{
+    BodyDef, ContactDef, ElementDef, Group, Member, Model, MovingPoint, Pin, PointDef, Scatter, Term, Tie,
+};
 use crate::road::{check_speed, Profile, Track};
 use crate::workspace::{ONE, ZERO};
 
@@ -224,13 +226,14 @@ impl ModelBuilder {
                 // entries are 0 (what `x·cos α` and `y·cos α·cos φ` give there).
                 (offset, [ONE, ZERO, ZERO])
             } else {
-                moving.push(i);
                 n_anchors += 1;
                 let mut slots = [ONE, ZERO, ZERO];
                 for s in slots.iter_mut().take(nb).skip(1) {
                     *s = n_jac;
                     n_jac += 1;
                 }
+                let (body, kind) = (p.body.0, b.body.clone());
+                moving.push(MovingPoint { point: i, body, kind, offset, x: p.x, y: p.y, slots: [slots[1], slots[2]] });
                 (n_anchors - 1, slots)
             };
             points.push(PointDef { body: p.body, x: p.x, y: p.y, offset, anchor, slots });
@@ -246,7 +249,7 @@ impl ModelBuilder {
         // each keeps its members in element order (so a strut's spring, damper and stops
         // sum in the order they were added).
         let mut measures: Vec<Vec<Term>> = vec![];
-        let mut member_lists: Vec<Vec<usize>> = vec![];
+        let mut member_lists: Vec<Vec<Member>> = vec![];
         let mut elements = Vec::with_capacity(self.elements.len());
         for (i, (name, measure, law, options)) in self.elements.into_iter().enumerate() {
             let terms: Vec<Term> = measure
@@ -266,8 +269,9 @@ impl ModelBuilder {
                     measures.len() - 1
                 }
             };
-            member_lists[group].push(i);
-            elements.push(ElementDef { name, law, options, group, e_ref: 0.0 });
+            let from_static = options.origin == Origin::Static;
+            member_lists[group].push(Member { element: i, law, scale: options.scale, e_ref: 0.0, from_static });
+            elements.push(ElementDef { name, options, group, member: usize::MAX });
         }
         let (mut groups, mut terms, mut members, mut scatter) = (vec![], vec![], vec![], vec![]);
         for (measure, list) in measures.into_iter().zip(member_lists) {
@@ -285,7 +289,10 @@ impl ModelBuilder {
                 }
             }
             terms.extend(measure);
-            members.extend(list);
+            for m in list {
+                elements[m.element].member = members.len();
+                members.push(m);
+            }
             groups.push(Group { terms: (t0, terms.len()), members: (m0, members.len()), scatter: (s0, scatter.len()) });
         }
         let breakpoint_times = breakpoint_times(&self.tracks, &contacts, self.speed);

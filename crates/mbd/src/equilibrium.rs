@@ -153,10 +153,9 @@ pub(crate) fn settle(model: &mut Model) -> Result<(), BuildError> {
     // offsets and `ws`; pinned coordinates were never touched, so they hold their
     // values exactly.
     model.q_static = x[..n].to_vec();
-    let e_raw: Vec<f64> = ws.records.iter().zip(&model.elements).map(|(s, el)| s.ext + el.e_ref).collect();
-    for (el, e) in model.elements.iter_mut().zip(&e_raw) {
-        if el.options.origin == Origin::Static {
-            el.e_ref = *e;
+    for m in &mut model.members {
+        if m.from_static {
+            m.e_ref += ws.records[m.element].ext;
         }
     }
     // The reported static values, still on the frozen road (the road velocity at
@@ -180,7 +179,7 @@ enum Unknown {
 fn get(model: &Model, x: &[f64], k: Unknown) -> f64 {
     match k {
         Unknown::Coord(i) => x[i],
-        Unknown::Offset(e) => model.elements[e].e_ref,
+        Unknown::Offset(e) => model.members[model.elements[e].member].e_ref,
     }
 }
 
@@ -191,7 +190,7 @@ fn residual(model: &mut Model, ws: &mut Workspace, unknowns: &[Unknown], u: &[f6
     for (k, v) in unknowns.iter().zip(u) {
         match *k {
             Unknown::Coord(i) => x[i] = *v,
-            Unknown::Offset(e) => model.elements[e].e_ref = *v,
+            Unknown::Offset(e) => model.members[model.elements[e].member].e_ref = *v,
         }
     }
     let n = model.ndof;

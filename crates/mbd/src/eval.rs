@@ -10,10 +10,9 @@
 //! addition (`−0 + x = x` for every `x`, zeros included), so a sum of one term is that
 //! term bit for bit, as straight-line code that stores the first term computes it.
 
-use crate::element::Origin;
 use crate::ids::ElementId;
 use crate::law::{ForceLaw, LawEval};
-use crate::model::{Energy, Model};
+use crate::model::{Energy, Member, Model};
 use crate::workspace::{ElementRecord, Workspace};
 
 /// What an evaluation keeps and how it sees the road.
@@ -57,7 +56,8 @@ impl Model {
             "state, derivative or workspace of another model"
         );
         let (q, qd) = x.split_at(n);
-        let Workspace { anchors, jac, trig, records, gen_force, segment, .. } = ws;
+        let t_branch = ws.branch_time(t);
+        let Workspace { anchors, jac, trig, records, gen_force, .. } = ws;
         for ((a, &z), &zd) in anchors.iter_mut().zip(q).zip(qd) {
             *a = [z, zd];
         }
@@ -65,21 +65,20 @@ impl Model {
             let def = &self.bodies[b];
             trig[b] = def.body.trig(&q[def.offset..]);
         }
-        for &p in &self.moving {
-            let pd = &self.points[p];
-            let b = pd.body.0;
-            let o = pd.offset;
-            let s = self.bodies[b].body.point_with(&trig[b], pd.x, pd.y, &q[o..], &qd[o..]);
-            anchors[pd.anchor] = [s.z, s.z_dot];
+        // The moving points' slots follow the coordinates', the contacts' follow theirs.
+        let (points, roads) = anchors[n..].split_at_mut(self.moving.len());
+        for (a, p) in points.iter_mut().zip(&self.moving) {
+            let o = p.offset;
+            let s = p.kind.point_with(&trig[p.body], p.x, p.y, &q[o..], &qd[o..]);
+            *a = [s.z, s.z_dot];
             // A planar body's third entry is 0 and lands in the zero slot.
-            jac[pd.slots[1]] = s.jac[1];
-            jac[pd.slots[2]] = s.jac[2];
+            jac[p.slots[0]] = s.jac[1];
+            jac[p.slots[1]] = s.jac[2];
         }
         let speed = self.speed;
-        let t_branch = segment.map_or(t, |(a, b)| 0.5 * (a + b));
-        for c in &self.contacts {
+        for (a, c) in roads.iter_mut().zip(&self.contacts) {
             let (z, slope) = self.tracks[c.track].eval(c.x0 + speed * t, c.x0 + speed * t_branch);
-            anchors[c.anchor] = [z, if M::AT_REST { 0.0 } else { slope * speed }];
+            *a = [z, if M::AT_REST { 0.0 } else { slope * speed }];
         }
         gen_force.fill(-0.0);
         for g in &self.groups {
@@ -90,18 +89,13 @@ impl Model {
                 v += term.coeff * zd;
             }
             let mut f_sum = -0.0;
-            for &i in &self.members[g.members.0..g.members.1] {
-                let el = &self.elements[i];
-                let e = raw - el.e_ref;
-                let l = if M::AT_REST && el.options.origin == Origin::Static {
-                    LawEval::default()
-                } else {
-                    el.law.eval(e, v)
-                };
-                let s = el.options.scale;
+            for m in &self.members[g.members.0..g.members.1] {
+                let e = raw - m.e_ref;
+                let l = if M::AT_REST && m.from_static { LawEval::default() } else { m.law.eval(e, v) };
+                let s = m.scale;
                 let f = s * l.force;
                 if M::RECORD {
-                    records[i] =
+                    records[m.element] =
                         ElementRecord { ext: e, rate: v, force: f, d_ext: s * l.d_extension, d_rate: s * l.d_rate };
                 }
                 f_sum += f;
@@ -152,7 +146,7 @@ impl Model {
         // too, every caller (a solver's `OdeSystem::rhs`) set up its frame — six saved
         // registers and ~450 bytes of stack — to run only the compiled one.
         if let Some(code) = self.compiled.get() {
-            let tb = ws.segment.map_or(t, |(a, b)| 0.5 * (a + b));
+            let tb = ws.branch_time(t);
             code.rhs(self, t, tb, x, dx, &mut ws.gen_force);
             return;
         }
@@ -170,11 +164,16 @@ impl Model {
         self.run::<Rhs>(ws, t, x, dqd);
     }
 
+    /// Element `i`'s entry in the member list.
+    pub(crate) fn member(&self, i: usize) -> &Member {
+        &self.members[self.elements[i].member]
+    }
+
     /// An element's law at extension `e` \[m\] and rate `v` [m/s], its scale included:
     /// the force the element exerts there.
     pub fn law_eval(&self, element: ElementId, e: f64, v: f64) -> LawEval {
-        let el = &self.elements[element.0];
-        let (s, l) = (el.options.scale, el.law.eval(e, v));
+        let m = self.member(element.0);
+        let (s, l) = (m.scale, m.law.eval(e, v));
         LawEval { force: s * l.force, d_extension: s * l.d_extension, d_rate: s * l.d_rate }
     }
 
@@ -191,13 +190,13 @@ impl Model {
 
     /// Number of switching functions of all elements (see [`ForceLaw::switches`]).
     pub fn n_switches(&self) -> usize {
-        self.elements.iter().map(|e| e.law.n_switches()).sum()
+        self.members.iter().map(|m| m.law.n_switches()).sum()
     }
 
     /// The element that owns switching function `k`.
     pub fn switch_owner(&self, mut k: usize) -> Option<ElementId> {
-        for (i, e) in self.elements.iter().enumerate() {
-            let n = e.law.n_switches();
+        for i in 0..self.elements.len() {
+            let n = self.member(i).law.n_switches();
             if k < n {
                 return Some(ElementId(i));
             }
@@ -211,9 +210,10 @@ impl Model {
     pub fn switches(&self, ws: &mut Workspace, t: f64, x: &[f64], out: &mut [f64]) {
         self.evaluate(ws, t, x);
         let mut k = 0;
-        for (el, r) in self.elements.iter().zip(&ws.records) {
-            let n = el.law.n_switches();
-            el.law.switches(r.ext, r.rate, &mut out[k..k + n]);
+        for (i, r) in ws.records.iter().enumerate() {
+            let law = &self.member(i).law;
+            let n = law.n_switches();
+            law.switches(r.ext, r.rate, &mut out[k..k + n]);
             k += n;
         }
     }
@@ -229,9 +229,9 @@ impl Model {
             en.gravity += b.body.gravity_energy(self.gravity, &q[r]);
         }
         for (el, st) in self.elements.iter().zip(&ws.records) {
-            let s = el.options.scale;
-            en.elastic += s * el.law.potential(st.ext);
-            en.dissipation += s * el.law.dissipation(st.ext, st.rate);
+            let m = &self.members[el.member];
+            en.elastic += m.scale * m.law.potential(st.ext);
+            en.dissipation += m.scale * m.law.dissipation(st.ext, st.rate);
             // Power the road puts in: −f·(∂e/∂t from the road terms).
             let g = &self.groups[el.group];
             for term in &self.terms[g.terms.0..g.terms.1] {

@@ -75,15 +75,49 @@ pub struct ContactDef {
 pub struct ElementDef {
     /// Name (channels `<name>.deflection`, `.rate`, `.force`).
     pub name: String,
-    /// Its law.
-    pub law: Law,
     /// Origin, load channel and scale.
     pub options: ElementOptions,
     /// The group whose measure it reads.
     pub group: usize,
+    /// Its entry in the model's member list (its law, as the evaluation reads it).
+    pub member: usize,
+}
+
+/// An element as its group's evaluation reads it: the members of a group lie side by
+/// side, in element order.
+#[derive(Debug)]
+pub struct Member {
+    /// Index of the element.
+    pub element: usize,
+    /// Its law.
+    pub law: Law,
+    /// Its scale ([`ElementOptions::scale`]).
+    pub scale: f64,
     /// Subtracted from the measure before the law sees it \[m\] (see
     /// [`Model::extension_offset`]).
     pub e_ref: f64,
+    /// Measured from static ([`Origin::Static`]): left out of the static solve.
+    pub from_static: bool,
+}
+
+/// A body-fixed point off its body's origin, as the evaluation reads it: the `k`-th
+/// has anchor slot `ndof + k`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct MovingPoint {
+    /// Index of the point.
+    pub point: usize,
+    /// Index of its body, and a copy of it.
+    pub body: usize,
+    /// The body (its kind and kinematics).
+    pub kind: Body,
+    /// The body's first coordinate in `q`.
+    pub offset: usize,
+    /// Position from the body's centre of mass, forward and left \[m\].
+    pub x: f64,
+    /// Position from the body's centre of mass, left \[m\].
+    pub y: f64,
+    /// The Jacobian slots of ∂z/∂q for the body's second and third coordinates.
+    pub slots: [usize; 2],
 }
 
 /// One term `c·z(anchor)` of a group's measure.
@@ -114,7 +148,7 @@ pub struct Scatter {
 pub struct Group {
     /// Range into the model's terms.
     pub terms: (usize, usize),
-    /// Range into the model's member list (element indices, ascending).
+    /// Range into the model's member list.
     pub members: (usize, usize),
     /// Range into the model's scatter entries.
     pub scatter: (usize, usize),
@@ -212,13 +246,13 @@ pub struct Model {
     pub(crate) rotating: Vec<usize>,
     pub(crate) points: Vec<PointDef>,
     /// The points off their body's origin, the only ones with work to do.
-    pub(crate) moving: Vec<usize>,
+    pub(crate) moving: Vec<MovingPoint>,
     pub(crate) tracks: Vec<Track>,
     pub(crate) contacts: Vec<ContactDef>,
     pub(crate) elements: Vec<ElementDef>,
     pub(crate) groups: Vec<Group>,
     pub(crate) terms: Vec<Term>,
-    pub(crate) members: Vec<usize>,
+    pub(crate) members: Vec<Member>,
     pub(crate) scatter: Vec<Scatter>,
     pub(crate) n_anchors: usize,
     pub(crate) n_jac: usize,
@@ -311,7 +345,7 @@ impl Model {
 
     /// The law of an element (without its scale: see [`Model::law_eval`]).
     pub fn law(&self, element: ElementId) -> &Law {
-        &self.elements[element.0].law
+        &self.members[self.elements[element.0].member].law
     }
 
     /// Extension of an element at static equilibrium, as its law sees it \[m\]
@@ -331,7 +365,7 @@ impl Model {
     /// for [`Origin::Free`]; the static measure for [`Origin::Static`]; solved by the
     /// design-position solve for [`Origin::Installed`].
     pub fn extension_offset(&self, element: ElementId) -> f64 {
-        self.elements[element.0].e_ref
+        self.members[self.elements[element.0].member].e_ref
     }
 
     /// How an element's extension is measured.
@@ -380,12 +414,14 @@ impl Model {
     /// interval's midpoint, so stages on a breakpoint see the interval's own piece.
     #[inline]
     pub fn set_segment(&self, ws: &mut Workspace, t0: f64, t1: f64) {
-        ws.segment = Some((t0, t1));
+        ws.branch_mid = 0.5 * (t0 + t1);
+        ws.in_segment = true;
     }
 
     /// Clears the solver interval.
     pub fn clear_segment(&self, ws: &mut Workspace) {
-        ws.segment = None;
+        ws.branch_mid = 0.0;
+        ws.in_segment = false;
     }
 
     /// Generalized accelerations of the last [`Model::evaluate`](Model::evaluate).
@@ -426,8 +462,8 @@ impl Model {
         &self.points
     }
 
-    /// The points off their body's origin (indices into [`Model::points`]).
-    pub fn moving_points(&self) -> &[usize] {
+    /// The points off their body's origin.
+    pub fn moving_points(&self) -> &[MovingPoint] {
         &self.moving
     }
 
@@ -456,9 +492,14 @@ impl Model {
         &self.terms[g.terms.0..g.terms.1]
     }
 
-    /// The elements of a group (indices into [`Model::elements`], ascending).
-    pub fn group_members(&self, g: &Group) -> &[usize] {
+    /// The elements of a group, in element order.
+    pub fn group_members(&self, g: &Group) -> &[Member] {
         &self.members[g.members.0..g.members.1]
+    }
+
+    /// The law of entry `i` of the member list (what [`Model::group_members`] slices).
+    pub fn law_of_member(&self, i: usize) -> &Law {
+        &self.members[i].law
     }
 
     /// The scatter entries of a group.
