@@ -283,6 +283,53 @@ impl ForceLaw for Bumper {
     }
 }
 
+/// A progressive bump stop: a [`Bumper`] whose force grows with the cube of the
+/// penetration past its gap too, `f = ±(k·p + k₃·p³)`, as an elastomer stop stiffens
+/// when it is squeezed (its rate rises from `k` at contact).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ProgressiveBumper {
+    /// Side, gap and contact stiffness `k` [N/m].
+    pub linear: Bumper,
+    /// Cubic coefficient `k₃` [N/m³] (≥ 0).
+    pub cubic: f64,
+}
+
+impl ProgressiveBumper {
+    /// A progressive stop with `gap ≥ 0` \[m\], `stiffness > 0` [N/m] and `cubic ≥ 0` [N/m³].
+    pub fn new(side: BumperSide, gap: f64, stiffness: f64, cubic: f64) -> Result<Self, ParamError> {
+        Ok(ProgressiveBumper {
+            linear: Bumper::new(side, gap, stiffness)?,
+            cubic: non_negative("cubic", cubic, "N/m³")?,
+        })
+    }
+}
+
+impl ForceLaw for ProgressiveBumper {
+    fn n_switches(&self) -> usize {
+        1
+    }
+    fn switches(&self, e: f64, v: f64, out: &mut [f64]) {
+        self.linear.switches(e, v, out)
+    }
+    #[inline]
+    fn eval(&self, e: f64, _v: f64) -> LawEval {
+        let (p, sign) = self.linear.penetration(e);
+        let (k, k3) = (self.linear.stiffness, self.cubic);
+        LawEval {
+            force: sign * (k * p + k3 * p * p * p),
+            d_extension: if p > 0.0 { -(k + 3.0 * k3 * p * p) } else { 0.0 },
+            d_rate: 0.0,
+        }
+    }
+    fn potential(&self, e: f64) -> f64 {
+        let (p, _) = self.linear.penetration(e);
+        0.5 * self.linear.stiffness * p * p + 0.25 * self.cubic * p * p * p * p
+    }
+    fn dissipation(&self, _e: f64, _v: f64) -> f64 {
+        0.0
+    }
+}
+
 /// A tire's vertical law: spring and damper in parallel that push and never pull.
 ///
 /// `e` is the tire's extension from undeflected. In contact (`e < 0`) the normal
@@ -362,6 +409,8 @@ pub enum Law {
     TableDamper(TableDamper),
     /// [`Bumper`].
     Bumper(Bumper),
+    /// [`ProgressiveBumper`].
+    ProgressiveBumper(ProgressiveBumper),
     /// [`Tire`].
     Tire(Tire),
     /// A law of your own.
@@ -394,6 +443,7 @@ each_law!(
     Damper(Damper),
     TableDamper(TableDamper),
     Bumper(Bumper),
+    ProgressiveBumper(ProgressiveBumper),
     Tire(Tire),
 );
 
@@ -443,6 +493,8 @@ mod tests {
             TableDamper::new(vec![-1.0, 0.0, 0.5, 1.0], vec![1500.0, 0.0, -1200.0, -2000.0]).unwrap().into(),
             Bumper::new(BumperSide::Jounce, 0.06, 3e5).unwrap().into(),
             Bumper::new(BumperSide::Rebound, 0.08, 3e5).unwrap().into(),
+            ProgressiveBumper::new(BumperSide::Jounce, 0.06, 3e5, 2e9).unwrap().into(),
+            ProgressiveBumper::new(BumperSide::Rebound, 0.08, 3e5, 2e9).unwrap().into(),
             Tire::new(228000.0, 100.0).unwrap().into(),
             Law::Custom(Box::new(Tire::new(228000.0, 100.0).unwrap())),
         ]
@@ -524,6 +576,15 @@ mod tests {
         let b = Bumper::new(BumperSide::Jounce, 0.06, 3e5).unwrap();
         assert_eq!(b.eval(-0.05, 0.0).force, 0.0);
         assert!((b.eval(-0.07, 0.0).force - 3000.0).abs() < 1e-9);
+        // Progressive: 1 cm past the gap, k = 3e5 N/m and k₃ = 1e9 N/m³ push
+        // 3e5·0.01 + 1e9·1e-6 = 3000 + 1000 N, at a rate of 3e5 + 3·1e9·1e-4 = 6e5 N/m;
+        // a rebound stop pulls as much.
+        let p = ProgressiveBumper::new(BumperSide::Jounce, 0.06, 3e5, 1e9).unwrap();
+        assert_eq!(p.eval(-0.05, 0.0).force, 0.0);
+        assert!((p.eval(-0.07, 0.0).force - 4000.0).abs() < 1e-9);
+        assert!((p.eval(-0.07, 0.0).d_extension + 6e5).abs() < 1e-6);
+        let r = ProgressiveBumper::new(BumperSide::Rebound, 0.06, 3e5, 1e9).unwrap();
+        assert!((r.eval(0.07, 0.0).force + 4000.0).abs() < 1e-9);
     }
 
     #[test]
@@ -532,6 +593,7 @@ mod tests {
         assert!(LinearSpring::new(f64::NAN).is_err());
         assert!(Damper::new(DamperShape::Quadratic, -3.0).is_err());
         assert!(Bumper::new(BumperSide::Jounce, -0.01, 3e5).is_err());
+        assert!(ProgressiveBumper::new(BumperSide::Jounce, 0.01, 3e5, -1.0).is_err());
         assert!(Tire::new(0.0, 100.0).is_err());
         assert!(Tire::new(1e5, f64::INFINITY).is_err());
         assert!(TableDamper::new(vec![-1.0, 1.0], vec![1.0, -1.0]).is_err(), "no point at rate 0");
