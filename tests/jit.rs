@@ -218,16 +218,24 @@ fn the_caller_compiles_for_long_runs_and_solvers_never_do() {
 
 /// A workspace (or state) of another model is refused before any indexing, by the
 /// evaluation and by the compiled code (which indexes nothing it has not checked).
-#[test]
-#[should_panic(expected = "workspace of another model")]
-fn a_workspace_of_another_model_is_refused() {
+/// The bicycle's right-hand side (compiled or not) run with a quarter car's workspace.
+fn bicycle_rhs_with_a_quarter_workspace(compiled: bool) {
     let (bicycle, quarter) = (
         build(&reference_case(), Layout::Bicycle).unwrap(),
         build(&reference_case(), Layout::Quarter(Axle::Front)).unwrap(),
     );
+    if compiled {
+        assert!(jounce::jit::compile(&bicycle));
+    }
     let x = bicycle.static_state();
     let mut dx = vec![0.0; x.len()];
     bicycle.rhs(&mut quarter.workspace(), 0.0, &x, &mut dx);
+}
+
+#[test]
+#[should_panic(expected = "workspace of another model")]
+fn a_workspace_of_another_model_is_refused() {
+    bicycle_rhs_with_a_quarter_workspace(false);
 }
 
 #[test]
@@ -242,14 +250,7 @@ fn a_short_derivative_is_refused() {
 #[test]
 #[should_panic(expected = "workspace of another model")]
 fn compiled_code_refuses_a_workspace_of_another_model() {
-    let (bicycle, quarter) = (
-        build(&reference_case(), Layout::Bicycle).unwrap(),
-        build(&reference_case(), Layout::Quarter(Axle::Front)).unwrap(),
-    );
-    assert!(jounce::jit::compile(&bicycle));
-    let x = bicycle.static_state();
-    let mut dx = vec![0.0; x.len()];
-    bicycle.rhs(&mut quarter.workspace(), 0.0, &x, &mut dx);
+    bicycle_rhs_with_a_quarter_workspace(true);
 }
 
 /// Code compiled for one model refuses to run on another of the same sizes (its

@@ -9,18 +9,18 @@
 //! every layout, kinematics, law and road (`tests/jit.rs`). This crate holds every
 //! `unsafe` of jounce's libraries: calling generated code and the callbacks it makes.
 //!
-//! Where it pays: compiling costs ~0.75 ms for the bicycle and ~1.5 ms for the full
-//! car, and saves ~22 and ~40 ns per evaluation (docs/performance.md), so it breaks
-//! even near 35 000 evaluations ([`COMPILE_BREAK_EVEN`]): the caller that knows a run's
-//! length decides ([`compile_for`]; the CLI for fixed-step runs). Solvers know nothing
-//! of it.
+//! Where it pays: compiling costs about a millisecond and saves a few tens of
+//! nanoseconds per evaluation, so it breaks even after some ten thousand evaluations
+//! ([`COMPILE_BREAK_EVEN`], derived in docs/performance.md): the caller that knows a
+//! run's length decides ([`compile_for`]; the CLI for fixed-step runs). Solvers know
+//! nothing of it.
 //!
 //! The translation keeps the evaluation's floating-point operations and the order of
 //! every chain of them (no fused multiply–adds, no reassociation). It departs from the
 //! evaluation only where the result is bitwise the same:
 //! - a multiply by ±1 is dropped or becomes a negation, `x + (−1)·y` becomes `x − y`,
-//!   and a damper's `−c` is a negated constant; every such multiply was a step of
-//!   latency on the right-hand side's critical path (−4 % of a bicycle RK4 run);
+//!   and a damper's `−c` is a negated constant: each such multiply would be a step of
+//!   latency on the right-hand side's critical path;
 //! - a sum's first term is stored, where the evaluation adds it to −0.0 (exactly it);
 //! - the roads, which depend on the time only, come first;
 //! - two choices are branch-free with `select`, which is the same value: the road's sine
@@ -41,10 +41,11 @@ use cranelift_jit::{JITBuilder, JITModule};
 use cranelift_module::{default_libcall_names, Linkage, Module};
 use jounce_mbd::{Body, BumperSide, CompiledRhs, DamperShape, ForceLaw, Kinematics, Law, Model, Profile};
 
-/// Right-hand side evaluations beyond which compiling a model pays for itself
-/// (~0.75–1.5 ms of compiling against ~22–40 ns saved per evaluation,
-/// docs/performance.md).
-pub const COMPILE_BREAK_EVEN: u64 = 40_000;
+/// Right-hand side evaluations beyond which compiling a model pays for itself: about
+/// a millisecond of compiling against 55–70 ns saved per evaluation of a bicycle or a
+/// full car (docs/performance.md), so a 5-s RK4 run at 1 ms (20 000 evaluations)
+/// compiles.
+pub const COMPILE_BREAK_EVEN: u64 = 20_000;
 
 /// Compiles `model`'s right-hand side to machine code and installs it (once; later
 /// calls return at once); whether [`Model::rhs`](jounce_mbd::Model::rhs) now runs it.
@@ -287,8 +288,7 @@ impl Emit<'_> {
         let mut anchors: Vec<Option<(Value, Value)>> = vec![None; model.n_anchors()];
         let (zero, one) = (self.c(0.0), self.c(1.0));
         // Roads first: they depend on the time only, so their sine calls can start while
-        // the state (the previous stage's result) is still on its way (−2 % of a bicycle
-        // RK4 run against the evaluation's order, where they come after the points).
+        // the state (the previous stage's result) is still on its way.
         let speed = model.speed();
         for c in model.contacts() {
             let st = self.kmul(speed, t);

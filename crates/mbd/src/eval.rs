@@ -143,8 +143,8 @@ impl Model {
     #[inline]
     pub fn rhs(&self, ws: &mut Workspace, t: f64, x: &[f64], dx: &mut [f64]) {
         // Only the compiled branch is inlined into callers: with the evaluation inlined
-        // too, every caller (a solver's `OdeSystem::rhs`) set up its frame — six saved
-        // registers and ~450 bytes of stack — to run only the compiled one.
+        // too, every caller (a solver's `OdeSystem::rhs`) would set up the evaluation's
+        // large frame to run only the compiled code.
         if let Some(code) = self.compiled.get() {
             let tb = ws.branch_time(t);
             code.rhs(self, t, tb, x, dx, &mut ws.gen_force);

@@ -390,37 +390,25 @@ impl ForceLaw for Tire {
     }
 }
 
-/// A force law as a model holds it: one of jounce's own, evaluated through a `match`
-/// the compiler inlines, or one of yours behind [`ForceLaw`] (`Law::Custom`). The
-/// one name for "a law" in the core: the builder takes it, the evaluation runs it, a
-/// code generator (`jounce-jit`) reads its constants.
-///
-/// Adding a built-in law is this file only: its struct and [`ForceLaw`] impl, a
-/// variant here, and its name in `each_law!` (docs/extending.md).
-#[derive(Debug)]
-pub enum Law {
-    /// [`LinearSpring`].
-    Linear(LinearSpring),
-    /// [`TableSpring`].
-    TableSpring(TableSpring),
-    /// [`Damper`].
-    Damper(Damper),
-    /// [`TableDamper`].
-    TableDamper(TableDamper),
-    /// [`Bumper`].
-    Bumper(Bumper),
-    /// [`ProgressiveBumper`].
-    ProgressiveBumper(ProgressiveBumper),
-    /// [`Tire`].
-    Tire(Tire),
-    /// A law of your own.
-    Custom(Box<dyn ForceLaw>),
-}
-
-/// Runs `$body` with `$l` bound to the law inside any variant of [`Law`], and gives
-/// each built-in law its `From` conversion: the one list of the built-in laws.
+/// Defines [`Law`] with one variant per built-in law, its dispatch and each built-in
+/// law's `From` conversion: the one list of the built-in laws.
 macro_rules! each_law {
     ($($variant:ident($ty:ty)),* $(,)?) => {
+        /// A force law as a model holds it: one of jounce's own, evaluated through a
+        /// `match` the compiler inlines, or one of yours behind [`ForceLaw`]
+        /// (`Law::Custom`). The one name for "a law" in the core: the builder takes it,
+        /// the evaluation runs it, a code generator (`jounce-jit`) reads its constants.
+        ///
+        /// Adding a built-in law is this file only: its struct and [`ForceLaw`] impl and
+        /// its name in the `each_law!` list (docs/extending.md).
+        #[derive(Debug)]
+        pub enum Law {
+            $(#[doc = concat!("[`", stringify!($ty), "`].")] $variant($ty),)*
+            /// A law of your own.
+            Custom(Box<dyn ForceLaw>),
+        }
+
+        /// Runs `$body` with `$l` bound to the law inside any variant of [`Law`].
         macro_rules! dispatch {
             ($law:expr, $l:ident => $body:expr) => {
                 match $law {
@@ -429,6 +417,7 @@ macro_rules! each_law {
                 }
             };
         }
+
         $(impl From<$ty> for Law {
             fn from(l: $ty) -> Law {
                 Law::$variant(l)

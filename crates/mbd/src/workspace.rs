@@ -55,8 +55,7 @@ pub struct Workspace {
     /// breakpoints, and whether there is one. Kept as a plain number (0 when there is
     /// no interval) rather than an `Option`: the compiler computes both arms of the
     /// choice, and an `Option`'s unset payload can hold subnormal garbage, whose
-    /// arithmetic costs a microcode assist (measured: 45 → 110 ns per compiled bicycle
-    /// right-hand side).
+    /// arithmetic costs a microcode assist (docs/performance.md).
     pub(crate) branch_mid: f64,
     pub(crate) in_segment: bool,
 }

@@ -237,7 +237,7 @@ impl FixedGrid {
         // single pass. A `copy_from_slice` each step cost more than its work: the copy of
         // a short run-time length goes through `memcpy`, whose wide loads cannot take the
         // state from the step's narrow stores still in flight, and glibc's picks AVX-512
-        // on machines that have it (examples/rk4_loop.rs: ~12 % of a compiled bicycle run).
+        // on machines that have it (docs/performance.md).
         let mut good = [x.to_vec(), x.to_vec()];
         let mut cur = 0;
         let bps = sys.breakpoints().to_vec();
