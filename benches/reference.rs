@@ -19,7 +19,7 @@ fn rhs(c: &mut Criterion) {
     for ((name, layout), compiled) in layouts().into_iter().flat_map(|l| [(l, false), (l, true)]) {
         let model = build(&reference_case(), layout).unwrap();
         if compiled && !jounce::jit::compile(&model) {
-            continue; // a host where the tape runs interpreted
+            continue; // a host where the model runs uncompiled
         }
         let mut ws = model.workspace();
         let mut x = model.static_state();
@@ -57,12 +57,12 @@ fn rk4_step(c: &mut Criterion) {
 fn whole_run(c: &mut Criterion) {
     let mut g = c.benchmark_group("run_5s_rk4_1ms");
     g.sample_size(20);
-    // The interpreted tape (a 5-s run stays below `COMPILE_BREAK_EVEN`), and the model
+    // The uncompiled evaluation, and the model
     // compiled beforehand, as a longer run or a sweep that compiles once would run it.
     for ((name, layout), compiled) in layouts().into_iter().flat_map(|l| [(l, false), (l, true)]) {
         let model = build(&reference_case(), layout).unwrap();
         if compiled && !jounce::jit::compile(&model) {
-            continue; // a host where the tape runs interpreted
+            continue; // a host where the model runs uncompiled
         }
         g.bench_function(if compiled { format!("{name}/compiled") } else { name.to_string() }, |b| {
             b.iter(|| {

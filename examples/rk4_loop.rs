@@ -20,7 +20,7 @@ fn main() {
     let hand_mode = args.iter().any(|a| a == "hand");
     let runs: usize = args.iter().find_map(|a| a.parse().ok()).unwrap_or(20);
     let model = build(&reference_case(), Layout::Bicycle).unwrap();
-    // `tape`: the interpreted tape (what a 5-s run uses unless compiled beforehand).
+    // `tape`: the core's evaluation, uncompiled (`Model::rhs_interpreted`).
     if !args.iter().any(|a| a == "tape") {
         jounce::jit::compile(&model);
     }

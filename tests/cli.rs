@@ -292,6 +292,13 @@ fn a_run_that_fails_midway_leaves_no_file() {
     assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 0);
 }
 
+/// The `--stats` object: the last line of stderr, parsed as JSON.
+fn stats(o: &std::process::Output) -> serde_json::Value {
+    let err = stderr(o);
+    let line = err.lines().last().unwrap_or_default();
+    serde_json::from_str(line).unwrap_or_else(|e| panic!("--stats is not JSON ({e}): {err}"))
+}
+
 #[test]
 fn every_solver_runs_from_the_command_line_and_reports_statistics() {
     for solver in ["rk4", "trapezoid", "tsit45", "bdf", "esdirk34", "trbdf2"] {
@@ -299,8 +306,9 @@ fn every_solver_runs_from_the_command_line_and_reports_statistics() {
         assert!(o.status.success(), "{solver}: {}", stderr(&o));
         // 0.5 s on a 10 ms grid: 51 rows and the header.
         assert_eq!(String::from_utf8_lossy(&o.stdout).lines().count(), 52, "{solver}");
-        let err = stderr(&o);
-        assert!(err.contains(&format!("\"solver\": \"{solver}\"")) && err.contains("\"rhs_evals\": "), "{err}");
+        let st = stats(&o);
+        assert_eq!(st["solver"], solver, "{st}");
+        assert!(st["rhs_evals"].as_u64().is_some_and(|n| n > 0), "{st}");
     }
     // Events: a 12 cm bump engages the jounce stops; they appear in the statistics.
     let (dir, cfg, out) = config(&edit(
@@ -322,7 +330,9 @@ fn every_solver_runs_from_the_command_line_and_reports_statistics() {
         out.to_str().unwrap(),
     ]);
     assert!(o.status.success(), "{}", stderr(&o));
-    assert!(stderr(&o).contains("\"element\": \"bumper_jounce.front\""), "{}", stderr(&o));
+    let st = stats(&o);
+    let events = st["event_list"].as_array().expect("an event list");
+    assert!(events.iter().any(|e| e["element"] == "bumper_jounce.front" && e["t"].as_f64().is_some()), "{st}");
     drop(dir);
 }
 

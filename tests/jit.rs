@@ -16,7 +16,7 @@ use proptest::prelude::*;
 
 const LAYOUTS: [Layout; 4] = [Layout::Quarter(Axle::Front), Layout::Quarter(Axle::Rear), Layout::Bicycle, Layout::Full];
 
-/// Every law kind (`common::every_law_spec`) on a bump (a profile the tape leaves to
+/// Every law kind (`common::every_law_spec`) on a bump (a profile the compiled code leaves to
 /// `Profile::eval`).
 fn every_law_spec(kin: KinematicsSpec) -> VehicleSpec {
     let mut s = common::every_law_spec(kin);
@@ -83,7 +83,7 @@ fn models() -> Vec<(String, Model)> {
         }
     }
     // Compiled where it can be (`built_in_models_run_compiled`): `rhs` is then the
-    // machine code, `rhs_interpreted` the tape.
+    // machine code, `rhs_interpreted` the evaluation.
     for (_, m) in &out {
         jounce::jit::compile(m);
     }

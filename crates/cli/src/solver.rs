@@ -106,26 +106,28 @@ impl AnySolver {
         self.with(Csv(model, t_end, w))
     }
 
-    /// The statistics (and located events) as one JSON object.
+    /// The statistics (and located events) as one JSON object (serde_json, so that an
+    /// element name with a quote in it stays valid JSON).
     pub(crate) fn stats_json(&mut self, st: &SolverStats) -> String {
         let name = self.with(Name);
-        let events: Vec<String> = match self {
+        let events: Vec<serde_json::Value> = match self {
             AnySolver::Adaptive(s) => {
-                s.found.iter().map(|e| format!("{{\"t\": {:e}, \"element\": \"{}\"}}", e.t, e.name)).collect()
+                s.found.iter().map(|e| serde_json::json!({ "t": e.t, "element": e.name })).collect()
             }
             _ => vec![],
         };
-        format!(
-            "{{\"solver\": \"{name}\", \"steps\": {}, \"rejected_steps\": {}, \"rhs_evals\": {}, \"jac_evals\": {}, \"lu_factorizations\": {}, \"events\": {}, \"wall_time_s\": {:e}, \"event_list\": [{}]}}",
-            st.steps,
-            st.rejected_steps,
-            st.rhs_evals,
-            st.jac_evals,
-            st.lu_factorizations,
-            st.events,
-            st.wall_time.as_secs_f64(),
-            events.join(", ")
-        )
+        serde_json::json!({
+            "solver": name,
+            "steps": st.steps,
+            "rejected_steps": st.rejected_steps,
+            "rhs_evals": st.rhs_evals,
+            "jac_evals": st.jac_evals,
+            "lu_factorizations": st.lu_factorizations,
+            "events": st.events,
+            "wall_time_s": st.wall_time.as_secs_f64(),
+            "event_list": events,
+        })
+        .to_string()
     }
 }
 
