@@ -46,6 +46,115 @@ pub enum Profile {
         /// Station where the ramp begins \[m\].
         start: f64,
     },
+    /// Heights on a station grid (a measured or generated road), see [`Sampled`].
+    Sampled(Sampled),
+}
+
+/// A road given by its heights at stations, interpolated by a cubic spline that is C²
+/// (continuous curvature) through every sample and has zero slope at both ends, where
+/// it joins the flat road at its first and last height.
+///
+/// Why C² and not a monotone cubic: a tire's force reads the road's height and, through
+/// its damping, the road's slope, so a road whose slope has a kink at every sample would
+/// put a breakpoint at every sample — thousands per run — for the solvers to step on;
+/// the C² spline has none inside the profile (its two ends are the only breakpoints).
+/// The price is the spline's overshoot between samples of a step-like measurement
+/// (a curb), where a monotone cubic would not overshoot; resample such a profile finely.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Sampled {
+    stations: Vec<f64>,
+    heights: Vec<f64>,
+    /// The spline's second derivatives at the stations \[1/m\].
+    curvature: Vec<f64>,
+}
+
+impl Sampled {
+    /// A profile through `heights` \[m\] at `stations` \[m\] (strictly increasing, at least
+    /// two, all finite).
+    pub fn new(stations: Vec<f64>, heights: Vec<f64>) -> Result<Self, ParamError> {
+        if stations.len() != heights.len() {
+            return Err(ParamError::new(
+                "heights",
+                heights.len(),
+                format!("must be as many as the stations ({})", stations.len()),
+            ));
+        }
+        if stations.len() < 2 {
+            return Err(ParamError::new("stations", stations.len(), "a sampled road needs at least two stations"));
+        }
+        for (i, (&x, &z)) in stations.iter().zip(&heights).enumerate() {
+            finite(&format!("stations[{i}]"), x)?;
+            finite(&format!("heights[{i}]"), z)?;
+            if i > 0 && x <= stations[i - 1] {
+                return Err(ParamError::new(
+                    format!("stations[{i}]"),
+                    x,
+                    format!("must be greater than the station before it ({})", stations[i - 1]),
+                ));
+            }
+        }
+        let curvature = clamped_spline(&stations, &heights);
+        Ok(Sampled { stations, heights, curvature })
+    }
+
+    /// The stations \[m\].
+    pub fn stations(&self) -> &[f64] {
+        &self.stations
+    }
+
+    /// The heights \[m\].
+    pub fn heights(&self) -> &[f64] {
+        &self.heights
+    }
+
+    /// Height and slope at station `x`, on the piece that contains `branch`: flat before
+    /// the first station and after the last, the spline between.
+    #[inline]
+    fn eval(&self, x: f64, branch: f64) -> (f64, f64) {
+        let (xs, ys, m) = (&self.stations, &self.heights, &self.curvature);
+        let last = xs.len() - 1;
+        if branch < xs[0] {
+            return (ys[0], 0.0);
+        }
+        if branch >= xs[last] {
+            return (ys[last], 0.0);
+        }
+        let i = xs.partition_point(|&s| s <= x).clamp(1, last) - 1;
+        let h = xs[i + 1] - xs[i];
+        let (a, b) = ((xs[i + 1] - x) / h, (x - xs[i]) / h);
+        let z = a * ys[i] + b * ys[i + 1] + ((a * a * a - a) * m[i] + (b * b * b - b) * m[i + 1]) * (h * h / 6.0);
+        let slope = (ys[i + 1] - ys[i]) / h + ((1.0 - 3.0 * a * a) * m[i] + (3.0 * b * b - 1.0) * m[i + 1]) * (h / 6.0);
+        (z, slope)
+    }
+}
+
+/// Second derivatives of the cubic spline through `(x, y)` with zero end slopes: the
+/// tridiagonal system of the spline's continuity of slope, by the Thomas algorithm
+/// (diagonally dominant, so stable without pivoting).
+fn clamped_spline(x: &[f64], y: &[f64]) -> Vec<f64> {
+    let n = x.len();
+    let (mut lower, mut diag, mut upper, mut rhs) = (vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+    for i in 0..n {
+        let hl = if i > 0 { x[i] - x[i - 1] } else { 0.0 };
+        let hr = if i + 1 < n { x[i + 1] - x[i] } else { 0.0 };
+        let sl = if i > 0 { (y[i] - y[i - 1]) / hl } else { 0.0 };
+        let sr = if i + 1 < n { (y[i + 1] - y[i]) / hr } else { 0.0 };
+        lower[i] = hl;
+        diag[i] = 2.0 * (hl + hr);
+        upper[i] = hr;
+        rhs[i] = 6.0 * (sr - sl);
+    }
+    for i in 1..n {
+        let w = lower[i] / diag[i - 1];
+        diag[i] -= w * upper[i - 1];
+        rhs[i] -= w * rhs[i - 1];
+    }
+    let mut m = vec![0.0; n];
+    m[n - 1] = rhs[n - 1] / diag[n - 1];
+    for i in (0..n - 1).rev() {
+        m[i] = (rhs[i] - upper[i] * m[i + 1]) / diag[i];
+    }
+    m
 }
 
 impl Profile {
@@ -74,6 +183,17 @@ impl Profile {
                 finite("start", start)?;
                 Ok(())
             }
+            // Checked when it was made.
+            Profile::Sampled(_) => Ok(()),
+        }
+    }
+
+    /// The stations \[m\] between which the profile is given by data, for a sampled
+    /// road (outside them it is flat): what a run must stay within.
+    pub fn extent(&self) -> Option<(f64, f64)> {
+        match self {
+            Profile::Sampled(s) => Some((s.stations[0], s.stations[s.stations.len() - 1])),
+            _ => None,
         }
     }
 
@@ -85,6 +205,7 @@ impl Profile {
             Profile::Bump { length, start, .. } | Profile::SmoothStep { length, start, .. } => {
                 vec![start, start + length]
             }
+            Profile::Sampled(ref s) => vec![s.stations[0], s.stations[s.stations.len() - 1]],
         }
     }
 
@@ -118,6 +239,7 @@ impl Profile {
                     (height * s * s * (3.0 - 2.0 * s), height * 6.0 * s * (1.0 - s) / length)
                 }
             }
+            Profile::Sampled(ref s) => s.eval(x, branch),
         }
     }
 }
@@ -190,12 +312,71 @@ pub fn check_speed(speed: f64) -> Result<f64, ParamError> {
 mod tests {
     use super::*;
 
+    /// A rough sampled road: uneven stations, heights of a few centimetres.
+    fn sampled() -> Sampled {
+        let xs: Vec<f64> = (0..40).map(|i| -1.5 + 0.2 * i as f64 + 0.03 * ((i * 7) % 5) as f64).collect();
+        let zs: Vec<f64> = (0..40).map(|i| 0.02 * ((i * 37 % 11) as f64 / 11.0 - 0.5)).collect();
+        Sampled::new(xs, zs).unwrap()
+    }
+
     fn profiles() -> Vec<Profile> {
         vec![
             Profile::Sine { amplitude: 0.03, wavelength: 50.0 / 9.0, start: 0.0 },
             Profile::Bump { height: 0.05, length: 2.0, start: 3.0 },
             Profile::SmoothStep { height: -0.04, length: 1.5, start: -1.0 },
+            Profile::Sampled(sampled()),
         ]
+    }
+
+    /// One-sided second difference quotients of `p`'s height at `x`, left and right
+    /// (step 1e-5 m: O(h) truncation, ~1e-5 of the third derivative).
+    fn curvatures(p: &Profile, x: f64) -> (f64, f64) {
+        let d2 = |side: f64| {
+            let h = 1e-5 * side;
+            // On the piece of that side.
+            let b = x + 0.5 * h;
+            (p.eval(x + 2.0 * h, b).0 - 2.0 * p.eval(x + h, b).0 + p.eval(x, b).0) / (h * h)
+        };
+        (d2(-1.0), d2(1.0))
+    }
+
+    #[test]
+    fn the_sampled_road_passes_through_its_samples_with_continuous_curvature() {
+        let s = sampled();
+        let p = Profile::Sampled(s.clone());
+        // Through every sample (a = 1, b = 0 there: exact up to round-off).
+        for (&x, &z) in s.stations().iter().zip(s.heights()) {
+            assert!((p.eval(x, x).0 - z).abs() < 1e-15, "at {x}");
+        }
+        // C²: the curvature agrees on both sides of every inner station (to 1e-2 of
+        // its size; curvatures here are ~1–10 1/m, the quotients' error ~1e-4 1/m).
+        let xs = s.stations();
+        for &x in &xs[1..xs.len() - 1] {
+            let (l, r) = curvatures(&p, x);
+            assert!((l - r).abs() < 1e-2 * (1.0 + l.abs()), "curvature jumps at {x}: {l} vs {r}");
+        }
+        // Negative control: the same test sees the curvature jump of a road that is only
+        // C¹ at a point (the smoothed step's start: 0 before, 6·height/length² after).
+        let step = Profile::SmoothStep { height: 0.04, length: 1.5, start: 0.0 };
+        let (l, r) = curvatures(&step, 0.0);
+        assert!((l - r).abs() > 0.1, "{l} vs {r}");
+        // Flat and continuous before and after, with zero slope where it joins them.
+        let (first, last) = (xs[0], xs[xs.len() - 1]);
+        assert_eq!(p.eval(first - 1.0, first - 1.0), (s.heights()[0], 0.0));
+        assert_eq!(p.eval(last + 1.0, last + 1.0), (s.heights()[39], 0.0));
+        assert!(p.eval(first, first).1.abs() < 1e-12 && p.eval(last, last - 1e-9).1.abs() < 1e-12);
+        assert_eq!(p.breakpoints(), vec![first, last]);
+        assert_eq!(p.extent(), Some((first, last)));
+    }
+
+    #[test]
+    fn bad_samples_are_refused_with_the_index() {
+        let e = Sampled::new(vec![0.0, 1.0, 1.0], vec![0.0; 3]).unwrap_err();
+        assert!(e.what == "stations[2]" && e.reason.contains("greater"), "{e}");
+        let e = Sampled::new(vec![0.0, 1.0], vec![0.0, f64::NAN]).unwrap_err();
+        assert_eq!(e.what, "heights[1]");
+        assert!(Sampled::new(vec![0.0], vec![0.0]).is_err());
+        assert!(Sampled::new(vec![0.0, 1.0], vec![0.0]).is_err());
     }
 
     #[test]

@@ -1,0 +1,184 @@
+//! Road files: CSV with a header, a station column and one height column per track.
+//!
+//! ```text
+//! # a comment line
+//! station [m],left [m],right [m]
+//! 0,0.0012,0.0009
+//! 0.05,0.0015,0.0011
+//! ```
+//!
+//! Every header field is `name [unit]`, the unit `m` or `mm`; the first column is the
+//! station, strictly increasing; one column may serve both tracks. Numbers are written
+//! in the shortest form that reads back to the same bits, so a road written by jounce
+//! and read back gives the same run, bit for bit.
+
+use std::io::{Read, Write};
+use std::path::Path;
+
+use jounce_mbd::road::Sampled;
+use thiserror::Error;
+
+/// A road file that cannot be used.
+#[derive(Debug, Error)]
+#[error("{path}{}: {reason}", line.map(|l| format!(", line {l}")).unwrap_or_default())]
+pub struct RoadFileError {
+    /// The file.
+    pub path: String,
+    /// The line (1 is the first line of the file, comments included), where one applies.
+    pub line: Option<u64>,
+    /// Why.
+    pub reason: String,
+}
+
+/// A column's name and its scale to metres, from a header field `name [unit]`.
+fn column(field: &str) -> Result<(String, f64), String> {
+    let field = field.trim();
+    let (name, unit) = match (field.find('['), field.strip_suffix(']')) {
+        (Some(i), Some(_)) => (field[..i].trim(), field[i + 1..field.len() - 1].trim()),
+        _ => return Err(format!("header field `{field}` has no unit: write it `name [m]` or `name [mm]`")),
+    };
+    let scale = match unit {
+        "m" => 1.0,
+        "mm" => 1e-3,
+        other => return Err(format!("header field `{field}`: unit `{other}` is not a length unit (m or mm)")),
+    };
+    if name.is_empty() {
+        return Err(format!("header field `{field}` has no name"));
+    }
+    Ok((name.to_string(), scale))
+}
+
+/// Reads the track `column` (or the only height column, when `None`) of a road file.
+pub fn read(path: &Path, column: Option<&str>) -> Result<Sampled, RoadFileError> {
+    let name = path.display().to_string();
+    let file = std::fs::File::open(path).map_err(|e| RoadFileError {
+        path: name.clone(),
+        line: None,
+        reason: format!("cannot open: {e}"),
+    })?;
+    read_from(file, &name, column)
+}
+
+/// [`read`] from any reader; `name` names it in errors.
+pub fn read_from<R: Read>(reader: R, name: &str, column_name: Option<&str>) -> Result<Sampled, RoadFileError> {
+    let err = |line: Option<u64>, reason: String| RoadFileError { path: name.into(), line, reason };
+    let mut rdr =
+        csv::ReaderBuilder::new().comment(Some(b'#')).trim(csv::Trim::All).has_headers(true).from_reader(reader);
+    let headers = rdr.headers().map_err(|e| err(e.position().map(|p| p.line()), e.to_string()))?.clone();
+    let header_line = headers.position().map_or(1, |p| p.line());
+    let columns: Vec<(String, f64)> =
+        headers.iter().map(column).collect::<Result<_, _>>().map_err(|r| err(Some(header_line), r))?;
+    if columns.len() < 2 {
+        return Err(err(Some(header_line), "needs a station column and at least one height column".into()));
+    }
+    if columns[0].0 != "station" {
+        return Err(err(Some(header_line), format!("the first column must be `station [m]`, not `{}`", &headers[0])));
+    }
+    let heights: Vec<&str> = columns[1..].iter().map(|(n, _)| n.as_str()).collect();
+    let col = match column_name {
+        Some(c) => {
+            1 + heights.iter().position(|h| *h == c).ok_or_else(|| {
+                err(Some(header_line), format!("no column `{c}` (the height columns are {})", heights.join(", ")))
+            })?
+        }
+        None if heights.len() == 1 => 1,
+        None => {
+            return Err(err(
+                Some(header_line),
+                format!("several height columns ({}): say which with `column`", heights.join(", ")),
+            ))
+        }
+    };
+    let (mut xs, mut zs) = (vec![], vec![]);
+    for record in rdr.records() {
+        let record = record.map_err(|e| err(e.position().map(|p| p.line()), e.to_string()))?;
+        let line = record.position().map(|p| p.line());
+        let number = |i: usize| -> Result<f64, RoadFileError> {
+            let text = &record[i];
+            let v: f64 = text.parse().map_err(|_| err(line, format!("{} `{text}` is not a number", &headers[i])))?;
+            if !v.is_finite() {
+                return Err(err(line, format!("{} = {text}: must be a finite number", &headers[i])));
+            }
+            Ok(v * columns[i].1)
+        };
+        let (x, z) = (number(0)?, number(col)?);
+        if let Some(&prev) = xs.last() {
+            if x <= prev {
+                return Err(err(
+                    line,
+                    format!("station {x} m does not increase (the station before is {prev} m): sort the file, without repeats"),
+                ));
+            }
+        }
+        xs.push(x);
+        zs.push(z);
+    }
+    if xs.len() < 2 {
+        return Err(err(None, format!("{} sample(s): a road needs at least two", xs.len())));
+    }
+    Sampled::new(xs, zs).map_err(|e| err(None, e.to_string()))
+}
+
+/// Writes a road file: `stations` \[m\] and one height column \[m\] per `(name, heights)`.
+pub fn write<W: Write>(w: W, stations: &[f64], columns: &[(&str, &[f64])]) -> std::io::Result<()> {
+    let mut wtr = csv::Writer::from_writer(w);
+    let mut header = vec!["station [m]".to_string()];
+    header.extend(columns.iter().map(|(n, _)| format!("{n} [m]")));
+    wtr.write_record(&header)?;
+    for (j, x) in stations.iter().enumerate() {
+        let mut row = vec![x.to_string()];
+        row.extend(columns.iter().map(|(_, z)| z[j].to_string()));
+        wtr.write_record(&row)?;
+    }
+    wtr.flush()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn read_text(text: &str, column: Option<&str>) -> Result<Sampled, RoadFileError> {
+        read_from(text.as_bytes(), "road.csv", column)
+    }
+
+    #[test]
+    fn a_written_road_reads_back_bit_for_bit() {
+        let xs: Vec<f64> = (0..50).map(|j| j as f64 * 0.05 + 1.0 / 3.0).collect();
+        let left: Vec<f64> = (0..50).map(|j| (j as f64 * 0.7).sin() * 1e-3 / 7.0).collect();
+        let right: Vec<f64> = left.iter().map(|z| -z * std::f64::consts::E).collect();
+        let mut buf = vec![];
+        write(&mut buf, &xs, &[("left", &left), ("right", &right)]).unwrap();
+        let text = String::from_utf8(buf).unwrap();
+        let l = read_text(&text, Some("left")).unwrap();
+        let r = read_text(&text, Some("right")).unwrap();
+        assert_eq!((l.stations(), l.heights()), (&xs[..], &left[..]));
+        assert_eq!(r.heights(), &right[..]);
+    }
+
+    #[test]
+    fn millimetres_and_comments_are_read() {
+        let s = read_text("# measured\nstation [m], z [mm]\n0, 1.5\n# mid\n1, -2\n", None).unwrap();
+        assert_eq!(s.heights(), &[1.5e-3, -2e-3]);
+    }
+
+    /// Each bad file names the file, the line and the reason.
+    #[test]
+    fn bad_files_name_file_line_and_reason() {
+        let cases: [(&str, Option<&str>, &str); 9] = [
+            ("station [m],z [m]\n0,0\n1,0\n1,0\n", None, "line 4: station 1 m does not increase"),
+            ("station [m],z [m]\n0,0\n2,0\n1,0\n", None, "line 4: station 1 m does not increase"),
+            ("station [m],z [m]\n0,0\n1,inf\n", None, "line 3: z [m] = inf: must be a finite number"),
+            ("station [m],z [m]\n0,0\n1,abc\n", None, "line 3: z [m] `abc` is not a number"),
+            ("station [m],z [m]\n0,0\n1\n", None, "line 3"),
+            ("station [m],z [in]\n0,0\n1,0\n", None, "line 1: header field `z [in]`: unit `in`"),
+            ("station,z [m]\n0,0\n1,0\n", None, "line 1: header field `station` has no unit"),
+            ("station [m],left [m],right [m]\n0,0,0\n1,0,0\n", None, "several height columns (left, right)"),
+            ("station [m],left [m]\n0,0\n1,0\n", Some("right"), "no column `right` (the height columns are left)"),
+        ];
+        for (text, col, want) in cases {
+            let e = read_text(text, col).unwrap_err().to_string();
+            assert!(e.starts_with("road.csv") && e.contains(want), "{text:?}: {e}");
+        }
+        assert!(read_text("station [m],z [m]\n0,0\n", None).unwrap_err().to_string().contains("at least two"));
+    }
+}

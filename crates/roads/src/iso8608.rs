@@ -1,0 +1,223 @@
+//! ISO 8608 random roads: a road class's displacement PSD and profiles drawn from it.
+//!
+//! ISO 8608 classifies roads by the displacement power spectral density
+//! `Gd(n) = Gd(n0)·(n/n0)^(−w)` \[m³\] over the spatial frequency `n` \[cycles/m\], with
+//! `n0 = 0.1 cycles/m` and waviness `w = 2`; class A has the geometric mean
+//! `Gd(n0) = 16·10⁻⁶ m³`, and each class after it four times that of the one before
+//! (B 64, C 256, D 1024, E 4096, F 16384, G 65536, H 262144 ·10⁻⁶ m³).
+//!
+//! A profile is generated as a sum of harmonics at the spatial frequencies
+//! `n_k = k·Δn`, `Δn = 1/(N·Δx)`, each carrying the power of the PSD over its bin
+//! `[n_k − Δn/2, n_k + Δn/2]` clipped to the band `[n_min, n_max]`:
+//! `A_k²/2 = ∫ Gd dn` over the bin (so the one-sided PSD of the sum is `Gd` at every
+//! `n_k`, to `O(Δn²/n²)`), with phases uniform on `[0, 2π)` from a ChaCha8 stream seeded
+//! by `seed`. The sum on the grid `x_j = start + j·Δx` is one inverse FFT (rustfft's
+//! scalar planner, the same algorithm on every CPU) of the spectrum `A_k·e^{iφ_k}`. Over
+//! its N samples (one period) its mean-square height is `Σ A_k²/2`, the PSD's integral
+//! over the band exactly (Parseval), up to round-off.
+
+use jounce_mbd::road::Sampled;
+use jounce_mbd::ParamError;
+use rand_chacha::rand_core::{Rng, SeedableRng};
+use rustfft::num_complex::Complex64;
+
+/// `n0` of ISO 8608 \[cycles/m\].
+pub const N0: f64 = 0.1;
+
+/// An ISO 8608 road class, A (best) to H.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum RoadClass {
+    /// Gd(n0) = 16·10⁻⁶ m³.
+    A,
+    /// 64·10⁻⁶ m³.
+    B,
+    /// 256·10⁻⁶ m³.
+    C,
+    /// 1024·10⁻⁶ m³.
+    D,
+    /// 4096·10⁻⁶ m³.
+    E,
+    /// 16384·10⁻⁶ m³.
+    F,
+    /// 65536·10⁻⁶ m³.
+    G,
+    /// 262144·10⁻⁶ m³.
+    H,
+}
+
+impl RoadClass {
+    /// Every class, A to H.
+    pub const ALL: [RoadClass; 8] = [
+        RoadClass::A,
+        RoadClass::B,
+        RoadClass::C,
+        RoadClass::D,
+        RoadClass::E,
+        RoadClass::F,
+        RoadClass::G,
+        RoadClass::H,
+    ];
+
+    /// The class of a letter `A`–`H`.
+    pub fn from_letter(s: &str) -> Option<RoadClass> {
+        RoadClass::ALL.into_iter().find(|c| c.letter() == s)
+    }
+
+    /// Its letter.
+    pub fn letter(self) -> &'static str {
+        ["A", "B", "C", "D", "E", "F", "G", "H"][self as usize]
+    }
+
+    /// The class's geometric-mean `Gd(n0)` \[m³\]: `16·10⁻⁶·4^k` for the k-th class.
+    pub fn gd_n0(self) -> f64 {
+        16e-6 * 4f64.powi(self as i32)
+    }
+}
+
+/// An ISO 8608 road to generate.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Iso8608 {
+    /// `Gd(n0)` \[m³\] (a class's [`RoadClass::gd_n0`], or any value).
+    pub gd_n0: f64,
+    /// Waviness `w` \[-\] (2 in the standard).
+    pub waviness: f64,
+    /// The band's lowest spatial frequency \[cycles/m\].
+    pub n_min: f64,
+    /// The band's highest spatial frequency \[cycles/m\] (at most the grid's Nyquist
+    /// frequency `1/(2·spacing)`).
+    pub n_max: f64,
+    /// Length of the profile \[m\].
+    pub length: f64,
+    /// Station spacing of the grid \[m\].
+    pub spacing: f64,
+    /// Station of the first sample \[m\].
+    pub start: f64,
+    /// Seed of the phases.
+    pub seed: u64,
+}
+
+impl Iso8608 {
+    /// A class's road with the standard's waviness, the band 0.011–2.83 cycles/m
+    /// (wavelengths 0.35–90 m, ISO 8608's range for vehicle response), 5 cm spacing.
+    pub fn class(class: RoadClass, length: f64, seed: u64) -> Iso8608 {
+        Iso8608 {
+            gd_n0: class.gd_n0(),
+            waviness: 2.0,
+            n_min: 0.011,
+            n_max: 2.83,
+            length,
+            spacing: 0.05,
+            start: 0.0,
+            seed,
+        }
+    }
+
+    /// `Gd(n)` \[m³\] at spatial frequency `n` \[cycles/m\] (inside the band; 0 outside).
+    pub fn psd(&self, n: f64) -> f64 {
+        if n < self.n_min || n > self.n_max {
+            0.0
+        } else {
+            self.gd_n0 * (n / N0).powf(-self.waviness)
+        }
+    }
+
+    /// The PSD's integral over the band \[m²\]: the road's mean-square height.
+    pub fn variance(&self) -> f64 {
+        self.band_power(self.n_min, self.n_max)
+    }
+
+    /// `∫ Gd dn` over `[a, b]` clipped to the band \[m²\].
+    pub fn band_power(&self, a: f64, b: f64) -> f64 {
+        let (a, b, w) = (a.max(self.n_min), b.min(self.n_max), self.waviness);
+        if b <= a {
+            return 0.0;
+        }
+        let c = self.gd_n0 * N0.powf(w);
+        if (w - 1.0).abs() < 1e-12 {
+            c * (b / a).ln()
+        } else {
+            c * (b.powf(1.0 - w) - a.powf(1.0 - w)) / (1.0 - w)
+        }
+    }
+
+    /// Checks every parameter.
+    pub fn validate(&self) -> Result<(), ParamError> {
+        jounce_mbd::error::positive("gd_n0", self.gd_n0, "m^3")?;
+        jounce_mbd::error::finite("waviness", self.waviness)?;
+        jounce_mbd::error::positive("spacing", self.spacing, "m")?;
+        jounce_mbd::error::positive("length", self.length, "m")?;
+        jounce_mbd::error::finite("start", self.start)?;
+        jounce_mbd::error::positive("n_min", self.n_min, "cycles/m")?;
+        jounce_mbd::error::positive("n_max", self.n_max, "cycles/m")?;
+        if self.n_max <= self.n_min {
+            return Err(ParamError::new("n_max", self.n_max, format!("must exceed n_min = {}", self.n_min)));
+        }
+        let nyquist = 0.5 / self.spacing;
+        if self.n_max > nyquist {
+            return Err(ParamError::new(
+                "n_max",
+                self.n_max,
+                format!("must not exceed the grid's Nyquist frequency 1/(2·spacing) = {nyquist} cycles/m"),
+            ));
+        }
+        let samples = self.length / self.spacing;
+        if samples > 1e8 {
+            return Err(ParamError::new(
+                "length",
+                self.length,
+                format!("{samples:.3e} samples at spacing {} m: more than 1e8", self.spacing),
+            ));
+        }
+        if 1.0 / self.length > self.n_min {
+            return Err(ParamError::new(
+                "length",
+                self.length,
+                format!("must be at least 1/n_min = {} m, so that the band's longest wave fits", 1.0 / self.n_min),
+            ));
+        }
+        Ok(())
+    }
+
+    /// The heights \[m\] on the grid `x_j = start + j·spacing`, `j = 0..N`, `N =
+    /// ⌈length/spacing⌉ + 1`; the amplitude of each harmonic `k·Δn` is [`Iso8608::amplitude`].
+    pub fn heights(&self) -> Result<Vec<f64>, ParamError> {
+        self.validate()?;
+        let (n, _) = self.grid();
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(self.seed);
+        let mut spectrum = vec![Complex64::new(0.0, 0.0); n];
+        for (k, c) in spectrum.iter_mut().enumerate().take(n.div_ceil(2)).skip(1) {
+            // A phase for every harmonic below Nyquist, used or not, so that a band
+            // changed at one end leaves the others' phases as they were.
+            let u = (rng.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64);
+            *c = Complex64::from_polar(self.amplitude(k), 2.0 * std::f64::consts::PI * u);
+        }
+        let mut planner = rustfft::FftPlannerScalar::new();
+        planner.plan_fft_inverse(n).process(&mut spectrum);
+        Ok(spectrum.into_iter().map(|c| c.re).collect())
+    }
+
+    /// The samples of the generated grid, and the spacing of its harmonics `Δn`
+    /// \[cycles/m\].
+    pub fn grid(&self) -> (usize, f64) {
+        let n = (self.length / self.spacing).ceil() as usize + 1;
+        (n, 1.0 / (n as f64 * self.spacing))
+    }
+
+    /// The amplitude \[m\] of harmonic `k` (spatial frequency `k·Δn`).
+    pub fn amplitude(&self, k: usize) -> f64 {
+        let dn = self.grid().1;
+        let nk = k as f64 * dn;
+        (2.0 * self.band_power(nk - 0.5 * dn, nk + 0.5 * dn)).sqrt()
+    }
+
+    /// The stations \[m\] of [`Iso8608::heights`].
+    pub fn stations(&self, samples: usize) -> Vec<f64> {
+        (0..samples).map(|j| self.start + j as f64 * self.spacing).collect()
+    }
+
+    /// The generated road as a sampled profile.
+    pub fn profile(&self) -> Result<Sampled, ParamError> {
+        let z = self.heights()?;
+        Sampled::new(self.stations(z.len()), z)
+    }
+}
