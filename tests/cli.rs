@@ -608,3 +608,58 @@ fn progress_never_reaches_piped_output() {
     assert!(text.starts_with("t,body.z,") && !text.contains('\r') && !text.contains('\u{1b}'));
     assert!(o.stderr.is_empty());
 }
+
+/// A generated road written by `jounce road` and read back as a road file gives the same
+/// run, bit for bit; the relative path is taken from the config's folder.
+#[test]
+fn a_written_road_reproduces_the_run_bitwise() {
+    let generated =
+        edit(&example_config(), "left = {", "left = { type = \"iso8608\", class = \"C\", length = 200.0, seed = 7 }");
+    let (dir, cfg, out) = config(&generated);
+    let road = dir.path().join("road.csv");
+    let o = jounce(&["road", "--config", cfg.to_str().unwrap(), "-o", road.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let from_file = dir.path().join("file.toml");
+    std::fs::write(
+        &from_file,
+        edit(&generated, "left = {", "left = { type = \"file\", path = \"road.csv\", column = \"left\" }"),
+    )
+    .unwrap();
+    let other = dir.path().join("other.csv");
+    for (c, o) in [(&cfg, &out), (&from_file, &other)] {
+        let r = jounce(&["simulate", "--config", c.to_str().unwrap(), "--t-end", "3", "-o", o.to_str().unwrap()]);
+        assert!(r.status.success(), "{}", stderr(&r));
+    }
+    let (a, b) = (std::fs::read(&out).unwrap(), std::fs::read(&other).unwrap());
+    assert!(a.len() > 1000 && a == b, "the runs differ");
+    // Negative control: another seed is another road, and another run.
+    let seed8 = dir.path().join("seed8.toml");
+    std::fs::write(&seed8, generated.replace("seed = 7", "seed = 8")).unwrap();
+    let r = jounce(&["simulate", "--config", seed8.to_str().unwrap(), "--t-end", "3", "-o", other.to_str().unwrap()]);
+    assert!(r.status.success());
+    assert_ne!(std::fs::read(&other).unwrap(), a);
+}
+
+/// A run past the end of a sampled road, a bad road file and a bad class are refused
+/// (exit 2) with the file, the line and the reason, and no output file.
+#[test]
+fn bad_roads_are_refused() {
+    let generated =
+        edit(&example_config(), "left = {", "left = { type = \"iso8608\", class = \"C\", length = 200.0, seed = 7 }");
+    let (dir, cfg, out) = config(&generated);
+    let o = jounce(&["simulate", "--config", cfg.to_str().unwrap(), "--t-end", "20", "-o", out.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("ends at station 200 m") && stderr(&o).contains("at most 12"), "{}", stderr(&o));
+    assert!(!out.exists());
+    std::fs::write(dir.path().join("road.csv"), "station [m],left [m]\n0,0\n5,0.01\n5,0.02\n").unwrap();
+    let bad = dir.path().join("bad.toml");
+    std::fs::write(&bad, edit(&generated, "left = {", "left = { type = \"file\", path = \"road.csv\" }")).unwrap();
+    let o = jounce(&["simulate", "--config", bad.to_str().unwrap(), "--t-end", "0.1"]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    let e = stderr(&o);
+    assert!(e.contains("road.left.path") && e.contains("road.csv, line 4") && e.contains("does not increase"), "{e}");
+    std::fs::write(&bad, generated.replace("class = \"C\"", "class = \"K\"")).unwrap();
+    let o = jounce(&["simulate", "--config", bad.to_str().unwrap(), "--t-end", "0.1"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("road.left.class") && stderr(&o).contains("A, B, C"), "{}", stderr(&o));
+}

@@ -63,6 +63,15 @@ pub(crate) enum Command {
         #[arg(long)]
         no_validation: bool,
     },
+    /// Writes a case's sampled road (generated or read) as a road file (CSV: station,
+    /// left and right heights), which a config can name to run the same road again.
+    Road {
+        #[command(flatten)]
+        case: CaseArgs,
+        /// Output file.
+        #[arg(short, long)]
+        output: PathBuf,
+    },
     /// Lists every output channel of a model with unit and sign convention.
     Channels {
         #[command(flatten)]
@@ -318,7 +327,7 @@ impl SolverArgs {
     }
 
     /// What is done before a run of `model` starts: the checks of `guards.rs` (time
-    /// resolution, work and output size, RK4's stability bound), and compiling the
+    /// resolution, work and output size, road length, RK4's stability bound), and compiling the
     /// right-hand side where the run is long enough for it to pay.
     pub(crate) fn guard(
         &self,
@@ -337,6 +346,7 @@ impl SolverArgs {
             allow_large: run.allow_large,
         };
         guards::check_size(model, &plan)?;
+        guards::check_road_length(model, run.t_end)?;
         if matches!(self.solver, SolverArg::Rk4) {
             guards::check_rk4_stability(model, self.dt, run.allow_unstable)?;
         }

@@ -9,6 +9,9 @@
 //! - **Output size**: an estimate of the CSV bytes (rows × channels × [`BYTES_PER_VALUE`])
 //!   above [`MAX_BYTES`] needs `--allow-large`; one above the free space of the output's
 //!   file system is refused whatever the flag.
+//! - **Road length**: a run whose contacts would drive past the end of a sampled road
+//!   (a road file, a generated road) by `t_end` is refused: beyond it the road is flat,
+//!   which a ride study on that road would silently average in.
 //! - **Stability**: RK4's step is checked against the model's eigenvalues at static
 //!   equilibrium: the step is refused (`--allow-unstable` insists) when |R(h·λ)| > 1
 //!   for some eigenvalue λ with Re λ ≤ 0, R(z) = 1 + z + z²/2 + z³/6 + z⁴/24 being
@@ -42,6 +45,25 @@ pub(crate) struct Plan {
     /// Whether the rows are kept in memory (figures, report) rather than streamed.
     pub in_memory: bool,
     pub allow_large: bool,
+}
+
+/// Checks that no contact drives past the end of a sampled road by `t_end` \[s\].
+pub(crate) fn check_road_length(model: &Model, t_end: f64) -> Result<()> {
+    for c in model.contacts() {
+        let Some((_, last)) = model.tracks()[c.track].profile().extent() else { continue };
+        let reach = c.x0 + model.speed() * t_end;
+        if reach > last {
+            return Err(BadInput(format!(
+                "the sampled road under contact `{}` ends at station {last} m, but the run reaches {reach:.3} m by \
+                 t_end = {t_end} s ({:.1} km/h): give a longer road or a shorter --t-end (at most {:.4} s)",
+                c.name,
+                model.speed() * 3.6,
+                (last - c.x0) / model.speed()
+            ))
+            .into());
+        }
+    }
+    Ok(())
 }
 
 /// Checks the work and size of a run of `model` (see the module docs).

@@ -75,6 +75,7 @@ fn warn_ignored_case_options(command: &Command) {
     let case = match command {
         Command::Simulate { run, .. } | Command::Plot { run, .. } | Command::Report { run, .. } => &run.case,
         Command::Channels { case }
+        | Command::Road { case, .. }
         | Command::Info { case }
         | Command::Validate { case, .. }
         | Command::Modes { case }
@@ -103,6 +104,7 @@ fn execute(cli: Cli) -> Result<()> {
         Command::Report { run: args, output, no_validation } => commands::report::report(args, output, no_validation),
         Command::Info { case } => commands::info::info(case),
         Command::Channels { case } => commands::info::channels(case),
+        Command::Road { case, output } => commands::road::road(case, output),
         Command::Simulate { run: args, output } => commands::simulate::simulate(args, output),
     }
 }
@@ -121,7 +123,7 @@ impl std::error::Error for ValidationFailed {}
 
 /// An option value that is out of range (exit code 2), e.g. a figure number.
 #[derive(Debug)]
-struct BadInput(String);
+pub(crate) struct BadInput(pub(crate) String);
 
 impl std::fmt::Display for BadInput {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {

@@ -381,6 +381,57 @@ pub enum ProfileSpec {
         /// \[m\]
         start: f64,
     },
+    /// Heights read from a road file (CSV: `station [m]` and one height column per track,
+    /// see `jounce_roads::file`), interpolated by a C² spline; a relative `path` is taken
+    /// from the config file's folder.
+    File {
+        /// The file.
+        path: String,
+        /// The height column; may be left out when the file has only one.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        column: Option<String>,
+    },
+    /// An ISO 8608 random road (`jounce_roads::iso8608`): give `class` (A–H) or `gd_n0`.
+    Iso8608 {
+        /// Road class, `"A"` to `"H"`.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        class: Option<String>,
+        /// Gd(n0) at n0 = 0.1 cycles/m \[m³\], instead of a class.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        gd_n0: Option<f64>,
+        /// Waviness \[-\], default 2.
+        #[serde(default = "default_waviness")]
+        waviness: f64,
+        /// Lowest spatial frequency \[cycles/m\], default 0.011.
+        #[serde(default = "default_n_min")]
+        n_min: f64,
+        /// Highest spatial frequency \[cycles/m\], default 2.83.
+        #[serde(default = "default_n_max")]
+        n_max: f64,
+        /// Length \[m\].
+        length: f64,
+        /// Station spacing \[m\], default 0.05.
+        #[serde(default = "default_spacing")]
+        spacing: f64,
+        /// Station of the first sample \[m\], default 0.
+        #[serde(default)]
+        start: f64,
+        /// Seed of the random phases (the same road for the same seed).
+        seed: u64,
+    },
+}
+
+fn default_waviness() -> f64 {
+    2.0
+}
+fn default_n_min() -> f64 {
+    0.011
+}
+fn default_n_max() -> f64 {
+    2.83
+}
+fn default_spacing() -> f64 {
+    0.05
 }
 
 /// Largest mass a config may give \[kg\]: 1000 t, beyond any road vehicle. Beyond it the
@@ -475,11 +526,26 @@ impl VehicleSpec {
         Ok(spec)
     }
 
-    /// Reads and validates a TOML file.
+    /// Reads and validates a TOML file; relative road-file paths in it are taken from
+    /// the file's folder.
     pub fn from_file(path: &std::path::Path) -> Result<Self, ConfigError> {
         let text = std::fs::read_to_string(path)
             .map_err(|source| ConfigError::Io { path: path.display().to_string(), source })?;
-        Self::from_toml(&text, &path.display().to_string())
+        let origin = path.display().to_string();
+        let mut spec: VehicleSpec = toml::from_str(&text).map_err(|e| ConfigError::Parse {
+            origin,
+            message: in_config_words(e.to_string().trim_end().to_string()),
+        })?;
+        let base = path.parent().unwrap_or(std::path::Path::new(""));
+        for track in std::iter::once(&mut spec.road.left).chain(spec.road.right.as_mut()) {
+            if let ProfileSpec::File { path: p, .. } = track {
+                if std::path::Path::new(p.as_str()).is_relative() {
+                    *p = base.join(&*p).display().to_string();
+                }
+            }
+        }
+        spec.validate()?;
+        Ok(spec)
     }
 
     /// Speed [m/s].
@@ -806,6 +872,33 @@ impl ProfileSpec {
             },
             ProfileSpec::Bump { height, length, start } => Profile::Bump { height, length, start },
             ProfileSpec::SmoothStep { height, length, start } => Profile::SmoothStep { height, length, start },
+            ProfileSpec::File { ref path, ref column } => {
+                let road = jounce_roads::file::read(std::path::Path::new(path), column.as_deref()).map_err(|e| {
+                    ConfigError::Invalid { key: format!("{key}.path"), value: path.clone(), reason: e.to_string() }
+                })?;
+                Profile::Sampled(road)
+            }
+            ProfileSpec::Iso8608 { ref class, gd_n0, waviness, n_min, n_max, length, spacing, start, seed } => {
+                let gd_n0 = match (class, gd_n0) {
+                    (Some(c), None) => jounce_roads::RoadClass::from_letter(c)
+                        .ok_or_else(|| ConfigError::Invalid {
+                            key: format!("{key}.class"),
+                            value: c.clone(),
+                            reason: "must be one of the ISO 8608 classes A, B, C, D, E, F, G, H".into(),
+                        })?
+                        .gd_n0(),
+                    (None, Some(g)) => g,
+                    _ => {
+                        return Err(ConfigError::Invalid {
+                            key: format!("{key}.class"),
+                            value: format!("{class:?} and gd_n0 = {gd_n0:?}"),
+                            reason: "give exactly one of `class` (A–H) and `gd_n0` [m^3]".into(),
+                        })
+                    }
+                };
+                let road = jounce_roads::Iso8608 { gd_n0, waviness, n_min, n_max, length, spacing, start, seed };
+                Profile::Sampled(road.profile().map_err(at)?)
+            }
         };
         p.validate().map_err(at)?;
         Ok(p)
