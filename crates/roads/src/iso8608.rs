@@ -181,6 +181,12 @@ impl Iso8608 {
     /// The heights \[m\] on the grid `x_j = start + j·spacing`, `j = 0..N`, `N =
     /// ⌈length/spacing⌉ + 1`; the amplitude of each harmonic `k·Δn` is [`Iso8608::amplitude`].
     pub fn heights(&self) -> Result<Vec<f64>, ParamError> {
+        let mut spectrum = self.spectrum()?;
+        Ok(inverse_fft(&mut spectrum))
+    }
+
+    /// The spectrum `A_k·e^{iφ_k}`, `k = 0..N` (zero at 0 and from Nyquist on).
+    fn spectrum(&self) -> Result<Vec<Complex64>, ParamError> {
         self.validate()?;
         let (n, _) = self.grid();
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(self.seed);
@@ -188,12 +194,9 @@ impl Iso8608 {
         for (k, c) in spectrum.iter_mut().enumerate().take(n.div_ceil(2)).skip(1) {
             // A phase for every harmonic below Nyquist, used or not, so that a band
             // changed at one end leaves the others' phases as they were.
-            let u = (rng.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64);
-            *c = Complex64::from_polar(self.amplitude(k), 2.0 * std::f64::consts::PI * u);
+            *c = Complex64::from_polar(self.amplitude(k), 2.0 * std::f64::consts::PI * unit(&mut rng));
         }
-        let mut planner = rustfft::FftPlannerScalar::new();
-        planner.plan_fft_inverse(n).process(&mut spectrum);
-        Ok(spectrum.into_iter().map(|c| c.re).collect())
+        Ok(spectrum)
     }
 
     /// The samples of the generated grid, and the spacing of its harmonics `Δn`
@@ -220,4 +223,93 @@ impl Iso8608 {
         let z = self.heights()?;
         Sampled::new(self.stations(z.len()), z)
     }
+}
+
+/// The coherence between two parallel tracks `track_width` \[m\] apart on an isotropic
+/// road surface whose longitudinal PSD has waviness 2, at spatial frequency `n`
+/// \[cycles/m\]: `γ(n) = u·K₁(u)`, `u = 2π·n·track_width`.
+///
+/// An isotropic surface has a two-dimensional spectrum that depends on the wavenumber's
+/// magnitude only, `S(κ) ∝ κ^{−(w+1)}` for a longitudinal PSD `∝ n^{−w}`; integrated
+/// across, it gives the cross-spectrum of two tracks, and for `w = 2`
+/// `∫ cos(2πmB)/(n² + m²)^{3/2} dm / ∫ dm/(n² + m²)^{3/2} = u·K₁(u)` (Dodds and Robson,
+/// "The description of road surface roughness", J. Sound Vib. 31(2), 1973). It is 1 for
+/// waves long against the track width and falls to 0.5 at `u ≈ 1.6` (n ≈ 0.17 cycles/m
+/// for a 1.5 m track). Measured roads are somewhat less coherent at long waves than
+/// isotropic ones (Kropáč and Múčka fit Ammon and Bormann's model better); the
+/// isotropic model is the one that follows from the PSD alone.
+pub fn isotropic_coherence(n: f64, track_width: f64) -> f64 {
+    let u = 2.0 * std::f64::consts::PI * n * track_width;
+    if u <= 0.0 {
+        1.0
+    } else {
+        u * bessel_k1(u)
+    }
+}
+
+/// The modified Bessel function `K₁(x)`, `x > 0` (Abramowitz and Stegun 9.8.3, 9.8.7 and
+/// 9.8.8: polynomial approximations with relative error below 1e-7).
+fn bessel_k1(x: f64) -> f64 {
+    if x <= 2.0 {
+        let t = x / 3.75;
+        let t2 = t * t;
+        let i1 = x
+            * (0.5
+                + t2 * (0.87890594
+                    + t2 * (0.51498869 + t2 * (0.15084934 + t2 * (0.02658733 + t2 * (0.00301532 + t2 * 0.00032411))))));
+        let y = x * x / 4.0;
+        let poly = 1.0
+            + y * (0.15443144
+                + y * (-0.67278579 + y * (-0.18156897 + y * (-0.01919402 + y * (-0.00110404 + y * (-0.00004686))))));
+        ((x / 2.0).ln() * i1) + poly / x
+    } else {
+        let y = 2.0 / x;
+        let poly = 1.25331414
+            + y * (0.23498619
+                + y * (-0.03655620 + y * (0.01504268 + y * (-0.00780353 + y * (0.00325614 + y * (-0.00068245))))));
+        (-x).exp() / x.sqrt() * poly
+    }
+}
+
+impl Iso8608 {
+    /// The left track (this road, [`Iso8608::heights`]) and a right track `track_width`
+    /// \[m\] beside it on the same isotropic surface: each harmonic of the right track is
+    /// `γ·Z_left + √(1 − γ²)·Z_other`, `Z_other` of the same amplitude with an independent
+    /// phase (a second ChaCha8 stream of the same seed), `γ` the
+    /// [`isotropic_coherence`] at its frequency. Both tracks have the class's PSD; their
+    /// coherence is `γ(n)`. Only for waviness 2 (what the coherence model is derived for).
+    pub fn parallel_tracks(&self, track_width: f64) -> Result<(Vec<f64>, Vec<f64>), ParamError> {
+        self.validate()?;
+        jounce_mbd::error::positive("track_width", track_width, "m")?;
+        if self.waviness != 2.0 {
+            return Err(ParamError::new(
+                "waviness",
+                self.waviness,
+                "parallel tracks of an isotropic surface are modelled for waviness 2 only",
+            ));
+        }
+        let (n, dn) = self.grid();
+        let mut left = self.spectrum()?;
+        let mut other_rng = rand_chacha::ChaCha8Rng::seed_from_u64(self.seed);
+        other_rng.set_stream(1);
+        let mut right = vec![Complex64::new(0.0, 0.0); n];
+        for k in 1..n.div_ceil(2) {
+            let g = isotropic_coherence(k as f64 * dn, track_width);
+            let zo = Complex64::from_polar(self.amplitude(k), 2.0 * std::f64::consts::PI * unit(&mut other_rng));
+            right[k] = left[k] * g + zo * (1.0 - g * g).max(0.0).sqrt();
+        }
+        Ok((inverse_fft(&mut left), inverse_fft(&mut right)))
+    }
+}
+
+/// A uniform number on [0, 1) from the stream's next 53 bits.
+fn unit(rng: &mut rand_chacha::ChaCha8Rng) -> f64 {
+    (rng.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
+}
+
+/// The real part of the unnormalised inverse FFT (rustfft's scalar planner: the same
+/// algorithm on every CPU).
+fn inverse_fft(spectrum: &mut [Complex64]) -> Vec<f64> {
+    rustfft::FftPlannerScalar::new().plan_fft_inverse(spectrum.len()).process(spectrum);
+    spectrum.iter().map(|c| c.re).collect()
 }

@@ -9,7 +9,27 @@ use rustfft::num_complex::Complex64;
 /// heights in m on stations in m, m³ against cycles/m. An empty result if `x` is
 /// shorter than one segment.
 pub fn welch(x: &[f64], dx: f64, segment: usize) -> (Vec<f64>, Vec<f64>) {
-    if segment < 4 || x.len() < segment {
+    let (freq, s) = spectra(&[x], dx, segment);
+    (freq, s.into_iter().map(|v| v[0].re).collect())
+}
+
+/// Welch's estimates of the PSDs of `x` and `y` and of their cross-spectrum (the
+/// one-sided `2·dx·E[X·Ȳ]/Σw²`), on the frequencies of [`welch`]: `(freq, Sxx, Syy,
+/// Sxy)`. `x` and `y` have the same length.
+pub fn welch_cross(x: &[f64], y: &[f64], dx: f64, segment: usize) -> (Vec<f64>, Vec<f64>, Vec<f64>, Vec<Complex64>) {
+    assert_eq!(x.len(), y.len(), "two signals of one length");
+    let (freq, s) = spectra(&[x, y], dx, segment);
+    let sxx = s.iter().map(|v| v[0].re).collect();
+    let syy = s.iter().map(|v| v[1].re).collect();
+    let sxy = s.iter().map(|v| v[2]).collect();
+    (freq, sxx, syy, sxy)
+}
+
+/// The averaged, scaled periodograms of each signal (and, for two, their cross term
+/// last), per frequency.
+fn spectra(signals: &[&[f64]], dx: f64, segment: usize) -> (Vec<f64>, Vec<Vec<Complex64>>) {
+    let len = signals[0].len();
+    if segment < 4 || len < segment {
         return (vec![], vec![]);
     }
     let window: Vec<f64> =
@@ -17,28 +37,36 @@ pub fn welch(x: &[f64], dx: f64, segment: usize) -> (Vec<f64>, Vec<f64>) {
     let power: f64 = window.iter().map(|w| w * w).sum();
     let fft = rustfft::FftPlannerScalar::new().plan_fft_forward(segment);
     let bins = segment / 2;
-    let mut psd = vec![0.0; bins - 1];
-    let mut buf = vec![Complex64::new(0.0, 0.0); segment];
-    let mut count = 0usize;
-    let mut start = 0;
-    while start + segment <= x.len() {
-        let seg = &x[start..start + segment];
-        let mean = seg.iter().sum::<f64>() / segment as f64;
-        for ((b, &v), &w) in buf.iter_mut().zip(seg).zip(&window) {
-            *b = Complex64::new((v - mean) * w, 0.0);
+    let terms = if signals.len() == 2 { 3 } else { 1 };
+    let mut acc = vec![vec![Complex64::new(0.0, 0.0); terms]; bins - 1];
+    let mut bufs = vec![vec![Complex64::new(0.0, 0.0); segment]; signals.len()];
+    let (mut count, mut start) = (0usize, 0);
+    while start + segment <= len {
+        for (buf, x) in bufs.iter_mut().zip(signals) {
+            let seg = &x[start..start + segment];
+            let mean = seg.iter().sum::<f64>() / segment as f64;
+            for ((b, &v), &w) in buf.iter_mut().zip(seg).zip(&window) {
+                *b = Complex64::new((v - mean) * w, 0.0);
+            }
+            fft.process(buf);
         }
-        fft.process(&mut buf);
-        for (p, b) in psd.iter_mut().zip(&buf[1..bins]) {
-            *p += b.norm_sqr();
+        for (k, a) in acc.iter_mut().enumerate() {
+            let x = bufs[0][k + 1];
+            a[0] += x.norm_sqr();
+            if let [_, y] = &bufs[..] {
+                let y = y[k + 1];
+                a[1] += y.norm_sqr();
+                a[2] += x * y.conj();
+            }
         }
         count += 1;
         start += segment / 2;
     }
-    // One-sided: twice the two-sided density dx·|X|²/Σw².
+    // One-sided: twice the two-sided density dx·X·Ȳ/Σw².
     let scale = 2.0 * dx / (power * count as f64);
-    psd.iter_mut().for_each(|p| *p *= scale);
+    acc.iter_mut().flatten().for_each(|v| *v *= scale);
     let freq = (1..bins).map(|k| k as f64 / (segment as f64 * dx)).collect();
-    (freq, psd)
+    (freq, acc)
 }
 
 #[cfg(test)]

@@ -173,3 +173,77 @@ fn seeds_and_parameters() {
     assert_eq!(RoadClass::from_letter("C"), Some(RoadClass::C));
     assert_eq!(RoadClass::H.gd_n0(), 262144e-6);
 }
+
+/// `K₁` as its integral, `K₁(x) = ∫₀^∞ e^{−x·cosh t}·cosh t dt` (trapezoid, step 1e-4
+/// over [0, 12]: the integrand is smooth and below 1e-300 beyond), an independent check
+/// of the polynomial approximation inside `isotropic_coherence`.
+fn k1_by_quadrature(x: f64) -> f64 {
+    let h = 1e-4;
+    let f = |t: f64| (-x * t.cosh()).exp() * t.cosh();
+    let n = (12.0 / h) as usize;
+    h * (0.5 * f(0.0) + (1..n).map(|i| f(i as f64 * h)).sum::<f64>() + 0.5 * f(n as f64 * h))
+}
+
+#[test]
+fn the_isotropic_coherence_is_u_k1_u() {
+    use jounce_roads::iso8608::isotropic_coherence;
+    let b = 1.5;
+    for n in [0.005, 0.02, 0.1, 0.2, 0.5, 1.0] {
+        let u = 2.0 * std::f64::consts::PI * n * b;
+        let exact = u * k1_by_quadrature(u);
+        let g = isotropic_coherence(n, b);
+        // A&S's approximations: relative error below 1e-7 (2.2e-7 for x ≥ 2).
+        assert!((g / exact - 1.0).abs() < 3e-7, "n = {n}: {g} vs {exact}");
+    }
+    assert_eq!(isotropic_coherence(0.0, b), 1.0);
+}
+
+/// The two tracks of `parallel_tracks` have, averaged over 50 seeds, the isotropic
+/// coherence: the real part of the cross-spectrum over the geometric mean of the two
+/// PSDs within ±4 standard errors of `γ(n)` (plus 0.02 for the window's averaging of γ
+/// over its main lobe, 2 bins: γ changes by < 0.02 across it above 0.06 cycles/m).
+/// Negative controls: twice the track width, and independent tracks, fail.
+#[test]
+fn parallel_tracks_have_the_isotropic_coherence() {
+    use jounce_roads::iso8608::isotropic_coherence;
+    use jounce_roads::spectrum::welch_cross;
+    let estimate = |width: f64| {
+        let mut road = Iso8608::class(RoadClass::C, 1000.0, 0);
+        let (mut freq, mut values) = (vec![], vec![]);
+        for seed in 0..SEEDS {
+            road.seed = seed;
+            let (l, r) = road.parallel_tracks(width).unwrap();
+            if seed == 0 {
+                let h = road.heights().unwrap();
+                let d = l.iter().zip(&h).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+                assert!(d == 0.0, "the left track is the road itself: {d:e}, {} vs {}", l[0], h[0]);
+            }
+            let (f, sll, srr, slr) = welch_cross(&l, &r, road.spacing, SEGMENT);
+            freq = f;
+            values.push(
+                sll.iter().zip(&srr).zip(&slr).map(|((a, b), c)| c.re / (a * b).sqrt()).collect::<Vec<f64>>(),
+            );
+        }
+        (freq, values)
+    };
+    let check = |values: &[Vec<f64>], freq: &[f64], width: f64| -> Result<(), String> {
+        let m = values.len() as f64;
+        for (k, f) in freq.iter().enumerate() {
+            if !checked(*f) {
+                continue;
+            }
+            let mean = values.iter().map(|v| v[k]).sum::<f64>() / m;
+            let var = values.iter().map(|v| (v[k] - mean).powi(2)).sum::<f64>() / (m - 1.0);
+            let se = (var / m).sqrt();
+            let g = isotropic_coherence(*f, width);
+            if (mean - g).abs() > 4.0 * se + 0.02 {
+                return Err(format!("n = {f:.4}: coherence {mean:.4} against {g:.4} ± {:.4}", 4.0 * se + 0.02));
+            }
+        }
+        Ok(())
+    };
+    let (freq, values) = estimate(1.5);
+    check(&values, &freq, 1.5).unwrap();
+    assert!(check(&values, &freq, 3.0).is_err(), "twice the track width must fail");
+    assert!(check(&values, &freq, 1e-9).is_err(), "identical tracks (coherence 1) must fail");
+}

@@ -146,19 +146,19 @@ pub fn assemble(spec: &VehicleSpec, layout: Layout) -> Result<Assembly, ConfigEr
     let speed = spec.speed();
     let mut mb = ModelBuilder::new(spec.gravity, speed)?;
     let left = mb.track(spec.road.left.to_profile(speed, "road.left")?)?;
-    let right = match &spec.road.right {
-        Some(r) if *r != spec.road.left => {
+    let right = match spec.road.right_profile(speed, spec.body.track_front)? {
+        Some(profile) => {
             if layout != Layout::Full {
                 return Err(ConfigError::Invalid {
                     key: "road.right".into(),
-                    value: format!("{r:?}"),
+                    value: spec.road.right.as_ref().map_or_else(String::new, |r| format!("{r:?}")),
                     reason: "differs from road.left, but the bicycle and quarter car see one track; use the full car"
                         .into(),
                 });
             }
-            mb.track(r.to_profile(speed, "road.right")?)?
+            mb.track(profile)?
         }
-        _ => left,
+        None => left,
     };
     refuse_unrepresentable(spec, layout)?;
     let kin = spec.body.kinematics();

@@ -419,6 +419,15 @@ pub enum ProfileSpec {
         /// Seed of the random phases (the same road for the same seed).
         seed: u64,
     },
+    /// As `road.right` only: the track beside an `iso8608` `road.left` on the same
+    /// isotropic road surface, coherent with it by `γ(n) = u·K₁(u)`, `u = 2π·n·track_width`
+    /// (`jounce_roads::iso8608::isotropic_coherence`). (Identical tracks: leave `right`
+    /// out; independent ones: a second `iso8608` with another seed.)
+    Iso8608Parallel {
+        /// Distance between the tracks \[m\]; the car's front track width when left out.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        track_width: Option<f64>,
+    },
 }
 
 fn default_waviness() -> f64 {
@@ -683,9 +692,7 @@ impl VehicleSpec {
             }
         }
         self.road.left.to_profile(self.speed(), "road.left")?;
-        if let Some(r) = &self.road.right {
-            r.to_profile(self.speed(), "road.right")?;
-        }
+        self.road.right_profile(self.speed(), self.body.track_front)?;
         Ok(())
     }
 }
@@ -878,6 +885,22 @@ impl ProfileSpec {
                 })?;
                 Profile::Sampled(road)
             }
+            ProfileSpec::Iso8608Parallel { .. } => {
+                return Err(ConfigError::Invalid {
+                    key: format!("{key}.type"),
+                    value: "iso8608_parallel".into(),
+                    reason: "only road.right can be the track beside an iso8608 road.left".into(),
+                })
+            }
+            ProfileSpec::Iso8608 { .. } => Profile::Sampled(self.iso8608(key)?.profile().map_err(at)?),
+        };
+        p.validate().map_err(at)?;
+        Ok(p)
+    }
+
+    /// The generator of an `iso8608` profile.
+    fn iso8608(&self, key: &str) -> Result<jounce_roads::Iso8608, ConfigError> {
+        let p = match *self {
             ProfileSpec::Iso8608 { ref class, gd_n0, waviness, n_min, n_max, length, spacing, start, seed } => {
                 let gd_n0 = match (class, gd_n0) {
                     (Some(c), None) => jounce_roads::RoadClass::from_letter(c)
@@ -896,11 +919,40 @@ impl ProfileSpec {
                         })
                     }
                 };
-                let road = jounce_roads::Iso8608 { gd_n0, waviness, n_min, n_max, length, spacing, start, seed };
-                Profile::Sampled(road.profile().map_err(at)?)
+                jounce_roads::Iso8608 { gd_n0, waviness, n_min, n_max, length, spacing, start, seed }
             }
+            _ => unreachable!("called on iso8608 profiles only"),
         };
-        p.validate().map_err(at)?;
+        p.validate().map_err(|e| ConfigError::at(key, e))?;
         Ok(p)
+    }
+}
+
+impl RoadSpec {
+    /// The right track's profile, where it differs from the left one (`None`: the same
+    /// road under both tracks); `track_width` \[m\] is the default distance of an
+    /// `iso8608_parallel` track.
+    pub fn right_profile(&self, speed: f64, track_width: f64) -> Result<Option<Profile>, ConfigError> {
+        let Some(r) = &self.right else { return Ok(None) };
+        if *r == self.left {
+            return Ok(None);
+        }
+        if let ProfileSpec::Iso8608Parallel { track_width: w } = r {
+            if !matches!(self.left, ProfileSpec::Iso8608 { .. }) {
+                return Err(ConfigError::Invalid {
+                    key: "road.right.type".into(),
+                    value: "iso8608_parallel".into(),
+                    reason: "needs an iso8608 road.left to stand beside".into(),
+                });
+            }
+            let road = self.left.iso8608("road.left")?;
+            let width = w.unwrap_or(track_width);
+            let (_, right) = road.parallel_tracks(width).map_err(|e| ConfigError::at("road.right", e))?;
+            let stations = road.stations(right.len());
+            return Ok(Some(Profile::Sampled(
+                jounce_mbd::road::Sampled::new(stations, right).map_err(|e| ConfigError::at("road.right", e))?,
+            )));
+        }
+        Ok(Some(r.to_profile(speed, "road.right")?))
     }
 }
