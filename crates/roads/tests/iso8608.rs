@@ -220,9 +220,7 @@ fn parallel_tracks_have_the_isotropic_coherence() {
             }
             let (f, sll, srr, slr) = welch_cross(&l, &r, road.spacing, SEGMENT);
             freq = f;
-            values.push(
-                sll.iter().zip(&srr).zip(&slr).map(|((a, b), c)| c.re / (a * b).sqrt()).collect::<Vec<f64>>(),
-            );
+            values.push(sll.iter().zip(&srr).zip(&slr).map(|((a, b), c)| c.re / (a * b).sqrt()).collect::<Vec<f64>>());
         }
         (freq, values)
     };

@@ -1,0 +1,14 @@
+//! # jounce-ride — how a ride is judged
+//!
+//! [`weighting`]: the ISO 2631-1 frequency weightings (Wk vertical, Wd horizontal, We
+//! rotational, Wf motion sickness) as the standard defines them — products of
+//! band-limiting, acceleration–velocity transition and upward-step filters — and
+//! applied to a sampled signal. [`metrics`]: the weighted r.m.s., the vibration dose
+//! value (VDV), the maximum transient vibration value (MTVV, the largest 1-s running
+//! r.m.s.) and the crest factor of a weighted signal.
+
+pub mod metrics;
+pub mod weighting;
+
+pub use metrics::{crest_factor, mtvv, rms, vdv};
+pub use weighting::Weighting;

@@ -1,0 +1,124 @@
+//! ISO 2631-1:1997 frequency weightings (Annex A).
+//!
+//! Each weighting is the product of
+//! - a band limit: a high-pass `1/(1 + √2·ω₁/s + (ω₁/s)²)` and a low-pass
+//!   `1/(1 + √2·s/ω₂ + (s/ω₂)²)` (second-order Butterworth);
+//! - an acceleration–velocity transition `(1 + s/ω₃)/(1 + s/(Q₄·ω₄) + (s/ω₄)²)`;
+//! - an upward step `(1 + s/(Q₅·ω₅) + (s/ω₅)²)/(1 + s/(Q₆·ω₆) + (s/ω₆)²)·(ω₅/ω₆)²`,
+//!
+//! `ωᵢ = 2π·fᵢ`, with the standard's parameters (its Table A.2; an infinite `f` drops
+//! that term). [`Weighting::apply`] multiplies a signal's spectrum by this transfer
+//! function (FFT, zero-padded to twice its length so that the filter's response does not
+//! wrap around): exact to the definition at any sample rate, where a bilinear digital
+//! filter would warp it near the Nyquist frequency.
+
+use rustfft::num_complex::Complex64;
+
+/// A frequency weighting of ISO 2631-1.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Weighting {
+    /// Name (`Wk`, …).
+    pub name: &'static str,
+    /// High-pass corner f₁ \[Hz\].
+    pub f1: f64,
+    /// Low-pass corner f₂ \[Hz\].
+    pub f2: f64,
+    /// Transition numerator f₃ \[Hz\] (`INFINITY`: no numerator term).
+    pub f3: f64,
+    /// Transition denominator f₄ \[Hz\] and its quality factor Q₄ \[-\].
+    pub f4: f64,
+    /// Q₄.
+    pub q4: f64,
+    /// Upward step f₅, Q₅, f₆, Q₆ (`f5 = INFINITY`: no step).
+    pub f5: f64,
+    /// Q₅.
+    pub q5: f64,
+    /// f₆ \[Hz\].
+    pub f6: f64,
+    /// Q₆.
+    pub q6: f64,
+}
+
+const INF: f64 = f64::INFINITY;
+
+impl Weighting {
+    /// Wk: vertical (z) acceleration of a seated, standing or recumbent person (health,
+    /// comfort, perception).
+    pub const WK: Weighting = Weighting {
+        name: "Wk",
+        f1: 0.4,
+        f2: 100.0,
+        f3: 12.5,
+        f4: 12.5,
+        q4: 0.63,
+        f5: 2.37,
+        q5: 0.91,
+        f6: 3.35,
+        q6: 0.91,
+    };
+    /// Wd: horizontal (x, y) acceleration.
+    pub const WD: Weighting =
+        Weighting { name: "Wd", f1: 0.4, f2: 100.0, f3: 2.0, f4: 2.0, q4: 0.63, f5: INF, q5: 1.0, f6: INF, q6: 1.0 };
+    /// We: rotational (roll, pitch, yaw) acceleration.
+    pub const WE: Weighting =
+        Weighting { name: "We", f1: 0.4, f2: 100.0, f3: 1.0, f4: 1.0, q4: 0.63, f5: INF, q5: 1.0, f6: INF, q6: 1.0 };
+    /// Wf: vertical acceleration, for motion sickness.
+    pub const WF: Weighting = Weighting {
+        name: "Wf",
+        f1: 0.08,
+        f2: 0.63,
+        f3: INF,
+        f4: 0.25,
+        q4: 0.86,
+        f5: 0.0625,
+        q5: 0.80,
+        f6: 0.1,
+        q6: 0.80,
+    };
+
+    /// The weighting's transfer function at frequency `f` \[Hz\] (`f > 0`).
+    pub fn response(&self, f: f64) -> Complex64 {
+        let w = |x: f64| 2.0 * std::f64::consts::PI * x;
+        let s = Complex64::new(0.0, w(f));
+        let one = Complex64::new(1.0, 0.0);
+        let sqrt2 = std::f64::consts::SQRT_2;
+        let high = one / (one + sqrt2 * w(self.f1) / s + (w(self.f1) / s).powi(2));
+        let low = one / (one + sqrt2 * s / w(self.f2) + (s / w(self.f2)).powi(2));
+        let numerator = if self.f3.is_finite() { one + s / w(self.f3) } else { one };
+        let transition = numerator / (one + s / (self.q4 * w(self.f4)) + (s / w(self.f4)).powi(2));
+        let step = if self.f5.is_finite() {
+            let (w5, w6) = (w(self.f5), w(self.f6));
+            (one + s / (self.q5 * w5) + (s / w5).powi(2)) / (one + s / (self.q6 * w6) + (s / w6).powi(2))
+                * (w5 / w6).powi(2)
+        } else {
+            one
+        };
+        high * low * transition * step
+    }
+
+    /// The weighting factor `|H(f)|` \[-\].
+    pub fn factor(&self, f: f64) -> f64 {
+        self.response(f).norm()
+    }
+
+    /// The weighted signal of `x` sampled every `dt` \[s\].
+    pub fn apply(&self, x: &[f64], dt: f64) -> Vec<f64> {
+        let n = 2 * x.len().max(1);
+        let mut buf: Vec<Complex64> = x.iter().map(|&v| Complex64::new(v, 0.0)).collect();
+        buf.resize(n, Complex64::new(0.0, 0.0));
+        let mut planner = rustfft::FftPlannerScalar::new();
+        planner.plan_fft_forward(n).process(&mut buf);
+        let df = 1.0 / (n as f64 * dt);
+        buf[0] = Complex64::new(0.0, 0.0);
+        for k in 1..=n / 2 {
+            let h = self.response(k as f64 * df);
+            buf[k] *= h;
+            if k != n - k {
+                buf[n - k] *= h.conj();
+            }
+        }
+        planner.plan_fft_inverse(n).process(&mut buf);
+        buf.truncate(x.len());
+        buf.into_iter().map(|c| c.re / n as f64).collect()
+    }
+}
