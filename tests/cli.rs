@@ -663,3 +663,24 @@ fn bad_roads_are_refused() {
     assert_eq!(o.status.code(), Some(2));
     assert!(stderr(&o).contains("road.left.class") && stderr(&o).contains("A, B, C"), "{}", stderr(&o));
 }
+
+/// `jounce ride` prints comfort, road holding and working space; `--json` parses, with
+/// a seat per `--seat`; a seat the model cannot carry or a bad `--skip` exit 2.
+#[test]
+fn ride_prints_the_metrics() {
+    let o = jounce(&["ride", "--model", "full", "--t-end", "3", "--seat", "driver=0.5,0.35"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(out.contains("driver") && out.contains("tire.rear_right") && out.contains("spring.front_left"), "{out}");
+    let o = jounce(&["ride", "--t-end", "3", "--json", "--seat", "front=1.0,0", "--seat", "back=-1.2,0"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let seats = v["seats"].as_array().unwrap();
+    assert_eq!(seats.len(), 2);
+    assert!(seats.iter().all(|s| s["wk_rms_m_s2"].as_f64().is_some_and(|a| a > 0.0 && a < 20.0)), "{v}");
+    assert_eq!(v["tires"].as_array().unwrap().len(), 2, "the bicycle's two (lumped) tires");
+    for args in [&["ride", "--seat", "a=0,0.3"][..], &["ride", "--skip", "9"], &["ride", "--seat", "nonsense"]] {
+        let o = jounce(args);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {}", stderr(&o));
+    }
+}

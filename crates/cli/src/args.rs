@@ -63,6 +63,22 @@ pub(crate) enum Command {
         #[arg(long)]
         no_validation: bool,
     },
+    /// Runs a case and prints its ride metrics: comfort at seats (ISO 2631-1 Wk r.m.s.,
+    /// VDV, MTVV, crest factor; We for pitch and roll), road holding per tire (dynamic
+    /// load over static, lift-off time), working space per strut (deflection, stop contact).
+    Ride {
+        #[command(flatten)]
+        run: RunArgs,
+        /// A seat NAME=X,Y \[m\] forward and left of the body's CG (repeat; default cg=0,0).
+        #[arg(long, value_parser = crate::commands::ride::parse_seat)]
+        seat: Vec<jounce_ride::Seat>,
+        /// Leave out the first seconds (the start from rest) \[s\].
+        #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
+        skip: f64,
+        /// Print JSON instead of the table.
+        #[arg(long)]
+        json: bool,
+    },
     /// Writes a case's sampled road (generated or read) as a road file (CSV: station,
     /// left and right heights), which a config can name to run the same road again.
     Road {

@@ -73,7 +73,10 @@ fn warn(msg: &str) {
 /// Warns about options that the command's case does not use.
 fn warn_ignored_case_options(command: &Command) {
     let case = match command {
-        Command::Simulate { run, .. } | Command::Plot { run, .. } | Command::Report { run, .. } => &run.case,
+        Command::Simulate { run, .. }
+        | Command::Plot { run, .. }
+        | Command::Report { run, .. }
+        | Command::Ride { run, .. } => &run.case,
         Command::Channels { case }
         | Command::Road { case, .. }
         | Command::Info { case }
@@ -105,6 +108,7 @@ fn execute(cli: Cli) -> Result<()> {
         Command::Info { case } => commands::info::info(case),
         Command::Channels { case } => commands::info::channels(case),
         Command::Road { case, output } => commands::road::road(case, output),
+        Command::Ride { run, seat, skip, json } => commands::ride::ride(run, seat, skip, json),
         Command::Simulate { run: args, output } => commands::simulate::simulate(args, output),
     }
 }

@@ -5,10 +5,13 @@
 //! band-limiting, acceleration–velocity transition and upward-step filters — and
 //! applied to a sampled signal. [`metrics`]: the weighted r.m.s., the vibration dose
 //! value (VDV), the maximum transient vibration value (MTVV, the largest 1-s running
-//! r.m.s.) and the crest factor of a weighted signal.
+//! r.m.s.) and the crest factor of a weighted signal. [`run`]: the metrics of a run —
+//! comfort at seats on the body, road holding per tire, working space per strut.
 
 pub mod metrics;
+pub mod run;
 pub mod weighting;
 
 pub use metrics::{crest_factor, mtvv, rms, vdv};
+pub use run::{ride_metrics, RideError, RideMetrics, Seat};
 pub use weighting::Weighting;

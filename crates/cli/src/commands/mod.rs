@@ -6,6 +6,7 @@ pub(crate) mod info;
 pub(crate) mod linear;
 pub(crate) mod plot;
 pub(crate) mod report;
+pub(crate) mod ride;
 pub(crate) mod road;
 pub(crate) mod simulate;
 pub(crate) mod validate;

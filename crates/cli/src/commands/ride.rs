@@ -1,0 +1,86 @@
+//! The `ride` command: comfort, road holding and working space of a run.
+
+use anyhow::Result;
+use jounce_ride::{ride_metrics, RideMetrics, Seat};
+
+use crate::args::RunArgs;
+use crate::BadInput;
+
+/// `--seat NAME=X,Y` \[m\]: a seat on the body, forward and left of its CG.
+pub(crate) fn parse_seat(s: &str) -> Result<Seat, String> {
+    let bad = || format!("`{s}`: a seat is NAME=X,Y in metres forward and left of the body's CG, e.g. driver=0.5,0.35");
+    let (name, xy) = s.split_once('=').ok_or_else(bad)?;
+    let (x, y) = xy.split_once(',').ok_or_else(bad)?;
+    let (x, y): (f64, f64) = (x.trim().parse().map_err(|_| bad())?, y.trim().parse().map_err(|_| bad())?);
+    if name.trim().is_empty() || !x.is_finite() || !y.is_finite() {
+        return Err(bad());
+    }
+    Ok(Seat { name: name.trim().into(), x, y })
+}
+
+/// `jounce ride`: runs the case and prints its ride metrics (a table, or JSON).
+pub(crate) fn ride(args: RunArgs, seats: Vec<Seat>, skip: f64, json: bool) -> Result<()> {
+    let RunArgs { case, solver, t_end, .. } = &args;
+    let t_end = *t_end;
+    if !(skip.is_finite() && skip >= 0.0 && skip < t_end) {
+        return Err(BadInput(format!("--skip = {skip} s: must be at least 0 and below --t-end = {t_end} s")).into());
+    }
+    let mut run = solver.build(t_end)?;
+    let model = case.model()?;
+    let seats = if seats.is_empty() { vec![Seat { name: "cg".into(), x: 0.0, y: 0.0 }] } else { seats };
+    // A seat the body cannot carry is refused before the run.
+    let probe = jounce_solvers::Trace::record(&model, &mut jounce_solvers::Rk4::new(1e-3), 0.003)?;
+    ride_metrics(&model, &probe, "body", &seats, 0.0).map_err(|e| BadInput(e.to_string()))?;
+    solver.guard(&model, &args, None, true)?;
+    let trace = run.record(&model, t_end)?;
+    let m = ride_metrics(&model, &trace, "body", &seats, skip).map_err(|e| BadInput(e.to_string()))?;
+    if json {
+        println!("{}", to_json(&m));
+    } else {
+        print!("{}", table(&m));
+    }
+    Ok(())
+}
+
+fn table(m: &RideMetrics) -> String {
+    let mut s = format!("ride metrics over {:.3} s from t = {:.3} s\n\ncomfort (ISO 2631-1, Wk)\n", m.duration, m.from);
+    s += "seat                x [m]    y [m]  Wk rms [m/s2]  rms [m/s2]  VDV [m/s1.75]  MTVV [m/s2]  crest\n";
+    for c in &m.seats {
+        s += &format!(
+            "{:<16} {:>8.3} {:>8.3} {:>14.4} {:>11.4} {:>14.4} {:>12.4} {:>6.2}\n",
+            c.seat.name, c.seat.x, c.seat.y, c.wk_rms, c.rms, c.vdv, c.mtvv, c.crest
+        );
+    }
+    for (d, v) in &m.rotations {
+        s += &format!("body {d}: We-weighted rms {v:.4} rad/s2\n");
+    }
+    s += "\nroad holding\ntire                 static load [N]  dynamic/static rms  lift-off [s]\n";
+    for t in &m.tires {
+        s += &format!("{:<22} {:>14.1} {:>19.4} {:>13.3}\n", t.name, t.static_load, t.dynamic_ratio, t.lift_off);
+    }
+    s += "\nworking space\nstrut                  rms [mm]  peak [mm]  stop contact [s]\n";
+    for w in &m.struts {
+        s += &format!("{:<22} {:>9.2} {:>10.2} {:>17.3}\n", w.name, 1e3 * w.rms, 1e3 * w.peak, w.stop_contact);
+    }
+    s
+}
+
+fn to_json(m: &RideMetrics) -> String {
+    use serde_json::json;
+    json!({
+        "from_s": m.from,
+        "duration_s": m.duration,
+        "seats": m.seats.iter().map(|c| json!({
+            "name": c.seat.name, "x_m": c.seat.x, "y_m": c.seat.y, "wk_rms_m_s2": c.wk_rms, "rms_m_s2": c.rms,
+            "vdv_m_s175": c.vdv, "mtvv_m_s2": c.mtvv, "crest": c.crest,
+        })).collect::<Vec<_>>(),
+        "rotations": m.rotations.iter().map(|(d, v)| json!({ "dof": d, "we_rms_rad_s2": v })).collect::<Vec<_>>(),
+        "tires": m.tires.iter().map(|t| json!({
+            "name": t.name, "static_load_n": t.static_load, "dynamic_ratio": t.dynamic_ratio, "lift_off_s": t.lift_off,
+        })).collect::<Vec<_>>(),
+        "struts": m.struts.iter().map(|w| json!({
+            "name": w.name, "rms_m": w.rms, "peak_m": w.peak, "stop_contact_s": w.stop_contact,
+        })).collect::<Vec<_>>(),
+    })
+    .to_string()
+}

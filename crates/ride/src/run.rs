@@ -1,0 +1,226 @@
+//! The ride metrics of a run: what a ride study compares dampers by.
+//!
+//! - **Comfort**, at each seat `(x, y)` on the body: the vertical acceleration there —
+//!   `z̈_p = J·q̈ + q̇ᵀ·H·q̇` from the body's own point kinematics (`Body::point`,
+//!   `Body::point_hessian`), so pitch and roll count — weighted with Wk: r.m.s., VDV,
+//!   MTVV (1 s) and crest factor; the body's pitch and roll accelerations weighted with
+//!   We (r.m.s.).
+//! - **Road holding**, per tire: the r.m.s. of the dynamic tire load over the static
+//!   load, and the time the tire is off the road (load 0).
+//! - **Working space**, per strut: the r.m.s. and peak suspension deflection (from
+//!   static) and the time a bump stop is in contact.
+//!
+//! All are taken over the samples from `skip` on, so that the start from rest does not
+//! count.
+
+use jounce_mbd::{Body, Model};
+use jounce_solvers::Trace;
+use thiserror::Error;
+
+use crate::metrics::{crest_factor, mtvv, rms, vdv};
+use crate::weighting::Weighting;
+
+/// A point on the body where comfort is judged.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Seat {
+    /// Name.
+    pub name: String,
+    /// Forward of the body's CG \[m\].
+    pub x: f64,
+    /// Left of the body's CG \[m\].
+    pub y: f64,
+}
+
+/// Comfort at one seat.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SeatMetrics {
+    /// The seat.
+    pub seat: Seat,
+    /// Wk-weighted r.m.s. vertical acceleration \[m/s²\].
+    pub wk_rms: f64,
+    /// Unweighted r.m.s. vertical acceleration \[m/s²\].
+    pub rms: f64,
+    /// Vibration dose value of the Wk-weighted acceleration \[m/s^1.75\].
+    pub vdv: f64,
+    /// Maximum transient vibration value (1 s) of the Wk-weighted acceleration \[m/s²\].
+    pub mtvv: f64,
+    /// Crest factor of the Wk-weighted acceleration \[-\].
+    pub crest: f64,
+}
+
+/// Road holding of one tire.
+#[derive(Clone, Debug, PartialEq)]
+pub struct TireMetrics {
+    /// Element name (`tire.front_left`, …).
+    pub name: String,
+    /// Static load \[N\].
+    pub static_load: f64,
+    /// r.m.s. dynamic load over static load \[-\].
+    pub dynamic_ratio: f64,
+    /// Time off the road \[s\].
+    pub lift_off: f64,
+}
+
+/// Working space of one strut.
+#[derive(Clone, Debug, PartialEq)]
+pub struct StrutMetrics {
+    /// Spring element name (`spring.front_left`, …).
+    pub name: String,
+    /// r.m.s. deflection from static \[m\].
+    pub rms: f64,
+    /// Largest |deflection| from static \[m\].
+    pub peak: f64,
+    /// Time a bump stop (jounce or rebound) is in contact \[s\].
+    pub stop_contact: f64,
+}
+
+/// The metrics of a run.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RideMetrics {
+    /// Time from which the samples count \[s\], and the duration counted \[s\].
+    pub from: f64,
+    /// Duration counted \[s\].
+    pub duration: f64,
+    /// Comfort per seat.
+    pub seats: Vec<SeatMetrics>,
+    /// We-weighted r.m.s. of the body's angular accelerations \[rad/s²\], per angle
+    /// (`pitch`, `roll`) the body has.
+    pub rotations: Vec<(String, f64)>,
+    /// Road holding per tire.
+    pub tires: Vec<TireMetrics>,
+    /// Working space per strut.
+    pub struts: Vec<StrutMetrics>,
+}
+
+/// Why the metrics of a run cannot be taken.
+#[derive(Debug, Error, PartialEq)]
+pub enum RideError {
+    /// The model has no body of that name.
+    #[error("the model has no body `{0}`")]
+    NoBody(String),
+    /// A seat the body cannot carry.
+    #[error("seat `{seat}` at ({x}, {y}) m: {reason}")]
+    Seat {
+        /// Seat name.
+        seat: String,
+        /// Its x \[m\].
+        x: f64,
+        /// Its y \[m\].
+        y: f64,
+        /// Why.
+        reason: String,
+    },
+    /// Fewer samples than the metrics need.
+    #[error("{0}")]
+    Samples(String),
+}
+
+/// The metrics of `trace` (a run of `model` on a uniform output grid) at `seats` on the
+/// body named `body`, over the samples from `skip` \[s\] on.
+pub fn ride_metrics(
+    model: &Model,
+    trace: &Trace,
+    body: &str,
+    seats: &[Seat],
+    skip: f64,
+) -> Result<RideMetrics, RideError> {
+    let id = model.body_by_name(body).ok_or_else(|| RideError::NoBody(body.into()))?;
+    let (_, _, b) = model.bodies().nth(id.index()).expect("the id is the body's position");
+    let (o, nb, n) = (model.body_offset(id), b.ndof(), model.ndof());
+    let t = trace.column("t");
+    let first = t.partition_point(|&ti| ti < skip);
+    let count = t.len().saturating_sub(first);
+    if count < 3 {
+        return Err(RideError::Samples(format!(
+            "{count} output samples from t = {skip} s on: the run must be longer than the skipped start"
+        )));
+    }
+    let dt = (t[t.len() - 1] - t[first]) / (count - 1) as f64;
+    if t[first..].windows(2).any(|w| ((w[1] - w[0]) / dt - 1.0).abs() > 1e-6) {
+        return Err(RideError::Samples(
+            "the output times are not evenly spaced (weightings need a uniform grid)".into(),
+        ));
+    }
+    let col = |name: &str| -> Vec<f64> {
+        let i = model.channel_index(name).expect("a channel of this model");
+        trace.rows[first..].iter().map(|r| r[i]).collect()
+    };
+    let dofs = b.dof_names();
+    let qdd: Vec<Vec<f64>> = dofs.iter().map(|d| col(&format!("{body}.{d}_ddot"))).collect();
+    let mut seat_metrics = vec![];
+    for s in seats {
+        let bad = |reason: &str| RideError::Seat { seat: s.name.clone(), x: s.x, y: s.y, reason: reason.into() };
+        if !(s.x.is_finite() && s.y.is_finite()) {
+            return Err(bad("the position must be finite"));
+        }
+        match b {
+            Body::PointMass { .. } if s.x != 0.0 || s.y != 0.0 => {
+                return Err(bad("the quarter car's body is a point: a seat can only be at (0, 0)"))
+            }
+            Body::Planar { .. } if s.y != 0.0 => {
+                return Err(bad("the bicycle does not roll: a seat off the centreline needs the full car"))
+            }
+            _ => {}
+        }
+        let a: Vec<f64> = trace.states[first..]
+            .iter()
+            .enumerate()
+            .map(|(k, x)| {
+                let (q, qd) = (&x[o..o + nb], &x[n + o..n + o + nb]);
+                let jac = b.point(s.x, s.y, q, qd).jac;
+                let h = b.point_hessian(s.x, s.y, q);
+                let mut acc = 0.0;
+                for i in 0..nb {
+                    acc += jac[i] * qdd[i][k];
+                    for j in 0..nb {
+                        acc += qd[i] * h[i][j] * qd[j];
+                    }
+                }
+                acc
+            })
+            .collect();
+        let w = Weighting::WK.apply(&a, dt);
+        seat_metrics.push(SeatMetrics {
+            seat: s.clone(),
+            wk_rms: rms(&w),
+            rms: rms(&a),
+            vdv: vdv(&w, dt),
+            mtvv: mtvv(&w, dt, 1.0),
+            crest: crest_factor(&w),
+        });
+    }
+    let rotations =
+        dofs.iter().enumerate().skip(1).map(|(i, d)| (d.to_string(), rms(&Weighting::WE.apply(&qdd[i], dt)))).collect();
+    let mut tires = vec![];
+    let mut struts = vec![];
+    for (eid, name) in model.element_names() {
+        if name.starts_with("tire.") {
+            let load = col(&format!("{name}.load"));
+            let static_load = model.static_force(eid);
+            let dynamic: Vec<f64> = load.iter().map(|l| l - static_load).collect();
+            tires.push(TireMetrics {
+                name: name.into(),
+                static_load,
+                dynamic_ratio: rms(&dynamic) / static_load,
+                lift_off: load.iter().filter(|l| **l <= 0.0).count() as f64 * dt,
+            });
+        }
+        if let Some(corner) = name.strip_prefix("spring.") {
+            let d = col(&format!("{name}.deflection"));
+            let stops: Vec<Vec<f64>> = ["bumper_jounce", "bumper_rebound"]
+                .iter()
+                .filter_map(|k| {
+                    model.channel_index(&format!("{k}.{corner}.force")).map(|_| col(&format!("{k}.{corner}.force")))
+                })
+                .collect();
+            let contact = (0..d.len()).filter(|&k| stops.iter().any(|f| f[k] != 0.0)).count() as f64 * dt;
+            struts.push(StrutMetrics {
+                name: name.into(),
+                rms: rms(&d),
+                peak: d.iter().fold(0.0f64, |m, v| m.max(v.abs())),
+                stop_contact: contact,
+            });
+        }
+    }
+    Ok(RideMetrics { from: t[first], duration: (count - 1) as f64 * dt, seats: seat_metrics, rotations, tires, struts })
+}

@@ -1,0 +1,73 @@
+//! The ride metrics of a run against independent computations.
+
+use jounce_ride::{ride_metrics, RideError, Seat};
+use jounce_solvers::{Rk4, Trace};
+use jounce_vehicles::{build, reference_case, Layout};
+
+fn seat(name: &str, x: f64, y: f64) -> Seat {
+    Seat { name: name.into(), x, y }
+}
+
+/// The seat's vertical acceleration from the body's kinematics (`J·q̈ + q̇ᵀHq̇`) against
+/// the second central difference of the seat's height along the trajectory (its own
+/// `Body::point` heights at each output state): the r.m.s. of the two agree to the
+/// difference's truncation, O(dt²·z⁗) ≈ 1e-5 relative at dt = 1 ms on the 3-Hz road.
+/// A seat 0.5 m further forward differs by far more (negative control).
+#[test]
+fn seat_acceleration_includes_pitch_and_roll() {
+    let model = build(&reference_case(), Layout::Full).unwrap();
+    let trace = Trace::record(&model, &mut Rk4::new(1e-3), 3.0).unwrap();
+    let s = seat("driver", 0.6, 0.4);
+    let m = ride_metrics(&model, &trace, "body", std::slice::from_ref(&s), 1.0).unwrap();
+    let id = model.body_by_name("body").unwrap();
+    let (_, _, body) = model.bodies().nth(id.index()).unwrap();
+    let (o, nb, n) = (model.body_offset(id), body.ndof(), model.ndof());
+    let z: Vec<f64> =
+        trace.states.iter().map(|x| body.point(s.x, s.y, &x[o..o + nb], &x[n + o..n + o + nb]).z).collect();
+    let t = trace.column("t");
+    let dt = t[1] - t[0];
+    let first = t.partition_point(|&ti| ti < 1.0);
+    let fd: Vec<f64> = (first..z.len() - 1).map(|k| (z[k + 1] - 2.0 * z[k] + z[k - 1]) / (dt * dt)).collect();
+    let fd_rms = jounce_ride::rms(&fd);
+    let got = m.seats[0].rms;
+    assert!((got / fd_rms - 1.0).abs() < 1e-3, "{got} vs {fd_rms}");
+    let other = ride_metrics(&model, &trace, "body", &[seat("ahead", 1.1, 0.4)], 1.0).unwrap();
+    assert!((other.seats[0].rms / got - 1.0).abs() > 0.05);
+}
+
+/// The symmetric full car on one road is the bicycle (`docs/validation.md`), so each of
+/// its tires has the bicycle's (lumped) tire's dynamic-to-static ratio, and its seat on
+/// the centreline the bicycle's comfort; to the runs' round-off.
+#[test]
+fn the_symmetric_full_car_rides_as_the_bicycle() {
+    let run = |layout| {
+        let model = build(&reference_case(), layout).unwrap();
+        let trace = Trace::record(&model, &mut Rk4::new(1e-3), 4.0).unwrap();
+        ride_metrics(&model, &trace, "body", &[seat("s", 0.4, 0.0)], 1.0).unwrap()
+    };
+    let (full, bicycle) = (run(Layout::Full), run(Layout::Bicycle));
+    let close = |a: f64, b: f64| (a / b - 1.0).abs() < 1e-8;
+    assert!(
+        close(full.seats[0].wk_rms, bicycle.seats[0].wk_rms),
+        "{} vs {}",
+        full.seats[0].wk_rms,
+        bicycle.seats[0].wk_rms
+    );
+    let ratio =
+        |m: &jounce_ride::RideMetrics, name: &str| m.tires.iter().find(|t| t.name == name).unwrap().dynamic_ratio;
+    assert!(close(ratio(&full, "tire.front_left"), ratio(&bicycle, "tire.front")));
+    assert!(close(ratio(&full, "tire.rear_right"), ratio(&bicycle, "tire.rear")));
+    assert!(!close(ratio(&full, "tire.front_left"), ratio(&bicycle, "tire.rear")), "front and rear differ");
+    let travel = |m: &jounce_ride::RideMetrics, name: &str| m.struts.iter().find(|s| s.name == name).unwrap().rms;
+    assert!(close(travel(&full, "spring.rear_left"), travel(&bicycle, "spring.rear")));
+}
+
+#[test]
+fn seats_the_body_cannot_carry_are_refused() {
+    let model = build(&reference_case(), Layout::Bicycle).unwrap();
+    let trace = Trace::record(&model, &mut Rk4::new(1e-3), 0.1).unwrap();
+    let e = ride_metrics(&model, &trace, "body", &[seat("a", 0.0, 0.3)], 0.0).unwrap_err();
+    assert!(matches!(e, RideError::Seat { .. }) && e.to_string().contains("does not roll"), "{e}");
+    assert!(matches!(ride_metrics(&model, &trace, "body", &[], 0.2), Err(RideError::Samples(_))));
+    assert!(matches!(ride_metrics(&model, &trace, "cabin", &[], 0.0), Err(RideError::NoBody(_))));
+}
