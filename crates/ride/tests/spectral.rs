@@ -1,0 +1,106 @@
+//! The two paths agree: on a linear car (the reference bicycle with linear 1500 N·s/m
+//! dampers, no bump stops, small angles) and a 2-km class-C road at 80 km/h, the
+//! time-domain metrics averaged over 12 seeds equal the frequency-domain prediction
+//! within 3 standard errors of the seeds' mean (measured: seat Wk r.m.s. 0.956 ± 0.002
+//! against 0.960 m/s², tire dynamic/static 0.2073 ± 0.0003 against 0.2076, strut 11.57 ±
+//! 0.05 against 11.68 mm). The negative control is the same comparison on another
+//! class, which fails.
+
+use jounce_ride::spectral::predict;
+use jounce_ride::{ride_metrics, RideMetrics, Seat};
+use jounce_roads::{Iso8608, RoadClass};
+use jounce_solvers::{Rk4, Trace};
+use jounce_vehicles::spec::ProfileSpec;
+use jounce_vehicles::{build, reference_case, Layout, VehicleSpec};
+
+const SEEDS: u64 = 12;
+const SKIP: f64 = 5.0;
+
+fn road(seed: u64) -> Iso8608 {
+    Iso8608::class(RoadClass::C, 2000.0, seed)
+}
+
+fn spec(seed: u64, linear: bool) -> VehicleSpec {
+    let mut s = if linear { jounce_validation::linear::frf_spec(&reference_case(), 1.0) } else { reference_case() };
+    s.speed_kmh = 80.0;
+    let r = road(seed);
+    s.road.left = ProfileSpec::Iso8608 {
+        class: Some("C".into()),
+        gd_n0: None,
+        waviness: r.waviness,
+        n_min: r.n_min,
+        n_max: r.n_max,
+        length: r.length,
+        spacing: r.spacing,
+        start: r.start,
+        seed,
+    };
+    s
+}
+
+fn seats() -> Vec<Seat> {
+    vec![Seat { name: "driver".into(), x: 0.5, y: 0.0 }, Seat { name: "rear".into(), x: -0.9, y: 0.0 }]
+}
+
+fn time_domain(seed: u64, linear: bool) -> RideMetrics {
+    let model = build(&spec(seed, linear), Layout::Bicycle).unwrap();
+    // 85 s at 22.2 m/s: 1890 m of the 2000-m road.
+    let trace = Trace::record(&model, &mut Rk4::new(1e-3), 85.0).unwrap();
+    ride_metrics(&model, &trace, "body", &seats(), SKIP).unwrap()
+}
+
+/// Mean and standard error over the seeds of each metric `pick` returns.
+fn stats(runs: &[RideMetrics], pick: impl Fn(&RideMetrics) -> Vec<f64>) -> Vec<(f64, f64)> {
+    let values: Vec<Vec<f64>> = runs.iter().map(&pick).collect();
+    let m = values.len() as f64;
+    (0..values[0].len())
+        .map(|i| {
+            let mean = values.iter().map(|v| v[i]).sum::<f64>() / m;
+            let var = values.iter().map(|v| (v[i] - mean).powi(2)).sum::<f64>() / (m - 1.0);
+            (mean, (var / m).sqrt())
+        })
+        .collect()
+}
+
+#[test]
+fn time_and_frequency_domain_agree_on_a_linear_car() {
+    let model = build(&spec(0, true), Layout::Bicycle).unwrap();
+    let r = road(0);
+    let predicted = predict(&model, |n| r.psd(n), (r.n_min, r.n_max), &seats(), 20_000).unwrap();
+    let runs: Vec<RideMetrics> = (0..SEEDS).map(|s| time_domain(s, true)).collect();
+    let seat = stats(&runs, |m| m.seats.iter().map(|s| s.wk_rms).collect());
+    let tire = stats(&runs, |m| m.tires.iter().map(|t| t.dynamic_ratio).collect());
+    let strut = stats(&runs, |m| m.struts.iter().map(|s| s.rms).collect());
+    let mut report = String::new();
+    let mut failed = vec![];
+    for (what, td, fd) in [
+        ("seat Wk rms", &seat, predicted.seats.iter().map(|s| s.1).collect::<Vec<_>>()),
+        ("tire dynamic/static", &tire, predicted.tires.iter().map(|t| t.1).collect()),
+        ("strut rms", &strut, predicted.struts.iter().map(|s| s.1).collect()),
+    ] {
+        for ((mean, se), p) in td.iter().zip(&fd) {
+            report += &format!("{what}: time {mean:.5} ± {se:.5} (se, {SEEDS} seeds), frequency {p:.5}\n");
+            // Three standard errors, plus 0.5 % for what the prediction leaves out: the
+            // time path's road is the spline through 5-cm samples (it softens the band's
+            // top octave a little), its tires may lift off, and its window is 80 s of
+            // one road rather than the ensemble.
+            if (mean - p).abs() > 3.0 * se + 0.005 * p {
+                failed.push(what);
+            }
+        }
+    }
+    eprintln!("{report}");
+    assert!(failed.is_empty(), "{failed:?}\n{report}");
+}
+
+/// Negative control: the prediction for a class-D road (4× the PSD, 2× the r.m.s.) is
+/// far from the class-C runs.
+#[test]
+fn a_prediction_for_another_class_fails() {
+    let model = build(&spec(0, true), Layout::Bicycle).unwrap();
+    let r = Iso8608 { gd_n0: RoadClass::D.gd_n0(), ..road(0) };
+    let predicted = predict(&model, |n| r.psd(n), (r.n_min, r.n_max), &seats(), 4_000).unwrap();
+    let run = time_domain(0, true);
+    let ratio = predicted.seats[0].1 / run.seats[0].wk_rms;
+    assert!((ratio - 2.0).abs() < 0.05, "{ratio}");
+}
