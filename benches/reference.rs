@@ -214,5 +214,43 @@ fn every_solver(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, rhs, jacobian, rk4_step, whole_run, every_solver, bdf_backend);
+/// A ride study's unit of work: the full car on a 1-km class-C road at 80 km/h (45 s
+/// simulated, RK4 at 1 ms, compiled as the CLI compiles a run that long), recorded, and
+/// its ride metrics (a seat, four tires, four struts); beside it the reference case's
+/// 5-s full-car run, recorded, as the baseline of the same run.
+fn ride(c: &mut Criterion) {
+    use jounce::ride::{ride_metrics, Seat};
+    use jounce::solvers::Trace;
+    use jounce::vehicles::spec::ProfileSpec;
+    let mut g = c.benchmark_group("ride");
+    g.sample_size(10);
+    let mut spec = reference_case();
+    spec.speed_kmh = 80.0;
+    spec.road.left = ProfileSpec::Iso8608 {
+        class: Some("C".into()),
+        gd_n0: None,
+        waviness: 2.0,
+        n_min: 0.011,
+        n_max: 2.83,
+        length: 1100.0,
+        spacing: 0.05,
+        start: 0.0,
+        seed: 1,
+    };
+    spec.road.right = Some(ProfileSpec::Iso8608Parallel { track_width: None });
+    let seats = [Seat { name: "driver".into(), x: 0.5, y: 0.35 }];
+    for (name, spec, t_end) in [("reference_5s", reference_case(), 5.0), ("class_c_80kmh_45s", spec, 45.0)] {
+        let model = build(&spec, Layout::Full).unwrap();
+        jounce::jit::compile(&model);
+        g.bench_function(format!("full/{name}"), |b| {
+            b.iter(|| {
+                let trace = Trace::record(&model, &mut Rk4::new(1e-3), black_box(t_end)).unwrap();
+                black_box(ride_metrics(&model, &trace, "body", &seats, 1.0).unwrap())
+            })
+        });
+    }
+    g.finish();
+}
+
+criterion_group!(benches, rhs, jacobian, rk4_step, whole_run, every_solver, bdf_backend, ride);
 criterion_main!(benches);

@@ -7,6 +7,8 @@
 //! - [`vehicles`]: vehicle specs, presets, and the quarter/bicycle/full assemblies;
 //! - [`validation`]: the checks (force balance, damping law, equivalence, energy, …);
 //! - [`figures`]: the seed paper's Figs. 3–11 as data, SVG and PNG, and the HTML report;
+//! - [`roads`]: ISO 8608 random roads, road files, spectra;
+//! - [`ride`]: ISO 2631-1 weightings and the ride metrics, in time and in frequency;
 //! - [`jit`] (feature `jit`, on by default): a model's right-hand side as machine code.
 //!
 //! ```
@@ -24,6 +26,8 @@ pub use jounce_figures as figures;
 #[cfg(feature = "jit")]
 pub use jounce_jit as jit;
 pub use jounce_mbd as mbd;
+pub use jounce_ride as ride;
+pub use jounce_roads as roads;
 pub use jounce_solvers as solvers;
 pub use jounce_validation as validation;
 pub use jounce_vehicles as vehicles;
