@@ -3,7 +3,7 @@
 //! Everything here becomes one profile type of the core, [`jounce_mbd::road::Sampled`]
 //! (heights on a station grid, a C² spline between them): ISO 8608 random roads
 //! generated from a class's PSD ([`iso8608`]), road files read and written as CSV
-//! ([`file`]), and Welch's PSD estimate that checks them ([`spectrum`]). The core
+//! ([`file`](mod@file)), and Welch's PSD estimate that checks them ([`spectrum`]). The core
 //! depends on none of it (no FFT, no CSV in `jounce-mbd`).
 
 pub mod file;
