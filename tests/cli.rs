@@ -684,3 +684,22 @@ fn ride_prints_the_metrics() {
         assert_eq!(o.status.code(), Some(2), "{args:?}: {}", stderr(&o));
     }
 }
+
+/// On an ISO 8608 road `jounce ride` also prints the frequency-domain prediction, and
+/// flags it as no prediction for quadratic dampers (undamped when linearised at rest).
+#[test]
+fn ride_predicts_in_the_frequency_domain_on_an_iso_road() {
+    let text =
+        edit(&example_config(), "left = {", "left = { type = \"iso8608\", class = \"C\", length = 300.0, seed = 3 }");
+    let (_dir, cfg, _) = config(&text);
+    let o = jounce(&["ride", "--config", cfg.to_str().unwrap(), "--t-end", "10", "--json"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let fd = &v["frequency_domain"];
+    assert!(fd["seats"][0]["wk_rms_m_s2"].as_f64().is_some_and(|a| a > 0.0), "{v}");
+    assert!(fd["caveat"].as_str().unwrap().contains("damper.front"), "the paper's dampers are quadratic: {v}");
+    // Not on the sine road (no PSD).
+    let o = jounce(&["ride", "--t-end", "3", "--json"]);
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert!(v.get("frequency_domain").is_none(), "{v}");
+}

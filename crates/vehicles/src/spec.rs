@@ -898,8 +898,9 @@ impl ProfileSpec {
         Ok(p)
     }
 
-    /// The generator of an `iso8608` profile.
-    fn iso8608(&self, key: &str) -> Result<jounce_roads::Iso8608, ConfigError> {
+    /// The generator of an `iso8608` profile (`key` prefixes error keys); panics for
+    /// another kind of profile (ask [`ProfileSpec::is_iso8608`]).
+    pub fn iso8608(&self, key: &str) -> Result<jounce_roads::Iso8608, ConfigError> {
         let p = match *self {
             ProfileSpec::Iso8608 { ref class, gd_n0, waviness, n_min, n_max, length, spacing, start, seed } => {
                 let gd_n0 = match (class, gd_n0) {
@@ -925,6 +926,13 @@ impl ProfileSpec {
         };
         p.validate().map_err(|e| ConfigError::at(key, e))?;
         Ok(p)
+    }
+}
+
+impl ProfileSpec {
+    /// Whether this is an ISO 8608 random road.
+    pub fn is_iso8608(&self) -> bool {
+        matches!(self, ProfileSpec::Iso8608 { .. })
     }
 }
 

@@ -34,12 +34,68 @@ pub(crate) fn ride(args: RunArgs, seats: Vec<Seat>, skip: f64, json: bool) -> Re
     solver.guard(&model, &args, None, true)?;
     let trace = run.record(&model, t_end)?;
     let m = ride_metrics(&model, &trace, "body", &seats, skip).map_err(|e| BadInput(e.to_string()))?;
+    let predicted = prediction(&args, &model, &seats)?;
     if json {
-        println!("{}", to_json(&m));
+        let mut v = to_json(&m);
+        if let Some((p, caveat)) = &predicted {
+            v["frequency_domain"] = serde_json::json!({
+                "seats": p.seats.iter().map(|(n, v)| serde_json::json!({ "name": n, "wk_rms_m_s2": v })).collect::<Vec<_>>(),
+                "tires": p.tires.iter().map(|(n, v)| serde_json::json!({ "name": n, "dynamic_ratio": v })).collect::<Vec<_>>(),
+                "struts": p.struts.iter().map(|(n, v)| serde_json::json!({ "name": n, "rms_m": v })).collect::<Vec<_>>(),
+                "caveat": caveat,
+            });
+        }
+        println!("{v}");
     } else {
         print!("{}", table(&m));
+        if let Some((p, caveat)) = &predicted {
+            print!("\nfrequency domain (the car linearised about static, the road's ISO 8608 PSD){caveat}\n");
+            for (n, v) in &p.seats {
+                println!("seat {n:<16} Wk rms {v:.4} m/s2");
+            }
+            for (n, v) in &p.tires {
+                println!("{n:<22} dynamic/static rms {v:.4}");
+            }
+            for (n, v) in &p.struts {
+                println!("{n:<22} rms {:.2} mm", 1e3 * v);
+            }
+        }
     }
     Ok(())
+}
+
+/// The frequency-domain prediction, where the case's road is one ISO 8608 road under
+/// every contact; with a caveat where a damper has no damping at rest (a quadratic
+/// damper's tangent is zero there, so its linearisation is undamped).
+fn prediction(
+    args: &RunArgs,
+    model: &jounce_mbd::Model,
+    seats: &[Seat],
+) -> Result<Option<(jounce_ride::spectral::Predicted, String)>> {
+    let spec = args.case.spec()?;
+    let one_road = spec.road.right.as_ref().is_none_or(|r| *r == spec.road.left);
+    if !spec.road.left.is_iso8608() || !one_road {
+        return Ok(None);
+    }
+    let road = spec.road.left.iso8608("road.left")?;
+    let p = jounce_ride::spectral::predict(model, |n| road.psd(n), (road.n_min, road.n_max), seats, 20_000)
+        .map_err(|e| BadInput(e.to_string()))?;
+    let undamped: Vec<&str> = model
+        .element_names()
+        .filter(|(id, name)| {
+            name.starts_with("damper.") && model.law_eval(*id, model.static_extension(*id), 0.0).d_rate == 0.0
+        })
+        .map(|(_, name)| name)
+        .collect();
+    let caveat = if undamped.is_empty() {
+        String::new()
+    } else {
+        format!(
+            "\n  (not a prediction for this car: {} has no damping at rest, so its linearisation is undamped)",
+            undamped.join(", ")
+        )
+    };
+    Ok(Some((p, caveat)))
 }
 
 fn table(m: &RideMetrics) -> String {
@@ -65,7 +121,7 @@ fn table(m: &RideMetrics) -> String {
     s
 }
 
-fn to_json(m: &RideMetrics) -> String {
+fn to_json(m: &RideMetrics) -> serde_json::Value {
     use serde_json::json;
     json!({
         "from_s": m.from,
@@ -82,5 +138,4 @@ fn to_json(m: &RideMetrics) -> String {
             "name": w.name, "rms_m": w.rms, "peak_m": w.peak, "stop_contact_s": w.stop_contact,
         })).collect::<Vec<_>>(),
     })
-    .to_string()
 }
