@@ -236,6 +236,7 @@ fn ride(c: &mut Criterion) {
         spacing: 0.05,
         start: 0.0,
         seed: 1,
+        footprint: None,
     };
     spec.road.right = Some(ProfileSpec::Iso8608Parallel { track_width: None });
     let seats = [Seat { name: "driver".into(), x: 0.5, y: 0.35 }];

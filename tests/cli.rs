@@ -703,3 +703,21 @@ fn ride_predicts_in_the_frequency_domain_on_an_iso_road() {
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     assert!(v.get("frequency_domain").is_none(), "{v}");
 }
+
+/// Tire enveloping: through a 0.3-m footprint the short waves of a class-C road are
+/// filtered, so the tires' dynamic load falls (the road's long waves, which the body
+/// feels, hardly change).
+#[test]
+fn a_footprint_filters_short_waves() {
+    let ratio = |footprint: &str| {
+        let road = format!("left = {{ type = \"iso8608\", class = \"C\", length = 300.0, seed = 3{footprint} }}");
+        let (_dir, cfg, _) = config(&edit(&example_config(), "left = {", &road));
+        let o = jounce(&["ride", "--config", cfg.to_str().unwrap(), "--t-end", "10", "--json"]);
+        assert!(o.status.success(), "{}", stderr(&o));
+        let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+        (v["tires"][0]["dynamic_ratio"].as_f64().unwrap(), v["seats"][0]["wk_rms_m_s2"].as_f64().unwrap())
+    };
+    let (point, enveloped) = (ratio(""), ratio(", footprint = 0.3"));
+    assert!(enveloped.0 < 0.95 * point.0, "{point:?} vs {enveloped:?}");
+    assert!((enveloped.1 / point.1 - 1.0).abs() < 0.1, "{point:?} vs {enveloped:?}");
+}

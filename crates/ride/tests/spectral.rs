@@ -34,6 +34,7 @@ fn spec(seed: u64, linear: bool) -> VehicleSpec {
         spacing: r.spacing,
         start: r.start,
         seed,
+        footprint: None,
     };
     s
 }

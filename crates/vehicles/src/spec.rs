@@ -390,6 +390,10 @@ pub enum ProfileSpec {
         /// The height column; may be left out when the file has only one.
         #[serde(default, skip_serializing_if = "Option::is_none")]
         column: Option<String>,
+        /// Tire footprint \[m\]: the contacts read the road through a moving average
+        /// this long (enveloping); a point contact when left out.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        footprint: Option<f64>,
     },
     /// An ISO 8608 random road (`jounce_roads::iso8608`): give `class` (A–H) or `gd_n0`.
     Iso8608 {
@@ -418,6 +422,9 @@ pub enum ProfileSpec {
         start: f64,
         /// Seed of the random phases (the same road for the same seed).
         seed: u64,
+        /// Tire footprint \[m\] (enveloping, as for a road file).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        footprint: Option<f64>,
     },
     /// As `road.right` only: the track beside an `iso8608` `road.left` on the same
     /// isotropic road surface, coherent with it by `γ(n) = u·K₁(u)`, `u = 2π·n·track_width`
@@ -428,6 +435,18 @@ pub enum ProfileSpec {
         #[serde(default, skip_serializing_if = "Option::is_none")]
         track_width: Option<f64>,
     },
+}
+
+/// `road` through a footprint's moving average, if one is given.
+fn enveloped(
+    road: jounce_mbd::road::Sampled,
+    footprint: Option<f64>,
+    key: &str,
+) -> Result<jounce_mbd::road::Sampled, ConfigError> {
+    match footprint {
+        Some(f) => jounce_roads::envelope::envelope(&road, f).map_err(|e| ConfigError::at(key, e)),
+        None => Ok(road),
+    }
 }
 
 fn default_waviness() -> f64 {
@@ -879,11 +898,11 @@ impl ProfileSpec {
             },
             ProfileSpec::Bump { height, length, start } => Profile::Bump { height, length, start },
             ProfileSpec::SmoothStep { height, length, start } => Profile::SmoothStep { height, length, start },
-            ProfileSpec::File { ref path, ref column } => {
+            ProfileSpec::File { ref path, ref column, footprint } => {
                 let road = jounce_roads::file::read(std::path::Path::new(path), column.as_deref()).map_err(|e| {
                     ConfigError::Invalid { key: format!("{key}.path"), value: path.clone(), reason: e.to_string() }
                 })?;
-                Profile::Sampled(road)
+                Profile::Sampled(enveloped(road, footprint, key)?)
             }
             ProfileSpec::Iso8608Parallel { .. } => {
                 return Err(ConfigError::Invalid {
@@ -892,7 +911,9 @@ impl ProfileSpec {
                     reason: "only road.right can be the track beside an iso8608 road.left".into(),
                 })
             }
-            ProfileSpec::Iso8608 { .. } => Profile::Sampled(self.iso8608(key)?.profile().map_err(at)?),
+            ProfileSpec::Iso8608 { footprint, .. } => {
+                Profile::Sampled(enveloped(self.iso8608(key)?.profile().map_err(at)?, footprint, key)?)
+            }
         };
         p.validate().map_err(at)?;
         Ok(p)
@@ -902,7 +923,7 @@ impl ProfileSpec {
     /// another kind of profile (ask [`ProfileSpec::is_iso8608`]).
     pub fn iso8608(&self, key: &str) -> Result<jounce_roads::Iso8608, ConfigError> {
         let p = match *self {
-            ProfileSpec::Iso8608 { ref class, gd_n0, waviness, n_min, n_max, length, spacing, start, seed } => {
+            ProfileSpec::Iso8608 { ref class, gd_n0, waviness, n_min, n_max, length, spacing, start, seed, .. } => {
                 let gd_n0 = match (class, gd_n0) {
                     (Some(c), None) => jounce_roads::RoadClass::from_letter(c)
                         .ok_or_else(|| ConfigError::Invalid {
@@ -957,9 +978,14 @@ impl RoadSpec {
             let width = w.unwrap_or(track_width);
             let (_, right) = road.parallel_tracks(width).map_err(|e| ConfigError::at("road.right", e))?;
             let stations = road.stations(right.len());
-            return Ok(Some(Profile::Sampled(
-                jounce_mbd::road::Sampled::new(stations, right).map_err(|e| ConfigError::at("road.right", e))?,
-            )));
+            let right =
+                jounce_mbd::road::Sampled::new(stations, right).map_err(|e| ConfigError::at("road.right", e))?;
+            // The left track's tires read this one too.
+            let footprint = match self.left {
+                ProfileSpec::Iso8608 { footprint, .. } => footprint,
+                _ => None,
+            };
+            return Ok(Some(Profile::Sampled(enveloped(right, footprint, "road.right")?)));
         }
         Ok(Some(r.to_profile(speed, "road.right")?))
     }
