@@ -58,8 +58,8 @@ mod tests {
             let n = 21.0; // 2·round(0.2/0.02) + 1
             let a = std::f64::consts::PI * dx / lambda;
             let gain = (n * a).sin() / (n * a.sin());
-            for i in 100..4900 {
-                assert!((r.heights()[i] - gain * (k * xs[i]).sin()).abs() < 1e-12, "λ = {lambda} at {i}");
+            for (x, z) in xs.iter().zip(r.heights()).take(4900).skip(100) {
+                assert!((z - gain * (k * x).sin()).abs() < 1e-12, "λ = {lambda} at {x}");
             }
         }
         // Uneven stations are refused.
