@@ -698,6 +698,24 @@ fn ride_predicts_in_the_frequency_domain_on_an_iso_road() {
     let fd = &v["frequency_domain"];
     assert!(fd["seats"][0]["wk_rms_m_s2"].as_f64().is_some_and(|a| a > 0.0), "{v}");
     assert!(fd["caveat"].as_str().unwrap().contains("damper.front"), "the paper's dampers are quadratic: {v}");
+    // The plots.
+    let plots = tempfile::tempdir().unwrap();
+    let o = jounce(&[
+        "ride",
+        "--config",
+        cfg.to_str().unwrap(),
+        "--t-end",
+        "10",
+        "--plot-dir",
+        plots.path().to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    for f in ["road_psd", "weightings", "seat_psd"] {
+        for ext in ["svg", "png"] {
+            let p = plots.path().join(format!("{f}.{ext}"));
+            assert!(std::fs::metadata(&p).is_ok_and(|m| m.len() > 1000), "{}", p.display());
+        }
+    }
     // Not on the sine road (no PSD).
     let o = jounce(&["ride", "--t-end", "3", "--json"]);
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();

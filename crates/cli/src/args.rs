@@ -78,6 +78,9 @@ pub(crate) enum Command {
         /// Print JSON instead of the table.
         #[arg(long)]
         json: bool,
+        /// Also draw road_psd, weightings and seat_psd (SVG and PNG) in this directory.
+        #[arg(long)]
+        plot_dir: Option<PathBuf>,
     },
     /// Writes a case's sampled road (generated or read) as a road file (CSV: station,
     /// left and right heights), which a config can name to run the same road again.

@@ -108,7 +108,7 @@ fn execute(cli: Cli) -> Result<()> {
         Command::Info { case } => commands::info::info(case),
         Command::Channels { case } => commands::info::channels(case),
         Command::Road { case, output } => commands::road::road(case, output),
-        Command::Ride { run, seat, skip, json } => commands::ride::ride(run, seat, skip, json),
+        Command::Ride { run, seat, skip, json, plot_dir } => commands::ride::ride(run, seat, skip, json, plot_dir),
         Command::Simulate { run: args, output } => commands::simulate::simulate(args, output),
     }
 }

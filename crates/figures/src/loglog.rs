@@ -1,5 +1,6 @@
-//! Log–log line plots (the work-precision diagrams of `jounce bench work-precision`):
-//! one line with markers per named series, drawn with the same backends, font and
+//! Log–log line plots (the work-precision diagrams of `jounce bench work-precision`, the
+//! ride plots of `jounce ride --plot-dir`): one line per named series, with markers
+//! where it has few points, drawn with the same backends, font and
 //! palette as the paper's figures.
 
 use plotters::prelude::*;
@@ -20,6 +21,9 @@ pub struct LogLog {
     /// and a series left with none is named in the legend as having no successful run.
     pub lines: Vec<(String, Vec<(f64, f64)>)>,
 }
+
+/// Series of at most this many points are drawn with a marker at each point.
+pub const MAX_MARKED: usize = 50;
 
 /// Size of a log–log plot \[px\].
 pub const LOGLOG_SIZE: (u32, u32) = (900, 600);
@@ -68,7 +72,10 @@ fn draw<DB: DrawingBackend>(p: &LogLog, root: &DrawingArea<DB, plotters::coord::
             .map_err(err)?
             .label(label)
             .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 22, y)], color.stroke_width(3)));
-        chart.draw_series(pts.iter().map(|&q| Circle::new(q, 4, color.filled()))).map_err(err)?;
+        // Markers on a series of runs (a few points), none on a curve.
+        if pts.len() <= MAX_MARKED {
+            chart.draw_series(pts.iter().map(|&q| Circle::new(q, 4, color.filled()))).map_err(err)?;
+        }
     }
     house_legend(&mut chart).map_err(err)?;
     Ok(())

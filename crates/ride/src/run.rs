@@ -115,6 +115,58 @@ pub enum RideError {
     Samples(String),
 }
 
+/// The vertical acceleration \[m/s²\] of `seat` on body `b` (first coordinate `o`, `n`
+/// coordinates in the model) at each of `states`, with the body's accelerations `qdd`
+/// (per coordinate, per sample): `J·q̈ + q̇ᵀ·H·q̇` from the body's point kinematics.
+fn seat_acceleration(b: &Body, o: usize, n: usize, states: &[Vec<f64>], qdd: &[Vec<f64>], seat: &Seat) -> Vec<f64> {
+    let nb = b.ndof();
+    states
+        .iter()
+        .enumerate()
+        .map(|(k, x)| {
+            let (q, qd) = (&x[o..o + nb], &x[n + o..n + o + nb]);
+            let jac = b.point(seat.x, seat.y, q, qd).jac;
+            let h = b.point_hessian(seat.x, seat.y, q);
+            let mut acc = 0.0;
+            for i in 0..nb {
+                acc += jac[i] * qdd[i][k];
+                for j in 0..nb {
+                    acc += qd[i] * h[i][j] * qd[j];
+                }
+            }
+            acc
+        })
+        .collect()
+}
+
+/// The vertical acceleration \[m/s²\] of `seat` on the body named `body` at every
+/// output sample from `skip` \[s\] on, and the sample interval \[s\].
+pub fn seat_signal(
+    model: &Model,
+    trace: &Trace,
+    body: &str,
+    seat: &Seat,
+    skip: f64,
+) -> Result<(Vec<f64>, f64), RideError> {
+    let id = model.body_by_name(body).ok_or_else(|| RideError::NoBody(body.into()))?;
+    let (_, _, b) = model.bodies().nth(id.index()).expect("the id is the body's position");
+    let t = trace.column("t");
+    let first = t.partition_point(|&ti| ti < skip);
+    if t.len() < first + 3 {
+        return Err(RideError::Samples("too few output samples after the skipped start".into()));
+    }
+    let qdd: Vec<Vec<f64>> = b
+        .dof_names()
+        .iter()
+        .map(|d| {
+            let i = model.channel_index(&format!("{body}.{d}_ddot")).expect("a channel of this model");
+            trace.rows[first..].iter().map(|r| r[i]).collect()
+        })
+        .collect();
+    let dt = (t[t.len() - 1] - t[first]) / (t.len() - first - 1) as f64;
+    Ok((seat_acceleration(b, model.body_offset(id), model.ndof(), &trace.states[first..], &qdd, seat), dt))
+}
+
 /// The metrics of `trace` (a run of `model` on a uniform output grid) at `seats` on the
 /// body named `body`, over the samples from `skip` \[s\] on.
 pub fn ride_metrics(
@@ -126,7 +178,7 @@ pub fn ride_metrics(
 ) -> Result<RideMetrics, RideError> {
     let id = model.body_by_name(body).ok_or_else(|| RideError::NoBody(body.into()))?;
     let (_, _, b) = model.bodies().nth(id.index()).expect("the id is the body's position");
-    let (o, nb, n) = (model.body_offset(id), b.ndof(), model.ndof());
+    let (o, n) = (model.body_offset(id), model.ndof());
     let t = trace.column("t");
     let first = t.partition_point(|&ti| ti < skip);
     let count = t.len().saturating_sub(first);
@@ -162,23 +214,7 @@ pub fn ride_metrics(
             }
             _ => {}
         }
-        let a: Vec<f64> = trace.states[first..]
-            .iter()
-            .enumerate()
-            .map(|(k, x)| {
-                let (q, qd) = (&x[o..o + nb], &x[n + o..n + o + nb]);
-                let jac = b.point(s.x, s.y, q, qd).jac;
-                let h = b.point_hessian(s.x, s.y, q);
-                let mut acc = 0.0;
-                for i in 0..nb {
-                    acc += jac[i] * qdd[i][k];
-                    for j in 0..nb {
-                        acc += qd[i] * h[i][j] * qd[j];
-                    }
-                }
-                acc
-            })
-            .collect();
+        let a = seat_acceleration(b, o, n, &trace.states[first..], &qdd, s);
         let w = Weighting::WK.apply(&a, dt);
         seat_metrics.push(SeatMetrics {
             seat: s.clone(),

@@ -29,6 +29,40 @@ pub struct Predicted {
     pub struts: Vec<(String, f64)>,
 }
 
+/// `|H|²` of a seat's vertical acceleration per unit road height at angular frequency
+/// `w`: `ω⁴·|J·X_q|²`, `X` the states' response, `row` the seat's Jacobian row on the
+/// body whose first coordinate is `o` (`nb` coordinates).
+fn seat_gain(row: &[f64; 3], o: usize, nb: usize, x: &[faer::c64], w: f64) -> f64 {
+    let (mut re, mut im) = (0.0, 0.0);
+    for j in 0..nb {
+        re += row[j] * x[o + j].re;
+        im += row[j] * x[o + j].im;
+    }
+    w.powi(4) * (re * re + im * im)
+}
+
+/// The one-sided PSD \[(m/s²)²/Hz\] of `seat`'s unweighted vertical acceleration at each
+/// of `freqs` \[Hz\], on a road of displacement PSD `gd(n)` \[m³\] (one road under every
+/// contact): `ω⁴·|J·X(f)|²·Gd(f/v)/v`.
+pub fn seat_psd(model: &Model, gd: impl Fn(f64) -> f64, seat: &Seat, freqs: &[f64]) -> Result<Vec<f64>, RideError> {
+    let v = model.speed();
+    if v <= 0.0 {
+        return Err(RideError::Samples("the frequency-domain path needs a moving car (speed > 0)".into()));
+    }
+    let id = model.body_by_name("body").ok_or_else(|| RideError::NoBody("body".into()))?;
+    let (_, _, body) = model.bodies().nth(id.index()).expect("the id is the body's position");
+    let (o, nb, n) = (model.body_offset(id), body.ndof(), model.ndof());
+    let x0 = model.static_state();
+    let row = body.point(seat.x, seat.y, &x0[o..o + nb], &x0[n + o..n + o + nb]).jac;
+    Ok(freqs
+        .iter()
+        .map(|&f| {
+            let x = frf(model, f);
+            seat_gain(&row, o, nb, &x, 2.0 * std::f64::consts::PI * f) * gd(f / v) / v
+        })
+        .collect())
+}
+
 /// An element's extension as a linear output: `∂e/∂q·q + Σ c·z_road(contact)`.
 struct Linear {
     id: jounce_mbd::ElementId,
@@ -92,13 +126,8 @@ pub fn predict(
         let w = 2.0 * std::f64::consts::PI * f;
         let x = frf(model, f);
         for (ms, row) in seat_ms.iter_mut().zip(&seat_rows) {
-            let (mut re, mut im) = (0.0, 0.0);
-            for j in 0..nb {
-                re += row[j] * x[o + j].re;
-                im += row[j] * x[o + j].im;
-            }
             let wk = Weighting::WK.factor(f);
-            *ms += weight * wk * wk * w.powi(4) * (re * re + im * im);
+            *ms += weight * wk * wk * seat_gain(row, o, nb, &x, w);
         }
         for (ms, Linear { id, name, dir, roads }) in el_ms.iter_mut().zip(&elements) {
             let (mut re, mut im) = (0.0, 0.0);

@@ -1,10 +1,13 @@
 //! The `ride` command: comfort, road holding and working space of a run.
 
+use std::path::{Path, PathBuf};
+
 use anyhow::Result;
+use jounce_figures::LogLog;
 use jounce_ride::{ride_metrics, RideMetrics, Seat};
 
 use crate::args::RunArgs;
-use crate::BadInput;
+use crate::{output, BadInput};
 
 /// `--seat NAME=X,Y` \[m\]: a seat on the body, forward and left of its CG.
 pub(crate) fn parse_seat(s: &str) -> Result<Seat, String> {
@@ -18,8 +21,15 @@ pub(crate) fn parse_seat(s: &str) -> Result<Seat, String> {
     Ok(Seat { name: name.trim().into(), x, y })
 }
 
-/// `jounce ride`: runs the case and prints its ride metrics (a table, or JSON).
-pub(crate) fn ride(args: RunArgs, seats: Vec<Seat>, skip: f64, json: bool) -> Result<()> {
+/// `jounce ride`: runs the case and prints its ride metrics (a table, or JSON); with
+/// `plot_dir`, draws the road's PSD against the ISO 8608 classes, the weightings, and
+/// each seat's acceleration PSD (run and prediction) there as SVG.
+pub(crate) fn ride(args: RunArgs, seats: Vec<Seat>, skip: f64, json: bool, plot_dir: Option<PathBuf>) -> Result<()> {
+    if let Some(d) = &plot_dir {
+        if !d.is_dir() {
+            return Err(BadInput(format!("--plot-dir {} is not a directory", d.display())).into());
+        }
+    }
     let RunArgs { case, solver, t_end, .. } = &args;
     let t_end = *t_end;
     if !(skip.is_finite() && skip >= 0.0 && skip < t_end) {
@@ -35,6 +45,9 @@ pub(crate) fn ride(args: RunArgs, seats: Vec<Seat>, skip: f64, json: bool) -> Re
     let trace = run.record(&model, t_end)?;
     let m = ride_metrics(&model, &trace, "body", &seats, skip).map_err(|e| BadInput(e.to_string()))?;
     let predicted = prediction(&args, &model, &seats)?;
+    if let Some(dir) = &plot_dir {
+        plots(&args, &model, &trace, &seats, skip, dir)?;
+    }
     if json {
         let mut v = to_json(&m);
         if let Some((p, caveat)) = &predicted {
@@ -138,4 +151,98 @@ fn to_json(m: &RideMetrics) -> serde_json::Value {
             "name": w.name, "rms_m": w.rms, "peak_m": w.peak, "stop_contact_s": w.stop_contact,
         })).collect::<Vec<_>>(),
     })
+}
+
+/// The ride plots: `road_psd`, `weightings`, `seat_psd` (SVG and PNG) in `dir`.
+fn plots(
+    args: &RunArgs,
+    model: &jounce_mbd::Model,
+    trace: &jounce_solvers::Trace,
+    seats: &[Seat],
+    skip: f64,
+    dir: &Path,
+) -> Result<()> {
+    use jounce_ride::Weighting;
+    use jounce_roads::spectrum::welch;
+    let spec = args.case.spec()?;
+    let iso = if spec.road.left.is_iso8608() { Some(spec.road.left.iso8608("road.left")?) } else { None };
+    // The road: each sampled track's Welch PSD, the class's Gd and the class boundaries.
+    let mut lines = vec![];
+    for (name, track) in ["left", "right"].iter().zip(model.tracks()) {
+        if let jounce_mbd::Profile::Sampled(s) = track.profile() {
+            let x = s.stations();
+            let dx = (x[x.len() - 1] - x[0]) / (x.len() - 1) as f64;
+            let (f, p) = welch(s.heights(), dx, 2048.min(x.len() / 4).max(4));
+            // The generated band only (beyond it the spline's residue is ~1e-15 of it).
+            let (lo, hi) = iso.as_ref().map_or((0.0, f64::INFINITY), |r| (r.n_min, r.n_max));
+            let pts = f.into_iter().zip(p).filter(|(n, _)| (lo..=hi).contains(n)).collect();
+            lines.push((format!("road.{name} (Welch)"), pts));
+        }
+    }
+    if lines.is_empty() {
+        eprintln!("warning: no sampled road: road_psd.svg not drawn");
+    } else {
+        let (n0, n1) = iso.as_ref().map_or((0.011, 2.83), |r| (r.n_min, r.n_max));
+        let grid: Vec<f64> = (0..=60).map(|k| n0 * (n1 / n0).powf(k as f64 / 60.0)).collect();
+        if let Some(r) = &iso {
+            lines.push(("Gd(n) of the road".into(), grid.iter().map(|&n| (n, r.psd(n))).collect()));
+        }
+        // The boundaries around the road's class (all of them for a road file).
+        let class = iso.as_ref().map(|r| (r.gd_n0 / 16e-6).log(4.0).round() as i64);
+        for (k, pair) in ["A/B", "B/C", "C/D", "D/E", "E/F", "F/G", "G/H"].iter().enumerate() {
+            if class.is_some_and(|c| k as i64 != c && k as i64 != c - 1) {
+                continue;
+            }
+            let g = 32e-6 * 4f64.powi(k as i32);
+            lines.push((format!("class boundary {pair}"), grid.iter().map(|&n| (n, g * (n / 0.1).powi(-2))).collect()));
+        }
+        let plot = LogLog {
+            title: "road displacement PSD against the ISO 8608 classes".into(),
+            x_label: "spatial frequency n [cycles/m]".into(),
+            y_label: "Gd [m^3]".into(),
+            lines,
+        };
+        write_svg(&dir.join("road_psd.svg"), &plot)?;
+    }
+    let freqs: Vec<f64> = (0..=400).map(|k| 0.05 * (4000f64).powf(k as f64 / 400.0)).collect();
+    let plot = LogLog {
+        title: "ISO 2631-1 frequency weightings".into(),
+        x_label: "frequency [Hz]".into(),
+        y_label: "weighting factor [-]".into(),
+        lines: [Weighting::WK, Weighting::WD, Weighting::WE, Weighting::WF]
+            .iter()
+            // Down to 1e-3: below it a weighting has stopped counting.
+            .map(|w| (w.name.to_string(), freqs.iter().map(|&f| (f, w.factor(f))).filter(|p| p.1 >= 1e-3).collect()))
+            .collect(),
+    };
+    write_svg(&dir.join("weightings.svg"), &plot)?;
+    let mut lines = vec![];
+    for s in seats {
+        let (a, dt) =
+            jounce_ride::run::seat_signal(model, trace, "body", s, skip).map_err(|e| BadInput(e.to_string()))?;
+        let (f, p) = welch(&a, dt, 16384.min(a.len() / 4).max(4));
+        let keep = |f: &f64| *f >= 0.1 && *f <= 50.0;
+        lines.push((format!("seat {} (run)", s.name), f.into_iter().zip(p).filter(|q| keep(&q.0)).collect()));
+        if let Some(r) = &iso {
+            let fs: Vec<f64> = (0..=300).map(|k| 0.1 * (500f64).powf(k as f64 / 300.0)).collect();
+            let p =
+                jounce_ride::spectral::seat_psd(model, |n| r.psd(n), s, &fs).map_err(|e| BadInput(e.to_string()))?;
+            lines.push((format!("seat {} (linearised)", s.name), fs.into_iter().zip(p).collect()));
+        }
+    }
+    let plot = LogLog {
+        title: "seat vertical acceleration PSD".into(),
+        x_label: "frequency [Hz]".into(),
+        y_label: "PSD [(m/s^2)^2/Hz]".into(),
+        lines,
+    };
+    write_svg(&dir.join("seat_psd.svg"), &plot)
+}
+
+/// The plot as `path` (SVG) and beside it as PNG.
+fn write_svg(path: &Path, plot: &LogLog) -> Result<()> {
+    let svg = plot.svg().map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
+    output::write_output(path, |w| Ok(w.write_all(svg.as_bytes())?))?;
+    let png = plot.png().map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
+    output::write_output(&path.with_extension("png"), |w| Ok(w.write_all(&png)?))
 }
