@@ -739,3 +739,28 @@ fn a_footprint_filters_short_waves() {
     assert!(enveloped.0 < 0.95 * point.0, "{point:?} vs {enveloped:?}");
     assert!((enveloped.1 / point.1 - 1.0).abs() < 0.1, "{point:?} vs {enveloped:?}");
 }
+
+/// The HTML report gets a ride section on a road made for it, and none on the sine.
+#[test]
+fn the_report_has_a_ride_section_on_a_random_road() {
+    let text =
+        edit(&example_config(), "left = {", "left = { type = \"iso8608\", class = \"C\", length = 300.0, seed = 3 }");
+    let (dir, cfg, _) = config(&text);
+    let out = dir.path().join("report.html");
+    let o = jounce(&[
+        "report",
+        "--config",
+        cfg.to_str().unwrap(),
+        "--t-end",
+        "4",
+        "--no-validation",
+        "-o",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let html = std::fs::read_to_string(&out).unwrap();
+    assert!(html.contains("<h2 id=\"ride\">Ride</h2>") && html.contains("tire.front"), "no ride section");
+    let o = jounce(&["report", "--t-end", "2", "--no-validation", "-o", out.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(!std::fs::read_to_string(&out).unwrap().contains("id=\"ride\""));
+}

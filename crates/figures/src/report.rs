@@ -30,6 +30,8 @@ pub struct ReportInput<'a> {
     pub figures: &'a [(Figure, String)],
     /// Figures that do not apply to this model, with the reason.
     pub skipped: &'a [String],
+    /// The ride metrics of the run as a table (`jounce ride`), on a road that has them.
+    pub ride: Option<String>,
 }
 
 /// Escapes text for HTML element content and attribute values.
@@ -68,6 +70,9 @@ pub fn html(r: &ReportInput) -> String {
         h.push_str("<li><a href=\"#validation\">Validation</a></li>");
     }
     h.push_str("<li><a href=\"#solver\">Solver statistics</a></li>");
+    if r.ride.is_some() {
+        h.push_str("<li><a href=\"#ride\">Ride</a></li>");
+    }
     for (f, _) in r.figures {
         let _ = write!(h, "<li><a href=\"#fig{}\">{}</a></li>", f.number, escape(&f.title));
     }
@@ -128,6 +133,14 @@ pub fn html(r: &ReportInput) -> String {
         s.wall_time.as_secs_f64() * 1e3
     );
 
+    if let Some(ride) = &r.ride {
+        let _ = writeln!(
+            h,
+            "<h2 id=\"ride\">Ride</h2><p>Comfort (ISO 2631-1), road holding and working space of this run \
+             (docs/ride.md).</p><pre>{}</pre>",
+            escape(ride)
+        );
+    }
     h.push_str("<h2>Figures</h2>\n");
     for (f, svg) in r.figures {
         let start = svg.find("<svg").unwrap_or(0);

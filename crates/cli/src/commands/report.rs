@@ -30,6 +30,15 @@ pub(crate) fn report(args: RunArgs, output: PathBuf, no_validation: bool) -> Res
             Err(e) => return Err(e.into()),
         }
     }
+    // A ride section on a road made for it (an ISO 8608 road, a road file), after the
+    // first second (the start from rest), at the body's CG.
+    let sampled = model.tracks().iter().any(|t| matches!(t.profile(), jounce_mbd::Profile::Sampled(_)));
+    let ride = if sampled && t_end > 2.0 {
+        let seat = [jounce_ride::Seat { name: "cg".into(), x: 0.0, y: 0.0 }];
+        jounce_ride::ride_metrics(&model, &trace, "body", &seat, 1.0).ok().map(|m| super::ride::table(&m))
+    } else {
+        None
+    };
     let input = jounce_figures::report::ReportInput {
         case: case.case_name(),
         model: case.model_description().into(),
@@ -40,6 +49,7 @@ pub(crate) fn report(args: RunArgs, output: PathBuf, no_validation: bool) -> Res
         validation: validation.as_ref(),
         figures: &figures,
         skipped: &skipped,
+        ride,
     };
     let html = jounce_figures::report::html(&input);
     output::write_output(&output, |w| Ok(w.write_all(html.as_bytes())?))?;

@@ -111,7 +111,8 @@ fn prediction(
     Ok(Some((p, caveat)))
 }
 
-fn table(m: &RideMetrics) -> String {
+/// The metrics as the table `jounce ride` prints (and the report shows).
+pub(crate) fn table(m: &RideMetrics) -> String {
     let mut s = format!("ride metrics over {:.3} s from t = {:.3} s\n\ncomfort (ISO 2631-1, Wk)\n", m.duration, m.from);
     s += "seat                x [m]    y [m]  Wk rms [m/s2]  rms [m/s2]  VDV [m/s1.75]  MTVV [m/s2]  crest\n";
     for c in &m.seats {
