@@ -197,6 +197,16 @@ pub fn frf(model: &Model, f: f64) -> Vec<c64> {
 
 /// [`frf`] with the contacts' delays given \[s\] (a negative control passes zeros).
 pub fn frf_with_delays(model: &Model, f: f64, delays: &[f64]) -> Vec<c64> {
+    let w = 2.0 * PI * f;
+    let inputs: Vec<c64> = delays.iter().map(|d| c64::new((w * d).cos(), -(w * d).sin())).collect();
+    frf_inputs(model, f, &inputs)
+}
+
+/// The response of every state at `f` \[Hz\] to road heights of complex amplitude
+/// `inputs[c]` under each contact `c`: `X = (iω·I − A)⁻¹·Σ_c u_c·(b_h,c + iω·b_r,c)`.
+/// [`frf`] is the case `u_c = e^{−iωτ_c}`; a road of two tracks drives each side's
+/// contacts with its own amplitude.
+pub fn frf_inputs(model: &Model, f: f64, inputs: &[c64]) -> Vec<c64> {
     let ns = model.nstates();
     let nc = model.ncontacts();
     let a = state_matrix(model);
@@ -208,12 +218,7 @@ pub fn frf_with_delays(model: &Model, f: f64, delays: &[f64]) -> Vec<c64> {
         d - c64::new(a[i + j * ns], 0.0)
     });
     let rhs = faer::Mat::<c64>::from_fn(ns, 1, |i, _| {
-        (0..nc)
-            .map(|c| {
-                let phase = c64::new((w * delays[c]).cos(), -(w * delays[c]).sin());
-                phase * c64::new(bh[i + c * ns], w * br[i + c * ns])
-            })
-            .fold(c64::new(0.0, 0.0), |s, v| s + v)
+        (0..nc).map(|c| inputs[c] * c64::new(bh[i + c * ns], w * br[i + c * ns])).fold(c64::new(0.0, 0.0), |s, v| s + v)
     });
     let x = lhs.partial_piv_lu().solve(&rhs);
     (0..ns).map(|i| x[(i, 0)]).collect()

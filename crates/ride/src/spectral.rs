@@ -2,18 +2,21 @@
 //! state, driven by a road of known PSD, without a time run.
 //!
 //! A road of displacement PSD `Gd(n)` \[m³\] driven at speed `v` is, in time, a height
-//! signal of PSD `Gd(f/v)/v` \[m²/Hz\]. Every contact reads the same track (one road for
-//! both tracks; the rear contacts delayed by their distance behind the front over `v`, a
-//! phase), so every linear output `y` has the response `H_y(f)` to the front station's
-//! height (`validation::linear::frf`), and its mean square is `∫ |W(f)|²·|H_y(f)|²·Gd(f/v)/v df`
-//! with `W` a weighting (1 for none). The outputs are read from the model the way the
+//! signal of PSD `Gd(f/v)/v` \[m²/Hz\]. The contacts of one track read the same signal,
+//! the rear ones delayed by their distance behind the front over `v` (a phase), so every
+//! linear output `y` has a response `H_y(f)` to each track's height at the front station
+//! (`validation::linear::frf_inputs`), and its mean square is
+//! `∫ |W(f)|²·S_y(f) df` with `W` a weighting (1 for none) and `S_y = |H_y|²·Gd(f/v)/v`
+//! for one track, `(|H_L|² + |H_R|² + 2γ·Re(H_L·H̄_R))·Gd(f/v)/v` for two tracks of
+//! coherence `γ`. The outputs are read from the model the way the
 //! time-domain metrics read the run: a seat's height `J_p·q` from the body's point
 //! kinematics (acceleration `−ω²·H`); a tire's dynamic load `f_e·e + f_v·ė` from its
 //! law's tangents at static and its extension `∂e/∂q·q + Σ c·z_road` from the model's
 //! element directions and road terms; a strut's deflection the same way.
 
+use faer::c64;
 use jounce_mbd::{Anchor, Model};
-use jounce_validation::linear::frf;
+use jounce_validation::linear::{frf, frf_inputs};
 
 use crate::run::{RideError, Seat};
 use crate::weighting::Weighting;
@@ -27,18 +30,6 @@ pub struct Predicted {
     pub tires: Vec<(String, f64)>,
     /// Per strut (spring element): the r.m.s. deflection \[m\].
     pub struts: Vec<(String, f64)>,
-}
-
-/// `|H|²` of a seat's vertical acceleration per unit road height at angular frequency
-/// `w`: `ω⁴·|J·X_q|²`, `X` the states' response, `row` the seat's Jacobian row on the
-/// body whose first coordinate is `o` (`nb` coordinates).
-fn seat_gain(row: &[f64; 3], o: usize, nb: usize, x: &[faer::c64], w: f64) -> f64 {
-    let (mut re, mut im) = (0.0, 0.0);
-    for j in 0..nb {
-        re += row[j] * x[o + j].re;
-        im += row[j] * x[o + j].im;
-    }
-    w.powi(4) * (re * re + im * im)
 }
 
 /// The one-sided PSD \[(m/s²)²/Hz\] of `seat`'s unweighted vertical acceleration at each
@@ -58,7 +49,7 @@ pub fn seat_psd(model: &Model, gd: impl Fn(f64) -> f64, seat: &Seat, freqs: &[f6
         .iter()
         .map(|&f| {
             let x = frf(model, f);
-            seat_gain(&row, o, nb, &x, 2.0 * std::f64::consts::PI * f) * gd(f / v) / v
+            acceleration(&row, o, nb, &x, 2.0 * std::f64::consts::PI * f).norm_sqr() * gd(f / v) / v
         })
         .collect())
 }
@@ -71,15 +62,39 @@ struct Linear {
     dir: Vec<f64>,
     /// `(contact, c)` of its road terms.
     roads: Vec<(usize, f64)>,
+    /// The law's tangents at static.
+    tangents: jounce_mbd::LawEval,
 }
 
-/// The metrics of `model` (one road under all contacts, see the module docs) on a road
-/// of displacement PSD `gd(n)` \[m³\] over the spatial band `[n_min, n_max]`
-/// \[cycles/m\], by the trapezoid rule on `points` frequencies evenly spaced in time
-/// frequency between `n_min·v` and `n_max·v` \[Hz\].
+impl Linear {
+    /// The output per unit road input: a tire's dynamic load `(f_e + iω·f_v)·e`, a
+    /// strut's deflection `e`, with `e = ∂e/∂q·X_q + Σ c·u(contact)`.
+    fn response(&self, x: &[c64], input: &dyn Fn(usize) -> c64, w: f64) -> c64 {
+        let mut e = c64::new(0.0, 0.0);
+        for (i, d) in self.dir.iter().enumerate() {
+            e += x[i] * *d;
+        }
+        for &(c, coeff) in &self.roads {
+            e += input(c) * coeff;
+        }
+        if self.name.starts_with("tire.") {
+            e * c64::new(self.tangents.d_extension, w * self.tangents.d_rate)
+        } else {
+            e
+        }
+    }
+}
+
+/// The metrics of `model` on a road of displacement PSD `gd(n)` \[m³\] under every
+/// track, over the spatial band `[n_min, n_max]` \[cycles/m\], by the trapezoid rule on
+/// `points` frequencies evenly spaced in time frequency between `n_min·v` and `n_max·v`
+/// \[Hz\]. With two tracks (the full car on a two-track road) `coherence(n)` is theirs
+/// (real, as an isotropic surface's is): an output `y` with responses `H_L`, `H_R` to
+/// the two tracks then has the PSD `G·(|H_L|² + |H_R|² + 2γ·Re(H_L·H̄_R))`.
 pub fn predict(
     model: &Model,
     gd: impl Fn(f64) -> f64,
+    coherence: impl Fn(f64) -> f64,
     band: (f64, f64),
     seats: &[Seat],
     points: usize,
@@ -112,10 +127,13 @@ pub fn predict(
                     _ => None,
                 })
                 .collect();
-            Linear { id, name: name.to_string(), dir, roads }
+            let tangents = model.law_eval(id, model.static_extension(id), 0.0);
+            Linear { id, name: name.to_string(), dir, roads, tangents }
         })
         .collect();
     let delays = model.contact_delays();
+    let tracks: Vec<usize> = model.contacts().iter().map(|c| c.track).collect();
+    let n_tracks = tracks.iter().max().map_or(0, |m| m + 1);
     let (f0, f1) = (band.0 * v, band.1 * v);
     let df = (f1 - f0) / (points - 1) as f64;
     let mut seat_ms = vec![0.0; seats.len()];
@@ -124,32 +142,37 @@ pub fn predict(
         let f = f0 + k as f64 * df;
         let weight = if k == 0 || k == points - 1 { 0.5 } else { 1.0 } * df * gd(f / v) / v;
         let w = 2.0 * std::f64::consts::PI * f;
-        let x = frf(model, f);
-        for (ms, row) in seat_ms.iter_mut().zip(&seat_rows) {
-            let wk = Weighting::WK.factor(f);
-            *ms += weight * wk * wk * seat_gain(row, o, nb, &x, w);
-        }
-        for (ms, Linear { id, name, dir, roads }) in el_ms.iter_mut().zip(&elements) {
-            let (mut re, mut im) = (0.0, 0.0);
-            for i in 0..n {
-                re += dir[i] * x[i].re;
-                im += dir[i] * x[i].im;
-            }
-            for &(c, coeff) in roads {
-                // The road under contact c: the front station's height delayed by τ_c.
-                re += coeff * (w * delays[c]).cos();
-                im -= coeff * (w * delays[c]).sin();
-            }
-            let h2 = if name.starts_with("tire.") {
-                let l = model.law_eval(*id, model.static_extension(*id), 0.0);
-                // f_e·e + f_v·iω·e.
-                let (fr, fi) = (l.d_extension, l.d_rate * w);
-                let (a, b) = (fr * re - fi * im, fr * im + fi * re);
-                a * a + b * b
-            } else {
-                re * re + im * im
+        // The response of every output to each track's height at the front station.
+        let mut per_track: Vec<Responses> = vec![];
+        for track in 0..n_tracks {
+            let input = |c: usize| {
+                if tracks[c] == track {
+                    c64::new((w * delays[c]).cos(), -(w * delays[c]).sin())
+                } else {
+                    c64::new(0.0, 0.0)
+                }
             };
-            *ms += weight * h2;
+            let inputs: Vec<c64> = (0..tracks.len()).map(input).collect();
+            let x = frf_inputs(model, f, &inputs);
+            let seat_h: Vec<c64> = seat_rows.iter().map(|row| acceleration(row, o, nb, &x, w)).collect();
+            let el_h: Vec<c64> = elements.iter().map(|e| e.response(&x, &input, w)).collect();
+            per_track.push(Responses { seats: seat_h, elements: el_h });
+        }
+        let gamma = if n_tracks == 2 { coherence(f / v) } else { 0.0 };
+        let power = |pick: &dyn Fn(&Responses) -> c64| -> f64 {
+            let h: Vec<c64> = per_track.iter().map(pick).collect();
+            let mut p: f64 = h.iter().map(|z| z.norm_sqr()).sum();
+            if h.len() == 2 {
+                p += 2.0 * gamma * (h[0] * h[1].conj()).re;
+            }
+            p
+        };
+        for (i, ms) in seat_ms.iter_mut().enumerate() {
+            let wk = Weighting::WK.factor(f);
+            *ms += weight * wk * wk * power(&|t| t.seats[i]);
+        }
+        for (i, ms) in el_ms.iter_mut().enumerate() {
+            *ms += weight * power(&|t| t.elements[i]);
         }
     }
     let mut out = Predicted { seats: vec![], tires: vec![], struts: vec![] };
@@ -164,4 +187,20 @@ pub fn predict(
         }
     }
     Ok(out)
+}
+
+/// The outputs' responses to one track's height at the front station.
+struct Responses {
+    seats: Vec<c64>,
+    elements: Vec<c64>,
+}
+
+/// A seat's vertical acceleration per unit road input, `−ω²·J·X_q`, `row` its Jacobian
+/// row on the body whose first coordinate is `o` (`nb` coordinates).
+fn acceleration(row: &[f64; 3], o: usize, nb: usize, x: &[c64], w: f64) -> c64 {
+    let mut z = c64::new(0.0, 0.0);
+    for j in 0..nb {
+        z += x[o + j] * row[j];
+    }
+    z * (-w * w)
 }

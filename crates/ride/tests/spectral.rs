@@ -67,7 +67,7 @@ fn stats(runs: &[RideMetrics], pick: impl Fn(&RideMetrics) -> Vec<f64>) -> Vec<(
 fn time_and_frequency_domain_agree_on_a_linear_car() {
     let model = build(&spec(0, true), Layout::Bicycle).unwrap();
     let r = road(0);
-    let predicted = predict(&model, |n| r.psd(n), (r.n_min, r.n_max), &seats(), 20_000).unwrap();
+    let predicted = predict(&model, |n| r.psd(n), |_| 1.0, (r.n_min, r.n_max), &seats(), 20_000).unwrap();
     let runs: Vec<RideMetrics> = (0..SEEDS).map(|s| time_domain(s, true)).collect();
     let seat = stats(&runs, |m| m.seats.iter().map(|s| s.wk_rms).collect());
     let tire = stats(&runs, |m| m.tires.iter().map(|t| t.dynamic_ratio).collect());
@@ -100,8 +100,56 @@ fn time_and_frequency_domain_agree_on_a_linear_car() {
 fn a_prediction_for_another_class_fails() {
     let model = build(&spec(0, true), Layout::Bicycle).unwrap();
     let r = Iso8608 { gd_n0: RoadClass::D.gd_n0(), ..road(0) };
-    let predicted = predict(&model, |n| r.psd(n), (r.n_min, r.n_max), &seats(), 4_000).unwrap();
+    let predicted = predict(&model, |n| r.psd(n), |_| 1.0, (r.n_min, r.n_max), &seats(), 4_000).unwrap();
     let run = time_domain(0, true);
     let ratio = predicted.seats[0].1 / run.seats[0].wk_rms;
     assert!((ratio - 2.0).abs() < 0.05, "{ratio}");
+}
+
+/// The full car on the two parallel tracks of an isotropic class-C surface: the seats
+/// off the centreline feel the roll the tracks' partial coherence excites, and the
+/// two-track prediction (`|H_L|² + |H_R|² + 2γ·Re(H_L·H̄_R)`) matches the runs as the
+/// one-track one does. Negative control: predicting with identical tracks (γ = 1, no
+/// roll input) misses the side seat's comfort by far more than the runs' spread.
+#[test]
+fn two_tracks_through_their_coherence() {
+    use jounce_roads::iso8608::isotropic_coherence;
+    let seats = vec![Seat { name: "driver".into(), x: 0.5, y: 0.4 }, Seat { name: "centre".into(), x: 0.0, y: 0.0 }];
+    let full = |seed: u64| {
+        let mut s = spec(seed, true);
+        s.road.right = Some(ProfileSpec::Iso8608Parallel { track_width: None });
+        s
+    };
+    let model = build(&full(0), Layout::Full).unwrap();
+    let r = road(0);
+    let width = full(0).body.track_front;
+    let gamma = |n: f64| isotropic_coherence(n, width);
+    let predicted = predict(&model, |n| r.psd(n), gamma, (r.n_min, r.n_max), &seats, 20_000).unwrap();
+    let identical = predict(&model, |n| r.psd(n), |_| 1.0, (r.n_min, r.n_max), &seats, 20_000).unwrap();
+    let runs: Vec<RideMetrics> = (0..SEEDS)
+        .map(|seed| {
+            let model = build(&full(seed), Layout::Full).unwrap();
+            let trace = Trace::record(&model, &mut Rk4::new(1e-3), 85.0).unwrap();
+            ride_metrics(&model, &trace, "body", &seats, SKIP).unwrap()
+        })
+        .collect();
+    let seat = stats(&runs, |m| m.seats.iter().map(|s| s.wk_rms).collect());
+    let tire = stats(&runs, |m| m.tires.iter().map(|t| t.dynamic_ratio).collect());
+    let mut report = String::new();
+    let mut failed = vec![];
+    for (what, td, fd) in [
+        ("seat Wk rms", &seat, predicted.seats.iter().map(|s| s.1).collect::<Vec<_>>()),
+        ("tire dynamic/static", &tire, predicted.tires.iter().map(|t| t.1).collect()),
+    ] {
+        for ((mean, se), p) in td.iter().zip(&fd) {
+            report += &format!("{what}: time {mean:.5} ± {se:.5}, frequency {p:.5}\n");
+            if (mean - p).abs() > 3.0 * se + 0.005 * p {
+                failed.push(what);
+            }
+        }
+    }
+    eprintln!("{report}");
+    assert!(failed.is_empty(), "{failed:?}\n{report}");
+    let (side_mean, side_se) = seat[0];
+    assert!((identical.seats[0].1 - side_mean).abs() > 10.0 * side_se + 0.01 * side_mean, "{report}");
 }

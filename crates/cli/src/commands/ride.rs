@@ -77,8 +77,8 @@ pub(crate) fn ride(args: RunArgs, seats: Vec<Seat>, skip: f64, json: bool, plot_
     Ok(())
 }
 
-/// The frequency-domain prediction, where the case's road is one ISO 8608 road under
-/// every contact; with a caveat where a damper has no damping at rest (a quadratic
+/// The frequency-domain prediction, where the case's road is an ISO 8608 road (its
+/// second track the same, parallel on an isotropic surface, or independent); with a caveat where a damper has no damping at rest (a quadratic
 /// damper's tangent is zero there, so its linearisation is undamped).
 fn prediction(
     args: &RunArgs,
@@ -86,12 +86,30 @@ fn prediction(
     seats: &[Seat],
 ) -> Result<Option<(jounce_ride::spectral::Predicted, String)>> {
     let spec = args.case.spec()?;
-    let one_road = spec.road.right.as_ref().is_none_or(|r| *r == spec.road.left);
-    if !spec.road.left.is_iso8608() || !one_road {
+    if !spec.road.left.is_iso8608() {
         return Ok(None);
     }
     let road = spec.road.left.iso8608("road.left")?;
-    let p = jounce_ride::spectral::predict(model, |n| road.psd(n), (road.n_min, road.n_max), seats, 20_000)
+    // The second track's coherence with the first: the same road (1), the parallel track
+    // of an isotropic surface (u·K₁(u)), or an independent road of the same PSD (0).
+    let width = spec.body.track_front;
+    let coherence: Box<dyn Fn(f64) -> f64> = match &spec.road.right {
+        None => Box::new(|_| 1.0),
+        Some(r) if *r == spec.road.left => Box::new(|_| 1.0),
+        Some(jounce_vehicles::spec::ProfileSpec::Iso8608Parallel { track_width }) => {
+            let b = track_width.unwrap_or(width);
+            Box::new(move |n| jounce_roads::iso8608::isotropic_coherence(n, b))
+        }
+        Some(r) if r.is_iso8608() => {
+            let other = r.iso8608("road.right")?;
+            if (jounce_roads::Iso8608 { seed: road.seed, ..other }) != road {
+                return Ok(None);
+            }
+            Box::new(|_| 0.0)
+        }
+        Some(_) => return Ok(None),
+    };
+    let p = jounce_ride::spectral::predict(model, |n| road.psd(n), coherence, (road.n_min, road.n_max), seats, 20_000)
         .map_err(|e| BadInput(e.to_string()))?;
     let undamped: Vec<&str> = model
         .element_names()
