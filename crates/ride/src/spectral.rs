@@ -32,10 +32,12 @@ pub struct Predicted {
     pub struts: Vec<(String, f64)>,
 }
 
-/// The one-sided PSD \[(m/s²)²/Hz\] of `seat`'s unweighted vertical acceleration at each
-/// of `freqs` \[Hz\], on a road of displacement PSD `gd(n)` \[m³\] (one road under every
-/// contact): `ω⁴·|J·X(f)|²·Gd(f/v)/v`.
-pub fn seat_psd(model: &Model, gd: impl Fn(f64) -> f64, seat: &Seat, freqs: &[f64]) -> Result<Vec<f64>, RideError> {
+/// `(speed, body offset, body coordinates, rows)` of [`seat_rows`].
+type SeatRows = (f64, usize, usize, Vec<[f64; 3]>);
+
+/// The speed \[m/s\] (positive, or an error), the body's first coordinate and number of
+/// coordinates, and each seat's Jacobian row on the body at static equilibrium.
+fn seat_rows(model: &Model, seats: &[Seat]) -> Result<SeatRows, RideError> {
     let v = model.speed();
     if v <= 0.0 {
         return Err(RideError::Samples("the frequency-domain path needs a moving car (speed > 0)".into()));
@@ -44,7 +46,16 @@ pub fn seat_psd(model: &Model, gd: impl Fn(f64) -> f64, seat: &Seat, freqs: &[f6
     let (_, _, body) = model.bodies().nth(id.index()).expect("the id is the body's position");
     let (o, nb, n) = (model.body_offset(id), body.ndof(), model.ndof());
     let x0 = model.static_state();
-    let row = body.point(seat.x, seat.y, &x0[o..o + nb], &x0[n + o..n + o + nb]).jac;
+    let rows = seats.iter().map(|s| body.point(s.x, s.y, &x0[o..o + nb], &x0[n + o..n + o + nb]).jac).collect();
+    Ok((v, o, nb, rows))
+}
+
+/// The one-sided PSD \[(m/s²)²/Hz\] of `seat`'s unweighted vertical acceleration at each
+/// of `freqs` \[Hz\], on a road of displacement PSD `gd(n)` \[m³\] (one road under every
+/// contact): `ω⁴·|J·X(f)|²·Gd(f/v)/v`.
+pub fn seat_psd(model: &Model, gd: impl Fn(f64) -> f64, seat: &Seat, freqs: &[f64]) -> Result<Vec<f64>, RideError> {
+    let (v, o, nb, rows) = seat_rows(model, std::slice::from_ref(seat))?;
+    let row = rows[0];
     Ok(freqs
         .iter()
         .map(|&f| {
@@ -99,16 +110,8 @@ pub fn predict(
     seats: &[Seat],
     points: usize,
 ) -> Result<Predicted, RideError> {
-    let v = model.speed();
-    if v <= 0.0 {
-        return Err(RideError::Samples("the frequency-domain path needs a moving car (speed > 0)".into()));
-    }
-    let id = model.body_by_name("body").ok_or_else(|| RideError::NoBody("body".into()))?;
-    let (_, _, body) = model.bodies().nth(id.index()).expect("the id is the body's position");
-    let (o, nb, n) = (model.body_offset(id), body.ndof(), model.ndof());
-    let x0 = model.static_state();
-    let seat_rows: Vec<[f64; 3]> =
-        seats.iter().map(|s| body.point(s.x, s.y, &x0[o..o + nb], &x0[n + o..n + o + nb]).jac).collect();
+    let (v, o, nb, seat_rows) = seat_rows(model, seats)?;
+    let (n, x0) = (model.ndof(), model.static_state());
     // Per element: its generalized direction ∂e/∂q and its road terms (contact, coefficient).
     let mut ws = model.workspace();
     model.evaluate(&mut ws, 0.0, &x0);

@@ -72,26 +72,34 @@ fn time_and_frequency_domain_agree_on_a_linear_car() {
     let seat = stats(&runs, |m| m.seats.iter().map(|s| s.wk_rms).collect());
     let tire = stats(&runs, |m| m.tires.iter().map(|t| t.dynamic_ratio).collect());
     let strut = stats(&runs, |m| m.struts.iter().map(|s| s.rms).collect());
-    let mut report = String::new();
-    let mut failed = vec![];
-    for (what, td, fd) in [
-        ("seat Wk rms", &seat, predicted.seats.iter().map(|s| s.1).collect::<Vec<_>>()),
+    compare(&[
+        ("seat Wk rms", &seat, predicted.seats.iter().map(|s| s.1).collect()),
         ("tire dynamic/static", &tire, predicted.tires.iter().map(|t| t.1).collect()),
         ("strut rms", &strut, predicted.struts.iter().map(|s| s.1).collect()),
-    ] {
-        for ((mean, se), p) in td.iter().zip(&fd) {
+    ]);
+}
+
+/// A metric's name, its (mean, standard error) per output, and its predictions.
+type Row<'a> = (&'a str, &'a Vec<(f64, f64)>, Vec<f64>);
+
+/// Each metric's seed mean against its prediction: within three standard errors, plus
+/// 0.5 % for what the prediction leaves out (the time path's road is the spline through
+/// 5-cm samples, which softens the band's top octave a little; its tires may lift off;
+/// its window is 80 s of one road rather than the ensemble). Returns the report.
+fn compare(rows: &[Row]) -> String {
+    let mut report = String::new();
+    let mut failed = vec![];
+    for (what, td, fd) in rows {
+        for ((mean, se), p) in td.iter().zip(fd) {
             report += &format!("{what}: time {mean:.5} ± {se:.5} (se, {SEEDS} seeds), frequency {p:.5}\n");
-            // Three standard errors, plus 0.5 % for what the prediction leaves out: the
-            // time path's road is the spline through 5-cm samples (it softens the band's
-            // top octave a little), its tires may lift off, and its window is 80 s of
-            // one road rather than the ensemble.
             if (mean - p).abs() > 3.0 * se + 0.005 * p {
-                failed.push(what);
+                failed.push(*what);
             }
         }
     }
     eprintln!("{report}");
     assert!(failed.is_empty(), "{failed:?}\n{report}");
+    report
 }
 
 /// Negative control: the prediction for a class-D road (4× the PSD, 2× the r.m.s.) is
@@ -135,21 +143,10 @@ fn two_tracks_through_their_coherence() {
         .collect();
     let seat = stats(&runs, |m| m.seats.iter().map(|s| s.wk_rms).collect());
     let tire = stats(&runs, |m| m.tires.iter().map(|t| t.dynamic_ratio).collect());
-    let mut report = String::new();
-    let mut failed = vec![];
-    for (what, td, fd) in [
-        ("seat Wk rms", &seat, predicted.seats.iter().map(|s| s.1).collect::<Vec<_>>()),
+    let report = compare(&[
+        ("seat Wk rms", &seat, predicted.seats.iter().map(|s| s.1).collect()),
         ("tire dynamic/static", &tire, predicted.tires.iter().map(|t| t.1).collect()),
-    ] {
-        for ((mean, se), p) in td.iter().zip(&fd) {
-            report += &format!("{what}: time {mean:.5} ± {se:.5}, frequency {p:.5}\n");
-            if (mean - p).abs() > 3.0 * se + 0.005 * p {
-                failed.push(what);
-            }
-        }
-    }
-    eprintln!("{report}");
-    assert!(failed.is_empty(), "{failed:?}\n{report}");
+    ]);
     let (side_mean, side_se) = seat[0];
     assert!((identical.seats[0].1 - side_mean).abs() > 10.0 * side_se + 0.01 * side_mean, "{report}");
 }
