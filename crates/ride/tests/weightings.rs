@@ -5,9 +5,10 @@ use jounce_ride::Weighting;
 
 /// ISO 2631-1:1997 Table 3: weighting factors ×1000 at the one-third-octave bands
 /// 0.1–80 Hz (nominal centre frequencies; the factors are those of the exact centres
-/// 10^(n/10) Hz), Wk and Wd, typed by hand from the standard. (The 10-Hz entry of Wd
-/// reads 202 here; the definition gives 201.7. A second reading of both tables against
-/// a copy of the standard is due, docs/ride.md.)
+/// 10^(n/10) Hz), Wk and Wd, typed by hand from the standard. (The definition's
+/// parameters are confirmed independently by ISO 8041's values at its reference
+/// frequency, checked below; a second reading of the tables against a copy of the
+/// standard is due, docs/ride.md.)
 const TABLE_WK: [(f64, f64); 30] = [
     (0.1, 31.2),
     (0.125, 48.6),
@@ -101,7 +102,16 @@ fn weightings_match_the_standards_table() {
     assert!(worst(&wrong, &TABLE_WD) > 0.03);
     // Wk is the vertical weighting: a 1-Hz vertical vibration counts half, 5 Hz fully.
     assert!((Weighting::WK.factor(1.0) - 0.48).abs() < 0.01 && Weighting::WK.factor(5.0) > 1.0);
-    // We and Wf (no table in this repository): their band limits hold.
+    // ISO 8041's values at its reference frequency 100 rad/s (15.915 Hz), four figures:
+    // Wd 0.1261, We 0.06287 (and Wc, not built here, 0.5145). A second, independent check
+    // of Wd and the only one of We against the standard.
+    let f = 100.0 / (2.0 * std::f64::consts::PI);
+    assert!((Weighting::WD.factor(f) / 0.1261 - 1.0).abs() < 5e-4, "{}", Weighting::WD.factor(f));
+    assert!((Weighting::WE.factor(f) / 0.06287 - 1.0).abs() < 5e-4, "{}", Weighting::WE.factor(f));
+    let wc = Weighting { name: "Wc", f3: 8.0, f4: 8.0, ..Weighting::WD };
+    assert!((wc.factor(f) / 0.5145 - 1.0).abs() < 5e-4, "{}", wc.factor(f));
+    assert!((Weighting { f4: 1.1, ..Weighting::WE }.factor(f) / 0.06287 - 1.0).abs() > 5e-3, "a mis-set We fails");
+    // Wf (no tabulated value in this repository): its band limits hold.
     assert!(Weighting::WE.factor(0.01) < 1e-3 && Weighting::WE.factor(1000.0) < 0.02);
     assert!(Weighting::WF.factor(0.16) > 0.9 && Weighting::WF.factor(5.0) < 0.05);
 }
