@@ -40,3 +40,28 @@ fn committed_figures_are_current() {
         assert_eq!(present, expected, "docs/figures/{dir} holds exactly the current figures");
     }
 }
+
+/// The ride figures of docs/ride.md are what its one command draws from the committed
+/// config, byte for byte (SVG and PNG), and docs/ride.md shows each.
+#[test]
+fn committed_ride_figures_are_current() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let dir = tempfile::tempdir().unwrap();
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_jounce"))
+        .args(["ride", "--config", "docs/ride/linear_bicycle_class_c_80kmh.toml", "--t-end", "85", "--skip", "5"])
+        .args(["--seat", "driver=0.5,0", "--plot-dir", dir.path().to_str().unwrap()])
+        .current_dir(root)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let doc = std::fs::read_to_string(root.join("docs/ride.md")).unwrap();
+    for name in ["road_psd", "weightings", "seat_psd"] {
+        for ext in ["svg", "png"] {
+            let file = format!("{name}.{ext}");
+            let committed = std::fs::read(root.join("docs/figures/ride").join(&file)).unwrap();
+            let drawn = std::fs::read(dir.path().join(&file)).unwrap();
+            assert!(committed == drawn, "docs/figures/ride/{file} is stale: regenerate it (docs/ride.md)");
+        }
+        assert!(doc.contains(&format!("figures/ride/{name}.png")), "docs/ride.md shows {name}");
+    }
+}
