@@ -139,67 +139,65 @@ fn seat_acceleration(b: &Body, o: usize, n: usize, states: &[Vec<f64>], qdd: &[V
         .collect()
 }
 
-/// The vertical acceleration \[m/s²\] of `seat` on the body named `body` at every
-/// output sample from `skip` \[s\] on, and the sample interval \[s\].
-pub fn seat_signal(
-    model: &Model,
-    trace: &Trace,
-    body: &str,
-    seat: &Seat,
-    skip: f64,
-) -> Result<(Vec<f64>, f64), RideError> {
-    let id = model.body_by_name(body).ok_or_else(|| RideError::NoBody(body.into()))?;
-    let (_, _, b) = model.bodies().nth(id.index()).expect("the id is the body's position");
-    let t = trace.column("t");
-    let first = t.partition_point(|&ti| ti < skip);
-    if t.len() < first + 3 {
-        return Err(RideError::Samples("too few output samples after the skipped start".into()));
-    }
-    let qdd: Vec<Vec<f64>> = b
-        .dof_names()
-        .iter()
-        .map(|d| {
-            let i = model.channel_index(&format!("{body}.{d}_ddot")).expect("a channel of this model");
-            trace.rows[first..].iter().map(|r| r[i]).collect()
-        })
-        .collect();
-    let dt = (t[t.len() - 1] - t[first]) / (t.len() - first - 1) as f64;
-    Ok((seat_acceleration(b, model.body_offset(id), model.ndof(), &trace.states[first..], &qdd, seat), dt))
+/// The samples a run's metrics are taken over, and what every metric reads there.
+struct Window<'a> {
+    body: &'a Body,
+    /// The body's first coordinate, and the model's coordinates.
+    offset: usize,
+    ndof: usize,
+    /// The first sample counted.
+    first: usize,
+    /// The (uniform) sample interval \[s\].
+    dt: f64,
+    /// The body's accelerations per coordinate, per sample counted.
+    qdd: Vec<Vec<f64>>,
 }
 
-/// The metrics of `trace` (a run of `model` on a uniform output grid) at `seats` on the
-/// body named `body`, over the samples from `skip` \[s\] on.
-pub fn ride_metrics(
-    model: &Model,
-    trace: &Trace,
-    body: &str,
-    seats: &[Seat],
-    skip: f64,
-) -> Result<RideMetrics, RideError> {
+impl<'a> Window<'a> {
+    /// The samples of `trace` from `skip` \[s\] on, evenly spaced, of the body named `body`.
+    fn new(model: &'a Model, trace: &Trace, body: &str, skip: f64) -> Result<Self, RideError> {
+        let (id, b) = body_of(model, body)?;
+        let t = trace.column("t");
+        let first = t.partition_point(|&ti| ti < skip);
+        let count = t.len().saturating_sub(first);
+        if count < 3 {
+            return Err(RideError::Samples(format!(
+                "{count} output samples from t = {skip} s on: the run must be longer than the skipped start"
+            )));
+        }
+        let dt = (t[t.len() - 1] - t[first]) / (count - 1) as f64;
+        if t[first..].windows(2).any(|w| ((w[1] - w[0]) / dt - 1.0).abs() > 1e-6) {
+            return Err(RideError::Samples(
+                "the output times are not evenly spaced (weightings need a uniform grid)".into(),
+            ));
+        }
+        let qdd = b.dof_names().iter().map(|d| column(model, trace, first, &format!("{body}.{d}_ddot"))).collect();
+        Ok(Window { body: b, offset: model.body_offset(id), ndof: model.ndof(), first, dt, qdd })
+    }
+
+    /// The vertical acceleration of `seat` at every sample counted.
+    fn seat(&self, trace: &Trace, seat: &Seat) -> Vec<f64> {
+        seat_acceleration(self.body, self.offset, self.ndof, &trace.states[self.first..], &self.qdd, seat)
+    }
+}
+
+/// Channel `name` of `trace` from sample `first` on.
+fn column(model: &Model, trace: &Trace, first: usize, name: &str) -> Vec<f64> {
+    let i = model.channel_index(name).expect("a channel of this model");
+    trace.rows[first..].iter().map(|r| r[i]).collect()
+}
+
+/// The body named `body`.
+fn body_of<'a>(model: &'a Model, body: &str) -> Result<(jounce_mbd::BodyId, &'a Body), RideError> {
     let id = model.body_by_name(body).ok_or_else(|| RideError::NoBody(body.into()))?;
-    let (_, _, b) = model.bodies().nth(id.index()).expect("the id is the body's position");
-    let (o, n) = (model.body_offset(id), model.ndof());
-    let t = trace.column("t");
-    let first = t.partition_point(|&ti| ti < skip);
-    let count = t.len().saturating_sub(first);
-    if count < 3 {
-        return Err(RideError::Samples(format!(
-            "{count} output samples from t = {skip} s on: the run must be longer than the skipped start"
-        )));
-    }
-    let dt = (t[t.len() - 1] - t[first]) / (count - 1) as f64;
-    if t[first..].windows(2).any(|w| ((w[1] - w[0]) / dt - 1.0).abs() > 1e-6) {
-        return Err(RideError::Samples(
-            "the output times are not evenly spaced (weightings need a uniform grid)".into(),
-        ));
-    }
-    let col = |name: &str| -> Vec<f64> {
-        let i = model.channel_index(name).expect("a channel of this model");
-        trace.rows[first..].iter().map(|r| r[i]).collect()
-    };
-    let dofs = b.dof_names();
-    let qdd: Vec<Vec<f64>> = dofs.iter().map(|d| col(&format!("{body}.{d}_ddot"))).collect();
-    let mut seat_metrics = vec![];
+    Ok((id, model.bodies().nth(id.index()).expect("the id is the body's position").2))
+}
+
+/// Checks that the body named `body` can carry every seat (a point mass only at its
+/// origin, a body that does not roll only on its centreline): what a command checks
+/// before it runs.
+pub fn check_seats(model: &Model, body: &str, seats: &[Seat]) -> Result<(), RideError> {
+    let (_, b) = body_of(model, body)?;
     for s in seats {
         let bad = |reason: &str| RideError::Seat { seat: s.name.clone(), x: s.x, y: s.y, reason: reason.into() };
         if !(s.x.is_finite() && s.y.is_finite()) {
@@ -214,7 +212,40 @@ pub fn ride_metrics(
             }
             _ => {}
         }
-        let a = seat_acceleration(b, o, n, &trace.states[first..], &qdd, s);
+    }
+    Ok(())
+}
+
+/// The vertical acceleration \[m/s²\] of `seat` on the body named `body` at every
+/// output sample from `skip` \[s\] on (evenly spaced), and the sample interval \[s\].
+pub fn seat_signal(
+    model: &Model,
+    trace: &Trace,
+    body: &str,
+    seat: &Seat,
+    skip: f64,
+) -> Result<(Vec<f64>, f64), RideError> {
+    check_seats(model, body, std::slice::from_ref(seat))?;
+    let w = Window::new(model, trace, body, skip)?;
+    Ok((w.seat(trace, seat), w.dt))
+}
+
+/// The metrics of `trace` (a run of `model` on a uniform output grid) at `seats` on the
+/// body named `body`, over the samples from `skip` \[s\] on.
+pub fn ride_metrics(
+    model: &Model,
+    trace: &Trace,
+    body: &str,
+    seats: &[Seat],
+    skip: f64,
+) -> Result<RideMetrics, RideError> {
+    check_seats(model, body, seats)?;
+    let w = Window::new(model, trace, body, skip)?;
+    let (first, dt) = (w.first, w.dt);
+    let col = |name: &str| column(model, trace, first, name);
+    let mut seat_metrics = vec![];
+    for s in seats {
+        let a = w.seat(trace, s);
         let w = Weighting::WK.apply(&a, dt);
         seat_metrics.push(SeatMetrics {
             seat: s.clone(),
@@ -225,8 +256,14 @@ pub fn ride_metrics(
             crest: crest_factor(&w),
         });
     }
-    let rotations =
-        dofs.iter().enumerate().skip(1).map(|(i, d)| (d.to_string(), rms(&Weighting::WE.apply(&qdd[i], dt)))).collect();
+    let rotations = w
+        .body
+        .dof_names()
+        .iter()
+        .enumerate()
+        .skip(1)
+        .map(|(i, d)| (d.to_string(), rms(&Weighting::WE.apply(&w.qdd[i], dt))))
+        .collect();
     let mut tires = vec![];
     let mut struts = vec![];
     for (eid, name) in model.element_names() {
@@ -258,5 +295,6 @@ pub fn ride_metrics(
             });
         }
     }
-    Ok(RideMetrics { from: t[first], duration: (count - 1) as f64 * dt, seats: seat_metrics, rotations, tires, struts })
+    let (from, count) = (trace.rows[first][0], trace.rows.len() - first);
+    Ok(RideMetrics { from, duration: (count - 1) as f64 * dt, seats: seat_metrics, rotations, tires, struts })
 }

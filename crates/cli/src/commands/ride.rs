@@ -39,14 +39,14 @@ pub(crate) fn ride(args: RunArgs, seats: Vec<Seat>, skip: f64, json: bool, plot_
     let model = case.model()?;
     let seats = if seats.is_empty() { vec![Seat { name: "cg".into(), x: 0.0, y: 0.0 }] } else { seats };
     // A seat the body cannot carry is refused before the run.
-    let probe = jounce_solvers::Trace::record(&model, &mut jounce_solvers::Rk4::new(1e-3), 0.003)?;
-    ride_metrics(&model, &probe, "body", &seats, 0.0).map_err(|e| BadInput(e.to_string()))?;
+    jounce_ride::run::check_seats(&model, "body", &seats).map_err(|e| BadInput(e.to_string()))?;
     solver.guard(&model, &args, None, true)?;
     let trace = run.record(&model, t_end)?;
     let m = ride_metrics(&model, &trace, "body", &seats, skip).map_err(|e| BadInput(e.to_string()))?;
-    let predicted = prediction(&args, &model, &seats)?;
+    let spec = case.spec()?;
+    let predicted = prediction(&spec, &model, &seats)?;
     if let Some(dir) = &plot_dir {
-        plots(&args, &model, &trace, &seats, skip, dir)?;
+        plots(&spec, &model, &trace, &seats, skip, dir)?;
     }
     if json {
         let mut v = to_json(&m);
@@ -81,11 +81,10 @@ pub(crate) fn ride(args: RunArgs, seats: Vec<Seat>, skip: f64, json: bool, plot_
 /// second track the same, parallel on an isotropic surface, or independent); with a caveat where a damper has no damping at rest (a quadratic
 /// damper's tangent is zero there, so its linearisation is undamped).
 fn prediction(
-    args: &RunArgs,
+    spec: &jounce_vehicles::VehicleSpec,
     model: &jounce_mbd::Model,
     seats: &[Seat],
 ) -> Result<Option<(jounce_ride::spectral::Predicted, String)>> {
-    let spec = args.case.spec()?;
     if !spec.road.left.is_iso8608() {
         return Ok(None);
     }
@@ -174,7 +173,7 @@ fn to_json(m: &RideMetrics) -> serde_json::Value {
 
 /// The ride plots: `road_psd`, `weightings`, `seat_psd` (SVG and PNG) in `dir`.
 fn plots(
-    args: &RunArgs,
+    spec: &jounce_vehicles::VehicleSpec,
     model: &jounce_mbd::Model,
     trace: &jounce_solvers::Trace,
     seats: &[Seat],
@@ -183,7 +182,6 @@ fn plots(
 ) -> Result<()> {
     use jounce_ride::Weighting;
     use jounce_roads::spectrum::welch;
-    let spec = args.case.spec()?;
     let iso = if spec.road.left.is_iso8608() { Some(spec.road.left.iso8608("road.left")?) } else { None };
     // The road: each sampled track's Welch PSD, the class's Gd and the class boundaries.
     let mut lines = vec![];
