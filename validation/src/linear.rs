@@ -197,31 +197,61 @@ pub fn frf(model: &Model, f: f64) -> Vec<c64> {
 
 /// [`frf`] with the contacts' delays given \[s\] (a negative control passes zeros).
 pub fn frf_with_delays(model: &Model, f: f64, delays: &[f64]) -> Vec<c64> {
-    let w = 2.0 * PI * f;
-    let inputs: Vec<c64> = delays.iter().map(|d| c64::new((w * d).cos(), -(w * d).sin())).collect();
-    frf_inputs(model, f, &inputs)
+    Linearised::new(model).delayed(f, delays)
 }
 
 /// The response of every state at `f` \[Hz\] to road heights of complex amplitude
-/// `inputs[c]` under each contact `c`: `X = (iω·I − A)⁻¹·Σ_c u_c·(b_h,c + iω·b_r,c)`.
-/// [`frf`] is the case `u_c = e^{−iωτ_c}`; a road of two tracks drives each side's
-/// contacts with its own amplitude.
+/// `inputs[c]` under each contact `c` ([`Linearised::response`]). [`frf`] is the case
+/// `u_c = e^{−iωτ_c}`; a road of two tracks drives each side's contacts with its own
+/// amplitude.
 pub fn frf_inputs(model: &Model, f: f64, inputs: &[c64]) -> Vec<c64> {
-    let ns = model.nstates();
-    let nc = model.ncontacts();
-    let a = state_matrix(model);
-    let (mut bh, mut br) = (vec![0.0; ns * nc], vec![0.0; ns * nc]);
-    model.road_input_matrices(&mut model.workspace(), 0.0, &model.static_state(), &mut bh, &mut br);
-    let w = 2.0 * PI * f;
-    let lhs = faer::Mat::<c64>::from_fn(ns, ns, |i, j| {
-        let d = if i == j { c64::new(0.0, w) } else { c64::new(0.0, 0.0) };
-        d - c64::new(a[i + j * ns], 0.0)
-    });
-    let rhs = faer::Mat::<c64>::from_fn(ns, 1, |i, _| {
-        (0..nc).map(|c| inputs[c] * c64::new(bh[i + c * ns], w * br[i + c * ns])).fold(c64::new(0.0, 0.0), |s, v| s + v)
-    });
-    let x = lhs.partial_piv_lu().solve(&rhs);
-    (0..ns).map(|i| x[(i, 0)]).collect()
+    Linearised::new(model).response(f, inputs)
+}
+
+/// A model linearised about its static state: the state matrix and the road's input
+/// matrices, computed once for the responses at many frequencies.
+pub struct Linearised {
+    ns: usize,
+    nc: usize,
+    a: Vec<f64>,
+    bh: Vec<f64>,
+    br: Vec<f64>,
+}
+
+impl Linearised {
+    /// Linearises `model` about its static state.
+    pub fn new(model: &Model) -> Self {
+        let (ns, nc) = (model.nstates(), model.ncontacts());
+        let (mut bh, mut br) = (vec![0.0; ns * nc], vec![0.0; ns * nc]);
+        model.road_input_matrices(&mut model.workspace(), 0.0, &model.static_state(), &mut bh, &mut br);
+        Linearised { ns, nc, a: state_matrix(model), bh, br }
+    }
+
+    /// The response of every state at `f` \[Hz\] to a unit road height at the front
+    /// station, contact `c` seeing it `delays[c]` \[s\] later (a phase `e^{−iωτ_c}`).
+    pub fn delayed(&self, f: f64, delays: &[f64]) -> Vec<c64> {
+        let w = 2.0 * PI * f;
+        let inputs: Vec<c64> = delays.iter().map(|d| c64::new((w * d).cos(), -(w * d).sin())).collect();
+        self.response(f, &inputs)
+    }
+
+    /// The response of every state at `f` \[Hz\] to road heights of complex amplitude
+    /// `inputs[c]` under each contact `c`: `X = (iω·I − A)⁻¹·Σ_c u_c·(b_h,c + iω·b_r,c)`.
+    pub fn response(&self, f: f64, inputs: &[c64]) -> Vec<c64> {
+        let (ns, nc, a, bh, br) = (self.ns, self.nc, &self.a, &self.bh, &self.br);
+        let w = 2.0 * PI * f;
+        let lhs = faer::Mat::<c64>::from_fn(ns, ns, |i, j| {
+            let d = if i == j { c64::new(0.0, w) } else { c64::new(0.0, 0.0) };
+            d - c64::new(a[i + j * ns], 0.0)
+        });
+        let rhs = faer::Mat::<c64>::from_fn(ns, 1, |i, _| {
+            (0..nc)
+                .map(|c| inputs[c] * c64::new(bh[i + c * ns], w * br[i + c * ns]))
+                .fold(c64::new(0.0, 0.0), |s, v| s + v)
+        });
+        let x = lhs.partial_piv_lu().solve(&rhs);
+        (0..ns).map(|i| x[(i, 0)]).collect()
+    }
 }
 
 /// A linear variant with damping, for the frequency response: small-angle

@@ -5,7 +5,7 @@
 //! signal of PSD `Gd(f/v)/v` \[m²/Hz\]. The contacts of one track read the same signal,
 //! the rear ones delayed by their distance behind the front over `v` (a phase), so every
 //! linear output `y` has a response `H_y(f)` to each track's height at the front station
-//! (`validation::linear::frf_inputs`), and its mean square is
+//! (`validation::linear::Linearised`, built once), and its mean square is
 //! `∫ |W(f)|²·S_y(f) df` with `W` a weighting (1 for none) and `S_y = |H_y|²·Gd(f/v)/v`
 //! for one track, `(|H_L|² + |H_R|² + 2γ·Re(H_L·H̄_R))·Gd(f/v)/v` for two tracks of
 //! coherence `γ`. The outputs are read from the model the way the
@@ -16,7 +16,7 @@
 
 use faer::c64;
 use jounce_mbd::{Anchor, Model};
-use jounce_validation::linear::{frf, frf_inputs};
+use jounce_validation::linear::Linearised;
 
 use crate::run::{RideError, Seat};
 use crate::weighting::Weighting;
@@ -55,11 +55,11 @@ fn seat_rows(model: &Model, seats: &[Seat]) -> Result<SeatRows, RideError> {
 /// contact): `ω⁴·|J·X(f)|²·Gd(f/v)/v`.
 pub fn seat_psd(model: &Model, gd: impl Fn(f64) -> f64, seat: &Seat, freqs: &[f64]) -> Result<Vec<f64>, RideError> {
     let (v, o, nb, rows) = seat_rows(model, std::slice::from_ref(seat))?;
-    let row = rows[0];
+    let (row, linear, delays) = (rows[0], Linearised::new(model), model.contact_delays());
     Ok(freqs
         .iter()
         .map(|&f| {
-            let x = frf(model, f);
+            let x = linear.delayed(f, &delays);
             acceleration(&row, o, nb, &x, 2.0 * std::f64::consts::PI * f).norm_sqr() * gd(f / v) / v
         })
         .collect())
@@ -135,6 +135,7 @@ pub fn predict(
         })
         .collect();
     let delays = model.contact_delays();
+    let linear = Linearised::new(model);
     let tracks: Vec<usize> = model.contacts().iter().map(|c| c.track).collect();
     let n_tracks = tracks.iter().max().map_or(0, |m| m + 1);
     let (f0, f1) = (band.0 * v, band.1 * v);
@@ -156,7 +157,7 @@ pub fn predict(
                 }
             };
             let inputs: Vec<c64> = (0..tracks.len()).map(input).collect();
-            let x = frf_inputs(model, f, &inputs);
+            let x = linear.response(f, &inputs);
             let seat_h: Vec<c64> = seat_rows.iter().map(|row| acceleration(row, o, nb, &x, w)).collect();
             let el_h: Vec<c64> = elements.iter().map(|e| e.response(&x, &input, w)).collect();
             per_track.push(Responses { seats: seat_h, elements: el_h });
