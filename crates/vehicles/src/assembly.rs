@@ -140,7 +140,8 @@ pub fn build(spec: &VehicleSpec, layout: Layout) -> Result<Model, ConfigError> {
 
 /// Assembles a layout of `spec` without building it.
 pub fn assemble(spec: &VehicleSpec, layout: Layout) -> Result<Assembly, ConfigError> {
-    spec.validate()?;
+    // The road's profiles are checked where they are built, below.
+    spec.validate_but_road()?;
     let (a, b) = spec.body.geometry()?;
     let wheelbase = a + b;
     let speed = spec.speed();

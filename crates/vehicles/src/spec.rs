@@ -630,6 +630,15 @@ impl VehicleSpec {
     /// Checks every value; the laws and profiles are built (and dropped) so that
     /// what is checked is exactly what will run.
     pub fn validate(&self) -> Result<(), ConfigError> {
+        self.validate_but_road()?;
+        self.road.left.to_profile(self.speed(), "road.left")?;
+        self.road.right_profile(self.speed(), self.body.track_front)?;
+        Ok(())
+    }
+
+    /// [`VehicleSpec::validate`] but the road's profiles, which the assembly builds
+    /// (reading a road file or generating a random road once, not twice).
+    pub(crate) fn validate_but_road(&self) -> Result<(), ConfigError> {
         chk("", positive("gravity", self.gravity, "m/s^2")).map_err(strip_root)?;
         chk("", non_negative("speed_kmh", self.speed_kmh, "km/h")).map_err(strip_root)?;
         let (a, bb) = self.body.geometry()?;
@@ -710,8 +719,6 @@ impl VehicleSpec {
                 });
             }
         }
-        self.road.left.to_profile(self.speed(), "road.left")?;
-        self.road.right_profile(self.speed(), self.body.track_front)?;
         Ok(())
     }
 }
