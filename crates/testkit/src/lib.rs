@@ -20,6 +20,18 @@ pub fn config(cases: u32) -> Config {
     Config { cases, rng_seed: seed(), ..Config::default() }
 }
 
+/// The reference case with body mass `m` \[kg\], pitch inertia `iyy` \[kg·m²\] and CG to
+/// front and rear axle `a`, `b` \[m\].
+fn with_body(m: f64, iyy: f64, a: f64, b: f64) -> VehicleSpec {
+    let mut s = reference_case();
+    s.body.mass = m;
+    s.body.i_yy = iyy;
+    s.body.a = a;
+    s.body.b = Some(b);
+    s.body.wheelbase = None;
+    s
+}
+
 /// A car with random physical parameters (body mass, pitch inertia, lever arms; one
 /// unsprung mass, spring, quadratic damper and tire for both axles), on the
 /// reference road.
@@ -29,12 +41,7 @@ pub fn random_car() -> impl Strategy<Value = VehicleSpec> {
         (20.0..60.0f64, 15000.0..60000.0f64, 500.0..6000.0f64, 150000.0..350000.0f64),
     )
         .prop_map(|((m, iyy, a, b), (mu, k, c, kt))| {
-            let mut s = reference_case();
-            s.body.mass = m;
-            s.body.i_yy = iyy;
-            s.body.a = a;
-            s.body.b = Some(b);
-            s.body.wheelbase = None;
+            let mut s = with_body(m, iyy, a, b);
             for corner in [&mut s.front, &mut s.rear] {
                 corner.unsprung_mass = mu;
                 corner.spring = SpringSpec::Linear { stiffness: k };
@@ -55,12 +62,7 @@ pub fn random_case() -> impl Strategy<Value = VehicleSpec> {
         (20.0..120.0f64, 0.005..0.04f64, 0.5..8.0f64),
     )
         .prop_map(|((m, iyy, a, b), (mf, kf, cf, ktf), (mr, kr, cr), (v, amp, freq))| {
-            let mut s = reference_case();
-            s.body.mass = m;
-            s.body.i_yy = iyy;
-            s.body.a = a;
-            s.body.b = Some(b);
-            s.body.wheelbase = None;
+            let mut s = with_body(m, iyy, a, b);
             s.front.unsprung_mass = mf;
             s.front.spring = SpringSpec::Linear { stiffness: kf };
             s.front.damper = DamperSpec::Quadratic { c: cf };
