@@ -7,7 +7,7 @@
 //! - an upward step `(1 + s/(Q₅·ω₅) + (s/ω₅)²)/(1 + s/(Q₆·ω₆) + (s/ω₆)²)·(ω₅/ω₆)²`,
 //!
 //! `ωᵢ = 2π·fᵢ`, with the standard's parameters (its Table A.2; an infinite `f` drops
-//! that term). [`Weighting::apply`] multiplies a signal's spectrum by this transfer
+//! that term, and `f3 = f4 = INFINITY` drops the transition). [`Weighting::apply`] multiplies a signal's spectrum by this transfer
 //! function (FFT, zero-padded to twice its length so that the filter's response does not
 //! wrap around): exact to the definition at any sample rate, where a bilinear digital
 //! filter would warp it near the Nyquist frequency.
@@ -62,6 +62,13 @@ impl Weighting {
     /// We: rotational (roll, pitch, yaw) acceleration.
     pub const WE: Weighting =
         Weighting { name: "We", f1: 0.4, f2: 100.0, f3: 1.0, f4: 1.0, q4: 0.63, f5: INF, q5: 1.0, f6: INF, q6: 1.0 };
+    /// Wc: fore-and-aft (x) acceleration at the seat back.
+    pub const WC: Weighting =
+        Weighting { name: "Wc", f1: 0.4, f2: 100.0, f3: 8.0, f4: 8.0, q4: 0.63, f5: INF, q5: 1.0, f6: INF, q6: 1.0 };
+    /// Wj: vertical acceleration under the head of a recumbent person (no a–v transition:
+    /// `f3 = f4 = INFINITY` make that factor 1).
+    pub const WJ: Weighting =
+        Weighting { name: "Wj", f1: 0.4, f2: 100.0, f3: INF, f4: INF, q4: 1.0, f5: 3.75, q5: 0.91, f6: 5.32, q6: 0.91 };
     /// Wf: vertical acceleration, for motion sickness.
     pub const WF: Weighting = Weighting {
         name: "Wf",
