@@ -50,6 +50,9 @@ const TABLES: [(Weighting, &str); 6] = [
     ),
 ];
 
+/// A parameter of a weighting, by reference.
+type Field = fn(&mut Weighting) -> &mut f64;
+
 /// Each entry: nominal frequency \[Hz\], printed factor ×1000, half a unit of its last
 /// printed digit.
 fn entries(table: &str) -> Vec<(f64, f64, f64)> {
@@ -90,7 +93,7 @@ fn weightings_match_the_standards_tables() {
     // Negative controls: each finite parameter of each weighting 1 % off fails its table.
     let mut perturbed = 0;
     for (w, table) in TABLES {
-        let params: [(&str, fn(&mut Weighting) -> &mut f64); 9] = [
+        let params: [(&str, Field); 9] = [
             ("f1", |w| &mut w.f1),
             ("f2", |w| &mut w.f2),
             ("f3", |w| &mut w.f3),
