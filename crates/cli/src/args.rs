@@ -116,6 +116,13 @@ pub(crate) enum Command {
         #[arg(long, default_value = ".")]
         out_dir: PathBuf,
     },
+    /// Studies: many variants of one car (a study file names the base config, the case,
+    /// the factors, the design and the outputs), run on every core, resumable and
+    /// shardable, into one results table (CSV and Parquet).
+    Study {
+        #[command(subcommand)]
+        what: StudyCommand,
+    },
     /// Solver benchmarks.
     Bench {
         #[command(subcommand)]
@@ -162,6 +169,80 @@ pub(crate) enum BenchCommand {
         /// The diagram: PNG if the name ends in .png, SVG otherwise (repeat for both).
         #[arg(long, default_value = "work_precision.svg")]
         plot: Vec<PathBuf>,
+    },
+}
+
+#[derive(Debug, Subcommand)]
+pub(crate) enum StudyCommand {
+    /// Runs the study's designs that its results file does not hold yet, in batches
+    /// (the file is rewritten whole after each: a killed run loses at most one batch);
+    /// the Parquet table is written beside it when all are done.
+    Run {
+        /// The study file (TOML).
+        study: PathBuf,
+        /// Results (CSV; the .parquet beside it) [default: STUDY's name with .csv, or
+        /// .shard-K-of-N.csv with --shard].
+        #[arg(short, long)]
+        output: Option<PathBuf>,
+        /// Threads [default: one per core]; the table is the same bytes for any count.
+        #[arg(long, default_value_t = 0)]
+        threads: usize,
+        /// Run every N-th design from the K-th (K/N, e.g. 2/8): one shard of a study
+        /// spread over machines (a Slurm job array, an indexed Kubernetes job).
+        #[arg(long, value_parser = jounce_study::Shard::parse)]
+        shard: Option<jounce_study::Shard>,
+        /// Designs per batch (the results file is saved after each).
+        #[arg(long, default_value_t = 16)]
+        batch: usize,
+    },
+    /// Joins shard results into the whole study's table (the same bytes as one
+    /// unsharded run), checking every design is there once with the study's values.
+    Merge {
+        /// The study file.
+        study: PathBuf,
+        /// The shards' results files.
+        #[arg(required = true)]
+        shards: Vec<PathBuf>,
+        /// The merged results (CSV; the .parquet beside it).
+        #[arg(short, long)]
+        output: PathBuf,
+    },
+    /// Prints the non-dominated (Pareto) designs over the objectives (all minimised),
+    /// as CSV rows of the results table.
+    Pareto {
+        /// The study file.
+        study: PathBuf,
+        /// Its results [default: as `study run` writes them].
+        #[arg(long)]
+        results: Option<PathBuf>,
+        /// Outputs to minimise, comma-separated [default: the study's first two].
+        #[arg(long, value_delimiter = ',')]
+        objectives: Vec<String>,
+    },
+    /// Draws pareto (the first two objectives, coloured by a factor, the front ringed),
+    /// carpet (the first objective over two factors) and effects (main effects of every
+    /// factor on every objective), as SVG and PNG.
+    Plot {
+        /// The study file.
+        study: PathBuf,
+        /// Its results [default: as `study run` writes them].
+        #[arg(long)]
+        results: Option<PathBuf>,
+        /// Outputs, comma-separated: the first two are the trade-off's axes [default: the study's first two].
+        #[arg(long, value_delimiter = ',')]
+        objectives: Vec<String>,
+        /// The factor that colours the trade-off [default: the first].
+        #[arg(long)]
+        colour: Option<String>,
+        /// The carpet's two factors, comma-separated [default: the first two].
+        #[arg(long, value_delimiter = ',')]
+        carpet: Vec<String>,
+        /// Directory for pareto, carpet and effects (.svg, .png).
+        #[arg(long, default_value = ".")]
+        out_dir: PathBuf,
+        /// Image formats.
+        #[arg(long, value_enum, default_value_t = FormatArg::Both)]
+        format: FormatArg,
     },
 }
 

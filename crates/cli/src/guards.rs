@@ -49,19 +49,14 @@ pub(crate) struct Plan {
 
 /// Checks that no contact drives past the end of a sampled road by `t_end` \[s\].
 pub(crate) fn check_road_length(model: &Model, t_end: f64) -> Result<()> {
-    for c in model.contacts() {
-        let Some((_, last)) = model.tracks()[c.track].profile().extent() else { continue };
-        let reach = c.x0 + model.speed() * t_end;
-        if reach > last {
-            return Err(BadInput(format!(
-                "the sampled road under contact `{}` ends at station {last} m, but the run reaches {reach:.3} m by \
-                 t_end = {t_end} s ({:.1} km/h): give a longer road or a shorter --t-end (at most {:.4} s)",
-                c.name,
-                model.speed() * 3.6,
-                (last - c.x0) / model.speed()
-            ))
-            .into());
-        }
+    if let Some((contact, last, reach)) = model.road_ends_before(t_end) {
+        return Err(BadInput(format!(
+            "the sampled road under contact `{contact}` ends at station {last} m, but the run reaches {reach:.3} m by \
+             t_end = {t_end} s ({:.1} km/h): give a longer road or a shorter --t-end (at most {:.4} s)",
+            model.speed() * 3.6,
+            t_end + (last - reach) / model.speed()
+        ))
+        .into());
     }
     Ok(())
 }

@@ -53,6 +53,9 @@ where
             eprintln!("error: {msg}");
             let bad_input = e.chain().any(|c| {
                 c.downcast_ref::<ConfigError>().is_some()
+                    || c.downcast_ref::<jounce_study::StudyError>().is_some_and(|e| {
+                        !matches!(e, jounce_study::StudyError::Io { .. } | jounce_study::StudyError::Stopped { .. })
+                    })
                     || c.downcast_ref::<BadInput>().is_some()
                     || matches!(c.downcast_ref::<SolverError>(), Some(SolverError::Settings { .. }))
             });
@@ -84,7 +87,7 @@ fn warn_ignored_case_options(command: &Command) {
         | Command::Modes { case }
         | Command::Frf { case, .. } => case,
         Command::Bench { what: BenchCommand::WorkPrecision { case, .. } } => case,
-        Command::ExampleConfig { .. } => return,
+        Command::ExampleConfig { .. } | Command::Study { .. } => return,
     };
     if case.corner.is_some() && !matches!(case.model, ModelArg::Quarter) {
         warn("--corner only applies to --model quarter; ignored");
@@ -110,6 +113,7 @@ fn execute(cli: Cli) -> Result<()> {
         Command::Road { case, output } => commands::road::road(case, output),
         Command::Ride { run, seat, skip, json, plot_dir } => commands::ride::ride(run, seat, skip, json, plot_dir),
         Command::Simulate { run: args, output } => commands::simulate::simulate(args, output),
+        Command::Study { what } => commands::study::study(what),
     }
 }
 

@@ -9,7 +9,8 @@
 //! one panel per corner or side). [`render_svg`] and [`render_png`] draw a figure with
 //! plotters; [`Figure::csv`] writes the data behind it; [`report::html`] puts the case,
 //! the validation table, the solver statistics and every figure into one
-//! self-contained HTML file. [`LogLog`] draws the work-precision diagrams.
+//! self-contained HTML file. [`LogLog`] draws the work-precision diagrams;
+//! [`study`] a study's trade-off, carpet and main-effect plots.
 //!
 //! Rendering text in a PNG needs a font: DejaVu Sans is embedded
 //! (`assets/DejaVuSans.ttf`, free licence in `assets/DejaVuSans-LICENSE.txt`) so the
@@ -19,6 +20,7 @@ mod figure;
 mod loglog;
 mod render;
 pub mod report;
+pub mod study;
 
 pub use figure::{applies, figure, Column, Curve, Figure, FigureError, Panel, Series, Source, Style, NUMBERS};
 pub use loglog::{LogLog, LOGLOG_SIZE};

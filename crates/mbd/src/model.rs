@@ -477,6 +477,17 @@ impl Model {
         &self.contacts
     }
 
+    /// The first contact whose sampled road ends before a run to `t_end` \[s\] is
+    /// over: its name, the road's last station and the station the contact reaches \[m\]
+    /// (past a sampled road's end the profile is flat, which no run should silently be).
+    pub fn road_ends_before(&self, t_end: f64) -> Option<(&str, f64, f64)> {
+        self.contacts.iter().find_map(|c| {
+            let (_, last) = self.tracks[c.track].profile().extent()?;
+            let reach = c.x0 + self.speed * t_end;
+            (reach > last).then_some((c.name.as_str(), last, reach))
+        })
+    }
+
     /// Every element.
     pub fn elements(&self) -> &[ElementDef] {
         &self.elements

@@ -564,16 +564,33 @@ impl VehicleSpec {
             origin,
             message: in_config_words(e.to_string().trim_end().to_string()),
         })?;
-        let base = path.parent().unwrap_or(std::path::Path::new(""));
-        for track in std::iter::once(&mut spec.road.left).chain(spec.road.right.as_mut()) {
+        spec.resolve_road_files(path.parent().unwrap_or(std::path::Path::new("")));
+        spec.validate()?;
+        Ok(spec)
+    }
+
+    /// A config given as a TOML table (a study's base config with its factors set):
+    /// parsed and validated as [`VehicleSpec::from_file`] does, relative road-file paths
+    /// taken from `dir`; `origin` names it in errors.
+    pub fn from_table(table: toml::Table, origin: &str, dir: &std::path::Path) -> Result<Self, ConfigError> {
+        let mut spec: VehicleSpec = table.try_into().map_err(|e: toml::de::Error| ConfigError::Parse {
+            origin: origin.into(),
+            message: in_config_words(e.to_string().trim_end().to_string()),
+        })?;
+        spec.resolve_road_files(dir);
+        spec.validate()?;
+        Ok(spec)
+    }
+
+    /// Road files named relative to the config are read from `dir`.
+    fn resolve_road_files(&mut self, dir: &std::path::Path) {
+        for track in std::iter::once(&mut self.road.left).chain(self.road.right.as_mut()) {
             if let ProfileSpec::File { path: p, .. } = track {
                 if std::path::Path::new(p.as_str()).is_relative() {
-                    *p = base.join(&*p).display().to_string();
+                    *p = dir.join(&*p).display().to_string();
                 }
             }
         }
-        spec.validate()?;
-        Ok(spec)
     }
 
     /// Speed [m/s].

@@ -9,4 +9,5 @@ pub(crate) mod report;
 pub(crate) mod ride;
 pub(crate) mod road;
 pub(crate) mod simulate;
+pub(crate) mod study;
 pub(crate) mod validate;

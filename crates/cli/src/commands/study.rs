@@ -1,0 +1,220 @@
+//! `jounce study run | merge | pareto | plot`.
+
+use std::path::{Path, PathBuf};
+
+use anyhow::{Context, Result};
+use jounce_study::{Shard, Study, Table};
+
+use crate::args::{FormatArg, StudyCommand};
+use crate::BadInput;
+
+/// Where `study run` writes its results by default: beside the study file.
+fn default_results(study: &Path, shard: Shard) -> PathBuf {
+    if shard == Shard::ALL {
+        study.with_extension("csv")
+    } else {
+        study.with_extension(format!("shard-{}-of-{}.csv", shard.index, shard.count))
+    }
+}
+
+/// A progress bar over designs, with rate and ETA, on a terminal only.
+fn progress(total: usize) -> indicatif::ProgressBar {
+    use std::io::IsTerminal;
+    if !std::io::stderr().is_terminal() {
+        return indicatif::ProgressBar::hidden();
+    }
+    let pb = indicatif::ProgressBar::with_draw_target(Some(total as u64), indicatif::ProgressDrawTarget::stderr());
+    pb.set_style(
+        indicatif::ProgressStyle::with_template(
+            "{spinner} designs {pos}/{len} [{bar:40}] {per_sec} {elapsed} (eta {eta})",
+        )
+        .expect("constant template")
+        .progress_chars("=> "),
+    );
+    pb
+}
+
+pub(crate) fn study(what: StudyCommand) -> Result<()> {
+    match what {
+        StudyCommand::Run { study, output, threads, shard, batch } => {
+            let s = Study::from_file(&study)?;
+            let shard = shard.unwrap_or(Shard::ALL);
+            if batch == 0 {
+                return Err(BadInput("--batch = 0: a batch needs at least one design".into()).into());
+            }
+            let results = output.unwrap_or_else(|| default_results(&study, shard));
+            let parquet = results.with_extension("parquet");
+            let pb = progress(0);
+            let report = |done: usize, total: usize| {
+                pb.set_length(total as u64);
+                pb.set_position(done as u64);
+            };
+            let opts = jounce_study::RunOptions { threads, shard, batch, progress: &report, stop: None };
+            let sum = s.run(&results, &parquet, &opts)?;
+            pb.finish_and_clear();
+            eprintln!(
+                "{}: {} designs{}: {} already done, {} run, {} failed -> {}, {}",
+                study.display(),
+                sum.total,
+                if shard == Shard::ALL { String::new() } else { format!(" in shard {}/{}", shard.index, shard.count) },
+                sum.skipped,
+                sum.ran,
+                sum.failed,
+                results.display(),
+                parquet.display()
+            );
+            Ok(())
+        }
+        StudyCommand::Merge { study, shards, output } => {
+            let s = Study::from_file(&study)?;
+            let paths: Vec<&Path> = shards.iter().map(PathBuf::as_path).collect();
+            let t = s.merge(&paths)?;
+            let parquet = output.with_extension("parquet");
+            jounce_study::table::write_atomic(&output, &t.to_csv())?;
+            jounce_study::table::write_atomic(&parquet, &t.to_parquet(&parquet)?)?;
+            eprintln!("{} shards, {} designs -> {}, {}", shards.len(), t.rows.len(), output.display(), parquet.display());
+            Ok(())
+        }
+        StudyCommand::Pareto { study, results, objectives } => {
+            let (s, t) = load(&study, results)?;
+            let obj = objectives_or_default(&s, objectives)?;
+            let front = front(&t, &obj);
+            let shown = Table { rows: front.into_iter().map(|i| t.rows[i].clone()).collect(), ..t };
+            print!("{}", String::from_utf8(shown.to_csv()).expect("CSV of UTF-8"));
+            Ok(())
+        }
+        StudyCommand::Plot { study, results, objectives, colour, carpet, out_dir, format } => {
+            let (s, t) = load(&study, results)?;
+            plot(&s, &t, objectives, colour, carpet, &out_dir, format)
+        }
+    }
+}
+
+/// The study and its results (by default where `study run` writes them).
+fn load(study: &Path, results: Option<PathBuf>) -> Result<(Study, Table)> {
+    let s = Study::from_file(study)?;
+    let path = results.unwrap_or_else(|| default_results(study, Shard::ALL));
+    if !path.exists() {
+        return Err(BadInput(format!("{}: no results yet (`jounce study run {}`)", path.display(), study.display())).into());
+    }
+    let t = s.read_results(&path, None)?;
+    Ok((s, t))
+}
+
+fn objectives_or_default(s: &Study, given: Vec<String>) -> Result<Vec<String>> {
+    let names = s.output_names();
+    let obj = if given.is_empty() { names.iter().take(2).cloned().collect() } else { given };
+    for o in &obj {
+        if !names.contains(o) {
+            return Err(BadInput(format!("--objectives {o}: not an output of this study (has: {})", names.join(", "))).into());
+        }
+    }
+    Ok(obj)
+}
+
+/// The rows (indices into `t.rows`) no other row dominates over `obj`.
+fn front(t: &Table, obj: &[String]) -> Vec<usize> {
+    let cols: Vec<usize> = obj.iter().map(|o| t.outputs.iter().position(|n| n == o).expect("checked")).collect();
+    let pts: Vec<Vec<f64>> = t
+        .rows
+        .iter()
+        .map(|r| match &r.outcome {
+            Ok(v) => cols.iter().map(|&c| v[c]).collect(),
+            Err(_) => vec![f64::NAN; cols.len()],
+        })
+        .collect();
+    jounce_study::pareto::pareto_front(&pts)
+}
+
+fn factor_index(s: &Study, key: &str, option: &str) -> Result<usize> {
+    s.keys().iter().position(|k| k == key).ok_or_else(|| {
+        BadInput(format!("{option} {key}: not a factor of this study (has: {})", s.keys().join(", "))).into()
+    })
+}
+
+fn plot(
+    s: &Study,
+    t: &Table,
+    objectives: Vec<String>,
+    colour: Option<String>,
+    carpet: Vec<String>,
+    out_dir: &Path,
+    format: FormatArg,
+) -> Result<()> {
+    use jounce_figures::study::{Carpet, Effects, Scatter};
+    if !out_dir.is_dir() {
+        return Err(BadInput(format!("--out-dir {} is not a directory", out_dir.display())).into());
+    }
+    let obj = objectives_or_default(s, objectives)?;
+    let keys = s.keys();
+    let colour = factor_index(s, colour.as_deref().unwrap_or(&keys[0]), "--colour")?;
+    let ran: Vec<(&[f64], &[f64])> =
+        t.rows.iter().filter_map(|r| r.outcome.as_ref().ok().map(|o| (r.factors.as_slice(), o.as_slice()))).collect();
+    if ran.is_empty() {
+        return Err(BadInput("no design of the results ran: nothing to plot".into()).into());
+    }
+    let col = |o: &str| t.outputs.iter().position(|n| n == o).expect("checked");
+    let mut written = vec![];
+    let mut save = |stem: &str, svg: String, png: Vec<u8>| -> Result<()> {
+        if format != FormatArg::Png {
+            let p = out_dir.join(format!("{stem}.svg"));
+            std::fs::write(&p, svg).with_context(|| format!("cannot write {}", p.display()))?;
+            written.push(p);
+        }
+        if format != FormatArg::Svg {
+            let p = out_dir.join(format!("{stem}.png"));
+            std::fs::write(&p, png).with_context(|| format!("cannot write {}", p.display()))?;
+            written.push(p);
+        }
+        Ok(())
+    };
+    if obj.len() >= 2 {
+        let (a, b) = (col(&obj[0]), col(&obj[1]));
+        let front: Vec<(f64, f64)> =
+            front(t, &obj[..2]).into_iter().filter_map(|i| t.rows[i].outcome.as_ref().ok().map(|o| (o[a], o[b]))).collect();
+        let sc = Scatter {
+            title: format!("{}: {} against {} ({} designs)", s.origin, obj[1], obj[0], ran.len()),
+            x_label: obj[0].clone(),
+            y_label: obj[1].clone(),
+            colour_label: keys[colour].clone(),
+            points: ran.iter().map(|(f, o)| (o[a], o[b], f[colour])).collect(),
+            front,
+        };
+        save("pareto", sc.svg()?, sc.png()?)?;
+    }
+    if keys.len() >= 2 {
+        let pair = if carpet.is_empty() { vec![keys[0].clone(), keys[1].clone()] } else { carpet };
+        if pair.len() != 2 {
+            return Err(BadInput(format!("--carpet {}: two factors, comma-separated", pair.join(","))).into());
+        }
+        let (i, j) = (factor_index(s, &pair[0], "--carpet")?, factor_index(s, &pair[1], "--carpet")?);
+        let k = col(&obj[0]);
+        let c = Carpet {
+            title: format!("{}: {} over {} and {}", s.origin, obj[0], pair[0], pair[1]),
+            x_label: pair[0].clone(),
+            y_label: pair[1].clone(),
+            value_label: obj[0].clone(),
+            points: ran.iter().map(|(f, o)| (f[i], f[j], o[k])).collect(),
+        };
+        save("carpet", c.svg()?, c.png()?)?;
+    }
+    let curves = obj
+        .iter()
+        .map(|o| {
+            let k = col(o);
+            (0..keys.len())
+                .map(|j| {
+                    let x: Vec<f64> = ran.iter().map(|(f, _)| f[j]).collect();
+                    let y: Vec<f64> = ran.iter().map(|(_, v)| v[k]).collect();
+                    jounce_study::effects::main_effect(&x, &y, 8)
+                })
+                .collect()
+        })
+        .collect();
+    let e = Effects { title: format!("{}: main effects", s.origin), factors: keys.clone(), outputs: obj.clone(), curves };
+    save("effects", e.svg()?, e.png()?)?;
+    for p in &written {
+        println!("{}", p.display());
+    }
+    Ok(())
+}

@@ -1,0 +1,77 @@
+//! What can go wrong with a study before or around its runs (a design's own failure is
+//! a row of the results, never one of these).
+
+use thiserror::Error;
+
+/// A study that cannot be run, resumed or merged.
+#[derive(Debug, Error)]
+pub enum StudyError {
+    /// A file could not be read or written.
+    #[error("{path}: {source}")]
+    Io {
+        /// The file.
+        path: String,
+        /// Why.
+        source: std::io::Error,
+    },
+    /// The study file is not valid TOML or has an unknown or missing key.
+    #[error("{origin}: {message}")]
+    Parse {
+        /// The file.
+        origin: String,
+        /// The parser's message (it names the key and line).
+        message: String,
+    },
+    /// A setting of the study with a value it cannot take.
+    #[error("{key} = {value}: {reason}")]
+    Invalid {
+        /// Dotted key in the study file (`factors[1].range`).
+        key: String,
+        /// The value given.
+        value: String,
+        /// Why it is refused.
+        reason: String,
+    },
+    /// The factors do not name config keys of a number (set at the first design's
+    /// values, the base car no longer parses).
+    #[error("the factors ({keys}) are not all config keys of a number: {source}")]
+    Factor {
+        /// The factors' keys.
+        keys: String,
+        /// The config's error.
+        source: Box<jounce_vehicles::ConfigError>,
+    },
+    /// The base config itself is not a car.
+    #[error("the base config: {source}")]
+    Base {
+        /// The config's error.
+        source: Box<jounce_vehicles::ConfigError>,
+    },
+    /// A results file that is not this study's (another header, other factor values at
+    /// a design, a design twice, a design missing from a merge).
+    #[error("{path}{}: {reason}", line.map(|l| format!(" line {l}")).unwrap_or_default())]
+    Results {
+        /// The file.
+        path: String,
+        /// The line, where one is at fault.
+        line: Option<u64>,
+        /// Why.
+        reason: String,
+    },
+    /// Writing the Parquet table failed.
+    #[error("{path}: writing Parquet: {message}")]
+    Parquet {
+        /// The file.
+        path: String,
+        /// The writer's message.
+        message: String,
+    },
+    /// The run was stopped (the caller's stop flag); finished batches are saved.
+    #[error("stopped after {done} of {total} designs; the results so far are saved, and a rerun resumes")]
+    Stopped {
+        /// Designs done (in this shard).
+        done: usize,
+        /// Designs in this shard.
+        total: usize,
+    },
+}

@@ -1,0 +1,306 @@
+//! Running a study: each design built from the base config and its factor values, run
+//! with the case's solver, and measured; designs in parallel on a rayon pool, in
+//! batches, the results file rewritten whole after each batch so that a killed run
+//! loses at most the batch it was running, and a rerun skips every design already in
+//! the file.
+//!
+//! Each design depends only on its own values (no state is shared between designs), and
+//! rows are collected in design order, so the table is the same bytes whatever the
+//! thread count, the batch size, the shard split or the interruptions.
+
+use std::path::Path;
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+
+use jounce_mbd::Model;
+use jounce_solvers::{Adaptive, Atol, Method, Rk4, Solver, SolverError, Trace, Trapezoid};
+use jounce_vehicles::{Axle, Layout, VehicleSpec};
+use rayon::prelude::*;
+
+use crate::error::StudyError;
+use crate::spec::{CaseSpec, Study};
+use crate::table::{write_atomic, Row, Table};
+
+fn invalid(key: &str, value: impl ToString, reason: impl Into<String>) -> StudyError {
+    StudyError::Invalid { key: key.into(), value: value.to_string(), reason: reason.into() }
+}
+
+/// The case's vehicle layout.
+pub fn layout(case: &CaseSpec) -> Result<Layout, StudyError> {
+    let corner = match case.corner.as_deref() {
+        None | Some("front") => Axle::Front,
+        Some("rear") => Axle::Rear,
+        Some(c) => return Err(invalid("case.corner", c, "`front` or `rear`")),
+    };
+    match case.model.as_str() {
+        "quarter" => Ok(Layout::Quarter(corner)),
+        _ if case.corner.is_some() => Err(invalid("case.corner", case.corner.as_deref().unwrap_or(""), "only the quarter car has a corner")),
+        "bicycle" => Ok(Layout::Bicycle),
+        "full" => Ok(Layout::Full),
+        m => Err(invalid("case.model", m, "`quarter`, `bicycle` or `full`")),
+    }
+}
+
+/// The case's solver, one per design (a solver keeps its workspace between steps).
+enum CaseSolver {
+    Rk4(Rk4),
+    Trapezoid(Trapezoid),
+    Adaptive(Box<Adaptive>),
+}
+
+impl CaseSolver {
+    fn new(case: &CaseSpec) -> Result<Self, StudyError> {
+        let method = match case.solver.as_str() {
+            "rk4" => return Ok(CaseSolver::Rk4(Rk4::new(case.dt))),
+            "trapezoid" => return Ok(CaseSolver::Trapezoid(Trapezoid::new(case.dt))),
+            "tsit45" => Method::Tsit45,
+            "bdf" => Method::Bdf,
+            "esdirk34" => Method::Esdirk34,
+            "trbdf2" => Method::TrBdf2,
+            s => return Err(invalid("case.solver", s, "one of rk4, trapezoid, tsit45, bdf, esdirk34, trbdf2")),
+        };
+        let mut a = Adaptive::new(method);
+        a.rtol = case.rtol.unwrap_or(1e-6);
+        a.atol = Atol::Scalar(case.atol.unwrap_or(1e-2 * a.rtol));
+        a.dt_out = case.dt;
+        Ok(CaseSolver::Adaptive(Box::new(a)))
+    }
+
+    fn fixed(&self) -> bool {
+        !matches!(self, CaseSolver::Adaptive(_))
+    }
+
+    fn check(&self, t_end: f64) -> Result<(), SolverError> {
+        match self {
+            CaseSolver::Rk4(s) => s.check_settings(0, 0.0, t_end),
+            CaseSolver::Trapezoid(s) => s.check_settings(0, 0.0, t_end),
+            CaseSolver::Adaptive(s) => s.check_settings(0, 0.0, t_end),
+        }
+    }
+
+    fn record(&mut self, model: &Model, t_end: f64) -> Result<Trace, SolverError> {
+        match self {
+            CaseSolver::Rk4(s) => Trace::record(model, s, t_end),
+            CaseSolver::Trapezoid(s) => Trace::record(model, s, t_end),
+            CaseSolver::Adaptive(s) => Trace::record(model, s.as_mut(), t_end),
+        }
+    }
+}
+
+/// Checks the case's settings (model, solver, times) before any design runs.
+pub fn check_case(case: &CaseSpec) -> Result<(), StudyError> {
+    layout(case)?;
+    if !(case.t_end.is_finite() && case.t_end > 0.0) {
+        return Err(invalid("case.t_end", case.t_end, "a positive, finite time in seconds"));
+    }
+    if !(case.skip.is_finite() && case.skip >= 0.0 && case.skip < case.t_end) {
+        return Err(invalid("case.skip", case.skip, format!("at least 0 and below case.t_end = {} s", case.t_end)));
+    }
+    if !(case.dt.is_finite() && case.dt > 0.0 && case.dt <= (case.t_end - case.skip) / 4.0) {
+        return Err(invalid("case.dt", case.dt, "a positive step, at most a quarter of the window t_end − skip"));
+    }
+    if (case.t_end / case.dt) > 1e8 {
+        return Err(invalid("case.dt", case.dt, "more than 1e8 steps per design"));
+    }
+    let s = CaseSolver::new(case)?;
+    if s.fixed() && (case.rtol.is_some() || case.atol.is_some()) {
+        return Err(invalid("case.rtol", "", "tolerances are the adaptive solvers'; rk4 and trapezoid take dt"));
+    }
+    s.check(case.t_end).map_err(|e| invalid("case.solver", &case.solver, e.to_string()))
+}
+
+/// Runs one design point: its outputs, or why it failed (the config's, the build's or
+/// the solver's own message, or the output that is not finite).
+pub fn evaluate(study: &Study, point: &[f64]) -> Result<Vec<f64>, String> {
+    let case = &study.case;
+    let table = study.table(point).map_err(|(k, r)| format!("{k}: {r}"))?;
+    let spec = VehicleSpec::from_table(table, &study.origin, &study.dir).map_err(|e| e.to_string())?;
+    let model = jounce_vehicles::build(&spec, layout(case).map_err(|e| e.to_string())?).map_err(|e| e.to_string())?;
+    if let Some((contact, last, reach)) = model.road_ends_before(case.t_end) {
+        return Err(format!("the road under `{contact}` ends at station {last} m; the run reaches {reach:.3} m"));
+    }
+    let mut solver = CaseSolver::new(case).map_err(|e| e.to_string())?;
+    // Compiling pays beyond its break-even; a fixed-step run knows its evaluations.
+    #[cfg(feature = "jit")]
+    if solver.fixed() {
+        jounce_jit::compile_for(&model, (4.0 * case.t_end / case.dt) as u64);
+    }
+    let trace = solver.record(&model, case.t_end).map_err(|e| format!("the run failed: {e}"))?;
+    let metrics =
+        jounce_ride::ride_metrics(&model, &trace, "body", &study.seats, case.skip).map_err(|e| e.to_string())?;
+    let first = trace.rows.partition_point(|r| r[0] < case.skip);
+    let mut out = Vec::with_capacity(study.outputs.len());
+    for o in &study.outputs {
+        let v = o.value(&model, &metrics, &trace, first);
+        if !v.is_finite() {
+            return Err(format!("{o} = {v}: not finite"));
+        }
+        out.push(v);
+    }
+    Ok(out)
+}
+
+/// Which designs this process runs: every `count`-th from `index − 1` (1-based `k/n`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Shard {
+    /// This shard, 1..=count.
+    pub index: usize,
+    /// Shards in all.
+    pub count: usize,
+}
+
+impl Shard {
+    /// The whole study.
+    pub const ALL: Shard = Shard { index: 1, count: 1 };
+
+    /// Parses `k/n`.
+    pub fn parse(s: &str) -> Result<Self, String> {
+        let bad = || format!("`{s}`: a shard is k/n with 1 ≤ k ≤ n, e.g. 2/8");
+        let (k, n) = s.split_once('/').ok_or_else(bad)?;
+        let (index, count): (usize, usize) = (k.trim().parse().map_err(|_| bad())?, n.trim().parse().map_err(|_| bad())?);
+        if index == 0 || index > count {
+            return Err(bad());
+        }
+        Ok(Shard { index, count })
+    }
+
+    /// Whether design `i` is this shard's.
+    pub fn has(&self, i: usize) -> bool {
+        i % self.count == self.index - 1
+    }
+}
+
+/// How a study is run.
+pub struct RunOptions<'a> {
+    /// Threads (0: rayon's default, one per core).
+    pub threads: usize,
+    /// The designs this process runs.
+    pub shard: Shard,
+    /// Designs per batch: the results file is rewritten after each.
+    pub batch: usize,
+    /// Called after each design with (designs done, designs in this shard).
+    pub progress: &'a (dyn Fn(usize, usize) + Sync),
+    /// Set (by a Ctrl-C handler, a Python caller) to stop after the running batch.
+    pub stop: Option<&'a AtomicBool>,
+}
+
+/// What a run did.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Summary {
+    /// Designs in this shard.
+    pub total: usize,
+    /// Already in the results file, skipped.
+    pub skipped: usize,
+    /// Run now.
+    pub ran: usize,
+    /// Failed rows in the table (skipped or run).
+    pub failed: usize,
+}
+
+impl Study {
+    /// An empty results table with this study's columns.
+    pub fn empty_table(&self) -> Table {
+        Table { factors: self.keys(), outputs: self.output_names(), rows: vec![] }
+    }
+
+    /// Reads a results file of this study, checking that every row is a design of it
+    /// with this design's factor values (bit for bit) and, where `shard` is given, of
+    /// that shard.
+    pub fn read_results(&self, path: &Path, shard: Option<Shard>) -> Result<Table, StudyError> {
+        let mut t = self.empty_table();
+        t.read_csv(path)?;
+        let bad = |reason: String| StudyError::Results { path: path.display().to_string(), line: None, reason };
+        for r in &t.rows {
+            let Some(p) = self.points.get(r.design) else {
+                return Err(bad(format!("design {} is beyond this study's {} designs", r.design, self.points.len())));
+            };
+            if p.iter().map(|v| v.to_bits()).ne(r.factors.iter().map(|v| v.to_bits())) {
+                return Err(bad(format!(
+                    "design {} has factor values {:?}, this study's are {:?}: the file is another study's",
+                    r.design, r.factors, p
+                )));
+            }
+            if let Some(s) = shard {
+                if !s.has(r.design) {
+                    return Err(bad(format!("design {} is not shard {}/{}'s", r.design, s.index, s.count)));
+                }
+            }
+        }
+        Ok(t)
+    }
+
+    /// Runs the designs of `opts.shard` that `results` (CSV) does not hold yet, writing
+    /// it after every batch, and its Parquet twin `parquet` when all are done.
+    pub fn run(&self, results: &Path, parquet: &Path, opts: &RunOptions) -> Result<Summary, StudyError> {
+        let mut table =
+            if results.exists() { self.read_results(results, Some(opts.shard))? } else { self.empty_table() };
+        let mine: Vec<usize> = (0..self.points.len()).filter(|&i| opts.shard.has(i)).collect();
+        let todo: Vec<usize> = mine.iter().copied().filter(|i| table.rows.binary_search_by_key(i, |r| r.design).is_err()).collect();
+        let skipped = mine.len() - todo.len();
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(opts.threads)
+            .build()
+            .map_err(|e| invalid("threads", opts.threads, e.to_string()))?;
+        let done = AtomicUsize::new(skipped);
+        (opts.progress)(skipped, mine.len());
+        for chunk in todo.chunks(opts.batch.max(1)) {
+            if opts.stop.is_some_and(|s| s.load(Ordering::Relaxed)) {
+                return Err(StudyError::Stopped { done: done.load(Ordering::Relaxed), total: mine.len() });
+            }
+            let rows: Vec<Row> = pool.install(|| {
+                chunk
+                    .par_iter()
+                    .map(|&i| {
+                        let outcome = evaluate(self, &self.points[i]);
+                        (opts.progress)(done.fetch_add(1, Ordering::Relaxed) + 1, mine.len());
+                        Row { design: i, factors: self.points[i].clone(), outcome }
+                    })
+                    .collect()
+            });
+            table.rows.extend(rows);
+            table.rows.sort_by_key(|r| r.design);
+            write_atomic(results, &table.to_csv())?;
+        }
+        if todo.is_empty() && !results.exists() {
+            write_atomic(results, &table.to_csv())?;
+        }
+        write_atomic(parquet, &table.to_parquet(parquet)?)?;
+        let failed = table.rows.iter().filter(|r| r.outcome.is_err()).count();
+        Ok(Summary { total: mine.len(), skipped, ran: todo.len(), failed })
+    }
+
+    /// Joins shard result files into the whole study's table: every design exactly once,
+    /// none missing, each with this study's values.
+    pub fn merge(&self, shards: &[&Path]) -> Result<Table, StudyError> {
+        let mut all = self.empty_table();
+        for p in shards {
+            let t = self.read_results(p, None)?;
+            for r in t.rows {
+                if let Ok(k) = all.rows.binary_search_by_key(&r.design, |q| q.design) {
+                    let _ = k;
+                    return Err(StudyError::Results {
+                        path: p.display().to_string(),
+                        line: None,
+                        reason: format!("design {} is also in another shard", r.design),
+                    });
+                }
+                let at = all.rows.partition_point(|q| q.design < r.design);
+                all.rows.insert(at, r);
+            }
+        }
+        if all.rows.len() != self.points.len() {
+            let missing: Vec<usize> =
+                (0..self.points.len()).filter(|i| all.rows.binary_search_by_key(i, |r| r.design).is_err()).collect();
+            return Err(StudyError::Results {
+                path: shards.iter().map(|p| p.display().to_string()).collect::<Vec<_>>().join(", "),
+                line: None,
+                reason: format!(
+                    "{} of {} designs are in no shard (first: {:?}): run the missing shards first",
+                    missing.len(),
+                    self.points.len(),
+                    &missing[..missing.len().min(5)]
+                ),
+            });
+        }
+        Ok(all)
+    }
+}

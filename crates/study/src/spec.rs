@@ -1,0 +1,482 @@
+//! The study file (TOML): the base config, the case, the factors, the design and the
+//! outputs; read, checked against the base car, and turned into design points.
+
+use std::path::{Path, PathBuf};
+
+use serde::Deserialize;
+
+use crate::error::StudyError;
+use crate::output::Output;
+
+/// A study file as written.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct StudySpec {
+    /// The vehicle config every design starts from (TOML, relative to the study file);
+    /// absent: the reference case.
+    pub base: Option<String>,
+    /// What is run: model, solver, duration, and optionally speed and road.
+    pub case: CaseSpec,
+    /// Seats for the comfort outputs, on the body, forward and left of its CG.
+    #[serde(default)]
+    pub seats: Vec<SeatSpec>,
+    /// The factors: config keys and their ranges (`[[factors]]`).
+    pub factors: Vec<FactorSpec>,
+    /// How the factors' ranges are sampled.
+    pub design: DesignSpec,
+    /// The columns each design reports (crate::output).
+    pub outputs: Vec<String>,
+}
+
+/// What each design runs.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct CaseSpec {
+    /// `quarter`, `bicycle` or `full`.
+    pub model: String,
+    /// The quarter car's corner, `front` (default) or `rear`.
+    pub corner: Option<String>,
+    /// `rk4` (default), `trapezoid`, or diffsol's `tsit45`, `bdf`, `esdirk34`, `trbdf2`.
+    #[serde(default = "rk4")]
+    pub solver: String,
+    /// Step of the fixed-step solvers, output spacing of the adaptive ones \[s\].
+    #[serde(default = "millisecond")]
+    pub dt: f64,
+    /// Relative tolerance of the adaptive solvers (default 1e-6).
+    pub rtol: Option<f64>,
+    /// Absolute tolerance of the adaptive solvers (default rtol/100).
+    pub atol: Option<f64>,
+    /// End time \[s\].
+    pub t_end: f64,
+    /// The start left out of every metric (the start from rest) \[s\].
+    #[serde(default = "one_second")]
+    pub skip: f64,
+    /// Speed \[km/h\], instead of the base config's.
+    pub speed_kmh: Option<f64>,
+    /// A road (`left`, `right` as in a config's `[road]`), instead of the base config's.
+    pub road: Option<toml::Table>,
+}
+
+fn rk4() -> String {
+    "rk4".into()
+}
+fn millisecond() -> f64 {
+    1e-3
+}
+fn one_second() -> f64 {
+    1.0
+}
+
+/// A seat for the comfort outputs.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct SeatSpec {
+    /// Name, used in output names (`wk_rms.driver`).
+    pub name: String,
+    /// Forward of the body's CG \[m\].
+    pub x: f64,
+    /// Left of the body's CG \[m\].
+    #[serde(default)]
+    pub y: f64,
+}
+
+/// A factor: a numeric config key by its dotted name, and what values it takes.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct FactorSpec {
+    /// Dotted config key, e.g. `front.damper.c`, `body.mass`.
+    pub key: String,
+    /// `[low, high]`, in the key's unit.
+    pub range: Option<[f64; 2]>,
+    /// Levels of a grid over `range` (at least 2).
+    pub levels: Option<usize>,
+    /// Explicit values instead of a range (grid: its levels; sampled designs: equally
+    /// likely choices).
+    pub values: Option<Vec<f64>>,
+    /// `linear` (default) or `log` spacing over the range.
+    #[serde(default)]
+    pub scale: Scale,
+}
+
+/// Spacing over a factor's range.
+#[derive(Clone, Copy, Debug, Default, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum Scale {
+    /// Even steps.
+    #[default]
+    Linear,
+    /// Even ratios (both ends positive).
+    Log,
+}
+
+/// How the design points are chosen.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(tag = "type", rename_all = "snake_case", deny_unknown_fields)]
+pub enum DesignSpec {
+    /// Every combination of the factors' levels (the last factor varies fastest).
+    Grid,
+    /// A Latin hypercube of `n` points: each factor's range cut into `n` equal strata,
+    /// one point in each, the strata paired by seeded random permutations.
+    Lhs {
+        /// Points.
+        n: usize,
+        /// Seed of the permutations and of the points within strata.
+        #[serde(default)]
+        seed: u64,
+    },
+    /// The first `n` points of an Owen-scrambled Sobol sequence (a power of two keeps
+    /// its balance).
+    Sobol {
+        /// Points.
+        n: usize,
+        /// Seed of the scrambling.
+        #[serde(default)]
+        seed: u32,
+    },
+}
+
+/// A factor ready to sample: where its values go and how a unit coordinate maps to one.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Factor {
+    /// Dotted config key.
+    pub key: String,
+    /// Grid levels or choices, when given or implied.
+    pub levels: Option<Vec<f64>>,
+    /// Continuous range and spacing, for the sampled designs.
+    pub range: Option<([f64; 2], Scale)>,
+    /// The key holds an integer in the base config (a seed): values are rounded.
+    pub integer: bool,
+}
+
+impl Factor {
+    /// The value at unit coordinate `u` in `[0, 1)`.
+    pub fn at(&self, u: f64) -> f64 {
+        let v = match (&self.levels, &self.range) {
+            (_, Some(([lo, hi], Scale::Linear))) => lo + (hi - lo) * u,
+            (_, Some(([lo, hi], Scale::Log))) => lo * (hi / lo).powf(u),
+            (Some(l), None) => l[((u * l.len() as f64) as usize).min(l.len() - 1)],
+            (None, None) => unreachable!("a factor has levels or a range (checked in Study::new)"),
+        };
+        if self.integer {
+            v.round()
+        } else {
+            v
+        }
+    }
+}
+
+/// A study, checked: the base config as a TOML table with the case applied, the
+/// factors, the design points and the outputs.
+#[derive(Clone, Debug)]
+pub struct Study {
+    /// The study file's name (for messages), and its folder (relative paths).
+    pub origin: String,
+    /// Folder the base config's relative road files are read from.
+    pub dir: PathBuf,
+    /// The base config with the case's speed and road set.
+    pub base: toml::Table,
+    /// The case.
+    pub case: CaseSpec,
+    /// Seats.
+    pub seats: Vec<jounce_ride::Seat>,
+    /// Factors, in column order.
+    pub factors: Vec<Factor>,
+    /// Design points (one value per factor), in design order.
+    pub points: Vec<Vec<f64>>,
+    /// Outputs, in column order.
+    pub outputs: Vec<Output>,
+}
+
+fn invalid(key: impl Into<String>, value: impl ToString, reason: impl Into<String>) -> StudyError {
+    StudyError::Invalid { key: key.into(), value: value.to_string(), reason: reason.into() }
+}
+
+/// The value at dotted `key` of `table`, if there is one.
+pub fn get<'a>(table: &'a toml::Table, key: &str) -> Option<&'a toml::Value> {
+    let mut parts = key.split('.');
+    let mut v = table.get(parts.next()?)?;
+    for p in parts {
+        v = v.as_table()?.get(p)?;
+    }
+    Some(v)
+}
+
+/// Sets dotted `key` of `table` to `value`, making the tables on the way; fails (with
+/// the part that is not a table) where the path runs through a value.
+pub fn set(table: &mut toml::Table, key: &str, value: toml::Value) -> Result<(), String> {
+    let parts: Vec<&str> = key.split('.').collect();
+    let mut t = table;
+    for (i, p) in parts.iter().enumerate() {
+        if i + 1 == parts.len() {
+            t.insert(p.to_string(), value);
+            return Ok(());
+        }
+        let next = t.entry(p.to_string()).or_insert_with(|| toml::Value::Table(toml::Table::new()));
+        t = next.as_table_mut().ok_or_else(|| format!("`{}` is a value, not a table", parts[..=i].join(".")))?;
+    }
+    Err("empty key".into())
+}
+
+impl Study {
+    /// Reads and checks the study file at `path`.
+    pub fn from_file(path: &Path) -> Result<Self, StudyError> {
+        let text = std::fs::read_to_string(path)
+            .map_err(|source| StudyError::Io { path: path.display().to_string(), source })?;
+        Self::from_toml(&text, &path.display().to_string(), path.parent().unwrap_or(Path::new("")))
+    }
+
+    /// Parses and checks a study; `dir` is where its relative paths start.
+    pub fn from_toml(text: &str, origin: &str, dir: &Path) -> Result<Self, StudyError> {
+        let spec: StudySpec = toml::from_str(text)
+            .map_err(|e| StudyError::Parse { origin: origin.into(), message: e.to_string().trim_end().into() })?;
+        Self::new(spec, origin, dir)
+    }
+
+    /// Checks a study spec against its base car.
+    pub fn new(spec: StudySpec, origin: &str, dir: &Path) -> Result<Self, StudyError> {
+        let (mut base, base_dir) = match &spec.base {
+            Some(b) => {
+                let p = dir.join(b);
+                let text = std::fs::read_to_string(&p)
+                    .map_err(|source| StudyError::Io { path: p.display().to_string(), source })?;
+                let table: toml::Table = toml::from_str(&text)
+                    .map_err(|e| StudyError::Parse { origin: p.display().to_string(), message: e.to_string() })?;
+                (table, p.parent().unwrap_or(Path::new("")).to_path_buf())
+            }
+            None => {
+                let text = jounce_vehicles::PRESETS.iter().find(|(n, _)| *n == "reference").expect("preset").1;
+                (toml::from_str(text).expect("the preset parses (tested in jounce-vehicles)"), dir.to_path_buf())
+            }
+        };
+        let case = spec.case.clone();
+        if let Some(v) = case.speed_kmh {
+            base.insert("speed_kmh".into(), toml::Value::Float(v));
+        }
+        if let Some(r) = &case.road {
+            base.insert("road".into(), toml::Value::Table(r.clone()));
+        }
+        crate::run::check_case(&case)?;
+        if spec.factors.is_empty() {
+            return Err(invalid("factors", "[]", "a study needs at least one factor ([[factors]] key = ..., range = ...)"));
+        }
+        let mut factors = vec![];
+        for (i, f) in spec.factors.iter().enumerate() {
+            factors.push(factor(i, f, &spec.design, &base)?);
+            if spec.factors[..i].iter().any(|g| g.key == f.key) {
+                return Err(invalid(format!("factors[{i}].key"), &f.key, "the same key is already a factor"));
+            }
+        }
+        let points = points(&factors, &spec.design)?;
+        let seats: Vec<jounce_ride::Seat> =
+            spec.seats.iter().map(|s| jounce_ride::Seat { name: s.name.clone(), x: s.x, y: s.y }).collect();
+        for (i, s) in seats.iter().enumerate() {
+            if s.name.is_empty() || s.name.contains(['.', ',']) || seats[..i].iter().any(|t| t.name == s.name) {
+                return Err(invalid(format!("seats[{i}].name"), &s.name, "a seat needs a unique name without `.` or `,`"));
+            }
+        }
+        let mut study = Study {
+            origin: origin.into(),
+            dir: base_dir,
+            base,
+            case,
+            seats,
+            factors,
+            points,
+            outputs: vec![],
+        };
+        // The factors must be config keys: set at their first design's values, the base
+        // car must still parse (an unknown key, a string where a number goes, fail here);
+        // a value the car cannot take (a negative mass) fails that design's row instead.
+        let first = study.points[0].clone();
+        let table = study.table(&first).map_err(|(k, reason)| invalid(k, "", reason))?;
+        let model = match jounce_vehicles::VehicleSpec::from_table(table, origin, &study.dir) {
+            Err(e @ jounce_vehicles::ConfigError::Parse { .. }) => {
+                return Err(StudyError::Factor { keys: study.keys().join(", "), source: Box::new(e) })
+            }
+            Err(_) => None,
+            Ok(s) => jounce_vehicles::build(&s, crate::run::layout(&study.case)?).ok(),
+        };
+        // The outputs are checked against the base car as given (its elements, channels
+        // and the seats), or the first design's where the base itself is not a car.
+        let model = match model {
+            Some(m) => m,
+            None => {
+                let spec = jounce_vehicles::VehicleSpec::from_table(study.base.clone(), origin, &study.dir)
+                    .map_err(|e| StudyError::Base { source: Box::new(e) })?;
+                jounce_vehicles::build(&spec, crate::run::layout(&study.case)?)
+                    .map_err(|e| StudyError::Base { source: Box::new(e) })?
+            }
+        };
+        jounce_ride::run::check_seats(&model, "body", &study.seats)
+            .map_err(|e| invalid("seats", "", e.to_string()))?;
+        if spec.outputs.is_empty() {
+            return Err(invalid("outputs", "[]", "a study needs at least one output (e.g. \"wk_rms.driver\")"));
+        }
+        for (i, o) in spec.outputs.iter().enumerate() {
+            let out = Output::parse(o, &model, &study.seats).map_err(|r| invalid(format!("outputs[{i}]"), o, r))?;
+            if study.outputs.contains(&out) {
+                return Err(invalid(format!("outputs[{i}]"), o, "listed twice"));
+            }
+            study.outputs.push(out);
+        }
+        Ok(study)
+    }
+
+    /// The factors' keys, in column order.
+    pub fn keys(&self) -> Vec<String> {
+        self.factors.iter().map(|f| f.key.clone()).collect()
+    }
+
+    /// The outputs' names, in column order.
+    pub fn output_names(&self) -> Vec<String> {
+        self.outputs.iter().map(|o| o.to_string()).collect()
+    }
+
+    /// The base config with the factors set to `point`; a key whose path runs through
+    /// a value gives `(key, reason)`.
+    pub fn table(&self, point: &[f64]) -> Result<toml::Table, (String, String)> {
+        let mut t = self.base.clone();
+        for (f, &v) in self.factors.iter().zip(point) {
+            let value = if f.integer { toml::Value::Integer(v as i64) } else { toml::Value::Float(v) };
+            set(&mut t, &f.key, value).map_err(|r| (f.key.clone(), r))?;
+        }
+        Ok(t)
+    }
+}
+
+/// Checks factor `i` and resolves its levels or range.
+fn factor(i: usize, f: &FactorSpec, design: &DesignSpec, base: &toml::Table) -> Result<Factor, StudyError> {
+    let at = |what: &str| format!("factors[{i}].{what}");
+    if f.key.is_empty() || f.key.split('.').any(str::is_empty) {
+        return Err(invalid(at("key"), &f.key, "a dotted config key such as `front.damper.c`"));
+    }
+    let integer = match get(base, &f.key) {
+        Some(toml::Value::Integer(_)) => true,
+        Some(toml::Value::Float(_)) | None => false,
+        Some(v) => {
+            return Err(invalid(
+                at("key"),
+                &f.key,
+                format!("the base config's `{}` is {}, not a number", f.key, v.type_str()),
+            ))
+        }
+    };
+    let finite = |v: f64, what: &str| {
+        if v.is_finite() {
+            Ok(())
+        } else {
+            Err(invalid(at(what), v, "must be finite"))
+        }
+    };
+    let range = match f.range {
+        Some([lo, hi]) => {
+            finite(lo, "range")?;
+            finite(hi, "range")?;
+            if !(hi > lo) {
+                return Err(invalid(at("range"), format!("[{lo}, {hi}]"), "an empty range: the second end must be above the first"));
+            }
+            if f.scale == Scale::Log && lo <= 0.0 {
+                return Err(invalid(at("range"), format!("[{lo}, {hi}]"), "a log scale needs both ends positive"));
+            }
+            Some(([lo, hi], f.scale))
+        }
+        None => None,
+    };
+    let levels = match (&f.values, f.levels, range) {
+        (Some(_), _, Some(_)) => return Err(invalid(at("values"), "", "give either `values` or `range`, not both")),
+        (Some(v), None, None) => {
+            if v.is_empty() {
+                return Err(invalid(at("values"), "[]", "an empty list of values"));
+            }
+            for &x in v {
+                finite(x, "values")?;
+            }
+            Some(v.clone())
+        }
+        (Some(_), Some(_), None) => return Err(invalid(at("levels"), "", "`levels` counts the points of a `range`; `values` lists them")),
+        (None, Some(n), Some(([lo, hi], scale))) => {
+            if n < 2 {
+                return Err(invalid(at("levels"), n, "a grid over a range needs at least 2 levels"));
+            }
+            Some(
+                (0..n)
+                    .map(|k| {
+                        let u = k as f64 / (n - 1) as f64;
+                        let v = match scale {
+                            Scale::Linear => lo + (hi - lo) * u,
+                            Scale::Log => lo * (hi / lo).powf(u),
+                        };
+                        if k == n - 1 {
+                            hi
+                        } else {
+                            v
+                        }
+                    })
+                    .collect(),
+            )
+        }
+        (None, Some(n), None) => return Err(invalid(at("levels"), n, "levels of what? give a `range`")),
+        (None, None, None) => return Err(invalid(at("range"), "", "a factor needs a `range` or `values`")),
+        (None, None, Some(_)) => None,
+    };
+    let grid = matches!(design, DesignSpec::Grid);
+    if grid && levels.is_none() {
+        return Err(invalid(at("levels"), "", "a grid needs each factor's `levels` (with its range) or `values`"));
+    }
+    if !grid && f.levels.is_some() {
+        return Err(invalid(at("levels"), f.levels.unwrap_or(0), "levels are a grid's; a sampled design covers the range"));
+    }
+    // A grid takes its levels; a sampled design its range, or its values as choices.
+    let range = if grid { None } else { range };
+    Ok(Factor { key: f.key.clone(), levels, range, integer })
+}
+
+/// The design points.
+fn points(factors: &[Factor], design: &DesignSpec) -> Result<Vec<Vec<f64>>, StudyError> {
+    const MAX: usize = 10_000_000;
+    match *design {
+        DesignSpec::Grid => {
+            let sizes: Vec<usize> = factors.iter().map(|f| f.levels.as_ref().expect("checked").len()).collect();
+            let n = sizes.iter().try_fold(1usize, |a, &s| a.checked_mul(s)).filter(|&n| n <= MAX);
+            let n = n.ok_or_else(|| invalid("design", "grid", format!("more than {MAX} designs")))?;
+            Ok((0..n)
+                .map(|mut i| {
+                    let mut p = vec![0.0; factors.len()];
+                    for (j, f) in factors.iter().enumerate().rev() {
+                        let l = f.levels.as_ref().expect("checked");
+                        p[j] = l[i % l.len()];
+                        i /= l.len();
+                    }
+                    p
+                })
+                .collect())
+        }
+        DesignSpec::Lhs { n, seed } => {
+            check_n(n)?;
+            Ok(crate::design::latin_hypercube(n, factors.len(), seed)
+                .into_iter()
+                .map(|u| factors.iter().zip(u).map(|(f, u)| f.at(u)).collect())
+                .collect())
+        }
+        DesignSpec::Sobol { n, seed } => {
+            check_n(n)?;
+            if factors.len() > sobol_burley::NUM_DIMENSIONS as usize {
+                return Err(invalid("factors", factors.len(), "a Sobol design takes at most 256 factors"));
+            }
+            Ok(crate::design::sobol(n, factors.len(), seed)
+                .into_iter()
+                .map(|u| factors.iter().zip(u).map(|(f, u)| f.at(u)).collect())
+                .collect())
+        }
+    }
+}
+
+fn check_n(n: usize) -> Result<(), StudyError> {
+    if n == 0 {
+        return Err(invalid("design.n", 0, "a design of 0 points runs nothing"));
+    }
+    if n > u32::MAX as usize / 2 {
+        return Err(invalid("design.n", n, "too many points"));
+    }
+    Ok(())
+}

@@ -1,0 +1,199 @@
+//! The results table: one row per design, `design`, the factors, the outputs, `error`
+//! (empty for a design that ran; the outputs empty for one that failed). Written as
+//! CSV (numbers shortest-round-trip, so a value read back is the value written) and as
+//! Parquet; files are written whole to a temporary file and renamed, so a reader (or a
+//! killed run) never sees half a table.
+
+use std::io::Write;
+use std::path::Path;
+use std::sync::Arc;
+
+use crate::error::StudyError;
+
+/// One design's results.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Row {
+    /// Its index in the design (0-based).
+    pub design: usize,
+    /// The factors' values.
+    pub factors: Vec<f64>,
+    /// The outputs, or why the design failed.
+    pub outcome: Result<Vec<f64>, String>,
+}
+
+/// A study's results, rows in design order.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Table {
+    /// Factor columns.
+    pub factors: Vec<String>,
+    /// Output columns.
+    pub outputs: Vec<String>,
+    /// Rows, by increasing design index, each design at most once.
+    pub rows: Vec<Row>,
+}
+
+/// Writes `bytes` to `path` whole: a temporary file in the same folder, synced, then
+/// renamed over `path` (atomic on POSIX file systems).
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), StudyError> {
+    let io = |source| StudyError::Io { path: path.display().to_string(), source };
+    let dir = match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d,
+        _ => Path::new("."),
+    };
+    let mut tmp = tempfile::NamedTempFile::new_in(dir).map_err(io)?;
+    tmp.write_all(bytes).map_err(io)?;
+    // A temporary file is private (0600); the result is an ordinary output file.
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::PermissionsExt;
+        tmp.as_file().set_permissions(std::fs::Permissions::from_mode(0o644)).map_err(io)?;
+    }
+    tmp.as_file().sync_all().map_err(io)?;
+    tmp.persist(path).map_err(|e| io(e.error))?;
+    Ok(())
+}
+
+impl Table {
+    /// The header: `design`, factors, outputs, `error`.
+    pub fn header(&self) -> Vec<String> {
+        let mut h = vec!["design".to_string()];
+        h.extend(self.factors.iter().cloned());
+        h.extend(self.outputs.iter().cloned());
+        h.push("error".into());
+        h
+    }
+
+    /// The table as CSV.
+    pub fn to_csv(&self) -> Vec<u8> {
+        let mut w = csv::Writer::from_writer(vec![]);
+        w.write_record(self.header()).expect("writing to memory");
+        for r in &self.rows {
+            let mut rec: Vec<String> = vec![r.design.to_string()];
+            rec.extend(r.factors.iter().map(f64::to_string));
+            match &r.outcome {
+                Ok(v) => {
+                    rec.extend(v.iter().map(f64::to_string));
+                    rec.push(String::new());
+                }
+                Err(e) => {
+                    rec.extend(self.outputs.iter().map(|_| String::new()));
+                    rec.push(e.clone());
+                }
+            }
+            w.write_record(&rec).expect("writing to memory");
+        }
+        w.into_inner().expect("writing to memory")
+    }
+
+    /// Reads a results CSV that must have exactly this table's columns; its rows
+    /// replace this table's. Rows must be in increasing design order.
+    pub fn read_csv(&mut self, path: &Path) -> Result<(), StudyError> {
+        let p = path.display().to_string();
+        let bad = |line: Option<u64>, reason: String| StudyError::Results { path: p.clone(), line, reason };
+        let mut r = csv::Reader::from_path(path).map_err(|e| bad(None, e.to_string()))?;
+        let header: Vec<String> = r.headers().map_err(|e| bad(Some(1), e.to_string()))?.iter().map(String::from).collect();
+        if header != self.header() {
+            return Err(bad(
+                Some(1),
+                format!(
+                    "its columns are not this study's (has {}; this study's are {}): remove it or write elsewhere",
+                    header.join(","),
+                    self.header().join(",")
+                ),
+            ));
+        }
+        let (nf, no) = (self.factors.len(), self.outputs.len());
+        let mut rows: Vec<Row> = vec![];
+        for rec in r.records() {
+            let rec = rec.map_err(|e| bad(None, e.to_string()))?;
+            let line = rec.position().map(|p| p.line());
+            let num = |i: usize| -> Result<f64, StudyError> {
+                rec[i].parse::<f64>().map_err(|_| bad(line, format!("column {} = `{}` is not a number", header[i], &rec[i])))
+            };
+            let design: usize =
+                rec[0].parse().map_err(|_| bad(line, format!("design = `{}` is not a design index", &rec[0])))?;
+            if rows.last().is_some_and(|l| l.design >= design) {
+                return Err(bad(line, format!("design {design} is out of order or repeated")));
+            }
+            let factors = (1..=nf).map(num).collect::<Result<Vec<_>, _>>()?;
+            let error = &rec[1 + nf + no];
+            let outcome = if error.is_empty() {
+                Ok((1 + nf..1 + nf + no).map(num).collect::<Result<Vec<_>, _>>()?)
+            } else {
+                Err(error.to_string())
+            };
+            rows.push(Row { design, factors, outcome });
+        }
+        self.rows = rows;
+        Ok(())
+    }
+
+    /// The table as a Parquet file: `design` INT64, the factors DOUBLE, the outputs
+    /// DOUBLE (null where the design failed), `error` UTF-8 (null where it ran); one row
+    /// group, uncompressed (pandas, polars, R's arrow and DuckDB read it as is).
+    pub fn to_parquet(&self, path_for_errors: &Path) -> Result<Vec<u8>, StudyError> {
+        use parquet::basic::{LogicalType, Repetition, Type as Physical};
+        use parquet::data_type::{ByteArray, ByteArrayType, DoubleType, Int64Type};
+        use parquet::file::properties::WriterProperties;
+        use parquet::file::writer::SerializedFileWriter;
+        use parquet::schema::types::Type;
+        let err = |e: parquet::errors::ParquetError| StudyError::Parquet {
+            path: path_for_errors.display().to_string(),
+            message: e.to_string(),
+        };
+        let column = |name: &str, t: Physical, rep: Repetition| {
+            Type::primitive_type_builder(name, t).with_repetition(rep).build().map(Arc::new)
+        };
+        let mut fields = vec![column("design", Physical::INT64, Repetition::REQUIRED).map_err(err)?];
+        for f in &self.factors {
+            fields.push(column(f, Physical::DOUBLE, Repetition::REQUIRED).map_err(err)?);
+        }
+        for o in &self.outputs {
+            fields.push(column(o, Physical::DOUBLE, Repetition::OPTIONAL).map_err(err)?);
+        }
+        fields.push(Arc::new(
+            Type::primitive_type_builder("error", Physical::BYTE_ARRAY)
+                .with_repetition(Repetition::OPTIONAL)
+                .with_logical_type(Some(LogicalType::String))
+                .build()
+                .map_err(err)?,
+        ));
+        let schema = Arc::new(Type::group_type_builder("study").with_fields(fields).build().map_err(err)?);
+        let props = Arc::new(WriterProperties::builder().set_created_by("jounce".into()).build());
+        let mut out = vec![];
+        let mut w = SerializedFileWriter::new(&mut out, schema, props).map_err(err)?;
+        let mut g = w.next_row_group().map_err(err)?;
+        let mut col = 0;
+        while let Some(mut c) = g.next_column().map_err(err)? {
+            let (nf, no) = (self.factors.len(), self.outputs.len());
+            if col == 0 {
+                let v: Vec<i64> = self.rows.iter().map(|r| r.design as i64).collect();
+                c.typed::<Int64Type>().write_batch(&v, None, None).map_err(err)?;
+            } else if col <= nf {
+                let v: Vec<f64> = self.rows.iter().map(|r| r.factors[col - 1]).collect();
+                c.typed::<DoubleType>().write_batch(&v, None, None).map_err(err)?;
+            } else if col <= nf + no {
+                let k = col - 1 - nf;
+                let v: Vec<f64> = self.rows.iter().filter_map(|r| r.outcome.as_ref().ok().map(|o| o[k])).collect();
+                let def: Vec<i16> = self.rows.iter().map(|r| i16::from(r.outcome.is_ok())).collect();
+                c.typed::<DoubleType>().write_batch(&v, Some(&def), None).map_err(err)?;
+            } else {
+                let v: Vec<ByteArray> =
+                    self.rows.iter().filter_map(|r| r.outcome.as_ref().err().map(|e| ByteArray::from(e.as_str()))).collect();
+                let def: Vec<i16> = self.rows.iter().map(|r| i16::from(r.outcome.is_err())).collect();
+                c.typed::<ByteArrayType>().write_batch(&v, Some(&def), None).map_err(err)?;
+            }
+            c.close().map_err(err)?;
+            col += 1;
+        }
+        g.close().map_err(err)?;
+        w.close().map_err(err)?;
+        Ok(out)
+    }
+
+    /// The output column `name`'s values of the designs that ran, with their rows.
+    pub fn output(&self, name: &str) -> Option<Vec<(usize, f64)>> {
+        let k = self.outputs.iter().position(|o| o == name)?;
+        Some(self.rows.iter().filter_map(|r| r.outcome.as_ref().ok().map(|o| (r.design, o[k]))).collect())
+    }
+}
