@@ -33,7 +33,8 @@ pub fn viridis(t: f64) -> RGBColor {
 
 /// The range of finite values, widened by `pad` of its span (a point range by ±1 %).
 fn span(v: impl Iterator<Item = f64>, pad: f64) -> (f64, f64) {
-    let (lo, hi) = v.filter(|x| x.is_finite()).fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), x| (l.min(x), h.max(x)));
+    let (lo, hi) =
+        v.filter(|x| x.is_finite()).fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), x| (l.min(x), h.max(x)));
     if !lo.is_finite() {
         return (0.0, 1.0);
     }
@@ -54,7 +55,12 @@ fn tick(v: f64) -> String {
 }
 
 /// A colour bar for `(lo, hi)` labelled `label`, drawn down the right strip `area`.
-fn colour_bar<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, label: &str, lo: f64, hi: f64) -> Result<(), FigureError> {
+fn colour_bar<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    label: &str,
+    lo: f64,
+    hi: f64,
+) -> Result<(), FigureError> {
     let (w, h) = area.dim_in_pixel();
     let (top, bottom) = (60i32, h as i32 - 70);
     let n = 100;
@@ -252,7 +258,11 @@ fn draw_effects<DB: DrawingBackend>(p: &Effects, root: &DrawingArea<DB, Shift>) 
                 .build_cartesian_2d(x0..x1, y0..y1)
                 .map_err(err)?;
             let ylab = if c == 0 { p.outputs[r].as_str() } else { "" };
-            house_style(&mut chart.configure_mesh(), &p.factors[c], ylab).x_labels(4).y_labels(5).draw().map_err(err)?;
+            house_style(&mut chart.configure_mesh(), &p.factors[c], ylab)
+                .x_labels(4)
+                .y_labels(5)
+                .draw()
+                .map_err(err)?;
             let colour = PALETTE[r % PALETTE.len()];
             chart.draw_series(LineSeries::new(pts.iter().copied(), colour.stroke_width(2))).map_err(err)?;
             chart.draw_series(pts.iter().map(|&q| Circle::new(q, 3, colour.filled()))).map_err(err)?;
@@ -296,8 +306,7 @@ mod tests {
     /// Every plot renders to SVG with its title and to a PNG of its size.
     #[test]
     fn study_plots_render() {
-        let pts: Vec<(f64, f64, f64)> =
-            (0..9).map(|i| ((i % 3) as f64, (i / 3) as f64, i as f64)).collect();
+        let pts: Vec<(f64, f64, f64)> = (0..9).map(|i| ((i % 3) as f64, (i / 3) as f64, i as f64)).collect();
         let s = Scatter {
             title: "trade-off".into(),
             x_label: "a".into(),
@@ -308,7 +317,13 @@ mod tests {
         };
         assert!(s.svg().unwrap().contains("trade-off"));
         assert!(s.png().unwrap().starts_with(b"\x89PNG"));
-        let c = Carpet { title: "carpet".into(), x_label: "x".into(), y_label: "y".into(), value_label: "v".into(), points: pts };
+        let c = Carpet {
+            title: "carpet".into(),
+            x_label: "x".into(),
+            y_label: "y".into(),
+            value_label: "v".into(),
+            points: pts,
+        };
         assert!(c.svg().unwrap().contains("carpet"));
         let e = Effects {
             title: "effects".into(),

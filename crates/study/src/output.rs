@@ -104,7 +104,8 @@ impl Output {
         match kind {
             "we_rms" => {
                 let body = model.body_by_name("body").and_then(|id| model.bodies().nth(id.index()));
-                let dofs: Vec<&str> = body.map(|b| b.2.dof_names().iter().skip(1).copied().collect()).unwrap_or_default();
+                let dofs: Vec<&str> =
+                    body.map(|b| b.2.dof_names().iter().skip(1).copied().collect()).unwrap_or_default();
                 if !dofs.contains(&what) {
                     return Err(format!("the body has no rotation `{what}` (has: {})", dofs.join(", ")));
                 }

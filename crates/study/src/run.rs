@@ -33,7 +33,9 @@ pub fn layout(case: &CaseSpec) -> Result<Layout, StudyError> {
     };
     match case.model.as_str() {
         "quarter" => Ok(Layout::Quarter(corner)),
-        _ if case.corner.is_some() => Err(invalid("case.corner", case.corner.as_deref().unwrap_or(""), "only the quarter car has a corner")),
+        _ if case.corner.is_some() => {
+            Err(invalid("case.corner", case.corner.as_deref().unwrap_or(""), "only the quarter car has a corner"))
+        }
         "bicycle" => Ok(Layout::Bicycle),
         "full" => Ok(Layout::Full),
         m => Err(invalid("case.model", m, "`quarter`, `bicycle` or `full`")),
@@ -156,7 +158,8 @@ impl Shard {
     pub fn parse(s: &str) -> Result<Self, String> {
         let bad = || format!("`{s}`: a shard is k/n with 1 ≤ k ≤ n, e.g. 2/8");
         let (k, n) = s.split_once('/').ok_or_else(bad)?;
-        let (index, count): (usize, usize) = (k.trim().parse().map_err(|_| bad())?, n.trim().parse().map_err(|_| bad())?);
+        let (index, count): (usize, usize) =
+            (k.trim().parse().map_err(|_| bad())?, n.trim().parse().map_err(|_| bad())?);
         if index == 0 || index > count {
             return Err(bad());
         }
@@ -234,7 +237,8 @@ impl Study {
         let mut table =
             if results.exists() { self.read_results(results, Some(opts.shard))? } else { self.empty_table() };
         let mine: Vec<usize> = (0..self.points.len()).filter(|&i| opts.shard.has(i)).collect();
-        let todo: Vec<usize> = mine.iter().copied().filter(|i| table.rows.binary_search_by_key(i, |r| r.design).is_err()).collect();
+        let todo: Vec<usize> =
+            mine.iter().copied().filter(|i| table.rows.binary_search_by_key(i, |r| r.design).is_err()).collect();
         let skipped = mine.len() - todo.len();
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(opts.threads)

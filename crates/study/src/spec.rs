@@ -257,7 +257,11 @@ impl Study {
         }
         crate::run::check_case(&case)?;
         if spec.factors.is_empty() {
-            return Err(invalid("factors", "[]", "a study needs at least one factor ([[factors]] key = ..., range = ...)"));
+            return Err(invalid(
+                "factors",
+                "[]",
+                "a study needs at least one factor ([[factors]] key = ..., range = ...)",
+            ));
         }
         let mut factors = vec![];
         for (i, f) in spec.factors.iter().enumerate() {
@@ -271,19 +275,15 @@ impl Study {
             spec.seats.iter().map(|s| jounce_ride::Seat { name: s.name.clone(), x: s.x, y: s.y }).collect();
         for (i, s) in seats.iter().enumerate() {
             if s.name.is_empty() || s.name.contains(['.', ',']) || seats[..i].iter().any(|t| t.name == s.name) {
-                return Err(invalid(format!("seats[{i}].name"), &s.name, "a seat needs a unique name without `.` or `,`"));
+                return Err(invalid(
+                    format!("seats[{i}].name"),
+                    &s.name,
+                    "a seat needs a unique name without `.` or `,`",
+                ));
             }
         }
-        let mut study = Study {
-            origin: origin.into(),
-            dir: base_dir,
-            base,
-            case,
-            seats,
-            factors,
-            points,
-            outputs: vec![],
-        };
+        let mut study =
+            Study { origin: origin.into(), dir: base_dir, base, case, seats, factors, points, outputs: vec![] };
         // The factors must be config keys: set at their first design's values, the base
         // car must still parse (an unknown key, a string where a number goes, fail here);
         // a value the car cannot take (a negative mass) fails that design's row instead.
@@ -307,8 +307,7 @@ impl Study {
                     .map_err(|e| StudyError::Base { source: Box::new(e) })?
             }
         };
-        jounce_ride::run::check_seats(&model, "body", &study.seats)
-            .map_err(|e| invalid("seats", "", e.to_string()))?;
+        jounce_ride::run::check_seats(&model, "body", &study.seats).map_err(|e| invalid("seats", "", e.to_string()))?;
         if spec.outputs.is_empty() {
             return Err(invalid("outputs", "[]", "a study needs at least one output (e.g. \"wk_rms.driver\")"));
         }
@@ -373,7 +372,11 @@ fn factor(i: usize, f: &FactorSpec, design: &DesignSpec, base: &toml::Table) -> 
             finite(lo, "range")?;
             finite(hi, "range")?;
             if !(hi > lo) {
-                return Err(invalid(at("range"), format!("[{lo}, {hi}]"), "an empty range: the second end must be above the first"));
+                return Err(invalid(
+                    at("range"),
+                    format!("[{lo}, {hi}]"),
+                    "an empty range: the second end must be above the first",
+                ));
             }
             if f.scale == Scale::Log && lo <= 0.0 {
                 return Err(invalid(at("range"), format!("[{lo}, {hi}]"), "a log scale needs both ends positive"));
@@ -393,7 +396,9 @@ fn factor(i: usize, f: &FactorSpec, design: &DesignSpec, base: &toml::Table) -> 
             }
             Some(v.clone())
         }
-        (Some(_), Some(_), None) => return Err(invalid(at("levels"), "", "`levels` counts the points of a `range`; `values` lists them")),
+        (Some(_), Some(_), None) => {
+            return Err(invalid(at("levels"), "", "`levels` counts the points of a `range`; `values` lists them"))
+        }
         (None, Some(n), Some(([lo, hi], scale))) => {
             if n < 2 {
                 return Err(invalid(at("levels"), n, "a grid over a range needs at least 2 levels"));
@@ -424,7 +429,11 @@ fn factor(i: usize, f: &FactorSpec, design: &DesignSpec, base: &toml::Table) -> 
         return Err(invalid(at("levels"), "", "a grid needs each factor's `levels` (with its range) or `values`"));
     }
     if !grid && f.levels.is_some() {
-        return Err(invalid(at("levels"), f.levels.unwrap_or(0), "levels are a grid's; a sampled design covers the range"));
+        return Err(invalid(
+            at("levels"),
+            f.levels.unwrap_or(0),
+            "levels are a grid's; a sampled design covers the range",
+        ));
     }
     // A grid takes its levels; a sampled design its range, or its values as choices.
     let range = if grid { None } else { range };

@@ -91,7 +91,8 @@ impl Table {
         let p = path.display().to_string();
         let bad = |line: Option<u64>, reason: String| StudyError::Results { path: p.clone(), line, reason };
         let mut r = csv::Reader::from_path(path).map_err(|e| bad(None, e.to_string()))?;
-        let header: Vec<String> = r.headers().map_err(|e| bad(Some(1), e.to_string()))?.iter().map(String::from).collect();
+        let header: Vec<String> =
+            r.headers().map_err(|e| bad(Some(1), e.to_string()))?.iter().map(String::from).collect();
         if header != self.header() {
             return Err(bad(
                 Some(1),
@@ -108,7 +109,9 @@ impl Table {
             let rec = rec.map_err(|e| bad(None, e.to_string()))?;
             let line = rec.position().map(|p| p.line());
             let num = |i: usize| -> Result<f64, StudyError> {
-                rec[i].parse::<f64>().map_err(|_| bad(line, format!("column {} = `{}` is not a number", header[i], &rec[i])))
+                rec[i]
+                    .parse::<f64>()
+                    .map_err(|_| bad(line, format!("column {} = `{}` is not a number", header[i], &rec[i])))
             };
             let design: usize =
                 rec[0].parse().map_err(|_| bad(line, format!("design = `{}` is not a design index", &rec[0])))?;
@@ -178,8 +181,11 @@ impl Table {
                 let def: Vec<i16> = self.rows.iter().map(|r| i16::from(r.outcome.is_ok())).collect();
                 c.typed::<DoubleType>().write_batch(&v, Some(&def), None).map_err(err)?;
             } else {
-                let v: Vec<ByteArray> =
-                    self.rows.iter().filter_map(|r| r.outcome.as_ref().err().map(|e| ByteArray::from(e.as_str()))).collect();
+                let v: Vec<ByteArray> = self
+                    .rows
+                    .iter()
+                    .filter_map(|r| r.outcome.as_ref().err().map(|e| ByteArray::from(e.as_str())))
+                    .collect();
                 let def: Vec<i16> = self.rows.iter().map(|r| i16::from(r.outcome.is_err())).collect();
                 c.typed::<ByteArrayType>().write_batch(&v, Some(&def), None).map_err(err)?;
             }

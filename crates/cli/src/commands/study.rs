@@ -72,7 +72,13 @@ pub(crate) fn study(what: StudyCommand) -> Result<()> {
             let parquet = output.with_extension("parquet");
             jounce_study::table::write_atomic(&output, &t.to_csv())?;
             jounce_study::table::write_atomic(&parquet, &t.to_parquet(&parquet)?)?;
-            eprintln!("{} shards, {} designs -> {}, {}", shards.len(), t.rows.len(), output.display(), parquet.display());
+            eprintln!(
+                "{} shards, {} designs -> {}, {}",
+                shards.len(),
+                t.rows.len(),
+                output.display(),
+                parquet.display()
+            );
             Ok(())
         }
         StudyCommand::Pareto { study, results, objectives } => {
@@ -95,7 +101,9 @@ fn load(study: &Path, results: Option<PathBuf>) -> Result<(Study, Table)> {
     let s = Study::from_file(study)?;
     let path = results.unwrap_or_else(|| default_results(study, Shard::ALL));
     if !path.exists() {
-        return Err(BadInput(format!("{}: no results yet (`jounce study run {}`)", path.display(), study.display())).into());
+        return Err(
+            BadInput(format!("{}: no results yet (`jounce study run {}`)", path.display(), study.display())).into()
+        );
     }
     let t = s.read_results(&path, None)?;
     Ok((s, t))
@@ -106,7 +114,9 @@ fn objectives_or_default(s: &Study, given: Vec<String>) -> Result<Vec<String>> {
     let obj = if given.is_empty() { names.iter().take(2).cloned().collect() } else { given };
     for o in &obj {
         if !names.contains(o) {
-            return Err(BadInput(format!("--objectives {o}: not an output of this study (has: {})", names.join(", "))).into());
+            return Err(
+                BadInput(format!("--objectives {o}: not an output of this study (has: {})", names.join(", "))).into()
+            );
         }
     }
     Ok(obj)
@@ -170,8 +180,10 @@ fn plot(
     };
     if obj.len() >= 2 {
         let (a, b) = (col(&obj[0]), col(&obj[1]));
-        let front: Vec<(f64, f64)> =
-            front(t, &obj[..2]).into_iter().filter_map(|i| t.rows[i].outcome.as_ref().ok().map(|o| (o[a], o[b]))).collect();
+        let front: Vec<(f64, f64)> = front(t, &obj[..2])
+            .into_iter()
+            .filter_map(|i| t.rows[i].outcome.as_ref().ok().map(|o| (o[a], o[b])))
+            .collect();
         let sc = Scatter {
             title: format!("{}: {} against {} ({} designs)", s.origin, obj[1], obj[0], ran.len()),
             x_label: obj[0].clone(),
@@ -211,7 +223,8 @@ fn plot(
                 .collect()
         })
         .collect();
-    let e = Effects { title: format!("{}: main effects", s.origin), factors: keys.clone(), outputs: obj.clone(), curves };
+    let e =
+        Effects { title: format!("{}: main effects", s.origin), factors: keys.clone(), outputs: obj.clone(), curves };
     save("effects", e.svg()?, e.png()?)?;
     for p in &written {
         println!("{}", p.display());

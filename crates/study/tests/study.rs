@@ -1,0 +1,292 @@
+//! Studies end to end through the library: the factors reach the car, the table does not
+//! depend on threads, batches, shards or interruptions, bad study files are refused
+//! before anything runs, and designs the car cannot take are rows with their reason.
+
+use std::path::Path;
+
+use jounce_study::{RunOptions, Shard, Study, StudyError, Table};
+
+/// The reference bicycle for 2 s (the metrics from 0.5 s): ~4 ms a design.
+const CASE: &str = r#"
+outputs = ["wk_rms.driver", "tire_dynamic.max", "strut_rms.front", "peak.body.z"]
+
+[case]
+model = "bicycle"
+t_end = 2.0
+skip = 0.5
+
+[[seats]]
+name = "driver"
+x = 0.5
+"#;
+
+fn study(rest: &str) -> Study {
+    try_study(rest).unwrap_or_else(|e| panic!("{e}"))
+}
+
+fn try_study(rest: &str) -> Result<Study, StudyError> {
+    Study::from_toml(&format!("{CASE}\n{rest}"), "test.toml", Path::new("."))
+}
+
+const LHS4: &str = r#"
+[[factors]]
+key = "front.damper.c"
+range = [1000.0, 6000.0]
+[[factors]]
+key = "rear.damper.c"
+range = [1000.0, 6000.0]
+scale = "log"
+[[factors]]
+key = "body.mass"
+range = [1100.0, 1500.0]
+[[factors]]
+key = "front.spring.stiffness"
+range = [20000.0, 40000.0]
+[design]
+type = "lhs"
+n = 12
+seed = 3
+"#;
+
+fn run(s: &Study, dir: &Path, name: &str, threads: usize, shard: Shard, batch: usize) -> (Vec<u8>, Vec<u8>) {
+    let (csv, pq) = (dir.join(format!("{name}.csv")), dir.join(format!("{name}.parquet")));
+    let opts = RunOptions { threads, shard, batch, progress: &|_, _| {}, stop: None };
+    s.run(&csv, &pq, &opts).unwrap_or_else(|e| panic!("{e}"));
+    (std::fs::read(csv).unwrap(), std::fs::read(pq).unwrap())
+}
+
+/// A grid is every combination, the last factor fastest; each row's outputs are those
+/// of the same car built by hand (the preset with the two dampers set) and run by
+/// hand, bit for bit; and the factors matter (rows differ).
+#[test]
+fn a_grids_rows_are_the_cars_it_names() {
+    let s = study(
+        r#"
+[[factors]]
+key = "front.damper.c"
+values = [1500.0, 4000.0]
+[[factors]]
+key = "rear.damper.c"
+range = [1000.0, 3000.0]
+levels = 3
+[design]
+type = "grid"
+"#,
+    );
+    let want: Vec<Vec<f64>> =
+        [1500.0, 4000.0].iter().flat_map(|&f| [1000.0, 2000.0, 3000.0].map(|r| vec![f, r])).collect();
+    assert_eq!(s.points, want);
+    let dir = tempfile::tempdir().unwrap();
+    run(&s, dir.path(), "grid", 2, Shard::ALL, 4);
+    let t = s.read_results(&dir.path().join("grid.csv"), None).unwrap();
+    assert_eq!(t.rows.len(), 6);
+    for r in &t.rows {
+        let mut spec = jounce_vehicles::reference_case();
+        spec.front.damper = jounce_vehicles::spec::DamperSpec::Quadratic { c: r.factors[0] };
+        spec.rear.damper = jounce_vehicles::spec::DamperSpec::Quadratic { c: r.factors[1] };
+        let model = jounce_vehicles::build(&spec, jounce_vehicles::Layout::Bicycle).unwrap();
+        let trace = jounce_solvers::Trace::record(&model, &mut jounce_solvers::Rk4::new(1e-3), 2.0).unwrap();
+        let seat = jounce_ride::Seat { name: "driver".into(), x: 0.5, y: 0.0 };
+        let m = jounce_ride::ride_metrics(&model, &trace, "body", &[seat], 0.5).unwrap();
+        let tire = m.tires.iter().map(|t| t.dynamic_ratio).fold(f64::NEG_INFINITY, f64::max);
+        let first = trace.rows.partition_point(|row| row[0] < 0.5);
+        let z = model.channel_index("body.z").unwrap();
+        let peak = trace.rows[first..].iter().fold(0.0f64, |a, row| a.max(row[z].abs()));
+        let got = r.outcome.as_ref().unwrap();
+        assert_eq!(got, &vec![m.seats[0].wk_rms, tire, m.struts[0].rms, peak], "design {}", r.design);
+        assert_eq!(m.struts[0].name, "spring.front");
+    }
+    let comfort: Vec<f64> = t.rows.iter().map(|r| r.outcome.as_ref().unwrap()[0]).collect();
+    assert!(comfort.windows(2).all(|w| w[0] != w[1]), "{comfort:?}");
+}
+
+/// The same bytes (CSV and Parquet) with 1, 2 or 3 threads and any batch size.
+#[test]
+fn threads_and_batches_do_not_change_the_bytes() {
+    let s = study(LHS4);
+    let dir = tempfile::tempdir().unwrap();
+    let one = run(&s, dir.path(), "t1", 1, Shard::ALL, 16);
+    assert_eq!(run(&s, dir.path(), "t2", 2, Shard::ALL, 5), one);
+    assert_eq!(run(&s, dir.path(), "t3", 3, Shard::ALL, 1), one);
+    // A Latin hypercube: each factor's 12 strata hold one design each.
+    for (j, f) in s.factors.iter().enumerate() {
+        let ([lo, hi], scale) = f.range.unwrap();
+        let mut strata: Vec<usize> = s
+            .points
+            .iter()
+            .map(|p| {
+                let u = match scale {
+                    jounce_study::spec::Scale::Linear => (p[j] - lo) / (hi - lo),
+                    jounce_study::spec::Scale::Log => (p[j] / lo).ln() / (hi / lo).ln(),
+                };
+                (u * 12.0) as usize
+            })
+            .collect();
+        strata.sort();
+        assert_eq!(strata, (0..12).collect::<Vec<_>>(), "{}", f.key);
+    }
+}
+
+/// Three shards merged are the single run, byte for byte; a shard's file holds only
+/// its own designs; a merge with a shard missing, or a shard twice, is refused.
+#[test]
+fn shards_merge_into_the_single_run() {
+    let s = study(LHS4);
+    let dir = tempfile::tempdir().unwrap();
+    let single = run(&s, dir.path(), "all", 2, Shard::ALL, 4);
+    let mut paths = vec![];
+    for k in 1..=3 {
+        run(&s, dir.path(), &format!("s{k}"), 1, Shard { index: k, count: 3 }, 2);
+        let p = dir.path().join(format!("s{k}.csv"));
+        let t = s.read_results(&p, Some(Shard { index: k, count: 3 })).unwrap();
+        assert_eq!(t.rows.iter().map(|r| r.design).collect::<Vec<_>>(), (k - 1..12).step_by(3).collect::<Vec<_>>());
+        paths.push(p);
+    }
+    let refs: Vec<&Path> = paths.iter().map(|p| p.as_path()).collect();
+    let merged = s.merge(&refs).unwrap();
+    assert_eq!(merged.to_csv(), single.0);
+    assert_eq!(merged.to_parquet(Path::new("m")).unwrap(), single.1);
+    let e = s.merge(&refs[..2]).unwrap_err().to_string();
+    assert!(e.contains("4 of 12 designs are in no shard"), "{e}");
+    let e = s.merge(&[refs[0], refs[1], refs[2], refs[0]]).unwrap_err().to_string();
+    assert!(e.contains("also in another shard"), "{e}");
+}
+
+/// A rerun skips what the file holds and ends with the uninterrupted table; a file of
+/// another study (other values at a design, other columns) is refused, not overwritten.
+#[test]
+fn a_rerun_resumes_and_refuses_another_studys_file() {
+    let s = study(LHS4);
+    let dir = tempfile::tempdir().unwrap();
+    let full = run(&s, dir.path(), "full", 2, Shard::ALL, 4);
+    let t = s.read_results(&dir.path().join("full.csv"), None).unwrap();
+    // As a killed run leaves it: the first batches' rows only.
+    let partial = Table { rows: t.rows[..5].to_vec(), ..t.clone() };
+    let p = dir.path().join("part.csv");
+    std::fs::write(&p, partial.to_csv()).unwrap();
+    let opts = RunOptions { threads: 2, shard: Shard::ALL, batch: 4, progress: &|_, _| {}, stop: None };
+    let sum = s.run(&p, &dir.path().join("part.parquet"), &opts).unwrap();
+    assert_eq!((sum.total, sum.skipped, sum.ran, sum.failed), (12, 5, 7, 0));
+    assert_eq!(std::fs::read(&p).unwrap(), full.0);
+    assert_eq!(std::fs::read(dir.path().join("part.parquet")).unwrap(), full.1);
+    // Another study's values at design 3.
+    let mut other = partial.clone();
+    other.rows[3].factors[0] += 1.0;
+    std::fs::write(&p, other.to_csv()).unwrap();
+    let e = s.run(&p, &dir.path().join("x.parquet"), &opts).unwrap_err().to_string();
+    assert!(e.contains("design 3 has factor values"), "{e}");
+    assert_eq!(std::fs::read(&p).unwrap(), other.to_csv(), "the file is left as it was");
+    // Another study's columns.
+    std::fs::write(&p, "design,a,error\n0,1,\n").unwrap();
+    let e = s.run(&p, &dir.path().join("x.parquet"), &opts).unwrap_err().to_string();
+    assert!(e.contains("its columns are not this study's"), "{e}");
+}
+
+/// A design the car cannot take is a row with the config's reason; one whose solver
+/// fails (RK4 past its stability bound on a stiff tire) a row with the solver's; the
+/// others run.
+#[test]
+fn designs_that_cannot_run_are_rows_with_their_reason() {
+    let s = study(
+        r#"
+[[factors]]
+key = "body.mass"
+values = [1276.0, -5.0]
+[[factors]]
+key = "front.tire.stiffness"
+values = [228000.0, 2.0e9]
+[design]
+type = "grid"
+"#,
+    );
+    let dir = tempfile::tempdir().unwrap();
+    run(&s, dir.path(), "bad", 2, Shard::ALL, 4);
+    let t = s.read_results(&dir.path().join("bad.csv"), None).unwrap();
+    let e: Vec<String> = t.rows.iter().map(|r| r.outcome.clone().err().unwrap_or_default()).collect();
+    assert_eq!(e[0], "", "the reference car runs");
+    assert!(e[1].contains("the run failed") || e[1].contains("not finite"), "{}", e[1]);
+    for k in [2, 3] {
+        assert!(e[k].contains("body.mass") && e[k].contains("-5"), "{}", e[k]);
+    }
+    let csv = String::from_utf8(std::fs::read(dir.path().join("bad.csv")).unwrap()).unwrap();
+    assert_eq!(csv.lines().count(), 5, "{csv}");
+}
+
+/// The Parquet table reads back (with the parquet crate's own reader) to the CSV's
+/// values, bit for bit, with nulls where a design failed.
+#[test]
+fn the_parquet_table_reads_back() {
+    use parquet::file::reader::{FileReader, SerializedFileReader};
+    use parquet::record::Field;
+    let s = study(
+        r#"
+[[factors]]
+key = "body.mass"
+values = [1276.0, -5.0, 1400.0]
+[design]
+type = "grid"
+"#,
+    );
+    let dir = tempfile::tempdir().unwrap();
+    run(&s, dir.path(), "pq", 1, Shard::ALL, 2);
+    let t = s.read_results(&dir.path().join("pq.csv"), None).unwrap();
+    let r = SerializedFileReader::new(std::fs::File::open(dir.path().join("pq.parquet")).unwrap()).unwrap();
+    let names: Vec<String> =
+        r.metadata().file_metadata().schema_descr().columns().iter().map(|c| c.name().to_string()).collect();
+    assert_eq!(names, t.header());
+    let rows: Vec<parquet::record::Row> = r.get_row_iter(None).unwrap().map(|r| r.unwrap()).collect();
+    assert_eq!(rows.len(), 3);
+    for (row, want) in rows.iter().zip(&t.rows) {
+        let f: Vec<&Field> = row.get_column_iter().map(|(_, f)| f).collect();
+        assert_eq!(f[0], &Field::Long(want.design as i64));
+        assert_eq!(f[1], &Field::Double(want.factors[0]));
+        match &want.outcome {
+            Ok(v) => {
+                for (k, x) in v.iter().enumerate() {
+                    assert_eq!(f[2 + k], &Field::Double(*x));
+                }
+                assert_eq!(f[f.len() - 1], &Field::Null);
+            }
+            Err(e) => {
+                assert!(f[2..f.len() - 1].iter().all(|x| **x == Field::Null));
+                assert_eq!(f[f.len() - 1], &Field::Str(e.clone()));
+            }
+        }
+    }
+}
+
+/// Study files that are wrong are refused before anything runs, naming the key.
+#[test]
+fn bad_study_files_are_refused_naming_the_key() {
+    let grid = "[design]\ntype = \"grid\"\n";
+    let cases: [(String, &str); 9] = [
+        (format!("[[factors]]\nkey = \"front.damper.cc\"\nvalues = [1.0]\n{grid}"), "front.damper.cc"),
+        (format!("[[factors]]\nkey = \"front.damper.c\"\nrange = [3000.0, 3000.0]\nlevels = 2\n{grid}"), "factors[0].range = [3000, 3000]: an empty range"),
+        (format!("[[factors]]\nkey = \"front.damper.c\"\nrange = [1.0, 2.0]\n[design]\ntype = \"lhs\"\nn = 0\n"), "design.n = 0"),
+        (format!("[[factors]]\nkey = \"front.damper.c\"\nrange = [1.0, 2.0]\n{grid}"), "factors[0].levels"),
+        (format!("[[factors]]\nkey = \"front.damper.c\"\nvalues = []\n{grid}"), "factors[0].values = []"),
+        (format!("[[factors]]\nkey = \"front.damper\"\nvalues = [1.0]\n{grid}"), "front.damper"),
+        (format!("[[factors]]\nkey = \"front.damper.c\"\nvalues = [1.0]\nstep = 2\n{grid}"), "unknown field `step`"),
+        (format!("[[factors]]\nkey = \"front.damper.c\"\nrange = [-1.0, 2.0]\nscale = \"log\"\n[design]\ntype = \"sobol\"\nn = 4\n"), "log scale"),
+        (format!("{grid}"), "missing field `factors`"),
+    ];
+    for (text, want) in cases {
+        let e = try_study(&text).map(|_| ()).unwrap_err().to_string();
+        assert!(e.contains(want), "{want}: {e}");
+    }
+    let e = Study::from_toml(&format!("factors = []\n{CASE}\n{grid}"), "t", Path::new(".")).unwrap_err();
+    assert!(e.to_string().contains("at least one factor"), "{e}");
+    // Outputs and seats are checked against the car.
+    let f = "[[factors]]\nkey = \"front.damper.c\"\nvalues = [1.0]\n[design]\ntype = \"grid\"\n";
+    let text = format!("{CASE}\n{f}").replace("\"peak.body.z\"", "\"peak.body.zz\"");
+    let e = Study::from_toml(&text, "t", Path::new(".")).unwrap_err().to_string();
+    assert!(e.contains("outputs[3] = peak.body.zz: no channel"), "{e}");
+    let text = format!("{CASE}\n{f}").replace("wk_rms.driver", "wk_rms.rear");
+    let e = Study::from_toml(&text, "t", Path::new(".")).unwrap_err().to_string();
+    assert!(e.contains("no seat `rear`"), "{e}");
+    let text = format!("{CASE}\n{f}").replace("strut_rms.front", "strut_rms.front_left");
+    let e = Study::from_toml(&text, "t", Path::new(".")).unwrap_err().to_string();
+    assert!(e.contains("no corner `front_left` in this model (has: front, rear, or max)"), "{e}");
+    // A valid one passes (the control of the above).
+    assert!(try_study(f).is_ok());
+}

@@ -1,0 +1,197 @@
+//! `jounce study` from the command line: a 2-factor grid and a 4-factor Latin hypercube
+//! give the same bytes on 1, 2 and 4 threads; shards merged equal the single run; a
+//! study killed mid-run (SIGKILL) and rerun gives the uninterrupted table and loses no
+//! finished design; bad study files exit 2 naming the key, with no results written.
+
+use std::path::Path;
+use std::process::{Command, Output};
+
+fn jounce(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_jounce")).args(args).output().expect("the binary runs")
+}
+
+fn ok(args: &[&str]) -> String {
+    let o = jounce(args);
+    assert!(o.status.success(), "{args:?}: {}", String::from_utf8_lossy(&o.stderr));
+    String::from_utf8(o.stderr).unwrap()
+}
+
+const HEAD: &str = r#"
+outputs = ["wk_rms.driver", "tire_dynamic.max", "strut_rms.max"]
+
+[case]
+model = "bicycle"
+t_end = 2.0
+skip = 0.5
+
+[[seats]]
+name = "driver"
+x = 0.5
+"#;
+
+const GRID: &str = r#"
+[[factors]]
+key = "front.damper.c"
+range = [1000.0, 6000.0]
+levels = 4
+[[factors]]
+key = "rear.damper.c"
+range = [1000.0, 6000.0]
+levels = 3
+[design]
+type = "grid"
+"#;
+
+fn lhs(n: usize) -> String {
+    format!(
+        r#"
+[[factors]]
+key = "front.damper.c"
+range = [1000.0, 6000.0]
+[[factors]]
+key = "rear.damper.c"
+range = [1000.0, 6000.0]
+[[factors]]
+key = "body.mass"
+range = [1100.0, 1500.0]
+[[factors]]
+key = "rear.spring.stiffness"
+range = [20000.0, 40000.0]
+[design]
+type = "lhs"
+n = {n}
+seed = 11
+"#
+    )
+}
+
+fn write_study(dir: &Path, name: &str, body: &str) -> String {
+    let p = dir.join(name);
+    std::fs::write(&p, format!("{HEAD}{body}")).unwrap();
+    p.display().to_string()
+}
+
+fn bytes(p: &Path) -> Vec<u8> {
+    std::fs::read(p).unwrap_or_else(|e| panic!("{}: {e}", p.display()))
+}
+
+#[test]
+fn grid_and_latin_hypercube_studies_are_the_same_bytes_on_any_thread_count() {
+    let dir = tempfile::tempdir().unwrap();
+    for (name, body) in [("grid.toml", GRID.to_string()), ("lhs.toml", lhs(10))] {
+        let study = write_study(dir.path(), name, &body);
+        let mut first: Option<(Vec<u8>, Vec<u8>)> = None;
+        for threads in ["1", "2", "4"] {
+            let out = dir.path().join(format!("{name}.{threads}.csv"));
+            let msg = ok(&["study", "run", &study, "--threads", threads, "--batch", "3", "-o", out.to_str().unwrap()]);
+            assert!(msg.contains("0 failed"), "{msg}");
+            let got = (bytes(&out), bytes(&out.with_extension("parquet")));
+            match &first {
+                None => first = Some(got),
+                Some(f) => assert!(f == &got, "{name}: {threads} threads differ from 1"),
+            }
+        }
+        let csv = String::from_utf8(first.unwrap().0).unwrap();
+        assert_eq!(csv.lines().count(), 1 + if name == "grid.toml" { 12 } else { 10 });
+        assert_eq!(csv.lines().next().unwrap().split(',').count(), 1 + if name == "grid.toml" { 2 } else { 4 } + 3 + 1);
+    }
+    // The default results file is the study's name with .csv; pareto and plot read it.
+    let study = write_study(dir.path(), "g.toml", GRID);
+    ok(&["study", "run", &study]);
+    assert!(dir.path().join("g.csv").exists() && dir.path().join("g.parquet").exists());
+    let o = jounce(&["study", "pareto", &study, "--objectives", "wk_rms.driver,strut_rms.max"]);
+    let front = String::from_utf8(o.stdout).unwrap();
+    assert!(o.status.success() && front.starts_with("design,") && front.lines().count() >= 2, "{front}");
+    let plots = dir.path().join("plots");
+    std::fs::create_dir(&plots).unwrap();
+    ok(&["study", "plot", &study, "--out-dir", plots.to_str().unwrap(), "--format", "svg"]);
+    for f in ["pareto.svg", "carpet.svg", "effects.svg"] {
+        assert!(plots.join(f).exists(), "{f}");
+    }
+}
+
+#[test]
+fn three_shards_merged_are_the_single_run() {
+    let dir = tempfile::tempdir().unwrap();
+    let study = write_study(dir.path(), "s.toml", &lhs(10));
+    let single = dir.path().join("single.csv");
+    ok(&["study", "run", &study, "-o", single.to_str().unwrap()]);
+    let mut shards = vec![];
+    for k in 1..=3 {
+        let msg = ok(&["study", "run", &study, "--shard", &format!("{k}/3")]);
+        assert!(msg.contains(&format!("in shard {k}/3")), "{msg}");
+        shards.push(dir.path().join(format!("s.shard-{k}-of-3.csv")).display().to_string());
+    }
+    let merged = dir.path().join("merged.csv");
+    let mut args = vec!["study", "merge", &study, "-o", merged.to_str().unwrap()];
+    args.extend(shards.iter().map(String::as_str));
+    ok(&args);
+    assert!(bytes(&merged) == bytes(&single));
+    assert!(bytes(&merged.with_extension("parquet")) == bytes(&single.with_extension("parquet")));
+    // Two of three shards are not the study.
+    let o = jounce(&["study", "merge", &study, "-o", merged.to_str().unwrap(), &shards[0], &shards[1]]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("in no shard"));
+}
+
+/// SIGKILL mid-run: the results file holds whole batches only; the rerun skips them
+/// (it says how many) and ends with the same bytes as an uninterrupted run.
+#[cfg(unix)]
+#[test]
+fn a_killed_study_resumes_to_the_uninterrupted_table() {
+    let dir = tempfile::tempdir().unwrap();
+    let n = 400;
+    let study = write_study(dir.path(), "k.toml", &lhs(n));
+    let whole = dir.path().join("whole.csv");
+    ok(&["study", "run", &study, "--threads", "2", "-o", whole.to_str().unwrap()]);
+    let results = dir.path().join("k.csv");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_jounce"))
+        .args(["study", "run", &study, "--threads", "1", "--batch", "8"])
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    // Wait for two batches on disk, then kill.
+    let rows_of = |p: &Path| std::fs::read_to_string(p).map(|s| s.lines().count().saturating_sub(1)).unwrap_or(0);
+    let start = std::time::Instant::now();
+    while rows_of(&results) < 16 {
+        assert!(start.elapsed().as_secs() < 60, "no batch written in 60 s");
+        std::thread::sleep(std::time::Duration::from_millis(2));
+    }
+    child.kill().unwrap(); // SIGKILL
+    let status = child.wait().unwrap();
+    let at_kill = std::fs::read_to_string(&results).unwrap();
+    let done = at_kill.lines().count() - 1;
+    assert!(!status.success() && done < n, "the run finished before the kill ({done} rows): make it longer");
+    assert_eq!(done % 8, 0, "whole batches only: {done} rows");
+    // Every row on disk at the kill is a row of the uninterrupted table.
+    let whole_text = String::from_utf8(bytes(&whole)).unwrap();
+    assert!(whole_text.starts_with(&at_kill), "the rows at the kill are the table's first rows");
+    let msg = ok(&["study", "run", &study, "--threads", "2"]);
+    assert!(msg.contains(&format!("{done} already done, {} run", n - done)), "{msg}");
+    assert!(bytes(&results) == bytes(&whole));
+    assert!(bytes(&results.with_extension("parquet")) == bytes(&whole.with_extension("parquet")));
+}
+
+#[test]
+fn bad_study_files_exit_2_naming_the_key_and_write_nothing() {
+    let dir = tempfile::tempdir().unwrap();
+    for (body, want) in [
+        (GRID.replace("front.damper.c", "front.damper.k"), "front.damper.k"),
+        (GRID.replace("levels = 4", "levels = 1"), "factors[0].levels = 1"),
+        (lhs(0), "design.n = 0"),
+        (
+            GRID.replace("range = [1000.0, 6000.0]\nlevels = 3", "range = [6000.0, 1000.0]\nlevels = 3"),
+            "factors[1].range = [6000, 1000]: an empty range",
+        ),
+    ] {
+        let study = write_study(dir.path(), "bad.toml", &body);
+        let o = jounce(&["study", "run", &study]);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{err}");
+        assert!(err.contains(want), "{want}: {err}");
+        assert!(!dir.path().join("bad.csv").exists() && !dir.path().join("bad.parquet").exists());
+    }
+    let o = jounce(&["study", "run", &write_study(dir.path(), "b.toml", GRID), "--shard", "4/3"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("a shard is k/n"));
+}
