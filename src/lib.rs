@@ -29,6 +29,7 @@ pub use jounce_mbd as mbd;
 pub use jounce_ride as ride;
 pub use jounce_roads as roads;
 pub use jounce_solvers as solvers;
+pub use jounce_study as study;
 pub use jounce_validation as validation;
 pub use jounce_vehicles as vehicles;
 

@@ -8,8 +8,8 @@
 //!
 //! `ωᵢ = 2π·fᵢ`, with the standard's parameters (its Table A.2; an infinite `f` drops
 //! that term, and `f3 = f4 = INFINITY` drops the transition). [`Weighting::apply`] multiplies a signal's spectrum by this transfer
-//! function (FFT, zero-padded to twice its length so that the filter's response does not
-//! wrap around): exact to the definition at any sample rate, where a bilinear digital
+//! function (FFT, zero-padded to at least twice its length so that the filter's response
+//! does not wrap around): exact to the definition at any sample rate, where a bilinear digital
 //! filter would warp it near the Nyquist frequency.
 
 use rustfft::num_complex::Complex64;
@@ -110,22 +110,73 @@ impl Weighting {
 
     /// The weighted signal of `x` sampled every `dt` \[s\].
     pub fn apply(&self, x: &[f64], dt: f64) -> Vec<f64> {
-        let n = 2 * x.len().max(1);
+        let n = fast_length(2 * x.len().max(1));
         let mut buf: Vec<Complex64> = x.iter().map(|&v| Complex64::new(v, 0.0)).collect();
         buf.resize(n, Complex64::new(0.0, 0.0));
-        let mut planner = rustfft::FftPlannerScalar::new();
-        planner.plan_fft_forward(n).process(&mut buf);
-        let df = 1.0 / (n as f64 * dt);
+        let (forward, inverse, h) = PLANS.with(|p| p.borrow_mut().get(self, n, dt));
+        forward.process(&mut buf);
         buf[0] = Complex64::new(0.0, 0.0);
         for k in 1..=n / 2 {
-            let h = self.response(k as f64 * df);
-            buf[k] *= h;
+            buf[k] *= h[k - 1];
             if k != n - k {
-                buf[n - k] *= h.conj();
+                buf[n - k] *= h[k - 1].conj();
             }
         }
-        planner.plan_fft_inverse(n).process(&mut buf);
+        inverse.process(&mut buf);
         buf.truncate(x.len());
         buf.into_iter().map(|c| c.re / n as f64).collect()
     }
+}
+
+/// The smallest `2^a·3^b·5^c ≥ n`: an FFT length rustfft does with its fast radices
+/// (a length of 2·prime, as 2·4001 for a 4-s window at 1 kHz, would send it to
+/// Bluestein's algorithm, ~10× slower), and at most 25 % above `n` where the next power
+/// of two can be 100 %.
+fn fast_length(n: usize) -> usize {
+    let smooth = |mut m: usize| {
+        for p in [2, 3, 5] {
+            while m % p == 0 {
+                m /= p;
+            }
+        }
+        m == 1
+    };
+    (n.max(1)..).find(|&m| smooth(m)).expect("a 5-smooth number follows every n")
+}
+
+type Plan = std::sync::Arc<dyn rustfft::Fft<f64>>;
+
+/// Per thread: the FFT plans (twiddle tables) by length, and each weighting's response
+/// on the grid `k/(n·dt)`, `k = 1..=n/2`, by (weighting, n, dt): a study's thousands of
+/// equal windows plan and evaluate the filter once.
+#[derive(Default)]
+struct Plans {
+    planner: Option<rustfft::FftPlannerScalar<f64>>,
+    responses: Vec<((Weighting, usize, u64), std::rc::Rc<Vec<Complex64>>)>,
+}
+
+impl Plans {
+    fn get(&mut self, w: &Weighting, n: usize, dt: f64) -> (Plan, Plan, std::rc::Rc<Vec<Complex64>>) {
+        let planner = self.planner.get_or_insert_with(rustfft::FftPlannerScalar::new);
+        let (f, i) = (planner.plan_fft_forward(n), planner.plan_fft_inverse(n));
+        let key = (*w, n, dt.to_bits());
+        let h = match self.responses.iter().find(|(k, _)| *k == key) {
+            Some((_, h)) => h.clone(),
+            None => {
+                let df = 1.0 / (n as f64 * dt);
+                let h = std::rc::Rc::new((1..=n / 2).map(|k| w.response(k as f64 * df)).collect::<Vec<_>>());
+                // A few windows' worth: a run's weightings, not every length ever seen.
+                if self.responses.len() >= 16 {
+                    self.responses.remove(0);
+                }
+                self.responses.push((key, h.clone()));
+                h
+            }
+        };
+        (f, i, h)
+    }
+}
+
+thread_local! {
+    static PLANS: std::cell::RefCell<Plans> = std::cell::RefCell::new(Plans::default());
 }

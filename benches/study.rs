@@ -1,0 +1,99 @@
+//! Study throughput: designs per second of the reference case (bicycle, 5 s, RK4 at
+//! 1 ms, the seat's Wk r.m.s., the worst tire's dynamic load and strut travel) and of a
+//! ride case (the full car, 20 s on a class-C road at 80 km/h), on one thread and on
+//! two, and the same designs as one `jounce ride` process each, the way a study is run
+//! without a study tool. Criterion reports each as elements (designs) per second; the
+//! ratios (2 threads over 1, study over processes) are what docs/studies.md quotes.
+
+use std::path::Path;
+use std::process::Command;
+
+use criterion::{criterion_group, criterion_main, Criterion, Throughput};
+use jounce::study::{RunOptions, Shard, Study};
+
+const DESIGNS: usize = 32;
+
+fn study(dir: &Path, case: &str, outputs: &str) -> Study {
+    let text = format!(
+        r#"
+outputs = [{outputs}]
+{case}
+[[seats]]
+name = "driver"
+x = 0.5
+y = 0.0
+[[factors]]
+key = "front.damper.c"
+range = [1000.0, 6000.0]
+[[factors]]
+key = "rear.damper.c"
+range = [1000.0, 6000.0]
+[design]
+type = "lhs"
+n = {DESIGNS}
+seed = 1
+"#
+    );
+    Study::from_toml(&text, "bench.toml", dir).unwrap()
+}
+
+fn run(s: &Study, dir: &Path, threads: usize) {
+    let csv = dir.join("r.csv");
+    let _ = std::fs::remove_file(&csv);
+    let opts = RunOptions { threads, shard: Shard::ALL, batch: DESIGNS, progress: &|_, _| {}, stop: None };
+    s.run(&csv, &dir.join("r.parquet"), &opts).unwrap();
+}
+
+fn throughput(c: &mut Criterion) {
+    let dir = tempfile::tempdir().unwrap();
+    let reference = study(
+        dir.path(),
+        "[case]\nmodel = \"bicycle\"\nt_end = 5.0\nskip = 1.0",
+        "\"wk_rms.driver\", \"tire_dynamic.max\", \"strut_rms.max\"",
+    );
+    let ride = study(
+        dir.path(),
+        "[case]\nmodel = \"full\"\nt_end = 20.0\nskip = 1.0\nspeed_kmh = 80.0\n\
+         [case.road]\nleft = { type = \"iso8608\", class = \"C\", length = 600.0, seed = 1 }\n\
+         right = { type = \"iso8608_parallel\" }",
+        "\"wk_rms.driver\", \"tire_dynamic.max\", \"strut_rms.max\"",
+    );
+    let mut g = c.benchmark_group("study");
+    g.sample_size(10);
+    g.throughput(Throughput::Elements(DESIGNS as u64));
+    for (name, s) in [("reference", &reference), ("ride_full_class_c", &ride)] {
+        for threads in [1, 2] {
+            g.bench_function(format!("{name}/{threads}_thread{}", if threads > 1 { "s" } else { "" }), |b| {
+                b.iter(|| run(s, dir.path(), threads))
+            });
+        }
+    }
+    // The baseline: one `jounce ride` process per design (config written, process
+    // started, model built and compiled, run, metrics printed as JSON), one at a time.
+    let configs: Vec<std::path::PathBuf> = reference
+        .points
+        .iter()
+        .enumerate()
+        .map(|(i, p)| {
+            let t = reference.table(p).unwrap();
+            let path = dir.path().join(format!("design{i}.toml"));
+            std::fs::write(&path, toml::to_string(&t).unwrap()).unwrap();
+            path
+        })
+        .collect();
+    g.bench_function("reference/one_process_per_design", |b| {
+        b.iter(|| {
+            for cfg in &configs {
+                let o = Command::new(env!("CARGO_BIN_EXE_jounce"))
+                    .args(["ride", "--config", cfg.to_str().unwrap(), "--seat", "driver=0.5,0", "--skip", "1", "--json"])
+                    .output()
+                    .unwrap();
+                assert!(o.status.success());
+            }
+        })
+    });
+    g.finish();
+}
+
+criterion_group!(benches, throughput);
+criterion_main!(benches);
