@@ -85,7 +85,16 @@ fn throughput(c: &mut Criterion) {
         b.iter(|| {
             for cfg in &configs {
                 let o = Command::new(env!("CARGO_BIN_EXE_jounce"))
-                    .args(["ride", "--config", cfg.to_str().unwrap(), "--seat", "driver=0.5,0", "--skip", "1", "--json"])
+                    .args([
+                        "ride",
+                        "--config",
+                        cfg.to_str().unwrap(),
+                        "--seat",
+                        "driver=0.5,0",
+                        "--skip",
+                        "1",
+                        "--json",
+                    ])
                     .output()
                     .unwrap();
                 assert!(o.status.success());

@@ -25,7 +25,13 @@ fn phases(name: &str, base: jounce::vehicles::VehicleSpec, layout: jounce::vehic
         tm += (t4 - t3).as_secs_f64();
     }
     let ms = |t: f64| t / n as f64 * 1e3;
-    println!("{name}: build {:.2} ms, compile {:.2} ms, run {:.2} ms, metrics {:.2} ms", ms(tb), ms(tc), ms(tr), ms(tm));
+    println!(
+        "{name}: build {:.2} ms, compile {:.2} ms, run {:.2} ms, metrics {:.2} ms",
+        ms(tb),
+        ms(tc),
+        ms(tr),
+        ms(tm)
+    );
 }
 
 fn main() {

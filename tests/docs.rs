@@ -65,3 +65,35 @@ fn committed_ride_figures_are_current() {
         assert!(doc.contains(&format!("figures/ride/{name}.png")), "docs/ride.md shows {name}");
     }
 }
+
+/// The worked study of docs/studies.md: its committed results (CSV and Parquet) are what
+/// `jounce study run` gives today, byte for byte, and its figures what `jounce study
+/// plot` draws from them; docs/studies.md shows each figure.
+#[test]
+fn committed_study_results_and_figures_are_current() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("dampers_class_c.csv");
+    let run = |args: &[&str]| {
+        let o = std::process::Command::new(env!("CARGO_BIN_EXE_jounce")).args(args).current_dir(root).output().unwrap();
+        assert!(o.status.success(), "{args:?}: {}", String::from_utf8_lossy(&o.stderr));
+    };
+    let study = "docs/studies/dampers_class_c.toml";
+    run(&["study", "run", study, "-o", out.to_str().unwrap()]);
+    for ext in ["csv", "parquet"] {
+        let committed = std::fs::read(root.join("docs/studies").join(format!("dampers_class_c.{ext}"))).unwrap();
+        let ran = std::fs::read(out.with_extension(ext)).unwrap();
+        assert!(committed == ran, "docs/studies/dampers_class_c.{ext} is stale: rerun the study (docs/studies.md)");
+    }
+    run(&["study", "plot", study, "--out-dir", dir.path().to_str().unwrap()]);
+    let doc = std::fs::read_to_string(root.join("docs/studies.md")).unwrap();
+    for name in ["pareto", "carpet", "effects"] {
+        for ext in ["svg", "png"] {
+            let file = format!("{name}.{ext}");
+            let committed = std::fs::read(root.join("docs/figures/studies").join(&file)).unwrap();
+            let drawn = std::fs::read(dir.path().join(&file)).unwrap();
+            assert!(committed == drawn, "docs/figures/studies/{file} is stale: regenerate it (docs/studies.md)");
+        }
+        assert!(doc.contains(&format!("figures/studies/{name}.png")), "docs/studies.md shows {name}");
+    }
+}

@@ -91,6 +91,8 @@ pub struct Scatter {
     pub colour_label: String,
     /// (x, y, colour value) per design.
     pub points: Vec<(f64, f64, f64)>,
+    /// Colour by the logarithm of the value (a factor sampled on a log scale).
+    pub colour_log: bool,
     /// The Pareto front's (x, y).
     pub front: Vec<(f64, f64)>,
 }
@@ -121,7 +123,12 @@ fn draw_scatter<DB: DrawingBackend>(p: &Scatter, root: &DrawingArea<DB, Shift>) 
         .build_cartesian_2d(x0..x1, y0..y1)
         .map_err(err)?;
     house_style(&mut chart.configure_mesh(), &p.x_label, &p.y_label).draw().map_err(err)?;
-    let scale = |c: f64| if c1 > c0 { (c - c0) / (c1 - c0) } else { 0.5 };
+    let log = p.colour_log && c0 > 0.0;
+    let scale = |c: f64| match (c1 > c0, log) {
+        (false, _) => 0.5,
+        (true, false) => (c - c0) / (c1 - c0),
+        (true, true) => (c / c0).ln() / (c1 / c0).ln(),
+    };
     chart
         .draw_series(p.points.iter().map(|&(x, y, c)| Circle::new((x, y), 4, viridis(scale(c)).filled())))
         .map_err(err)?;
@@ -135,7 +142,8 @@ fn draw_scatter<DB: DrawingBackend>(p: &Scatter, root: &DrawingArea<DB, Shift>) 
         .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 22, y)], ring.stroke_width(3)));
     chart.draw_series(front.iter().map(|&q| Circle::new(q, 7, ring.stroke_width(2)))).map_err(err)?;
     crate::render::house_legend(&mut chart).map_err(err)?;
-    colour_bar(&bar, &p.colour_label, c0, c1)
+    let label = if log { format!("{} (log)", p.colour_label) } else { p.colour_label.clone() };
+    colour_bar(&bar, &label, c0, c1)
 }
 
 /// One output over two factors: a grid's cells filled by value, or (other designs) each
@@ -313,6 +321,7 @@ mod tests {
             y_label: "b".into(),
             colour_label: "c".into(),
             points: pts.clone(),
+            colour_log: false,
             front: vec![(0.0, 0.0)],
         };
         assert!(s.svg().unwrap().contains("trade-off"));

@@ -157,6 +157,7 @@ fn plot(
     }
     let obj = objectives_or_default(s, objectives)?;
     let keys = s.keys();
+    let name = Path::new(&s.origin).file_name().map_or(s.origin.clone(), |n| n.to_string_lossy().into_owned());
     let colour = factor_index(s, colour.as_deref().unwrap_or(&keys[0]), "--colour")?;
     let ran: Vec<(&[f64], &[f64])> =
         t.rows.iter().filter_map(|r| r.outcome.as_ref().ok().map(|o| (r.factors.as_slice(), o.as_slice()))).collect();
@@ -185,11 +186,12 @@ fn plot(
             .filter_map(|i| t.rows[i].outcome.as_ref().ok().map(|o| (o[a], o[b])))
             .collect();
         let sc = Scatter {
-            title: format!("{}: {} against {} ({} designs)", s.origin, obj[1], obj[0], ran.len()),
+            title: format!("{name}: {} against {} ({} designs)", obj[1], obj[0], ran.len()),
             x_label: obj[0].clone(),
             y_label: obj[1].clone(),
             colour_label: keys[colour].clone(),
             points: ran.iter().map(|(f, o)| (o[a], o[b], f[colour])).collect(),
+            colour_log: matches!(s.factors[colour].range, Some((_, jounce_study::spec::Scale::Log))),
             front,
         };
         save("pareto", sc.svg()?, sc.png()?)?;
@@ -202,7 +204,7 @@ fn plot(
         let (i, j) = (factor_index(s, &pair[0], "--carpet")?, factor_index(s, &pair[1], "--carpet")?);
         let k = col(&obj[0]);
         let c = Carpet {
-            title: format!("{}: {} over {} and {}", s.origin, obj[0], pair[0], pair[1]),
+            title: format!("{name}: {} over {} and {}", obj[0], pair[0], pair[1]),
             x_label: pair[0].clone(),
             y_label: pair[1].clone(),
             value_label: obj[0].clone(),
@@ -223,8 +225,7 @@ fn plot(
                 .collect()
         })
         .collect();
-    let e =
-        Effects { title: format!("{}: main effects", s.origin), factors: keys.clone(), outputs: obj.clone(), curves };
+    let e = Effects { title: format!("{name}: main effects"), factors: keys.clone(), outputs: obj.clone(), curves };
     save("effects", e.svg()?, e.png()?)?;
     for p in &written {
         println!("{}", p.display());
