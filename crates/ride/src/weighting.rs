@@ -135,7 +135,7 @@ impl Weighting {
 fn fast_length(n: usize) -> usize {
     let smooth = |mut m: usize| {
         for p in [2, 3, 5] {
-            while m % p == 0 {
+            while m.is_multiple_of(p) {
                 m /= p;
             }
         }
@@ -146,13 +146,16 @@ fn fast_length(n: usize) -> usize {
 
 type Plan = std::sync::Arc<dyn rustfft::Fft<f64>>;
 
+/// A response grid: the weighting, the FFT length and the sample interval's bits.
+type ResponseKey = (Weighting, usize, u64);
+
 /// Per thread: the FFT plans (twiddle tables) by length, and each weighting's response
 /// on the grid `k/(n·dt)`, `k = 1..=n/2`, by (weighting, n, dt): a study's thousands of
 /// equal windows plan and evaluate the filter once.
 #[derive(Default)]
 struct Plans {
     planner: Option<rustfft::FftPlannerScalar<f64>>,
-    responses: Vec<((Weighting, usize, u64), std::rc::Rc<Vec<Complex64>>)>,
+    responses: Vec<(ResponseKey, std::rc::Rc<Vec<Complex64>>)>,
 }
 
 impl Plans {

@@ -371,7 +371,7 @@ fn factor(i: usize, f: &FactorSpec, design: &DesignSpec, base: &toml::Table) -> 
         Some([lo, hi]) => {
             finite(lo, "range")?;
             finite(hi, "range")?;
-            if !(hi > lo) {
+            if hi <= lo {
                 return Err(invalid(
                     at("range"),
                     format!("[{lo}, {hi}]"),

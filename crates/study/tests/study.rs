@@ -262,13 +262,13 @@ fn bad_study_files_are_refused_naming_the_key() {
     let cases: [(String, &str); 9] = [
         (format!("[[factors]]\nkey = \"front.damper.cc\"\nvalues = [1.0]\n{grid}"), "front.damper.cc"),
         (format!("[[factors]]\nkey = \"front.damper.c\"\nrange = [3000.0, 3000.0]\nlevels = 2\n{grid}"), "factors[0].range = [3000, 3000]: an empty range"),
-        (format!("[[factors]]\nkey = \"front.damper.c\"\nrange = [1.0, 2.0]\n[design]\ntype = \"lhs\"\nn = 0\n"), "design.n = 0"),
+        ("[[factors]]\nkey = \"front.damper.c\"\nrange = [1.0, 2.0]\n[design]\ntype = \"lhs\"\nn = 0\n".into(), "design.n = 0"),
         (format!("[[factors]]\nkey = \"front.damper.c\"\nrange = [1.0, 2.0]\n{grid}"), "factors[0].levels"),
         (format!("[[factors]]\nkey = \"front.damper.c\"\nvalues = []\n{grid}"), "factors[0].values = []"),
         (format!("[[factors]]\nkey = \"front.damper\"\nvalues = [1.0]\n{grid}"), "front.damper"),
         (format!("[[factors]]\nkey = \"front.damper.c\"\nvalues = [1.0]\nstep = 2\n{grid}"), "unknown field `step`"),
-        (format!("[[factors]]\nkey = \"front.damper.c\"\nrange = [-1.0, 2.0]\nscale = \"log\"\n[design]\ntype = \"sobol\"\nn = 4\n"), "log scale"),
-        (format!("{grid}"), "missing field `factors`"),
+        ("[[factors]]\nkey = \"front.damper.c\"\nrange = [-1.0, 2.0]\nscale = \"log\"\n[design]\ntype = \"sobol\"\nn = 4\n".into(), "log scale"),
+        (grid.into(), "missing field `factors`"),
     ];
     for (text, want) in cases {
         let e = try_study(&text).map(|_| ()).unwrap_err().to_string();
