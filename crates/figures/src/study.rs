@@ -44,14 +44,14 @@ fn span(v: impl Iterator<Item = f64>, pad: f64) -> (f64, f64) {
 
 /// A colour bar's end label: four significant figures.
 fn tick(v: f64) -> String {
-    let digits = (3 - v.abs().log10().floor() as i32).clamp(0, 12) as usize;
     if v == 0.0 || !v.is_finite() {
-        format!("{v}")
-    } else if v.abs() >= 1e5 || v.abs() < 1e-4 {
-        format!("{v:.3e}")
-    } else {
-        format!("{v:.digits$}")
+        return format!("{v}");
     }
+    if v.abs() >= 1e5 || v.abs() < 1e-4 {
+        return format!("{v:.3e}");
+    }
+    let digits = (3 - v.abs().log10().floor() as i32).clamp(0, 12) as usize;
+    format!("{v:.digits$}")
 }
 
 /// A colour bar for `(lo, hi)` labelled `label`, drawn down the right strip `area`.
@@ -341,5 +341,7 @@ mod tests {
             curves: vec![vec![vec![(0.0, 1.0), (1.0, 2.0)], vec![(0.0, 1.5), (1.0, 1.4)]]],
         };
         assert!(e.svg().unwrap().contains("effects"));
+        // Four significant figures at the colour bar's ends, zero and extremes included.
+        assert_eq!([tick(0.0), tick(6000.0), tick(0.7280), tick(1.2e-6), tick(2.5e7)], ["0", "6000", "0.7280", "1.200e-6", "2.500e7"]);
     }
 }
