@@ -396,6 +396,49 @@ impl OdeSystem for Books<'_> {
     fn breakpoints(&self) -> &[f64] {
         self.inner.breakpoints()
     }
+    // The motion's switches, so that an event-locating solver restarts the books there too.
+    fn n_switches(&self) -> usize {
+        self.inner.n_switches()
+    }
+    fn switches(&mut self, t: f64, x: &[f64], out: &mut [f64]) {
+        let n = self.inner.dim();
+        self.inner.switches(t, &x[..n], out);
+    }
+    fn switch_name(&self, k: usize) -> String {
+        self.inner.switch_name(k)
+    }
+}
+
+/// |ΔE − ∫ net power| over ∫ dissipation at the end of a run whose books are `x[n..]`.
+fn books_residual(model: &Model, t_end: f64, x: &[f64]) -> f64 {
+    let n = model.nstates();
+    let mut ws = model.workspace();
+    let e0 = model.energy(&mut ws, 0.0, &model.static_state()).total();
+    let e1 = model.energy(&mut ws, t_end, &x[..n]).total();
+    (e1 - e0 - x[n]).abs() / x[n + 1]
+}
+
+/// As [`energy_balance_residual`], with the books and the motion integrated by
+/// TSIT45 at rtol 1e-11 with state events located, so every switch (a bump stop, a
+/// tire leaving the road, a stroke-stepped damper's hole edge) is a restart rather
+/// than a kink inside a step: the books then close to the tolerance, where RK4 across
+/// a force step loses its order.
+pub fn energy_balance_residual_located(
+    model: &Model,
+    t_end: f64,
+    dissipation_factor: f64,
+) -> Result<f64, ValidationError> {
+    let mut books = Books { inner: ModelSystem::new(model), ws: model.workspace(), factor: dissipation_factor };
+    let mut s = Adaptive::new(Method::Tsit45);
+    s.events = true;
+    s.rtol = 1e-11;
+    s.atol = Atol::Scalar(1e-13);
+    s.dt_out = t_end;
+    let mut obs = |_t: f64, _x: &[f64]| -> Result<(), Box<dyn std::error::Error + Send + Sync>> { Ok(()) };
+    let mut x = model.static_state();
+    x.extend([0.0, 0.0]);
+    s.solve(&mut books, 0.0, t_end, &mut x, &mut obs).map_err(run_failed("books run with events"))?;
+    Ok(books_residual(model, t_end, &x))
 }
 
 /// Energy-balance residual of `model` over `[0, t_end]` with RK4 at 0.1 ms (or the
@@ -404,17 +447,13 @@ impl OdeSystem for Books<'_> {
 /// integrals carried as extra states of the same RK4 run.
 pub fn energy_balance_residual(model: &Model, t_end: f64, dissipation_factor: f64) -> Result<f64, ValidationError> {
     let mut books = Books { inner: ModelSystem::new(model), ws: model.workspace(), factor: dissipation_factor };
-    let n = model.nstates();
-    let mut ws = model.workspace();
     let mut obs = |_t: f64, _x: &[f64]| -> Result<(), Box<dyn std::error::Error + Send + Sync>> { Ok(()) };
     let (x, _) = crate::runs::largest_stable(1e-4, |dt, _| {
         let mut x = model.static_state();
         x.extend([0.0, 0.0]);
         Rk4::new(dt).with_every(usize::MAX).solve(&mut books, 0.0, t_end, &mut x, &mut obs).map(|_| x)
     })?;
-    let e0 = model.energy(&mut ws, 0.0, &model.static_state()).total();
-    let e1 = model.energy(&mut ws, t_end, &x[..n]).total();
-    Ok((e1 - e0 - x[n]).abs() / x[n + 1])
+    Ok(books_residual(model, t_end, &x))
 }
 
 /// Check 4b — damped and forced, energy change = road work − dissipation.

@@ -342,6 +342,9 @@ mod tests {
         };
         assert!(e.svg().unwrap().contains("effects"));
         // Four significant figures at the colour bar's ends, zero and extremes included.
-        assert_eq!([tick(0.0), tick(6000.0), tick(0.7280), tick(1.2e-6), tick(2.5e7)], ["0", "6000", "0.7280", "1.200e-6", "2.500e7"]);
+        assert_eq!(
+            [tick(0.0), tick(6000.0), tick(0.7280), tick(1.2e-6), tick(2.5e7)],
+            ["0", "6000", "0.7280", "1.200e-6", "2.500e7"]
+        );
     }
 }

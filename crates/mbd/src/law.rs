@@ -218,6 +218,168 @@ impl ForceLaw for TableDamper {
     }
 }
 
+/// How a [`PositionDamper`]'s coefficient depends on the stroke.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Schedule {
+    /// Constant between hole edges, stepping at each (Niculescu's self-adjustable damper:
+    /// the piston covering a hole changes the orifice area). `edges` \[m\] strictly
+    /// increasing; zone `k` lies between `edges[k-1]` and `edges[k]`, zone 0 below the
+    /// first edge, and a stroke exactly at an edge is in the zone above it.
+    Steps {
+        /// Hole edges \[m\].
+        edges: Vec<f64>,
+    },
+    /// A smooth table `c(stroke)` (monotone cubic through the points), held at its end
+    /// values beyond the first and last stroke.
+    Table {
+        /// The compression and rebound coefficients' interpolants over the strokes.
+        tables: Box<(MonotoneTable, MonotoneTable)>,
+    },
+}
+
+/// A damper whose coefficient depends on the stroke `e` (the extension from the
+/// design position) as well as the sign of the rate: `f = −c(e)·v` or `−c(e)·v·|v|`,
+/// `c ≥ 0` everywhere, so it only dissipates (`D = −f·v ≥ 0`, no potential).
+///
+/// Stepped, the force jumps where a hole edge is crossed: each edge is a switching
+/// function (`e − edge`) for the event-locating solvers, never smoothed over.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PositionDamper {
+    /// Linear [N·s/m] or quadratic [N·s²/m²] in rate.
+    pub shape: DamperShape,
+    /// The stroke dependence.
+    pub schedule: Schedule,
+    /// Coefficient per zone (steps) or per stroke point (table), in compression.
+    pub compression: Vec<f64>,
+    /// The same, in rebound.
+    pub rebound: Vec<f64>,
+}
+
+impl PositionDamper {
+    fn unit(shape: DamperShape) -> &'static str {
+        match shape {
+            DamperShape::Linear => "N·s/m",
+            DamperShape::Quadratic => "N·s²/m²",
+        }
+    }
+
+    fn check(what: &str, c: &[f64], n: usize, unit: &str, reason: &str) -> Result<(), ParamError> {
+        if c.len() != n {
+            return Err(ParamError::new(what, format!("{c:?}"), format!("needs {n} coefficients, {reason}")));
+        }
+        for &x in c {
+            non_negative(what, x, unit)?;
+        }
+        Ok(())
+    }
+
+    /// Stepped at the hole `edges` \[m\] (strictly increasing, finite), with one
+    /// coefficient per zone (`edges.len() + 1`, lowest stroke first) in compression and
+    /// in rebound.
+    pub fn stepped(
+        shape: DamperShape,
+        edges: Vec<f64>,
+        compression: Vec<f64>,
+        rebound: Vec<f64>,
+    ) -> Result<Self, ParamError> {
+        if edges.is_empty() {
+            return Err(ParamError::new("holes", "[]", "a stepped damper needs at least one hole edge"));
+        }
+        if edges.iter().any(|e| !e.is_finite()) || edges.windows(2).any(|w| w[1] <= w[0]) {
+            return Err(ParamError::new("holes", format!("{edges:?}"), "must be finite and strictly increasing [m]"));
+        }
+        let (n, unit) = (edges.len() + 1, Self::unit(shape));
+        Self::check("c", &compression, n, unit, "one per zone between and beyond the holes")?;
+        Self::check("rebound", &rebound, n, unit, "one per zone between and beyond the holes")?;
+        Ok(PositionDamper { shape, schedule: Schedule::Steps { edges }, compression, rebound })
+    }
+
+    /// A smooth table: coefficients at `stroke` points \[m\] (strictly increasing, at
+    /// least two), in compression and in rebound.
+    pub fn table(
+        shape: DamperShape,
+        stroke: Vec<f64>,
+        compression: Vec<f64>,
+        rebound: Vec<f64>,
+    ) -> Result<Self, ParamError> {
+        let (n, unit) = (stroke.len(), Self::unit(shape));
+        Self::check("c", &compression, n, unit, "one per stroke point")?;
+        Self::check("rebound", &rebound, n, unit, "one per stroke point")?;
+        let c = MonotoneTable::new(stroke.clone(), compression.clone(), ("stroke", "c"))?;
+        let r = MonotoneTable::new(stroke, rebound.clone(), ("stroke", "rebound"))?;
+        Ok(PositionDamper { shape, schedule: Schedule::Table { tables: Box::new((c, r)) }, compression, rebound })
+    }
+
+    /// The coefficient at stroke `e` for rate `v` (by its sign), and its slope dc/de.
+    #[inline]
+    pub fn coefficient(&self, e: f64, v: f64) -> (f64, f64) {
+        let rebound = v >= 0.0;
+        match &self.schedule {
+            Schedule::Steps { edges } => {
+                let k = edges.partition_point(|&x| x <= e);
+                (if rebound { self.rebound[k] } else { self.compression[k] }, 0.0)
+            }
+            Schedule::Table { tables } => {
+                let t = if rebound { &tables.1 } else { &tables.0 };
+                let (x0, x1) = (t.x()[0], t.x()[t.x().len() - 1]);
+                // Held at the end values outside the table (PCHIP does not overshoot
+                // between its points, so c stays within their range, ≥ 0).
+                if e <= x0 {
+                    (t.y()[0], 0.0)
+                } else if e >= x1 {
+                    (t.y()[t.y().len() - 1], 0.0)
+                } else {
+                    t.eval(e)
+                }
+            }
+        }
+    }
+
+    /// Where the law switches: the hole edges, or the table's two ends (kinks).
+    fn points(&self) -> &[f64] {
+        match &self.schedule {
+            Schedule::Steps { edges } => edges,
+            Schedule::Table { tables } => tables.0.x(),
+        }
+    }
+}
+
+impl ForceLaw for PositionDamper {
+    #[inline]
+    fn eval(&self, e: f64, v: f64) -> LawEval {
+        let (c, dc) = self.coefficient(e, v);
+        // The same operations as `Damper::eval` at coefficient `c` (so one zone is that
+        // damper, bit for bit).
+        let (force, d_rate, g) = match self.shape {
+            DamperShape::Linear => (-c * v, -c, v),
+            DamperShape::Quadratic => (-c * v * v.abs(), -2.0 * c * v.abs(), v * v.abs()),
+        };
+        LawEval { force, d_extension: -dc * g, d_rate }
+    }
+    fn potential(&self, _e: f64) -> f64 {
+        0.0
+    }
+    fn dissipation(&self, e: f64, v: f64) -> f64 {
+        -self.eval(e, v).force * v
+    }
+    fn n_switches(&self) -> usize {
+        match &self.schedule {
+            Schedule::Steps { edges } => edges.len(),
+            Schedule::Table { .. } => 2,
+        }
+    }
+    fn switches(&self, e: f64, _v: f64, out: &mut [f64]) {
+        let p = self.points();
+        match &self.schedule {
+            Schedule::Steps { .. } => p.iter().zip(out.iter_mut()).for_each(|(x, o)| *o = e - x),
+            Schedule::Table { .. } => {
+                out[0] = e - p[0];
+                out[1] = e - p[p.len() - 1];
+            }
+        }
+    }
+}
+
 /// Which way a bump stop acts.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum BumperSide {
@@ -431,6 +593,7 @@ each_law!(
     TableSpring(TableSpring),
     Damper(Damper),
     TableDamper(TableDamper),
+    PositionDamper(PositionDamper),
     Bumper(Bumper),
     ProgressiveBumper(ProgressiveBumper),
     Tire(Tire),
@@ -480,6 +643,22 @@ mod tests {
             Damper::asymmetric(DamperShape::Quadratic, 1000.0, 3000.0).unwrap().into(),
             Damper::asymmetric(DamperShape::Linear, 800.0, 2400.0).unwrap().into(),
             TableDamper::new(vec![-1.0, 0.0, 0.5, 1.0], vec![1500.0, 0.0, -1200.0, -2000.0]).unwrap().into(),
+            PositionDamper::stepped(
+                DamperShape::Quadratic,
+                vec![-0.05, 0.0, 0.05],
+                vec![4000.0, 3000.0, 2000.0, 1500.0],
+                vec![5000.0, 3500.0, 2500.0, 2000.0],
+            )
+            .unwrap()
+            .into(),
+            PositionDamper::table(
+                DamperShape::Linear,
+                vec![-0.1, 0.0, 0.1],
+                vec![2500.0, 1500.0, 1200.0],
+                vec![3000.0, 1800.0, 1500.0],
+            )
+            .unwrap()
+            .into(),
             Bumper::new(BumperSide::Jounce, 0.06, 3e5).unwrap().into(),
             Bumper::new(BumperSide::Rebound, 0.08, 3e5).unwrap().into(),
             ProgressiveBumper::new(BumperSide::Jounce, 0.06, 3e5, 2e9).unwrap().into(),
@@ -574,6 +753,63 @@ mod tests {
         assert!((p.eval(-0.07, 0.0).d_extension + 6e5).abs() < 1e-6);
         let r = ProgressiveBumper::new(BumperSide::Rebound, 0.06, 3e5, 1e9).unwrap();
         assert!((r.eval(0.07, 0.0).force + 4000.0).abs() < 1e-9);
+    }
+
+    /// The stepped damper's force is its schedule's coefficient times the rate law, in
+    /// the zone the stroke is in; it steps exactly at each edge (an edge belongs to the
+    /// zone above), and each switching function changes sign exactly there.
+    #[test]
+    fn the_stepped_damper_follows_its_schedule_and_switches_at_the_holes() {
+        let edges = vec![-0.02, 0.0, 0.03];
+        let (comp, reb) = (vec![4000.0, 3000.0, 2000.0, 1500.0], vec![6000.0, 4500.0, 3000.0, 2200.0]);
+        let d = PositionDamper::stepped(DamperShape::Quadratic, edges.clone(), comp.clone(), reb.clone()).unwrap();
+        let zone = |e: f64| edges.iter().filter(|&&x| x <= e).count();
+        for k in 0..=400 {
+            let e = -0.05 + 2.5e-4 * k as f64;
+            for v in [-0.8, -0.1, 0.05, 0.6] {
+                let c = if v < 0.0 { comp[zone(e)] } else { reb[zone(e)] };
+                assert_eq!(d.eval(e, v).force, -c * v * v.abs(), "at e = {e}, v = {v}");
+                assert!(d.dissipation(e, v) > 0.0);
+            }
+        }
+        let mut sw = [0.0; 3];
+        for (k, &x) in edges.iter().enumerate() {
+            let below = x - 1e-12;
+            assert_eq!(d.eval(below, -0.5).force, comp[k] * 0.25);
+            assert_eq!(d.eval(x, -0.5).force, comp[k + 1] * 0.25, "an edge is in the zone above");
+            d.switches(below, 0.0, &mut sw);
+            assert!(sw[k] < 0.0);
+            d.switches(x, 0.0, &mut sw);
+            assert_eq!(sw[k], 0.0);
+        }
+        assert_eq!(d.n_switches(), 3);
+        // Within a zone it is the plain damper of that zone's coefficients, bit for bit.
+        let plain = Damper::asymmetric(DamperShape::Quadratic, comp[1], reb[1]).unwrap();
+        for v in [-0.7, -0.01, 0.0, 0.3] {
+            assert_eq!(d.eval(-0.01, v), plain.eval(-0.01, v));
+        }
+        // Linear in rate: f = −c·v.
+        let l = PositionDamper::stepped(DamperShape::Linear, vec![0.0], vec![1000.0, 2000.0], vec![1000.0, 2000.0])
+            .unwrap();
+        assert_eq!(l.eval(0.01, -0.3).force, 600.0);
+        assert_eq!(l.eval(-0.01, 0.3).force, -300.0);
+        // The smooth table: through its points, held at its ends, continuous everywhere.
+        let t = PositionDamper::table(
+            DamperShape::Linear,
+            vec![-0.1, 0.0, 0.1],
+            vec![2500.0, 1500.0, 1200.0],
+            vec![3000.0, 1800.0, 1500.0],
+        )
+        .unwrap();
+        assert_eq!(t.coefficient(0.0, -1.0), (1500.0, t.coefficient(0.0, -1.0).1));
+        assert_eq!(t.coefficient(-0.3, -1.0), (2500.0, 0.0));
+        assert_eq!(t.coefficient(0.2, 1.0), (1500.0, 0.0));
+        assert!((t.coefficient(0.1 - 1e-9, 1.0).0 - 1500.0).abs() < 1e-4);
+        // Refused: unsorted holes, a missing zone, a negative coefficient.
+        assert!(PositionDamper::stepped(DamperShape::Linear, vec![0.0, -0.01], vec![1.0; 3], vec![1.0; 3]).is_err());
+        assert!(PositionDamper::stepped(DamperShape::Linear, vec![0.0], vec![1.0], vec![1.0; 2]).is_err());
+        assert!(PositionDamper::stepped(DamperShape::Linear, vec![0.0], vec![1.0, -1.0], vec![1.0; 2]).is_err());
+        assert!(PositionDamper::stepped(DamperShape::Linear, vec![], vec![1.0], vec![1.0]).is_err());
     }
 
     #[test]

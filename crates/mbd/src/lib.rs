@@ -32,7 +32,8 @@ pub use element::{Anchor, ElementOptions, Measure, Origin};
 pub use error::{BuildError, ParamError};
 pub use ids::{BodyId, ContactId, ElementId, PointId, TrackId};
 pub use law::{
-    Bumper, BumperSide, Damper, DamperShape, ForceLaw, Law, LawEval, LinearSpring, TableDamper, TableSpring, Tire,
+    Bumper, BumperSide, Damper, DamperShape, ForceLaw, Law, LawEval, LinearSpring, PositionDamper, Schedule,
+    TableDamper, TableSpring, Tire,
 };
 pub use model::{
     BodyDef, Channel, CompiledRhs, ContactDef, ElementDef, Energy, Group, Model, Pin, PointDef, Quantity, Scatter,

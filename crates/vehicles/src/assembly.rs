@@ -412,7 +412,9 @@ fn add_corner(
         &format!("damper.{name}"),
         strut.clone(),
         spec.damper.to_law(&format!("{key}.damper"))?,
-        options(Origin::Free, false),
+        // A stroke-dependent damper's holes are placed along the stroke from the design
+        // position; the others do not read the extension.
+        options(if spec.damper.is_position_dependent() { Origin::Static } else { Origin::Free }, false),
     )?;
     let stop = options(Origin::Static, false);
     for (side, b, kind) in [

@@ -5,8 +5,8 @@
 
 use jounce_mbd::error::{finite, non_negative, positive};
 use jounce_mbd::{
-    Bumper, BumperSide, Damper, DamperShape, Kinematics, Law, LinearSpring, ParamError, Profile, TableDamper,
-    TableSpring, Tire,
+    Bumper, BumperSide, Damper, DamperShape, Kinematics, Law, LinearSpring, ParamError, PositionDamper, Profile,
+    TableDamper, TableSpring, Tire,
 };
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
@@ -310,6 +310,44 @@ pub enum DamperSpec {
         /// \[N\], non-increasing, 0 at rate 0.
         force: Vec<f64>,
     },
+    /// Niculescu's self-adjustable damper: the coefficient steps at the edges of a line of
+    /// holes along the stroke (the stroke is the extension from the design position,
+    /// positive in rebound), a real discontinuity located as a state event.
+    PositionStepped {
+        /// `linear` [N·s/m] or `quadratic` [N·s²/m²] in rate.
+        law: RateLaw,
+        /// Hole edges \[m\] along the stroke, strictly increasing.
+        holes: Vec<f64>,
+        /// Coefficient per zone (one more than the holes, lowest stroke first), in
+        /// compression, and in rebound unless `rebound` is given.
+        c: Vec<f64>,
+        /// Coefficient per zone in rebound, if it differs.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        rebound: Option<Vec<f64>>,
+    },
+    /// A coefficient that varies smoothly along the stroke (monotone cubic through the
+    /// points, held at the end values beyond them).
+    PositionTable {
+        /// `linear` [N·s/m] or `quadratic` [N·s²/m²] in rate.
+        law: RateLaw,
+        /// Stroke points \[m\], strictly increasing.
+        stroke: Vec<f64>,
+        /// Coefficient at each point, in compression, and in rebound unless `rebound` is given.
+        c: Vec<f64>,
+        /// Coefficient at each point in rebound, if it differs.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        rebound: Option<Vec<f64>>,
+    },
+}
+
+/// How a stroke-dependent damper's force grows with rate.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum RateLaw {
+    /// `F = c·v`.
+    Linear,
+    /// `F = c·v·|v|`.
+    Quadratic,
 }
 
 /// A tire.
@@ -851,6 +889,15 @@ impl SpringSpec {
     }
 }
 
+impl RateLaw {
+    fn shape(self) -> DamperShape {
+        match self {
+            RateLaw::Linear => DamperShape::Linear,
+            RateLaw::Quadratic => DamperShape::Quadratic,
+        }
+    }
+}
+
 impl DamperSpec {
     /// The law; `key` prefixes error keys.
     pub fn to_law(&self, key: &str) -> Result<Law, ConfigError> {
@@ -871,7 +918,21 @@ impl DamperSpec {
                 Damper::asymmetric(DamperShape::Quadratic, *compression, *rebound).map_err(at)?.into()
             }
             DamperSpec::Table { rate, force } => TableDamper::new(rate.clone(), force.clone()).map_err(at)?.into(),
+            DamperSpec::PositionStepped { law, holes, c, rebound } => {
+                let r = rebound.clone().unwrap_or_else(|| c.clone());
+                PositionDamper::stepped(law.shape(), holes.clone(), c.clone(), r).map_err(at)?.into()
+            }
+            DamperSpec::PositionTable { law, stroke, c, rebound } => {
+                let r = rebound.clone().unwrap_or_else(|| c.clone());
+                PositionDamper::table(law.shape(), stroke.clone(), c.clone(), r).map_err(at)?.into()
+            }
         })
+    }
+
+    /// Whether the force depends on the stroke (then the damper is measured from the
+    /// design position).
+    pub fn is_position_dependent(&self) -> bool {
+        matches!(self, DamperSpec::PositionStepped { .. } | DamperSpec::PositionTable { .. })
     }
 }
 
