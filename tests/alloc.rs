@@ -52,10 +52,24 @@ fn the_counter_counts() {
     assert_eq!(v.len(), 16);
 }
 
+/// The reference car, and the car with stroke-stepped dampers (a law that searches
+/// its hole edges on every evaluation).
+fn cars() -> [jounce::vehicles::VehicleSpec; 2] {
+    use jounce::vehicles::spec::{DamperSpec, RateLaw};
+    let mut stepped = reference_case();
+    stepped.front.damper = DamperSpec::PositionStepped {
+        law: RateLaw::Quadratic,
+        holes: vec![-0.008, 0.002, 0.009],
+        c: vec![4500.0, 3000.0, 2200.0, 1800.0],
+        rebound: None,
+    };
+    [reference_case(), stepped]
+}
+
 #[test]
 fn rhs_and_outputs_do_not_allocate() {
-    for layout in LAYOUTS {
-        let model = common::model(&reference_case(), layout);
+    for (layout, spec) in LAYOUTS.into_iter().flat_map(|l| cars().map(|s| (l, s))) {
+        let model = common::model(&spec, layout);
         let mut ws = model.workspace();
         let mut x = model.static_state();
         x[model.ndof()] = 0.3; // moving, so every law runs off its rest branch

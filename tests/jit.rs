@@ -24,6 +24,26 @@ fn every_law_spec(kin: KinematicsSpec) -> VehicleSpec {
     s
 }
 
+/// The stroke-dependent dampers (the generated code calls back into their law):
+/// stepped in front, a smooth table behind.
+fn stroke_damper_spec() -> VehicleSpec {
+    use jounce::vehicles::spec::{DamperSpec, RateLaw};
+    let mut s = reference_case();
+    s.front.damper = DamperSpec::PositionStepped {
+        law: RateLaw::Quadratic,
+        holes: vec![-0.008, 0.002, 0.009],
+        c: vec![4500.0, 3000.0, 2200.0, 1800.0],
+        rebound: None,
+    };
+    s.rear.damper = DamperSpec::PositionTable {
+        law: RateLaw::Linear,
+        stroke: vec![-0.02, 0.0, 0.02],
+        c: vec![2500.0, 1500.0, 1200.0],
+        rebound: Some(vec![3000.0, 1800.0, 1500.0]),
+    };
+    s
+}
+
 /// Only the full car has two tracks: a ramp on its right.
 fn two_track_spec() -> VehicleSpec {
     let mut s = every_law_spec(KinematicsSpec::Exact);
@@ -72,6 +92,7 @@ fn models() -> Vec<(String, Model)> {
         ("flat-linear".to_string(), flat_linear_spec()),
         ("every-law-exact".to_string(), every_law_spec(KinematicsSpec::Exact)),
         ("every-law-small".to_string(), every_law_spec(KinematicsSpec::SmallAngle)),
+        ("stroke-dampers".to_string(), stroke_damper_spec()),
     ];
     let mut out = vec![
         ("custom-law".to_string(), custom_law_model()),
