@@ -135,7 +135,8 @@ fn three_shards_merged_are_the_single_run() {
 }
 
 /// SIGKILL mid-run: the results file holds whole batches only; the rerun skips them
-/// (it says how many) and ends with the same bytes as an uninterrupted run.
+/// (it says how many) and ends with the same bytes as an uninterrupted run. SIGINT:
+/// the same, after the running batch is finished.
 #[cfg(unix)]
 #[test]
 fn a_killed_study_resumes_to_the_uninterrupted_table() {
@@ -170,6 +171,31 @@ fn a_killed_study_resumes_to_the_uninterrupted_table() {
     assert!(msg.contains(&format!("{done} already done, {} run", n - done)), "{msg}");
     assert!(bytes(&results) == bytes(&whole));
     assert!(bytes(&results.with_extension("parquet")) == bytes(&whole.with_extension("parquet")));
+
+    // Ctrl-C (SIGINT): the running batch is finished and saved, the process says so and
+    // exits 1, and a rerun resumes to the same table.
+    std::fs::remove_file(&results).unwrap();
+    let child = Command::new(env!("CARGO_BIN_EXE_jounce"))
+        .args(["study", "run", &study, "--threads", "1", "--batch", "8"])
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    while rows_of(&results) < 8 {
+        assert!(start.elapsed().as_secs() < 120, "no batch written");
+        std::thread::sleep(std::time::Duration::from_millis(2));
+    }
+    let kill = Command::new("kill").args(["-INT", &child.id().to_string()]).status().unwrap();
+    assert!(kill.success());
+    let out = child.wait_with_output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    let done = rows_of(&results);
+    assert!(done < n, "the run finished before the interrupt ({done} rows)");
+    assert_eq!(out.status.code(), Some(1), "{err}");
+    assert!(err.contains(&format!("stopped after {done} of {n} designs")), "{err}");
+    assert_eq!(done % 8, 0, "whole batches only: {done} rows");
+    let msg = ok(&["study", "run", &study]);
+    assert!(msg.contains(&format!("{done} already done")), "{msg}");
+    assert!(bytes(&results) == bytes(&whole));
 }
 
 #[test]

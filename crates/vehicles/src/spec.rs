@@ -476,6 +476,35 @@ pub enum ProfileSpec {
 }
 
 /// `road` through a footprint's moving average, if one is given.
+/// A generated road's track (`width`: the parallel track at that width), made once per
+/// thread and reused while it is among the last few asked for. Generating is a pure
+/// function of the road's parameters (seeded), so the reuse changes no bit; it spares
+/// a study's designs, which share their road, an FFT of the whole road each (an eighth
+/// of a 20-s full-car ride design).
+fn generated(
+    road: &jounce_roads::Iso8608,
+    width: Option<f64>,
+    make: impl FnOnce() -> Result<jounce_mbd::road::Sampled, ConfigError>,
+) -> Result<jounce_mbd::road::Sampled, ConfigError> {
+    type Key = (jounce_roads::Iso8608, Option<u64>);
+    thread_local! {
+        static MADE: std::cell::RefCell<Vec<(Key, jounce_mbd::road::Sampled)>> = const { std::cell::RefCell::new(Vec::new()) };
+    }
+    let key = (road.clone(), width.map(f64::to_bits));
+    if let Some(hit) = MADE.with(|m| m.borrow().iter().find(|(k, _)| *k == key).map(|(_, s)| s.clone())) {
+        return Ok(hit);
+    }
+    let made = make()?;
+    MADE.with(|m| {
+        let mut m = m.borrow_mut();
+        if m.len() >= 4 {
+            m.remove(0);
+        }
+        m.push((key, made.clone()));
+    });
+    Ok(made)
+}
+
 fn enveloped(
     road: jounce_mbd::road::Sampled,
     footprint: Option<f64>,
@@ -997,7 +1026,8 @@ impl ProfileSpec {
                 })
             }
             ProfileSpec::Iso8608 { footprint, .. } => {
-                Profile::Sampled(enveloped(self.iso8608(key)?.profile().map_err(at)?, footprint, key)?)
+                let road = self.iso8608(key)?;
+                Profile::Sampled(enveloped(generated(&road, None, || road.profile().map_err(at))?, footprint, key)?)
             }
         };
         p.validate().map_err(at)?;
@@ -1061,10 +1091,11 @@ impl RoadSpec {
             }
             let road = self.left.iso8608("road.left")?;
             let width = w.unwrap_or(track_width);
-            let (_, right) = road.parallel_tracks(width).map_err(|e| ConfigError::at("road.right", e))?;
-            let stations = road.stations(right.len());
-            let right =
-                jounce_mbd::road::Sampled::new(stations, right).map_err(|e| ConfigError::at("road.right", e))?;
+            let right = generated(&road, Some(width), || {
+                let (_, right) = road.parallel_tracks(width).map_err(|e| ConfigError::at("road.right", e))?;
+                let stations = road.stations(right.len());
+                jounce_mbd::road::Sampled::new(stations, right).map_err(|e| ConfigError::at("road.right", e))
+            })?;
             // The left track's tires read this one too.
             let footprint = match self.left {
                 ProfileSpec::Iso8608 { footprint, .. } => footprint,

@@ -34,6 +34,20 @@ fn progress(total: usize) -> indicatif::ProgressBar {
     pb
 }
 
+/// A flag that SIGINT or SIGTERM sets: the study stops after the batch it is running,
+/// with that batch saved. A second signal ends the process at once (the temporary file
+/// of a write in progress may then remain).
+fn stop_on_interrupt() -> std::sync::Arc<std::sync::atomic::AtomicBool> {
+    let flag = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
+    #[cfg(unix)]
+    for sig in [signal_hook::consts::SIGINT, signal_hook::consts::SIGTERM] {
+        // Registered first, so the first signal finds the flag down and only raises it.
+        let _ = signal_hook::flag::register_conditional_shutdown(sig, 128 + sig, flag.clone());
+        let _ = signal_hook::flag::register(sig, flag.clone());
+    }
+    flag
+}
+
 pub(crate) fn study(what: StudyCommand) -> Result<()> {
     match what {
         StudyCommand::Run { study, output, threads, shard, batch } => {
@@ -49,9 +63,11 @@ pub(crate) fn study(what: StudyCommand) -> Result<()> {
                 pb.set_length(total as u64);
                 pb.set_position(done as u64);
             };
-            let opts = jounce_study::RunOptions { threads, shard, batch, progress: &report, stop: None };
-            let sum = s.run(&results, &parquet, &opts)?;
+            let stop = stop_on_interrupt();
+            let opts = jounce_study::RunOptions { threads, shard, batch, progress: &report, stop: Some(&stop) };
+            let sum = s.run(&results, &parquet, &opts);
             pb.finish_and_clear();
+            let sum = sum?;
             eprintln!(
                 "{}: {} designs{}: {} already done, {} run, {} failed -> {}, {}",
                 study.display(),
