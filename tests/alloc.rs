@@ -88,6 +88,25 @@ fn rhs_and_outputs_do_not_allocate() {
     }
 }
 
+/// The real-time loop: setting the road heights and stepping, outputs included, never
+/// allocates (the full car with stroke-stepped dampers too).
+#[test]
+fn a_real_time_step_does_not_allocate() {
+    for (layout, spec) in LAYOUTS.into_iter().flat_map(|l| cars().map(|s| (l, s))) {
+        let model = common::model(&spec, layout);
+        let mut rt = jounce::solvers::RealTime::new(&model, 1e-3, &["body.z", "t"]).unwrap();
+        let (n, ()) = allocations(|| {
+            for k in 0..1000 {
+                let h = 0.03 * (k as f64 * 0.0188).sin();
+                rt.road_heights_mut().iter_mut().for_each(|r| *r = h);
+                rt.step();
+            }
+        });
+        assert_eq!(n, 0, "{layout:?}");
+        assert!(rt.outputs()[0].is_finite() && (rt.outputs()[1] - 1.0).abs() < 1e-12);
+    }
+}
+
 #[test]
 fn an_rk4_step_does_not_allocate_and_a_run_allocates_only_at_start() {
     for layout in LAYOUTS {

@@ -57,7 +57,7 @@ impl Model {
         );
         let (q, qd) = x.split_at(n);
         let t_branch = ws.branch_time(t);
-        let Workspace { anchors, jac, trig, records, gen_force, .. } = ws;
+        let Workspace { anchors, jac, trig, records, gen_force, driven, road_input, road_t0, .. } = ws;
         for ((a, &z), &zd) in anchors.iter_mut().zip(q).zip(qd) {
             *a = [z, zd];
         }
@@ -76,9 +76,16 @@ impl Model {
             jac[p.slots[1]] = s.jac[2];
         }
         let speed = self.speed;
-        for (a, c) in roads.iter_mut().zip(&self.contacts) {
-            let (z, slope) = self.tracks[c.track].eval(c.x0 + speed * t, c.x0 + speed * t_branch);
-            *a = [z, if M::AT_REST { 0.0 } else { slope * speed }];
+        if *driven {
+            // Heights from outside, linear over the step they were given for.
+            for (a, &[z0, zd]) in roads.iter_mut().zip(road_input.iter()) {
+                *a = [z0 + zd * (t - *road_t0), if M::AT_REST { 0.0 } else { zd }];
+            }
+        } else {
+            for (a, c) in roads.iter_mut().zip(&self.contacts) {
+                let (z, slope) = self.tracks[c.track].eval(c.x0 + speed * t, c.x0 + speed * t_branch);
+                *a = [z, if M::AT_REST { 0.0 } else { slope * speed }];
+            }
         }
         gen_force.fill(-0.0);
         for g in &self.groups {
@@ -146,11 +153,39 @@ impl Model {
         // too, every caller (a solver's `OdeSystem::rhs`) would set up the evaluation's
         // large frame to run only the compiled code.
         if let Some(code) = self.compiled.get() {
-            let tb = ws.branch_time(t);
-            code.rhs(self, t, tb, x, dx, &mut ws.gen_force);
-            return;
+            // The compiled code reads the tracks; driven roads are the evaluation's.
+            if !ws.driven {
+                let tb = ws.branch_time(t);
+                code.rhs(self, t, tb, x, dx, &mut ws.gen_force);
+                return;
+            }
         }
         self.rhs_interpreted(ws, t, x, dx);
+    }
+
+    /// Drives the road contacts from outside over the step `[t0, t0 + h]` \[s\]: their
+    /// heights go linearly from `from` at `t0` to `to` at `t0 + h` \[m\] (one per contact,
+    /// in [`Model::contacts`] order), read by every evaluation with `ws` instead of the
+    /// tracks until [`Model::release_roads`]. What a real-time loop feeds in, a sample
+    /// per step (first-order hold); compiled code is not used meanwhile.
+    ///
+    /// Panics if `from` or `to` is not one height per contact (the caller's buffers,
+    /// sized once: `jounce_solvers::RealTime` owns them).
+    pub fn drive_roads(&self, ws: &mut Workspace, t0: f64, h: f64, from: &[f64], to: &[f64]) {
+        assert!(
+            from.len() == self.contacts.len() && to.len() == self.contacts.len() && ws.road_input.len() == from.len(),
+            "one road height per contact"
+        );
+        for ((r, &a), &b) in ws.road_input.iter_mut().zip(from).zip(to) {
+            *r = [a, (b - a) / h];
+        }
+        ws.road_t0 = t0;
+        ws.driven = true;
+    }
+
+    /// Returns `ws`'s road contacts to the tracks.
+    pub fn release_roads(&self, ws: &mut Workspace) {
+        ws.driven = false;
     }
 
     /// The right-hand side by the evaluation, also where generated code is installed:

@@ -298,7 +298,15 @@ impl Model {
 
     /// A fresh workspace for this model.
     pub fn workspace(&self) -> Workspace {
-        Workspace::new(self.ndof, self.bodies.len(), self.points.len(), self.n_anchors, self.n_jac, self.elements.len())
+        Workspace::new(
+            self.ndof,
+            self.bodies.len(),
+            self.points.len(),
+            self.n_anchors,
+            self.n_jac,
+            self.elements.len(),
+            self.contacts.len(),
+        )
     }
 
     /// The static-equilibrium state (at rest), absolute coordinates.

@@ -58,6 +58,11 @@ pub struct Workspace {
     /// arithmetic costs a microcode assist (docs/performance.md).
     pub(crate) branch_mid: f64,
     pub(crate) in_segment: bool,
+    /// Road heights given from outside instead of the tracks ([`Model::drive_roads`]):
+    /// per contact `[z at road_t0, ż]`, while `driven`.
+    pub(crate) driven: bool,
+    pub(crate) road_input: Vec<[f64; 2]>,
+    pub(crate) road_t0: f64,
 }
 
 impl Workspace {
@@ -72,7 +77,15 @@ impl Workspace {
     }
 
     /// Buffers of the given sizes.
-    pub(crate) fn new(ndof: usize, bodies: usize, points: usize, anchors: usize, jac: usize, elements: usize) -> Self {
+    pub(crate) fn new(
+        ndof: usize,
+        bodies: usize,
+        points: usize,
+        anchors: usize,
+        jac: usize,
+        elements: usize,
+        contacts: usize,
+    ) -> Self {
         let mut j = vec![0.0; jac.max(2)];
         j[ONE] = 1.0;
         Workspace {
@@ -91,6 +104,9 @@ impl Workspace {
             },
             branch_mid: 0.0,
             in_segment: false,
+            driven: false,
+            road_input: vec![[0.0; 2]; contacts],
+            road_t0: 0.0,
         }
     }
 }

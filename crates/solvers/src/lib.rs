@@ -8,6 +8,7 @@
 
 mod adaptive;
 mod dense;
+mod realtime;
 mod rk4;
 mod system;
 mod trapezoid;
@@ -18,6 +19,7 @@ use std::time::Duration;
 use thiserror::Error;
 
 pub use adaptive::{Adaptive, Atol, Backend, Event, Method, ATOL_RANGE, RTOL_RANGE};
+pub use realtime::RealTime;
 pub use rk4::{Rk4, Rk4Stepper, BLOW_UP};
 pub use system::{simulate, simulate_states, ModelSystem, Trace};
 pub use trapezoid::{StepFailure, Trapezoid, TrapezoidStepper};

@@ -1,0 +1,121 @@
+//! Real-time stepping: a model built once, then `step()` at a fixed `dt` with the road
+//! heights under each contact given from outside, a sample per step — the core of a
+//! road-response simulator driving a haptic device. Each step is one RK4 step (four
+//! evaluations) and one output evaluation: a fixed amount of work, no allocation, no
+//! error path (every setting is checked in [`RealTime::new`]).
+
+use jounce_mbd::{Model, Workspace};
+
+use crate::{ModelSystem, Rk4Stepper, SolverError};
+
+/// A model stepped in real time.
+pub struct RealTime<'m> {
+    sys: ModelSystem<'m>,
+    stepper: Rk4Stepper,
+    x: Vec<f64>,
+    dt: f64,
+    steps: u64,
+    /// Road heights per contact at the start of the next step, and at its end (the input).
+    from: Vec<f64>,
+    to: Vec<f64>,
+    out_ws: Workspace,
+    all: Vec<f64>,
+    picks: Vec<usize>,
+    picked: Vec<f64>,
+}
+
+impl<'m> RealTime<'m> {
+    /// `model` at its static state at t = 0, stepped every `dt` \[s\], reporting the
+    /// channels `outputs` (by name, `jounce channels`) after each step. The road
+    /// heights start at the tracks' heights at t = 0.
+    pub fn new(model: &'m Model, dt: f64, outputs: &[&str]) -> Result<Self, SolverError> {
+        if !(dt.is_finite() && dt > 0.0) {
+            return Err(SolverError::Settings {
+                what: "dt",
+                value: dt.to_string(),
+                reason: "must be a positive number of seconds".into(),
+            });
+        }
+        let picks = outputs
+            .iter()
+            .map(|name| {
+                model.channel_index(name).ok_or_else(|| SolverError::Settings {
+                    what: "outputs",
+                    value: name.to_string(),
+                    reason: "not a channel of this model (`jounce channels` lists them)".into(),
+                })
+            })
+            .collect::<Result<Vec<_>, _>>()?;
+        let from: Vec<f64> = model.contacts().iter().map(|c| model.tracks()[c.track].eval(c.x0, c.x0).0).collect();
+        let x = model.static_state();
+        let mut rt = RealTime {
+            sys: ModelSystem::new(model),
+            stepper: Rk4Stepper::new(x.len()),
+            x,
+            dt,
+            steps: 0,
+            to: from.clone(),
+            from,
+            out_ws: model.workspace(),
+            all: vec![0.0; model.channels().len()],
+            picked: vec![0.0; picks.len()],
+            picks,
+        };
+        rt.output(0.0, 0.0);
+        Ok(rt)
+    }
+
+    /// The road heights \[m\] under each contact (`Model::contacts` order) at the end of
+    /// the next step: set them, then [`RealTime::step`].
+    pub fn road_heights_mut(&mut self) -> &mut [f64] {
+        &mut self.to
+    }
+
+    /// One step of `dt`: the roads go linearly from the last heights to the ones set,
+    /// RK4 advances the state, and the outputs are evaluated at the step's end.
+    pub fn step(&mut self) -> &[f64] {
+        let model = self.sys.model;
+        // Step k spans [k·dt, (k+1)·dt], the times a batch run's grid uses, computed the
+        // same way (no accumulated sum), so a batch run with the same inputs is the same
+        // arithmetic.
+        let a = self.steps as f64 * self.dt;
+        let b = (self.steps + 1) as f64 * self.dt;
+        model.drive_roads(&mut self.sys.ws, a, b - a, &self.from, &self.to);
+        self.stepper.step(&mut self.sys, a, b - a, &mut self.x);
+        self.output(a, b);
+        self.steps += 1;
+        self.from.copy_from_slice(&self.to);
+        &self.picked
+    }
+
+    fn output(&mut self, a: f64, b: f64) {
+        let model = self.sys.model;
+        if b > a {
+            model.drive_roads(&mut self.out_ws, a, b - a, &self.from, &self.to);
+        }
+        model.outputs(&mut self.out_ws, b, &self.x, &mut self.all);
+        for (p, &i) in self.picked.iter_mut().zip(&self.picks) {
+            *p = self.all[i];
+        }
+    }
+
+    /// The chosen outputs after the last step.
+    pub fn outputs(&self) -> &[f64] {
+        &self.picked
+    }
+
+    /// Every channel after the last step (`Model::channels` order).
+    pub fn channels(&self) -> &[f64] {
+        &self.all
+    }
+
+    /// The time \[s\] after the last step.
+    pub fn time(&self) -> f64 {
+        self.steps as f64 * self.dt
+    }
+
+    /// The state `[q, q̇]` after the last step.
+    pub fn state(&self) -> &[f64] {
+        &self.x
+    }
+}
