@@ -3,28 +3,10 @@
 //! proves no step allocates. Prints p50, p99, p99.9 and max latency.
 //!
 //! Run: `cargo run --release --example realtime_latency [-- steps]`
-// The workspace denies `unsafe_code`; a counting global allocator implements the unsafe `GlobalAlloc` trait.
-#![allow(unsafe_code)]
-
-use std::alloc::{GlobalAlloc, Layout as AllocLayout, System};
-use std::sync::atomic::{AtomicU64, Ordering};
-use std::time::Instant;
-
 use jounce::solvers::{ModelSystem, OdeSystem, Rk4Stepper};
 use jounce::vehicles::{build, reference_case, Layout};
-
-struct Counting;
-static ALLOCS: AtomicU64 = AtomicU64::new(0);
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: AllocLayout) -> *mut u8 {
-        ALLOCS.fetch_add(1, Ordering::Relaxed);
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: AllocLayout) {
-        unsafe { System.dealloc(ptr, layout) }
-    }
-}
+use jounce_testkit::alloc::{count, Counting};
+use std::time::Instant;
 
 #[global_allocator]
 static GLOBAL: Counting = Counting;
@@ -40,7 +22,7 @@ fn main() {
     let mut lat = vec![0u32; steps]; // [ns], allocated before the loop
     let dt = 1e-3;
     let bps = sys.breakpoints().to_vec();
-    let before = ALLOCS.load(Ordering::Relaxed);
+    let before = count();
     for (k, l) in lat.iter_mut().enumerate() {
         let t = k as f64 * dt;
         let start = Instant::now();
@@ -59,7 +41,7 @@ fn main() {
         }
         *l = start.elapsed().as_nanos().min(u32::MAX as u128) as u32;
     }
-    let allocs = ALLOCS.load(Ordering::Relaxed) - before;
+    let allocs = count() - before;
     assert!(x.iter().all(|v| v.is_finite()));
     lat.sort_unstable();
     let p = |q: f64| lat[((steps as f64 * q) as usize).min(steps - 1)] as f64 / 1e3;

@@ -6,28 +6,10 @@
 //! looping (none: a counting allocator checks).
 //!
 //! Run: `cargo run --release --example realtime_loop [-- steps]` (default 5000: 5 s).
-// The workspace denies `unsafe_code`; a counting global allocator implements the unsafe `GlobalAlloc` trait.
-#![allow(unsafe_code)]
-
-use std::alloc::{GlobalAlloc, Layout as AllocLayout, System};
-use std::sync::atomic::{AtomicU64, Ordering};
-use std::time::{Duration, Instant};
-
 use jounce::solvers::RealTime;
 use jounce::vehicles::{build, reference_case, Layout};
-
-struct Counting;
-static ALLOCS: AtomicU64 = AtomicU64::new(0);
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: AllocLayout) -> *mut u8 {
-        ALLOCS.fetch_add(1, Ordering::Relaxed);
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: AllocLayout) {
-        unsafe { System.dealloc(ptr, layout) }
-    }
-}
+use jounce_testkit::alloc::{count, Counting};
+use std::time::{Duration, Instant};
 
 #[global_allocator]
 static GLOBAL: Counting = Counting;
@@ -43,7 +25,7 @@ fn main() {
     let mut compute = vec![0u32; steps]; // [ns], allocated before the loop
     let (mut missed, mut worst_late) = (0usize, Duration::ZERO);
     let mut peak = [0.0f64; 3];
-    let before = ALLOCS.load(Ordering::Relaxed);
+    let before = count();
     let start = Instant::now();
     for (k, c) in compute.iter_mut().enumerate() {
         let deadline = start + Duration::from_secs_f64((k + 1) as f64 * dt);
@@ -74,7 +56,7 @@ fn main() {
             }
         }
     }
-    let allocs = ALLOCS.load(Ordering::Relaxed) - before;
+    let allocs = count() - before;
     let wall = start.elapsed().as_secs_f64();
     compute.sort_unstable();
     let p = |q: f64| compute[((steps as f64 * q) as usize).min(steps - 1)] as f64 / 1e3;

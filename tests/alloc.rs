@@ -1,46 +1,14 @@
 //! The hot paths do not allocate: a counting global allocator watches `rhs`,
 //! `outputs`, one RK4 step and whole RK4 runs (whose allocations must not grow
 //! with the number of steps).
-// The workspace denies `unsafe_code`; a counting global allocator implements the unsafe `GlobalAlloc` trait.
-#![allow(unsafe_code)]
-
 mod common;
-
-use std::alloc::{GlobalAlloc, Layout as AllocLayout, System};
-use std::cell::Cell;
 
 use jounce::solvers::{ModelSystem, Rk4, Rk4Stepper, Solver, TrapezoidStepper};
 use jounce::vehicles::{reference_case, Axle, Layout};
-
-struct Counting;
-
-thread_local! {
-    // Per thread, so that other tests running in parallel do not count.
-    static ALLOCS: Cell<u64> = const { Cell::new(0) };
-}
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: AllocLayout) -> *mut u8 {
-        ALLOCS.with(|c| c.set(c.get() + 1));
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: AllocLayout) {
-        unsafe { System.dealloc(ptr, layout) }
-    }
-    unsafe fn realloc(&self, ptr: *mut u8, layout: AllocLayout, new_size: usize) -> *mut u8 {
-        ALLOCS.with(|c| c.set(c.get() + 1));
-        unsafe { System.realloc(ptr, layout, new_size) }
-    }
-}
+use jounce_testkit::alloc::{allocations, Counting};
 
 #[global_allocator]
 static GLOBAL: Counting = Counting;
-
-fn allocations<R>(f: impl FnOnce() -> R) -> (u64, R) {
-    let before = ALLOCS.with(|c| c.get());
-    let r = f();
-    (ALLOCS.with(|c| c.get()) - before, r)
-}
 
 const LAYOUTS: [Layout; 4] = [Layout::Quarter(Axle::Front), Layout::Quarter(Axle::Rear), Layout::Bicycle, Layout::Full];
 

@@ -2,7 +2,10 @@
 //!
 //! One fixed proptest seed, so CI runs the same cases every time (set
 //! `PROPTEST_RNG_SEED` to explore others), and the random-car strategies that the
-//! property tests of the root package and of `jounce-validation` draw from.
+//! property tests of the root package and of `jounce-validation` draw from; and the
+//! counting allocator of the allocation tests and the real-time examples ([`alloc`]).
+
+pub mod alloc;
 
 use jounce_vehicles::spec::{DamperSpec, ProfileSpec, SpringSpec};
 use jounce_vehicles::{reference_case, VehicleSpec};
