@@ -1,6 +1,7 @@
 //! A study's plots: the trade-off scatter with its Pareto front (coloured by a
 //! factor), a carpet of one output over two factors, and main-effect panels.
 
+use plotters::coord::types::RangedCoordf64;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
@@ -77,6 +78,22 @@ fn colour_bar<DB: DrawingBackend>(
     Ok(())
 }
 
+/// A study plot's chart: its title, axes over `x` and `y`, room for tick labels.
+fn chart<'a, DB: DrawingBackend>(
+    area: &'a DrawingArea<DB, Shift>,
+    title: &str,
+    (x0, x1): (f64, f64),
+    (y0, y1): (f64, f64),
+) -> Result<ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>, FigureError> {
+    ChartBuilder::on(area)
+        .caption(title, ("sans-serif", 18))
+        .margin(14)
+        .x_label_area_size(50)
+        .y_label_area_size(80)
+        .build_cartesian_2d(x0..x1, y0..y1)
+        .map_err(err)
+}
+
 /// The trade-off between two outputs: every design that ran, coloured by a factor,
 /// and the non-dominated ones ringed and joined.
 #[derive(Clone, Debug, PartialEq)]
@@ -115,13 +132,7 @@ fn draw_scatter<DB: DrawingBackend>(p: &Scatter, root: &DrawingArea<DB, Shift>) 
     let (x0, x1) = span(p.points.iter().map(|q| q.0), 0.05);
     let (y0, y1) = span(p.points.iter().map(|q| q.1), 0.05);
     let (c0, c1) = span(p.points.iter().map(|q| q.2), 0.0);
-    let mut chart = ChartBuilder::on(&plot)
-        .caption(p.title.clone(), ("sans-serif", 18))
-        .margin(14)
-        .x_label_area_size(50)
-        .y_label_area_size(80)
-        .build_cartesian_2d(x0..x1, y0..y1)
-        .map_err(err)?;
+    let mut chart = chart(&plot, &p.title, (x0, x1), (y0, y1))?;
     house_style(&mut chart.configure_mesh(), &p.x_label, &p.y_label).draw().map_err(err)?;
     let log = p.colour_log && c0 > 0.0;
     let scale = |c: f64| match (c1 > c0, log) {
@@ -200,13 +211,7 @@ fn draw_carpet<DB: DrawingBackend>(p: &Carpet, root: &DrawingArea<DB, Shift>) ->
         let ((a, b), (c, d)) = (span(p.points.iter().map(|q| q.0), 0.05), span(p.points.iter().map(|q| q.1), 0.05));
         (a, b, c, d)
     };
-    let mut chart = ChartBuilder::on(&plot)
-        .caption(p.title.clone(), ("sans-serif", 18))
-        .margin(14)
-        .x_label_area_size(50)
-        .y_label_area_size(80)
-        .build_cartesian_2d(x0..x1, y0..y1)
-        .map_err(err)?;
+    let mut chart = chart(&plot, &p.title, (x0, x1), (y0, y1))?;
     house_style(&mut chart.configure_mesh(), &p.x_label, &p.y_label).disable_mesh().draw().map_err(err)?;
     if grid {
         let (ex, ey) = (edges(&lx), edges(&ly));
