@@ -141,6 +141,15 @@ pub fn evaluate(study: &Study, point: &[f64]) -> Result<Vec<f64>, String> {
     Ok(out)
 }
 
+/// Runs `f`, turning a panic (a defect, not a property of the design) into that design's
+/// failed row, so that it cannot end the study and lose the batch around it.
+pub fn guarded(f: impl FnOnce() -> Result<Vec<f64>, String>) -> Result<Vec<f64>, String> {
+    std::panic::catch_unwind(std::panic::AssertUnwindSafe(f)).unwrap_or_else(|p| {
+        let msg = p.downcast_ref::<&str>().map(|s| s.to_string()).or_else(|| p.downcast_ref::<String>().cloned());
+        Err(format!("internal error (please report): {}", msg.unwrap_or_else(|| "a panic".into())))
+    })
+}
+
 /// Which designs this process runs: every `count`-th from `index − 1` (1-based `k/n`).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Shard {
@@ -254,7 +263,7 @@ impl Study {
                 chunk
                     .par_iter()
                     .map(|&i| {
-                        let outcome = evaluate(self, &self.points[i]);
+                        let outcome = guarded(|| evaluate(self, &self.points[i]));
                         (opts.progress)(done.fetch_add(1, Ordering::Relaxed) + 1, mine.len());
                         Row { design: i, factors: self.points[i].clone(), outcome }
                     })
@@ -306,5 +315,24 @@ impl Study {
             });
         }
         Ok(all)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A panicking design is a failed row naming the panic; a normal one passes through.
+    #[test]
+    fn a_panic_is_a_failed_row() {
+        let prev = std::panic::take_hook();
+        std::panic::set_hook(Box::new(|_| {})); // keep the test's output clean
+        let e = guarded(|| panic!("index out of bounds")).unwrap_err();
+        let f = guarded(|| panic!("{} of {}", 3, 4)).unwrap_err();
+        std::panic::set_hook(prev);
+        assert!(e.contains("internal error") && e.contains("index out of bounds"), "{e}");
+        assert!(f.contains("3 of 4"), "{f}");
+        assert_eq!(guarded(|| Ok(vec![1.0])), Ok(vec![1.0]));
+        assert_eq!(guarded(|| Err("the run failed".into())), Err("the run failed".to_string()));
     }
 }
