@@ -217,6 +217,14 @@ fn bad_study_files_exit_2_naming_the_key_and_write_nothing() {
         assert!(err.contains(want), "{want}: {err}");
         assert!(!dir.path().join("bad.csv").exists() && !dir.path().join("bad.parquet").exists());
     }
+    // A study file or base config that is not there is bad input too.
+    let o = jounce(&["study", "run", dir.path().join("none.toml").to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2));
+    let missing_base = write_study(dir.path(), "mb.toml", GRID);
+    std::fs::write(&missing_base, format!("base = \"nope.toml\"\n{HEAD}{GRID}")).unwrap();
+    let o = jounce(&["study", "run", &missing_base]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("nope.toml"));
     let o = jounce(&["study", "run", &write_study(dir.path(), "b.toml", GRID), "--shard", "4/3"]);
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("a shard is k/n"));

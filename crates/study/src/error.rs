@@ -6,7 +6,15 @@ use thiserror::Error;
 /// A study that cannot be run, resumed or merged.
 #[derive(Debug, Error)]
 pub enum StudyError {
-    /// A file could not be read or written.
+    /// The study file or its base config could not be read (bad input).
+    #[error("{path}: {source}")]
+    Read {
+        /// The file.
+        path: String,
+        /// Why.
+        source: std::io::Error,
+    },
+    /// A results file could not be written (or read while writing).
     #[error("{path}: {source}")]
     Io {
         /// The file.

@@ -221,7 +221,7 @@ impl Study {
     /// Reads and checks the study file at `path`.
     pub fn from_file(path: &Path) -> Result<Self, StudyError> {
         let text = std::fs::read_to_string(path)
-            .map_err(|source| StudyError::Io { path: path.display().to_string(), source })?;
+            .map_err(|source| StudyError::Read { path: path.display().to_string(), source })?;
         Self::from_toml(&text, &path.display().to_string(), path.parent().unwrap_or(Path::new("")))
     }
 
@@ -238,7 +238,7 @@ impl Study {
             Some(b) => {
                 let p = dir.join(b);
                 let text = std::fs::read_to_string(&p)
-                    .map_err(|source| StudyError::Io { path: p.display().to_string(), source })?;
+                    .map_err(|source| StudyError::Read { path: p.display().to_string(), source })?;
                 let table: toml::Table = toml::from_str(&text)
                     .map_err(|e| StudyError::Parse { origin: p.display().to_string(), message: e.to_string() })?;
                 (table, p.parent().unwrap_or(Path::new("")).to_path_buf())
