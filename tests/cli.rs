@@ -336,6 +336,50 @@ fn every_solver_runs_from_the_command_line_and_reports_statistics() {
     drop(dir);
 }
 
+/// The self-adjustable damper from a config file through the command line: with
+/// `--events`, its hole edges are located as events of `damper.front` (the event times
+/// themselves are checked against the dense output in tests/dampers.rs), and
+/// `jounce info` says it is measured from static.
+#[test]
+fn a_stepped_damper_from_the_command_line_reports_its_hole_edges_as_events() {
+    let (dir, cfg, out) = config(&edit(
+        &example_config(),
+        "damper = {",
+        "damper = { type = \"position_stepped\", law = \"quadratic\", holes = [-0.008, 0.002, 0.009], c = [4500.0, 3000.0, 2200.0, 1800.0] }",
+    ));
+    let cfg = cfg.to_str().unwrap();
+    let o = jounce(&[
+        "simulate",
+        "--config",
+        cfg,
+        "--solver",
+        "tsit45",
+        "--events",
+        "--stats",
+        "--t-end",
+        "1",
+        "-o",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let st = stats(&o);
+    let front: Vec<f64> = st["event_list"]
+        .as_array()
+        .expect("an event list")
+        .iter()
+        .filter(|e| e["element"] == "damper.front")
+        .map(|e| e["t"].as_f64().unwrap())
+        .collect();
+    // The front stroke crosses its three edges several times a second on the 3 Hz road.
+    assert!(front.len() >= 6 && front.windows(2).all(|w| w[0] < w[1]), "{st}");
+    let o = jounce(&["info", "--config", cfg]);
+    let info = String::from_utf8_lossy(&o.stdout).into_owned();
+    assert!(o.status.success(), "{}", stderr(&o));
+    let line = info.lines().find(|l| l.contains("damper.front")).unwrap_or_default();
+    assert!(line.contains("static"), "{line}\n{info}");
+    drop(dir);
+}
+
 #[test]
 fn the_stiff_preset_needs_an_implicit_solver() {
     let dir = tempfile::tempdir().unwrap();
