@@ -10,19 +10,18 @@ use jounce_solvers::{simulate, Adaptive, Rk4, Solver, SolverError, SolverStats, 
 /// A progress bar over simulated time on stderr, drawn only when stderr is a
 /// terminal: piped or redirected output (and CSV on stdout) never sees it.
 pub(crate) fn progress(t_end: f64) -> indicatif::ProgressBar {
+    progress_bar((t_end * 1e3).ceil() as u64, "{spinner} simulated {pos}/{len} ms [{bar:40}] {elapsed} (eta {eta})")
+}
+
+/// A progress bar of `len` steps drawn with `template` on stderr, only when stderr is a
+/// terminal (hidden otherwise).
+pub(crate) fn progress_bar(len: u64, template: &'static str) -> indicatif::ProgressBar {
     use std::io::IsTerminal;
     if !io::stderr().is_terminal() {
         return indicatif::ProgressBar::hidden();
     }
-    let pb = indicatif::ProgressBar::with_draw_target(
-        Some((t_end * 1e3).ceil() as u64),
-        indicatif::ProgressDrawTarget::stderr(),
-    );
-    pb.set_style(
-        indicatif::ProgressStyle::with_template("{spinner} simulated {pos}/{len} ms [{bar:40}] {elapsed} (eta {eta})")
-            .expect("constant template")
-            .progress_chars("=> "),
-    );
+    let pb = indicatif::ProgressBar::with_draw_target(Some(len), indicatif::ProgressDrawTarget::stderr());
+    pb.set_style(indicatif::ProgressStyle::with_template(template).expect("constant template").progress_chars("=> "));
     pb
 }
 

@@ -83,7 +83,7 @@ pub fn run(model: &Model, t_end: f64) -> Result<Vec<Point>, SolverError> {
         t.every = every;
         push("trapezoid", format!("dt {dt:e}"), timed(model, &t, t_end));
     }
-    for method in [Method::Tsit45, Method::Bdf, Method::Esdirk34, Method::TrBdf2] {
+    for method in Method::ALL {
         for k in 3..=10 {
             let rtol = 10f64.powi(-k);
             let mut s = Adaptive::new(method);

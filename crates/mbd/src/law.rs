@@ -334,14 +334,6 @@ impl PositionDamper {
             }
         }
     }
-
-    /// Where the law switches: the hole edges, or the table's two ends (kinks).
-    fn points(&self) -> &[f64] {
-        match &self.schedule {
-            Schedule::Steps { edges } => edges,
-            Schedule::Table { tables } => tables.0.x(),
-        }
-    }
 }
 
 impl ForceLaw for PositionDamper {
@@ -368,11 +360,12 @@ impl ForceLaw for PositionDamper {
             Schedule::Table { .. } => 2,
         }
     }
+    /// The hole edges, or the table's two ends (kinks).
     fn switches(&self, e: f64, _v: f64, out: &mut [f64]) {
-        let p = self.points();
         match &self.schedule {
-            Schedule::Steps { .. } => p.iter().zip(out.iter_mut()).for_each(|(x, o)| *o = e - x),
-            Schedule::Table { .. } => {
+            Schedule::Steps { edges } => edges.iter().zip(out.iter_mut()).for_each(|(x, o)| *o = e - x),
+            Schedule::Table { tables } => {
+                let p = tables.0.x();
                 out[0] = e - p[0];
                 out[1] = e - p[p.len() - 1];
             }

@@ -7,10 +7,11 @@
 //! - an upward step `(1 + s/(Q₅·ω₅) + (s/ω₅)²)/(1 + s/(Q₆·ω₆) + (s/ω₆)²)·(ω₅/ω₆)²`,
 //!
 //! `ωᵢ = 2π·fᵢ`, with the standard's parameters (its Table A.2; an infinite `f` drops
-//! that term, and `f3 = f4 = INFINITY` drops the transition). [`Weighting::apply`] multiplies a signal's spectrum by this transfer
-//! function (FFT, zero-padded to at least twice its length so that the filter's response
-//! does not wrap around): exact to the definition at any sample rate, where a bilinear digital
-//! filter would warp it near the Nyquist frequency.
+//! that term, and `f3 = f4 = INFINITY` drops the transition). [`Weighting::apply`]
+//! multiplies a signal's spectrum by this transfer function (FFT, zero-padded to at
+//! least twice its length so that the filter's response does not wrap around): exact to
+//! the definition at any sample rate, where a bilinear digital filter would warp it near
+//! the Nyquist frequency.
 
 use rustfft::num_complex::Complex64;
 

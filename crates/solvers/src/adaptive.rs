@@ -38,6 +38,9 @@ pub enum Method {
 }
 
 impl Method {
+    /// Every method, in the order the CLI and the work-precision diagrams list them.
+    pub const ALL: [Method; 4] = [Method::Tsit45, Method::Bdf, Method::Esdirk34, Method::TrBdf2];
+
     /// Short name.
     pub fn name(self) -> &'static str {
         match self {

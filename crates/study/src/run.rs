@@ -54,11 +54,10 @@ impl CaseSolver {
         let method = match case.solver.as_str() {
             "rk4" => return Ok(CaseSolver::Rk4(Rk4::new(case.dt))),
             "trapezoid" => return Ok(CaseSolver::Trapezoid(Trapezoid::new(case.dt))),
-            "tsit45" => Method::Tsit45,
-            "bdf" => Method::Bdf,
-            "esdirk34" => Method::Esdirk34,
-            "trbdf2" => Method::TrBdf2,
-            s => return Err(invalid("case.solver", s, "one of rk4, trapezoid, tsit45, bdf, esdirk34, trbdf2")),
+            s => Method::ALL
+                .into_iter()
+                .find(|m| m.name() == s)
+                .ok_or_else(|| invalid("case.solver", s, "one of rk4, trapezoid, tsit45, bdf, esdirk34, trbdf2"))?,
         };
         let mut a = Adaptive::new(method);
         a.rtol = case.rtol.unwrap_or(1e-6);
@@ -285,21 +284,20 @@ impl Study {
     /// none missing, each with this study's values.
     pub fn merge(&self, shards: &[&Path]) -> Result<Table, StudyError> {
         let mut all = self.empty_table();
+        // Each row with the shard it came from, for the message about a repeated design.
+        let mut rows: Vec<(Row, &Path)> = vec![];
         for p in shards {
-            let t = self.read_results(p, None)?;
-            for r in t.rows {
-                if let Ok(k) = all.rows.binary_search_by_key(&r.design, |q| q.design) {
-                    let _ = k;
-                    return Err(StudyError::Results {
-                        path: p.display().to_string(),
-                        line: None,
-                        reason: format!("design {} is also in another shard", r.design),
-                    });
-                }
-                let at = all.rows.partition_point(|q| q.design < r.design);
-                all.rows.insert(at, r);
-            }
+            rows.extend(self.read_results(p, None)?.rows.into_iter().map(|r| (r, *p)));
         }
+        rows.sort_by_key(|(r, _)| r.design);
+        if let Some(w) = rows.windows(2).find(|w| w[0].0.design == w[1].0.design) {
+            return Err(StudyError::Results {
+                path: w[1].1.display().to_string(),
+                line: None,
+                reason: format!("design {} is also in another shard", w[1].0.design),
+            });
+        }
+        all.rows = rows.into_iter().map(|(r, _)| r).collect();
         if all.rows.len() != self.points.len() {
             let missing: Vec<usize> =
                 (0..self.points.len()).filter(|i| all.rows.binary_search_by_key(i, |r| r.design).is_err()).collect();

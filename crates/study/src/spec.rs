@@ -148,12 +148,21 @@ pub struct Factor {
     pub integer: bool,
 }
 
+impl Scale {
+    /// The point a fraction `u` of the way from `lo` to `hi`.
+    fn at(self, [lo, hi]: [f64; 2], u: f64) -> f64 {
+        match self {
+            Scale::Linear => lo + (hi - lo) * u,
+            Scale::Log => lo * (hi / lo).powf(u),
+        }
+    }
+}
+
 impl Factor {
     /// The value at unit coordinate `u` in `[0, 1)`.
     pub fn at(&self, u: f64) -> f64 {
         let v = match (&self.levels, &self.range) {
-            (_, Some(([lo, hi], Scale::Linear))) => lo + (hi - lo) * u,
-            (_, Some(([lo, hi], Scale::Log))) => lo * (hi / lo).powf(u),
+            (_, Some((range, scale))) => scale.at(*range, u),
             (Some(l), None) => l[((u * l.len() as f64) as usize).min(l.len() - 1)],
             (None, None) => unreachable!("a factor has levels or a range (checked in Study::new)"),
         };
@@ -403,22 +412,8 @@ fn factor(i: usize, f: &FactorSpec, design: &DesignSpec, base: &toml::Table) -> 
             if n < 2 {
                 return Err(invalid(at("levels"), n, "a grid over a range needs at least 2 levels"));
             }
-            Some(
-                (0..n)
-                    .map(|k| {
-                        let u = k as f64 / (n - 1) as f64;
-                        let v = match scale {
-                            Scale::Linear => lo + (hi - lo) * u,
-                            Scale::Log => lo * (hi / lo).powf(u),
-                        };
-                        if k == n - 1 {
-                            hi
-                        } else {
-                            v
-                        }
-                    })
-                    .collect(),
-            )
+            // The last level is the range's end itself, not its rounded approach.
+            Some((0..n).map(|k| if k == n - 1 { hi } else { scale.at([lo, hi], k as f64 / (n - 1) as f64) }).collect())
         }
         (None, Some(n), None) => return Err(invalid(at("levels"), n, "levels of what? give a `range`")),
         (None, None, None) => return Err(invalid(at("range"), "", "a factor needs a `range` or `values`")),
@@ -462,22 +457,21 @@ fn points(factors: &[Factor], design: &DesignSpec) -> Result<Vec<Vec<f64>>, Stud
         }
         DesignSpec::Lhs { n, seed } => {
             check_n(n)?;
-            Ok(crate::design::latin_hypercube(n, factors.len(), seed)
-                .into_iter()
-                .map(|u| factors.iter().zip(u).map(|(f, u)| f.at(u)).collect())
-                .collect())
+            Ok(scaled(factors, crate::design::latin_hypercube(n, factors.len(), seed)))
         }
         DesignSpec::Sobol { n, seed } => {
             check_n(n)?;
             if factors.len() > sobol_burley::NUM_DIMENSIONS as usize {
                 return Err(invalid("factors", factors.len(), "a Sobol design takes at most 256 factors"));
             }
-            Ok(crate::design::sobol(n, factors.len(), seed)
-                .into_iter()
-                .map(|u| factors.iter().zip(u).map(|(f, u)| f.at(u)).collect())
-                .collect())
+            Ok(scaled(factors, crate::design::sobol(n, factors.len(), seed)))
         }
     }
+}
+
+/// Unit-cube points as the factors' values.
+fn scaled(factors: &[Factor], unit: Vec<Vec<f64>>) -> Vec<Vec<f64>> {
+    unit.into_iter().map(|u| factors.iter().zip(u).map(|(f, u)| f.at(u)).collect()).collect()
 }
 
 fn check_n(n: usize) -> Result<(), StudyError> {

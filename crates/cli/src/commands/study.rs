@@ -19,19 +19,10 @@ fn default_results(study: &Path, shard: Shard) -> PathBuf {
 
 /// A progress bar over designs, with rate and ETA, on a terminal only.
 fn progress(total: usize) -> indicatif::ProgressBar {
-    use std::io::IsTerminal;
-    if !std::io::stderr().is_terminal() {
-        return indicatif::ProgressBar::hidden();
-    }
-    let pb = indicatif::ProgressBar::with_draw_target(Some(total as u64), indicatif::ProgressDrawTarget::stderr());
-    pb.set_style(
-        indicatif::ProgressStyle::with_template(
-            "{spinner} designs {pos}/{len} [{bar:40}] {per_sec} {elapsed} (eta {eta})",
-        )
-        .expect("constant template")
-        .progress_chars("=> "),
-    );
-    pb
+    crate::solver::progress_bar(
+        total as u64,
+        "{spinner} designs {pos}/{len} [{bar:40}] {per_sec} {elapsed} (eta {eta})",
+    )
 }
 
 /// A flag that SIGINT or SIGTERM sets: the study stops after the batch it is running,
