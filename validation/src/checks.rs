@@ -366,13 +366,15 @@ pub fn energy_conservation(spec: &VehicleSpec, layout: Layout) -> Result<CheckRe
 }
 
 /// A model with its energy books as two extra states: the net power into it
-/// (road power − k·dissipation) and the dissipation alone, integrated by the same
+/// (road power − k·dissipation + the actuators' power) and the dissipation alone, integrated by the same
 /// solver as the motion, so the books share the integrator's accuracy even across
 /// the kinks of bump stops and tire lift-off.
 struct Books<'m> {
     inner: ModelSystem<'m>,
     ws: jounce_mbd::Workspace,
     factor: f64,
+    /// What the actuators' work is booked at (1: as it is).
+    actuator_factor: f64,
 }
 
 impl OdeSystem for Books<'_> {
@@ -384,7 +386,7 @@ impl OdeSystem for Books<'_> {
         self.inner.rhs(t, &x[..n], &mut dx[..n]);
         self.ws.clone_from(&self.inner.ws);
         let e = self.inner.model.energy(&mut self.ws, t, &x[..n]);
-        dx[n] = e.road_power - self.factor * e.dissipation;
+        dx[n] = e.road_power - self.factor * e.dissipation + self.actuator_factor * e.actuator_power;
         dx[n + 1] = e.dissipation;
     }
     fn jacobian(&mut self, _t: f64, _x: &[f64], jac: &mut [f64]) {
@@ -395,6 +397,17 @@ impl OdeSystem for Books<'_> {
     }
     fn breakpoints(&self) -> &[f64] {
         self.inner.breakpoints()
+    }
+    // The controllers sample the motion's state; the books are not an input of theirs.
+    fn sample_periods(&self) -> &[f64] {
+        self.inner.sample_periods()
+    }
+    fn sample(&mut self, t: f64, x: &[f64]) -> bool {
+        let n = self.inner.dim();
+        self.inner.sample(t, &x[..n])
+    }
+    fn held(&self) -> &[f64] {
+        self.inner.held()
     }
     // The motion's switches, so that an event-locating solver restarts the books there too.
     fn n_switches(&self) -> usize {
@@ -428,7 +441,20 @@ pub fn energy_balance_residual_located(
     t_end: f64,
     dissipation_factor: f64,
 ) -> Result<f64, ValidationError> {
-    let mut books = Books { inner: ModelSystem::new(model), ws: model.workspace(), factor: dissipation_factor };
+    energy_balance_residual_located_with(model, t_end, dissipation_factor, 1.0)
+}
+
+/// As [`energy_balance_residual_located`], the actuators' work booked at
+/// `actuator_factor` times its value (1 in the check; another value is the negative
+/// control of a model with actuators).
+pub fn energy_balance_residual_located_with(
+    model: &Model,
+    t_end: f64,
+    dissipation_factor: f64,
+    actuator_factor: f64,
+) -> Result<f64, ValidationError> {
+    let mut books =
+        Books { inner: ModelSystem::new(model), ws: model.workspace(), factor: dissipation_factor, actuator_factor };
     let mut s = Adaptive::new(Method::Tsit45);
     s.events = true;
     s.rtol = 1e-11;
@@ -446,7 +472,12 @@ pub fn energy_balance_residual_located(
 /// |ΔE − ∫(road power − k·dissipation) dt| relative to ∫ dissipation dt, the
 /// integrals carried as extra states of the same RK4 run.
 pub fn energy_balance_residual(model: &Model, t_end: f64, dissipation_factor: f64) -> Result<f64, ValidationError> {
-    let mut books = Books { inner: ModelSystem::new(model), ws: model.workspace(), factor: dissipation_factor };
+    let mut books = Books {
+        inner: ModelSystem::new(model),
+        ws: model.workspace(),
+        factor: dissipation_factor,
+        actuator_factor: 1.0,
+    };
     let mut obs = |_t: f64, _x: &[f64]| -> Result<(), Box<dyn std::error::Error + Send + Sync>> { Ok(()) };
     let (x, _) = crate::runs::largest_stable(1e-4, |dt, _| {
         let mut x = model.static_state();

@@ -31,7 +31,8 @@
 //! road profiles other than the sine, and laws it does not translate (tables) — none of
 //! which panic. Laws of your own (`Law::Custom`) could panic, and a panic cannot unwind
 //! through generated code, so a model with one is not compiled: the evaluation runs it.
-//! So does any model on a host Cranelift does not support.
+//! So does a model with commanded elements (semi-active dampers, actuators), whose held
+//! commands live in the workspace, and any model on a host Cranelift does not support.
 
 use cranelift_codegen::ir::condcodes::FloatCC;
 use cranelift_codegen::ir::{types, AbiParam, InstBuilder, MemFlagsData, Signature, Value};
@@ -50,7 +51,8 @@ pub const COMPILE_BREAK_EVEN: u64 = 20_000;
 /// Compiles `model`'s right-hand side to machine code and installs it (once; later
 /// calls return at once); whether [`Model::rhs`](jounce_mbd::Model::rhs) now runs it.
 /// Results are bitwise those of `Model::rhs_interpreted`. `false` (and the evaluation
-/// runs) for a model with a law of your own, or on a host Cranelift does not support.
+/// runs) for a model with a law of your own or commanded elements, or on a host
+/// Cranelift does not support.
 pub fn compile(model: &Model) -> bool {
     if model.rhs_is_compiled() {
         return true;
@@ -154,6 +156,11 @@ impl Jit {
     /// own, or a host or a failure of Cranelift).
     fn compile(model: &Model) -> Option<Jit> {
         if model.groups().iter().flat_map(|g| model.group_members(g)).any(|m| matches!(m.law, Law::Custom(_))) {
+            return None;
+        }
+        // Commanded elements read their held commands from the workspace, which the
+        // generated code does not see: the evaluation runs such a model.
+        if !model.commands().is_empty() {
             return None;
         }
         // `sin_cos` returns its pair in two registers, as System V and AAPCS64 return a

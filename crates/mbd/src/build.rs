@@ -6,12 +6,14 @@ use std::collections::HashSet;
 use std::sync::atomic::{AtomicU64, Ordering};
 
 use crate::body::Body;
+use crate::control::{Actuation, Command, Controller, Input};
 use crate::element::{Anchor, ElementOptions, Measure, Origin};
 use crate::error::{finite, positive, BuildError};
-use crate::ids::{BodyId, ContactId, ElementId, PointId, TrackId};
-use crate::law::{ForceLaw, Law};
+use crate::ids::{BodyId, CommandId, ContactId, ElementId, PointId, TrackId};
+use crate::law::{ConstantForce, Damper, ForceLaw, Law};
 use crate::model::{
-    BodyDef, ContactDef, ElementDef, Group, Member, Model, MovingPoint, Pin, PointDef, Scatter, Term, Tie,
+    BodyDef, CommandDef, ContactDef, ControllerDef, ElementDef, Group, Member, Model, MovingPoint, Pin, PointDef,
+    Scatter, Term, Tie,
 };
 use crate::road::{check_speed, Profile, Track};
 use crate::workspace::{ONE, ZERO};
@@ -46,6 +48,20 @@ pub struct ModelBuilder {
     ndof: usize,
     pins: Vec<Pin>,
     ties: Vec<Tie>,
+    /// Per command: its element and command.
+    commands: Vec<(usize, Command)>,
+    /// Controllers as added: inputs by channel name, resolved at the build.
+    controllers: Vec<ControllerSpec>,
+}
+
+/// A controller as added.
+#[derive(Debug)]
+struct ControllerSpec {
+    name: String,
+    law: Box<dyn Controller>,
+    period: f64,
+    inputs: Vec<Input>,
+    commands: Vec<usize>,
 }
 
 impl ModelBuilder {
@@ -67,6 +83,8 @@ impl ModelBuilder {
             ndof: 0,
             pins: vec![],
             ties: vec![],
+            commands: vec![],
+            controllers: vec![],
         })
     }
 
@@ -188,6 +206,70 @@ impl ModelBuilder {
         Ok(ElementId(self.elements.len() - 1))
     }
 
+    /// Adds a commanded element named `name` (a semi-active damper or a force actuator,
+    /// [`crate::control`]): its force is its command's actual value times a unit law, a
+    /// damper of coefficient 1 or a push of 1 N. Besides the element's channels it has
+    /// `<name>.command` and `<name>.actual`. Its command is held at `command.initial`
+    /// until a controller ([`ModelBuilder::controller`]) or the caller
+    /// ([`Model::set_command`]) sets it.
+    pub fn commanded(
+        &mut self,
+        name: &str,
+        measure: Measure,
+        command: Command,
+        options: ElementOptions,
+    ) -> Result<(ElementId, CommandId), BuildError> {
+        let unit: Law = match command.actuation {
+            Actuation::Valve(shape) => Damper::new(shape, 1.0).expect("a unit damper is valid").into(),
+            Actuation::Force => ConstantForce { force: 1.0 }.into(),
+        };
+        if options.origin == Origin::Static {
+            return Err(BuildError::Control {
+                controller: name.into(),
+                reason: "a commanded element does not read its extension: give it Origin::Free".into(),
+            });
+        }
+        let element = self.element(name, measure, unit, options)?;
+        self.commands.push((element.0, command));
+        Ok((element, CommandId(self.commands.len() - 1)))
+    }
+
+    /// Adds a controller named `name` that samples every `period` \[s\] (at `k·period`,
+    /// from t = 0), reads `inputs` (each `Σ coefficient·channel`, channels by name,
+    /// checked at the build) and sets `commands` (each set by one controller at most).
+    pub fn controller(
+        &mut self,
+        name: &str,
+        law: Box<dyn Controller>,
+        period: f64,
+        inputs: Vec<Input>,
+        commands: &[CommandId],
+    ) -> Result<(), BuildError> {
+        let bad = |reason: String| BuildError::Control { controller: name.into(), reason };
+        positive("period", period, "s").map_err(|source| BuildError::Param { owner: name.into(), source })?;
+        for c in commands {
+            if c.0 >= self.commands.len() {
+                return Err(bad("names a command not in this model".into()));
+            }
+            if let Some(other) = self.controllers.iter().find(|o| o.commands.contains(&c.0)) {
+                let element = &self.elements[self.commands[c.0].0].0;
+                return Err(bad(format!("`{element}` is already commanded by controller `{}`", other.name)));
+            }
+        }
+        if commands.is_empty() {
+            return Err(bad("commands nothing".into()));
+        }
+        self.claim(&format!("controller {name}"))?;
+        self.controllers.push(ControllerSpec {
+            name: name.into(),
+            law,
+            period,
+            inputs,
+            commands: commands.iter().map(|c| c.0).collect(),
+        });
+        Ok(())
+    }
+
     /// Number of generalized coordinates so far.
     pub fn ndof(&self) -> usize {
         self.ndof
@@ -270,7 +352,15 @@ impl ModelBuilder {
                 }
             };
             let from_static = options.origin == Origin::Static;
-            member_lists[group].push(Member { element: i, law, scale: options.scale, e_ref: 0.0, from_static });
+            let command = self.commands.iter().position(|c| c.0 == i);
+            member_lists[group].push(Member {
+                element: i,
+                law,
+                scale: options.scale,
+                e_ref: 0.0,
+                from_static,
+                command,
+            });
             elements.push(ElementDef { name, options, group, member: usize::MAX });
         }
         let (mut groups, mut terms, mut members, mut scatter) = (vec![], vec![], vec![], vec![]);
@@ -297,6 +387,16 @@ impl ModelBuilder {
         }
         let breakpoint_times = breakpoint_times(&self.tracks, &contacts, self.speed);
         let rotating = (0..self.bodies.len()).filter(|&b| self.bodies[b].body.ndof() > 1).collect();
+        let commands = self
+            .commands
+            .iter()
+            .map(|&(element, command)| CommandDef {
+                name: elements[element].name.clone(),
+                element,
+                command,
+                controller: None,
+            })
+            .collect();
         static NEXT_ID: AtomicU64 = AtomicU64::new(0);
         let mut model = Model {
             id: NEXT_ID.fetch_add(1, Ordering::Relaxed),
@@ -323,10 +423,49 @@ impl ModelBuilder {
             channels: vec![],
             pins: self.pins,
             ties: self.ties,
+            commands,
+            controllers: vec![],
+            sample_periods: vec![],
             compiled: Default::default(),
         };
         crate::equilibrium::settle(&mut model)?;
         model.channels = crate::channels::channel_list(&model);
+        let mut memory = 0;
+        for (j, c) in self.controllers.into_iter().enumerate() {
+            let mut inputs = Vec::with_capacity(c.inputs.len());
+            for input in &c.inputs {
+                let mut resolved = Vec::with_capacity(input.len());
+                for (channel, coeff) in input {
+                    let Some(i) = model.channel_index(channel) else {
+                        return Err(BuildError::Control {
+                            controller: c.name,
+                            reason: format!("reads `{channel}`, which is not a channel of this model"),
+                        });
+                    };
+                    finite("coefficient", *coeff)
+                        .map_err(|source| BuildError::Param { owner: c.name.clone(), source })?;
+                    resolved.push((i, *coeff));
+                }
+                inputs.push(resolved);
+            }
+            for &k in &c.commands {
+                model.commands[k].controller = Some(j);
+            }
+            let n = c.law.memory();
+            model.controllers.push(ControllerDef {
+                name: c.name,
+                law: c.law,
+                period: c.period,
+                inputs,
+                commands: c.commands,
+                memory: (memory, memory + n),
+            });
+            memory += n;
+        }
+        let mut periods: Vec<f64> = model.controllers.iter().map(|c| c.period).collect();
+        periods.sort_by(f64::total_cmp);
+        periods.dedup();
+        model.sample_periods = periods;
         Ok(model)
     }
 }

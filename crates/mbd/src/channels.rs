@@ -5,7 +5,8 @@
 //! (deviation from static, velocity, acceleration); per contact
 //! `road.<contact>.z`, `road.<contact>.z_dot`; per element
 //! `<element>.deflection`, `.rate`, `.force` (deviations from static) and, where
-//! asked for, `.load` (the total force, e.g. a tire's normal load).
+//! asked for, `.load` (the total force, e.g. a tire's normal load); per command
+//! `<element>.command` and `.actual` (held and actual value).
 
 use crate::model::{Channel, Model, Quantity};
 use crate::workspace::Workspace;
@@ -79,6 +80,26 @@ pub(crate) fn channel_list(model: &Model) -> Vec<Channel> {
             });
         }
     }
+    for (k, c) in model.commands.iter().enumerate() {
+        let n = &c.name;
+        let unit = c.command.actuation.unit();
+        let what = match c.command.actuation {
+            crate::control::Actuation::Valve(_) => "damping coefficient",
+            crate::control::Actuation::Force => "force (positive: pushes its anchors apart)",
+        };
+        ch.push(Channel {
+            name: format!("{n}.command"),
+            unit,
+            description: format!("{n} commanded {what}, held since the last controller sample"),
+            quantity: Quantity::Command(k),
+        });
+        ch.push(Channel {
+            name: format!("{n}.actual"),
+            unit,
+            description: format!("{n} actual {what}, the command through its first-order lag"),
+            quantity: Quantity::Actual(k),
+        });
+    }
     ch
 }
 
@@ -100,6 +121,8 @@ impl Model {
                 Quantity::Rate(i) => ws.records[i].rate,
                 Quantity::Force(i) => ws.records[i].force - self.f_static[i],
                 Quantity::Load(i) => ws.records[i].force,
+                Quantity::Command(k) => ws.held[k][1],
+                Quantity::Actual(k) => ws.actual[k],
             };
         }
     }

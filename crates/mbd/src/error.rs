@@ -114,6 +114,14 @@ pub enum BuildError {
         /// What is wrong, naming the coordinates and elements.
         reason: String,
     },
+    /// A controller or commanded element that cannot work as given.
+    #[error("controller `{controller}`: {reason}")]
+    Control {
+        /// The controller's (or commanded element's) name.
+        controller: String,
+        /// What is wrong.
+        reason: String,
+    },
     /// A model with no body.
     #[error("a model needs at least one body")]
     Empty,

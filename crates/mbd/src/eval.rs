@@ -10,6 +10,7 @@
 //! addition (`−0 + x = x` for every `x`, zeros included), so a sum of one term is that
 //! term bit for bit, as straight-line code that stores the first term computes it.
 
+use crate::control::Actuation;
 use crate::ids::ElementId;
 use crate::law::{ForceLaw, LawEval};
 use crate::model::{Energy, Member, Model};
@@ -57,7 +58,11 @@ impl Model {
         );
         let (q, qd) = x.split_at(n);
         let t_branch = ws.branch_time(t);
-        let Workspace { anchors, jac, trig, records, gen_force, driven, road_input, road_t0, .. } = ws;
+        let Workspace { anchors, jac, trig, records, gen_force, driven, road_input, road_t0, held, actual, .. } = ws;
+        // The commands' actual values at t: each held value through its lag.
+        for ((u, &[start, target, t0]), c) in actual.iter_mut().zip(held.iter()).zip(&self.commands) {
+            *u = c.command.actual(start, target, t0, t);
+        }
         for ((a, &z), &zd) in anchors.iter_mut().zip(q).zip(qd) {
             *a = [z, zd];
         }
@@ -98,7 +103,12 @@ impl Model {
             let mut f_sum = -0.0;
             for m in &self.members[g.members.0..g.members.1] {
                 let e = raw - m.e_ref;
-                let l = if M::AT_REST && m.from_static { LawEval::default() } else { m.law.eval(e, v) };
+                let mut l = if M::AT_REST && m.from_static { LawEval::default() } else { m.law.eval(e, v) };
+                if let Some(k) = m.command {
+                    // A commanded element: its unit law times the command's actual value.
+                    let u = actual[k];
+                    l = LawEval { force: u * l.force, d_extension: u * l.d_extension, d_rate: u * l.d_rate };
+                }
                 let s = m.scale;
                 let f = s * l.force;
                 if M::RECORD {
@@ -265,8 +275,20 @@ impl Model {
         }
         for (el, st) in self.elements.iter().zip(&ws.records) {
             let m = &self.members[el.member];
-            en.elastic += m.scale * m.law.potential(st.ext);
-            en.dissipation += m.scale * m.law.dissipation(st.ext, st.rate);
+            match m.command.map(|k| (k, self.commands[k].command.actuation)) {
+                None => {
+                    en.elastic += m.scale * m.law.potential(st.ext);
+                    en.dissipation += m.scale * m.law.dissipation(st.ext, st.rate);
+                }
+                // A valve's coefficient is never negative: its unit damper's dissipation,
+                // scaled, stays ≥ 0.
+                Some((k, Actuation::Valve(_))) => {
+                    en.dissipation += m.scale * ws.actual[k] * m.law.dissipation(st.ext, st.rate);
+                }
+                // An actuator's force varies with its command, so it stores nothing: its
+                // power f·v is work put in.
+                Some((_, Actuation::Force)) => en.actuator_power += st.force * st.rate,
+            }
             // Power the road puts in: −f·(∂e/∂t from the road terms).
             let g = &self.groups[el.group];
             for term in &self.terms[g.terms.0..g.terms.1] {

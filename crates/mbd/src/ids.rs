@@ -36,3 +36,7 @@ typed_id!(
     /// A road contact: a station that travels along one track at the model speed.
     ContactId
 );
+typed_id!(
+    /// A commanded element's command (a semi-active valve or a force actuator).
+    CommandId
+);

@@ -485,6 +485,35 @@ impl ForceLaw for ProgressiveBumper {
     }
 }
 
+/// A constant push force `f = F` \[N\] whatever the extension and rate: conservative,
+/// with potential `V = −F·e`. What a force actuator's command multiplies (`F = 1`,
+/// [`crate::control::Actuation::Force`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ConstantForce {
+    /// \[N\], positive pushing the anchors apart.
+    pub force: f64,
+}
+
+impl ConstantForce {
+    /// A finite force \[N\].
+    pub fn new(force: f64) -> Result<Self, ParamError> {
+        Ok(ConstantForce { force: crate::error::finite("force", force)? })
+    }
+}
+
+impl ForceLaw for ConstantForce {
+    #[inline]
+    fn eval(&self, _e: f64, _v: f64) -> LawEval {
+        LawEval { force: self.force, d_extension: 0.0, d_rate: 0.0 }
+    }
+    fn potential(&self, e: f64) -> f64 {
+        -self.force * e
+    }
+    fn dissipation(&self, _e: f64, _v: f64) -> f64 {
+        0.0
+    }
+}
+
 /// A tire's vertical law: spring and damper in parallel that push and never pull.
 ///
 /// `e` is the tire's extension from undeflected. In contact (`e < 0`) the normal
@@ -589,6 +618,7 @@ each_law!(
     PositionDamper(PositionDamper),
     Bumper(Bumper),
     ProgressiveBumper(ProgressiveBumper),
+    ConstantForce(ConstantForce),
     Tire(Tire),
 );
 
@@ -656,6 +686,7 @@ mod tests {
             Bumper::new(BumperSide::Rebound, 0.08, 3e5).unwrap().into(),
             ProgressiveBumper::new(BumperSide::Jounce, 0.06, 3e5, 2e9).unwrap().into(),
             ProgressiveBumper::new(BumperSide::Rebound, 0.08, 3e5, 2e9).unwrap().into(),
+            ConstantForce::new(-350.0).unwrap().into(),
             Tire::new(228000.0, 100.0).unwrap().into(),
             Law::Custom(Box::new(Tire::new(228000.0, 100.0).unwrap())),
         ]

@@ -14,6 +14,7 @@
 pub mod body;
 mod build;
 pub mod channels;
+pub mod control;
 pub mod element;
 mod equilibrium;
 pub mod error;
@@ -23,21 +24,23 @@ mod jacobian;
 pub mod law;
 pub mod model;
 pub mod road;
+mod sampling;
 pub mod table;
 mod workspace;
 
 pub use body::{Body, Inertia, Kinematics, PointState, Trig};
 pub use build::ModelBuilder;
+pub use control::{ActiveSkyhook, Actuation, Command, Controller, SemiActive, SemiActiveRule};
 pub use element::{Anchor, ElementOptions, Measure, Origin};
 pub use error::{BuildError, ParamError};
-pub use ids::{BodyId, ContactId, ElementId, PointId, TrackId};
+pub use ids::{BodyId, CommandId, ContactId, ElementId, PointId, TrackId};
 pub use law::{
-    Bumper, BumperSide, Damper, DamperShape, ForceLaw, Law, LawEval, LinearSpring, PositionDamper, Schedule,
-    TableDamper, TableSpring, Tire,
+    Bumper, BumperSide, ConstantForce, Damper, DamperShape, ForceLaw, Law, LawEval, LinearSpring, PositionDamper,
+    Schedule, TableDamper, TableSpring, Tire,
 };
 pub use model::{
-    BodyDef, Channel, CompiledRhs, ContactDef, ElementDef, Energy, Group, Model, Pin, PointDef, Quantity, Scatter,
-    Term, Tie,
+    BodyDef, Channel, CommandDef, CompiledRhs, ContactDef, ControllerDef, ElementDef, Energy, Group, Model, Pin,
+    PointDef, Quantity, Scatter, Term, Tie,
 };
 pub use road::{Profile, Track};
 pub use workspace::Workspace;

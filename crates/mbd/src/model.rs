@@ -22,8 +22,9 @@
 use std::sync::OnceLock;
 
 use crate::body::Body;
+use crate::control::{Command, Controller};
 use crate::element::{Anchor, ElementOptions, Origin};
-use crate::ids::{BodyId, ElementId};
+use crate::ids::{BodyId, CommandId, ElementId};
 use crate::law::Law;
 use crate::road::Track;
 use crate::workspace::Workspace;
@@ -98,6 +99,40 @@ pub struct Member {
     pub e_ref: f64,
     /// Measured from static ([`Origin::Static`]): left out of the static solve.
     pub from_static: bool,
+    /// Its command, for a commanded element: the law's force is multiplied by the
+    /// command's actual value ([`crate::control`]).
+    pub command: Option<usize>,
+}
+
+/// A commanded element's command.
+#[derive(Clone, Debug, PartialEq)]
+pub struct CommandDef {
+    /// The element's name (channels `<name>.command`, `<name>.actual`).
+    pub name: String,
+    /// Index of the element.
+    pub element: usize,
+    /// Range, lag and what it drives.
+    pub command: Command,
+    /// The controller that sets it, if any (else it is set from outside:
+    /// [`Model::set_command`]).
+    pub controller: Option<usize>,
+}
+
+/// A controller as the model holds it.
+#[derive(Debug)]
+pub struct ControllerDef {
+    /// Name, for reports and errors.
+    pub name: String,
+    /// Its rule.
+    pub law: Box<dyn Controller>,
+    /// Sample period \[s\]: it samples at `k·period`, `k = 0, 1, …`.
+    pub period: f64,
+    /// Its inputs: each `Σ coefficient·channel`, channels by index.
+    pub inputs: Vec<Vec<(usize, f64)>>,
+    /// The commands it sets, in the order its `update` writes them.
+    pub commands: Vec<usize>,
+    /// Its range of the workspace's controller memory.
+    pub memory: (usize, usize),
 }
 
 /// A body-fixed point off its body's origin, as the evaluation reads it: the `k`-th
@@ -206,6 +241,10 @@ pub enum Quantity {
     Force(usize),
     /// Element total force \[N\].
     Load(usize),
+    /// A command's held value (what the controller last asked for).
+    Command(usize),
+    /// A command's actual value (after the valve's or actuator's lag).
+    Actual(usize),
 }
 
 /// One output channel.
@@ -265,6 +304,12 @@ pub struct Model {
     pub(crate) pins: Vec<Pin>,
     /// Conditions on static forces that close the design-position solve.
     pub(crate) ties: Vec<Tie>,
+    /// Commands of the commanded elements.
+    pub(crate) commands: Vec<CommandDef>,
+    /// Controllers.
+    pub(crate) controllers: Vec<ControllerDef>,
+    /// The controllers' distinct sample periods \[s\], ascending.
+    pub(crate) sample_periods: Vec<f64>,
     /// Generated code, once installed.
     pub(crate) compiled: OnceLock<Box<dyn CompiledRhs>>,
 }
@@ -296,9 +341,10 @@ impl Model {
         self.speed
     }
 
-    /// A fresh workspace for this model.
+    /// A fresh workspace for this model, its commands held at their initial values
+    /// and its controllers' first samples due at t = 0.
     pub fn workspace(&self) -> Workspace {
-        Workspace::new(
+        let mut ws = Workspace::new(
             self.ndof,
             self.bodies.len(),
             self.points.len(),
@@ -306,7 +352,39 @@ impl Model {
             self.n_jac,
             self.elements.len(),
             self.contacts.len(),
-        )
+        );
+        ws.held = self.commands.iter().map(|c| [c.command.initial, c.command.initial, 0.0]).collect();
+        ws.actual = self.commands.iter().map(|c| c.command.initial).collect();
+        ws.memory = vec![0.0; self.controllers.last().map_or(0, |c| c.memory.1)];
+        ws.next_sample = vec![0; self.controllers.len()];
+        if !self.controllers.is_empty() {
+            ws.row = vec![0.0; self.channels.len()];
+            ws.sensed = vec![0.0; self.controllers.iter().map(|c| c.inputs.len()).max().unwrap_or(0)];
+            ws.commanded = vec![0.0; self.controllers.iter().map(|c| c.commands.len()).max().unwrap_or(0)];
+        }
+        ws
+    }
+
+    /// The commands of the commanded elements.
+    pub fn commands(&self) -> &[CommandDef] {
+        &self.commands
+    }
+
+    /// Looks a command up by its element's name.
+    pub fn command_by_name(&self, name: &str) -> Option<CommandId> {
+        self.commands.iter().position(|c| c.name == name).map(CommandId)
+    }
+
+    /// The controllers.
+    pub fn controllers(&self) -> &[ControllerDef] {
+        &self.controllers
+    }
+
+    /// The controllers' distinct sample periods \[s\]: every `k·period` is a breakpoint
+    /// of a run, where the solver stops and asks the model to sample
+    /// ([`Model::sample`](Model::sample)).
+    pub fn sample_periods(&self) -> &[f64] {
+        &self.sample_periods
     }
 
     /// The static-equilibrium state (at rest), absolute coordinates.
@@ -537,7 +615,8 @@ impl Model {
     }
 }
 
-/// Energy bookkeeping of a state: `d/dt (kinetic + gravity + elastic) = road_power − dissipation`.
+/// Energy bookkeeping of a state:
+/// `d/dt (kinetic + gravity + elastic) = road_power − dissipation + actuator_power`.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Energy {
     /// Kinetic energy of all bodies \[J\].
@@ -550,6 +629,8 @@ pub struct Energy {
     pub dissipation: f64,
     /// Power the road does on the vehicle \[W\].
     pub road_power: f64,
+    /// Power the force actuators put in, `Σ f·v` \[W\] (either sign).
+    pub actuator_power: f64,
 }
 
 impl Energy {

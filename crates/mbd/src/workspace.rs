@@ -63,6 +63,19 @@ pub struct Workspace {
     pub(crate) driven: bool,
     pub(crate) road_input: Vec<[f64; 2]>,
     pub(crate) road_t0: f64,
+    /// Per command: `[start, target, t0]`, the value it started from at `t0` \[s\] and
+    /// the value held since (`crate::control`).
+    pub(crate) held: Vec<[f64; 3]>,
+    /// Per command: its actual value at the last evaluation's time.
+    pub(crate) actual: Vec<f64>,
+    /// The controllers' memory.
+    pub(crate) memory: Vec<f64>,
+    /// Per controller: `k` of its next sample time `k·period`.
+    pub(crate) next_sample: Vec<u64>,
+    /// A row of channels, each controller's inputs and commands: the sampling's scratch.
+    pub(crate) row: Vec<f64>,
+    pub(crate) sensed: Vec<f64>,
+    pub(crate) commanded: Vec<f64>,
 }
 
 impl Workspace {
@@ -107,6 +120,13 @@ impl Workspace {
             driven: false,
             road_input: vec![[0.0; 2]; contacts],
             road_t0: 0.0,
+            held: vec![],
+            actual: vec![],
+            memory: vec![],
+            next_sample: vec![],
+            row: vec![],
+            sensed: vec![],
+            commanded: vec![],
         }
     }
 }

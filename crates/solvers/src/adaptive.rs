@@ -195,7 +195,12 @@ impl Solver for Adaptive {
         let start = Instant::now();
         self.found.clear();
         let n = x.len();
-        let bps: Vec<f64> = sys.breakpoints().iter().copied().filter(|&b| b > t0 && b < t_end).collect();
+        let bps = crate::stops(&*sys, t0, t_end);
+        // With a discrete part, the row at a segment's end is seen after it samples there.
+        let defer_end = !sys.sample_periods().is_empty();
+        if sys.sample(t0, x) {
+            observer.held(sys.held());
+        }
         let names: Vec<String> = (0..sys.n_switches()).map(|k| sys.switch_name(k)).collect();
         let shared = Shared {
             sys: RefCell::new(sys),
@@ -219,13 +224,29 @@ impl Solver for Adaptive {
             shared.sys.borrow_mut().set_segment(Some((t, seg_end)));
             let remaining = self.max_steps.saturating_sub(stats.steps as usize);
             let (stop, t_reached, h_last) = match self.backend {
-                Backend::Nalgebra => {
-                    self.segment_nalgebra(&shared, t, seg_end, h, remaining, x, &mut grid, observer, &mut stats)?
-                }
+                Backend::Nalgebra => self.segment_nalgebra(
+                    &shared, t, seg_end, h, remaining, x, &mut grid, observer, &mut stats, defer_end,
+                )?,
                 Backend::Faer => {
-                    self.segment_faer(&shared, t, seg_end, h, remaining, x, &mut grid, observer, &mut stats)?
+                    self.segment_faer(&shared, t, seg_end, h, remaining, x, &mut grid, observer, &mut stats, defer_end)?
                 }
             };
+            let mut sys = shared.sys.borrow_mut();
+            if sys.sample(t_reached, x) {
+                observer.held(sys.held());
+                // The next segment starts at this (t, x) with new commands: the cached
+                // Jacobian belongs to the old ones.
+                shared.jac.borrow_mut().0 = f64::NAN;
+            }
+            drop(sys);
+            if defer_end && matches!(stop, Stop::End) {
+                if let Some(tg) = grid.peek() {
+                    if tg <= t_reached + 1e-12 * t_reached.abs().max(1.0) {
+                        observer.observe(tg, x).map_err(|source| SolverError::Observer { t: tg, source })?;
+                        grid.next += 1;
+                    }
+                }
+            }
             if let Stop::Event(te, k) = stop {
                 stats.events += 1;
                 self.found.push(Event { t: te, switch: k, name: names.get(k).cloned().unwrap_or_default() });
@@ -319,6 +340,7 @@ macro_rules! segment_impl {
                 grid: &mut Grid,
                 observer: &mut O,
                 stats: &mut SolverStats,
+                defer_end: bool,
             ) -> Result<(Stop, f64, Option<f64>), SolverError>
             where
                 S: OdeSystem,
@@ -374,19 +396,19 @@ macro_rules! segment_impl {
                 let result = match self.method {
                     Method::Bdf => {
                         let s = problem.bdf::<$LS>().map_err(|e| fail(t, x, e))?;
-                        drive(s, t, seg_end, x, grid, observer, stats, self.events)
+                        drive(s, t, seg_end, x, grid, observer, stats, self.events, defer_end)
                     }
                     Method::Esdirk34 => {
                         let s = problem.esdirk34::<$LS>().map_err(|e| fail(t, x, e))?;
-                        drive(s, t, seg_end, x, grid, observer, stats, self.events)
+                        drive(s, t, seg_end, x, grid, observer, stats, self.events, defer_end)
                     }
                     Method::TrBdf2 => {
                         let s = problem.tr_bdf2::<$LS>().map_err(|e| fail(t, x, e))?;
-                        drive(s, t, seg_end, x, grid, observer, stats, self.events)
+                        drive(s, t, seg_end, x, grid, observer, stats, self.events, defer_end)
                     }
                     Method::Tsit45 => {
                         let s = problem.tsit45().map_err(|e| fail(t, x, e))?;
-                        drive(s, t, seg_end, x, grid, observer, stats, self.events)
+                        drive(s, t, seg_end, x, grid, observer, stats, self.events, defer_end)
                     }
                 };
                 result
@@ -409,6 +431,7 @@ fn drive<'a, Eqn, M, O>(
     observer: &mut O,
     stats: &mut SolverStats,
     events: bool,
+    defer_end: bool,
 ) -> Result<(Stop, f64, Option<f64>), SolverError>
 where
     Eqn: OdeEquations<T = f64> + 'a,
@@ -481,7 +504,8 @@ where
                 emit_until(&solver, tnow, true, grid, observer, &mut buf, &mut row)?;
             }
             OdeSolverStopReason::TstopReached => {
-                emit_until(&solver, seg_end, true, grid, observer, &mut buf, &mut row)?;
+                // A grid point at the end waits for the sample there (`defer_end`).
+                emit_until(&solver, seg_end, !defer_end, grid, observer, &mut buf, &mut row)?;
                 last_good(&solver, x);
                 break (Stop::End, seg_end);
             }

@@ -52,12 +52,55 @@ pub trait OdeSystem {
     fn breakpoints(&self) -> &[f64] {
         &[]
     }
+    /// Sample periods of the system's discrete part \[s\] (controllers that sample and
+    /// hold): every `k·period` from t = 0 is a breakpoint too, where the solver stops
+    /// and calls [`OdeSystem::sample`].
+    fn sample_periods(&self) -> &[f64] {
+        &[]
+    }
+    /// Called wherever the solver stops — the start, each breakpoint and sample time,
+    /// each step's end — with the state there: updates the discrete part if a sample is
+    /// due at `t`, and says whether it did. Must not allocate or fail.
+    fn sample(&mut self, _t: f64, _x: &[f64]) -> bool {
+        false
+    }
+    /// The discrete part's values (held commands), which an observer evaluating
+    /// outputs on its own needs ([`Observer::held`]).
+    fn held(&self) -> &[f64] {
+        &[]
+    }
+}
+
+/// The times in `(t0, t_end)` where a solver must stop: the system's breakpoints and
+/// the sample times `k·period` of its discrete part, ascending, without repeats.
+pub(crate) fn stops<S: OdeSystem + ?Sized>(sys: &S, t0: f64, t_end: f64) -> Vec<f64> {
+    let mut t: Vec<f64> = sys.breakpoints().iter().copied().filter(|&b| b > t0 && b < t_end).collect();
+    for &p in sys.sample_periods() {
+        // `k·p` computed afresh each time (no running sum), as the model's due test does.
+        let mut k = (t0 / p).floor().max(0.0) as u64;
+        loop {
+            let s = k as f64 * p;
+            if s >= t_end {
+                break;
+            }
+            if s > t0 {
+                t.push(s);
+            }
+            k += 1;
+        }
+    }
+    t.sort_by(f64::total_cmp);
+    t.dedup_by(|a, b| (*a - *b).abs() <= 1e-12 * b.abs().max(1.0));
+    t
 }
 
 /// Receives the state at each output time.
 pub trait Observer {
     /// Called with the time \[s\] and state; an error stops the run.
     fn observe(&mut self, t: f64, x: &[f64]) -> Result<(), Box<dyn StdError + Send + Sync>>;
+    /// The system's discrete part changed ([`OdeSystem::sample`]) to `held`, before
+    /// the next [`Observer::observe`]; an observer with a workspace of its own copies it.
+    fn held(&mut self, _held: &[f64]) {}
 }
 
 impl<F> Observer for F

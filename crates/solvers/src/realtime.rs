@@ -1,10 +1,12 @@
 //! Real-time stepping: a model built once, then `step()` at a fixed `dt` with the road
-//! heights under each contact given from outside, a sample per step — the core of a
-//! road-response simulator driving a haptic device. Each step is one RK4 step (four
-//! evaluations) and one output evaluation: a fixed amount of work, no allocation, no
-//! error path (every setting is checked in [`RealTime::new`]).
+//! heights under each contact (and any actuator commands) given from outside, a sample
+//! per step — the core of a road-response simulator driving a haptic device. Each step
+//! is one RK4 step (four evaluations), the model's controllers where one is due (their
+//! periods are whole numbers of steps, checked), and one output evaluation: a bounded
+//! amount of work, no allocation, no error path (every setting is checked in
+//! [`RealTime::new`]).
 
-use jounce_mbd::{Model, Workspace};
+use jounce_mbd::{CommandId, Model, Workspace};
 
 use crate::{ModelSystem, Rk4Stepper, SolverError};
 
@@ -46,6 +48,19 @@ impl<'m> RealTime<'m> {
                 })
             })
             .collect::<Result<Vec<_>, _>>()?;
+        for &p in model.sample_periods() {
+            let steps = p / dt;
+            if (steps - steps.round()).abs() > 1e-9 * steps.max(1.0) || steps.round() < 1.0 {
+                return Err(SolverError::Settings {
+                    what: "dt",
+                    value: dt.to_string(),
+                    reason: format!(
+                        "a controller samples every {p} s, which must be a whole number of steps (a real-time \
+                         step is not split)"
+                    ),
+                });
+            }
+        }
         let from: Vec<f64> = model.contacts().iter().map(|c| model.tracks()[c.track].eval(c.x0, c.x0).0).collect();
         let x = model.static_state();
         let mut rt = RealTime {
@@ -61,6 +76,7 @@ impl<'m> RealTime<'m> {
             picked: vec![0.0; picks.len()],
             picks,
         };
+        rt.sample(0.0);
         rt.output(0.0, 0.0);
         Ok(rt)
     }
@@ -82,10 +98,29 @@ impl<'m> RealTime<'m> {
         let b = (self.steps + 1) as f64 * self.dt;
         model.drive_roads(&mut self.sys.ws, a, b - a, &self.from, &self.to);
         self.stepper.step(&mut self.sys, a, b - a, &mut self.x);
+        self.sample(b);
         self.output(a, b);
         self.steps += 1;
         self.from.copy_from_slice(&self.to);
         &self.picked
+    }
+
+    /// The controllers due at `t`, and the outputs' workspace told of new commands.
+    fn sample(&mut self, t: f64) {
+        let model = self.sys.model;
+        if model.sample(&mut self.sys.ws, t, &self.x) {
+            model.set_held(&mut self.out_ws, model.held(&self.sys.ws));
+        }
+    }
+
+    /// Sets a command from outside (an actuator of your own loop; [`Model::set_command`])
+    /// from the start of the next step: held at `value`, clamped to its bounds, through
+    /// its lag.
+    pub fn set_command(&mut self, command: CommandId, value: f64) {
+        let model = self.sys.model;
+        let t = self.time();
+        model.set_command(&mut self.sys.ws, command, t, value);
+        model.set_held(&mut self.out_ws, model.held(&self.sys.ws));
     }
 
     fn output(&mut self, a: f64, b: f64) {

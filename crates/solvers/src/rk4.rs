@@ -240,10 +240,17 @@ impl FixedGrid {
         // on machines that have it (docs/performance.md).
         let mut good = [x.to_vec(), x.to_vec()];
         let mut cur = 0;
-        let bps = sys.breakpoints().to_vec();
-        let mut bp = bps.partition_point(|&b| b <= self.t0);
+        let bps = if breakpoints { crate::stops(sys, self.t0, self.t_end) } else { vec![] };
+        let mut bp = 0;
         let emit =
             |obs: &mut O, t: f64, x: &[f64]| obs.observe(t, x).map_err(|source| SolverError::Observer { t, source });
+        // The discrete part samples where the run stops, before the row there is seen.
+        let sample = |sys: &mut S, obs: &mut O, t: f64, x: &[f64]| {
+            if sys.sample(t, x) {
+                obs.held(sys.held());
+            }
+        };
+        sample(sys, observer, self.t0, x);
         emit(observer, self.t0, x)?;
         // Breakpoints closer than this to a grid point coincide with it.
         let tol = 1e-9 * self.dt;
@@ -263,6 +270,9 @@ impl FixedGrid {
                     sys.set_segment(Some((s, tb)));
                     outcome = step(sys, s, tb - s, x);
                     s = tb;
+                    if outcome.is_ok() {
+                        sample(sys, observer, tb, x);
+                    }
                 }
                 sys.set_segment(Some((s, b)));
             } else {
@@ -284,6 +294,7 @@ impl FixedGrid {
                 return Err(SolverError::NonFinite { t_last_good: a, t_failed: b, state: last_good });
             }
             cur ^= 1;
+            sample(sys, observer, b, x);
             // A countdown, not `(k + 1) % every`: a 64-bit division every step.
             to_output -= 1;
             if to_output == 0 || k + 1 == self.n_steps {

@@ -53,6 +53,40 @@ impl OdeSystem for ModelSystem<'_> {
     fn breakpoints(&self) -> &[f64] {
         self.model.breakpoint_times()
     }
+    fn sample_periods(&self) -> &[f64] {
+        self.model.sample_periods()
+    }
+    #[inline]
+    fn sample(&mut self, t: f64, x: &[f64]) -> bool {
+        self.model.sample(&mut self.ws, t, x)
+    }
+    fn held(&self) -> &[f64] {
+        self.model.held(&self.ws)
+    }
+}
+
+/// The observer of [`simulate_states`]: a row of outputs per state, evaluated with a
+/// workspace of its own that follows the system's held commands.
+struct Rows<'m, F> {
+    model: &'m Model,
+    ws: Workspace,
+    buf: Vec<f64>,
+    row: F,
+}
+
+impl<F> crate::Observer for Rows<'_, F>
+where
+    F: FnMut(&[f64], &[f64]) -> Result<(), Box<dyn StdError + Send + Sync>>,
+{
+    fn observe(&mut self, t: f64, x: &[f64]) -> Result<(), Box<dyn StdError + Send + Sync>> {
+        // Outputs at a grid time are evaluated pointwise: at a breakpoint the
+        // accelerations are those of the piece that starts there.
+        self.model.outputs(&mut self.ws, t, x, &mut self.buf);
+        (self.row)(&self.buf, x)
+    }
+    fn held(&mut self, held: &[f64]) {
+        self.model.set_held(&mut self.ws, held);
+    }
 }
 
 /// Runs `model` from static equilibrium at t = 0 to `t_end` \[s\] and hands each output
@@ -66,21 +100,14 @@ where
 }
 
 /// As [`simulate`], handing each output row together with the integrated state.
-pub fn simulate_states<S, F>(model: &Model, solver: &mut S, t_end: f64, mut row: F) -> Result<SolverStats, SolverError>
+pub fn simulate_states<S, F>(model: &Model, solver: &mut S, t_end: f64, row: F) -> Result<SolverStats, SolverError>
 where
     S: Solver,
     F: FnMut(&[f64], &[f64]) -> Result<(), Box<dyn StdError + Send + Sync>>,
 {
     let mut x = model.static_state();
     let mut sys = ModelSystem::new(model);
-    let mut out_ws = model.workspace();
-    let mut buf = vec![0.0; model.channels().len()];
-    let mut obs = |t: f64, x: &[f64]| -> Result<(), Box<dyn StdError + Send + Sync>> {
-        // Outputs at a grid time are evaluated pointwise: at a breakpoint the
-        // accelerations are those of the piece that starts there.
-        model.outputs(&mut out_ws, t, x, &mut buf);
-        row(&buf, x)
-    };
+    let mut obs = Rows { model, ws: model.workspace(), buf: vec![0.0; model.channels().len()], row };
     solver.solve(&mut sys, 0.0, t_end, &mut x, &mut obs)
 }
 

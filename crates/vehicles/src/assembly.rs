@@ -11,7 +11,7 @@ use jounce_mbd::{
     TrackId,
 };
 
-use crate::spec::{AttitudeSpec, ConfigError, CornerSpec, VehicleSpec, CORNER_NAMES};
+use crate::spec::{AttitudeSpec, ConfigError, CornerSpec, DamperParts, VehicleSpec, CORNER_NAMES};
 
 /// Which axle.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -408,14 +408,42 @@ fn add_corner(
         spec.spring.to_law(&format!("{key}.spring"))?,
         options(spring_origin, false),
     )?;
-    let damper = mb.element(
-        &format!("damper.{name}"),
-        strut.clone(),
-        spec.damper.to_law(&format!("{key}.damper"))?,
-        // A stroke-dependent damper's holes are placed along the stroke from the design
-        // position; the others do not read the extension.
-        options(if spec.damper.is_position_dependent() { Origin::Static } else { Origin::Free }, false),
-    )?;
+    let damper_name = format!("damper.{name}");
+    let wheel_z_dot = format!("wheel.{name}.z_dot");
+    // The body's vertical velocity above the corner: the strut's rate plus the wheel's,
+    // plus the top-mount bushing's where there is one (every measure is upper − lower).
+    let mut body_velocity: Vec<(String, f64)> = vec![(format!("{damper_name}.rate"), 1.0), (wheel_z_dot.clone(), 1.0)];
+    if spec.top_mount.is_some() {
+        body_velocity.push((format!("bushing.{name}.rate"), 1.0));
+    }
+    let damper = match spec.damper.parts(&format!("{key}.damper"))? {
+        DamperParts::Passive(law) => mb.element(
+            &damper_name,
+            strut.clone(),
+            law,
+            // A stroke-dependent damper's holes are placed along the stroke from the design
+            // position; the others do not read the extension.
+            options(if spec.damper.is_position_dependent() { Origin::Static } else { Origin::Free }, false),
+        )?,
+        DamperParts::SemiActive { command, rule, period } => {
+            let (element, cmd) = mb.commanded(&damper_name, strut.clone(), command, options(Origin::Free, false))?;
+            let inputs = vec![
+                body_velocity.clone(),
+                vec![(format!("{damper_name}.rate"), 1.0)],
+                vec![(wheel_z_dot.clone(), 1.0)],
+            ];
+            mb.controller(&damper_name, Box::new(rule), period, inputs, &[cmd])?;
+            element
+        }
+    };
+    if let Some(a) = &spec.actuator {
+        let actuator_name = format!("actuator.{name}");
+        let (command, controller) = a.parts(&format!("{key}.actuator"))?;
+        let (_, cmd) = mb.commanded(&actuator_name, strut.clone(), command, options(Origin::Free, false))?;
+        if let Some((rule, period)) = controller {
+            mb.controller(&actuator_name, Box::new(rule), period, vec![body_velocity], &[cmd])?;
+        }
+    }
     let stop = options(Origin::Static, false);
     for (side, b, kind) in [
         (BumperSide::Jounce, &spec.bumper_jounce, "bumper_jounce"),

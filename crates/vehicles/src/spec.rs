@@ -5,8 +5,8 @@
 
 use jounce_mbd::error::{finite, non_negative, positive};
 use jounce_mbd::{
-    Bumper, BumperSide, Damper, DamperShape, Kinematics, Law, LinearSpring, ParamError, PositionDamper, Profile,
-    TableDamper, TableSpring, Tire,
+    ActiveSkyhook, Actuation, Bumper, BumperSide, Command, Damper, DamperShape, Kinematics, Law, LinearSpring,
+    ParamError, PositionDamper, Profile, SemiActive, SemiActiveRule, TableDamper, TableSpring, Tire,
 };
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
@@ -122,6 +122,9 @@ pub struct CornerOverrideSpec {
     /// Strut top mount.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub top_mount: Option<TopMountSpec>,
+    /// Force actuator.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub actuator: Option<ActuatorSpec>,
 }
 
 impl CornerOverrideSpec {
@@ -148,6 +151,9 @@ impl CornerOverrideSpec {
         }
         if let Some(v) = self.top_mount {
             c.top_mount = Some(v);
+        }
+        if let Some(v) = &self.actuator {
+            c.actuator = Some(v.clone());
         }
         c
     }
@@ -243,6 +249,9 @@ pub struct CornerSpec {
     /// spring and damper (absent: they attach to the body directly).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub top_mount: Option<TopMountSpec>,
+    /// A force actuator beside the spring and damper (active suspension).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub actuator: Option<ActuatorSpec>,
 }
 
 /// A strut top mount.
@@ -337,6 +346,113 @@ pub enum DamperSpec {
         /// Coefficient at each point in rebound, if it differs.
         #[serde(default, skip_serializing_if = "Option::is_none")]
         rebound: Option<Vec<f64>>,
+    },
+    /// Semi-active skyhook: a valve between `c_min` and `c_max` set by a controller
+    /// sampling at `sample_hz`, through a lag of `bandwidth_hz`; the damper pushes the
+    /// body against its absolute velocity where it can (`v_body·v_rel > 0`).
+    Skyhook {
+        /// The valve's rate law (`linear`: c in N·s/m; `quadratic`: N·s²/m²).
+        law: RateLaw,
+        /// `on_off` or `continuous` (needs `c_sky`).
+        rule: SwitchRule,
+        /// Fully open coefficient.
+        c_min: f64,
+        /// Fully closed coefficient.
+        c_max: f64,
+        /// The sky damper [N·s/m] (continuous rule only).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        c_sky: Option<f64>,
+        /// Controller sample rate \[Hz\].
+        sample_hz: f64,
+        /// Valve bandwidth \[Hz\] (`inf`: none).
+        bandwidth_hz: f64,
+    },
+    /// Semi-active groundhook: the damper pushes the wheel against its absolute velocity
+    /// where it can (`v_wheel·v_rel < 0`), for road holding.
+    Groundhook {
+        /// The valve's rate law.
+        law: RateLaw,
+        /// `on_off` or `continuous` (needs `c_ground`).
+        rule: SwitchRule,
+        /// Fully open coefficient.
+        c_min: f64,
+        /// Fully closed coefficient.
+        c_max: f64,
+        /// The ground damper [N·s/m] (continuous rule only).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        c_ground: Option<f64>,
+        /// Controller sample rate \[Hz\].
+        sample_hz: f64,
+        /// Valve bandwidth \[Hz\] (`inf`: none).
+        bandwidth_hz: f64,
+    },
+    /// Semi-active hybrid: `alpha` of skyhook and `1 − alpha` of groundhook, gain `c_h`.
+    Hybrid {
+        /// The valve's rate law.
+        law: RateLaw,
+        /// Fully open coefficient.
+        c_min: f64,
+        /// Fully closed coefficient.
+        c_max: f64,
+        /// Gain [N·s/m].
+        c_h: f64,
+        /// Weight of skyhook in [0, 1].
+        alpha: f64,
+        /// Controller sample rate \[Hz\].
+        sample_hz: f64,
+        /// Valve bandwidth \[Hz\] (`inf`: none).
+        bandwidth_hz: f64,
+    },
+}
+
+/// A damper as the assembly installs it: a passive law, or a valve with its controller.
+#[derive(Debug)]
+pub enum DamperParts {
+    /// A passive law.
+    Passive(Law),
+    /// A semi-active valve: its command, its rule and the rule's sample period \[s\].
+    SemiActive {
+        /// The valve's range and lag.
+        command: Command,
+        /// The rule.
+        rule: SemiActive,
+        /// Sample period \[s\].
+        period: f64,
+    },
+}
+
+/// Whether a semi-active rule switches between its bounds or asks for a coefficient.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum SwitchRule {
+    /// `c_max` where the wanted force is reachable, else `c_min`.
+    OnOff,
+    /// The coefficient that gives the wanted force, clipped to `[c_min, c_max]`.
+    Continuous,
+}
+
+/// A force actuator between the body (or top mount) and the wheel, beside the spring
+/// and damper (channels `actuator.<corner>.command`, `.actual`, `.force`).
+#[derive(Clone, Debug, PartialEq, Deserialize, Serialize)]
+#[serde(tag = "type", rename_all = "snake_case", deny_unknown_fields)]
+pub enum ActuatorSpec {
+    /// Commanded from outside (your own loop, `RealTime::set_command`); zero otherwise.
+    External {
+        /// Largest push and pull \[N\].
+        f_max: f64,
+        /// Bandwidth of the first-order lag \[Hz\] (`inf`: none).
+        bandwidth_hz: f64,
+    },
+    /// Active skyhook: `F = −c_sky·v_body`, clipped to ±`f_max`.
+    Skyhook {
+        /// [N·s/m]
+        c_sky: f64,
+        /// Largest push and pull \[N\].
+        f_max: f64,
+        /// Controller sample rate \[Hz\].
+        sample_hz: f64,
+        /// Bandwidth of the first-order lag \[Hz\] (`inf`: none).
+        bandwidth_hz: f64,
     },
 }
 
@@ -881,7 +997,10 @@ impl CornerSpec {
         chk(name, positive("unsprung_mass", self.unsprung_mass, "kg"))?;
         at_most_mass(&format!("{name}.unsprung_mass"), self.unsprung_mass)?;
         self.spring.to_law(&format!("{name}.spring"))?;
-        self.damper.to_law(&format!("{name}.damper"))?;
+        self.damper.parts(&format!("{name}.damper"))?;
+        if let Some(a) = &self.actuator {
+            a.parts(&format!("{name}.actuator"))?;
+        }
         self.tire.to_law(&format!("{name}.tire"))?;
         if let Some(b) = &self.bumper_jounce {
             b.to_law(BumperSide::Jounce, &format!("{name}.bumper_jounce"))?;
@@ -927,8 +1046,59 @@ impl RateLaw {
     }
 }
 
+/// A controller's sample period from its rate \[Hz\], checked.
+fn sample_period(key: &str, sample_hz: f64) -> Result<f64, ConfigError> {
+    Ok(1.0 / chk(key, positive("sample_hz", sample_hz, "Hz"))?)
+}
+
 impl DamperSpec {
-    /// The law; `key` prefixes error keys.
+    /// The damper as the assembly installs it; `key` prefixes error keys.
+    pub fn parts(&self, key: &str) -> Result<DamperParts, ConfigError> {
+        let at = |e| ConfigError::at(key, e);
+        let gain = |name: &str, rule: SwitchRule, g: Option<f64>| -> Result<Option<f64>, ConfigError> {
+            match (rule, g) {
+                (SwitchRule::Continuous, Some(g)) => Ok(Some(g)),
+                (SwitchRule::OnOff, None) => Ok(None),
+                (SwitchRule::Continuous, None) => Err(ConfigError::Invalid {
+                    key: format!("{key}.{name}"),
+                    value: "missing".into(),
+                    reason: "the continuous rule needs it [N s/m]".into(),
+                }),
+                (SwitchRule::OnOff, Some(g)) => Err(ConfigError::Invalid {
+                    key: format!("{key}.{name}"),
+                    value: g.to_string(),
+                    reason: "the on_off rule does not use it (give rule = \"continuous\", or leave it out)".into(),
+                }),
+            }
+        };
+        let (law, c_min, c_max, rule, sample_hz, bandwidth_hz) = match *self {
+            DamperSpec::Skyhook { law, rule, c_min, c_max, c_sky, sample_hz, bandwidth_hz } => {
+                let r = match gain("c_sky", rule, c_sky)? {
+                    Some(c_sky) => SemiActiveRule::Skyhook { c_sky },
+                    None => SemiActiveRule::SkyhookOnOff,
+                };
+                (law, c_min, c_max, r, sample_hz, bandwidth_hz)
+            }
+            DamperSpec::Groundhook { law, rule, c_min, c_max, c_ground, sample_hz, bandwidth_hz } => {
+                let r = match gain("c_ground", rule, c_ground)? {
+                    Some(c_ground) => SemiActiveRule::Groundhook { c_ground },
+                    None => SemiActiveRule::GroundhookOnOff,
+                };
+                (law, c_min, c_max, r, sample_hz, bandwidth_hz)
+            }
+            DamperSpec::Hybrid { law, c_min, c_max, c_h, alpha, sample_hz, bandwidth_hz } => {
+                (law, c_min, c_max, SemiActiveRule::Hybrid { c_h, alpha }, sample_hz, bandwidth_hz)
+            }
+            _ => return Ok(DamperParts::Passive(self.to_law(key)?)),
+        };
+        let shape = law.shape();
+        let rule = SemiActive::new(rule, c_min, c_max, shape).map_err(at)?;
+        let command = Command::new(Actuation::Valve(shape), c_min, c_max, c_min, bandwidth_hz).map_err(at)?;
+        Ok(DamperParts::SemiActive { command, rule, period: sample_period(key, sample_hz)? })
+    }
+
+    /// The law of a passive damper; `key` prefixes error keys. A semi-active damper
+    /// has none ([`DamperSpec::parts`]).
     pub fn to_law(&self, key: &str) -> Result<Law, ConfigError> {
         let at = |e| ConfigError::at(key, e);
         Ok(match self {
@@ -955,6 +1125,13 @@ impl DamperSpec {
                 let r = rebound.clone().unwrap_or_else(|| c.clone());
                 PositionDamper::table(law.shape(), stroke.clone(), c.clone(), r).map_err(at)?.into()
             }
+            DamperSpec::Skyhook { .. } | DamperSpec::Groundhook { .. } | DamperSpec::Hybrid { .. } => {
+                return Err(ConfigError::Invalid {
+                    key: format!("{key}.type"),
+                    value: "semi-active".into(),
+                    reason: "a semi-active damper is a valve with a controller, not a passive law".into(),
+                })
+            }
         })
     }
 
@@ -962,6 +1139,25 @@ impl DamperSpec {
     /// design position).
     pub fn is_position_dependent(&self) -> bool {
         matches!(self, DamperSpec::PositionStepped { .. } | DamperSpec::PositionTable { .. })
+    }
+}
+
+impl ActuatorSpec {
+    /// The actuator's command and, for a built-in controller, its rule and sample
+    /// period \[s\]; `key` prefixes error keys.
+    pub fn parts(&self, key: &str) -> Result<(Command, Option<(ActiveSkyhook, f64)>), ConfigError> {
+        let at = |e| ConfigError::at(key, e);
+        let command = |f_max: f64, bandwidth_hz: f64| {
+            chk(key, positive("f_max", f_max, "N"))?;
+            Command::new(Actuation::Force, -f_max, f_max, 0.0, bandwidth_hz).map_err(at)
+        };
+        Ok(match *self {
+            ActuatorSpec::External { f_max, bandwidth_hz } => (command(f_max, bandwidth_hz)?, None),
+            ActuatorSpec::Skyhook { c_sky, f_max, sample_hz, bandwidth_hz } => (
+                command(f_max, bandwidth_hz)?,
+                Some((ActiveSkyhook::new(c_sky).map_err(at)?, sample_period(key, sample_hz)?)),
+            ),
+        })
     }
 }
 
