@@ -74,7 +74,11 @@ pub trait OdeSystem {
 /// The times in `(t0, t_end)` where a solver must stop: the system's breakpoints and
 /// the sample times `k·period` of its discrete part, ascending, without repeats.
 pub(crate) fn stops<S: OdeSystem + ?Sized>(sys: &S, t0: f64, t_end: f64) -> Vec<f64> {
-    let mut t: Vec<f64> = sys.breakpoints().iter().copied().filter(|&b| b > t0 && b < t_end).collect();
+    // Room for them all, made once (and always: a run's allocations do not depend on
+    // how many stops fall inside it).
+    let samples: f64 = sys.sample_periods().iter().map(|p| ((t_end - t0) / p).ceil() + 1.0).sum();
+    let mut t = Vec::with_capacity(sys.breakpoints().len() + samples as usize + 1);
+    t.extend(sys.breakpoints().iter().copied().filter(|&b| b > t0 && b < t_end));
     for &p in sys.sample_periods() {
         // `k·p` computed afresh each time (no running sum), as the model's due test does.
         let mut k = (t0 / p).floor().max(0.0) as u64;
