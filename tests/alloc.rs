@@ -20,10 +20,10 @@ fn the_counter_counts() {
     assert_eq!(v.len(), 16);
 }
 
-/// The reference car, and the car with stroke-stepped dampers (a law that searches
-/// its hole edges on every evaluation).
-fn cars() -> [jounce::vehicles::VehicleSpec; 2] {
-    use jounce::vehicles::spec::{DamperSpec, RateLaw};
+/// The reference car, the car with stroke-stepped dampers (a law that searches its
+/// hole edges on every evaluation), and the car with skyhook valves and an actuator.
+fn cars() -> [jounce::vehicles::VehicleSpec; 3] {
+    use jounce::vehicles::spec::{ActuatorSpec, DamperSpec, RateLaw, SwitchRule};
     let mut stepped = reference_case();
     stepped.front.damper = DamperSpec::PositionStepped {
         law: RateLaw::Quadratic,
@@ -31,7 +31,21 @@ fn cars() -> [jounce::vehicles::VehicleSpec; 2] {
         c: vec![4500.0, 3000.0, 2200.0, 1800.0],
         rebound: None,
     };
-    [reference_case(), stepped]
+    // Skyhook valves sampled every step, and an external actuator at the rear.
+    let mut controlled = reference_case();
+    for c in [&mut controlled.front, &mut controlled.rear] {
+        c.damper = DamperSpec::Skyhook {
+            law: RateLaw::Linear,
+            rule: SwitchRule::Continuous,
+            c_min: 300.0,
+            c_max: 3500.0,
+            c_sky: Some(2500.0),
+            sample_hz: 1000.0,
+            bandwidth_hz: 40.0,
+        };
+    }
+    controlled.rear.actuator = Some(ActuatorSpec::External { f_max: 800.0, bandwidth_hz: 30.0 });
+    [reference_case(), stepped, controlled]
 }
 
 #[test]
@@ -47,6 +61,7 @@ fn rhs_and_outputs_do_not_allocate() {
             for i in 0..1000 {
                 let t = i as f64 * 1e-3;
                 model.set_segment(&mut ws, t, t + 1e-3);
+                model.sample(&mut ws, t, &x);
                 model.rhs(&mut ws, t, &x, &mut dx);
                 model.outputs(&mut ws, t, &x, &mut out);
             }
@@ -63,10 +78,20 @@ fn a_real_time_step_does_not_allocate() {
     for (layout, spec) in LAYOUTS.into_iter().flat_map(|l| cars().map(|s| (l, s))) {
         let model = common::model(&spec, layout);
         let mut rt = jounce::solvers::RealTime::new(&model, 1e-3, &["body.z", "t"]).unwrap();
+        // The commands no controller sets are inputs too.
+        let free: Vec<_> = model
+            .commands()
+            .iter()
+            .filter(|c| c.controller.is_none())
+            .map(|c| model.command_by_name(&c.name).unwrap())
+            .collect();
         let (n, ()) = allocations(|| {
             for k in 0..1000 {
                 let h = 0.03 * (k as f64 * 0.0188).sin();
                 rt.road_heights_mut().iter_mut().for_each(|r| *r = h);
+                for &c in &free {
+                    rt.set_command(c, 300.0 * (k as f64 * 0.01).cos());
+                }
                 rt.step();
             }
         });
@@ -77,8 +102,8 @@ fn a_real_time_step_does_not_allocate() {
 
 #[test]
 fn an_rk4_step_does_not_allocate_and_a_run_allocates_only_at_start() {
-    for layout in LAYOUTS {
-        let model = common::model(&reference_case(), layout);
+    for (layout, spec) in LAYOUTS.into_iter().flat_map(|l| [(l, reference_case()), (l, cars()[2].clone())]) {
+        let model = common::model(&spec, layout);
         let mut sys = ModelSystem::new(&model);
         let mut x = model.static_state();
         let mut stepper = Rk4Stepper::new(x.len());

@@ -6,7 +6,7 @@
 mod common;
 
 use jounce::mbd::Model;
-use jounce::solvers::{ModelSystem, OdeSystem, RealTime, Rk4, Solver};
+use jounce::solvers::{ModelSystem, Observer, OdeSystem, RealTime, Rk4, Solver};
 use jounce::vehicles::{reference_case, Layout};
 
 const DT: f64 = 1e-3;
@@ -50,27 +50,58 @@ impl OdeSystem for Playback<'_> {
             self.inner.model.drive_roads(&mut self.inner.ws, a, b - a, &self.table[k], &self.table[k + 1]);
         }
     }
+    // The controllers (a wrapper forwards the discrete part, or it is lost).
+    fn sample_periods(&self) -> &[f64] {
+        self.inner.sample_periods()
+    }
+    fn sample(&mut self, t: f64, x: &[f64]) -> bool {
+        self.inner.sample(t, x)
+    }
+    fn held(&self) -> &[f64] {
+        self.inner.held()
+    }
+}
+
+/// The batch run's rows, its outputs' workspace told of every new command.
+struct Rows<'m> {
+    model: &'m Model,
+    table: &'m [Vec<f64>],
+    ws: jounce::mbd::Workspace,
+    buf: Vec<f64>,
+    rows: Vec<Vec<f64>>,
+    states: Vec<Vec<f64>>,
+}
+
+impl Observer for Rows<'_> {
+    fn observe(&mut self, t: f64, x: &[f64]) -> Result<(), Box<dyn std::error::Error + Send + Sync>> {
+        let k = (t / DT).round() as usize;
+        if k > 0 {
+            let (a, b) = ((k - 1) as f64 * DT, k as f64 * DT);
+            self.model.drive_roads(&mut self.ws, a, b - a, &self.table[k - 1], &self.table[k]);
+            self.model.outputs(&mut self.ws, t, x, &mut self.buf);
+            self.rows.push(self.buf.clone());
+            self.states.push(x.to_vec());
+        }
+        Ok(())
+    }
+    fn held(&mut self, held: &[f64]) {
+        self.model.set_held(&mut self.ws, held);
+    }
 }
 
 fn batch(model: &Model, table: &[Vec<f64>]) -> (Vec<Vec<f64>>, Vec<Vec<f64>>) {
     let mut sys = Playback { inner: ModelSystem::new(model), table };
-    let mut ws = model.workspace();
-    let mut buf = vec![0.0; model.channels().len()];
-    let (mut rows, mut states) = (vec![], vec![]);
-    let mut obs = |t: f64, x: &[f64]| -> Result<(), Box<dyn std::error::Error + Send + Sync>> {
-        let k = (t / DT).round() as usize;
-        if k > 0 {
-            let (a, b) = ((k - 1) as f64 * DT, k as f64 * DT);
-            model.drive_roads(&mut ws, a, b - a, &table[k - 1], &table[k]);
-            model.outputs(&mut ws, t, x, &mut buf);
-            rows.push(buf.clone());
-            states.push(x.to_vec());
-        }
-        Ok(())
+    let mut obs = Rows {
+        model,
+        table,
+        ws: model.workspace(),
+        buf: vec![0.0; model.channels().len()],
+        rows: vec![],
+        states: vec![],
     };
     let mut x = model.static_state();
     Rk4::new(DT).solve(&mut sys, 0.0, STEPS as f64 * DT, &mut x, &mut obs).unwrap();
-    (rows, states)
+    (obs.rows, obs.states)
 }
 
 fn stepped(model: &Model, table: &[Vec<f64>]) -> (Vec<Vec<f64>>, Vec<Vec<f64>>) {
@@ -84,6 +115,24 @@ fn stepped(model: &Model, table: &[Vec<f64>]) -> (Vec<Vec<f64>>, Vec<Vec<f64>>) 
         states.push(rt.state().to_vec());
     }
     (rows, states)
+}
+
+/// The reference car with continuous skyhook dampers sampled at `hz`.
+pub fn skyhook_car(hz: f64) -> jounce::vehicles::VehicleSpec {
+    use jounce::vehicles::spec::{DamperSpec, RateLaw, SwitchRule};
+    let mut s = reference_case();
+    for c in [&mut s.front, &mut s.rear] {
+        c.damper = DamperSpec::Skyhook {
+            law: RateLaw::Linear,
+            rule: SwitchRule::Continuous,
+            c_min: 300.0,
+            c_max: 3500.0,
+            c_sky: Some(2500.0),
+            sample_hz: hz,
+            bandwidth_hz: 40.0,
+        };
+    }
+    s
 }
 
 fn bits(rows: &[Vec<f64>]) -> Vec<Vec<u64>> {
@@ -105,6 +154,20 @@ fn stepping_is_the_batch_run_with_the_same_inputs_bit_for_bit() {
         other[1000][0] += 1e-3;
         let (orows, _) = batch(&model, &other);
         assert!(bits(&orows[..999]) == bits(&rows[..999]) && bits(&orows) != bits(&rows), "{layout:?}");
+    }
+    // The full car with skyhook at all four corners, its controllers sampling every step
+    // (1 kHz) and every other step (500 Hz): the commands and every channel the same bits.
+    for hz in [1000.0, 500.0] {
+        let model = common::model(&skyhook_car(hz), Layout::Full);
+        let table = heights(&model);
+        let (rows, states) = stepped(&model, &table);
+        let (brows, bstates) = batch(&model, &table);
+        assert!(bits(&rows) == bits(&brows), "skyhook at {hz} Hz: outputs differ");
+        assert!(bits(&states) == bits(&bstates), "skyhook at {hz} Hz: states differ");
+        // The commands moved: the controllers ran in both.
+        let c = model.channel_index("damper.front_left.command").unwrap();
+        let distinct = rows.iter().map(|r| r[c].to_bits()).collect::<std::collections::BTreeSet<_>>().len();
+        assert!(distinct > 100, "{distinct} distinct commands");
     }
     // A model with compiled code installed: driven roads are the evaluation's, so the
     // step is still the same (the compiled code, which reads the tracks, stands aside).
@@ -147,4 +210,33 @@ fn bad_settings_are_refused_when_built() {
     assert!(e.contains("dt"), "{e}");
     let e = RealTime::new(&model, 1e-3, &["body.zz"]).err().unwrap().to_string();
     assert!(e.contains("body.zz") && e.contains("not a channel"), "{e}");
+}
+
+#[test]
+fn a_controller_must_sample_on_whole_steps() {
+    // 300 Hz is 3.33 steps of 1 ms: a real-time step is never split, so it is refused;
+    // 500 Hz (two steps) is fine.
+    let model = common::model(&skyhook_car(300.0), Layout::Bicycle);
+    let e = RealTime::new(&model, 1e-3, &[]).err().unwrap().to_string();
+    assert!(e.contains("whole number of steps"), "{e}");
+    assert!(RealTime::new(&common::model(&skyhook_car(500.0), Layout::Bicycle), 1e-3, &[]).is_ok());
+}
+
+#[test]
+fn an_external_actuator_is_an_input() {
+    use jounce::vehicles::spec::ActuatorSpec;
+    let mut spec = reference_case();
+    spec.front.actuator = Some(ActuatorSpec::External { f_max: 500.0, bandwidth_hz: f64::INFINITY });
+    let model = common::model(&spec, Layout::Bicycle);
+    let cmd = model.command_by_name("actuator.front").unwrap();
+    let mut rt = RealTime::new(&model, DT, &["actuator.front.force", "actuator.front.command"]).unwrap();
+    rt.step();
+    assert_eq!(rt.outputs(), [0.0, 0.0]);
+    // 800 N asked, 500 N the bound; the bicycle's actuator stands for the axle's two.
+    rt.set_command(cmd, 800.0);
+    rt.step();
+    assert_eq!(rt.outputs(), [1000.0, 500.0]);
+    rt.set_command(cmd, -200.0);
+    rt.step();
+    assert_eq!(rt.outputs(), [-400.0, -200.0]);
 }

@@ -93,7 +93,8 @@ pub(crate) fn stops<S: OdeSystem + ?Sized>(sys: &S, t0: f64, t_end: f64) -> Vec<
             k += 1;
         }
     }
-    t.sort_by(f64::total_cmp);
+    // In place: a stable sort would take a buffer that grows with the run.
+    t.sort_unstable_by(f64::total_cmp);
     t.dedup_by(|a, b| (*a - *b).abs() <= 1e-12 * b.abs().max(1.0));
     t
 }
