@@ -1,5 +1,6 @@
-//! Real-time step times, as a distribution: `RealTime::step` on the full car (and the
-//! bicycle) at 1 ms, each step timed on its own, p50/p99/p99.9/max printed, against a
+//! Real-time step times, as a distribution: `RealTime::step` on the full car (passive,
+//! and with continuous skyhook valves at its four corners sampled every step), and the
+//! bicycle, at 1 ms, each step timed on its own, p50/p99/p99.9/max printed, against a
 //! baseline measured in the same run: the batch RK4 step of the same model on its
 //! track (interpreted, as the real-time step is). Criterion reports means; a deadline
 //! is about the tail, so this bench is a plain `main` (`harness = false`).
@@ -10,6 +11,25 @@ use std::time::Instant;
 
 use jounce::solvers::{ModelSystem, OdeSystem, RealTime, Rk4Stepper};
 use jounce::vehicles::{build, reference_case, Layout};
+
+/// The reference car with continuous skyhook valves (300–3500 N·s/m, c_sky 2500 N·s/m)
+/// sampled at 1 kHz through a 40-Hz valve lag.
+fn skyhook() -> jounce::vehicles::VehicleSpec {
+    use jounce::vehicles::spec::{DamperSpec, RateLaw, SwitchRule};
+    let mut s = reference_case();
+    for c in [&mut s.front, &mut s.rear] {
+        c.damper = DamperSpec::Skyhook {
+            law: RateLaw::Linear,
+            rule: SwitchRule::Continuous,
+            c_min: 300.0,
+            c_max: 3500.0,
+            c_sky: Some(2500.0),
+            sample_hz: 1000.0,
+            bandwidth_hz: 40.0,
+        };
+    }
+    s
+}
 
 fn percentiles(mut ns: Vec<u32>) -> [f64; 4] {
     ns.sort_unstable();
@@ -22,8 +42,12 @@ fn main() {
     let test = std::env::args().any(|a| a == "--test");
     let steps = if test { 2_000 } else { 300_000 };
     let dt = 1e-3;
-    for (name, layout) in [("full", Layout::Full), ("bicycle", Layout::Bicycle)] {
-        let model = build(&reference_case(), layout).expect("model");
+    for (name, spec, layout) in [
+        ("full", reference_case(), Layout::Full),
+        ("full+skyhook", skyhook(), Layout::Full),
+        ("bicycle", reference_case(), Layout::Bicycle),
+    ] {
+        let model = build(&spec, layout).expect("model");
         let mut rt = RealTime::new(&model, dt, &["body.z"]).expect("settings");
         let mut times = vec![0u32; steps];
         for (k, t) in times.iter_mut().enumerate() {
@@ -42,6 +66,7 @@ fn main() {
         for k in 0..steps {
             let t = k as f64 * dt;
             sys.set_segment(Some((t, t + dt)));
+            sys.sample(t, &x);
             stepper.step(&mut sys, t, dt, &mut x);
         }
         let batch = start.elapsed().as_secs_f64() / steps as f64 * 1e6;
