@@ -381,6 +381,38 @@ fn a_stepped_damper_from_the_command_line_reports_its_hole_edges_as_events() {
 }
 
 #[test]
+fn a_skyhook_damper_from_the_command_line_lists_and_records_its_commands() {
+    let (dir, cfg, out) = config(&edit(
+        &example_config(),
+        "damper = {",
+        "damper = { type = \"skyhook\", law = \"linear\", rule = \"continuous\", c_min = 300.0, c_max = 3500.0, c_sky = 2500.0, sample_hz = 500.0, bandwidth_hz = 40.0 }",
+    ));
+    let cfg = cfg.to_str().unwrap();
+    let o = jounce(&["channels", "--config", cfg]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let listing = String::from_utf8_lossy(&o.stdout).into_owned();
+    for ch in ["damper.front.command", "damper.front.actual"] {
+        let line = listing.lines().find(|l| l.starts_with(ch)).unwrap_or_else(|| panic!("{ch} in\n{listing}"));
+        assert!(line.contains("N*s/m"), "{line}");
+    }
+    for solver in ["rk4", "tsit45"] {
+        let o = jounce(&["simulate", "--config", cfg, "--solver", solver, "--t-end", "1", "-o", out.to_str().unwrap()]);
+        assert!(o.status.success(), "{solver}: {}", stderr(&o));
+        let csv = std::fs::read_to_string(&out).unwrap();
+        let header: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
+        let i = header.iter().position(|h| *h == "damper.front.command").expect("a command column");
+        let values: std::collections::BTreeSet<String> =
+            csv.lines().skip(1).map(|l| l.split(',').nth(i).unwrap().to_string()).collect();
+        assert!(values.len() > 50, "{solver}: the command moves ({} values)", values.len());
+    }
+    let o = jounce(&["info", "--config", cfg]);
+    let info = String::from_utf8_lossy(&o.stdout).into_owned();
+    let line = info.lines().find(|l| l.trim_start().starts_with("damper.front ") && l.contains("Valve")).unwrap_or_default();
+    assert!(line.contains("500.000000 Hz") && line.contains("[300, 3500] N*s/m"), "{line}\n{info}");
+    drop(dir);
+}
+
+#[test]
 fn the_stiff_preset_needs_an_implicit_solver() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("stiff.csv");

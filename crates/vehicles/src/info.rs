@@ -76,6 +76,29 @@ pub fn info(model: &Model) -> String {
         }
     }
     let _ = writeln!(s, "  {:<12} {total:>18.9} N  ({:.3} kg)", "total", total / g);
+    if !model.commands().is_empty() {
+        let _ = writeln!(s, "\ncommanded elements (force = actual command × unit law):");
+        for c in model.commands() {
+            let cmd = &c.command;
+            let by = match c.controller {
+                Some(j) => {
+                    let ctl = &model.controllers()[j];
+                    format!("controller sampling at {:.6} Hz", 1.0 / ctl.period)
+                }
+                None => "set from outside".into(),
+            };
+            let lag = if cmd.lag > 0.0 {
+                format!("lag {:.6e} s ({:.3} Hz)", cmd.lag, 1.0 / (2.0 * std::f64::consts::PI * cmd.lag))
+            } else {
+                "no lag".into()
+            };
+            let _ = writeln!(
+                s,
+                "  {:<26} {:?} in [{}, {}] {}, {lag}, {by}",
+                c.name, cmd.actuation, cmd.min, cmd.max, cmd.actuation.unit()
+            );
+        }
+    }
     if !model.breakpoint_times().is_empty() {
         let t: Vec<String> = model.breakpoint_times().iter().take(8).map(|t| format!("{t:.6}")).collect();
         let _ = writeln!(s, "\nroad breakpoints [s]: {}", t.join(", "));
