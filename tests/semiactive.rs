@@ -330,3 +330,27 @@ fn bad_semi_active_configs_name_the_key() {
         assert_eq!(m.commands().len(), 4, "{damper}");
     }
 }
+
+#[test]
+fn the_symmetric_full_car_with_skyhook_is_the_bicycle() {
+    // Left and right see the same road, so each full-car corner's controller sees what
+    // the bicycle's axle controller sees: the same commands and motion, to round-off
+    // (the equivalence the passive cars are held to in tests/equivalence.rs). Measured:
+    // 1.6e-17 m and 1.2e-17 rad; the coefficients 6e-11 N·s/m of ~10³ (c_sky·v_b/v_r
+    // amplifies the states' round-off where v_r is small).
+    let spec = car(&skyhook("continuous"), false);
+    let full = Trace::record(&jounce::vehicles::build(&spec, Layout::Full).unwrap(), &mut Rk4::new(1e-3), 2.0).unwrap();
+    let bike =
+        Trace::record(&jounce::vehicles::build(&spec, Layout::Bicycle).unwrap(), &mut Rk4::new(1e-3), 2.0).unwrap();
+    for (f, b, tol) in [
+        ("body.z", "body.z", 1e-14),
+        ("body.pitch", "body.pitch", 1e-14),
+        ("damper.front_left.command", "damper.front.command", 1e-8),
+        ("damper.rear_right.actual", "damper.rear.actual", 1e-8),
+    ] {
+        let d = common::max_diff(&full.column(f), &bike.column(b));
+        assert!(d < tol, "{f} against {b}: {d:e}");
+    }
+    // Negative control: the bicycle's rear valve is not its front one.
+    assert!(common::max_diff(&bike.column("damper.front.command"), &bike.column("damper.rear.command")) > 100.0);
+}
