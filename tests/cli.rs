@@ -407,7 +407,8 @@ fn a_skyhook_damper_from_the_command_line_lists_and_records_its_commands() {
     }
     let o = jounce(&["info", "--config", cfg]);
     let info = String::from_utf8_lossy(&o.stdout).into_owned();
-    let line = info.lines().find(|l| l.trim_start().starts_with("damper.front ") && l.contains("Valve")).unwrap_or_default();
+    let line =
+        info.lines().find(|l| l.trim_start().starts_with("damper.front ") && l.contains("Valve")).unwrap_or_default();
     assert!(line.contains("500.000000 Hz") && line.contains("[300, 3500] N*s/m"), "{line}\n{info}");
     drop(dir);
 }

@@ -219,6 +219,25 @@ pub(crate) enum StudyCommand {
         #[arg(long, value_delimiter = ',')]
         objectives: Vec<String>,
     },
+    /// The damper comparison of docs/dampers.md: passive linear, passive quadratic (the
+    /// reference), the stroke-stepped self-adjustable damper and skyhook on the reference
+    /// bicycle, each from 1/4 to 4 times its nominal coefficients, on the reference sine
+    /// and a class-C road. Writes DIR/dampers/results.csv and table.md, and
+    /// DIR/figures/dampers/pareto_sine and pareto_class_c (.svg, .png).
+    Dampers {
+        /// Root of the outputs.
+        #[arg(long, default_value = "docs")]
+        out_dir: PathBuf,
+        /// Scales per family (log-spaced from 1/4 to 4; odd counts include the nominal).
+        #[arg(long, default_value_t = 9)]
+        levels: usize,
+        /// Threads [default: one per core]; the results are the same bytes for any count.
+        #[arg(long, default_value_t = 0)]
+        threads: usize,
+        /// Draw the table and figures from DIR/dampers/results.csv as it is, without running.
+        #[arg(long)]
+        redraw: bool,
+    },
     /// Draws pareto (the first two objectives, coloured by a factor, the front ringed),
     /// carpet (the first objective over two factors) and effects (main effects of every
     /// factor on every objective), as SVG and PNG.

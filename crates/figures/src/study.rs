@@ -157,6 +157,65 @@ fn draw_scatter<DB: DrawingBackend>(p: &Scatter, root: &DrawingArea<DB, Shift>) 
     colour_bar(&bar, &label, c0, c1)
 }
 
+/// Several families of designs on one trade-off plane: each family a line through its
+/// points in order (a scale swept), its nominal design marked, and the non-dominated
+/// points of all families ringed (docs/dampers.md).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Families {
+    /// Title.
+    pub title: String,
+    /// x-axis label with unit.
+    pub x_label: String,
+    /// y-axis label with unit.
+    pub y_label: String,
+    /// Per family: its name, its points in sweep order, and its nominal point.
+    pub families: Vec<(String, Vec<(f64, f64)>, Option<(f64, f64)>)>,
+    /// The non-dominated points of all families.
+    pub front: Vec<(f64, f64)>,
+}
+
+impl Draw for Families {
+    fn size(&self) -> (u32, u32) {
+        STUDY_SIZE
+    }
+    fn draw_on<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String> {
+        draw_families(self, root).map_err(|e| e.to_string())
+    }
+}
+
+fn draw_families<DB: DrawingBackend>(p: &Families, root: &DrawingArea<DB, Shift>) -> Result<(), FigureError> {
+    root.fill(&WHITE).map_err(err)?;
+    let all = || p.families.iter().flat_map(|f| f.1.iter().copied());
+    let (x0, x1) = span(all().map(|q| q.0), 0.05);
+    let (y0, y1) = span(all().map(|q| q.1), 0.05);
+    // Room above the data for the legend.
+    let y1 = y1 + 0.3 * (y1 - y0);
+    let mut chart = chart(root, &p.title, (x0, x1), (y0, y1))?;
+    house_style(&mut chart.configure_mesh(), &p.x_label, &p.y_label).draw().map_err(err)?;
+    for (k, (name, pts, nominal)) in p.families.iter().enumerate() {
+        let colour = PALETTE[k % PALETTE.len()];
+        let finite: Vec<(f64, f64)> = pts.iter().copied().filter(|q| q.0.is_finite() && q.1.is_finite()).collect();
+        chart
+            .draw_series(LineSeries::new(finite.iter().copied(), colour.stroke_width(2)))
+            .map_err(err)?
+            .label(name.clone())
+            .legend(move |(x, y)| Circle::new((x + 11, y), 5, colour.filled()));
+        chart.draw_series(finite.iter().map(|&q| Circle::new(q, 4, colour.filled()))).map_err(err)?;
+        if let Some(q) = nominal {
+            chart
+                .draw_series([Circle::new(*q, 9, colour.filled()), Circle::new(*q, 9, BLACK.stroke_width(2))])
+                .map_err(err)?;
+        }
+    }
+    let front = p.front.clone();
+    chart
+        .draw_series(front.iter().map(|&q| Circle::new(q, 13, BLACK.stroke_width(1))))
+        .map_err(err)?
+        .label(format!("non-dominated ({})", front.len()))
+        .legend(|(x, y)| Circle::new((x + 11, y), 7, BLACK.stroke_width(1)));
+    crate::render::house_legend(&mut chart).map_err(err)
+}
+
 /// One output over two factors: a grid's cells filled by value, or (other designs) each
 /// design's point.
 #[derive(Clone, Debug, PartialEq)]
@@ -298,7 +357,7 @@ macro_rules! outputs {
         }
     )*};
 }
-outputs!(Scatter, Carpet, Effects);
+outputs!(Scatter, Carpet, Effects, Families);
 
 #[cfg(test)]
 mod tests {
@@ -346,6 +405,18 @@ mod tests {
             curves: vec![vec![vec![(0.0, 1.0), (1.0, 2.0)], vec![(0.0, 1.5), (1.0, 1.4)]]],
         };
         assert!(e.svg().unwrap().contains("effects"));
+        let f = Families {
+            title: "families".into(),
+            x_label: "x".into(),
+            y_label: "y".into(),
+            families: vec![
+                ("one".into(), vec![(0.0, 1.0), (1.0, 0.5)], Some((1.0, 0.5))),
+                ("two".into(), vec![(0.5, 0.2)], None),
+            ],
+            front: vec![(0.5, 0.2), (0.0, 1.0)],
+        };
+        let svg = f.svg().unwrap();
+        assert!(svg.contains("families") && svg.contains("two") && svg.contains("non-dominated (2)"));
         // Four significant figures at the colour bar's ends, zero and extremes included.
         assert_eq!(
             [tick(0.0), tick(6000.0), tick(0.7280), tick(1.2e-6), tick(2.5e7)],

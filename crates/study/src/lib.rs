@@ -13,6 +13,7 @@
 //! wrong (an unknown key as a factor, an empty range, a design of no points) is an error
 //! before anything runs.
 
+pub mod dampers;
 pub mod design;
 pub mod effects;
 pub mod error;

@@ -95,7 +95,11 @@ pub fn info(model: &Model) -> String {
             let _ = writeln!(
                 s,
                 "  {:<26} {:?} in [{}, {}] {}, {lag}, {by}",
-                c.name, cmd.actuation, cmd.min, cmd.max, cmd.actuation.unit()
+                c.name,
+                cmd.actuation,
+                cmd.min,
+                cmd.max,
+                cmd.actuation.unit()
             );
         }
     }

@@ -100,7 +100,81 @@ pub(crate) fn study(what: StudyCommand) -> Result<()> {
             let (s, t) = load(&study, results)?;
             plot(&s, &t, objectives, colour, carpet, &out_dir, format)
         }
+        StudyCommand::Dampers { out_dir, levels, threads, redraw } => dampers(&out_dir, levels, threads, redraw),
     }
+}
+
+/// `study dampers`: runs (or reads) the comparison, writes its table and figures.
+fn dampers(out_dir: &Path, levels: usize, threads: usize, redraw: bool) -> Result<()> {
+    use jounce_study::dampers::{self, Family, Road};
+    if !out_dir.is_dir() {
+        return Err(BadInput(format!("--out-dir {} is not a directory", out_dir.display())).into());
+    }
+    let (data, figs) = (out_dir.join("dampers"), out_dir.join("figures").join("dampers"));
+    let csv_path = data.join("results.csv");
+    let points = if redraw {
+        let text = std::fs::read_to_string(&csv_path)
+            .map_err(|e| BadInput(format!("--redraw: cannot read {}: {e}", csv_path.display())))?;
+        dampers::from_csv(&text).map_err(|e| BadInput(format!("{}: {e}", csv_path.display())))?
+    } else {
+        if levels == 0 {
+            return Err(BadInput("--levels = 0: at least one scale per family".into()).into());
+        }
+        let pb = progress(0);
+        pb.set_message("damper comparison");
+        let points = dampers::comparison(&dampers::scales(levels), threads).map_err(BadInput)?;
+        pb.finish_and_clear();
+        std::fs::create_dir_all(&data).with_context(|| format!("cannot create {}", data.display()))?;
+        jounce_study::table::write_atomic(&csv_path, dampers::to_csv(&points).as_bytes())?;
+        points
+    };
+    std::fs::create_dir_all(&figs).with_context(|| format!("cannot create {}", figs.display()))?;
+    jounce_study::table::write_atomic(&data.join("table.md"), dampers::table(&points).as_bytes())?;
+    for road in Road::ALL {
+        let ok = |f: Family| {
+            let mut pts: Vec<(f64, (f64, f64))> = points
+                .iter()
+                .filter(|p| p.family == f && p.road == road)
+                .filter_map(|p| p.values.as_ref().ok().map(|v| (p.scale, (v[0], v[1]))))
+                .collect();
+            pts.sort_by(|a, b| a.0.total_cmp(&b.0));
+            pts
+        };
+        let all: Vec<Vec<f64>> = Family::ALL.iter().flat_map(|&f| ok(f)).map(|(_, (x, y))| vec![x, y]).collect();
+        let front = jounce_study::pareto::pareto_front(&all).into_iter().map(|i| (all[i][0], all[i][1])).collect();
+        let fig = jounce_figures::study::Families {
+            title: format!(
+                "Dampers on the {}: road holding against comfort",
+                match road {
+                    Road::Sine => "reference sine (3 cm, 3 Hz, 60 km/h)",
+                    Road::ClassC => "ISO 8608 class-C road (80 km/h)",
+                }
+            ),
+            x_label: "comfort: Wk r.m.s. at the driver's seat [m/s²]".into(),
+            y_label: "road holding: dynamic tire load r.m.s. / static, worse axle".into(),
+            families: Family::ALL
+                .iter()
+                .map(|&f| {
+                    let pts = ok(f);
+                    let nominal = pts.iter().find(|p| p.0 == 1.0).map(|p| p.1);
+                    (f.name().to_string(), pts.into_iter().map(|p| p.1).collect(), nominal)
+                })
+                .collect(),
+            front,
+        };
+        let stem = figs.join(format!("pareto_{}", road.name()));
+        jounce_study::table::write_atomic(&stem.with_extension("svg"), fig.svg()?.as_bytes())?;
+        jounce_study::table::write_atomic(&stem.with_extension("png"), &fig.png()?)?;
+    }
+    let failed = points.iter().filter(|p| p.values.is_err()).count();
+    eprintln!(
+        "{} points ({failed} failed) -> {}, {}, {}",
+        points.len(),
+        csv_path.display(),
+        data.join("table.md").display(),
+        figs.display()
+    );
+    Ok(())
 }
 
 /// The study and its results (by default where `study run` writes them).
