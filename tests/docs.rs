@@ -97,3 +97,37 @@ fn committed_study_results_and_figures_are_current() {
         assert!(doc.contains(&format!("figures/studies/{name}.png")), "docs/studies.md shows {name}");
     }
 }
+
+/// The damper comparison of docs/dampers.md: `jounce study dampers` run afresh (on one
+/// thread and on two) gives the committed results byte for byte, its table is the one in
+/// docs/dampers.md, and its figures are the committed ones.
+#[test]
+fn committed_damper_comparison_is_current() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let run = |args: &[&str]| {
+        let o = std::process::Command::new(env!("CARGO_BIN_EXE_jounce")).args(args).current_dir(root).output().unwrap();
+        assert!(o.status.success(), "{args:?}: {}", String::from_utf8_lossy(&o.stderr));
+    };
+    let doc = std::fs::read_to_string(root.join("docs/dampers.md")).unwrap();
+    for threads in ["1", "2"] {
+        let dir = tempfile::tempdir().unwrap();
+        let out = dir.path().to_str().unwrap();
+        run(&["study", "dampers", "--out-dir", out, "--threads", threads]);
+        for file in ["dampers/results.csv", "dampers/table.md"] {
+            let committed = std::fs::read(root.join("docs").join(file)).unwrap();
+            let ran = std::fs::read(dir.path().join(file)).unwrap();
+            assert!(committed == ran, "docs/{file} is stale ({threads} thread(s)): rerun `jounce study dampers`");
+        }
+        for road in ["sine", "class_c"] {
+            for ext in ["svg", "png"] {
+                let file = format!("figures/dampers/pareto_{road}.{ext}");
+                let committed = std::fs::read(root.join("docs").join(&file)).unwrap();
+                let drawn = std::fs::read(dir.path().join(&file)).unwrap();
+                assert!(committed == drawn, "docs/{file} is stale: rerun `jounce study dampers`");
+            }
+            assert!(doc.contains(&format!("figures/dampers/pareto_{road}.png")), "docs/dampers.md shows {road}");
+        }
+    }
+    let table = std::fs::read_to_string(root.join("docs/dampers/table.md")).unwrap();
+    assert!(doc.contains(&table), "docs/dampers.md holds docs/dampers/table.md as it is");
+}
