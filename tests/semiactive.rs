@@ -177,7 +177,6 @@ fn skyhook_improves_comfort_and_a_sign_error_makes_it_worse_than_passive() {
     // so the first assertion above would fail for it.
     let wrong = judge(&with_valves(|| Box::new(WrongSkyhook)));
     assert!(wrong.0 > 1.5 * passive.0, "the sign error {wrong:?} against passive {passive:?}");
-    assert!(!(wrong.0 < 0.9 * passive.0));
 }
 
 #[test]

@@ -157,6 +157,9 @@ fn draw_scatter<DB: DrawingBackend>(p: &Scatter, root: &DrawingArea<DB, Shift>) 
     colour_bar(&bar, &label, c0, c1)
 }
 
+/// A family of [`Families`]: its name, its points in sweep order, and its nominal point.
+pub type Family = (String, Vec<(f64, f64)>, Option<(f64, f64)>);
+
 /// Several families of designs on one trade-off plane: each family a line through its
 /// points in order (a scale swept), its nominal design marked, and the non-dominated
 /// points of all families ringed (docs/dampers.md).
@@ -169,7 +172,7 @@ pub struct Families {
     /// y-axis label with unit.
     pub y_label: String,
     /// Per family: its name, its points in sweep order, and its nominal point.
-    pub families: Vec<(String, Vec<(f64, f64)>, Option<(f64, f64)>)>,
+    pub families: Vec<Family>,
     /// The non-dominated points of all families.
     pub front: Vec<(f64, f64)>,
 }
