@@ -12,22 +12,16 @@ use std::time::Instant;
 use jounce::solvers::{ModelSystem, OdeSystem, RealTime, Rk4Stepper};
 use jounce::vehicles::{build, reference_case, Layout};
 
-/// The reference car with continuous skyhook valves (300–3500 N·s/m, c_sky 2500 N·s/m)
-/// sampled at 1 kHz through a 40-Hz valve lag.
+/// The reference car with the damper comparison's continuous skyhook valves
+/// (docs/dampers.md: 300–3500 N·s/m, c_sky 2500 N·s/m, a 40-Hz lag), sampled at 1 kHz.
 fn skyhook() -> jounce::vehicles::VehicleSpec {
-    use jounce::vehicles::spec::{DamperSpec, RateLaw, SwitchRule};
-    let mut s = reference_case();
-    for c in [&mut s.front, &mut s.rear] {
-        c.damper = DamperSpec::Skyhook {
-            law: RateLaw::Linear,
-            rule: SwitchRule::Continuous,
-            c_min: 300.0,
-            c_max: 3500.0,
-            c_sky: Some(2500.0),
-            sample_hz: 1000.0,
-            bandwidth_hz: 40.0,
-        };
+    let mut damper = jounce::study::dampers::Family::Skyhook.damper(1.0);
+    if let jounce::vehicles::spec::DamperSpec::Skyhook { sample_hz, .. } = &mut damper {
+        *sample_hz = 1000.0;
     }
+    let mut s = reference_case();
+    s.front.damper = damper.clone();
+    s.rear.damper = damper;
     s
 }
 

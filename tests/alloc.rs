@@ -23,7 +23,7 @@ fn the_counter_counts() {
 /// The reference car, the car with stroke-stepped dampers (a law that searches its
 /// hole edges on every evaluation), and the car with skyhook valves and an actuator.
 fn cars() -> [jounce::vehicles::VehicleSpec; 3] {
-    use jounce::vehicles::spec::{ActuatorSpec, DamperSpec, RateLaw, SwitchRule};
+    use jounce::vehicles::spec::{ActuatorSpec, DamperSpec, RateLaw};
     let mut stepped = reference_case();
     stepped.front.damper = DamperSpec::PositionStepped {
         law: RateLaw::Quadratic,
@@ -32,18 +32,7 @@ fn cars() -> [jounce::vehicles::VehicleSpec; 3] {
         rebound: None,
     };
     // Skyhook valves sampled every step, and an external actuator at the rear.
-    let mut controlled = reference_case();
-    for c in [&mut controlled.front, &mut controlled.rear] {
-        c.damper = DamperSpec::Skyhook {
-            law: RateLaw::Linear,
-            rule: SwitchRule::Continuous,
-            c_min: 300.0,
-            c_max: 3500.0,
-            c_sky: Some(2500.0),
-            sample_hz: 1000.0,
-            bandwidth_hz: 40.0,
-        };
-    }
+    let mut controlled = common::skyhook_car(1000.0);
     controlled.rear.actuator = Some(ActuatorSpec::External { f_max: 800.0, bandwidth_hz: 30.0 });
     [reference_case(), stepped, controlled]
 }

@@ -117,24 +117,6 @@ fn stepped(model: &Model, table: &[Vec<f64>]) -> (Vec<Vec<f64>>, Vec<Vec<f64>>) 
     (rows, states)
 }
 
-/// The reference car with continuous skyhook dampers sampled at `hz`.
-pub fn skyhook_car(hz: f64) -> jounce::vehicles::VehicleSpec {
-    use jounce::vehicles::spec::{DamperSpec, RateLaw, SwitchRule};
-    let mut s = reference_case();
-    for c in [&mut s.front, &mut s.rear] {
-        c.damper = DamperSpec::Skyhook {
-            law: RateLaw::Linear,
-            rule: SwitchRule::Continuous,
-            c_min: 300.0,
-            c_max: 3500.0,
-            c_sky: Some(2500.0),
-            sample_hz: hz,
-            bandwidth_hz: 40.0,
-        };
-    }
-    s
-}
-
 fn bits(rows: &[Vec<f64>]) -> Vec<Vec<u64>> {
     rows.iter().map(|r| r.iter().map(|v| v.to_bits()).collect()).collect()
 }
@@ -158,7 +140,7 @@ fn stepping_is_the_batch_run_with_the_same_inputs_bit_for_bit() {
     // The full car with skyhook at all four corners, its controllers sampling every step
     // (1 kHz) and every other step (500 Hz): the commands and every channel the same bits.
     for hz in [1000.0, 500.0] {
-        let model = common::model(&skyhook_car(hz), Layout::Full);
+        let model = common::model(&common::skyhook_car(hz), Layout::Full);
         let table = heights(&model);
         let (rows, states) = stepped(&model, &table);
         let (brows, bstates) = batch(&model, &table);
@@ -216,10 +198,10 @@ fn bad_settings_are_refused_when_built() {
 fn a_controller_must_sample_on_whole_steps() {
     // 300 Hz is 3.33 steps of 1 ms: a real-time step is never split, so it is refused;
     // 500 Hz (two steps) is fine.
-    let model = common::model(&skyhook_car(300.0), Layout::Bicycle);
+    let model = common::model(&common::skyhook_car(300.0), Layout::Bicycle);
     let e = RealTime::new(&model, 1e-3, &[]).err().unwrap().to_string();
     assert!(e.contains("whole number of steps"), "{e}");
-    assert!(RealTime::new(&common::model(&skyhook_car(500.0), Layout::Bicycle), 1e-3, &[]).is_ok());
+    assert!(RealTime::new(&common::model(&common::skyhook_car(500.0), Layout::Bicycle), 1e-3, &[]).is_ok());
 }
 
 #[test]

@@ -55,3 +55,16 @@ pub fn every_law_spec(kin: KinematicsSpec) -> VehicleSpec {
     s.rear.antiroll = Some(8000.0);
     s
 }
+
+/// The reference car with the damper comparison's skyhook valves (docs/dampers.md) on
+/// both axles, sampled at `hz`.
+pub fn skyhook_car(hz: f64) -> VehicleSpec {
+    let mut damper = jounce::study::dampers::Family::Skyhook.damper(1.0);
+    if let DamperSpec::Skyhook { sample_hz, .. } = &mut damper {
+        *sample_hz = hz;
+    }
+    let mut s = reference_case();
+    s.front.damper = damper.clone();
+    s.rear.damper = damper;
+    s
+}
