@@ -24,6 +24,6 @@ pub mod spec;
 pub mod table;
 
 pub use error::StudyError;
-pub use run::{RunOptions, Shard, Summary};
-pub use spec::Study;
+pub use run::{CaseSolver, RunOptions, Shard, Summary};
+pub use spec::{CaseSpec, Study};
 pub use table::{Row, Table};

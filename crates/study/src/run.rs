@@ -42,15 +42,23 @@ pub fn layout(case: &CaseSpec) -> Result<Layout, StudyError> {
     }
 }
 
-/// The case's solver, one per design (a solver keeps its workspace between steps).
-enum CaseSolver {
+/// The case's solver, one per design (a solver keeps its workspace between steps): the
+/// one place a case's solver name and settings become a solver (studies, the Python
+/// package's `simulate`).
+pub enum CaseSolver {
+    /// Classical RK4 at the case's dt.
     Rk4(Rk4),
+    /// The implicit trapezoid at the case's dt.
     Trapezoid(Trapezoid),
+    /// One of diffsol's adaptive methods, output every dt.
     Adaptive(Box<Adaptive>),
 }
 
+
 impl CaseSolver {
-    fn new(case: &CaseSpec) -> Result<Self, StudyError> {
+    /// The solver a case names, with its settings (not yet checked against a run: see
+    /// [`CaseSolver::check`]).
+    pub fn new(case: &CaseSpec) -> Result<Self, StudyError> {
         let method = match case.solver.as_str() {
             "rk4" => return Ok(CaseSolver::Rk4(Rk4::new(case.dt))),
             "trapezoid" => return Ok(CaseSolver::Trapezoid(Trapezoid::new(case.dt))),
@@ -66,11 +74,13 @@ impl CaseSolver {
         Ok(CaseSolver::Adaptive(Box::new(a)))
     }
 
-    fn fixed(&self) -> bool {
+    /// Whether it steps on a fixed grid (RK4, trapezoid).
+    pub fn fixed(&self) -> bool {
         !matches!(self, CaseSolver::Adaptive(_))
     }
 
-    fn check(&self, t_end: f64) -> Result<(), SolverError> {
+    /// Checks its settings for a run to `t_end` \[s\].
+    pub fn check(&self, t_end: f64) -> Result<(), SolverError> {
         match self {
             CaseSolver::Rk4(s) => s.check_settings(0, 0.0, t_end),
             CaseSolver::Trapezoid(s) => s.check_settings(0, 0.0, t_end),
@@ -78,11 +88,25 @@ impl CaseSolver {
         }
     }
 
-    fn record(&mut self, model: &Model, t_end: f64) -> Result<Trace, SolverError> {
+    /// Runs `model` from static to `t_end` \[s\] and keeps every row.
+    pub fn record(&mut self, model: &Model, t_end: f64) -> Result<Trace, SolverError> {
         match self {
             CaseSolver::Rk4(s) => Trace::record(model, s, t_end),
             CaseSolver::Trapezoid(s) => Trace::record(model, s, t_end),
             CaseSolver::Adaptive(s) => Trace::record(model, s.as_mut(), t_end),
+        }
+    }
+
+    /// Runs `model` from static to `t_end` \[s\], handing each output row to `row` (an
+    /// error from it stops the run: a caller's interrupt).
+    pub fn simulate<F>(&mut self, model: &Model, t_end: f64, row: F) -> Result<jounce_solvers::SolverStats, SolverError>
+    where
+        F: FnMut(&[f64]) -> Result<(), Box<dyn std::error::Error + Send + Sync>>,
+    {
+        match self {
+            CaseSolver::Rk4(s) => jounce_solvers::simulate(model, s, t_end, row),
+            CaseSolver::Trapezoid(s) => jounce_solvers::simulate(model, s, t_end, row),
+            CaseSolver::Adaptive(s) => jounce_solvers::simulate(model, s.as_mut(), t_end, row),
         }
     }
 }
@@ -208,6 +232,12 @@ pub struct Summary {
 }
 
 impl Study {
+    /// Runs design `i` (a panic inside it becomes its failed row): its row of the
+    /// results table, what `run` writes for it.
+    pub fn row(&self, i: usize) -> Row {
+        Row { design: i, factors: self.points[i].clone(), outcome: guarded(|| evaluate(self, &self.points[i])) }
+    }
+
     /// An empty results table with this study's columns.
     pub fn empty_table(&self) -> Table {
         Table { factors: self.keys(), outputs: self.output_names(), rows: vec![] }
@@ -262,9 +292,9 @@ impl Study {
                 chunk
                     .par_iter()
                     .map(|&i| {
-                        let outcome = guarded(|| evaluate(self, &self.points[i]));
+                        let row = self.row(i);
                         (opts.progress)(done.fetch_add(1, Ordering::Relaxed) + 1, mine.len());
-                        Row { design: i, factors: self.points[i].clone(), outcome }
+                        row
                     })
                     .collect()
             });

@@ -1,0 +1,291 @@
+"""jounce: vehicle ride (vertical) dynamics you can trust, from Python.
+
+Cars are the TOML configs of the command line (a file, a string, a nested dict, or a
+preset), checked by the same parser with the same messages: a bad key raises
+:class:`ConfigError` naming it. Runs come back as numpy arrays (read-only views of one
+array that numpy owns), and as a pandas DataFrame where pandas is installed.
+
+Units are SI everywhere (m, rad, s, N, kg). Sign conventions (docs/conventions.md):
+z up, pitch nose-up, roll left side up; every channel but ``t`` is a deviation from
+static equilibrium (the car at its design position); an element's force is positive
+when it pushes its anchors apart, its rate positive when extending; a tire's ``.load``
+is its total normal force (>= 0).
+
+The GIL is released while Rust computes, and Ctrl-C stops a long run (a study saves
+the batch it is on) and raises ``KeyboardInterrupt``.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import os
+from typing import Any, Dict, Iterable, List, Mapping, Optional, Sequence, Tuple, Union
+
+import numpy as np
+
+from . import _jounce
+from ._jounce import Car, ConfigError, JounceError, SolverError, StudyError
+
+__all__ = [
+    "Car",
+    "ConfigError",
+    "JounceError",
+    "Run",
+    "SolverError",
+    "Study",
+    "StudyError",
+    "car",
+    "frf",
+    "iso8608",
+    "modes",
+    "read_results",
+    "ride",
+    "simulate",
+    "validate",
+]
+
+__version__ = "0.1.0"
+
+CarLike = Union[Car, str, "os.PathLike[str]", Mapping[str, Any]]
+
+
+def car(source: CarLike) -> Car:
+    """A car from a TOML file path, TOML text, a nested dict (as the TOML would hold
+    it), a preset name (``"reference"``, ``"stiff"``), or a :class:`Car` (returned as
+    is). Raises :class:`ConfigError` with ``key``, ``value`` and ``reason``."""
+    if isinstance(source, Car):
+        return source
+    if isinstance(source, Mapping):
+        return Car.from_dict(dict(source))
+    if isinstance(source, os.PathLike):
+        return Car.from_file(os.fspath(source))
+    if isinstance(source, str):
+        if source in ("reference", "stiff"):
+            return Car.preset(source)
+        if "\n" in source or "=" in source:
+            return Car.from_toml(source)
+        return Car.from_file(source)
+    raise TypeError(f"a car is a path, TOML text, a dict or a preset name, not {type(source).__name__}")
+
+
+class Run:
+    """The rows of a run: one read-only array ``data`` (rows x channels, ``t`` first)
+    and a read-only column view per channel (``run["body.z"]``).
+
+    Attributes: ``names`` (channel names), ``units`` (name -> SI unit), ``stats``
+    (the solver's statistics: steps, rhs_evals, ..., wall_time_s, compiled)."""
+
+    def __init__(self, names: Sequence[str], units: Sequence[str], data: np.ndarray, stats: Dict[str, Any]):
+        data.flags.writeable = False
+        self.names: Tuple[str, ...] = tuple(names)
+        self.units: Dict[str, str] = dict(zip(names, units))
+        self.data: np.ndarray = data
+        self.stats: Dict[str, Any] = stats
+        self._index = {n: i for i, n in enumerate(self.names)}
+
+    def __getitem__(self, name: str) -> np.ndarray:
+        """The column of channel ``name``: a read-only view of :attr:`data`."""
+        try:
+            return self.data[:, self._index[name]]
+        except KeyError:
+            raise KeyError(f"no channel {name!r} (the run has {len(self.names)}: see .names)") from None
+
+    def __contains__(self, name: object) -> bool:
+        return name in self._index
+
+    def __len__(self) -> int:
+        return self.data.shape[0]
+
+    def keys(self) -> Tuple[str, ...]:
+        return self.names
+
+    @property
+    def t(self) -> np.ndarray:
+        """Output times [s]."""
+        return self["t"]
+
+    def to_dict(self) -> Dict[str, np.ndarray]:
+        """Channel name -> read-only column view."""
+        return {n: self[n] for n in self.names}
+
+    def to_pandas(self):
+        """A pandas DataFrame (a copy), indexed by ``t``; needs pandas."""
+        import pandas as pd
+
+        frame = pd.DataFrame(np.array(self.data), columns=list(self.names))
+        return frame.set_index("t")
+
+    def __repr__(self) -> str:
+        return f"Run({len(self)} rows x {len(self.names)} channels, {self.stats.get('steps')} steps)"
+
+
+def simulate(
+    car_: CarLike,
+    model: str = "bicycle",
+    solver: str = "rk4",
+    t_end: float = 5.0,
+    dt: float = 1e-3,
+    rtol: Optional[float] = None,
+    atol: Optional[float] = None,
+    corner: Optional[str] = None,
+) -> Run:
+    """Runs a car from static equilibrium at t = 0 to ``t_end`` [s].
+
+    ``model``: ``"quarter"`` (with ``corner="front"|"rear"``), ``"bicycle"`` (the
+    paper's half car: each axle lumps its two corners) or ``"full"``. ``solver``:
+    ``"rk4"`` or ``"trapezoid"`` at step ``dt`` [s], or an adaptive one (``"tsit45"``,
+    ``"bdf"``, ``"esdirk34"``, ``"trbdf2"``) at ``rtol``/``atol`` (default 1e-6 and
+    1e-8), output every ``dt``. The rows are those ``jounce simulate`` writes, bit for
+    bit: channels SI, deviations from static (see the module's doc and
+    ``Car.channels()``)."""
+    names, units, data, stats = _jounce.simulate(car(car_), model, solver, t_end, dt, rtol, atol, corner)
+    return Run(names, units, data, stats)
+
+
+def modes(car_: CarLike, model: str = "bicycle", corner: Optional[str] = None) -> List[Dict[str, Any]]:
+    """The modes of the car linearised about static equilibrium (``jounce modes``): per
+    mode ``f_n_hz`` (undamped natural frequency [Hz]), ``f_d_hz`` (damped), ``zeta``
+    (damping ratio) and ``shape`` (coordinate -> (magnitude, phase [deg]), largest 1)."""
+    out = []
+    for f_n, f_d, zeta, shape in _jounce.modes(car(car_), model, corner):
+        out.append({"f_n_hz": f_n, "f_d_hz": f_d, "zeta": zeta, "shape": {n: (m, p) for n, m, p in shape}})
+    return out
+
+
+def frf(
+    car_: CarLike, model: str = "bicycle", f_min: float = 0.5, f_max: float = 30.0, n: int = 200, corner: Optional[str] = None
+) -> Dict[str, np.ndarray]:
+    """Transmissibility |X / z_road| of every coordinate (``jounce frf``) at ``n``
+    log-spaced frequencies from ``f_min`` to ``f_max`` [Hz]: ``{"f_hz": ..., "body.z": ...}``
+    (coordinates in m/m or rad/m, the rear road delayed by wheelbase/speed)."""
+    names, freqs, mags = _jounce.frf(car(car_), model, f_min, f_max, n, corner)
+    out = {"f_hz": freqs}
+    out.update({name: mags[:, i] for i, name in enumerate(names)})
+    return out
+
+
+def validate(car_: CarLike, model: str = "bicycle") -> List[Dict[str, Any]]:
+    """The validation checks (``jounce validate``: force balance, damping law, energy,
+    equivalences, convergence, statics) as a list of dicts: ``id``, ``claim``,
+    ``measured``, ``reference``, ``tolerance``, ``tolerance_reason``, ``unit``,
+    ``comparison``, ``passed``."""
+    return json.loads(_jounce.validate(car(car_), model))["results"]
+
+
+def ride(
+    car_: CarLike,
+    seats: Iterable[Tuple[str, float, float]] = (("driver", 0.5, 0.0),),
+    model: str = "bicycle",
+    solver: str = "rk4",
+    t_end: float = 20.0,
+    dt: float = 1e-3,
+    skip: float = 1.0,
+) -> Dict[str, Any]:
+    """Ride metrics of a run (``jounce ride``), the first ``skip`` seconds left out:
+    ``seats`` (name -> wk_rms [m/s^2], rms, vdv [m/s^1.75], mtvv, crest) at each seat
+    ``(name, x forward of the CG [m], y left [m])``, ``tires`` (dynamic_ratio: r.m.s.
+    dynamic load over static; lift_off_s), ``struts`` (rms, peak [m], stop_contact_s),
+    ``rotations`` (We-weighted r.m.s. of pitch and roll acceleration [rad/s^2])."""
+    return _jounce.ride(car(car_), list(seats), model, solver, t_end, dt, skip)
+
+
+def iso8608(class_: str, length: float, seed: int = 1) -> Tuple[np.ndarray, np.ndarray]:
+    """An ISO 8608 random road of class ``"A"``..``"H"``, ``length`` [m], seeded:
+    ``(stations [m], heights [m])``, the profile ``type = "iso8608"`` gives a car."""
+    return _jounce.iso8608(class_, length, seed)
+
+
+def _float(s: str) -> float:
+    return float(s) if s != "" else float("nan")
+
+
+def read_results(path: Union[str, "os.PathLike[str]"], as_frame: bool = False):
+    """A study's results table (CSV, as ``jounce study run`` writes it): column ->
+    numpy array (``design`` as integers, factors and outputs as floats, NaN where a
+    design failed; ``error`` as strings), or a pandas DataFrame with ``as_frame``."""
+    with open(path, newline="") as f:
+        rows = list(csv.reader(f))
+    if not rows:
+        raise StudyError(f"{path}: empty results file")
+    head, body = rows[0], rows[1:]
+    out: Dict[str, Any] = {}
+    for j, name in enumerate(head):
+        col = [r[j] for r in body]
+        if name == "design":
+            out[name] = np.array([int(v) for v in col], dtype=np.int64)
+        elif name == "error":
+            out[name] = np.array(col, dtype=object)
+        else:
+            out[name] = np.array([_float(v) for v in col])
+    if as_frame:
+        import pandas as pd
+
+        return pd.DataFrame(out)
+    return out
+
+
+class Study:
+    """A study file (``jounce study``), checked: its factors, designs and outputs.
+
+    ``run`` runs it here (on every core, resuming from its results file, one shard of it
+    with ``shard=(k, n)``); ``run_designs`` and ``write_results`` are the pieces a
+    cluster runs it with (:mod:`jounce.dask`)."""
+
+    def __init__(self, path: Union[str, "os.PathLike[str]"]):
+        self.path = os.fspath(path)
+        self._s = _jounce.Study(self.path)
+
+    def __len__(self) -> int:
+        return len(self._s)
+
+    @property
+    def factors(self) -> List[str]:
+        """The factors' config keys, in column order."""
+        return self._s.factors()
+
+    @property
+    def outputs(self) -> List[str]:
+        """The outputs, in column order."""
+        return self._s.outputs()
+
+    @property
+    def points(self) -> np.ndarray:
+        """The design points, designs x factors."""
+        return self._s.points()
+
+    def default_results(self) -> str:
+        """Where ``jounce study run`` writes the results: the study's name with .csv."""
+        return os.path.splitext(self.path)[0] + ".csv"
+
+    def run(
+        self,
+        results: Optional[Union[str, "os.PathLike[str]"]] = None,
+        threads: int = 0,
+        shard: Optional[Tuple[int, int]] = None,
+        batch: int = 16,
+    ) -> Dict[str, int]:
+        """Runs the designs ``results`` (CSV; Parquet beside it) does not hold yet, in
+        batches saved as they finish, on ``threads`` threads (0: every core); ``shard=(k, n)``
+        runs every n-th design from the k-th. The table is the bytes ``jounce study run``
+        writes. Returns ``total``, ``skipped``, ``ran``, ``failed``."""
+        path = os.fspath(results) if results is not None else self.default_results()
+        total, skipped, ran, failed = self._s.run(path, threads, shard, batch)
+        return {"total": total, "skipped": skipped, "ran": ran, "failed": failed}
+
+    def run_designs(self, designs: Sequence[int]) -> List[Tuple[int, Optional[List[float]], Optional[str]]]:
+        """Runs the given designs in this process (GIL released): per design
+        ``(index, outputs or None, error or None)``."""
+        return self._s.run_designs([int(d) for d in designs])
+
+    def write_results(self, rows: Sequence[Tuple[int, Optional[List[float]], Optional[str]]], results) -> None:
+        """Writes rows (every design once, any order) as the study's results table, CSV
+        and Parquet, the bytes ``jounce study run`` writes."""
+        self._s.write_results(list(rows), os.fspath(results))
+
+    def results(self, results=None, as_frame: bool = False):
+        """The results table (see :func:`read_results`)."""
+        return read_results(results if results is not None else self.default_results(), as_frame)
+
+    def __repr__(self) -> str:
+        return f"Study({self.path!r}: {len(self)} designs, factors {self.factors}, outputs {self.outputs})"

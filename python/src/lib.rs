@@ -1,0 +1,618 @@
+//! `jounce._jounce`: the Rust side of the Python package. Thin: every function builds a
+//! car with the config's own parser and checks, runs what the CLI runs, and hands back
+//! numpy arrays (owned by numpy) or plain Python values. The GIL is released while Rust
+//! computes; long runs look for Ctrl-C (`Python::check_signals`) every 50 ms and stop.
+//! The Python layer (`python/jounce/__init__.py`) adds names, pandas and Dask.
+
+use std::path::PathBuf;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::{Duration, Instant};
+
+use numpy::{IntoPyArray, PyArray1, PyArray2, PyArrayMethods};
+use pyo3::create_exception;
+use pyo3::exceptions::PyException;
+use pyo3::prelude::*;
+use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyList, PyString, PyTuple};
+
+use jounce_study::{CaseSolver, CaseSpec, Shard, Study, StudyError};
+use jounce_vehicles::{ConfigError as Config, Layout, VehicleSpec};
+
+create_exception!(_jounce, JounceError, PyException, "Base class of jounce's errors.");
+create_exception!(
+    _jounce,
+    ConfigError,
+    JounceError,
+    "A car that cannot be built: `key` (dotted, e.g. `front.spring.stiffness`, or None), `value` and `reason`."
+);
+create_exception!(_jounce, SolverError, JounceError, "A run that failed or a setting a solver refuses.");
+create_exception!(_jounce, StudyError_, JounceError, "A study file, its results or a design that cannot be used.");
+
+/// A Python exception of `T` with attributes `key`, `value`, `reason`.
+fn with_fields<T: pyo3::PyTypeInfo>(message: String, key: Option<String>, value: String, reason: String) -> PyErr {
+    Python::attach(|py| {
+        let err = PyErr::new::<T, _>(message);
+        let v = err.value(py);
+        let _ = v.setattr("key", key);
+        let _ = v.setattr("value", value);
+        let _ = v.setattr("reason", reason);
+        err
+    })
+}
+
+fn config_error(e: Config) -> PyErr {
+    let message = e.to_string();
+    match e {
+        Config::Invalid { key, value, reason } => with_fields::<ConfigError>(message, Some(key), value, reason),
+        Config::Parse { message: m, .. } => {
+            // toml's message names an unknown or missing key between backquotes.
+            let key = ["unknown field `", "missing field `"]
+                .iter()
+                .find_map(|p| m.split_once(p).and_then(|(_, rest)| rest.split_once('`')).map(|(k, _)| k.to_string()));
+            with_fields::<ConfigError>(message, key, String::new(), m)
+        }
+        other => with_fields::<ConfigError>(message.clone(), None, String::new(), other.to_string()),
+    }
+}
+
+fn solver_error(e: impl std::fmt::Display) -> PyErr {
+    SolverError::new_err(e.to_string())
+}
+
+fn study_error(e: StudyError) -> PyErr {
+    match e {
+        StudyError::Invalid { key, value, reason } => {
+            with_fields::<StudyError_>(format!("{key} = {value}: {reason}"), Some(key), value, reason)
+        }
+        other => StudyError_::new_err(other.to_string()),
+    }
+}
+
+/// Polls Python for a pending signal (Ctrl-C) at most every 50 ms, from a thread that
+/// does not hold the GIL: `Err` once Python raised (the run then stops).
+struct Interrupt {
+    last: Instant,
+    raised: Option<PyErr>,
+}
+
+impl Interrupt {
+    fn new() -> Self {
+        Interrupt { last: Instant::now(), raised: None }
+    }
+    fn poll(&mut self) -> bool {
+        if self.raised.is_some() {
+            return true;
+        }
+        if self.last.elapsed() < Duration::from_millis(50) {
+            return false;
+        }
+        self.last = Instant::now();
+        self.raised = Python::attach(|py| py.check_signals().err());
+        self.raised.is_some()
+    }
+}
+
+/// A car: a checked vehicle config.
+#[pyclass(module = "jounce._jounce", frozen, from_py_object)]
+#[derive(Clone)]
+struct Car {
+    spec: VehicleSpec,
+    origin: String,
+}
+
+/// A Python value as TOML (dicts, lists, strings, numbers, booleans).
+fn to_toml(v: &Bound<'_, PyAny>, key: &str) -> PyResult<toml::Value> {
+    if v.is_instance_of::<PyBool>() {
+        return Ok(toml::Value::Boolean(v.extract()?));
+    }
+    if v.is_instance_of::<PyInt>() {
+        return Ok(toml::Value::Integer(v.extract()?));
+    }
+    if v.is_instance_of::<PyFloat>() {
+        return Ok(toml::Value::Float(v.extract()?));
+    }
+    if v.is_instance_of::<PyString>() {
+        return Ok(toml::Value::String(v.extract()?));
+    }
+    if let Ok(d) = v.cast::<PyDict>() {
+        let mut t = toml::Table::new();
+        for (k, x) in d.iter() {
+            let k: String = k.extract().map_err(|_| {
+                with_fields::<ConfigError>(
+                    format!("{key}: keys must be strings"),
+                    Some(key.into()),
+                    String::new(),
+                    "keys must be strings".into(),
+                )
+            })?;
+            let sub = if key.is_empty() { k.clone() } else { format!("{key}.{k}") };
+            t.insert(k, to_toml(&x, &sub)?);
+        }
+        return Ok(toml::Value::Table(t));
+    }
+    if v.is_instance_of::<PyList>() || v.is_instance_of::<PyTuple>() {
+        let items: Vec<Bound<'_, PyAny>> = v.try_iter()?.collect::<PyResult<_>>()?;
+        return Ok(toml::Value::Array(items.iter().map(|x| to_toml(x, key)).collect::<PyResult<_>>()?));
+    }
+    // numpy scalars and other numbers
+    if let Ok(f) = v.extract::<f64>() {
+        return Ok(toml::Value::Float(f));
+    }
+    let shown = v.repr().map(|r| r.to_string()).unwrap_or_default();
+    Err(with_fields::<ConfigError>(
+        format!("{key} = {shown}: not a TOML value (dict, list, str, int, float, bool)"),
+        Some(key.into()),
+        shown,
+        "not a TOML value".into(),
+    ))
+}
+
+#[pymethods]
+impl Car {
+    /// A car from TOML text (`origin` names it in errors).
+    #[staticmethod]
+    #[pyo3(signature = (text, origin = "config"))]
+    fn from_toml(text: &str, origin: &str) -> PyResult<Car> {
+        Ok(Car { spec: VehicleSpec::from_toml(text, origin).map_err(config_error)?, origin: origin.into() })
+    }
+
+    /// A car from a TOML file (relative road files from its folder).
+    #[staticmethod]
+    fn from_file(path: PathBuf) -> PyResult<Car> {
+        let spec = VehicleSpec::from_file(&path).map_err(config_error)?;
+        Ok(Car { spec, origin: path.display().to_string() })
+    }
+
+    /// A car from a nested dict, as the TOML would hold it (road files from `dir`).
+    #[staticmethod]
+    #[pyo3(signature = (d, dir = None))]
+    fn from_dict(d: &Bound<'_, PyDict>, dir: Option<PathBuf>) -> PyResult<Car> {
+        let toml::Value::Table(table) = to_toml(d.as_any(), "")? else { unreachable!("a dict is a table") };
+        let spec = VehicleSpec::from_table(table, "dict", &dir.unwrap_or_default()).map_err(config_error)?;
+        Ok(Car { spec, origin: "dict".into() })
+    }
+
+    /// A named preset (`reference`, `stiff`).
+    #[staticmethod]
+    fn preset(name: &str) -> PyResult<Car> {
+        let spec = jounce_vehicles::preset(name).ok_or_else(|| {
+            with_fields::<ConfigError>(
+                format!("preset = {name}: not a preset (reference, stiff)"),
+                Some("preset".into()),
+                name.into(),
+                "not a preset".into(),
+            )
+        })?;
+        Ok(Car { spec, origin: format!("{name} preset") })
+    }
+
+    /// The config as TOML text.
+    fn to_toml(&self) -> PyResult<String> {
+        toml::to_string(&self.spec).map_err(|e| JounceError::new_err(e.to_string()))
+    }
+
+    /// (name, unit, meaning) of every output channel of the car as `model`.
+    #[pyo3(signature = (model = "bicycle", corner = None))]
+    fn channels(&self, model: &str, corner: Option<&str>) -> PyResult<Vec<(String, String, String)>> {
+        let m = self.build(model, corner)?;
+        Ok(m.channels().iter().map(|c| (c.name.clone(), c.unit.to_string(), c.description.clone())).collect())
+    }
+
+    /// The static summary (`jounce info`).
+    #[pyo3(signature = (model = "bicycle", corner = None))]
+    fn info(&self, model: &str, corner: Option<&str>) -> PyResult<String> {
+        Ok(jounce_vehicles::info(&self.build(model, corner)?))
+    }
+
+    fn __repr__(&self) -> String {
+        format!("Car({})", self.origin)
+    }
+}
+
+fn layout(model: &str, corner: Option<&str>) -> PyResult<Layout> {
+    let case = case(model, corner, "rk4", 1e-3, None, None, 1.0);
+    jounce_study::run::layout(&case).map_err(study_error)
+}
+
+fn case(
+    model: &str,
+    corner: Option<&str>,
+    solver: &str,
+    dt: f64,
+    rtol: Option<f64>,
+    atol: Option<f64>,
+    t_end: f64,
+) -> CaseSpec {
+    CaseSpec {
+        model: model.into(),
+        corner: corner.map(String::from),
+        solver: solver.into(),
+        dt,
+        rtol,
+        atol,
+        t_end,
+        skip: 0.0,
+        speed_kmh: None,
+        road: None,
+    }
+}
+
+impl Car {
+    fn build(&self, model: &str, corner: Option<&str>) -> PyResult<jounce_mbd::Model> {
+        jounce_vehicles::build(&self.spec, layout(model, corner)?).map_err(config_error)
+    }
+}
+
+/// A run's rows (t first) as one owned array, the channel names, and the solver's
+/// statistics.
+type RunOut<'py> = (Vec<String>, Vec<String>, Bound<'py, PyArray2<f64>>, Bound<'py, PyDict>);
+
+/// Runs `car` as `model` from static to `t_end` [s] with `solver` (`rk4`, `trapezoid` at
+/// `dt`; `tsit45`, `bdf`, `esdirk34`, `trbdf2` at `rtol`/`atol`, output every `dt`).
+#[pyfunction]
+#[pyo3(signature = (car, model = "bicycle", solver = "rk4", t_end = 5.0, dt = 1e-3, rtol = None, atol = None, corner = None))]
+#[allow(clippy::too_many_arguments)]
+fn simulate<'py>(
+    py: Python<'py>,
+    car: &Car,
+    model: &str,
+    solver: &str,
+    t_end: f64,
+    dt: f64,
+    rtol: Option<f64>,
+    atol: Option<f64>,
+    corner: Option<&str>,
+) -> PyResult<RunOut<'py>> {
+    let c = case(model, corner, solver, dt, rtol, atol, t_end);
+    let m = car.build(model, corner)?;
+    let mut s = CaseSolver::new(&c).map_err(study_error)?;
+    s.check(t_end).map_err(solver_error)?;
+    if let Some((contact, last, reach)) = m.road_ends_before(t_end) {
+        return Err(SolverError::new_err(format!(
+            "t_end = {t_end}: the road under `{contact}` ends at station {last} m; the run reaches {reach:.3} m"
+        )));
+    }
+    if s.fixed() {
+        // What the CLI does: compile where a fixed-step run pays for it (bitwise the same).
+        jounce_jit::compile_for(&m, (4.0 * t_end / dt) as u64);
+    }
+    let width = m.channels().len();
+    let (data, stats, interrupted) = py.detach(|| {
+        let mut data: Vec<f64> = Vec::new();
+        let mut stop = Interrupt::new();
+        let stats = s.simulate(&m, t_end, |row| {
+            data.extend_from_slice(row);
+            if stop.poll() {
+                return Err("interrupted".into());
+            }
+            Ok(())
+        });
+        (data, stats, stop.raised)
+    });
+    if let Some(e) = interrupted {
+        return Err(e);
+    }
+    let stats = stats.map_err(solver_error)?;
+    let names = m.channels().iter().map(|c| c.name.clone()).collect();
+    let units = m.channels().iter().map(|c| c.unit.to_string()).collect();
+    let rows = data.len() / width;
+    let arr = data.into_pyarray(py).reshape([rows, width])?;
+    let st = PyDict::new(py);
+    st.set_item("steps", stats.steps)?;
+    st.set_item("rejected_steps", stats.rejected_steps)?;
+    st.set_item("rhs_evals", stats.rhs_evals)?;
+    st.set_item("jac_evals", stats.jac_evals)?;
+    st.set_item("lu_factorizations", stats.lu_factorizations)?;
+    st.set_item("events", stats.events)?;
+    st.set_item("wall_time_s", stats.wall_time.as_secs_f64())?;
+    st.set_item("compiled", m.rhs_is_compiled())?;
+    Ok((names, units, arr, st))
+}
+
+/// A mode as Python gets it: f_n [Hz], f_d [Hz], ζ, (coordinate, |shape|, phase [deg]).
+type ModeOut = (f64, f64, f64, Vec<(String, f64, f64)>);
+
+/// The linearised car's modes: (f_n [Hz], f_d [Hz], ζ, [(coordinate, |shape|, phase [deg])]).
+#[pyfunction]
+#[pyo3(signature = (car, model = "bicycle", corner = None))]
+fn modes(car: &Car, model: &str, corner: Option<&str>) -> PyResult<Vec<ModeOut>> {
+    let m = car.build(model, corner)?;
+    Ok(jounce_validation::linear::modes(&m)
+        .into_iter()
+        .map(|md| {
+            let shape = md.shape.iter().map(|(n, c)| (n.clone(), c.norm(), c.arg().to_degrees())).collect();
+            (md.frequency_hz, md.damped_frequency_hz, md.damping_ratio, shape)
+        })
+        .collect())
+}
+
+/// Transmissibility |X/z_road| of every coordinate at `n` log-spaced frequencies from
+/// `f_min` to `f_max` [Hz]: (coordinate names, frequencies, magnitudes rows × coordinates).
+#[pyfunction]
+#[pyo3(signature = (car, model = "bicycle", f_min = 0.5, f_max = 30.0, n = 200, corner = None))]
+#[allow(clippy::type_complexity)]
+fn frf<'py>(
+    py: Python<'py>,
+    car: &Car,
+    model: &str,
+    f_min: f64,
+    f_max: f64,
+    n: usize,
+    corner: Option<&str>,
+) -> PyResult<(Vec<String>, Bound<'py, PyArray1<f64>>, Bound<'py, PyArray2<f64>>)> {
+    if !(f_min.is_finite() && f_min > 0.0 && f_max.is_finite() && f_max > f_min && n >= 2) {
+        return Err(with_fields::<ConfigError>(
+            format!("f_min = {f_min}, f_max = {f_max}, n = {n}: need 0 < f_min < f_max and n ≥ 2"),
+            Some("f_min".into()),
+            f_min.to_string(),
+            "need 0 < f_min < f_max and n ≥ 2".into(),
+        ));
+    }
+    let m = car.build(model, corner)?;
+    let names: Vec<String> =
+        m.bodies().flat_map(|(_, b, body)| body.dof_names().iter().map(move |d| format!("{b}.{d}"))).collect();
+    let freqs: Vec<f64> = (0..n).map(|i| f_min * (f_max / f_min).powf(i as f64 / (n - 1) as f64)).collect();
+    let rows = py.detach(|| jounce_validation::linear::transmissibility(&m, &freqs));
+    let width = names.len();
+    let flat: Vec<f64> = rows.into_iter().flat_map(|(_, v)| v).collect();
+    Ok((names, freqs.into_pyarray(py), flat.into_pyarray(py).reshape([n, width])?))
+}
+
+/// The validation report (`jounce validate`) as JSON text: every check, its measured
+/// value, tolerance, reason and verdict.
+#[pyfunction]
+#[pyo3(signature = (car, model = "bicycle"))]
+fn validate(py: Python<'_>, car: &Car, model: &str) -> PyResult<String> {
+    let layout = layout(model, None)?;
+    let spec = car.spec.clone();
+    let origin = car.origin.clone();
+    let report = py.detach(|| jounce_validation::validate(&spec, layout, &origin)).map_err(solver_error)?;
+    Ok(report.json())
+}
+
+/// Ride metrics of a run (`jounce ride`): comfort per seat, road holding per tire,
+/// working space per strut, as a dict. `seats`: (name, x forward of the CG [m], y left [m]).
+#[pyfunction]
+#[pyo3(signature = (car, seats, model = "bicycle", solver = "rk4", t_end = 20.0, dt = 1e-3, skip = 1.0))]
+#[allow(clippy::too_many_arguments)]
+fn ride<'py>(
+    py: Python<'py>,
+    car: &Car,
+    seats: Vec<(String, f64, f64)>,
+    model: &str,
+    solver: &str,
+    t_end: f64,
+    dt: f64,
+    skip: f64,
+) -> PyResult<Bound<'py, PyDict>> {
+    let c = case(model, None, solver, dt, None, None, t_end);
+    let m = car.build(model, None)?;
+    let mut s = CaseSolver::new(&c).map_err(study_error)?;
+    s.check(t_end).map_err(solver_error)?;
+    if s.fixed() {
+        jounce_jit::compile_for(&m, (4.0 * t_end / dt) as u64);
+    }
+    let seats: Vec<jounce_ride::Seat> =
+        seats.into_iter().map(|(name, x, y)| jounce_ride::Seat { name, x, y }).collect();
+    let r = py
+        .detach(|| {
+            let trace = s.record(&m, t_end).map_err(|e| e.to_string())?;
+            jounce_ride::ride_metrics(&m, &trace, "body", &seats, skip).map_err(|e| e.to_string())
+        })
+        .map_err(SolverError::new_err)?;
+    let out = PyDict::new(py);
+    out.set_item("from_s", r.from)?;
+    out.set_item("duration_s", r.duration)?;
+    let seats = PyDict::new(py);
+    for s in &r.seats {
+        let d = PyDict::new(py);
+        d.set_item("wk_rms", s.wk_rms)?;
+        d.set_item("rms", s.rms)?;
+        d.set_item("vdv", s.vdv)?;
+        d.set_item("mtvv", s.mtvv)?;
+        d.set_item("crest", s.crest)?;
+        seats.set_item(&s.seat.name, d)?;
+    }
+    out.set_item("seats", seats)?;
+    let tires = PyDict::new(py);
+    for t in &r.tires {
+        let d = PyDict::new(py);
+        d.set_item("static_load", t.static_load)?;
+        d.set_item("dynamic_ratio", t.dynamic_ratio)?;
+        d.set_item("lift_off_s", t.lift_off)?;
+        tires.set_item(&t.name, d)?;
+    }
+    out.set_item("tires", tires)?;
+    let struts = PyDict::new(py);
+    for t in &r.struts {
+        let d = PyDict::new(py);
+        d.set_item("rms", t.rms)?;
+        d.set_item("peak", t.peak)?;
+        d.set_item("stop_contact_s", t.stop_contact)?;
+        struts.set_item(&t.name, d)?;
+    }
+    out.set_item("struts", struts)?;
+    out.set_item("rotations", r.rotations.into_iter().collect::<Vec<_>>())?;
+    Ok(out)
+}
+
+/// Stations and heights of a road profile [m].
+type Profile<'py> = (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>);
+
+/// An ISO 8608 road of `class` (A–H), `length` [m], `seed`: (stations [m], heights [m]).
+#[pyfunction]
+#[pyo3(signature = (class_, length, seed = 1))]
+fn iso8608<'py>(py: Python<'py>, class_: &str, length: f64, seed: u64) -> PyResult<Profile<'py>> {
+    use jounce_roads::iso8608::{Iso8608, RoadClass};
+    let c = RoadClass::from_letter(class_).ok_or_else(|| {
+        with_fields::<ConfigError>(
+            format!("class = {class_}: one of A to H"),
+            Some("class".into()),
+            class_.into(),
+            "one of A to H".into(),
+        )
+    })?;
+    let road = Iso8608::class(c, length, seed);
+    let bad = |e: jounce_mbd::ParamError| {
+        with_fields::<ConfigError>(e.to_string(), Some(e.what.clone()), e.value.clone(), e.reason.clone())
+    };
+    road.validate().map_err(bad)?;
+    let heights = road.heights().map_err(bad)?;
+    let stations = road.stations(heights.len());
+    Ok((stations.into_pyarray(py), heights.into_pyarray(py)))
+}
+
+/// A study file, checked (`jounce study`).
+#[pyclass(module = "jounce._jounce", name = "Study", frozen)]
+struct PyStudy {
+    study: Study,
+}
+
+#[pymethods]
+impl PyStudy {
+    #[new]
+    fn new(path: PathBuf) -> PyResult<Self> {
+        Ok(PyStudy { study: Study::from_file(&path).map_err(study_error)? })
+    }
+
+    /// Number of designs.
+    fn __len__(&self) -> usize {
+        self.study.points.len()
+    }
+
+    /// Factor keys, in column order.
+    fn factors(&self) -> Vec<String> {
+        self.study.keys()
+    }
+
+    /// Output names, in column order.
+    fn outputs(&self) -> Vec<String> {
+        self.study.output_names()
+    }
+
+    /// The design points (designs × factors).
+    fn points<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let n = self.study.points.len();
+        let k = self.study.factors.len();
+        let flat: Vec<f64> = self.study.points.iter().flatten().copied().collect();
+        flat.into_pyarray(py).reshape([n, k])
+    }
+
+    /// Runs the designs `results` does not hold yet (resuming), as `jounce study run`:
+    /// (total, skipped, ran, failed). Ctrl-C stops after the running batch (saved).
+    #[pyo3(signature = (results, threads = 0, shard = None, batch = 16))]
+    fn run(
+        &self,
+        py: Python<'_>,
+        results: PathBuf,
+        threads: usize,
+        shard: Option<(usize, usize)>,
+        batch: usize,
+    ) -> PyResult<(usize, usize, usize, usize)> {
+        let shard = match shard {
+            None => Shard::ALL,
+            Some((k, n)) => Shard::parse(&format!("{k}/{n}")).map_err(|e| {
+                with_fields::<StudyError_>(format!("shard = {k}/{n}: {e}"), Some("shard".into()), format!("{k}/{n}"), e)
+            })?,
+        };
+        let parquet = results.with_extension("parquet");
+        let stop = AtomicBool::new(false);
+        let opts = jounce_study::RunOptions { threads, shard, batch, progress: &|_, _| {}, stop: Some(&stop) };
+        // The study runs on a thread of its own; this (the main) thread waits for it and
+        // asks Python for a signal every 50 ms — only the main thread sees Ctrl-C. A signal
+        // sets the stop flag: the running batch finishes and is saved, then it raises.
+        let (sum, raised) = py.detach(|| {
+            std::thread::scope(|scope| {
+                let worker = scope.spawn(|| self.study.run(&results, &parquet, &opts));
+                let mut raised = None;
+                while !worker.is_finished() {
+                    std::thread::sleep(Duration::from_millis(50));
+                    if raised.is_none() {
+                        raised = Python::attach(|py| py.check_signals().err());
+                        if raised.is_some() {
+                            stop.store(true, Ordering::Relaxed);
+                        }
+                    }
+                }
+                (worker.join().expect("a study catches its designs' panics"), raised)
+            })
+        });
+        if let Some(e) = raised {
+            return Err(e);
+        }
+        let s = sum.map_err(study_error)?;
+        Ok((s.total, s.skipped, s.ran, s.failed))
+    }
+
+    /// Runs the given designs here (a Dask task's batch): per design (index, outputs or
+    /// None, error or None), in the order given.
+    #[allow(clippy::type_complexity)]
+    fn run_designs(
+        &self,
+        py: Python<'_>,
+        designs: Vec<usize>,
+    ) -> PyResult<Vec<(usize, Option<Vec<f64>>, Option<String>)>> {
+        if let Some(&bad) = designs.iter().find(|&&i| i >= self.study.points.len()) {
+            return Err(with_fields::<StudyError_>(
+                format!("design {bad}: the study has {} designs", self.study.points.len()),
+                Some("designs".into()),
+                bad.to_string(),
+                "beyond the study's designs".into(),
+            ));
+        }
+        Ok(py.detach(|| {
+            designs
+                .iter()
+                .map(|&i| match self.study.row(i).outcome {
+                    Ok(v) => (i, Some(v), None),
+                    Err(e) => (i, None, Some(e)),
+                })
+                .collect()
+        }))
+    }
+
+    /// Writes results rows (as `run_designs` gives them, every design once) as the
+    /// study's table: `results` (CSV) and its Parquet twin, the bytes `jounce study run`
+    /// writes.
+    #[allow(clippy::type_complexity)]
+    fn write_results(&self, rows: Vec<(usize, Option<Vec<f64>>, Option<String>)>, results: PathBuf) -> PyResult<()> {
+        let mut t = self.study.empty_table();
+        for (i, values, error) in rows {
+            let Some(p) = self.study.points.get(i) else {
+                return Err(StudyError_::new_err(format!("design {i} is not one of the study's")));
+            };
+            let outcome = match (values, error) {
+                (Some(v), None) => Ok(v),
+                (None, Some(e)) => Err(e),
+                _ => return Err(StudyError_::new_err(format!("design {i}: give outputs or an error, not both"))),
+            };
+            t.rows.push(jounce_study::Row { design: i, factors: p.clone(), outcome });
+        }
+        t.rows.sort_by_key(|r| r.design);
+        if let Some(w) = t.rows.windows(2).find(|w| w[0].design == w[1].design) {
+            return Err(StudyError_::new_err(format!("design {} is given twice", w[0].design)));
+        }
+        let parquet = results.with_extension("parquet");
+        jounce_study::table::write_atomic(&results, &t.to_csv()).map_err(study_error)?;
+        jounce_study::table::write_atomic(&parquet, &t.to_parquet(&parquet).map_err(study_error)?)
+            .map_err(study_error)?;
+        Ok(())
+    }
+}
+
+#[pymodule]
+fn _jounce(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    let py = m.py();
+    m.add("JounceError", py.get_type::<JounceError>())?;
+    m.add("ConfigError", py.get_type::<ConfigError>())?;
+    m.add("SolverError", py.get_type::<SolverError>())?;
+    m.add("StudyError", py.get_type::<StudyError_>())?;
+    m.add_class::<Car>()?;
+    m.add_class::<PyStudy>()?;
+    m.add_function(wrap_pyfunction!(simulate, m)?)?;
+    m.add_function(wrap_pyfunction!(modes, m)?)?;
+    m.add_function(wrap_pyfunction!(frf, m)?)?;
+    m.add_function(wrap_pyfunction!(validate, m)?)?;
+    m.add_function(wrap_pyfunction!(ride, m)?)?;
+    m.add_function(wrap_pyfunction!(iso8608, m)?)?;
+    Ok(())
+}

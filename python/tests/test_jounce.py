@@ -1,0 +1,260 @@
+"""The Python package against the command line: the same cars, the same rows bit for
+bit, the same study tables byte for byte; errors that name the key; arrays that cannot
+dangle; the GIL released and Ctrl-C honoured."""
+
+import csv
+import gc
+import math
+import os
+import shutil
+import signal
+import subprocess
+import sys
+import textwrap
+import threading
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import jounce
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+def cli() -> str:
+    """The jounce binary: $JOUNCE_BIN (what .ci/run sets), else one on PATH or in target/."""
+    for candidate in (os.environ.get("JOUNCE_BIN"), shutil.which("jounce"), ROOT / "target/release/jounce", ROOT / "target/debug/jounce"):
+        if candidate and Path(candidate).is_file():
+            return str(candidate)
+    raise AssertionError("no jounce binary: build it (cargo build --release) or set JOUNCE_BIN")
+
+
+def run_cli(*args, cwd=ROOT):
+    p = subprocess.run([cli(), *map(str, args)], cwd=cwd, capture_output=True, text=True)
+    assert p.returncode == 0, p.stderr
+    return p
+
+
+def test_simulate_of_the_reference_case_is_the_cli_csv_bit_for_bit(tmp_path):
+    out = tmp_path / "reference.csv"
+    run_cli("simulate", "-o", out)
+    with open(out, newline="") as f:
+        rows = list(csv.reader(f))
+    run = jounce.simulate("reference")
+    assert list(run.names) == rows[0]
+    cli_data = np.array([[float(v) for v in r] for r in rows[1:]])
+    assert cli_data.shape == run.data.shape == (5001, len(rows[0]))
+    # Shortest round-trip decimal text parses back to the same double: equal means bitwise.
+    assert np.array_equal(cli_data.view(np.uint64), run.data.view(np.uint64))
+    # Negative control: a different step is a different trace.
+    other = jounce.simulate("reference", dt=5e-4)
+    assert not np.array_equal(other["body.z"][::2], run["body.z"])
+
+
+def test_a_car_from_a_file_a_string_a_dict_and_a_preset_is_one_car(tmp_path):
+    text = jounce.car("reference").to_toml()
+    path = tmp_path / "car.toml"
+    path.write_text(text)
+    import tomllib  # Python 3.11+: the test machine's
+
+    cars = [jounce.car(path), jounce.car(str(path)), jounce.car(text), jounce.car(tomllib.loads(text)), jounce.Car.preset("reference")]
+    z = [jounce.simulate(c, t_end=1.0)["body.z"] for c in cars]
+    for other in z[1:]:
+        assert np.array_equal(z[0], other)
+
+
+def test_a_wrong_key_or_value_raises_a_config_error_naming_it():
+    d = {"body": {"mass": 1276.0}}
+    with pytest.raises(jounce.ConfigError) as e:
+        jounce.car(d)
+    assert "missing field" in str(e.value)
+    text = jounce.car("reference").to_toml().replace("stiffness = 30570.0", "stifness = 30570.0", 1)
+    with pytest.raises(jounce.ConfigError) as e:
+        jounce.car(text)
+    assert "stifness" in str(e.value) and e.value.key == "stifness"
+    text = jounce.car("reference").to_toml().replace("mass = 1276.0", "mass = -5.0", 1)
+    with pytest.raises(jounce.ConfigError) as e:
+        jounce.car(text)
+    assert e.value.key == "body.mass" and e.value.value == "-5" and "positive" in e.value.reason
+    with pytest.raises(jounce.ConfigError):
+        jounce.car(Path("/nonexistent/car.toml"))
+    assert issubclass(jounce.ConfigError, jounce.JounceError)
+    with pytest.raises(jounce.SolverError):
+        jounce.simulate("reference", dt=0.0)
+    with pytest.raises(jounce.StudyError) as e:
+        jounce.simulate("reference", solver="euler")
+    assert e.value.key == "case.solver"
+
+
+def test_arrays_are_read_only_views_of_an_array_numpy_owns():
+    run = jounce.simulate("reference", t_end=1.0)
+    col = run["body.z"]
+    assert not col.flags.writeable and not run.data.flags.writeable
+    with pytest.raises(ValueError):
+        col[0] = 1.0
+    assert np.shares_memory(col, run.data)
+    kept = col.copy()
+    del run
+    gc.collect()
+    # The view keeps its buffer alive: nothing dangles once the run is gone.
+    assert np.array_equal(col, kept)
+
+
+def test_pandas_frame_when_pandas_is_there():
+    pd = pytest.importorskip("pandas")
+    frame = jounce.simulate("reference", t_end=0.5).to_pandas()
+    assert isinstance(frame, pd.DataFrame) and frame.index.name == "t" and "body.z" in frame.columns
+
+
+def test_modes_frf_validate_ride_and_roads():
+    m = jounce.modes("reference")
+    assert len(m) == 4
+    # The CLI's `jounce modes` prints f_n to four decimals: the same modes.
+    printed = run_cli("modes").stdout.splitlines()
+    f_cli = [float(l.split()[0]) for l in printed if l and not l.startswith("#") and l.split()[0][0].isdigit()]
+    assert [round(x["f_n_hz"], 4) for x in m] == f_cli
+    r = jounce.frf("reference", f_min=1.0, f_max=20.0, n=50)
+    assert r["f_hz"].shape == (50,) and r["body.z"].shape == (50,)
+    # Below the body's bounce the body follows the road: transmissibility → 1 at low frequency.
+    low = jounce.frf("reference", f_min=0.01, f_max=0.02, n=2)
+    assert abs(low["body.z"][0] - 1.0) < 1e-3
+    checks = jounce.validate("reference")
+    assert checks and all(c["passed"] for c in checks), [c["id"] for c in checks if not c["passed"]]
+    metrics = jounce.ride("reference", t_end=5.0)
+    assert set(metrics["seats"]) == {"driver"} and set(metrics["tires"]) == {"tire.front", "tire.rear"}
+    assert metrics["seats"]["driver"]["wk_rms"] > 0
+    # ISO 8608 class C: Gd(n0) = 256e-6 m³; σ² = Gd·n0²·(1/n_min − 1/n_max) over the
+    # generated band 0.011–2.83 cycles/m, 2.32e-4 m² (σ = 15.2 mm).
+    x, z = jounce.iso8608("C", 1000.0, seed=3)
+    assert x.shape == z.shape and x[0] == 0.0
+    var = 256e-6 * 0.1**2 * (1 / 0.011 - 1 / 2.83)
+    assert abs(np.var(z) / var - 1) < 0.05, np.var(z) / var
+    with pytest.raises(jounce.ConfigError):
+        jounce.iso8608("Z", 100.0)
+
+
+def test_help_gives_units_and_conventions():
+    doc = jounce.simulate.__doc__
+    assert "[s]" in doc and "deviations from static" in doc
+    assert "SI" in jounce.__doc__ and "pushes its anchors apart" in jounce.__doc__
+
+
+def small_study(tmp_path: Path, n: int = 8) -> Path:
+    text = (ROOT / "docs/studies/dampers_class_c.toml").read_text()
+    text = text.replace("t_end = 20.0", "t_end = 4.0").replace("length = 500.0", "length = 150.0").replace("n = 128", f"n = {n}")
+    path = tmp_path / "study.toml"
+    path.write_text(text)
+    return path
+
+
+def test_a_study_runs_resumes_shards_and_reads_like_the_cli(tmp_path):
+    study = small_study(tmp_path)
+    s = jounce.Study(study)
+    assert len(s) == 8 and s.factors == ["front.damper.c", "rear.damper.c", "front.spring.stiffness"]
+    ours = tmp_path / "ours.csv"
+    assert s.run(ours, threads=2) == {"total": 8, "skipped": 0, "ran": 8, "failed": 0}
+    cli_out = tmp_path / "cli.csv"
+    run_cli("study", "run", study, "-o", cli_out)
+    assert ours.read_bytes() == cli_out.read_bytes()
+    assert ours.with_suffix(".parquet").read_bytes() == cli_out.with_suffix(".parquet").read_bytes()
+    # Resume: a second run finds every design done.
+    assert s.run(ours)["skipped"] == 8
+    # Shards: each runs its own designs.
+    half = tmp_path / "half.csv"
+    assert s.run(half, shard=(2, 2))["total"] == 4
+    assert list(jounce.read_results(half)["design"]) == [1, 3, 5, 7]
+    table = s.results(ours)
+    assert list(table) == ["design", *s.factors, *s.outputs, "error"]
+    assert np.array_equal(table["front.damper.c"], s.points[:, 0])
+    assert all(e == "" for e in table["error"])
+    pd = pytest.importorskip("pandas")
+    assert isinstance(s.results(ours, as_frame=True), pd.DataFrame)
+    # A design a controller of the cluster would send twice is refused.
+    with pytest.raises(jounce.StudyError):
+        s.write_results(s.run_designs([0]) * 2, tmp_path / "twice.csv")
+
+
+def test_the_dask_recipe_on_a_local_cluster_is_the_cli_table_byte_for_byte(tmp_path):
+    distributed = pytest.importorskip("distributed")
+    from jounce.dask import run_study
+
+    text = textwrap.dedent(
+        """
+        outputs = ["wk_rms.driver", "tire_dynamic.max", "strut_rms.max"]
+        [case]
+        model = "bicycle"
+        t_end = 3.0
+        skip = 0.5
+        [[seats]]
+        name = "driver"
+        x = 0.5
+        [[factors]]
+        key = "front.damper.c"
+        range = [500.0, 6000.0]
+        scale = "log"
+        [[factors]]
+        key = "rear.damper.c"
+        range = [500.0, 6000.0]
+        scale = "log"
+        [design]
+        type = "sobol"
+        n = 200
+        seed = 7
+        """
+    )
+    study = tmp_path / "dask.toml"
+    study.write_text(text)
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster:
+        with distributed.Client(cluster) as client:
+            out = run_study(study, client, tmp_path / "dask.csv", batch=16)
+    cli_out = tmp_path / "cli.csv"
+    run_cli("study", "run", study, "-o", cli_out)
+    assert Path(out).read_bytes() == cli_out.read_bytes()
+    assert Path(out).with_suffix(".parquet").read_bytes() == cli_out.with_suffix(".parquet").read_bytes()
+    assert len(jounce.read_results(out)["design"]) == 200
+
+
+def test_the_gil_is_released_while_rust_runs():
+    ticks = 0
+    done = threading.Event()
+
+    def work():
+        # About a second of work (TSIT45 at a tight tolerance over 300 s).
+        jounce.simulate("reference", model="full", solver="tsit45", rtol=1e-10, t_end=300.0, dt=0.05)
+        done.set()
+
+    t = threading.Thread(target=work)
+    start = time.perf_counter()
+    t.start()
+    while not done.is_set():
+        ticks += 1
+        time.sleep(0.001)
+    t.join()
+    elapsed = time.perf_counter() - start
+    # A run holding the GIL would leave this thread no turn until it ended (one tick).
+    assert elapsed > 0.3 and ticks > 50, (elapsed, ticks)
+
+
+@pytest.mark.skipif(sys.platform == "win32", reason="SIGINT to a child process")
+@pytest.mark.parametrize("what", ["simulate", "study"])
+def test_ctrl_c_stops_a_long_run_cleanly(tmp_path, what):
+    if what == "simulate":
+        code = "import jounce; print('go', flush=True); jounce.simulate('reference', model='full', t_end=1e5)"
+    else:
+        study = small_study(tmp_path, n=4096)
+        code = f"import jounce; s = jounce.Study({str(study)!r}); print('go', flush=True); s.run({str(tmp_path / 'r.csv')!r}, batch=64)"
+    p = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    assert p.stdout.readline().strip() == "go"
+    time.sleep(1.0)
+    sent = time.perf_counter()
+    p.send_signal(signal.SIGINT)
+    _, err = p.communicate(timeout=30)
+    stopped = time.perf_counter() - sent
+    assert p.returncode != 0 and "KeyboardInterrupt" in err, err
+    # Within a batch's time (a study) or 50 ms of polling (a run), not at the end of the run.
+    assert stopped < 10.0, stopped
+    if what == "study":
+        # The batches done before the signal were saved.
+        assert (tmp_path / "r.csv").exists()
