@@ -9,6 +9,7 @@ matplotlib.
 """
 
 # %% Setup
+import os
 from pathlib import Path
 
 import matplotlib
@@ -24,7 +25,7 @@ study = jounce.Study(ROOT / "docs/studies/dampers_class_c.toml")
 print(study)
 
 # %% Run it (every core; the GIL is released, Ctrl-C stops after the running batch)
-out = Path("/tmp/jounce_damper_study.csv")
+out = Path(os.environ.get("JOUNCE_RESULTS", "/tmp/jounce_damper_study.csv"))
 out.unlink(missing_ok=True)
 print(study.run(out))
 
@@ -60,7 +61,8 @@ ax.set_ylabel("road holding: dynamic tire load r.m.s. / static")
 ax.set_title(f"Damper study from Python: {len(ok)} designs, class-C road, 80 km/h")
 ax.grid(alpha=0.3)
 ax.legend()
-target = ROOT / "docs/figures/python/damper_pareto.png"
+# (JOUNCE_FIGURE: somewhere else, as the test that runs this script asks.)
+target = Path(os.environ.get("JOUNCE_FIGURE", ROOT / "docs/figures/python/damper_pareto.png"))
 target.parent.mkdir(parents=True, exist_ok=True)
 fig.savefig(target, metadata={"Software": None})
 print(f"-> {target}")

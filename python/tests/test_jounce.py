@@ -258,3 +258,16 @@ def test_ctrl_c_stops_a_long_run_cleanly(tmp_path, what):
     if what == "study":
         # The batches done before the signal were saved.
         assert (tmp_path / "r.csv").exists()
+
+
+def test_the_example_damper_study_runs_and_its_figure_is_committed(tmp_path):
+    pytest.importorskip("matplotlib")
+    pytest.importorskip("pandas")
+    env = dict(os.environ, JOUNCE_FIGURE=str(tmp_path / "pareto.png"), JOUNCE_RESULTS=str(tmp_path / "r.csv"))
+    p = subprocess.run([sys.executable, str(ROOT / "examples/python/damper_study.py")], env=env, capture_output=True, text=True)
+    assert p.returncode == 0, p.stderr
+    assert (tmp_path / "pareto.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    # Its run is the worked study's committed table, byte for byte.
+    assert (tmp_path / "r.csv").read_bytes() == (ROOT / "docs/studies/dampers_class_c.csv").read_bytes()
+    assert (ROOT / "docs/figures/python/damper_pareto.png").is_file()
+    assert "non-dominated" in p.stdout
