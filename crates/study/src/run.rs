@@ -54,7 +54,6 @@ pub enum CaseSolver {
     Adaptive(Box<Adaptive>),
 }
 
-
 impl CaseSolver {
     /// The solver a case names, with its settings (not yet checked against a run: see
     /// [`CaseSolver::check`]).
