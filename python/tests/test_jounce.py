@@ -241,7 +241,8 @@ def test_the_gil_is_released_while_rust_runs():
 @pytest.mark.parametrize("what", ["simulate", "study"])
 def test_ctrl_c_stops_a_long_run_cleanly(tmp_path, what):
     if what == "simulate":
-        code = "import jounce; print('go', flush=True); jounce.simulate('reference', model='full', t_end=1e5)"
+        # BDF, a row a simulated second: about 100 s of work, a few rows a millisecond.
+        code = "import jounce; print('go', flush=True); jounce.simulate('reference', model='full', solver='bdf', t_end=1e5, dt=1.0)"
     else:
         study = small_study(tmp_path, n=4096)
         code = f"import jounce; s = jounce.Study({str(study)!r}); print('go', flush=True); s.run({str(tmp_path / 'r.csv')!r}, batch=64)"

@@ -290,3 +290,44 @@ fn bad_study_files_are_refused_naming_the_key() {
     // A valid one passes (the control of the above).
     assert!(try_study(f).is_ok());
 }
+
+/// A factor can be one element of an array: a stepped damper's zone coefficient or hole
+/// edge (`front.damper.c.1`, `front.damper.holes.0`). The element reaches the car; an
+/// index past the array or a word where an index goes is refused naming the key.
+#[test]
+fn an_array_element_is_a_factor() {
+    let dir = tempfile::tempdir().unwrap();
+    let base = jounce_vehicles::PRESETS[0].1.replacen(
+        "damper = { type = \"quadratic\", c = 3000.0 }",
+        "damper = { type = \"position_stepped\", law = \"quadratic\", holes = [-0.008, 0.002, 0.009], c = [4500.0, 3000.0, 2200.0, 1800.0] }",
+        1,
+    );
+    std::fs::write(dir.path().join("stepped.toml"), base).unwrap();
+    let factors = |key: &str| {
+        format!(
+            "base = \"stepped.toml\"\n{CASE}\n[[factors]]\nkey = \"{key}\"\nvalues = [2000.0, 3500.0]\n\
+             [[factors]]\nkey = \"front.damper.holes.0\"\nvalues = [-0.01, -0.005]\n[design]\ntype = \"grid\"\n"
+        )
+    };
+    let s = Study::from_toml(&factors("front.damper.c.1"), "t.toml", dir.path()).unwrap();
+    let t = s.table(&[3500.0, -0.005]).unwrap();
+    let spec = jounce_vehicles::VehicleSpec::from_table(t, "t", dir.path()).unwrap();
+    match &spec.front.damper {
+        jounce_vehicles::spec::DamperSpec::PositionStepped { holes, c, .. } => {
+            assert_eq!(c, &[4500.0, 3500.0, 2200.0, 1800.0]);
+            assert_eq!(holes, &[-0.005, 0.002, 0.009]);
+        }
+        other => panic!("{other:?}"),
+    }
+    let (csv, _) = run(&s, dir.path(), "arrays", 1, Shard::ALL, 4);
+    let text = String::from_utf8(csv).unwrap();
+    assert_eq!(text.lines().count(), 5, "{text}");
+    assert!(text.lines().skip(1).all(|l| l.ends_with(',')), "every design ran: {text}");
+    for (key, want) in [
+        ("front.damper.c.9", "`front.damper.c` has 4 values: there is no index 9"),
+        ("front.damper.c.one", "`front.damper.c` is an array: index it by number"),
+    ] {
+        let e = Study::from_toml(&factors(key), "t.toml", dir.path()).unwrap_err().to_string();
+        assert!(e.contains(want), "{key}: {e}");
+    }
+}
