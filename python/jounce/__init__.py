@@ -38,6 +38,9 @@ __all__ = [
     "car",
     "frf",
     "iso8608",
+    "iso8608_psd",
+    "psd",
+    "read_road",
     "modes",
     "read_results",
     "ride",
@@ -194,6 +197,27 @@ def iso8608(class_: str, length: float, seed: int = 1) -> Tuple[np.ndarray, np.n
     """An ISO 8608 random road of class ``"A"``..``"H"``, ``length`` [m], seeded:
     ``(stations [m], heights [m])``, the profile ``type = "iso8608"`` gives a car."""
     return _jounce.iso8608(class_, length, seed)
+
+
+def iso8608_psd(class_: str, n) -> np.ndarray:
+    """ISO 8608's displacement PSD Gd(n) [m^3] of road class ``"A"``..``"H"`` (waviness
+    2) at spatial frequencies ``n`` [cycles/m]; 0 outside the generated band
+    0.011-2.83 cycles/m."""
+    return _jounce.iso8608_psd(class_, [float(v) for v in np.atleast_1d(n)])
+
+
+def psd(x, dx: float, segment: int = 1024) -> Tuple[np.ndarray, np.ndarray]:
+    """Welch's one-sided PSD of ``x`` sampled every ``dx`` (Hann windows of ``segment``
+    samples, half overlapping): ``(frequencies [1/unit of dx], PSD [x^2 * unit of dx])``.
+    For road heights [m] on stations [m]: m^3 against cycles/m, comparable with
+    :func:`iso8608_psd`."""
+    return _jounce.psd([float(v) for v in np.asarray(x, dtype=float)], dx, segment)
+
+
+def read_road(path: Union[str, "os.PathLike[str]"], column: Optional[str] = None) -> Tuple[np.ndarray, np.ndarray]:
+    """A road file (CSV ``x [m], z [m][, z_right]``, ``#`` comments; what ``jounce road``
+    writes and ``type = "file"`` reads): ``(stations [m], heights [m])`` of ``column``."""
+    return _jounce.read_road(os.fspath(path), column)
 
 
 def _float(s: str) -> float:

@@ -461,6 +461,55 @@ fn iso8608<'py>(py: Python<'py>, class_: &str, length: f64, seed: u64) -> PyResu
     Ok((stations.into_pyarray(py), heights.into_pyarray(py)))
 }
 
+/// A road file (`jounce road` writes them; CSV `x, z[, z_right]` with `#` comments):
+/// (stations [m], heights [m]) of `column` (default: the first height column).
+#[pyfunction]
+#[pyo3(signature = (path, column = None))]
+fn read_road<'py>(py: Python<'py>, path: PathBuf, column: Option<&str>) -> PyResult<Profile<'py>> {
+    let road = jounce_roads::file::read(&path, column).map_err(|e| {
+        with_fields::<ConfigError>(e.to_string(), Some("path".into()), path.display().to_string(), e.reason.clone())
+    })?;
+    Ok((road.stations().to_vec().into_pyarray(py), road.heights().to_vec().into_pyarray(py)))
+}
+
+/// Welch's one-sided PSD of `x` sampled every `dx` (Hann windows of `segment` samples
+/// overlapping by half): (frequencies [1/unit of dx], PSD [unit of x² · unit of dx]);
+/// for heights in m on stations in m, m³ against cycles/m, ISO 8608's Gd(n).
+#[pyfunction]
+#[pyo3(signature = (x, dx, segment = 1024))]
+fn psd<'py>(py: Python<'py>, x: Vec<f64>, dx: f64, segment: usize) -> PyResult<Profile<'py>> {
+    if !(dx.is_finite() && dx > 0.0) || segment < 4 || x.len() < segment {
+        return Err(with_fields::<ConfigError>(
+            format!(
+                "dx = {dx}, segment = {segment}, {} samples: need dx > 0, segment ≥ 4 and at least one segment",
+                x.len()
+            ),
+            Some("segment".into()),
+            segment.to_string(),
+            "need dx > 0, segment >= 4 and at least one segment of samples".into(),
+        ));
+    }
+    let (f, p) = py.detach(|| jounce_roads::spectrum::welch(&x, dx, segment));
+    Ok((f.into_pyarray(py), p.into_pyarray(py)))
+}
+
+/// ISO 8608's displacement PSD Gd(n) [m³] of `class_` (A–H, waviness 2) at spatial
+/// frequencies `n` [cycles/m].
+#[pyfunction]
+fn iso8608_psd<'py>(py: Python<'py>, class_: &str, n: Vec<f64>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+    use jounce_roads::iso8608::{Iso8608, RoadClass};
+    let c = RoadClass::from_letter(class_).ok_or_else(|| {
+        with_fields::<ConfigError>(
+            format!("class = {class_}: one of A to H"),
+            Some("class".into()),
+            class_.into(),
+            "one of A to H".into(),
+        )
+    })?;
+    let road = Iso8608::class(c, 100.0, 1);
+    Ok(n.iter().map(|&v| road.psd(v)).collect::<Vec<f64>>().into_pyarray(py))
+}
+
 /// A study file, checked (`jounce study`).
 #[pyclass(module = "jounce._jounce", name = "Study", frozen)]
 struct PyStudy {
@@ -614,5 +663,8 @@ fn _jounce(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(validate, m)?)?;
     m.add_function(wrap_pyfunction!(ride, m)?)?;
     m.add_function(wrap_pyfunction!(iso8608, m)?)?;
+    m.add_function(wrap_pyfunction!(iso8608_psd, m)?)?;
+    m.add_function(wrap_pyfunction!(read_road, m)?)?;
+    m.add_function(wrap_pyfunction!(psd, m)?)?;
     Ok(())
 }

@@ -135,6 +135,30 @@ def test_modes_frf_validate_ride_and_roads():
         jounce.iso8608("Z", 100.0)
 
 
+def test_a_road_written_by_the_cli_reads_back_and_its_psd_is_the_class(tmp_path):
+    # `jounce road` writes a class-C road; read back, its Welch PSD lies on ISO 8608's
+    # Gd(n): 1000 m at 5 cm in 2048-sample (102 m) windows, half overlapping, average ~18
+    # periodograms, a scatter of ~24 % per bin. Measured: mean ratio 0.991 over the band,
+    # bins 0.70-1.17; asserted within 5 % and [0.5, 1.6].
+    text = jounce.car("reference").to_toml()
+    text = text[: text.index("[road")] + '[road.left]\ntype = "iso8608"\nclass = "C"\nlength = 1000.0\nseed = 5\n'
+    cfg = tmp_path / "car.toml"
+    cfg.write_text(text)
+    out = tmp_path / "road.csv"
+    run_cli("road", "--config", cfg, "-o", out)
+    x, z = jounce.read_road(out)
+    assert x[0] == 0.0 and x.shape == z.shape
+    n, g = jounce.psd(z, x[1] - x[0], segment=2048)
+    band = (n > 0.05) & (n < 2.0)
+    ratio = g[band] / jounce.iso8608_psd("C", n[band])
+    assert abs(np.mean(ratio) - 1) < 0.05 and np.all((ratio > 0.5) & (ratio < 1.6)), (np.mean(ratio), ratio.min(), ratio.max())
+    # Negative control: class D is four times class C, and the road is not that.
+    assert abs(np.mean(g[band] / jounce.iso8608_psd("D", n[band])) - 0.25) < 0.05
+    with pytest.raises(jounce.ConfigError) as e:
+        jounce.read_road(tmp_path / "missing.csv")
+    assert e.value.key == "path"
+
+
 def test_help_gives_units_and_conventions():
     doc = jounce.simulate.__doc__
     assert "[s]" in doc and "deviations from static" in doc
