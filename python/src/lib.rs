@@ -12,7 +12,7 @@ use numpy::{IntoPyArray, PyArray1, PyArray2, PyArrayMethods};
 use pyo3::create_exception;
 use pyo3::exceptions::PyException;
 use pyo3::prelude::*;
-use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyList, PyString, PyTuple};
+use pyo3::types::{IntoPyDict, PyBool, PyDict, PyFloat, PyInt, PyList, PyString, PyTuple};
 
 use jounce_study::{CaseSolver, CaseSpec, Shard, Study, StudyError};
 use jounce_vehicles::{ConfigError as Config, Layout, VehicleSpec};
@@ -266,15 +266,7 @@ fn simulate<'py>(
     let m = car.build(model, corner)?;
     let mut s = CaseSolver::new(&c).map_err(study_error)?;
     s.check(t_end).map_err(solver_error)?;
-    if let Some((contact, last, reach)) = m.road_ends_before(t_end) {
-        return Err(SolverError::new_err(format!(
-            "t_end = {t_end}: the road under `{contact}` ends at station {last} m; the run reaches {reach:.3} m"
-        )));
-    }
-    if s.fixed() {
-        // What the CLI does: compile where a fixed-step run pays for it (bitwise the same).
-        jounce_jit::compile_for(&m, (4.0 * t_end / dt) as u64);
-    }
+    s.prepare(&m, t_end).map_err(SolverError::new_err)?;
     let width = m.channels().len();
     let (data, stats, interrupted) = py.detach(|| {
         let mut data: Vec<f64> = Vec::new();
@@ -388,9 +380,7 @@ fn ride<'py>(
     let m = car.build(model, None)?;
     let mut s = CaseSolver::new(&c).map_err(study_error)?;
     s.check(t_end).map_err(solver_error)?;
-    if s.fixed() {
-        jounce_jit::compile_for(&m, (4.0 * t_end / dt) as u64);
-    }
+    s.prepare(&m, t_end).map_err(SolverError::new_err)?;
     let seats: Vec<jounce_ride::Seat> =
         seats.into_iter().map(|(name, x, y)| jounce_ride::Seat { name, x, y }).collect();
     let r = py
@@ -399,39 +389,33 @@ fn ride<'py>(
             jounce_ride::ride_metrics(&m, &trace, "body", &seats, skip).map_err(|e| e.to_string())
         })
         .map_err(SolverError::new_err)?;
+    // Per seat, tire and strut: its name -> its metrics.
+    let named = |items: Vec<(String, Vec<(&str, f64)>)>| -> PyResult<Bound<'py, PyDict>> {
+        let d = PyDict::new(py);
+        for (name, metrics) in items {
+            d.set_item(name, metrics.into_py_dict(py)?)?;
+        }
+        Ok(d)
+    };
+    let seats = r.seats.iter().map(|s| {
+        let m = vec![("wk_rms", s.wk_rms), ("rms", s.rms), ("vdv", s.vdv), ("mtvv", s.mtvv), ("crest", s.crest)];
+        (s.seat.name.clone(), m)
+    });
+    let tires = r.tires.iter().map(|t| {
+        let m = vec![("static_load", t.static_load), ("dynamic_ratio", t.dynamic_ratio), ("lift_off_s", t.lift_off)];
+        (t.name.clone(), m)
+    });
+    let struts = r
+        .struts
+        .iter()
+        .map(|t| (t.name.clone(), vec![("rms", t.rms), ("peak", t.peak), ("stop_contact_s", t.stop_contact)]));
     let out = PyDict::new(py);
     out.set_item("from_s", r.from)?;
     out.set_item("duration_s", r.duration)?;
-    let seats = PyDict::new(py);
-    for s in &r.seats {
-        let d = PyDict::new(py);
-        d.set_item("wk_rms", s.wk_rms)?;
-        d.set_item("rms", s.rms)?;
-        d.set_item("vdv", s.vdv)?;
-        d.set_item("mtvv", s.mtvv)?;
-        d.set_item("crest", s.crest)?;
-        seats.set_item(&s.seat.name, d)?;
-    }
-    out.set_item("seats", seats)?;
-    let tires = PyDict::new(py);
-    for t in &r.tires {
-        let d = PyDict::new(py);
-        d.set_item("static_load", t.static_load)?;
-        d.set_item("dynamic_ratio", t.dynamic_ratio)?;
-        d.set_item("lift_off_s", t.lift_off)?;
-        tires.set_item(&t.name, d)?;
-    }
-    out.set_item("tires", tires)?;
-    let struts = PyDict::new(py);
-    for t in &r.struts {
-        let d = PyDict::new(py);
-        d.set_item("rms", t.rms)?;
-        d.set_item("peak", t.peak)?;
-        d.set_item("stop_contact_s", t.stop_contact)?;
-        struts.set_item(&t.name, d)?;
-    }
-    out.set_item("struts", struts)?;
-    out.set_item("rotations", r.rotations.into_iter().collect::<Vec<_>>())?;
+    out.set_item("seats", named(seats.collect())?)?;
+    out.set_item("tires", named(tires.collect())?)?;
+    out.set_item("struts", named(struts.collect())?)?;
+    out.set_item("rotations", r.rotations.clone())?;
     Ok(out)
 }
 

@@ -296,3 +296,15 @@ def test_the_example_damper_study_runs_and_its_figure_is_committed(tmp_path):
     assert (tmp_path / "r.csv").read_bytes() == (ROOT / "docs/studies/dampers_class_c.csv").read_bytes()
     assert (ROOT / "docs/figures/python/damper_pareto.png").is_file()
     assert "non-dominated" in p.stdout
+
+
+def test_a_run_past_the_end_of_a_sampled_road_is_refused():
+    # 100 m of road at 60 km/h (16.7 m/s) lasts 6 s for the front tire: 4 s runs, 20 s is
+    # refused by simulate and by ride alike (past its end the road would be flat).
+    text = jounce.car("reference").to_toml()
+    text = text[: text.index("[road")] + '[road.left]\ntype = "iso8608"\nclass = "C"\nlength = 100.0\nseed = 5\n'
+    car = jounce.car(text)
+    assert len(jounce.simulate(car, t_end=4.0)) == 4001
+    for call in (lambda: jounce.simulate(car, t_end=20.0), lambda: jounce.ride(car, t_end=20.0)):
+        with pytest.raises(jounce.SolverError, match="ends at station"):
+            call()

@@ -87,6 +87,21 @@ impl CaseSolver {
         }
     }
 
+    /// Readies `model` for a run to `t_end` \[s\]: refuses a run that would leave a
+    /// sampled road (past its end the profile is flat, which no run should silently be),
+    /// and, with the `jit` feature, compiles the model where a fixed-step run makes enough
+    /// evaluations to pay for it (RK4's four a step; bitwise the same results).
+    pub fn prepare(&self, model: &Model, t_end: f64) -> Result<(), String> {
+        if let Some((contact, last, reach)) = model.road_ends_before(t_end) {
+            return Err(format!("the road under `{contact}` ends at station {last} m; the run reaches {reach:.3} m"));
+        }
+        #[cfg(feature = "jit")]
+        if let CaseSolver::Rk4(Rk4 { dt, .. }) | CaseSolver::Trapezoid(Trapezoid { dt, .. }) = self {
+            jounce_jit::compile_for(model, (4.0 * t_end / dt) as u64);
+        }
+        Ok(())
+    }
+
     /// Runs `model` from static to `t_end` \[s\] and keeps every row.
     pub fn record(&mut self, model: &Model, t_end: f64) -> Result<Trace, SolverError> {
         match self {
@@ -139,15 +154,8 @@ pub fn evaluate(study: &Study, point: &[f64]) -> Result<Vec<f64>, String> {
     let table = study.table(point).map_err(|(k, r)| format!("{k}: {r}"))?;
     let spec = VehicleSpec::from_table(table, &study.origin, &study.dir).map_err(|e| e.to_string())?;
     let model = jounce_vehicles::build(&spec, layout(case).map_err(|e| e.to_string())?).map_err(|e| e.to_string())?;
-    if let Some((contact, last, reach)) = model.road_ends_before(case.t_end) {
-        return Err(format!("the road under `{contact}` ends at station {last} m; the run reaches {reach:.3} m"));
-    }
     let mut solver = CaseSolver::new(case).map_err(|e| e.to_string())?;
-    // Compiling pays beyond its break-even; a fixed-step run knows its evaluations.
-    #[cfg(feature = "jit")]
-    if solver.fixed() {
-        jounce_jit::compile_for(&model, (4.0 * case.t_end / case.dt) as u64);
-    }
+    solver.prepare(&model, case.t_end)?;
     let trace = solver.record(&model, case.t_end).map_err(|e| format!("the run failed: {e}"))?;
     let metrics =
         jounce_ride::ride_metrics(&model, &trace, "body", &study.seats, case.skip).map_err(|e| e.to_string())?;
