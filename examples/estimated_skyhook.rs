@@ -67,7 +67,7 @@ fn estimated() -> Model {
         let command = Command::new(Actuation::Valve(DamperShape::Linear), C_MIN, C_MAX, C_MIN, BANDWIDTH_HZ)
             .expect("a valid valve");
         // The bicycle's valve stands for the axle's two, like its dampers.
-        let options = ElementOptions { origin: Origin::Free, load_channel: false, scale: 2.0 };
+        let options = ElementOptions { scale: 2.0, ..ElementOptions::default() };
         let measure = Measure::between(corner.body_point, corner.wheel_point);
         let (_, cmd) = asm.builder.commanded(&name, measure, command, options).expect("a new element");
         // The acceleration of the body above the axle, for small pitch angles.

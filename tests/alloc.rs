@@ -30,6 +30,7 @@ fn cars() -> [jounce::vehicles::VehicleSpec; 3] {
         holes: vec![-0.008, 0.002, 0.009],
         c: vec![4500.0, 3000.0, 2200.0, 1800.0],
         rebound: None,
+        hole_width: 0.0,
     };
     // Skyhook valves sampled every step, and an external actuator at the rear.
     let mut controlled = common::skyhook_car(1000.0);

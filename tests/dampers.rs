@@ -19,6 +19,7 @@ fn stepped() -> DamperSpec {
         holes: HOLES.to_vec(),
         c: COMPRESSION.to_vec(),
         rebound: Some(REBOUND.to_vec()),
+        hole_width: 0.0,
     }
 }
 

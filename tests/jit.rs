@@ -34,6 +34,7 @@ fn stroke_damper_spec() -> VehicleSpec {
         holes: vec![-0.008, 0.002, 0.009],
         c: vec![4500.0, 3000.0, 2200.0, 1800.0],
         rebound: None,
+        hole_width: 0.0,
     };
     s.rear.damper = DamperSpec::PositionTable {
         law: RateLaw::Linear,

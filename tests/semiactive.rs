@@ -146,7 +146,7 @@ fn with_valves(rule: fn() -> Box<dyn Controller>) -> Model {
     for c in a.corners.clone() {
         let name = format!("valve.{}", c.name);
         let command = Command::new(Actuation::Valve(DamperShape::Linear), C_MIN, C_MAX, C_MIN, BANDWIDTH_HZ).unwrap();
-        let options = ElementOptions { origin: Origin::Free, load_channel: false, scale: 2.0 };
+        let options = ElementOptions { scale: 2.0, ..ElementOptions::default() };
         let measure = Measure::between(c.body_point, c.wheel_point);
         let (_, cmd) = a.builder.commanded(&name, measure, command, options).unwrap();
         let v_body = vec![(format!("{name}.rate"), 1.0), (format!("wheel.{}.z_dot", c.name), 1.0)];

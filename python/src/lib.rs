@@ -185,6 +185,24 @@ impl Car {
         Ok(Car { spec, origin: format!("{name} preset") })
     }
 
+    /// The same car carrying the load case `name` (a `[[load_case]]` of its config;
+    /// `"design"` for the design load alone): its hardware stays, and it settles under
+    /// the added masses in every run, mode and response computed from it.
+    fn with_load_case(&self, name: &str) -> PyResult<Car> {
+        let mut spec = self.spec.clone();
+        spec.load = Some(name.into());
+        spec.selected_load_case().map_err(config_error)?;
+        Ok(Car { spec, origin: format!("{} with load case {name}", self.origin) })
+    }
+
+    /// The names of the config's load cases (`design` first).
+    #[getter]
+    fn load_cases(&self) -> Vec<String> {
+        let mut names = vec![jounce_vehicles::spec::DESIGN_LOAD.to_string()];
+        names.extend(self.spec.load_case.iter().map(|l| l.name.clone()));
+        names
+    }
+
     /// The config as TOML text.
     fn to_toml(&self) -> PyResult<String> {
         toml::to_string(&self.spec).map_err(|e| JounceError::new_err(e.to_string()))
@@ -200,7 +218,9 @@ impl Car {
     /// The static summary (`jounce info`).
     #[pyo3(signature = (model = "bicycle", corner = None))]
     fn info(&self, model: &str, corner: Option<&str>) -> PyResult<String> {
-        Ok(jounce_vehicles::info(&self.build(model, corner)?))
+        let mut text = jounce_vehicles::info(&self.build(model, corner)?);
+        text += &jounce_vehicles::load_case_info(&self.spec, layout(model, corner)?).map_err(config_error)?;
+        Ok(text)
     }
 
     fn __repr__(&self) -> String {

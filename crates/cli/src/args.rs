@@ -297,6 +297,10 @@ pub(crate) struct CaseArgs {
     /// Named preset: the reference case, or its stiff variant (strut top mounts on 3e8 N/m bushings).
     #[arg(long, value_enum)]
     pub(crate) preset: Option<PresetArg>,
+    /// Load case to carry (a `[[load_case]]` of the config by name; `design` for the design load alone):
+    /// the car keeps its hardware and settles under the added masses.
+    #[arg(long, value_name = "NAME")]
+    pub(crate) load_case: Option<String>,
 }
 
 #[derive(Debug, Clone, Copy, ValueEnum)]
@@ -392,10 +396,20 @@ pub(crate) enum SolverArg {
 
 impl CaseArgs {
     pub(crate) fn spec(&self) -> Result<VehicleSpec, ConfigError> {
-        Ok(match &self.config {
+        let mut spec = match &self.config {
             Some(p) => VehicleSpec::from_file(p)?,
             None => jounce_vehicles::preset(self.preset.unwrap_or(PresetArg::Reference).name()).expect("known preset"),
-        })
+        };
+        if let Some(name) = &self.load_case {
+            spec.load = Some(name.clone());
+            spec.selected_load_case().map_err(|e| match e {
+                ConfigError::Invalid { value, reason, .. } => {
+                    ConfigError::Invalid { key: "--load-case".into(), value, reason }
+                }
+                other => other,
+            })?;
+        }
+        Ok(spec)
     }
 
     pub(crate) fn case_name(&self) -> String {
@@ -416,8 +430,13 @@ impl CaseArgs {
         }
     }
 
+    /// The model of the case, warning on stderr where its static state rests on a bump stop.
     pub(crate) fn model(&self) -> Result<Model, ConfigError> {
-        jounce_vehicles::build(&self.spec()?, self.layout())
+        let model = jounce_vehicles::build(&self.spec()?, self.layout())?;
+        for w in jounce_vehicles::static_warnings(&model) {
+            warn(&w);
+        }
+        Ok(model)
     }
 
     /// The vehicle parameters as TOML text: the config file, or the preset's text.

@@ -143,8 +143,19 @@ impl ModelBuilder {
         let id = BodyId(self.bodies.len());
         let offset = self.ndof;
         self.ndof += body.ndof();
-        self.bodies.push(BodyDef { name: name.into(), body, offset });
+        self.bodies.push(BodyDef { name: name.into(), body, offset, datum: [0.0, 0.0] });
         Ok(id)
+    }
+
+    /// Places `body`'s datum at `(x, y)` \[m\] in its centre-of-mass frame: the fixed
+    /// body point that positions given from outside (a seat) are measured from, when it
+    /// is not the centre of mass (a car body whose payload moves its CG). Metadata for
+    /// those who measure from it ([`Model::datum`]); the dynamics do not read it.
+    pub fn datum(&mut self, body: BodyId, x: f64, y: f64) -> Result<(), BuildError> {
+        let def = &mut self.bodies[body.0];
+        def.body.check_point(x, y).map_err(|reason| BuildError::BadPoint { body: def.name.clone(), x, y, reason })?;
+        def.datum = [x, y];
+        Ok(())
     }
 
     /// Adds a body-fixed point at `(x, y)` \[m\] from the body's centre of mass.
@@ -194,6 +205,9 @@ impl ModelBuilder {
             finite("coefficient", *c).map_err(|source| BuildError::Param { owner: name.into(), source })?;
         }
         positive("scale", options.scale, "-").map_err(|source| BuildError::Param { owner: name.into(), source })?;
+        if options.origin == Origin::Given {
+            finite("offset", options.offset).map_err(|source| BuildError::Param { owner: name.into(), source })?;
+        }
         let l = law.eval(0.0, 0.0);
         if !(l.force.is_finite() && l.d_extension.is_finite() && l.d_rate.is_finite()) {
             return Err(BuildError::NonFiniteLaw { element: name.into() });
@@ -204,6 +218,24 @@ impl ModelBuilder {
         self.claim(name)?;
         self.elements.push((name.into(), measure, law, options));
         Ok(ElementId(self.elements.len() - 1))
+    }
+
+    /// The elements added so far, with their names.
+    pub fn elements(&self) -> impl Iterator<Item = (ElementId, &str)> {
+        self.elements.iter().enumerate().map(|(i, e)| (ElementId(i), e.0.as_str()))
+    }
+
+    /// Fits `element` at a known `offset` \[m\] (the measure's value at which its law
+    /// sees zero extension): its origin becomes [`Origin::Given`], whatever it was added
+    /// with. A car carrying a load case keeps the hardware of its design build this way.
+    pub fn fit(&mut self, element: ElementId, offset: f64) -> Result<(), BuildError> {
+        let Some((name, _, _, options)) = self.elements.get_mut(element.0) else {
+            return Err(BuildError::Design { reason: "fit names an element not in this model".into() });
+        };
+        finite("offset", offset).map_err(|source| BuildError::Param { owner: name.clone(), source })?;
+        options.origin = Origin::Given;
+        options.offset = offset;
+        Ok(())
     }
 
     /// Adds a commanded element named `name` (a semi-active damper or a force actuator,
@@ -357,7 +389,7 @@ impl ModelBuilder {
                 element: i,
                 law,
                 scale: options.scale,
-                e_ref: 0.0,
+                e_ref: if options.origin == Origin::Given { options.offset } else { 0.0 },
                 from_static,
                 command,
             });

@@ -191,8 +191,10 @@ impl SemiActive {
         Ok(SemiActive { rule, c_min, c_max, shape })
     }
 
-    /// The coefficient the rule asks for, clipped to `[c_min, c_max]`.
+    /// The coefficient the rule asks for, clipped to `[c_min, c_max]`. Velocities below
+    /// [`REST_VELOCITY`] in magnitude count as zero, so a car at rest gets `c_min`.
     pub fn coefficient(&self, v_b: f64, v_r: f64, v_w: f64) -> f64 {
+        let (v_b, v_r, v_w) = (at_rest(v_b), at_rest(v_r), at_rest(v_w));
         let (lo, hi) = (self.c_min, self.c_max);
         // The force a continuous rule wants, turned into a coefficient of this valve.
         let per_rate = |force_over_c: f64| {
@@ -259,7 +261,24 @@ impl ActiveSkyhook {
 
 impl Controller for ActiveSkyhook {
     fn update(&self, _t: f64, inputs: &[f64], _memory: &mut [f64], commands: &mut [f64]) {
-        commands[0] = -self.c_sky * inputs[0];
+        commands[0] = -self.c_sky * at_rest(inputs[0]);
+    }
+}
+
+/// Below this speed \[m/s\] the built-in rules take a velocity for zero: a nanometre per
+/// second, a million times below the slowest motion a ride study resolves (mm/s), and
+/// far above what round-off leaves of a car at rest (a static state's residual
+/// accelerations of ~1e-15 m/s² integrate to ~1e-16 m/s). Without it skyhook and
+/// groundhook would command from the ratio or the signs of two round-off values — up to
+/// `c_max` while the car stands still — where the documented rule gives `c_min`.
+pub const REST_VELOCITY: f64 = 1e-9;
+
+/// `v`, or 0 where `|v| <` [`REST_VELOCITY`].
+fn at_rest(v: f64) -> f64 {
+    if v.abs() < REST_VELOCITY {
+        0.0
+    } else {
+        v
     }
 }
 

@@ -78,6 +78,11 @@ pub enum Origin {
     /// attitude). A model needs one `Installed` element per pinned coordinate and per
     /// [`ModelBuilder::tie`](crate::ModelBuilder::tie).
     Installed,
+    /// From a given offset, [`ElementOptions::offset`]: hardware whose installed
+    /// length is already known (a car's spring seats and bump-stop gaps fitted at its
+    /// design position, then carrying a load case). Takes part in the static solve like
+    /// a free element, so a load may settle the car onto a bump stop.
+    Given,
 }
 
 /// Options of an element.
@@ -93,10 +98,13 @@ pub struct ElementOptions {
     /// times this. The bicycle lumps the two corners of an axle into one with 2 (fact 1
     /// of `reference-case.md`).
     pub scale: f64,
+    /// The measure's value at which the law sees zero extension \[m\], for
+    /// [`Origin::Given`] (finite; ignored by the other origins, which find it).
+    pub offset: f64,
 }
 
 impl Default for ElementOptions {
     fn default() -> Self {
-        ElementOptions { origin: Origin::Free, load_channel: false, scale: 1.0 }
+        ElementOptions { origin: Origin::Free, load_channel: false, scale: 1.0, offset: 0.0 }
     }
 }

@@ -225,9 +225,18 @@ pub enum Schedule {
     /// the piston covering a hole changes the orifice area). `edges` \[m\] strictly
     /// increasing; zone `k` lies between `edges[k-1]` and `edges[k]`, zone 0 below the
     /// first edge, and a stroke exactly at an edge is in the zone above it.
+    ///
+    /// With a `width` > 0 each step is spread over `[edge − width/2, edge + width/2]`
+    /// (the bypass area growing as the piston crosses a hole of that diameter) by the
+    /// C∞ blend [`smooth_step`]: the force is then smooth in the stroke, so fixed-step
+    /// RK4 keeps its fourth order, and there are no events. Widths no larger than the
+    /// spacing of the edges (checked), so that at most one transition is under way at a
+    /// stroke and the coefficient stays between two zones' values.
     Steps {
         /// Hole edges \[m\].
         edges: Vec<f64>,
+        /// Width of each transition \[m\]: 0 for ideal steps.
+        width: f64,
     },
     /// A smooth table `c(stroke)` (monotone cubic through the points), held at its end
     /// values beyond the first and last stroke.
@@ -291,7 +300,26 @@ impl PositionDamper {
         let (n, unit) = (edges.len() + 1, Self::unit(shape));
         Self::check("c", &compression, n, unit, "one per zone between and beyond the holes")?;
         Self::check("rebound", &rebound, n, unit, "one per zone between and beyond the holes")?;
-        Ok(PositionDamper { shape, schedule: Schedule::Steps { edges }, compression, rebound })
+        Ok(PositionDamper { shape, schedule: Schedule::Steps { edges, width: 0.0 }, compression, rebound })
+    }
+
+    /// The same damper with each step spread over `width` \[m\] (≥ 0, at most the
+    /// smallest spacing of its edges): see [`Schedule::Steps`]. A table keeps its shape.
+    pub fn with_hole_width(mut self, width: f64) -> Result<Self, ParamError> {
+        non_negative("hole_width", width, "m")?;
+        if let Schedule::Steps { edges, width: w } = &mut self.schedule {
+            if let Some(gap) = edges.windows(2).map(|p| p[1] - p[0]).min_by(f64::total_cmp) {
+                if width > gap {
+                    return Err(ParamError::new(
+                        "hole_width",
+                        width,
+                        format!("wider than the closest two hole edges are apart ({gap} m): transitions would overlap"),
+                    ));
+                }
+            }
+            *w = width;
+        }
+        Ok(self)
     }
 
     /// A smooth table: coefficients at `stroke` points \[m\] (strictly increasing, at
@@ -315,9 +343,23 @@ impl PositionDamper {
     pub fn coefficient(&self, e: f64, v: f64) -> (f64, f64) {
         let rebound = v >= 0.0;
         match &self.schedule {
-            Schedule::Steps { edges } => {
-                let k = edges.partition_point(|&x| x <= e);
-                (if rebound { self.rebound[k] } else { self.compression[k] }, 0.0)
+            Schedule::Steps { edges, width } => {
+                let c = if rebound { &self.rebound } else { &self.compression };
+                if *width == 0.0 {
+                    let k = edges.partition_point(|&x| x <= e);
+                    return (c[k], 0.0);
+                }
+                // Zone k below the first transition that has not been passed, and the
+                // share of the way through it (windows do not overlap: checked).
+                let k = edges.partition_point(|&x| x + 0.5 * width <= e);
+                match edges.get(k) {
+                    Some(&edge) if e > edge - 0.5 * width => {
+                        let (s, ds) = smooth_step((e - edge) / width + 0.5);
+                        let dc = c[k + 1] - c[k];
+                        (c[k] + dc * s, dc * ds / width)
+                    }
+                    _ => (c[k], 0.0),
+                }
             }
             Schedule::Table { tables } => {
                 let t = if rebound { &tables.1 } else { &tables.0 };
@@ -356,14 +398,20 @@ impl ForceLaw for PositionDamper {
     }
     fn n_switches(&self) -> usize {
         match &self.schedule {
-            Schedule::Steps { edges } => edges.len(),
+            Schedule::Steps { edges, width } => {
+                if *width == 0.0 {
+                    edges.len()
+                } else {
+                    0
+                }
+            }
             Schedule::Table { .. } => 2,
         }
     }
     /// The hole edges, or the table's two ends (kinks).
     fn switches(&self, e: f64, _v: f64, out: &mut [f64]) {
         match &self.schedule {
-            Schedule::Steps { edges } => edges.iter().zip(out.iter_mut()).for_each(|(x, o)| *o = e - x),
+            Schedule::Steps { edges, .. } => edges.iter().zip(out.iter_mut()).for_each(|(x, o)| *o = e - x),
             Schedule::Table { tables } => {
                 let p = tables.0.x();
                 out[0] = e - p[0];
@@ -371,6 +419,23 @@ impl ForceLaw for PositionDamper {
             }
         }
     }
+}
+
+/// A C∞ step from 0 (at `x ≤ 0`) to 1 (at `x ≥ 1`) and its slope:
+/// `s = f(x) / (f(x) + f(1 − x))` with `f(x) = exp(−1/x)` for `x > 0` — every derivative
+/// continuous, 0 outside (0, 1), `s(½) = ½`, `s(x) + s(1 − x) = 1`.
+pub fn smooth_step(x: f64) -> (f64, f64) {
+    if x <= 0.0 {
+        return (0.0, 0.0);
+    }
+    if x >= 1.0 {
+        return (1.0, 0.0);
+    }
+    let (a, b) = ((-1.0 / x).exp(), (-1.0 / (1.0 - x)).exp());
+    let sum = a + b;
+    // d/dx f(x) = f(x)/x², d/dx f(1 − x) = −f(1 − x)/(1 − x)².
+    let (da, db) = (a / (x * x), -b / ((1.0 - x) * (1.0 - x)));
+    (a / sum, (da * sum - a * (da + db)) / (sum * sum))
 }
 
 /// Which way a bump stop acts.

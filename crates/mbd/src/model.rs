@@ -38,6 +38,10 @@ pub struct BodyDef {
     pub body: Body,
     /// Offset of the body's first coordinate in `q`.
     pub offset: usize,
+    /// Where the body's datum lies in its centre-of-mass frame `(x, y)` \[m\]: the
+    /// fixed point of the body that positions given by a user are measured from (a car
+    /// body's empty CG, which stays put when a payload moves the combined CG).
+    pub datum: [f64; 2],
 }
 
 /// A body-fixed point.
@@ -412,6 +416,13 @@ impl Model {
     /// Offset of `body`'s first coordinate in `q`.
     pub fn body_offset(&self, body: BodyId) -> usize {
         self.bodies[body.0].offset
+    }
+
+    /// Where `body`'s datum lies in its centre-of-mass frame `(x, y)` \[m\]
+    /// ([`ModelBuilder::datum`](crate::ModelBuilder::datum); the origin unless set): a point
+    /// given from the datum at `(x, y)` is the body point `(x + datum[0], y + datum[1])`.
+    pub fn datum(&self, body: BodyId) -> [f64; 2] {
+        self.bodies[body.0].datum
     }
 
     /// Looks a body up by name.

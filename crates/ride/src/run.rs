@@ -25,10 +25,21 @@ use crate::weighting::Weighting;
 pub struct Seat {
     /// Name.
     pub name: String,
-    /// Forward of the body's CG \[m\].
+    /// Forward of the body's datum \[m\] (a car body's empty CG, which a payload or a
+    /// load case does not move: [`jounce_mbd::Model::datum`]).
     pub x: f64,
-    /// Left of the body's CG \[m\].
+    /// Left of the body's datum \[m\].
     pub y: f64,
+}
+
+impl Seat {
+    /// Where the seat is on body `id` of `model`, in the body's centre-of-mass frame
+    /// (what its point kinematics take) \[m\]: the seat's position from the datum, moved
+    /// by the datum's.
+    pub fn point(&self, model: &Model, id: jounce_mbd::BodyId) -> (f64, f64) {
+        let [dx, dy] = model.datum(id);
+        (self.x + dx, self.y + dy)
+    }
 }
 
 /// Comfort at one seat.
@@ -118,15 +129,16 @@ pub enum RideError {
 /// The vertical acceleration \[m/s²\] of `seat` on body `b` (first coordinate `o`, `n`
 /// coordinates in the model) at each of `states`, with the body's accelerations `qdd`
 /// (per coordinate, per sample): `J·q̈ + q̇ᵀ·H·q̇` from the body's point kinematics.
-fn seat_acceleration(b: &Body, o: usize, n: usize, states: &[Vec<f64>], qdd: &[Vec<f64>], seat: &Seat) -> Vec<f64> {
+fn seat_acceleration(b: &Body, o: usize, n: usize, states: &[Vec<f64>], qdd: &[Vec<f64>], at: (f64, f64)) -> Vec<f64> {
     let nb = b.ndof();
+    let (px, py) = at;
     states
         .iter()
         .enumerate()
         .map(|(k, x)| {
             let (q, qd) = (&x[o..o + nb], &x[n + o..n + o + nb]);
-            let jac = b.point(seat.x, seat.y, q, qd).jac;
-            let h = b.point_hessian(seat.x, seat.y, q);
+            let jac = b.point(px, py, q, qd).jac;
+            let h = b.point_hessian(px, py, q);
             let mut acc = 0.0;
             for i in 0..nb {
                 acc += jac[i] * qdd[i][k];
@@ -141,6 +153,8 @@ fn seat_acceleration(b: &Body, o: usize, n: usize, states: &[Vec<f64>], qdd: &[V
 
 /// The samples a run's metrics are taken over, and what every metric reads there.
 struct Window<'a> {
+    model: &'a Model,
+    id: jounce_mbd::BodyId,
     body: &'a Body,
     /// The body's first coordinate, and the model's coordinates.
     offset: usize,
@@ -172,12 +186,13 @@ impl<'a> Window<'a> {
             ));
         }
         let qdd = b.dof_names().iter().map(|d| column(model, trace, first, &format!("{body}.{d}_ddot"))).collect();
-        Ok(Window { body: b, offset: model.body_offset(id), ndof: model.ndof(), first, dt, qdd })
+        Ok(Window { model, id, body: b, offset: model.body_offset(id), ndof: model.ndof(), first, dt, qdd })
     }
 
     /// The vertical acceleration of `seat` at every sample counted.
     fn seat(&self, trace: &Trace, seat: &Seat) -> Vec<f64> {
-        seat_acceleration(self.body, self.offset, self.ndof, &trace.states[self.first..], &self.qdd, seat)
+        let at = seat.point(self.model, self.id);
+        seat_acceleration(self.body, self.offset, self.ndof, &trace.states[self.first..], &self.qdd, at)
     }
 }
 
@@ -197,17 +212,18 @@ fn body_of<'a>(model: &'a Model, body: &str) -> Result<(jounce_mbd::BodyId, &'a 
 /// origin, a body that does not roll only on its centreline): what a command checks
 /// before it runs.
 pub fn check_seats(model: &Model, body: &str, seats: &[Seat]) -> Result<(), RideError> {
-    let (_, b) = body_of(model, body)?;
+    let (id, b) = body_of(model, body)?;
     for s in seats {
+        let (x, y) = s.point(model, id);
         let bad = |reason: &str| RideError::Seat { seat: s.name.clone(), x: s.x, y: s.y, reason: reason.into() };
         if !(s.x.is_finite() && s.y.is_finite()) {
             return Err(bad("the position must be finite"));
         }
         match b {
-            Body::PointMass { .. } if s.x != 0.0 || s.y != 0.0 => {
+            Body::PointMass { .. } if x != 0.0 || y != 0.0 => {
                 return Err(bad("the quarter car's body is a point: a seat can only be at (0, 0)"))
             }
-            Body::Planar { .. } if s.y != 0.0 => {
+            Body::Planar { .. } if y != 0.0 => {
                 return Err(bad("the bicycle does not roll: a seat off the centreline needs the full car"))
             }
             _ => {}

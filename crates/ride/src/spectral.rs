@@ -46,7 +46,13 @@ fn seat_rows(model: &Model, seats: &[Seat]) -> Result<SeatRows, RideError> {
     let (_, _, body) = model.bodies().nth(id.index()).expect("the id is the body's position");
     let (o, nb, n) = (model.body_offset(id), body.ndof(), model.ndof());
     let x0 = model.static_state();
-    let rows = seats.iter().map(|s| body.point(s.x, s.y, &x0[o..o + nb], &x0[n + o..n + o + nb]).jac).collect();
+    let rows = seats
+        .iter()
+        .map(|s| {
+            let (x, y) = s.point(model, id);
+            body.point(x, y, &x0[o..o + nb], &x0[n + o..n + o + nb]).jac
+        })
+        .collect();
     Ok((v, o, nb, rows))
 }
 

@@ -59,6 +59,7 @@ impl Family {
                 holes: HOLES.to_vec(),
                 c: STEPPED.0.iter().map(|c| c * scale).collect(),
                 rebound: Some(STEPPED.1.iter().map(|c| c * scale).collect()),
+                hole_width: 0.0,
             },
             Family::Skyhook => DamperSpec::Skyhook {
                 law: RateLaw::Linear,

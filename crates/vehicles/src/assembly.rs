@@ -91,6 +91,8 @@ pub struct Assembly {
     pub layout: Layout,
     /// The design attitude as given (`None`: the attitude from gravity), for errors.
     design: Option<String>,
+    /// The load case this assembly carries (index and name), for errors.
+    load_case: Option<(usize, String)>,
 }
 
 impl Assembly {
@@ -98,7 +100,7 @@ impl Assembly {
     /// springs or tires would have to pull to hold it there is refused, naming the
     /// design and the element.
     pub fn build(self) -> Result<Model, ConfigError> {
-        let Assembly { builder, body, corners, design, .. } = self;
+        let Assembly { builder, body, corners, design, load_case, .. } = self;
         let unreachable = |design: &str, reason: String| ConfigError::Invalid {
             key: "design.attitude".into(),
             value: design.to_string(),
@@ -128,18 +130,77 @@ impl Assembly {
                 }
             }
         }
+        if let Some((i, name)) = &load_case {
+            for c in &corners {
+                for (id, what) in [(c.spring, "spring"), (c.tire, "tire")] {
+                    let f = model.static_force(id);
+                    // The hardware is the design load's: a load that unloads a tire lifts
+                    // its wheel off the road at rest, one that unloads a coil spring
+                    // unseats it; neither is a car standing on its wheels.
+                    if f <= 0.0 {
+                        return Err(ConfigError::Invalid {
+                            key: format!("load_case[{i}].payload"),
+                            value: name.clone(),
+                            reason: format!(
+                                "at the static equilibrium of this load case the {what} of corner {} would carry \
+                                 {f:.3} N (it can only push): the wheel lifts off; move the masses inside the wheels",
+                                c.name
+                            ),
+                        });
+                    }
+                }
+            }
+        }
         static_state_is_a_car(&model, body, &corners)?;
         Ok(model)
     }
 }
 
-/// Builds a layout of `spec` at static equilibrium.
+/// Builds a layout of `spec` at static equilibrium, carrying the load `spec.load`
+/// selects (the design load unless a load case is named).
 pub fn build(spec: &VehicleSpec, layout: Layout) -> Result<Model, ConfigError> {
     assemble(spec, layout)?.build()
 }
 
-/// Assembles a layout of `spec` without building it.
+/// Builds the car of `spec` at its design load, whatever `spec.load` selects: the car
+/// whose static state is the design position, against which a load case's sag is told.
+pub fn build_design(spec: &VehicleSpec, layout: Layout) -> Result<Model, ConfigError> {
+    assemble_design(spec, layout)?.build()
+}
+
+/// [`assemble`] at the design load, whatever `spec.load` selects.
+pub fn assemble_design(spec: &VehicleSpec, layout: Layout) -> Result<Assembly, ConfigError> {
+    assemble_at(spec, layout, None)
+}
+
+/// Assembles a layout of `spec` without building it, carrying the load `spec.load`
+/// selects. A load case is the design-load car (built first, for its hardware: every
+/// element's installed length, gap and hole positions) with the load case's masses
+/// aboard, its body free to settle under gravity: nothing is pinned, nothing re-solved.
 pub fn assemble(spec: &VehicleSpec, layout: Layout) -> Result<Assembly, ConfigError> {
+    match spec.selected_load_case()? {
+        None => assemble_design(spec, layout),
+        Some((i, lc)) => {
+            let design = build_design(spec, layout)?;
+            assemble_at(
+                spec,
+                layout,
+                Some(Hardware { design: &design, index: i, payload: &lc.payload, name: &lc.name }),
+            )
+        }
+    }
+}
+
+/// The design-load car whose hardware a load case keeps, and the load case.
+#[derive(Clone, Copy)]
+struct Hardware<'a> {
+    design: &'a Model,
+    index: usize,
+    payload: &'a [crate::spec::PayloadSpec],
+    name: &'a str,
+}
+
+fn assemble_at(spec: &VehicleSpec, layout: Layout, hardware: Option<Hardware>) -> Result<Assembly, ConfigError> {
     // The road's profiles are checked where they are built, below.
     spec.validate_but_road()?;
     let (a, b) = spec.body.geometry()?;
@@ -164,8 +225,12 @@ pub fn assemble(spec: &VehicleSpec, layout: Layout) -> Result<Assembly, ConfigEr
     refuse_unrepresentable(spec, layout)?;
     let kin = spec.body.kinematics();
     let m = spec.body.mass;
-    let mp = spec.mass_properties();
-    let given = spec.design.attitude == AttitudeSpec::Given;
+    let mp = match hardware {
+        Some(h) => spec.mass_properties_with(h.payload),
+        None => spec.mass_properties(),
+    };
+    // A load case pins nothing: its hardware comes from the design build below.
+    let given = spec.design.attitude == AttitudeSpec::Given && hardware.is_none();
     // Springs: installed lengths solved for the design position, or one free length.
     let spring_origin = if given { Origin::Installed } else { Origin::Free };
     let mut corners = vec![];
@@ -190,6 +255,7 @@ pub fn assemble(spec: &VehicleSpec, layout: Layout) -> Result<Assembly, ConfigEr
         }
         Layout::Bicycle => {
             body = mb.body("body", Body::Planar { mass: mp.mass, i_yy: mp.i_yy, kinematics: kin })?;
+            mb.datum(body, -mp.cx, 0.0)?;
             for (axle, x) in [(Axle::Front, xf), (Axle::Rear, xr)] {
                 let p = mb.point(body, x, 0.0)?;
                 let (corner, x0) = axle_data(spec, axle, wheelbase);
@@ -205,6 +271,7 @@ pub fn assemble(spec: &VehicleSpec, layout: Layout) -> Result<Assembly, ConfigEr
                 "body",
                 Body::Rigid { mass: mp.mass, i_xx: mp.i_xx, i_yy: mp.i_yy, i_zz: mp.i_zz, kinematics: kin },
             )?;
+            mb.datum(body, -mp.cx, -mp.cy)?;
             // Lateral positions from the combined CG: the centreline lies y_cg + cy to its right.
             let yc = spec.body.y_cg + mp.cy;
             for (axle, x, track) in [(Axle::Front, xf, spec.body.track_front), (Axle::Rear, xr, spec.body.track_rear)] {
@@ -257,7 +324,33 @@ pub fn assemble(spec: &VehicleSpec, layout: Layout) -> Result<Assembly, ConfigEr
         let d = &spec.design;
         format!("given (pitch_deg = {}, roll_deg = {}; {} kg of payload)", d.pitch_deg, d.roll_deg, mp.mass - m)
     });
-    Ok(Assembly { builder: mb, body, corners, layout, design })
+    if let Some(h) = hardware {
+        fit_hardware(&mut mb, h.design)?;
+    }
+    let load_case = hardware.map(|h| (h.index, h.name.to_string()));
+    Ok(Assembly { builder: mb, body, corners, layout, design, load_case })
+}
+
+/// Fits every element of a load case's car at the offset its namesake has in the
+/// design-load car: springs at their installed lengths, bump stops and stroke-dependent
+/// dampers measured from the design position (so a load closes the stops' gaps and
+/// moves the piston across the holes), the rest from their free length as before. The
+/// two cars are assembled by the same code, so their elements match by name.
+fn fit_hardware(mb: &mut ModelBuilder, design: &Model) -> Result<(), ConfigError> {
+    let fitted: Vec<(ElementId, f64)> = mb
+        .elements()
+        .map(|(id, name)| {
+            design.element_by_name(name).map(|d| (id, design.extension_offset(d))).ok_or_else(|| {
+                ConfigError::Build(jounce_mbd::BuildError::Design {
+                    reason: format!("element `{name}` of the load case has no namesake in the design-load car"),
+                })
+            })
+        })
+        .collect::<Result<_, _>>()?;
+    for (id, offset) in fitted {
+        mb.fit(id, offset)?;
+    }
+    Ok(())
 }
 
 /// Largest static compression of a suspension spring from its free length \[m\]: no
@@ -348,6 +441,17 @@ fn refuse_unrepresentable(spec: &VehicleSpec, layout: Layout) -> Result<(), Conf
             return refuse(format!("payload[{i}].y"), p.y.to_string(), "a payload off the centreline");
         }
     }
+    if let Some((i, lc)) = spec.selected_load_case()? {
+        for (j, p) in lc.payload.iter().enumerate() {
+            if p.y != 0.0 {
+                return refuse(
+                    format!("load_case[{i}].payload[{j}].y"),
+                    p.y.to_string(),
+                    "a payload off the centreline",
+                );
+            }
+        }
+    }
     if spec.design.roll_deg != 0.0 {
         return refuse("design.roll_deg".into(), spec.design.roll_deg.to_string(), "a roll angle");
     }
@@ -381,7 +485,7 @@ fn add_corner(
     spring_origin: Origin,
 ) -> Result<CornerHandles, ConfigError> {
     // The bicycle's element stands for the two corners of its axle (fact 1).
-    let options = |origin, load_channel| ElementOptions { origin, load_channel, scale };
+    let options = |origin, load_channel| ElementOptions { origin, load_channel, scale, ..ElementOptions::default() };
     let wheel = mb.body(&format!("wheel.{name}"), Body::PointMass { mass: scale * spec.unsprung_mass })?;
     let wheel_point = mb.center(wheel)?;
     let contact = mb.contact(name, track, x0)?;

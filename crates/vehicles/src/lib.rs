@@ -10,8 +10,8 @@ mod assembly;
 mod info;
 pub mod spec;
 
-pub use assembly::{assemble, build, Assembly, Axle, CornerHandles, Layout};
-pub use info::info;
+pub use assembly::{assemble, assemble_design, build, build_design, Assembly, Axle, CornerHandles, Layout};
+pub use info::{info, load_case_info, load_case_statics, static_warnings, CornerStatics, LoadCaseStatics};
 pub use spec::{ConfigError, VehicleSpec};
 
 /// The reference case as a commented TOML config (what `jounce example-config` prints).

@@ -37,9 +37,20 @@ pub struct VehicleSpec {
     /// See `front_left`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub rear_right: Option<CornerOverrideSpec>,
-    /// Point masses carried by the body (a driver, luggage).
+    /// Point masses carried by the body at its design load (a driver): part of the car
+    /// the hardware is fitted for (with `attitude = "given"`, the springs' installed
+    /// lengths are solved with them aboard).
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub payload: Vec<PayloadSpec>,
+    /// Load cases: masses added to the built car without touching its hardware
+    /// (`[[load_case]]`, each with a `name` and its own `payload`); the car sinks and
+    /// pitches under them. Chosen by `load`.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub load_case: Vec<LoadCaseSpec>,
+    /// The load the car carries in this run: a load case's `name`, or `"design"` (the
+    /// default) for the design load alone.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub load: Option<String>,
     /// Where the car stands at static equilibrium.
     #[serde(default, skip_serializing_if = "DesignSpec::is_default")]
     pub design: DesignSpec,
@@ -89,12 +100,29 @@ pub enum AttitudeSpec {
 pub struct PayloadSpec {
     /// \[kg\]
     pub mass: f64,
-    /// Forward of the (empty) body's CG \[m\].
+    /// Forward of the empty body's CG \[m\] (the body's datum: positions of payloads,
+    /// load cases and seats are all measured from it, docs/conventions.md).
     pub x: f64,
-    /// Left of the (empty) body's CG \[m\].
+    /// Left of the empty body's CG \[m\].
     #[serde(default)]
     pub y: f64,
 }
+
+/// A load case: masses the built car carries (passengers, luggage) on top of its design
+/// load. Its hardware (springs' installed lengths, bump-stop gaps, a stroke-dependent
+/// damper's holes) stays where the design load put it.
+#[derive(Clone, Debug, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct LoadCaseSpec {
+    /// Its name (`--load-case NAME`, `load = "NAME"`); not `design`.
+    pub name: String,
+    /// The masses it adds.
+    #[serde(default)]
+    pub payload: Vec<PayloadSpec>,
+}
+
+/// The name of the design load (no load case) in `load` and `--load-case`.
+pub const DESIGN_LOAD: &str = "design";
 
 /// Per-corner values that replace the axle's (`front` or `rear`); what is left out
 /// is the axle's. The anti-roll bar is per axle and stays in `front` / `rear`.
@@ -211,6 +239,24 @@ pub struct BodySpec {
     /// Rotation kinematics.
     #[serde(default)]
     pub kinematics: KinematicsSpec,
+    /// Body ahead of the front axle \[m\] (where a payload may sit; 1 m unless given).
+    #[serde(default = "default_overhang", skip_serializing_if = "is_default_overhang")]
+    pub overhang_front: f64,
+    /// Body behind the rear axle \[m\] (the boot; 1 m unless given).
+    #[serde(default = "default_overhang", skip_serializing_if = "is_default_overhang")]
+    pub overhang_rear: f64,
+}
+
+/// The overhang a body has unless its config says otherwise \[m\]: a C-class car's
+/// are 0.8–0.9 m, so 1 m admits every payload such a car can carry.
+pub const DEFAULT_OVERHANG: f64 = 1.0;
+
+fn default_overhang() -> f64 {
+    DEFAULT_OVERHANG
+}
+
+fn is_default_overhang(v: &f64) -> bool {
+    *v == DEFAULT_OVERHANG
 }
 
 /// Rotation kinematics of the body.
@@ -333,6 +379,12 @@ pub enum DamperSpec {
         /// Coefficient per zone in rebound, if it differs.
         #[serde(default, skip_serializing_if = "Option::is_none")]
         rebound: Option<Vec<f64>>,
+        /// Width of each hole's transition \[m\] (its diameter): the coefficient blends
+        /// smoothly (C∞) from one zone to the next over `edge ± hole_width/2`, so that
+        /// fixed-step RK4 keeps its order; 0 (the default) for ideal steps, located as
+        /// events. At most the spacing of the closest two edges.
+        #[serde(default, skip_serializing_if = "is_zero")]
+        hole_width: f64,
     },
     /// A coefficient that varies smoothly along the stroke (monotone cubic through the
     /// points, held at the end values beyond them).
@@ -806,19 +858,52 @@ impl VehicleSpec {
         CORNER_NAMES.iter().all(|n| self.corner_override(n).is_none())
             && self.body.y_cg == 0.0
             && self.payload.iter().all(|p| p.y == 0.0)
+            && self.selected_load_case().ok().flatten().is_none_or(|(_, l)| l.payload.iter().all(|p| p.y == 0.0))
             && self.design.roll_deg == 0.0
             && self.road.right.as_ref().is_none_or(|r| *r == self.road.left)
     }
 
-    /// The body with its payload (parallel-axis terms; no products of inertia).
+    /// The body with its design payload (parallel-axis terms; no products of inertia).
     pub fn mass_properties(&self) -> MassProperties {
+        self.mass_properties_with(&[])
+    }
+
+    /// The body with its design payload and the load the spec selects (`load`): what
+    /// the run's body carries.
+    pub fn loaded_mass_properties(&self) -> Result<MassProperties, ConfigError> {
+        Ok(match self.selected_load_case()? {
+            Some((_, lc)) => self.mass_properties_with(&lc.payload),
+            None => self.mass_properties(),
+        })
+    }
+
+    /// The load case `load` names, with its index; `None` for the design load. An
+    /// unknown name is refused with the known ones.
+    pub fn selected_load_case(&self) -> Result<Option<(usize, &LoadCaseSpec)>, ConfigError> {
+        match self.load.as_deref() {
+            None | Some(DESIGN_LOAD) => Ok(None),
+            Some(name) => self.load_case.iter().enumerate().find(|(_, l)| l.name == name).map(Some).ok_or_else(|| {
+                let mut known: Vec<&str> = vec![DESIGN_LOAD];
+                known.extend(self.load_case.iter().map(|l| l.name.as_str()));
+                ConfigError::Invalid {
+                    key: "load".into(),
+                    value: name.into(),
+                    reason: format!("no such load case; the config has: {}", known.join(", ")),
+                }
+            }),
+        }
+    }
+
+    /// The body with its design payload and `extra` masses.
+    pub(crate) fn mass_properties_with(&self, extra: &[PayloadSpec]) -> MassProperties {
         let b = &self.body;
-        let mass = b.mass + self.payload.iter().map(|p| p.mass).sum::<f64>();
-        let cx = self.payload.iter().map(|p| p.mass * p.x).sum::<f64>() / mass;
-        let cy = self.payload.iter().map(|p| p.mass * p.y).sum::<f64>() / mass;
+        let all: Vec<&PayloadSpec> = self.payload.iter().chain(extra).collect();
+        let mass = b.mass + all.iter().map(|p| p.mass).sum::<f64>();
+        let cx = all.iter().map(|p| p.mass * p.x).sum::<f64>() / mass;
+        let cy = all.iter().map(|p| p.mass * p.y).sum::<f64>() / mass;
         let (mut i_xx, mut i_yy, mut i_zz) =
             (b.i_xx + b.mass * cy * cy, b.i_yy + b.mass * cx * cx, b.i_zz + b.mass * (cx * cx + cy * cy));
-        for p in &self.payload {
+        for p in all {
             let (dx, dy) = (p.x - cx, p.y - cy);
             i_xx += p.mass * dy * dy;
             i_yy += p.mass * dx * dx;
@@ -867,34 +952,29 @@ impl VehicleSpec {
                 reason: format!("the CG must lie between the wheels (|y_cg| < {half} m, half the narrower track)"),
             });
         }
-        let half_wide = 0.5 * b.track_front.max(b.track_rear);
-        for (i, p) in self.payload.iter().enumerate() {
-            let key = format!("payload[{i}]");
-            chk(&key, positive("mass", p.mass, "kg"))?;
-            at_most_mass(&format!("{key}.mass"), p.mass)?;
-            chk(&key, finite("x", p.x))?;
-            chk(&key, finite("y", p.y))?;
-            if p.x > a || p.x < -bb {
+        chk("body", non_negative("overhang_front", b.overhang_front, "m"))?;
+        chk("body", non_negative("overhang_rear", b.overhang_rear, "m"))?;
+        let payloads = self.payload.iter().enumerate().map(|(i, p)| (format!("payload[{i}]"), p));
+        let cases = self.load_case.iter().enumerate().flat_map(|(i, l)| {
+            l.payload.iter().enumerate().map(move |(j, p)| (format!("load_case[{i}].payload[{j}]"), p))
+        });
+        for (key, p) in payloads.chain(cases) {
+            self.check_payload(&key, p, a, bb)?;
+        }
+        for (i, l) in self.load_case.iter().enumerate() {
+            let key = format!("load_case[{i}].name");
+            if l.name.is_empty() || l.name == DESIGN_LOAD {
                 return Err(ConfigError::Invalid {
-                    key: format!("{key}.x"),
-                    value: p.x.to_string(),
-                    reason: format!(
-                        "outside the body: a payload sits between the axles, -b = {} m <= x <= a = {a} m from the CG",
-                        -bb
-                    ),
+                    key,
+                    value: l.name.clone(),
+                    reason: format!("a load case needs a name other than `{DESIGN_LOAD}` (the design load's)"),
                 });
             }
-            if (p.y + b.y_cg).abs() > half_wide {
-                return Err(ConfigError::Invalid {
-                    key: format!("{key}.y"),
-                    value: p.y.to_string(),
-                    reason: format!(
-                        "outside the body: {} m from the centreline, beyond half the wider track ({half_wide} m)",
-                        p.y + b.y_cg
-                    ),
-                });
+            if self.load_case[..i].iter().any(|o| o.name == l.name) {
+                return Err(ConfigError::Invalid { key, value: l.name.clone(), reason: "named twice".into() });
             }
         }
+        self.selected_load_case()?;
         let d = &self.design;
         chk("design", finite("pitch_deg", d.pitch_deg))?;
         chk("design", finite("roll_deg", d.roll_deg))?;
@@ -923,6 +1003,42 @@ impl VehicleSpec {
     }
 }
 
+impl VehicleSpec {
+    /// A payload (of the design load or of a load case) on the body: a positive mass
+    /// anywhere on the body's footprint — between the bumpers (the axles and their
+    /// overhangs) and within half the wider track of the centreline.
+    fn check_payload(&self, key: &str, p: &PayloadSpec, a: f64, b: f64) -> Result<(), ConfigError> {
+        let body = &self.body;
+        chk(key, positive("mass", p.mass, "kg"))?;
+        at_most_mass(&format!("{key}.mass"), p.mass)?;
+        chk(key, finite("x", p.x))?;
+        chk(key, finite("y", p.y))?;
+        let (front, rear) = (a + body.overhang_front, -(b + body.overhang_rear));
+        if p.x > front || p.x < rear {
+            return Err(ConfigError::Invalid {
+                key: format!("{key}.x"),
+                value: p.x.to_string(),
+                reason: format!(
+                    "outside the body: it runs from {rear} m (rear axle + body.overhang_rear) to {front} m (front axle \
+                     + body.overhang_front) from the empty body's CG"
+                ),
+            });
+        }
+        let half_wide = 0.5 * body.track_front.max(body.track_rear);
+        if (p.y + body.y_cg).abs() > half_wide {
+            return Err(ConfigError::Invalid {
+                key: format!("{key}.y"),
+                value: p.y.to_string(),
+                reason: format!(
+                    "outside the body: {} m from the centreline, beyond half the wider track ({half_wide} m)",
+                    p.y + body.y_cg
+                ),
+            });
+        }
+        Ok(())
+    }
+}
+
 /// Refuses a mass beyond [`MAX_MASS`], naming its key: one check for the body, every
 /// corner (axle or override) and every payload.
 fn at_most_mass(key: &str, m: f64) -> Result<(), ConfigError> {
@@ -934,6 +1050,11 @@ fn at_most_mass(key: &str, m: f64) -> Result<(), ConfigError> {
         });
     }
     Ok(())
+}
+
+/// Whether a defaulted length is left at 0 (serde's `skip_serializing_if`).
+fn is_zero(v: &f64) -> bool {
+    *v == 0.0
 }
 
 fn strip_root(e: ConfigError) -> ConfigError {
@@ -1117,9 +1238,12 @@ impl DamperSpec {
                 Damper::asymmetric(DamperShape::Quadratic, *compression, *rebound).map_err(at)?.into()
             }
             DamperSpec::Table { rate, force } => TableDamper::new(rate.clone(), force.clone()).map_err(at)?.into(),
-            DamperSpec::PositionStepped { law, holes, c, rebound } => {
+            DamperSpec::PositionStepped { law, holes, c, rebound, hole_width } => {
                 let r = rebound.clone().unwrap_or_else(|| c.clone());
-                PositionDamper::stepped(law.shape(), holes.clone(), c.clone(), r).map_err(at)?.into()
+                PositionDamper::stepped(law.shape(), holes.clone(), c.clone(), r)
+                    .and_then(|d| d.with_hole_width(*hole_width))
+                    .map_err(at)?
+                    .into()
             }
             DamperSpec::PositionTable { law, stroke, c, rebound } => {
                 let r = rebound.clone().unwrap_or_else(|| c.clone());

@@ -19,6 +19,7 @@ pub(crate) fn info(case: CaseArgs) -> Result<()> {
     let mut out = io::stdout().lock();
     writeln!(out, "{}, {}", case.case_name(), case.model_description())?;
     out.write_all(jounce_vehicles::info(&model).as_bytes())?;
+    out.write_all(jounce_vehicles::load_case_info(&case.spec()?, case.layout())?.as_bytes())?;
     out.flush()?;
     Ok(())
 }
