@@ -11,7 +11,7 @@
 //! velocity.
 //!
 //! Run: `cargo run --release --example estimated_skyhook`.
-use jounce::mbd::{Actuation, Command, Controller, DamperShape, ElementOptions, Measure, Model, Origin};
+use jounce::mbd::{Actuation, Command, Controller, DamperShape, ElementOptions, Measure, Model};
 use jounce::ride::{ride_metrics, Seat};
 use jounce::solvers::{Rk4, Trace};
 use jounce::vehicles::{assemble, build, Layout, VehicleSpec, PRESETS};

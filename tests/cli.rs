@@ -189,8 +189,8 @@ fn bad_configs_are_refused_with_key_value_and_reason() {
         ),
         (
             "payload outside the body",
-            format!("{ok}\n[[payload]]\nmass = 80.0\nx = 2.0\n"),
-            vec!["payload[0].x", "2", "outside the body"],
+            format!("{ok}\n[[payload]]\nmass = 80.0\nx = 2.5\n"),
+            vec!["payload[0].x", "2.5", "outside the body"],
         ),
         (
             "a corner override for the bicycle",

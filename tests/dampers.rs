@@ -180,3 +180,31 @@ fn the_toml_form_and_its_errors() {
         assert!(e.contains(want), "{want}: {e}");
     }
 }
+
+/// `jounce validate`'s convergence row on a config's own stepped dampers: RK4 stepping
+/// across ideal hole edges converges at first order, and at fourth with each hole
+/// blended over its width (the same holes, zones and road).
+#[test]
+fn rk4_keeps_its_order_across_holes_with_a_width_and_loses_it_at_ideal_steps() {
+    let row = |width: f64| {
+        let mut s = spec();
+        for c in [&mut s.front, &mut s.rear] {
+            if let DamperSpec::PositionStepped { hole_width, .. } = &mut c.damper {
+                *hole_width = width;
+            }
+        }
+        let rows = jounce::validation::checks::convergence(&s, Layout::Bicycle).unwrap();
+        rows.into_iter().find(|r| r.id == "convergence/rk4-order-stepped").expect("the stepped row")
+    };
+    let ideal = row(0.0);
+    let wide = row(0.004);
+    eprintln!(
+        "RK4's observed order across the holes: {:.3} ideal, {:.3} with 4-mm holes",
+        ideal.measured, wide.measured
+    );
+    assert!(ideal.passed && (ideal.measured - 1.0).abs() < 0.8, "{ideal:?}");
+    assert!(wide.passed && (wide.measured - 4.0).abs() < 0.3, "{wide:?}");
+    // Without a stepped damper there is no such row.
+    let rows = jounce::validation::checks::convergence(&reference_case(), Layout::Bicycle).unwrap();
+    assert!(rows.iter().all(|r| r.id != "convergence/rk4-order-stepped"));
+}

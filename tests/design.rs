@@ -223,3 +223,240 @@ fn the_core_solves_installed_lengths_for_pinned_coordinates_and_refuses_a_mismat
         assert!(matches!(e, BuildError::Design { .. }) && e.to_string().contains("installed element"), "{e}");
     }
 }
+
+// --- Load cases: the built car carries added masses with its hardware fixed. ---
+
+const G: f64 = 9.81;
+const K_SPRING: f64 = 30570.0; // [N/m] one corner (reference-case.md)
+const K_TIRE: f64 = 228000.0; // [N/m] one corner
+
+/// The reference bicycle with a 75-kg driver at its design load (x = 0.3 m from the
+/// empty body's CG) and a load case `boot` of `mass` at `x` (from the same point):
+/// `small_angle` kinematics if asked, bump stops removed where `stops` is false.
+fn laden(mass: f64, x: f64, small_angle: bool, stops: bool) -> VehicleSpec {
+    use jounce::vehicles::spec::{KinematicsSpec, LoadCaseSpec};
+    let mut s = reference_case();
+    s.payload = vec![PayloadSpec { mass: 75.0, x: 0.3, y: 0.0 }];
+    if small_angle {
+        s.body.kinematics = KinematicsSpec::SmallAngle;
+    }
+    if !stops {
+        for c in [&mut s.front, &mut s.rear] {
+            c.bumper_jounce = None;
+            c.bumper_rebound = None;
+        }
+    }
+    s.load_case = vec![LoadCaseSpec { name: "boot".into(), payload: vec![PayloadSpec { mass, x, y: 0.0 }] }];
+    s.load = Some("boot".into());
+    s
+}
+
+/// The load case's static state in closed form (linear springs and tires, statics):
+/// the added weight `W` at `x` from the empty body's CG shares out over the axles by the
+/// lever rule about the other axle (exact for a rigid body: every arm is `x·cos α`),
+/// each corner sinks by its share over spring and tire in series, and the body datum
+/// follows from the two axle points: `z = z_f − a·sin α`, `sin α = (z_f − z_r)/L`.
+/// Returns `(z, α, [strut sag f, r], [tire-load change f, r])` (tire loads per axle).
+fn closed_form(mass: f64, x: f64, small_angle: bool) -> (f64, f64, [f64; 2], [f64; 2]) {
+    let (a, b) = (A, B);
+    let l = a + b;
+    let w = mass * G;
+    let axle = [w * (x + b) / l, w * (a - x) / l];
+    let series = K_SPRING * K_TIRE / (K_SPRING + K_TIRE);
+    // Per corner: half the axle's load change.
+    let sink = axle.map(|f| 0.5 * f / series);
+    let strut = axle.map(|f| -0.5 * f / K_SPRING);
+    let (zf, zr) = (-sink[0], -sink[1]);
+    let s = (zf - zr) / l;
+    let alpha = if small_angle { s } else { s.asin() };
+    (zf - a * s, alpha, strut, axle)
+}
+
+#[test]
+fn a_load_case_sinks_and_pitches_the_car_as_statics_says() {
+    use jounce::vehicles::{build_design, load_case_statics};
+    // 300 kg in the boot, 0.44 m behind the rear axle (the payload check once refused
+    // it: "a payload sits between the axles"), and 120 kg on the front seats.
+    for (mass, x) in [(300.0, -2.0), (120.0, 0.4)] {
+        for small_angle in [true, false] {
+            let spec = laden(mass, x, small_angle, false);
+            let l = load_case_statics(&spec, Layout::Bicycle).unwrap().expect("a load case is selected");
+            let (z, alpha, strut, axle) = closed_form(mass, x, small_angle);
+            let what = format!("{mass} kg at x = {x}, small angle {small_angle}");
+            // Newton stops at 1e-13 m; the closed form's round-off is ~1e-16 m.
+            assert!((l.z - z).abs() < 1e-9, "{what}: z {} vs {z}", l.z);
+            assert!((l.pitch - alpha).abs() < 1e-9, "{what}: pitch {} vs {alpha}", l.pitch);
+            assert!(l.pitch.abs() > 1e-3, "{what}: the laden body is no longer level");
+            for k in 0..2 {
+                let c = &l.corners[k];
+                assert!((c.strut - strut[k]).abs() < 1e-9, "{what}: {} strut {} vs {}", c.name, c.strut, strut[k]);
+                let change = c.tire_load - c.design_tire_load;
+                assert!((change - axle[k]).abs() < 1e-9 * axle[k].abs().max(1.0), "{what}: {} tire {change}", c.name);
+            }
+            // The design load's car still stands exactly at its design position.
+            let design = build_design(&spec, Layout::Bicycle).unwrap();
+            assert_eq!(body_coords(&design)[1], 0.0, "{what}");
+            assert_eq!(body_coords(&design)[0], 0.0, "{what}");
+        }
+    }
+    // Negative control: the same masses as design payload are a design change, so the
+    // springs are re-fitted and the car stays level: no sag.
+    let mut refit = laden(300.0, -2.0, false, false);
+    refit.payload.push(refit.load_case[0].payload[0]);
+    refit.load = None;
+    assert_eq!(body_coords(&model(&refit, Layout::Bicycle))[1], 0.0);
+}
+
+#[test]
+fn jounce_info_prints_the_load_case_statics() {
+    let spec = laden(300.0, -2.0, false, false);
+    let dir = tempfile::tempdir().unwrap();
+    let cfg = dir.path().join("car.toml");
+    std::fs::write(&cfg, toml::to_string(&spec).unwrap()).unwrap();
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_jounce"))
+        .args(["info", "--config", cfg.to_str().unwrap(), "--load-case", "boot"])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let info = String::from_utf8(o.stdout).unwrap();
+    let line = info.lines().find(|l| l.contains("body datum")).expect(&info);
+    let num =
+        |after: &str| -> f64 { line.split(after).nth(1).unwrap().split_whitespace().next().unwrap().parse().unwrap() };
+    let (z, alpha, strut, _) = closed_form(300.0, -2.0, false);
+    // Printed with 13 significant digits.
+    assert!((num(" z ") - z).abs() < 1e-12 + 1e-9 * z.abs(), "{line}");
+    assert!((num("pitch ") - alpha).abs() < 1e-12 + 1e-9 * alpha.abs(), "{line}");
+    for (corner, sag) in [("front", strut[0]), ("rear", strut[1])] {
+        let section = info.split("strut sag").nth(1).expect(&info);
+        let row = section.lines().find(|l| l.trim_start().starts_with(corner)).unwrap();
+        let printed: f64 = row.split_whitespace().nth(1).unwrap().parse().unwrap();
+        assert!((printed - sag).abs() < 1e-12, "{row}");
+    }
+}
+
+/// The laden reference bicycle with a *linear* stepped damper at the rear whose one hole
+/// edge lies `edge` along the stroke, on a 1-mm, 3-Hz sine: the coefficient the damper
+/// shows, `−force/rate` from its channels (the axle's, so ÷2), over the run's samples
+/// that move. Each such sample must be one zone's.
+fn rear_coefficients(edge: f64) -> Vec<f64> {
+    use jounce::vehicles::spec::{DamperSpec, ProfileSpec, RateLaw};
+    let mut spec = laden(300.0, -2.0, false, true);
+    spec.rear.damper = DamperSpec::PositionStepped {
+        law: RateLaw::Linear,
+        holes: vec![edge],
+        c: vec![4000.0, 1500.0],
+        rebound: None,
+        hole_width: 0.0,
+    };
+    spec.road.left = ProfileSpec::Sine { amplitude: 0.001, frequency: Some(3.0), wavelength: None, start: 0.0 };
+    let tr = run(&model(&spec, Layout::Bicycle), 1e-3, 2.0);
+    let (f, v) = (tr.column("damper.rear.force"), tr.column("damper.rear.rate"));
+    f.iter().zip(&v).filter(|(_, v)| v.abs() > 1e-4).map(|(f, v)| -f / (2.0 * v)).collect()
+}
+
+#[test]
+fn the_self_adjustable_dampers_holes_stay_in_the_cylinder() {
+    // The laden rear strut sits 56.3 mm deeper than at the design position (the closed
+    // form above); a hole edge 30 mm into compression lies between the two.
+    let (_, _, strut, _) = closed_form(300.0, -2.0, false);
+    let sag = strut[1];
+    assert!(sag < -0.05, "{sag}");
+    // The stroke stays within ±2 mm of the static point on the 1-mm road, so every
+    // moving sample is in the zone of the static point: the deeper (harder) one.
+    let c = rear_coefficients(-0.03);
+    assert!(c.len() > 500);
+    for x in &c {
+        assert!((x - 4000.0).abs() < 1e-9 * 4000.0, "the laden car rests in the deeper zone: c = {x}");
+    }
+    // Negative control: the stroke re-zeroed at the load case's static state is the
+    // same damper with its hole moved down by the sag; the car is then in the soft zone
+    // and the check above fails.
+    let moved = rear_coefficients(-0.03 + sag);
+    assert!(moved.iter().all(|x| (x - 1500.0).abs() < 1e-9 * 1500.0), "{:?}", &moved[..3]);
+}
+
+#[test]
+fn a_laden_cars_jounce_stop_engages_on_a_bump_the_design_load_clears() {
+    use jounce::vehicles::spec::ProfileSpec;
+    // A 25-mm, 1-m raised-cosine bump 5 m ahead, at 60 km/h.
+    let bumpy = |mut s: VehicleSpec| {
+        s.road.left = ProfileSpec::Bump { height: 0.025, length: 1.0, start: 5.0 };
+        s
+    };
+    let stop_force = |s: &VehicleSpec| {
+        let tr = run(&model(s, Layout::Bicycle), 1e-3, 1.5);
+        common::peak(&tr.column("bumper_jounce.rear.force"))
+    };
+    let spec = bumpy(laden(300.0, -2.0, false, true));
+    let mut design = spec.clone();
+    design.load = None;
+    assert_eq!(stop_force(&design), 0.0, "the design-load car clears the 60-mm gap");
+    // 56 mm of the gap are gone at rest: the bump closes the remaining 4 mm.
+    let f = stop_force(&spec);
+    assert!(f > 100.0, "the laden car hits its jounce stop: {f} N");
+}
+
+#[test]
+fn bad_load_cases_are_refused_naming_the_key() {
+    use jounce::vehicles::build;
+    let err = |s: &VehicleSpec| build(s, Layout::Bicycle).map(|_| ()).unwrap_err().to_string();
+    let mut s = laden(300.0, -2.0, false, true);
+    s.load = Some("boat".into());
+    let e = err(&s);
+    assert!(e.contains("load = boat") && e.contains("design, boot"), "{e}");
+    // Outside the body: 1 m behind the rear axle is the bumper (body.overhang_rear).
+    let mut s = laden(300.0, -B - 1.2, false, true);
+    let e = err(&s);
+    assert!(e.contains("load_case[0].payload[0].x") && e.contains("outside the body"), "{e}");
+    s.body.overhang_rear = 1.5;
+    assert!(build(&s, Layout::Bicycle).is_ok(), "a longer body carries it");
+    // 3 t at the rear bumper lifts the front wheels at rest (the front axle's 8.2 kN
+    // less 3000·g·0.9/2.578 = 10.3 kN by the lever rule).
+    let s = laden(3000.0, -B - 0.9, false, true);
+    let e = err(&s);
+    assert!(e.contains("load_case[0].payload") && e.contains("tire of corner front") && e.contains("lifts off"), "{e}");
+    // A name that is the design load's, or given twice.
+    let mut s = laden(100.0, 0.0, false, true);
+    s.load_case[0].name = "design".into();
+    s.load = None;
+    assert!(err(&s).contains("load_case[0].name"), "{}", err(&s));
+    let mut s = laden(100.0, 0.0, false, true);
+    s.load_case.push(s.load_case[0].clone());
+    assert!(err(&s).contains("load_case[1].name = boot: named twice"), "{}", err(&s));
+    // The bicycle cannot carry a load off the centreline.
+    let mut s = laden(100.0, 0.0, false, true);
+    s.load_case[0].payload[0].y = 0.3;
+    assert!(err(&s).contains("load_case[0].payload[0].y"), "{}", err(&s));
+}
+
+#[test]
+fn seats_and_payloads_are_measured_from_the_empty_bodys_cg() {
+    use jounce::ride::{run::seat_signal, Seat};
+    // A seat at the empty body's CG of the laden car moves as the body datum does:
+    // its acceleration is body.z_ddot + (datum arm)·pitch terms; checked through the
+    // datum's height, which a 0.5-m seat offset must change by 0.5·sin α at rest.
+    let spec = laden(300.0, -2.0, false, false);
+    let m = model(&spec, Layout::Bicycle);
+    let body = m.body_by_name("body").unwrap();
+    let mp = spec.loaded_mass_properties().unwrap();
+    assert_eq!(m.datum(body), [-mp.cx, 0.0], "the datum is the empty body's CG in the combined CG's frame");
+    assert!(mp.cx < -0.1, "the boot load moves the combined CG back: {}", mp.cx);
+    let tr = run(&m, 1e-3, 1.0);
+    // At the datum, the seat's acceleration is the point's: z̈ + x_d·(cos α·α̈ − sin α·α̇²).
+    let seat = Seat { name: "datum".into(), x: 0.0, y: 0.0 };
+    let (a, _) = seat_signal(&m, &tr, "body", &seat, 0.0).unwrap();
+    let (zdd, p, pd, pdd) =
+        (tr.column("body.z_ddot"), tr.column("body.pitch"), tr.column("body.pitch_dot"), tr.column("body.pitch_ddot"));
+    let alpha0 = body_coords(&m)[1];
+    let xd = -mp.cx;
+    for k in 0..a.len() {
+        let al = alpha0 + p[k];
+        let want = zdd[k] + xd * (al.cos() * pdd[k] - al.sin() * pd[k] * pd[k]);
+        assert!((a[k] - want).abs() < 1e-9 * (1.0 + want.abs()), "t = {}: {} vs {want}", tr.rows[k][0], a[k]);
+    }
+    // Negative control: a seat at the combined CG (x = cx from the datum) is not it.
+    let cg = Seat { name: "cg".into(), x: mp.cx, y: 0.0 };
+    let (b, _) = seat_signal(&m, &tr, "body", &cg, 0.0).unwrap();
+    assert!(common::max_diff(&b, &zdd) < 1e-12, "the combined CG's acceleration is body.z_ddot");
+    assert!(common::max_diff(&a, &b) > 1e-3);
+}

@@ -6,7 +6,7 @@
 
 mod common;
 
-use jounce::mbd::{Actuation, Command, Controller, DamperShape, ElementOptions, Measure, Model, Origin};
+use jounce::mbd::{Actuation, Command, Controller, DamperShape, ElementOptions, Measure, Model};
 use jounce::ride::{ride_metrics, Seat};
 use jounce::solvers::{Adaptive, Method, Rk4, Trace};
 use jounce::vehicles::{assemble, Layout, VehicleSpec, PRESETS};
@@ -352,4 +352,76 @@ fn the_symmetric_full_car_with_skyhook_is_the_bicycle() {
     }
     // Negative control: the bicycle's rear valve is not its front one.
     assert!(common::max_diff(&bike.column("damper.front.command"), &bike.column("damper.rear.command")) > 100.0);
+}
+
+/// Every built-in semi-active rule on a car that stands still for 0.5 s before a bump:
+/// the rule's inputs are round-off there (~1e-16 m/s), which every rule takes for rest
+/// (below `REST_VELOCITY`), so the command is `c_min` until the bump arrives — on every
+/// solver.
+#[test]
+fn controllers_command_c_min_while_the_car_is_at_rest() {
+    use jounce::mbd::control::REST_VELOCITY;
+    use jounce::vehicles::spec::ProfileSpec;
+    assert_eq!(REST_VELOCITY, 1e-9);
+    let rules = [
+        skyhook("on_off"),
+        skyhook("continuous"),
+        format!(
+            "{{ type = \"groundhook\", law = \"linear\", rule = \"on_off\", c_min = {C_MIN}, c_max = {C_MAX}, \
+             sample_hz = {SAMPLE_HZ}, bandwidth_hz = {BANDWIDTH_HZ} }}"
+        ),
+        format!(
+            "{{ type = \"groundhook\", law = \"linear\", rule = \"continuous\", c_min = {C_MIN}, c_max = {C_MAX}, \
+             c_ground = 2000.0, sample_hz = {SAMPLE_HZ}, bandwidth_hz = {BANDWIDTH_HZ} }}"
+        ),
+        format!(
+            "{{ type = \"hybrid\", law = \"linear\", c_min = {C_MIN}, c_max = {C_MAX}, c_h = 2000.0, alpha = 0.5, \
+             sample_hz = {SAMPLE_HZ}, bandwidth_hz = {BANDWIDTH_HZ} }}"
+        ),
+    ];
+    let solvers = ["rk4", "trapezoid", "tsit45", "bdf", "esdirk34", "trbdf2"];
+    let t_bump = 0.5; // [s] when the front wheel reaches the bump
+    for (start, at_rest) in [(60.0 / 3.6 * t_bump, true), (0.0, false)] {
+        for rule in &rules {
+            let mut spec = car(rule, false);
+            spec.road.left = ProfileSpec::Bump { height: 0.02, length: 1.0, start };
+            let m = common::model(&spec, Layout::Bicycle);
+            for name in solvers {
+                let tr = record(&m, name, 0.7);
+                let t = tr.column("t");
+                let mut moved = false;
+                for corner in ["front", "rear"] {
+                    let cmd = tr.column(&format!("damper.{corner}.command"));
+                    for k in (0..t.len()).filter(|&k| t[k] < t_bump) {
+                        if at_rest {
+                            assert_eq!(cmd[k], C_MIN, "{name}, {rule}: {corner} at t = {} at rest", t[k]);
+                        }
+                        moved |= cmd[k] != C_MIN;
+                    }
+                }
+                // Negative control: with the bump at the start, the rule works before 0.5 s.
+                assert!(at_rest || moved, "{name}, {rule}: the commands move on the road");
+            }
+        }
+    }
+}
+
+/// A run of `m` to `t_end` by the solver `name`, every 1 ms.
+fn record(m: &Model, name: &str, t_end: f64) -> Trace {
+    let adaptive = |method| {
+        let mut s = Adaptive::new(method);
+        s.rtol = 1e-8;
+        s.atol = jounce::solvers::Atol::Scalar(1e-10);
+        s.dt_out = 1e-3;
+        s
+    };
+    match name {
+        "rk4" => Trace::record(m, &mut Rk4::new(1e-3), t_end),
+        "trapezoid" => Trace::record(m, &mut jounce::solvers::Trapezoid::new(1e-3), t_end),
+        "tsit45" => Trace::record(m, &mut adaptive(Method::Tsit45), t_end),
+        "bdf" => Trace::record(m, &mut adaptive(Method::Bdf), t_end),
+        "esdirk34" => Trace::record(m, &mut adaptive(Method::Esdirk34), t_end),
+        _ => Trace::record(m, &mut adaptive(Method::TrBdf2), t_end),
+    }
+    .unwrap()
 }

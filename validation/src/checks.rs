@@ -546,7 +546,38 @@ pub fn convergence(spec: &VehicleSpec, layout: Layout) -> Result<Vec<CheckResult
             .fold(0.0, f64::max)
     };
     let slope = (err(&bdf(1e-5)?) / err(&bdf(1e-8)?)).log10() / 3.0;
-    Ok(vec![
+    let mut rows = vec![];
+    // On the config's own stroke-stepped dampers: RK4 steps across ideal hole edges
+    // (it does not locate them: the adaptive solvers with events do), and pays for each
+    // with a first-order error; spread over a hole's width it keeps its fourth order.
+    if let Some((stepped, ideal)) = crate::variants::smooth_but_holes(spec) {
+        let m = build(&stepped, layout)?;
+        let p = observed_order_simple(&m, &rk4, dt)?;
+        rows.push(if ideal {
+            CheckResult::new(
+                "convergence/rk4-order-stepped",
+                "RK4 across this config's ideal hole edges converges at first order (a discontinuous force costs it its order; use an event-locating solver, or give the holes a width)",
+                p,
+                1.0,
+                0.8,
+                "a jump in the force inside a step leaves an O(dt) error per crossing, so the order is about 1; the Richardson estimate scatters with where the crossings fall in the steps (1.1-1.7 measured); blended holes give 4.00",
+                "order",
+                Comparison::Near,
+            )
+        } else {
+            CheckResult::new(
+                "convergence/rk4-order-stepped",
+                "RK4 keeps its fourth order across this config's holes, each blended over its width",
+                p,
+                4.0,
+                0.3,
+                "the C-infinity blend makes the force smooth in the stroke; a width of a few mm is crossed in tens of steps at 1-2 ms",
+                "order",
+                Comparison::Near,
+            )
+        });
+    }
+    Ok(rows.into_iter().chain(vec![
         CheckResult::new(
             "convergence/rk4-order",
             "RK4's error falls as dt⁴ on a smooth case",
@@ -578,6 +609,7 @@ pub fn convergence(spec: &VehicleSpec, layout: Layout) -> Result<Vec<CheckResult
             Comparison::Near,
         ),
     ])
+    .collect())
 }
 
 /// The observed order from three runs at `dt`, `dt/2`, `dt/4` (Richardson, no

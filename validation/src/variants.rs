@@ -55,3 +55,48 @@ pub fn smooth(spec: &VehicleSpec) -> VehicleSpec {
     s.road.right = None;
     s
 }
+
+/// The smooth variant with the config's stroke-stepped dampers kept where they are (their
+/// holes, zones and hole widths; their rate law made linear, the quadratic law being
+/// only C¹ at rest), so that the holes are the run's only lack of smoothness; `None`
+/// without a stepped damper. The flag says whether some hole edge is an ideal step.
+pub fn smooth_but_holes(spec: &VehicleSpec) -> Option<(VehicleSpec, bool)> {
+    let linear = |d: &DamperSpec| match d {
+        DamperSpec::PositionStepped { holes, c, hole_width, .. } => Some((
+            DamperSpec::PositionStepped {
+                law: jounce_vehicles::spec::RateLaw::Linear,
+                holes: holes.clone(),
+                // Coefficients of a linear damper of the car's size [N·s/m]: the zones'
+                // ratios as configured in compression, the middle one at the smooth
+                // variant's 1500, and the same in rebound — a rebound coefficient of its
+                // own would put a kink in the force at every reversal of the rate, which
+                // costs RK4 its order as a hole does.
+                c: c.iter().map(|x| x * 1500.0 / c[c.len() / 2].max(f64::MIN_POSITIVE)).collect(),
+                rebound: None,
+                hole_width: *hole_width,
+            },
+            *hole_width == 0.0,
+        )),
+        _ => None,
+    };
+    let mut s = smooth(spec);
+    let mut found = None;
+    for (c, orig) in [(&mut s.front, &spec.front), (&mut s.rear, &spec.rear)] {
+        if let Some((d, ideal)) = linear(&orig.damper) {
+            c.damper = d;
+            found = Some(found.unwrap_or(false) | ideal);
+        }
+    }
+    let originals = [&spec.front_left, &spec.front_right, &spec.rear_left, &spec.rear_right];
+    for (o, orig) in
+        [&mut s.front_left, &mut s.front_right, &mut s.rear_left, &mut s.rear_right].into_iter().zip(originals)
+    {
+        if let (Some(o), Some(Some(d))) = (o.as_mut(), orig.as_ref().map(|x| x.damper.as_ref())) {
+            if let Some((d, ideal)) = linear(d) {
+                o.damper = Some(d);
+                found = Some(found.unwrap_or(false) | ideal);
+            }
+        }
+    }
+    found.map(|ideal| (s, ideal))
+}

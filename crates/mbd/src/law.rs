@@ -309,7 +309,9 @@ impl PositionDamper {
         non_negative("hole_width", width, "m")?;
         if let Schedule::Steps { edges, width: w } = &mut self.schedule {
             if let Some(gap) = edges.windows(2).map(|p| p[1] - p[0]).min_by(f64::total_cmp) {
-                if width > gap {
+                // Within round-off of the spacing (0.009 − 0.002 = 0.006999…) the windows
+                // overlap by ~1e-18 m, where the next blend is exp(−1e18): exactly 0.
+                if width > gap * (1.0 + 1e-9) {
                     return Err(ParamError::new(
                         "hole_width",
                         width,
@@ -847,6 +849,59 @@ mod tests {
     /// The stepped damper's force is its schedule's coefficient times the rate law, in
     /// the zone the stroke is in; it steps exactly at each edge (an edge belongs to the
     /// zone above), and each switching function changes sign exactly there.
+    #[test]
+    fn the_smooth_step_is_a_c_infinity_step_with_its_slope() {
+        assert_eq!(smooth_step(0.0), (0.0, 0.0));
+        assert_eq!(smooth_step(1.0), (1.0, 0.0));
+        assert_eq!(smooth_step(-3.0), (0.0, 0.0));
+        assert_eq!(smooth_step(0.5).0, 0.5);
+        for k in 1..100 {
+            let x = k as f64 / 100.0;
+            let (s, ds) = smooth_step(x);
+            // Symmetric about ½, monotone, and its slope the central difference's
+            // (h = 1e-6: truncation ~h²·s''' ≈ 1e-11, round-off ~1e-10).
+            assert!((s + smooth_step(1.0 - x).0 - 1.0).abs() < 1e-15, "{x}");
+            assert!(s >= smooth_step(x - 0.01).0 && (x > 0.9 || s > smooth_step(x - 0.01).0), "{x}");
+            let fd = (smooth_step(x + 1e-6).0 - smooth_step(x - 1e-6).0) / 2e-6;
+            assert!((ds - fd).abs() < 1e-8, "{x}: {ds} vs {fd}");
+        }
+        // Every derivative vanishes at the ends: s(x)/xⁿ → 0 for any n.
+        assert!(smooth_step(0.02).0 < 1e-20);
+    }
+
+    #[test]
+    fn a_hole_of_width_w_blends_one_zone_into_the_next() {
+        let d =
+            PositionDamper::stepped(DamperShape::Linear, vec![0.0, 0.01], vec![1000.0, 3000.0, 500.0], vec![2.0; 3])
+                .unwrap()
+                .with_hole_width(0.004)
+                .unwrap();
+        // Outside the windows: the zones' values; at an edge: halfway.
+        assert_eq!(d.coefficient(-0.0021, -1.0), (1000.0, 0.0));
+        assert_eq!(d.coefficient(0.0021, -1.0), (3000.0, 0.0));
+        assert_eq!(d.coefficient(0.0, -1.0).0, 2000.0);
+        assert_eq!(d.coefficient(0.01, -1.0).0, 1750.0);
+        assert_eq!(d.coefficient(0.0121, -1.0), (500.0, 0.0));
+        // Its force is the blended coefficient's, and ∂f/∂e its slope's (f = −c·v).
+        let e = 0.0007;
+        let (c, dc) = d.coefficient(e, -0.3);
+        let l = d.eval(e, -0.3);
+        assert_eq!(l.force, 0.3 * c);
+        let fd = (d.eval(e + 1e-7, -0.3).force - d.eval(e - 1e-7, -0.3).force) / 2e-7;
+        assert!((l.d_extension - fd).abs() < 1e-6 * fd.abs(), "{} vs {fd}", l.d_extension);
+        assert!(dc > 0.0);
+        // Smooth: no switching functions; ideal steps keep theirs.
+        assert_eq!(d.n_switches(), 0);
+        let ideal = PositionDamper::stepped(DamperShape::Linear, vec![0.0, 0.01], vec![1.0; 3], vec![1.0; 3]).unwrap();
+        assert_eq!(ideal.n_switches(), 2);
+        // Transitions may touch but not overlap; widths are lengths.
+        assert!(ideal.clone().with_hole_width(0.01).is_ok());
+        let e = ideal.clone().with_hole_width(0.0101).unwrap_err().to_string();
+        assert!(e.contains("hole_width") && e.contains("overlap"), "{e}");
+        assert!(ideal.clone().with_hole_width(-0.001).is_err());
+        assert!(ideal.with_hole_width(f64::NAN).is_err());
+    }
+
     #[test]
     fn the_stepped_damper_follows_its_schedule_and_switches_at_the_holes() {
         let edges = vec![-0.02, 0.0, 0.03];

@@ -93,6 +93,10 @@ pub struct FactorSpec {
     /// Explicit values instead of a range (grid: its levels; sampled designs: equally
     /// likely choices).
     pub values: Option<Vec<f64>>,
+    /// Named levels instead of numbers (a categorical factor: `key = "load"`, `names =
+    /// ["design", "laden"]` runs each load case): the config's key takes the name, and
+    /// the results table holds its index in this list.
+    pub names: Option<Vec<String>>,
     /// `linear` (default) or `log` spacing over the range.
     #[serde(default)]
     pub scale: Scale,
@@ -146,6 +150,8 @@ pub struct Factor {
     pub range: Option<([f64; 2], Scale)>,
     /// The key holds an integer in the base config (a seed): values are rounded.
     pub integer: bool,
+    /// A categorical factor's names: its values are indices into them.
+    pub names: Option<Vec<String>>,
 }
 
 impl Scale {
@@ -377,7 +383,11 @@ impl Study {
     pub fn table(&self, point: &[f64]) -> Result<toml::Table, (String, String)> {
         let mut t = self.base.clone();
         for (f, &v) in self.factors.iter().zip(point) {
-            let value = if f.integer { toml::Value::Integer(v as i64) } else { toml::Value::Float(v) };
+            let value = match &f.names {
+                Some(names) => toml::Value::String(names[v as usize].clone()),
+                None if f.integer => toml::Value::Integer(v as i64),
+                None => toml::Value::Float(v),
+            };
             set(&mut t, &f.key, value).map_err(|r| (f.key.clone(), r))?;
         }
         Ok(t)
@@ -389,6 +399,9 @@ fn factor(i: usize, f: &FactorSpec, design: &DesignSpec, base: &toml::Table) -> 
     let at = |what: &str| format!("factors[{i}].{what}");
     if f.key.is_empty() || f.key.split('.').any(str::is_empty) {
         return Err(invalid(at("key"), &f.key, "a dotted config key such as `front.damper.c`"));
+    }
+    if let Some(names) = &f.names {
+        return categorical(i, f, names, base);
     }
     let integer = match get(base, &f.key) {
         Some(toml::Value::Integer(_)) => true,
@@ -464,7 +477,45 @@ fn factor(i: usize, f: &FactorSpec, design: &DesignSpec, base: &toml::Table) -> 
     }
     // A grid takes its levels; a sampled design its range, or its values as choices.
     let range = if grid { None } else { range };
-    Ok(Factor { key: f.key.clone(), levels, range, integer })
+    Ok(Factor { key: f.key.clone(), levels, range, integer, names: None })
+}
+
+/// A categorical factor: its names are its levels (in a grid) or equally likely choices
+/// (sampled designs), by index; each must be a value the base car takes at its key (a
+/// load case of the base config, for `load`), checked here so that a misspelt name is
+/// refused before any design runs.
+fn categorical(i: usize, f: &FactorSpec, names: &[String], base: &toml::Table) -> Result<Factor, StudyError> {
+    let at = |what: &str| format!("factors[{i}].{what}");
+    if f.range.is_some() || f.values.is_some() || f.levels.is_some() || f.scale != Scale::Linear {
+        return Err(invalid(at("names"), "", "named levels take no `range`, `values`, `levels` or `scale`"));
+    }
+    if names.is_empty() {
+        return Err(invalid(at("names"), "[]", "an empty list of names"));
+    }
+    for (k, n) in names.iter().enumerate() {
+        if names[..k].contains(n) {
+            return Err(invalid(at("names"), n, "listed twice"));
+        }
+        if matches!(get(base, &f.key), Some(v) if !v.is_str()) {
+            return Err(invalid(at("key"), &f.key, "the base config's value there is not a name"));
+        }
+        let mut t = base.clone();
+        set(&mut t, &f.key, toml::Value::String(n.clone())).map_err(|r| invalid(at("key"), &f.key, r))?;
+        match jounce_vehicles::VehicleSpec::from_table(t, "the study's base config", Path::new("")) {
+            Err(jounce_vehicles::ConfigError::Invalid { key, reason, .. }) if key == f.key => {
+                return Err(invalid(at("names"), n, reason))
+            }
+            Err(e @ jounce_vehicles::ConfigError::Parse { .. }) => return Err(invalid(at("names"), n, e.to_string())),
+            _ => {}
+        }
+    }
+    Ok(Factor {
+        key: f.key.clone(),
+        levels: Some((0..names.len()).map(|k| k as f64).collect()),
+        range: None,
+        integer: true,
+        names: Some(names.to_vec()),
+    })
 }
 
 /// The design points.
