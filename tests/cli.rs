@@ -841,3 +841,93 @@ fn the_report_has_a_ride_section_on_a_random_road() {
     assert!(o.status.success(), "{}", stderr(&o));
     assert!(!std::fs::read_to_string(&out).unwrap().contains("id=\"ride\""));
 }
+
+/// The reference car with a load case `laden` (300 kg in the boot, 0.44 m behind the
+/// rear axle) and `on_stop` (900 kg there: the rear struts settle 72 mm deep, on their
+/// jounce stops, 60 mm beyond the design position).
+fn with_load_cases() -> String {
+    format!(
+        "{}\n[[load_case]]\nname = \"laden\"\npayload = [{{ mass = 300.0, x = -2.0 }}]\n\n[[load_case]]\nname = \
+         \"on_stop\"\npayload = [{{ mass = 900.0, x = -2.4 }}]\n",
+        example_config()
+    )
+}
+
+/// Every command that runs a case takes `--load-case`: a known name runs (the output is
+/// the laden car's, not the design load's), an unknown one is refused with exit 2
+/// listing the known names, and no file is left.
+#[test]
+fn every_case_command_takes_a_load_case() {
+    let (dir, cfg, _) = config(&with_load_cases());
+    let cfg = cfg.to_str().unwrap();
+    let out = |name: &str| dir.path().join(name).to_str().unwrap().to_string();
+    let (csv, html, figs) = (out("run.csv"), out("report.html"), out("figs"));
+    std::fs::create_dir(&figs).unwrap();
+    let commands: Vec<Vec<&str>> = vec![
+        vec!["simulate", "--t-end", "0.5", "-o", &csv],
+        vec!["ride", "--t-end", "3", "--skip", "1"],
+        vec!["info"],
+        vec!["channels"],
+        vec!["modes"],
+        vec!["frf", "--points", "5"],
+        vec!["validate", "--out-dir", &figs],
+        vec!["plot", "--fig", "3", "--t-end", "0.5", "--out-dir", &figs],
+        vec!["report", "--t-end", "0.5", "-o", &html],
+    ];
+    for args in &commands {
+        let bad = [&args[..], &["--config", cfg, "--load-case", "boot"]].concat();
+        let o = jounce(&bad);
+        let err = stderr(&o);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {err}");
+        assert!(err.contains("--load-case = boot") && err.contains("design, laden, on_stop"), "{args:?}: {err}");
+        assert!(!err.contains("panicked"));
+        assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 2, "{args:?}: no output beside car.toml and figs/");
+        assert_eq!(std::fs::read_dir(&figs).unwrap().count(), 0, "{args:?}: nothing in figs/");
+    }
+    for args in &commands {
+        let good = [&args[..], &["--config", cfg, "--load-case", "laden"]].concat();
+        let o = jounce(&good);
+        // Every check of validate passes for the laden car too.
+        assert_eq!(o.status.code(), Some(0), "{args:?}: {}{}", String::from_utf8_lossy(&o.stdout), stderr(&o));
+    }
+    for model in [["--model", "full"], ["--model", "quarter"]] {
+        let o = jounce(
+            &[
+                &["validate", "--out-dir", &figs, "--config", cfg, "--load-case", "laden"],
+                &model[..],
+                &["--corner", "rear"][..(if model[1] == "quarter" { 2 } else { 0 })],
+            ]
+            .concat(),
+        );
+        assert_eq!(o.status.code(), Some(0), "{model:?}: {}{}", String::from_utf8_lossy(&o.stdout), stderr(&o));
+    }
+    // The laden car's info has the load case's statics; the design load's has none.
+    let laden = String::from_utf8(jounce(&["info", "--config", cfg, "--load-case", "laden"]).stdout).unwrap();
+    assert!(laden.contains("load case `laden` (+300 kg)"), "{laden}");
+    let design = String::from_utf8(jounce(&["info", "--config", cfg]).stdout).unwrap();
+    assert!(!design.contains("load case"), "{design}");
+    // A load case that rests on a bump stop runs, and says so.
+    let o = jounce(&["simulate", "--t-end", "0.2", "--config", cfg, "--load-case", "on_stop", "-o", &csv]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(stderr(&o).contains("warning: the car rests on `bumper_jounce.rear`"), "{}", stderr(&o));
+}
+
+#[test]
+fn a_load_case_that_lifts_a_wheel_or_leaves_the_body_is_refused() {
+    for (payload, needles) in [
+        ("{ mass = 3000.0, x = -2.46 }", vec!["load_case[0].payload", "tire of corner front", "lifts off"]),
+        ("{ mass = 80.0, x = -2.7 }", vec!["load_case[0].payload[0].x", "-2.7", "outside the body"]),
+        ("{ mass = -80.0, x = 0.0 }", vec!["load_case[0].payload[0].mass", "-80"]),
+    ] {
+        let text = format!("{}\n[[load_case]]\nname = \"bad\"\npayload = [{payload}]\n", example_config());
+        let (dir, cfg, out) = config(&text);
+        let o =
+            jounce(&["simulate", "--config", cfg.to_str().unwrap(), "--load-case", "bad", "-o", out.to_str().unwrap()]);
+        let err = stderr(&o);
+        assert_eq!(o.status.code(), Some(2), "{payload}: {err}");
+        for n in needles {
+            assert!(err.contains(n), "{payload}: `{n}` not in {err}");
+        }
+        only_file_is(dir.path(), "car.toml");
+    }
+}

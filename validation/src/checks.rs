@@ -239,13 +239,21 @@ pub fn equivalence(spec: &VehicleSpec, layout: Layout) -> Result<Vec<CheckResult
             }
         }
         Layout::Quarter(_) => {
+            // The static pitch a load case gives the body adds to the run's ~0.02 rad.
+            let ps = build(spec, Layout::Bicycle)?.q_static()[1].abs();
+            let alpha = 0.02 + ps;
+            let exact = format!(
+                "exact kinematics couple at O(α²): α ≤ 0.02 rad in the run{}, α² = {:.1e}, with a factor 5 of margin",
+                if ps > 0.0 { format!(" plus {ps:.4} rad static") } else { String::new() },
+                alpha * alpha
+            );
             for (kin, tol, reason) in [
                 (
                     KinematicsSpec::SmallAngle,
                     1e-8,
-                    "small-angle kinematics decouple exactly; round-off, amplified where dampers and tires switch branch (measured 8e-10)",
+                    "small-angle kinematics decouple exactly; round-off, amplified where dampers and tires switch branch (measured 8e-10)".to_string(),
                 ),
-                (KinematicsSpec::Exact, 2e-3, "exact kinematics couple at O(α²): α ≤ 0.02 rad here, α² = 4e-4, with a factor 5 of margin"),
+                (KinematicsSpec::Exact, 5.0 * alpha * alpha, exact),
             ] {
                 let r = index_one_residual(spec, kin, 1.0)?;
                 out.push(CheckResult::at_most(
@@ -253,7 +261,7 @@ pub fn equivalence(spec: &VehicleSpec, layout: Layout) -> Result<Vec<CheckResult
                     "with I_yy = M·a·b the bicycle is two independent quarter cars (body points and wheels)",
                     r,
                     tol,
-                    reason,
+                    &reason,
                     "rel",
                 ));
             }
@@ -264,11 +272,16 @@ pub fn equivalence(spec: &VehicleSpec, layout: Layout) -> Result<Vec<CheckResult
 
 /// Residual between the index-one bicycle (I_yy = factor·M·a·b) and the two quarter cars.
 pub fn index_one_residual(spec: &VehicleSpec, kin: KinematicsSpec, factor: f64) -> Result<f64, ValidationError> {
-    let (a, b) = spec.body.geometry()?;
+    let (a0, b0) = spec.body.geometry()?;
     let mut s = spec.clone();
     s.road.right = None;
     s.body.kinematics = kin;
-    s.body.i_yy = factor * s.body.mass * a * b;
+    // About the combined CG of what the body carries (a load case moves it): arms a, b
+    // from there, and the body's own I_yy set so that the total is factor·M·a·b.
+    let mp = s.loaded_mass_properties()?;
+    let (a, b) = (a0 - mp.cx, b0 + mp.cx);
+    let carried = mp.i_yy - s.body.i_yy;
+    s.body.i_yy = factor * mp.mass * a * b - carried;
     let bike = build(&s, Layout::Bicycle)?;
     let (tb, dt) = crate::runs::stable_rk4(&bike, 1e-3, 5.0)?;
     let z = tb.column("body.z");
@@ -652,7 +665,15 @@ pub fn statics(spec: &VehicleSpec, layout: Layout, model: &Model) -> Vec<CheckRe
         Comparison::Near,
     ));
     if spec.design.attitude == jounce_vehicles::spec::AttitudeSpec::Given {
-        out.push(design_attitude(spec, model));
+        // A load case sinks the car: the design position is the design-load car's.
+        match spec.selected_load_case() {
+            Ok(Some(_)) => {
+                if let Ok(design) = jounce_vehicles::build_design(spec, layout) {
+                    out.push(design_attitude(spec, &design));
+                }
+            }
+            _ => out.push(design_attitude(spec, model)),
+        }
     }
     out.extend(lever_rule(spec, layout, model));
     out
@@ -701,9 +722,13 @@ pub fn corner_loads(spec: &VehicleSpec, layout: Layout) -> Option<Vec<CornerLoad
     let (a, b) = spec.body.geometry().ok()?;
     let wb = a + b;
     let g = spec.gravity;
-    let mp = spec.mass_properties();
+    // With the load the spec selects: a load case's masses share out by statics too.
+    let mp = spec.loaded_mass_properties().ok()?;
+    let loaded = spec.selected_load_case().ok()?.is_some();
     let given = spec.design.attitude == jounce_vehicles::spec::AttitudeSpec::Given;
-    if layout == Layout::Full && !given && !spec.left_right_symmetric() {
+    // The cross weight is the design build's condition: a load case on an asymmetric
+    // full car shares its load out by the corners' stiffnesses, not by statics.
+    if layout == Layout::Full && (!given || loaded) && !spec.left_right_symmetric() {
         return None;
     }
     let corner_mass = |c: &jounce_vehicles::spec::CornerSpec| c.unsprung_mass + c.top_mount.map_or(0.0, |m| m.mass);

@@ -35,8 +35,12 @@ pub fn validate(spec: &VehicleSpec, layout: Layout, case: &str) -> Result<Report
     // quarter cars it reduces to). An asymmetric full car is checked by what holds for
     // any car: force balance, damping law, energy, convergence, and statics against
     // closed-form corner loads at its design position.
-    let papers_car = spec.left_right_symmetric() && spec.payload.is_empty();
-    if papers_car {
+    // A load case is a load on that car: the equivalences hold for it as for any
+    // symmetric car, but the paper's equations and the closed-form modes are of the car
+    // at its design position (a load pitches it).
+    let symmetric = spec.left_right_symmetric() && spec.payload.is_empty();
+    let papers_car = symmetric && spec.selected_load_case()?.is_none();
+    if symmetric {
         results.extend(checks::equivalence(spec, layout)?);
     }
     results.push(checks::energy_conservation(spec, layout)?);

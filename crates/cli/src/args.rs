@@ -69,7 +69,7 @@ pub(crate) enum Command {
     Ride {
         #[command(flatten)]
         run: RunArgs,
-        /// A seat NAME=X,Y \[m\] forward and left of the body's CG (repeat; default cg=0,0).
+        /// A seat NAME=X,Y \[m\] forward and left of the empty body's CG, the body's datum (repeat; default cg=0,0).
         #[arg(long, value_parser = crate::commands::ride::parse_seat)]
         seat: Vec<jounce_ride::Seat>,
         /// Leave out the first seconds (the start from rest) \[s\].

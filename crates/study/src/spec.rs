@@ -17,7 +17,7 @@ pub struct StudySpec {
     pub base: Option<String>,
     /// What is run: model, solver, duration, and optionally speed and road.
     pub case: CaseSpec,
-    /// Seats for the comfort outputs, on the body, forward and left of its CG.
+    /// Seats for the comfort outputs, on the body, forward and left of the empty body's CG (its datum).
     #[serde(default)]
     pub seats: Vec<SeatSpec>,
     /// The factors: config keys and their ranges (`[[factors]]`).
@@ -73,9 +73,9 @@ fn one_second() -> f64 {
 pub struct SeatSpec {
     /// Name, used in output names (`wk_rms.driver`).
     pub name: String,
-    /// Forward of the body's CG \[m\].
+    /// Forward of the empty body's CG \[m\].
     pub x: f64,
-    /// Left of the body's CG \[m\].
+    /// Left of the empty body's CG \[m\].
     #[serde(default)]
     pub y: f64,
 }

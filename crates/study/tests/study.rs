@@ -331,3 +331,45 @@ fn an_array_element_is_a_factor() {
         assert!(e.contains(want), "{key}: {e}");
     }
 }
+
+/// A categorical factor: `load` over named load cases of the base config. Each row is
+/// the car carrying that load case, bit for bit the run built by hand; a misspelt name
+/// is refused before anything runs, naming the factor and the known cases.
+#[test]
+fn a_load_case_is_a_categorical_factor() {
+    let dir = tempfile::tempdir().unwrap();
+    let base = format!(
+        "{}\n[[load_case]]\nname = \"laden\"\npayload = [{{ mass = 300.0, x = -2.0 }}, {{ mass = 150.0, x = -0.5 }}]\n",
+        jounce_vehicles::REFERENCE_TOML
+    );
+    std::fs::write(dir.path().join("car.toml"), &base).unwrap();
+    let text = |names: &str| {
+        format!(
+            "base = \"car.toml\"\n{CASE}\n[[factors]]\nkey = \"load\"\nnames = {names}\n[[factors]]\nkey = \
+             \"rear.damper.c\"\nvalues = [2000.0, 4000.0]\n[design]\ntype = \"grid\"\n"
+        )
+    };
+    let s = Study::from_toml(&text("[\"design\", \"laden\"]"), "test.toml", dir.path()).unwrap();
+    assert_eq!(s.points, vec![vec![0.0, 2000.0], vec![0.0, 4000.0], vec![1.0, 2000.0], vec![1.0, 4000.0]]);
+    run(&s, dir.path(), "loads", 2, Shard::ALL, 4);
+    let t = s.read_results(&dir.path().join("loads.csv"), None).unwrap();
+    let mut peaks = vec![];
+    for r in &t.rows {
+        let mut spec = jounce_vehicles::VehicleSpec::from_toml(&base, "car").unwrap();
+        spec.load = Some(["design", "laden"][r.factors[0] as usize].into());
+        spec.rear.damper = jounce_vehicles::spec::DamperSpec::Quadratic { c: r.factors[1] };
+        let model = jounce_vehicles::build(&spec, jounce_vehicles::Layout::Bicycle).unwrap();
+        let trace = jounce_solvers::Trace::record(&model, &mut jounce_solvers::Rk4::new(1e-3), 2.0).unwrap();
+        let seat = jounce_ride::Seat { name: "driver".into(), x: 0.5, y: 0.0 };
+        let m = jounce_ride::ride_metrics(&model, &trace, "body", &[seat], 0.5).unwrap();
+        let got = r.outcome.as_ref().unwrap();
+        assert_eq!(got[0], m.seats[0].wk_rms, "design {}", r.design);
+        peaks.push(got[3]);
+    }
+    // The load matters: the laden car's body moves otherwise.
+    assert_ne!(peaks[0], peaks[2]);
+    let e = Study::from_toml(&text("[\"design\", \"ladne\"]"), "test.toml", dir.path()).unwrap_err().to_string();
+    assert!(e.contains("factors[0].names") && e.contains("ladne") && e.contains("design, laden"), "{e}");
+    let e = Study::from_toml(&text("[\"laden\", \"laden\"]"), "test.toml", dir.path()).unwrap_err().to_string();
+    assert!(e.contains("listed twice"), "{e}");
+}

@@ -31,7 +31,7 @@ pub(crate) fn report(args: RunArgs, output: PathBuf, no_validation: bool) -> Res
         }
     }
     // A ride section on a road made for it (an ISO 8608 road, a road file), after the
-    // first second (the start from rest), at the body's CG.
+    // first second (the start from rest), at the empty body's CG (the datum).
     let sampled = model.tracks().iter().any(|t| matches!(t.profile(), jounce_mbd::Profile::Sampled(_)));
     let ride = if sampled && t_end > 2.0 {
         let seat = [jounce_ride::Seat { name: "cg".into(), x: 0.0, y: 0.0 }];
