@@ -118,7 +118,7 @@ fn committed_damper_comparison_is_current() {
             let ran = std::fs::read(dir.path().join(file)).unwrap();
             assert!(committed == ran, "docs/{file} is stale ({threads} thread(s)): rerun `jounce study dampers`");
         }
-        for road in ["sine", "class_c"] {
+        for road in ["sine", "class_c", "sine_laden", "class_c_laden"] {
             for ext in ["svg", "png"] {
                 let file = format!("figures/dampers/pareto_{road}.{ext}");
                 let committed = std::fs::read(root.join("docs").join(&file)).unwrap();

@@ -308,3 +308,32 @@ def test_a_run_past_the_end_of_a_sampled_road_is_refused():
     for call in (lambda: jounce.simulate(car, t_end=20.0), lambda: jounce.ride(car, t_end=20.0)):
         with pytest.raises(jounce.SolverError, match="ends at station"):
             call()
+
+
+def test_a_load_case_is_the_cli_run_bit_for_bit(tmp_path):
+    text = jounce.car("reference").to_toml() + textwrap.dedent(
+        """
+        [[load_case]]
+        name = "laden"
+        payload = [{ mass = 300.0, x = -2.0 }]
+        """
+    )
+    path = tmp_path / "car.toml"
+    path.write_text(text)
+    base = jounce.car(path)
+    assert base.load_cases == ["design", "laden"]
+    laden = base.with_load_case("laden")
+    out = tmp_path / "laden.csv"
+    run_cli("simulate", "--config", path, "--load-case", "laden", "--t-end", "1", "-o", out)
+    with open(out, newline="") as f:
+        rows = list(csv.reader(f))
+    cli_data = np.array([[float(v) for v in r] for r in rows[1:]])
+    run = jounce.simulate(laden, t_end=1.0)
+    assert np.array_equal(cli_data.view(np.uint64), run.data.view(np.uint64))
+    # The load case's statics are in its info, and the design load's run differs.
+    assert "load case `laden` (+300 kg)" in laden.info()
+    assert "load case" not in base.info()
+    assert not np.array_equal(jounce.simulate(base, t_end=1.0)["damper.rear.force"], run["damper.rear.force"])
+    with pytest.raises(jounce.ConfigError) as e:
+        base.with_load_case("boat")
+    assert e.value.key == "load" and "design, laden" in str(e.value)

@@ -120,11 +120,50 @@ impl Road {
     }
 }
 
+/// A load of the comparison: the car as built, or laden by a load case.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Load {
+    /// The reference car at its design load (the paper's 1276 kg body), standing at its
+    /// design position.
+    Design,
+    /// The same car with [`LADEN`] aboard: it sinks 19 mm at the front struts and 45 mm
+    /// at the rear, past the stepped damper's first hole (8 mm into compression).
+    Laden,
+}
+
+/// The laden load case: four passengers of 75 kg (one beside the driver, x = 0.3 m; three
+/// behind, x = −0.6 m) and 100 kg of luggage in the boot (x = −2.0 m), from the empty
+/// body's CG: +400 kg. (The issue's +300 kg of luggage with four passengers, 600 kg, puts
+/// the reference car's rear struts 62 mm deep, on their jounce stops at rest.)
+pub const LADEN: &str = "[[load_case]]\nname = \"laden\"\npayload = [{ mass = 75.0, x = 0.3 }, { mass = 225.0, x = \
+                         -0.6 }, { mass = 100.0, x = -2.0 }]\n";
+
+impl Load {
+    /// Both, in the order of the table.
+    pub const ALL: [Load; 2] = [Load::Design, Load::Laden];
+
+    /// Short name (the results' `load` column).
+    pub fn name(self) -> &'static str {
+        match self {
+            Load::Design => "design",
+            Load::Laden => "laden",
+        }
+    }
+}
+
 /// The outputs of every point, in the results' column order: comfort (Wk r.m.s. at a
-/// driver's seat 0.5 m ahead of the CG), road holding (dynamic tire load r.m.s. over
-/// static, worse axle, then each), working space (strut r.m.s., worse axle).
-pub const OUTPUTS: [&str; 5] =
-    ["wk_rms.driver", "tire_dynamic.max", "tire_dynamic.front", "tire_dynamic.rear", "strut_rms.max"];
+/// driver's seat 0.5 m ahead of the empty body's CG), road holding (dynamic tire load
+/// r.m.s. over static, worse axle, then each), working space (strut r.m.s., worse axle),
+/// the time a tire spends off the road and a strut on its stops (worse axle) \[s\].
+pub const OUTPUTS: [&str; 7] = [
+    "wk_rms.driver",
+    "tire_dynamic.max",
+    "tire_dynamic.front",
+    "tire_dynamic.rear",
+    "strut_rms.max",
+    "lift_off.max",
+    "stop_contact.max",
+];
 
 /// One point of the comparison.
 #[derive(Clone, Debug, PartialEq)]
@@ -133,16 +172,23 @@ pub struct Point {
     pub family: Family,
     /// Road.
     pub road: Road,
+    /// Load.
+    pub load: Load,
     /// Scale of the nominal coefficients \[-\].
     pub scale: f64,
     /// [`OUTPUTS`], or why the point failed.
     pub values: Result<Vec<f64>, String>,
 }
 
-/// The one-design study of `family` at `scale` on `road`.
-pub fn study(family: Family, road: Road, scale: f64) -> Result<Study, String> {
+/// The one-design study of `family` at `scale` on `road`, carrying `load`.
+pub fn study(family: Family, road: Road, load: Load, scale: f64) -> Result<Study, String> {
     let text = jounce_vehicles::PRESETS.iter().find(|(n, _)| *n == "reference").expect("the reference preset").1;
     let mut base: toml::Table = toml::from_str(text).expect("the preset parses");
+    if load == Load::Laden {
+        let laden: toml::Table = toml::from_str(LADEN).expect("the load case parses");
+        base.extend(laden);
+        base.insert("load".into(), toml::Value::String("laden".into()));
+    }
     let damper = toml::Value::try_from(family.damper(scale)).map_err(|e| e.to_string())?;
     for axle in ["front", "rear"] {
         crate::spec::set(&mut base, &format!("{axle}.damper"), damper.clone())?;
@@ -161,7 +207,7 @@ pub fn study(family: Family, road: Road, scale: f64) -> Result<Study, String> {
         .map_err(|e| e.to_string())?;
     let outputs = OUTPUTS.iter().map(|o| Output::parse(o, &model, &seats)).collect::<Result<Vec<_>, _>>()?;
     Ok(Study {
-        origin: format!("{} on {} at {scale}", family.name(), road.name()),
+        origin: format!("{} on {}, {} load, at {scale}", family.name(), road.name(), load.name()),
         dir: PathBuf::new(),
         base,
         case,
@@ -173,9 +219,9 @@ pub fn study(family: Family, road: Road, scale: f64) -> Result<Study, String> {
 }
 
 /// Runs one point.
-pub fn point(family: Family, road: Road, scale: f64) -> Point {
-    let values = crate::run::guarded(|| crate::run::evaluate(&study(family, road, scale)?, &[]));
-    Point { family, road, scale, values }
+pub fn point(family: Family, road: Road, load: Load, scale: f64) -> Point {
+    let values = crate::run::guarded(|| crate::run::evaluate(&study(family, road, load, scale)?, &[]));
+    Point { family, road, load, scale, values }
 }
 
 /// `n` scales spaced evenly in log from 1/4 to 4 (the nominal, 1, among them for odd `n`).
@@ -187,16 +233,21 @@ pub fn scales(n: usize) -> Vec<f64> {
     }
 }
 
-/// Every family on every road at every scale, in that order (roads outermost), run on
-/// `threads` threads (0: one per core); the same points whatever the number.
+/// Every family at every load on every road at every scale, in that order (loads
+/// outermost), run on `threads` threads (0: one per core); the same points whatever the
+/// number.
 pub fn comparison(scales: &[f64], threads: usize) -> Result<Vec<Point>, String> {
     use rayon::prelude::*;
-    let jobs: Vec<(Family, Road, f64)> = Road::ALL
-        .iter()
-        .flat_map(|&r| Family::ALL.iter().flat_map(move |&f| scales.iter().map(move |&s| (f, r, s))))
-        .collect();
+    let mut jobs: Vec<(Family, Road, Load, f64)> = vec![];
+    for &l in &Load::ALL {
+        for &r in &Road::ALL {
+            for &f in &Family::ALL {
+                jobs.extend(scales.iter().map(|&s| (f, r, l, s)));
+            }
+        }
+    }
     let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().map_err(|e| e.to_string())?;
-    Ok(pool.install(|| jobs.into_par_iter().map(|(f, r, s)| point(f, r, s)).collect()))
+    Ok(pool.install(|| jobs.into_par_iter().map(|(f, r, l, s)| point(f, r, l, s)).collect()))
 }
 
 /// Reads what [`to_csv`] wrote.
@@ -215,15 +266,17 @@ pub fn from_csv(text: &str) -> Result<Vec<Point>, String> {
         let family =
             by_name(&rec[0], &fams).map(|k| Family::ALL[k]).ok_or(format!("row {}: family {}", i + 1, &rec[0]))?;
         let road = by_name(&rec[1], &roads).map(|k| Road::ALL[k]).ok_or(format!("row {}: road {}", i + 1, &rec[1]))?;
+        let loads: Vec<&str> = Load::ALL.iter().map(|l| l.name()).collect();
+        let load = by_name(&rec[2], &loads).map(|k| Load::ALL[k]).ok_or(format!("row {}: load {}", i + 1, &rec[2]))?;
         let num = |s: &str| s.parse::<f64>().map_err(|e| format!("row {}: `{s}`: {e}", i + 1));
-        let scale = num(&rec[2])?;
-        let error = &rec[3 + OUTPUTS.len()];
+        let scale = num(&rec[3])?;
+        let error = &rec[4 + OUTPUTS.len()];
         let values = if error.is_empty() {
-            Ok((3..3 + OUTPUTS.len()).map(|k| num(&rec[k])).collect::<Result<Vec<_>, _>>()?)
+            Ok((4..4 + OUTPUTS.len()).map(|k| num(&rec[k])).collect::<Result<Vec<_>, _>>()?)
         } else {
             Err(error.to_string())
         };
-        out.push(Point { family, road, scale, values });
+        out.push(Point { family, road, load, scale, values });
     }
     Ok(out)
 }
@@ -238,21 +291,25 @@ fn sig3(v: f64) -> String {
 }
 
 /// The nominal designs (scale 1) as a Markdown table: comfort and road holding on each
-/// road, and each against the reference damper (passive quadratic) on that road.
+/// road at each load, and each against the reference damper (passive quadratic) on that
+/// road at that load.
 pub fn table(points: &[Point]) -> String {
-    let nominal = |f: Family, r: Road| {
-        points.iter().find(|p| p.family == f && p.road == r && p.scale == 1.0).and_then(|p| p.values.as_ref().ok())
+    let nominal = |f: Family, r: Road, l: Load| {
+        points
+            .iter()
+            .find(|p| p.family == f && p.road == r && p.load == l && p.scale == 1.0)
+            .and_then(|p| p.values.as_ref().ok())
     };
     let mut s = String::from(
-        "| damper | sine: comfort [m/s²] | sine: road holding [-] | class C: comfort [m/s²] | class C: road holding [-] |\n\
-         |---|---:|---:|---:|---:|\n",
+        "| damper | load | sine: comfort [m/s²] | sine: road holding [-] | class C: comfort [m/s²] | class C: road holding [-] |\n\
+         |---|---|---:|---:|---:|---:|\n",
     );
-    for f in Family::ALL {
-        s.push_str(&format!("| {} |", f.name()));
+    for (l, f) in Load::ALL.iter().flat_map(|&l| Family::ALL.iter().map(move |&f| (l, f))) {
+        s.push_str(&format!("| {} | {} |", f.name(), l.name()));
         for r in Road::ALL {
-            let reference = nominal(Family::PassiveQuadratic, r);
+            let reference = nominal(Family::PassiveQuadratic, r, l);
             for k in [0, 1] {
-                let cell = match (nominal(f, r), reference) {
+                let cell = match (nominal(f, r, l), reference) {
                     (Some(v), Some(base)) if f != Family::PassiveQuadratic => {
                         format!(" {} ({:+.0} %) |", sig3(v[k]), 100.0 * (v[k] / base[k] - 1.0))
                     }
@@ -269,7 +326,7 @@ pub fn table(points: &[Point]) -> String {
 
 /// The header of [`to_csv`].
 pub fn header() -> Vec<String> {
-    let mut h: Vec<String> = ["family", "road", "scale"].iter().map(|s| s.to_string()).collect();
+    let mut h: Vec<String> = ["family", "road", "load", "scale"].iter().map(|s| s.to_string()).collect();
     h.extend(OUTPUTS.iter().map(|s| s.to_string()));
     h.push("error".into());
     h
@@ -280,7 +337,12 @@ pub fn to_csv(points: &[Point]) -> String {
     let mut w = csv::Writer::from_writer(vec![]);
     w.write_record(header()).expect("in memory");
     for p in points {
-        let mut rec = vec![p.family.name().to_string(), p.road.name().to_string(), p.scale.to_string()];
+        let mut rec = vec![
+            p.family.name().to_string(),
+            p.road.name().to_string(),
+            p.load.name().to_string(),
+            p.scale.to_string(),
+        ];
         match &p.values {
             Ok(v) => {
                 rec.extend(v.iter().map(|x| x.to_string()));
@@ -306,22 +368,31 @@ mod tests {
             Point {
                 family: Family::PassiveQuadratic,
                 road: Road::Sine,
+                load: Load::Design,
                 scale: 1.0,
-                values: Ok(vec![1.0, 0.2, 0.1, 0.2, 0.01]),
+                values: Ok(vec![1.0, 0.2, 0.1, 0.2, 0.01, 0.0, 0.0]),
             },
             Point {
                 family: Family::Skyhook,
                 road: Road::Sine,
+                load: Load::Design,
                 scale: 1.0,
-                values: Ok(vec![0.75, 0.25, 0.1, 0.25, 0.02]),
+                values: Ok(vec![0.75, 0.25, 0.1, 0.25, 0.02, 0.1, 0.0]),
             },
-            Point { family: Family::Skyhook, road: Road::ClassC, scale: 0.25, values: Err("the run failed".into()) },
+            Point {
+                family: Family::Skyhook,
+                road: Road::ClassC,
+                load: Load::Laden,
+                scale: 0.25,
+                values: Err("the run failed".into()),
+            },
         ];
         assert_eq!(from_csv(&to_csv(&pts)).unwrap(), pts);
         let t = table(&pts);
         // 0.75 against 1.0: −25 %; 0.25 against 0.2: +25 %; class C has no nominal point.
-        assert!(t.contains("| skyhook | 0.750 (-25 %) | 0.250 (+25 %) | failed | failed |"), "{t}");
-        assert!(t.contains("| passive_quadratic | 1.00 | 0.200 |"), "{t}");
+        assert!(t.contains("| skyhook | design | 0.750 (-25 %) | 0.250 (+25 %) | failed | failed |"), "{t}");
+        assert!(t.contains("| passive_quadratic | design | 1.00 | 0.200 |"), "{t}");
+        assert!(t.contains("| skyhook | laden | failed | failed | failed | failed |"), "{t}");
         assert!(from_csv("family,road\n").is_err());
     }
 
@@ -336,12 +407,12 @@ mod tests {
 
     #[test]
     fn the_nominal_quadratic_family_is_the_reference_car() {
-        let s = study(Family::PassiveQuadratic, Road::Sine, 1.0).unwrap();
+        let s = study(Family::PassiveQuadratic, Road::Sine, Load::Design, 1.0).unwrap();
         let text = jounce_vehicles::PRESETS[0].1;
         let reference: toml::Table = toml::from_str(text).unwrap();
         assert_eq!(s.base, reference);
         // Scaled, only the dampers change.
-        let half = study(Family::PassiveQuadratic, Road::Sine, 0.5).unwrap();
+        let half = study(Family::PassiveQuadratic, Road::Sine, Load::Design, 0.5).unwrap();
         assert_eq!(crate::spec::get(&half.base, "front.damper.c").and_then(|v| v.as_float()), Some(1500.0));
         assert_eq!(crate::spec::get(&half.base, "rear.damper.c").and_then(|v| v.as_float()), Some(1500.0));
     }

@@ -106,7 +106,7 @@ pub(crate) fn study(what: StudyCommand) -> Result<()> {
 
 /// `study dampers`: runs (or reads) the comparison, writes its table and figures.
 fn dampers(out_dir: &Path, levels: usize, threads: usize, redraw: bool) -> Result<()> {
-    use jounce_study::dampers::{self, Family, Road};
+    use jounce_study::dampers::{self, Family, Load, Road};
     if !out_dir.is_dir() {
         return Err(BadInput(format!("--out-dir {} is not a directory", out_dir.display())).into());
     }
@@ -130,11 +130,11 @@ fn dampers(out_dir: &Path, levels: usize, threads: usize, redraw: bool) -> Resul
     };
     std::fs::create_dir_all(&figs).with_context(|| format!("cannot create {}", figs.display()))?;
     jounce_study::table::write_atomic(&data.join("table.md"), dampers::table(&points).as_bytes())?;
-    for road in Road::ALL {
+    for (load, road) in Load::ALL.iter().flat_map(|&l| Road::ALL.iter().map(move |&r| (l, r))) {
         let ok = |f: Family| {
             let mut pts: Vec<(f64, (f64, f64))> = points
                 .iter()
-                .filter(|p| p.family == f && p.road == road)
+                .filter(|p| p.family == f && p.road == road && p.load == load)
                 .filter_map(|p| p.values.as_ref().ok().map(|v| (p.scale, (v[0], v[1]))))
                 .collect();
             pts.sort_by(|a, b| a.0.total_cmp(&b.0));
@@ -144,10 +144,14 @@ fn dampers(out_dir: &Path, levels: usize, threads: usize, redraw: bool) -> Resul
         let front = jounce_study::pareto::pareto_front(&all).into_iter().map(|i| (all[i][0], all[i][1])).collect();
         let fig = jounce_figures::study::Families {
             title: format!(
-                "Dampers on the {}: road holding against comfort",
+                "Dampers on the {}{}: road holding against comfort",
                 match road {
                     Road::Sine => "reference sine (3 cm, 3 Hz, 60 km/h)",
                     Road::ClassC => "ISO 8608 class-C road (80 km/h)",
+                },
+                match load {
+                    Load::Design => "",
+                    Load::Laden => ", laden (+400 kg)",
                 }
             ),
             x_label: "comfort: Wk r.m.s. at the driver's seat [m/s²]".into(),
@@ -162,7 +166,11 @@ fn dampers(out_dir: &Path, levels: usize, threads: usize, redraw: bool) -> Resul
                 .collect(),
             front,
         };
-        let stem = figs.join(format!("pareto_{}", road.name()));
+        // The design load's figures keep their names; the laden car's are `_laden`.
+        let stem = match load {
+            Load::Design => figs.join(format!("pareto_{}", road.name())),
+            Load::Laden => figs.join(format!("pareto_{}_laden", road.name())),
+        };
         jounce_study::table::write_atomic(&stem.with_extension("svg"), fig.svg()?.as_bytes())?;
         jounce_study::table::write_atomic(&stem.with_extension("png"), &fig.png()?)?;
     }
