@@ -391,7 +391,8 @@ fn a_laden_cars_jounce_stop_engages_on_a_bump_the_design_load_clears() {
     let mut design = spec.clone();
     design.load = None;
     assert_eq!(stop_force(&design), 0.0, "the design-load car clears the 60-mm gap");
-    // 56 mm of the gap are gone at rest: the bump closes the remaining 4 mm.
+    // 56 mm of the gap are gone at rest: the bump closes the remaining 4 mm. 100 N is
+    // 0.17 mm into the axle's 2 × 300 kN/m stop: any real contact, not round-off.
     let f = stop_force(&spec);
     assert!(f > 100.0, "the laden car hits its jounce stop: {f} N");
 }

@@ -190,8 +190,7 @@ impl Car {
     /// the added masses in every run, mode and response computed from it.
     fn with_load_case(&self, name: &str) -> PyResult<Car> {
         let mut spec = self.spec.clone();
-        spec.load = Some(name.into());
-        spec.selected_load_case().map_err(config_error)?;
+        spec.select_load(name).map_err(config_error)?;
         Ok(Car { spec, origin: format!("{} with load case {name}", self.origin) })
     }
 

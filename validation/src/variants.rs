@@ -80,22 +80,24 @@ pub fn smooth_but_holes(spec: &VehicleSpec) -> Option<(VehicleSpec, bool)> {
         _ => None,
     };
     let mut s = smooth(spec);
-    let mut found = None;
-    for (c, orig) in [(&mut s.front, &spec.front), (&mut s.rear, &spec.rear)] {
-        if let Some((d, ideal)) = linear(&orig.damper) {
-            c.damper = d;
-            found = Some(found.unwrap_or(false) | ideal);
-        }
-    }
+    // Each damper of the variant beside the config's own: the axles', then the
+    // overrides' that have one.
+    let mut pairs = vec![(&mut s.front.damper, &spec.front.damper), (&mut s.rear.damper, &spec.rear.damper)];
     let originals = [&spec.front_left, &spec.front_right, &spec.rear_left, &spec.rear_right];
     for (o, orig) in
         [&mut s.front_left, &mut s.front_right, &mut s.rear_left, &mut s.rear_right].into_iter().zip(originals)
     {
-        if let (Some(o), Some(Some(d))) = (o.as_mut(), orig.as_ref().map(|x| x.damper.as_ref())) {
-            if let Some((d, ideal)) = linear(d) {
-                o.damper = Some(d);
-                found = Some(found.unwrap_or(false) | ideal);
-            }
+        if let (Some(Some(target)), Some(Some(d))) =
+            (o.as_mut().map(|o| o.damper.as_mut()), orig.as_ref().map(|x| x.damper.as_ref()))
+        {
+            pairs.push((target, d));
+        }
+    }
+    let mut found = None;
+    for (target, orig) in pairs {
+        if let Some((d, ideal)) = linear(orig) {
+            *target = d;
+            found = Some(found.unwrap_or(false) | ideal);
         }
     }
     found.map(|ideal| (s, ideal))

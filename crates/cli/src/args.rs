@@ -401,8 +401,7 @@ impl CaseArgs {
             None => jounce_vehicles::preset(self.preset.unwrap_or(PresetArg::Reference).name()).expect("known preset"),
         };
         if let Some(name) = &self.load_case {
-            spec.load = Some(name.clone());
-            spec.selected_load_case().map_err(|e| match e {
+            spec.select_load(name).map_err(|e| match e {
                 ConfigError::Invalid { value, reason, .. } => {
                     ConfigError::Invalid { key: "--load-case".into(), value, reason }
                 }

@@ -492,12 +492,12 @@ fn categorical(i: usize, f: &FactorSpec, names: &[String], base: &toml::Table) -
     if names.is_empty() {
         return Err(invalid(at("names"), "[]", "an empty list of names"));
     }
+    if matches!(get(base, &f.key), Some(v) if !v.is_str()) {
+        return Err(invalid(at("key"), &f.key, "the base config's value there is not a name"));
+    }
     for (k, n) in names.iter().enumerate() {
         if names[..k].contains(n) {
             return Err(invalid(at("names"), n, "listed twice"));
-        }
-        if matches!(get(base, &f.key), Some(v) if !v.is_str()) {
-            return Err(invalid(at("key"), &f.key, "the base config's value there is not a name"));
         }
         let mut t = base.clone();
         set(&mut t, &f.key, toml::Value::String(n.clone())).map_err(|r| invalid(at("key"), &f.key, r))?;

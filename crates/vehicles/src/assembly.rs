@@ -110,43 +110,34 @@ impl Assembly {
             (Some(d), jounce_mbd::BuildError::Equilibrium { reason }) => unreachable(d, reason),
             (_, other) => ConfigError::Build(other),
         })?;
-        if let Some(d) = &design {
-            for c in &corners {
-                for (id, what) in [(c.spring, "spring"), (c.tire, "tire")] {
-                    let f = model.static_force(id);
-                    // Coil springs and tires push; one that must pull (or carry nothing)
-                    // to hold the attitude means the load lies outside what the corners
-                    // support.
-                    if f <= 0.0 {
-                        return Err(unreachable(
-                            d,
-                            format!(
-                                "the {what} of corner {} would have to carry {f:.3} N (it can only push); move \
-                                 the CG or payload inside the wheels",
-                                c.name
-                            ),
-                        ));
-                    }
-                }
-            }
-        }
-        if let Some((i, name)) = &load_case {
-            for c in &corners {
-                for (id, what) in [(c.spring, "spring"), (c.tire, "tire")] {
-                    let f = model.static_force(id);
-                    // The hardware is the design load's: a load that unloads a tire lifts
-                    // its wheel off the road at rest, one that unloads a coil spring
-                    // unseats it; neither is a car standing on its wheels.
-                    if f <= 0.0 {
-                        return Err(ConfigError::Invalid {
-                            key: format!("load_case[{i}].payload"),
-                            value: name.clone(),
-                            reason: format!(
-                                "at the static equilibrium of this load case the {what} of corner {} would carry \
-                                 {f:.3} N (it can only push): the wheel lifts off; move the masses inside the wheels",
-                                c.name
-                            ),
-                        });
+        // Coil springs and tires push; one that must pull (or carry nothing) at rest
+        // means the load lies outside what the corners support. At a design position
+        // the springs cannot hold the attitude; in a load case (the design load's
+        // hardware) the wheel lifts off or the spring unseats.
+        let refuse = |what: &str, corner: &str, f: f64| match (&design, &load_case) {
+            (Some(d), _) => Some(unreachable(
+                d,
+                format!(
+                    "the {what} of corner {corner} would have to carry {f:.3} N (it can only push); move the CG or \
+                     payload inside the wheels"
+                ),
+            )),
+            (None, Some((i, name))) => Some(ConfigError::Invalid {
+                key: format!("load_case[{i}].payload"),
+                value: name.clone(),
+                reason: format!(
+                    "at the static equilibrium of this load case the {what} of corner {corner} would carry {f:.3} N \
+                     (it can only push): the wheel lifts off; move the masses inside the wheels"
+                ),
+            }),
+            (None, None) => None,
+        };
+        for c in &corners {
+            for (id, what) in [(c.spring, "spring"), (c.tire, "tire")] {
+                let f = model.static_force(id);
+                if f <= 0.0 {
+                    if let Some(e) = refuse(what, &c.name, f) {
+                        return Err(e);
                     }
                 }
             }
@@ -180,15 +171,16 @@ pub fn assemble_design(spec: &VehicleSpec, layout: Layout) -> Result<Assembly, C
 pub fn assemble(spec: &VehicleSpec, layout: Layout) -> Result<Assembly, ConfigError> {
     match spec.selected_load_case()? {
         None => assemble_design(spec, layout),
-        Some((i, lc)) => {
-            let design = build_design(spec, layout)?;
-            assemble_at(
-                spec,
-                layout,
-                Some(Hardware { design: &design, index: i, payload: &lc.payload, name: &lc.name }),
-            )
-        }
+        Some(_) => assemble_loaded(spec, layout, &build_design(spec, layout)?),
     }
+}
+
+/// [`assemble`] of the load case `spec.load` selects (the design load if none) with the
+/// hardware of `design`, the design-load car already built: for callers that need both.
+pub(crate) fn assemble_loaded(spec: &VehicleSpec, layout: Layout, design: &Model) -> Result<Assembly, ConfigError> {
+    let hardware =
+        spec.selected_load_case()?.map(|(index, lc)| Hardware { design, index, payload: &lc.payload, name: &lc.name });
+    assemble_at(spec, layout, hardware)
 }
 
 /// The design-load car whose hardware a load case keeps, and the load case.
@@ -436,20 +428,14 @@ fn refuse_unrepresentable(spec: &VehicleSpec, layout: Layout) -> Result<(), Conf
     if spec.body.y_cg != 0.0 {
         return refuse("body.y_cg".into(), spec.body.y_cg.to_string(), "a lateral CG offset");
     }
-    for (i, p) in spec.payload.iter().enumerate() {
+    // The design payload and the selected load case's, each by its own key.
+    let design = spec.payload.iter().enumerate().map(|(i, p)| (format!("payload[{i}].y"), p));
+    let case = spec.selected_load_case()?.into_iter().flat_map(|(i, lc)| {
+        lc.payload.iter().enumerate().map(move |(j, p)| (format!("load_case[{i}].payload[{j}].y"), p))
+    });
+    for (key, p) in design.chain(case) {
         if p.y != 0.0 {
-            return refuse(format!("payload[{i}].y"), p.y.to_string(), "a payload off the centreline");
-        }
-    }
-    if let Some((i, lc)) = spec.selected_load_case()? {
-        for (j, p) in lc.payload.iter().enumerate() {
-            if p.y != 0.0 {
-                return refuse(
-                    format!("load_case[{i}].payload[{j}].y"),
-                    p.y.to_string(),
-                    "a payload off the centreline",
-                );
-            }
+            return refuse(key, p.y.to_string(), "a payload off the centreline");
         }
     }
     if spec.design.roll_deg != 0.0 {

@@ -171,7 +171,7 @@ pub fn load_case_statics(spec: &VehicleSpec, layout: Layout) -> Result<Option<Lo
     let design = crate::assembly::assemble_design(spec, layout)?;
     let (body, corners) = (design.body, design.corners.clone());
     let design = design.build()?;
-    let loaded = crate::build(spec, layout)?;
+    let loaded = crate::assembly::assemble_loaded(spec, layout, &design)?.build()?;
     // The same assembly code made both, so a handle of one is the other's.
     let datum_z = |m: &Model| {
         let (_, _, b) = m.bodies().nth(body.index()).expect("the body");

@@ -894,6 +894,14 @@ impl VehicleSpec {
         }
     }
 
+    /// Selects the load `name` (a load case's name, or `design`) for the runs built from
+    /// this spec, refusing an unknown name with the known ones (key `load`): what a
+    /// front end's `--load-case` or `with_load_case` does.
+    pub fn select_load(&mut self, name: &str) -> Result<(), ConfigError> {
+        self.load = Some(name.into());
+        self.selected_load_case().map(|_| ())
+    }
+
     /// The body with its design payload and `extra` masses.
     pub(crate) fn mass_properties_with(&self, extra: &[PayloadSpec]) -> MassProperties {
         let b = &self.body;
