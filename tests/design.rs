@@ -461,3 +461,36 @@ fn seats_and_payloads_are_measured_from_the_empty_bodys_cg() {
     assert!(common::max_diff(&b, &zdd) < 1e-12, "the combined CG's acceleration is body.z_ddot");
     assert!(common::max_diff(&a, &b) > 1e-3);
 }
+
+/// A laden car at exact rest on a flat road stays there, and its channels, measured from
+/// its own static state (docs/conventions.md), read zero: body, struts, stops, tires.
+/// Negative control: started from the design load's static state instead, the same car
+/// falls by its sag.
+#[test]
+fn a_laden_car_at_rest_reads_zero_on_every_channel() {
+    use jounce::solvers::{ModelSystem, Rk4, Solver};
+    use jounce::vehicles::spec::ProfileSpec;
+    let mut spec = laden(300.0, -2.0, false, true);
+    spec.road.left = ProfileSpec::Flat {};
+    let m = model(&spec, Layout::Bicycle);
+    let tr = run(&m, 1e-3, 1.0);
+    // Every channel but t and the loads is a deviation from the static state, which
+    // holds to round-off: forces of ~1e4 N to 1e-14 of the car's weight (measured 1.8e-11
+    // N, ~20 ulps of the tire load), motions to 1e-12 in SI units (measured 3.7e-13 m/s²
+    // at the wheels: a few ulps of the 1e2-m/s² terms that cancel there).
+    let weight = m.weight();
+    for (k, c) in m.channels().iter().enumerate() {
+        if c.name == "t" || c.name.ends_with(".load") {
+            continue;
+        }
+        let worst = tr.rows.iter().fold(0.0f64, |a, r| a.max(r[k].abs()));
+        let bound = if c.unit == "N" { 1e-14 * weight } else { 1e-12 };
+        assert!(worst < bound, "{}: {worst:e} (bound {bound:e})", c.name);
+    }
+    let design = jounce::vehicles::build_design(&spec, Layout::Bicycle).unwrap();
+    let mut x = design.static_state();
+    let mut sys = ModelSystem::new(&m);
+    Rk4::new(1e-3).solve(&mut sys, 0.0, 0.2, &mut x, &mut |_t: f64, _x: &[f64]| Ok(())).unwrap();
+    let moved = (x[1] - design.static_state()[1]).abs();
+    assert!(moved > 1e-3, "from the design load's static state the laden body pitches: {moved:e} rad");
+}

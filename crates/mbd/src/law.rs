@@ -882,6 +882,11 @@ mod tests {
         assert_eq!(d.coefficient(0.0, -1.0).0, 2000.0);
         assert_eq!(d.coefficient(0.01, -1.0).0, 1750.0);
         assert_eq!(d.coefficient(0.0121, -1.0), (500.0, 0.0));
+        // A stroke exactly at a window's ends is the zone's value, flat (the blend is
+        // exactly 0 and 1 there, with every derivative).
+        assert_eq!(d.coefficient(-0.002, -1.0), (1000.0, 0.0));
+        assert_eq!(d.coefficient(0.002, -1.0), (3000.0, 0.0));
+        assert_eq!(d.coefficient(0.012, -1.0), (500.0, 0.0));
         // Its force is the blended coefficient's, and ∂f/∂e its slope's (f = −c·v).
         let e = 0.0007;
         let (c, dc) = d.coefficient(e, -0.3);
