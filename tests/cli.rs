@@ -483,6 +483,56 @@ fn validate_prints_the_table_and_writes_json_and_markdown() {
 }
 
 #[test]
+fn validate_runs_for_a_car_on_a_random_road_and_report_renders_for_it() {
+    let dir = tempfile::tempdir().unwrap();
+    let config = concat!(env!("CARGO_MANIFEST_DIR"), "/docs/ride/linear_bicycle_class_c_80kmh.toml");
+    // An --out-dir that does not exist is made, parents and all, before the work.
+    let out = dir.path().join("a").join("b");
+    let o = jounce(&["validate", "--config", config, "--out-dir", out.to_str().unwrap()]);
+    assert!(o.status.success(), "{}{}", String::from_utf8_lossy(&o.stdout), stderr(&o));
+    let table = String::from_utf8(o.stdout).unwrap();
+    assert!(table.contains("0 failed, 0 could not run"), "{table}");
+    // Linear dampers: the paper's exhibit does not apply, and the table says why.
+    assert!(table.contains("paper ") && table.contains("n/a") && table.contains("quadratic dampers"), "{table}");
+    assert!(out.join("validation.json").is_file() && out.join("validation.md").is_file());
+    let html = dir.path().join("r.html");
+    let o = jounce(&["report", "--config", config, "--t-end", "3", "-o", html.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = std::fs::read_to_string(&html).unwrap();
+    assert!(text.contains("0 failed, 0 could not run") && text.contains("class=\"na\""), "the validation table");
+    // An --out-dir that is a file is refused before any check runs (exit 2, nothing written).
+    let file = dir.path().join("f");
+    std::fs::write(&file, "x").unwrap();
+    let o = jounce(&["validate", "--model", "quarter", "--out-dir", file.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(o.stdout.is_empty() && stderr(&o).contains("not a directory"), "{}", stderr(&o));
+}
+
+#[test]
+fn a_check_that_cannot_run_is_an_error_row_with_both_files_and_exit_1() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = Command::new(env!("CARGO_BIN_EXE_jounce"))
+        .args(["validate", "--model", "quarter", "--out-dir", dir.path().to_str().unwrap()])
+        .env("JOUNCE_TEST_BREAK_CHECKS", "energy/balance")
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    let table = String::from_utf8(o.stdout).unwrap();
+    assert!(
+        table.contains("energy/balance") && table.contains("ERROR") && table.contains("1 could not run"),
+        "{table}"
+    );
+    assert!(table.contains("force-balance") && table.contains("statics/residual"), "the other rows: {table}");
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.path().join("validation.json")).unwrap()).unwrap();
+    let rows = json["results"].as_array().unwrap();
+    assert!(rows.iter().any(|r| r["id"] == "energy/balance" && r["status"] == "error"));
+    assert!(rows.iter().filter(|r| r["status"] == "pass").count() > 10);
+    let md = std::fs::read_to_string(dir.path().join("validation.md")).unwrap();
+    assert!(md.contains("**ERROR**") && md.contains("made to fail to run"), "{md}");
+}
+
+#[test]
 fn work_precision_writes_csv_svg_and_png() {
     let dir = tempfile::tempdir().unwrap();
     let (csv, svg) = (dir.path().join("wp.csv"), dir.path().join("wp.svg"));
@@ -594,10 +644,12 @@ fn plot_refuses_bad_figure_numbers_and_unwritable_paths() {
     assert_eq!(o.status.code(), Some(2), "--fig or --all is required: {}", stderr(&o));
     assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 0, "nothing written");
 
+    // A missing --out-dir is made (as every command with an output directory does).
     let missing = dir.path().join("no/such/dir");
     let o = jounce(&["plot", "--fig", "3", "--out-dir", missing.to_str().unwrap()]);
-    assert_eq!(o.status.code(), Some(2));
-    assert!(stderr(&o).contains("no/such/dir") && stderr(&o).contains("does not exist"), "{}", stderr(&o));
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(missing.join("fig03_displacements.svg").is_file());
+    std::fs::remove_dir_all(dir.path().join("no")).unwrap();
     // A directory squatting on the output name: the write fails, naming the path, and
     // no temporary file stays behind.
     std::fs::create_dir(dir.path().join("fig03_displacements.svg")).unwrap();
@@ -620,7 +672,7 @@ fn report_is_one_self_contained_html_file() {
         "id=\"validation\"",
         "force-balance",
         "damping-law/damper.front",
-        "all passed",
+        "0 failed, 0 could not run, 0 not applicable",
         "RHS evaluations",
         "spring.front",
     ] {

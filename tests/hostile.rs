@@ -252,7 +252,7 @@ fn keys_and_options_are_never_silently_ignored_or_misnamed() {
     );
     refused(&jounce(&["info", "--config", stiff.to_str().unwrap()]), &["the stiffest element is `bushing.front`"]);
     let file = write("a_file", String::new());
-    refused(&jounce(&["plot", "--all", "--out-dir", file.to_str().unwrap()]), &["is a file, not a directory"]);
+    refused(&jounce(&["plot", "--all", "--out-dir", file.to_str().unwrap()]), &["exists and is not a directory"]);
     // A 100 000-point table refused: its value is cut, with its length said.
     let xs: Vec<String> = (0..100_000).map(|i| format!("{}", i as f64 * 1e-6)).collect();
     let fs: Vec<String> = (0..100_000).map(|i| format!("{}", if i == 5 { 1.0 } else { -(i as f64) })).collect();

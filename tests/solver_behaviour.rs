@@ -233,3 +233,47 @@ fn model_system_reports_switch_names() {
     assert_eq!(sys.switch_name(0), "bumper_jounce.front");
     assert_eq!(sys.switch_name(2), "tire.front");
 }
+
+/// The starting step: a car at rest on a random road at the tightest tolerances the
+/// checks use (rtol 1e-8, atol 1e-10) runs on every adaptive method — before, diffsol's
+/// own estimate probed 10¹⁰ s ahead, off the road's spline, and BDF failed at t ≈ 1e-19 s
+/// — and a given `h0` is the first step (it was ignored).
+#[test]
+fn a_car_at_rest_on_a_random_road_starts_with_a_sane_step_and_h0_is_honoured() {
+    let mut spec = reference_case();
+    spec.road.left = ProfileSpec::Iso8608 {
+        class: Some("C".into()),
+        gd_n0: None,
+        waviness: 2.0,
+        n_min: 0.011,
+        n_max: 2.83,
+        length: 2000.0,
+        spacing: 0.05,
+        start: 0.0,
+        seed: 1,
+        footprint: None,
+    };
+    spec.speed_kmh = 80.0;
+    let model = jounce::vehicles::build(&spec, Layout::Bicycle).unwrap();
+    let x0 = model.static_state();
+    for m in Method::ALL {
+        let mut s = Adaptive::new(m);
+        s.rtol = 1e-8;
+        s.atol = Atol::Scalar(1e-10);
+        Trace::record(&model, &mut s, 0.5).unwrap_or_else(|e| panic!("{}: {e}", m.name()));
+    }
+    // The estimate itself, from rest: within 1 % of the segment's probe, and neither
+    // round-off small nor the whole segment (the road's forcing sets it: ~µs to ms).
+    let mut sys = ModelSystem::new(&model);
+    let h = jounce::solvers::start_step(&mut sys, 0.0, 0.5, &x0, &Atol::Scalar(1e-10), 1e-8, 1);
+    assert!((1e-8..1e-2).contains(&h), "{h}");
+    // A given h0 changes the run (it was dropped on the way to diffsol).
+    let stats = |h0: Option<f64>| {
+        let mut s = Adaptive::new(Method::Bdf);
+        s.h0 = h0;
+        let mut x = x0.clone();
+        let mut obs = |_t: f64, _x: &[f64]| -> Result<(), Box<dyn std::error::Error + Send + Sync>> { Ok(()) };
+        s.solve(&mut ModelSystem::new(&model), 0.0, 0.2, &mut x, &mut obs).unwrap()
+    };
+    assert_ne!(stats(None).steps, stats(Some(1e-9)).steps);
+}

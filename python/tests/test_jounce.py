@@ -122,6 +122,7 @@ def test_modes_frf_validate_ride_and_roads():
     assert abs(low["body.z"][0] - 1.0) < 1e-3
     checks = jounce.validate("reference")
     assert checks and all(c["passed"] for c in checks), [c["id"] for c in checks if not c["passed"]]
+    assert {c["status"] for c in checks} == {"pass"}, "the reference car: every check applies and runs"
     metrics = jounce.ride("reference", t_end=5.0)
     assert set(metrics["seats"]) == {"driver"} and set(metrics["tires"]) == {"tire.front", "tire.rear"}
     assert metrics["seats"]["driver"]["wk_rms"] > 0

@@ -115,6 +115,7 @@ pub fn damping_law(model: &Model, trace: &Trace) -> Vec<CheckResult> {
         let (ci, cd, cf) = (ch("rate"), ch("deflection"), ch("force"));
         let (mut worst, mut peak) = (0.0f64, 0.0f64);
         let (mut compression, mut rebound) = (0, 0);
+        let mut fastest = 0.0f64;
         for row in &trace.rows {
             let v = row[ci];
             let e = row[cd] + model.static_extension(id);
@@ -123,10 +124,21 @@ pub fn damping_law(model: &Model, trace: &Trace) -> Vec<CheckResult> {
             peak = peak.max(f.abs());
             compression += usize::from(v < 0.0);
             rebound += usize::from(v > 0.0);
+            fastest = fastest.max(v.abs());
+        }
+        let claim =
+            "every recorded damper force equals the configured law at the recorded rate, in compression and rebound";
+        if fastest <= jounce_mbd::control::REST_VELOCITY {
+            out.push(CheckResult::not_applicable(
+                &format!("damping-law/{name}"),
+                claim,
+                &format!("the damper never strokes in the reference run (|rate| ≤ {fastest:.1e} m/s, round-off): the road does not move the car in 0-5 s"),
+            ));
+            continue;
         }
         let mut r = CheckResult::at_most(
             &format!("damping-law/{name}"),
-            "every recorded damper force equals the configured law at the recorded rate, in compression and rebound",
+            claim,
             worst / peak.max(1e-300),
             1e-12,
             "the recorded force and rate are printed at full precision; any law difference (damping ×1.1) gives ~0.1",
@@ -134,8 +146,8 @@ pub fn damping_law(model: &Model, trace: &Trace) -> Vec<CheckResult> {
         );
         // A law check on one side only proves nothing about the other.
         if compression == 0 || rebound == 0 {
-            r.passed = false;
-            r.claim += " (FAILED: the run did not visit both compression and rebound)";
+            r = r.fail();
+            r.note = "the run did not visit both compression and rebound".into();
         }
         out.push(r);
     }

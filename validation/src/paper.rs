@@ -75,12 +75,18 @@ impl PaperBicycle {
         // rate.
         let given = spec.design.attitude == AttitudeSpec::Given;
         let theta = if given { spec.design.pitch_deg.to_radians() } else { 0.0 };
-        let mk = |c: &jounce_vehicles::spec::CornerSpec, share: f64, arm: f64| -> Option<Axle> {
+        // The road's height under each contact at t = 0 [m] (a measured or random road
+        // need not start at zero): the wheel stands on it, the body at its design
+        // position regardless, as the generic build solves it.
+        let speed = spec.speed();
+        let road = spec.road.left.to_profile(speed, "road.left").ok()?;
+        let ground = |x0: f64| road.eval(x0, x0).0;
+        let mk = |c: &jounce_vehicles::spec::CornerSpec, share: f64, arm: f64, x0: f64| -> Option<Axle> {
             let SpringSpec::Linear { stiffness } = c.spring else { return None };
             let DamperSpec::Quadratic { c: cd } = c.damper else { return None };
             let (k, kt) = (f * stiffness, f * c.tire.stiffness);
             let load = spec.body.mass * g * share;
-            let z_wheel = -(load + f * c.unsprung_mass * g) / kt;
+            let z_wheel = ground(x0) - (load + f * c.unsprung_mass * g) / kt;
             let (e_static, e_free) = if given {
                 let e = arm * theta.sin() - z_wheel;
                 (e, e + load / k)
@@ -106,8 +112,6 @@ impl PaperBicycle {
         if c_has_top_mount(spec) {
             return None;
         }
-        let speed = spec.speed();
-        let road = spec.road.left.to_profile(speed, "road.left").ok()?;
         let mut breakpoints: Vec<f64> = [0.0, -wb]
             .iter()
             .flat_map(|x0| road.breakpoints().into_iter().map(move |s| (s - x0) / speed))
@@ -124,7 +128,7 @@ impl PaperBicycle {
             g,
             v: speed,
             wheelbase: wb,
-            axle: [mk(&spec.front, b / wb, a)?, mk(&spec.rear, a / wb, -b)?],
+            axle: [mk(&spec.front, b / wb, a, 0.0)?, mk(&spec.rear, a / wb, -b, -wb)?],
             road,
             breakpoints,
             segment: None,

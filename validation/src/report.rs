@@ -21,8 +21,43 @@ pub struct CheckResult {
     pub unit: String,
     /// `|m − r| ≤ tol`, `m ≤ tol`, or `m > tol`.
     pub comparison: Comparison,
-    /// Verdict.
+    /// Verdict: the check ran and its figure is within tolerance (`status` is `pass`).
     pub passed: bool,
+    /// Pass, fail, not applicable to this car or road, or could not run.
+    pub status: Status,
+    /// Why a check does not apply, or the error that stopped it (empty otherwise).
+    pub note: String,
+}
+
+/// What became of a check.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+pub enum Status {
+    /// It ran, and its figure is within tolerance.
+    #[serde(rename = "pass")]
+    Pass,
+    /// It ran, and its figure is not within tolerance.
+    #[serde(rename = "fail")]
+    Fail,
+    /// It does not apply to this car or road; the note says why. Not a failure: a claim
+    /// about the paper's car says nothing about a car that is not the paper's.
+    #[serde(rename = "n/a")]
+    NotApplicable,
+    /// It could not run (a run it needs failed); the note has the error. Counts as not
+    /// passed: a check that cannot run has verified nothing.
+    #[serde(rename = "error")]
+    Error,
+}
+
+impl Status {
+    /// The verdict column's word.
+    pub fn word(self) -> &'static str {
+        match self {
+            Status::Pass => "pass",
+            Status::Fail => "FAIL",
+            Status::NotApplicable => "n/a",
+            Status::Error => "ERROR",
+        }
+    }
 }
 
 /// How a figure is judged.
@@ -65,7 +100,51 @@ impl CheckResult {
             unit: unit.into(),
             comparison,
             passed,
+            status: if passed { Status::Pass } else { Status::Fail },
+            note: String::new(),
         }
+    }
+
+    /// A check that does not apply, with the reason (no figures: NaN, `null` in JSON).
+    pub fn not_applicable(id: &str, claim: &str, reason: &str) -> Self {
+        Self::without_figures(id, claim, Status::NotApplicable, reason)
+    }
+
+    /// A check that could not run, with the error that stopped it.
+    pub fn error(id: &str, claim: &str, error: &str) -> Self {
+        Self::without_figures(id, claim, Status::Error, error)
+    }
+
+    fn without_figures(id: &str, claim: &str, status: Status, note: &str) -> Self {
+        CheckResult {
+            id: id.into(),
+            claim: claim.into(),
+            measured: f64::NAN,
+            reference: f64::NAN,
+            tolerance: f64::NAN,
+            tolerance_reason: String::new(),
+            unit: String::new(),
+            comparison: Comparison::AtMost,
+            passed: false,
+            status,
+            note: note.into(),
+        }
+    }
+
+    /// Marks a result that ran as failed (a check whose figure is fine but whose
+    /// premise is not, e.g. a run that was not at rest).
+    pub fn fail(mut self) -> Self {
+        self.passed = false;
+        self.status = Status::Fail;
+        self
+    }
+
+    /// The figure columns as text: blank for a check without figures.
+    fn figures(&self) -> [String; 3] {
+        if matches!(self.status, Status::NotApplicable | Status::Error) {
+            return [String::new(), String::new(), String::new()];
+        }
+        [format!("{:.4e}", self.measured), format!("{:.4e}", self.reference), self.tolerance_text()]
     }
 
     /// A residual that must not exceed `tolerance`.
@@ -94,12 +173,30 @@ pub struct Report {
 }
 
 impl Report {
-    /// Whether every check passed.
+    /// Whether every check passed or does not apply (none failed, none could not run).
     pub fn passed(&self) -> bool {
-        self.results.iter().all(|r| r.passed)
+        self.results.iter().all(|r| matches!(r.status, Status::Pass | Status::NotApplicable))
     }
 
-    /// A fixed-width table for the terminal.
+    /// How many results have `status`.
+    pub fn count(&self, status: Status) -> usize {
+        self.results.iter().filter(|r| r.status == status).count()
+    }
+
+    /// The closing line: how many passed, failed, could not run and do not apply.
+    pub fn summary(&self) -> String {
+        format!(
+            "{} checks: {} passed, {} failed, {} could not run, {} not applicable",
+            self.results.len(),
+            self.count(Status::Pass),
+            self.count(Status::Fail),
+            self.count(Status::Error),
+            self.count(Status::NotApplicable)
+        )
+    }
+
+    /// A fixed-width table for the terminal; a check that does not apply or could not
+    /// run has its reason or error on the line below it.
     pub fn table(&self) -> String {
         let mut s = format!("validation of {} ({})\n", self.case, self.layout);
         s += &format!(
@@ -107,41 +204,42 @@ impl Report {
             "check", "measured", "reference", "tolerance", "unit"
         );
         for r in &self.results {
-            s += &format!(
-                "{:<34} {:>12.4e} {:>12.4e} {:>13}  {:<8} {}\n",
-                r.id,
-                r.measured,
-                r.reference,
-                r.tolerance_text(),
-                r.unit,
-                if r.passed { "pass" } else { "FAIL" }
-            );
+            let [m, rf, tol] = r.figures();
+            s += &format!("{:<34} {:>12} {:>12} {:>13}  {:<8} {}\n", r.id, m, rf, tol, r.unit, r.status.word());
+            if !r.note.is_empty() {
+                s += &format!("    {}\n", r.note);
+            }
         }
-        let failed = self.results.iter().filter(|r| !r.passed).count();
-        s += &format!("{} checks, {} failed\n", self.results.len(), failed);
+        s += &self.summary();
+        s.push('\n');
         s
     }
 
-    /// Markdown: the table plus each claim and tolerance reason.
+    /// Markdown: the table plus each claim and tolerance reason, and the reason or
+    /// error of each check that does not apply or could not run.
     pub fn markdown(&self) -> String {
         let mut s = format!("# Validation of {} ({})\n\n", self.case, self.layout);
         s +=
             "| check | claim | measured | reference | tolerance | unit | verdict |\n|---|---|---:|---:|---:|---|---|\n";
         for r in &self.results {
-            s += &format!(
-                "| `{}` | {} | {:.4e} | {:.4e} | {} | {} | {} |\n",
-                r.id,
-                r.claim,
-                r.measured,
-                r.reference,
-                r.tolerance_text(),
-                r.unit,
-                if r.passed { "pass" } else { "**FAIL**" }
-            );
+            let [m, rf, tol] = r.figures();
+            let verdict = match r.status {
+                Status::Pass | Status::NotApplicable => r.status.word().to_string(),
+                Status::Fail | Status::Error => format!("**{}**", r.status.word()),
+            };
+            s += &format!("| `{}` | {} | {} | {} | {} | {} | {} |\n", r.id, r.claim, m, rf, tol, r.unit, verdict);
         }
+        s += &format!("\n{}.\n", self.summary());
         s += "\n## Tolerances\n\n";
-        for r in &self.results {
+        for r in self.results.iter().filter(|r| !r.tolerance_reason.is_empty()) {
             s += &format!("- `{}`: {}\n", r.id, r.tolerance_reason);
+        }
+        let notes: Vec<_> = self.results.iter().filter(|r| !r.note.is_empty()).collect();
+        if !notes.is_empty() {
+            s += "\n## Not applicable, or could not run\n\n";
+            for r in notes {
+                s += &format!("- `{}` ({}): {}\n", r.id, r.status.word(), r.note);
+            }
         }
         s
     }

@@ -21,6 +21,12 @@ pub enum ValidationError {
         #[source]
         source: SolverError,
     },
+    /// A check group a test made fail to run ([`crate::validate_with`]).
+    #[error("made to fail to run by a test (check group `{id}`)")]
+    Broken {
+        /// The group's id.
+        id: String,
+    },
     /// RK4 blows up at every step down to `dt`.
     #[error(
         "RK4 is unstable down to {dt:e} s: the model blows up on its own, or is too stiff for the RK4-based checks"

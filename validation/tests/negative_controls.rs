@@ -3,7 +3,7 @@
 
 use jounce_mbd::Model;
 use jounce_solvers::{ModelSystem, OdeSystem, Rk4, Trace};
-use jounce_validation::{checks, linear, paper, reference_trace};
+use jounce_validation::{checks, linear, paper, reference_trace, Status};
 use jounce_vehicles::spec::{DamperSpec, KinematicsSpec, ProfileSpec};
 use jounce_vehicles::{build, reference_case, Axle, Layout, VehicleSpec};
 
@@ -238,8 +238,11 @@ fn an_asymmetric_full_car_passes_the_checks_that_hold_for_any_car() {
     {
         assert!(ids.contains(&id), "no {id}: {ids:?}");
     }
-    // The bicycle-based families are left out, not failed: the bicycle cannot be built.
-    assert!(!ids.iter().any(|i| i.starts_with("equivalence") || i.starts_with("paper")), "{ids:?}");
+    // The bicycle-based families do not apply, and say why: the bicycle cannot be built.
+    for c in r.results.iter().filter(|c| ["equivalence", "paper", "modes", "frf"].contains(&c.id.as_str())) {
+        assert!(c.status == Status::NotApplicable && c.note.contains("not left–right symmetric"), "{c:?}");
+    }
+    assert_eq!(r.count(Status::NotApplicable), 4, "{}", r.table());
 }
 
 #[test]
@@ -271,7 +274,12 @@ fn validation_runs_on_tables_bars_and_top_mounts() {
     for layout in [Layout::Quarter(Axle::Front), Layout::Full] {
         let r = jounce_validation::validate(&s, layout, "tables").unwrap();
         assert!(r.passed(), "{}", r.table());
-        assert!(!r.results.iter().any(|c| c.id.starts_with("frf") || c.id.starts_with("paper")));
+        // The paper's exhibit and the frequency response do not apply (not the paper's
+        // laws; a table spring), and say so; nothing else is set aside.
+        for c in r.results.iter().filter(|c| c.id.starts_with("frf") || c.id.starts_with("paper")) {
+            assert!(c.status == Status::NotApplicable && !c.note.is_empty(), "{c:?}");
+        }
+        assert!(r.count(Status::Pass) + r.count(Status::NotApplicable) == r.results.len());
     }
 }
 

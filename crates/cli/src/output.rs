@@ -77,6 +77,19 @@ pub(crate) fn directory_of(path: &Path) -> &Path {
     }
 }
 
+/// Makes `dir` ready to be written into by a command's `flag` (`--out-dir`,
+/// `--plot-dir`), before any work: created with its parents if missing, refused by name
+/// if it exists and is not a directory. Every command with an output directory calls
+/// this first, so none finds out after its runs that it has nowhere to write.
+pub(crate) fn prepare_dir(dir: &Path, flag: &str) -> Result<()> {
+    if dir.exists() && !dir.is_dir() {
+        return Err(crate::BadInput(format!("{flag} {} exists and is not a directory", dir.display())).into());
+    }
+    std::fs::create_dir_all(dir)
+        .map_err(|e| crate::BadInput(format!("{flag} {}: cannot create it: {e}", dir.display())))?;
+    Ok(())
+}
+
 /// Writes `path` with `body`: atomically for regular files, in place for anything else
 /// (see the module docs). A directory is refused by name.
 pub(crate) fn write_output(path: &Path, body: impl FnOnce(&mut dyn Write) -> Result<()>) -> Result<()> {

@@ -52,7 +52,7 @@ pub fn escape(s: &str) -> String {
 
 const STYLE: &str = "body{font-family:sans-serif;max-width:1560px;margin:1em auto;padding:0 1em;color:#222}\
 table{border-collapse:collapse;font-size:90%}td,th{border:1px solid #ccc;padding:3px 6px;text-align:left;vertical-align:top}\
-td.num{text-align:right;font-family:monospace}tr.fail td{background:#fdd}.pass{color:#070}.fail{color:#b00;font-weight:bold}\
+td.num{text-align:right;font-family:monospace}tr.fail td{background:#fdd}.pass{color:#070}.fail{color:#b00;font-weight:bold}.na{color:#666}\
 pre{background:#f6f6f6;padding:.6em;overflow:auto;font-size:85%}figure{margin:1.5em 0}svg{max-width:100%;height:auto}";
 
 /// The report as one HTML document.
@@ -86,34 +86,39 @@ pub fn html(r: &ReportInput) -> String {
     );
 
     if let Some(v) = r.validation {
-        let failed = v.results.iter().filter(|c| !c.passed).count();
-        let verdict = if failed == 0 {
-            "<span class=\"pass\">all passed</span>".to_string()
+        use jounce_validation::Status;
+        let verdict = if v.passed() {
+            format!("<span class=\"pass\">{}</span>", escape(&v.summary()))
         } else {
-            format!("<span class=\"fail\">{failed} FAILED</span>")
+            format!("<span class=\"fail\">{}</span>", escape(&v.summary()))
         };
         let _ = writeln!(
             h,
-            "<h2 id=\"validation\">Validation</h2><p>{} checks on {} ({}): {verdict}.</p>",
-            v.results.len(),
+            "<h2 id=\"validation\">Validation</h2><p>{} ({}): {verdict}.</p>",
             escape(&v.case),
             escape(&v.layout)
         );
-        h.push_str("<table><tr><th>check</th><th>claim</th><th>measured</th><th>reference</th><th>tolerance</th><th>unit</th><th>verdict</th><th>why this tolerance</th></tr>\n");
+        h.push_str("<table><tr><th>check</th><th>claim</th><th>measured</th><th>reference</th><th>tolerance</th><th>unit</th><th>verdict</th><th>why this tolerance, or why not applicable</th></tr>\n");
         for c in &v.results {
+            let class = match c.status {
+                Status::Pass => "pass",
+                Status::NotApplicable => "na",
+                Status::Fail | Status::Error => "fail",
+            };
+            let (m, r, t) = if matches!(c.status, Status::Pass | Status::Fail) {
+                (format!("{:.3e}", c.measured), format!("{:.3e}", c.reference), format!("{:.1e}", c.tolerance))
+            } else {
+                (String::new(), String::new(), String::new())
+            };
+            let why = if c.note.is_empty() { &c.tolerance_reason } else { &c.note };
             let _ = writeln!(
                 h,
-                "<tr class=\"{}\"><td>{}</td><td>{}</td><td class=\"num\">{:.3e}</td><td class=\"num\">{:.3e}</td><td class=\"num\">{:.1e}</td><td>{}</td><td class=\"{}\">{}</td><td>{}</td></tr>",
-                if c.passed { "pass" } else { "fail" },
+                "<tr class=\"{class}\"><td>{}</td><td>{}</td><td class=\"num\">{m}</td><td class=\"num\">{r}</td><td class=\"num\">{t}</td><td>{}</td><td class=\"{class}\">{}</td><td>{}</td></tr>",
                 escape(&c.id),
                 escape(&c.claim),
-                c.measured,
-                c.reference,
-                c.tolerance,
                 escape(&c.unit),
-                if c.passed { "pass" } else { "fail" },
-                if c.passed { "pass" } else { "FAIL" },
-                escape(&c.tolerance_reason)
+                c.status.word(),
+                escape(why)
             );
         }
         h.push_str("</table>\n");

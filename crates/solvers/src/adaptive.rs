@@ -10,6 +10,14 @@
 //! a uniform grid by diffsol's dense interpolation (`interpolate_inplace`), with
 //! no allocation per output point.
 //!
+//! Each segment's first step is jounce's, not diffsol's: diffsol 0.19 ignores a given
+//! `h0` (its builder keeps only the sign) and runs the Hairer–Nørsett–Wanner starting
+//! step estimate, whose probe evaluates `f` at `t + 0.01·‖x‖/‖ẋ‖`. A car starting at rest
+//! has `ẋ` of round-off size, so that probe lands 10¹⁰ s away, far off the segment's
+//! road piece (a spline's end cubic extrapolated to 10¹¹ m), and the estimate came back
+//! as 4e-20 s: BDF then failed "step size too small" at t ≈ 1e-19 on sampled roads with
+//! atol ≤ 1e-10. [`start_step`] is the same estimate with its probe kept on the segment.
+//!
 //! The Jacobian is the system's analytic one, handed to diffsol as J·v; it is
 //! computed once per (t, x) and cached, since diffsol assembles the dense matrix
 //! column by column.
@@ -18,8 +26,8 @@ use std::cell::{Cell, RefCell};
 use std::time::Instant;
 
 use diffsol::{
-    DiffsolError, FaerLU, FaerMat, NalgebraLU, NalgebraMat, OdeBuilder, OdeEquations, OdeSolverMethod,
-    OdeSolverStopReason, Vector,
+    BdfState, DiffsolError, FaerLU, FaerMat, NalgebraLU, NalgebraMat, OdeBuilder, OdeEquations, OdeSolverMethod,
+    OdeSolverState, OdeSolverStopReason, RkState, Vector,
 };
 
 use crate::{Observer, OdeSystem, Solver, SolverError, SolverStats};
@@ -91,7 +99,8 @@ pub struct Adaptive {
     pub rtol: f64,
     /// Absolute tolerance.
     pub atol: Atol,
-    /// Initial step \[s\]; diffsol's default when `None`.
+    /// Initial step \[s\] of the run's first segment (clamped to it); when `None`, and
+    /// for every later segment, the starting-step estimate of [`start_step`].
     pub h0: Option<f64>,
     /// Maximum number of steps per run (diffsol's own default, 5000, is far too low
     /// for 5 s of a stiff car).
@@ -212,6 +221,8 @@ impl Solver for Adaptive {
         observer.observe(t0, x).map_err(|source| SolverError::Observer { t: t0, source })?;
         let mut stats = SolverStats::default();
         let mut t = t0;
+        // The given initial step is the first segment's; each later segment starts past a
+        // kink or an event, where the last step says nothing, and estimates its own.
         let mut h = self.h0;
         let mut bp = 0;
         // Segment starts closer than this to the previous stop are the same instant.
@@ -223,7 +234,7 @@ impl Solver for Adaptive {
             let seg_end = if bp < bps.len() { bps[bp] } else { t_end };
             shared.sys.borrow_mut().set_segment(Some((t, seg_end)));
             let remaining = self.max_steps.saturating_sub(stats.steps as usize);
-            let (stop, t_reached, h_last) = match self.backend {
+            let (stop, t_reached) = match self.backend {
                 Backend::Nalgebra => self.segment_nalgebra(
                     &shared, t, seg_end, h, remaining, x, &mut grid, observer, &mut stats, defer_end,
                 )?,
@@ -252,7 +263,7 @@ impl Solver for Adaptive {
                 self.found.push(Event { t: te, switch: k, name: names.get(k).cloned().unwrap_or_default() });
             }
             t = t_reached;
-            h = h_last.map(|h| h.min(seg_end - t).max(tiny));
+            h = None;
         }
         shared.sys.borrow_mut().set_segment(None);
         stats.rhs_evals = shared.rhs_evals.get();
@@ -341,13 +352,24 @@ macro_rules! segment_impl {
                 observer: &mut O,
                 stats: &mut SolverStats,
                 defer_end: bool,
-            ) -> Result<(Stop, f64, Option<f64>), SolverError>
+            ) -> Result<(Stop, f64), SolverError>
             where
                 S: OdeSystem,
                 O: Observer,
             {
                 let n = x.len();
                 let x0 = x.to_vec();
+                let order = match self.method {
+                    Method::Bdf => 1, // BDF starts at order 1
+                    Method::TrBdf2 => 2,
+                    Method::Esdirk34 => 3,
+                    Method::Tsit45 => 4,
+                };
+                let h_start = match h0 {
+                    Some(h) => h.min(seg_end - t),
+                    None => start_step(&mut **shared.sys.borrow_mut(), t, seg_end, x, &self.atol, self.rtol, order),
+                };
+                shared.rhs_evals.set(shared.rhs_evals.get() + 2);
                 let fail = |t: f64, x: &[f64], e: DiffsolError| SolverError::Failed {
                     t,
                     state: x.to_vec(),
@@ -388,26 +410,34 @@ macro_rules! segment_impl {
                     Atol::Scalar(a) => builder.atol([*a]),
                     Atol::PerState(v) => builder.atol(v.clone()),
                 };
-                if let Some(h) = h0 {
-                    builder = builder.h0(h);
-                }
                 let mut problem = builder.build().map_err(|e| fail(t, x, e))?;
                 problem.ode_options.max_number_timesteps = max_steps;
+                // A state without diffsol's own starting-step estimate (there is no mass
+                // matrix, so no consistent initialisation is needed either), given ours
+                // before a solver is made from it: the solver reads `h` when it is built.
                 let result = match self.method {
                     Method::Bdf => {
-                        let s = problem.bdf::<$LS>().map_err(|e| fail(t, x, e))?;
+                        let mut state = BdfState::new_without_initialise(&problem).map_err(|e| fail(t, x, e))?;
+                        *state.as_mut().h = h_start;
+                        let s = problem.bdf_solver::<$LS>(state).map_err(|e| fail(t, x, e))?;
                         drive(s, t, seg_end, x, grid, observer, stats, self.events, defer_end)
                     }
                     Method::Esdirk34 => {
-                        let s = problem.esdirk34::<$LS>().map_err(|e| fail(t, x, e))?;
+                        let mut state = RkState::new_without_initialise(&problem).map_err(|e| fail(t, x, e))?;
+                        *state.as_mut().h = h_start;
+                        let s = problem.esdirk34_solver::<$LS>(state).map_err(|e| fail(t, x, e))?;
                         drive(s, t, seg_end, x, grid, observer, stats, self.events, defer_end)
                     }
                     Method::TrBdf2 => {
-                        let s = problem.tr_bdf2::<$LS>().map_err(|e| fail(t, x, e))?;
+                        let mut state = RkState::new_without_initialise(&problem).map_err(|e| fail(t, x, e))?;
+                        *state.as_mut().h = h_start;
+                        let s = problem.tr_bdf2_solver::<$LS>(state).map_err(|e| fail(t, x, e))?;
                         drive(s, t, seg_end, x, grid, observer, stats, self.events, defer_end)
                     }
                     Method::Tsit45 => {
-                        let s = problem.tsit45().map_err(|e| fail(t, x, e))?;
+                        let mut state = RkState::new_without_initialise(&problem).map_err(|e| fail(t, x, e))?;
+                        *state.as_mut().h = h_start;
+                        let s = problem.tsit45_solver(state).map_err(|e| fail(t, x, e))?;
                         drive(s, t, seg_end, x, grid, observer, stats, self.events, defer_end)
                     }
                 };
@@ -432,7 +462,7 @@ fn drive<'a, Eqn, M, O>(
     stats: &mut SolverStats,
     events: bool,
     defer_end: bool,
-) -> Result<(Stop, f64, Option<f64>), SolverError>
+) -> Result<(Stop, f64), SolverError>
 where
     Eqn: OdeEquations<T = f64> + 'a,
     M: OdeSolverMethod<'a, Eqn>,
@@ -523,9 +553,51 @@ where
             }
         }
     };
-    let h = solver.state().h;
     accumulate(stats, solver.get_statistics());
-    Ok((result.0, result.1, (h.is_finite() && h > 0.0).then_some(h)))
+    Ok(result)
+}
+
+/// The starting step \[s\] for the segment `[t, seg_end]` from state `x`: the estimate of
+/// Hairer, Nørsett and Wanner (Solving ODEs I, §II.4, "starting step size"), as diffsol
+/// makes it, with one change: the probe step `h0 = 0.01·‖x‖/‖ẋ‖` is at most 1 % of the
+/// segment, so `f` is never evaluated off the segment's road piece, and a feature that
+/// fills the segment is seen. (At rest `ẋ` is round-off and the unbounded probe lands
+/// 10¹⁰ s away.) The step is at most the segment. Norms are diffsol's, r.m.s. of `v_i / (atol_i +
+/// rtol·|x_i|)`; `order` is the method's starting order.
+pub fn start_step<S: OdeSystem + ?Sized>(
+    sys: &mut S,
+    t: f64,
+    seg_end: f64,
+    x: &[f64],
+    atol: &Atol,
+    rtol: f64,
+    order: usize,
+) -> f64 {
+    let n = x.len();
+    let span = seg_end - t;
+    let w = |i: usize| {
+        let a = match atol {
+            Atol::Scalar(a) => *a,
+            Atol::PerState(v) => v[i],
+        };
+        a + rtol * x[i].abs()
+    };
+    let rms = |v: &dyn Fn(usize) -> f64| ((0..n).map(|i| (v(i) / w(i)).powi(2)).sum::<f64>() / n as f64).sqrt();
+    let mut f0 = vec![0.0; n];
+    sys.rhs(t, x, &mut f0);
+    let (d0, d1) = (rms(&|i| x[i]), rms(&|i| f0[i]));
+    // The probe resolves the segment: a feature as long as the segment (a bump between
+    // two breakpoints, a ramp) is sampled 1 % into it, where its curvature already
+    // shows; probing at its far end, where a bump is flat again, would let the first
+    // step span it unseen.
+    let h0 = if d0 < 1e-5 || d1 < 1e-5 { 1e-6 } else { 0.01 * d0 / d1 }.min(0.01 * span);
+    let x1: Vec<f64> = (0..n).map(|i| x[i] + h0 * f0[i]).collect();
+    let mut f1 = vec![0.0; n];
+    sys.rhs(t + h0, &x1, &mut f1);
+    let d2 = rms(&|i| f1[i] - f0[i]) / h0;
+    let dmax = d1.max(d2);
+    let h1 = if dmax <= 1e-15 { (h0 * 1e-3).max(1e-6) } else { (0.01 / dmax).powf(1.0 / (order as f64 + 1.0)) };
+    (100.0 * h0).min(h1).min(span)
 }
 
 fn accumulate(stats: &mut SolverStats, s: &diffsol::ode_solver::OdeSolverStatistics) {

@@ -19,12 +19,7 @@ pub(crate) fn plot(
     let RunArgs { case, solver, t_end, .. } = &args;
     let t_end = *t_end;
     let mut run = solver.build(t_end)?;
-    if out_dir.exists() && !out_dir.is_dir() {
-        return Err(BadInput(format!("--out-dir {} is a file, not a directory", out_dir.display())).into());
-    }
-    if !out_dir.is_dir() {
-        return Err(BadInput(format!("output directory {} does not exist", out_dir.display())).into());
-    }
+    crate::output::prepare_dir(&out_dir, "--out-dir")?;
     let model = case.model()?;
     // A figure that does not exist, or not for this model, is refused before the run.
     if let Some(n) = fig {

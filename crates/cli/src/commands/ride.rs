@@ -27,9 +27,7 @@ pub(crate) fn parse_seat(s: &str) -> Result<Seat, String> {
 /// each seat's acceleration PSD (run and prediction) there as SVG.
 pub(crate) fn ride(args: RunArgs, seats: Vec<Seat>, skip: f64, json: bool, plot_dir: Option<PathBuf>) -> Result<()> {
     if let Some(d) = &plot_dir {
-        if !d.is_dir() {
-            return Err(BadInput(format!("--plot-dir {} is not a directory", d.display())).into());
-        }
+        crate::output::prepare_dir(d, "--plot-dir")?;
     }
     let RunArgs { case, solver, t_end, .. } = &args;
     let t_end = *t_end;

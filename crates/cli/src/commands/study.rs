@@ -107,9 +107,7 @@ pub(crate) fn study(what: StudyCommand) -> Result<()> {
 /// `study dampers`: runs (or reads) the comparison, writes its table and figures.
 fn dampers(out_dir: &Path, levels: usize, threads: usize, redraw: bool) -> Result<()> {
     use jounce_study::dampers::{self, Family, Load, Road};
-    if !out_dir.is_dir() {
-        return Err(BadInput(format!("--out-dir {} is not a directory", out_dir.display())).into());
-    }
+    crate::output::prepare_dir(out_dir, "--out-dir")?;
     let (data, figs) = (out_dir.join("dampers"), out_dir.join("figures").join("dampers"));
     let csv_path = data.join("results.csv");
     let points = if redraw {
@@ -241,9 +239,7 @@ fn plot(
     format: FormatArg,
 ) -> Result<()> {
     use jounce_figures::study::{Carpet, Effects, Scatter};
-    if !out_dir.is_dir() {
-        return Err(BadInput(format!("--out-dir {} is not a directory", out_dir.display())).into());
-    }
+    crate::output::prepare_dir(out_dir, "--out-dir")?;
     let obj = objectives_or_default(s, objectives)?;
     let keys = s.keys();
     let name = Path::new(&s.origin).file_name().map_or(s.origin.clone(), |n| n.to_string_lossy().into_owned());
