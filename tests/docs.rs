@@ -80,7 +80,7 @@ fn committed_study_results_and_figures_are_current() {
     };
     let study = "docs/studies/dampers_class_c.toml";
     run(&["study", "run", study, "-o", out.to_str().unwrap()]);
-    for ext in ["csv", "parquet"] {
+    for ext in ["csv", "parquet", "csv.identity"] {
         let committed = std::fs::read(root.join("docs/studies").join(format!("dampers_class_c.{ext}"))).unwrap();
         let ran = std::fs::read(out.with_extension(ext)).unwrap();
         assert!(committed == ran, "docs/studies/dampers_class_c.{ext} is stale: rerun the study (docs/studies.md)");

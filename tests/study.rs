@@ -229,3 +229,59 @@ fn bad_study_files_exit_2_naming_the_key_and_write_nothing() {
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("a shard is k/n"));
 }
+
+/// The hostile-user findings on one results file: a rerun after the case changed is
+/// refused naming the change (it used to keep the old rows: "4 already done, 4 run"); a
+/// merge or run whose output is its own input or its other output is refused with the
+/// inputs untouched; a second writer is refused at once while the first runs.
+#[test]
+fn a_changed_setup_an_output_over_an_input_and_a_second_writer_are_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let study = write_study(dir.path(), "s.toml", &lhs(8));
+    let results = dir.path().join("s.csv");
+    ok(&["study", "run", &study]);
+    let before = std::fs::read(&results).unwrap();
+    let refused = |args: &[&str], what: &str| {
+        let o = jounce(args);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {err}");
+        assert!(err.contains(what), "{args:?}: {err}");
+    };
+    std::fs::write(&study, std::fs::read_to_string(&study).unwrap().replace("t_end = 2.0", "t_end = 3.0")).unwrap();
+    refused(&["study", "run", &study], "case.t_end (file: 2, now: 3)");
+    refused(&["study", "merge", &study, results.to_str().unwrap(), "-o", "all.csv"], "case.t_end");
+    assert_eq!(std::fs::read(&results).unwrap(), before, "the results are kept as they were");
+    write_study(dir.path(), "s.toml", &lhs(8));
+    let study_text = std::fs::read(&study).unwrap();
+    refused(&["study", "merge", &study, results.to_str().unwrap(), "-o", &study], "is this command's input");
+    refused(&["study", "merge", &study, results.to_str().unwrap(), "-o", results.to_str().unwrap()], "input");
+    let pq = dir.path().join("r.parquet");
+    refused(&["study", "run", &study, "-o", pq.to_str().unwrap()], "is also this command's output");
+    assert_eq!(std::fs::read(&study).unwrap(), study_text);
+    assert_eq!(std::fs::read(&results).unwrap(), before);
+
+    // Two writers: the first runs a long study (one thread, 400 designs); the second
+    // refuses at once, naming the first's pid.
+    let long = write_study(dir.path(), "long.toml", &lhs(400));
+    let mut first = Command::new(env!("CARGO_BIN_EXE_jounce"))
+        .args(["study", "run", &long, "--threads", "1"])
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    let lock = dir.path().join("long.csv.lock");
+    let start = std::time::Instant::now();
+    while !lock.exists() {
+        assert!(start.elapsed().as_secs() < 60, "no lock in 60 s");
+        std::thread::sleep(std::time::Duration::from_millis(2));
+    }
+    let t = std::time::Instant::now();
+    let o = jounce(&["study", "run", &long]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    let still_running = first.try_wait().unwrap().is_none();
+    first.kill().unwrap();
+    let _ = first.wait();
+    assert!(still_running, "the first run ended before the second started: make it longer");
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(err.contains(&format!("(pid {})", first.id())) && err.contains("is writing it"), "{err}");
+    assert!(t.elapsed().as_secs() < 20, "refused at once, not after the first");
+}

@@ -215,6 +215,7 @@ pub fn study(family: Family, road: Road, load: Load, scale: f64) -> Result<Study
         factors: vec![],
         points: vec![vec![]],
         outputs,
+        inputs: vec![],
     })
 }
 

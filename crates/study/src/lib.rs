@@ -17,6 +17,7 @@ pub mod dampers;
 pub mod design;
 pub mod effects;
 pub mod error;
+pub mod identity;
 pub mod output;
 pub mod pareto;
 pub mod run;

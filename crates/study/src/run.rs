@@ -253,7 +253,10 @@ impl Study {
     /// Reads a results file of this study, checking that every row is a design of it
     /// with this design's factor values (bit for bit) and, where `shard` is given, of
     /// that shard.
+    /// The file's identity (crate::identity) must be this study's: a file of another
+    /// setup is refused, naming what differs.
     pub fn read_results(&self, path: &Path, shard: Option<Shard>) -> Result<Table, StudyError> {
+        self.identity().check(path)?;
         let mut t = self.empty_table();
         t.read_csv(path)?;
         let bad = |reason: String| StudyError::Results { path: path.display().to_string(), line: None, reason };
@@ -278,9 +281,26 @@ impl Study {
 
     /// Runs the designs of `opts.shard` that `results` (CSV) does not hold yet, writing
     /// it after every batch, and its Parquet twin `parquet` when all are done.
+    ///
+    /// Before anything runs: `results` and `parquet` must be two files, neither of them
+    /// one of the study's inputs; a lock (`<results>.lock`) keeps a second writer out; and
+    /// an existing `results` is resumed only if its identity (crate::identity) is this
+    /// study's — otherwise it is refused, naming what differs. A new `results` gets this
+    /// study's identity written beside it first.
     pub fn run(&self, results: &Path, parquet: &Path, opts: &RunOptions) -> Result<Summary, StudyError> {
+        distinct_outputs(&[results, parquet], &self.inputs)?;
+        let _lock = lock(results)?;
         let mut table =
             if results.exists() { self.read_results(results, Some(opts.shard))? } else { self.empty_table() };
+        // A new results file gets its identity just before its first rows (a killed run
+        // leaves both or neither; a run refused before any design leaves nothing).
+        let mut identity = (!results.exists()).then(|| self.identity());
+        let mut write_results = |table: &Table| -> Result<(), StudyError> {
+            if let Some(id) = identity.take() {
+                write_atomic(&crate::identity::identity_path(results), id.to_json().as_bytes())?;
+            }
+            write_atomic(results, &table.to_csv())
+        };
         let mine: Vec<usize> = (0..self.points.len()).filter(|&i| opts.shard.has(i)).collect();
         let todo: Vec<usize> =
             mine.iter().copied().filter(|i| table.rows.binary_search_by_key(i, |r| r.design).is_err()).collect();
@@ -307,10 +327,10 @@ impl Study {
             });
             table.rows.extend(rows);
             table.rows.sort_by_key(|r| r.design);
-            write_atomic(results, &table.to_csv())?;
+            write_results(&table)?;
         }
         if todo.is_empty() && !results.exists() {
-            write_atomic(results, &table.to_csv())?;
+            write_results(&table)?;
         }
         write_atomic(parquet, &table.to_parquet(parquet)?)?;
         let failed = table.rows.iter().filter(|r| r.outcome.is_err()).count();
@@ -353,9 +373,97 @@ impl Study {
     }
 }
 
+/// Whether two paths name one file: by their canonical forms where they exist, else by
+/// their absolute lexical forms.
+pub fn same_file(a: &Path, b: &Path) -> bool {
+    let canon = |p: &Path| {
+        std::fs::canonicalize(p).unwrap_or_else(|_| std::env::current_dir().map(|d| d.join(p)).unwrap_or(p.into()))
+    };
+    canon(a) == canon(b)
+}
+
+/// Refuses outputs that are one file twice, or one of the command's `inputs`.
+pub fn distinct_outputs(outputs: &[&Path], inputs: &[std::path::PathBuf]) -> Result<(), StudyError> {
+    let refuse = |p: &Path, reason: String| {
+        Err(StudyError::Invalid { key: "-o".into(), value: p.display().to_string(), reason })
+    };
+    for (i, o) in outputs.iter().enumerate() {
+        if let Some(other) = outputs[..i].iter().find(|q| same_file(o, q)) {
+            return refuse(o, format!("is also this command's output {}: give two different files", other.display()));
+        }
+        if let Some(input) = inputs.iter().find(|q| same_file(o, q)) {
+            return refuse(o, format!("is this command's input {}: writing it would destroy it", input.display()));
+        }
+    }
+    Ok(())
+}
+
+/// The lock of a results file: removed, then released, when dropped.
+struct Lock {
+    path: std::path::PathBuf,
+    _file: std::fs::File,
+}
+
+impl Drop for Lock {
+    fn drop(&mut self) {
+        // Removed while still held, so a writer that opens the name afterwards makes a
+        // new file and locks that.
+        let _ = std::fs::remove_file(&self.path);
+    }
+}
+
+/// An advisory lock on `<results>.lock`, held while the returned guard lives: a second
+/// `study run` on the same results refuses at once, naming the holder's pid.
+fn lock(results: &Path) -> Result<Lock, StudyError> {
+    use fs4::FileExt;
+    use std::io::{Read, Seek, Write};
+    let mut s = results.as_os_str().to_owned();
+    s.push(".lock");
+    let path = std::path::PathBuf::from(s);
+    let io = |source| StudyError::Io { path: path.display().to_string(), source };
+    let mut f =
+        std::fs::OpenOptions::new().read(true).write(true).create(true).truncate(false).open(&path).map_err(io)?;
+    // fs4's, by its path: the standard library's own `File::try_lock` is newer than
+    // this workspace's minimum Rust.
+    match FileExt::try_lock(&f) {
+        Ok(()) => {}
+        Err(_) => {
+            let mut holder = String::new();
+            let _ = f.read_to_string(&mut holder);
+            return Err(StudyError::Results {
+                path: results.display().to_string(),
+                line: None,
+                reason: format!(
+                    "another `jounce study run` (pid {}) is writing it; wait for it, or write elsewhere with -o",
+                    holder.trim()
+                ),
+            });
+        }
+    }
+    f.set_len(0).map_err(io)?;
+    f.rewind().map_err(io)?;
+    write!(f, "{}", std::process::id()).map_err(io)?;
+    f.flush().map_err(io)?;
+    Ok(Lock { path, _file: f })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A second writer of one results file is refused at once, naming the holder; the
+    /// lock goes with its holder, and so does its file.
+    #[test]
+    fn a_second_writer_is_refused_while_the_first_holds_the_lock() {
+        let dir = tempfile::tempdir().unwrap();
+        let r = dir.path().join("r.csv");
+        let first = lock(&r).unwrap();
+        let e = lock(&r).err().expect("refused").to_string();
+        assert!(e.contains(&format!("pid {}", std::process::id())) && e.contains("is writing it"), "{e}");
+        drop(first);
+        assert!(!dir.path().join("r.csv.lock").exists());
+        assert!(lock(&r).is_ok(), "free once the first is done");
+    }
 
     /// A panicking design is a failed row naming the panic; a normal one passes through.
     #[test]

@@ -200,6 +200,21 @@ pub struct Study {
     pub points: Vec<Vec<f64>>,
     /// Outputs, in column order.
     pub outputs: Vec<Output>,
+    /// The files this study reads (the study file, its base config, their road files): no
+    /// output may be one of them.
+    pub inputs: Vec<PathBuf>,
+}
+
+/// The largest study file or base config read \[bytes\] (a config is a few kB).
+pub const CONFIG_LIMIT: u64 = 16 << 20;
+
+/// A study file or base config, read with [`CONFIG_LIMIT`] (never a FIFO or a device).
+fn read_config(path: &Path) -> Result<String, StudyError> {
+    crate::table::read_bounded(path, CONFIG_LIMIT).map_err(|reason| StudyError::Results {
+        path: path.display().to_string(),
+        line: None,
+        reason: format!("cannot be read: {reason}"),
+    })
 }
 
 fn invalid(key: impl Into<String>, value: impl ToString, reason: impl Into<String>) -> StudyError {
@@ -267,9 +282,10 @@ fn set_in(v: &mut toml::Value, parts: &[&str], i: usize, value: toml::Value) -> 
 impl Study {
     /// Reads and checks the study file at `path`.
     pub fn from_file(path: &Path) -> Result<Self, StudyError> {
-        let text = std::fs::read_to_string(path)
-            .map_err(|source| StudyError::Read { path: path.display().to_string(), source })?;
-        Self::from_toml(&text, &path.display().to_string(), path.parent().unwrap_or(Path::new("")))
+        let text = read_config(path)?;
+        let mut s = Self::from_toml(&text, &path.display().to_string(), path.parent().unwrap_or(Path::new("")))?;
+        s.inputs.insert(0, path.to_path_buf());
+        Ok(s)
     }
 
     /// Parses and checks a study; `dir` is where its relative paths start.
@@ -284,8 +300,7 @@ impl Study {
         let (mut base, base_dir) = match &spec.base {
             Some(b) => {
                 let p = dir.join(b);
-                let text = std::fs::read_to_string(&p)
-                    .map_err(|source| StudyError::Read { path: p.display().to_string(), source })?;
+                let text = read_config(&p)?;
                 let table: toml::Table = toml::from_str(&text)
                     .map_err(|e| StudyError::Parse { origin: p.display().to_string(), message: e.to_string() })?;
                 (table, p.parent().unwrap_or(Path::new("")).to_path_buf())
@@ -329,8 +344,14 @@ impl Study {
                 ));
             }
         }
+        let mut inputs: Vec<PathBuf> = spec.base.iter().map(|b| dir.join(b)).collect();
+        for side in ["left", "right"] {
+            if let Some(toml::Value::String(f)) = get(&base, &format!("road.{side}.path")) {
+                inputs.push(base_dir.join(f));
+            }
+        }
         let mut study =
-            Study { origin: origin.into(), dir: base_dir, base, case, seats, factors, points, outputs: vec![] };
+            Study { origin: origin.into(), dir: base_dir, base, case, seats, factors, points, outputs: vec![], inputs };
         // The factors must be config keys: set at their first design's values, the base
         // car must still parse (an unknown key, a string where a number goes, fail here);
         // a value the car cannot take (a negative mass) fails that design's row instead.

@@ -53,6 +53,30 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), StudyError> {
     Ok(())
 }
 
+/// Reads `path` as UTF-8 text of at most `limit` bytes. Only a regular file is opened: a
+/// FIFO would block the read until a writer came, and a device such as `/dev/zero` would
+/// never end; a longer file is refused with its size rather than read until memory runs out.
+pub fn read_bounded(path: &Path, limit: u64) -> Result<String, String> {
+    use std::io::Read;
+    let meta = std::fs::metadata(path).map_err(|e| e.to_string())?;
+    if !meta.is_file() {
+        return Err("not a regular file (a device, a FIFO or a folder): give the path of a file".into());
+    }
+    if meta.len() > limit {
+        return Err(format!("{} bytes, more than this kind of file may have ({limit} bytes)", meta.len()));
+    }
+    let f = std::fs::File::open(path).map_err(|e| e.to_string())?;
+    let mut text = String::new();
+    f.take(limit + 1).read_to_string(&mut text).map_err(|e| e.to_string())?;
+    if text.len() as u64 > limit {
+        return Err(format!("grew past {limit} bytes while being read"));
+    }
+    Ok(text)
+}
+
+/// The largest results file (CSV) read \[bytes\]: a million designs of 50 outputs.
+pub const RESULTS_LIMIT: u64 = 1 << 30;
+
 impl Table {
     /// The header: `design`, factors, outputs, `error`.
     pub fn header(&self) -> Vec<String> {
@@ -90,7 +114,8 @@ impl Table {
     pub fn read_csv(&mut self, path: &Path) -> Result<(), StudyError> {
         let p = path.display().to_string();
         let bad = |line: Option<u64>, reason: String| StudyError::Results { path: p.clone(), line, reason };
-        let mut r = csv::Reader::from_path(path).map_err(|e| bad(None, e.to_string()))?;
+        let text = read_bounded(path, RESULTS_LIMIT).map_err(|e| bad(None, e))?;
+        let mut r = csv::Reader::from_reader(text.as_bytes());
         let header: Vec<String> =
             r.headers().map_err(|e| bad(Some(1), e.to_string()))?.iter().map(String::from).collect();
         if header != self.header() {

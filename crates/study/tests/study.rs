@@ -164,6 +164,8 @@ fn a_rerun_resumes_and_refuses_another_studys_file() {
     let partial = Table { rows: t.rows[..5].to_vec(), ..t.clone() };
     let p = dir.path().join("part.csv");
     std::fs::write(&p, partial.to_csv()).unwrap();
+    let ident = |p: &Path| jounce_study::identity::identity_path(p);
+    std::fs::copy(ident(&dir.path().join("full.csv")), ident(&p)).unwrap();
     let opts = RunOptions { threads: 2, shard: Shard::ALL, batch: 4, progress: &|_, _| {}, stop: None };
     let sum = s.run(&p, &dir.path().join("part.parquet"), &opts).unwrap();
     assert_eq!((sum.total, sum.skipped, sum.ran, sum.failed), (12, 5, 7, 0));
@@ -372,4 +374,82 @@ fn a_load_case_is_a_categorical_factor() {
     assert!(e.contains("factors[0].names") && e.contains("ladne") && e.contains("design, laden"), "{e}");
     let e = Study::from_toml(&text("[\"laden\", \"laden\"]"), "test.toml", dir.path()).unwrap_err().to_string();
     assert!(e.contains("listed twice"), "{e}");
+}
+
+/// A resume or a merge of results made by another setup is refused, naming what
+/// differs — the case, the seats, the base car (whatever a row depends on besides its
+/// factor values) — and so is a results file without its identity; a factor's own base
+/// value, which no row sees, is not a difference.
+#[test]
+fn results_of_another_setup_are_refused_naming_what_differs() {
+    let s = study(LHS4);
+    let dir = tempfile::tempdir().unwrap();
+    run(&s, dir.path(), "r", 2, Shard::ALL, 4);
+    let r = dir.path().join("r.csv");
+    let opts = RunOptions { threads: 2, shard: Shard::ALL, batch: 4, progress: &|_, _| {}, stop: None };
+    let before = std::fs::read(&r).unwrap();
+    let refused = |other: &Study, what: &str| {
+        let e = other.run(&r, &dir.path().join("r.parquet"), &opts).unwrap_err().to_string();
+        assert!(e.contains("made by another setup") && e.contains(what), "{what}: {e}");
+        let e = other.merge(&[&r]).unwrap_err().to_string();
+        assert!(e.contains(what), "merge, {what}: {e}");
+        assert_eq!(std::fs::read(&r).unwrap(), before, "the results are left as they were");
+    };
+    refused(&study(LHS4).clone_with(|c| c.case.t_end = 3.0), "case.t_end (file: 2, now: 3)");
+    refused(&study(LHS4).clone_with(|c| c.seats[0].x = 0.4), "seats (file: driver@0.5,0, now: driver@0.4,0)");
+    refused(&study(LHS4).clone_with(|c| c.case.solver = "trapezoid".into()), "case.solver");
+    refused(
+        &study(LHS4).clone_with(|c| {
+            c.base.insert("speed_kmh".into(), toml::Value::Float(80.0));
+        }),
+        "car.speed_kmh (file: 60.0, now: 80.0)",
+    );
+    // The base value of a factor's own key reaches no row: the same setup.
+    let same = study(LHS4).clone_with(|c| {
+        let front = c.base.get_mut("front").unwrap().as_table_mut().unwrap();
+        front.get_mut("damper").unwrap().as_table_mut().unwrap().insert("c".into(), toml::Value::Float(1.0));
+    });
+    assert_eq!(same.identity(), s.identity());
+    assert_eq!(same.run(&r, &dir.path().join("r.parquet"), &opts).unwrap().skipped, 12);
+    // Without its identity file, nothing says which setup made the rows.
+    std::fs::remove_file(jounce_study::identity::identity_path(&r)).unwrap();
+    let e = s.run(&r, &dir.path().join("r.parquet"), &opts).unwrap_err().to_string();
+    assert!(e.contains("identity file") && e.contains("cannot be read"), "{e}");
+}
+
+/// A results file and its Parquet twin are two files, and neither is an input.
+#[test]
+fn an_output_that_is_an_input_or_the_other_output_is_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let base = dir.path().join("car.toml");
+    std::fs::write(&base, jounce_vehicles::PRESETS.iter().find(|(n, _)| *n == "reference").unwrap().1).unwrap();
+    let file = dir.path().join("s.toml");
+    std::fs::write(&file, format!("base = \"car.toml\"\n{CASE}\n{LHS4}")).unwrap();
+    let s = Study::from_file(&file).unwrap();
+    assert_eq!(s.inputs, vec![file.clone(), base.clone()]);
+    let opts = RunOptions { threads: 1, shard: Shard::ALL, batch: 4, progress: &|_, _| {}, stop: None };
+    let text = |p: &Path| std::fs::read(p).unwrap();
+    let (t0, b0) = (text(&file), text(&base));
+    for (csv, pq, what) in [
+        (file.clone(), dir.path().join("x.parquet"), "is this command's input"),
+        (dir.path().join("x.csv"), base.clone(), "is this command's input"),
+        (dir.path().join("y.csv"), dir.path().join("./y.csv"), "is also this command's output"),
+    ] {
+        let e = s.run(&csv, &pq, &opts).unwrap_err().to_string();
+        assert!(e.contains(what), "{e}");
+    }
+    assert!(text(&file) == t0 && text(&base) == b0, "inputs untouched");
+}
+
+/// A study changed in place (the test's stand-in for an edited study file).
+trait With {
+    fn clone_with(&self, f: impl FnOnce(&mut Study)) -> Study;
+}
+
+impl With for Study {
+    fn clone_with(&self, f: impl FnOnce(&mut Study)) -> Study {
+        let mut c = self.clone();
+        f(&mut c);
+        c
+    }
 }

@@ -75,8 +75,17 @@ pub(crate) fn study(what: StudyCommand) -> Result<()> {
         StudyCommand::Merge { study, shards, output } => {
             let s = Study::from_file(&study)?;
             let paths: Vec<&Path> = shards.iter().map(PathBuf::as_path).collect();
-            let t = s.merge(&paths)?;
             let parquet = output.with_extension("parquet");
+            let mut inputs = s.inputs.clone();
+            inputs.extend(shards.iter().cloned());
+            inputs.extend(shards.iter().map(|p| jounce_study::identity::identity_path(p)));
+            jounce_study::run::distinct_outputs(&[&output, &parquet], &inputs)?;
+            let t = s.merge(&paths)?;
+            // The merged table is this study's whole run: it carries its identity too.
+            jounce_study::table::write_atomic(
+                &jounce_study::identity::identity_path(&output),
+                s.identity().to_json().as_bytes(),
+            )?;
             jounce_study::table::write_atomic(&output, &t.to_csv())?;
             jounce_study::table::write_atomic(&parquet, &t.to_parquet(&parquet)?)?;
             eprintln!(
