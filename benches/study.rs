@@ -40,7 +40,8 @@ seed = 1
 fn run(s: &Study, dir: &Path, threads: usize) {
     let csv = dir.join("r.csv");
     let _ = std::fs::remove_file(&csv);
-    let opts = RunOptions { threads, shard: Shard::ALL, batch: DESIGNS, progress: &|_, _| {}, stop: None };
+    let opts =
+        RunOptions { threads, shard: Shard::ALL, batch: DESIGNS, progress: &|_, _| {}, stop: None, allow_large: false };
     s.run(&csv, &dir.join("r.parquet"), &opts).unwrap();
 }
 

@@ -285,3 +285,38 @@ fn a_changed_setup_an_output_over_an_input_and_a_second_writer_are_refused() {
     assert!(err.contains(&format!("(pid {})", first.id())) && err.contains("is writing it"), "{err}");
     assert!(t.elapsed().as_secs() < 20, "refused at once, not after the first");
 }
+
+/// The cost guards of a study, before anything runs or is allocated: each refusal
+/// names the key, the value and the bound (docs/errors.md), exits 2 and writes nothing.
+#[test]
+fn studies_beyond_the_cost_guards_are_refused_before_they_start() {
+    let dir = tempfile::tempdir().unwrap();
+    let base = lhs(8);
+    let cases: Vec<(String, Vec<&str>, &str)> = vec![
+        // A 50 000-s bicycle: every running design would keep a 20 GB trace.
+        (base.clone(), vec!["--threads", "2"], "trace"),
+        (lhs(1_000_000_000), vec![], "more than a study's 1000000 designs"),
+        (GRID.replace("levels = 3", "levels = 1000000000000000000"), vec![], "more levels than"),
+        (base.clone(), vec!["--threads", "100000"], "threads = 100000: at most 4 per core"),
+    ];
+    for (k, (body, extra, what)) in cases.into_iter().enumerate() {
+        let name = format!("g{k}.toml");
+        let study = write_study(dir.path(), &name, &body);
+        if k == 0 {
+            std::fs::write(&study, std::fs::read_to_string(&study).unwrap().replace("t_end = 2.0", "t_end = 50000.0"))
+                .unwrap();
+        }
+        let mut args = vec!["study", "run", study.as_str()];
+        args.extend(extra);
+        let o = jounce(&args);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{name}: {err}");
+        assert!(err.contains(what), "{name}: {err}");
+        assert!(!dir.path().join(format!("g{k}.csv")).exists(), "{name}: nothing written");
+    }
+    let o =
+        jounce(&["study", "dampers", "--levels", "4294967296", "--out-dir", dir.path().join("d").to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("at most 1000 scales"));
+    assert!(!dir.path().join("d").exists(), "refused before its folder is made");
+}

@@ -288,13 +288,15 @@ class Study:
         threads: int = 0,
         shard: Optional[Tuple[int, int]] = None,
         batch: int = 16,
+        allow_large: bool = False,
     ) -> Dict[str, int]:
         """Runs the designs ``results`` (CSV; Parquet beside it) does not hold yet, in
         batches saved as they finish, on ``threads`` threads (0: every core); ``shard=(k, n)``
         runs every n-th design from the k-th. The table is the bytes ``jounce study run``
-        writes. Returns ``total``, ``skipped``, ``ran``, ``failed``."""
+        writes. The cost guards (total steps, trace memory) refuse a study beyond them
+        unless ``allow_large``. Returns ``total``, ``skipped``, ``ran``, ``failed``."""
         path = os.fspath(results) if results is not None else self.default_results()
-        total, skipped, ran, failed = self._s.run(path, threads, shard, batch)
+        total, skipped, ran, failed = self._s.run(path, threads, shard, batch, allow_large)
         return {"total": total, "skipped": skipped, "ran": ran, "failed": failed}
 
     def run_designs(self, designs: Sequence[int]) -> List[Tuple[int, Optional[List[float]], Optional[str]]]:

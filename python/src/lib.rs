@@ -551,7 +551,7 @@ impl PyStudy {
 
     /// Runs the designs `results` does not hold yet (resuming), as `jounce study run`:
     /// (total, skipped, ran, failed). Ctrl-C stops after the running batch (saved).
-    #[pyo3(signature = (results, threads = 0, shard = None, batch = 16))]
+    #[pyo3(signature = (results, threads = 0, shard = None, batch = 16, allow_large = false))]
     fn run(
         &self,
         py: Python<'_>,
@@ -559,6 +559,7 @@ impl PyStudy {
         threads: usize,
         shard: Option<(usize, usize)>,
         batch: usize,
+        allow_large: bool,
     ) -> PyResult<(usize, usize, usize, usize)> {
         let shard = match shard {
             None => Shard::ALL,
@@ -568,7 +569,7 @@ impl PyStudy {
         };
         let parquet = results.with_extension("parquet");
         let stop = AtomicBool::new(false);
-        let opts = jounce_study::RunOptions { threads, shard, batch, progress: &|_, _| {}, stop: Some(&stop) };
+        let opts = jounce_study::RunOptions { threads, shard, batch, progress: &|_, _| {}, stop: Some(&stop), allow_large };
         // The study runs on a thread of its own; this (the main) thread waits for it and
         // asks Python for a signal every 50 ms — only the main thread sees Ctrl-C. A signal
         // sets the stop flag: the running batch finishes and is saved, then it raises.

@@ -194,6 +194,9 @@ pub(crate) enum StudyCommand {
         /// Designs per batch (the results file is saved after each).
         #[arg(long, default_value_t = 16)]
         batch: usize,
+        /// Run a study beyond the cost guards (total steps, trace memory; docs/errors.md).
+        #[arg(long)]
+        allow_large: bool,
     },
     /// Joins shard results into the whole study's table (the same bytes as one
     /// unsharded run), checking every design is there once with the study's values.

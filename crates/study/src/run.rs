@@ -223,6 +223,31 @@ pub struct RunOptions<'a> {
     pub progress: &'a (dyn Fn(usize, usize) + Sync),
     /// Set (by a Ctrl-C handler, a Python caller) to stop after the running batch.
     pub stop: Option<&'a AtomicBool>,
+    /// Run beyond the cost guards ([`Study::cost`]).
+    pub allow_large: bool,
+}
+
+/// Steps a whole study may take without `allow_large`: ~3 h of the reference bicycle's
+/// RK4 on one core (about 1 µs a step, four right-hand sides), a thousand times the
+/// worked study's 128 × 20 000.
+pub const STUDY_STEP_LIMIT: f64 = 1e10;
+/// Trace memory \[bytes\] the running designs may hold at once without `allow_large`:
+/// each design keeps its whole trace (every channel of every row) for its metrics.
+pub const TRACE_MEMORY_LIMIT: f64 = 4.0 * (1u64 << 30) as f64;
+/// Threads beyond this many per core are refused: they only add contention.
+pub const THREADS_PER_CORE: usize = 4;
+
+/// What a study will cost, estimated before it runs.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Cost {
+    /// Designs to run.
+    pub designs: usize,
+    /// Solver steps (or output rows, for an adaptive solver) per design.
+    pub steps_per_design: f64,
+    /// Trace memory of one running design \[bytes\].
+    pub trace_bytes: f64,
+    /// Threads that run designs at once.
+    pub threads: usize,
 }
 
 /// What a run did.
@@ -289,6 +314,8 @@ impl Study {
     /// study's identity written beside it first.
     pub fn run(&self, results: &Path, parquet: &Path, opts: &RunOptions) -> Result<Summary, StudyError> {
         distinct_outputs(&[results, parquet], &self.inputs)?;
+        let designs = (0..self.points.len()).filter(|&i| opts.shard.has(i)).count();
+        self.cost(designs, opts.threads)?.check(opts.allow_large)?;
         let _lock = lock(results)?;
         let mut table =
             if results.exists() { self.read_results(results, Some(opts.shard))? } else { self.empty_table() };
@@ -370,6 +397,82 @@ impl Study {
             });
         }
         Ok(all)
+    }
+}
+
+/// Refuses more than [`THREADS_PER_CORE`] threads per core; returns the cores.
+pub fn check_threads(threads: usize) -> Result<usize, StudyError> {
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    if threads > THREADS_PER_CORE * cores {
+        return Err(invalid(
+            "threads",
+            threads,
+            format!(
+                "at most {THREADS_PER_CORE} per core ({} here): more only adds contention",
+                THREADS_PER_CORE * cores
+            ),
+        ));
+    }
+    Ok(cores)
+}
+
+impl Study {
+    /// The cost of running `designs` of this study on `threads` (0: one per core): steps
+    /// from the case, trace rows × (channels + states) × 8 bytes from the base car's model.
+    /// Threads above [`THREADS_PER_CORE`] per core are refused here.
+    pub fn cost(&self, designs: usize, threads: usize) -> Result<Cost, StudyError> {
+        let cores = check_threads(threads)?;
+        let case = &self.case;
+        let solver = CaseSolver::new(case)?;
+        let row_dt = if solver.fixed() { case.dt } else { 1e-3 };
+        let steps = case.t_end / case.dt.min(row_dt);
+        let rows = case.t_end / row_dt + 1.0;
+        let width = match self.table(&self.points[0]).ok().and_then(|t| {
+            let spec = VehicleSpec::from_table(t, &self.origin, &self.dir).ok()?;
+            jounce_vehicles::build(&spec, layout(case).ok()?).ok()
+        }) {
+            Some(m) => (m.channels().len() + m.nstates() + 1) as f64,
+            None => 100.0, // the full car's width, for a first design that does not build
+        };
+        let threads = if threads == 0 { cores } else { threads }.min(designs.max(1));
+        Ok(Cost { designs, steps_per_design: steps, trace_bytes: rows * width * 8.0, threads })
+    }
+}
+
+impl Cost {
+    /// Refuses a cost beyond the guards, with the estimate, unless `allow_large`.
+    pub fn check(&self, allow_large: bool) -> Result<(), StudyError> {
+        if allow_large {
+            return Ok(());
+        }
+        let total = self.designs as f64 * self.steps_per_design;
+        if total > STUDY_STEP_LIMIT {
+            return Err(invalid(
+                "design",
+                format!("{} designs × {:.3e} steps", self.designs, self.steps_per_design),
+                format!(
+                    "{total:.3e} steps in all, more than {STUDY_STEP_LIMIT:.0e} (~{:.0} h on one core at 1 µs a \
+                     step): fewer designs, a shorter t_end, or --allow-large",
+                    total * 1e-6 / 3600.0
+                ),
+            ));
+        }
+        let memory = self.trace_bytes * self.threads as f64;
+        if memory > TRACE_MEMORY_LIMIT {
+            return Err(invalid(
+                "case.t_end",
+                format!("{:.3e} values per design", self.trace_bytes / 8.0),
+                format!(
+                    "each running design keeps a {:.2} GB trace, {:.1} GB on {} threads, more than {:.0} GB: a \
+                     shorter t_end, fewer --threads, or --allow-large",
+                    self.trace_bytes / 1e9,
+                    memory / 1e9,
+                    self.threads,
+                    TRACE_MEMORY_LIMIT / 1e9
+                ),
+            ));
+        }
+        Ok(())
     }
 }
 

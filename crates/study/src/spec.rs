@@ -478,6 +478,9 @@ fn factor(i: usize, f: &FactorSpec, design: &DesignSpec, base: &toml::Table) -> 
             if n < 2 {
                 return Err(invalid(at("levels"), n, "a grid over a range needs at least 2 levels"));
             }
+            if n > MAX_DESIGNS {
+                return Err(invalid(at("levels"), n, format!("more levels than a study's {MAX_DESIGNS} designs")));
+            }
             // The last level is the range's end itself, not its rounded approach.
             Some((0..n).map(|k| if k == n - 1 { hi } else { scale.at([lo, hi], k as f64 / (n - 1) as f64) }).collect())
         }
@@ -540,8 +543,13 @@ fn categorical(i: usize, f: &FactorSpec, names: &[String], base: &toml::Table) -
 }
 
 /// The design points.
+/// The most designs a study may have: its points are made when it is read (a million
+/// designs of ten factors are 80 MB), and a million runs is already days of CPU for any
+/// but the shortest case (the cost guard of `Study::run` says how long).
+pub const MAX_DESIGNS: usize = 1_000_000;
+
 fn points(factors: &[Factor], design: &DesignSpec) -> Result<Vec<Vec<f64>>, StudyError> {
-    const MAX: usize = 10_000_000;
+    const MAX: usize = MAX_DESIGNS;
     match *design {
         DesignSpec::Grid => {
             let sizes: Vec<usize> = factors.iter().map(|f| f.levels.as_ref().expect("checked").len()).collect();
@@ -582,8 +590,8 @@ fn check_n(n: usize) -> Result<(), StudyError> {
     if n == 0 {
         return Err(invalid("design.n", 0, "a design of 0 points runs nothing"));
     }
-    if n > u32::MAX as usize / 2 {
-        return Err(invalid("design.n", n, "too many points"));
+    if n > MAX_DESIGNS {
+        return Err(invalid("design.n", n, format!("more than a study's {MAX_DESIGNS} designs")));
     }
     Ok(())
 }

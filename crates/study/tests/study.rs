@@ -50,7 +50,7 @@ seed = 3
 
 fn run(s: &Study, dir: &Path, name: &str, threads: usize, shard: Shard, batch: usize) -> (Vec<u8>, Vec<u8>) {
     let (csv, pq) = (dir.join(format!("{name}.csv")), dir.join(format!("{name}.parquet")));
-    let opts = RunOptions { threads, shard, batch, progress: &|_, _| {}, stop: None };
+    let opts = RunOptions { threads, shard, batch, progress: &|_, _| {}, stop: None, allow_large: false };
     s.run(&csv, &pq, &opts).unwrap_or_else(|e| panic!("{e}"));
     (std::fs::read(csv).unwrap(), std::fs::read(pq).unwrap())
 }
@@ -166,7 +166,8 @@ fn a_rerun_resumes_and_refuses_another_studys_file() {
     std::fs::write(&p, partial.to_csv()).unwrap();
     let ident = |p: &Path| jounce_study::identity::identity_path(p);
     std::fs::copy(ident(&dir.path().join("full.csv")), ident(&p)).unwrap();
-    let opts = RunOptions { threads: 2, shard: Shard::ALL, batch: 4, progress: &|_, _| {}, stop: None };
+    let opts =
+        RunOptions { threads: 2, shard: Shard::ALL, batch: 4, progress: &|_, _| {}, stop: None, allow_large: false };
     let sum = s.run(&p, &dir.path().join("part.parquet"), &opts).unwrap();
     assert_eq!((sum.total, sum.skipped, sum.ran, sum.failed), (12, 5, 7, 0));
     assert_eq!(std::fs::read(&p).unwrap(), full.0);
@@ -386,7 +387,8 @@ fn results_of_another_setup_are_refused_naming_what_differs() {
     let dir = tempfile::tempdir().unwrap();
     run(&s, dir.path(), "r", 2, Shard::ALL, 4);
     let r = dir.path().join("r.csv");
-    let opts = RunOptions { threads: 2, shard: Shard::ALL, batch: 4, progress: &|_, _| {}, stop: None };
+    let opts =
+        RunOptions { threads: 2, shard: Shard::ALL, batch: 4, progress: &|_, _| {}, stop: None, allow_large: false };
     let before = std::fs::read(&r).unwrap();
     let refused = |other: &Study, what: &str| {
         let e = other.run(&r, &dir.path().join("r.parquet"), &opts).unwrap_err().to_string();
@@ -427,7 +429,8 @@ fn an_output_that_is_an_input_or_the_other_output_is_refused() {
     std::fs::write(&file, format!("base = \"car.toml\"\n{CASE}\n{LHS4}")).unwrap();
     let s = Study::from_file(&file).unwrap();
     assert_eq!(s.inputs, vec![file.clone(), base.clone()]);
-    let opts = RunOptions { threads: 1, shard: Shard::ALL, batch: 4, progress: &|_, _| {}, stop: None };
+    let opts =
+        RunOptions { threads: 1, shard: Shard::ALL, batch: 4, progress: &|_, _| {}, stop: None, allow_large: false };
     let text = |p: &Path| std::fs::read(p).unwrap();
     let (t0, b0) = (text(&file), text(&base));
     for (csv, pq, what) in [
@@ -452,4 +455,22 @@ impl With for Study {
         f(&mut c);
         c
     }
+}
+
+/// The cost estimate: steps and trace bytes from the case and the car's channels; the
+/// guard refuses beyond its limits and lets `allow_large` through.
+#[test]
+fn the_cost_guard_estimates_and_refuses_or_lets_through() {
+    let s = study(LHS4);
+    let c = s.cost(12, 1).unwrap();
+    // 2 s at RK4 1 ms: 2000 steps, 2001 rows of every channel and state (and time).
+    assert_eq!(c.steps_per_design, 2000.0);
+    assert!(c.trace_bytes > 2001.0 * 8.0 * 40.0 && c.trace_bytes < 2001.0 * 8.0 * 200.0, "{}", c.trace_bytes);
+    assert!(c.check(false).is_ok());
+    let huge = jounce_study::run::Cost { designs: 1_000_000, steps_per_design: 1e5, ..c.clone() };
+    assert!(huge.check(false).unwrap_err().to_string().contains("1.000e11 steps in all"));
+    assert!(huge.check(true).is_ok());
+    let wide = jounce_study::run::Cost { trace_bytes: 3e9, threads: 2, ..c };
+    assert!(wide.check(false).unwrap_err().to_string().contains("6.0 GB on 2 threads"));
+    assert!(s.cost(12, 10_000).is_err());
 }

@@ -41,7 +41,7 @@ fn stop_on_interrupt() -> std::sync::Arc<std::sync::atomic::AtomicBool> {
 
 pub(crate) fn study(what: StudyCommand) -> Result<()> {
     match what {
-        StudyCommand::Run { study, output, threads, shard, batch } => {
+        StudyCommand::Run { study, output, threads, shard, batch, allow_large } => {
             let s = Study::from_file(&study)?;
             let shard = shard.unwrap_or(Shard::ALL);
             if batch == 0 {
@@ -55,7 +55,8 @@ pub(crate) fn study(what: StudyCommand) -> Result<()> {
                 pb.set_position(done as u64);
             };
             let stop = stop_on_interrupt();
-            let opts = jounce_study::RunOptions { threads, shard, batch, progress: &report, stop: Some(&stop) };
+            let opts =
+                jounce_study::RunOptions { threads, shard, batch, progress: &report, stop: Some(&stop), allow_large };
             let sum = s.run(&results, &parquet, &opts);
             pb.finish_and_clear();
             let sum = sum?;
@@ -115,7 +116,22 @@ pub(crate) fn study(what: StudyCommand) -> Result<()> {
 
 /// `study dampers`: runs (or reads) the comparison, writes its table and figures.
 fn dampers(out_dir: &Path, levels: usize, threads: usize, redraw: bool) -> Result<()> {
+    jounce_study::run::check_threads(threads)?;
     use jounce_study::dampers::{self, Family, Load, Road};
+    if !redraw {
+        if levels == 0 {
+            return Err(BadInput("--levels = 0: at least one scale per family".into()).into());
+        }
+        // 4 families × 2 loads × 2 roads runs per scale, each a 20-s full run (~10 ms).
+        const MAX_LEVELS: usize = 1000;
+        if levels > MAX_LEVELS {
+            return Err(BadInput(format!(
+                "--levels = {levels}: at most {MAX_LEVELS} scales per family (16 runs a scale; 1000 scales are ~3 min \
+             on 2 cores)"
+            ))
+            .into());
+        }
+    }
     crate::output::prepare_dir(out_dir, "--out-dir")?;
     let (data, figs) = (out_dir.join("dampers"), out_dir.join("figures").join("dampers"));
     let csv_path = data.join("results.csv");
@@ -124,9 +140,6 @@ fn dampers(out_dir: &Path, levels: usize, threads: usize, redraw: bool) -> Resul
             .map_err(|e| BadInput(format!("--redraw: cannot read {}: {e}", csv_path.display())))?;
         dampers::from_csv(&text).map_err(|e| BadInput(format!("{}: {e}", csv_path.display())))?
     } else {
-        if levels == 0 {
-            return Err(BadInput("--levels = 0: at least one scale per family".into()).into());
-        }
         let pb = progress(0);
         pb.set_message("damper comparison");
         let points = dampers::comparison(&dampers::scales(levels), threads).map_err(BadInput)?;
