@@ -10,6 +10,10 @@ fn jounce(args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_jounce")).args(args).output().expect("the binary runs")
 }
 
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
 fn ok(args: &[&str]) -> String {
     let o = jounce(args);
     assert!(o.status.success(), "{args:?}: {}", String::from_utf8_lossy(&o.stderr));
@@ -209,6 +213,15 @@ fn bad_study_files_exit_2_naming_the_key_and_write_nothing() {
             GRID.replace("range = [1000.0, 6000.0]\nlevels = 3", "range = [6000.0, 1000.0]\nlevels = 3"),
             "factors[1].range = [6000, 1000]: an empty range",
         ),
+        // Accepted without a word before: the extra ends of a range, `n` on a grid.
+        (
+            GRID.replace(
+                "range = [1000.0, 6000.0]\nlevels = 3",
+                "range = [1000.0, 6000.0, 7000.0, 8000.0]\nlevels = 3",
+            ),
+            "factors[1].range = [1000.0, 6000.0, 7000.0, 8000.0]: a range is [low, high]: two numbers, not 4",
+        ),
+        (GRID.replace("type = \"grid\"", "type = \"grid\"\nn = 4"), "unknown field `n`"),
     ] {
         let study = write_study(dir.path(), "bad.toml", &body);
         let o = jounce(&["study", "run", &study]);
@@ -225,6 +238,20 @@ fn bad_study_files_exit_2_naming_the_key_and_write_nothing() {
     let o = jounce(&["study", "run", &missing_base]);
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("nope.toml"));
+    // A seat off the body (50 m ahead of the CG: a Wk of 3e6 m/s² before), by its key.
+    let far = write_study(dir.path(), "far.toml", GRID);
+    std::fs::write(&far, std::fs::read_to_string(&far).unwrap().replace("x = 0.5", "x = 50.0")).unwrap();
+    let o = jounce(&["study", "run", &far]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("seats[0].x = 50: outside the body"), "{}", stderr(&o));
+    for seats in [&["--seat", "a=50,0"][..], &["--seat", "a=0.5,0", "--seat", "a=0.2,0"]] {
+        let mut args = vec!["ride", "--t-end", "2"];
+        args.extend(seats);
+        let o = jounce(&args);
+        assert_eq!(o.status.code(), Some(2), "{args:?}");
+        let e = String::from_utf8_lossy(&o.stderr).into_owned();
+        assert!(e.contains("outside the body") || e.contains("given twice"), "{e}");
+    }
     let o = jounce(&["study", "run", &write_study(dir.path(), "b.toml", GRID), "--shard", "4/3"]);
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("a shard is k/n"));

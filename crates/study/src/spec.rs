@@ -87,7 +87,7 @@ pub struct FactorSpec {
     /// Dotted config key, e.g. `front.damper.c`, `body.mass`.
     pub key: String,
     /// `[low, high]`, in the key's unit.
-    pub range: Option<[f64; 2]>,
+    pub range: Option<Vec<f64>>,
     /// Levels of a grid over `range` (at least 2).
     pub levels: Option<usize>,
     /// Explicit values instead of a range (grid: its levels; sampled designs: equally
@@ -117,8 +117,10 @@ pub enum Scale {
 #[derive(Clone, Debug, Deserialize, PartialEq)]
 #[serde(tag = "type", rename_all = "snake_case", deny_unknown_fields)]
 pub enum DesignSpec {
-    /// Every combination of the factors' levels (the last factor varies fastest).
-    Grid,
+    /// Every combination of the factors' levels (the last factor varies fastest). A
+    /// struct variant without fields, so that `deny_unknown_fields` refuses `n` or
+    /// `seed` on a grid (serde lets any key through a unit variant).
+    Grid {},
     /// A Latin hypercube of `n` points: each factor's range cut into `n` equal strata,
     /// one point in each, the strata paired by seeded random permutations.
     Lhs {
@@ -375,6 +377,21 @@ impl Study {
                     .map_err(|e| StudyError::Base { source: Box::new(e) })?
             }
         };
+        // Seats on the body's footprint (a seat 50 m ahead of the CG gave a Wk of 3e6 m/s²).
+        if let Ok(spec) = study
+            .table(&first)
+            .map_err(|_| ())
+            .and_then(|t| jounce_vehicles::VehicleSpec::from_table(t, origin, &study.dir).map_err(|_| ()))
+        {
+            for (i, s) in study.seats.iter().enumerate() {
+                spec.point_on_body(&format!("seats[{i}]"), s.x, s.y).map_err(|e| match e {
+                    jounce_vehicles::ConfigError::Invalid { key, value, reason } => {
+                        StudyError::Invalid { key, value, reason }
+                    }
+                    other => invalid(format!("seats[{i}]"), "", other.to_string()),
+                })?;
+            }
+        }
         jounce_ride::run::check_seats(&model, "body", &study.seats).map_err(|e| invalid("seats", "", e.to_string()))?;
         if spec.outputs.is_empty() {
             return Err(invalid("outputs", "[]", "a study needs at least one output (e.g. \"wk_rms.driver\")"));
@@ -442,8 +459,16 @@ fn factor(i: usize, f: &FactorSpec, design: &DesignSpec, base: &toml::Table) -> 
             Err(invalid(at(what), v, "must be finite"))
         }
     };
-    let range = match f.range {
-        Some([lo, hi]) => {
+    let range = match f.range.as_deref() {
+        Some(r) if r.len() != 2 => {
+            return Err(invalid(
+                at("range"),
+                format!("{r:?}"),
+                format!("a range is [low, high]: two numbers, not {}", r.len()),
+            ))
+        }
+        Some(r) => {
+            let (lo, hi) = (r[0], r[1]);
             finite(lo, "range")?;
             finite(hi, "range")?;
             if hi <= lo {
@@ -488,7 +513,7 @@ fn factor(i: usize, f: &FactorSpec, design: &DesignSpec, base: &toml::Table) -> 
         (None, None, None) => return Err(invalid(at("range"), "", "a factor needs a `range` or `values`")),
         (None, None, Some(_)) => None,
     };
-    let grid = matches!(design, DesignSpec::Grid);
+    let grid = matches!(design, DesignSpec::Grid {});
     if grid && levels.is_none() {
         return Err(invalid(at("levels"), "", "a grid needs each factor's `levels` (with its range) or `values`"));
     }
@@ -551,7 +576,7 @@ pub const MAX_DESIGNS: usize = 1_000_000;
 fn points(factors: &[Factor], design: &DesignSpec) -> Result<Vec<Vec<f64>>, StudyError> {
     const MAX: usize = MAX_DESIGNS;
     match *design {
-        DesignSpec::Grid => {
+        DesignSpec::Grid {} => {
             let sizes: Vec<usize> = factors.iter().map(|f| f.levels.as_ref().expect("checked").len()).collect();
             let n = sizes.iter().try_fold(1usize, |a, &s| a.checked_mul(s)).filter(|&n| n <= MAX);
             let n = n.ok_or_else(|| invalid("design", "grid", format!("more than {MAX} designs")))?;

@@ -1016,11 +1016,25 @@ impl VehicleSpec {
     /// anywhere on the body's footprint — between the bumpers (the axles and their
     /// overhangs) and within half the wider track of the centreline.
     fn check_payload(&self, key: &str, p: &PayloadSpec, a: f64, b: f64) -> Result<(), ConfigError> {
-        let body = &self.body;
         chk(key, positive("mass", p.mass, "kg"))?;
         at_most_mass(&format!("{key}.mass"), p.mass)?;
-        chk(key, finite("x", p.x))?;
-        chk(key, finite("y", p.y))?;
+        self.on_body(key, p.x, p.y, a, b)
+    }
+
+    /// A point `(x, y)` \[m\] of the body, forward and left of the empty body's CG (a
+    /// payload, a seat): finite and on the body's footprint — between the bumpers (the
+    /// axles and their overhangs) and within half the wider track of the centreline.
+    /// `key` prefixes the errors' keys (`key.x`, `key.y`).
+    pub fn point_on_body(&self, key: &str, x: f64, y: f64) -> Result<(), ConfigError> {
+        let (a, b) = self.body.geometry()?;
+        self.on_body(key, x, y, a, b)
+    }
+
+    fn on_body(&self, key: &str, x: f64, y: f64, a: f64, b: f64) -> Result<(), ConfigError> {
+        let body = &self.body;
+        chk(key, finite("x", x))?;
+        chk(key, finite("y", y))?;
+        let p = PayloadSpec { mass: 0.0, x, y };
         let (front, rear) = (a + body.overhang_front, -(b + body.overhang_rear));
         if p.x > front || p.x < rear {
             return Err(ConfigError::Invalid {

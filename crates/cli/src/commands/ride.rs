@@ -37,7 +37,16 @@ pub(crate) fn ride(args: RunArgs, seats: Vec<Seat>, skip: f64, json: bool, plot_
     let mut run = solver.build(t_end)?;
     let model = case.model()?;
     let seats = if seats.is_empty() { vec![Seat { name: "cg".into(), x: 0.0, y: 0.0 }] } else { seats };
-    // A seat the body cannot carry is refused before the run.
+    // A seat the body cannot carry is refused before the run: off the body's footprint
+    // (50 m ahead of the CG gave a Wk of 3e6 m/s²), a name given twice, a point the
+    // model's body does not have.
+    let spec = case.spec()?;
+    for (i, s) in seats.iter().enumerate() {
+        spec.point_on_body(&format!("--seat {}", s.name), s.x, s.y).map_err(|e| BadInput(e.to_string()))?;
+        if seats[..i].iter().any(|t| t.name == s.name) {
+            return Err(BadInput(format!("--seat {}: given twice: each seat needs its own name", s.name)).into());
+        }
+    }
     jounce_ride::run::check_seats(&model, "body", &seats).map_err(|e| BadInput(e.to_string()))?;
     solver.guard(&model, &args, None, true)?;
     let trace = run.record(&model, t_end)?;
