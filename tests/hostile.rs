@@ -402,3 +402,42 @@ proptest! {
         prop_assert!(!e.contains("panicked"), "{args:?}: {e}");
     }
 }
+
+/// Every writer follows a symlink to its target (the link stays a link, and the command
+/// says which file it wrote), and refuses a read-only file by name, leaving it as it was
+/// — `simulate -o` and `study run -o` alike, through the one writer (crates/io).
+#[cfg(unix)]
+#[test]
+fn outputs_through_symlinks_reach_their_target_and_read_only_files_are_kept() {
+    use std::os::unix::fs::PermissionsExt;
+    let dir = tempfile::tempdir().unwrap();
+    let target = dir.path().join("target.csv");
+    std::fs::write(&target, "old").unwrap();
+    let link = dir.path().join("link.csv");
+    std::os::unix::fs::symlink("target.csv", &link).unwrap();
+    let o = jounce(&["simulate", "--t-end", "0.01", "-o", link.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(std::fs::symlink_metadata(&link).unwrap().file_type().is_symlink(), "the link stays a link");
+    assert!(std::fs::read_to_string(&target).unwrap().starts_with("t"), "the target has the table");
+    assert!(stderr(&o).contains("wrote its target"), "{}", stderr(&o));
+    let ro = dir.path().join("ro.csv");
+    std::fs::write(&ro, "keep").unwrap();
+    std::fs::set_permissions(&ro, std::fs::Permissions::from_mode(0o444)).unwrap();
+    let o = jounce(&["simulate", "--t-end", "0.01", "-o", ro.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    assert!(stderr(&o).contains("ro.csv") && stderr(&o).contains("read-only"), "{}", stderr(&o));
+    assert_eq!(std::fs::read_to_string(&ro).unwrap(), "keep");
+    // A study's results through a link: the target gets the table, the link stays.
+    let study = dir.path().join("s.toml");
+    std::fs::write(
+        &study,
+        "outputs = [\"peak.body.z\"]\n[case]\nmodel = \"quarter\"\nt_end = 1.0\nskip = 0.5\n[[factors]]\nkey = \"front.damper.c\"\nvalues = [1000.0, 2000.0]\n[design]\ntype = \"grid\"\n",
+    )
+    .unwrap();
+    let rlink = dir.path().join("r.csv");
+    std::os::unix::fs::symlink("real.csv", &rlink).unwrap();
+    let o = jounce(&["study", "run", study.to_str().unwrap(), "-o", rlink.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(std::fs::symlink_metadata(&rlink).unwrap().file_type().is_symlink());
+    assert!(std::fs::read_to_string(dir.path().join("real.csv")).unwrap().starts_with("design,"));
+}

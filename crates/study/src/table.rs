@@ -4,7 +4,6 @@
 //! Parquet; files are written whole to a temporary file and renamed, so a reader (or a
 //! killed run) never sees half a table.
 
-use std::io::Write;
 use std::path::Path;
 use std::sync::Arc;
 
@@ -32,25 +31,13 @@ pub struct Table {
     pub rows: Vec<Row>,
 }
 
-/// Writes `bytes` to `path` whole: a temporary file in the same folder, synced, then
-/// renamed over `path` (atomic on POSIX file systems).
+/// Writes `bytes` to `path` as every writer of jounce does (`jounce_io::write`: a
+/// temporary file in the same folder, synced, renamed over `path`; a symlink's target;
+/// a device in place; a read-only file refused).
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), StudyError> {
-    let io = |source| StudyError::Io { path: path.display().to_string(), source };
-    let dir = match path.parent() {
-        Some(d) if !d.as_os_str().is_empty() => d,
-        _ => Path::new("."),
-    };
-    let mut tmp = tempfile::NamedTempFile::new_in(dir).map_err(io)?;
-    tmp.write_all(bytes).map_err(io)?;
-    // A temporary file is private (0600); the result is an ordinary output file.
-    #[cfg(unix)]
-    {
-        use std::os::unix::fs::PermissionsExt;
-        tmp.as_file().set_permissions(std::fs::Permissions::from_mode(0o644)).map_err(io)?;
-    }
-    tmp.as_file().sync_all().map_err(io)?;
-    tmp.persist(path).map_err(|e| io(e.error))?;
-    Ok(())
+    jounce_io::write_bytes(path, bytes)
+        .map(|_| ())
+        .map_err(|e| StudyError::Io { path: e.path.clone(), source: std::io::Error::other(e.reason) })
 }
 
 /// Reads `path` as UTF-8 text of at most `limit` bytes. Only a regular file is opened: a

@@ -276,12 +276,12 @@ fn plot(
     let mut save = |stem: &str, svg: String, png: Vec<u8>| -> Result<()> {
         if format != FormatArg::Png {
             let p = out_dir.join(format!("{stem}.svg"));
-            std::fs::write(&p, svg).with_context(|| format!("cannot write {}", p.display()))?;
+            crate::output::write_output(&p, |w| Ok(w.write_all(svg.as_bytes())?))?;
             written.push(p);
         }
         if format != FormatArg::Svg {
             let p = out_dir.join(format!("{stem}.png"));
-            std::fs::write(&p, png).with_context(|| format!("cannot write {}", p.display()))?;
+            crate::output::write_output(&p, |w| Ok(w.write_all(&png)?))?;
             written.push(p);
         }
         Ok(())

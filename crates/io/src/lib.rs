@@ -1,0 +1,250 @@
+//! # jounce-io — every output file written one way
+//!
+//! Every writer of jounce (the CLI's commands, a study's results, Python) goes through
+//! [`write()`], so that what one command learned about files holds for all of them:
+//!
+//! - A regular file, or a path that does not exist yet, is written to
+//!   `.jounce-XXXXXX.tmp` beside it, synced, and renamed into place only when the whole
+//!   output succeeded: a failed or interrupted run leaves the old file, or nothing. An
+//!   existing file keeps its permissions (a new one gets 0644, not the temporary file's
+//!   private 0600).
+//! - A symlink is followed: its target is written (atomically, beside the target), and
+//!   the link stays a link. [`Written::via`] says which file was written.
+//! - Anything else that exists — a device (`/dev/null`), a FIFO, `/dev/stdout` — is
+//!   opened and written in place: renaming over it would replace a device node with a
+//!   regular file.
+//! - A read-only regular file is refused by name: a rename would replace it, which is
+//!   not what its owner asked for.
+//! - With [`clean_up_on_signals`] (the CLI's commands call it; a study run, which stops
+//!   after its batch on Ctrl-C, and Python, whose Ctrl-C is its own, do not), SIGINT,
+//!   SIGTERM and SIGHUP remove the temporary files of writes in progress before the
+//!   process exits with 128 + the signal's number, and say so on stderr. SIGKILL cannot
+//!   be caught: only it leaves a `.jounce-*.tmp` behind.
+//!
+//! The body's own error type passes through untouched (`E: From<Failure>`), so a
+//! caller's error (a solver failure while streaming rows) keeps its type.
+
+use std::fs::OpenOptions;
+use std::io::{BufWriter, Write};
+use std::path::{Path, PathBuf};
+use std::sync::{Mutex, OnceLock};
+
+/// A write that could not be made: the file, what was being done, and why.
+#[derive(Debug, thiserror::Error)]
+#[error("cannot write {path}: {reason}")]
+pub struct Failure {
+    /// The file.
+    pub path: String,
+    /// Why (the system's error, or the refusal).
+    pub reason: String,
+}
+
+fn failure(path: &Path, reason: impl ToString) -> Failure {
+    Failure { path: path.display().to_string(), reason: reason.to_string() }
+}
+
+/// What [`write()`] wrote.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Written {
+    /// The file written: the path given, or a symlink's target.
+    pub file: PathBuf,
+    /// The symlink followed to it, if any.
+    pub via: Option<PathBuf>,
+}
+
+/// Temporary files of writes in progress, removed on a terminating signal.
+static IN_PROGRESS: Mutex<Vec<PathBuf>> = Mutex::new(Vec::new());
+static HANDLER: OnceLock<()> = OnceLock::new();
+
+/// Starts, once, the thread that cleans up after SIGINT, SIGTERM and SIGHUP: the
+/// temporary files of writes in progress are removed and the process exits with 128 +
+/// the signal. A process that handles those signals itself does not call this.
+pub fn clean_up_on_signals() {
+    HANDLER.get_or_init(|| {
+        #[cfg(unix)]
+        {
+            use signal_hook::consts::{SIGHUP, SIGINT, SIGTERM};
+            // If the handler cannot be installed the default behaviour stays (the
+            // process dies and may leave a temporary file): no worse than before.
+            if let Ok(mut signals) = signal_hook::iterator::Signals::new([SIGINT, SIGTERM, SIGHUP]) {
+                std::thread::spawn(move || {
+                    if let Some(sig) = signals.forever().next() {
+                        let files = std::mem::take(&mut *IN_PROGRESS.lock().unwrap_or_else(|e| e.into_inner()));
+                        for f in &files {
+                            let _ = std::fs::remove_file(f);
+                            let _ =
+                                writeln!(std::io::stderr(), "interrupted: removed the partial output {}", f.display());
+                        }
+                        std::process::exit(128 + sig);
+                    }
+                });
+            }
+        }
+    });
+}
+
+struct Registered(PathBuf);
+
+impl Registered {
+    fn new(path: &Path) -> Self {
+        IN_PROGRESS.lock().unwrap_or_else(|e| e.into_inner()).push(path.to_path_buf());
+        Registered(path.to_path_buf())
+    }
+}
+
+impl Drop for Registered {
+    fn drop(&mut self) {
+        IN_PROGRESS.lock().unwrap_or_else(|e| e.into_inner()).retain(|p| *p != self.0);
+    }
+}
+
+/// Whether `path` exists and is not a regular file or a folder (a device, a FIFO, a
+/// socket; links are followed, so `/dev/stdout` is whatever standard output is).
+pub fn is_special(path: &Path) -> bool {
+    std::fs::metadata(path).is_ok_and(|m| !m.is_file() && !m.is_dir())
+}
+
+/// The directory a file at `path` lands in (`.` for a bare file name).
+pub fn directory_of(path: &Path) -> &Path {
+    match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d,
+        _ => Path::new("."),
+    }
+}
+
+/// Writes `path` with `body` (see the crate docs): atomically for regular files and new
+/// paths, through a symlink to its target, in place for devices and FIFOs; a folder or
+/// a read-only file is refused by name.
+pub fn write<E: From<Failure>>(path: &Path, body: impl FnOnce(&mut dyn Write) -> Result<(), E>) -> Result<Written, E> {
+    let link = std::fs::symlink_metadata(path).is_ok_and(|m| m.file_type().is_symlink());
+    let (file, via) = if link {
+        // A dangling link is written through too: its target is made.
+        let target = std::fs::read_link(path).map_err(|e| failure(path, e))?;
+        let target = if target.is_absolute() { target } else { directory_of(path).join(target) };
+        (target, Some(path.to_path_buf()))
+    } else {
+        (path.to_path_buf(), None)
+    };
+    let written = Written { file: file.clone(), via };
+    if file.is_dir() {
+        return Err(failure(&file, "it is a directory").into());
+    }
+    if is_special(&file) {
+        let f = OpenOptions::new().write(true).open(&file).map_err(|e| failure(&file, e))?;
+        let mut w = BufWriter::new(f);
+        body(&mut w)?;
+        w.flush().map_err(|e| failure(&file, e))?;
+        return Ok(written);
+    }
+    let old = std::fs::metadata(&file).ok();
+    if old.as_ref().is_some_and(|m| m.permissions().readonly()) {
+        return Err(failure(&file, "it is read-only: make it writable, or write elsewhere").into());
+    }
+    let dir = directory_of(&file);
+    if !dir.is_dir() {
+        return Err(failure(&file, format!("{} is not a directory", dir.display())).into());
+    }
+    let mut tmp = tempfile::Builder::new()
+        .prefix(".jounce-")
+        .suffix(".tmp")
+        .tempfile_in(dir)
+        .map_err(|e| failure(&file, format!("cannot create a file in {}: {e}", dir.display())))?;
+    let guard = Registered::new(tmp.path());
+    {
+        let mut w = BufWriter::new(&mut tmp);
+        body(&mut w)?;
+        w.flush().map_err(|e| failure(&file, e))?;
+    }
+    // A temporary file is private (0600); the result keeps the old file's mode, or is an
+    // ordinary output file.
+    let perms = match &old {
+        Some(m) => m.permissions(),
+        None => {
+            #[cfg(unix)]
+            {
+                use std::os::unix::fs::PermissionsExt;
+                std::fs::Permissions::from_mode(0o644)
+            }
+            #[cfg(not(unix))]
+            {
+                tmp.as_file().metadata().map_err(|e| failure(&file, e))?.permissions()
+            }
+        }
+    };
+    tmp.as_file().set_permissions(perms).map_err(|e| failure(&file, e))?;
+    tmp.as_file().sync_all().map_err(|e| failure(&file, e))?;
+    tmp.persist(&file).map_err(|e| failure(&file, e.error))?;
+    drop(guard);
+    Ok(written)
+}
+
+/// Writes `bytes` to `path` as [`write()`] does.
+pub fn write_bytes(path: &Path, bytes: &[u8]) -> Result<Written, Failure> {
+    write(path, |w| w.write_all(bytes).map_err(|e| failure(path, e)))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn read(p: &Path) -> String {
+        std::fs::read_to_string(p).unwrap()
+    }
+
+    /// A regular file is replaced whole; a failed body leaves the old bytes and no
+    /// temporary file; a new file is 0644 and an old one keeps its mode.
+    #[test]
+    fn regular_files_are_replaced_whole_or_not_at_all() {
+        let dir = tempfile::tempdir().unwrap();
+        let p = dir.path().join("out.csv");
+        write_bytes(&p, b"one").unwrap();
+        assert_eq!(read(&p), "one");
+        let r: Result<Written, Failure> = write(&p, |w| {
+            w.write_all(b"half").unwrap();
+            Err(failure(&p, "the run failed"))
+        });
+        assert!(r.is_err());
+        assert_eq!(read(&p), "one", "the old file stays");
+        assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 1, "no temporary file left");
+        #[cfg(unix)]
+        {
+            use std::os::unix::fs::PermissionsExt;
+            assert_eq!(std::fs::metadata(&p).unwrap().permissions().mode() & 0o777, 0o644);
+            std::fs::set_permissions(&p, std::fs::Permissions::from_mode(0o640)).unwrap();
+            write_bytes(&p, b"two").unwrap();
+            assert_eq!(std::fs::metadata(&p).unwrap().permissions().mode() & 0o777, 0o640, "mode kept");
+        }
+    }
+
+    /// A symlink stays a link and its target gets the bytes; a read-only file and a
+    /// folder are refused by name.
+    #[cfg(unix)]
+    #[test]
+    fn symlinks_are_followed_and_read_only_files_refused() {
+        let dir = tempfile::tempdir().unwrap();
+        let target = dir.path().join("target.csv");
+        std::fs::write(&target, "old").unwrap();
+        let link = dir.path().join("link.csv");
+        std::os::unix::fs::symlink("target.csv", &link).unwrap();
+        let w = write_bytes(&link, b"new").unwrap();
+        assert!(std::fs::symlink_metadata(&link).unwrap().file_type().is_symlink(), "still a link");
+        assert_eq!(read(&target), "new");
+        assert_eq!((w.file, w.via), (dir.path().join("target.csv"), Some(link)));
+        use std::os::unix::fs::PermissionsExt;
+        std::fs::set_permissions(&target, std::fs::Permissions::from_mode(0o444)).unwrap();
+        let e = write_bytes(&target, b"x").unwrap_err().to_string();
+        assert!(e.contains("target.csv") && e.contains("read-only"), "{e}");
+        assert_eq!(read(&target), "new");
+        let e = write_bytes(dir.path(), b"x").unwrap_err().to_string();
+        assert!(e.contains("it is a directory"), "{e}");
+    }
+
+    /// A device is written in place (a rename would replace the node).
+    #[cfg(unix)]
+    #[test]
+    fn a_device_is_written_in_place() {
+        let w = write_bytes(Path::new("/dev/null"), b"gone").unwrap();
+        assert_eq!(w.file, Path::new("/dev/null"));
+        assert!(is_special(Path::new("/dev/null")));
+    }
+}
