@@ -49,15 +49,29 @@ fn column(field: &str) -> Result<(String, f64), String> {
 }
 
 /// Reads the track `column` (or the only height column, when `None`) of a road file.
+///
+/// Only a regular file of at most [`FILE_LIMIT`] bytes is read: a FIFO would block until
+/// a writer came and `/dev/zero` would be read until memory ran out.
 pub fn read(path: &Path, column: Option<&str>) -> Result<Sampled, RoadFileError> {
     let name = path.display().to_string();
-    let file = std::fs::File::open(path).map_err(|e| RoadFileError {
-        path: name.clone(),
-        line: None,
-        reason: format!("cannot open: {e}"),
-    })?;
-    read_from(file, &name, column)
+    let refuse = |reason: String| RoadFileError { path: name.clone(), line: None, reason };
+    let meta = std::fs::metadata(path).map_err(|e| refuse(format!("cannot open: {e}")))?;
+    if !meta.is_file() {
+        return Err(refuse("not a regular file (a device, a FIFO or a folder): give the path of a road file".into()));
+    }
+    if meta.len() > FILE_LIMIT {
+        return Err(refuse(format!(
+            "{} bytes, more than a road file may have ({FILE_LIMIT} bytes: some ten million samples); resample it",
+            meta.len()
+        )));
+    }
+    let file = std::fs::File::open(path).map_err(|e| refuse(format!("cannot open: {e}")))?;
+    read_from(file.take(FILE_LIMIT), &name, column)
 }
+
+/// The largest road file read \[bytes\]: 256 MiB, some ten million samples of a line
+/// each (500 km at 5 cm), where a run's road samples are held as doubles.
+pub const FILE_LIMIT: u64 = 256 << 20;
 
 /// [`read`] from any reader; `name` names it in errors.
 pub fn read_from<R: Read>(reader: R, name: &str, column_name: Option<&str>) -> Result<Sampled, RoadFileError> {
@@ -75,6 +89,16 @@ pub fn read_from<R: Read>(reader: R, name: &str, column_name: Option<&str>) -> R
         return Err(err(Some(header_line), format!("the first column must be `station [m]`, not `{}`", &headers[0])));
     }
     let heights: Vec<&str> = columns[1..].iter().map(|(n, _)| n.as_str()).collect();
+    if let Some((i, h)) = heights.iter().enumerate().find(|(i, h)| heights[..*i].contains(h)) {
+        return Err(err(
+            Some(header_line),
+            format!(
+                "two height columns are named `{h}` (columns {} and {}): name each once",
+                1 + heights.iter().position(|x| x == h).unwrap_or(0) + 1,
+                i + 2
+            ),
+        ));
+    }
     let col = match column_name {
         Some(c) => {
             1 + heights.iter().position(|h| *h == c).ok_or_else(|| {
@@ -139,6 +163,23 @@ mod tests {
 
     fn read_text(text: &str, column: Option<&str>) -> Result<Sampled, RoadFileError> {
         read_from(text.as_bytes(), "road.csv", column)
+    }
+
+    /// Two height columns of one name are refused (which one would `column` pick?), and
+    /// a path that is not a regular file is refused before it is opened: `/dev/zero`
+    /// would be read until memory ran out, a FIFO would block.
+    #[test]
+    fn a_repeated_column_and_a_device_are_refused() {
+        let e = read_text("station [m],left [m],left [mm]\n0,1,2\n1,1,2\n", Some("left")).unwrap_err().to_string();
+        assert!(e.contains("two height columns are named `left` (columns 2 and 3)"), "{e}");
+        #[cfg(unix)]
+        {
+            let e = read(Path::new("/dev/zero"), None).unwrap_err().to_string();
+            assert!(e.contains("/dev/zero") && e.contains("not a regular file"), "{e}");
+        }
+        let dir = std::env::temp_dir();
+        let e = read(&dir, None).unwrap_err().to_string();
+        assert!(e.contains("not a regular file"), "{e}");
     }
 
     #[test]
