@@ -367,9 +367,12 @@ macro_rules! segment_impl {
                 };
                 let h_start = match h0 {
                     Some(h) => h.min(seg_end - t),
-                    None => start_step(&mut **shared.sys.borrow_mut(), t, seg_end, x, &self.atol, self.rtol, order),
+                    None => {
+                        // The estimate's two evaluations of f count as the run's.
+                        shared.rhs_evals.set(shared.rhs_evals.get() + 2);
+                        start_step(&mut **shared.sys.borrow_mut(), t, seg_end, x, &self.atol, self.rtol, order)
+                    }
                 };
-                shared.rhs_evals.set(shared.rhs_evals.get() + 2);
                 let fail = |t: f64, x: &[f64], e: DiffsolError| SolverError::Failed {
                     t,
                     state: x.to_vec(),

@@ -27,8 +27,14 @@ pub struct Identity(pub BTreeMap<String, String>);
 
 /// The file beside `results` that holds its identity.
 pub fn identity_path(results: &Path) -> PathBuf {
-    let mut s = results.as_os_str().to_owned();
-    s.push(".identity");
+    beside(results, ".identity")
+}
+
+/// `path` with `suffix` appended to its file name (`r.csv` → `r.csv.lock`): a file that
+/// belongs to it, in its folder.
+pub fn beside(path: &Path, suffix: &str) -> PathBuf {
+    let mut s = path.as_os_str().to_owned();
+    s.push(suffix);
     PathBuf::from(s)
 }
 
@@ -123,7 +129,7 @@ impl Identity {
     pub fn read(results: &Path) -> Result<Identity, StudyError> {
         let path = identity_path(results);
         let bad = |reason: String| StudyError::Results { path: results.display().to_string(), line: None, reason };
-        let text = crate::table::read_bounded(&path, 16 << 20).map_err(|e| {
+        let text = crate::table::read_bounded(&path, crate::spec::CONFIG_LIMIT).map_err(|e| {
             bad(format!(
                 "its identity file {} cannot be read ({e}): without it nothing says which setup made these rows; \
                  remove the results, or write elsewhere with -o",
@@ -160,8 +166,8 @@ impl Identity {
         if theirs == *self {
             return Ok(());
         }
-        let d = self.differences(&theirs, 8);
-        let n = self.differences(&theirs, usize::MAX).len();
+        let all = self.differences(&theirs, usize::MAX);
+        let (d, n) = (&all[..all.len().min(8)], all.len());
         Err(StudyError::Results {
             path: results.display().to_string(),
             line: None,

@@ -314,8 +314,8 @@ impl Study {
     /// study's identity written beside it first.
     pub fn run(&self, results: &Path, parquet: &Path, opts: &RunOptions) -> Result<Summary, StudyError> {
         distinct_outputs(&[results, parquet], &self.inputs)?;
-        let designs = (0..self.points.len()).filter(|&i| opts.shard.has(i)).count();
-        self.cost(designs, opts.threads)?.check(opts.allow_large)?;
+        let mine: Vec<usize> = (0..self.points.len()).filter(|&i| opts.shard.has(i)).collect();
+        self.cost(mine.len(), opts.threads)?.check(opts.allow_large)?;
         let _lock = lock(results)?;
         let mut table =
             if results.exists() { self.read_results(results, Some(opts.shard))? } else { self.empty_table() };
@@ -328,7 +328,6 @@ impl Study {
             }
             write_atomic(results, &table.to_csv())
         };
-        let mine: Vec<usize> = (0..self.points.len()).filter(|&i| opts.shard.has(i)).collect();
         let todo: Vec<usize> =
             mine.iter().copied().filter(|i| table.rows.binary_search_by_key(i, |r| r.design).is_err()).collect();
         let skipped = mine.len() - todo.len();
@@ -520,9 +519,7 @@ impl Drop for Lock {
 fn lock(results: &Path) -> Result<Lock, StudyError> {
     use fs4::FileExt;
     use std::io::{Read, Seek, Write};
-    let mut s = results.as_os_str().to_owned();
-    s.push(".lock");
-    let path = std::path::PathBuf::from(s);
+    let path = crate::identity::beside(results, ".lock");
     let io = |source| StudyError::Io { path: path.display().to_string(), source };
     let mut f =
         std::fs::OpenOptions::new().read(true).write(true).create(true).truncate(false).open(&path).map_err(io)?;

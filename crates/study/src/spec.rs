@@ -212,10 +212,9 @@ pub const CONFIG_LIMIT: u64 = 16 << 20;
 
 /// A study file or base config, read with [`CONFIG_LIMIT`] (never a FIFO or a device).
 fn read_config(path: &Path) -> Result<String, StudyError> {
-    crate::table::read_bounded(path, CONFIG_LIMIT).map_err(|reason| StudyError::Results {
+    crate::table::read_bounded(path, CONFIG_LIMIT).map_err(|reason| StudyError::Read {
         path: path.display().to_string(),
-        line: None,
-        reason: format!("cannot be read: {reason}"),
+        source: std::io::Error::other(format!("cannot be read: {reason}")),
     })
 }
 
