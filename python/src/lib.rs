@@ -569,7 +569,8 @@ impl PyStudy {
         };
         let parquet = results.with_extension("parquet");
         let stop = AtomicBool::new(false);
-        let opts = jounce_study::RunOptions { threads, shard, batch, progress: &|_, _| {}, stop: Some(&stop), allow_large };
+        let opts =
+            jounce_study::RunOptions { threads, shard, batch, progress: &|_, _| {}, stop: Some(&stop), allow_large };
         // The study runs on a thread of its own; this (the main) thread waits for it and
         // asks Python for a signal every 50 ms — only the main thread sees Ctrl-C. A signal
         // sets the stop flag: the running batch finishes and is saved, then it raises.
