@@ -105,5 +105,55 @@ fn throughput(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, throughput);
+/// Saving a study's results as it runs, without running designs: `n` rows of 4 factors
+/// and 3 outputs saved in batches of 16 (`study run`'s default), as `Study::run` does it
+/// (the journal: each batch appended and synced, the sorted table written once at the
+/// end) and, as the baseline, as it did before (the whole table rewritten and renamed
+/// after each batch). Elements are designs: the journal's time per design is flat from
+/// 1 000 to 10 000 designs, the rewrite's grows with the design count.
+fn table_writes(c: &mut Criterion) {
+    use jounce::study::table::{write_atomic, Journal};
+    use jounce::study::{Row, Table};
+    const BATCH: usize = 16;
+    let dir = tempfile::tempdir().unwrap();
+    let empty = || Table {
+        factors: (0..4).map(|k| format!("f{k}")).collect(),
+        outputs: (0..3).map(|k| format!("o{k}")).collect(),
+        rows: vec![],
+    };
+    let row = |i: usize| {
+        let x = i as f64 / 7.0;
+        Row { design: i, factors: vec![x, 2.0 * x, 1e3 + x, 1.0 / (1.0 + x)], outcome: Ok(vec![x.sin(), x.cos(), x]) }
+    };
+    let results = dir.path().join("r.csv");
+    let mut g = c.benchmark_group("study_table");
+    g.sample_size(10);
+    for n in [1_000, 10_000] {
+        g.throughput(Throughput::Elements(n as u64));
+        g.bench_function(format!("journal/{n}"), |b| {
+            b.iter(|| {
+                let mut table = empty();
+                let mut journal = Journal::open(&results, &table).unwrap();
+                for start in (0..n).step_by(BATCH) {
+                    let rows: Vec<Row> = (start..(start + BATCH).min(n)).map(row).collect();
+                    journal.append(&table, &rows).unwrap();
+                    table.rows.extend(rows);
+                }
+                journal.finish(&results, &table).unwrap();
+            })
+        });
+        g.bench_function(format!("rewrite_baseline/{n}"), |b| {
+            b.iter(|| {
+                let mut table = empty();
+                for start in (0..n).step_by(BATCH) {
+                    table.rows.extend((start..(start + BATCH).min(n)).map(row));
+                    write_atomic(&results, &table.to_csv()).unwrap();
+                }
+            })
+        });
+    }
+    g.finish();
+}
+
+criterion_group!(benches, throughput, table_writes);
 criterion_main!(benches);

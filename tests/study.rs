@@ -138,9 +138,10 @@ fn three_shards_merged_are_the_single_run() {
     assert!(String::from_utf8_lossy(&o.stderr).contains("in no shard"));
 }
 
-/// SIGKILL mid-run: the results file holds whole batches only; the rerun skips them
-/// (it says how many) and ends with the same bytes as an uninterrupted run. SIGINT:
-/// the same, after the running batch is finished.
+/// SIGKILL mid-run: the journal beside the results holds whole batches only (each
+/// appended and synced as one write); the rerun takes them in, skips them (it says how
+/// many) and ends with the same bytes as an uninterrupted run, its journal gone. SIGINT:
+/// the running batch is finished and the table written whole.
 #[cfg(unix)]
 #[test]
 fn a_killed_study_resumes_to_the_uninterrupted_table() {
@@ -150,6 +151,7 @@ fn a_killed_study_resumes_to_the_uninterrupted_table() {
     let whole = dir.path().join("whole.csv");
     ok(&["study", "run", &study, "--threads", "2", "-o", whole.to_str().unwrap()]);
     let results = dir.path().join("k.csv");
+    let journal = dir.path().join("k.csv.journal");
     let mut child = Command::new(env!("CARGO_BIN_EXE_jounce"))
         .args(["study", "run", &study, "--threads", "1", "--batch", "8"])
         .stderr(std::process::Stdio::null())
@@ -158,13 +160,14 @@ fn a_killed_study_resumes_to_the_uninterrupted_table() {
     // Wait for two batches on disk, then kill.
     let rows_of = |p: &Path| std::fs::read_to_string(p).map(|s| s.lines().count().saturating_sub(1)).unwrap_or(0);
     let start = std::time::Instant::now();
-    while rows_of(&results) < 16 {
+    while rows_of(&journal) < 16 {
         assert!(start.elapsed().as_secs() < 60, "no batch written in 60 s");
         std::thread::sleep(std::time::Duration::from_millis(2));
     }
     child.kill().unwrap(); // SIGKILL
     let status = child.wait().unwrap();
-    let at_kill = std::fs::read_to_string(&results).unwrap();
+    assert!(!results.exists(), "the table is written once, at the end");
+    let at_kill = std::fs::read_to_string(&journal).unwrap();
     let done = at_kill.lines().count() - 1;
     assert!(!status.success() && done < n, "the run finished before the kill ({done} rows): make it longer");
     assert_eq!(done % 8, 0, "whole batches only: {done} rows");
@@ -175,6 +178,7 @@ fn a_killed_study_resumes_to_the_uninterrupted_table() {
     assert!(msg.contains(&format!("{done} already done, {} run", n - done)), "{msg}");
     assert!(bytes(&results) == bytes(&whole));
     assert!(bytes(&results.with_extension("parquet")) == bytes(&whole.with_extension("parquet")));
+    assert!(!journal.exists(), "the journal is removed once its rows are in the table");
 
     // Ctrl-C (SIGINT): the running batch is finished and saved, the process says so and
     // exits 1, and a rerun resumes to the same table.
@@ -184,7 +188,7 @@ fn a_killed_study_resumes_to_the_uninterrupted_table() {
         .stderr(std::process::Stdio::piped())
         .spawn()
         .unwrap();
-    while rows_of(&results) < 8 {
+    while rows_of(&journal) < 8 {
         assert!(start.elapsed().as_secs() < 120, "no batch written");
         std::thread::sleep(std::time::Duration::from_millis(2));
     }
@@ -197,6 +201,7 @@ fn a_killed_study_resumes_to_the_uninterrupted_table() {
     assert_eq!(out.status.code(), Some(1), "{err}");
     assert!(err.contains(&format!("stopped after {done} of {n} designs")), "{err}");
     assert_eq!(done % 8, 0, "whole batches only: {done} rows");
+    assert!(!journal.exists(), "a stopped run writes its table and removes the journal");
     let msg = ok(&["study", "run", &study]);
     assert!(msg.contains(&format!("{done} already done")), "{msg}");
     assert!(bytes(&results) == bytes(&whole));

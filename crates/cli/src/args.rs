@@ -3,7 +3,7 @@
 
 use std::path::PathBuf;
 
-use anyhow::{Context, Result};
+use anyhow::Result;
 use clap::{Parser, Subcommand, ValueEnum};
 use jounce_mbd::Model;
 use jounce_solvers::{Adaptive, Atol, Backend, Method, Rk4, Trapezoid};
@@ -175,8 +175,8 @@ pub(crate) enum BenchCommand {
 #[derive(Debug, Subcommand)]
 pub(crate) enum StudyCommand {
     /// Runs the study's designs that its results file does not hold yet, in batches
-    /// (the file is rewritten whole after each: a killed run loses at most one batch);
-    /// the Parquet table is written beside it when all are done.
+    /// (each appended to the journal beside the results and synced: a killed run loses
+    /// at most one batch); the sorted table and its Parquet twin are written at the end.
     Run {
         /// The study file (TOML).
         study: PathBuf,
@@ -191,7 +191,7 @@ pub(crate) enum StudyCommand {
         /// spread over machines (a Slurm job array, an indexed Kubernetes job).
         #[arg(long, value_parser = jounce_study::Shard::parse)]
         shard: Option<jounce_study::Shard>,
-        /// Designs per batch (the results file is saved after each).
+        /// Designs per batch (each is saved to the results' journal as it ends).
         #[arg(long, default_value_t = 16)]
         batch: usize,
         /// Run a study beyond the cost guards (total steps, trace memory; docs/errors.md).
@@ -444,7 +444,7 @@ impl CaseArgs {
     /// The vehicle parameters as TOML text: the config file, or the preset's text.
     pub(crate) fn parameters(&self) -> Result<String> {
         Ok(match &self.config {
-            Some(p) => std::fs::read_to_string(p).with_context(|| format!("cannot read {}", p.display()))?,
+            Some(p) => jounce_io::read_text(p, jounce_io::CONFIG_LIMIT, "a car config")?,
             None => {
                 let name = self.preset.unwrap_or(PresetArg::Reference).name();
                 jounce_vehicles::PRESETS.iter().find(|(n, _)| *n == name).expect("known preset").1.to_string()

@@ -1,6 +1,13 @@
-//! # jounce-io — every output file written one way
+//! # jounce-io — every file read and written one way
 //!
-//! Every writer of jounce (the CLI's commands, a study's results, Python) goes through
+//! **Reading.** Every input file of jounce (car configs, study files, road files, results
+//! tables and shards, identities, a redrawn comparison) is opened through [`read_text`],
+//! [`read_bytes`] or [`open`]: only a regular file is opened — a FIFO would block the
+//! read until a writer came, a device such as `/dev/zero` would never end — and a file
+//! longer than the bound its kind states is refused with its size, never read until
+//! memory runs out. Errors name the file ([`ReadFailure`]).
+//!
+//! **Writing.** Every writer of jounce (the CLI's commands, a study's results, Python) goes through
 //! [`write()`], so that what one command learned about files holds for all of them:
 //!
 //! - A regular file, or a path that does not exist yet, is written to
@@ -42,6 +49,65 @@ pub struct Failure {
 fn failure(path: &Path, reason: impl ToString) -> Failure {
     Failure { path: path.display().to_string(), reason: reason.to_string() }
 }
+
+/// An input that could not be read: the file and why.
+#[derive(Debug, thiserror::Error)]
+#[error("cannot read {path}: {reason}")]
+pub struct ReadFailure {
+    /// The file.
+    pub path: String,
+    /// Why (the system's error, or the refusal).
+    pub reason: String,
+}
+
+/// Opens `path` for reading if it is a regular file of at most `limit` bytes; `kind`
+/// names what it should be in the refusal ("a road file"). The reader stops at `limit`
+/// bytes even if the file grows while it is read.
+pub fn open(path: &Path, limit: u64, kind: &str) -> Result<std::io::Take<std::fs::File>, ReadFailure> {
+    use std::io::Read;
+    let refuse = |reason: String| ReadFailure { path: path.display().to_string(), reason };
+    let meta = std::fs::metadata(path).map_err(|e| refuse(e.to_string()))?;
+    if !meta.is_file() {
+        let what = if meta.is_dir() { "a folder" } else { "a device or a FIFO, not a regular file" };
+        return Err(refuse(format!("it is {what}: give the path of {kind}")));
+    }
+    if meta.len() > limit {
+        return Err(refuse(format!("{} bytes, more than {kind} may have ({limit} bytes)", meta.len())));
+    }
+    let f = std::fs::File::open(path).map_err(|e| refuse(e.to_string()))?;
+    Ok(f.take(limit))
+}
+
+/// The bytes of `path`, opened as [`open`] does; a file that grew past `limit` while it
+/// was read is refused rather than cut.
+pub fn read_bytes(path: &Path, limit: u64, kind: &str) -> Result<Vec<u8>, ReadFailure> {
+    use std::io::Read;
+    let mut r = open(path, limit, kind)?;
+    let mut bytes = vec![];
+    // One byte past the bound tells a file that grew from one that fits exactly.
+    r.set_limit(limit.saturating_add(1));
+    r.read_to_end(&mut bytes).map_err(|e| ReadFailure { path: path.display().to_string(), reason: e.to_string() })?;
+    if bytes.len() as u64 > limit {
+        return Err(ReadFailure {
+            path: path.display().to_string(),
+            reason: format!("grew past {limit} bytes while being read"),
+        });
+    }
+    Ok(bytes)
+}
+
+/// The text of `path` (UTF-8), read as [`read_bytes`] does.
+pub fn read_text(path: &Path, limit: u64, kind: &str) -> Result<String, ReadFailure> {
+    let bytes = read_bytes(path, limit, kind)?;
+    String::from_utf8(bytes).map_err(|e| ReadFailure {
+        path: path.display().to_string(),
+        reason: format!("not UTF-8 text (byte {} is not): is it {kind}?", e.utf8_error().valid_up_to()),
+    })
+}
+
+/// The largest configuration or study file read \[bytes\]: 16 MiB, far more than any
+/// hand-written TOML (the reference car is 3 kB).
+pub const CONFIG_LIMIT: u64 = 16 << 20;
 
 /// What [`write()`] wrote.
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -237,6 +303,33 @@ mod tests {
         assert_eq!(read(&target), "new");
         let e = write_bytes(dir.path(), b"x").unwrap_err().to_string();
         assert!(e.contains("it is a directory"), "{e}");
+    }
+
+    /// Only a regular file within its bound is read: a FIFO is refused without blocking,
+    /// `/dev/zero` without reading it, a folder and a long file by name; a file of
+    /// exactly the bound is read whole.
+    #[cfg(unix)]
+    #[test]
+    fn reads_are_bounded_and_never_block() {
+        let dir = tempfile::tempdir().unwrap();
+        let p = dir.path().join("car.toml");
+        std::fs::write(&p, "12345").unwrap();
+        assert_eq!(read_text(&p, 5, "a car").unwrap(), "12345");
+        let e = read_text(&p, 4, "a car").unwrap_err().to_string();
+        assert!(e.contains("car.toml") && e.contains("5 bytes, more than a car may have (4 bytes)"), "{e}");
+        let e = read_text(Path::new("/dev/zero"), 4, "a car").unwrap_err().to_string();
+        assert!(e.contains("/dev/zero") && e.contains("not a regular file"), "{e}");
+        let fifo = dir.path().join("fifo");
+        assert!(std::process::Command::new("mkfifo").arg(&fifo).status().unwrap().success());
+        let e = read_text(&fifo, 4, "a car").unwrap_err().to_string();
+        assert!(e.contains("FIFO"), "{e}");
+        let e = read_text(dir.path(), 4, "a car").unwrap_err().to_string();
+        assert!(e.contains("it is a folder: give the path of a car"), "{e}");
+        let e = read_text(&dir.path().join("none"), 4, "a car").unwrap_err().to_string();
+        assert!(e.contains("none") && e.contains("No such file"), "{e}");
+        std::fs::write(&p, [0xff, 0xfe]).unwrap();
+        let e = read_text(&p, 4, "a car").unwrap_err().to_string();
+        assert!(e.contains("not UTF-8"), "{e}");
     }
 
     /// A device is written in place (a rename would replace the node).

@@ -55,18 +55,12 @@ fn column(field: &str) -> Result<(String, f64), String> {
 pub fn read(path: &Path, column: Option<&str>) -> Result<Sampled, RoadFileError> {
     let name = path.display().to_string();
     let refuse = |reason: String| RoadFileError { path: name.clone(), line: None, reason };
-    let meta = std::fs::metadata(path).map_err(|e| refuse(format!("cannot open: {e}")))?;
-    if !meta.is_file() {
-        return Err(refuse("not a regular file (a device, a FIFO or a folder): give the path of a road file".into()));
-    }
-    if meta.len() > FILE_LIMIT {
-        return Err(refuse(format!(
-            "{} bytes, more than a road file may have ({FILE_LIMIT} bytes: some ten million samples); resample it",
-            meta.len()
-        )));
-    }
-    let file = std::fs::File::open(path).map_err(|e| refuse(format!("cannot open: {e}")))?;
-    read_from(file.take(FILE_LIMIT), &name, column)
+    // jounce_io opens regular files only, within the bound (a FIFO is not waited on,
+    // /dev/zero not read), as every input of jounce is.
+    let file =
+        jounce_io::open(path, FILE_LIMIT, "a road file (some ten million samples at most; resample a longer one)")
+            .map_err(|e| refuse(e.reason))?;
+    read_from(file, &name, column)
 }
 
 /// The largest road file read \[bytes\]: 256 MiB, some ten million samples of a line
@@ -179,7 +173,7 @@ mod tests {
         }
         let dir = std::env::temp_dir();
         let e = read(&dir, None).unwrap_err().to_string();
-        assert!(e.contains("not a regular file"), "{e}");
+        assert!(e.contains("it is a folder"), "{e}");
     }
 
     #[test]

@@ -77,10 +77,11 @@ impl Study {
             }
             if k.starts_with("car.road.") && k.ends_with(".path") {
                 let file: String = v.trim_matches('"').to_string();
-                let digest = match std::fs::read(self.dir.join(&file)) {
-                    Ok(bytes) => format!("{:016x}", fnv64(&bytes)),
-                    Err(e) => format!("unreadable: {e}"),
-                };
+                let digest =
+                    match jounce_io::read_bytes(&self.dir.join(&file), jounce_roads::file::FILE_LIMIT, "a road file") {
+                        Ok(bytes) => format!("{:016x}", fnv64(&bytes)),
+                        Err(e) => format!("unreadable: {}", e.reason),
+                    };
                 m.insert(format!("{k}#fnv64"), digest);
             }
             m.insert(k, v);
@@ -129,11 +130,12 @@ impl Identity {
     pub fn read(results: &Path) -> Result<Identity, StudyError> {
         let path = identity_path(results);
         let bad = |reason: String| StudyError::Results { path: results.display().to_string(), line: None, reason };
-        let text = crate::table::read_bounded(&path, crate::spec::CONFIG_LIMIT).map_err(|e| {
+        let text = jounce_io::read_text(&path, crate::spec::CONFIG_LIMIT, "an identity file").map_err(|e| {
             bad(format!(
-                "its identity file {} cannot be read ({e}): without it nothing says which setup made these rows; \
+                "its identity file {} cannot be read ({}): without it nothing says which setup made these rows; \
                  remove the results, or write elsewhere with -o",
-                path.display()
+                path.display(),
+                e.reason
             ))
         })?;
         let v: serde_json::Value = serde_json::from_str(&text)

@@ -1,8 +1,9 @@
 //! Running a study: each design built from the base config and its factor values, run
 //! with the case's solver, and measured; designs in parallel on a rayon pool, in
-//! batches, the results file rewritten whole after each batch so that a killed run
-//! loses at most the batch it was running, and a rerun skips every design already in
-//! the file.
+//! batches, each batch appended to the results' journal and synced (one write, one
+//! fsync) so that a killed run loses at most the batch it was running, the sorted table
+//! written once at the end, and a rerun skips every design already in the table or its
+//! journal.
 //!
 //! Each design depends only on its own values (no state is shared between designs), and
 //! rows are collected in design order, so the table is the same bytes whatever the
@@ -18,7 +19,7 @@ use rayon::prelude::*;
 
 use crate::error::StudyError;
 use crate::spec::{CaseSpec, Study};
-use crate::table::{write_atomic, Row, Table};
+use crate::table::{write_atomic, Journal, Row, Table};
 
 fn invalid(key: &str, value: impl ToString, reason: impl Into<String>) -> StudyError {
     StudyError::Invalid { key: key.into(), value: value.to_string(), reason: reason.into() }
@@ -172,12 +173,15 @@ pub fn evaluate(study: &Study, point: &[f64]) -> Result<Vec<f64>, String> {
 }
 
 /// Runs `f`, turning a panic (a defect, not a property of the design) into that design's
-/// failed row, so that it cannot end the study and lose the batch around it.
+/// failed row, so that it cannot end the study and lose the batch around it. A failure's
+/// message is made one line (a row of a table is one line, and the journal's torn-record
+/// rule relies on it).
 pub fn guarded(f: impl FnOnce() -> Result<Vec<f64>, String>) -> Result<Vec<f64>, String> {
-    std::panic::catch_unwind(std::panic::AssertUnwindSafe(f)).unwrap_or_else(|p| {
+    let outcome = std::panic::catch_unwind(std::panic::AssertUnwindSafe(f)).unwrap_or_else(|p| {
         let msg = p.downcast_ref::<&str>().map(|s| s.to_string()).or_else(|| p.downcast_ref::<String>().cloned());
         Err(format!("internal error (please report): {}", msg.unwrap_or_else(|| "a panic".into())))
-    })
+    });
+    outcome.map_err(|e| if e.contains(['\n', '\r']) { e.split_whitespace().collect::<Vec<_>>().join(" ") } else { e })
 }
 
 /// Which designs this process runs: every `count`-th from `index − 1` (1-based `k/n`).
@@ -217,7 +221,7 @@ pub struct RunOptions<'a> {
     pub threads: usize,
     /// The designs this process runs.
     pub shard: Shard,
-    /// Designs per batch: the results file is rewritten after each.
+    /// Designs per batch: each is appended to the results' journal and synced.
     pub batch: usize,
     /// Called after each design with (designs done, designs in this shard).
     pub progress: &'a (dyn Fn(usize, usize) + Sync),
@@ -280,10 +284,21 @@ impl Study {
     /// that shard.
     /// The file's identity (crate::identity) must be this study's: a file of another
     /// setup is refused, naming what differs.
+    /// The rows of a journal beside it (a run in progress, or killed) are taken in; where
+    /// a design is in both, the table's row stands (the journal outlived its table's write).
     pub fn read_results(&self, path: &Path, shard: Option<Shard>) -> Result<Table, StudyError> {
         self.identity().check(path)?;
         let mut t = self.empty_table();
-        t.read_csv(path)?;
+        if path.exists() || !crate::table::journal_path(path).exists() {
+            t.read_csv(path)?;
+        }
+        let journal = Journal::read(path, &t)?;
+        if !journal.is_empty() {
+            let fresh: Vec<Row> =
+                journal.into_iter().filter(|j| t.rows.binary_search_by_key(&j.design, |r| r.design).is_err()).collect();
+            t.rows.extend(fresh);
+            t.rows.sort_by_key(|r| r.design);
+        }
         let bad = |reason: String| StudyError::Results { path: path.display().to_string(), line: None, reason };
         for r in &t.rows {
             let Some(p) = self.points.get(r.design) else {
@@ -305,7 +320,8 @@ impl Study {
     }
 
     /// Runs the designs of `opts.shard` that `results` (CSV) does not hold yet, writing
-    /// it after every batch, and its Parquet twin `parquet` when all are done.
+    /// each batch to its journal (`table::Journal`) and the sorted table once at the end
+    /// (or on a stop), and its Parquet twin `parquet` when all are done.
     ///
     /// Before anything runs: `results` and `parquet` must be two files, neither of them
     /// one of the study's inputs; a lock (`<results>.lock`) keeps a second writer out; and
@@ -317,17 +333,14 @@ impl Study {
         let mine: Vec<usize> = (0..self.points.len()).filter(|&i| opts.shard.has(i)).collect();
         self.cost(mine.len(), opts.threads)?.check(opts.allow_large)?;
         let _lock = lock(results)?;
-        let mut table =
-            if results.exists() { self.read_results(results, Some(opts.shard))? } else { self.empty_table() };
+        let started = results.exists() || crate::table::journal_path(results).exists();
+        let mut table = if started { self.read_results(results, Some(opts.shard))? } else { self.empty_table() };
         // A new results file gets its identity just before its first rows (a killed run
         // leaves both or neither; a run refused before any design leaves nothing).
-        let mut identity = (!results.exists()).then(|| self.identity());
-        let mut write_results = |table: &Table| -> Result<(), StudyError> {
-            if let Some(id) = identity.take() {
-                write_atomic(&crate::identity::identity_path(results), id.to_json().as_bytes())?;
-            }
-            write_atomic(results, &table.to_csv())
-        };
+        if !started {
+            write_atomic(&crate::identity::identity_path(results), self.identity().to_json().as_bytes())?;
+        }
+        let mut journal = Journal::open(results, &table)?;
         let todo: Vec<usize> =
             mine.iter().copied().filter(|i| table.rows.binary_search_by_key(i, |r| r.design).is_err()).collect();
         let skipped = mine.len() - todo.len();
@@ -339,6 +352,8 @@ impl Study {
         (opts.progress)(skipped, mine.len());
         for chunk in todo.chunks(opts.batch.max(1)) {
             if opts.stop.is_some_and(|s| s.load(Ordering::Relaxed)) {
+                // What ran is saved as a table, as a finished run's is.
+                journal.finish(results, &table)?;
                 return Err(StudyError::Stopped { done: done.load(Ordering::Relaxed), total: mine.len() });
             }
             let rows: Vec<Row> = pool.install(|| {
@@ -351,13 +366,12 @@ impl Study {
                     })
                     .collect()
             });
+            journal.append(&table, &rows)?;
             table.rows.extend(rows);
-            table.rows.sort_by_key(|r| r.design);
-            write_results(&table)?;
         }
-        if todo.is_empty() && !results.exists() {
-            write_results(&table)?;
-        }
+        // Designs ran in increasing order after the resumed rows; one sort makes the table.
+        table.rows.sort_by_key(|r| r.design);
+        journal.finish(results, &table)?;
         write_atomic(parquet, &table.to_parquet(parquet)?)?;
         let failed = table.rows.iter().filter(|r| r.outcome.is_err()).count();
         Ok(Summary { total: mine.len(), skipped, ran: todo.len(), failed })

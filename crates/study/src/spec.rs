@@ -207,14 +207,16 @@ pub struct Study {
     pub inputs: Vec<PathBuf>,
 }
 
-/// The largest study file or base config read \[bytes\] (a config is a few kB).
-pub const CONFIG_LIMIT: u64 = 16 << 20;
+/// The largest study file or base config read \[bytes\] (a config is a few kB): the
+/// bound of every configuration file, [`jounce_io::CONFIG_LIMIT`].
+pub const CONFIG_LIMIT: u64 = jounce_io::CONFIG_LIMIT;
 
-/// A study file or base config, read with [`CONFIG_LIMIT`] (never a FIFO or a device).
-fn read_config(path: &Path) -> Result<String, StudyError> {
-    crate::table::read_bounded(path, CONFIG_LIMIT).map_err(|reason| StudyError::Read {
+/// A study file or base config, read by `jounce_io` (a regular file within
+/// [`CONFIG_LIMIT`]; never a FIFO or a device).
+fn read_config(path: &Path, kind: &str) -> Result<String, StudyError> {
+    jounce_io::read_text(path, CONFIG_LIMIT, kind).map_err(|e| StudyError::Read {
         path: path.display().to_string(),
-        source: std::io::Error::other(format!("cannot be read: {reason}")),
+        source: std::io::Error::other(format!("cannot be read: {}", e.reason)),
     })
 }
 
@@ -283,7 +285,7 @@ fn set_in(v: &mut toml::Value, parts: &[&str], i: usize, value: toml::Value) -> 
 impl Study {
     /// Reads and checks the study file at `path`.
     pub fn from_file(path: &Path) -> Result<Self, StudyError> {
-        let text = read_config(path)?;
+        let text = read_config(path, "a study file")?;
         let mut s = Self::from_toml(&text, &path.display().to_string(), path.parent().unwrap_or(Path::new("")))?;
         s.inputs.insert(0, path.to_path_buf());
         Ok(s)
@@ -301,7 +303,7 @@ impl Study {
         let (mut base, base_dir) = match &spec.base {
             Some(b) => {
                 let p = dir.join(b);
-                let text = read_config(&p)?;
+                let text = read_config(&p, "a car config")?;
                 let table: toml::Table = toml::from_str(&text)
                     .map_err(|e| StudyError::Parse { origin: p.display().to_string(), message: e.to_string() })?;
                 (table, p.parent().unwrap_or(Path::new("")).to_path_buf())

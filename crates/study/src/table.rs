@@ -4,7 +4,7 @@
 //! Parquet; files are written whole to a temporary file and renamed, so a reader (or a
 //! killed run) never sees half a table.
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
 use crate::error::StudyError;
@@ -40,27 +40,6 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), StudyError> {
         .map_err(|e| StudyError::Io { path: e.path.clone(), source: std::io::Error::other(e.reason) })
 }
 
-/// Reads `path` as UTF-8 text of at most `limit` bytes. Only a regular file is opened: a
-/// FIFO would block the read until a writer came, and a device such as `/dev/zero` would
-/// never end; a longer file is refused with its size rather than read until memory runs out.
-pub fn read_bounded(path: &Path, limit: u64) -> Result<String, String> {
-    use std::io::Read;
-    let meta = std::fs::metadata(path).map_err(|e| e.to_string())?;
-    if !meta.is_file() {
-        return Err("not a regular file (a device, a FIFO or a folder): give the path of a file".into());
-    }
-    if meta.len() > limit {
-        return Err(format!("{} bytes, more than this kind of file may have ({limit} bytes)", meta.len()));
-    }
-    let f = std::fs::File::open(path).map_err(|e| e.to_string())?;
-    let mut text = String::new();
-    f.take(limit + 1).read_to_string(&mut text).map_err(|e| e.to_string())?;
-    if text.len() as u64 > limit {
-        return Err(format!("grew past {limit} bytes while being read"));
-    }
-    Ok(text)
-}
-
 /// The largest results file (CSV) read \[bytes\]: a million designs of 50 outputs.
 pub const RESULTS_LIMIT: u64 = 1 << 30;
 
@@ -74,34 +53,58 @@ impl Table {
         h
     }
 
-    /// The table as CSV.
-    pub fn to_csv(&self) -> Vec<u8> {
-        let mut w = csv::Writer::from_writer(vec![]);
-        w.write_record(self.header()).expect("writing to memory");
-        for r in &self.rows {
-            let mut rec: Vec<String> = vec![r.design.to_string()];
-            rec.extend(r.factors.iter().map(f64::to_string));
-            match &r.outcome {
-                Ok(v) => {
-                    rec.extend(v.iter().map(f64::to_string));
-                    rec.push(String::new());
-                }
-                Err(e) => {
-                    rec.extend(self.outputs.iter().map(|_| String::new()));
-                    rec.push(e.clone());
-                }
+    /// One row as CSV fields.
+    fn record(&self, r: &Row) -> Vec<String> {
+        let mut rec: Vec<String> = vec![r.design.to_string()];
+        rec.extend(r.factors.iter().map(f64::to_string));
+        match &r.outcome {
+            Ok(v) => {
+                rec.extend(v.iter().map(f64::to_string));
+                rec.push(String::new());
             }
-            w.write_record(&rec).expect("writing to memory");
+            Err(e) => {
+                rec.extend(self.outputs.iter().map(|_| String::new()));
+                rec.push(e.clone());
+            }
+        }
+        rec
+    }
+
+    /// `rows` as CSV, after the header if `header`.
+    fn csv_of<'a>(&self, header: bool, rows: impl IntoIterator<Item = &'a Row>) -> Vec<u8> {
+        let mut w = csv::Writer::from_writer(vec![]);
+        if header {
+            w.write_record(self.header()).expect("writing to memory");
+        }
+        for r in rows {
+            w.write_record(self.record(r)).expect("writing to memory");
         }
         w.into_inner().expect("writing to memory")
+    }
+
+    /// The table as CSV.
+    pub fn to_csv(&self) -> Vec<u8> {
+        self.csv_of(true, &self.rows)
     }
 
     /// Reads a results CSV that must have exactly this table's columns; its rows
     /// replace this table's. Rows must be in increasing design order.
     pub fn read_csv(&mut self, path: &Path) -> Result<(), StudyError> {
+        let text = jounce_io::read_text(path, RESULTS_LIMIT, "a results table").map_err(|e| StudyError::Results {
+            path: path.display().to_string(),
+            line: None,
+            reason: e.reason,
+        })?;
+        self.rows = self.parse(&text, path, true)?;
+        Ok(())
+    }
+
+    /// The rows of CSV `text` (with this table's header); `ordered`: designs must
+    /// increase (a table), else only be distinct (a journal, which appends in the order
+    /// designs finished).
+    fn parse(&self, text: &str, path: &Path, ordered: bool) -> Result<Vec<Row>, StudyError> {
         let p = path.display().to_string();
         let bad = |line: Option<u64>, reason: String| StudyError::Results { path: p.clone(), line, reason };
-        let text = read_bounded(path, RESULTS_LIMIT).map_err(|e| bad(None, e))?;
         let mut r = csv::Reader::from_reader(text.as_bytes());
         let header: Vec<String> =
             r.headers().map_err(|e| bad(Some(1), e.to_string()))?.iter().map(String::from).collect();
@@ -118,7 +121,7 @@ impl Table {
         let (nf, no) = (self.factors.len(), self.outputs.len());
         let mut rows: Vec<Row> = vec![];
         for rec in r.records() {
-            let rec = rec.map_err(|e| bad(None, e.to_string()))?;
+            let rec = rec.map_err(|e| bad(e.position().map(|p| p.line()), e.to_string()))?;
             let line = rec.position().map(|p| p.line());
             let num = |i: usize| -> Result<f64, StudyError> {
                 rec[i]
@@ -127,7 +130,7 @@ impl Table {
             };
             let design: usize =
                 rec[0].parse().map_err(|_| bad(line, format!("design = `{}` is not a design index", &rec[0])))?;
-            if rows.last().is_some_and(|l| l.design >= design) {
+            if ordered && rows.last().is_some_and(|l| l.design >= design) {
                 return Err(bad(line, format!("design {design} is out of order or repeated")));
             }
             let factors = (1..=nf).map(num).collect::<Result<Vec<_>, _>>()?;
@@ -139,8 +142,13 @@ impl Table {
             };
             rows.push(Row { design, factors, outcome });
         }
-        self.rows = rows;
-        Ok(())
+        if !ordered {
+            rows.sort_by_key(|r| r.design);
+            if let Some(w) = rows.windows(2).find(|w| w[0].design == w[1].design) {
+                return Err(bad(None, format!("design {} is in it twice", w[0].design)));
+            }
+        }
+        Ok(rows)
     }
 
     /// The table as a Parquet file: `design` INT64, the factors DOUBLE, the outputs
@@ -214,4 +222,89 @@ impl Table {
         let k = self.outputs.iter().position(|o| o == name)?;
         Some(self.rows.iter().filter_map(|r| r.outcome.as_ref().ok().map(|o| (r.design, o[k]))).collect())
     }
+}
+
+/// The journal of a results file (`<results>.journal`): the rows of a run in progress,
+/// appended batch by batch — one write and one `fsync` a batch — so that saving a batch
+/// costs the batch, not the table (rewriting the table after each batch made a study's
+/// cost grow with the square of its designs). The sorted table is written once, when
+/// the run ends or stops, and the journal removed; a killed run leaves the journal,
+/// which the next run (and every reader of the results) takes in.
+///
+/// The journal is CSV with the table's header. A kill during an append can leave a
+/// torn last record: a journal that does not end with a newline loses its last record
+/// (that design runs again), and is cut back to its last whole record before anything
+/// more is appended.
+pub struct Journal {
+    path: PathBuf,
+    file: std::fs::File,
+}
+
+/// The journal beside `results`.
+pub fn journal_path(results: &Path) -> PathBuf {
+    crate::identity::beside(results, ".journal")
+}
+
+impl Journal {
+    /// The rows of `results`' journal, if it has one (none if not), its torn last
+    /// record dropped; `table` gives the columns.
+    pub fn read(results: &Path, table: &Table) -> Result<Vec<Row>, StudyError> {
+        let path = journal_path(results);
+        if !path.exists() {
+            return Ok(vec![]);
+        }
+        let text = jounce_io::read_text(&path, RESULTS_LIMIT, "a results journal")
+            .map_err(|e| StudyError::Results { path: path.display().to_string(), line: None, reason: e.reason })?;
+        match &text[..whole_records(&text)] {
+            // Killed before its header was whole: no rows.
+            "" => Ok(vec![]),
+            whole => table.parse(whole, &path, false),
+        }
+    }
+
+    /// Opens (or makes, with the header) the journal of `results` for appending, cut
+    /// back to its last whole record.
+    pub fn open(results: &Path, table: &Table) -> Result<Self, StudyError> {
+        use std::io::Write;
+        let path = journal_path(results);
+        let io = |source| StudyError::Io { path: path.display().to_string(), source };
+        let mut file = std::fs::OpenOptions::new().read(true).append(true).create(true).open(&path).map_err(io)?;
+        let len = file.metadata().map_err(io)?.len();
+        let keep = if len == 0 {
+            0
+        } else {
+            let text = jounce_io::read_text(&path, RESULTS_LIMIT, "a results journal")
+                .map_err(|e| StudyError::Results { path: path.display().to_string(), line: None, reason: e.reason })?;
+            whole_records(&text) as u64
+        };
+        if keep < len {
+            file.set_len(keep).map_err(io)?;
+        }
+        if keep == 0 {
+            file.write_all(&table.csv_of(true, [])).map_err(io)?;
+        }
+        file.sync_data().map_err(io)?;
+        Ok(Journal { path, file })
+    }
+
+    /// Appends `rows` and syncs them to disk: once this returns, a kill loses none of them.
+    pub fn append(&mut self, table: &Table, rows: &[Row]) -> Result<(), StudyError> {
+        use std::io::Write;
+        let io = |source| StudyError::Io { path: self.path.display().to_string(), source };
+        self.file.write_all(&table.csv_of(false, rows)).map_err(io)?;
+        self.file.sync_data().map_err(io)
+    }
+
+    /// Writes the whole sorted `table` to `results` (atomically) and removes the
+    /// journal: the rows are then in the table alone.
+    pub fn finish(self, results: &Path, table: &Table) -> Result<(), StudyError> {
+        write_atomic(results, &table.to_csv())?;
+        std::fs::remove_file(&self.path)
+            .map_err(|source| StudyError::Io { path: self.path.display().to_string(), source })
+    }
+}
+
+/// The length of `text` up to and including its last newline: whole records only.
+fn whole_records(text: &str) -> usize {
+    text.rfind('\n').map_or(0, |i| i + 1)
 }

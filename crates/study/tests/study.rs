@@ -152,6 +152,51 @@ fn shards_merge_into_the_single_run() {
     assert!(e.contains("also in another shard"), "{e}");
 }
 
+/// A killed run's journal: its whole records are taken in, a torn last record is
+/// dropped (that design runs again) and cut off before the next append; where a design
+/// is in both the table and the journal (killed between the table's write and the
+/// journal's removal) the table's row stands. Every path ends with the uninterrupted
+/// table's bytes and no journal.
+#[test]
+fn a_journal_with_a_torn_record_resumes_to_the_uninterrupted_table() {
+    use jounce_study::table::journal_path;
+    let s = study(LHS4);
+    let dir = tempfile::tempdir().unwrap();
+    let full = run(&s, dir.path(), "full", 2, Shard::ALL, 4);
+    let t = s.read_results(&dir.path().join("full.csv"), None).unwrap();
+    let ident = |p: &Path| jounce_study::identity::identity_path(p);
+    let opts =
+        RunOptions { threads: 2, shard: Shard::ALL, batch: 4, progress: &|_, _| {}, stop: None, allow_large: false };
+    let text = String::from_utf8(full.0.clone()).unwrap();
+    let lines: Vec<&str> = text.lines().collect();
+    // No table; a journal of the header, rows 0-4 and half of row 5.
+    let p = dir.path().join("torn.csv");
+    std::fs::copy(ident(&dir.path().join("full.csv")), ident(&p)).unwrap();
+    let torn = format!("{}\n{}", lines[..6].join("\n"), &lines[6][..lines[6].len() / 2]);
+    std::fs::write(journal_path(&p), &torn).unwrap();
+    let read = s.read_results(&p, None).unwrap();
+    assert_eq!(read.rows, t.rows[..5].to_vec(), "the whole records, not the torn one");
+    let sum = s.run(&p, &dir.path().join("torn.parquet"), &opts).unwrap();
+    assert_eq!((sum.skipped, sum.ran), (5, 7));
+    assert_eq!(std::fs::read(&p).unwrap(), full.0);
+    assert_eq!(std::fs::read(dir.path().join("torn.parquet")).unwrap(), full.1);
+    assert!(!journal_path(&p).exists());
+    // A table of rows 0-7 and a journal of rows 4-9 (the journal outlived the write).
+    let q = dir.path().join("both.csv");
+    std::fs::copy(ident(&dir.path().join("full.csv")), ident(&q)).unwrap();
+    std::fs::write(&q, Table { rows: t.rows[..8].to_vec(), ..t.clone() }.to_csv()).unwrap();
+    std::fs::write(journal_path(&q), format!("{}\n{}\n", lines[0], lines[5..11].join("\n"))).unwrap();
+    assert_eq!(s.read_results(&q, None).unwrap().rows, t.rows[..10].to_vec());
+    let sum = s.run(&q, &dir.path().join("both.parquet"), &opts).unwrap();
+    assert_eq!((sum.skipped, sum.ran), (10, 2));
+    assert_eq!(std::fs::read(&q).unwrap(), full.0);
+    // A design twice in one journal is not a journal of one run.
+    std::fs::write(journal_path(&q), format!("{}\n{}\n{}\n", lines[0], lines[1], lines[1])).unwrap();
+    std::fs::remove_file(&q).unwrap();
+    let e = s.read_results(&q, None).unwrap_err().to_string();
+    assert!(e.contains("both.csv.journal") && e.contains("design 0 is in it twice"), "{e}");
+}
+
 /// A rerun skips what the file holds and ends with the uninterrupted table; a file of
 /// another study (other values at a design, other columns) is refused, not overwritten.
 #[test]

@@ -792,8 +792,9 @@ impl VehicleSpec {
     /// Reads and validates a TOML file; relative road-file paths in it are taken from
     /// the file's folder.
     pub fn from_file(path: &std::path::Path) -> Result<Self, ConfigError> {
-        let text = std::fs::read_to_string(path)
-            .map_err(|source| ConfigError::Io { path: path.display().to_string(), source })?;
+        let text = jounce_io::read_text(path, jounce_io::CONFIG_LIMIT, "a car config").map_err(|e| {
+            ConfigError::Io { path: path.display().to_string(), source: std::io::Error::other(e.reason) }
+        })?;
         let origin = path.display().to_string();
         let mut spec: VehicleSpec = toml::from_str(&text).map_err(|e| ConfigError::Parse {
             origin,

@@ -136,8 +136,8 @@ fn dampers(out_dir: &Path, levels: usize, threads: usize, redraw: bool) -> Resul
     let (data, figs) = (out_dir.join("dampers"), out_dir.join("figures").join("dampers"));
     let csv_path = data.join("results.csv");
     let points = if redraw {
-        let text = std::fs::read_to_string(&csv_path)
-            .map_err(|e| BadInput(format!("--redraw: cannot read {}: {e}", csv_path.display())))?;
+        let text = jounce_io::read_text(&csv_path, jounce_study::table::RESULTS_LIMIT, "a damper comparison table")
+            .map_err(|e| BadInput(format!("--redraw: {e}")))?;
         dampers::from_csv(&text).map_err(|e| BadInput(format!("{}: {e}", csv_path.display())))?
     } else {
         let pb = progress(0);
