@@ -109,7 +109,7 @@ fn simulate_writes_files_and_honours_options() {
     assert!(text.lines().next().unwrap().contains("body.roll"));
     assert!(text.lines().next().unwrap().contains("wheel.rear_right.z"));
     drop(dir);
-    let q = jounce(&["simulate", "--model", "quarter", "--corner", "rear", "--t-end", "0.1"]);
+    let q = jounce(&["simulate", "--model", "quarter", "--corner", "rear", "--t-end", "0.2"]);
     assert!(q.status.success());
     assert!(String::from_utf8_lossy(&q.stdout).starts_with("t,body.z,body.z_dot,body.z_ddot,wheel.rear.z"));
 }
@@ -410,6 +410,25 @@ fn a_skyhook_damper_from_the_command_line_lists_and_records_its_commands() {
     let line =
         info.lines().find(|l| l.trim_start().starts_with("damper.front ") && l.contains("Valve")).unwrap_or_default();
     assert!(line.contains("500.000000 Hz") && line.contains("[300, 3500] N*s/m"), "{line}\n{info}");
+    // A controller sampling at 1 GHz for 16 s would stop the solver 1.6e10 times (and
+    // list the stops first, 128 GB): the one cost guard refuses it, with the estimate,
+    // on every command that runs the car (the front and rear controllers share their
+    // period, so their samples are one list of stops: 16 s × 1e9 + 1).
+    let fast = std::fs::read_to_string(cfg).unwrap().replace("sample_hz = 500.0", "sample_hz = 1e9");
+    std::fs::write(cfg, fast).unwrap();
+    std::fs::remove_file(&out).unwrap();
+    let figs = dir.path().join("figs");
+    for cmd in [
+        &["simulate", "-o", out.to_str().unwrap()][..],
+        &["ride"],
+        &["plot", "--all", "--out-dir", figs.to_str().unwrap()],
+    ] {
+        let o = jounce(&[cmd, &["--config", cfg, "--t-end", "16"]].concat());
+        assert_eq!(o.status.code(), Some(2), "{cmd:?}: {}", stderr(&o));
+        let e = stderr(&o);
+        assert!(e.contains("1.600e10 stops") && e.contains("1e7 stops") && e.contains("sample_hz"), "{cmd:?}: {e}");
+    }
+    assert!(!out.exists());
     drop(dir);
 }
 
@@ -778,7 +797,12 @@ fn bad_roads_are_refused() {
     let (dir, cfg, out) = config(&generated);
     let o = jounce(&["simulate", "--config", cfg.to_str().unwrap(), "--t-end", "20", "-o", out.to_str().unwrap()]);
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
-    assert!(stderr(&o).contains("ends at station 200 m") && stderr(&o).contains("at most 12"), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("runs from station 0 m to 200 m, but the run reaches 333.333 m")
+            && stderr(&o).contains("at most 12"),
+        "{}",
+        stderr(&o)
+    );
     assert!(!out.exists());
     std::fs::write(dir.path().join("road.csv"), "station [m],left [m]\n0,0\n5,0.01\n5,0.02\n").unwrap();
     let bad = dir.path().join("bad.toml");
@@ -791,6 +815,29 @@ fn bad_roads_are_refused() {
     let o = jounce(&["simulate", "--config", bad.to_str().unwrap(), "--t-end", "0.1"]);
     assert_eq!(o.status.code(), Some(2));
     assert!(stderr(&o).contains("road.left.class") && stderr(&o).contains("A, B, C"), "{}", stderr(&o));
+    // Roads the car does not run on: a road file that starts ahead of the front wheel or
+    // ends behind it (its "at most" time would be negative), and a bump the car never
+    // reaches (at 1000 m, 16.7 m/s for 1 s) or has passed (behind the rear wheel at
+    // -2.6 m). Each is refused (exit 2), saying what the car covers.
+    let with_left = |left: &str| edit(&generated, "left = {", &format!("left = {left}"));
+    std::fs::write(dir.path().join("ahead.csv"), "station [m],left [m]\n5,0\n500,0.01\n").unwrap();
+    std::fs::write(dir.path().join("behind.csv"), "station [m],left [m]\n-100,0\n-50,0.01\n").unwrap();
+    for (left, want) in [
+        ("{ type = \"file\", path = \"ahead.csv\" }", "starts at 0.000 m: the car would run on a level road"),
+        ("{ type = \"file\", path = \"behind.csv\" }", "starts at 0.000 m, past its end"),
+        ("{ type = \"bump\", height = 0.05, length = 1.0, start = 1000.0 }", "no contact meets the uneven part"),
+        ("{ type = \"bump\", height = 0.05, length = 1.0, start = -50.0 }", "is uneven from -50 to -49 m"),
+    ] {
+        std::fs::write(&bad, with_left(left)).unwrap();
+        let o = jounce(&["simulate", "--config", bad.to_str().unwrap(), "--t-end", "1", "-o", out.to_str().unwrap()]);
+        assert_eq!(o.status.code(), Some(2), "{left}: {}", stderr(&o));
+        assert!(stderr(&o).contains(want) && !stderr(&o).contains("at most -"), "{left}: {}", stderr(&o));
+        assert!(!out.exists());
+    }
+    // The same bump reached within the run is a run.
+    std::fs::write(&bad, with_left("{ type = \"bump\", height = 0.05, length = 1.0, start = 10.0 }")).unwrap();
+    let o = jounce(&["simulate", "--config", bad.to_str().unwrap(), "--t-end", "1", "-o", out.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
 }
 
 /// `jounce ride` prints comfort, road holding and working space; `--json` parses, with

@@ -227,6 +227,10 @@ fn bad_study_files_exit_2_naming_the_key_and_write_nothing() {
             "factors[1].range = [1000.0, 6000.0, 7000.0, 8000.0]: a range is [low, high]: two numbers, not 4",
         ),
         (GRID.replace("type = \"grid\"", "type = \"grid\"\nn = 4"), "unknown field `n`"),
+        (
+            GRID.replace("range = [1000.0, 6000.0]\nlevels = 3", "range = [-1e308, 1e308]\nlevels = 3"),
+            "factors[1].range = [-1e308, 1e308]: its width is beyond a double",
+        ),
     ] {
         let study = write_study(dir.path(), "bad.toml", &body);
         let o = jounce(&["study", "run", &study]);

@@ -299,10 +299,13 @@ class Study:
         total, skipped, ran, failed = self._s.run(path, threads, shard, batch, allow_large)
         return {"total": total, "skipped": skipped, "ran": ran, "failed": failed}
 
-    def run_designs(self, designs: Sequence[int]) -> List[Tuple[int, Optional[List[float]], Optional[str]]]:
+    def run_designs(
+        self, designs: Sequence[int], allow_large: bool = False
+    ) -> List[Tuple[int, Optional[List[float]], Optional[str]]]:
         """Runs the given designs in this process (GIL released): per design
-        ``(index, outputs or None, error or None)``."""
-        return self._s.run_designs([int(d) for d in designs])
+        ``(index, outputs or None, error or None)``. A design beyond the cost guard
+        (docs/errors.md) is a failed row with the estimate unless ``allow_large``."""
+        return self._s.run_designs([int(d) for d in designs], allow_large)
 
     def write_results(self, rows: Sequence[Tuple[int, Optional[List[float]], Optional[str]]], results) -> None:
         """Writes rows (every design once, any order) as the study's results table, CSV

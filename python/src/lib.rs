@@ -598,12 +598,15 @@ impl PyStudy {
     }
 
     /// Runs the given designs here (a Dask task's batch): per design (index, outputs or
-    /// None, error or None), in the order given.
+    /// None, error or None), in the order given. A design beyond the cost guard is a
+    /// failed row with the estimate, unless `allow_large`.
     #[allow(clippy::type_complexity)]
+    #[pyo3(signature = (designs, allow_large = false))]
     fn run_designs(
         &self,
         py: Python<'_>,
         designs: Vec<usize>,
+        allow_large: bool,
     ) -> PyResult<Vec<(usize, Option<Vec<f64>>, Option<String>)>> {
         if let Some(&bad) = designs.iter().find(|&&i| i >= self.study.points.len()) {
             return Err(with_fields::<StudyError_>(
@@ -616,7 +619,7 @@ impl PyStudy {
         Ok(py.detach(|| {
             designs
                 .iter()
-                .map(|&i| match self.study.row(i).outcome {
+                .map(|&i| match self.study.row(i, allow_large).outcome {
                     Ok(v) => (i, Some(v), None),
                     Err(e) => (i, None, Some(e)),
                 })

@@ -4,8 +4,9 @@
 //!
 //! - **Time resolution**: a step below 1e-12 of the end time is refused outright: near
 //!   t_end, t + dt would round back to t (the double's resolution is 2.2e-16 of t).
-//! - **Work**: more than [`MAX_STEPS`] fixed steps (or, for adaptive runs, more than
-//!   [`MAX_ROWS`] output rows) needs `--allow-large`.
+//! - **Work and memory**: the one cost guard of every entry point,
+//!   `jounce_solvers::cost` — steps, output rows, solver stops (controller samples) and
+//!   a kept trace's memory — needs `--allow-large` beyond its limits.
 //! - **Output size**: an estimate of the CSV bytes (rows × channels × [`BYTES_PER_VALUE`])
 //!   above [`MAX_BYTES`] needs `--allow-large`; one above the free space of the output's
 //!   file system is refused whatever the flag.
@@ -19,13 +20,10 @@
 
 use anyhow::Result;
 use jounce_mbd::Model;
+use jounce_solvers::cost::{Plan as CostPlan, RunCost};
 
 use crate::BadInput;
 
-/// Fixed steps above which a run needs `--allow-large` (~minutes of CPU for the full car).
-pub(crate) const MAX_STEPS: f64 = 1e8;
-/// Output rows above which a run needs `--allow-large`.
-pub(crate) const MAX_ROWS: f64 = 1e7;
 /// Output bytes above which a run needs `--allow-large` [B] (2 GiB).
 pub(crate) const MAX_BYTES: f64 = 2.0 * 1024.0 * 1024.0 * 1024.0;
 /// Bytes a CSV value takes at most, with its separator (`-1.2345678901234567e-123,`).
@@ -47,17 +45,10 @@ pub(crate) struct Plan {
     pub allow_large: bool,
 }
 
-/// Checks that no contact drives past the end of a sampled road by `t_end` \[s\].
+/// Checks that every contact stays on its sampled road, and some contact meets the
+/// road's uneven part, by `t_end` \[s\] (`Model::check_road`).
 pub(crate) fn check_road_length(model: &Model, t_end: f64) -> Result<()> {
-    if let Some((contact, last, reach)) = model.road_ends_before(t_end) {
-        return Err(BadInput(format!(
-            "the sampled road under contact `{contact}` ends at station {last} m, but the run reaches {reach:.3} m by \
-             t_end = {t_end} s ({:.1} km/h): give a longer road or a shorter --t-end (at most {:.4} s)",
-            model.speed() * 3.6,
-            t_end + (last - reach) / model.speed()
-        ))
-        .into());
-    }
+    model.check_road(t_end).map_err(BadInput)?;
     Ok(())
 }
 
@@ -73,13 +64,14 @@ pub(crate) fn check_size(model: &Model, plan: &Plan) -> Result<()> {
         ))
         .into());
     }
-    let rows = (plan.t_end / plan.dt_out).ceil() + 1.0;
-    let bytes = rows * model.channels().len() as f64 * if plan.in_memory { 8.0 } else { BYTES_PER_VALUE };
-    let what = if plan.in_memory { "memory for the trace" } else { "of CSV" };
-    let estimate = match plan.fixed_dt {
-        Some(dt) => format!("{:.3e} steps, {rows:.3e} rows, ~{} {what}", plan.t_end / dt, human(bytes)),
-        None => format!("{rows:.3e} rows, ~{} {what}", human(bytes)),
-    };
+    let cost = RunCost::of(
+        model,
+        &CostPlan { fixed_dt: plan.fixed_dt, dt_out: plan.dt_out, t_end: plan.t_end, keep_trace: plan.in_memory },
+    );
+    cost.check(plan.allow_large).map_err(|e| BadInput(e.to_string()))?;
+    let rows = cost.rows;
+    let bytes = rows * model.channels().len() as f64 * BYTES_PER_VALUE;
+    let estimate = format!("{}, ~{} of CSV", cost.describe(), human(bytes));
     if let Some(path) = &plan.output {
         let dir = crate::output::directory_of(path);
         if !crate::output::is_special(path) {
@@ -95,14 +87,10 @@ pub(crate) fn check_size(model: &Model, plan: &Plan) -> Result<()> {
             }
         }
     }
-    if plan.allow_large {
-        return Ok(());
-    }
-    let too_many_steps = plan.fixed_dt.is_some_and(|dt| plan.t_end / dt > MAX_STEPS);
-    if too_many_steps || rows > MAX_ROWS || bytes > MAX_BYTES {
+    if !plan.allow_large && !plan.in_memory && bytes > MAX_BYTES {
         return Err(BadInput(format!(
-            "the run would take {estimate} (limits without --allow-large: {MAX_STEPS:e} steps, {MAX_ROWS:e} rows, \
-             {}): raise dt or --every, shorten --t-end, or pass --allow-large",
+            "the run would write {estimate}, more than {} without --allow-large: raise dt or --every, shorten \
+             --t-end, or pass --allow-large",
             human(MAX_BYTES)
         ))
         .into());

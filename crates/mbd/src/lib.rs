@@ -40,7 +40,7 @@ pub use law::{
 };
 pub use model::{
     BodyDef, Channel, CommandDef, CompiledRhs, ContactDef, ControllerDef, ElementDef, Energy, Group, Model, Pin,
-    PointDef, Quantity, Scatter, Term, Tie,
+    PointDef, Quantity, RoadGap, Scatter, Term, Tie,
 };
 pub use road::{Profile, Track};
 pub use workspace::Workspace;

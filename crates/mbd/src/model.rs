@@ -574,14 +574,71 @@ impl Model {
         &self.contacts
     }
 
-    /// The first contact whose sampled road ends before a run to `t_end` \[s\] is
-    /// over: its name, the road's last station and the station the contact reaches \[m\]
-    /// (past a sampled road's end the profile is flat, which no run should silently be).
-    pub fn road_ends_before(&self, t_end: f64) -> Option<(&str, f64, f64)> {
+    /// Refuses a run to `t_end` \[s\] that leaves a sampled road ([`Model::road_gap`]) or
+    /// never meets an uneven part of a road that has one (the car would stand or roll on
+    /// a level road, and every metric would be zero): the message every command gives.
+    pub fn check_road(&self, t_end: f64) -> Result<(), String> {
+        if let Some(gap) = self.road_gap(t_end) {
+            return Err(gap.to_string());
+        }
+        let mut met = false;
+        let mut unmet = vec![];
+        for c in &self.contacts {
+            if let Some((a, b)) = self.tracks[c.track].profile().uneven() {
+                let (from, to) = (c.x0, c.x0 + self.speed * t_end);
+                if to >= a && from <= b {
+                    met = true;
+                } else {
+                    unmet.push(format!(
+                        "`{}` covers {from:.3} to {to:.3} m, its road is uneven from {a} to {b} m",
+                        c.name
+                    ));
+                }
+            }
+        }
+        if !met && !unmet.is_empty() {
+            return Err(format!(
+                "no contact meets the uneven part of its road by t_end = {t_end} s at {:.1} km/h ({}): the car would \
+                 run on a level road and every metric would be zero; move the road's start, or run longer or faster",
+                self.speed * 3.6,
+                unmet.join("; ")
+            ));
+        }
+        Ok(())
+    }
+
+    /// The first contact that leaves its sampled road during a run to `t_end` \[s\]: the
+    /// track's front contact is not on the road at t = 0 (the others, behind it, may
+    /// start on the level lead-in before the first station and come onto the road as
+    /// the car moves, as the rear axle does on a road that starts under the front one),
+    /// or a contact reaches past its last station (beyond it the profile is flat, which
+    /// no run should silently be).
+    pub fn road_gap<'a>(&'a self, t_end: f64) -> Option<RoadGap<'a>> {
         self.contacts.iter().find_map(|c| {
-            let (_, last) = self.tracks[c.track].profile().extent()?;
-            let reach = c.x0 + self.speed * t_end;
-            (reach > last).then_some((c.name.as_str(), last, reach))
+            let (first, last) = self.tracks[c.track].profile().extent()?;
+            let front = self
+                .contacts
+                .iter()
+                .filter(|o| o.track == c.track)
+                .max_by(|a, b| a.x0.total_cmp(&b.x0))
+                .expect("the contact itself is on its track");
+            let (from, to) = (c.x0, c.x0 + self.speed * t_end);
+            let gap = |contact: &'a ContactDef, from| RoadGap {
+                contact: &contact.name,
+                first,
+                last,
+                from,
+                to,
+                t_end,
+                speed: self.speed,
+            };
+            if front.x0 < first {
+                Some(gap(front, front.x0))
+            } else if to > last || from > last {
+                Some(gap(c, from))
+            } else {
+                None
+            }
         })
     }
 
@@ -648,5 +705,54 @@ impl Energy {
     /// Kinetic + gravitational + elastic \[J\].
     pub fn total(&self) -> f64 {
         self.kinetic + self.gravity + self.elastic
+    }
+}
+
+/// A contact that leaves its sampled road during a run ([`Model::road_gap`]); its
+/// `Display` is the refusal every command gives, saying how to mend it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RoadGap<'a> {
+    /// The contact.
+    pub contact: &'a str,
+    /// The road's first and last stations \[m\].
+    pub first: f64,
+    /// See `first` \[m\].
+    pub last: f64,
+    /// The contact's station at t = 0 and at `t_end` \[m\].
+    pub from: f64,
+    /// See `from` \[m\].
+    pub to: f64,
+    /// The run's end \[s\].
+    pub t_end: f64,
+    /// The car's speed \[m/s\].
+    pub speed: f64,
+}
+
+impl std::fmt::Display for RoadGap<'_> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let RoadGap { contact, first, last, from, to, t_end, speed } = *self;
+        let road = format!("the sampled road under contact `{contact}` runs from station {first} m to {last} m");
+        if from < first {
+            return write!(
+                f,
+                "{road}, but the contact, the car's front one on it, starts at {from:.3} m: the car would run on a \
+                 level road until it reached the road; give stations from {from:.3} m or less (the front axle \
+                 stands at x = 0 at t = 0)"
+            );
+        }
+        if from > last {
+            return write!(
+                f,
+                "{road}, but the contact starts at {from:.3} m, past its end: the car never runs on it; give \
+                 stations that cover the car (the front axle stands at x = 0 at t = 0)"
+            );
+        }
+        write!(
+            f,
+            "{road}, but the run reaches {to:.3} m by t_end = {t_end} s ({:.1} km/h): give a longer road or a \
+             shorter t_end (at most {:.4} s)",
+            speed * 3.6,
+            t_end + (last - to) / speed
+        )
     }
 }

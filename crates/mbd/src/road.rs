@@ -197,6 +197,19 @@ impl Profile {
         }
     }
 
+    /// The stations \[m\] outside which the profile is level (`None` for a flat road):
+    /// where a run must go for the road to move the car.
+    pub fn uneven(&self) -> Option<(f64, f64)> {
+        match *self {
+            Profile::Flat => None,
+            Profile::Sine { start, .. } => Some((start, f64::INFINITY)),
+            Profile::Bump { length, start, .. } | Profile::SmoothStep { length, start, .. } => {
+                Some((start, start + length))
+            }
+            Profile::Sampled(_) => self.extent(),
+        }
+    }
+
     /// Stations where the profile is not smooth \[m\], ascending.
     pub fn breakpoints(&self) -> Vec<f64> {
         match *self {

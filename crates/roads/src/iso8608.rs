@@ -21,6 +21,14 @@ use jounce_mbd::ParamError;
 use rand_chacha::rand_core::{Rng, SeedableRng};
 use rustfft::num_complex::Complex64;
 
+/// The most samples a generated road may have: 1e7 is 500 km at 5 cm (a 45-s run at
+/// 120 km/h covers 1.5 km), some 0.6 GB while it is made ([`BYTES_PER_SAMPLE`]). At the
+/// old 1e8 a road took 5 GB before any guard of the run could see it.
+pub const MAX_SAMPLES: f64 = 1e7;
+/// Memory a generated sample takes at its peak \[bytes\]: its complex spectrum line
+/// (16), the transform's scratch (16), the height (8) and the spline's coefficients (24).
+pub const BYTES_PER_SAMPLE: f64 = 64.0;
+
 /// `n0` of ISO 8608 \[cycles/m\].
 pub const N0: f64 = 0.1;
 
@@ -140,7 +148,7 @@ impl Iso8608 {
         }
     }
 
-    /// Checks every parameter.
+    /// Checks every parameter; at most [`MAX_SAMPLES`] samples.
     pub fn validate(&self) -> Result<(), ParamError> {
         jounce_mbd::error::positive("gd_n0", self.gd_n0, "m^3")?;
         jounce_mbd::error::finite("waviness", self.waviness)?;
@@ -161,11 +169,16 @@ impl Iso8608 {
             ));
         }
         let samples = self.length / self.spacing;
-        if samples > 1e8 {
+        if samples > MAX_SAMPLES {
             return Err(ParamError::new(
                 "length",
                 self.length,
-                format!("{samples:.3e} samples at spacing {} m: more than 1e8", self.spacing),
+                format!(
+                    "{samples:.3e} samples at spacing {} m: more than {MAX_SAMPLES:e} (~{:.1} GB to generate and \
+                     hold); a shorter road, or a coarser spacing",
+                    self.spacing,
+                    MAX_SAMPLES * BYTES_PER_SAMPLE / 1e9
+                ),
             ));
         }
         if 1.0 / self.length > self.n_min {

@@ -221,7 +221,7 @@ pub fn study(family: Family, road: Road, load: Load, scale: f64) -> Result<Study
 
 /// Runs one point.
 pub fn point(family: Family, road: Road, load: Load, scale: f64) -> Point {
-    let values = crate::run::guarded(|| crate::run::evaluate(&study(family, road, load, scale)?, &[]));
+    let values = crate::run::guarded(|| crate::run::evaluate(&study(family, road, load, scale)?, &[], false));
     Point { family, road, load, scale, values }
 }
 

@@ -20,6 +20,7 @@ use rayon::prelude::*;
 use crate::error::StudyError;
 use crate::spec::{CaseSpec, Study};
 use crate::table::{write_atomic, Journal, Row, Table};
+use jounce_solvers::cost::RunCost;
 
 fn invalid(key: &str, value: impl ToString, reason: impl Into<String>) -> StudyError {
     StudyError::Invalid { key: key.into(), value: value.to_string(), reason: reason.into() }
@@ -93,9 +94,7 @@ impl CaseSolver {
     /// and, with the `jit` feature, compiles the model where a fixed-step run makes enough
     /// evaluations to pay for it (RK4's four a step; bitwise the same results).
     pub fn prepare(&self, model: &Model, t_end: f64) -> Result<(), String> {
-        if let Some((contact, last, reach)) = model.road_ends_before(t_end) {
-            return Err(format!("the road under `{contact}` ends at station {last} m; the run reaches {reach:.3} m"));
-        }
+        model.check_road(t_end)?;
         #[cfg(feature = "jit")]
         if let CaseSolver::Rk4(Rk4 { dt, .. }) | CaseSolver::Trapezoid(Trapezoid { dt, .. }) = self {
             jounce_jit::compile_for(model, (4.0 * t_end / dt) as u64);
@@ -149,13 +148,22 @@ pub fn check_case(case: &CaseSpec) -> Result<(), StudyError> {
 }
 
 /// Runs one design point: its outputs, or why it failed (the config's, the build's or
-/// the solver's own message, or the output that is not finite).
-pub fn evaluate(study: &Study, point: &[f64]) -> Result<Vec<f64>, String> {
+/// the solver's own message, the cost guard's refusal, or the output that is not
+/// finite). Each design's own cost is checked (`jounce_solvers::cost`) unless
+/// `allow_large`: a factor such as a controller's `sample_hz` sets it design by design.
+pub fn evaluate(study: &Study, point: &[f64], allow_large: bool) -> Result<Vec<f64>, String> {
     let case = &study.case;
     let table = study.table(point).map_err(|(k, r)| format!("{k}: {r}"))?;
     let spec = VehicleSpec::from_table(table, &study.origin, &study.dir).map_err(|e| e.to_string())?;
     let model = jounce_vehicles::build(&spec, layout(case).map_err(|e| e.to_string())?).map_err(|e| e.to_string())?;
     let mut solver = CaseSolver::new(case).map_err(|e| e.to_string())?;
+    let plan = jounce_solvers::cost::Plan {
+        fixed_dt: solver.fixed().then_some(case.dt),
+        dt_out: case.dt,
+        t_end: case.t_end,
+        keep_trace: true,
+    };
+    RunCost::of(&model, &plan).check(allow_large).map_err(|e| e.to_string())?;
     solver.prepare(&model, case.t_end)?;
     let trace = solver.record(&model, case.t_end).map_err(|e| format!("the run failed: {e}"))?;
     let metrics =
@@ -252,6 +260,8 @@ pub struct Cost {
     pub trace_bytes: f64,
     /// Threads that run designs at once.
     pub threads: usize,
+    /// One design's cost, as a single run's is estimated.
+    pub per_design: RunCost,
 }
 
 /// What a run did.
@@ -270,8 +280,12 @@ pub struct Summary {
 impl Study {
     /// Runs design `i` (a panic inside it becomes its failed row): its row of the
     /// results table, what `run` writes for it.
-    pub fn row(&self, i: usize) -> Row {
-        Row { design: i, factors: self.points[i].clone(), outcome: guarded(|| evaluate(self, &self.points[i])) }
+    pub fn row(&self, i: usize, allow_large: bool) -> Row {
+        Row {
+            design: i,
+            factors: self.points[i].clone(),
+            outcome: guarded(|| evaluate(self, &self.points[i], allow_large)),
+        }
     }
 
     /// An empty results table with this study's columns.
@@ -360,7 +374,7 @@ impl Study {
                 chunk
                     .par_iter()
                     .map(|&i| {
-                        let row = self.row(i);
+                        let row = self.row(i, opts.allow_large);
                         (opts.progress)(done.fetch_add(1, Ordering::Relaxed) + 1, mine.len());
                         row
                     })
@@ -433,22 +447,38 @@ impl Study {
     /// The cost of running `designs` of this study on `threads` (0: one per core): steps
     /// from the case, trace rows × (channels + states) × 8 bytes from the base car's model.
     /// Threads above [`THREADS_PER_CORE`] per core are refused here.
+    ///
+    /// Each design's cost is `jounce_solvers::cost`'s estimate for the first design's
+    /// model (the one guard of every entry point: steps, rows, controller samples, trace
+    /// memory), checked per design by [`Cost::check`] as a single run's is.
     pub fn cost(&self, designs: usize, threads: usize) -> Result<Cost, StudyError> {
         let cores = check_threads(threads)?;
         let case = &self.case;
         let solver = CaseSolver::new(case)?;
-        let row_dt = if solver.fixed() { case.dt } else { 1e-3 };
-        let steps = case.t_end / case.dt.min(row_dt);
-        let rows = case.t_end / row_dt + 1.0;
-        let width = match self.table(&self.points[0]).ok().and_then(|t| {
+        let plan = jounce_solvers::cost::Plan {
+            fixed_dt: solver.fixed().then_some(case.dt),
+            dt_out: case.dt,
+            t_end: case.t_end,
+            keep_trace: true,
+        };
+        let per_design = match self.table(&self.points[0]).ok().and_then(|t| {
             let spec = VehicleSpec::from_table(t, &self.origin, &self.dir).ok()?;
             jounce_vehicles::build(&spec, layout(case).ok()?).ok()
         }) {
-            Some(m) => (m.channels().len() + m.nstates() + 1) as f64,
-            None => 100.0, // the full car's width, for a first design that does not build
+            Some(m) => RunCost::of(&m, &plan),
+            // A first design that does not build (its row will say why): the full car's
+            // width, no controller.
+            None => RunCost {
+                steps: plan.fixed_dt.map(|dt| case.t_end / dt),
+                rows: (case.t_end / case.dt).ceil() + 1.0,
+                stops: 0.0,
+                row_bytes: 8.0 * 100.0,
+                keep_trace: true,
+            },
         };
+        let steps = per_design.steps.unwrap_or(per_design.rows);
         let threads = if threads == 0 { cores } else { threads }.min(designs.max(1));
-        Ok(Cost { designs, steps_per_design: steps, trace_bytes: rows * width * 8.0, threads })
+        Ok(Cost { designs, steps_per_design: steps, trace_bytes: per_design.trace_bytes(), threads, per_design })
     }
 }
 
@@ -458,6 +488,7 @@ impl Cost {
         if allow_large {
             return Ok(());
         }
+        self.per_design.check(false).map_err(|e| invalid("case", "one design", e.to_string()))?;
         let total = self.designs as f64 * self.steps_per_design;
         if total > STUDY_STEP_LIMIT {
             return Err(invalid(

@@ -439,6 +439,17 @@ fn factor(i: usize, f: &FactorSpec, design: &DesignSpec, base: &toml::Table) -> 
     if f.key.is_empty() || f.key.split('.').any(str::is_empty) {
         return Err(invalid(at("key"), &f.key, "a dotted config key such as `front.damper.c`"));
     }
+    // An index is written one way, so that one element cannot be two factors
+    // (`c.1` and `c.01` would both set the second zone, the last one winning).
+    if let Some(p) =
+        f.key.split('.').find(|p| p.len() > 1 && p.starts_with('0') && p.bytes().all(|b| b.is_ascii_digit()))
+    {
+        return Err(invalid(
+            at("key"),
+            &f.key,
+            format!("write the index `{p}` as {}: an index has no leading zeros", p.trim_start_matches('0').max("0")),
+        ));
+    }
     if let Some(names) = &f.names {
         return categorical(i, f, names, base);
     }
@@ -479,6 +490,13 @@ fn factor(i: usize, f: &FactorSpec, design: &DesignSpec, base: &toml::Table) -> 
                     "an empty range: the second end must be above the first",
                 ));
             }
+            if !(hi - lo).is_finite() {
+                return Err(invalid(
+                    at("range"),
+                    format!("[{lo}, {hi}]"),
+                    "its width is beyond a double (more than 1.8e308): the design could not place points in it",
+                ));
+            }
             if f.scale == Scale::Log && lo <= 0.0 {
                 return Err(invalid(at("range"), format!("[{lo}, {hi}]"), "a log scale needs both ends positive"));
             }
@@ -514,6 +532,27 @@ fn factor(i: usize, f: &FactorSpec, design: &DesignSpec, base: &toml::Table) -> 
         (None, None, None) => return Err(invalid(at("range"), "", "a factor needs a `range` or `values`")),
         (None, None, Some(_)) => None,
     };
+    // An integer key (a seed, a count) takes whole numbers a double holds exactly and
+    // an i64 takes: beyond 2^53 the values the table shows are not the ones that ran (a
+    // range [1e19, 1e30] saturated at i64::MAX, one seed for every design).
+    if integer {
+        let ends: Vec<f64> =
+            levels.clone().unwrap_or_default().into_iter().chain(range.map(|r| r.0).into_iter().flatten()).collect();
+        if let Some(&v) = ends.iter().find(|v| v.abs() > MAX_EXACT_INTEGER) {
+            return Err(invalid(
+                at(if f.values.is_some() { "values" } else { "range" }),
+                v,
+                format!("the base config's `{}` is an integer: at most ±2^53 = {MAX_EXACT_INTEGER:e}", f.key),
+            ));
+        }
+        if let Some(v) = f.values.iter().flatten().find(|v| v.fract() != 0.0) {
+            return Err(invalid(
+                at("values"),
+                v,
+                format!("the base config's `{}` is an integer: a whole number", f.key),
+            ));
+        }
+    }
     let grid = matches!(design, DesignSpec::Grid {});
     if grid && levels.is_none() {
         return Err(invalid(at("levels"), "", "a grid needs each factor's `levels` (with its range) or `values`"));
@@ -568,7 +607,10 @@ fn categorical(i: usize, f: &FactorSpec, names: &[String], base: &toml::Table) -
     })
 }
 
-/// The design points.
+/// The largest integer a factor of an integer key may take: 2^53, beyond which doubles
+/// (the design's values) skip integers.
+pub const MAX_EXACT_INTEGER: f64 = 9_007_199_254_740_992.0;
+
 /// The most designs a study may have: its points are made when it is read (a million
 /// designs of ten factors are 80 MB), and a million runs is already days of CPU for any
 /// but the shortest case (the cost guard of `Study::run` says how long).

@@ -374,10 +374,49 @@ fn an_array_element_is_a_factor() {
     for (key, want) in [
         ("front.damper.c.9", "`front.damper.c` has 4 values: there is no index 9"),
         ("front.damper.c.one", "`front.damper.c` is an array: index it by number"),
+        // `c.01` would be `c.1` again under another name: two factors on one element.
+        ("front.damper.c.01", "write the index `01` as 1: an index has no leading zeros"),
     ] {
         let e = Study::from_toml(&factors(key), "t.toml", dir.path()).unwrap_err().to_string();
         assert!(e.contains(want), "{key}: {e}");
     }
+}
+
+/// A factor of an integer key (a road's seed) takes whole numbers within ±2^53: a range
+/// [1e19, 1e30] (which saturated at i64::MAX before: one seed for every design, four
+/// in the table) and a value of 2.5 are refused by key; within the bound every design
+/// gets the rounded value its row shows, and different seeds give different rows.
+#[test]
+fn an_integer_factor_takes_whole_numbers_a_double_holds() {
+    let dir = tempfile::tempdir().unwrap();
+    let base = jounce_vehicles::PRESETS[0].1.replacen(
+        "left = { type = \"sine\", amplitude = 0.03, frequency = 3.0, start = 0.0 }",
+        "left = { type = \"iso8608\", class = \"C\", length = 200.0, seed = 1 }",
+        1,
+    );
+    std::fs::write(dir.path().join("iso.toml"), base).unwrap();
+    let text = |factor: &str, design: &str| {
+        format!("base = \"iso.toml\"\n{CASE}\n[[factors]]\nkey = \"road.left.seed\"\n{factor}\n[design]\n{design}\n")
+    };
+    for (factor, design, want) in [
+        ("range = [1e19, 1e30]", "type = \"lhs\"\nn = 4", "factors[0].range = 10000000000000000000: the base"),
+        (
+            "values = [1.0, 2.5]",
+            "type = \"grid\"",
+            "factors[0].values = 2.5: the base config's `road.left.seed` is an integer",
+        ),
+        ("range = [-1e308, 1e308]", "type = \"lhs\"\nn = 4", "its width is beyond a double"),
+    ] {
+        let e = Study::from_toml(&text(factor, design), "t.toml", dir.path()).unwrap_err().to_string();
+        assert!(e.contains(want), "{factor}: {e}");
+    }
+    let s = Study::from_toml(&text("range = [1.0, 1000.0]", "type = \"lhs\"\nn = 4\nseed = 2"), "t.toml", dir.path())
+        .unwrap();
+    assert!(s.points.iter().all(|p| p[0].fract() == 0.0), "{:?}", s.points);
+    let (csv, _) = run(&s, dir.path(), "seeds", 1, Shard::ALL, 4);
+    let text = String::from_utf8(csv).unwrap();
+    let rows: std::collections::BTreeSet<&str> = text.lines().skip(1).map(|l| l.split_once(',').unwrap().1).collect();
+    assert_eq!(rows.len(), 4, "four seeds, four rows: {text}");
 }
 
 /// A categorical factor: `load` over named load cases of the base config. Each row is
