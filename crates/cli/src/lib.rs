@@ -2,6 +2,10 @@
 //! structured errors. Exit codes: 0 success, 1 a run that failed (solver, I/O),
 //! 2 bad input (config, options).
 
+// Output goes through `output::stdout` and `output::note`, which return or swallow the
+// errors that `print!` and `eprintln!` turn into panics (a closed pipe, a full disk).
+#![deny(clippy::print_stdout, clippy::print_stderr)]
+
 mod args;
 mod commands;
 mod guards;
@@ -50,7 +54,7 @@ where
                     msg.push_str(&s);
                 }
             }
-            eprintln!("error: {msg}");
+            output::note(&format!("error: {msg}"));
             let bad_input = e.chain().any(|c| {
                 c.downcast_ref::<ConfigError>().is_some()
                     || c.downcast_ref::<jounce_study::StudyError>().is_some_and(|e| {

@@ -8,6 +8,22 @@ use anyhow::Result;
 
 pub(crate) use jounce_io::{directory_of, is_special};
 
+/// Writes `text` to standard output, returning the error (a closed pipe is then a
+/// quiet exit 0 and a full disk exit 1, in `crate::run`) where `print!` would panic.
+/// Every command prints through this (clippy's `print_stdout` is denied in the crate).
+pub(crate) fn stdout(text: &str) -> Result<()> {
+    let mut out = std::io::stdout().lock();
+    out.write_all(text.as_bytes())?;
+    out.flush()?;
+    Ok(())
+}
+
+/// A note on standard error (progress, what was written, a skipped figure); a closed or
+/// full stderr loses it rather than panicking as `eprintln!` would.
+pub(crate) fn note(text: &str) {
+    let _ = writeln!(std::io::stderr(), "{text}");
+}
+
 /// Makes `dir` ready to be written into by a command's `flag` (`--out-dir`,
 /// `--plot-dir`), before any work: created with its parents if missing, refused by name
 /// if it exists and is not a directory. Every command with an output directory calls

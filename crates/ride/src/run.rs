@@ -17,6 +17,9 @@ use jounce_mbd::{Body, Model};
 use jounce_solvers::Trace;
 use thiserror::Error;
 
+/// MTVV's integration time \[s\]: ISO 2631-1 6.3.3 recommends τ = 1 s.
+pub const MTVV_WINDOW: f64 = 1.0;
+
 use crate::metrics::{crest_factor, mtvv, rms, vdv};
 use crate::weighting::Weighting;
 
@@ -185,6 +188,18 @@ impl<'a> Window<'a> {
                 "the output times are not evenly spaced (weightings need a uniform grid)".into(),
             ));
         }
+        // The window's samples cover count·dt seconds; MTVV's running r.m.s. needs one
+        // whole integration time of them (a shorter window made MTVV the window's
+        // r.m.s. without a word, and a 2-ms window gave "metrics" of two samples).
+        if (count as f64 * dt) < MTVV_WINDOW * (1.0 - 1e-9) {
+            return Err(RideError::Samples(format!(
+                "the metrics window from t = {skip} s to {} s holds {:.4} s of samples: MTVV is the largest \
+                 {MTVV_WINDOW}-s running r.m.s. (ISO 2631-1 6.3.3), so the window needs at least {MTVV_WINDOW} s; \
+                 run longer or skip less",
+                t[t.len() - 1],
+                count as f64 * dt
+            )));
+        }
         let qdd = b.dof_names().iter().map(|d| column(model, trace, first, &format!("{body}.{d}_ddot"))).collect();
         Ok(Window { model, id, body: b, offset: model.body_offset(id), ndof: model.ndof(), first, dt, qdd })
     }
@@ -268,7 +283,7 @@ pub fn ride_metrics(
             wk_rms: rms(&w),
             rms: rms(&a),
             vdv: vdv(&w, dt),
-            mtvv: mtvv(&w, dt, 1.0),
+            mtvv: mtvv(&w, dt, MTVV_WINDOW),
             crest: crest_factor(&w),
         });
     }

@@ -344,6 +344,16 @@ impl Study {
     /// study's identity written beside it first.
     pub fn run(&self, results: &Path, parquet: &Path, opts: &RunOptions) -> Result<Summary, StudyError> {
         distinct_outputs(&[results, parquet], &self.inputs)?;
+        if let Some(special) = [results, parquet].into_iter().find(|p| jounce_io::is_special(p)) {
+            return Err(StudyError::Results {
+                path: special.display().to_string(),
+                line: None,
+                reason: "a device or a FIFO: a study's results are read back to resume, and journalled, locked and \
+                         identified by files beside them; give the path of a file (study merge -o can write to a \
+                         device)"
+                    .into(),
+            });
+        }
         let mine: Vec<usize> = (0..self.points.len()).filter(|&i| opts.shard.has(i)).collect();
         self.cost(mine.len(), opts.threads)?.check(opts.allow_large)?;
         let _lock = lock(results)?;

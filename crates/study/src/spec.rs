@@ -493,7 +493,7 @@ fn factor(i: usize, f: &FactorSpec, design: &DesignSpec, base: &toml::Table) -> 
             if !(hi - lo).is_finite() {
                 return Err(invalid(
                     at("range"),
-                    format!("[{lo}, {hi}]"),
+                    format!("[{lo:?}, {hi:?}]"),
                     "its width is beyond a double (more than 1.8e308): the design could not place points in it",
                 ));
             }

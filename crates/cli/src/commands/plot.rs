@@ -35,7 +35,7 @@ pub(crate) fn plot(
         let f = match jounce_figures::figure(&model, &trace, n) {
             Ok(f) => f,
             Err(e @ jounce_figures::FigureError::NotApplicable { .. }) if all => {
-                eprintln!("skipped: {e}");
+                crate::output::note(&format!("skipped: {e}"));
                 continue;
             }
             Err(e) => return Err(e.into()),
@@ -52,7 +52,7 @@ pub(crate) fn plot(
         if data {
             output::write_output(&stem.with_extension("csv"), |w| Ok(w.write_all(f.csv().as_bytes())?))?;
         }
-        eprintln!("wrote {}.*", stem.display());
+        crate::output::note(&format!("wrote {}.*", stem.display()));
     }
     Ok(())
 }

@@ -53,6 +53,6 @@ pub(crate) fn report(args: RunArgs, output: PathBuf, no_validation: bool) -> Res
     };
     let html = jounce_figures::report::html(&input);
     output::write_output(&output, |w| Ok(w.write_all(html.as_bytes())?))?;
-    eprintln!("wrote {}", output.display());
+    crate::output::note(&format!("wrote {}", output.display()));
     Ok(())
 }

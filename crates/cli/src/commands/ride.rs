@@ -66,21 +66,24 @@ pub(crate) fn ride(args: RunArgs, seats: Vec<Seat>, skip: f64, json: bool, plot_
                 "caveat": caveat,
             });
         }
-        println!("{v}");
+        crate::output::stdout(&format!("{v}\n"))?;
     } else {
-        print!("{}", table(&m));
+        let mut text = table(&m);
         if let Some((p, caveat)) = &predicted {
-            print!("\nfrequency domain (the car linearised about static, the road's ISO 8608 PSD){caveat}\n");
+            use std::fmt::Write;
+            let _ =
+                write!(text, "\nfrequency domain (the car linearised about static, the road's ISO 8608 PSD){caveat}\n");
             for (n, v) in &p.seats {
-                println!("seat {n:<16} Wk rms {v:.4} m/s2");
+                let _ = writeln!(text, "seat {n:<16} Wk rms {v:.4} m/s2");
             }
             for (n, v) in &p.tires {
-                println!("{n:<22} dynamic/static rms {v:.4}");
+                let _ = writeln!(text, "{n:<22} dynamic/static rms {v:.4}");
             }
             for (n, v) in &p.struts {
-                println!("{n:<22} rms {:.2} mm", 1e3 * v);
+                let _ = writeln!(text, "{n:<22} rms {:.2} mm", 1e3 * v);
             }
         }
+        crate::output::stdout(&text)?;
     }
     Ok(())
 }
@@ -205,7 +208,7 @@ fn plots(
         }
     }
     if lines.is_empty() {
-        eprintln!("warning: no sampled road: road_psd.svg not drawn");
+        crate::output::note("warning: no sampled road: road_psd.svg not drawn");
     } else {
         let (n0, n1) = iso.as_ref().map_or((0.011, 2.83), |r| (r.n_min, r.n_max));
         let grid: Vec<f64> = (0..=60).map(|k| n0 * (n1 / n0).powf(k as f64 / 60.0)).collect();

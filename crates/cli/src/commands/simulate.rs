@@ -35,7 +35,7 @@ pub(crate) fn simulate(args: RunArgs, output: Option<PathBuf>) -> Result<()> {
         }
     };
     if solver.stats {
-        eprintln!("{}", run.stats_json(&stats));
+        crate::output::note(&run.stats_json(&stats).to_string());
     }
     Ok(())
 }

@@ -60,7 +60,7 @@ pub(crate) fn study(what: StudyCommand) -> Result<()> {
             let sum = s.run(&results, &parquet, &opts);
             pb.finish_and_clear();
             let sum = sum?;
-            eprintln!(
+            crate::output::note(&format!(
                 "{}: {} designs{}: {} already done, {} run, {} failed -> {}, {}",
                 study.display(),
                 sum.total,
@@ -70,7 +70,7 @@ pub(crate) fn study(what: StudyCommand) -> Result<()> {
                 sum.failed,
                 results.display(),
                 parquet.display()
-            );
+            ));
             Ok(())
         }
         StudyCommand::Merge { study, shards, output } => {
@@ -89,13 +89,13 @@ pub(crate) fn study(what: StudyCommand) -> Result<()> {
             )?;
             jounce_study::table::write_atomic(&output, &t.to_csv())?;
             jounce_study::table::write_atomic(&parquet, &t.to_parquet(&parquet)?)?;
-            eprintln!(
+            crate::output::note(&format!(
                 "{} shards, {} designs -> {}, {}",
                 shards.len(),
                 t.rows.len(),
                 output.display(),
                 parquet.display()
-            );
+            ));
             Ok(())
         }
         StudyCommand::Pareto { study, results, objectives } => {
@@ -103,7 +103,7 @@ pub(crate) fn study(what: StudyCommand) -> Result<()> {
             let obj = objectives_or_default(&s, objectives)?;
             let front = front(&t, &obj);
             let shown = Table { rows: front.into_iter().map(|i| t.rows[i].clone()).collect(), ..t };
-            print!("{}", String::from_utf8(shown.to_csv()).expect("CSV of UTF-8"));
+            crate::output::stdout(&String::from_utf8_lossy(&shown.to_csv()))?;
             Ok(())
         }
         StudyCommand::Plot { study, results, objectives, colour, carpet, out_dir, format } => {
@@ -195,13 +195,13 @@ fn dampers(out_dir: &Path, levels: usize, threads: usize, redraw: bool) -> Resul
         jounce_study::table::write_atomic(&stem.with_extension("png"), &fig.png()?)?;
     }
     let failed = points.iter().filter(|p| p.values.is_err()).count();
-    eprintln!(
+    crate::output::note(&format!(
         "{} points ({failed} failed) -> {}, {}, {}",
         points.len(),
         csv_path.display(),
         data.join("table.md").display(),
         figs.display()
-    );
+    ));
     Ok(())
 }
 
@@ -334,8 +334,7 @@ fn plot(
         .collect();
     let e = Effects { title: format!("{name}: main effects"), factors: keys.clone(), outputs: obj.clone(), curves };
     save("effects", e.svg()?, e.png()?)?;
-    for p in &written {
-        println!("{}", p.display());
-    }
+    let list: String = written.iter().map(|p| format!("{}\n", p.display())).collect();
+    crate::output::stdout(&list)?;
     Ok(())
 }
