@@ -379,6 +379,14 @@ fn outputs_of_every_kind() {
                     assert!(o.status.success(), "{name} to /dev/null: {}", text(&o.stderr));
                 }
                 assert!(special(Path::new("/dev/null")), "/dev/null is still a device");
+                if !resumable {
+                    // A full disk names the file it could not write (ENOSPC said no name before).
+                    let o = run("/dev/full");
+                    sane(&o, &format!("{name} to /dev/full"));
+                    let e = text(&o.stderr);
+                    assert_eq!(o.status.code(), Some(1), "{name} to /dev/full: {e}");
+                    assert!(e.contains("/dev/full") && e.contains("No space left"), "{name} to /dev/full: {e}");
+                }
 
                 let fifo = d.join(format!("{name}.fifo"));
                 mkfifo(&fifo);

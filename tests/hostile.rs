@@ -322,6 +322,97 @@ proptest! {
     }
 }
 
+const FUZZ_STUDY: &str = "outputs = [\"wk_rms.driver\", \"tire_dynamic.max\"]
+[case]
+model = \"quarter\"
+t_end = 1.5
+skip = 0.2
+dt = 0.001
+[[seats]]
+name = \"driver\"
+x = 0.0
+[[factors]]
+key = \"front.damper.c\"
+range = [1000.0, 6000.0]
+scale = \"log\"
+[[factors]]
+key = \"front.spring.stiffness\"
+values = [20000.0, 30000.0, 40000.0]
+[design]
+type = \"lhs\"
+n = 3
+seed = 2
+";
+
+fn fuzz_values() -> impl Strategy<Value = Vec<(usize, u8, &'static str)>> {
+    proptest::collection::vec(
+        (
+            0usize..200,
+            0u8..3,
+            prop::sample::select(vec![
+                "0",
+                "-1",
+                "1e300",
+                "-1e300",
+                "1e-300",
+                "nan",
+                "inf",
+                "-inf",
+                "1e19",
+                "0.0",
+                "3",
+                "1e6",
+                "-0.0",
+                "\"x\"",
+                "18446744073709551616",
+                ",",
+                "\"",
+            ]),
+        ),
+        1..4,
+    )
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { failure_persistence: None, ..jounce_testkit::config(300) })]
+    /// Study files, road files and results files mutated as the configs above are:
+    /// reading them (a study checked against its base car and its design made, a road
+    /// file parsed into a profile, a results file checked against its study) never
+    /// panics; each is read or refused with an error.
+    #[test]
+    fn mutated_study_road_and_results_files_never_panic(edits in fuzz_values()) {
+        use jounce::study::Study;
+        let dir = tempfile::tempdir().unwrap();
+        let mut study_text = FUZZ_STUDY.to_string();
+        let mut road = String::from("station [m],left [m],right [m]\n0,0,0\n0.05,0.001,-0.002\n0.1,0.003,0.001\n0.15,-0.001,0\n");
+        let study = Study::from_toml(FUZZ_STUDY, "fuzz.toml", dir.path()).unwrap();
+        let mut table = study.empty_table();
+        table.rows = (0..3).map(|i| jounce::study::Row {
+            design: i,
+            factors: study.points[i].clone(),
+            outcome: if i == 1 { Err("the run failed".into()) } else { Ok(vec![0.5 + i as f64, 0.1]) },
+        }).collect();
+        let mut results = String::from_utf8(table.to_csv()).unwrap();
+        for (line, kind, value) in &edits {
+            study_text = mutate(&study_text, *line, *kind, value);
+            road = mutate(&road, *line, *kind, value);
+            results = mutate(&results, *line, *kind, value);
+        }
+        let path = dir.path().join("r.csv");
+        std::fs::write(&path, &results).unwrap();
+        std::fs::write(jounce::study::identity::identity_path(&path), study.identity().to_json()).unwrap();
+        let r = std::panic::catch_unwind(|| {
+            if let Ok(s) = Study::from_toml(&study_text, "fuzz.toml", dir.path()) {
+                let _ = s.table(&s.points[0]);
+            }
+            let _ = jounce::roads::file::read_from(road.as_bytes(), "fuzz.csv", None);
+            let _ = jounce::roads::file::read_from(road.as_bytes(), "fuzz.csv", Some("right"));
+            let _ = study.read_results(&path, None);
+        });
+        prop_assert!(r.is_ok(), "panicked on:\n{study_text}\n---\n{road}\n---\n{results}");
+    }
+}
+
 /// An adaptive solver stops a run that blows up, as the fixed-step ones do: ẋ = x from
 /// 1 passes 1e6 (`BLOW_UP`) at t = ln 1e6 = 13.8 s, long before it overflows.
 #[test]

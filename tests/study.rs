@@ -247,6 +247,14 @@ fn bad_study_files_exit_2_naming_the_key_and_write_nothing() {
     let o = jounce(&["study", "run", &missing_base]);
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("nope.toml"));
+    // A typo in the base car is the base car's: its file and key, not "the factors".
+    let car = String::from_utf8(jounce(&["example-config"]).stdout).unwrap();
+    std::fs::write(dir.path().join("typo.toml"), car.replacen("speed_kmh =", "sped_kmh =", 1)).unwrap();
+    std::fs::write(&missing_base, format!("base = \"typo.toml\"\n{HEAD}{GRID}")).unwrap();
+    let o = jounce(&["study", "run", &missing_base]);
+    let e = stderr(&o);
+    assert_eq!(o.status.code(), Some(2), "{e}");
+    assert!(e.contains("typo.toml") && e.contains("sped_kmh") && !e.contains("the factors"), "{e}");
     // A seat off the body (50 m ahead of the CG: a Wk of 3e6 m/s² before), by its key.
     let far = write_study(dir.path(), "far.toml", GRID);
     std::fs::write(&far, std::fs::read_to_string(&far).unwrap().replace("x = 0.5", "x = 50.0")).unwrap();

@@ -43,7 +43,17 @@ pub(crate) fn prepare_dir(dir: &Path, flag: &str) -> Result<()> {
 /// said on stderr.
 pub(crate) fn write_output(path: &Path, body: impl FnOnce(&mut dyn Write) -> Result<()>) -> Result<()> {
     jounce_io::clean_up_on_signals();
-    let w = jounce_io::write::<anyhow::Error>(path, body)?;
+    // A write error inside the body (ENOSPC while rows stream) names the file too; a
+    // solver's failure keeps its own type (the exit code reads it) under that context.
+    let w = jounce_io::write::<anyhow::Error>(path, |out| {
+        body(out).map_err(|e| {
+            if e.chain().any(|c| c.downcast_ref::<std::io::Error>().is_some()) {
+                e.context(format!("cannot write {}", path.display()))
+            } else {
+                e
+            }
+        })
+    })?;
     if let Some(via) = w.via {
         let _ = writeln!(std::io::stderr(), "{}: wrote its target {}", via.display(), w.file.display());
     }

@@ -24,6 +24,18 @@ pub fn envelope(road: &Sampled, footprint: f64) -> Result<Sampled, ParamError> {
         ));
     }
     let m = (footprint / (2.0 * dx)).round() as usize;
+    if m == 0 {
+        // The window would be the sample itself: a footprint that envelops nothing,
+        // accepted before without a word.
+        return Err(ParamError::new(
+            "footprint",
+            footprint,
+            format!(
+                "shorter than the road's spacing {dx} m, the moving average would be one sample and envelop \
+                 nothing: give a footprint of at least {dx} m, or a finer road"
+            ),
+        ));
+    }
     let n = zs.len();
     // Prefix sums make each window's mean O(1).
     let mut prefix = vec![0.0; n + 1];
@@ -42,6 +54,19 @@ pub fn envelope(road: &Sampled, footprint: f64) -> Result<Sampled, ParamError> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A footprint shorter than the spacing (a window of one sample) is refused; one
+    /// of exactly the spacing averages three samples.
+    #[test]
+    fn a_footprint_shorter_than_the_spacing_is_refused() {
+        let xs: Vec<f64> = (0..10).map(|i| i as f64 * 0.05).collect();
+        let zs: Vec<f64> = (0..10).map(|i| if i == 5 { 1.0 } else { 0.0 }).collect();
+        let road = Sampled::new(xs, zs).unwrap();
+        let e = envelope(&road, 0.04).unwrap_err().to_string();
+        assert!(e.contains("footprint") && e.contains("shorter than the road's spacing 0.05"), "{e}");
+        let r = envelope(&road, 0.05).unwrap();
+        assert!((r.heights()[5] - 1.0 / 3.0).abs() < 1e-15 && (r.heights()[4] - 1.0 / 3.0).abs() < 1e-15);
+    }
 
     /// On a sine the moving average of 2m + 1 samples spaced dx is the sine times
     /// `sin((2m+1)·πdx/λ) / ((2m+1)·sin(πdx/λ))` (the discrete boxcar's gain), exactly:

@@ -348,6 +348,8 @@ impl Study {
             }
         }
         let mut inputs: Vec<PathBuf> = spec.base.iter().map(|b| dir.join(b)).collect();
+        // The base car's errors name its own file, not the study's.
+        let base_origin = inputs.first().map_or_else(|| origin.to_string(), |p| p.display().to_string());
         for side in ["left", "right"] {
             if let Some(toml::Value::String(f)) = get(&base, &format!("road.{side}.path")) {
                 inputs.push(base_dir.join(f));
@@ -362,7 +364,13 @@ impl Study {
         let table = study.table(&first).map_err(|(k, reason)| invalid(k, "", reason))?;
         let model = match jounce_vehicles::VehicleSpec::from_table(table, origin, &study.dir) {
             Err(e @ jounce_vehicles::ConfigError::Parse { .. }) => {
-                return Err(StudyError::Factor { keys: study.keys().join(", "), source: Box::new(e) })
+                // A typo in the base car is the base car's, not the factors'.
+                if let Err(b @ jounce_vehicles::ConfigError::Parse { .. }) =
+                    jounce_vehicles::VehicleSpec::from_table(study.base.clone(), &base_origin, &study.dir)
+                {
+                    return Err(StudyError::Base { source: Box::new(b) });
+                }
+                return Err(StudyError::Factor { keys: study.keys().join(", "), source: Box::new(e) });
             }
             Err(_) => None,
             Ok(s) => jounce_vehicles::build(&s, crate::run::layout(&study.case)?).ok(),
@@ -372,7 +380,7 @@ impl Study {
         let model = match model {
             Some(m) => m,
             None => {
-                let spec = jounce_vehicles::VehicleSpec::from_table(study.base.clone(), origin, &study.dir)
+                let spec = jounce_vehicles::VehicleSpec::from_table(study.base.clone(), &base_origin, &study.dir)
                     .map_err(|e| StudyError::Base { source: Box::new(e) })?;
                 jounce_vehicles::build(&spec, crate::run::layout(&study.case)?)
                     .map_err(|e| StudyError::Base { source: Box::new(e) })?
