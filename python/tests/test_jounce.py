@@ -307,7 +307,7 @@ def test_a_run_past_the_end_of_a_sampled_road_is_refused():
     car = jounce.car(text)
     assert len(jounce.simulate(car, t_end=4.0)) == 4001
     for call in (lambda: jounce.simulate(car, t_end=20.0), lambda: jounce.ride(car, t_end=20.0)):
-        with pytest.raises(jounce.SolverError, match="ends at station"):
+        with pytest.raises(jounce.SolverError, match="runs from station 0 m to 100 m, but the run reaches"):
             call()
 
 
