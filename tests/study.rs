@@ -214,6 +214,10 @@ fn bad_study_files_exit_2_naming_the_key_and_write_nothing() {
         (GRID.replace("front.damper.c", "front.damper.k"), "front.damper.k"),
         (GRID.replace("levels = 4", "levels = 1"), "factors[0].levels = 1"),
         (lhs(0), "design.n = 0"),
+        // A value of the wrong kind inside [design] is named by its key (serde reports
+        // it at the table, having read the tagged table whole).
+        (lhs(4).replace("n = 4", "n = -1"), "design.n = -1: TOML parse error"),
+        (lhs(4).replace("seed = 11", "seed = \"x\""), "design.seed = \"x\""),
         (
             GRID.replace("range = [1000.0, 6000.0]\nlevels = 3", "range = [6000.0, 1000.0]\nlevels = 3"),
             "factors[1].range = [6000, 1000]: an empty range",

@@ -293,8 +293,10 @@ impl Study {
 
     /// Parses and checks a study; `dir` is where its relative paths start.
     pub fn from_toml(text: &str, origin: &str, dir: &Path) -> Result<Self, StudyError> {
-        let spec: StudySpec = toml::from_str(text)
-            .map_err(|e| StudyError::Parse { origin: origin.into(), message: e.to_string().trim_end().into() })?;
+        let spec: StudySpec = toml::from_str(text).map_err(|e| StudyError::Parse {
+            origin: origin.into(),
+            message: jounce_vehicles::spec::toml_message(text, &e),
+        })?;
         Self::new(spec, origin, dir)
     }
 

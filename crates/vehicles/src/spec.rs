@@ -758,6 +758,81 @@ fn cut_lines(message: &str) -> String {
 }
 
 /// The parser's message in the config's words: serde names the Rust types it expected.
+/// The message of a TOML error `e` in `text`, with the key it is about named where the
+/// parser could not: a value of the wrong type or range inside a tagged table (`[design]`,
+/// `damper = { type = ... }`, a road profile) is reported at the table, not at its key,
+/// because serde reads such a table whole before it knows its type. The key is then
+/// found by its value: the one entry of that table (up to the next header) whose value
+/// is the literal the message quotes. Used for car configs and study files alike.
+pub fn toml_message(text: &str, e: &toml::de::Error) -> String {
+    let message = in_config_words(e.to_string().trim_end().to_string());
+    match (e.span(), quoted_literal(e.message())) {
+        (Some(span), Some(literal)) => match key_of(text, span.start, &literal) {
+            Some(key) => format!("{key} = {literal}: {message}"),
+            None => message,
+        },
+        _ => message,
+    }
+}
+
+/// The value serde's message quotes: `invalid type: string "x"` → `"x"`, `invalid value:
+/// integer `-1`` → `-1`.
+fn quoted_literal(message: &str) -> Option<String> {
+    let rest = message.strip_prefix("invalid type: ").or_else(|| message.strip_prefix("invalid value: "))?;
+    if let Some(s) = rest.strip_prefix("string \"") {
+        return Some(format!("\"{}\"", &s[..s.find('"')?]));
+    }
+    let start = rest.find('`')? + 1;
+    let end = start + rest[start..].find('`')?;
+    Some(rest[start..end].to_string())
+}
+
+/// The dotted key, in the table that starts at byte `at` of `text`, whose value is
+/// `literal`; `None` unless exactly one entry matches.
+fn key_of(text: &str, at: usize, literal: &str) -> Option<String> {
+    let at = at.min(text.len());
+    let line_start = text[..at].rfind('\n').map_or(0, |i| i + 1);
+    // The enclosing header, and the inline table's own key when the span is `{ ... }`.
+    let header = text[..line_start]
+        .lines()
+        .rev()
+        .map(str::trim)
+        .find(|l| l.starts_with('[') && !l.starts_with("[["))
+        .map(|l| l.trim_matches(|c| c == '[' || c == ']').trim().to_string());
+    let header = if text[line_start..].trim_start().starts_with('[') {
+        // The span is a header: its own name, and its body runs to the next header.
+        Some(text[line_start..].lines().next()?.trim().trim_matches(|c| c == '[' || c == ']').trim().to_string())
+    } else {
+        header
+    };
+    let (prefix, body) = if text[at..].starts_with('{') {
+        let own = text[line_start..at].trim_end().strip_suffix('=')?.trim().to_string();
+        let close = text[at..].find('}')? + at;
+        (join(header.as_deref(), &own), &text[at + 1..close])
+    } else {
+        let from = text[at..].find('\n').map_or(text.len(), |i| at + i + 1);
+        let to = text[from..].find("\n[").map_or(text.len(), |i| from + i);
+        (header.unwrap_or_default(), &text[from..to])
+    };
+    let mut hits = body.split(['\n', ',']).filter_map(|entry| {
+        let entry = entry.split('#').next()?.trim().trim_end_matches('}').trim();
+        let (k, v) = entry.split_once('=')?;
+        (v.trim() == literal).then(|| k.trim().to_string())
+    });
+    let key = hits.next()?;
+    if hits.next().is_some() {
+        return None;
+    }
+    Some(join(Some(&prefix), &key))
+}
+
+fn join(a: Option<&str>, b: &str) -> String {
+    match a {
+        Some(a) if !a.is_empty() => format!("{a}.{b}"),
+        _ => b.to_string(),
+    }
+}
+
 fn in_config_words(message: String) -> String {
     message
         .replace(
@@ -781,10 +856,8 @@ fn chk(prefix: &str, r: Result<f64, ParamError>) -> Result<f64, ConfigError> {
 impl VehicleSpec {
     /// Parses a TOML document; `origin` names it in errors.
     pub fn from_toml(text: &str, origin: &str) -> Result<Self, ConfigError> {
-        let spec: VehicleSpec = toml::from_str(text).map_err(|e| ConfigError::Parse {
-            origin: origin.into(),
-            message: in_config_words(e.to_string().trim_end().to_string()),
-        })?;
+        let spec: VehicleSpec = toml::from_str(text)
+            .map_err(|e| ConfigError::Parse { origin: origin.into(), message: toml_message(text, &e) })?;
         spec.validate()?;
         Ok(spec)
     }
@@ -796,10 +869,8 @@ impl VehicleSpec {
             ConfigError::Io { path: path.display().to_string(), source: std::io::Error::other(e.reason) }
         })?;
         let origin = path.display().to_string();
-        let mut spec: VehicleSpec = toml::from_str(&text).map_err(|e| ConfigError::Parse {
-            origin,
-            message: in_config_words(e.to_string().trim_end().to_string()),
-        })?;
+        let mut spec: VehicleSpec =
+            toml::from_str(&text).map_err(|e| ConfigError::Parse { origin, message: toml_message(&text, &e) })?;
         spec.resolve_road_files(path.parent().unwrap_or(std::path::Path::new("")));
         spec.validate()?;
         Ok(spec)
@@ -1447,5 +1518,32 @@ impl RoadSpec {
             return Ok(Some(Profile::Sampled(enveloped(right, footprint, "road.right")?)));
         }
         Ok(Some(r.to_profile(speed, "road.right")?))
+    }
+}
+
+#[cfg(test)]
+mod message_tests {
+    use super::*;
+
+    /// A wrong value inside an inline tagged table, or under a header, is named by its
+    /// dotted key; a value found at two keys, or a message that quotes none, is left as
+    /// the parser gave it.
+    #[test]
+    fn a_value_in_a_tagged_table_is_named_by_its_key() {
+        let car = crate::REFERENCE_TOML.replacen("amplitude = 0.03", "amplitude = \"big\"", 1);
+        let e = VehicleSpec::from_toml(&car, "car.toml").unwrap_err().to_string();
+        assert!(e.contains("road.left.amplitude = \"big\": TOML parse error at line"), "{e}");
+        let car = crate::REFERENCE_TOML.replacen(
+            "damper = { type = \"quadratic\", c = 3000.0 }",
+            "damper = { type = \"quadratic\", c = true }",
+            1,
+        );
+        let e = VehicleSpec::from_toml(&car, "car.toml").unwrap_err().to_string();
+        assert!(e.contains("front.damper.c = true"), "{e}");
+        assert_eq!(key_of("[a]\nx = 1\ny = 1\n", 0, "1"), None, "two keys of one value: no guess");
+        assert_eq!(key_of("[a]\nx = 1\n[b]\ny = 2\n", 0, "2"), None, "not past the next header");
+        assert_eq!(key_of("[a]\nx = 1\n[b]\ny = 2\n", 10, "2"), Some("b.y".into()));
+        assert_eq!(quoted_literal("invalid value: integer `-1`, expected usize").as_deref(), Some("-1"));
+        assert_eq!(quoted_literal("missing field `c`"), None);
     }
 }
