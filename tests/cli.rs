@@ -834,6 +834,19 @@ fn bad_roads_are_refused() {
         assert!(stderr(&o).contains(want) && !stderr(&o).contains("at most -"), "{left}: {}", stderr(&o));
         assert!(!out.exists());
     }
+    // Messages in the config's words, not Rust's debug text: both `class` and `gd_n0`
+    // (was `Some("C") and gd_n0 = Some(0.001)`), a second track on the bicycle (was
+    // `Iso8608 { class: ... }`), `jounce road` on a sine (was `Sine { amplitude: ... }`).
+    std::fs::write(&bad, generated.replace("class = \"C\"", "class = \"C\", gd_n0 = 0.001")).unwrap();
+    let o = jounce(&["simulate", "--config", bad.to_str().unwrap(), "--t-end", "0.1"]);
+    assert!(stderr(&o).contains("road.left.class = class = \"C\" and gd_n0 = 0.001"), "{}", stderr(&o));
+    std::fs::write(&bad, format!("{generated}\n").replacen("[road]\n", "[road]\nright = { type = \"flat\" }\n", 1))
+        .unwrap();
+    let o = jounce(&["simulate", "--config", bad.to_str().unwrap(), "--t-end", "0.1"]);
+    let e = stderr(&o);
+    assert!(e.contains("road.right = { type = \"flat\" }: differs from road.left") && !e.contains("Flat"), "{e}");
+    let o = jounce(&["road", "-o", out.to_str().unwrap()]);
+    assert!(stderr(&o).contains("not a sampled road (it is sine)"), "{}", stderr(&o));
     // The same bump reached within the run is a run.
     std::fs::write(&bad, with_left("{ type = \"bump\", height = 0.05, length = 1.0, start = 10.0 }")).unwrap();
     let o = jounce(&["simulate", "--config", bad.to_str().unwrap(), "--t-end", "1", "-o", out.to_str().unwrap()]);

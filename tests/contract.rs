@@ -242,7 +242,9 @@ fn refs(a: &[String]) -> Vec<&str> {
 fn sane(o: &Output, what: &str) {
     let e = text(&o.stderr);
     assert!(o.status.code().is_some_and(|c| c != 101), "{what}: exit {:?}: {e}", o.status);
-    assert!(!e.contains("panicked") && !e.contains("RUST_BACKTRACE") && !e.contains("Os {"), "{what}: {e}");
+    for debug in ["panicked", "RUST_BACKTRACE", "Os {", "Some(", "File {", "Kind("] {
+        assert!(!e.contains(debug), "{what}: Rust's debug text `{debug}` in: {e}");
+    }
 }
 
 /// No `.jounce-*.tmp` left anywhere under `d`.

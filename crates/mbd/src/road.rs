@@ -197,6 +197,17 @@ impl Profile {
         }
     }
 
+    /// What kind of profile it is, in a config's words (`sine`, `bump`, ...).
+    pub fn kind(&self) -> &'static str {
+        match self {
+            Profile::Flat => "flat",
+            Profile::Sine { .. } => "sine",
+            Profile::Bump { .. } => "bump",
+            Profile::SmoothStep { .. } => "smooth_step",
+            Profile::Sampled(_) => "sampled",
+        }
+    }
+
     /// The stations \[m\] outside which the profile is level (`None` for a flat road):
     /// where a run must go for the road to move the car.
     pub fn uneven(&self) -> Option<(f64, f64)> {

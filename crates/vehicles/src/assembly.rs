@@ -205,7 +205,13 @@ fn assemble_at(spec: &VehicleSpec, layout: Layout, hardware: Option<Hardware>) -
             if layout != Layout::Full {
                 return Err(ConfigError::Invalid {
                     key: "road.right".into(),
-                    value: spec.road.right.as_ref().map_or_else(String::new, |r| format!("{r:?}")),
+                    // The profile as the config writes it, not as Rust prints it.
+                    value: spec
+                        .road
+                        .right
+                        .as_ref()
+                        .and_then(|r| toml::Value::try_from(r).ok())
+                        .map_or_else(String::new, |v| v.to_string()),
                     reason: "differs from road.left, but the bicycle and quarter car see one track; use the full car"
                         .into(),
                 });

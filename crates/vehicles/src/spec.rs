@@ -1465,7 +1465,10 @@ impl ProfileSpec {
                     _ => {
                         return Err(ConfigError::Invalid {
                             key: format!("{key}.class"),
-                            value: format!("{class:?} and gd_n0 = {gd_n0:?}"),
+                            value: match (class, gd_n0) {
+                                (Some(c), Some(g)) => format!("class = \"{c}\" and gd_n0 = {g}"),
+                                _ => "neither".into(),
+                            },
                             reason: "give exactly one of `class` (A–H) and `gd_n0` [m^3]".into(),
                         })
                     }

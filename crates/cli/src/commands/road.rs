@@ -20,8 +20,9 @@ pub(crate) fn road(case: CaseArgs, out: PathBuf) -> Result<()> {
             Profile::Sampled(s) => columns.push((name, s)),
             other => {
                 return Err(BadInput(format!(
-                    "road.{name} is not a sampled road ({other:?}): only generated (iso8608) and file roads are \
-                     written as files"
+                    "road.{name} is not a sampled road (it is {}): only generated (iso8608) and file roads are \
+                     written as files",
+                    other.kind()
                 ))
                 .into())
             }
