@@ -108,6 +108,47 @@ fn a_closed_pipe_is_a_quiet_success_and_a_full_disk_an_error() {
     }
 }
 
+/// The one cost guard's estimate, against its definition on a car with two 500-Hz
+/// controllers of one period (the bicycle's skyhook dampers): for 2 s at RK4 1 ms,
+/// 2000 steps, 2001 rows, ⌈2 · 500⌉ + 1 = 1001 stops for the shared sample times plus
+/// the road's breakpoints inside (0, 2 s), and (1 + channels + states) · 8 bytes a
+/// row. Each limit refuses just past itself and `allow_large` lifts every one.
+#[test]
+fn the_cost_estimate_is_its_definition() {
+    use jounce::solvers::cost::{Plan, RunCost, MAX_ROWS, MAX_STEPS, MAX_STOPS, MAX_TRACE_BYTES};
+    use jounce::vehicles::{build, Layout, VehicleSpec};
+    let text = jounce::vehicles::REFERENCE_TOML.replace(
+        "damper = { type = \"quadratic\", c = 3000.0 }",
+        "damper = { type = \"skyhook\", law = \"linear\", rule = \"continuous\", c_min = 300.0, c_max = 3500.0, \
+         c_sky = 2500.0, sample_hz = 500.0, bandwidth_hz = 40.0 }",
+    );
+    let m = build(&VehicleSpec::from_toml(&text, "skyhook").unwrap(), Layout::Bicycle).unwrap();
+    assert_eq!(m.sample_periods().len(), 1, "the two controllers share their period");
+    let plan = Plan { fixed_dt: Some(1e-3), dt_out: 1e-3, t_end: 2.0, keep_trace: true };
+    let c = RunCost::of(&m, &plan);
+    let inside = m.breakpoint_times().iter().filter(|&&b| b > 0.0 && b < 2.0).count() as f64;
+    assert_eq!(c.steps, Some(2000.0));
+    assert_eq!(c.rows, 2001.0);
+    assert_eq!(c.stops, 1001.0 + inside);
+    assert_eq!(c.row_bytes, 8.0 * (1 + m.channels().len() + m.nstates()) as f64);
+    assert_eq!(c.trace_bytes(), 2001.0 * c.row_bytes);
+    assert!(c.check(false).is_ok());
+    let over = |c: RunCost, what: &str| {
+        let e = c.check(false).unwrap_err().to_string();
+        assert!(e.contains(what) && e.contains("--allow-large"), "{e}");
+        assert!(c.check(true).is_ok());
+    };
+    over(RunCost { steps: Some(MAX_STEPS * (1.0 + 1e-12)), ..c }, "1e8 steps");
+    over(RunCost { rows: MAX_ROWS + 1.0, ..c }, "1e7 rows");
+    over(RunCost { stops: MAX_STOPS + 1.0, ..c }, "1e7 stops");
+    over(RunCost { row_bytes: MAX_TRACE_BYTES, ..c }, "GB of trace");
+    // A streamed run keeps no trace: its bytes do not count.
+    assert!(RunCost { row_bytes: MAX_TRACE_BYTES, keep_trace: false, ..c }.check(false).is_ok());
+    // At a limit exactly, it runs (streamed: 1e7 kept rows would be over the trace's).
+    let at = RunCost { steps: Some(MAX_STEPS), rows: MAX_ROWS, stops: MAX_STOPS, keep_trace: false, ..c };
+    assert!(at.check(false).is_ok());
+}
+
 #[test]
 fn runs_that_could_not_finish_are_refused_with_their_estimate() {
     let dir = tempfile::tempdir().unwrap();

@@ -205,6 +205,28 @@ fn a_killed_study_resumes_to_the_uninterrupted_table() {
     let msg = ok(&["study", "run", &study]);
     assert!(msg.contains(&format!("{done} already done")), "{msg}");
     assert!(bytes(&results) == bytes(&whole));
+
+    // SIGHUP (the terminal closed) and SIGTERM stop it the same way (docs/errors.md).
+    for signal in ["-HUP", "-TERM"] {
+        std::fs::remove_file(&results).unwrap();
+        let child = Command::new(env!("CARGO_BIN_EXE_jounce"))
+            .args(["study", "run", &study, "--threads", "1", "--batch", "8"])
+            .stderr(std::process::Stdio::piped())
+            .spawn()
+            .unwrap();
+        while rows_of(&journal) < 8 {
+            assert!(start.elapsed().as_secs() < 240, "no batch written");
+            std::thread::sleep(std::time::Duration::from_millis(2));
+        }
+        assert!(Command::new("kill").args([signal, &child.id().to_string()]).status().unwrap().success());
+        let out = child.wait_with_output().unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        let done = rows_of(&results);
+        assert_eq!(out.status.code(), Some(1), "{signal}: {err}");
+        assert!(err.contains(&format!("stopped after {done} of {n} designs")), "{signal}: {err}");
+        assert!(done % 8 == 0 && !journal.exists(), "{signal}: whole batches, the table written");
+        assert!(String::from_utf8(bytes(&whole)).unwrap().starts_with(&std::fs::read_to_string(&results).unwrap()));
+    }
 }
 
 #[test]

@@ -25,13 +25,15 @@ fn progress(total: usize) -> indicatif::ProgressBar {
     )
 }
 
-/// A flag that SIGINT or SIGTERM sets: the study stops after the batch it is running,
-/// with that batch saved. A second signal ends the process at once (the temporary file
-/// of a write in progress may then remain).
+/// A flag that SIGINT, SIGTERM or SIGHUP (a closed terminal) sets: the study stops after
+/// the batch it is running, with that batch and the table saved (exit 1, "stopped after
+/// k of n designs"). A second signal ends the process at once with 128 + the signal (the
+/// journal keeps every finished batch; a temporary file of a write in progress may
+/// remain).
 fn stop_on_interrupt() -> std::sync::Arc<std::sync::atomic::AtomicBool> {
     let flag = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
     #[cfg(unix)]
-    for sig in [signal_hook::consts::SIGINT, signal_hook::consts::SIGTERM] {
+    for sig in [signal_hook::consts::SIGINT, signal_hook::consts::SIGTERM, signal_hook::consts::SIGHUP] {
         // Registered first, so the first signal finds the flag down and only raises it.
         let _ = signal_hook::flag::register_conditional_shutdown(sig, 128 + sig, flag.clone());
         let _ = signal_hook::flag::register(sig, flag.clone());
