@@ -185,7 +185,7 @@ fn bad_configs_are_refused_with_key_value_and_reason() {
         (
             "different roads on the bicycle",
             format!("{ok}\nright = {{ type = \"flat\" }}\n"),
-            vec!["road.right", "Flat", "use the full car"],
+            vec!["road.right", "type = \"flat\"", "use the full car"],
         ),
         (
             "payload outside the body",
