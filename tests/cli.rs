@@ -874,8 +874,9 @@ fn ride_prints_the_metrics() {
     }
 }
 
-/// On an ISO 8608 road `jounce ride` also prints the frequency-domain prediction, and
-/// flags it as no prediction for quadratic dampers (undamped when linearised at rest).
+/// On an ISO 8608 road `jounce ride` also prints the frequency-domain prediction; for
+/// quadratic dampers (undamped when linearised at rest) and for controlled dampers it
+/// prints no number: `frequency_domain` is null and `frequency_domain_note` says why.
 #[test]
 fn ride_predicts_in_the_frequency_domain_on_an_iso_road() {
     let text =
@@ -884,9 +885,31 @@ fn ride_predicts_in_the_frequency_domain_on_an_iso_road() {
     let o = jounce(&["ride", "--config", cfg.to_str().unwrap(), "--t-end", "10", "--json"]);
     assert!(o.status.success(), "{}", stderr(&o));
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
-    let fd = &v["frequency_domain"];
-    assert!(fd["seats"][0]["wk_rms_m_s2"].as_f64().is_some_and(|a| a > 0.0), "{v}");
-    assert!(fd["caveat"].as_str().unwrap().contains("damper.front"), "the paper's dampers are quadratic: {v}");
+    assert!(v["frequency_domain"].is_null(), "the paper's dampers are quadratic: {v}");
+    assert!(v["frequency_domain_note"].as_str().unwrap().contains("damper.front"), "{v}");
+    let o = jounce(&["ride", "--config", cfg.to_str().unwrap(), "--t-end", "10"]);
+    let table = String::from_utf8_lossy(&o.stdout).into_owned();
+    assert!(table.contains("frequency domain: no prediction (damper.front") && !table.contains("seat cg  "), "{table}");
+    // Linear dampers: a prediction, numbers and no note.
+    let linear =
+        text.replace("damper = { type = \"quadratic\", c = 3000.0 }", "damper = { type = \"linear\", c = 1500.0 }");
+    std::fs::write(&cfg, &linear).unwrap();
+    let o = jounce(&["ride", "--config", cfg.to_str().unwrap(), "--t-end", "10", "--json"]);
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert!(v["frequency_domain"]["seats"][0]["wk_rms_m_s2"].as_f64().is_some_and(|a| a > 0.0), "{v}");
+    assert!(v.get("frequency_domain_note").is_none(), "{v}");
+    // Skyhook: controlled, no prediction.
+    let sky = text.replace(
+        "damper = { type = \"quadratic\", c = 3000.0 }",
+        "damper = { type = \"skyhook\", law = \"linear\", rule = \"continuous\", c_min = 300.0, c_max = 3500.0, \
+         c_sky = 2500.0, sample_hz = 500.0, bandwidth_hz = 40.0 }",
+    );
+    std::fs::write(&cfg, &sky).unwrap();
+    let o = jounce(&["ride", "--config", cfg.to_str().unwrap(), "--t-end", "10", "--json"]);
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert!(v["frequency_domain"].is_null(), "{v}");
+    assert!(v["frequency_domain_note"].as_str().unwrap().contains("controlled"), "{v}");
+    std::fs::write(&cfg, &text).unwrap();
     // The plots.
     let plots = tempfile::tempdir().unwrap();
     let o = jounce(&[

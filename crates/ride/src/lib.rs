@@ -16,5 +16,12 @@ pub mod spectral;
 pub mod weighting;
 
 pub use metrics::{crest_factor, mtvv, rms, vdv};
+
+/// The revision of how the metrics are computed from a run, carried in a study's
+/// identity so that results of an older computation are not resumed or merged with
+/// new rows: 1 weighted the window after `skip` alone; 2 weights the whole run and
+/// measures the window (ISO 2631-1 as written: the filter's start-up transient is
+/// spent before the window). Bump it whenever a metric's value for the same run changes.
+pub const METRICS_REVISION: u32 = 2;
 pub use run::{ride_metrics, RideError, RideMetrics, Seat};
 pub use weighting::Weighting;

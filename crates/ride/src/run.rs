@@ -166,7 +166,8 @@ struct Window<'a> {
     first: usize,
     /// The (uniform) sample interval \[s\].
     dt: f64,
-    /// The body's accelerations per coordinate, per sample counted.
+    /// The body's accelerations per coordinate, per sample of the whole run (the
+    /// weightings run over all of it: see [`Window::weighted`]).
     qdd: Vec<Vec<f64>>,
 }
 
@@ -183,7 +184,8 @@ impl<'a> Window<'a> {
             )));
         }
         let dt = (t[t.len() - 1] - t[first]) / (count - 1) as f64;
-        if t[first..].windows(2).any(|w| ((w[1] - w[0]) / dt - 1.0).abs() > 1e-6) {
+        // The whole run is weighted, so the whole run must be on the grid.
+        if t.windows(2).any(|w| ((w[1] - w[0]) / dt - 1.0).abs() > 1e-6) {
             return Err(RideError::Samples(
                 "the output times are not evenly spaced (weightings need a uniform grid)".into(),
             ));
@@ -200,14 +202,29 @@ impl<'a> Window<'a> {
                 count as f64 * dt
             )));
         }
-        let qdd = b.dof_names().iter().map(|d| column(model, trace, first, &format!("{body}.{d}_ddot"))).collect();
+        let qdd = b.dof_names().iter().map(|d| column(model, trace, 0, &format!("{body}.{d}_ddot"))).collect();
         Ok(Window { model, id, body: b, offset: model.body_offset(id), ndof: model.ndof(), first, dt, qdd })
+    }
+
+    /// The vertical acceleration of `seat` at every sample of the run.
+    fn seat_whole(&self, trace: &Trace, seat: &Seat) -> Vec<f64> {
+        let at = seat.point(self.model, self.id);
+        seat_acceleration(self.body, self.offset, self.ndof, &trace.states, &self.qdd, at)
     }
 
     /// The vertical acceleration of `seat` at every sample counted.
     fn seat(&self, trace: &Trace, seat: &Seat) -> Vec<f64> {
-        let at = seat.point(self.model, self.id);
-        seat_acceleration(self.body, self.offset, self.ndof, &trace.states[self.first..], &self.qdd, at)
+        self.seat_whole(trace, seat).split_off(self.first)
+    }
+
+    /// `signal` (one value per sample of the whole run) through `weighting`, the samples
+    /// counted. The filter runs from the run's start — the car at rest, where its state
+    /// is zero as the filter's is — so its start-up transient is spent before the window;
+    /// weighting the window alone started the filter from rest on a signal already
+    /// moving (3 m/s² at 1 s on the reference car), and its 2-s transient biased MTVV by
+    /// +4.5 % and the crest factor by −3.1 % on a 44-s window.
+    fn weighted(&self, weighting: &Weighting, signal: &[f64]) -> Vec<f64> {
+        weighting.apply(signal, self.dt).split_off(self.first)
     }
 }
 
@@ -276,12 +293,14 @@ pub fn ride_metrics(
     let col = |name: &str| column(model, trace, first, name);
     let mut seat_metrics = vec![];
     for s in seats {
-        let a = w.seat(trace, s);
-        let w = Weighting::WK.apply(&a, dt);
+        let whole = w.seat_whole(trace, s);
+        let weighted = w.weighted(&Weighting::WK, &whole);
+        let a = &whole[first..];
+        let w = weighted;
         seat_metrics.push(SeatMetrics {
             seat: s.clone(),
             wk_rms: rms(&w),
-            rms: rms(&a),
+            rms: rms(a),
             vdv: vdv(&w, dt),
             mtvv: mtvv(&w, dt, MTVV_WINDOW),
             crest: crest_factor(&w),
@@ -293,7 +312,7 @@ pub fn ride_metrics(
         .iter()
         .enumerate()
         .skip(1)
-        .map(|(i, d)| (d.to_string(), rms(&Weighting::WE.apply(&w.qdd[i], dt))))
+        .map(|(i, d)| (d.to_string(), rms(&w.weighted(&Weighting::WE, &w.qdd[i]))))
         .collect();
     let mut tires = vec![];
     let mut struts = vec![];

@@ -56,6 +56,39 @@ fn seat_rows(model: &Model, seats: &[Seat]) -> Result<SeatRows, RideError> {
     Ok((v, o, nb, rows))
 }
 
+/// Why the linearisation about static is no prediction for `model`, if it is not: a
+/// damper with no damping at rest (a quadratic law's tangent is zero there, so the
+/// linear car is undamped and its "response" a resonance peak), or a controlled damper
+/// or actuator (its rule is not in the linearisation: the prediction would be the
+/// passive car at the command it holds at rest). A caller prints no number then, and
+/// says this instead.
+pub fn no_prediction(model: &Model) -> Option<String> {
+    let undamped: Vec<&str> = model
+        .element_names()
+        .filter(|(id, name)| {
+            name.starts_with("damper.") && model.law_eval(*id, model.static_extension(*id), 0.0).d_rate == 0.0
+        })
+        .map(|(_, name)| name)
+        .collect();
+    if !undamped.is_empty() {
+        return Some(format!(
+            "{} {} no damping at rest, so the car linearised about static is undamped",
+            undamped.join(", "),
+            if undamped.len() == 1 { "has" } else { "have" }
+        ));
+    }
+    if !model.controllers().is_empty() {
+        let names: Vec<&str> = model.controllers().iter().map(|c| c.name.as_str()).collect();
+        return Some(format!(
+            "{} {} controlled: the linearisation about static holds each command where it rests, which is not \
+             the controlled car",
+            names.join(", "),
+            if names.len() == 1 { "is" } else { "are" }
+        ));
+    }
+    None
+}
+
 /// The one-sided PSD \[(m/s²)²/Hz\] of `seat`'s unweighted vertical acceleration at each
 /// of `freqs` \[Hz\], on a road of displacement PSD `gd(n)` \[m³\] (one road under every
 /// contact): `ω⁴·|J·X(f)|²·Gd(f/v)/v`.

@@ -71,3 +71,33 @@ fn seats_the_body_cannot_carry_are_refused() {
     assert!(matches!(ride_metrics(&model, &trace, "body", &[], 0.2), Err(RideError::Samples(_))));
     assert!(matches!(ride_metrics(&model, &trace, "cabin", &[], 0.0), Err(RideError::NoBody(_))));
 }
+
+/// ISO 2631-1 weights the signal as it is, not from the window's start: the seat's
+/// Wk-weighted acceleration is filtered over the whole run (which starts at rest, the
+/// filter's own state) and its metrics taken over the window after `skip`. Against that
+/// definition, computed here from the seat's whole-run acceleration and the public
+/// weighting and metric functions, `ride_metrics` agrees to round-off (1e-12); weighting
+/// the window alone (the old way, the filter started from rest on a moving signal) is
+/// off by its start-up transient: MTVV by 0.70 % on the reference car's 9-s window on
+/// the sine (the issue measured +4.5 % on class C at 80 km/h), far beyond the 1e-4 the
+/// two must agree to (negative control, asserted above 1e-3).
+#[test]
+fn the_weighting_runs_over_the_whole_run() {
+    use jounce_ride::{crest_factor, mtvv, rms, vdv, Weighting};
+    let model = build(&reference_case(), Layout::Bicycle).unwrap();
+    let trace = Trace::record(&model, &mut Rk4::new(1e-3), 10.0).unwrap();
+    let s = seat("driver", 0.5, 0.0);
+    let skip = 1.0;
+    let m = ride_metrics(&model, &trace, "body", std::slice::from_ref(&s), skip).unwrap();
+    let (whole, dt) = jounce_ride::run::seat_signal(&model, &trace, "body", &s, 0.0).unwrap();
+    let first = trace.column("t").partition_point(|&t| t < skip);
+    let weighted = Weighting::WK.apply(&whole, dt);
+    let w = &weighted[first..];
+    let close = |a: f64, b: f64| (a / b - 1.0).abs() < 1e-12;
+    let got = &m.seats[0];
+    assert!(close(got.wk_rms, rms(w)), "{} vs {}", got.wk_rms, rms(w));
+    assert!(close(got.mtvv, mtvv(w, dt, 1.0)) && close(got.crest, crest_factor(w)) && close(got.vdv, vdv(w, dt)));
+    let window_only = Weighting::WK.apply(&whole[first..], dt);
+    let biased = mtvv(&window_only, dt, 1.0);
+    assert!((biased / got.mtvv - 1.0).abs() > 1e-3, "the window-only weighting: {biased} vs {}", got.mtvv);
+}

@@ -12,7 +12,8 @@
 //! (`car.…`, the case's speed and road applied, the factors' own keys left out, since
 //! each design sets them), the contents of the road files it reads (`car.road.….path`
 //! gets a `#fnv64` twin), the case (`case.…`), the seats, the factor keys and the
-//! outputs, and the version of the program (its physics). Two setups with the same map
+//! outputs, and the version of the program (its physics) and of its metrics
+//! (`jounce_ride::METRICS_REVISION`). Two setups with the same map
 //! make the same rows.
 
 use std::collections::BTreeMap;
@@ -67,6 +68,7 @@ impl Study {
     pub fn identity(&self) -> Identity {
         let mut m = BTreeMap::new();
         m.insert("jounce".to_string(), env!("CARGO_PKG_VERSION").to_string());
+        m.insert("metrics".to_string(), jounce_ride::METRICS_REVISION.to_string());
         let mut car = BTreeMap::new();
         flatten("car", &toml::Value::Table(self.base.clone()), &mut car);
         let factor_keys: Vec<String> = self.factors.iter().map(|f| format!("car.{}", f.key)).collect();

@@ -58,21 +58,31 @@ pub(crate) fn ride(args: RunArgs, seats: Vec<Seat>, skip: f64, json: bool, plot_
     }
     if json {
         let mut v = to_json(&m);
-        if let Some((p, caveat)) = &predicted {
-            v["frequency_domain"] = serde_json::json!({
-                "seats": p.seats.iter().map(|(n, v)| serde_json::json!({ "name": n, "wk_rms_m_s2": v })).collect::<Vec<_>>(),
-                "tires": p.tires.iter().map(|(n, v)| serde_json::json!({ "name": n, "dynamic_ratio": v })).collect::<Vec<_>>(),
-                "struts": p.struts.iter().map(|(n, v)| serde_json::json!({ "name": n, "rms_m": v })).collect::<Vec<_>>(),
-                "caveat": caveat,
-            });
+        match &predicted {
+            Some(Ok(p)) => {
+                v["frequency_domain"] = serde_json::json!({
+                    "seats": p.seats.iter().map(|(n, v)| serde_json::json!({ "name": n, "wk_rms_m_s2": v })).collect::<Vec<_>>(),
+                    "tires": p.tires.iter().map(|(n, v)| serde_json::json!({ "name": n, "dynamic_ratio": v })).collect::<Vec<_>>(),
+                    "struts": p.struts.iter().map(|(n, v)| serde_json::json!({ "name": n, "rms_m": v })).collect::<Vec<_>>(),
+                });
+            }
+            // No number a script could read as a prediction: null, and why.
+            Some(Err(reason)) => {
+                v["frequency_domain"] = serde_json::Value::Null;
+                v["frequency_domain_note"] = serde_json::Value::String(reason.clone());
+            }
+            None => {}
         }
         crate::output::stdout(&format!("{v}\n"))?;
     } else {
         let mut text = table(&m);
-        if let Some((p, caveat)) = &predicted {
+        if let Some(Err(reason)) = &predicted {
             use std::fmt::Write;
-            let _ =
-                write!(text, "\nfrequency domain (the car linearised about static, the road's ISO 8608 PSD){caveat}\n");
+            let _ = write!(text, "\nfrequency domain: no prediction ({reason})\n");
+        }
+        if let Some(Ok(p)) = &predicted {
+            use std::fmt::Write;
+            let _ = write!(text, "\nfrequency domain (the car linearised about static, the road's ISO 8608 PSD)\n");
             for (n, v) in &p.seats {
                 let _ = writeln!(text, "seat {n:<16} Wk rms {v:.4} m/s2");
             }
@@ -91,11 +101,14 @@ pub(crate) fn ride(args: RunArgs, seats: Vec<Seat>, skip: f64, json: bool, plot_
 /// The frequency-domain prediction, where the case's road is an ISO 8608 road (its
 /// second track the same, parallel on an isotropic surface, or independent); with a caveat where a damper has no damping at rest (a quadratic
 /// damper's tangent is zero there, so its linearisation is undamped).
+/// The frequency-domain prediction on an ISO 8608 road, or why there is none for this car.
+type Prediction = std::result::Result<jounce_ride::spectral::Predicted, String>;
+
 fn prediction(
     spec: &jounce_vehicles::VehicleSpec,
     model: &jounce_mbd::Model,
     seats: &[Seat],
-) -> Result<Option<(jounce_ride::spectral::Predicted, String)>> {
+) -> Result<Option<Prediction>> {
     if !spec.road.left.is_iso8608() {
         return Ok(None);
     }
@@ -119,24 +132,12 @@ fn prediction(
         }
         Some(_) => return Ok(None),
     };
+    if let Some(reason) = jounce_ride::spectral::no_prediction(model) {
+        return Ok(Some(Err(reason)));
+    }
     let p = jounce_ride::spectral::predict(model, |n| road.psd(n), coherence, (road.n_min, road.n_max), seats, 20_000)
         .map_err(|e| BadInput(e.to_string()))?;
-    let undamped: Vec<&str> = model
-        .element_names()
-        .filter(|(id, name)| {
-            name.starts_with("damper.") && model.law_eval(*id, model.static_extension(*id), 0.0).d_rate == 0.0
-        })
-        .map(|(_, name)| name)
-        .collect();
-    let caveat = if undamped.is_empty() {
-        String::new()
-    } else {
-        format!(
-            "\n  (not a prediction for this car: {} has no damping at rest, so its linearisation is undamped)",
-            undamped.join(", ")
-        )
-    };
-    Ok(Some((p, caveat)))
+    Ok(Some(Ok(p)))
 }
 
 /// The metrics as the table `jounce ride` prints (and the report shows).
@@ -251,7 +252,7 @@ fn plots(
         let (f, p) = welch(&a, dt, 16384.min(a.len() / 4).max(4));
         let keep = |f: &f64| *f >= 0.1 && *f <= 50.0;
         lines.push((format!("seat {} (run)", s.name), f.into_iter().zip(p).filter(|q| keep(&q.0)).collect()));
-        if let Some(r) = &iso {
+        if let (Some(r), None) = (&iso, jounce_ride::spectral::no_prediction(model)) {
             let fs: Vec<f64> = (0..=300).map(|k| 0.1 * (500f64).powf(k as f64 / 300.0)).collect();
             let p =
                 jounce_ride::spectral::seat_psd(model, |n| r.psd(n), s, &fs).map_err(|e| BadInput(e.to_string()))?;
