@@ -227,6 +227,7 @@ fn ride(c: &mut Criterion) {
     let mut spec = reference_case();
     spec.speed_kmh = 80.0;
     spec.road.left = ProfileSpec::Iso8608 {
+        amplitudes: Default::default(),
         class: Some("C".into()),
         gd_n0: None,
         waviness: 2.0,

@@ -242,6 +242,7 @@ fn model_system_reports_switch_names() {
 fn a_car_at_rest_on_a_random_road_starts_with_a_sane_step_and_h0_is_honoured() {
     let mut spec = reference_case();
     spec.road.left = ProfileSpec::Iso8608 {
+        amplitudes: Default::default(),
         class: Some("C".into()),
         gd_n0: None,
         waviness: 2.0,

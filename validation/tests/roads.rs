@@ -8,6 +8,7 @@ use jounce_vehicles::{reference_case, Axle, Layout, VehicleSpec};
 
 fn iso(class: &str, seed: u64) -> ProfileSpec {
     ProfileSpec::Iso8608 {
+        amplitudes: Default::default(),
         class: Some(class.into()),
         gd_n0: None,
         waviness: 2.0,

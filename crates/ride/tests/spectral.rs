@@ -25,6 +25,7 @@ fn spec(seed: u64, linear: bool) -> VehicleSpec {
     s.speed_kmh = 80.0;
     let r = road(seed);
     s.road.left = ProfileSpec::Iso8608 {
+        amplitudes: Default::default(),
         class: Some("C".into()),
         gd_n0: None,
         waviness: r.waviness,

@@ -100,8 +100,33 @@ pub struct Iso8608 {
     pub spacing: f64,
     /// Station of the first sample \[m\].
     pub start: f64,
-    /// Seed of the phases.
+    /// Seed of the phases (and of the amplitudes, when they are random).
     pub seed: u64,
+    /// How each harmonic's amplitude is drawn.
+    pub amplitudes: Amplitudes,
+}
+
+/// How a generated road's harmonic amplitudes are drawn (its phases are always uniform
+/// at random).
+///
+/// The road is one period of a periodic signal: its `N = ⌈length/spacing⌉ + 1` samples
+/// repeat with period `N·spacing` (the length plus one spacing). A run stays within the
+/// road (a run past its end is refused), so a window covers at most one period.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, serde::Deserialize, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Amplitudes {
+    /// Each harmonic at exactly the PSD's amplitude `A_k = √(2·∫Gd dn)` over its bin:
+    /// the road's mean square over a whole period is the band's variance whatever the
+    /// seed, and seed-to-seed scatter comes from the phases alone — so a window covering
+    /// the whole road has a deterministic mean square, and the scatter of a metric over
+    /// seeds depends on how much of the road a window covers.
+    #[default]
+    Deterministic,
+    /// Each harmonic complex Gaussian (a Rayleigh amplitude `A_k·√(−ln u)` with a
+    /// uniform phase): the road a real random surface is, each bin's power an
+    /// exponential variable of mean `A_k²` (χ² with two degrees of freedom), so the
+    /// mean square itself varies from seed to seed.
+    Random,
 }
 
 impl Iso8608 {
@@ -117,6 +142,7 @@ impl Iso8608 {
             spacing: 0.05,
             start: 0.0,
             seed,
+            amplitudes: Amplitudes::Deterministic,
         }
     }
 
@@ -203,11 +229,22 @@ impl Iso8608 {
         self.validate()?;
         let (n, _) = self.grid();
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(self.seed);
+        // The random amplitudes from a stream of their own, so that the phases are the
+        // deterministic road's of the same seed.
+        let mut amplitudes = rand_chacha::ChaCha8Rng::seed_from_u64(self.seed);
+        amplitudes.set_stream(1);
         let mut spectrum = vec![Complex64::new(0.0, 0.0); n];
         for (k, c) in spectrum.iter_mut().enumerate().take(n.div_ceil(2)).skip(1) {
             // A phase for every harmonic below Nyquist, used or not, so that a band
             // changed at one end leaves the others' phases as they were.
-            *c = Complex64::from_polar(self.amplitude(k), 2.0 * std::f64::consts::PI * unit(&mut rng));
+            let phase = 2.0 * std::f64::consts::PI * unit(&mut rng);
+            let scale = match self.amplitudes {
+                Amplitudes::Deterministic => 1.0,
+                // Box–Muller's radius over √2: |c|² = A_k²·(−ln u), exponential of mean
+                // A_k² (u in (0, 1]).
+                Amplitudes::Random => (-(1.0 - unit(&mut amplitudes)).ln()).sqrt(),
+            };
+            *c = Complex64::from_polar(scale * self.amplitude(k), phase);
         }
         Ok(spectrum)
     }

@@ -13,4 +13,4 @@ pub mod iso8608;
 pub mod spectrum;
 
 pub use file::RoadFileError;
-pub use iso8608::{Iso8608, RoadClass};
+pub use iso8608::{Amplitudes, Iso8608, RoadClass};

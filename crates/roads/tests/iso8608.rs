@@ -245,3 +245,73 @@ fn parallel_tracks_have_the_isotropic_coherence() {
     assert!(check(&values, &freq, 3.0).is_err(), "twice the track width must fail");
     assert!(check(&values, &freq, 1e-9).is_err(), "identical tracks (coherence 1) must fail");
 }
+
+/// Each harmonic of a road, recovered from its heights: the forward DFT of the `N`
+/// samples gives `Z_k = (N/2)·c_k` below Nyquist (the heights are the real part of the
+/// inverse transform), so `|c_k|² = 4|Z_k|²/N²` — computed here without the generator's
+/// own spectrum.
+fn harmonics(road: &Iso8608) -> Vec<rustfft::num_complex::Complex64> {
+    let z = road.heights().unwrap();
+    let n = z.len();
+    let mut buf: Vec<rustfft::num_complex::Complex64> =
+        z.iter().map(|&v| rustfft::num_complex::Complex64::new(v, 0.0)).collect();
+    rustfft::FftPlanner::new().plan_fft_forward(n).process(&mut buf);
+    buf.iter().take(n.div_ceil(2)).map(|c| c * (2.0 / n as f64)).collect()
+}
+
+/// Random amplitudes (complex Gaussian per harmonic): over 50 seeds each in-band bin's
+/// power `|c_k|²/A_k²` averages 1 (its PSD is Gd(n)) within 4 standard errors (an
+/// exponential variable's is 1/√50), and pooled over bins and seeds it is χ² with two
+/// degrees of freedom over 2 — variance 1 (within 4 of its standard errors, √(8/m) for m
+/// samples) and median ln 2 (half the samples below it, within 4·√(0.25/m)). The
+/// deterministic road of the same seeds has each power exactly 1 (variance 0: the
+/// negative control fails the χ² check) and the same phases.
+#[test]
+fn random_amplitudes_are_chi_squared_per_bin() {
+    use jounce_roads::Amplitudes;
+    let road = |seed, amplitudes| Iso8608 { amplitudes, ..Iso8608::class(RoadClass::C, 100.0, seed) };
+    let seeds = 50;
+    let base = road(0, Amplitudes::Random);
+    let bins: Vec<usize> = (1..base.grid().0.div_ceil(2)).filter(|&k| base.amplitude(k) > 0.0).collect();
+    assert!(bins.len() > 200, "{} bins in the band", bins.len());
+    let power = |amplitudes| -> Vec<Vec<f64>> {
+        (0..seeds)
+            .map(|s| {
+                let r = road(s, amplitudes);
+                let c = harmonics(&r);
+                bins.iter().map(|&k| c[k].norm_sqr() / r.amplitude(k).powi(2)).collect()
+            })
+            .collect()
+    };
+    let random = power(Amplitudes::Random);
+    let se = 1.0 / (seeds as f64).sqrt();
+    for (j, &k) in bins.iter().enumerate() {
+        let mean = random.iter().map(|p| p[j]).sum::<f64>() / seeds as f64;
+        assert!(
+            (mean - 1.0).abs() < 4.0 * se,
+            "bin {k}: mean power {mean} of A_k², {} standard errors",
+            (mean - 1.0) / se
+        );
+    }
+    let chi2 = |p: &[Vec<f64>]| {
+        let all: Vec<f64> = p.iter().flatten().copied().collect();
+        let m = all.len() as f64;
+        let mean = all.iter().sum::<f64>() / m;
+        let var = all.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (m - 1.0);
+        let below = all.iter().filter(|&&v| v < std::f64::consts::LN_2).count() as f64 / m;
+        (m, var, below)
+    };
+    let (m, var, below) = chi2(&random);
+    assert!((var - 1.0).abs() < 4.0 * (8.0 / m).sqrt(), "variance {var} of the bin powers, χ²₂/2 has 1");
+    assert!((below - 0.5).abs() < 4.0 * (0.25 / m).sqrt(), "{below} of the powers below ln 2, χ²₂/2 has half");
+    let fixed = power(Amplitudes::Deterministic);
+    assert!(fixed.iter().flatten().all(|p| (p - 1.0).abs() < 1e-9), "deterministic powers are A_k²");
+    let (_, var, _) = chi2(&fixed);
+    assert!((var - 1.0).abs() > 4.0 * (8.0 / m).sqrt(), "the negative control passes the χ² check: {var}");
+    // The phases are the deterministic road's.
+    let (a, b) = (harmonics(&road(7, Amplitudes::Random)), harmonics(&road(7, Amplitudes::Deterministic)));
+    for &k in &bins {
+        let d = (a[k] / b[k]).arg();
+        assert!(d.abs() < 1e-9, "bin {k}: phase differs by {d}");
+    }
+}

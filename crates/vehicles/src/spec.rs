@@ -628,6 +628,11 @@ pub enum ProfileSpec {
         start: f64,
         /// Seed of the random phases (the same road for the same seed).
         seed: u64,
+        /// `"deterministic"` (default: each harmonic at the PSD's amplitude) or `"random"`
+        /// (complex Gaussian per harmonic, as a real random surface): see
+        /// `jounce_roads::Amplitudes`.
+        #[serde(default, skip_serializing_if = "is_deterministic")]
+        amplitudes: jounce_roads::Amplitudes,
         /// Tire footprint \[m\] (enveloping, as for a road file).
         #[serde(default, skip_serializing_if = "Option::is_none")]
         footprint: Option<f64>,
@@ -682,6 +687,10 @@ fn enveloped(
         Some(f) => jounce_roads::envelope::envelope(&road, f).map_err(|e| ConfigError::at(key, e)),
         None => Ok(road),
     }
+}
+
+fn is_deterministic(a: &jounce_roads::Amplitudes) -> bool {
+    *a == jounce_roads::Amplitudes::Deterministic
 }
 
 fn default_waviness() -> f64 {
@@ -1452,7 +1461,19 @@ impl ProfileSpec {
     /// another kind of profile (ask [`ProfileSpec::is_iso8608`]).
     pub fn iso8608(&self, key: &str) -> Result<jounce_roads::Iso8608, ConfigError> {
         let p = match *self {
-            ProfileSpec::Iso8608 { ref class, gd_n0, waviness, n_min, n_max, length, spacing, start, seed, .. } => {
+            ProfileSpec::Iso8608 {
+                ref class,
+                gd_n0,
+                waviness,
+                n_min,
+                n_max,
+                length,
+                spacing,
+                start,
+                seed,
+                amplitudes,
+                ..
+            } => {
                 let gd_n0 = match (class, gd_n0) {
                     (Some(c), None) => jounce_roads::RoadClass::from_letter(c)
                         .ok_or_else(|| ConfigError::Invalid {
@@ -1473,7 +1494,7 @@ impl ProfileSpec {
                         })
                     }
                 };
-                jounce_roads::Iso8608 { gd_n0, waviness, n_min, n_max, length, spacing, start, seed }
+                jounce_roads::Iso8608 { gd_n0, waviness, n_min, n_max, length, spacing, start, seed, amplitudes }
             }
             _ => unreachable!("called on iso8608 profiles only"),
         };
