@@ -186,7 +186,8 @@ def ride(
     skip: float = 1.0,
 ) -> Dict[str, Any]:
     """Ride metrics of a run (``jounce ride``), the first ``skip`` seconds left out:
-    ``seats`` (name -> wk_rms [m/s^2], rms, vdv [m/s^1.75], mtvv, crest) at each seat
+    ``seats`` (name -> wk_rms [m/s^2], rms, vdv [m/s^1.75], mtvv, crest, evdv
+    [m/s^1.75], vtv [m/s^2]) at each seat
     ``(name, x forward of the CG [m], y left [m])``, ``tires`` (dynamic_ratio: r.m.s.
     dynamic load over static; lift_off_s), ``struts`` (rms, peak [m], stop_contact_s),
     ``rotations`` (We-weighted r.m.s. of pitch and roll acceleration [rad/s^2])."""

@@ -417,7 +417,15 @@ fn ride<'py>(
         Ok(d)
     };
     let seats = r.seats.iter().map(|s| {
-        let m = vec![("wk_rms", s.wk_rms), ("rms", s.rms), ("vdv", s.vdv), ("mtvv", s.mtvv), ("crest", s.crest)];
+        let m = vec![
+            ("wk_rms", s.wk_rms),
+            ("rms", s.rms),
+            ("vdv", s.vdv),
+            ("mtvv", s.mtvv),
+            ("crest", s.crest),
+            ("evdv", s.evdv),
+            ("vtv", s.vtv),
+        ];
         (s.seat.name.clone(), m)
     });
     let tires = r.tires.iter().map(|t| {

@@ -60,6 +60,28 @@ pub struct SeatMetrics {
     pub mtvv: f64,
     /// Crest factor of the Wk-weighted acceleration \[-\].
     pub crest: f64,
+    /// Estimated VDV, `1.4·a_w·T^¼` (ISO 2631-1:1997, 6.3, the estimated vibration dose
+    /// value), T the window \[m/s^1.75\]:
+    /// for a stationary Gaussian signal the true VDV is `3^¼·a_w·T^¼`, 6 % below it.
+    pub evdv: f64,
+    /// Vibration total value for comfort at the seat (ISO 2631-1:1997, 6.5, the root sum
+    /// of squares of the axes' weighted r.m.s. times their multiplying factors, with the
+    /// seat-surface factors for comfort of 8.2: 1 for z, 0.63 m/rad for roll, 0.40 m/rad
+    /// for pitch): `√(a_wz² + (0.63·a_w,roll)² + (0.40·a_w,pitch)²)`, the body's We-weighted
+    /// angular accelerations as the seat's (a rigid body), of the angles the model has
+    /// \[m/s²\]. The seat's fore-aft and lateral accelerations are not modelled (a seat
+    /// is a point of the body, at no height), so their terms are absent.
+    pub vtv: f64,
+}
+
+/// ISO 2631-1's multiplying factor for comfort on the seat surface of a rotational
+/// axis \[m/rad\] (ISO 2631-1:1997, 8.2): roll (rx) 0.63, pitch (ry) 0.40.
+pub fn rotation_factor(dof: &str) -> Option<f64> {
+    match dof {
+        "roll" => Some(0.63),
+        "pitch" => Some(0.40),
+        _ => None,
+    }
 }
 
 /// Road holding of one tire.
@@ -291,6 +313,14 @@ pub fn ride_metrics(
     let w = Window::new(model, trace, body, skip)?;
     let (first, dt) = (w.first, w.dt);
     let col = |name: &str| column(model, trace, first, name);
+    let rotations: Vec<(String, f64)> = w
+        .body
+        .dof_names()
+        .iter()
+        .enumerate()
+        .skip(1)
+        .map(|(i, d)| (d.to_string(), rms(&w.weighted(&Weighting::WE, &w.qdd[i]))))
+        .collect();
     let mut seat_metrics = vec![];
     for s in seats {
         let whole = w.seat_whole(trace, s);
@@ -304,16 +334,12 @@ pub fn ride_metrics(
             vdv: vdv(&w, dt),
             mtvv: mtvv(&w, dt, MTVV_WINDOW),
             crest: crest_factor(&w),
+            evdv: 1.4 * rms(&w) * (w.len() as f64 * dt).powf(0.25),
+            vtv: (rms(&w).powi(2)
+                + rotations.iter().filter_map(|(d, v)| rotation_factor(d).map(|k| (k * v).powi(2))).sum::<f64>())
+            .sqrt(),
         });
     }
-    let rotations = w
-        .body
-        .dof_names()
-        .iter()
-        .enumerate()
-        .skip(1)
-        .map(|(i, d)| (d.to_string(), rms(&w.weighted(&Weighting::WE, &w.qdd[i]))))
-        .collect();
     let mut tires = vec![];
     let mut struts = vec![];
     for (eid, name) in model.element_names() {

@@ -2,7 +2,7 @@
 
 use jounce_ride::{ride_metrics, RideError, Seat};
 use jounce_solvers::{Rk4, Trace};
-use jounce_vehicles::{build, reference_case, Layout};
+use jounce_vehicles::{build, reference_case, Layout, VehicleSpec};
 
 fn seat(name: &str, x: f64, y: f64) -> Seat {
     Seat { name: name.into(), x, y }
@@ -100,4 +100,54 @@ fn the_weighting_runs_over_the_whole_run() {
     let window_only = Weighting::WK.apply(&whole[first..], dt);
     let biased = mtvv(&window_only, dt, 1.0);
     assert!((biased / got.mtvv - 1.0).abs() > 1e-3, "the window-only weighting: {biased} vs {}", got.mtvv);
+}
+
+/// ISO 2631-1's combined and estimated values against their definitions, on the linear
+/// full car (`frf_spec`: linear dampers, no stops) on class C: the vibration total value
+/// at a seat is the root sum of squares of its Wk r.m.s. and the body's We-weighted roll
+/// and pitch times 0.63 and 0.40 m/rad; the estimated VDV is `1.4·a_w·T^¼`. For a
+/// stationary Gaussian signal the true VDV is `3^¼·a_w·T^¼` (E a⁴ = 3σ⁴), so VDV/eVDV =
+/// 3^¼/1.4 = 0.940: a linear car's response to a random road is Gaussian, and the run's
+/// ratio is within 3 % of it. The reference car (quadratic dampers, stops) is not a
+/// linear filter: its seat's kurtosis is 3.7 (VDV/eVDV 0.99 on this road: the soft
+/// small-rate damping lets shocks through), and the sine (kurtosis 1.5) is farther
+/// still — both fail the Gaussian ratio (negative controls).
+#[test]
+fn combined_and_estimated_values_are_their_definitions() {
+    let mut spec = jounce_validation::linear::frf_spec(&reference_case(), 1.0);
+    spec.speed_kmh = 80.0;
+    spec.road.left = jounce_vehicles::spec::ProfileSpec::Iso8608 {
+        class: Some("C".into()),
+        gd_n0: None,
+        waviness: 2.0,
+        n_min: 0.011,
+        n_max: 2.83,
+        length: 1000.0,
+        spacing: 0.05,
+        start: 0.0,
+        seed: 4,
+        amplitudes: Default::default(),
+        footprint: None,
+    };
+    spec.road.right = Some(jounce_vehicles::spec::ProfileSpec::Iso8608Parallel { track_width: None });
+    let model = build(&spec, Layout::Full).unwrap();
+    let trace = Trace::record(&model, &mut Rk4::new(1e-3), 40.0).unwrap();
+    let m = ride_metrics(&model, &trace, "body", &[seat("driver", 0.5, 0.35)], 2.0).unwrap();
+    let s = &m.seats[0];
+    let we = |d: &str| m.rotations.iter().find(|(n, _)| n == d).unwrap().1;
+    let vtv = (s.wk_rms.powi(2) + (0.63 * we("roll")).powi(2) + (0.40 * we("pitch")).powi(2)).sqrt();
+    assert!((s.vtv / vtv - 1.0).abs() < 1e-12 && s.vtv > s.wk_rms, "{} vs {vtv}", s.vtv);
+    let t: f64 = 38.0 + 1e-3; // the window's samples: 38 001 of them at 1 ms
+    assert!((s.evdv / (1.4 * s.wk_rms * t.powf(0.25)) - 1.0).abs() < 1e-12);
+    let gaussian = 3f64.powf(0.25) / 1.4;
+    assert!((s.vdv / s.evdv / gaussian - 1.0).abs() < 0.03, "VDV/eVDV {} against {gaussian}", s.vdv / s.evdv);
+    let quadratic = jounce_vehicles::VehicleSpec { road: spec.road.clone(), ..reference_case() };
+    let quadratic = VehicleSpec { speed_kmh: 80.0, ..quadratic };
+    for (what, car, t_end) in [("quadratic", quadratic, 40.0), ("sine", reference_case(), 10.0)] {
+        let model = build(&car, Layout::Full).unwrap();
+        let trace = Trace::record(&model, &mut Rk4::new(1e-3), t_end).unwrap();
+        let m = ride_metrics(&model, &trace, "body", &[seat("driver", 0.5, 0.35)], 2.0).unwrap();
+        let r = m.seats[0].vdv / m.seats[0].evdv;
+        assert!((r / gaussian - 1.0).abs() > 0.04, "{what} is not Gaussian: VDV/eVDV {r}");
+    }
 }

@@ -18,6 +18,10 @@ pub enum SeatMetric {
     Mtvv,
     /// Crest factor \[-\].
     Crest,
+    /// Estimated VDV, 1.4·a_w·T^¼ \[m/s^1.75\].
+    Evdv,
+    /// Vibration total value for comfort (z with roll and pitch) \[m/s²\].
+    Vtv,
 }
 
 /// A corner metric (a tire's or a strut's).
@@ -47,7 +51,8 @@ pub enum Corner {
 /// One output column.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub enum Output {
-    /// `wk_rms.<seat>`, `vdv.<seat>`, `mtvv.<seat>`, `crest.<seat>`.
+    /// `wk_rms.<seat>`, `vdv.<seat>`, `mtvv.<seat>`, `crest.<seat>`, `evdv.<seat>`,
+    /// `vtv.<seat>`.
     Seat(SeatMetric, String),
     /// `we_rms.pitch`, `we_rms.roll`: We-weighted body rotation \[rad/s²\].
     Rotation(String),
@@ -60,8 +65,14 @@ pub enum Output {
     Rms(String),
 }
 
-const SEATS: [(&str, SeatMetric); 4] =
-    [("wk_rms", SeatMetric::WkRms), ("vdv", SeatMetric::Vdv), ("mtvv", SeatMetric::Mtvv), ("crest", SeatMetric::Crest)];
+const SEATS: [(&str, SeatMetric); 6] = [
+    ("wk_rms", SeatMetric::WkRms),
+    ("vdv", SeatMetric::Vdv),
+    ("mtvv", SeatMetric::Mtvv),
+    ("crest", SeatMetric::Crest),
+    ("evdv", SeatMetric::Evdv),
+    ("vtv", SeatMetric::Vtv),
+];
 const CORNERS: [(&str, CornerMetric); 5] = [
     ("tire_dynamic", CornerMetric::TireDynamic),
     ("lift_off", CornerMetric::LiftOff),
@@ -80,7 +91,7 @@ impl Output {
     /// body) and the study's `seats`; the error says what is allowed.
     pub fn parse(s: &str, model: &Model, seats: &[Seat]) -> Result<Self, String> {
         let (kind, what) = s.split_once('.').ok_or_else(|| {
-            "an output is KIND.WHAT: wk_rms|vdv|mtvv|crest.<seat>, we_rms.pitch|roll, \
+            "an output is KIND.WHAT: wk_rms|vdv|mtvv|crest|evdv|vtv.<seat>, we_rms.pitch|roll, \
              tire_dynamic|lift_off|strut_rms|strut_peak|stop_contact.<corner>|max, peak|rms.<channel>"
                 .to_string()
         })?;
@@ -158,6 +169,8 @@ impl Output {
                     SeatMetric::Vdv => s.vdv,
                     SeatMetric::Mtvv => s.mtvv,
                     SeatMetric::Crest => s.crest,
+                    SeatMetric::Evdv => s.evdv,
+                    SeatMetric::Vtv => s.vtv,
                 }
             }
             Output::Rotation(d) => metrics.rotations.iter().find(|(n, _)| n == d).map_or(f64::NAN, |r| r.1),

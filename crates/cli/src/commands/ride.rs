@@ -143,11 +143,12 @@ fn prediction(
 /// The metrics as the table `jounce ride` prints (and the report shows).
 pub(crate) fn table(m: &RideMetrics) -> String {
     let mut s = format!("ride metrics over {:.3} s from t = {:.3} s\n\ncomfort (ISO 2631-1, Wk)\n", m.duration, m.from);
-    s += "seat                x [m]    y [m]  Wk rms [m/s2]  rms [m/s2]  VDV [m/s1.75]  MTVV [m/s2]  crest\n";
+    s += "seat                x [m]    y [m]  Wk rms [m/s2]  rms [m/s2]  VDV [m/s1.75]  eVDV [m/s1.75]  MTVV [m/s2]  \
+          crest  VTV [m/s2]\n";
     for c in &m.seats {
         s += &format!(
-            "{:<16} {:>8.3} {:>8.3} {:>14.4} {:>11.4} {:>14.4} {:>12.4} {:>6.2}\n",
-            c.seat.name, c.seat.x, c.seat.y, c.wk_rms, c.rms, c.vdv, c.mtvv, c.crest
+            "{:<16} {:>8.3} {:>8.3} {:>14.4} {:>11.4} {:>14.4} {:>15.4} {:>12.4} {:>6.2} {:>11.4}\n",
+            c.seat.name, c.seat.x, c.seat.y, c.wk_rms, c.rms, c.vdv, c.evdv, c.mtvv, c.crest, c.vtv
         );
     }
     for (d, v) in &m.rotations {
@@ -171,7 +172,7 @@ fn to_json(m: &RideMetrics) -> serde_json::Value {
         "duration_s": m.duration,
         "seats": m.seats.iter().map(|c| json!({
             "name": c.seat.name, "x_m": c.seat.x, "y_m": c.seat.y, "wk_rms_m_s2": c.wk_rms, "rms_m_s2": c.rms,
-            "vdv_m_s175": c.vdv, "mtvv_m_s2": c.mtvv, "crest": c.crest,
+            "vdv_m_s175": c.vdv, "evdv_m_s175": c.evdv, "mtvv_m_s2": c.mtvv, "crest": c.crest, "vtv_m_s2": c.vtv,
         })).collect::<Vec<_>>(),
         "rotations": m.rotations.iter().map(|(d, v)| json!({ "dof": d, "we_rms_rad_s2": v })).collect::<Vec<_>>(),
         "tires": m.tires.iter().map(|t| json!({
