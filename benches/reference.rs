@@ -226,19 +226,7 @@ fn ride(c: &mut Criterion) {
     g.sample_size(10);
     let mut spec = reference_case();
     spec.speed_kmh = 80.0;
-    spec.road.left = ProfileSpec::Iso8608 {
-        amplitudes: Default::default(),
-        class: Some("C".into()),
-        gd_n0: None,
-        waviness: 2.0,
-        n_min: 0.011,
-        n_max: 2.83,
-        length: 1100.0,
-        spacing: 0.05,
-        start: 0.0,
-        seed: 1,
-        footprint: None,
-    };
+    spec.road.left = ProfileSpec::iso8608_class("C", 1100.0, 1);
     spec.road.right = Some(ProfileSpec::Iso8608Parallel { track_width: None });
     let seats = [Seat { name: "driver".into(), x: 0.5, y: 0.35 }];
     for (name, spec, t_end) in [("reference_5s", reference_case(), 5.0), ("class_c_80kmh_45s", spec, 45.0)] {

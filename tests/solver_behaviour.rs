@@ -241,19 +241,7 @@ fn model_system_reports_switch_names() {
 #[test]
 fn a_car_at_rest_on_a_random_road_starts_with_a_sane_step_and_h0_is_honoured() {
     let mut spec = reference_case();
-    spec.road.left = ProfileSpec::Iso8608 {
-        amplitudes: Default::default(),
-        class: Some("C".into()),
-        gd_n0: None,
-        waviness: 2.0,
-        n_min: 0.011,
-        n_max: 2.83,
-        length: 2000.0,
-        spacing: 0.05,
-        start: 0.0,
-        seed: 1,
-        footprint: None,
-    };
+    spec.road.left = ProfileSpec::iso8608_class("C", 2000.0, 1);
     spec.speed_kmh = 80.0;
     let model = jounce::vehicles::build(&spec, Layout::Bicycle).unwrap();
     let x0 = model.static_state();

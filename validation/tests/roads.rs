@@ -7,19 +7,7 @@ use jounce_vehicles::spec::{ProfileSpec, RoadSpec};
 use jounce_vehicles::{reference_case, Axle, Layout, VehicleSpec};
 
 fn iso(class: &str, seed: u64) -> ProfileSpec {
-    ProfileSpec::Iso8608 {
-        amplitudes: Default::default(),
-        class: Some(class.into()),
-        gd_n0: None,
-        waviness: 2.0,
-        n_min: 0.011,
-        n_max: 2.83,
-        length: 200.0,
-        spacing: 0.05,
-        start: 0.0,
-        seed,
-        footprint: None,
-    }
+    ProfileSpec::iso8608_class(class, 200.0, seed)
 }
 
 /// Every road kind: flat, sine, bump, smooth step, ISO 8608, a parallel ISO 8608 track,

@@ -116,19 +116,7 @@ fn the_weighting_runs_over_the_whole_run() {
 fn combined_and_estimated_values_are_their_definitions() {
     let mut spec = jounce_validation::linear::frf_spec(&reference_case(), 1.0);
     spec.speed_kmh = 80.0;
-    spec.road.left = jounce_vehicles::spec::ProfileSpec::Iso8608 {
-        class: Some("C".into()),
-        gd_n0: None,
-        waviness: 2.0,
-        n_min: 0.011,
-        n_max: 2.83,
-        length: 1000.0,
-        spacing: 0.05,
-        start: 0.0,
-        seed: 4,
-        amplitudes: Default::default(),
-        footprint: None,
-    };
+    spec.road.left = jounce_vehicles::spec::ProfileSpec::iso8608_class("C", 1000.0, 4);
     spec.road.right = Some(jounce_vehicles::spec::ProfileSpec::Iso8608Parallel { track_width: None });
     let model = build(&spec, Layout::Full).unwrap();
     let trace = Trace::record(&model, &mut Rk4::new(1e-3), 40.0).unwrap();

@@ -24,19 +24,7 @@ fn spec(seed: u64, linear: bool) -> VehicleSpec {
     let mut s = if linear { jounce_validation::linear::frf_spec(&reference_case(), 1.0) } else { reference_case() };
     s.speed_kmh = 80.0;
     let r = road(seed);
-    s.road.left = ProfileSpec::Iso8608 {
-        amplitudes: Default::default(),
-        class: Some("C".into()),
-        gd_n0: None,
-        waviness: r.waviness,
-        n_min: r.n_min,
-        n_max: r.n_max,
-        length: r.length,
-        spacing: r.spacing,
-        start: r.start,
-        seed,
-        footprint: None,
-    };
+    s.road.left = ProfileSpec::iso8608_class("C", r.length, seed);
     s
 }
 

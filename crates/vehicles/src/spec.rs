@@ -1504,6 +1504,25 @@ impl ProfileSpec {
 }
 
 impl ProfileSpec {
+    /// An ISO 8608 road of `class` (`"A"`–`"H"`) with the config's defaults — waviness
+    /// 2, band 0.011–2.83 cycles/m, 5 cm spacing from station 0, deterministic
+    /// amplitudes, no footprint — as `{ type = "iso8608", class, length, seed }` reads.
+    pub fn iso8608_class(class: &str, length: f64, seed: u64) -> ProfileSpec {
+        ProfileSpec::Iso8608 {
+            class: Some(class.into()),
+            gd_n0: None,
+            waviness: default_waviness(),
+            n_min: default_n_min(),
+            n_max: default_n_max(),
+            length,
+            spacing: default_spacing(),
+            start: 0.0,
+            seed,
+            amplitudes: Default::default(),
+            footprint: None,
+        }
+    }
+
     /// Whether this is an ISO 8608 random road.
     pub fn is_iso8608(&self) -> bool {
         matches!(self, ProfileSpec::Iso8608 { .. })
