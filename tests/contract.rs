@@ -179,7 +179,6 @@ fn text(b: &[u8]) -> String {
 /// Runs `jounce args` in `dir` with standard output to `stdout` (captured when
 /// `None`), killed after [`BOUND`] (a failure: a hang).
 fn jounce(dir: &Path, args: &[&str], stdout: Option<Stdio>) -> Output {
-    let capture = stdout.is_none();
     let mut child = Command::new(env!("CARGO_BIN_EXE_jounce"))
         .args(args)
         .current_dir(dir)
@@ -213,7 +212,6 @@ fn jounce(dir: &Path, args: &[&str], stdout: Option<Stdio>) -> Output {
         }
         std::thread::sleep(Duration::from_millis(5));
     };
-    let _ = capture;
     Output { status, stdout: out.map(|t| t.join().unwrap()).unwrap_or_default(), stderr: err.join().unwrap() }
 }
 
@@ -315,20 +313,10 @@ fn standard_output_closed_or_full() {
     let d = fx.path();
     for row in table().iter().filter(|r| r.stdout) {
         let a = argv(row, d, None);
-        let mut child = Command::new(env!("CARGO_BIN_EXE_jounce"))
-            .args(&a)
-            .current_dir(d)
-            .stdout(Stdio::piped())
-            .stderr(Stdio::piped())
-            .spawn()
-            .unwrap();
-        drop(child.stdout.take());
-        let start = Instant::now();
-        while child.try_wait().unwrap().is_none() {
-            assert!(start.elapsed() < BOUND, "{a:?} on a closed pipe: a hang");
-            std::thread::sleep(Duration::from_millis(5));
-        }
-        let o = child.wait_with_output().unwrap();
+        // A pipe whose reader is gone before the command starts.
+        let (reader, writer) = std::io::pipe().unwrap();
+        drop(reader);
+        let o = jounce(d, &refs(&a), Some(writer.into()));
         sane(&o, &format!("{a:?} on a closed pipe"));
         assert_eq!(o.status.code(), Some(0), "{a:?} on a closed pipe: {}", text(&o.stderr));
         let full = std::fs::OpenOptions::new().write(true).open("/dev/full").unwrap();

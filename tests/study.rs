@@ -180,34 +180,10 @@ fn a_killed_study_resumes_to_the_uninterrupted_table() {
     assert!(bytes(&results.with_extension("parquet")) == bytes(&whole.with_extension("parquet")));
     assert!(!journal.exists(), "the journal is removed once its rows are in the table");
 
-    // Ctrl-C (SIGINT): the running batch is finished and saved, the process says so and
-    // exits 1, and a rerun resumes to the same table.
-    std::fs::remove_file(&results).unwrap();
-    let child = Command::new(env!("CARGO_BIN_EXE_jounce"))
-        .args(["study", "run", &study, "--threads", "1", "--batch", "8"])
-        .stderr(std::process::Stdio::piped())
-        .spawn()
-        .unwrap();
-    while rows_of(&journal) < 8 {
-        assert!(start.elapsed().as_secs() < 120, "no batch written");
-        std::thread::sleep(std::time::Duration::from_millis(2));
-    }
-    let kill = Command::new("kill").args(["-INT", &child.id().to_string()]).status().unwrap();
-    assert!(kill.success());
-    let out = child.wait_with_output().unwrap();
-    let err = String::from_utf8_lossy(&out.stderr);
-    let done = rows_of(&results);
-    assert!(done < n, "the run finished before the interrupt ({done} rows)");
-    assert_eq!(out.status.code(), Some(1), "{err}");
-    assert!(err.contains(&format!("stopped after {done} of {n} designs")), "{err}");
-    assert_eq!(done % 8, 0, "whole batches only: {done} rows");
-    assert!(!journal.exists(), "a stopped run writes its table and removes the journal");
-    let msg = ok(&["study", "run", &study]);
-    assert!(msg.contains(&format!("{done} already done")), "{msg}");
-    assert!(bytes(&results) == bytes(&whole));
-
-    // SIGHUP (the terminal closed) and SIGTERM stop it the same way (docs/errors.md).
-    for signal in ["-HUP", "-TERM"] {
+    // Ctrl-C (SIGINT), a closed terminal (SIGHUP) and SIGTERM (docs/errors.md): the
+    // running batch is finished and saved with the table, the process says so and exits
+    // 1, and a rerun resumes to the same table.
+    for signal in ["-INT", "-HUP", "-TERM"] {
         std::fs::remove_file(&results).unwrap();
         let child = Command::new(env!("CARGO_BIN_EXE_jounce"))
             .args(["study", "run", &study, "--threads", "1", "--batch", "8"])
@@ -215,17 +191,22 @@ fn a_killed_study_resumes_to_the_uninterrupted_table() {
             .spawn()
             .unwrap();
         while rows_of(&journal) < 8 {
-            assert!(start.elapsed().as_secs() < 240, "no batch written");
+            assert!(start.elapsed().as_secs() < 240, "{signal}: no batch written");
             std::thread::sleep(std::time::Duration::from_millis(2));
         }
         assert!(Command::new("kill").args([signal, &child.id().to_string()]).status().unwrap().success());
         let out = child.wait_with_output().unwrap();
         let err = String::from_utf8_lossy(&out.stderr);
         let done = rows_of(&results);
+        assert!(done < n, "{signal}: the run finished before the signal ({done} rows)");
         assert_eq!(out.status.code(), Some(1), "{signal}: {err}");
         assert!(err.contains(&format!("stopped after {done} of {n} designs")), "{signal}: {err}");
-        assert!(done % 8 == 0 && !journal.exists(), "{signal}: whole batches, the table written");
+        assert_eq!(done % 8, 0, "{signal}: whole batches only: {done} rows");
+        assert!(!journal.exists(), "{signal}: a stopped run writes its table and removes the journal");
         assert!(String::from_utf8(bytes(&whole)).unwrap().starts_with(&std::fs::read_to_string(&results).unwrap()));
+        let msg = ok(&["study", "run", &study]);
+        assert!(msg.contains(&format!("{done} already done")), "{signal}: {msg}");
+        assert!(bytes(&results) == bytes(&whole), "{signal}");
     }
 }
 

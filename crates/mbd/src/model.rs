@@ -634,7 +634,9 @@ impl Model {
             };
             if front.x0 < first {
                 Some(gap(front, front.x0))
-            } else if to > last || from > last {
+            } else if to > last {
+                // The speed is never negative, so a contact that starts past the end
+                // (from > last) reaches past it too.
                 Some(gap(c, from))
             } else {
                 None

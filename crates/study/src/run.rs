@@ -80,6 +80,17 @@ impl CaseSolver {
         !matches!(self, CaseSolver::Adaptive(_))
     }
 
+    /// How a design of `case` steps and records, for the cost guard: fixed steps of
+    /// `case.dt` or an adaptive solver's output grid of it, the trace kept for the metrics.
+    pub fn cost_plan(&self, case: &CaseSpec) -> jounce_solvers::cost::Plan {
+        jounce_solvers::cost::Plan {
+            fixed_dt: self.fixed().then_some(case.dt),
+            dt_out: case.dt,
+            t_end: case.t_end,
+            keep_trace: true,
+        }
+    }
+
     /// Checks its settings for a run to `t_end` \[s\].
     pub fn check(&self, t_end: f64) -> Result<(), SolverError> {
         match self {
@@ -157,13 +168,7 @@ pub fn evaluate(study: &Study, point: &[f64], allow_large: bool) -> Result<Vec<f
     let spec = VehicleSpec::from_table(table, &study.origin, &study.dir).map_err(|e| e.to_string())?;
     let model = jounce_vehicles::build(&spec, layout(case).map_err(|e| e.to_string())?).map_err(|e| e.to_string())?;
     let mut solver = CaseSolver::new(case).map_err(|e| e.to_string())?;
-    let plan = jounce_solvers::cost::Plan {
-        fixed_dt: solver.fixed().then_some(case.dt),
-        dt_out: case.dt,
-        t_end: case.t_end,
-        keep_trace: true,
-    };
-    RunCost::of(&model, &plan).check(allow_large).map_err(|e| e.to_string())?;
+    RunCost::of(&model, &solver.cost_plan(case)).check(allow_large).map_err(|e| e.to_string())?;
     solver.prepare(&model, case.t_end)?;
     let trace = solver.record(&model, case.t_end).map_err(|e| format!("the run failed: {e}"))?;
     let metrics =
@@ -464,13 +469,7 @@ impl Study {
     pub fn cost(&self, designs: usize, threads: usize) -> Result<Cost, StudyError> {
         let cores = check_threads(threads)?;
         let case = &self.case;
-        let solver = CaseSolver::new(case)?;
-        let plan = jounce_solvers::cost::Plan {
-            fixed_dt: solver.fixed().then_some(case.dt),
-            dt_out: case.dt,
-            t_end: case.t_end,
-            keep_trace: true,
-        };
+        let plan = CaseSolver::new(case)?.cost_plan(case);
         let per_design = match self.table(&self.points[0]).ok().and_then(|t| {
             let spec = VehicleSpec::from_table(t, &self.origin, &self.dir).ok()?;
             jounce_vehicles::build(&spec, layout(case).ok()?).ok()

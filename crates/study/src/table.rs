@@ -253,9 +253,7 @@ impl Journal {
         if !path.exists() {
             return Ok(vec![]);
         }
-        let text = jounce_io::read_text(&path, RESULTS_LIMIT, "a results journal")
-            .map_err(|e| StudyError::Results { path: path.display().to_string(), line: None, reason: e.reason })?;
-        match &text[..whole_records(&text)] {
+        match whole_records(&path)?.as_str() {
             // Killed before its header was whole: no rows.
             "" => Ok(vec![]),
             whole => table.parse(whole, &path, false),
@@ -270,13 +268,7 @@ impl Journal {
         let io = |source| StudyError::Io { path: path.display().to_string(), source };
         let mut file = std::fs::OpenOptions::new().read(true).append(true).create(true).open(&path).map_err(io)?;
         let len = file.metadata().map_err(io)?.len();
-        let keep = if len == 0 {
-            0
-        } else {
-            let text = jounce_io::read_text(&path, RESULTS_LIMIT, "a results journal")
-                .map_err(|e| StudyError::Results { path: path.display().to_string(), line: None, reason: e.reason })?;
-            whole_records(&text) as u64
-        };
+        let keep = if len == 0 { 0 } else { whole_records(&path)?.len() as u64 };
         if keep < len {
             file.set_len(keep).map_err(io)?;
         }
@@ -304,7 +296,13 @@ impl Journal {
     }
 }
 
-/// The length of `text` up to and including its last newline: whole records only.
-fn whole_records(text: &str) -> usize {
-    text.rfind('\n').map_or(0, |i| i + 1)
+/// The journal at `path` up to and including its last newline: its whole records only.
+fn whole_records(path: &Path) -> Result<String, StudyError> {
+    let mut text = jounce_io::read_text(path, RESULTS_LIMIT, "a results journal").map_err(|e| StudyError::Results {
+        path: path.display().to_string(),
+        line: None,
+        reason: e.reason,
+    })?;
+    text.truncate(text.rfind('\n').map_or(0, |i| i + 1));
+    Ok(text)
 }
