@@ -17,7 +17,7 @@ use jounce::vehicles::{build, reference_case, Layout};
 fn rhs(c: &mut Criterion) {
     let model = build(&reference_case(), Layout::Bicycle).unwrap();
     let interpreted = build(&reference_case(), Layout::Bicycle).unwrap();
-    assert!(jounce::jit::compile(&model), "the bicycle compiles on this host");
+    assert!(jounce_jit::compile(&model), "the bicycle compiles on this host");
     let mut wi = interpreted.workspace();
     let hand = handwritten::Bicycle::reference();
     let mut ws = model.workspace();
@@ -52,7 +52,7 @@ fn rhs(c: &mut Criterion) {
 
 fn run(c: &mut Criterion) {
     let model = build(&reference_case(), Layout::Bicycle).unwrap();
-    jounce::jit::compile(&model);
+    jounce_jit::compile(&model);
     let hand = handwritten::Bicycle::reference();
     let x0 = model.static_state();
     let mut g = c.benchmark_group("abstraction_run_5s");
@@ -84,7 +84,7 @@ fn run(c: &mut Criterion) {
 
 fn diffsol_bdf(c: &mut Criterion) {
     let model = build(&reference_case(), Layout::Bicycle).unwrap();
-    jounce::jit::compile(&model);
+    jounce_jit::compile(&model);
     let x0 = model.static_state();
     let hand = handwritten::Bicycle::reference();
     let mut g = c.benchmark_group("abstraction_bdf_5s");

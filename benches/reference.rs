@@ -18,7 +18,7 @@ fn rhs(c: &mut Criterion) {
     let mut g = c.benchmark_group("rhs");
     for ((name, layout), compiled) in layouts().into_iter().flat_map(|l| [(l, false), (l, true)]) {
         let model = build(&reference_case(), layout).unwrap();
-        if compiled && !jounce::jit::compile(&model) {
+        if compiled && !jounce_jit::compile(&model) {
             continue; // a host where the model runs uncompiled
         }
         let mut ws = model.workspace();
@@ -61,7 +61,7 @@ fn whole_run(c: &mut Criterion) {
     // compiled beforehand, as a longer run or a sweep that compiles once would run it.
     for ((name, layout), compiled) in layouts().into_iter().flat_map(|l| [(l, false), (l, true)]) {
         let model = build(&reference_case(), layout).unwrap();
-        if compiled && !jounce::jit::compile(&model) {
+        if compiled && !jounce_jit::compile(&model) {
             continue; // a host where the model runs uncompiled
         }
         g.bench_function(if compiled { format!("{name}/compiled") } else { name.to_string() }, |b| {
@@ -231,7 +231,7 @@ fn ride(c: &mut Criterion) {
     let seats = [Seat::floor("driver", 0.5, 0.35)];
     for (name, spec, t_end) in [("reference_5s", reference_case(), 5.0), ("class_c_80kmh_45s", spec, 45.0)] {
         let model = build(&spec, Layout::Full).unwrap();
-        jounce::jit::compile(&model);
+        jounce_jit::compile(&model);
         g.bench_function(format!("full/{name}"), |b| {
             b.iter(|| {
                 let trace = Trace::record(&model, &mut Rk4::new(1e-3), black_box(t_end)).unwrap();

@@ -23,7 +23,7 @@ fn main() {
     } else {
         // The compiled right-hand side; its compiling (~6.6 M instructions) is counted
         // too, and makes up most of what is left of the gap.
-        jounce::jit::compile(&model);
+        jounce_jit::compile(&model);
         let mut sys = ModelSystem::new(&model);
         s.solve(&mut sys, 0.0, 5.0, &mut x, &mut obs).unwrap()
     };

@@ -25,7 +25,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         .unwrap_or_else(|| std::env::temp_dir().join("jounce_long_run.csv").display().to_string());
     let model = build(&reference_case(), Layout::Full)?;
     // A long fixed-step run: the caller compiles the right-hand side (solvers never do).
-    jounce::jit::compile_for(&model, (4.0 * seconds / 1e-3) as u64);
+    jounce_jit::compile_for(&model, (4.0 * seconds / 1e-3) as u64);
     let before = peak_rss_kb();
     let start = std::time::Instant::now();
     let mut w = BufWriter::new(std::fs::File::create(&path)?);

@@ -15,7 +15,7 @@ fn main() {
     let steps: usize = std::env::args().nth(1).and_then(|s| s.parse().ok()).unwrap_or(1_000_000);
     let model = build(&reference_case(), Layout::Full).expect("model");
     // Compiled before the clock starts (Model::compile_rhs): it pays after ~35 000 steps.
-    jounce::jit::compile(&model);
+    jounce_jit::compile(&model);
     let mut sys = ModelSystem::new(&model);
     let mut stepper = Rk4Stepper::new(model.nstates());
     let mut x = model.static_state();

@@ -32,7 +32,7 @@ fn main() {
             acc += std::hint::black_box(&mut dx)[5];
         }
     } else {
-        jounce::jit::compile(&model);
+        jounce_jit::compile(&model);
         let mut ws = model.workspace();
         let mut dx = vec![0.0; x.len()];
         for i in 0..n {

@@ -22,7 +22,7 @@ fn main() {
     let model = build(&reference_case(), Layout::Bicycle).unwrap();
     // `tape`: the core's evaluation, uncompiled (`Model::rhs_interpreted`).
     if !args.iter().any(|a| a == "tape") {
-        jounce::jit::compile(&model);
+        jounce_jit::compile(&model);
     }
     let x0 = model.static_state();
     let mut acc = 0.0;

@@ -1,4 +1,4 @@
-//! The compiled right-hand side (`Model::rhs` once `jounce::jit::compile` installed the
+//! The compiled right-hand side (`Model::rhs` once `jounce_jit::compile` installed the
 //! model's lists as machine code) against the core's one evaluation it was translated
 //! from (`Model::rhs_interpreted`), and the evaluation's recording mode
 //! (`Model::evaluate`, which the outputs, energy and Jacobian read) against its
@@ -107,7 +107,7 @@ fn models() -> Vec<(String, Model)> {
     // Compiled where it can be (`built_in_models_run_compiled`): `rhs` is then the
     // machine code, `rhs_interpreted` the evaluation.
     for (_, m) in &out {
-        jounce::jit::compile(m);
+        jounce_jit::compile(m);
     }
     out
 }
@@ -197,7 +197,7 @@ fn a_one_percent_change_is_seen() {
     let n = m.ndof();
     x[n..].iter_mut().for_each(|v| *v = 0.3);
     let (mut a, mut b) = (vec![0.0; 2 * n], vec![0.0; 2 * n]);
-    assert!(jounce::jit::compile(&m2));
+    assert!(jounce_jit::compile(&m2));
     m2.rhs(&mut m2.workspace(), 0.1, &x, &mut a);
     m.rhs_interpreted(&mut m.workspace(), 0.1, &x, &mut b);
     assert_ne!(a, b);
@@ -211,7 +211,7 @@ fn a_one_percent_change_is_seen() {
 fn built_in_models_run_compiled() {
     for (name, m) in models() {
         assert_eq!(m.rhs_is_compiled(), name != "custom-law", "{name}");
-        assert_eq!(jounce::jit::compile(&m), name != "custom-law", "{name}: a second call answers the same");
+        assert_eq!(jounce_jit::compile(&m), name != "custom-law", "{name}: a second call answers the same");
     }
     // Not compiled until asked: a model's build stays cheap for short runs.
     assert!(!build(&reference_case(), Layout::Bicycle).unwrap().rhs_is_compiled());
@@ -223,7 +223,7 @@ fn built_in_models_run_compiled() {
 #[test]
 #[cfg(all(any(target_arch = "x86_64", target_arch = "aarch64"), not(windows)))]
 fn the_caller_compiles_for_long_runs_and_solvers_never_do() {
-    use jounce::jit::COMPILE_BREAK_EVEN;
+    use jounce_jit::COMPILE_BREAK_EVEN;
     use jounce::solvers::{ModelSystem, Rk4, Solver};
     let m = build(&reference_case(), Layout::Quarter(Axle::Front)).unwrap();
     let mut obs = |_t: f64, _x: &[f64]| -> Result<(), Box<dyn std::error::Error + Send + Sync>> { Ok(()) };
@@ -232,9 +232,9 @@ fn the_caller_compiles_for_long_runs_and_solvers_never_do() {
     let mut x = m.static_state();
     Rk4::new(dt).solve(&mut ModelSystem::new(&m), 0.0, long, &mut x, &mut obs).unwrap();
     assert!(!m.rhs_is_compiled(), "a solver compiled the model");
-    assert!(!jounce::jit::compile_for(&m, COMPILE_BREAK_EVEN - 1));
+    assert!(!jounce_jit::compile_for(&m, COMPILE_BREAK_EVEN - 1));
     assert!(!m.rhs_is_compiled());
-    assert!(jounce::jit::compile_for(&m, COMPILE_BREAK_EVEN));
+    assert!(jounce_jit::compile_for(&m, COMPILE_BREAK_EVEN));
     assert!(m.rhs_is_compiled());
 }
 
@@ -247,7 +247,7 @@ fn bicycle_rhs_with_a_quarter_workspace(compiled: bool) {
         build(&reference_case(), Layout::Quarter(Axle::Front)).unwrap(),
     );
     if compiled {
-        assert!(jounce::jit::compile(&bicycle));
+        assert!(jounce_jit::compile(&bicycle));
     }
     let x = bicycle.static_state();
     let mut dx = vec![0.0; x.len()];
@@ -282,7 +282,7 @@ fn compiled_code_refuses_a_workspace_of_another_model() {
 fn compiled_code_refuses_another_model_of_the_same_sizes() {
     let (a, b) =
         (build(&reference_case(), Layout::Bicycle).unwrap(), build(&reference_case(), Layout::Bicycle).unwrap());
-    assert!(jounce::jit::compile(&a));
+    assert!(jounce_jit::compile(&a));
     let code = a.compiled_rhs().expect("installed");
     let x = b.static_state();
     let (mut dx, mut gen) = (vec![0.0; x.len()], vec![0.0; b.ndof()]);

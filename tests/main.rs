@@ -19,7 +19,6 @@ mod equivalence;
 mod handwritten;
 mod hostile;
 mod jacobian;
-#[cfg(feature = "jit")]
 mod jit;
 mod layout;
 mod realtime;

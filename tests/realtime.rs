@@ -153,10 +153,9 @@ fn stepping_is_the_batch_run_with_the_same_inputs_bit_for_bit() {
     }
     // A model with compiled code installed: driven roads are the evaluation's, so the
     // step is still the same (the compiled code, which reads the tracks, stands aside).
-    #[cfg(feature = "jit")]
     {
         let model = common::model(&reference_case(), Layout::Full);
-        assert!(jounce::jit::compile(&model));
+        assert!(jounce_jit::compile(&model));
         let table = heights(&model);
         assert!(bits(&stepped(&model, &table).0) == bits(&batch(&model, &table).0));
         let plain = common::model(&reference_case(), Layout::Full);

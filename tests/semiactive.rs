@@ -259,10 +259,10 @@ fn an_actuators_work_is_in_the_books() {
 #[test]
 fn a_commanded_model_is_not_compiled() {
     let m = jounce::vehicles::build(&car(&skyhook("on_off"), false), Layout::Full).unwrap();
-    assert!(!jounce::jit::compile(&m), "the held commands live in the workspace");
+    assert!(!jounce_jit::compile(&m), "the held commands live in the workspace");
     assert!(!m.rhs_is_compiled());
     let passive = jounce::vehicles::build(&car("{ type = \"linear\", c = 1000.0 }", false), Layout::Full).unwrap();
-    assert!(jounce::jit::compile(&passive) || cfg!(windows));
+    assert!(jounce_jit::compile(&passive) || cfg!(windows));
 }
 
 #[test]

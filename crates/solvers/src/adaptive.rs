@@ -172,7 +172,7 @@ impl Grid {
     }
 }
 
-struct Shared<'s, S> {
+struct Shared<'s, S: ?Sized> {
     sys: RefCell<&'s mut S>,
     /// Cached Jacobian: (t, x) it belongs to, and the column-major matrix.
     jac: RefCell<(f64, Vec<f64>, Vec<f64>)>,
@@ -199,6 +199,25 @@ impl Solver for Adaptive {
         t_end: f64,
         x: &mut [f64],
         observer: &mut O,
+    ) -> Result<SolverStats, SolverError> {
+        self.solve_erased(sys, t0, t_end, x, observer)
+    }
+}
+
+impl Adaptive {
+    /// [`Solver::solve`] with the system and the observer behind `dyn`: diffsol's four
+    /// methods on two backends are then compiled once, in this crate, rather than once
+    /// per (system, observer) pair in every crate that runs an adaptive solver (that
+    /// monomorphisation cost the CLI, the study and the validation crates half a minute
+    /// of release build each). A virtual call per right-hand side is nothing beside
+    /// diffsol's own work per step.
+    fn solve_erased(
+        &mut self,
+        sys: &mut dyn OdeSystem,
+        t0: f64,
+        t_end: f64,
+        x: &mut [f64],
+        observer: &mut dyn Observer,
     ) -> Result<SolverStats, SolverError> {
         self.check(x.len(), t0, t_end)?;
         let start = Instant::now();
@@ -354,8 +373,8 @@ macro_rules! segment_impl {
                 defer_end: bool,
             ) -> Result<(Stop, f64), SolverError>
             where
-                S: OdeSystem,
-                O: Observer,
+                S: OdeSystem + ?Sized,
+                O: Observer + ?Sized,
             {
                 let n = x.len();
                 let x0 = x.to_vec();
@@ -469,7 +488,7 @@ fn drive<'a, Eqn, M, O>(
 where
     Eqn: OdeEquations<T = f64> + 'a,
     M: OdeSolverMethod<'a, Eqn>,
-    O: Observer,
+    O: Observer + ?Sized,
 {
     let n = x.len();
     let mut buf = solver.state().y.clone();
