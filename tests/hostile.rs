@@ -227,10 +227,15 @@ fn work_precision_says_why_a_point_is_missing() {
         svg.to_str().unwrap(),
     ]);
     assert!(o.status.success(), "{}", stderr(&o));
-    assert!(stderr(&o).contains("warning: rk4 dt 1e-3: no point (beyond RK4's stability bound"), "{}", stderr(&o));
+    // The case's own refusal (the ladder's rungs are guarded as any run is).
+    assert!(
+        stderr(&o).contains("warning: rk4 dt 1e-3: no point (RK4 at dt = 1e-3 s is beyond its stability bound"),
+        "{}",
+        stderr(&o)
+    );
     let text = std::fs::read_to_string(&csv).unwrap();
     for line in text.lines().filter(|l| l.contains("NaN")) {
-        assert!(line.contains("\"beyond RK4's stability bound") || line.contains('"'), "NaN without a reason: {line}");
+        assert!(line.contains("beyond its stability bound") || line.contains('"'), "NaN without a reason: {line}");
     }
     assert!(text.lines().any(|l| l.starts_with("rk4,") && l.contains("NaN")), "{text}");
 }

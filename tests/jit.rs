@@ -223,8 +223,8 @@ fn built_in_models_run_compiled() {
 #[test]
 #[cfg(all(any(target_arch = "x86_64", target_arch = "aarch64"), not(windows)))]
 fn the_caller_compiles_for_long_runs_and_solvers_never_do() {
-    use jounce_jit::COMPILE_BREAK_EVEN;
     use jounce::solvers::{ModelSystem, Rk4, Solver};
+    use jounce_jit::COMPILE_BREAK_EVEN;
     let m = build(&reference_case(), Layout::Quarter(Axle::Front)).unwrap();
     let mut obs = |_t: f64, _x: &[f64]| -> Result<(), Box<dyn std::error::Error + Send + Sync>> { Ok(()) };
     let dt = 1e-3;

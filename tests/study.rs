@@ -371,3 +371,39 @@ fn studies_beyond_the_cost_guards_are_refused_before_they_start() {
     assert!(String::from_utf8_lossy(&o.stderr).contains("at most 1000 scales"));
     assert!(!dir.path().join("d").exists(), "refused before its folder is made");
 }
+
+/// One option of the case (`record`, the channels a run keeps) reaches the CLI
+/// (`simulate --record`) and a study file (`[case] record`, each design's trace beside
+/// its results) from one field of `jounce_case::CaseSpec`: a study's design of the
+/// reference car writes the bytes `jounce simulate --record` writes for it. (Python:
+/// `test_the_case_records_the_channels_asked_for`.)
+#[test]
+fn the_recorded_channels_are_one_option_of_every_front_end() {
+    let dir = tempfile::tempdir().unwrap();
+    let study = |record: &str| {
+        format!(
+            "outputs = [\"strut_rms.max\"]\n[case]\nt_end = 2.0\nskip = 0.5\nrecord = {record}\n\
+             [[factors]]\nkey = \"speed_kmh\"\nvalues = [60.0]\n[design]\ntype = \"grid\"\n"
+        )
+    };
+    let path = dir.path().join("rec.toml");
+    std::fs::write(&path, study("[\"body.pitch\", \"body.z\"]")).unwrap();
+    let results = dir.path().join("rec.csv");
+    ok(&["study", "run", path.to_str().unwrap(), "-o", results.to_str().unwrap()]);
+    let trace = bytes(&dir.path().join("rec.csv.traces").join("design-0.csv"));
+    let cli = jounce(&["simulate", "--t-end", "2", "--record", "body.pitch,body.z"]);
+    assert!(cli.status.success(), "{}", stderr(&cli));
+    assert_eq!(trace, cli.stdout, "the study's trace is the CLI's run");
+    assert!(trace.starts_with(b"t,body.pitch,body.z\n"));
+    assert_eq!(trace.split(|&b| b == b'\n').filter(|l| !l.is_empty()).count(), 1 + 2001, "2 s at 1 ms, both ends");
+    // Negative controls: a channel the car does not have is refused before any design
+    // runs, naming the key, by the study and by the CLI.
+    std::fs::write(&path, study("[\"body.roll\"]")).unwrap();
+    let o = jounce(&["study", "run", path.to_str().unwrap(), "-o", dir.path().join("bad.csv").to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("case.record = body.roll"), "{}", stderr(&o));
+    assert!(!dir.path().join("bad.csv").exists() && !dir.path().join("bad.csv.traces").exists());
+    let o = jounce(&["simulate", "--record", "body.roll"]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("--record = body.roll: not a channel of this model"), "{}", stderr(&o));
+}

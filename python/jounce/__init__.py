@@ -123,6 +123,17 @@ class Run:
         return f"Run({len(self)} rows x {len(self.names)} channels, {self.stats.get('steps')} steps)"
 
 
+def _case(given: Dict[str, Any], *leave: str) -> Dict[str, Any]:
+    """A call's keywords as a case (``jounce_case::CaseSpec``, what a study file's
+    ``[case]`` holds): those not given (None) are left to the case's defaults, and a
+    tuple of channel names becomes a list."""
+    return {
+        k: (list(v) if isinstance(v, tuple) else v)
+        for k, v in given.items()
+        if v is not None and k not in leave and k != "car_"
+    }
+
+
 def simulate(
     car_: CarLike,
     model: str = "bicycle",
@@ -134,6 +145,8 @@ def simulate(
     corner: Optional[str] = None,
     allow_large: bool = False,
     allow_unstable: bool = False,
+    record: Optional[Union[str, Sequence[str]]] = None,
+    load_case: Optional[str] = None,
 ) -> Run:
     """Runs a car from static equilibrium at t = 0 to ``t_end`` [s].
 
@@ -141,15 +154,17 @@ def simulate(
     paper's half car: each axle lumps its two corners) or ``"full"``. ``solver``:
     ``"rk4"`` or ``"trapezoid"`` at step ``dt`` [s], or an adaptive one (``"tsit45"``,
     ``"bdf"``, ``"esdirk34"``, ``"trbdf2"``) at ``rtol``/``atol`` (default 1e-6 and
-    1e-8), output every ``dt``. The rows are those ``jounce simulate`` writes, bit for
-    bit: channels SI, deviations from static (see the module's doc and
+    1e-8), output every ``dt``. ``record``: the channels kept (``"all"``, the default;
+    ``"none"``; or names, ``["body.z", "body.pitch"]``), ``t`` first. ``load_case``: a
+    ``[[load_case]]`` of the car carried. The rows are those ``jounce simulate`` writes,
+    bit for bit: channels SI, deviations from static (see the module's doc and
     ``Car.channels()``). The run is guarded as ``jounce simulate``'s is: beyond the
     cost limits (``allow_large``), on a road too short for ``t_end``, or with RK4 beyond
     its stability bound at static equilibrium (``allow_unstable``), it raises
-    :class:`SolverError` naming the estimate or the stable step before it starts."""
-    names, units, data, stats = _jounce.simulate(
-        car(car_), model, solver, t_end, dt, rtol, atol, corner, allow_large, allow_unstable
-    )
+    :class:`SolverError` naming the estimate or the stable step before it starts. The
+    keywords are the fields of a study file's ``[case]``, checked by the same code."""
+    case = _case(locals(), "allow_large", "allow_unstable")
+    names, units, data, stats = _jounce.simulate(car(car_), case, allow_large, allow_unstable)
     return Run(names, units, data, stats)
 
 
@@ -193,6 +208,7 @@ def ride(
     skip: float = 1.0,
     allow_large: bool = False,
     allow_unstable: bool = False,
+    load_case: Optional[str] = None,
 ) -> Dict[str, Any]:
     """Ride metrics of a run (``jounce ride``), the first ``skip`` seconds left out:
     ``seats`` (name -> wk_rms [m/s^2], rms, vdv [m/s^1.75], mtvv, crest, evdv
@@ -202,7 +218,8 @@ def ride(
     dynamic load over static; lift_off_s), ``struts`` (rms, peak [m], stop_contact_s),
     ``rotations`` (We-weighted r.m.s. of pitch and roll acceleration [rad/s^2]). The
     run is guarded as :func:`simulate`'s is."""
-    return _jounce.ride(car(car_), list(seats), model, solver, t_end, dt, skip, allow_large, allow_unstable)
+    case = _case(locals(), "seats", "allow_large", "allow_unstable")
+    return _jounce.ride(car(car_), list(seats), case, allow_large, allow_unstable)
 
 
 def iso8608(class_: str, length: float, seed: int = 1) -> Tuple[np.ndarray, np.ndarray]:

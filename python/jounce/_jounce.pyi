@@ -35,14 +35,7 @@ class Car:
     def load_cases(self) -> List[str]: ...
 
 def simulate(
-    car: Car,
-    model: str = "bicycle",
-    solver: str = "rk4",
-    t_end: float = 5.0,
-    dt: float = 1e-3,
-    rtol: Optional[float] = None,
-    atol: Optional[float] = None,
-    corner: Optional[str] = None,
+    car: Car, case: Dict[str, Any], allow_large: bool = False, allow_unstable: bool = False
 ) -> Tuple[List[str], List[str], np.ndarray, Dict[str, Any]]: ...
 def modes(
     car: Car, model: str = "bicycle", corner: Optional[str] = None
@@ -54,11 +47,9 @@ def validate(car: Car, model: str = "bicycle") -> str: ...
 def ride(
     car: Car,
     seats: Sequence[Tuple[str, float, float]],
-    model: str = "bicycle",
-    solver: str = "rk4",
-    t_end: float = 20.0,
-    dt: float = 1e-3,
-    skip: float = 1.0,
+    case: Dict[str, Any],
+    allow_large: bool = False,
+    allow_unstable: bool = False,
 ) -> Dict[str, Any]: ...
 def iso8608(class_: str, length: float, seed: int = 1) -> Tuple[np.ndarray, np.ndarray]: ...
 def iso8608_psd(class_: str, n: List[float]) -> np.ndarray: ...

@@ -14,7 +14,7 @@ use pyo3::exceptions::PyException;
 use pyo3::prelude::*;
 use pyo3::types::{IntoPyDict, PyBool, PyDict, PyFloat, PyInt, PyList, PyString, PyTuple};
 
-use jounce_case::{Allow, CaseSolver, SolverKind, SolverSettings};
+use jounce_case::{Allow, Case, CaseError, CaseSolver, CaseSpec, Record};
 use jounce_study::{Shard, Study, StudyError};
 use jounce_vehicles::{ConfigError as Config, Layout, VehicleSpec};
 
@@ -44,13 +44,7 @@ fn config_error(e: Config) -> PyErr {
     let message = e.to_string();
     match e {
         Config::Invalid { key, value, reason } => with_fields::<ConfigError>(message, Some(key), value, reason),
-        Config::Parse { message: m, .. } => {
-            // toml's message names an unknown or missing key between backquotes.
-            let key = ["unknown field `", "missing field `"]
-                .iter()
-                .find_map(|p| m.split_once(p).and_then(|(_, rest)| rest.split_once('`')).map(|(k, _)| k.to_string()));
-            with_fields::<ConfigError>(message, key, String::new(), m)
-        }
+        Config::Parse { message: m, key, .. } => with_fields::<ConfigError>(message, key, String::new(), m),
         other => with_fields::<ConfigError>(message.clone(), None, String::new(), other.to_string()),
     }
 }
@@ -252,36 +246,50 @@ fn layout(model: &str, corner: Option<&str>) -> PyResult<Layout> {
     }
 }
 
-/// The solver a call names with its settings, checked, and the run of `m` to `t_end`
-/// guarded and prepared: the case's rules (`jounce_case`), as the CLI and studies apply
-/// them — the cost guard, the road's length, RK4's stability bound.
-#[allow(clippy::too_many_arguments)]
-fn case_solver(
-    m: &jounce_mbd::Model,
-    solver: &str,
-    dt: f64,
-    rtol: Option<f64>,
-    atol: Option<f64>,
-    t_end: f64,
-    keep_trace: bool,
-    allow: Allow,
-) -> PyResult<CaseSolver> {
-    let kind = SolverKind::parse(solver).ok_or_else(|| {
-        with_fields::<SolverError>(
-            format!("solver = {solver:?}: one of {}", jounce_case::SOLVER_NAMES.join(", ")),
-            Some("solver".into()),
-            solver.into(),
-            format!("one of {}", jounce_case::SOLVER_NAMES.join(", ")),
-        )
-    })?;
-    let settings = SolverSettings { kind, dt, rtol, atol, ..SolverSettings::default() };
-    let s = settings.build(t_end).map_err(solver_error)?;
-    settings.guard(m, t_end, keep_trace, allow).map_err(|e| match e {
-        jounce_case::CaseError::Unstable(m) => solver_error(format!("{m}, or allow_unstable=True to run it anyway")),
+/// A case's error in Python's words: keyed by the call's keyword (`model`, `dt`), a
+/// `ConfigError` for what the car is (its layout, load, road, channels), a `SolverError`
+/// for how it is run.
+fn case_error(e: CaseError) -> PyErr {
+    let message = e.to_string();
+    match e.keyed(|k| k.to_string()) {
+        CaseError::Invalid { key, value, reason } => {
+            if ["model", "corner", "load_case", "speed_kmh", "road", "record"].contains(&key.as_str()) {
+                with_fields::<ConfigError>(message, Some(key), value, reason)
+            } else {
+                with_fields::<SolverError>(message, Some(key), value, reason)
+            }
+        }
+        CaseError::Config(c) => config_error(c),
+        CaseError::Unstable(m) => solver_error(format!("{m}, or allow_unstable=True to run it anyway")),
         other => solver_error(other),
-    })?;
-    settings.prepare(m, t_end);
-    Ok(s)
+    }
+}
+
+/// The case a call names (its keywords as a dict, read as a study file's `[case]` is:
+/// `jounce_case::CaseSpec`), of `car` (with the case's speed and road, if it sets them).
+fn case_of(car: &Car, case: &Bound<'_, PyDict>, measured: bool) -> PyResult<Case> {
+    let table = match to_toml(case.as_any(), "")? {
+        toml::Value::Table(t) => t,
+        _ => unreachable!("a dict is a table"),
+    };
+    let spec = CaseSpec::from_table(table).map_err(case_error)?;
+    if measured {
+        spec.check_window().map_err(case_error)?;
+    }
+    let car_spec = if spec.speed_kmh.is_some() || spec.road.is_some() {
+        let mut t = toml::Table::try_from(&car.spec).map_err(|e| JounceError::new_err(e.to_string()))?;
+        spec.apply_car(&mut t);
+        VehicleSpec::from_table(t, &car.origin, std::path::Path::new("")).map_err(config_error)?
+    } else {
+        car.spec.clone()
+    };
+    spec.case(car_spec, Record::All).map_err(case_error)
+}
+
+/// The case's solver for its run of `m`, guarded and prepared as the CLI's and a study's
+/// are (`jounce_case`: the cost guard, the road's length, RK4's stability bound).
+fn start(case: &Case, m: &jounce_mbd::Model, allow: Allow) -> PyResult<CaseSolver> {
+    Ok(case.start(m, true, allow).map_err(case_error)?.0)
 }
 
 impl Car {
@@ -294,33 +302,27 @@ impl Car {
 /// statistics.
 type RunOut<'py> = (Vec<String>, Vec<String>, Bound<'py, PyArray2<f64>>, Bound<'py, PyDict>);
 
-/// Runs `car` as `model` from static to `t_end` [s] with `solver` (`rk4`, `trapezoid` at
-/// `dt`; `tsit45`, `bdf`, `esdirk34`, `trbdf2` at `rtol`/`atol`, output every `dt`).
+/// Runs `car` from static as `case` says (its keywords, `jounce_case::CaseSpec`: model,
+/// solver, t_end, dt, record, …): (channel names, units, rows × recorded channels, stats).
 #[pyfunction]
-#[pyo3(signature = (car, model = "bicycle", solver = "rk4", t_end = 5.0, dt = 1e-3, rtol = None, atol = None, corner = None, allow_large = false, allow_unstable = false))]
-#[allow(clippy::too_many_arguments)]
+#[pyo3(signature = (car, case, allow_large = false, allow_unstable = false))]
 fn simulate<'py>(
     py: Python<'py>,
     car: &Car,
-    model: &str,
-    solver: &str,
-    t_end: f64,
-    dt: f64,
-    rtol: Option<f64>,
-    atol: Option<f64>,
-    corner: Option<&str>,
+    case: &Bound<'py, PyDict>,
     allow_large: bool,
     allow_unstable: bool,
 ) -> PyResult<RunOut<'py>> {
-    let m = car.build(model, corner)?;
-    let allow = Allow { large: allow_large, unstable: allow_unstable };
-    let mut s = case_solver(&m, solver, dt, rtol, atol, t_end, true, allow)?;
-    let width = m.channels().len();
+    let case = case_of(car, case, false)?;
+    let m = case.model().map_err(case_error)?;
+    let cols = case.columns(&m).map_err(case_error)?;
+    let mut s = start(&case, &m, Allow { large: allow_large, unstable: allow_unstable })?;
+    let t_end = case.t_end;
     let (data, stats, interrupted) = py.detach(|| {
         let mut data: Vec<f64> = Vec::new();
         let mut stop = Interrupt::new();
         let stats = s.simulate(&m, t_end, |row| {
-            data.extend_from_slice(row);
+            data.extend(cols.iter().map(|&c| row[c]));
             if stop.poll() {
                 return Err("interrupted".into());
             }
@@ -332,9 +334,10 @@ fn simulate<'py>(
         return Err(e);
     }
     let stats = stats.map_err(solver_error)?;
-    let names = m.channels().iter().map(|c| c.name.clone()).collect();
-    let units = m.channels().iter().map(|c| c.unit.to_string()).collect();
-    let rows = data.len() / width;
+    let names = cols.iter().map(|&c| m.channels()[c].name.clone()).collect();
+    let units = cols.iter().map(|&c| m.channels()[c].unit.to_string()).collect();
+    let width = cols.len();
+    let rows = data.len().checked_div(width).unwrap_or(0);
     let arr = data.into_pyarray(py).reshape([rows, width])?;
     let st = PyDict::new(py);
     st.set_item("steps", stats.steps)?;
@@ -412,25 +415,21 @@ fn validate(py: Python<'_>, car: &Car, model: &str) -> PyResult<String> {
 /// Ride metrics of a run (`jounce ride`): comfort per seat, road holding per tire,
 /// working space per strut, as a dict. `seats`: (name, x forward of the CG [m], y left [m]).
 #[pyfunction]
-#[pyo3(signature = (car, seats, model = "bicycle", solver = "rk4", t_end = 20.0, dt = 1e-3, skip = 1.0, allow_large = false, allow_unstable = false))]
-#[allow(clippy::too_many_arguments)]
+#[pyo3(signature = (car, seats, case, allow_large = false, allow_unstable = false))]
 fn ride<'py>(
     py: Python<'py>,
     car: &Car,
     seats: Vec<(String, f64, f64)>,
-    model: &str,
-    solver: &str,
-    t_end: f64,
-    dt: f64,
-    skip: f64,
+    case: &Bound<'py, PyDict>,
     allow_large: bool,
     allow_unstable: bool,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let m = car.build(model, None)?;
-    let allow = Allow { large: allow_large, unstable: allow_unstable };
-    let mut s = case_solver(&m, solver, dt, None, None, t_end, true, allow)?;
+    let case = case_of(car, case, true)?;
+    let m = case.model().map_err(case_error)?;
+    let mut s = start(&case, &m, Allow { large: allow_large, unstable: allow_unstable })?;
+    let (t_end, skip) = (case.t_end, case.skip);
     // The car's own seats on their cushions, then the points of the body asked for.
-    let seats: Vec<jounce_ride::Seat> = jounce_ride::Seat::of_config(&car.spec)
+    let seats: Vec<jounce_ride::Seat> = jounce_ride::Seat::of_config(&case.car)
         .into_iter()
         .chain(seats.into_iter().map(|(name, x, y)| jounce_ride::Seat::floor(&name, x, y)))
         .collect();
@@ -669,7 +668,7 @@ impl PyStudy {
         Ok(py.detach(|| {
             designs
                 .iter()
-                .map(|&i| match self.study.row(i, allow_large).outcome {
+                .map(|&i| match self.study.row(i, allow_large, None).outcome {
                     Ok(v) => (i, Some(v), None),
                     Err(e) => (i, None, Some(e)),
                 })

@@ -73,7 +73,15 @@ def test_a_wrong_key_or_value_raises_a_config_error_naming_it():
     text = jounce.car("reference").to_toml().replace("stiffness = 30570.0", "stifness = 30570.0", 1)
     with pytest.raises(jounce.ConfigError) as e:
         jounce.car(text)
-    assert "stifness" in str(e.value) and e.value.key == "stifness"
+    assert "stifness" in str(e.value) and e.value.key == "front.spring.stifness"
+    # A dict names the key by its whole path too (it has no text to point into).
+    import tomllib
+
+    d = tomllib.loads(jounce.car("reference").to_toml())
+    d["body"]["mas"] = d["body"].pop("mass")
+    with pytest.raises(jounce.ConfigError) as e:
+        jounce.car(d)
+    assert e.value.key == "body.mas" and "unknown field `mas`" in str(e.value)
     text = jounce.car("reference").to_toml().replace("mass = 1276.0", "mass = -5.0", 1)
     with pytest.raises(jounce.ConfigError) as e:
         jounce.car(text)
@@ -375,3 +383,19 @@ def test_the_case_guards_a_python_run_as_the_cli_does():
     with pytest.raises(jounce.SolverError) as e:
         jounce.simulate("reference", solver="rk45")
     assert e.value.key == "solver"
+
+
+def test_the_case_records_the_channels_asked_for():
+    # One option of the case (`record`), the same in a study file's [case] and the CLI's
+    # --record: t first, then the channels named, bit for bit the full run's columns.
+    full = jounce.simulate("reference", t_end=0.5)
+    some = jounce.simulate("reference", t_end=0.5, record=["body.pitch", "body.z"])
+    assert some.names == ("t", "body.pitch", "body.z")
+    for n in some.names:
+        assert np.array_equal(some[n].view(np.uint64), full[n].view(np.uint64))
+    none = jounce.simulate("reference", t_end=0.5, record="none")
+    assert none.data.shape == (0, 0) and none.stats["steps"] == full.stats["steps"]
+    # Negative control: a channel the model does not have is refused, naming the key.
+    with pytest.raises(jounce.ConfigError) as e:
+        jounce.simulate("reference", t_end=0.5, record=["body.roll"])
+    assert e.value.key == "record" and e.value.value == "body.roll"

@@ -5,9 +5,8 @@ use std::path::PathBuf;
 
 use anyhow::Result;
 use clap::{Parser, Subcommand, ValueEnum};
-use jounce_case::{Allow, CaseSolver, SolverKind, SolverSettings};
+use jounce_case::{Allow, Case, CaseError, CaseSolver, CaseSpec, Record};
 use jounce_mbd::Model;
-use jounce_solvers::{Backend, Method};
 use jounce_vehicles::{Axle, ConfigError, Layout, VehicleSpec};
 
 use crate::{guards, warn, BadInput};
@@ -29,6 +28,10 @@ pub(crate) enum Command {
         /// Output file (default: stdout). Written to a temporary file and renamed on success.
         #[arg(short, long)]
         output: Option<PathBuf>,
+        /// The channels to write: `all`, `none` (the run alone, for --stats), or names
+        /// separated by commas (`body.z,body.pitch`; `jounce channels` lists them).
+        #[arg(long, value_parser = Record::parse)]
+        record: Option<Record>,
     },
     /// Draws the seed paper's Figs. 3–11 for a case and solver as SVG and PNG, and with
     /// --data the data behind each figure as CSV.
@@ -403,11 +406,18 @@ pub(crate) enum SolverArg {
 }
 
 impl CaseArgs {
-    pub(crate) fn spec(&self) -> Result<VehicleSpec, ConfigError> {
-        let mut spec = match &self.config {
+    /// The car as its config or preset gives it, at its design load.
+    pub(crate) fn car(&self) -> Result<VehicleSpec, ConfigError> {
+        Ok(match &self.config {
             Some(p) => VehicleSpec::from_file(p)?,
             None => jounce_vehicles::preset(self.preset.unwrap_or(PresetArg::Reference).name()).expect("known preset"),
-        };
+        })
+    }
+
+    /// The car with its `--load-case` selected (for the commands that inspect it; a run
+    /// selects it through its case).
+    pub(crate) fn spec(&self) -> Result<VehicleSpec, ConfigError> {
+        let mut spec = self.car()?;
         if let Some(name) = &self.load_case {
             spec.select_load(name).map_err(|e| match e {
                 ConfigError::Invalid { value, reason, .. } => {
@@ -466,89 +476,95 @@ impl CaseArgs {
     }
 }
 
-impl SolverArgs {
-    /// The solver and its settings as the case takes them.
-    pub(crate) fn settings(&self) -> SolverSettings {
-        let kind = match self.solver {
-            SolverArg::Rk4 => SolverKind::Rk4,
-            SolverArg::Trapezoid => SolverKind::Trapezoid,
-            SolverArg::Tsit45 => SolverKind::Adaptive(Method::Tsit45),
-            SolverArg::Bdf => SolverKind::Adaptive(Method::Bdf),
-            SolverArg::Esdirk34 => SolverKind::Adaptive(Method::Esdirk34),
-            SolverArg::Trbdf2 => SolverKind::Adaptive(Method::TrBdf2),
+impl RunArgs {
+    /// The case these flags name (`record`: the channels of a command that records some;
+    /// `skip`: the window of one that measures): one [`CaseSpec`], as a study file and
+    /// Python fill it in, checked by the case, its errors keyed by the flags' names.
+    pub(crate) fn case(&self, record: Option<Record>, skip: Option<f64>) -> Result<Case> {
+        let name = |v: Option<clap::builder::PossibleValue>| v.map(|v| v.get_name().to_string());
+        let s = &self.solver;
+        let spec = CaseSpec {
+            model: name(self.case.model.to_possible_value()).unwrap_or_default(),
+            corner: self.case.corner.and_then(|c| name(c.to_possible_value())),
+            load_case: self.case.load_case.clone(),
+            solver: name(s.solver.to_possible_value()).unwrap_or_default(),
+            dt: s.dt,
+            every: s.every,
+            rtol: s.rtol,
+            atol: s.atol,
+            h0: s.h0,
+            max_steps: s.max_steps,
+            events: s.events,
+            backend: s.backend.and_then(|b| name(b.to_possible_value())),
+            t_end: self.t_end,
+            skip,
+            record,
+            ..CaseSpec::default()
         };
-        SolverSettings {
-            kind,
-            dt: self.dt,
-            every: self.every,
-            rtol: self.rtol,
-            atol: self.atol,
-            h0: self.h0,
-            max_steps: self.max_steps,
-            events: self.events,
-            backend: self.backend.map(|b| match b {
-                BackendArg::Nalgebra => Backend::Nalgebra,
-                BackendArg::Faer => Backend::Faer,
-            }),
+        if skip.is_some() {
+            spec.check_window().map_err(cli_error)?;
         }
-    }
-
-    /// What is done before a run of `model` starts: the case's guards (time resolution,
-    /// cost, road length, RK4's stability bound; `jounce_case`), the size of the CSV it
-    /// writes (`guards.rs`), and compiling the right-hand side where the run is long
-    /// enough for it to pay.
-    pub(crate) fn guard(
-        &self,
-        model: &Model,
-        run: &RunArgs,
-        output: Option<&std::path::Path>,
-        in_memory: bool,
-    ) -> Result<()> {
-        let settings = self.settings();
-        let allow = Allow { large: run.allow_large, unstable: run.allow_unstable };
-        let warnings = settings.guard(model, run.t_end, in_memory, allow).map_err(|e| match e {
-            jounce_case::CaseError::Unstable(m) => BadInput(format!("{m}, or --allow-unstable to run it anyway")),
-            other => BadInput(other.to_string()),
-        })?;
-        for w in warnings {
-            warn(&w);
-        }
-        let plan = guards::Plan {
-            fixed_dt: settings.kind.fixed().then_some(self.dt),
-            dt_out: settings.dt_out(),
-            t_end: run.t_end,
-            output: output.map(|p| p.to_path_buf()),
-            in_memory,
-            allow_large: run.allow_large,
-        };
-        guards::check_size(model, &plan, false)?;
-        settings.prepare(model, run.t_end);
-        Ok(())
-    }
-
-    /// The solver and the settings that matter for it, in one line.
-    pub(crate) fn describe(&self) -> String {
-        self.settings().describe()
-    }
-
-    /// The case's solver, its settings checked for a run to `t_end`; the adaptive
-    /// solvers' options given to a fixed-step one are warned about.
-    pub(crate) fn build(&self, t_end: f64) -> Result<CaseSolver> {
-        let settings = self.settings();
-        let ignored: Vec<String> = settings.ignored().iter().map(|n| format!("--{}", n.replace('_', "-"))).collect();
+        let case = spec.case(self.case.car()?, Record::All).map_err(cli_error)?;
+        let ignored: Vec<String> =
+            case.settings.ignored().iter().map(|n| format!("--{}", n.replace('_', "-"))).collect();
         if !ignored.is_empty() {
             warn(&format!(
                 "{} {} only to the adaptive solvers; ignored by {} (fixed step --dt)",
                 ignored.join(", "),
                 if ignored.len() == 1 { "applies" } else { "apply" },
-                settings.kind.name()
+                case.settings.kind.name()
             ));
         }
-        settings.build(t_end).map_err(|e| match e {
-            // A setting out of range is the solver's error (exit 2, as bad input).
-            jounce_case::CaseError::Setting(s) => anyhow::Error::from(s),
-            refused => BadInput(refused.to_string()).into(),
-        })
+        Ok(case)
+    }
+
+    /// The case's model, warning on stderr where its static state rests on a bump stop.
+    pub(crate) fn model(case: &Case) -> Result<Model> {
+        let model = case.model().map_err(cli_error)?;
+        for w in jounce_vehicles::static_warnings(&model) {
+            warn(&w);
+        }
+        Ok(model)
+    }
+
+    /// The solver of `case`'s run of `model`, once it may start: the case's guards
+    /// (time resolution, cost, road length, RK4's stability bound; `jounce_case`) and the
+    /// size of the CSV of `columns` it writes (`guards.rs`), the right-hand side compiled
+    /// where the run is long enough for it to pay.
+    pub(crate) fn start(
+        &self,
+        case: &Case,
+        model: &Model,
+        output: Option<&std::path::Path>,
+        in_memory: bool,
+        columns: usize,
+    ) -> Result<CaseSolver> {
+        let allow = Allow { large: self.allow_large, unstable: self.allow_unstable };
+        let (solver, warnings) = case.start(model, in_memory, allow).map_err(cli_error)?;
+        for w in warnings {
+            warn(&w);
+        }
+        let plan = guards::Plan {
+            fixed_dt: case.settings.kind.fixed().then_some(case.settings.dt),
+            dt_out: case.settings.dt_out(),
+            t_end: case.t_end,
+            output: output.map(|p| p.to_path_buf()),
+            in_memory,
+            allow_large: self.allow_large,
+            columns,
+        };
+        guards::check_size(model, &plan)?;
+        Ok(solver)
+    }
+}
+
+/// A case's error as the CLI says it: keyed by the flag (`--t-end`), exit code 2 for
+/// bad input (1 stays for a run that failed).
+pub(crate) fn cli_error(e: CaseError) -> anyhow::Error {
+    match e.keyed(|k| format!("--{}", k.replace('_', "-"))) {
+        CaseError::Config(c) => c.into(),
+        CaseError::Unstable(m) => BadInput(format!("{m}, or --allow-unstable to run it anyway")).into(),
+        other => BadInput(other.to_string()).into(),
     }
 }
 

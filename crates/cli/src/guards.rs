@@ -28,20 +28,19 @@ pub(crate) struct Plan {
     /// Whether the rows are kept in memory (figures, report) rather than streamed.
     pub in_memory: bool,
     pub allow_large: bool,
+    /// Columns of each row written.
+    pub columns: usize,
 }
 
-/// Checks the size of a run's output (see the module docs); with `with_cost`, also the
-/// cost guard (for a run that is not a case's: the work-precision ladder's reference).
-pub(crate) fn check_size(model: &Model, plan: &Plan, with_cost: bool) -> Result<()> {
+/// Checks the size of a run's output (see the module docs; the case has checked its
+/// cost, whose estimate the message repeats).
+pub(crate) fn check_size(model: &Model, plan: &Plan) -> Result<()> {
     let cost = RunCost::of(
         model,
         &CostPlan { fixed_dt: plan.fixed_dt, dt_out: plan.dt_out, t_end: plan.t_end, keep_trace: plan.in_memory },
     );
-    if with_cost {
-        cost.check(plan.allow_large).map_err(|e| BadInput(e.to_string()))?;
-    }
     let rows = cost.rows;
-    let bytes = rows * model.channels().len() as f64 * BYTES_PER_VALUE;
+    let bytes = rows * plan.columns as f64 * BYTES_PER_VALUE;
     let estimate = format!("{}, ~{} of CSV", cost.describe(), human(bytes));
     if let Some(path) = &plan.output {
         let dir = crate::output::directory_of(path);

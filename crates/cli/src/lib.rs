@@ -119,7 +119,7 @@ fn execute(cli: Cli) -> Result<()> {
         Command::Ride { run, seat, skip, json, plot_dir, exposure_h } => {
             commands::ride::ride(run, seat, skip, json, plot_dir, exposure_h)
         }
-        Command::Simulate { run: args, output } => commands::simulate::simulate(args, output),
+        Command::Simulate { run: args, output, record } => commands::simulate::simulate(args, output, record),
         Command::Study { what } => commands::study::study(what),
     }
 }

@@ -57,26 +57,35 @@ pub(crate) fn stats_json(solver: &CaseSolver, st: &SolverStats) -> String {
     .to_string()
 }
 
-/// Streams the run's channels as CSV into `w`: an observer of the case's run.
+/// Streams the run's recorded `cols` as CSV into `w` (nothing at all for none): an
+/// observer of the case's run.
 pub(crate) fn write_csv<W: Write + ?Sized>(
     model: &Model,
     solver: &mut CaseSolver,
     t_end: f64,
+    cols: &[usize],
     w: &mut W,
 ) -> Result<SolverStats> {
-    let names: Vec<&str> = model.channels().iter().map(|c| c.name.as_str()).collect();
-    writeln!(w, "{}", names.join(","))?;
+    struct Dyn<'a, W: ?Sized>(&'a mut W);
+    impl<W: Write + ?Sized> Write for Dyn<'_, W> {
+        fn write(&mut self, b: &[u8]) -> io::Result<usize> {
+            self.0.write(b)
+        }
+        fn flush(&mut self) -> io::Result<()> {
+            self.0.flush()
+        }
+    }
+    let mut w = Dyn(w);
+    if !cols.is_empty() {
+        jounce_case::write_csv_header(model, cols, &mut w)?;
+    }
     let pb = progress(t_end);
     let stats = solver
         .simulate(model, t_end, |row| {
             pb.set_position((row[0] * 1e3) as u64);
-            for (i, v) in row.iter().enumerate() {
-                if i > 0 {
-                    w.write_all(b",")?;
-                }
-                write!(w, "{v:e}")?;
+            if !cols.is_empty() {
+                jounce_case::write_csv_row(row, cols, &mut w)?;
             }
-            w.write_all(b"\n")?;
             Ok(())
         })
         .context("simulation failed");

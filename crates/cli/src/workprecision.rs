@@ -5,8 +5,9 @@
 use std::fmt::Write as _;
 use std::time::Duration;
 
+use jounce_case::{Allow, SolverKind, SolverSettings};
 use jounce_mbd::Model;
-use jounce_solvers::{Adaptive, Atol, Method, Rk4, Solver, SolverError, Trace, Trapezoid};
+use jounce_solvers::{Method, SolverError, Trace};
 
 /// One point of the diagram.
 #[derive(Clone, Debug)]
@@ -34,13 +35,16 @@ fn positions(model: &Model, tr: &Trace) -> Vec<Vec<f64>> {
     tr.states.iter().map(|s| s[..model.ndof()].to_vec()).collect()
 }
 
-fn timed<S: Solver + Clone>(model: &Model, solver: &S, t_end: f64) -> Result<(Trace, Duration), String> {
+/// A rung of a ladder: the case's solver with these settings, guarded as any run is (an
+/// RK4 step beyond its stability bound has no point, and says so), run three times.
+fn timed(model: &Model, settings: &SolverSettings, t_end: f64) -> Result<(Trace, Duration), String> {
+    settings.guard(model, t_end, true, Allow::default()).map_err(|e| e.to_string())?;
     let mut times = vec![];
     let mut last = None;
     for _ in 0..3 {
-        let mut s = solver.clone();
+        let mut s = settings.build(t_end).map_err(|e| e.to_string())?;
         let start = std::time::Instant::now();
-        let tr = Trace::record(model, &mut s, t_end).map_err(|e| e.to_string())?;
+        let tr = s.record(model, t_end, |_| {}).map_err(|e| e.to_string())?;
         times.push(start.elapsed());
         last = Some(tr);
     }
@@ -48,12 +52,16 @@ fn timed<S: Solver + Clone>(model: &Model, solver: &S, t_end: f64) -> Result<(Tr
     Ok((last.expect("three runs"), times[1]))
 }
 
-/// Runs the ladders on `model` over `[0, t_end]`.
+/// The ladders' reference: RK4 at 1/64 ms (stable even for the stiff preset, whose limit
+/// is 0.145 ms), reported on the same 10 ms grid as every run.
+pub fn reference() -> SolverSettings {
+    SolverSettings { kind: SolverKind::Rk4, dt: REFERENCE_DT, every: 640, ..SolverSettings::default() }
+}
+
+/// Runs the ladders on `model` over `[0, t_end]`, each rung a case's solver.
 pub fn run(model: &Model, t_end: f64) -> Result<Vec<Point>, SolverError> {
-    // Reference: RK4 at 1/64 ms (stable even for the stiff preset, whose limit is 0.145 ms),
-    // reported on the same 10 ms grid as every run.
-    // A model too stiff for it gets the solver's error, not an empty diagram.
-    let reference = Trace::record(model, &mut Rk4::new(REFERENCE_DT).with_every(640), t_end)?;
+    // A model too stiff for the reference gets the solver's error, not an empty diagram.
+    let reference = reference().build(t_end).map_err(setting_error)?.record(model, t_end, |_| {})?;
     let ref_pos = positions(model, &reference);
     let err = |tr: &Trace| -> f64 {
         let p = positions(model, tr);
@@ -71,29 +79,33 @@ pub fn run(model: &Model, t_end: f64) -> Result<Vec<Point>, SolverError> {
         };
         out.push(Point { solver, setting, error, wall, rhs, failure });
     };
-    let rk4_max = jounce_case::rk4_stable_step(&jounce_linear::eigenvalues(model));
     for dt in [4e-3, 2e-3, 1e-3, 5e-4, 2.5e-4] {
         let every = (GRID / dt).round() as usize;
-        let rk4 = match rk4_max {
-            Some(h) if dt > h => Err(format!("beyond RK4's stability bound dt <= {h:.4e} s at static equilibrium")),
-            _ => timed(model, &Rk4::new(dt).with_every(every), t_end),
-        };
-        push("rk4", format!("dt {dt:e}"), rk4);
-        let mut t = Trapezoid::new(dt);
-        t.every = every;
-        push("trapezoid", format!("dt {dt:e}"), timed(model, &t, t_end));
+        for kind in [SolverKind::Rk4, SolverKind::Trapezoid] {
+            let settings = SolverSettings { kind, dt, every, ..SolverSettings::default() };
+            push(kind.name(), format!("dt {dt:e}"), timed(model, &settings, t_end));
+        }
     }
     for method in Method::ALL {
         for k in 3..=10 {
             let rtol = 10f64.powi(-k);
-            let mut s = Adaptive::new(method);
-            s.rtol = rtol;
-            s.atol = Atol::Scalar(1e-2 * rtol);
-            s.dt_out = GRID;
-            push(method.name(), format!("rtol {rtol:e}"), timed(model, &s, t_end));
+            let settings = SolverSettings {
+                kind: SolverKind::Adaptive(method),
+                dt: GRID,
+                rtol: Some(rtol),
+                ..SolverSettings::default()
+            };
+            push(method.name(), format!("rtol {rtol:e}"), timed(model, &settings, t_end));
         }
     }
     Ok(out)
+}
+
+fn setting_error(e: jounce_case::CaseError) -> SolverError {
+    match e {
+        jounce_case::CaseError::Setting(s) => s,
+        other => SolverError::Failed { t: 0.0, state: vec![], message: other.to_string() },
+    }
 }
 
 /// The points as CSV.

@@ -11,9 +11,9 @@ use std::path::PathBuf;
 
 use jounce_vehicles::spec::{DamperSpec, RateLaw, SwitchRule};
 
-use crate::case::CaseSpec;
 use crate::output::Output;
 use crate::spec::Study;
+use jounce_case::CaseSpec;
 
 /// A damper family, at its nominal coefficients times a scale.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -106,18 +106,7 @@ impl Road {
                 (20.0, Some(80.0), Some(road))
             }
         };
-        CaseSpec {
-            model: "bicycle".into(),
-            corner: None,
-            solver: "rk4".into(),
-            dt: 1e-3,
-            rtol: None,
-            atol: None,
-            t_end,
-            skip: 1.0,
-            speed_kmh,
-            road,
-        }
+        CaseSpec { t_end, speed_kmh, road, ..CaseSpec::default() }
     }
 }
 
@@ -195,17 +184,11 @@ pub fn study(family: Family, road: Road, load: Load, scale: f64) -> Result<Study
         crate::spec::set(&mut base, &format!("{axle}.damper"), damper.clone())?;
     }
     let case = road.case();
-    if let Some(v) = case.speed_kmh {
-        base.insert("speed_kmh".into(), toml::Value::Float(v));
-    }
-    if let Some(r) = &case.road {
-        base.insert("road".into(), toml::Value::Table(r.clone()));
-    }
+    case.apply_car(&mut base);
     let seats = vec![jounce_ride::Seat::floor("driver", 0.5, 0.0)];
     let spec = jounce_vehicles::VehicleSpec::from_table(base.clone(), "reference preset", &PathBuf::new())
         .map_err(|e| e.to_string())?;
-    let model = jounce_vehicles::build(&spec, crate::case::layout(&case).map_err(|e| e.to_string())?)
-        .map_err(|e| e.to_string())?;
+    let model = jounce_vehicles::build(&spec, case.layout().map_err(|e| e.to_string())?).map_err(|e| e.to_string())?;
     let outputs = OUTPUTS.iter().map(|o| Output::parse(o, &model, &seats)).collect::<Result<Vec<_>, _>>()?;
     Ok(Study {
         origin: format!("{} on {}, {} load, at {scale}", family.name(), road.name(), load.name()),
@@ -222,7 +205,7 @@ pub fn study(family: Family, road: Road, load: Load, scale: f64) -> Result<Study
 
 /// Runs one point.
 pub fn point(family: Family, road: Road, load: Load, scale: f64) -> Point {
-    let values = crate::run::guarded(|| crate::run::evaluate(&study(family, road, load, scale)?, &[], false));
+    let values = crate::run::guarded(|| crate::run::evaluate(&study(family, road, load, scale)?, &[], false, None));
     Point { family, road, load, scale, values }
 }
 

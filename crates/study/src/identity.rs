@@ -88,18 +88,8 @@ impl Study {
             }
             m.insert(k, v);
         }
-        let case = &self.case;
-        let opt = |x: Option<f64>| x.map_or("-".to_string(), |v| v.to_string());
-        for (k, v) in [
-            ("model", case.model.clone()),
-            ("corner", case.corner.clone().unwrap_or_else(|| "-".into())),
-            ("solver", case.solver.clone()),
-            ("dt", case.dt.to_string()),
-            ("rtol", opt(case.rtol)),
-            ("atol", opt(case.atol)),
-            ("t_end", case.t_end.to_string()),
-            ("skip", case.skip.to_string()),
-        ] {
+        // What the case records does not change a row, so it is not part of the identity.
+        for (k, v) in self.case.identity().into_iter().filter(|(k, _)| *k != "record") {
             m.insert(format!("case.{k}"), v);
         }
         let seats: Vec<String> = self.seats.iter().map(|s| format!("{}@{},{}", s.name, s.x, s.y)).collect();

@@ -25,8 +25,8 @@ pub mod run;
 pub mod spec;
 pub mod table;
 
-pub use case::CaseSpec;
 pub use error::StudyError;
+pub use jounce_case::CaseSpec;
 pub use run::{RunOptions, Shard, Summary};
 pub use spec::Study;
 pub use table::{Row, Table};

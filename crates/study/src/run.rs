@@ -15,7 +15,7 @@ use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use jounce_vehicles::VehicleSpec;
 use rayon::prelude::*;
 
-use crate::case::{layout, settings};
+use crate::case::{recorded, study_error};
 use crate::error::StudyError;
 use crate::spec::Study;
 use crate::table::{write_atomic, Journal, Row, Table};
@@ -31,22 +31,21 @@ fn invalid(key: &str, value: impl ToString, reason: impl Into<String>) -> StudyE
 /// finite). Each design is guarded as any run is (`jounce_case`: the cost guard unless
 /// `allow_large` — a factor such as a controller's `sample_hz` sets the cost design by
 /// design —, the road's length, RK4's stability bound).
-pub fn evaluate(study: &Study, point: &[f64], allow_large: bool) -> Result<Vec<f64>, String> {
-    let case = &study.case;
+pub fn evaluate(study: &Study, point: &[f64], allow_large: bool, trace_to: Option<&Path>) -> Result<Vec<f64>, String> {
     let table = study.table(point).map_err(|(k, r)| format!("{k}: {r}"))?;
     let spec = VehicleSpec::from_table(table, &study.origin, &study.dir).map_err(|e| e.to_string())?;
-    let model = jounce_vehicles::build(&spec, layout(case).map_err(|e| e.to_string())?).map_err(|e| e.to_string())?;
-    let settings = settings(case).map_err(|e| e.to_string())?;
-    settings
-        .guard(&model, case.t_end, true, Allow { large: allow_large, unstable: false })
-        .map_err(|e| e.to_string())?;
-    settings.prepare(&model, case.t_end);
-    let mut solver = settings.build(case.t_end).map_err(|e| e.to_string())?;
+    let case = study.case.case(spec, recorded(&study.case)).map_err(|e| study_error(e).to_string())?;
+    let model = case.model().map_err(|e| e.to_string())?;
+    let (mut solver, _) =
+        case.start(&model, true, Allow { large: allow_large, unstable: false }).map_err(|e| e.to_string())?;
     let trace = solver.record(&model, case.t_end, |_| {}).map_err(|e| format!("the run failed: {e}"))?;
+    if let Some(path) = trace_to {
+        write_trace(&model, &trace, &case.columns(&model).map_err(|e| study_error(e).to_string())?, path)?;
+    }
     // The study's points of the body, and the design's own seats on their cushions (a
     // factor may move or soften them).
     let seats: Vec<jounce_ride::Seat> =
-        study.seats.iter().cloned().chain(jounce_ride::Seat::of_config(&spec)).collect();
+        study.seats.iter().cloned().chain(jounce_ride::Seat::of_config(&case.car)).collect();
     let metrics = jounce_ride::ride_metrics(&model, &trace, "body", &seats, case.skip).map_err(|e| e.to_string())?;
     let first = trace.rows.partition_point(|r| r[0] < case.skip);
     let mut out = Vec::with_capacity(study.outputs.len());
@@ -58,6 +57,33 @@ pub fn evaluate(study: &Study, point: &[f64], allow_large: bool) -> Result<Vec<f
         out.push(v);
     }
     Ok(out)
+}
+
+/// Writes a design's recorded channels as CSV (the bytes `jounce simulate --record`
+/// writes for the same run), whole and renamed into place.
+fn write_trace(
+    model: &jounce_mbd::Model,
+    trace: &jounce_solvers::Trace,
+    cols: &[usize],
+    path: &Path,
+) -> Result<(), String> {
+    if cols.is_empty() {
+        return Ok(());
+    }
+    let mut text = Vec::with_capacity(trace.rows.len() * cols.len() * 24);
+    jounce_case::write_csv_header(model, cols, &mut text).map_err(|e| e.to_string())?;
+    for r in &trace.rows {
+        jounce_case::write_csv_row(r, cols, &mut text).map_err(|e| e.to_string())?;
+    }
+    write_atomic(path, &text).map_err(|e| format!("its trace {}: {e}", path.display()))
+}
+
+/// The folder of a study's traces (`case.record`): beside its results, `<results>.traces`,
+/// one `design-<i>.csv` a design.
+pub fn traces_dir(results: &Path) -> std::path::PathBuf {
+    let mut name = results.file_name().unwrap_or_default().to_os_string();
+    name.push(".traces");
+    results.with_file_name(name)
 }
 
 /// Runs `f`, turning a panic (a defect, not a property of the design) into that design's
@@ -160,11 +186,14 @@ pub struct Summary {
 impl Study {
     /// Runs design `i` (a panic inside it becomes its failed row): its row of the
     /// results table, what `run` writes for it.
-    pub fn row(&self, i: usize, allow_large: bool) -> Row {
+    /// With `traces` (a folder), the design's recorded channels (`case.record`) are
+    /// written there as `design-<i>.csv`.
+    pub fn row(&self, i: usize, allow_large: bool, traces: Option<&Path>) -> Row {
+        let trace = traces.map(|d| d.join(format!("design-{i}.csv")));
         Row {
             design: i,
             factors: self.points[i].clone(),
-            outcome: guarded(|| evaluate(self, &self.points[i], allow_large)),
+            outcome: guarded(|| evaluate(self, &self.points[i], allow_large, trace.as_deref())),
         }
     }
 
@@ -245,6 +274,16 @@ impl Study {
             write_atomic(&crate::identity::identity_path(results), self.identity().to_json().as_bytes())?;
         }
         let mut journal = Journal::open(results, &table)?;
+        // The recorded channels of each design, if the case records any (checked against
+        // the first design's channels before a design runs).
+        let traces = (recorded(&self.case) != jounce_case::Record::Nothing).then(|| traces_dir(results));
+        if let Some(dir) = &traces {
+            std::fs::create_dir_all(dir).map_err(|e| StudyError::Results {
+                path: dir.display().to_string(),
+                line: None,
+                reason: format!("the traces' folder cannot be made: {e}"),
+            })?;
+        }
         let todo: Vec<usize> =
             mine.iter().copied().filter(|i| table.rows.binary_search_by_key(i, |r| r.design).is_err()).collect();
         let skipped = mine.len() - todo.len();
@@ -264,7 +303,7 @@ impl Study {
                 chunk
                     .par_iter()
                     .map(|&i| {
-                        let row = self.row(i, opts.allow_large);
+                        let row = self.row(i, opts.allow_large, traces.as_deref());
                         (opts.progress)(done.fetch_add(1, Ordering::Relaxed) + 1, mine.len());
                         row
                     })
@@ -344,17 +383,18 @@ impl Study {
     pub fn cost(&self, designs: usize, threads: usize) -> Result<Cost, StudyError> {
         let cores = check_threads(threads)?;
         let case = &self.case;
-        let plan = settings(case)?.plan(case.t_end, true);
+        let (layout, settings) = case.check().map_err(study_error)?;
+        let plan = settings.plan(case.t_end, true);
         let per_design = match self.table(&self.points[0]).ok().and_then(|t| {
             let spec = VehicleSpec::from_table(t, &self.origin, &self.dir).ok()?;
-            jounce_vehicles::build(&spec, layout(case).ok()?).ok()
+            jounce_vehicles::build(&spec, layout).ok()
         }) {
             Some(m) => RunCost::of(&m, &plan),
             // A first design that does not build (its row will say why): the full car's
             // width, no controller.
             None => RunCost {
                 steps: plan.fixed_dt.map(|dt| case.t_end / dt),
-                rows: (case.t_end / case.dt).ceil() + 1.0,
+                rows: (case.t_end / plan.dt_out).ceil() + 1.0,
                 stops: 0.0,
                 row_bytes: 8.0 * 100.0,
                 keep_trace: true,

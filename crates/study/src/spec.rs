@@ -5,9 +5,9 @@ use std::path::{Path, PathBuf};
 
 use serde::Deserialize;
 
-use crate::case::CaseSpec;
 use crate::error::StudyError;
 use crate::output::Output;
+use jounce_case::CaseSpec;
 
 /// A study file as written.
 #[derive(Clone, Debug, Deserialize, PartialEq)]
@@ -278,12 +278,7 @@ impl Study {
             }
         };
         let case = spec.case.clone();
-        if let Some(v) = case.speed_kmh {
-            base.insert("speed_kmh".into(), toml::Value::Float(v));
-        }
-        if let Some(r) = &case.road {
-            base.insert("road".into(), toml::Value::Table(r.clone()));
-        }
+        case.apply_car(&mut base);
         crate::case::check_case(&case)?;
         if spec.factors.is_empty() {
             return Err(invalid(
@@ -337,7 +332,7 @@ impl Study {
                 return Err(StudyError::Factor { keys: study.keys().join(", "), source: Box::new(e) });
             }
             Err(_) => None,
-            Ok(s) => jounce_vehicles::build(&s, crate::case::layout(&study.case)?).ok(),
+            Ok(s) => jounce_vehicles::build(&s, study.case.layout().map_err(crate::case::study_error)?).ok(),
         };
         // The outputs are checked against the base car as given (its elements, channels
         // and the seats), or the first design's where the base itself is not a car.
@@ -346,10 +341,12 @@ impl Study {
             None => {
                 let spec = jounce_vehicles::VehicleSpec::from_table(study.base.clone(), &base_origin, &study.dir)
                     .map_err(|e| StudyError::Base { source: Box::new(e) })?;
-                jounce_vehicles::build(&spec, crate::case::layout(&study.case)?)
+                jounce_vehicles::build(&spec, study.case.layout().map_err(crate::case::study_error)?)
                     .map_err(|e| StudyError::Base { source: Box::new(e) })?
             }
         };
+        // The channels the case records are the model's.
+        crate::case::recorded(&study.case).columns(&model).map_err(crate::case::study_error)?;
         // Seats on the body's footprint (a seat 50 m ahead of the CG gave a Wk of 3e6 m/s²).
         let first_spec = study
             .table(&first)

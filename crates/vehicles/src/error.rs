@@ -23,6 +23,9 @@ pub enum ConfigError {
         origin: String,
         /// The parser's message (it names the key and the line).
         message: String,
+        /// The dotted key the message is about (`body.mas` for an unknown key `mas` of
+        /// `[body]`, `body.mass` for a missing one), where the text shows it.
+        key: Option<String>,
     },
     /// A value that is not physical.
     #[error("{key} = {}: {reason}", cut(value))]
@@ -73,6 +76,41 @@ pub fn toml_message(text: &str, e: &toml::de::Error) -> String {
         },
         _ => message,
     }
+}
+
+/// The dotted key a TOML error `e` in `text` is about: an unknown key (the span is the
+/// key), a missing one (the span is its table: a header, or an inline table after its
+/// key), in the table whose header encloses it; or the key of a value of the wrong type
+/// (found by its value, as [`toml_message`] does).
+pub fn error_key(text: &str, e: &toml::de::Error) -> Option<String> {
+    let span = e.span()?;
+    let (start, end) = (span.start.min(text.len()), span.end.min(text.len()));
+    let line_start = text[..start].rfind('\n').map_or(0, |i| i + 1);
+    let header = text[..line_start]
+        .lines()
+        .rev()
+        .map(str::trim)
+        .find(|l| l.starts_with('['))
+        .map(|l| l.trim_matches(|c| c == '[' || c == ']').trim().to_string());
+    let between = |m: &str, p: &str| m.split_once(p).and_then(|(_, r)| r.split_once('`')).map(|(k, _)| k.to_string());
+    let token = text[start..end].trim();
+    // The table the span is: a header line (`[front.damper]`), an inline table after its
+    // key (`damper = { ... }`), or a key inside the table of the enclosing header.
+    let own = text[line_start..start].trim_end().strip_suffix('=').map(str::trim);
+    let table = if text[line_start..].trim_start().starts_with('[') {
+        text[line_start..].lines().next().map(|l| l.trim().trim_matches(|c| c == '[' || c == ']').trim().to_string())
+    } else if token.starts_with('{') {
+        own.map(|o| join(header.as_deref(), o))
+    } else {
+        header
+    };
+    for prefix in ["missing field `", "unknown field `"] {
+        if let Some(field) = between(e.message(), prefix) {
+            return Some(join(table.as_deref(), &field));
+        }
+    }
+    let literal = quoted_literal(e.message())?;
+    key_of(text, start, &literal)
 }
 
 /// The value serde's message quotes: `invalid type: string "x"` → `"x"`, `invalid value:

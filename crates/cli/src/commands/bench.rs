@@ -7,7 +7,7 @@ use anyhow::{Context, Result};
 
 use crate::args::*;
 use crate::solver::setting;
-use crate::{guards, output, workprecision};
+use crate::{output, workprecision};
 
 /// `jounce bench work-precision`: the ladders, their CSV and the diagram.
 pub(crate) fn work_precision(
@@ -22,15 +22,10 @@ pub(crate) fn work_precision(
     }
     let model = case.model()?;
     // The costliest run of the ladder is its reference, RK4 at 1/64 ms kept in memory.
-    let plan = guards::Plan {
-        fixed_dt: Some(workprecision::REFERENCE_DT),
-        dt_out: workprecision::GRID,
-        t_end,
-        output: Some(output.clone()),
-        in_memory: true,
-        allow_large,
-    };
-    guards::check_size(&model, &plan, true)?;
+    let reference = workprecision::reference();
+    reference
+        .guard(&model, t_end, true, jounce_case::Allow { large: allow_large, unstable: false })
+        .map_err(|e| crate::BadInput(e.to_string()))?;
     let points = workprecision::run(&model, t_end)
         .context("the work-precision reference (RK4 at 1/64 ms) failed: the model is too stiff for it")?;
     let table = workprecision::csv(&points);

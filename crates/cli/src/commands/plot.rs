@@ -16,17 +16,15 @@ pub(crate) fn plot(
     format: FormatArg,
     data: bool,
 ) -> Result<()> {
-    let RunArgs { case, solver, t_end, .. } = &args;
-    let t_end = *t_end;
-    let mut run = solver.build(t_end)?;
+    let case = args.case(None, None)?;
     crate::output::prepare_dir(&out_dir, "--out-dir")?;
-    let model = case.model()?;
+    let model = RunArgs::model(&case)?;
     // A figure that does not exist, or not for this model, is refused before the run.
     if let Some(n) = fig {
         jounce_figures::applies(&model, n).map_err(|e| BadInput(e.to_string()))?;
     }
-    solver.guard(&model, &args, None, true)?;
-    let trace = crate::solver::record(&mut run, &model, t_end)?;
+    let mut run = args.start(&case, &model, None, true, model.channels().len())?;
+    let trace = crate::solver::record(&mut run, &model, case.t_end)?;
     let numbers: Vec<i64> = match fig {
         Some(n) => vec![n],
         None => jounce_figures::NUMBERS.iter().map(|&n| i64::from(n)).collect(),

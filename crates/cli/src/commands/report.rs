@@ -9,16 +9,14 @@ use crate::output;
 
 /// `jounce report`: one self-contained HTML report.
 pub(crate) fn report(args: RunArgs, output: PathBuf, no_validation: bool) -> Result<()> {
-    let RunArgs { case, solver, t_end, .. } = &args;
-    let t_end = *t_end;
-    let mut run = solver.build(t_end)?;
-    let model = case.model()?;
-    solver.guard(&model, &args, None, true)?;
-    let spec = case.spec()?;
+    let run_case = args.case(None, None)?;
+    let model = RunArgs::model(&run_case)?;
+    let mut run = args.start(&run_case, &model, None, true, model.channels().len())?;
+    let (case, t_end, spec) = (&args.case, run_case.t_end, &run_case.car);
     let parameters = case.parameters()?;
     let trace = crate::solver::record(&mut run, &model, t_end)?;
     let validation =
-        if no_validation { None } else { Some(jounce_validation::validate(&spec, case.layout(), &case.case_name())?) };
+        if no_validation { None } else { Some(jounce_validation::validate(spec, case.layout(), &case.case_name())?) };
     let (mut figures, mut skipped) = (vec![], vec![]);
     for &n in &jounce_figures::NUMBERS {
         match jounce_figures::figure(&model, &trace, i64::from(n)) {
@@ -44,7 +42,7 @@ pub(crate) fn report(args: RunArgs, output: PathBuf, no_validation: bool) -> Res
         model: case.model_description().into(),
         parameters,
         statics: jounce_vehicles::info(&model),
-        solver: solver.describe(),
+        solver: run_case.settings.describe(),
         stats: trace.stats,
         validation: validation.as_ref(),
         figures: &figures,

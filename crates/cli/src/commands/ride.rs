@@ -30,18 +30,13 @@ pub(crate) fn ride(
     if let Some(d) = &plot_dir {
         crate::output::prepare_dir(d, "--plot-dir")?;
     }
-    let RunArgs { case, solver, t_end, .. } = &args;
-    let t_end = *t_end;
-    if !(skip.is_finite() && skip >= 0.0 && skip < t_end) {
-        return Err(BadInput(format!("--skip = {skip} s: must be at least 0 and below --t-end = {t_end} s")).into());
-    }
-    let mut run = solver.build(t_end)?;
-    let model = case.model()?;
+    let case = args.case(None, Some(skip))?;
+    let model = RunArgs::model(&case)?;
     // A seat the body cannot carry is refused before the run: off the body's footprint
     // (50 m ahead of the CG gave a Wk of 3e6 m/s²), a name given twice, a point the
     // model's body does not have.
-    let spec = case.spec()?;
-    let car_seats = Seat::of_config(&spec);
+    let spec = &case.car;
+    let car_seats = Seat::of_config(spec);
     for (i, s) in seats.iter().enumerate() {
         spec.point_on_body(&format!("--seat {}", s.name), s.x, s.y).map_err(|e| BadInput(e.to_string()))?;
         if seats[..i].iter().any(|t| t.name == s.name) {
@@ -60,12 +55,12 @@ pub(crate) fn ride(
     let seats: Vec<Seat> = car_seats.into_iter().chain(seats).collect();
     let seats = if seats.is_empty() { vec![Seat::floor("cg", 0.0, 0.0)] } else { seats };
     jounce_ride::run::check_seats(&model, "body", &seats).map_err(|e| BadInput(e.to_string()))?;
-    solver.guard(&model, &args, None, true)?;
-    let trace = crate::solver::record(&mut run, &model, t_end)?;
+    let mut run = args.start(&case, &model, None, true, model.channels().len())?;
+    let trace = crate::solver::record(&mut run, &model, case.t_end)?;
     let m = ride_metrics(&model, &trace, "body", &seats, skip).map_err(|e| BadInput(e.to_string()))?;
-    let predicted = prediction(&spec, &model, &seats)?;
+    let predicted = prediction(spec, &model, &seats)?;
     if let Some(dir) = &plot_dir {
-        plots(&spec, &model, &trace, &seats, skip, dir)?;
+        plots(spec, &model, &trace, &seats, skip, dir)?;
     }
     let health: Vec<(String, jounce_ride::health::Health)> = exposure_h
         .map(|h| {

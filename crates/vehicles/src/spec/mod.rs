@@ -147,7 +147,7 @@ pub const MAX_MASS: f64 = 1e6;
 /// Largest design pitch or roll \[deg\] (see `DesignSpec`).
 pub const MAX_ATTITUDE_DEG: f64 = 10.0;
 
-use crate::error::in_config_words;
+use crate::error::{error_key, in_config_words};
 
 pub use crate::error::{cut, toml_message, ConfigError, MAX_SHOWN};
 
@@ -173,8 +173,11 @@ impl VehicleSpec {
 
     /// Parses a TOML document; `origin` names it in errors.
     pub fn from_toml(text: &str, origin: &str) -> Result<Self, ConfigError> {
-        let spec: VehicleSpec = toml::from_str(text)
-            .map_err(|e| ConfigError::Parse { origin: origin.into(), message: toml_message(text, &e) })?;
+        let spec: VehicleSpec = toml::from_str(text).map_err(|e| ConfigError::Parse {
+            origin: origin.into(),
+            message: toml_message(text, &e),
+            key: error_key(text, &e),
+        })?;
         spec.validate()?;
         Ok(spec)
     }
@@ -186,8 +189,11 @@ impl VehicleSpec {
             ConfigError::Io { path: path.display().to_string(), source: std::io::Error::other(e.reason) }
         })?;
         let origin = path.display().to_string();
-        let mut spec: VehicleSpec =
-            toml::from_str(&text).map_err(|e| ConfigError::Parse { origin, message: toml_message(&text, &e) })?;
+        let mut spec: VehicleSpec = toml::from_str(&text).map_err(|e| ConfigError::Parse {
+            origin,
+            message: toml_message(&text, &e),
+            key: error_key(&text, &e),
+        })?;
         spec.resolve_road_files(path.parent().unwrap_or(std::path::Path::new("")));
         spec.validate()?;
         Ok(spec)
@@ -197,9 +203,20 @@ impl VehicleSpec {
     /// parsed and validated as [`VehicleSpec::from_file`] does, relative road-file paths
     /// taken from `dir`; `origin` names it in errors.
     pub fn from_table(table: toml::Table, origin: &str, dir: &std::path::Path) -> Result<Self, ConfigError> {
-        let mut spec: VehicleSpec = table.try_into().map_err(|e: toml::de::Error| ConfigError::Parse {
-            origin: origin.into(),
-            message: in_config_words(e.to_string().trim_end().to_string()),
+        // A table has no text for the parser to point into: its own rendering does, so
+        // that the error names the dotted key (`body.mas`), not only the last part.
+        let mut spec: VehicleSpec = table.clone().try_into().map_err(|e: toml::de::Error| {
+            let text = toml::to_string(&table).unwrap_or_default();
+            let key = toml::from_str::<VehicleSpec>(&text).err().and_then(|t| error_key(&text, &t));
+            let message = in_config_words(e.to_string().trim_end().to_string());
+            ConfigError::Parse {
+                origin: origin.into(),
+                message: match &key {
+                    Some(k) if !message.contains(k.as_str()) => format!("{k}: {message}"),
+                    _ => message,
+                },
+                key,
+            }
         })?;
         spec.resolve_road_files(dir);
         spec.validate()?;
@@ -508,5 +525,36 @@ mod message_tests {
         );
         let e = VehicleSpec::from_toml(&car, "car.toml").unwrap_err().to_string();
         assert!(e.contains("front.damper.c = true"), "{e}");
+    }
+
+    fn key(e: ConfigError) -> Option<String> {
+        match e {
+            ConfigError::Parse { key, .. } => key,
+            other => panic!("not a parse error: {other}"),
+        }
+    }
+
+    /// An unknown or a missing key is named by its whole dotted path, from a file and
+    /// from a table (a Python dict, a study's design), which has no text of its own.
+    #[test]
+    fn an_unknown_or_missing_key_is_named_by_its_path() {
+        let table = |text: &str| -> toml::Table { toml::from_str(text).unwrap() };
+        let typo = crate::REFERENCE_TOML.replacen("mass = 1276.0", "mas = 1276.0", 1);
+        assert_eq!(key(VehicleSpec::from_toml(&typo, "car.toml").unwrap_err()).as_deref(), Some("body.mas"));
+        let e = VehicleSpec::from_table(table(&typo), "dict", std::path::Path::new("")).unwrap_err();
+        assert!(e.to_string().starts_with("dict: body.mas: unknown field `mas`"), "{e}");
+        assert_eq!(key(e).as_deref(), Some("body.mas"));
+        // In an inline table, and a missing one.
+        let typo =
+            crate::REFERENCE_TOML.replacen("type = \"quadratic\", c = 3000.0", "type = \"quadratic\", cc = 3000.0", 1);
+        let e = VehicleSpec::from_table(table(&typo), "dict", std::path::Path::new("")).unwrap_err();
+        let k = key(e);
+        assert_eq!(k.as_deref(), Some("front.damper.cc"));
+        let mut t = table(crate::REFERENCE_TOML);
+        t["body"].as_table_mut().unwrap().remove("mass");
+        let e = VehicleSpec::from_table(t, "dict", std::path::Path::new("")).unwrap_err();
+        assert_eq!(key(e).as_deref(), Some("body.mass"));
+        // The negative control: the reference itself has no error to name.
+        assert!(VehicleSpec::from_table(table(crate::REFERENCE_TOML), "dict", std::path::Path::new("")).is_ok());
     }
 }
