@@ -14,7 +14,7 @@ use pyo3::exceptions::PyException;
 use pyo3::prelude::*;
 use pyo3::types::{IntoPyDict, PyBool, PyDict, PyFloat, PyInt, PyList, PyString, PyTuple};
 
-use jounce_case::{Allow, Case, CaseError, CaseSolver, CaseSpec, Record};
+use jounce_case::{Allow, Case, CaseError, Run, CaseSpec, Record};
 use jounce_study::{Shard, Study, StudyError};
 use jounce_vehicles::{ConfigError as Config, Layout, VehicleSpec};
 
@@ -288,7 +288,7 @@ fn case_of(car: &Car, case: &Bound<'_, PyDict>, measured: bool) -> PyResult<Case
 
 /// The case's solver for its run of `m`, guarded and prepared as the CLI's and a study's
 /// are (`jounce_case`: the cost guard, the road's length, RK4's stability bound).
-fn start(case: &Case, m: &jounce_mbd::Model, allow: Allow) -> PyResult<CaseSolver> {
+fn start(case: &Case, m: &jounce_mbd::Model, allow: Allow) -> PyResult<Run> {
     Ok(case.start(m, true, allow).map_err(case_error)?.0)
 }
 

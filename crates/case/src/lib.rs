@@ -6,7 +6,7 @@
 //! [`CaseSpec`] (a study file and Python read it by serde, so a field added to it is an
 //! option of both at once; the CLI names each flag in one line), and
 //! [`CaseSpec::case`] turns it and a car into a checked [`Case`]. A [`Case`] builds its
-//! model and, through [`Case::start`], its [`CaseSolver`]: the solver's settings checked,
+//! model and, through [`Case::start`], its [`Run`]: the solver's settings checked,
 //! the run refused before a step is taken if it cannot finish, fit or mean anything (a
 //! step below the time's resolution, the one cost guard of `jounce_solvers::cost`, a
 //! road too short for the run, an RK4 step beyond its stability bound), and the
@@ -20,7 +20,7 @@
 mod settings;
 mod spec;
 
-pub use settings::{rk4_stable_step, Allow, CaseSolver, SolverKind, SolverSettings, MIN_STEP_FRACTION, SOLVER_NAMES};
+pub use settings::{rk4_stable_step, Allow, Run, SolverKind, SolverSettings, MIN_STEP_FRACTION, SOLVER_NAMES};
 pub use spec::{write_csv_header, write_csv_row, CaseSpec, Record};
 
 use jounce_mbd::Model;
@@ -98,7 +98,7 @@ impl Case {
     /// (`keep_trace`: the rows are kept in memory, which the cost guard counts), with
     /// the right-hand side compiled where it pays; and the warnings a front end prints
     /// (RK4 beyond its bound with `allow.unstable`).
-    pub fn start(&self, model: &Model, keep_trace: bool, allow: Allow) -> Result<(CaseSolver, Vec<String>), CaseError> {
+    pub fn start(&self, model: &Model, keep_trace: bool, allow: Allow) -> Result<(Run, Vec<String>), CaseError> {
         let solver = self.settings.build(self.t_end)?;
         let warnings = self.settings.guard(model, self.t_end, keep_trace, allow)?;
         self.settings.prepare(model, self.t_end);

@@ -1,6 +1,6 @@
 //! A solver and its settings as every front end names them ([`SolverSettings`]), the
 //! guards a run passes before it starts, and the configured solver of one run
-//! ([`CaseSolver`]), whose run methods are compiled here once: their observers are
+//! ([`Run`]), whose run methods are compiled here once: their observers are
 //! `dyn`, so that no front end instantiates the solvers again.
 
 use crate::CaseError;
@@ -157,7 +157,7 @@ impl SolverSettings {
     /// tolerances are scalars). `dt` and `every` are checked here as the options they
     /// are (for the adaptive solvers they only set the output grid); the rest is each
     /// solver's own `check_settings`.
-    pub fn build(&self, t_end: f64) -> Result<CaseSolver, CaseError> {
+    pub fn build(&self, t_end: f64) -> Result<Run, CaseError> {
         if !(self.dt.is_finite() && self.dt > 0.0) {
             return Err(setting("dt", self.dt, "must be a positive, finite number of seconds"));
         }
@@ -172,11 +172,11 @@ impl SolverSettings {
             ));
         }
         let s = match self.kind {
-            SolverKind::Rk4 => CaseSolver::Rk4(Rk4::new(self.dt).with_every(self.every)),
+            SolverKind::Rk4 => Run::Rk4(Rk4::new(self.dt).with_every(self.every)),
             SolverKind::Trapezoid => {
                 let mut t = Trapezoid::new(self.dt);
                 t.every = self.every;
-                CaseSolver::Trapezoid(t)
+                Run::Trapezoid(t)
             }
             SolverKind::Adaptive(method) => {
                 let mut a = Adaptive::new(method);
@@ -189,7 +189,7 @@ impl SolverSettings {
                 a.h0 = self.h0;
                 a.events = self.events;
                 a.backend = self.backend.unwrap_or(Backend::Nalgebra);
-                CaseSolver::Adaptive(Box::new(a))
+                Run::Adaptive(Box::new(a))
             }
         };
         s.check(t_end)?;
@@ -308,9 +308,9 @@ fn rk4_beyond_bound(model: &Model, dt: f64) -> Option<String> {
 /// An observer of a run's rows: an error from it stops the run.
 type RowFn<'a> = dyn FnMut(&[f64]) -> Result<(), Box<dyn std::error::Error + Send + Sync>> + 'a;
 
-/// A configured solver of any kind, one per run (a solver keeps its workspace between
-/// steps).
-pub enum CaseSolver {
+/// A case's run: its solver of any kind, configured, one per run (a solver keeps its
+/// workspace between steps); [`crate::Case::start`] makes it.
+pub enum Run {
     /// Classical RK4.
     Rk4(Rk4),
     /// The implicit trapezoid.
@@ -319,29 +319,29 @@ pub enum CaseSolver {
     Adaptive(Box<Adaptive>),
 }
 
-impl CaseSolver {
+impl Run {
     /// Checks its settings for a run to `t_end` \[s\].
     pub fn check(&self, t_end: f64) -> Result<(), SolverError> {
         match self {
-            CaseSolver::Rk4(s) => s.check_settings(0, 0.0, t_end),
-            CaseSolver::Trapezoid(s) => s.check_settings(0, 0.0, t_end),
-            CaseSolver::Adaptive(s) => s.check_settings(0, 0.0, t_end),
+            Run::Rk4(s) => s.check_settings(0, 0.0, t_end),
+            Run::Trapezoid(s) => s.check_settings(0, 0.0, t_end),
+            Run::Adaptive(s) => s.check_settings(0, 0.0, t_end),
         }
     }
 
     /// Its name (`rk4`, `bdf`, …).
     pub fn name(&self) -> &'static str {
         match self {
-            CaseSolver::Rk4(s) => s.name(),
-            CaseSolver::Trapezoid(s) => s.name(),
-            CaseSolver::Adaptive(s) => s.name(),
+            Run::Rk4(s) => s.name(),
+            Run::Trapezoid(s) => s.name(),
+            Run::Adaptive(s) => s.name(),
         }
     }
 
     /// The state events an adaptive run located (none for the fixed-step solvers).
     pub fn events(&self) -> &[Event] {
         match self {
-            CaseSolver::Adaptive(s) => &s.found,
+            Run::Adaptive(s) => &s.found,
             _ => &[],
         }
     }
@@ -354,9 +354,9 @@ impl CaseSolver {
 
     fn record_dyn(&mut self, model: &Model, t_end: f64, progress: &mut dyn FnMut(f64)) -> Result<Trace, SolverError> {
         match self {
-            CaseSolver::Rk4(s) => Trace::record_with(model, s, t_end, progress),
-            CaseSolver::Trapezoid(s) => Trace::record_with(model, s, t_end, progress),
-            CaseSolver::Adaptive(s) => Trace::record_with(model, s.as_mut(), t_end, progress),
+            Run::Rk4(s) => Trace::record_with(model, s, t_end, progress),
+            Run::Trapezoid(s) => Trace::record_with(model, s, t_end, progress),
+            Run::Adaptive(s) => Trace::record_with(model, s.as_mut(), t_end, progress),
         }
     }
 
@@ -371,9 +371,9 @@ impl CaseSolver {
 
     fn simulate_dyn(&mut self, model: &Model, t_end: f64, row: &mut RowFn<'_>) -> Result<SolverStats, SolverError> {
         match self {
-            CaseSolver::Rk4(s) => jounce_solvers::simulate(model, s, t_end, row),
-            CaseSolver::Trapezoid(s) => jounce_solvers::simulate(model, s, t_end, row),
-            CaseSolver::Adaptive(s) => jounce_solvers::simulate(model, s.as_mut(), t_end, row),
+            Run::Rk4(s) => jounce_solvers::simulate(model, s, t_end, row),
+            Run::Trapezoid(s) => jounce_solvers::simulate(model, s, t_end, row),
+            Run::Adaptive(s) => jounce_solvers::simulate(model, s.as_mut(), t_end, row),
         }
     }
 }

@@ -5,7 +5,7 @@ use std::path::PathBuf;
 
 use anyhow::Result;
 use clap::{Parser, Subcommand, ValueEnum};
-use jounce_case::{Allow, Case, CaseError, CaseSolver, CaseSpec, Record};
+use jounce_case::{Allow, Case, CaseError, Run, CaseSpec, Record};
 use jounce_mbd::Model;
 use jounce_vehicles::{Axle, ConfigError, Layout, VehicleSpec};
 
@@ -538,7 +538,7 @@ impl RunArgs {
         output: Option<&std::path::Path>,
         in_memory: bool,
         columns: usize,
-    ) -> Result<CaseSolver> {
+    ) -> Result<Run> {
         let allow = Allow { large: self.allow_large, unstable: self.allow_unstable };
         let (solver, warnings) = case.start(model, in_memory, allow).map_err(cli_error)?;
         for w in warnings {

@@ -1,10 +1,10 @@
-//! The CLI's observers of a case's run (`jounce_case::CaseSolver`): progress bars, a
+//! The CLI's observers of a case's run (`jounce_case::Run`): progress bars, a
 //! recorded trace, CSV streamed as rows come, statistics as JSON.
 
 use std::io::{self, Write};
 
 use anyhow::{Context, Result};
-use jounce_case::CaseSolver;
+use jounce_case::Run;
 use jounce_mbd::Model;
 use jounce_solvers::{SolverError, SolverStats, Trace};
 
@@ -31,7 +31,7 @@ pub(crate) fn setting(what: &'static str, value: impl ToString, reason: &str) ->
 }
 
 /// Runs `model` with `solver` and keeps the whole trace (figures, report), showing progress.
-pub(crate) fn record(solver: &mut CaseSolver, model: &Model, t_end: f64) -> Result<Trace> {
+pub(crate) fn record(solver: &mut Run, model: &Model, t_end: f64) -> Result<Trace> {
     let pb = progress(t_end);
     let r = solver.record(model, t_end, |t: f64| pb.set_position((t * 1e3) as u64));
     pb.finish_and_clear();
@@ -40,7 +40,7 @@ pub(crate) fn record(solver: &mut CaseSolver, model: &Model, t_end: f64) -> Resu
 
 /// The statistics (and located events) of a run of `solver` as one JSON object
 /// (serde_json, so that an element name with a quote in it stays valid JSON).
-pub(crate) fn stats_json(solver: &CaseSolver, st: &SolverStats) -> String {
+pub(crate) fn stats_json(solver: &Run, st: &SolverStats) -> String {
     let events: Vec<serde_json::Value> =
         solver.events().iter().map(|e| serde_json::json!({ "t": e.t, "element": e.name })).collect();
     serde_json::json!({
@@ -61,7 +61,7 @@ pub(crate) fn stats_json(solver: &CaseSolver, st: &SolverStats) -> String {
 /// observer of the case's run.
 pub(crate) fn write_csv<W: Write + ?Sized>(
     model: &Model,
-    solver: &mut CaseSolver,
+    solver: &mut Run,
     t_end: f64,
     cols: &[usize],
     w: &mut W,
