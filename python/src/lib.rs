@@ -14,7 +14,7 @@ use pyo3::exceptions::PyException;
 use pyo3::prelude::*;
 use pyo3::types::{IntoPyDict, PyBool, PyDict, PyFloat, PyInt, PyList, PyString, PyTuple};
 
-use jounce_case::{Allow, Case, CaseError, Run, CaseSpec, Record};
+use jounce_case::{Allow, Case, CaseError, CaseSpec, Record, Run};
 use jounce_study::{Shard, Study, StudyError};
 use jounce_vehicles::{ConfigError as Config, Layout, VehicleSpec};
 

@@ -5,7 +5,7 @@ use std::path::PathBuf;
 
 use anyhow::Result;
 use clap::{Parser, Subcommand, ValueEnum};
-use jounce_case::{Allow, Case, CaseError, Run, CaseSpec, Record};
+use jounce_case::{Allow, Case, CaseError, CaseSpec, Record, Run};
 use jounce_mbd::Model;
 use jounce_vehicles::{Axle, ConfigError, Layout, VehicleSpec};
 
