@@ -42,6 +42,9 @@ pub struct Predicted {
     pub tires: Vec<(String, f64)>,
     /// Per strut (spring element): the r.m.s. deflection \[m\].
     pub struts: Vec<(String, f64)>,
+    /// Per seat: its vertical acceleration's PSD \[(m/s²)²/Hz\], unweighted, at each of
+    /// the frequencies asked for (the plots' line beside the run's Welch estimate).
+    pub seat_psd: Vec<Vec<f64>>,
     /// The equivalent linearisation the prediction is made with.
     pub linearisation: Equivalent,
 }
@@ -112,31 +115,6 @@ pub fn no_prediction(model: &Model) -> Option<String> {
     None
 }
 
-/// The one-sided PSD \[(m/s²)²/Hz\] of each seat's unweighted vertical acceleration at
-/// each of `freqs` \[Hz\], on a road of displacement PSD `gd(n)` \[m³\] over the spatial
-/// band `band` (one road under every contact): `ω⁴·|row·X(f)|²·Gd(f/v)/v`, the car
-/// equivalently linearised on that road once for all the seats.
-pub fn seat_psd(
-    model: &Model,
-    gd: impl Fn(f64) -> f64,
-    band: (f64, f64),
-    seats: &[Seat],
-    freqs: &[f64],
-) -> Result<Vec<Vec<f64>>, RideError> {
-    let mut setup = Setup::new(model, seats)?;
-    let (_, linear) = setup.linearise(model, &RandomRoad { gd: &gd, coherence: &|_| 1.0, band })?;
-    let v = setup.v;
-    let mut out = vec![Vec::with_capacity(freqs.len()); seats.len()];
-    for &f in freqs {
-        let x = linear.delayed(f, setup.inputs.delays());
-        let w = 2.0 * std::f64::consts::PI * f;
-        for (psd, row) in out.iter_mut().zip(&setup.seat_rows) {
-            psd.push(acceleration(row, &x, w).norm_sqr() * gd(f / v) / v);
-        }
-    }
-    Ok(out)
-}
-
 /// The transmissibility of `seat` (on its cushion) at each of `freqs` \[Hz\]: its seat
 /// mass's vertical motion over its floor's, complex, for the car linearised about static
 /// (a seat's elements are linear) and driven by one road under every contact. The
@@ -169,7 +147,8 @@ pub fn seat_transmissibility(model: &Model, seat: &Seat, freqs: &[f64]) -> Resul
 /// \[Hz\], the car equivalently linearised on that road (`jounce_linear::equivalent`). With two
 /// tracks (the full car on a two-track road) `coherence(n)` is theirs (real, as an
 /// isotropic surface's is): an output `y` with responses `H_L`, `H_R` to the two tracks
-/// then has the PSD `G·(|H_L|² + |H_R|² + 2γ·Re(H_L·H̄_R))`.
+/// then has the PSD `G·(|H_L|² + |H_R|² + 2γ·Re(H_L·H̄_R))`. Each seat's acceleration
+/// PSD is also given at `psd_freqs` \[Hz\] (none if empty), from the same linearisation.
 pub fn predict(
     model: &Model,
     gd: impl Fn(f64) -> f64,
@@ -177,6 +156,7 @@ pub fn predict(
     band: (f64, f64),
     seats: &[Seat],
     points: usize,
+    psd_freqs: &[f64],
 ) -> Result<Predicted, RideError> {
     let mut setup = Setup::new(model, seats)?;
     let road = RandomRoad { gd: &gd, coherence: &coherence, band };
@@ -227,7 +207,25 @@ pub fn predict(
             *ms += weight * pick(&|t| t.elements[i]);
         }
     }
-    let mut out = Predicted { seats: vec![], seat_values: vec![], tires: vec![], struts: vec![], linearisation };
+    // The seats' PSDs, each track's response combined with the tracks' coherence as the
+    // mean squares are (one equivalent linearisation for the metrics and the plot).
+    let mut seat_psd = vec![Vec::with_capacity(psd_freqs.len()); seats.len()];
+    for &f in psd_freqs {
+        let w = 2.0 * std::f64::consts::PI * f;
+        let per_track: Vec<Vec<c64>> = (0..setup.inputs.n_tracks)
+            .map(|track| {
+                let x = linear.response(f, &setup.inputs.of_track(track, w));
+                setup.seat_rows.iter().map(|row| acceleration(row, &x, w)).collect()
+            })
+            .collect();
+        let gamma = if setup.inputs.n_tracks == 2 { coherence(f / setup.v) } else { 0.0 };
+        for (i, psd) in seat_psd.iter_mut().enumerate() {
+            let h: Vec<c64> = per_track.iter().map(|t| t[i]).collect();
+            psd.push(power(&h, gamma) * gd(f / setup.v) / setup.v);
+        }
+    }
+    let mut out =
+        Predicted { seats: vec![], seat_values: vec![], tires: vec![], struts: vec![], seat_psd, linearisation };
     for (i, s) in seats.iter().enumerate() {
         out.seats.push((s.name.clone(), seat_ms[i].sqrt()));
         if s.cushion {

@@ -68,7 +68,7 @@ fn equivalent_linearisation_predicts_the_quadratic_car() {
     let runs = runs(|seed| on_class_c(reference_case(), seed), &seats);
     let worst = |spec: VehicleSpec| {
         let model = build(&spec, Layout::Bicycle).unwrap();
-        let p = predict(&model, |n| r.psd(n), |_| 1.0, band, &seats, 20_000).unwrap();
+        let p = predict(&model, |n| r.psd(n), |_| 1.0, band, &seats, 20_000, &[]).unwrap();
         let mut report = String::new();
         let mut check = |what: &str, values: Vec<f64>, predicted: f64| {
             let (mean, se) = mean_se(&values);
@@ -169,7 +169,7 @@ fn a_softer_cushion_lowers_the_seat_value() {
         let trace = Trace::record(&model, &mut Rk4::new(1e-3), 45.0).unwrap();
         let m = ride_metrics(&model, &trace, "body", &seats, SKIP).unwrap();
         let r = road(3);
-        let p = predict(&model, |n| r.psd(n), |_| 1.0, (r.n_min, r.n_max), &seats, 8_000).unwrap();
+        let p = predict(&model, |n| r.psd(n), |_| 1.0, (r.n_min, r.n_max), &seats, 8_000, &[]).unwrap();
         (m, p)
     };
     let (stiff, stiff_p) = metrics(90_000.0);

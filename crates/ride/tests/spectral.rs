@@ -56,7 +56,7 @@ fn stats(runs: &[RideMetrics], pick: impl Fn(&RideMetrics) -> Vec<f64>) -> Vec<(
 fn time_and_frequency_domain_agree_on_a_linear_car() {
     let model = build(&spec(0, true), Layout::Bicycle).unwrap();
     let r = road(0);
-    let predicted = predict(&model, |n| r.psd(n), |_| 1.0, (r.n_min, r.n_max), &seats(), 20_000).unwrap();
+    let predicted = predict(&model, |n| r.psd(n), |_| 1.0, (r.n_min, r.n_max), &seats(), 20_000, &[]).unwrap();
     let runs: Vec<RideMetrics> = (0..SEEDS).map(|s| time_domain(s, true)).collect();
     let seat = stats(&runs, |m| m.seats.iter().map(|s| s.wk_rms).collect());
     let tire = stats(&runs, |m| m.tires.iter().map(|t| t.dynamic_ratio).collect());
@@ -97,7 +97,7 @@ fn compare(rows: &[Row]) -> String {
 fn a_prediction_for_another_class_fails() {
     let model = build(&spec(0, true), Layout::Bicycle).unwrap();
     let r = Iso8608 { gd_n0: RoadClass::D.gd_n0(), ..road(0) };
-    let predicted = predict(&model, |n| r.psd(n), |_| 1.0, (r.n_min, r.n_max), &seats(), 4_000).unwrap();
+    let predicted = predict(&model, |n| r.psd(n), |_| 1.0, (r.n_min, r.n_max), &seats(), 4_000, &[]).unwrap();
     let run = time_domain(0, true);
     let ratio = predicted.seats[0].1 / run.seats[0].wk_rms;
     assert!((ratio - 2.0).abs() < 0.05, "{ratio}");
@@ -121,8 +121,8 @@ fn two_tracks_through_their_coherence() {
     let r = road(0);
     let width = full(0).body.track_front;
     let gamma = |n: f64| isotropic_coherence(n, width);
-    let predicted = predict(&model, |n| r.psd(n), gamma, (r.n_min, r.n_max), &seats, 20_000).unwrap();
-    let identical = predict(&model, |n| r.psd(n), |_| 1.0, (r.n_min, r.n_max), &seats, 20_000).unwrap();
+    let predicted = predict(&model, |n| r.psd(n), gamma, (r.n_min, r.n_max), &seats, 20_000, &[]).unwrap();
+    let identical = predict(&model, |n| r.psd(n), |_| 1.0, (r.n_min, r.n_max), &seats, 20_000, &[]).unwrap();
     let runs: Vec<RideMetrics> = (0..SEEDS)
         .map(|seed| {
             let model = build(&full(seed), Layout::Full).unwrap();
@@ -138,4 +138,41 @@ fn two_tracks_through_their_coherence() {
     ]);
     let (side_mean, side_se) = seat[0];
     assert!((identical.seats[0].1 - side_mean).abs() > 10.0 * side_se + 0.01 * side_mean, "{report}");
+}
+
+/// The seats' PSDs are the prediction's own: over the prediction's trapezoid grid,
+/// `∫ Wk²·PSD df` is its Wk mean square to round-off (one equivalent linearisation for
+/// both), with two tracks of partial coherence too (the PSD combines the tracks as the
+/// metrics do). Negative control: the PSD predicted for identical tracks integrates to
+/// that prediction, not to this one (the side seat's roll is missing from it).
+#[test]
+fn the_seat_psd_is_the_prediction_s_own() {
+    use jounce_ride::weighting::Weighting;
+    use jounce_roads::iso8608::isotropic_coherence;
+    let seats = vec![Seat::floor("driver", 0.5, 0.4), Seat::floor("centre", 0.0, 0.0)];
+    let mut car = spec(0, true);
+    car.road.right = Some(ProfileSpec::Iso8608Parallel { track_width: None });
+    let width = car.body.track_front;
+    let model = build(&car, Layout::Full).unwrap();
+    let r = road(0);
+    let v = model.speed();
+    let points = 4_000;
+    let (f0, f1) = (r.n_min * v, r.n_max * v);
+    let freqs: Vec<f64> = (0..points).map(|k| f0 + k as f64 * (f1 - f0) / (points - 1) as f64).collect();
+    let mean_square = |psd: &[f64]| -> f64 {
+        let df = (f1 - f0) / (points - 1) as f64;
+        let end = |k: usize| if k == 0 || k == points - 1 { 0.5 } else { 1.0 };
+        (0..points).map(|k| end(k) * df * Weighting::WK.factor(freqs[k]).powi(2) * psd[k]).sum()
+    };
+    let gamma = |n: f64| isotropic_coherence(n, width);
+    let p = predict(&model, |n| r.psd(n), gamma, (r.n_min, r.n_max), &seats, points, &freqs).unwrap();
+    let same = predict(&model, |n| r.psd(n), |_| 1.0, (r.n_min, r.n_max), &seats, points, &freqs).unwrap();
+    for (i, (name, wk)) in p.seats.iter().enumerate() {
+        let ms = mean_square(&p.seat_psd[i]);
+        assert!((ms.sqrt() / wk - 1.0).abs() < 1e-9, "{name}: {} vs {wk}", ms.sqrt());
+        let ms = mean_square(&same.seat_psd[i]);
+        assert!((ms.sqrt() / same.seats[i].1 - 1.0).abs() < 1e-9, "{name}");
+    }
+    let (side, side_same) = (mean_square(&p.seat_psd[0]).sqrt(), mean_square(&same.seat_psd[0]).sqrt());
+    assert!((side / side_same - 1.0).abs() > 0.05, "{side} vs {side_same}: the tracks' coherence must show");
 }

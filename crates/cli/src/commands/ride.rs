@@ -58,9 +58,16 @@ pub(crate) fn ride(
     let mut run = args.start(&case, &model, None, true, model.channels().len())?;
     let trace = crate::solver::record(&mut run, &model, case.t_end)?;
     let m = ride_metrics(&model, &trace, "body", &seats, skip).map_err(|e| BadInput(e.to_string()))?;
-    let predicted = prediction(spec, &model, &seats)?;
+    // One equivalent linearisation for the predicted metrics and the plotted PSDs.
+    let psd_freqs: Vec<f64> =
+        if plot_dir.is_some() { (0..=300).map(|k| 0.1 * (500f64).powf(k as f64 / 300.0)).collect() } else { vec![] };
+    let predicted = prediction(spec, &model, &seats, &psd_freqs)?;
     if let Some(dir) = &plot_dir {
-        plots(spec, &model, &trace, &seats, skip, dir)?;
+        let psd = match &predicted {
+            Some(Ok(p)) => Some(&p.seat_psd),
+            _ => None,
+        };
+        plots(spec, &model, &trace, &seats, skip, dir, psd.map(|p| (psd_freqs.as_slice(), p.as_slice())))?;
     }
     let health: Vec<(String, jounce_ride::health::Health)> = exposure_h
         .map(|h| {
@@ -170,6 +177,7 @@ fn prediction(
     spec: &jounce_vehicles::VehicleSpec,
     model: &jounce_mbd::Model,
     seats: &[Seat],
+    psd_freqs: &[f64],
 ) -> Result<Option<Prediction>> {
     if !spec.road.left.is_iso8608() {
         return Ok(None);
@@ -197,7 +205,8 @@ fn prediction(
     if let Some(reason) = jounce_ride::spectral::no_prediction(model) {
         return Ok(Some(Err(reason)));
     }
-    let p = jounce_ride::spectral::predict(model, |n| road.psd(n), coherence, (road.n_min, road.n_max), seats, 20_000)
+    let band = (road.n_min, road.n_max);
+    let p = jounce_ride::spectral::predict(model, |n| road.psd(n), coherence, band, seats, 20_000, psd_freqs)
         .map_err(|e| BadInput(e.to_string()))?;
     Ok(Some(Ok(p)))
 }
@@ -251,7 +260,9 @@ fn to_json(m: &RideMetrics) -> serde_json::Value {
     })
 }
 
-/// The ride plots: `road_psd`, `weightings`, `seat_psd` (SVG and PNG) in `dir`.
+/// The ride plots: `road_psd`, `weightings`, `seat_psd` (SVG and PNG) in `dir`; the
+/// seats' predicted PSDs at their frequencies beside the run's, where there is a
+/// prediction.
 fn plots(
     spec: &jounce_vehicles::VehicleSpec,
     model: &jounce_mbd::Model,
@@ -259,6 +270,7 @@ fn plots(
     seats: &[Seat],
     skip: f64,
     dir: &Path,
+    predicted: Option<(&[f64], &[Vec<f64>])>,
 ) -> Result<()> {
     use jounce_ride::Weighting;
     use jounce_roads::spectrum::welch;
@@ -313,15 +325,6 @@ fn plots(
             .collect(),
     };
     write_svg(&dir.join("weightings.svg"), &plot)?;
-    // The prediction of every seat from one equivalent linearisation of the car.
-    let fs: Vec<f64> = (0..=300).map(|k| 0.1 * (500f64).powf(k as f64 / 300.0)).collect();
-    let predicted = match (&iso, jounce_ride::spectral::no_prediction(model)) {
-        (Some(r), None) => Some(
-            jounce_ride::spectral::seat_psd(model, |n| r.psd(n), (r.n_min, r.n_max), seats, &fs)
-                .map_err(|e| BadInput(e.to_string()))?,
-        ),
-        _ => None,
-    };
     let mut lines = vec![];
     for (i, s) in seats.iter().enumerate() {
         let (a, dt) =
@@ -329,7 +332,7 @@ fn plots(
         let (f, p) = welch(&a, dt, 16384.min(a.len() / 4).max(4));
         let keep = |f: &f64| *f >= 0.1 && *f <= 50.0;
         lines.push((format!("seat {} (run)", s.name), f.into_iter().zip(p).filter(|q| keep(&q.0)).collect()));
-        if let Some(p) = &predicted {
+        if let Some((fs, p)) = predicted {
             lines
                 .push((format!("seat {} (equivalent linear)", s.name), fs.iter().copied().zip(p[i].clone()).collect()));
         }
