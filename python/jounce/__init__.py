@@ -55,8 +55,12 @@ CarLike = Union[Car, str, "os.PathLike[str]", Mapping[str, Any]]
 
 def car(source: CarLike) -> Car:
     """A car from a TOML file path, TOML text, a nested dict (as the TOML would hold
-    it), a preset name (``"reference"``, ``"stiff"``), or a :class:`Car` (returned as
-    is). Raises :class:`ConfigError` with ``key``, ``value`` and ``reason``."""
+    it), a preset name (:meth:`Car.presets`: ``"reference"``, ``"stiff"``), or a
+    :class:`Car` (returned as is). A string is a file if one of that name exists or it
+    ends in ``.toml``, a preset if it names one, and TOML text otherwise; the explicit
+    constructors (:meth:`Car.from_file`, :meth:`Car.from_toml`, :meth:`Car.preset`,
+    :meth:`Car.from_dict`) say which. Raises :class:`ConfigError` with ``key``,
+    ``value`` and ``reason``."""
     if isinstance(source, Car):
         return source
     if isinstance(source, Mapping):
@@ -64,12 +68,15 @@ def car(source: CarLike) -> Car:
     if isinstance(source, os.PathLike):
         return Car.from_file(os.fspath(source))
     if isinstance(source, str):
-        if source in ("reference", "stiff"):
+        if "\n" not in source and (os.path.isfile(source) or source.endswith(".toml")):
+            return Car.from_file(source)
+        if source in Car.presets():
             return Car.preset(source)
-        if "\n" in source or "=" in source:
-            return Car.from_toml(source)
-        return Car.from_file(source)
+        return Car.from_toml(source)
     raise TypeError(f"a car is a path, TOML text, a dict or a preset name, not {type(source).__name__}")
+
+
+_as_car = car
 
 
 class Run:
@@ -130,12 +137,12 @@ def _case(given: Dict[str, Any], *leave: str) -> Dict[str, Any]:
     return {
         k: (list(v) if isinstance(v, tuple) else v)
         for k, v in given.items()
-        if v is not None and k not in leave and k != "car_"
+        if v is not None and k not in leave and k != "car"
     }
 
 
 def simulate(
-    car_: CarLike,
+    car: CarLike,
     model: str = "bicycle",
     solver: str = "rk4",
     t_end: float = 5.0,
@@ -164,43 +171,43 @@ def simulate(
     :class:`SolverError` naming the estimate or the stable step before it starts. The
     keywords are the fields of a study file's ``[case]``, checked by the same code."""
     case = _case(locals(), "allow_large", "allow_unstable")
-    names, units, data, stats = _jounce.simulate(car(car_), case, allow_large, allow_unstable)
+    names, units, data, stats = _jounce.simulate(_as_car(car), case, allow_large, allow_unstable)
     return Run(names, units, data, stats)
 
 
-def modes(car_: CarLike, model: str = "bicycle", corner: Optional[str] = None) -> List[Dict[str, Any]]:
+def modes(car: CarLike, model: str = "bicycle", corner: Optional[str] = None) -> List[Dict[str, Any]]:
     """The modes of the car linearised about static equilibrium (``jounce modes``): per
     mode ``f_n_hz`` (undamped natural frequency [Hz]), ``f_d_hz`` (damped), ``zeta``
     (damping ratio) and ``shape`` (coordinate -> (magnitude, phase [deg]), largest 1)."""
     out = []
-    for f_n, f_d, zeta, shape in _jounce.modes(car(car_), model, corner):
+    for f_n, f_d, zeta, shape in _jounce.modes(_as_car(car), model, corner):
         out.append({"f_n_hz": f_n, "f_d_hz": f_d, "zeta": zeta, "shape": {n: (m, p) for n, m, p in shape}})
     return out
 
 
 def frf(
-    car_: CarLike, model: str = "bicycle", f_min: float = 0.5, f_max: float = 30.0, n: int = 200, corner: Optional[str] = None
+    car: CarLike, model: str = "bicycle", f_min: float = 0.5, f_max: float = 30.0, n: int = 200, corner: Optional[str] = None
 ) -> Dict[str, np.ndarray]:
     """Transmissibility |X / z_road| of every coordinate (``jounce frf``) at ``n``
     log-spaced frequencies from ``f_min`` to ``f_max`` [Hz]: ``{"f_hz": ..., "body.z": ...}``
     (coordinates in m/m or rad/m, the rear road delayed by wheelbase/speed)."""
-    names, freqs, mags = _jounce.frf(car(car_), model, f_min, f_max, n, corner)
+    names, freqs, mags = _jounce.frf(_as_car(car), model, f_min, f_max, n, corner)
     out = {"f_hz": freqs}
     out.update({name: mags[:, i] for i, name in enumerate(names)})
     return out
 
 
-def validate(car_: CarLike, model: str = "bicycle") -> List[Dict[str, Any]]:
+def validate(car: CarLike, model: str = "bicycle") -> List[Dict[str, Any]]:
     """The validation checks (``jounce validate``: force balance, damping law, energy,
     equivalences, convergence, statics) as a list of dicts: ``id``, ``claim``,
     ``measured``, ``reference``, ``tolerance``, ``tolerance_reason``, ``unit``,
     ``comparison``, ``passed``."""
-    return json.loads(_jounce.validate(car(car_), model))["results"]
+    return json.loads(_jounce.validate(_as_car(car), model))["results"]
 
 
 def ride(
-    car_: CarLike,
-    seats: Iterable[Tuple[str, float, float]] = (("driver", 0.5, 0.0),),
+    car: CarLike,
+    seats: Optional[Iterable[Tuple[str, float, float]]] = None,
     model: str = "bicycle",
     solver: str = "rk4",
     t_end: float = 20.0,
@@ -209,30 +216,32 @@ def ride(
     allow_large: bool = False,
     allow_unstable: bool = False,
     load_case: Optional[str] = None,
+    corner: Optional[str] = None,
 ) -> Dict[str, Any]:
     """Ride metrics of a run (``jounce ride``), the first ``skip`` seconds left out:
     ``seats`` (name -> wk_rms [m/s^2], rms, vdv [m/s^1.75], mtvv, crest, evdv
     [m/s^1.75], vtv [m/s^2]; and seat_value [-] for the car's own ``[[seat]]`` on its
     cushion, which comes first) at each seat
-    ``(name, x forward of the CG [m], y left [m])``, ``tires`` (dynamic_ratio: r.m.s.
+    ``(name, x forward of the empty body's CG [m], y left [m])`` (none given: the car's
+    own seats, or the CG where it has none, as ``jounce ride``), ``tires`` (dynamic_ratio: r.m.s.
     dynamic load over static; lift_off_s), ``struts`` (rms, peak [m], stop_contact_s),
     ``rotations`` (We-weighted r.m.s. of pitch and roll acceleration [rad/s^2]). The
     run is guarded as :func:`simulate`'s is."""
     case = _case(locals(), "seats", "allow_large", "allow_unstable")
-    return _jounce.ride(car(car_), list(seats), case, allow_large, allow_unstable)
+    return _jounce.ride(_as_car(car), list(seats or ()), case, allow_large, allow_unstable)
 
 
-def iso8608(class_: str, length: float, seed: int = 1) -> Tuple[np.ndarray, np.ndarray]:
+def iso8608(road_class: str, length: float, seed: int = 1) -> Tuple[np.ndarray, np.ndarray]:
     """An ISO 8608 random road of class ``"A"``..``"H"``, ``length`` [m], seeded:
     ``(stations [m], heights [m])``, the profile ``type = "iso8608"`` gives a car."""
-    return _jounce.iso8608(class_, length, seed)
+    return _jounce.iso8608(road_class, length, seed)
 
 
-def iso8608_psd(class_: str, n) -> np.ndarray:
+def iso8608_psd(road_class: str, n) -> np.ndarray:
     """ISO 8608's displacement PSD Gd(n) [m^3] of road class ``"A"``..``"H"`` (waviness
     2) at spatial frequencies ``n`` [cycles/m]; 0 outside the generated band
     0.011-2.83 cycles/m."""
-    return _jounce.iso8608_psd(class_, [float(v) for v in np.atleast_1d(n)])
+    return _jounce.iso8608_psd(road_class, [float(v) for v in np.atleast_1d(n)])
 
 
 def psd(x, dx: float, segment: int = 1024) -> Tuple[np.ndarray, np.ndarray]:

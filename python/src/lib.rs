@@ -128,7 +128,13 @@ fn to_toml(v: &Bound<'_, PyAny>, key: &str) -> PyResult<toml::Value> {
         let items: Vec<Bound<'_, PyAny>> = v.try_iter()?.collect::<PyResult<_>>()?;
         return Ok(toml::Value::Array(items.iter().map(|x| to_toml(x, key)).collect::<PyResult<_>>()?));
     }
-    // numpy scalars and other numbers
+    // numpy integers (`np.int64`: not an `int`, but an index) stay integers, so that a
+    // count (`every`, `seed`, `levels`) is not refused as a float; other numbers are floats.
+    if v.hasattr("__index__").unwrap_or(false) {
+        if let Ok(i) = v.extract::<i64>() {
+            return Ok(toml::Value::Integer(i));
+        }
+    }
     if let Ok(f) = v.extract::<f64>() {
         return Ok(toml::Value::Float(f));
     }
@@ -166,15 +172,22 @@ impl Car {
         Ok(Car { spec, origin: "dict".into() })
     }
 
-    /// A named preset (`reference`, `stiff`).
+    /// The presets' names (`reference`, `stiff`), as the CLI's `--preset` takes them.
+    #[staticmethod]
+    fn presets() -> Vec<&'static str> {
+        jounce_vehicles::PRESETS.iter().map(|(n, _)| *n).collect()
+    }
+
+    /// A named preset (one of [`Car::presets`]).
     #[staticmethod]
     fn preset(name: &str) -> PyResult<Car> {
         let spec = jounce_vehicles::preset(name).ok_or_else(|| {
+            let known = Self::presets().join(", ");
             with_fields::<ConfigError>(
-                format!("preset = {name}: not a preset (reference, stiff)"),
+                format!("preset = {name}: not a preset ({known})"),
                 Some("preset".into()),
                 name.into(),
-                "not a preset".into(),
+                format!("not a preset ({known})"),
             )
         })?;
         Ok(Car { spec, origin: format!("{name} preset") })
@@ -433,6 +446,8 @@ fn ride<'py>(
         .into_iter()
         .chain(seats.into_iter().map(|(name, x, y)| jounce_ride::Seat::floor(&name, x, y)))
         .collect();
+    // The body's centre of mass where there is no seat, as `jounce ride`.
+    let seats = if seats.is_empty() { vec![jounce_ride::Seat::floor("cg", 0.0, 0.0)] } else { seats };
     for (i, st) in seats.iter().enumerate() {
         if seats[..i].iter().any(|t| t.name == st.name) {
             return Err(JounceError::new_err(format!(

@@ -399,3 +399,31 @@ def test_the_case_records_the_channels_asked_for():
     with pytest.raises(jounce.ConfigError) as e:
         jounce.simulate("reference", t_end=0.5, record=["body.roll"])
     assert e.value.key == "record" and e.value.value == "body.roll"
+
+
+def test_the_api_has_no_traps():
+    # Presets by the names Rust has; a path with `=` in it is a path, not TOML.
+    assert jounce.Car.presets() == ["reference", "stiff"]
+    with pytest.raises(jounce.ConfigError) as e:
+        jounce.car("/nonexistent/a=b.toml")
+    assert "cannot read" in str(e.value)
+    # numpy integers are integers (a count is not refused as a float), numpy floats floats.
+    a = jounce.simulate("reference", t_end=np.float64(0.5), dt=np.float64(1e-3), record=["body.z"])
+    b = jounce.simulate("reference", t_end=0.5, record=["body.z"])
+    assert np.array_equal(a.data, b.data)
+    d = tomllib_loads(jounce.car("reference").to_toml())
+    d["road"]["left"]["amplitude"] = np.float64(0.03)
+    assert np.array_equal(jounce.simulate(d, t_end=0.5)["body.z"], jounce.simulate("reference", t_end=0.5)["body.z"])
+    # Keywords a Python user writes: car=, road_class=.
+    assert jounce.simulate(car="reference", t_end=0.2).data.shape[0] == 201
+    x, z = jounce.iso8608(road_class="C", length=100.0, seed=np.int64(3))
+    assert len(x) == len(z) > 100
+    # ride() on the quarter car with its defaults: the CG, as `jounce ride`.
+    m = jounce.ride("reference", model="quarter", corner="rear", t_end=3.0)
+    assert list(m["seats"]) == ["cg"] and list(m["tires"]) == ["tire.rear"]
+
+
+def tomllib_loads(text):
+    import tomllib
+
+    return tomllib.loads(text)

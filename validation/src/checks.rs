@@ -626,7 +626,7 @@ fn design_attitude(spec: &VehicleSpec, model: &Model) -> CheckResult {
     let mut worst = f64::INFINITY;
     if let Some(body) = model.body_by_name("body") {
         let o = model.body_offset(body);
-        let (_, _, b) = model.bodies().nth(body.index()).expect("the body exists");
+        let b = model.body(body);
         let want = [0.0, spec.design.pitch_deg.to_radians(), spec.design.roll_deg.to_radians()];
         worst = (0..b.ndof()).map(|k| (model.q_static()[o + k] - want[k]).abs()).fold(0.0, f64::max);
     }

@@ -462,7 +462,7 @@ impl CaseArgs {
             Some(p) => jounce_io::read_text(p, jounce_io::CONFIG_LIMIT, "a car config")?,
             None => {
                 let name = self.preset.unwrap_or(PresetArg::Reference).name();
-                jounce_vehicles::PRESETS.iter().find(|(n, _)| *n == name).expect("known preset").1.to_string()
+                jounce_vehicles::preset_text(name).expect("known preset").to_string()
             }
         })
     }

@@ -413,6 +413,11 @@ impl Model {
         self.bodies.iter().enumerate().map(|(i, b)| (BodyId(i), b.name.as_str(), &b.body))
     }
 
+    /// The body of an id this model gave out (`body_by_name`, a builder's handle).
+    pub fn body(&self, body: BodyId) -> &Body {
+        &self.bodies[body.0].body
+    }
+
     /// Offset of `body`'s first coordinate in `q`.
     pub fn body_offset(&self, body: BodyId) -> usize {
         self.bodies[body.0].offset

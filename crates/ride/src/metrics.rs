@@ -30,11 +30,15 @@ pub fn mtvv(a: &[f64], dt: f64, window: f64) -> f64 {
     (best.max(0.0) / w as f64).sqrt()
 }
 
+/// The largest magnitude, `max |a|` (0 for no samples).
+pub fn peak(a: &[f64]) -> f64 {
+    a.iter().fold(0.0f64, |m, v| m.max(v.abs()))
+}
+
 /// Crest factor: the peak magnitude over the r.m.s. (ISO 2631-1: above 9 the r.m.s. method
 /// underestimates the effect of shocks; use VDV).
 pub fn crest_factor(a: &[f64]) -> f64 {
-    let peak = a.iter().fold(0.0f64, |m, v| m.max(v.abs()));
-    peak / rms(a)
+    peak(a) / rms(a)
 }
 
 #[cfg(test)]

@@ -20,7 +20,7 @@ use thiserror::Error;
 /// MTVV's integration time \[s\]: ISO 2631-1 6.3.3 recommends τ = 1 s.
 pub const MTVV_WINDOW: f64 = 1.0;
 
-use crate::metrics::{crest_factor, mtvv, rms, vdv};
+use crate::metrics::{crest_factor, mtvv, peak, rms, vdv};
 use crate::weighting::Weighting;
 
 /// A point on the body where comfort is judged.
@@ -153,6 +153,9 @@ pub struct StrutMetrics {
 pub struct RideMetrics {
     /// Time from which the samples count \[s\], and the duration counted \[s\].
     pub from: f64,
+    /// The trace's row at `from`: the window is `rows[first..]` (what a metric of one's
+    /// own over the same window reads).
+    pub first: usize,
     /// Duration counted \[s\]: from the first sample to the last.
     pub duration: f64,
     /// The sample interval \[s\]: each sample stands for `dt`, so the integrals over the
@@ -309,7 +312,7 @@ fn column(model: &Model, trace: &Trace, first: usize, name: &str) -> Vec<f64> {
 /// The body named `body`.
 fn body_of<'a>(model: &'a Model, body: &str) -> Result<(jounce_mbd::BodyId, &'a Body), RideError> {
     let id = model.body_by_name(body).ok_or_else(|| RideError::NoBody(body.into()))?;
-    Ok((id, model.bodies().nth(id.index()).expect("the id is the body's position").2))
+    Ok((id, model.body(id)))
 }
 
 /// Checks that the body named `body` can carry every seat (a point mass only at its
@@ -324,7 +327,7 @@ pub fn check_seats(model: &Model, body: &str, seats: &[Seat]) -> Result<(), Ride
             return Err(bad("the position must be finite"));
         }
         if let Some(name) = s.body_name() {
-            match model.body_by_name(&name).map(|i| model.bodies().nth(i.index()).expect("its position").2) {
+            match model.body_by_name(&name).map(|i| model.body(i)) {
                 Some(Body::PointMass { .. }) => {}
                 _ => return Err(bad(&format!("the model has no seat mass `{name}` (a `[[seat]]` of the config)"))),
             }
@@ -422,14 +425,18 @@ pub fn ride_metrics(
                 })
                 .collect();
             let contact = (0..d.len()).filter(|&k| stops.iter().any(|f| f[k] != 0.0)).count() as f64 * dt;
-            struts.push(StrutMetrics {
-                name: name.into(),
-                rms: rms(&d),
-                peak: d.iter().fold(0.0f64, |m, v| m.max(v.abs())),
-                stop_contact: contact,
-            });
+            struts.push(StrutMetrics { name: name.into(), rms: rms(&d), peak: peak(&d), stop_contact: contact });
         }
     }
     let (from, count) = (trace.rows[first][0], trace.rows.len() - first);
-    Ok(RideMetrics { from, duration: (count - 1) as f64 * dt, dt, seats: seat_metrics, rotations, tires, struts })
+    Ok(RideMetrics {
+        from,
+        first,
+        duration: (count - 1) as f64 * dt,
+        dt,
+        seats: seat_metrics,
+        rotations,
+        tires,
+        struts,
+    })
 }

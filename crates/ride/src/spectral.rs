@@ -67,7 +67,7 @@ impl Setup {
         }
         crate::run::check_seats(model, "body", seats)?;
         let id = model.body_by_name("body").ok_or_else(|| RideError::NoBody("body".into()))?;
-        let (_, _, body) = model.bodies().nth(id.index()).expect("the id is the body's position");
+        let body = model.body(id);
         let (o, nb, n) = (model.body_offset(id), body.ndof(), model.ndof());
         let x0 = model.static_state();
         let mut floor_rows = vec![];

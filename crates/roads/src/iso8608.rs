@@ -129,15 +129,21 @@ pub enum Amplitudes {
     Random,
 }
 
+/// The lowest spatial frequency of ISO 8608's band for vehicle response \[cycles/m\]
+/// (a 90 m wavelength).
+pub const N_MIN: f64 = 0.011;
+/// The highest spatial frequency of that band \[cycles/m\] (a 0.35 m wavelength).
+pub const N_MAX: f64 = 2.83;
+
 impl Iso8608 {
-    /// A class's road with the standard's waviness, the band 0.011–2.83 cycles/m
+    /// A class's road with the standard's waviness, the band [`N_MIN`]–[`N_MAX`] cycles/m
     /// (wavelengths 0.35–90 m, ISO 8608's range for vehicle response), 5 cm spacing.
     pub fn class(class: RoadClass, length: f64, seed: u64) -> Iso8608 {
         Iso8608 {
             gd_n0: class.gd_n0(),
             waviness: 2.0,
-            n_min: 0.011,
-            n_max: 2.83,
+            n_min: N_MIN,
+            n_max: N_MAX,
             length,
             spacing: 0.05,
             start: 0.0,

@@ -172,7 +172,7 @@ pub struct Point {
 
 /// The one-design study of `family` at `scale` on `road`, carrying `load`.
 pub fn study(family: Family, road: Road, load: Load, scale: f64) -> Result<Study, String> {
-    let text = jounce_vehicles::PRESETS.iter().find(|(n, _)| *n == "reference").expect("the reference preset").1;
+    let text = jounce_vehicles::REFERENCE_TOML;
     let mut base: toml::Table = toml::from_str(text).expect("the preset parses");
     if load == Load::Laden {
         let laden: toml::Table = toml::from_str(LADEN).expect("the load case parses");

@@ -125,9 +125,8 @@ impl Output {
         }
         match kind {
             "we_rms" => {
-                let body = model.body_by_name("body").and_then(|id| model.bodies().nth(id.index()));
-                let dofs: Vec<&str> =
-                    body.map(|b| b.2.dof_names().iter().skip(1).copied().collect()).unwrap_or_default();
+                let body = model.body_by_name("body").map(|id| model.body(id));
+                let dofs: Vec<&str> = body.map(|b| b.dof_names().iter().skip(1).copied().collect()).unwrap_or_default();
                 if !dofs.contains(&what) {
                     return Err(format!("the body has no rotation `{what}` (has: {})", dofs.join(", ")));
                 }
@@ -143,9 +142,9 @@ impl Output {
         }
     }
 
-    /// This output of a run: its `metrics`, and the `trace` from sample `first` on for
-    /// the channel outputs.
-    pub fn value(&self, model: &Model, metrics: &RideMetrics, trace: &Trace, first: usize) -> f64 {
+    /// This output of a run: its `metrics`, and for the channel outputs the `trace` over
+    /// the metrics' window.
+    pub fn value(&self, model: &Model, metrics: &RideMetrics, trace: &Trace) -> f64 {
         let pick = |m: CornerMetric, c: &Corner| -> f64 {
             let of = |name: &str| -> Option<f64> {
                 Some(match m {
@@ -189,11 +188,12 @@ impl Output {
             Output::Corner(m, c) => pick(*m, c),
             Output::Peak(ch) | Output::Rms(ch) => {
                 let i = model.channel_index(ch).expect("checked in parse");
-                let rows = &trace.rows[first..];
+                // The metrics' own window and helpers.
+                let column: Vec<f64> = trace.rows[metrics.first..].iter().map(|r| r[i]).collect();
                 if matches!(self, Output::Peak(_)) {
-                    rows.iter().fold(0.0, |m, r| m.max(r[i].abs()))
+                    jounce_ride::metrics::peak(&column)
                 } else {
-                    (rows.iter().map(|r| r[i] * r[i]).sum::<f64>() / rows.len() as f64).sqrt()
+                    jounce_ride::metrics::rms(&column)
                 }
             }
         }

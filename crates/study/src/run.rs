@@ -47,10 +47,9 @@ pub fn evaluate(study: &Study, point: &[f64], allow_large: bool, trace_to: Optio
     let seats: Vec<jounce_ride::Seat> =
         study.seats.iter().cloned().chain(jounce_ride::Seat::of_config(&case.car)).collect();
     let metrics = jounce_ride::ride_metrics(&model, &trace, "body", &seats, case.skip).map_err(|e| e.to_string())?;
-    let first = trace.rows.partition_point(|r| r[0] < case.skip);
     let mut out = Vec::with_capacity(study.outputs.len());
     for o in &study.outputs {
-        let v = o.value(&model, &metrics, &trace, first);
+        let v = o.value(&model, &metrics, &trace);
         if !v.is_finite() {
             return Err(format!("{o} = {v}: not finite"));
         }

@@ -273,7 +273,7 @@ impl Study {
                 (table, p.parent().unwrap_or(Path::new("")).to_path_buf())
             }
             None => {
-                let text = jounce_vehicles::PRESETS.iter().find(|(n, _)| *n == "reference").expect("preset").1;
+                let text = jounce_vehicles::REFERENCE_TOML;
                 (toml::from_str(text).expect("the preset parses (tested in jounce-vehicles)"), dir.to_path_buf())
             }
         };

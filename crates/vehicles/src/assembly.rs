@@ -434,7 +434,7 @@ fn static_state_is_a_car(model: &Model, body: BodyId, corners: &[CornerHandles])
         }
     }
     let o = model.body_offset(body);
-    let (_, _, b) = model.bodies().nth(body.index()).expect("the body exists");
+    let b = model.body(body);
     for (k, dof) in b.dof_names().iter().enumerate().skip(1) {
         let deg = model.q_static()[o + k].to_degrees();
         if deg.abs() > crate::spec::MAX_ATTITUDE_DEG {

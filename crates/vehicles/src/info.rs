@@ -174,14 +174,14 @@ pub fn load_case_statics(spec: &VehicleSpec, layout: Layout) -> Result<Option<Lo
     let loaded = crate::assembly::assemble_loaded(spec, layout, &design)?.build()?;
     // The same assembly code made both, so a handle of one is the other's.
     let datum_z = |m: &Model| {
-        let (_, _, b) = m.bodies().nth(body.index()).expect("the body");
+        let b = m.body(body);
         let (o, nb) = (m.body_offset(body), b.ndof());
         let x = m.static_state();
         let [dx, dy] = m.datum(body);
         b.point(dx, dy, &x[o..o + nb], &x[m.ndof() + o..m.ndof() + o + nb]).z
     };
     let angle = |m: &Model, k: usize| {
-        let (_, _, b) = m.bodies().nth(body.index()).expect("the body");
+        let b = m.body(body);
         if k < b.ndof() {
             m.q_static()[m.body_offset(body) + k]
         } else {

@@ -26,12 +26,15 @@ pub const STIFF_TOML: &str = include_str!("../presets/stiff.toml");
 /// The named presets: `(name, TOML)`.
 pub const PRESETS: [(&str, &str); 2] = [("reference", REFERENCE_TOML), ("stiff", STIFF_TOML)];
 
+/// A named preset's TOML text (one of [`PRESETS`]).
+pub fn preset_text(name: &str) -> Option<&'static str> {
+    PRESETS.iter().find(|(n, _)| *n == name).map(|(_, text)| *text)
+}
+
 /// A named preset (`reference`, `stiff`).
 pub fn preset(name: &str) -> Option<VehicleSpec> {
-    PRESETS
-        .iter()
-        .find(|(n, _)| *n == name)
-        .map(|(n, text)| VehicleSpec::from_toml(text, &format!("{n} preset")).expect("the presets are valid"))
+    preset_text(name)
+        .map(|text| VehicleSpec::from_toml(text, &format!("{name} preset")).expect("the presets are valid"))
 }
 
 /// The reference case of `reference-case.md`: the paper's C-Class hatchback on a

@@ -8,7 +8,7 @@ use crate::args::*;
 
 /// `jounce example-config`: a preset's commented TOML on stdout.
 pub(crate) fn example_config(preset: PresetArg) -> Result<()> {
-    let (_, text) = jounce_vehicles::PRESETS.iter().find(|(n, _)| *n == preset.name()).expect("known preset");
+    let text = jounce_vehicles::preset_text(preset.name()).expect("known preset");
     io::stdout().lock().write_all(text.as_bytes())?;
     Ok(())
 }

@@ -291,7 +291,8 @@ fn plots(
     if lines.is_empty() {
         crate::output::note("warning: no sampled road: road_psd.svg not drawn");
     } else {
-        let (n0, n1) = iso.as_ref().map_or((0.011, 2.83), |r| (r.n_min, r.n_max));
+        let (n0, n1) =
+            iso.as_ref().map_or((jounce_roads::iso8608::N_MIN, jounce_roads::iso8608::N_MAX), |r| (r.n_min, r.n_max));
         let grid: Vec<f64> = (0..=60).map(|k| n0 * (n1 / n0).powf(k as f64 / 60.0)).collect();
         if let Some(r) = &iso {
             lines.push(("Gd(n) of the road".into(), grid.iter().map(|&n| (n, r.psd(n))).collect()));

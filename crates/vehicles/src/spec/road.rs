@@ -162,11 +162,11 @@ pub(super) fn default_waviness() -> f64 {
 }
 
 pub(super) fn default_n_min() -> f64 {
-    0.011
+    jounce_roads::iso8608::N_MIN
 }
 
 pub(super) fn default_n_max() -> f64 {
-    2.83
+    jounce_roads::iso8608::N_MAX
 }
 
 pub(super) fn default_spacing() -> f64 {
