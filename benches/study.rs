@@ -28,7 +28,7 @@ range = [1000.0, 6000.0]
 [[factors]]
 key = "rear.damper.c"
 range = [1000.0, 6000.0]
-[design]
+[sampling]
 type = "lhs"
 n = {DESIGNS}
 seed = 1

@@ -158,7 +158,7 @@ fn fixture() -> tempfile::TempDir {
         d.join("s.toml"),
         "outputs = [\"wk_rms.driver\", \"tire_dynamic.max\"]\n[case]\nmodel = \"quarter\"\nt_end = 1.5\nskip = 0.2\n\
          [[seats]]\nname = \"driver\"\nx = 0.0\n[[factors]]\nkey = \"front.damper.c\"\nvalues = [2000.0, 4000.0]\n\
-         [design]\ntype = \"grid\"\n",
+         [sampling]\ntype = \"grid\"\n",
     )
     .unwrap();
     let o = jounce(d, &["study", "run", &p(d, "s.toml"), "-o", &p(d, "done.csv")], None);

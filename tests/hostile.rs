@@ -384,7 +384,7 @@ scale = \"log\"
 [[factors]]
 key = \"front.spring.stiffness\"
 values = [20000.0, 30000.0, 40000.0]
-[design]
+[sampling]
 type = \"lhs\"
 n = 3
 seed = 2
@@ -568,7 +568,7 @@ fn outputs_through_symlinks_reach_their_target_and_read_only_files_are_kept() {
     let study = dir.path().join("s.toml");
     std::fs::write(
         &study,
-        "outputs = [\"peak.body.z\"]\n[case]\nmodel = \"quarter\"\nt_end = 1.0\nskip = 0.5\n[[factors]]\nkey = \"front.damper.c\"\nvalues = [1000.0, 2000.0]\n[design]\ntype = \"grid\"\n",
+        "outputs = [\"peak.body.z\"]\n[case]\nmodel = \"quarter\"\nt_end = 1.0\nskip = 0.5\n[[factors]]\nkey = \"front.damper.c\"\nvalues = [1000.0, 2000.0]\n[sampling]\ntype = \"grid\"\n",
     )
     .unwrap();
     let rlink = dir.path().join("r.csv");

@@ -42,7 +42,7 @@ levels = 4
 key = "rear.damper.c"
 range = [1000.0, 6000.0]
 levels = 3
-[design]
+[sampling]
 type = "grid"
 "#;
 
@@ -61,7 +61,7 @@ range = [1100.0, 1500.0]
 [[factors]]
 key = "rear.spring.stiffness"
 range = [20000.0, 40000.0]
-[design]
+[sampling]
 type = "lhs"
 n = {n}
 seed = 11
@@ -216,11 +216,11 @@ fn bad_study_files_exit_2_naming_the_key_and_write_nothing() {
     for (body, want) in [
         (GRID.replace("front.damper.c", "front.damper.k"), "front.damper.k"),
         (GRID.replace("levels = 4", "levels = 1"), "factors[0].levels = 1"),
-        (lhs(0), "design.n = 0"),
-        // A value of the wrong kind inside [design] is named by its key (serde reports
+        (lhs(0), "sampling.n = 0"),
+        // A value of the wrong kind inside [sampling] is named by its key (serde reports
         // it at the table, having read the tagged table whole).
-        (lhs(4).replace("n = 4", "n = -1"), "design.n = -1: TOML parse error"),
-        (lhs(4).replace("seed = 11", "seed = \"x\""), "design.seed = \"x\""),
+        (lhs(4).replace("n = 4", "n = -1"), "sampling.n = -1: TOML parse error"),
+        (lhs(4).replace("seed = 11", "seed = \"x\""), "sampling.seed = \"x\""),
         (
             GRID.replace("range = [1000.0, 6000.0]\nlevels = 3", "range = [6000.0, 1000.0]\nlevels = 3"),
             "factors[1].range = [6000, 1000]: an empty range",
@@ -383,7 +383,7 @@ fn the_recorded_channels_are_one_option_of_every_front_end() {
     let study = |record: &str| {
         format!(
             "outputs = [\"strut_rms.max\"]\n[case]\nt_end = 2.0\nskip = 0.5\nrecord = {record}\n\
-             [[factors]]\nkey = \"speed_kmh\"\nvalues = [60.0]\n[design]\ntype = \"grid\"\n"
+             [[factors]]\nkey = \"speed_kmh\"\nvalues = [60.0]\n[sampling]\ntype = \"grid\"\n"
         )
     };
     let path = dir.path().join("rec.toml");

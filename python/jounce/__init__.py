@@ -197,12 +197,13 @@ def frf(
     return out
 
 
-def validate(car: CarLike, model: str = "bicycle") -> List[Dict[str, Any]]:
+def validate(car: CarLike, model: str = "bicycle", corner: Optional[str] = None) -> List[Dict[str, Any]]:
     """The validation checks (``jounce validate``: force balance, damping law, energy,
     equivalences, convergence, statics) as a list of dicts: ``id``, ``claim``,
     ``measured``, ``reference``, ``tolerance``, ``tolerance_reason``, ``unit``,
-    ``comparison``, ``passed``."""
-    return json.loads(_jounce.validate(_as_car(car), model))["results"]
+    ``comparison``, ``passed``, ``status``, ``note`` (the JSON report's fields, built
+    in Rust)."""
+    return _jounce.validate(_as_car(car), model, corner)
 
 
 def ride(

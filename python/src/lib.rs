@@ -413,16 +413,34 @@ fn frf<'py>(
     Ok((names, freqs.into_pyarray(py), flat.into_pyarray(py).reshape([n, width])?))
 }
 
-/// The validation report (`jounce validate`) as JSON text: every check, its measured
-/// value, tolerance, reason and verdict.
+/// The validation checks (`jounce validate`) as dicts, the JSON report's fields: every
+/// check, its measured value, tolerance, reason and verdict.
 #[pyfunction]
-#[pyo3(signature = (car, model = "bicycle"))]
-fn validate(py: Python<'_>, car: &Car, model: &str) -> PyResult<String> {
-    let layout = layout(model, None)?;
+#[pyo3(signature = (car, model = "bicycle", corner = None))]
+fn validate<'py>(py: Python<'py>, car: &Car, model: &str, corner: Option<&str>) -> PyResult<Vec<Bound<'py, PyDict>>> {
+    let layout = layout(model, corner)?;
     let spec = car.spec.clone();
     let origin = car.origin.clone();
     let report = py.detach(|| jounce_validation::validate(&spec, layout, &origin)).map_err(solver_error)?;
-    Ok(report.json())
+    report
+        .results
+        .iter()
+        .map(|r| {
+            let d = PyDict::new(py);
+            d.set_item("id", &r.id)?;
+            d.set_item("claim", &r.claim)?;
+            d.set_item("measured", r.measured)?;
+            d.set_item("reference", r.reference)?;
+            d.set_item("tolerance", r.tolerance)?;
+            d.set_item("tolerance_reason", &r.tolerance_reason)?;
+            d.set_item("unit", &r.unit)?;
+            d.set_item("comparison", r.comparison.name())?;
+            d.set_item("passed", r.passed)?;
+            d.set_item("status", r.status.name())?;
+            d.set_item("note", &r.note)?;
+            Ok(d)
+        })
+        .collect()
 }
 
 /// Ride metrics of a run (`jounce ride`): comfort per seat, road holding per tire,

@@ -232,7 +232,7 @@ def test_the_dask_recipe_on_a_local_cluster_is_the_cli_table_byte_for_byte(tmp_p
         key = "rear.damper.c"
         range = [500.0, 6000.0]
         scale = "log"
-        [design]
+        [sampling]
         type = "sobol"
         n = 200
         seed = 7

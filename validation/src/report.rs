@@ -72,6 +72,29 @@ pub enum Comparison {
     Above,
 }
 
+impl Comparison {
+    /// Its name as the JSON report writes it (`near`, `at_most`, `above`).
+    pub fn name(self) -> &'static str {
+        match self {
+            Comparison::Near => "near",
+            Comparison::AtMost => "at_most",
+            Comparison::Above => "above",
+        }
+    }
+}
+
+impl Status {
+    /// Its name as the JSON report writes it (`pass`, `fail`, `n/a`, `error`).
+    pub fn name(self) -> &'static str {
+        match self {
+            Status::Pass => "pass",
+            Status::Fail => "fail",
+            Status::NotApplicable => "n/a",
+            Status::Error => "error",
+        }
+    }
+}
+
 impl CheckResult {
     /// A result judged by `comparison`.
     #[allow(clippy::too_many_arguments)]

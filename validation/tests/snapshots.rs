@@ -67,3 +67,15 @@ fn rounding_is_stable() {
     assert_eq!(round_sig(-0.0, 3), "0");
     assert_eq!(round_sig(1e-20, 2), "1.0e-20");
 }
+
+/// The names Python gets for a check's comparison and status are the JSON report's.
+#[test]
+fn comparison_and_status_names_are_the_json_report_s() {
+    use jounce_validation::{Comparison, Status};
+    for c in [Comparison::Near, Comparison::AtMost, Comparison::Above] {
+        assert_eq!(serde_json::to_value(c).unwrap(), c.name());
+    }
+    for s in [Status::Pass, Status::Fail, Status::NotApplicable, Status::Error] {
+        assert_eq!(serde_json::to_value(s).unwrap(), s.name());
+    }
+}

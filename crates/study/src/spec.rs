@@ -23,8 +23,12 @@ pub struct StudySpec {
     pub seats: Vec<SeatSpec>,
     /// The factors: config keys and their ranges (`[[factors]]`).
     pub factors: Vec<FactorSpec>,
-    /// How the factors' ranges are sampled.
-    pub design: DesignSpec,
+    /// How the factors' ranges are sampled (`[sampling]`: grid, lhs or sobol).
+    pub sampling: Option<SamplingSpec>,
+    /// The old name of `[sampling]`, refused with a pointer to it: a car config's
+    /// `[design]` is its design position, and one name has one meaning.
+    #[serde(default)]
+    pub design: Option<toml::Value>,
     /// The columns each design reports (crate::output).
     pub outputs: Vec<String>,
 }
@@ -75,10 +79,10 @@ pub enum Scale {
     Log,
 }
 
-/// How the design points are chosen.
+/// How the design points are chosen (`[sampling]`).
 #[derive(Clone, Debug, Deserialize, PartialEq)]
 #[serde(tag = "type", rename_all = "snake_case", deny_unknown_fields)]
-pub enum DesignSpec {
+pub enum SamplingSpec {
     /// Every combination of the factors' levels (the last factor varies fastest). A
     /// struct variant without fields, so that `deny_unknown_fields` refuses `n` or
     /// `seed` on a grid (serde lets any key through a unit variant).
@@ -280,6 +284,21 @@ impl Study {
         let case = spec.case.clone();
         case.apply_car(&mut base);
         crate::case::check_case(&case)?;
+        if spec.design.is_some() {
+            return Err(invalid(
+                "design",
+                "[design]",
+                "a study's sampling is `[sampling]` (type = \"grid\" | \"lhs\" | \"sobol\"); `[design]` is a car \
+                 config's design position",
+            ));
+        }
+        let sampling = spec.sampling.clone().ok_or_else(|| {
+            invalid(
+                "sampling",
+                "",
+                "missing: how the factors are sampled, [sampling] type = \"grid\" | \"lhs\" | \"sobol\"",
+            )
+        })?;
         if spec.factors.is_empty() {
             return Err(invalid(
                 "factors",
@@ -289,12 +308,12 @@ impl Study {
         }
         let mut factors = vec![];
         for (i, f) in spec.factors.iter().enumerate() {
-            factors.push(factor(i, f, &spec.design, &base)?);
+            factors.push(factor(i, f, &sampling, &base)?);
             if spec.factors[..i].iter().any(|g| g.key == f.key) {
                 return Err(invalid(format!("factors[{i}].key"), &f.key, "the same key is already a factor"));
             }
         }
-        let points = points(&factors, &spec.design)?;
+        let points = points(&factors, &sampling)?;
         let seats: Vec<jounce_ride::Seat> =
             spec.seats.iter().map(|s| jounce_ride::Seat::floor(&s.name, s.x, s.y)).collect();
         for (i, s) in seats.iter().enumerate() {
@@ -420,7 +439,7 @@ impl Study {
 }
 
 /// Checks factor `i` and resolves its levels or range.
-fn factor(i: usize, f: &FactorSpec, design: &DesignSpec, base: &toml::Table) -> Result<Factor, StudyError> {
+fn factor(i: usize, f: &FactorSpec, design: &SamplingSpec, base: &toml::Table) -> Result<Factor, StudyError> {
     let at = |what: &str| format!("factors[{i}].{what}");
     if f.key.is_empty() || f.key.split('.').any(str::is_empty) {
         return Err(invalid(at("key"), &f.key, "a dotted config key such as `front.damper.c`"));
@@ -539,7 +558,7 @@ fn factor(i: usize, f: &FactorSpec, design: &DesignSpec, base: &toml::Table) -> 
             ));
         }
     }
-    let grid = matches!(design, DesignSpec::Grid {});
+    let grid = matches!(design, SamplingSpec::Grid {});
     if grid && levels.is_none() {
         return Err(invalid(at("levels"), "", "a grid needs each factor's `levels` (with its range) or `values`"));
     }
@@ -602,13 +621,13 @@ pub const MAX_EXACT_INTEGER: f64 = 9_007_199_254_740_992.0;
 /// but the shortest case (the cost guard of `Study::run` says how long).
 pub const MAX_DESIGNS: usize = 1_000_000;
 
-fn points(factors: &[Factor], design: &DesignSpec) -> Result<Vec<Vec<f64>>, StudyError> {
+fn points(factors: &[Factor], design: &SamplingSpec) -> Result<Vec<Vec<f64>>, StudyError> {
     const MAX: usize = MAX_DESIGNS;
     match *design {
-        DesignSpec::Grid {} => {
+        SamplingSpec::Grid {} => {
             let sizes: Vec<usize> = factors.iter().map(|f| f.levels.as_ref().expect("checked").len()).collect();
             let n = sizes.iter().try_fold(1usize, |a, &s| a.checked_mul(s)).filter(|&n| n <= MAX);
-            let n = n.ok_or_else(|| invalid("design", "grid", format!("more than {MAX} designs")))?;
+            let n = n.ok_or_else(|| invalid("sampling", "grid", format!("more than {MAX} designs")))?;
             Ok((0..n)
                 .map(|mut i| {
                     let mut p = vec![0.0; factors.len()];
@@ -621,11 +640,11 @@ fn points(factors: &[Factor], design: &DesignSpec) -> Result<Vec<Vec<f64>>, Stud
                 })
                 .collect())
         }
-        DesignSpec::Lhs { n, seed } => {
+        SamplingSpec::Lhs { n, seed } => {
             check_n(n)?;
             Ok(scaled(factors, crate::design::latin_hypercube(n, factors.len(), seed)))
         }
-        DesignSpec::Sobol { n, seed } => {
+        SamplingSpec::Sobol { n, seed } => {
             check_n(n)?;
             if factors.len() > sobol_burley::NUM_DIMENSIONS as usize {
                 return Err(invalid("factors", factors.len(), "a Sobol design takes at most 256 factors"));
@@ -642,10 +661,10 @@ fn scaled(factors: &[Factor], unit: Vec<Vec<f64>>) -> Vec<Vec<f64>> {
 
 fn check_n(n: usize) -> Result<(), StudyError> {
     if n == 0 {
-        return Err(invalid("design.n", 0, "a design of 0 points runs nothing"));
+        return Err(invalid("sampling.n", 0, "a design of 0 points runs nothing"));
     }
     if n > MAX_DESIGNS {
-        return Err(invalid("design.n", n, format!("more than a study's {MAX_DESIGNS} designs")));
+        return Err(invalid("sampling.n", n, format!("more than a study's {MAX_DESIGNS} designs")));
     }
     Ok(())
 }

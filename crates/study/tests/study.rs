@@ -42,7 +42,7 @@ range = [1100.0, 1500.0]
 [[factors]]
 key = "front.spring.stiffness"
 range = [20000.0, 40000.0]
-[design]
+[sampling]
 type = "lhs"
 n = 12
 seed = 3
@@ -69,7 +69,7 @@ values = [1500.0, 4000.0]
 key = "rear.damper.c"
 range = [1000.0, 3000.0]
 levels = 3
-[design]
+[sampling]
 type = "grid"
 "#,
     );
@@ -243,7 +243,7 @@ values = [1276.0, -5.0]
 [[factors]]
 key = "front.tire.stiffness"
 values = [228000.0, 2.0e9]
-[design]
+[sampling]
 type = "grid"
 "#,
     );
@@ -273,7 +273,7 @@ fn the_parquet_table_reads_back() {
 [[factors]]
 key = "body.mass"
 values = [1276.0, -5.0, 1400.0]
-[design]
+[sampling]
 type = "grid"
 "#,
     );
@@ -308,17 +308,24 @@ type = "grid"
 /// Study files that are wrong are refused before anything runs, naming the key.
 #[test]
 fn bad_study_files_are_refused_naming_the_key() {
-    let grid = "[design]\ntype = \"grid\"\n";
-    let cases: [(String, &str); 9] = [
+    let grid = "[sampling]\ntype = \"grid\"\n";
+    let cases: [(String, &str); 11] = [
         (format!("[[factors]]\nkey = \"front.damper.cc\"\nvalues = [1.0]\n{grid}"), "front.damper.cc"),
         (format!("[[factors]]\nkey = \"front.damper.c\"\nrange = [3000.0, 3000.0]\nlevels = 2\n{grid}"), "factors[0].range = [3000, 3000]: an empty range"),
-        ("[[factors]]\nkey = \"front.damper.c\"\nrange = [1.0, 2.0]\n[design]\ntype = \"lhs\"\nn = 0\n".into(), "design.n = 0"),
+        ("[[factors]]\nkey = \"front.damper.c\"\nrange = [1.0, 2.0]\n[sampling]\ntype = \"lhs\"\nn = 0\n".into(), "sampling.n = 0"),
         (format!("[[factors]]\nkey = \"front.damper.c\"\nrange = [1.0, 2.0]\n{grid}"), "factors[0].levels"),
         (format!("[[factors]]\nkey = \"front.damper.c\"\nvalues = []\n{grid}"), "factors[0].values = []"),
         (format!("[[factors]]\nkey = \"front.damper\"\nvalues = [1.0]\n{grid}"), "front.damper"),
         (format!("[[factors]]\nkey = \"front.damper.c\"\nvalues = [1.0]\nstep = 2\n{grid}"), "unknown field `step`"),
-        ("[[factors]]\nkey = \"front.damper.c\"\nrange = [-1.0, 2.0]\nscale = \"log\"\n[design]\ntype = \"sobol\"\nn = 4\n".into(), "log scale"),
+        ("[[factors]]\nkey = \"front.damper.c\"\nrange = [-1.0, 2.0]\nscale = \"log\"\n[sampling]\ntype = \"sobol\"\nn = 4\n".into(), "log scale"),
         (grid.into(), "missing field `factors`"),
+        // `[design]` is a car's design position; a study's sampling is `[sampling]`, and
+        // the old name is refused pointing to it (the negative control: none at all).
+        (
+            "[[factors]]\nkey = \"front.damper.c\"\nvalues = [1.0]\n[design]\ntype = \"grid\"\n".into(),
+            "design = [design]: a study's sampling is `[sampling]`",
+        ),
+        ("[[factors]]\nkey = \"front.damper.c\"\nvalues = [1.0]\n".into(), "sampling = : missing"),
     ];
     for (text, want) in cases {
         let e = try_study(&text).map(|_| ()).unwrap_err().to_string();
@@ -327,7 +334,7 @@ fn bad_study_files_are_refused_naming_the_key() {
     let e = Study::from_toml(&format!("factors = []\n{CASE}\n{grid}"), "t", Path::new(".")).unwrap_err();
     assert!(e.to_string().contains("at least one factor"), "{e}");
     // Outputs and seats are checked against the car.
-    let f = "[[factors]]\nkey = \"front.damper.c\"\nvalues = [1.0]\n[design]\ntype = \"grid\"\n";
+    let f = "[[factors]]\nkey = \"front.damper.c\"\nvalues = [1.0]\n[sampling]\ntype = \"grid\"\n";
     let text = format!("{CASE}\n{f}").replace("\"peak.body.z\"", "\"peak.body.zz\"");
     let e = Study::from_toml(&text, "t", Path::new(".")).unwrap_err().to_string();
     assert!(e.contains("outputs[3] = peak.body.zz: no channel"), "{e}");
@@ -356,7 +363,7 @@ fn an_array_element_is_a_factor() {
     let factors = |key: &str| {
         format!(
             "base = \"stepped.toml\"\n{CASE}\n[[factors]]\nkey = \"{key}\"\nvalues = [2000.0, 3500.0]\n\
-             [[factors]]\nkey = \"front.damper.holes.0\"\nvalues = [-0.01, -0.005]\n[design]\ntype = \"grid\"\n"
+             [[factors]]\nkey = \"front.damper.holes.0\"\nvalues = [-0.01, -0.005]\n[sampling]\ntype = \"grid\"\n"
         )
     };
     let s = Study::from_toml(&factors("front.damper.c.1"), "t.toml", dir.path()).unwrap();
@@ -398,7 +405,7 @@ fn an_integer_factor_takes_whole_numbers_a_double_holds() {
     );
     std::fs::write(dir.path().join("iso.toml"), base).unwrap();
     let text = |factor: &str, design: &str| {
-        format!("base = \"iso.toml\"\n{CASE}\n[[factors]]\nkey = \"road.left.seed\"\n{factor}\n[design]\n{design}\n")
+        format!("base = \"iso.toml\"\n{CASE}\n[[factors]]\nkey = \"road.left.seed\"\n{factor}\n[sampling]\n{design}\n")
     };
     for (factor, design, want) in [
         ("range = [1e19, 1e30]", "type = \"lhs\"\nn = 4", "factors[0].range = 10000000000000000000: the base"),
@@ -435,7 +442,7 @@ fn a_load_case_is_a_categorical_factor() {
     let text = |names: &str| {
         format!(
             "base = \"car.toml\"\n{CASE}\n[[factors]]\nkey = \"load\"\nnames = {names}\n[[factors]]\nkey = \
-             \"rear.damper.c\"\nvalues = [2000.0, 4000.0]\n[design]\ntype = \"grid\"\n"
+             \"rear.damper.c\"\nvalues = [2000.0, 4000.0]\n[sampling]\ntype = \"grid\"\n"
         )
     };
     let s = Study::from_toml(&text("[\"design\", \"laden\"]"), "test.toml", dir.path()).unwrap();
@@ -579,7 +586,7 @@ fn a_car_seat_is_an_output_and_its_cushion_a_factor() {
         format!(
             "base = \"car.toml\"\noutputs = [{outputs}]\n[case]\nmodel = \"bicycle\"\nt_end = 2.0\nskip = 0.5\n\
              [[seats]]\nname = \"{seat}\"\nx = 0.5\n[[factors]]\nkey = \"seat.0.stiffness\"\n\
-             values = [22500.0, 90000.0]\n[design]\ntype = \"grid\"\n"
+             values = [22500.0, 90000.0]\n[sampling]\ntype = \"grid\"\n"
         )
     };
     let s = Study::from_toml(&text("\"wk_rms.cushion\", \"seat_value.cushion\"", "driver"), "s.toml", dir.path())
