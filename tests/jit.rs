@@ -154,21 +154,30 @@ fn compare(m: &Model, t: f64, x: &[f64], segment: Option<(f64, f64)>) -> Result<
     }
 }
 
-proptest! {
-    #![proptest_config(ProptestConfig { cases: 64, ..ProptestConfig::default() })]
-    #[test]
-    fn compiled_code_equals_the_evaluation(
-        d in proptest::collection::vec(-0.08..0.08f64, 1..17),
-        t in 0.0..1.5f64,
-        h in 1e-4..2e-3f64,
-        in_step in any::<bool>(),
-    ) {
-        for (name, m) in models() {
-            let x = state(&m, &d);
-            let segment = in_step.then_some((t, t + h));
-            compare(&m, t, &x, segment).map_err(|e| TestCaseError::fail(format!("{name}: {e}")))?;
-        }
-    }
+/// 64 random states, times and solver intervals, each against every model: the models
+/// are built and compiled once (`proptest!` would build the 26 of them for every case),
+/// the runner keeps `proptest!`'s regression file beside this one.
+#[test]
+fn compiled_code_equals_the_evaluation() {
+    use proptest::test_runner::{FileFailurePersistence, TestRunner};
+    let models = models();
+    let config = ProptestConfig {
+        cases: 64,
+        source_file: Some(file!()),
+        failure_persistence: Some(Box::new(FileFailurePersistence::SourceParallel("proptest-regressions"))),
+        ..ProptestConfig::default()
+    };
+    let strategy = (proptest::collection::vec(-0.08..0.08f64, 1..17), 0.0..1.5f64, 1e-4..2e-3f64, any::<bool>());
+    TestRunner::new(config)
+        .run(&strategy, |(d, t, h, in_step)| {
+            for (name, m) in &models {
+                let x = state(m, &d);
+                let segment = in_step.then_some((t, t + h));
+                compare(m, t, &x, segment).map_err(|e| TestCaseError::fail(format!("{name}: {e}")))?;
+            }
+            Ok(())
+        })
+        .unwrap_or_else(|e| panic!("{e}"));
 }
 
 /// On the road's kinks (station 0 of the sine, the ends of the bump and ramp) the
