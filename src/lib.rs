@@ -10,7 +10,7 @@
 //! - [`figures`]: the seed paper's Figs. 3–11 as data, SVG and PNG, and the HTML report;
 //! - [`roads`]: ISO 8608 random roads, road files, spectra;
 //! - [`ride`]: ISO 2631-1 weightings and the ride metrics, in time and in frequency;
-//! - [`jit`] (feature `jit`, on by default): a model's right-hand side as machine code.
+//! - `jit` (feature `jit`, opt-in: `--features jit`): a model's right-hand side as machine code (`jounce_jit`).
 //!
 //! ```
 //! use jounce::solvers::{Rk4, Trace};

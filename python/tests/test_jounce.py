@@ -132,7 +132,7 @@ def test_modes_frf_validate_ride_and_roads():
     checks = jounce.validate("reference")
     assert checks and all(c["passed"] for c in checks), [c["id"] for c in checks if not c["passed"]]
     assert {c["status"] for c in checks} == {"pass"}, "the reference car: every check applies and runs"
-    metrics = jounce.ride("reference", t_end=5.0)
+    metrics = jounce.ride("reference", seats=[("driver", 0.5, 0.0)], t_end=5.0)
     assert set(metrics["seats"]) == {"driver"} and set(metrics["tires"]) == {"tire.front", "tire.rear"}
     assert metrics["seats"]["driver"]["wk_rms"] > 0
     # ISO 8608 class C: Gd(n0) = 256e-6 m³; σ² = Gd·n0²·(1/n_min − 1/n_max) over the
