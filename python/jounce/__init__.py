@@ -254,8 +254,11 @@ def psd(x, dx: float, segment: int = 1024) -> Tuple[np.ndarray, np.ndarray]:
 
 
 def read_road(path: Union[str, "os.PathLike[str]"], column: Optional[str] = None) -> Tuple[np.ndarray, np.ndarray]:
-    """A road file (CSV ``x [m], z [m][, z_right]``, ``#`` comments; what ``jounce road``
-    writes and ``type = "file"`` reads): ``(stations [m], heights [m])`` of ``column``."""
+    """A road file (CSV with a header of ``name [unit]`` fields, the unit ``m`` or ``mm``:
+    the station first, strictly increasing, then one height column per track, e.g.
+    ``station [m],left [m],right [m]``; ``#`` comments; what ``jounce road`` writes and
+    ``type = "file"`` reads): ``(stations [m], heights [m])`` of ``column`` (by its name;
+    it may be left out where the file has one height column)."""
     return _jounce.read_road(os.fspath(path), column)
 
 

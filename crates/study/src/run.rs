@@ -534,13 +534,13 @@ mod tests {
     }
 
     /// A panicking design is a failed row naming the panic; a normal one passes through.
+    /// (The process-wide panic hook is left alone: swapping it would silence, or race
+    /// with, the panics of the tests running beside this one; the harness captures the
+    /// message.)
     #[test]
     fn a_panic_is_a_failed_row() {
-        let prev = std::panic::take_hook();
-        std::panic::set_hook(Box::new(|_| {})); // keep the test's output clean
         let e = guarded(|| panic!("index out of bounds")).unwrap_err();
         let f = guarded(|| panic!("{} of {}", 3, 4)).unwrap_err();
-        std::panic::set_hook(prev);
         assert!(e.contains("internal error") && e.contains("index out of bounds"), "{e}");
         assert!(f.contains("3 of 4"), "{f}");
         assert_eq!(guarded(|| Ok(vec![1.0])), Ok(vec![1.0]));
