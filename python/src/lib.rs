@@ -237,26 +237,10 @@ impl Car {
 
 /// The layout a call names, in the call's words (`model`, `corner`).
 fn layout(model: &str, corner: Option<&str>) -> PyResult<Layout> {
-    let bad = |key: &str, value: &str, reason: &str| {
-        with_fields::<ConfigError>(
-            format!("{key} = {value:?}: {reason}"),
-            Some(key.to_string()),
-            value.to_string(),
-            reason.to_string(),
-        )
-    };
-    let axle = match corner {
-        None | Some("front") => jounce_vehicles::Axle::Front,
-        Some("rear") => jounce_vehicles::Axle::Rear,
-        Some(c) => return Err(bad("corner", c, "\"front\" or \"rear\"")),
-    };
-    match model {
-        "quarter" => Ok(Layout::Quarter(axle)),
-        _ if corner.is_some() => Err(bad("corner", corner.unwrap_or(""), "only the quarter car has a corner")),
-        "bicycle" => Ok(Layout::Bicycle),
-        "full" => Ok(Layout::Full),
-        m => Err(bad("model", m, "\"quarter\", \"bicycle\" or \"full\"")),
-    }
+    // The case's own parsing, so that a call that runs nothing (modes, frf, validate)
+    // refuses a layout as `simulate` does.
+    let spec = CaseSpec { model: model.into(), corner: corner.map(str::to_string), ..CaseSpec::default() };
+    spec.layout().map_err(case_error)
 }
 
 /// A case's error in Python's words: keyed by the call's keyword (`model`, `dt`), a

@@ -333,7 +333,7 @@ impl CaseSpec {
 
 /// The header line of a run's recorded `cols` (CSV, channel names): what `jounce simulate`
 /// and a study's traces write.
-pub fn write_csv_header(model: &Model, cols: &[usize], w: &mut dyn Write) -> io::Result<()> {
+pub fn write_csv_header<W: Write + ?Sized>(model: &Model, cols: &[usize], w: &mut W) -> io::Result<()> {
     for (k, &c) in cols.iter().enumerate() {
         if k > 0 {
             w.write_all(b",")?;
@@ -345,7 +345,7 @@ pub fn write_csv_header(model: &Model, cols: &[usize], w: &mut dyn Write) -> io:
 
 /// One row's recorded `cols` as a CSV line, each value the shortest text that reads back
 /// to the same `f64` (`{:e}`).
-pub fn write_csv_row(row: &[f64], cols: &[usize], w: &mut dyn Write) -> io::Result<()> {
+pub fn write_csv_row<W: Write + ?Sized>(row: &[f64], cols: &[usize], w: &mut W) -> io::Result<()> {
     for (k, &c) in cols.iter().enumerate() {
         if k > 0 {
             w.write_all(b",")?;

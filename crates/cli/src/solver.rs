@@ -66,25 +66,15 @@ pub(crate) fn write_csv<W: Write + ?Sized>(
     cols: &[usize],
     w: &mut W,
 ) -> Result<SolverStats> {
-    struct Dyn<'a, W: ?Sized>(&'a mut W);
-    impl<W: Write + ?Sized> Write for Dyn<'_, W> {
-        fn write(&mut self, b: &[u8]) -> io::Result<usize> {
-            self.0.write(b)
-        }
-        fn flush(&mut self) -> io::Result<()> {
-            self.0.flush()
-        }
-    }
-    let mut w = Dyn(w);
     if !cols.is_empty() {
-        jounce_case::write_csv_header(model, cols, &mut w)?;
+        jounce_case::write_csv_header(model, cols, w)?;
     }
     let pb = progress(t_end);
     let stats = solver
         .simulate(model, t_end, |row| {
             pb.set_position((row[0] * 1e3) as u64);
             if !cols.is_empty() {
-                jounce_case::write_csv_row(row, cols, &mut w)?;
+                jounce_case::write_csv_row(row, cols, &mut *w)?;
             }
             Ok(())
         })
