@@ -128,8 +128,8 @@ fn bdf_backend(c: &mut Criterion) {
     let mut g = c.benchmark_group("bdf_backend");
     g.sample_size(10);
     let models = [
-        ("bicycle", build(&reference_case(), Layout::Bicycle).unwrap(), 5.0),
-        ("full", build(&reference_case(), Layout::Full).unwrap(), 5.0),
+        ("bicycle", build(&reference_case(), Layout::Bicycle).unwrap().model, 5.0),
+        ("full", build(&reference_case(), Layout::Full).unwrap().model, 5.0),
         ("chain20", chain(20), 1.0),
         ("chain60", chain(60), 1.0),
     ];
@@ -235,7 +235,7 @@ fn ride(c: &mut Criterion) {
         g.bench_function(format!("full/{name}"), |b| {
             b.iter(|| {
                 let trace = Trace::record(&model, &mut Rk4::new(1e-3), black_box(t_end)).unwrap();
-                black_box(ride_metrics(&model, &trace, "body", &seats, 1.0).unwrap())
+                black_box(ride_metrics(&model, &trace, &seats, 1.0).unwrap())
             })
         });
     }

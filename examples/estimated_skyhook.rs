@@ -11,10 +11,10 @@
 //! velocity.
 //!
 //! Run: `cargo run --release --example estimated_skyhook`.
-use jounce::mbd::{Actuation, Command, Controller, DamperShape, ElementOptions, Measure, Model};
+use jounce::mbd::{Actuation, Command, Controller, DamperShape, ElementOptions, Measure};
 use jounce::ride::{ride_metrics, Seat};
 use jounce::solvers::{Rk4, Trace};
-use jounce::vehicles::{assemble, build, Layout, VehicleSpec, PRESETS};
+use jounce::vehicles::{assemble, build, CarModel, Layout, VehicleSpec, PRESETS};
 
 const C_MIN: f64 = 300.0; // [N s/m]
 const C_MAX: f64 = 3500.0; // [N s/m]
@@ -57,7 +57,7 @@ fn car(damper: &str) -> VehicleSpec {
 }
 
 /// The car with no passive damper and an estimating skyhook valve at each axle.
-fn estimated() -> Model {
+fn estimated() -> CarModel {
     let spec = car("{ type = \"linear\", c = 0.0 }");
     let (a, b) = spec.body.geometry().expect("the preset's geometry adds up");
     let mut asm = assemble(&spec, Layout::Bicycle).expect("the car assembles");
@@ -81,11 +81,11 @@ fn estimated() -> Model {
 }
 
 /// Comfort (Wk r.m.s. at the driver's seat) and road holding (worse axle).
-fn judge(model: &Model) -> (f64, f64) {
+fn judge(model: &CarModel) -> (f64, f64) {
     let trace = Trace::record(model, &mut Rk4::new(1e-3), 20.0).expect("the run");
     let seats = [Seat::floor("driver", 0.5, 0.0)];
-    let r = ride_metrics(model, &trace, "body", &seats, 1.0).expect("metrics");
-    (r.seats[0].wk_rms, r.tires.iter().map(|t| t.dynamic_ratio).fold(0.0, f64::max))
+    let r = ride_metrics(model, &trace, &seats, 1.0).expect("metrics");
+    (r.seats[0].wk_rms, r.tires.iter().map(|t| t.tire_dynamic).fold(0.0, f64::max))
 }
 
 fn main() {

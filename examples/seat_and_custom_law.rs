@@ -4,7 +4,7 @@
 //!
 //! Run: `cargo run --release --example seat_and_custom_law`
 
-use jounce::mbd::{Body, Damper, DamperShape, ElementOptions, ForceLaw, LawEval, Measure, Model};
+use jounce::mbd::{Body, Damper, DamperShape, ElementOptions, ForceLaw, LawEval, Measure};
 use jounce::solvers::{Rk4, Trace};
 use jounce::vehicles::{assemble, reference_case, Layout};
 
@@ -37,7 +37,7 @@ pub const SEAT_MASS: f64 = 80.0;
 pub const SEAT_X: f64 = 0.3;
 
 /// The reference bicycle with a seat on a progressive cushion and a linear damper.
-pub fn seat_model() -> Model {
+pub fn seat_model() -> jounce::vehicles::CarModel {
     let mut asm = assemble(&reference_case(), Layout::Bicycle).expect("reference case assembles");
     let b = &mut asm.builder;
     let seat = b.body("seat", Body::PointMass { mass: SEAT_MASS }).unwrap();

@@ -17,7 +17,7 @@ fn phases(name: &str, base: jounce::vehicles::VehicleSpec, layout: jounce::vehic
         let trace = jounce::solvers::Trace::record(&model, &mut jounce::solvers::Rk4::new(1e-3), t_end).unwrap();
         let t3 = Instant::now();
         let seat = jounce::ride::Seat::floor("d", 0.5, 0.0);
-        std::hint::black_box(jounce::ride::ride_metrics(&model, &trace, "body", &[seat], 1.0).unwrap());
+        std::hint::black_box(jounce::ride::ride_metrics(&model, &trace, &[seat], 1.0).unwrap());
         let t4 = Instant::now();
         tb += (t1 - t0).as_secs_f64();
         tc += (t2 - t1).as_secs_f64();

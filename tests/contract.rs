@@ -86,6 +86,7 @@ fn table() -> Vec<Row> {
         },
         Row { words: "channels", args: |_| vec![], stdout: true, out: None, input: Some("--config") },
         Row { words: "example-config", args: |_| vec![], stdout: true, out: None, input: None },
+        Row { words: "outputs", args: |_| vec![], stdout: true, out: None, input: None },
         Row { words: "info", args: |_| vec![], stdout: true, out: None, input: Some("--config") },
         Row {
             words: "validate",

@@ -22,7 +22,7 @@ fn gravity(mut s: VehicleSpec) -> VehicleSpec {
 
 fn body_coords(m: &Model) -> Vec<f64> {
     let body = m.body_by_name("body").unwrap();
-    let (_, _, b) = m.bodies().nth(body.index()).unwrap();
+    let b = m.body(body);
     let o = m.body_offset(body);
     m.q_static()[o..o + b.ndof()].to_vec()
 }
@@ -445,7 +445,7 @@ fn seats_and_payloads_are_measured_from_the_empty_bodys_cg() {
     let tr = run(&m, 1e-3, 1.0);
     // At the datum, the seat's acceleration is the point's: z̈ + x_d·(cos α·α̈ − sin α·α̇²).
     let seat = Seat::floor("datum", 0.0, 0.0);
-    let (a, _) = seat_signal(&m, &tr, "body", &seat, 0.0).unwrap();
+    let (a, _) = seat_signal(&m, &tr, &seat, 0.0).unwrap();
     let (zdd, p, pd, pdd) =
         (tr.column("body.z_ddot"), tr.column("body.pitch"), tr.column("body.pitch_dot"), tr.column("body.pitch_ddot"));
     let alpha0 = body_coords(&m)[1];
@@ -457,7 +457,7 @@ fn seats_and_payloads_are_measured_from_the_empty_bodys_cg() {
     }
     // Negative control: a seat at the combined CG (x = cx from the datum) is not it.
     let cg = Seat::floor("cg", mp.cx, 0.0);
-    let (b, _) = seat_signal(&m, &tr, "body", &cg, 0.0).unwrap();
+    let (b, _) = seat_signal(&m, &tr, &cg, 0.0).unwrap();
     assert!(common::max_diff(&b, &zdd) < 1e-12, "the combined CG's acceleration is body.z_ddot");
     assert!(common::max_diff(&a, &b) > 1e-3);
 }

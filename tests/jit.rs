@@ -97,11 +97,11 @@ fn models() -> Vec<(String, Model)> {
     ];
     let mut out = vec![
         ("custom-law".to_string(), custom_law_model()),
-        ("two-track".to_string(), build(&two_track_spec(), Layout::Full).unwrap()),
+        ("two-track".to_string(), build(&two_track_spec(), Layout::Full).unwrap().model),
     ];
     for (name, spec) in specs.drain(..) {
         for layout in LAYOUTS {
-            out.push((format!("{name} {layout:?}"), build(&spec, layout).unwrap()));
+            out.push((format!("{name} {layout:?}"), build(&spec, layout).unwrap().model));
         }
     }
     // Compiled where it can be (`built_in_models_run_compiled`): `rhs` is then the

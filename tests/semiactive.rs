@@ -110,11 +110,11 @@ fn skyhook_commands_follow_the_rule_at_every_sample_and_hold_between() {
 /// Comfort (Wk r.m.s. at a driver's seat 0.5 m ahead of the CG) and road holding (the
 /// worse axle's dynamic tire load over static) of a model on its road, 20 s with the
 /// first second left out.
-fn judge(m: &Model) -> (f64, f64) {
+fn judge(m: &jounce::vehicles::CarModel) -> (f64, f64) {
     let tr = Trace::record(m, &mut Rk4::new(1e-3), 20.0).unwrap();
     let seats = [Seat::floor("driver", 0.5, 0.0)];
-    let r = ride_metrics(m, &tr, "body", &seats, 1.0).unwrap();
-    (r.seats[0].wk_rms, r.tires.iter().map(|t| t.dynamic_ratio).fold(0.0, f64::max))
+    let r = ride_metrics(m, &tr, &seats, 1.0).unwrap();
+    (r.seats[0].wk_rms, r.tires.iter().map(|t| t.tire_dynamic).fold(0.0, f64::max))
 }
 
 /// Skyhook with the sign of its condition flipped: a user controller (through the
@@ -140,7 +140,7 @@ impl Controller for RightSkyhook {
 
 /// The class-C car with no passive damper and a valve of one's own at each axle,
 /// commanded by `rule`.
-fn with_valves(rule: fn() -> Box<dyn Controller>) -> Model {
+fn with_valves(rule: fn() -> Box<dyn Controller>) -> jounce::vehicles::CarModel {
     let spec = car("{ type = \"linear\", c = 0.0 }", true);
     let mut a = assemble(&spec, Layout::Bicycle).unwrap();
     for c in a.corners.clone() {

@@ -461,7 +461,7 @@ fn ride<'py>(
     let r = py
         .detach(|| {
             let trace = s.record(&m, t_end, |_| {}).map_err(|e| e.to_string())?;
-            jounce_ride::ride_metrics(&m, &trace, "body", &seats, skip).map_err(|e| e.to_string())
+            jounce_ride::ride_metrics(&m, &trace, &seats, skip).map_err(|e| e.to_string())
         })
         .map_err(SolverError::new_err)?;
     // Per seat, tire and strut: its name -> its metrics.
@@ -487,7 +487,7 @@ fn ride<'py>(
         (s.seat.name.clone(), m)
     });
     let tires = r.tires.iter().map(|t| {
-        let m = vec![("static_load", t.static_load), ("dynamic_ratio", t.dynamic_ratio), ("lift_off_s", t.lift_off)];
+        let m = vec![("static_load", t.static_load), ("dynamic_ratio", t.tire_dynamic), ("lift_off_s", t.lift_off)];
         (t.name.clone(), m)
     });
     let struts = r

@@ -37,7 +37,7 @@ pub fn smooth_spec() -> VehicleSpec {
 }
 
 /// Builds a layout, panicking with the error message on failure.
-pub fn model(spec: &VehicleSpec, layout: Layout) -> Model {
+pub fn model(spec: &VehicleSpec, layout: Layout) -> jounce::vehicles::CarModel {
     build(spec, layout).unwrap_or_else(|e| panic!("{e}"))
 }
 

@@ -1,6 +1,7 @@
 //! The trace-based and multi-model checks.
 
-use jounce_mbd::{Model, Quantity};
+use jounce_mbd::{ElementChannel, Model, Quantity};
+use jounce_vehicles::CarModel;
 use jounce_solvers::balance::Balance;
 use jounce_solvers::{Adaptive, Atol, Method, ModelSystem, OdeSystem, Rk4, Solver, Trace, Trapezoid};
 use jounce_vehicles::spec::KinematicsSpec;
@@ -34,14 +35,14 @@ pub fn force_balance(model: &Model, trace: &Trace) -> CheckResult {
 
 /// Check 2 — damping-law consistency, the paper's Fig. 11: every recorded damper
 /// (rate, force) point lies on the configured law; one result per damper.
-pub fn damping_law(model: &Model, trace: &Trace) -> Vec<CheckResult> {
+pub fn damping_law(car: &CarModel, trace: &Trace) -> Vec<CheckResult> {
+    let model = &car.model;
     let mut out = vec![];
-    for (id, name) in model.element_names() {
-        if !name.starts_with("damper.") {
-            continue;
-        }
-        let ch = |q: &str| model.channel_index(&format!("{name}.{q}")).expect("damper channels");
-        let (ci, cd, cf) = (ch("rate"), ch("deflection"), ch("force"));
+    for corner in &car.handles.corners {
+        let id = corner.damper;
+        let name = model.element_name(id);
+        let ch = |q| model.element_channel(id, q).expect("every element records its deflection, rate and force");
+        let (ci, cd, cf) = (ch(ElementChannel::Rate), ch(ElementChannel::Deflection), ch(ElementChannel::Force));
         let (mut worst, mut peak) = (0.0f64, 0.0f64);
         let (mut compression, mut rebound) = (0, 0);
         let mut fastest = 0.0f64;
@@ -246,8 +247,12 @@ pub fn index_one_residual(spec: &VehicleSpec, kin: KinematicsSpec, factor: f64) 
         let peak = zq.iter().fold(0.0f64, |m, v| m.max(v.abs()));
         let d = point.iter().zip(&zq).fold(0.0f64, |m, (x, y)| m.max((x - y).abs()));
         worst = worst.max(d / peak);
-        let wheel = format!("wheel.{}.z", axle.name());
-        let (wb, wq) = (tb.column(&wheel), tq.column(&wheel));
+        // The axle's wheel in each model, by its handle.
+        let wheel = |car: &CarModel| {
+            let c = car.handles.corner(axle.name()).expect("the bicycle and the quarter car have this axle");
+            car.channels()[car.body_channel(c.wheel, 0, 0).expect("a wheel records its z")].name.clone()
+        };
+        let (wb, wq) = (tb.column(&wheel(&bike)), tq.column(&wheel(&q)));
         let peak = wq.iter().fold(0.0f64, |m, v| m.max(v.abs()));
         worst = worst.max(wb.iter().zip(&wq).fold(0.0f64, |m, (x, y)| m.max((x - y).abs())) / peak);
     }
@@ -582,11 +587,11 @@ fn observed_order_simple(model: &Model, make: &dyn Fn(f64) -> RunAt, dt: f64) ->
 
 /// Check 9 — static equilibrium: the equations of motion vanish there, the tires carry
 /// the whole weight, and linear springs sit at load/stiffness with the lever-rule load.
-pub fn statics(spec: &VehicleSpec, layout: Layout, model: &Model) -> Vec<CheckResult> {
+pub fn statics(spec: &VehicleSpec, layout: Layout, car: &CarModel) -> Vec<CheckResult> {
+    let model = &car.model;
     let mut out = vec![];
     let weight: f64 = model.bodies().map(|(_, _, b)| b.mass() * model.gravity()).sum();
-    let tire: f64 =
-        model.element_names().filter(|(_, n)| n.starts_with("tire.")).map(|(id, _)| model.static_force(id)).sum();
+    let tire: f64 = car.handles.corners.iter().map(|c| model.static_force(c.tire)).sum();
     out.push(CheckResult::at_most(
         "statics/residual",
         "the generalized forces balance at the computed equilibrium (at rest, road frozen)",
@@ -616,7 +621,7 @@ pub fn statics(spec: &VehicleSpec, layout: Layout, model: &Model) -> Vec<CheckRe
             _ => out.push(design_attitude(spec, model)),
         }
     }
-    out.extend(lever_rule(spec, layout, model));
+    out.extend(lever_rule(spec, layout, car));
     out
 }
 
@@ -722,18 +727,17 @@ pub fn corner_loads(spec: &VehicleSpec, layout: Layout) -> Option<Vec<CornerLoad
     }
 }
 
-fn lever_rule(spec: &VehicleSpec, layout: Layout, model: &Model) -> Vec<CheckResult> {
+fn lever_rule(spec: &VehicleSpec, layout: Layout, car: &CarModel) -> Vec<CheckResult> {
+    let model = &car.model;
     let Some(loads) = corner_loads(spec, layout) else { return vec![] };
     let mut out = vec![];
     let (mut worst, mut worst_defl, mut any_linear) = (0.0f64, 0.0f64, false);
     let scale = if layout == Layout::Bicycle { 2.0 } else { 1.0 };
     for l in &loads {
-        let (Some(spring), Some(tire)) = (
-            model.element_by_name(&format!("spring.{}", l.corner)),
-            model.element_by_name(&format!("tire.{}", l.corner)),
-        ) else {
+        let Some(c) = car.handles.corner(&l.corner) else {
             return vec![];
         };
+        let (spring, tire) = (c.spring, c.tire);
         worst = worst.max((model.static_force(tire) - l.tire).abs().max((model.static_force(spring) - l.spring).abs()));
         let corner = if layout == Layout::Full {
             spec.corner(&l.corner)

@@ -1,7 +1,6 @@
 //! Every check passes on the reference case and fails on a deliberately perturbed
 //! model: a check that cannot fail proves nothing.
 
-use jounce_mbd::Model;
 use jounce_solvers::{ModelSystem, OdeSystem, Rk4, Trace};
 use jounce_validation::{checks, linear, paper, reference_trace, Status};
 use jounce_vehicles::spec::{DamperSpec, KinematicsSpec, ProfileSpec};
@@ -13,7 +12,7 @@ fn with(f: impl Fn(&mut VehicleSpec)) -> VehicleSpec {
     s
 }
 
-fn model(s: &VehicleSpec, l: Layout) -> Model {
+fn model(s: &VehicleSpec, l: Layout) -> jounce_vehicles::CarModel {
     build(s, l).unwrap()
 }
 

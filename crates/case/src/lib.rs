@@ -25,7 +25,7 @@ pub use spec::{write_csv_header, write_csv_row, CaseSpec, Record};
 
 use jounce_mbd::Model;
 use jounce_solvers::SolverError;
-use jounce_vehicles::{ConfigError, Layout, VehicleSpec};
+use jounce_vehicles::{CarModel, ConfigError, Layout, VehicleSpec};
 use thiserror::Error;
 
 /// Why a case cannot run.
@@ -89,8 +89,8 @@ pub struct Case {
 }
 
 impl Case {
-    /// The car's model.
-    pub fn model(&self) -> Result<Model, CaseError> {
+    /// The car's model, with the handles of its parts.
+    pub fn model(&self) -> Result<CarModel, CaseError> {
         Ok(jounce_vehicles::build(&self.car, self.layout)?)
     }
 

@@ -7,7 +7,7 @@ use anyhow::Result;
 use clap::{Parser, Subcommand, ValueEnum};
 use jounce_case::{Allow, Case, CaseError, CaseSpec, Record, Run};
 use jounce_mbd::Model;
-use jounce_vehicles::{Axle, ConfigError, Layout, VehicleSpec};
+use jounce_vehicles::{Axle, CarModel, ConfigError, Layout, VehicleSpec};
 
 use crate::{guards, warn, BadInput};
 
@@ -103,6 +103,9 @@ pub(crate) enum Command {
         #[command(flatten)]
         case: CaseArgs,
     },
+    /// Lists every ride metric with unit and meaning: the names `ride --json` and a study's
+    /// outputs (`NAME.WHAT`) use.
+    Outputs,
     /// Prints a complete, commented TOML config of a preset (the reference case by default).
     ExampleConfig {
         /// Preset.
@@ -448,7 +451,7 @@ impl CaseArgs {
     }
 
     /// The model of the case, warning on stderr where its static state rests on a bump stop.
-    pub(crate) fn model(&self) -> Result<Model, ConfigError> {
+    pub(crate) fn model(&self) -> Result<CarModel, ConfigError> {
         let model = jounce_vehicles::build(&self.spec()?, self.layout())?;
         for w in jounce_vehicles::static_warnings(&model) {
             warn(&w);
@@ -519,7 +522,7 @@ impl RunArgs {
     }
 
     /// The case's model, warning on stderr where its static state rests on a bump stop.
-    pub(crate) fn model(case: &Case) -> Result<Model> {
+    pub(crate) fn model(case: &Case) -> Result<CarModel> {
         let model = case.model().map_err(cli_error)?;
         for w in jounce_vehicles::static_warnings(&model) {
             warn(&w);

@@ -92,7 +92,7 @@ fn warn_ignored_case_options(command: &Command) {
         | Command::Modes { case }
         | Command::Frf { case, .. } => case,
         Command::Bench { what: BenchCommand::WorkPrecision { case, .. } } => case,
-        Command::ExampleConfig { .. } | Command::Study { .. } => return,
+        Command::ExampleConfig { .. } | Command::Outputs | Command::Study { .. } => return,
     };
     if case.corner.is_some() && !matches!(case.model, ModelArg::Quarter) {
         warn("--corner only applies to --model quarter; ignored");
@@ -115,6 +115,7 @@ fn execute(cli: Cli) -> Result<()> {
         Command::Report { run: args, output, no_validation } => commands::report::report(args, output, no_validation),
         Command::Info { case } => commands::info::info(case),
         Command::Channels { case } => commands::info::channels(case),
+        Command::Outputs => commands::info::outputs(),
         Command::Road { case, output } => commands::road::road(case, output),
         Command::Ride { run, seat, skip, json, plot_dir, exposure_h } => {
             commands::ride::ride(run, seat, skip, json, plot_dir, exposure_h)

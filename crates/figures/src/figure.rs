@@ -4,8 +4,9 @@
 use std::f64::consts::PI;
 use std::fmt::Write as _;
 
-use jounce_mbd::Model;
+use jounce_mbd::{BodyId, ElementChannel, ElementId, Model, Quantity};
 use jounce_solvers::balance::Balance;
+use jounce_vehicles::{CarModel, CornerHandles};
 use jounce_solvers::Trace;
 use thiserror::Error;
 
@@ -198,24 +199,45 @@ impl Figure {
     }
 }
 
-/// A corner of the model, found from its `tire.<corner>` elements: `front`, `rear`,
-/// or `front_left` … `rear_right`.
+/// A corner of the car, by its handles: `front`, `rear`, or `front_left` … `rear_right`.
 #[derive(Clone, Debug)]
-struct Corner {
+struct Corner<'a> {
     name: String,
     axle: String,
     side: String,
+    handles: &'a CornerHandles,
 }
 
-fn corners(model: &Model) -> Vec<Corner> {
-    model
-        .element_names()
-        .filter_map(|(_, n)| n.strip_prefix("tire."))
-        .map(|c| {
+fn corners(car: &CarModel) -> Vec<Corner<'_>> {
+    car.handles
+        .corners
+        .iter()
+        .map(|h| {
+            let c = h.name.as_str();
             let (axle, side) = c.split_once('_').unwrap_or((c, ""));
-            Corner { name: c.to_string(), axle: axle.to_string(), side: side.to_string() }
+            Corner { name: c.to_string(), axle: axle.to_string(), side: side.to_string(), handles: h }
         })
         .collect()
+}
+
+/// The name of element `id`'s `what` channel (every element records its deflection,
+/// rate and force).
+fn element_channel(model: &Model, id: ElementId, what: ElementChannel) -> String {
+    let i = model.element_channel(id, what).expect("every element records its deflection, rate and force");
+    model.channels()[i].name.clone()
+}
+
+/// The name of body `id`'s coordinate `dof`, derivative `order`, if the body has it.
+fn body_channel(model: &Model, id: BodyId, dof: usize, order: u8) -> Option<String> {
+    model.body_channel(id, dof, order).map(|i| model.channels()[i].name.clone())
+}
+
+/// The name of the road height channel under corner `c`.
+fn road_channel(model: &Model, c: &CornerHandles) -> String {
+    let i = model
+        .channel_of(Quantity::Road { contact: c.contact.index(), order: 0 })
+        .expect("every contact records its road");
+    model.channels()[i].name.clone()
 }
 
 fn distinct(v: impl Iterator<Item = String>) -> Vec<String> {
@@ -328,21 +350,17 @@ fn title_of(number: u8) -> &'static str {
 
 /// Whether figure `number` can be drawn for `model` — decided from the model alone, so
 /// a command can refuse before it simulates. Returns the number as a [`NUMBERS`] entry.
-pub fn applies(model: &Model, number: i64) -> Result<u8, FigureError> {
+pub fn applies(car: &CarModel, number: i64) -> Result<u8, FigureError> {
     let n = u8::try_from(number).ok().filter(|n| NUMBERS.contains(n)).ok_or(FigureError::Unknown { number })?;
     let na = |reason: &str| Err(FigureError::NotApplicable { number: n, title: title_of(n), reason: reason.into() });
-    let cs = corners(model);
-    let has_channel = |name: &str| model.channels().iter().any(|c| c.name == name);
+    let cs = corners(car);
     if cs.is_empty() {
-        return na("it has no `tire.*` elements, so no wheels to show");
+        return na("it has no corners, so no wheels to show");
     }
     match n {
-        5 | 6 if !has_channel("body.pitch") => na("the body has no pitch coordinate (a quarter car)"),
+        5 | 6 if car.body(car.handles.body).ndof() < 2 => na("the body has no pitch coordinate (a quarter car)"),
         7 if !cs.iter().any(|c| c.axle == "front") => na("the model has no front wheel"),
         8 if !cs.iter().any(|c| c.axle == "rear") => na("the model has no rear wheel"),
-        11 if !cs.iter().any(|c| model.element_by_name(&format!("damper.{}", c.name)).is_some()) => {
-            na("it has no `damper.*` elements")
-        }
         _ => Ok(n),
     }
 }
@@ -360,14 +378,15 @@ pub fn applies(model: &Model, number: i64) -> Result<u8, FigureError> {
 ///
 /// One panel per side (full car: left, right) or per corner where the paper's figure
 /// shows one; the quarter car has no pitch (Figs. 5–6) and one axle (7 or 8).
-pub fn figure(model: &Model, trace: &Trace, number: i64) -> Result<Figure, FigureError> {
-    let n = applies(model, number)?;
+pub fn figure(car: &CarModel, trace: &Trace, number: i64) -> Result<Figure, FigureError> {
+    let n = applies(car, number)?;
+    let model = &car.model;
+    let body = car.handles.body;
     if trace.rows.is_empty() {
         return Err(FigureError::Empty { number: n });
     }
     let title = title_of(n);
-    let na = |reason: String| FigureError::NotApplicable { number: n, title, reason };
-    let cs = corners(model);
+    let cs = corners(car);
     let sides = distinct(cs.iter().map(|c| c.side.clone()));
     let axles = distinct(cs.iter().map(|c| c.axle.clone()));
     let at = |axle: &str, side: &str| cs.iter().find(|c| c.axle == axle && c.side == side);
@@ -375,23 +394,24 @@ pub fn figure(model: &Model, trace: &Trace, number: i64) -> Result<Figure, Figur
     let fig_title = format!("Fig. {n} — {title}");
     match n {
         3 | 4 => {
-            let (suffix, what, unit, label) = if n == 3 {
-                ("z", "height", "mm", "vertical displacement")
+            let (order, what, unit, label) = if n == 3 {
+                (0, "height", "mm", "vertical displacement")
             } else {
-                ("z_ddot", "acceleration", "mm/s²", "vertical acceleration")
+                (2, "acceleration", "mm/s²", "vertical acceleration")
             };
+            let z = |id| body_channel(model, id, 0, order).expect("every body has its z");
             let mut panels = vec![];
             for s in &sides {
-                let mut items = vec![(format!("body CG {what}"), format!("body.{suffix}"))];
+                let mut items = vec![(format!("body CG {what}"), z(body))];
                 for a in &axles {
                     if let Some(c) = at(a, s) {
-                        items.push((format!("wheel {}", c.name), format!("wheel.{}.{suffix}", c.name)));
+                        items.push((format!("wheel {}", c.name), z(c.handles.wheel)));
                     }
                 }
                 if n == 3 {
                     for a in &axles {
                         if let Some(c) = at(a, s) {
-                            items.push((format!("road {}", c.name), format!("road.{}.z", c.name)));
+                            items.push((format!("road {}", c.name), road_channel(model, c.handles)));
                         }
                     }
                 }
@@ -401,10 +421,10 @@ pub fn figure(model: &Model, trace: &Trace, number: i64) -> Result<Figure, Figur
             Ok(b.finish(if n == 3 { "displacements" } else { "accelerations" }, fig_title, panels, sides.len()))
         }
         5 | 6 => {
-            let (suffix, unit, label) = if n == 5 { ("", "°", "angle") } else { ("_dot", "°/s", "rate") };
+            let (order, unit, label) = if n == 5 { (0, "°", "angle") } else { (1, "°/s", "rate") };
             let mut panels = vec![];
-            for (coord, sense) in [("pitch", "nose up +"), ("roll", "left side up +")] {
-                let ch = format!("body.{coord}{suffix}");
+            for (dof, coord, sense) in [(1, "pitch", "nose up +"), (2, "roll", "left side up +")] {
+                let Some(ch) = body_channel(model, body, dof, order) else { continue };
                 if b.has(&ch) {
                     let t = format!("body {coord} {label} ({sense})");
                     panels.push(b.time_panel(
@@ -425,9 +445,8 @@ pub fn figure(model: &Model, trace: &Trace, number: i64) -> Result<Figure, Figur
             let balance = Balance::of(model, trace);
             let (mut forces, mut sums, mut diffs) = (vec![], vec![], vec![]);
             for c in &on_axle {
-                let wheel = format!("wheel.{}", c.name);
-                let body = model.body_by_name(&wheel).ok_or_else(|| na(format!("no body `{wheel}`")))?;
-                let o = model.body_offset(body);
+                let wheel = model.body_name(c.handles.wheel).to_string();
+                let o = model.body_offset(c.handles.wheel);
                 // Every element acting on the wheel's vertical coordinate at static equilibrium.
                 let mut ws = model.workspace();
                 model.evaluate(&mut ws, 0.0, &model.static_state());
@@ -435,7 +454,7 @@ pub fn figure(model: &Model, trace: &Trace, number: i64) -> Result<Figure, Figur
                 let mut items = vec![];
                 for (id, name) in model.element_names() {
                     model.element_direction(&ws, id, &mut dir);
-                    let ch = format!("{name}.force");
+                    let ch = element_channel(model, id, ElementChannel::Force);
                     let j = b.trace.names.iter().position(|x| *x == ch);
                     let acts = j.is_some_and(|j| trace.rows.iter().any(|r| r[j] != 0.0));
                     if dir[o] != 0.0 && acts {
@@ -484,8 +503,8 @@ pub fn figure(model: &Model, trace: &Trace, number: i64) -> Result<Figure, Figur
             let mut panels = vec![];
             for c in &cs {
                 let items = [
-                    ("suspension (spring)".to_string(), format!("spring.{}.deflection", c.name)),
-                    ("tire".to_string(), format!("tire.{}.deflection", c.name)),
+                    ("suspension (spring)".to_string(), element_channel(model, c.handles.spring, ElementChannel::Deflection)),
+                    ("tire".to_string(), element_channel(model, c.handles.tire, ElementChannel::Deflection)),
                 ];
                 let t = format!("corner {}: deflection from static (+ extended, − jounce)", c.name);
                 panels.push(b.time_panel(t, "deflection", "mm", MM, &items)?);
@@ -498,7 +517,7 @@ pub fn figure(model: &Model, trace: &Trace, number: i64) -> Result<Figure, Figur
                 let items: Vec<(String, String)> = axles
                     .iter()
                     .filter_map(|a| at(a, s))
-                    .map(|c| (format!("damper {}", c.name), format!("damper.{}.rate", c.name)))
+                    .map(|c| (format!("damper {}", c.name), element_channel(model, c.handles.damper, ElementChannel::Rate)))
                     .collect();
                 let t = format!("damper extension rates (+ rebound, − compression){}", side_title(s));
                 panels.push(b.time_panel(t, "rate", "mm/s", MM, &items)?);
@@ -508,11 +527,11 @@ pub fn figure(model: &Model, trace: &Trace, number: i64) -> Result<Figure, Figur
         _ => {
             let mut panels = vec![];
             for c in &cs {
-                let name = format!("damper.{}", c.name);
-                let Some(id) = model.element_by_name(&name) else { continue };
-                let vi = b.channel(&format!("{name}.rate"), MM, "mm/s")?;
-                let fi = b.channel(&format!("{name}.force"), KN, "kN")?;
-                let di = b.channel(&format!("{name}.deflection"), 1.0, "m")?;
+                let id = c.handles.damper;
+                let name = model.element_name(id).to_string();
+                let vi = b.channel(&element_channel(model, id, ElementChannel::Rate), MM, "mm/s")?;
+                let fi = b.channel(&element_channel(model, id, ElementChannel::Force), KN, "kN")?;
+                let di = b.channel(&element_channel(model, id, ElementChannel::Deflection), 1.0, "m")?;
                 let (e0, f0) = (model.static_extension(id), model.static_force(id));
                 let at_points: Vec<f64> = b.columns[vi]
                     .values

@@ -2,16 +2,15 @@
 //! shows), drawn at its stated size, and built from the simulated channels.
 
 use jounce_figures::{figure, render_png, render_svg, Figure, FigureError, Source, NUMBERS};
-use jounce_mbd::Model;
 use jounce_solvers::{Rk4, Trace};
 use jounce_vehicles::spec::DamperSpec;
-use jounce_vehicles::{build, reference_case, Axle, Layout, VehicleSpec};
+use jounce_vehicles::{build, reference_case, Axle, CarModel, Layout, VehicleSpec};
 
 const LAYOUTS: [Layout; 4] = [Layout::Quarter(Axle::Front), Layout::Quarter(Axle::Rear), Layout::Bicycle, Layout::Full];
 
 /// 1.2 s of the reference case: past the rear wheel's road start (A/v = 0.155 s), with
 /// both damper directions visited; RK4 at 1 ms as in the paper.
-fn run(spec: &VehicleSpec, layout: Layout) -> (Model, Trace) {
+fn run(spec: &VehicleSpec, layout: Layout) -> (CarModel, Trace) {
     let model = build(spec, layout).unwrap();
     let trace = Trace::record(&model, &mut Rk4::new(1e-3), 1.2).unwrap();
     (model, trace)

@@ -39,7 +39,7 @@ pub use law::{
     Schedule, TableDamper, TableSpring, Tire,
 };
 pub use model::{
-    BodyDef, Channel, CommandDef, CompiledRhs, ContactDef, ControllerDef, ElementDef, Energy, Group, Model, Pin,
+    BodyDef, Channel, CommandDef, CompiledRhs, ContactDef, ControllerDef, ElementDef, ElementChannel, Energy, Group, Model, Pin,
     PointDef, Quantity, RoadGap, Scatter, Term, Tie,
 };
 pub use road::{Profile, Track};

@@ -218,6 +218,19 @@ pub struct Tie {
     pub value: f64,
 }
 
+/// Which of an element's channels ([`Model::element_channel`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ElementChannel {
+    /// Extension from static \[m\].
+    Deflection,
+    /// Extension rate \[m/s\].
+    Rate,
+    /// Force change from static \[N\].
+    Force,
+    /// Total force \[N\] (elements with a load channel: tires).
+    Load,
+}
+
 /// What a channel measures.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Quantity {
@@ -430,6 +443,16 @@ impl Model {
         self.bodies[body.0].datum
     }
 
+    /// The name of a body this model gave out.
+    pub fn body_name(&self, body: BodyId) -> &str {
+        &self.bodies[body.0].name
+    }
+
+    /// The name of an element this model gave out.
+    pub fn element_name(&self, element: ElementId) -> &str {
+        &self.elements[element.0].name
+    }
+
     /// Looks a body up by name.
     pub fn body_by_name(&self, name: &str) -> Option<BodyId> {
         self.bodies.iter().position(|b| b.name == name).map(BodyId)
@@ -494,6 +517,34 @@ impl Model {
     /// Index of a channel by name.
     pub fn channel_index(&self, name: &str) -> Option<usize> {
         self.channels.iter().position(|c| c.name == name)
+    }
+
+    /// The output column of `quantity`, or `None` where the model does not record it
+    /// (an element's total force without a load channel).
+    pub fn channel_of(&self, quantity: Quantity) -> Option<usize> {
+        self.channels.iter().position(|c| c.quantity == quantity)
+    }
+
+    /// The output column of element `element`'s `what`: the typed way to a channel for
+    /// a consumer holding the element's handle (names are for people and files).
+    pub fn element_channel(&self, element: ElementId, what: ElementChannel) -> Option<usize> {
+        let i = element.0;
+        self.channel_of(match what {
+            ElementChannel::Deflection => Quantity::Deflection(i),
+            ElementChannel::Rate => Quantity::Rate(i),
+            ElementChannel::Force => Quantity::Force(i),
+            ElementChannel::Load => Quantity::Load(i),
+        })
+    }
+
+    /// The output column of body `body`'s coordinate `dof` (0 = z, then pitch, roll as the
+    /// body has them), derivative `order` (0 deviation from static, 1 velocity,
+    /// 2 acceleration); `None` for a coordinate the body does not have.
+    pub fn body_channel(&self, body: BodyId, dof: usize, order: u8) -> Option<usize> {
+        if dof >= self.body(body).ndof() || order > 2 {
+            return None;
+        }
+        self.channel_of(Quantity::Body { coord: self.body_offset(body) + dof, order })
     }
 
     /// Total weight of all bodies \[N\].

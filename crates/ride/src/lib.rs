@@ -7,10 +7,12 @@
 //! value (VDV), the maximum transient vibration value (MTVV, the largest 1-s running
 //! r.m.s.) and the crest factor of a weighted signal. [`run`]: the metrics of a run —
 //! comfort at seats on the body, road holding per tire, working space per strut.
+//! [`catalog`]: the one table of the metrics' names, units and meanings.
 //! [`health`]: ISO 2631-1 Annex B's health guidance caution zone for a daily exposure.
 //! [`spectral`]: the same metrics predicted in the frequency domain from the linearised
 //! model and the road's PSD, what most ride papers compute.
 
+pub mod catalog;
 pub mod health;
 pub mod metrics;
 pub mod run;
@@ -25,5 +27,6 @@ pub use metrics::{crest_factor, mtvv, rms, vdv};
 /// measures the window (ISO 2631-1 as written: the filter's start-up transient is
 /// spent before the window). Bump it whenever a metric's value for the same run changes.
 pub const METRICS_REVISION: u32 = 2;
-pub use run::{ride_metrics, RideError, RideMetrics, Seat};
+pub use catalog::{Metric, METRICS};
+pub use run::{ride_metrics, RideError, RideMetrics, RotationMetrics, Seat, SeatMetrics, StrutMetrics, TireMetrics};
 pub use weighting::Weighting;

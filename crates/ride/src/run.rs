@@ -13,7 +13,8 @@
 //! All are taken over the samples from `skip` on, so that the start from rest does not
 //! count.
 
-use jounce_mbd::{Body, Model};
+use jounce_mbd::{Body, BodyId, ElementId, ElementChannel, Model};
+use jounce_vehicles::CarModel;
 use jounce_solvers::Trace;
 use thiserror::Error;
 
@@ -51,11 +52,6 @@ impl Seat {
         spec.seat.iter().map(|s| Seat { name: s.name.clone(), x: s.x, y: s.y, cushion: true }).collect()
     }
 
-    /// The name of its seat mass's body, for a seat on its cushion.
-    pub fn body_name(&self) -> Option<String> {
-        self.cushion.then(|| format!("seat.{}", self.name))
-    }
-
     /// Where the seat's floor is on `body` (id `id`) of `model`, in the body's
     /// centre-of-mass frame \[m\]: [`Seat::point`], except that a seat on its cushion
     /// sits on a point body's one point and on a body without roll on its centreline,
@@ -86,7 +82,7 @@ pub struct SeatMetrics {
     /// Wk-weighted r.m.s. vertical acceleration \[m/s²\].
     pub wk_rms: f64,
     /// Unweighted r.m.s. vertical acceleration \[m/s²\].
-    pub rms: f64,
+    pub unweighted_rms: f64,
     /// Vibration dose value of the Wk-weighted acceleration \[m/s^1.75\].
     pub vdv: f64,
     /// Maximum transient vibration value (1 s) of the Wk-weighted acceleration \[m/s²\].
@@ -122,15 +118,24 @@ pub fn rotation_factor(dof: &str) -> Option<f64> {
     }
 }
 
+/// We-weighted angular acceleration of the body about one axis.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RotationMetrics {
+    /// The body's angle (`pitch`, `roll`).
+    pub name: String,
+    /// We-weighted r.m.s. angular acceleration \[rad/s²\].
+    pub we_rms: f64,
+}
+
 /// Road holding of one tire.
 #[derive(Clone, Debug, PartialEq)]
 pub struct TireMetrics {
-    /// Element name (`tire.front_left`, …).
+    /// The corner (`front`, `rear_left`, …).
     pub name: String,
     /// Static load \[N\].
     pub static_load: f64,
     /// r.m.s. dynamic load over static load \[-\].
-    pub dynamic_ratio: f64,
+    pub tire_dynamic: f64,
     /// Time off the road \[s\].
     pub lift_off: f64,
 }
@@ -138,20 +143,25 @@ pub struct TireMetrics {
 /// Working space of one strut.
 #[derive(Clone, Debug, PartialEq)]
 pub struct StrutMetrics {
-    /// Spring element name (`spring.front_left`, …).
+    /// The corner (`front`, `rear_left`, …).
     pub name: String,
     /// r.m.s. deflection from static \[m\].
-    pub rms: f64,
+    pub strut_rms: f64,
     /// Largest |deflection| from static \[m\].
-    pub peak: f64,
+    pub strut_peak: f64,
+    /// Largest compression from static (bump, jounce) \[m\], ≥ 0.
+    pub strut_compression: f64,
+    /// Largest extension from static (rebound) \[m\], ≥ 0.
+    pub strut_rebound: f64,
     /// Time a bump stop (jounce or rebound) is in contact \[s\].
     pub stop_contact: f64,
 }
 
-/// The metrics of a run.
+/// The metrics of a run; each value is named, with its unit and meaning, in
+/// [`crate::catalog::METRICS`].
 #[derive(Clone, Debug, PartialEq)]
 pub struct RideMetrics {
-    /// Time from which the samples count \[s\], and the duration counted \[s\].
+    /// Time from which the samples count \[s\].
     pub from: f64,
     /// The trace's row at `from`: the window is `rows[first..]` (what a metric of one's
     /// own over the same window reads).
@@ -163,9 +173,8 @@ pub struct RideMetrics {
     pub dt: f64,
     /// Comfort per seat.
     pub seats: Vec<SeatMetrics>,
-    /// We-weighted r.m.s. of the body's angular accelerations \[rad/s²\], per angle
-    /// (`pitch`, `roll`) the body has.
-    pub rotations: Vec<(String, f64)>,
+    /// The body's rotations (`pitch`, `roll`) it has.
+    pub rotations: Vec<RotationMetrics>,
     /// Road holding per tire.
     pub tires: Vec<TireMetrics>,
     /// Working space per strut.
@@ -175,9 +184,9 @@ pub struct RideMetrics {
 /// Why the metrics of a run cannot be taken.
 #[derive(Debug, Error, PartialEq)]
 pub enum RideError {
-    /// The model has no body of that name.
-    #[error("the model has no body `{0}`")]
-    NoBody(String),
+    /// The car has no part of that name (a seat mass a seat needs).
+    #[error("the car has no {0}")]
+    NoPart(String),
     /// A seat the body cannot carry.
     #[error("seat `{seat}` at ({x}, {y}) m: {reason}")]
     Seat {
@@ -222,8 +231,8 @@ fn seat_acceleration(b: &Body, o: usize, n: usize, states: &[Vec<f64>], qdd: &[V
 
 /// The samples a run's metrics are taken over, and what every metric reads there.
 struct Window<'a> {
-    model: &'a Model,
-    id: jounce_mbd::BodyId,
+    car: &'a CarModel,
+    id: BodyId,
     body: &'a Body,
     /// The body's first coordinate, and the model's coordinates.
     offset: usize,
@@ -238,9 +247,10 @@ struct Window<'a> {
 }
 
 impl<'a> Window<'a> {
-    /// The samples of `trace` from `skip` \[s\] on, evenly spaced, of the body named `body`.
-    fn new(model: &'a Model, trace: &Trace, body: &str, skip: f64) -> Result<Self, RideError> {
-        let (id, b) = body_of(model, body)?;
+    /// The samples of `trace` (a run of `car`) from `skip` \[s\] on, evenly spaced.
+    fn new(car: &'a CarModel, trace: &Trace, skip: f64) -> Result<Self, RideError> {
+        let id = car.handles.body;
+        let b = car.body(id);
         let t = trace.column("t");
         let first = t.partition_point(|&ti| ti < skip);
         let count = t.len().saturating_sub(first);
@@ -268,28 +278,23 @@ impl<'a> Window<'a> {
                 count as f64 * dt
             )));
         }
-        let qdd = b.dof_names().iter().map(|d| column(model, trace, 0, &format!("{body}.{d}_ddot"))).collect();
-        Ok(Window { model, id, body: b, offset: model.body_offset(id), ndof: model.ndof(), first, dt, qdd })
+        let qdd = (0..b.ndof()).map(|k| column(trace, 0, body_channel(car, id, k, 2))).collect();
+        Ok(Window { car, id, body: b, offset: car.body_offset(id), ndof: car.ndof(), first, dt, qdd })
     }
 
     /// The vertical acceleration of `seat` at every sample of the run: of its seat mass
     /// for a seat on its cushion, else of its point of the body.
-    fn seat_whole(&self, trace: &Trace, seat: &Seat) -> Vec<f64> {
-        match seat.body_name() {
-            Some(b) => column(self.model, trace, 0, &format!("{b}.z_ddot")),
+    fn seat_whole(&self, trace: &Trace, seat: &Seat) -> Result<Vec<f64>, RideError> {
+        Ok(match seat_mass(self.car, seat)? {
+            Some(b) => column(trace, 0, body_channel(self.car, b, 0, 2)),
             None => self.floor_whole(trace, seat),
-        }
+        })
     }
 
     /// The vertical acceleration of the body's point under `seat` at every sample.
     fn floor_whole(&self, trace: &Trace, seat: &Seat) -> Vec<f64> {
-        let at = seat.floor_point(self.model, self.id, self.body);
+        let at = seat.floor_point(self.car, self.id, self.body);
         seat_acceleration(self.body, self.offset, self.ndof, &trace.states, &self.qdd, at)
-    }
-
-    /// The vertical acceleration of `seat` at every sample counted.
-    fn seat(&self, trace: &Trace, seat: &Seat) -> Vec<f64> {
-        self.seat_whole(trace, seat).split_off(self.first)
     }
 
     /// `signal` (one value per sample of the whole run) through `weighting`, the samples
@@ -301,36 +306,56 @@ impl<'a> Window<'a> {
     fn weighted(&self, weighting: &Weighting, signal: &[f64]) -> Vec<f64> {
         weighting.apply(signal, self.dt).split_off(self.first)
     }
+
+    /// Output column `i` of `trace` over the window.
+    fn column(&self, trace: &Trace, i: usize) -> Vec<f64> {
+        column(trace, self.first, i)
+    }
 }
 
-/// Channel `name` of `trace` from sample `first` on.
-fn column(model: &Model, trace: &Trace, first: usize, name: &str) -> Vec<f64> {
-    let i = model.channel_index(name).expect("a channel of this model");
+/// Output column `i` of `trace` from sample `first` on.
+fn column(trace: &Trace, first: usize, i: usize) -> Vec<f64> {
     trace.rows[first..].iter().map(|r| r[i]).collect()
 }
 
-/// The body named `body`.
-fn body_of<'a>(model: &'a Model, body: &str) -> Result<(jounce_mbd::BodyId, &'a Body), RideError> {
-    let id = model.body_by_name(body).ok_or_else(|| RideError::NoBody(body.into()))?;
-    Ok((id, model.body(id)))
+/// The column of body `id`'s coordinate `dof`, derivative `order`: every body records
+/// its coordinates, so a handle of the car always has one.
+fn body_channel(car: &CarModel, id: BodyId, dof: usize, order: u8) -> usize {
+    car.body_channel(id, dof, order).expect("every body records its coordinates")
 }
 
-/// Checks that the body named `body` can carry every seat (a point mass only at its
-/// origin, a body that does not roll only on its centreline): what a command checks
-/// before it runs.
-pub fn check_seats(model: &Model, body: &str, seats: &[Seat]) -> Result<(), RideError> {
-    let (id, b) = body_of(model, body)?;
+/// The column of element `id`'s `what` (deflection and force: every element records them;
+/// a tire its load).
+fn element_channel(car: &CarModel, id: ElementId, what: ElementChannel) -> usize {
+    car.element_channel(id, what).expect("every element records its deflection and force, a tire its load")
+}
+
+/// The seat mass of `seat`, for a seat on its cushion: the car's handle of that name,
+/// an error if the car has none.
+pub(crate) fn seat_mass(car: &CarModel, seat: &Seat) -> Result<Option<BodyId>, RideError> {
+    if !seat.cushion {
+        return Ok(None);
+    }
+    car.handles
+        .seat(&seat.name)
+        .map(|h| Some(h.seat))
+        .ok_or_else(|| RideError::NoPart(format!("seat mass for seat `{}` (a `[[seat]]` of the config)", seat.name)))
+}
+
+/// Checks that the car's body can carry every seat (a point mass only at its origin, a
+/// body that does not roll only on its centreline) and that a seat on its cushion has
+/// its seat mass: what a command checks before it runs.
+pub fn check_seats(car: &CarModel, seats: &[Seat]) -> Result<(), RideError> {
+    let id = car.handles.body;
+    let b = car.body(id);
     for s in seats {
-        let (x, y) = s.floor_point(model, id, b);
+        let (x, y) = s.floor_point(car, id, b);
         let bad = |reason: &str| RideError::Seat { seat: s.name.clone(), x: s.x, y: s.y, reason: reason.into() };
         if !(s.x.is_finite() && s.y.is_finite()) {
             return Err(bad("the position must be finite"));
         }
-        if let Some(name) = s.body_name() {
-            match model.body_by_name(&name).map(|i| model.body(i)) {
-                Some(Body::PointMass { .. }) => {}
-                _ => return Err(bad(&format!("the model has no seat mass `{name}` (a `[[seat]]` of the config)"))),
-            }
+        if seat_mass(car, s).is_err() {
+            return Err(bad(&format!("the car has no seat mass `{}` (a `[[seat]]` of the config)", s.name)));
         }
         match b {
             Body::PointMass { .. } if x != 0.0 || y != 0.0 => {
@@ -345,44 +370,31 @@ pub fn check_seats(model: &Model, body: &str, seats: &[Seat]) -> Result<(), Ride
     Ok(())
 }
 
-/// The vertical acceleration \[m/s²\] of `seat` on the body named `body` at every
-/// output sample from `skip` \[s\] on (evenly spaced), and the sample interval \[s\].
-pub fn seat_signal(
-    model: &Model,
-    trace: &Trace,
-    body: &str,
-    seat: &Seat,
-    skip: f64,
-) -> Result<(Vec<f64>, f64), RideError> {
-    check_seats(model, body, std::slice::from_ref(seat))?;
-    let w = Window::new(model, trace, body, skip)?;
-    Ok((w.seat(trace, seat), w.dt))
+/// The vertical acceleration \[m/s²\] of `seat` on the car's body at every output
+/// sample from `skip` \[s\] on (evenly spaced), and the sample interval \[s\].
+pub fn seat_signal(car: &CarModel, trace: &Trace, seat: &Seat, skip: f64) -> Result<(Vec<f64>, f64), RideError> {
+    check_seats(car, std::slice::from_ref(seat))?;
+    let w = Window::new(car, trace, skip)?;
+    Ok((w.seat_whole(trace, seat)?.split_off(w.first), w.dt))
 }
 
-/// The metrics of `trace` (a run of `model` on a uniform output grid) at `seats` on the
-/// body named `body`, over the samples from `skip` \[s\] on.
-pub fn ride_metrics(
-    model: &Model,
-    trace: &Trace,
-    body: &str,
-    seats: &[Seat],
-    skip: f64,
-) -> Result<RideMetrics, RideError> {
-    check_seats(model, body, seats)?;
-    let w = Window::new(model, trace, body, skip)?;
+/// The metrics of `trace` (a run of `car` on a uniform output grid) at `seats`, over the
+/// samples from `skip` \[s\] on.
+pub fn ride_metrics(car: &CarModel, trace: &Trace, seats: &[Seat], skip: f64) -> Result<RideMetrics, RideError> {
+    check_seats(car, seats)?;
+    let w = Window::new(car, trace, skip)?;
     let (first, dt) = (w.first, w.dt);
-    let col = |name: &str| column(model, trace, first, name);
-    let rotations: Vec<(String, f64)> = w
+    let rotations: Vec<RotationMetrics> = w
         .body
         .dof_names()
         .iter()
         .enumerate()
         .skip(1)
-        .map(|(i, d)| (d.to_string(), rms(&w.weighted(&Weighting::WE, &w.qdd[i]))))
+        .map(|(i, d)| RotationMetrics { name: d.to_string(), we_rms: rms(&w.weighted(&Weighting::WE, &w.qdd[i])) })
         .collect();
     let mut seat_metrics = vec![];
     for s in seats {
-        let whole = w.seat_whole(trace, s);
+        let whole = w.seat_whole(trace, s)?;
         let wk = w.weighted(&Weighting::WK, &whole);
         // The SEAT value: the seat's Wk r.m.s. over its floor's, both weighted over the run.
         let seat_value = s.cushion.then(|| rms(&wk) / rms(&w.weighted(&Weighting::WK, &w.floor_whole(trace, s))));
@@ -391,42 +403,43 @@ pub fn ride_metrics(
         seat_metrics.push(SeatMetrics {
             seat: s.clone(),
             wk_rms: rms(&w),
-            rms: rms(a),
+            unweighted_rms: rms(a),
             vdv: vdv(&w, dt),
             mtvv: mtvv(&w, dt, MTVV_WINDOW),
             crest: crest_factor(&w),
             evdv: 1.4 * rms(&w) * (w.len() as f64 * dt).powf(0.25),
             vtv: (rms(&w).powi(2)
-                + rotations.iter().filter_map(|(d, v)| rotation_factor(d).map(|k| (k * v).powi(2))).sum::<f64>())
+                + rotations.iter().filter_map(|r| rotation_factor(&r.name).map(|k| (k * r.we_rms).powi(2))).sum::<f64>())
             .sqrt(),
             seat_value,
         });
     }
     let mut tires = vec![];
     let mut struts = vec![];
-    for (eid, name) in model.element_names() {
-        if name.starts_with("tire.") {
-            let load = col(&format!("{name}.load"));
-            let static_load = model.static_force(eid);
-            let dynamic: Vec<f64> = load.iter().map(|l| l - static_load).collect();
-            tires.push(TireMetrics {
-                name: name.into(),
-                static_load,
-                dynamic_ratio: rms(&dynamic) / static_load,
-                lift_off: load.iter().filter(|l| **l <= 0.0).count() as f64 * dt,
-            });
-        }
-        if let Some(corner) = name.strip_prefix("spring.") {
-            let d = col(&format!("{name}.deflection"));
-            let stops: Vec<Vec<f64>> = ["bumper_jounce", "bumper_rebound"]
-                .iter()
-                .filter_map(|k| {
-                    model.channel_index(&format!("{k}.{corner}.force")).map(|_| col(&format!("{k}.{corner}.force")))
-                })
-                .collect();
-            let contact = (0..d.len()).filter(|&k| stops.iter().any(|f| f[k] != 0.0)).count() as f64 * dt;
-            struts.push(StrutMetrics { name: name.into(), rms: rms(&d), peak: peak(&d), stop_contact: contact });
-        }
+    for c in &car.handles.corners {
+        let load = w.column(trace, element_channel(car, c.tire, ElementChannel::Load));
+        let static_load = car.static_force(c.tire);
+        let dynamic: Vec<f64> = load.iter().map(|l| l - static_load).collect();
+        tires.push(TireMetrics {
+            name: c.name.clone(),
+            static_load,
+            tire_dynamic: rms(&dynamic) / static_load,
+            lift_off: load.iter().filter(|l| **l <= 0.0).count() as f64 * dt,
+        });
+        let d = w.column(trace, element_channel(car, c.spring, ElementChannel::Deflection));
+        let stops: Vec<Vec<f64>> =
+            c.stops().map(|id| w.column(trace, element_channel(car, id, ElementChannel::Force))).collect();
+        let contact = (0..d.len()).filter(|&k| stops.iter().any(|f| f[k] != 0.0)).count() as f64 * dt;
+        // The deflection is positive extended: compression is its negative side.
+        let (lo, hi) = d.iter().fold((0.0f64, 0.0f64), |(lo, hi), v| (lo.min(*v), hi.max(*v)));
+        struts.push(StrutMetrics {
+            name: c.name.clone(),
+            strut_rms: rms(&d),
+            strut_peak: peak(&d),
+            strut_compression: 0.0 - lo, // not −0 when it never compresses
+            strut_rebound: hi,
+            stop_contact: contact,
+        });
     }
     let (from, count) = (trace.rows[first][0], trace.rows.len() - first);
     Ok(RideMetrics {

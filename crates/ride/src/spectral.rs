@@ -26,6 +26,7 @@ use faer::c64;
 use jounce_linear::equivalent::{power, ElementOutput, Inputs};
 use jounce_linear::{Equivalent, Linearised, RandomRoad};
 use jounce_mbd::Model;
+use jounce_vehicles::CarModel;
 
 use crate::run::{RideError, Seat};
 use crate::weighting::Weighting;
@@ -38,9 +39,10 @@ pub struct Predicted {
     /// Per seat on its cushion: its SEAT value, the Wk r.m.s. on the seat over the
     /// floor's \[-\].
     pub seat_values: Vec<(String, f64)>,
-    /// Per tire: the r.m.s. dynamic load over the static load \[-\].
+    /// Per tire (by corner): the r.m.s. dynamic load over the static load \[-\]
+    /// (`tire_dynamic`).
     pub tires: Vec<(String, f64)>,
-    /// Per strut (spring element): the r.m.s. deflection \[m\].
+    /// Per strut (by corner): the r.m.s. deflection \[m\] (`strut_rms`).
     pub struts: Vec<(String, f64)>,
     /// Per seat: its vertical acceleration's PSD \[(m/s²)²/Hz\], unweighted, at each of
     /// the frequencies asked for (the plots' line beside the run's Welch estimate).
@@ -60,13 +62,14 @@ struct Setup {
 }
 
 impl Setup {
-    fn new(model: &Model, seats: &[Seat]) -> Result<Self, RideError> {
+    fn new(car: &CarModel, seats: &[Seat]) -> Result<Self, RideError> {
+        let model = &car.model;
         let v = model.speed();
         if v <= 0.0 {
             return Err(RideError::Samples("the frequency-domain path needs a moving car (speed > 0)".into()));
         }
-        crate::run::check_seats(model, "body", seats)?;
-        let id = model.body_by_name("body").ok_or_else(|| RideError::NoBody("body".into()))?;
+        crate::run::check_seats(car, seats)?;
+        let id = car.handles.body;
         let body = model.body(id);
         let (o, nb, n) = (model.body_offset(id), body.ndof(), model.ndof());
         let x0 = model.static_state();
@@ -78,9 +81,7 @@ impl Setup {
             let mut row = vec![0.0; n];
             row[o..o + nb].copy_from_slice(&jac[..nb]);
             floor_rows.push(row.clone());
-            if let Some(name) = s.body_name() {
-                // Checked by check_seats: the seat mass is a point mass of the model.
-                let b = model.body_by_name(&name).expect("a seat mass");
+            if let Some(b) = crate::run::seat_mass(car, s)? {
                 row = vec![0.0; n];
                 row[model.body_offset(b)] = 1.0;
             }
@@ -120,7 +121,7 @@ pub fn no_prediction(model: &Model) -> Option<String> {
 /// (a seat's elements are linear) and driven by one road under every contact. The
 /// seat's dynamics see only its floor's motion, so the ratio is the seat's own
 /// base-excitation transmissibility whatever drives the floor.
-pub fn seat_transmissibility(model: &Model, seat: &Seat, freqs: &[f64]) -> Result<Vec<c64>, RideError> {
+pub fn seat_transmissibility(car: &CarModel, seat: &Seat, freqs: &[f64]) -> Result<Vec<c64>, RideError> {
     if !seat.cushion {
         return Err(RideError::Seat {
             seat: seat.name.clone(),
@@ -129,8 +130,8 @@ pub fn seat_transmissibility(model: &Model, seat: &Seat, freqs: &[f64]) -> Resul
             reason: "a point of the body has no transmissibility: it is the floor".into(),
         });
     }
-    let setup = Setup::new(model, std::slice::from_ref(seat))?;
-    let linear = Linearised::new(model);
+    let setup = Setup::new(car, std::slice::from_ref(seat))?;
+    let linear = Linearised::new(car);
     Ok(freqs
         .iter()
         .map(|&f| {
@@ -150,7 +151,7 @@ pub fn seat_transmissibility(model: &Model, seat: &Seat, freqs: &[f64]) -> Resul
 /// then has the PSD `G·(|H_L|² + |H_R|² + 2γ·Re(H_L·H̄_R))`. Each seat's acceleration
 /// PSD is also given at `psd_freqs` \[Hz\] (none if empty), from the same linearisation.
 pub fn predict(
-    model: &Model,
+    car: &CarModel,
     gd: impl Fn(f64) -> f64,
     coherence: impl Fn(f64) -> f64,
     band: (f64, f64),
@@ -158,14 +159,17 @@ pub fn predict(
     points: usize,
     psd_freqs: &[f64],
 ) -> Result<Predicted, RideError> {
-    let mut setup = Setup::new(model, seats)?;
+    let mut setup = Setup::new(car, seats)?;
     let road = RandomRoad { gd: &gd, coherence: &coherence, band };
-    let (linearisation, linear) = setup.linearise(model, &road)?;
-    let outputs: Vec<usize> = (0..setup.elements.len())
-        .filter(|&i| {
-            let n = &setup.elements[i].name;
-            n.starts_with("tire.") || n.starts_with("spring.")
-        })
+    let (linearisation, linear) = setup.linearise(car, &road)?;
+    // Each corner's tire (its dynamic load) and spring (the strut's deflection), by
+    // handle: `(index into the linear outputs, is a tire, corner)`.
+    let index_of = |id| setup.elements.iter().position(|e| e.id == id).expect("every element is a linear output");
+    let outputs: Vec<(usize, bool, &str)> = car
+        .handles
+        .corners
+        .iter()
+        .flat_map(|c| [(index_of(c.tire), true, c.name.as_str()), (index_of(c.spring), false, c.name.as_str())])
         .collect();
     let mut seat_ms = vec![0.0; seats.len()];
     let mut floor_ms = vec![0.0; seats.len()];
@@ -182,9 +186,9 @@ pub fn predict(
             let floor_h = setup.floor_rows.iter().map(|row| acceleration(row, &x, w)).collect();
             let el_h = outputs
                 .iter()
-                .map(|&i| {
+                .map(|&(i, tire, _)| {
                     let e = &setup.elements[i];
-                    if e.name.starts_with("tire.") {
+                    if tire {
                         e.force(&x, &u, w)
                     } else {
                         e.extension(&x, &u)
@@ -232,12 +236,11 @@ pub fn predict(
             out.seat_values.push((s.name.clone(), (seat_ms[i] / floor_ms[i]).sqrt()));
         }
     }
-    for (&i, ms) in outputs.iter().zip(&el_ms) {
-        let e = &setup.elements[i];
-        if e.name.starts_with("tire.") {
-            out.tires.push((e.name.clone(), ms.sqrt() / model.static_force(e.id)));
+    for (&(i, tire, corner), ms) in outputs.iter().zip(&el_ms) {
+        if tire {
+            out.tires.push((corner.to_string(), ms.sqrt() / car.static_force(setup.elements[i].id)));
         } else {
-            out.struts.push((e.name.clone(), ms.sqrt()));
+            out.struts.push((corner.to_string(), ms.sqrt()));
         }
     }
     Ok(out)

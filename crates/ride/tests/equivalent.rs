@@ -46,7 +46,7 @@ fn runs(make: impl Fn(u64) -> VehicleSpec, seats: &[Seat]) -> Vec<RideMetrics> {
             let model = build(&make(seed), Layout::Bicycle).unwrap();
             // 85 s at 22.2 m/s: 1890 m of the 2000-m road.
             let trace = Trace::record(&model, &mut Rk4::new(1e-3), 85.0).unwrap();
-            ride_metrics(&model, &trace, "body", seats, SKIP).unwrap()
+            ride_metrics(&model, &trace, seats, SKIP).unwrap()
         })
         .collect()
 }
@@ -78,10 +78,10 @@ fn equivalent_linearisation_predicts_the_quadratic_car() {
         };
         let mut worst = check("seat Wk rms", runs.iter().map(|m| m.seats[0].wk_rms).collect(), p.seats[0].1);
         for (i, t) in p.tires.iter().enumerate() {
-            worst = worst.max(check(&t.0, runs.iter().map(|m| m.tires[i].dynamic_ratio).collect(), t.1));
+            worst = worst.max(check(&t.0, runs.iter().map(|m| m.tires[i].tire_dynamic).collect(), t.1));
         }
         for (i, s) in p.struts.iter().enumerate() {
-            worst = worst.max(check(&s.0, runs.iter().map(|m| m.struts[i].rms).collect(), s.1));
+            worst = worst.max(check(&s.0, runs.iter().map(|m| m.struts[i].strut_rms).collect(), s.1));
         }
         eprintln!("{report}");
         worst
@@ -167,7 +167,7 @@ fn a_softer_cushion_lowers_the_seat_value() {
         let seats: Vec<Seat> = Seat::of_config(&spec).into_iter().chain(driver()).collect();
         let model = build(&spec, Layout::Bicycle).unwrap();
         let trace = Trace::record(&model, &mut Rk4::new(1e-3), 45.0).unwrap();
-        let m = ride_metrics(&model, &trace, "body", &seats, SKIP).unwrap();
+        let m = ride_metrics(&model, &trace, &seats, SKIP).unwrap();
         let r = road(3);
         let p = predict(&model, |n| r.psd(n), |_| 1.0, (r.n_min, r.n_max), &seats, 8_000, &[]).unwrap();
         (m, p)

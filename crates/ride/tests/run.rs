@@ -18,9 +18,9 @@ fn seat_acceleration_includes_pitch_and_roll() {
     let model = build(&reference_case(), Layout::Full).unwrap();
     let trace = Trace::record(&model, &mut Rk4::new(1e-3), 3.0).unwrap();
     let s = seat("driver", 0.6, 0.4);
-    let m = ride_metrics(&model, &trace, "body", std::slice::from_ref(&s), 1.0).unwrap();
+    let m = ride_metrics(&model, &trace, std::slice::from_ref(&s), 1.0).unwrap();
     let id = model.body_by_name("body").unwrap();
-    let (_, _, body) = model.bodies().nth(id.index()).unwrap();
+    let body = model.body(id);
     let (o, nb, n) = (model.body_offset(id), body.ndof(), model.ndof());
     let z: Vec<f64> =
         trace.states.iter().map(|x| body.point(s.x, s.y, &x[o..o + nb], &x[n + o..n + o + nb]).z).collect();
@@ -29,10 +29,10 @@ fn seat_acceleration_includes_pitch_and_roll() {
     let first = t.partition_point(|&ti| ti < 1.0);
     let fd: Vec<f64> = (first..z.len() - 1).map(|k| (z[k + 1] - 2.0 * z[k] + z[k - 1]) / (dt * dt)).collect();
     let fd_rms = jounce_ride::rms(&fd);
-    let got = m.seats[0].rms;
+    let got = m.seats[0].unweighted_rms;
     assert!((got / fd_rms - 1.0).abs() < 1e-3, "{got} vs {fd_rms}");
-    let other = ride_metrics(&model, &trace, "body", &[seat("ahead", 1.1, 0.4)], 1.0).unwrap();
-    assert!((other.seats[0].rms / got - 1.0).abs() > 0.05);
+    let other = ride_metrics(&model, &trace, &[seat("ahead", 1.1, 0.4)], 1.0).unwrap();
+    assert!((other.seats[0].unweighted_rms / got - 1.0).abs() > 0.05);
 }
 
 /// The symmetric full car on one road is the bicycle (`docs/validation.md`), so each of
@@ -43,7 +43,7 @@ fn the_symmetric_full_car_rides_as_the_bicycle() {
     let run = |layout| {
         let model = build(&reference_case(), layout).unwrap();
         let trace = Trace::record(&model, &mut Rk4::new(1e-3), 4.0).unwrap();
-        ride_metrics(&model, &trace, "body", &[seat("s", 0.4, 0.0)], 1.0).unwrap()
+        ride_metrics(&model, &trace, &[seat("s", 0.4, 0.0)], 1.0).unwrap()
     };
     let (full, bicycle) = (run(Layout::Full), run(Layout::Bicycle));
     let close = |a: f64, b: f64| (a / b - 1.0).abs() < 1e-8;
@@ -54,22 +54,67 @@ fn the_symmetric_full_car_rides_as_the_bicycle() {
         bicycle.seats[0].wk_rms
     );
     let ratio =
-        |m: &jounce_ride::RideMetrics, name: &str| m.tires.iter().find(|t| t.name == name).unwrap().dynamic_ratio;
-    assert!(close(ratio(&full, "tire.front_left"), ratio(&bicycle, "tire.front")));
-    assert!(close(ratio(&full, "tire.rear_right"), ratio(&bicycle, "tire.rear")));
-    assert!(!close(ratio(&full, "tire.front_left"), ratio(&bicycle, "tire.rear")), "front and rear differ");
-    let travel = |m: &jounce_ride::RideMetrics, name: &str| m.struts.iter().find(|s| s.name == name).unwrap().rms;
-    assert!(close(travel(&full, "spring.rear_left"), travel(&bicycle, "spring.rear")));
+        |m: &jounce_ride::RideMetrics, name: &str| m.tires.iter().find(|t| t.name == name).unwrap().tire_dynamic;
+    assert!(close(ratio(&full, "front_left"), ratio(&bicycle, "front")));
+    assert!(close(ratio(&full, "rear_right"), ratio(&bicycle, "rear")));
+    assert!(!close(ratio(&full, "front_left"), ratio(&bicycle, "rear")), "front and rear differ");
+    let travel =
+        |m: &jounce_ride::RideMetrics, name: &str| m.struts.iter().find(|s| s.name == name).unwrap().strut_rms;
+    assert!(close(travel(&full, "rear_left"), travel(&bicycle, "rear")));
 }
 
 #[test]
 fn seats_the_body_cannot_carry_are_refused() {
     let model = build(&reference_case(), Layout::Bicycle).unwrap();
     let trace = Trace::record(&model, &mut Rk4::new(1e-3), 0.1).unwrap();
-    let e = ride_metrics(&model, &trace, "body", &[seat("a", 0.0, 0.3)], 0.0).unwrap_err();
+    let e = ride_metrics(&model, &trace, &[seat("a", 0.0, 0.3)], 0.0).unwrap_err();
     assert!(matches!(e, RideError::Seat { .. }) && e.to_string().contains("does not roll"), "{e}");
-    assert!(matches!(ride_metrics(&model, &trace, "body", &[], 0.2), Err(RideError::Samples(_))));
-    assert!(matches!(ride_metrics(&model, &trace, "cabin", &[], 0.0), Err(RideError::NoBody(_))));
+    assert!(matches!(ride_metrics(&model, &trace, &[], 0.2), Err(RideError::Samples(_))));
+    // A seat on a cushion the car does not have.
+    let ghost = Seat { cushion: true, ..seat("ghost", 0.0, 0.0) };
+    let e = ride_metrics(&model, &trace, &[ghost], 0.0).unwrap_err();
+    assert!(matches!(&e, RideError::Seat { seat, .. } if seat == "ghost") && e.to_string().contains("no seat mass"), "{e}");
+}
+
+/// The metrics find the car's parts by the handles its assembly made, not by name: a
+/// user's own parts named like the car's (an element `tire.spare`, a body `seat.ghost`)
+/// neither join the metrics nor stand in for a missing part (before, a `tire.` prefix
+/// made any element a tire, and a missing name became NaN).
+#[test]
+fn parts_are_found_by_handle_not_by_name() {
+    use jounce_mbd::{Body, ElementOptions, Measure};
+    let mut asm = jounce_vehicles::assemble(&reference_case(), Layout::Bicycle).unwrap();
+    let b = &mut asm.builder;
+    let ghost = b.body("seat.ghost", Body::PointMass { mass: 10.0 }).unwrap();
+    let (gp, floor) = (b.center(ghost).unwrap(), b.point(asm.body, 0.5, 0.0).unwrap());
+    let law = jounce_mbd::LinearSpring::new(2e4).unwrap();
+    b.element("tire.spare", Measure::between(gp, floor), law, ElementOptions::default()).unwrap();
+    let car = asm.build().unwrap();
+    let trace = Trace::record(&car, &mut Rk4::new(1e-3), 2.0).unwrap();
+    let m = ride_metrics(&car, &trace, &[seat("cg", 0.0, 0.0)], 0.5).unwrap();
+    let names: Vec<&str> = m.tires.iter().map(|t| t.name.as_str()).collect();
+    assert_eq!(names, ["front", "rear"], "only the car's corners are tires");
+    assert!(m.tires.iter().all(|t| t.tire_dynamic.is_finite() && t.static_load > 0.0));
+    // The body named like a seat mass is not a seat: the car has no [[seat]] `ghost`.
+    let e = ride_metrics(&car, &trace, &[Seat { cushion: true, ..seat("ghost", 0.5, 0.0) }], 0.5).unwrap_err();
+    assert!(e.to_string().contains("no seat mass `ghost`"), "{e}");
+    // The negative control: the same name as the car's own [[seat]] is found by handle.
+    let mut spec = reference_case();
+    let (mass, stiffness, damping) = (10.0, 2e4, 300.0);
+    spec.seat = vec![jounce_vehicles::seat::SeatSpec {
+        name: "ghost".into(),
+        x: 0.5,
+        y: 0.0,
+        mass,
+        stiffness,
+        damping,
+        occupant: None,
+    }];
+    let car = build(&spec, Layout::Bicycle).unwrap();
+    let trace = Trace::record(&car, &mut Rk4::new(1e-3), 2.0).unwrap();
+    let seats = jounce_ride::Seat::of_config(&spec);
+    let m = ride_metrics(&car, &trace, &seats, 0.5).unwrap();
+    assert!(m.seats[0].seat_value.is_some_and(f64::is_finite));
 }
 
 /// ISO 2631-1 weights the signal as it is, not from the window's start: the seat's
@@ -88,8 +133,8 @@ fn the_weighting_runs_over_the_whole_run() {
     let trace = Trace::record(&model, &mut Rk4::new(1e-3), 10.0).unwrap();
     let s = seat("driver", 0.5, 0.0);
     let skip = 1.0;
-    let m = ride_metrics(&model, &trace, "body", std::slice::from_ref(&s), skip).unwrap();
-    let (whole, dt) = jounce_ride::run::seat_signal(&model, &trace, "body", &s, 0.0).unwrap();
+    let m = ride_metrics(&model, &trace, std::slice::from_ref(&s), skip).unwrap();
+    let (whole, dt) = jounce_ride::run::seat_signal(&model, &trace, &s, 0.0).unwrap();
     let first = trace.column("t").partition_point(|&t| t < skip);
     let weighted = Weighting::WK.apply(&whole, dt);
     let w = &weighted[first..];
@@ -120,9 +165,9 @@ fn combined_and_estimated_values_are_their_definitions() {
     spec.road.right = Some(jounce_vehicles::spec::ProfileSpec::Iso8608Parallel { track_width: None });
     let model = build(&spec, Layout::Full).unwrap();
     let trace = Trace::record(&model, &mut Rk4::new(1e-3), 40.0).unwrap();
-    let m = ride_metrics(&model, &trace, "body", &[seat("driver", 0.5, 0.35)], 2.0).unwrap();
+    let m = ride_metrics(&model, &trace, &[seat("driver", 0.5, 0.35)], 2.0).unwrap();
     let s = &m.seats[0];
-    let we = |d: &str| m.rotations.iter().find(|(n, _)| n == d).unwrap().1;
+    let we = |d: &str| m.rotations.iter().find(|r| r.name == d).unwrap().we_rms;
     let vtv = (s.wk_rms.powi(2) + (0.63 * we("roll")).powi(2) + (0.40 * we("pitch")).powi(2)).sqrt();
     assert!((s.vtv / vtv - 1.0).abs() < 1e-12 && s.vtv > s.wk_rms, "{} vs {vtv}", s.vtv);
     let t: f64 = 38.0 + 1e-3; // the window's samples: 38 001 of them at 1 ms
@@ -134,7 +179,7 @@ fn combined_and_estimated_values_are_their_definitions() {
     for (what, car, t_end) in [("quadratic", quadratic, 40.0), ("sine", reference_case(), 10.0)] {
         let model = build(&car, Layout::Full).unwrap();
         let trace = Trace::record(&model, &mut Rk4::new(1e-3), t_end).unwrap();
-        let m = ride_metrics(&model, &trace, "body", &[seat("driver", 0.5, 0.35)], 2.0).unwrap();
+        let m = ride_metrics(&model, &trace, &[seat("driver", 0.5, 0.35)], 2.0).unwrap();
         let r = m.seats[0].vdv / m.seats[0].evdv;
         assert!((r / gaussian - 1.0).abs() > 0.04, "{what} is not Gaussian: VDV/eVDV {r}");
     }

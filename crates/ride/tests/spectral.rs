@@ -36,7 +36,7 @@ fn time_domain(seed: u64, linear: bool) -> RideMetrics {
     let model = build(&spec(seed, linear), Layout::Bicycle).unwrap();
     // 85 s at 22.2 m/s: 1890 m of the 2000-m road.
     let trace = Trace::record(&model, &mut Rk4::new(1e-3), 85.0).unwrap();
-    ride_metrics(&model, &trace, "body", &seats(), SKIP).unwrap()
+    ride_metrics(&model, &trace, &seats(), SKIP).unwrap()
 }
 
 /// Mean and standard error over the seeds of each metric `pick` returns.
@@ -59,8 +59,8 @@ fn time_and_frequency_domain_agree_on_a_linear_car() {
     let predicted = predict(&model, |n| r.psd(n), |_| 1.0, (r.n_min, r.n_max), &seats(), 20_000, &[]).unwrap();
     let runs: Vec<RideMetrics> = (0..SEEDS).map(|s| time_domain(s, true)).collect();
     let seat = stats(&runs, |m| m.seats.iter().map(|s| s.wk_rms).collect());
-    let tire = stats(&runs, |m| m.tires.iter().map(|t| t.dynamic_ratio).collect());
-    let strut = stats(&runs, |m| m.struts.iter().map(|s| s.rms).collect());
+    let tire = stats(&runs, |m| m.tires.iter().map(|t| t.tire_dynamic).collect());
+    let strut = stats(&runs, |m| m.struts.iter().map(|s| s.strut_rms).collect());
     compare(&[
         ("seat Wk rms", &seat, predicted.seats.iter().map(|s| s.1).collect()),
         ("tire dynamic/static", &tire, predicted.tires.iter().map(|t| t.1).collect()),
@@ -127,11 +127,11 @@ fn two_tracks_through_their_coherence() {
         .map(|seed| {
             let model = build(&full(seed), Layout::Full).unwrap();
             let trace = Trace::record(&model, &mut Rk4::new(1e-3), 85.0).unwrap();
-            ride_metrics(&model, &trace, "body", &seats, SKIP).unwrap()
+            ride_metrics(&model, &trace, &seats, SKIP).unwrap()
         })
         .collect();
     let seat = stats(&runs, |m| m.seats.iter().map(|s| s.wk_rms).collect());
-    let tire = stats(&runs, |m| m.tires.iter().map(|t| t.dynamic_ratio).collect());
+    let tire = stats(&runs, |m| m.tires.iter().map(|t| t.tire_dynamic).collect());
     let report = compare(&[
         ("seat Wk rms", &seat, predicted.seats.iter().map(|s| s.1).collect()),
         ("tire dynamic/static", &tire, predicted.tires.iter().map(|t| t.1).collect()),

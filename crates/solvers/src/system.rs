@@ -42,7 +42,7 @@ impl OdeSystem for ModelSystem<'_> {
     }
     fn switch_name(&self, k: usize) -> String {
         let id = self.model.switch_owner(k);
-        id.and_then(|id| self.model.element_names().nth(id.index())).map(|(_, n)| n.to_string()).unwrap_or_default()
+        id.map(|id| self.model.element_name(id).to_string()).unwrap_or_default()
     }
     fn set_segment(&mut self, segment: Option<(f64, f64)>) {
         match segment {

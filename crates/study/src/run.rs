@@ -46,7 +46,7 @@ pub fn evaluate(study: &Study, point: &[f64], allow_large: bool, trace_to: Optio
     // factor may move or soften them).
     let seats: Vec<jounce_ride::Seat> =
         study.seats.iter().cloned().chain(jounce_ride::Seat::of_config(&case.car)).collect();
-    let metrics = jounce_ride::ride_metrics(&model, &trace, "body", &seats, case.skip).map_err(|e| e.to_string())?;
+    let metrics = jounce_ride::ride_metrics(&model, &trace, &seats, case.skip).map_err(|e| e.to_string())?;
     let mut out = Vec::with_capacity(study.outputs.len());
     for o in &study.outputs {
         let v = o.value(&model, &metrics, &trace);

@@ -398,7 +398,7 @@ impl Study {
             }
         }
         let all_seats: Vec<jounce_ride::Seat> = study.seats.iter().cloned().chain(car_seats).collect();
-        jounce_ride::run::check_seats(&model, "body", &all_seats).map_err(|e| invalid("seats", "", e.to_string()))?;
+        jounce_ride::run::check_seats(&model, &all_seats).map_err(|e| invalid("seats", "", e.to_string()))?;
         if spec.outputs.is_empty() {
             return Err(invalid("outputs", "[]", "a study needs at least one output (e.g. \"wk_rms.driver\")"));
         }

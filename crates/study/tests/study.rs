@@ -87,13 +87,13 @@ type = "grid"
         let model = jounce_vehicles::build(&spec, jounce_vehicles::Layout::Bicycle).unwrap();
         let trace = jounce_solvers::Trace::record(&model, &mut jounce_solvers::Rk4::new(1e-3), 2.0).unwrap();
         let seat = jounce_ride::Seat::floor("driver", 0.5, 0.0);
-        let m = jounce_ride::ride_metrics(&model, &trace, "body", &[seat], 0.5).unwrap();
-        let tire = m.tires.iter().map(|t| t.dynamic_ratio).fold(f64::NEG_INFINITY, f64::max);
+        let m = jounce_ride::ride_metrics(&model, &trace, &[seat], 0.5).unwrap();
+        let tire = m.tires.iter().map(|t| t.tire_dynamic).fold(f64::NEG_INFINITY, f64::max);
         let first = trace.rows.partition_point(|row| row[0] < 0.5);
         let z = model.channel_index("body.z").unwrap();
         let peak = trace.rows[first..].iter().fold(0.0f64, |a, row| a.max(row[z].abs()));
         let got = r.outcome.as_ref().unwrap();
-        assert_eq!(got, &vec![m.seats[0].wk_rms, tire, m.struts[0].rms, peak], "design {}", r.design);
+        assert_eq!(got, &vec![m.seats[0].wk_rms, tire, m.struts[0].strut_rms, peak], "design {}", r.design);
         assert_eq!(m.struts[0].name, "spring.front");
     }
     let comfort: Vec<f64> = t.rows.iter().map(|r| r.outcome.as_ref().unwrap()[0]).collect();
@@ -457,7 +457,7 @@ fn a_load_case_is_a_categorical_factor() {
         let model = jounce_vehicles::build(&spec, jounce_vehicles::Layout::Bicycle).unwrap();
         let trace = jounce_solvers::Trace::record(&model, &mut jounce_solvers::Rk4::new(1e-3), 2.0).unwrap();
         let seat = jounce_ride::Seat::floor("driver", 0.5, 0.0);
-        let m = jounce_ride::ride_metrics(&model, &trace, "body", &[seat], 0.5).unwrap();
+        let m = jounce_ride::ride_metrics(&model, &trace, &[seat], 0.5).unwrap();
         let got = r.outcome.as_ref().unwrap();
         assert_eq!(got[0], m.seats[0].wk_rms, "design {}", r.design);
         peaks.push(got[3]);
@@ -600,7 +600,7 @@ fn a_car_seat_is_an_output_and_its_cushion_a_factor() {
         let model = jounce_vehicles::build(&spec, jounce_vehicles::Layout::Bicycle).unwrap();
         let trace = jounce_solvers::Trace::record(&model, &mut jounce_solvers::Rk4::new(1e-3), 2.0).unwrap();
         let seats = [jounce_ride::Seat::floor("driver", 0.5, 0.0), jounce_ride::Seat::of_config(&spec).remove(0)];
-        let m = jounce_ride::ride_metrics(&model, &trace, "body", &seats, 0.5).unwrap();
+        let m = jounce_ride::ride_metrics(&model, &trace, &seats, 0.5).unwrap();
         let got = r.outcome.as_ref().unwrap();
         assert_eq!(got, &vec![m.seats[1].wk_rms, m.seats[1].seat_value.unwrap()], "design {}", r.design);
         assert!((got[1] - m.seats[1].wk_rms / m.seats[0].wk_rms).abs() < 1e-12);

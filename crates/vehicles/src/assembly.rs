@@ -73,8 +73,76 @@ pub struct CornerHandles {
     pub damper: ElementId,
     /// Tire.
     pub tire: ElementId,
+    /// The jounce (compression) bump stop, where configured.
+    pub bumper_jounce: Option<ElementId>,
+    /// The rebound stop, where configured.
+    pub bumper_rebound: Option<ElementId>,
     /// The config key its values come from (`front`, or `front_left` when overridden).
     pub key: String,
+}
+
+impl CornerHandles {
+    /// The bump stops it has (jounce first).
+    pub fn stops(&self) -> impl Iterator<Item = ElementId> + '_ {
+        self.bumper_jounce.iter().chain(self.bumper_rebound.iter()).copied()
+    }
+}
+
+/// The handles of one seat on its cushion (a `[[seat]]` of the config).
+#[derive(Clone, Debug)]
+pub struct SeatHandles {
+    /// Its name (`driver`, …).
+    pub name: String,
+    /// The seat mass.
+    pub seat: BodyId,
+    /// The point of the body under it, where the cushion is joined.
+    pub floor: PointId,
+    /// The occupant's mass on the seat, where configured.
+    pub occupant: Option<BodyId>,
+}
+
+/// The typed handles of a built car's parts: what every consumer (metrics, the
+/// spectral prediction, study outputs, figures, validation) finds them by. Names are
+/// made once, by the assembly, for people and files; nothing finds a part by its name.
+#[derive(Clone, Debug)]
+pub struct Handles {
+    /// The sprung body.
+    pub body: BodyId,
+    /// The corners, in the order they were assembled (front before rear, left before right).
+    pub corners: Vec<CornerHandles>,
+    /// The seats on their cushions.
+    pub seats: Vec<SeatHandles>,
+}
+
+impl Handles {
+    /// The corner named `name` (`front`, `rear_left`, …).
+    pub fn corner(&self, name: &str) -> Option<&CornerHandles> {
+        self.corners.iter().find(|c| c.name == name)
+    }
+
+    /// The seat named `name`.
+    pub fn seat(&self, name: &str) -> Option<&SeatHandles> {
+        self.seats.iter().find(|s| s.name == name)
+    }
+}
+
+/// A built car: its model and the handles of its parts. It reads as the [`Model`] it
+/// holds (`Deref`), so whatever takes a model takes a car.
+#[derive(Debug)]
+pub struct CarModel {
+    /// The model.
+    pub model: Model,
+    /// Its parts.
+    pub handles: Handles,
+    /// The layout it was built as.
+    pub layout: Layout,
+}
+
+impl std::ops::Deref for CarModel {
+    type Target = Model;
+    fn deref(&self) -> &Model {
+        &self.model
+    }
 }
 
 /// A vehicle being assembled: add your own bodies and elements to `builder`
@@ -87,6 +155,8 @@ pub struct Assembly {
     pub body: BodyId,
     /// The corners.
     pub corners: Vec<CornerHandles>,
+    /// The seats.
+    pub seats: Vec<SeatHandles>,
     /// The layout.
     pub layout: Layout,
     /// The design attitude as given (`None`: the attitude from gravity), for errors.
@@ -99,8 +169,8 @@ impl Assembly {
     /// Validates and solves the static equilibrium. At the design position, a car whose
     /// springs or tires would have to pull to hold it there is refused, naming the
     /// design and the element.
-    pub fn build(self) -> Result<Model, ConfigError> {
-        let Assembly { builder, body, corners, design, load_case, .. } = self;
+    pub fn build(self) -> Result<CarModel, ConfigError> {
+        let Assembly { builder, body, corners, seats, layout, design, load_case } = self;
         let unreachable = |design: &str, reason: String| ConfigError::Invalid {
             key: "design.attitude".into(),
             value: design.to_string(),
@@ -143,19 +213,19 @@ impl Assembly {
             }
         }
         static_state_is_a_car(&model, body, &corners)?;
-        Ok(model)
+        Ok(CarModel { model, handles: Handles { body, corners, seats }, layout })
     }
 }
 
 /// Builds a layout of `spec` at static equilibrium, carrying the load `spec.load`
 /// selects (the design load unless a load case is named).
-pub fn build(spec: &VehicleSpec, layout: Layout) -> Result<Model, ConfigError> {
+pub fn build(spec: &VehicleSpec, layout: Layout) -> Result<CarModel, ConfigError> {
     assemble(spec, layout)?.build()
 }
 
 /// Builds the car of `spec` at its design load, whatever `spec.load` selects: the car
 /// whose static state is the design position, against which a load case's sag is told.
-pub fn build_design(spec: &VehicleSpec, layout: Layout) -> Result<Model, ConfigError> {
+pub fn build_design(spec: &VehicleSpec, layout: Layout) -> Result<CarModel, ConfigError> {
     assemble_design(spec, layout)?.build()
 }
 
@@ -171,7 +241,7 @@ pub fn assemble_design(spec: &VehicleSpec, layout: Layout) -> Result<Assembly, C
 pub fn assemble(spec: &VehicleSpec, layout: Layout) -> Result<Assembly, ConfigError> {
     match spec.selected_load_case()? {
         None => assemble_design(spec, layout),
-        Some(_) => assemble_loaded(spec, layout, &build_design(spec, layout)?),
+        Some(_) => assemble_loaded(spec, layout, &build_design(spec, layout)?.model),
     }
 }
 
@@ -318,7 +388,7 @@ fn assemble_at(spec: &VehicleSpec, layout: Layout, hardware: Option<Hardware>) -
             }
         }
     }
-    add_seats(&mut mb, spec, layout, body, (mp.cx, mp.cy))?;
+    let seats = add_seats(&mut mb, spec, layout, body, (mp.cx, mp.cy))?;
     let design = given.then(|| {
         let d = &spec.design;
         format!("given (pitch_deg = {}, roll_deg = {}; {} kg of payload)", d.pitch_deg, d.roll_deg, mp.mass - m)
@@ -327,7 +397,7 @@ fn assemble_at(spec: &VehicleSpec, layout: Layout, hardware: Option<Hardware>) -
         fit_hardware(&mut mb, h.design)?;
     }
     let load_case = hardware.map(|h| (h.index, h.name.to_string()));
-    Ok(Assembly { builder: mb, body, corners, layout, design, load_case })
+    Ok(Assembly { builder: mb, body, corners, seats, layout, design, load_case })
 }
 
 /// Adds each seat of `spec` ([`crate::seat`]) to `body`, whose datum (the empty CG) lies
@@ -341,7 +411,8 @@ fn add_seats(
     layout: Layout,
     body: BodyId,
     datum: (f64, f64),
-) -> Result<(), ConfigError> {
+) -> Result<Vec<SeatHandles>, ConfigError> {
+    let mut seats = vec![];
     for (i, s) in spec.seat.iter().enumerate() {
         let key = format!("seat[{i}]");
         let floor = match layout {
@@ -357,6 +428,7 @@ fn add_seats(
             .map_err(|e| ConfigError::at(&key, e))?;
         mb.element(&format!("cushion.{}", s.name), cushion.clone(), k, ElementOptions::default())?;
         mb.element(&format!("cushion_damper.{}", s.name), cushion, c, ElementOptions::default())?;
+        let mut occupant = None;
         if let Some(o) = &s.occupant {
             let key = format!("{key}.occupant");
             let (ko, co) = o.stiffness_damping();
@@ -368,9 +440,11 @@ fn add_seats(
                 jounce_mbd::Damper::new(jounce_mbd::DamperShape::Linear, co).map_err(|e| ConfigError::at(&key, e))?;
             mb.element(&format!("occupant_spring.{}", s.name), spring.clone(), k, ElementOptions::default())?;
             mb.element(&format!("occupant_damper.{}", s.name), spring, c, ElementOptions::default())?;
+            occupant = Some(person);
         }
+        seats.push(SeatHandles { name: s.name.clone(), seat, floor, occupant });
     }
-    Ok(())
+    Ok(seats)
 }
 
 /// Fits every element of a load case's car at the offset its namesake has in the
@@ -585,13 +659,14 @@ fn add_corner(
         }
     }
     let stop = options(Origin::Static, false);
-    for (side, b, kind) in [
+    let mut stops = [None, None];
+    for (slot, (side, b, kind)) in stops.iter_mut().zip([
         (BumperSide::Jounce, &spec.bumper_jounce, "bumper_jounce"),
         (BumperSide::Rebound, &spec.bumper_rebound, "bumper_rebound"),
-    ] {
+    ]) {
         if let Some(b) = b {
             let law = b.to_law(side, &format!("{key}.{kind}"))?;
-            mb.element(&format!("{kind}.{name}"), strut.clone(), law, stop)?;
+            *slot = Some(mb.element(&format!("{kind}.{name}"), strut.clone(), law, stop)?);
         }
     }
     let tire = mb.element(
@@ -609,6 +684,8 @@ fn add_corner(
         spring,
         damper,
         tire,
+        bumper_jounce: stops[0],
+        bumper_rebound: stops[1],
         key: key.into(),
     })
 }

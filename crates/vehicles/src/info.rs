@@ -4,11 +4,12 @@ use std::fmt::Write;
 
 use jounce_mbd::{Law, Model, Origin};
 
-use crate::{ConfigError, Layout, VehicleSpec};
+use crate::{CarModel, ConfigError, Layout, VehicleSpec};
 
 /// DOFs, static coordinates, and each element's static extension and preload;
 /// tire preloads are the static wheel loads.
-pub fn info(model: &Model) -> String {
+pub fn info(car: &CarModel) -> String {
+    let model = &car.model;
     let mut s = String::new();
     let g = model.gravity();
     let _ = writeln!(s, "degrees of freedom: {} (states: {})", model.ndof(), model.nstates());
@@ -71,12 +72,10 @@ pub fn info(model: &Model) -> String {
     }
     let _ = writeln!(s, "\nstatic wheel loads (tire normal force):");
     let mut total = 0.0;
-    for (id, name) in model.element_names() {
-        if let Some(corner) = name.strip_prefix("tire.") {
-            let f = model.static_force(id);
-            total += f;
-            let _ = writeln!(s, "  {corner:<12} {f:>18.9} N  ({:.3} kg)", f / g);
-        }
+    for c in &car.handles.corners {
+        let f = model.static_force(c.tire);
+        total += f;
+        let _ = writeln!(s, "  {:<12} {f:>18.9} N  ({:.3} kg)", c.name, f / g);
     }
     let _ = writeln!(s, "  {:<12} {total:>18.9} N  ({:.3} kg)", "total", total / g);
     if !model.commands().is_empty() {
@@ -168,11 +167,10 @@ pub fn load_case_statics(spec: &VehicleSpec, layout: Layout) -> Result<Option<Lo
     let Some((_, lc)) = spec.selected_load_case()? else {
         return Ok(None);
     };
-    let design = crate::assembly::assemble_design(spec, layout)?;
-    let (body, corners) = (design.body, design.corners.clone());
-    let design = design.build()?;
-    let loaded = crate::assembly::assemble_loaded(spec, layout, &design)?.build()?;
+    let design = crate::assembly::build_design(spec, layout)?;
+    let loaded = crate::assembly::assemble_loaded(spec, layout, &design.model)?.build()?;
     // The same assembly code made both, so a handle of one is the other's.
+    let (body, corners) = (design.handles.body, &design.handles.corners);
     let datum_z = |m: &Model| {
         let b = m.body(body);
         let (o, nb) = (m.body_offset(body), b.ndof());

@@ -33,7 +33,7 @@ pub(crate) fn report(args: RunArgs, output: PathBuf, no_validation: bool) -> Res
     let sampled = model.tracks().iter().any(|t| matches!(t.profile(), jounce_mbd::Profile::Sampled(_)));
     let ride = if sampled && t_end > 2.0 {
         let seat = [jounce_ride::Seat::floor("cg", 0.0, 0.0)];
-        jounce_ride::ride_metrics(&model, &trace, "body", &seat, 1.0).ok().map(|m| super::ride::table(&m))
+        jounce_ride::ride_metrics(&model, &trace, &seat, 1.0).ok().map(|m| super::ride::table(&m))
     } else {
         None
     };

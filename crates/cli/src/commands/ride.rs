@@ -54,10 +54,10 @@ pub(crate) fn ride(
     // centre of mass where there is neither.
     let seats: Vec<Seat> = car_seats.into_iter().chain(seats).collect();
     let seats = if seats.is_empty() { vec![Seat::floor("cg", 0.0, 0.0)] } else { seats };
-    jounce_ride::run::check_seats(&model, "body", &seats).map_err(|e| BadInput(e.to_string()))?;
+    jounce_ride::run::check_seats(&model, &seats).map_err(|e| BadInput(e.to_string()))?;
     let mut run = args.start(&case, &model, None, true, model.channels().len())?;
     let trace = crate::solver::record(&mut run, &model, case.t_end)?;
-    let m = ride_metrics(&model, &trace, "body", &seats, skip).map_err(|e| BadInput(e.to_string()))?;
+    let m = ride_metrics(&model, &trace, &seats, skip).map_err(|e| BadInput(e.to_string()))?;
     // One equivalent linearisation for the predicted metrics and the plotted PSDs.
     let psd_freqs: Vec<f64> =
         if plot_dir.is_some() { (0..=300).map(|k| 0.1 * (500f64).powf(k as f64 / 300.0)).collect() } else { vec![] };
@@ -100,9 +100,10 @@ pub(crate) fn ride(
                 v["frequency_domain"] = serde_json::json!({
                     "method": "statistical (Gaussian) equivalent linearisation: an approximation",
                     "iterations": p.linearisation.iterations,
-                    "seats": p.seats.iter().map(|(n, v)| serde_json::json!({ "name": n, "wk_rms_m_s2": v, "seat_value": seat_value(n) })).collect::<Vec<_>>(),
-                    "tires": p.tires.iter().map(|(n, v)| serde_json::json!({ "name": n, "dynamic_ratio": v })).collect::<Vec<_>>(),
-                    "struts": p.struts.iter().map(|(n, v)| serde_json::json!({ "name": n, "rms_m": v })).collect::<Vec<_>>(),
+                    // The metrics' own names (a prediction has their r.m.s. values).
+                    "seats": p.seats.iter().map(|(n, v)| serde_json::json!({ "name": n, "wk_rms": v, "seat_value": seat_value(n) })).collect::<Vec<_>>(),
+                    "tires": p.tires.iter().map(|(n, v)| serde_json::json!({ "name": n, "tire_dynamic": v })).collect::<Vec<_>>(),
+                    "struts": p.struts.iter().map(|(n, v)| serde_json::json!({ "name": n, "strut_rms": v })).collect::<Vec<_>>(),
                 });
             }
             // No number a script could read as a prediction: null, and why.
@@ -152,14 +153,14 @@ pub(crate) fn ride(
             );
             for (n, v) in &p.seats {
                 let seat = p.seat_values.iter().find(|s| &s.0 == n);
-                let seat = seat.map_or_else(String::new, |s| format!("  SEAT {:.1} %", 100.0 * s.1));
-                let _ = writeln!(text, "seat {n:<16} Wk rms {v:.4} m/s2{seat}");
+                let seat = seat.map_or_else(String::new, |s| format!("  seat_value {:.4}", s.1));
+                let _ = writeln!(text, "seat  {n:<16} wk_rms {v:.4} m/s^2{seat}");
             }
             for (n, v) in &p.tires {
-                let _ = writeln!(text, "{n:<22} dynamic/static rms {v:.4}");
+                let _ = writeln!(text, "tire  {n:<16} tire_dynamic {v:.4}");
             }
             for (n, v) in &p.struts {
-                let _ = writeln!(text, "{n:<22} rms {:.2} mm", 1e3 * v);
+                let _ = writeln!(text, "strut {n:<16} strut_rms {v:.4e} m");
             }
         }
         crate::output::stdout(&text)?;
@@ -175,7 +176,7 @@ type Prediction = std::result::Result<jounce_ride::spectral::Predicted, String>;
 
 fn prediction(
     spec: &jounce_vehicles::VehicleSpec,
-    model: &jounce_mbd::Model,
+    model: &jounce_vehicles::CarModel,
     seats: &[Seat],
     psd_freqs: &[f64],
 ) -> Result<Option<Prediction>> {
@@ -211,53 +212,90 @@ fn prediction(
     Ok(Some(Ok(p)))
 }
 
-/// The metrics as the table `jounce ride` prints (and the report shows).
+/// The metrics as the table `jounce ride` prints (and the report shows): one block per
+/// kind (seats, rotations, tires, struts), a column per metric of [`jounce_ride::METRICS`]
+/// headed by its name and unit.
 pub(crate) fn table(m: &RideMetrics) -> String {
-    let mut s = format!("ride metrics over {:.3} s from t = {:.3} s\n\ncomfort (ISO 2631-1, Wk)\n", m.duration, m.from);
-    s += "seat                x [m]    y [m]  Wk rms [m/s2]  rms [m/s2]  VDV [m/s1.75]  eVDV [m/s1.75]  MTVV [m/s2]  \
-          crest  VTV [m/s2]  SEAT [%]\n";
-    for c in &m.seats {
-        let seat = c.seat_value.map_or_else(|| "-".to_string(), |v| format!("{:.1}", 100.0 * v));
-        s += &format!(
-            "{:<16} {:>8.3} {:>8.3} {:>14.4} {:>11.4} {:>14.4} {:>15.4} {:>12.4} {:>6.2} {:>11.4} {seat:>9}\n",
-            c.seat.name, c.seat.x, c.seat.y, c.wk_rms, c.rms, c.vdv, c.evdv, c.mtvv, c.crest, c.vtv
-        );
+    use jounce_ride::catalog::{of, Of};
+    let mut s = format!("ride metrics over {:.3} s from t = {:.3} s (ISO 2631-1; `jounce outputs` explains each)\n", m.duration, m.from);
+    let items = m.items();
+    for kind in Of::ALL {
+        let rows: Vec<_> = items.iter().filter(|i| i.of == kind).collect();
+        if rows.is_empty() {
+            continue;
+        }
+        let heads: Vec<String> = of(kind).map(|d| format!("{} [{}]", d.name, d.unit)).collect();
+        let width: Vec<usize> = heads.iter().map(|h| h.len().max(10)).collect();
+        s += &format!("\n{:<16}", kind.plural());
+        for (h, w) in heads.iter().zip(&width) {
+            s += &format!(" {h:>w$}");
+        }
+        s += "\n";
+        for r in rows {
+            s += &format!("{:<16}", r.name);
+            for ((_, v), w) in r.values.iter().zip(&width) {
+                s += &format!(" {:>w$}", v.map_or_else(|| "-".to_string(), number));
+            }
+            s += "\n";
+        }
     }
     if m.seats.iter().any(|c| c.seat.cushion) {
-        s += "(a seat with a SEAT value is the car's [[seat]], on its cushion; the others are points of the body)\n";
-    }
-    for (d, v) in &m.rotations {
-        s += &format!("body {d}: We-weighted rms {v:.4} rad/s2\n");
-    }
-    s += "\nroad holding\ntire                 static load [N]  dynamic/static rms  lift-off [s]\n";
-    for t in &m.tires {
-        s += &format!("{:<22} {:>14.1} {:>19.4} {:>13.3}\n", t.name, t.static_load, t.dynamic_ratio, t.lift_off);
-    }
-    s += "\nworking space\nstrut                  rms [mm]  peak [mm]  stop contact [s]\n";
-    for w in &m.struts {
-        s += &format!("{:<22} {:>9.2} {:>10.2} {:>17.3}\n", w.name, 1e3 * w.rms, 1e3 * w.peak, w.stop_contact);
+        s += "(a seat with a seat_value is the car's [[seat]], on its cushion; the others are points of the body)\n";
     }
     s
 }
 
+/// A value for the table: four decimals where that shows four digits, else scientific.
+fn number(v: f64) -> String {
+    if v == 0.0 || (1e-2..1e5).contains(&v.abs()) {
+        format!("{v:.4}")
+    } else {
+        format!("{v:.4e}")
+    }
+}
+
+/// The metrics as JSON: `from`, `duration`, `dt` \[s\], per kind a list of items each with
+/// its `name` and its metrics by their names in [`jounce_ride::METRICS`] (`null` where one
+/// does not apply), a seat with its position and whether it is on a cushion, and `units`:
+/// each metric's unit by name.
 fn to_json(m: &RideMetrics) -> serde_json::Value {
-    use serde_json::json;
-    json!({
-        "from_s": m.from,
-        "duration_s": m.duration,
-        "seats": m.seats.iter().map(|c| json!({
-            "name": c.seat.name, "x_m": c.seat.x, "y_m": c.seat.y, "wk_rms_m_s2": c.wk_rms, "rms_m_s2": c.rms,
-            "vdv_m_s175": c.vdv, "evdv_m_s175": c.evdv, "mtvv_m_s2": c.mtvv, "crest": c.crest, "vtv_m_s2": c.vtv,
-            "on_cushion": c.seat.cushion, "seat_value": c.seat_value,
-        })).collect::<Vec<_>>(),
-        "rotations": m.rotations.iter().map(|(d, v)| json!({ "dof": d, "we_rms_rad_s2": v })).collect::<Vec<_>>(),
-        "tires": m.tires.iter().map(|t| json!({
-            "name": t.name, "static_load_n": t.static_load, "dynamic_ratio": t.dynamic_ratio, "lift_off_s": t.lift_off,
-        })).collect::<Vec<_>>(),
-        "struts": m.struts.iter().map(|w| json!({
-            "name": w.name, "rms_m": w.rms, "peak_m": w.peak, "stop_contact_s": w.stop_contact,
-        })).collect::<Vec<_>>(),
-    })
+    use jounce_ride::catalog::Of;
+    use serde_json::{json, Map, Value};
+    let mut out = Map::new();
+    out.insert("from".into(), json!(m.from));
+    out.insert("duration".into(), json!(m.duration));
+    out.insert("dt".into(), json!(m.dt));
+    let items = m.items();
+    for kind in Of::ALL {
+        let list: Vec<Value> = items
+            .iter()
+            .filter(|i| i.of == kind)
+            .map(|i| {
+                let mut o = Map::new();
+                o.insert("name".into(), json!(i.name));
+                if let Some(s) = m.seats.iter().find(|s| kind == Of::Seat && s.seat.name == i.name) {
+                    o.insert("x".into(), json!(s.seat.x));
+                    o.insert("y".into(), json!(s.seat.y));
+                    o.insert("on_cushion".into(), json!(s.seat.cushion));
+                }
+                for (d, v) in &i.values {
+                    o.insert(d.name.into(), json!(v));
+                }
+                Value::Object(o)
+            })
+            .collect();
+        out.insert(kind.plural().into(), Value::Array(list));
+    }
+    let mut units: Map<String, Value> =
+        jounce_ride::METRICS.iter().map(|d| (d.name.to_string(), json!(d.unit))).collect();
+    for k in ["from", "duration", "dt"] {
+        units.insert(k.into(), json!("s"));
+    }
+    for k in ["x", "y"] {
+        units.insert(k.into(), json!("m"));
+    }
+    out.insert("units".into(), Value::Object(units));
+    Value::Object(out)
 }
 
 /// The ride plots: `road_psd`, `weightings`, `seat_psd` (SVG and PNG) in `dir`; the
@@ -265,7 +303,7 @@ fn to_json(m: &RideMetrics) -> serde_json::Value {
 /// prediction.
 fn plots(
     spec: &jounce_vehicles::VehicleSpec,
-    model: &jounce_mbd::Model,
+    model: &jounce_vehicles::CarModel,
     trace: &jounce_solvers::Trace,
     seats: &[Seat],
     skip: f64,
@@ -329,7 +367,7 @@ fn plots(
     let mut lines = vec![];
     for (i, s) in seats.iter().enumerate() {
         let (a, dt) =
-            jounce_ride::run::seat_signal(model, trace, "body", s, skip).map_err(|e| BadInput(e.to_string()))?;
+            jounce_ride::run::seat_signal(model, trace, s, skip).map_err(|e| BadInput(e.to_string()))?;
         let (f, p) = welch(&a, dt, 16384.min(a.len() / 4).max(4));
         let keep = |f: &f64| *f >= 0.1 && *f <= 50.0;
         lines.push((format!("seat {} (run)", s.name), f.into_iter().zip(p).filter(|q| keep(&q.0)).collect()));
