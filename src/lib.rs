@@ -23,6 +23,7 @@
 //! assert_eq!(pitch[0], 0.0); // starts at static equilibrium
 //! ```
 
+pub use jounce_case as case;
 pub use jounce_figures as figures;
 #[cfg(feature = "jit")]
 pub use jounce_jit as jit;

@@ -860,13 +860,13 @@ fn ride_prints_the_metrics() {
     let o = jounce(&["ride", "--model", "full", "--t-end", "3", "--seat", "driver=0.5,0.35"]);
     assert!(o.status.success(), "{}", stderr(&o));
     let out = String::from_utf8_lossy(&o.stdout);
-    assert!(out.contains("driver") && out.contains("tire.rear_right") && out.contains("spring.front_left"), "{out}");
+    assert!(out.contains("driver") && out.contains("rear_right") && out.contains("strut_compression [m]"), "{out}");
     let o = jounce(&["ride", "--t-end", "3", "--json", "--seat", "front=1.0,0", "--seat", "back=-1.2,0"]);
     assert!(o.status.success(), "{}", stderr(&o));
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     let seats = v["seats"].as_array().unwrap();
     assert_eq!(seats.len(), 2);
-    assert!(seats.iter().all(|s| s["wk_rms_m_s2"].as_f64().is_some_and(|a| a > 0.0 && a < 20.0)), "{v}");
+    assert!(seats.iter().all(|s| s["wk_rms"].as_f64().is_some_and(|a| a > 0.0 && a < 20.0)), "{v}");
     assert_eq!(v["tires"].as_array().unwrap().len(), 2, "the bicycle's two (lumped) tires");
     for args in [&["ride", "--seat", "a=0,0.3"][..], &["ride", "--skip", "9"], &["ride", "--seat", "nonsense"]] {
         let o = jounce(args);
@@ -890,18 +890,18 @@ fn ride_predicts_in_the_frequency_domain_on_an_iso_road() {
     assert!(fd["method"].as_str().unwrap().contains("equivalent linearisation"), "{v}");
     assert!(fd["iterations"].as_u64().is_some_and(|i| i > 1), "the quadratic dampers iterate: {v}");
     // A damped prediction: of the order of the run's, not an undamped resonance's.
-    let (p, t) = (fd["seats"][0]["wk_rms_m_s2"].as_f64().unwrap(), v["seats"][0]["wk_rms_m_s2"].as_f64().unwrap());
+    let (p, t) = (fd["seats"][0]["wk_rms"].as_f64().unwrap(), v["seats"][0]["wk_rms"].as_f64().unwrap());
     assert!((p / t - 1.0).abs() < 0.3, "{p} against {t}");
     let o = jounce(&["ride", "--config", cfg.to_str().unwrap(), "--t-end", "10"]);
     let table = String::from_utf8_lossy(&o.stdout).into_owned();
-    assert!(table.contains("equivalently linearised") && table.contains("seat cg  "), "{table}");
+    assert!(table.contains("equivalently linearised") && table.contains("seat  cg "), "{table}");
     // Linear dampers: a prediction, numbers and no note.
     let linear =
         text.replace("damper = { type = \"quadratic\", c = 3000.0 }", "damper = { type = \"linear\", c = 1500.0 }");
     std::fs::write(&cfg, &linear).unwrap();
     let o = jounce(&["ride", "--config", cfg.to_str().unwrap(), "--t-end", "10", "--json"]);
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
-    assert!(v["frequency_domain"]["seats"][0]["wk_rms_m_s2"].as_f64().is_some_and(|a| a > 0.0), "{v}");
+    assert!(v["frequency_domain"]["seats"][0]["wk_rms"].as_f64().is_some_and(|a| a > 0.0), "{v}");
     assert!(v.get("frequency_domain_note").is_none(), "{v}");
     // Skyhook: controlled, no prediction.
     let sky = text.replace(
@@ -950,7 +950,7 @@ fn a_footprint_filters_short_waves() {
         let o = jounce(&["ride", "--config", cfg.to_str().unwrap(), "--t-end", "10", "--json"]);
         assert!(o.status.success(), "{}", stderr(&o));
         let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
-        (v["tires"][0]["dynamic_ratio"].as_f64().unwrap(), v["seats"][0]["wk_rms_m_s2"].as_f64().unwrap())
+        (v["tires"][0]["tire_dynamic"].as_f64().unwrap(), v["seats"][0]["wk_rms"].as_f64().unwrap())
     };
     let (point, enveloped) = (ratio(""), ratio(", footprint = 0.3"));
     assert!(enveloped.0 < 0.95 * point.0, "{point:?} vs {enveloped:?}");
@@ -1091,18 +1091,18 @@ fn ride_reports_a_config_seat_and_its_health_guidance() {
     assert_eq!(v["seats"][0]["name"], "driver_seat", "{v}");
     assert_eq!(v["seats"][0]["on_cushion"], true, "{v}");
     let sv = v["seats"][0]["seat_value"].as_f64().unwrap();
-    let ratio = v["seats"][0]["wk_rms_m_s2"].as_f64().unwrap() / v["seats"][1]["wk_rms_m_s2"].as_f64().unwrap();
+    let ratio = v["seats"][0]["wk_rms"].as_f64().unwrap() / v["seats"][1]["wk_rms"].as_f64().unwrap();
     assert!((sv - ratio).abs() < 1e-12 && sv > 0.0, "SEAT is seat over floor: {sv} {ratio}");
     assert!(v["seats"][1]["seat_value"].is_null(), "{v}");
     let h = &v["health"][0];
-    assert_eq!(h["rms_zone_m_s2"], serde_json::json!([0.45, 0.9]), "{v}");
+    assert_eq!(h["rms_zone"], serde_json::json!([0.45, 0.9]), "{v}");
     // VDV carried to 8 h from the 9-s window (t = 1 … 10 s, 1-ms samples).
-    let vdv = v["seats"][0]["vdv_m_s175"].as_f64().unwrap();
+    let vdv = v["seats"][0]["vdv"].as_f64().unwrap();
     let expected = vdv * (8.0 * 3600.0 / 9.0f64).powf(0.25);
-    assert!((h["vdv_m_s175"].as_f64().unwrap() / expected - 1.0).abs() < 1e-3, "{h}");
+    assert!((h["daily_vdv"].as_f64().unwrap() / expected - 1.0).abs() < 1e-3, "{h}");
     let o = jounce(&["ride", "--config", cfg, "--t-end", "10", "--exposure-h", "8"]);
     let table = String::from_utf8_lossy(&o.stdout).into_owned();
-    assert!(table.contains("SEAT [%]") && table.contains("health guidance (ISO 2631-1 Annex B)"), "{table}");
+    assert!(table.contains("seat_value [-]") && table.contains("health guidance (ISO 2631-1 Annex B)"), "{table}");
     for (args, needle) in [
         (&["--seat", "driver_seat=0.5,0"][..], "[[seat]] of that name"),
         (&["--exposure-h", "-1"], "--exposure-h"),

@@ -176,3 +176,19 @@ fn committed_validation_is_current() {
         assert!(md.contains(&format!("`{id}`")), "the markdown lists {id}");
     }
 }
+
+/// docs/studies.md's outputs table is the metric table's own Markdown
+/// (`jounce_ride::catalog::markdown`), so a metric's name, unit and meaning read there
+/// are the ones the CLI, a study and Python use.
+#[test]
+fn the_outputs_table_is_the_metric_table() {
+    let doc =
+        std::fs::read_to_string(std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("docs/studies.md")).unwrap();
+    let (open, close) = ("<!-- outputs:", "<!-- /outputs -->");
+    let start = doc.find(open).expect("the outputs markers");
+    let body = &doc[start..doc.find(close).expect("the closing marker")];
+    let table: String =
+        body.lines().skip(1).filter(|l| !l.trim().is_empty()).map(|l| format!("{}\n", l.trim_start())).collect();
+    let want = jounce::ride::catalog::markdown();
+    assert!(table == want, "docs/studies.md's outputs table is stale; it must read (indented by two spaces):\n{want}");
+}

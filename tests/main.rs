@@ -16,6 +16,7 @@ mod docs;
 mod elements;
 mod energy;
 mod equivalence;
+mod errors;
 mod handwritten;
 mod hostile;
 mod jacobian;

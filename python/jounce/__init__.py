@@ -42,6 +42,7 @@ __all__ = [
     "psd",
     "read_road",
     "modes",
+    "outputs",
     "read_results",
     "ride",
     "simulate",
@@ -219,17 +220,25 @@ def ride(
     load_case: Optional[str] = None,
     corner: Optional[str] = None,
 ) -> Dict[str, Any]:
-    """Ride metrics of a run (``jounce ride``), the first ``skip`` seconds left out:
-    ``seats`` (name -> wk_rms [m/s^2], rms, vdv [m/s^1.75], mtvv, crest, evdv
-    [m/s^1.75], vtv [m/s^2]; and seat_value [-] for the car's own ``[[seat]]`` on its
-    cushion, which comes first) at each seat
-    ``(name, x forward of the empty body's CG [m], y left [m])`` (none given: the car's
-    own seats, or the CG where it has none, as ``jounce ride``), ``tires`` (dynamic_ratio: r.m.s.
-    dynamic load over static; lift_off_s), ``struts`` (rms, peak [m], stop_contact_s),
-    ``rotations`` (We-weighted r.m.s. of pitch and roll acceleration [rad/s^2]). The
-    run is guarded as :func:`simulate`'s is."""
+    """Ride metrics of a run (``jounce ride --json``, keyed the same way), the first
+    ``skip`` seconds left out: ``from``, ``duration``, ``dt`` [s], and per kind —
+    ``seats``, ``rotations`` (``pitch``, ``roll``), ``tires`` and ``struts`` (by corner:
+    ``front``, ``rear_left``, ...) — a dict of item name -> its metrics by their names in
+    :func:`outputs` (``wk_rms``, ``vdv``, ``tire_dynamic``, ``strut_compression``, ...;
+    ``None`` where one does not apply, as a point of the body's ``seat_value``), the
+    names a study's outputs use (``wk_rms.driver``). Seats are the car's own ``[[seat]]``
+    on their cushions, then ``(name, x forward of the empty body's CG [m], y left [m])``
+    of ``seats`` (none at all: the CG, as ``jounce ride``); a seat also has ``x``, ``y``
+    and ``on_cushion``. The run is guarded as :func:`simulate`'s is."""
     case = _case(locals(), "seats", "allow_large", "allow_unstable")
     return _jounce.ride(_as_car(car), list(seats or ()), case, allow_large, allow_unstable)
+
+
+def outputs() -> List[Dict[str, str]]:
+    """The metric table: every ride metric's ``name``, what it is ``of`` (``seats``,
+    ``rotations``, ``tires``, ``struts``), its ``unit`` and ``description`` — the keys of
+    :func:`ride`'s dicts and the ``NAME`` of a study's ``NAME.WHAT`` outputs."""
+    return _jounce.outputs()
 
 
 def iso8608(road_class: str, length: float, seed: int = 1) -> Tuple[np.ndarray, np.ndarray]:

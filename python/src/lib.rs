@@ -12,7 +12,7 @@ use numpy::{IntoPyArray, PyArray1, PyArray2, PyArrayMethods};
 use pyo3::create_exception;
 use pyo3::exceptions::PyException;
 use pyo3::prelude::*;
-use pyo3::types::{IntoPyDict, PyBool, PyDict, PyFloat, PyInt, PyList, PyString, PyTuple};
+use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyList, PyString, PyTuple};
 
 use jounce_case::{Allow, Case, CaseError, CaseSpec, Record, Run};
 use jounce_study::{Shard, Study, StudyError};
@@ -29,24 +29,33 @@ create_exception!(_jounce, SolverError, JounceError, "A run that failed or a set
 create_exception!(_jounce, StudyError_, JounceError, "A study file, its results or a design that cannot be used.");
 
 /// A Python exception of `T` with attributes `key`, `value`, `reason`.
-fn with_fields<T: pyo3::PyTypeInfo>(message: String, key: Option<String>, value: String, reason: String) -> PyErr {
+/// The exception `T` with `message` and the one parameter-error shape's fields as
+/// attributes — `key` (dotted path), `value`, `reason`, `unit`, `file`, `line` (None where
+/// not known) — whatever raised it: a car config, a study file, a road file, a dict.
+fn raise_fields<T: pyo3::PyTypeInfo>(message: String, fields: Option<jounce_mbd::ParamError>) -> PyErr {
     Python::attach(|py| {
-        let err = PyErr::new::<T, _>(message);
+        let err = PyErr::new::<T, _>(message.clone());
         let v = err.value(py);
-        let _ = v.setattr("key", key);
-        let _ = v.setattr("value", value);
-        let _ = v.setattr("reason", reason);
+        let f = fields.unwrap_or_else(|| jounce_mbd::ParamError::new("", "", message));
+        let at = f.at.clone();
+        let _ = v.setattr("key", (!f.key.is_empty()).then_some(f.key));
+        let _ = v.setattr("value", f.value);
+        let _ = v.setattr("reason", f.reason);
+        let _ = v.setattr("unit", f.unit);
+        let _ = v.setattr("file", at.as_ref().map(|p| p.file.clone()));
+        let _ = v.setattr("line", at.and_then(|p| p.line));
         err
     })
 }
 
+/// `T` of a refused value `value` of `key`, and why (a keyword of a Python call).
+fn refused<T: pyo3::PyTypeInfo>(key: &str, value: impl ToString, reason: impl Into<String>) -> PyErr {
+    let e = jounce_mbd::ParamError::new(key, value, reason);
+    raise_fields::<T>(e.to_string(), Some(e))
+}
+
 fn config_error(e: Config) -> PyErr {
-    let message = e.to_string();
-    match e {
-        Config::Invalid { key, value, reason } => with_fields::<ConfigError>(message, Some(key), value, reason),
-        Config::Parse { message: m, key, .. } => with_fields::<ConfigError>(message, key, String::new(), m),
-        other => with_fields::<ConfigError>(message.clone(), None, String::new(), other.to_string()),
-    }
+    raise_fields::<ConfigError>(e.to_string(), e.fields())
 }
 
 fn solver_error(e: impl std::fmt::Display) -> PyErr {
@@ -54,12 +63,7 @@ fn solver_error(e: impl std::fmt::Display) -> PyErr {
 }
 
 fn study_error(e: StudyError) -> PyErr {
-    match e {
-        StudyError::Invalid { key, value, reason } => {
-            with_fields::<StudyError_>(format!("{key} = {value}: {reason}"), Some(key), value, reason)
-        }
-        other => StudyError_::new_err(other.to_string()),
-    }
+    raise_fields::<StudyError_>(e.to_string(), e.fields())
 }
 
 /// Polls Python for a pending signal (Ctrl-C) at most every 50 ms, from a thread that
@@ -111,14 +115,7 @@ fn to_toml(v: &Bound<'_, PyAny>, key: &str) -> PyResult<toml::Value> {
     if let Ok(d) = v.cast::<PyDict>() {
         let mut t = toml::Table::new();
         for (k, x) in d.iter() {
-            let k: String = k.extract().map_err(|_| {
-                with_fields::<ConfigError>(
-                    format!("{key}: keys must be strings"),
-                    Some(key.into()),
-                    String::new(),
-                    "keys must be strings".into(),
-                )
-            })?;
+            let k: String = k.extract().map_err(|_| refused::<ConfigError>(key, "", "keys must be strings"))?;
             let sub = if key.is_empty() { k.clone() } else { format!("{key}.{k}") };
             t.insert(k, to_toml(&x, &sub)?);
         }
@@ -139,12 +136,7 @@ fn to_toml(v: &Bound<'_, PyAny>, key: &str) -> PyResult<toml::Value> {
         return Ok(toml::Value::Float(f));
     }
     let shown = v.repr().map(|r| r.to_string()).unwrap_or_default();
-    Err(with_fields::<ConfigError>(
-        format!("{key} = {shown}: not a TOML value (dict, list, str, int, float, bool)"),
-        Some(key.into()),
-        shown,
-        "not a TOML value".into(),
-    ))
+    Err(refused::<ConfigError>(key, shown, "not a TOML value (dict, list, str, int, float, bool)"))
 }
 
 #[pymethods]
@@ -183,12 +175,7 @@ impl Car {
     fn preset(name: &str) -> PyResult<Car> {
         let spec = jounce_vehicles::preset(name).ok_or_else(|| {
             let known = Self::presets().join(", ");
-            with_fields::<ConfigError>(
-                format!("preset = {name}: not a preset ({known})"),
-                Some("preset".into()),
-                name.into(),
-                format!("not a preset ({known})"),
-            )
+            refused::<ConfigError>("preset", name, format!("not a preset ({known})"))
         })?;
         Ok(Car { spec, origin: format!("{name} preset") })
     }
@@ -249,11 +236,11 @@ fn layout(model: &str, corner: Option<&str>) -> PyResult<Layout> {
 fn case_error(e: CaseError) -> PyErr {
     let message = e.to_string();
     match e.keyed(|k| k.to_string()) {
-        CaseError::Invalid { key, value, reason } => {
-            if ["model", "corner", "load_case", "speed_kmh", "road", "record"].contains(&key.as_str()) {
-                with_fields::<ConfigError>(message, Some(key), value, reason)
+        CaseError::Invalid(f) => {
+            if ["model", "corner", "load_case", "speed_kmh", "road", "record"].contains(&f.key.as_str()) {
+                raise_fields::<ConfigError>(message, Some(f))
             } else {
-                with_fields::<SolverError>(message, Some(key), value, reason)
+                raise_fields::<SolverError>(message, Some(f))
             }
         }
         CaseError::Config(c) => config_error(c),
@@ -290,7 +277,7 @@ fn start(case: &Case, m: &jounce_mbd::Model, allow: Allow) -> PyResult<Run> {
 }
 
 impl Car {
-    fn build(&self, model: &str, corner: Option<&str>) -> PyResult<jounce_mbd::Model> {
+    fn build(&self, model: &str, corner: Option<&str>) -> PyResult<jounce_vehicles::CarModel> {
         jounce_vehicles::build(&self.spec, layout(model, corner)?).map_err(config_error)
     }
 }
@@ -380,11 +367,10 @@ fn frf<'py>(
     corner: Option<&str>,
 ) -> PyResult<(Vec<String>, Bound<'py, PyArray1<f64>>, Bound<'py, PyArray2<f64>>)> {
     if !(f_min.is_finite() && f_min > 0.0 && f_max.is_finite() && f_max > f_min && n >= 2) {
-        return Err(with_fields::<ConfigError>(
-            format!("f_min = {f_min}, f_max = {f_max}, n = {n}: need 0 < f_min < f_max and n ≥ 2"),
-            Some("f_min".into()),
-            f_min.to_string(),
-            "need 0 < f_min < f_max and n ≥ 2".into(),
+        return Err(refused::<ConfigError>(
+            "f_min",
+            f_min,
+            format!("with f_max = {f_max}, n = {n}: need 0 < f_min < f_max and n ≥ 2"),
         ));
     }
     let m = car.build(model, corner)?;
@@ -464,44 +450,54 @@ fn ride<'py>(
             jounce_ride::ride_metrics(&m, &trace, &seats, skip).map_err(|e| e.to_string())
         })
         .map_err(SolverError::new_err)?;
-    // Per seat, tire and strut: its name -> its metrics.
-    let named = |items: Vec<(String, Vec<(&str, f64)>)>| -> PyResult<Bound<'py, PyDict>> {
-        let d = PyDict::new(py);
-        for (name, metrics) in items {
-            d.set_item(name, metrics.into_py_dict(py)?)?;
-        }
-        Ok(d)
-    };
-    let seats = r.seats.iter().map(|s| {
-        let m = vec![
-            ("wk_rms", s.wk_rms),
-            ("rms", s.rms),
-            ("vdv", s.vdv),
-            ("mtvv", s.mtvv),
-            ("crest", s.crest),
-            ("evdv", s.evdv),
-            ("vtv", s.vtv),
-        ];
-        // A seat on its cushion also has its SEAT value [-].
-        let m = m.into_iter().chain(s.seat_value.map(|v| ("seat_value", v))).collect();
-        (s.seat.name.clone(), m)
-    });
-    let tires = r.tires.iter().map(|t| {
-        let m = vec![("static_load", t.static_load), ("dynamic_ratio", t.tire_dynamic), ("lift_off_s", t.lift_off)];
-        (t.name.clone(), m)
-    });
-    let struts = r
-        .struts
-        .iter()
-        .map(|t| (t.name.clone(), vec![("rms", t.rms), ("peak", t.peak), ("stop_contact_s", t.stop_contact)]));
+    metrics_dict(py, &r)
+}
+
+/// A run's ride metrics as `jounce ride --json` writes them, keyed the same way: `from`,
+/// `duration`, `dt` [s]; per kind (`seats`, `rotations`, `tires`, `struts`) a dict of
+/// item name -> its metrics by their names in the metric table (`jounce.outputs()`),
+/// `None` where one does not apply; a seat also has `x`, `y` [m] and `on_cushion`.
+fn metrics_dict<'py>(py: Python<'py>, r: &jounce_ride::RideMetrics) -> PyResult<Bound<'py, PyDict>> {
+    use jounce_ride::catalog::Of;
     let out = PyDict::new(py);
-    out.set_item("from_s", r.from)?;
-    out.set_item("duration_s", r.duration)?;
-    out.set_item("seats", named(seats.collect())?)?;
-    out.set_item("tires", named(tires.collect())?)?;
-    out.set_item("struts", named(struts.collect())?)?;
-    out.set_item("rotations", r.rotations.clone())?;
+    out.set_item("from", r.from)?;
+    out.set_item("duration", r.duration)?;
+    out.set_item("dt", r.dt)?;
+    let items = r.items();
+    for kind in Of::ALL {
+        let d = PyDict::new(py);
+        for item in items.iter().filter(|i| i.of == kind) {
+            let m = PyDict::new(py);
+            if let Some(s) = r.seats.iter().find(|s| kind == Of::Seat && s.seat.name == item.name) {
+                m.set_item("x", s.seat.x)?;
+                m.set_item("y", s.seat.y)?;
+                m.set_item("on_cushion", s.seat.cushion)?;
+            }
+            for (metric, v) in &item.values {
+                m.set_item(metric.name, *v)?;
+            }
+            d.set_item(item.name, m)?;
+        }
+        out.set_item(kind.plural(), d)?;
+    }
     Ok(out)
+}
+
+/// The metric table: each ride metric's `name`, what it is `of` (`seats`, `rotations`,
+/// `tires`, `struts`), its `unit` and `description`, as `jounce outputs` lists them.
+#[pyfunction]
+fn outputs(py: Python<'_>) -> PyResult<Vec<Bound<'_, PyDict>>> {
+    jounce_ride::METRICS
+        .iter()
+        .map(|m| {
+            let d = PyDict::new(py);
+            d.set_item("name", m.name)?;
+            d.set_item("of", m.of.plural())?;
+            d.set_item("unit", m.unit)?;
+            d.set_item("description", m.description)?;
+            Ok(d)
+        })
+        .collect()
 }
 
 /// Stations and heights of a road profile [m].
@@ -509,21 +505,14 @@ type Profile<'py> = (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>);
 
 /// An ISO 8608 road of `class` (A–H), `length` [m], `seed`: (stations [m], heights [m]).
 #[pyfunction]
-#[pyo3(signature = (class_, length, seed = 1))]
-fn iso8608<'py>(py: Python<'py>, class_: &str, length: f64, seed: u64) -> PyResult<Profile<'py>> {
+#[pyo3(signature = (road_class, length, seed = 1))]
+fn iso8608<'py>(py: Python<'py>, road_class: &str, length: f64, seed: u64) -> PyResult<Profile<'py>> {
     use jounce_roads::iso8608::{Iso8608, RoadClass};
-    let c = RoadClass::from_letter(class_).ok_or_else(|| {
-        with_fields::<ConfigError>(
-            format!("class = {class_}: one of A to H"),
-            Some("class".into()),
-            class_.into(),
-            "one of A to H".into(),
-        )
+    let c = RoadClass::from_letter(road_class).ok_or_else(|| {
+        refused::<ConfigError>("road_class", road_class, "one of A to H")
     })?;
     let road = Iso8608::class(c, length, seed);
-    let bad = |e: jounce_mbd::ParamError| {
-        with_fields::<ConfigError>(e.to_string(), Some(e.what.clone()), e.value.clone(), e.reason.clone())
-    };
+    let bad = |e: jounce_mbd::ParamError| raise_fields::<ConfigError>(e.to_string(), Some(e));
     road.validate().map_err(bad)?;
     let heights = road.heights().map_err(bad)?;
     let stations = road.stations(heights.len());
@@ -535,9 +524,7 @@ fn iso8608<'py>(py: Python<'py>, class_: &str, length: f64, seed: u64) -> PyResu
 #[pyfunction]
 #[pyo3(signature = (path, column = None))]
 fn read_road<'py>(py: Python<'py>, path: PathBuf, column: Option<&str>) -> PyResult<Profile<'py>> {
-    let road = jounce_roads::file::read(&path, column).map_err(|e| {
-        with_fields::<ConfigError>(e.to_string(), Some("path".into()), path.display().to_string(), e.reason.clone())
-    })?;
+    let road = jounce_roads::file::read(&path, column).map_err(|e| raise_fields::<ConfigError>(e.to_string(), Some(e)))?;
     Ok((road.stations().to_vec().into_pyarray(py), road.heights().to_vec().into_pyarray(py)))
 }
 
@@ -548,32 +535,23 @@ fn read_road<'py>(py: Python<'py>, path: PathBuf, column: Option<&str>) -> PyRes
 #[pyo3(signature = (x, dx, segment = 1024))]
 fn psd<'py>(py: Python<'py>, x: Vec<f64>, dx: f64, segment: usize) -> PyResult<Profile<'py>> {
     if !(dx.is_finite() && dx > 0.0) || segment < 4 || x.len() < segment {
-        return Err(with_fields::<ConfigError>(
-            format!(
-                "dx = {dx}, segment = {segment}, {} samples: need dx > 0, segment ≥ 4 and at least one segment",
-                x.len()
-            ),
-            Some("segment".into()),
-            segment.to_string(),
-            "need dx > 0, segment >= 4 and at least one segment of samples".into(),
+        return Err(refused::<ConfigError>(
+            "segment",
+            segment,
+            format!("with dx = {dx} and {} samples: need dx > 0, segment ≥ 4 and at least one segment", x.len()),
         ));
     }
     let (f, p) = py.detach(|| jounce_roads::spectrum::welch(&x, dx, segment));
     Ok((f.into_pyarray(py), p.into_pyarray(py)))
 }
 
-/// ISO 8608's displacement PSD Gd(n) [m³] of `class_` (A–H, waviness 2) at spatial
+/// ISO 8608's displacement PSD Gd(n) [m³] of `road_class` (A–H, waviness 2) at spatial
 /// frequencies `n` [cycles/m].
 #[pyfunction]
-fn iso8608_psd<'py>(py: Python<'py>, class_: &str, n: Vec<f64>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+fn iso8608_psd<'py>(py: Python<'py>, road_class: &str, n: Vec<f64>) -> PyResult<Bound<'py, PyArray1<f64>>> {
     use jounce_roads::iso8608::{Iso8608, RoadClass};
-    let c = RoadClass::from_letter(class_).ok_or_else(|| {
-        with_fields::<ConfigError>(
-            format!("class = {class_}: one of A to H"),
-            Some("class".into()),
-            class_.into(),
-            "one of A to H".into(),
-        )
+    let c = RoadClass::from_letter(road_class).ok_or_else(|| {
+        refused::<ConfigError>("road_class", road_class, "one of A to H")
     })?;
     let road = Iso8608::class(c, 100.0, 1);
     Ok(n.iter().map(|&v| road.psd(v)).collect::<Vec<f64>>().into_pyarray(py))
@@ -630,7 +608,7 @@ impl PyStudy {
         let shard = match shard {
             None => Shard::ALL,
             Some((k, n)) => Shard::parse(&format!("{k}/{n}")).map_err(|e| {
-                with_fields::<StudyError_>(format!("shard = {k}/{n}: {e}"), Some("shard".into()), format!("{k}/{n}"), e)
+                refused::<StudyError_>("shard", format!("{k}/{n}"), e)
             })?,
         };
         let parquet = results.with_extension("parquet");
@@ -675,11 +653,10 @@ impl PyStudy {
         allow_large: bool,
     ) -> PyResult<Vec<(usize, Option<Vec<f64>>, Option<String>)>> {
         if let Some(&bad) = designs.iter().find(|&&i| i >= self.study.points.len()) {
-            return Err(with_fields::<StudyError_>(
-                format!("design {bad}: the study has {} designs", self.study.points.len()),
-                Some("designs".into()),
-                bad.to_string(),
-                "beyond the study's designs".into(),
+            return Err(refused::<StudyError_>(
+                "designs",
+                bad,
+                format!("beyond the study's designs (it has {})", self.study.points.len()),
             ));
         }
         Ok(py.detach(|| {
@@ -736,6 +713,7 @@ fn _jounce(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(frf, m)?)?;
     m.add_function(wrap_pyfunction!(validate, m)?)?;
     m.add_function(wrap_pyfunction!(ride, m)?)?;
+    m.add_function(wrap_pyfunction!(outputs, m)?)?;
     m.add_function(wrap_pyfunction!(iso8608, m)?)?;
     m.add_function(wrap_pyfunction!(iso8608_psd, m)?)?;
     m.add_function(wrap_pyfunction!(read_road, m)?)?;

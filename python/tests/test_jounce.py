@@ -133,7 +133,7 @@ def test_modes_frf_validate_ride_and_roads():
     assert checks and all(c["passed"] for c in checks), [c["id"] for c in checks if not c["passed"]]
     assert {c["status"] for c in checks} == {"pass"}, "the reference car: every check applies and runs"
     metrics = jounce.ride("reference", seats=[("driver", 0.5, 0.0)], t_end=5.0)
-    assert set(metrics["seats"]) == {"driver"} and set(metrics["tires"]) == {"tire.front", "tire.rear"}
+    assert set(metrics["seats"]) == {"driver"} and set(metrics["tires"]) == {"front", "rear"}
     assert metrics["seats"]["driver"]["wk_rms"] > 0
     # ISO 8608 class C: Gd(n0) = 256e-6 m³; σ² = Gd·n0²·(1/n_min − 1/n_max) over the
     # generated band 0.011–2.83 cycles/m, 2.32e-4 m² (σ = 15.2 mm).
@@ -420,7 +420,7 @@ def test_the_api_has_no_traps():
     assert len(x) == len(z) > 100
     # ride() on the quarter car with its defaults: the CG, as `jounce ride`.
     m = jounce.ride("reference", model="quarter", corner="rear", t_end=3.0)
-    assert list(m["seats"]) == ["cg"] and list(m["tires"]) == ["tire.rear"]
+    assert list(m["seats"]) == ["cg"] and list(m["tires"]) == ["rear"]
 
 
 def tomllib_loads(text):

@@ -1,10 +1,10 @@
 //! The trace-based and multi-model checks.
 
 use jounce_mbd::{ElementChannel, Model, Quantity};
-use jounce_vehicles::CarModel;
 use jounce_solvers::balance::Balance;
 use jounce_solvers::{Adaptive, Atol, Method, ModelSystem, OdeSystem, Rk4, Solver, Trace, Trapezoid};
 use jounce_vehicles::spec::KinematicsSpec;
+use jounce_vehicles::CarModel;
 use jounce_vehicles::{build, Axle, Layout, VehicleSpec};
 
 use crate::report::{CheckResult, Comparison};

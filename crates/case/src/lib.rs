@@ -33,15 +33,8 @@ use thiserror::Error;
 pub enum CaseError {
     /// A case value out of range or unknown: `key` is the case's field name (`model`,
     /// `record`, …; [`CaseError::keyed`] spells it as a front end does).
-    #[error("{key} = {value}: {reason}")]
-    Invalid {
-        /// The field.
-        key: String,
-        /// Its value as given.
-        value: String,
-        /// Why it is refused.
-        reason: String,
-    },
+    #[error(transparent)]
+    Invalid(jounce_mbd::ParamError),
     /// A solver setting out of range (`what` is the setting's name: `dt`, `rtol`, …).
     #[error(transparent)]
     Setting(#[from] SolverError),
@@ -58,13 +51,22 @@ pub enum CaseError {
 }
 
 impl CaseError {
+    /// The error in the one parameter-error shape, where it is about a value: a case
+    /// field's, a solver setting's, or the car config's.
+    pub fn fields(&self) -> Option<jounce_mbd::ParamError> {
+        match self {
+            CaseError::Invalid(e) | CaseError::Setting(SolverError::Settings(e)) => Some(e.clone()),
+            CaseError::Config(c) => c.fields(),
+            _ => None,
+        }
+    }
+
     /// The error with its field's key spelled by `spell` (the CLI's `--every`, a study's
     /// `case.every`); a solver setting's error becomes a keyed one too.
     pub fn keyed(self, spell: impl Fn(&str) -> String) -> CaseError {
         match self {
-            CaseError::Invalid { key, value, reason } => CaseError::Invalid { key: spell(&key), value, reason },
-            CaseError::Setting(SolverError::Settings { what, value, reason }) => {
-                CaseError::Invalid { key: spell(what), value, reason }
+            CaseError::Invalid(e) | CaseError::Setting(SolverError::Settings(e)) => {
+                CaseError::Invalid(e.spelled(spell))
             }
             other => other,
         }
@@ -123,10 +125,13 @@ mod tests {
     fn a_bad_key_or_value_is_named() {
         // An unknown key names itself and its value.
         let e = spec("model = \"bicycle\"\nmoddel = \"full\"").unwrap_err();
-        assert!(matches!(&e, CaseError::Invalid { key, value, .. } if key == "moddel" && value == "\"full\""), "{e}");
+        assert!(
+            matches!(&e, CaseError::Invalid(jounce_mbd::ParamError { key, value, .. }) if key == "moddel" && value == "\"full\""),
+            "{e}"
+        );
         // A value of the wrong type: toml's message has no key, the case finds it.
         let e = spec("t_end = 5.0\ndt = \"fast\"").unwrap_err();
-        assert!(matches!(&e, CaseError::Invalid { key, .. } if key == "dt"), "{e}");
+        assert!(matches!(&e, CaseError::Invalid(jounce_mbd::ParamError { key, .. }) if key == "dt"), "{e}");
         // The negative control: a good table reads.
         assert_eq!(spec("dt = 2e-3").unwrap().dt, 2e-3);
         // Values out of range, keyed by their field (and spelled as a front end does).
@@ -143,7 +148,10 @@ mod tests {
             ("backend = \"lapack\"", "backend"),
         ] {
             let e = bad(text).keyed(|k| format!("case.{k}"));
-            assert!(matches!(&e, CaseError::Invalid { key: k, .. } if *k == format!("case.{key}")), "{text}: {e}");
+            assert!(
+                matches!(&e, CaseError::Invalid(jounce_mbd::ParamError { key: k, .. }) if *k == format!("case.{key}")),
+                "{text}: {e}"
+            );
         }
     }
 
@@ -159,7 +167,7 @@ mod tests {
         assert!(Record::parse("none").unwrap().columns(&model).unwrap().is_empty());
         // Negative controls: an unknown channel, a channel named twice, an empty name.
         assert!(
-            matches!(Record::parse("body.zz").unwrap().columns(&model), Err(CaseError::Invalid { key, .. }) if key == "record")
+            matches!(Record::parse("body.zz").unwrap().columns(&model), Err(CaseError::Invalid(jounce_mbd::ParamError { key, .. })) if key == "record")
         );
         assert!(Record::parse("body.z,body.z").unwrap().columns(&model).is_err());
         assert!(Record::parse("body.z,").is_err());

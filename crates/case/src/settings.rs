@@ -100,7 +100,7 @@ pub struct Allow {
 }
 
 fn setting(what: &'static str, value: impl ToString, reason: &str) -> CaseError {
-    CaseError::Setting(SolverError::Settings { what, value: value.to_string(), reason: reason.into() })
+    CaseError::Setting(SolverError::Settings(jounce_mbd::ParamError::new(what, value.to_string(), reason)))
 }
 
 impl SolverSettings {

@@ -12,7 +12,7 @@ use crate::{Case, CaseError, SolverKind, SolverSettings, SOLVER_NAMES};
 use std::io::{self, Write};
 
 fn invalid(key: &str, value: impl ToString, reason: impl Into<String>) -> CaseError {
-    CaseError::Invalid { key: key.into(), value: value.to_string(), reason: reason.into() }
+    CaseError::Invalid(jounce_mbd::ParamError::new(key, value.to_string(), reason))
 }
 
 /// What a run records, of the model's output channels (`jounce channels` lists them).
@@ -251,8 +251,8 @@ impl CaseSpec {
         let (layout, settings) = self.check()?;
         if let Some(name) = &self.load_case {
             car.select_load(name).map_err(|e| match e {
-                ConfigError::Invalid { value, reason, .. } => {
-                    CaseError::Invalid { key: "load_case".into(), value, reason }
+                ConfigError::Invalid(jounce_mbd::ParamError { value, reason, .. }) => {
+                    CaseError::Invalid(jounce_mbd::ParamError::new("load_case", value, reason))
                 }
                 other => CaseError::Config(other),
             })?;

@@ -423,8 +423,8 @@ impl CaseArgs {
         let mut spec = self.car()?;
         if let Some(name) = &self.load_case {
             spec.select_load(name).map_err(|e| match e {
-                ConfigError::Invalid { value, reason, .. } => {
-                    ConfigError::Invalid { key: "--load-case".into(), value, reason }
+                ConfigError::Invalid(jounce_mbd::ParamError { value, reason, .. }) => {
+                    ConfigError::Invalid(jounce_mbd::ParamError::new("--load-case", value, reason))
                 }
                 other => other,
             })?;

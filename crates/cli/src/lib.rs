@@ -62,7 +62,10 @@ where
                         !matches!(e, jounce_study::StudyError::Io { .. } | jounce_study::StudyError::Stopped { .. })
                     })
                     || c.downcast_ref::<BadInput>().is_some()
-                    || matches!(c.downcast_ref::<SolverError>(), Some(SolverError::Settings { .. }))
+                    || matches!(
+                        c.downcast_ref::<SolverError>(),
+                        Some(SolverError::Settings(jounce_mbd::ParamError { .. }))
+                    )
             });
             if bad_input {
                 2

@@ -27,7 +27,7 @@ pub(crate) fn progress_bar(len: u64, template: &'static str) -> indicatif::Progr
 }
 
 pub(crate) fn setting(what: &'static str, value: impl ToString, reason: &str) -> anyhow::Error {
-    SolverError::Settings { what, value: value.to_string(), reason: reason.into() }.into()
+    SolverError::Settings(jounce_mbd::ParamError::new(what, value.to_string(), reason)).into()
 }
 
 /// Runs `model` with `solver` and keeps the whole trace (figures, report), showing progress.

@@ -6,8 +6,8 @@ use std::fmt::Write as _;
 
 use jounce_mbd::{BodyId, ElementChannel, ElementId, Model, Quantity};
 use jounce_solvers::balance::Balance;
-use jounce_vehicles::{CarModel, CornerHandles};
 use jounce_solvers::Trace;
+use jounce_vehicles::{CarModel, CornerHandles};
 use thiserror::Error;
 
 /// The figure numbers, the seed paper's Figs. 3–11.
@@ -503,7 +503,10 @@ pub fn figure(car: &CarModel, trace: &Trace, number: i64) -> Result<Figure, Figu
             let mut panels = vec![];
             for c in &cs {
                 let items = [
-                    ("suspension (spring)".to_string(), element_channel(model, c.handles.spring, ElementChannel::Deflection)),
+                    (
+                        "suspension (spring)".to_string(),
+                        element_channel(model, c.handles.spring, ElementChannel::Deflection),
+                    ),
                     ("tire".to_string(), element_channel(model, c.handles.tire, ElementChannel::Deflection)),
                 ];
                 let t = format!("corner {}: deflection from static (+ extended, − jounce)", c.name);
@@ -517,7 +520,9 @@ pub fn figure(car: &CarModel, trace: &Trace, number: i64) -> Result<Figure, Figu
                 let items: Vec<(String, String)> = axles
                     .iter()
                     .filter_map(|a| at(a, s))
-                    .map(|c| (format!("damper {}", c.name), element_channel(model, c.handles.damper, ElementChannel::Rate)))
+                    .map(|c| {
+                        (format!("damper {}", c.name), element_channel(model, c.handles.damper, ElementChannel::Rate))
+                    })
                     .collect();
                 let t = format!("damper extension rates (+ rebound, − compression){}", side_title(s));
                 panels.push(b.time_panel(t, "rate", "mm/s", MM, &items)?);

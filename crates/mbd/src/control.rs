@@ -343,19 +343,19 @@ mod tests {
     #[test]
     fn bad_commands_and_rules_name_the_parameter() {
         let valve = Actuation::Valve(DamperShape::Linear);
-        assert_eq!(Command::new(valve, -1.0, 10.0, 0.0, 10.0).unwrap_err().what, "min");
-        assert_eq!(Command::new(valve, 5.0, 1.0, 1.0, 10.0).unwrap_err().what, "max");
-        assert_eq!(Command::new(valve, 0.0, 10.0, 20.0, 10.0).unwrap_err().what, "initial");
-        assert_eq!(Command::new(valve, 0.0, 10.0, 0.0, 0.0).unwrap_err().what, "bandwidth_hz");
-        assert_eq!(Command::new(valve, 0.0, 10.0, 0.0, f64::NAN).unwrap_err().what, "bandwidth_hz");
-        assert_eq!(Command::new(valve, f64::NAN, 10.0, 0.0, 1.0).unwrap_err().what, "min");
+        assert_eq!(Command::new(valve, -1.0, 10.0, 0.0, 10.0).unwrap_err().key, "min");
+        assert_eq!(Command::new(valve, 5.0, 1.0, 1.0, 10.0).unwrap_err().key, "max");
+        assert_eq!(Command::new(valve, 0.0, 10.0, 20.0, 10.0).unwrap_err().key, "initial");
+        assert_eq!(Command::new(valve, 0.0, 10.0, 0.0, 0.0).unwrap_err().key, "bandwidth_hz");
+        assert_eq!(Command::new(valve, 0.0, 10.0, 0.0, f64::NAN).unwrap_err().key, "bandwidth_hz");
+        assert_eq!(Command::new(valve, f64::NAN, 10.0, 0.0, 1.0).unwrap_err().key, "min");
         // An actuator may pull (a negative bound).
         assert!(Command::new(Actuation::Force, -10.0, 10.0, 0.0, 1.0).is_ok());
         let l = DamperShape::Linear;
-        assert_eq!(SemiActive::new(SemiActiveRule::SkyhookOnOff, 10.0, 5.0, l).unwrap_err().what, "c_max");
-        assert_eq!(SemiActive::new(SemiActiveRule::SkyhookOnOff, -1.0, 5.0, l).unwrap_err().what, "c_min");
+        assert_eq!(SemiActive::new(SemiActiveRule::SkyhookOnOff, 10.0, 5.0, l).unwrap_err().key, "c_max");
+        assert_eq!(SemiActive::new(SemiActiveRule::SkyhookOnOff, -1.0, 5.0, l).unwrap_err().key, "c_min");
         let h = SemiActiveRule::Hybrid { c_h: 1.0, alpha: 1.5 };
-        assert_eq!(SemiActive::new(h, 0.0, 5.0, l).unwrap_err().what, "alpha");
-        assert_eq!(ActiveSkyhook::new(-1.0).unwrap_err().what, "c_sky");
+        assert_eq!(SemiActive::new(h, 0.0, 5.0, l).unwrap_err().key, "alpha");
+        assert_eq!(ActiveSkyhook::new(-1.0).unwrap_err().key, "c_sky");
     }
 }

@@ -3,23 +3,102 @@
 
 use thiserror::Error;
 
-/// A parameter of a body, law, profile or element that is not physical.
+/// A value refused — the one shape of every parameter error of jounce (a car's, a study's,
+/// a case's, a solver setting's, a road file's): where it is (a dotted path of keys), the
+/// value as given, why, its unit, and where it was read. A library fills in the key as
+/// far as it knows it; each caller prefixes its own part ([`ParamError::within`]) and the
+/// edge that read a file adds the file and line ([`ParamError::read_at`]). Python's
+/// exceptions carry the same fields.
 #[derive(Debug, Clone, PartialEq, Error)]
-#[error("{what} = {value}: {reason}")]
 pub struct ParamError {
-    /// Name of the parameter, e.g. `stiffness`.
-    pub what: String,
+    /// The path of keys to the value, dotted: `stiffness` inside a law,
+    /// `front.spring.stiffness` in a car config, `case.dt` in a study, `--dt` on the CLI.
+    pub key: String,
     /// The offending value, as written.
     pub value: String,
     /// Why it is refused.
     pub reason: String,
+    /// The value's SI unit (`N/m`), where it has one.
+    pub unit: Option<String>,
+    /// Where it was read (a file, and a line where one applies).
+    pub at: Option<Place>,
+}
+
+/// Where a value was read: a file (or `dict`, `preset`, `--flag`) and its line.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Place {
+    /// The file's path (or what stands for it: `reference preset`, `dict`).
+    pub file: String,
+    /// Its line, 1 the first, where one applies.
+    pub line: Option<u64>,
+}
+
+impl std::fmt::Display for ParamError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        if let Some(p) = &self.at {
+            match p.line {
+                Some(l) => write!(f, "{}:{l}: ", p.file)?,
+                None => write!(f, "{}: ", p.file)?,
+            }
+        }
+        match (self.key.is_empty(), self.value.is_empty()) {
+            (true, _) => write!(f, "{}", self.reason),
+            (false, true) => write!(f, "{}: {}", self.key, self.reason),
+            (false, false) => write!(f, "{} = {}: {}", self.key, cut(&self.value), self.reason),
+        }
+    }
 }
 
 impl ParamError {
-    /// Builds a parameter error.
-    pub fn new(what: impl Into<String>, value: impl ToString, reason: impl Into<String>) -> Self {
-        ParamError { what: what.into(), value: value.to_string(), reason: reason.into() }
+    /// A refused value `value` of `key`, and why.
+    pub fn new(key: impl Into<String>, value: impl ToString, reason: impl Into<String>) -> Self {
+        ParamError { key: key.into(), value: value.to_string(), reason: reason.into(), unit: None, at: None }
     }
+
+    /// The same, with the value's unit.
+    pub fn with_unit(mut self, unit: &str) -> Self {
+        self.unit = Some(unit.to_string());
+        self
+    }
+
+    /// The error with its key inside `prefix` (`stiffness` within `front.spring` is
+    /// `front.spring.stiffness`; an indexed key joins without a dot: `stations[2]`).
+    pub fn within(mut self, prefix: &str) -> Self {
+        if !prefix.is_empty() {
+            self.key = match (self.key.is_empty(), self.key.starts_with('[')) {
+                (true, _) => prefix.to_string(),
+                (false, true) => format!("{prefix}{}", self.key),
+                (false, false) => format!("{prefix}.{}", self.key),
+            };
+        }
+        self
+    }
+
+    /// The error with its key spelled by `spell` (a front end's own spelling: `--t-end`).
+    pub fn spelled(mut self, spell: impl Fn(&str) -> String) -> Self {
+        self.key = spell(&self.key);
+        self
+    }
+
+    /// The error, read from `file` at `line`.
+    pub fn read_at(mut self, file: impl Into<String>, line: Option<u64>) -> Self {
+        self.at = Some(Place { file: file.into(), line });
+        self
+    }
+}
+
+/// Longest value an error message echoes \[characters\]; longer ones (a 100 000-point
+/// table) are cut, with their length said.
+pub const MAX_SHOWN: usize = 200;
+
+/// `value`, or its first [`MAX_SHOWN`] characters and its length.
+pub fn cut(value: &str) -> String {
+    let n = value.chars().count();
+    if n <= MAX_SHOWN {
+        return value.to_string();
+    }
+    let head: String = value.chars().take(MAX_SHOWN).collect();
+    format!("{head}… ({n} characters in all)")
 }
 
 /// Checks that `value` is finite and strictly positive.
@@ -28,7 +107,7 @@ pub fn positive(what: &str, value: f64, unit: &str) -> Result<f64, ParamError> {
     if value > 0.0 {
         Ok(value)
     } else {
-        Err(ParamError::new(what, value, format!("must be positive [{unit}]")))
+        Err(ParamError::new(what, value, format!("must be positive [{unit}]")).with_unit(unit))
     }
 }
 
@@ -38,7 +117,7 @@ pub fn non_negative(what: &str, value: f64, unit: &str) -> Result<f64, ParamErro
     if value >= 0.0 {
         Ok(value)
     } else {
-        Err(ParamError::new(what, value, format!("must not be negative [{unit}]")))
+        Err(ParamError::new(what, value, format!("must not be negative [{unit}]")).with_unit(unit))
     }
 }
 

@@ -396,9 +396,9 @@ mod tests {
     #[test]
     fn bad_samples_are_refused_with_the_index() {
         let e = Sampled::new(vec![0.0, 1.0, 1.0], vec![0.0; 3]).unwrap_err();
-        assert!(e.what == "stations[2]" && e.reason.contains("greater"), "{e}");
+        assert!(e.key == "stations[2]" && e.reason.contains("greater"), "{e}");
         let e = Sampled::new(vec![0.0, 1.0], vec![0.0, f64::NAN]).unwrap_err();
-        assert_eq!(e.what, "heights[1]");
+        assert_eq!(e.key, "heights[1]");
         assert!(Sampled::new(vec![0.0], vec![0.0]).is_err());
         assert!(Sampled::new(vec![0.0, 1.0], vec![0.0]).is_err());
     }

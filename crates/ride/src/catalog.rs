@@ -233,13 +233,21 @@ impl RideMetrics {
             out.push(Item { of: Of::Seat, name: &s.seat.name, values: of(Of::Seat).map(|m| (m, m.seat(s))).collect() });
         }
         for r in &self.rotations {
-            out.push(Item { of: Of::Rotation, name: &r.name, values: of(Of::Rotation).map(|m| (m, m.read_rotation(r))).collect() });
+            out.push(Item {
+                of: Of::Rotation,
+                name: &r.name,
+                values: of(Of::Rotation).map(|m| (m, m.read_rotation(r))).collect(),
+            });
         }
         for t in &self.tires {
             out.push(Item { of: Of::Tire, name: &t.name, values: of(Of::Tire).map(|m| (m, m.read_tire(t))).collect() });
         }
         for s in &self.struts {
-            out.push(Item { of: Of::Strut, name: &s.name, values: of(Of::Strut).map(|m| (m, m.read_strut(s))).collect() });
+            out.push(Item {
+                of: Of::Strut,
+                name: &s.name,
+                values: of(Of::Strut).map(|m| (m, m.read_strut(s))).collect(),
+            });
         }
         out
     }
@@ -297,13 +305,24 @@ impl Metric {
     }
 }
 
-/// The docs' outputs table (Markdown), made from [`METRICS`]: docs/outputs.md holds it,
-/// and a test keeps the file equal to it.
+/// The docs' outputs table (Markdown), made from [`METRICS`]: docs/studies.md holds it
+/// between `<!-- outputs -->` markers, and tests/docs.rs keeps the page equal to it.
 pub fn markdown() -> String {
+    // A `|` inside a cell would end it: Markdown's escape.
+    let cell = |s: &str| s.replace('|', "\\|");
     let mut s = String::from("| output | of | unit | meaning |\n|---|---|---|---|\n");
     for m in METRICS {
-        s += &format!("| `{}.{}` | {} | {} | {} |\n", m.name, m.of.what(), m.of.plural(), m.unit, m.description);
+        s += &format!(
+            "| `{}.{}` | {} | {} | {} |\n",
+            m.name,
+            cell(m.of.what()),
+            m.of.plural(),
+            m.unit,
+            cell(m.description)
+        );
     }
+    s += "| `peak.<channel>` | channels | the channel's | largest \\|value\\| of any channel (`jounce channels`) over the window |\n";
+    s += "| `rms.<channel>` | channels | the channel's | r.m.s. of any channel over the window |\n";
     s
 }
 
@@ -365,7 +384,11 @@ mod tests {
                 _ => "front",
             };
             let v = m.value(metric, what).unwrap();
-            let field = format!("{}: {}", metric.name, if metric.name == "seat_value" { format!("Some({v:?})") } else { format!("{v:?}") });
+            let field = format!(
+                "{}: {}",
+                metric.name,
+                if metric.name == "seat_value" { format!("Some({v:?})") } else { format!("{v:?}") }
+            );
             assert!(debug.contains(&field), "{} reads {v}, not its field: {debug}", metric.name);
         }
         // A point of the body has no SEAT value; `max` over the corners.

@@ -13,9 +13,9 @@
 //! All are taken over the samples from `skip` on, so that the start from rest does not
 //! count.
 
-use jounce_mbd::{Body, BodyId, ElementId, ElementChannel, Model};
-use jounce_vehicles::CarModel;
+use jounce_mbd::{Body, BodyId, ElementChannel, ElementId, Model};
 use jounce_solvers::Trace;
+use jounce_vehicles::CarModel;
 use thiserror::Error;
 
 /// MTVV's integration time \[s\]: ISO 2631-1 6.3.3 recommends τ = 1 s.
@@ -199,9 +199,25 @@ pub enum RideError {
         /// Why.
         reason: String,
     },
-    /// Fewer samples than the metrics need.
-    #[error("{0}")]
-    Samples(String),
+    /// A window, a grid or a car the metrics cannot be taken over (fewer samples than
+    /// they need, an uneven grid, a car at rest for the frequency domain): the one
+    /// parameter-error shape, keyed by the setting at fault (`skip`, `every`, `speed`).
+    #[error(transparent)]
+    Invalid(jounce_mbd::ParamError),
+}
+
+impl RideError {
+    /// The error in the one parameter-error shape: a seat's, keyed `seats.NAME`.
+    pub fn fields(&self) -> jounce_mbd::ParamError {
+        match self {
+            RideError::Invalid(e) => e.clone(),
+            RideError::Seat { seat, x, y, reason } => {
+                jounce_mbd::ParamError::new(format!("seats.{seat}"), format!("({x}, {y})"), reason.clone())
+                    .with_unit("m")
+            }
+            RideError::NoPart(what) => jounce_mbd::ParamError::new("", "", format!("the car has no {what}")),
+        }
+    }
 }
 
 /// The vertical acceleration \[m/s²\] of `seat` on body `b` (first coordinate `o`, `n`
@@ -255,28 +271,44 @@ impl<'a> Window<'a> {
         let first = t.partition_point(|&ti| ti < skip);
         let count = t.len().saturating_sub(first);
         if count < 3 {
-            return Err(RideError::Samples(format!(
-                "{count} output samples from t = {skip} s on: the run must be longer than the skipped start"
-            )));
+            return Err(RideError::Invalid(
+                jounce_mbd::ParamError::new(
+                    "skip",
+                    skip,
+                    format!(
+                        "{count} output samples from t = {skip} s on: the run must be longer than the skipped start"
+                    ),
+                )
+                .with_unit("s"),
+            ));
         }
         let dt = (t[t.len() - 1] - t[first]) / (count - 1) as f64;
         // The whole run is weighted, so the whole run must be on the grid.
         if t.windows(2).any(|w| ((w[1] - w[0]) / dt - 1.0).abs() > 1e-6) {
-            return Err(RideError::Samples(
-                "the output times are not evenly spaced (weightings need a uniform grid)".into(),
-            ));
+            return Err(RideError::Invalid(jounce_mbd::ParamError::new(
+                "every",
+                "",
+                "the output times are not evenly spaced (weightings need a uniform grid)",
+            )));
         }
         // The window's samples cover count·dt seconds; MTVV's running r.m.s. needs one
         // whole integration time of them (a shorter window made MTVV the window's
         // r.m.s. without a word, and a 2-ms window gave "metrics" of two samples).
         if (count as f64 * dt) < MTVV_WINDOW * (1.0 - 1e-9) {
-            return Err(RideError::Samples(format!(
-                "the metrics window from t = {skip} s to {} s holds {:.4} s of samples: MTVV is the largest \
-                 {MTVV_WINDOW}-s running r.m.s. (ISO 2631-1 6.3.3), so the window needs at least {MTVV_WINDOW} s; \
-                 run longer or skip less",
-                t[t.len() - 1],
-                count as f64 * dt
-            )));
+            return Err(RideError::Invalid(
+                jounce_mbd::ParamError::new(
+                    "skip",
+                    skip,
+                    format!(
+                        "the metrics window from t = {skip} s to {} s holds {:.4} s of samples: MTVV is the largest \
+                         {MTVV_WINDOW}-s running r.m.s. (ISO 2631-1 6.3.3), so the window needs at least \
+                         {MTVV_WINDOW} s; run longer or skip less",
+                        t[t.len() - 1],
+                        count as f64 * dt
+                    ),
+                )
+                .with_unit("s"),
+            ));
         }
         let qdd = (0..b.ndof()).map(|k| column(trace, 0, body_channel(car, id, k, 2))).collect();
         Ok(Window { car, id, body: b, offset: car.body_offset(id), ndof: car.ndof(), first, dt, qdd })
@@ -409,7 +441,10 @@ pub fn ride_metrics(car: &CarModel, trace: &Trace, seats: &[Seat], skip: f64) ->
             crest: crest_factor(&w),
             evdv: 1.4 * rms(&w) * (w.len() as f64 * dt).powf(0.25),
             vtv: (rms(&w).powi(2)
-                + rotations.iter().filter_map(|r| rotation_factor(&r.name).map(|k| (k * r.we_rms).powi(2))).sum::<f64>())
+                + rotations
+                    .iter()
+                    .filter_map(|r| rotation_factor(&r.name).map(|k| (k * r.we_rms).powi(2)))
+                    .sum::<f64>())
             .sqrt(),
             seat_value,
         });

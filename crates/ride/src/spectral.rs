@@ -66,7 +66,10 @@ impl Setup {
         let model = &car.model;
         let v = model.speed();
         if v <= 0.0 {
-            return Err(RideError::Samples("the frequency-domain path needs a moving car (speed > 0)".into()));
+            return Err(RideError::Invalid(
+                jounce_mbd::ParamError::new("speed", v, "the frequency-domain path needs a moving car (speed > 0)")
+                    .with_unit("m/s"),
+            ));
         }
         crate::run::check_seats(car, seats)?;
         let id = car.handles.body;
@@ -92,7 +95,8 @@ impl Setup {
 
     /// The car equivalently linearised on `road`, its gains put in the outputs.
     fn linearise(&mut self, model: &Model, road: &RandomRoad) -> Result<(Equivalent, Linearised), RideError> {
-        let eq = jounce_linear::equivalent(model, road).map_err(|e| RideError::Samples(e.to_string()))?;
+        let eq = jounce_linear::equivalent(model, road)
+            .map_err(|e| RideError::Invalid(jounce_mbd::ParamError::new("", "", e.to_string())))?;
         eq.apply(&mut self.elements);
         let linear = Linearised::with_tangents(model, &eq.gains());
         Ok((eq, linear))

@@ -58,8 +58,7 @@ fn the_symmetric_full_car_rides_as_the_bicycle() {
     assert!(close(ratio(&full, "front_left"), ratio(&bicycle, "front")));
     assert!(close(ratio(&full, "rear_right"), ratio(&bicycle, "rear")));
     assert!(!close(ratio(&full, "front_left"), ratio(&bicycle, "rear")), "front and rear differ");
-    let travel =
-        |m: &jounce_ride::RideMetrics, name: &str| m.struts.iter().find(|s| s.name == name).unwrap().strut_rms;
+    let travel = |m: &jounce_ride::RideMetrics, name: &str| m.struts.iter().find(|s| s.name == name).unwrap().strut_rms;
     assert!(close(travel(&full, "rear_left"), travel(&bicycle, "rear")));
 }
 
@@ -69,11 +68,14 @@ fn seats_the_body_cannot_carry_are_refused() {
     let trace = Trace::record(&model, &mut Rk4::new(1e-3), 0.1).unwrap();
     let e = ride_metrics(&model, &trace, &[seat("a", 0.0, 0.3)], 0.0).unwrap_err();
     assert!(matches!(e, RideError::Seat { .. }) && e.to_string().contains("does not roll"), "{e}");
-    assert!(matches!(ride_metrics(&model, &trace, &[], 0.2), Err(RideError::Samples(_))));
+    assert!(matches!(ride_metrics(&model, &trace, &[], 0.2), Err(RideError::Invalid(e)) if e.key == "skip"));
     // A seat on a cushion the car does not have.
     let ghost = Seat { cushion: true, ..seat("ghost", 0.0, 0.0) };
     let e = ride_metrics(&model, &trace, &[ghost], 0.0).unwrap_err();
-    assert!(matches!(&e, RideError::Seat { seat, .. } if seat == "ghost") && e.to_string().contains("no seat mass"), "{e}");
+    assert!(
+        matches!(&e, RideError::Seat { seat, .. } if seat == "ghost") && e.to_string().contains("no seat mass"),
+        "{e}"
+    );
 }
 
 /// The metrics find the car's parts by the handles its assembly made, not by name: a

@@ -16,34 +16,27 @@ use std::io::{Read, Write};
 use std::path::Path;
 
 use jounce_mbd::road::Sampled;
-use thiserror::Error;
+use jounce_mbd::ParamError;
 
-/// A road file that cannot be used.
-#[derive(Debug, Error)]
-#[error("{path}{}: {reason}", line.map(|l| format!(", line {l}")).unwrap_or_default())]
-pub struct RoadFileError {
-    /// The file.
-    pub path: String,
-    /// The line (1 is the first line of the file, comments included), where one applies.
-    pub line: Option<u64>,
-    /// Why.
-    pub reason: String,
-}
+/// A road file that cannot be used: the one parameter-error shape, read at the file
+/// (and the line, where one applies), its key the header or column at fault.
+pub type RoadFileError = ParamError;
 
 /// A column's name and its scale to metres, from a header field `name [unit]`.
-fn column(field: &str) -> Result<(String, f64), String> {
+fn column(field: &str) -> Result<(String, f64), ParamError> {
     let field = field.trim();
+    let bad = |reason: String| ParamError::new("header", field, reason);
     let (name, unit) = match (field.find('['), field.strip_suffix(']')) {
         (Some(i), Some(_)) => (field[..i].trim(), field[i + 1..field.len() - 1].trim()),
-        _ => return Err(format!("header field `{field}` has no unit: write it `name [m]` or `name [mm]`")),
+        _ => return Err(bad("the field has no unit: write it `name [m]` or `name [mm]`".into())),
     };
     let scale = match unit {
         "m" => 1.0,
         "mm" => 1e-3,
-        other => return Err(format!("header field `{field}`: unit `{other}` is not a length unit (m or mm)")),
+        other => return Err(bad(format!("unit `{other}` is not a length unit (m or mm)"))),
     };
     if name.is_empty() {
-        return Err(format!("header field `{field}` has no name"));
+        return Err(bad("the field has no name".into()));
     }
     Ok((name.to_string(), scale))
 }
@@ -54,7 +47,7 @@ fn column(field: &str) -> Result<(String, f64), String> {
 /// a writer came and `/dev/zero` would be read until memory ran out.
 pub fn read(path: &Path, column: Option<&str>) -> Result<Sampled, RoadFileError> {
     let name = path.display().to_string();
-    let refuse = |reason: String| RoadFileError { path: name.clone(), line: None, reason };
+    let refuse = |reason: String| ParamError::new("", "", reason).read_at(name.clone(), None);
     // jounce_io opens regular files only, within the bound (a FIFO is not waited on,
     // /dev/zero not read), as every input of jounce is.
     let file =
@@ -69,23 +62,27 @@ pub const FILE_LIMIT: u64 = 256 << 20;
 
 /// [`read`] from any reader; `name` names it in errors.
 pub fn read_from<R: Read>(reader: R, name: &str, column_name: Option<&str>) -> Result<Sampled, RoadFileError> {
-    let err = |line: Option<u64>, reason: String| RoadFileError { path: name.into(), line, reason };
+    let at = |e: ParamError, line: Option<u64>| e.read_at(name, line);
+    let err = |line: Option<u64>, key: &str, value: &str, reason: String| at(ParamError::new(key, value, reason), line);
     let mut rdr =
         csv::ReaderBuilder::new().comment(Some(b'#')).trim(csv::Trim::All).has_headers(true).from_reader(reader);
-    let headers = rdr.headers().map_err(|e| err(e.position().map(|p| p.line()), e.to_string()))?.clone();
-    let header_line = headers.position().map_or(1, |p| p.line());
+    let headers = rdr.headers().map_err(|e| err(e.position().map(|p| p.line()), "header", "", e.to_string()))?.clone();
+    let header_line = Some(headers.position().map_or(1, |p| p.line()));
     let columns: Vec<(String, f64)> =
-        headers.iter().map(column).collect::<Result<_, _>>().map_err(|r| err(Some(header_line), r))?;
+        headers.iter().map(column).collect::<Result<_, _>>().map_err(|e| at(e, header_line))?;
     if columns.len() < 2 {
-        return Err(err(Some(header_line), "needs a station column and at least one height column".into()));
+        let all = headers.iter().collect::<Vec<_>>().join(",");
+        return Err(err(header_line, "header", &all, "needs a station column and at least one height column".into()));
     }
     if columns[0].0 != "station" {
-        return Err(err(Some(header_line), format!("the first column must be `station [m]`, not `{}`", &headers[0])));
+        return Err(err(header_line, "header", &headers[0], "the first column must be `station [m]`".into()));
     }
     let heights: Vec<&str> = columns[1..].iter().map(|(n, _)| n.as_str()).collect();
     if let Some((i, h)) = heights.iter().enumerate().find(|(i, h)| heights[..*i].contains(h)) {
         return Err(err(
-            Some(header_line),
+            header_line,
+            "header",
+            h,
             format!(
                 "two height columns are named `{h}` (columns {} and {}): name each once",
                 1 + heights.iter().position(|x| x == h).unwrap_or(0) + 1,
@@ -96,26 +93,28 @@ pub fn read_from<R: Read>(reader: R, name: &str, column_name: Option<&str>) -> R
     let col = match column_name {
         Some(c) => {
             1 + heights.iter().position(|h| *h == c).ok_or_else(|| {
-                err(Some(header_line), format!("no column `{c}` (the height columns are {})", heights.join(", ")))
+                err(header_line, "column", c, format!("no such column (the height columns are {})", heights.join(", ")))
             })?
         }
         None if heights.len() == 1 => 1,
         None => {
             return Err(err(
-                Some(header_line),
+                header_line,
+                "column",
+                "",
                 format!("several height columns ({}): say which with `column`", heights.join(", ")),
             ))
         }
     };
     let (mut xs, mut zs) = (vec![], vec![]);
     for record in rdr.records() {
-        let record = record.map_err(|e| err(e.position().map(|p| p.line()), e.to_string()))?;
+        let record = record.map_err(|e| err(e.position().map(|p| p.line()), "", "", e.to_string()))?;
         let line = record.position().map(|p| p.line());
         let number = |i: usize| -> Result<f64, RoadFileError> {
             let text = &record[i];
-            let v: f64 = text.parse().map_err(|_| err(line, format!("{} `{text}` is not a number", &headers[i])))?;
+            let v: f64 = text.parse().map_err(|_| err(line, &headers[i], text, "not a number".into()))?;
             if !v.is_finite() {
-                return Err(err(line, format!("{} = {text}: must be a finite number", &headers[i])));
+                return Err(err(line, &headers[i], text, "must be a finite number".into()));
             }
             Ok(v * columns[i].1)
         };
@@ -124,7 +123,9 @@ pub fn read_from<R: Read>(reader: R, name: &str, column_name: Option<&str>) -> R
             if x <= prev {
                 return Err(err(
                     line,
-                    format!("station {x} m does not increase (the station before is {prev} m): sort the file, without repeats"),
+                    &headers[0],
+                    &record[0],
+                    format!("does not increase (the station before is {prev} m): sort the file, without repeats"),
                 ));
             }
         }
@@ -132,9 +133,9 @@ pub fn read_from<R: Read>(reader: R, name: &str, column_name: Option<&str>) -> R
         zs.push(z);
     }
     if xs.len() < 2 {
-        return Err(err(None, format!("{} sample(s): a road needs at least two", xs.len())));
+        return Err(err(None, "", "", format!("{} sample(s): a road needs at least two", xs.len())));
     }
-    Sampled::new(xs, zs).map_err(|e| err(None, e.to_string()))
+    Sampled::new(xs, zs).map_err(|e| at(e, None))
 }
 
 /// Writes a road file: `stations` \[m\] and one height column \[m\] per `(name, heights)`.
@@ -200,18 +201,24 @@ mod tests {
     #[test]
     fn bad_files_name_file_line_and_reason() {
         let cases: [(&str, Option<&str>, &str); 9] = [
-            ("station [m],z [m]\n0,0\n1,0\n1,0\n", None, "line 4: station 1 m does not increase"),
-            ("station [m],z [m]\n0,0\n2,0\n1,0\n", None, "line 4: station 1 m does not increase"),
-            ("station [m],z [m]\n0,0\n1,inf\n", None, "line 3: z [m] = inf: must be a finite number"),
-            ("station [m],z [m]\n0,0\n1,abc\n", None, "line 3: z [m] `abc` is not a number"),
-            ("station [m],z [m]\n0,0\n1\n", None, "line 3"),
-            ("station [m],z [in]\n0,0\n1,0\n", None, "line 1: header field `z [in]`: unit `in`"),
-            ("station,z [m]\n0,0\n1,0\n", None, "line 1: header field `station` has no unit"),
+            ("station [m],z [m]\n0,0\n1,0\n1,0\n", None, ":4: station [m] = 1: does not increase"),
+            ("station [m],z [m]\n0,0\n2,0\n1,0\n", None, ":4: station [m] = 1: does not increase"),
+            ("station [m],z [m]\n0,0\n1,inf\n", None, ":3: z [m] = inf: must be a finite number"),
+            ("station [m],z [m]\n0,0\n1,abc\n", None, ":3: z [m] = abc: not a number"),
+            ("station [m],z [m]\n0,0\n1\n", None, ":3: "),
+            ("station [m],z [in]\n0,0\n1,0\n", None, ":1: header = z [in]: unit `in`"),
+            ("station,z [m]\n0,0\n1,0\n", None, ":1: header = station: the field has no unit"),
             ("station [m],left [m],right [m]\n0,0,0\n1,0,0\n", None, "several height columns (left, right)"),
-            ("station [m],left [m]\n0,0\n1,0\n", Some("right"), "no column `right` (the height columns are left)"),
+            (
+                "station [m],left [m]\n0,0\n1,0\n",
+                Some("right"),
+                "column = right: no such column (the height columns are left)",
+            ),
         ];
         for (text, col, want) in cases {
-            let e = read_text(text, col).unwrap_err().to_string();
+            let e = read_text(text, col).unwrap_err();
+            assert!(e.at.as_ref().is_some_and(|p| p.file == "road.csv"), "{e:?}");
+            let e = e.to_string();
             assert!(e.starts_with("road.csv") && e.contains(want), "{text:?}: {e}");
         }
         assert!(read_text("station [m],z [m]\n0,0\n", None).unwrap_err().to_string().contains("at least two"));

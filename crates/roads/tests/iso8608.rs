@@ -165,9 +165,9 @@ fn seeds_and_parameters() {
     assert_eq!(a.heights().unwrap(), a.heights().unwrap());
     assert_ne!(a.heights().unwrap(), Iso8608 { seed: 4, ..a.clone() }.heights().unwrap());
     let e = Iso8608 { n_max: 20.0, ..a.clone() }.validate().unwrap_err();
-    assert!(e.what == "n_max" && e.reason.contains("Nyquist"), "{e}");
+    assert!(e.key == "n_max" && e.reason.contains("Nyquist"), "{e}");
     let e = Iso8608 { length: 50.0, ..a.clone() }.validate().unwrap_err();
-    assert!(e.what == "length" && e.reason.contains("1/n_min"), "{e}");
+    assert!(e.key == "length" && e.reason.contains("1/n_min"), "{e}");
     assert!(Iso8608 { gd_n0: -1.0, ..a.clone() }.validate().is_err());
     assert!(Iso8608 { n_min: 3.0, ..a }.validate().is_err());
     assert_eq!(RoadClass::from_letter("C"), Some(RoadClass::C));

@@ -294,7 +294,9 @@ impl Adaptive {
 
 impl Adaptive {
     fn check(&self, n: usize, t0: f64, t_end: f64) -> Result<(), SolverError> {
-        let bad = |what, value: String, reason: &str| Err(SolverError::Settings { what, value, reason: reason.into() });
+        let bad = |what, value: String, reason: &str| {
+            Err(SolverError::Settings(jounce_mbd::ParamError::new(what, value, reason)))
+        };
         if !(self.rtol.is_finite() && self.rtol > 0.0) {
             return bad("rtol", self.rtol.to_string(), "must be a positive number");
         }

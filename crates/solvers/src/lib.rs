@@ -181,16 +181,9 @@ pub struct SolverStats {
 /// Why a run stopped.
 #[derive(Debug, Error)]
 pub enum SolverError {
-    /// A setting is out of range.
-    #[error("{what} = {value}: {reason}")]
-    Settings {
-        /// Setting name.
-        what: &'static str,
-        /// Its value.
-        value: String,
-        /// Why it is refused.
-        reason: String,
-    },
+    /// A setting is out of range (its key the setting's name: `dt`, `rtol`, …).
+    #[error(transparent)]
+    Settings(jounce_mbd::ParamError),
     /// The state became NaN or infinite: the method is unstable at this step, or the model blew up.
     #[error("the state blew up (non-finite, or beyond 1e6 in SI units) between t = {t_last_good} s and t = {t_failed} s: an unstable step or model; last good state {state:?}")]
     NonFinite {

@@ -32,33 +32,35 @@ impl<'m> RealTime<'m> {
     /// heights start at the tracks' heights at t = 0.
     pub fn new(model: &'m Model, dt: f64, outputs: &[&str]) -> Result<Self, SolverError> {
         if !(dt.is_finite() && dt > 0.0) {
-            return Err(SolverError::Settings {
-                what: "dt",
-                value: dt.to_string(),
-                reason: "must be a positive number of seconds".into(),
-            });
+            return Err(SolverError::Settings(jounce_mbd::ParamError::new(
+                "dt",
+                dt.to_string(),
+                "must be a positive number of seconds",
+            )));
         }
         let picks = outputs
             .iter()
             .map(|name| {
-                model.channel_index(name).ok_or_else(|| SolverError::Settings {
-                    what: "outputs",
-                    value: name.to_string(),
-                    reason: "not a channel of this model (`jounce channels` lists them)".into(),
+                model.channel_index(name).ok_or_else(|| {
+                    SolverError::Settings(jounce_mbd::ParamError::new(
+                        "outputs",
+                        name.to_string(),
+                        "not a channel of this model (`jounce channels` lists them)",
+                    ))
                 })
             })
             .collect::<Result<Vec<_>, _>>()?;
         for &p in model.sample_periods() {
             let steps = p / dt;
             if (steps - steps.round()).abs() > 1e-9 * steps.max(1.0) || steps.round() < 1.0 {
-                return Err(SolverError::Settings {
-                    what: "dt",
-                    value: dt.to_string(),
-                    reason: format!(
+                return Err(SolverError::Settings(jounce_mbd::ParamError::new(
+                    "dt",
+                    dt.to_string(),
+                    format!(
                         "a controller samples every {p} s, which must be a whole number of steps (a real-time \
                          step is not split)"
                     ),
-                });
+                )));
             }
         }
         let from: Vec<f64> = model.contacts().iter().map(|c| model.tracks()[c.track].eval(c.x0, c.x0).0).collect();

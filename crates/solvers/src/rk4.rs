@@ -191,25 +191,21 @@ pub(crate) struct FixedGrid {
 impl FixedGrid {
     pub(crate) fn new(dt: f64, every: usize, t0: f64, t_end: f64) -> Result<Self, SolverError> {
         if !(dt.is_finite() && dt > 0.0) {
-            return Err(SolverError::Settings {
-                what: "dt",
-                value: dt.to_string(),
-                reason: "must be a positive number of seconds".into(),
-            });
+            return Err(SolverError::Settings(jounce_mbd::ParamError::new(
+                "dt",
+                dt.to_string(),
+                "must be a positive number of seconds",
+            )));
         }
         if every == 0 {
-            return Err(SolverError::Settings {
-                what: "every",
-                value: "0".into(),
-                reason: "must be at least 1".into(),
-            });
+            return Err(SolverError::Settings(jounce_mbd::ParamError::new("every", "0", "must be at least 1")));
         }
         if !(t_end.is_finite() && t0.is_finite() && t_end > t0) {
-            return Err(SolverError::Settings {
-                what: "t_end",
-                value: t_end.to_string(),
-                reason: format!("must be a finite time after t0 = {t0} s"),
-            });
+            return Err(SolverError::Settings(jounce_mbd::ParamError::new(
+                "t_end",
+                t_end.to_string(),
+                format!("must be a finite time after t0 = {t0} s"),
+            )));
         }
         // A span within 1e-9 steps of a whole number of steps is that number.
         let n_steps = (((t_end - t0) / dt) - 1e-9).ceil().max(1.0) as u64;

@@ -8,8 +8,10 @@ use crate::error::StudyError;
 /// A case's error as a study names its keys (`case.dt`).
 pub(crate) fn study_error(e: CaseError) -> StudyError {
     match e.keyed(|k| format!("case.{k}")) {
-        CaseError::Invalid { key, value, reason } => StudyError::Invalid { key, value, reason },
-        other => StudyError::Invalid { key: "case".into(), value: String::new(), reason: other.to_string() },
+        CaseError::Invalid(jounce_mbd::ParamError { key, value, reason, .. }) => {
+            StudyError::Invalid(jounce_mbd::ParamError::new(key, value, reason))
+        }
+        other => StudyError::Invalid(jounce_mbd::ParamError::new("case", String::new(), other.to_string())),
     }
 }
 
@@ -21,11 +23,11 @@ pub fn check_case(case: &CaseSpec) -> Result<(), StudyError> {
     let (_, settings) = case.check().map_err(study_error)?;
     case.check_window().map_err(study_error)?;
     if let Some(first) = settings.ignored().first() {
-        return Err(StudyError::Invalid {
-            key: format!("case.{first}"),
-            value: String::new(),
-            reason: format!("a setting of the adaptive solvers; {} takes dt", settings.kind.name()),
-        });
+        return Err(StudyError::Invalid(jounce_mbd::ParamError::new(
+            format!("case.{first}"),
+            String::new(),
+            format!("a setting of the adaptive solvers; {} takes dt", settings.kind.name()),
+        )));
     }
     Ok(())
 }

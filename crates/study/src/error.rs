@@ -29,17 +29,17 @@ pub enum StudyError {
         origin: String,
         /// The parser's message (it names the key and line).
         message: String,
-    },
-    /// A setting of the study with a value it cannot take.
-    #[error("{key} = {value}: {reason}")]
-    Invalid {
-        /// Dotted key in the study file (`factors[1].range`).
-        key: String,
-        /// The value given.
+        /// The dotted key it is about (`factors[0].kye`), where the text shows it.
+        key: Option<String>,
+        /// The value it is about (a literal of the wrong type), or empty.
         value: String,
-        /// Why it is refused.
-        reason: String,
+        /// The line it is about, where the parser says it.
+        line: Option<u64>,
     },
+    /// A setting of the study with a value it cannot take (its key dotted in the study
+    /// file: `factors[1].range`).
+    #[error(transparent)]
+    Invalid(jounce_mbd::ParamError),
     /// The factors do not name config keys of a number (set at the first design's
     /// values, the base car no longer parses).
     #[error("the factors ({keys}) are not all config keys of a number: {source}")]
@@ -82,4 +82,38 @@ pub enum StudyError {
         /// Designs in this shard.
         total: usize,
     },
+}
+
+impl StudyError {
+    /// The study file's error `e` in `text` (read from `origin`), with the key, value and
+    /// line it is about where they can be found, as a car config's are.
+    pub fn parse(origin: &str, text: &str, e: &toml::de::Error) -> Self {
+        match jounce_vehicles::ConfigError::parse(origin, text, e) {
+            jounce_vehicles::ConfigError::Parse { origin, message, key, value, line } => {
+                StudyError::Parse { origin, message, key, value, line }
+            }
+            other => unreachable!("ConfigError::parse makes a Parse: {other}"),
+        }
+    }
+
+    /// The error in the one parameter-error shape (key, value, reason, unit, where it was
+    /// read), as [`jounce_vehicles::ConfigError::fields`] gives a car's: a factor's or the
+    /// base car's error is the config's own; a results file's names its line.
+    pub fn fields(&self) -> Option<jounce_mbd::ParamError> {
+        use jounce_mbd::ParamError;
+        match self {
+            StudyError::Invalid(e) => Some(e.clone()),
+            StudyError::Parse { origin, message, key, value, line } => Some(
+                ParamError::new(key.clone().unwrap_or_default(), value, message.clone()).read_at(origin.clone(), *line),
+            ),
+            StudyError::Factor { source, .. } | StudyError::Base { source } => source.fields(),
+            StudyError::Read { path, source } => {
+                Some(ParamError::new("", "", source.to_string()).read_at(path.clone(), None))
+            }
+            StudyError::Results { path, line, reason } => {
+                Some(ParamError::new("", "", reason.clone()).read_at(path.clone(), *line))
+            }
+            StudyError::Io { .. } | StudyError::Parquet { .. } | StudyError::Stopped { .. } => None,
+        }
+    }
 }

@@ -6,8 +6,8 @@ use std::fmt;
 use jounce_mbd::Model;
 use jounce_ride::catalog::{metric, Metric, Of};
 use jounce_ride::{RideMetrics, Seat};
-use jounce_vehicles::CarModel;
 use jounce_solvers::Trace;
+use jounce_vehicles::CarModel;
 
 /// One output column.
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -41,17 +41,16 @@ impl Output {
             let known: Vec<String> = match m.of {
                 Of::Seat => seats.iter().map(|t| t.name.clone()).collect(),
                 Of::Rotation => car.body(car.handles.body).dof_names().iter().skip(1).map(|d| d.to_string()).collect(),
-                Of::Tire | Of::Strut => {
-                    car.handles.corners.iter().map(|c| c.name.clone()).chain(["max".to_string()]).collect()
-                }
+                Of::Tire | Of::Strut => car.handles.corners.iter().map(|c| c.name.clone()).collect(),
             };
-            if !known.iter().any(|k| k == what) {
-                let whose = match m.of {
-                    Of::Seat => "seat in the study's [[seats]] or the car's [[seat]]",
-                    Of::Rotation => "rotation of the body",
-                    _ => "corner in this model",
-                };
-                return Err(format!("no {whose} `{what}` for `{kind}` (has: {})", known.join(", ")));
+            let corner = matches!(m.of, Of::Tire | Of::Strut);
+            if !(known.iter().any(|k| k == what) || corner && what == "max") {
+                let has = known.join(", ");
+                return Err(match m.of {
+                    Of::Seat => format!("no seat `{what}` in the study's [[seats]] or the car's [[seat]] (has: {has})"),
+                    Of::Rotation => format!("the body has no rotation `{what}` (has: {has})"),
+                    _ => format!("no corner `{what}` in this model (has: {has}, or max)"),
+                });
             }
             if m.name == "seat_value" && seats.iter().any(|t| t.name == what && !t.cushion) {
                 return Err(format!(

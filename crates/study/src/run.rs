@@ -23,7 +23,7 @@ use jounce_case::Allow;
 use jounce_solvers::cost::RunCost;
 
 fn invalid(key: &str, value: impl ToString, reason: impl Into<String>) -> StudyError {
-    StudyError::Invalid { key: key.into(), value: value.to_string(), reason: reason.into() }
+    StudyError::Invalid(jounce_mbd::ParamError::new(key, value.to_string(), reason))
 }
 
 /// Runs one design point: its outputs, or why it failed (the config's, the build's or
@@ -455,7 +455,7 @@ pub fn same_file(a: &Path, b: &Path) -> bool {
 /// Refuses outputs that are one file twice, or one of the command's `inputs`.
 pub fn distinct_outputs(outputs: &[&Path], inputs: &[std::path::PathBuf]) -> Result<(), StudyError> {
     let refuse = |p: &Path, reason: String| {
-        Err(StudyError::Invalid { key: "-o".into(), value: p.display().to_string(), reason })
+        Err(StudyError::Invalid(jounce_mbd::ParamError::new("-o", p.display().to_string(), reason)))
     };
     for (i, o) in outputs.iter().enumerate() {
         if let Some(other) = outputs[..i].iter().find(|q| same_file(o, q)) {

@@ -187,7 +187,7 @@ fn read_config(path: &Path, kind: &str) -> Result<String, StudyError> {
 }
 
 fn invalid(key: impl Into<String>, value: impl ToString, reason: impl Into<String>) -> StudyError {
-    StudyError::Invalid { key: key.into(), value: value.to_string(), reason: reason.into() }
+    StudyError::Invalid(jounce_mbd::ParamError::new(key, value.to_string(), reason))
 }
 
 /// The value at dotted `key` of `table`, if there is one; a part that is a number
@@ -259,10 +259,7 @@ impl Study {
 
     /// Parses and checks a study; `dir` is where its relative paths start.
     pub fn from_toml(text: &str, origin: &str, dir: &Path) -> Result<Self, StudyError> {
-        let spec: StudySpec = toml::from_str(text).map_err(|e| StudyError::Parse {
-            origin: origin.into(),
-            message: jounce_vehicles::spec::toml_message(text, &e),
-        })?;
+        let spec: StudySpec = toml::from_str(text).map_err(|e| StudyError::parse(origin, text, &e))?;
         Self::new(spec, origin, dir)
     }
 
@@ -272,8 +269,8 @@ impl Study {
             Some(b) => {
                 let p = dir.join(b);
                 let text = read_config(&p, "a car config")?;
-                let table: toml::Table = toml::from_str(&text)
-                    .map_err(|e| StudyError::Parse { origin: p.display().to_string(), message: e.to_string() })?;
+                let table: toml::Table =
+                    toml::from_str(&text).map_err(|e| StudyError::parse(&p.display().to_string(), &text, &e))?;
                 (table, p.parent().unwrap_or(Path::new("")).to_path_buf())
             }
             None => {
@@ -390,8 +387,8 @@ impl Study {
         if let Ok(spec) = first_spec {
             for (i, s) in study.seats.iter().enumerate() {
                 spec.point_on_body(&format!("seats[{i}]"), s.x, s.y).map_err(|e| match e {
-                    jounce_vehicles::ConfigError::Invalid { key, value, reason } => {
-                        StudyError::Invalid { key, value, reason }
+                    jounce_vehicles::ConfigError::Invalid(jounce_mbd::ParamError { key, value, reason, .. }) => {
+                        StudyError::Invalid(jounce_mbd::ParamError::new(key, value, reason))
                     }
                     other => invalid(format!("seats[{i}]"), "", other.to_string()),
                 })?;
@@ -596,7 +593,7 @@ fn categorical(i: usize, f: &FactorSpec, names: &[String], base: &toml::Table) -
         let mut t = base.clone();
         set(&mut t, &f.key, toml::Value::String(n.clone())).map_err(|r| invalid(at("key"), &f.key, r))?;
         match jounce_vehicles::VehicleSpec::from_table(t, "the study's base config", Path::new("")) {
-            Err(jounce_vehicles::ConfigError::Invalid { key, reason, .. }) if key == f.key => {
+            Err(jounce_vehicles::ConfigError::Invalid(jounce_mbd::ParamError { key, reason, .. })) if key == f.key => {
                 return Err(invalid(at("names"), n, reason))
             }
             Err(e @ jounce_vehicles::ConfigError::Parse { .. }) => return Err(invalid(at("names"), n, e.to_string())),

@@ -94,7 +94,7 @@ type = "grid"
         let peak = trace.rows[first..].iter().fold(0.0f64, |a, row| a.max(row[z].abs()));
         let got = r.outcome.as_ref().unwrap();
         assert_eq!(got, &vec![m.seats[0].wk_rms, tire, m.struts[0].strut_rms, peak], "design {}", r.design);
-        assert_eq!(m.struts[0].name, "spring.front");
+        assert_eq!(m.struts[0].name, "front");
     }
     let comfort: Vec<f64> = t.rows.iter().map(|r| r.outcome.as_ref().unwrap()[0]).collect();
     assert!(comfort.windows(2).all(|w| w[0] != w[1]), "{comfort:?}");

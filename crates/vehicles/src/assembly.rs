@@ -7,8 +7,8 @@
 //! and I_yy (fact 1 of `reference-case.md`).
 
 use jounce_mbd::{
-    Body, BodyId, BumperSide, ContactId, ElementId, ElementOptions, Measure, Model, ModelBuilder, Origin, PointId,
-    TrackId,
+    Body, BodyId, BumperSide, ContactId, ElementId, ElementOptions, Measure, Model, ModelBuilder, Origin, ParamError,
+    PointId, TrackId,
 };
 
 use crate::spec::{AttitudeSpec, ConfigError, CornerSpec, DamperParts, VehicleSpec, CORNER_NAMES};
@@ -171,10 +171,12 @@ impl Assembly {
     /// design and the element.
     pub fn build(self) -> Result<CarModel, ConfigError> {
         let Assembly { builder, body, corners, seats, layout, design, load_case } = self;
-        let unreachable = |design: &str, reason: String| ConfigError::Invalid {
-            key: "design.attitude".into(),
-            value: design.to_string(),
-            reason: format!("the springs cannot hold the body at this design position: {reason}"),
+        let unreachable = |design: &str, reason: String| {
+            ConfigError::Invalid(jounce_mbd::ParamError::new(
+                "design.attitude",
+                design.to_string(),
+                format!("the springs cannot hold the body at this design position: {reason}"),
+            ))
         };
         let model = builder.build().map_err(|e| match (&design, e) {
             (Some(d), jounce_mbd::BuildError::Equilibrium { reason }) => unreachable(d, reason),
@@ -192,14 +194,14 @@ impl Assembly {
                      payload inside the wheels"
                 ),
             )),
-            (None, Some((i, name))) => Some(ConfigError::Invalid {
-                key: format!("load_case[{i}].payload"),
-                value: name.clone(),
-                reason: format!(
+            (None, Some((i, name))) => Some(ConfigError::Invalid(jounce_mbd::ParamError::new(
+                format!("load_case[{i}].payload"),
+                name.clone(),
+                format!(
                     "at the static equilibrium of this load case the {what} of corner {corner} would carry {f:.3} N \
                      (it can only push): the wheel lifts off; move the masses inside the wheels"
                 ),
-            }),
+            ))),
             (None, None) => None,
         };
         for c in &corners {
@@ -273,18 +275,18 @@ fn assemble_at(spec: &VehicleSpec, layout: Layout, hardware: Option<Hardware>) -
     let right = match spec.road.right_profile(speed, spec.body.track_front)? {
         Some(profile) => {
             if layout != Layout::Full {
-                return Err(ConfigError::Invalid {
-                    key: "road.right".into(),
-                    // The profile as the config writes it, not as Rust prints it.
-                    value: spec
-                        .road
-                        .right
-                        .as_ref()
-                        .and_then(|r| toml::Value::try_from(r).ok())
-                        .map_or_else(String::new, |v| v.to_string()),
-                    reason: "differs from road.left, but the bicycle and quarter car see one track; use the full car"
-                        .into(),
-                });
+                // The profile as the config writes it, not as Rust prints it.
+                let written = spec
+                    .road
+                    .right
+                    .as_ref()
+                    .and_then(|r| toml::Value::try_from(r).ok())
+                    .map_or_else(String::new, |v| v.to_string());
+                return Err(ConfigError::Invalid(ParamError::new(
+                    "road.right",
+                    written,
+                    "differs from road.left, but the bicycle and quarter car see one track; use the full car",
+                )));
             }
             mb.track(profile)?
         }
@@ -483,28 +485,28 @@ fn static_state_is_a_car(model: &Model, body: BodyId, corners: &[CornerHandles])
     for c in corners {
         let compression = -model.static_extension(c.spring);
         if compression > MAX_SPRING_COMPRESSION {
-            return Err(ConfigError::Invalid {
-                key: format!("{}.spring", c.key),
-                value: format!("static compression {compression:.4e} m"),
-                reason: format!(
+            return Err(ConfigError::Invalid(jounce_mbd::ParamError::new(
+                format!("{}.spring", c.key),
+                format!("static compression {compression:.4e} m"),
+                format!(
                     "the spring of corner {} is compressed by more than any suspension spring is long \
                      ({MAX_SPRING_COMPRESSION} m) to carry its {:.1} N: is its rate in N/m?",
                     c.name,
                     model.static_force(c.spring)
                 ),
-            });
+            )));
         }
         let deflection = -model.static_extension(c.tire);
         if deflection > MAX_TIRE_DEFLECTION {
-            return Err(ConfigError::Invalid {
-                key: format!("{}.tire.stiffness", c.key),
-                value: format!("static deflection {deflection:.4e} m"),
-                reason: format!(
+            return Err(ConfigError::Invalid(jounce_mbd::ParamError::new(
+                format!("{}.tire.stiffness", c.key),
+                format!("static deflection {deflection:.4e} m"),
+                format!(
                     "the wheel of corner {} sinks into the road by more than a tire is high \
                      ({MAX_TIRE_DEFLECTION} m): is the stiffness in N/m?",
                     c.name
                 ),
-            });
+            )));
         }
     }
     let o = model.body_offset(body);
@@ -512,15 +514,15 @@ fn static_state_is_a_car(model: &Model, body: BodyId, corners: &[CornerHandles])
     for (k, dof) in b.dof_names().iter().enumerate().skip(1) {
         let deg = model.q_static()[o + k].to_degrees();
         if deg.abs() > crate::spec::MAX_ATTITUDE_DEG {
-            return Err(ConfigError::Invalid {
-                key: "design.attitude".into(),
-                value: format!("static {dof} {deg:.3}°"),
-                reason: format!(
+            return Err(ConfigError::Invalid(jounce_mbd::ParamError::new(
+                "design.attitude",
+                format!("static {dof} {deg:.3}°"),
+                format!(
                     "the body settles beyond ±{}° (struts and tires of a ride model act vertically): check the \
                      springs' rates, or build it at its design position",
                     crate::spec::MAX_ATTITUDE_DEG
                 ),
-            });
+            )));
         }
     }
     Ok(())
@@ -537,7 +539,11 @@ fn refuse_unrepresentable(spec: &VehicleSpec, layout: Layout) -> Result<(), Conf
         _ => "the quarter car",
     };
     let refuse = |key: String, value: String, why: &str| {
-        Err(ConfigError::Invalid { key, value, reason: format!("{what} cannot represent {why}; use the full car") })
+        Err(ConfigError::Invalid(jounce_mbd::ParamError::new(
+            key,
+            value,
+            format!("{what} cannot represent {why}; use the full car"),
+        )))
     };
     for name in CORNER_NAMES {
         if let Some(o) = spec.corner_override(name) {

@@ -26,35 +26,20 @@ pub enum ConfigError {
         /// The dotted key the message is about (`body.mas` for an unknown key `mas` of
         /// `[body]`, `body.mass` for a missing one), where the text shows it.
         key: Option<String>,
-    },
-    /// A value that is not physical.
-    #[error("{key} = {}: {reason}", cut(value))]
-    Invalid {
-        /// Dotted key path, e.g. `front.spring.stiffness`.
-        key: String,
-        /// The value as given.
+        /// The value the message is about (a literal of the wrong type), or empty.
         value: String,
-        /// Why it is refused.
-        reason: String,
+        /// The line of the text it is about (1 the first), where the parser says it.
+        line: Option<u64>,
     },
+    /// A value that is not physical (its key the dotted path, e.g. `front.spring.stiffness`).
+    #[error(transparent)]
+    Invalid(ParamError),
     /// The model could not be assembled (e.g. no static equilibrium).
     #[error("model: {0}")]
     Build(#[from] jounce_mbd::BuildError),
 }
 
-/// Longest value an error message echoes \[characters\]; longer ones (a 100 000-point
-/// table) are cut, with their length said.
-pub const MAX_SHOWN: usize = 200;
-
-/// `value`, or its first [`MAX_SHOWN`] characters and its length.
-pub fn cut(value: &str) -> String {
-    let n = value.chars().count();
-    if n <= MAX_SHOWN {
-        return value.to_string();
-    }
-    let head: String = value.chars().take(MAX_SHOWN).collect();
-    format!("{head}… ({n} characters in all)")
-}
+pub use jounce_mbd::error::{cut, MAX_SHOWN};
 
 fn cut_lines(message: &str) -> String {
     message.lines().map(cut).collect::<Vec<_>>().join("\n")
@@ -109,13 +94,17 @@ pub fn error_key(text: &str, e: &toml::de::Error) -> Option<String> {
             return Some(join(table.as_deref(), &field));
         }
     }
+    // The span is the value itself (`mass = "heavy"`): its key is on its line.
+    if let Some(o) = own.filter(|o| !o.is_empty() && !token.starts_with('{')) {
+        return Some(join(table.as_deref(), o));
+    }
     let literal = quoted_literal(e.message())?;
     key_of(text, start, &literal)
 }
 
 /// The value serde's message quotes: `invalid type: string "x"` → `"x"`, `invalid value:
 /// integer `-1`` → `-1`.
-fn quoted_literal(message: &str) -> Option<String> {
+pub(crate) fn quoted_literal(message: &str) -> Option<String> {
     let rest = message.strip_prefix("invalid type: ").or_else(|| message.strip_prefix("invalid value: "))?;
     if let Some(s) = rest.strip_prefix("string \"") {
         return Some(format!("\"{}\"", &s[..s.find('"')?]));
@@ -183,8 +172,42 @@ pub(crate) fn in_config_words(message: String) -> String {
 
 impl ConfigError {
     pub(crate) fn at(prefix: &str, e: ParamError) -> Self {
-        ConfigError::Invalid { key: format!("{prefix}.{}", e.what), value: e.value, reason: e.reason }
+        ConfigError::Invalid(e.within(prefix))
     }
+
+    /// The parser's error `e` in `text` (read from `origin`), in the config's words, with
+    /// the key, value and line it is about where they can be found.
+    pub fn parse(origin: &str, text: &str, e: &toml::de::Error) -> Self {
+        ConfigError::Parse {
+            origin: origin.into(),
+            message: toml_message(text, e),
+            key: error_key(text, e),
+            value: quoted_literal(e.message()).unwrap_or_default(),
+            line: line_of(text, e),
+        }
+    }
+
+    /// The error in the one parameter-error shape (key, value, reason, unit, where it was
+    /// read), for a front end that reports fields (Python's exceptions): every variant but
+    /// a model that cannot be assembled, which is about no one value.
+    pub fn fields(&self) -> Option<ParamError> {
+        match self {
+            ConfigError::Invalid(e) => Some(e.clone()),
+            ConfigError::Parse { origin, message, key, value, line } => Some(
+                ParamError::new(key.clone().unwrap_or_default(), value, message.clone()).read_at(origin.clone(), *line),
+            ),
+            ConfigError::Io { path, source } => {
+                Some(ParamError::new("", "", source.to_string()).read_at(path.clone(), None))
+            }
+            ConfigError::Build(_) => None,
+        }
+    }
+}
+
+/// The line (1 the first) of `text` that the parser's error `e` points at.
+pub fn line_of(text: &str, e: &toml::de::Error) -> Option<u64> {
+    let start = e.span()?.start.min(text.len());
+    Some(text[..start].matches('\n').count() as u64 + 1)
 }
 
 #[cfg(test)]

@@ -13,7 +13,8 @@ pub mod seat;
 pub mod spec;
 
 pub use assembly::{
-    assemble, assemble_design, build, build_design, Assembly, Axle, CarModel, CornerHandles, Handles, Layout, SeatHandles,
+    assemble, assemble_design, build, build_design, Assembly, Axle, CarModel, CornerHandles, Handles, Layout,
+    SeatHandles,
 };
 pub use info::{info, load_case_info, load_case_statics, static_warnings, CornerStatics, LoadCaseStatics};
 pub use spec::{ConfigError, VehicleSpec};

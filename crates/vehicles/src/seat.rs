@@ -98,11 +98,11 @@ impl SeatSpec {
             r.map_err(|e| ConfigError::at(key, e))
         };
         if self.name.is_empty() || self.name.contains(['.', ',', '=']) || self.name == "cg" {
-            return Err(ConfigError::Invalid {
-                key: format!("{key}.name"),
-                value: self.name.clone(),
-                reason: "a seat needs a name without `.`, `,` or `=`, other than `cg`".into(),
-            });
+            return Err(ConfigError::Invalid(jounce_mbd::ParamError::new(
+                format!("{key}.name"),
+                self.name.clone(),
+                "a seat needs a name without `.`, `,` or `=`, other than `cg`",
+            )));
         }
         chk(positive("mass", self.mass, "kg"))?;
         chk(positive("stiffness", self.stiffness, "N/m"))?;
@@ -118,15 +118,15 @@ impl SeatSpec {
         }
         let sag = self.total_mass() * gravity / self.stiffness;
         if sag > MAX_CUSHION_COMPRESSION {
-            return Err(ConfigError::Invalid {
-                key: format!("{key}.stiffness"),
-                value: self.stiffness.to_string(),
-                reason: format!(
+            return Err(ConfigError::Invalid(jounce_mbd::ParamError::new(
+                format!("{key}.stiffness"),
+                self.stiffness.to_string(),
+                format!(
                     "the cushion would sag {sag:.3} m under the {:.1} kg it carries, more than any seat travels \
                      ({MAX_CUSHION_COMPRESSION} m): is it in N/m?",
                     self.total_mass()
                 ),
-            });
+            )));
         }
         Ok(())
     }

@@ -40,9 +40,19 @@ pub(crate) fn channels(case: CaseArgs) -> Result<()> {
 pub(crate) fn outputs() -> Result<()> {
     let mut text = format!("{:<36} {:<9} meaning\n", "output (NAME.WHAT)", "unit");
     for m in jounce_ride::METRICS {
-        text += &format!("{:<36} {:<9} {} ({} of the {})\n", format!("{}.{}", m.name, m.of.what()), m.unit, m.description, m.name, m.of.plural());
+        text += &format!(
+            "{:<36} {:<9} {} ({} of the {})\n",
+            format!("{}.{}", m.name, m.of.what()),
+            m.unit,
+            m.description,
+            m.name,
+            m.of.plural()
+        );
     }
-    text += &format!("{:<36} {:<9} the largest |value| of a channel over the window (`jounce channels`)\n", "peak.<channel>", "channel's");
+    text += &format!(
+        "{:<36} {:<9} the largest |value| of a channel over the window (`jounce channels`)\n",
+        "peak.<channel>", "channel's"
+    );
     text += &format!("{:<36} {:<9} the r.m.s. of a channel over the window\n", "rms.<channel>", "channel's");
     crate::output::stdout(&text)
 }

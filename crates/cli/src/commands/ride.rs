@@ -85,10 +85,12 @@ pub(crate) fn ride(
                     .iter()
                     .map(|(n, h)| {
                         serde_json::json!({
-                            "name": n, "exposure_h": h.exposure_h, "wk_rms_m_s2": h.wk_rms,
-                            "rms_zone_m_s2": [h.rms_zone.0, h.rms_zone.1], "rms": h.rms.name(),
-                            "vdv_m_s175": h.vdv, "vdv_zone_m_s175": [jounce_ride::health::VDV_ZONE.0, jounce_ride::health::VDV_ZONE.1],
-                            "vdv_zone": h.vdv_zone.name(),
+                            // wk_rms as the metric; the day's VDV is not the window's `vdv`.
+                            "name": n, "exposure_h": h.exposure_h, "wk_rms": h.wk_rms,
+                            "rms_zone": [h.rms_zone.0, h.rms_zone.1], "rms_verdict": h.rms.name(),
+                            "daily_vdv": h.vdv, "vdv_zone": [jounce_ride::health::VDV_ZONE.0, jounce_ride::health::VDV_ZONE.1],
+                            "vdv_verdict": h.vdv_zone.name(),
+                            "units": { "exposure_h": "h", "wk_rms": "m/s^2", "rms_zone": "m/s^2", "daily_vdv": "m/s^1.75", "vdv_zone": "m/s^1.75" },
                         })
                     })
                     .collect(),
@@ -217,7 +219,10 @@ fn prediction(
 /// headed by its name and unit.
 pub(crate) fn table(m: &RideMetrics) -> String {
     use jounce_ride::catalog::{of, Of};
-    let mut s = format!("ride metrics over {:.3} s from t = {:.3} s (ISO 2631-1; `jounce outputs` explains each)\n", m.duration, m.from);
+    let mut s = format!(
+        "ride metrics over {:.3} s from t = {:.3} s (ISO 2631-1; `jounce outputs` explains each)\n",
+        m.duration, m.from
+    );
     let items = m.items();
     for kind in Of::ALL {
         let rows: Vec<_> = items.iter().filter(|i| i.of == kind).collect();
@@ -366,8 +371,7 @@ fn plots(
     write_svg(&dir.join("weightings.svg"), &plot)?;
     let mut lines = vec![];
     for (i, s) in seats.iter().enumerate() {
-        let (a, dt) =
-            jounce_ride::run::seat_signal(model, trace, s, skip).map_err(|e| BadInput(e.to_string()))?;
+        let (a, dt) = jounce_ride::run::seat_signal(model, trace, s, skip).map_err(|e| BadInput(e.to_string()))?;
         let (f, p) = welch(&a, dt, 16384.min(a.len() / 4).max(4));
         let keep = |f: &f64| *f >= 0.1 && *f <= 50.0;
         lines.push((format!("seat {} (run)", s.name), f.into_iter().zip(p).filter(|q| keep(&q.0)).collect()));

@@ -88,20 +88,20 @@ impl BodySpec {
     pub fn geometry(&self) -> Result<(f64, f64), ConfigError> {
         let a = chk("body", positive("a", self.a, "m"))?;
         match (self.b, self.wheelbase) {
-            (None, None) => Err(ConfigError::Invalid {
-                key: "body.b".into(),
-                value: "(missing)".into(),
-                reason: "give `b` (CG to rear axle) or `wheelbase`".into(),
-            }),
+            (None, None) => Err(ConfigError::Invalid(jounce_mbd::ParamError::new(
+                "body.b",
+                "(missing)",
+                "give `b` (CG to rear axle) or `wheelbase`",
+            ))),
             (Some(b), None) => Ok((a, chk("body", positive("b", b, "m"))?)),
             (None, Some(w)) => {
                 let w = chk("body", positive("wheelbase", w, "m"))?;
                 if w <= a {
-                    return Err(ConfigError::Invalid {
-                        key: "body.wheelbase".into(),
-                        value: w.to_string(),
-                        reason: format!("must exceed a = {a} m (the CG lies between the axles)"),
-                    });
+                    return Err(ConfigError::Invalid(jounce_mbd::ParamError::new(
+                        "body.wheelbase",
+                        w.to_string(),
+                        format!("must exceed a = {a} m (the CG lies between the axles)"),
+                    )));
                 }
                 Ok((a, w - a))
             }
@@ -110,11 +110,11 @@ impl BodySpec {
                 let w = chk("body", positive("wheelbase", w, "m"))?;
                 // 1 µm: far below any measured wheelbase, far above round-off of a + b.
                 if (a + b - w).abs() > 1e-6 {
-                    return Err(ConfigError::Invalid {
-                        key: "body.wheelbase".into(),
-                        value: w.to_string(),
-                        reason: format!("does not add up: a + b = {a} + {b} = {} m", a + b),
-                    });
+                    return Err(ConfigError::Invalid(jounce_mbd::ParamError::new(
+                        "body.wheelbase",
+                        w.to_string(),
+                        format!("does not add up: a + b = {a} + {b} = {} m", a + b),
+                    )));
                 }
                 Ok((a, b))
             }

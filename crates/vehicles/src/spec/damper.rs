@@ -213,16 +213,16 @@ impl DamperSpec {
             match (rule, g) {
                 (SwitchRule::Continuous, Some(g)) => Ok(Some(g)),
                 (SwitchRule::OnOff, None) => Ok(None),
-                (SwitchRule::Continuous, None) => Err(ConfigError::Invalid {
-                    key: format!("{key}.{name}"),
-                    value: "missing".into(),
-                    reason: "the continuous rule needs it [N s/m]".into(),
-                }),
-                (SwitchRule::OnOff, Some(g)) => Err(ConfigError::Invalid {
-                    key: format!("{key}.{name}"),
-                    value: g.to_string(),
-                    reason: "the on_off rule does not use it (give rule = \"continuous\", or leave it out)".into(),
-                }),
+                (SwitchRule::Continuous, None) => Err(ConfigError::Invalid(jounce_mbd::ParamError::new(
+                    format!("{key}.{name}"),
+                    "missing",
+                    "the continuous rule needs it [N s/m]",
+                ))),
+                (SwitchRule::OnOff, Some(g)) => Err(ConfigError::Invalid(jounce_mbd::ParamError::new(
+                    format!("{key}.{name}"),
+                    g.to_string(),
+                    "the on_off rule does not use it (give rule = \"continuous\", or leave it out)",
+                ))),
             }
         };
         let (law, c_min, c_max, rule, sample_hz, bandwidth_hz) = match *self {
@@ -283,11 +283,11 @@ impl DamperSpec {
                 PositionDamper::table(law.shape(), stroke.clone(), c.clone(), r).map_err(at)?.into()
             }
             DamperSpec::Skyhook { .. } | DamperSpec::Groundhook { .. } | DamperSpec::Hybrid { .. } => {
-                return Err(ConfigError::Invalid {
-                    key: format!("{key}.type"),
-                    value: "semi-active".into(),
-                    reason: "a semi-active damper is a valve with a controller, not a passive law".into(),
-                })
+                return Err(ConfigError::Invalid(jounce_mbd::ParamError::new(
+                    format!("{key}.type"),
+                    "semi-active",
+                    "a semi-active damper is a valve with a controller, not a passive law",
+                )))
             }
         })
     }

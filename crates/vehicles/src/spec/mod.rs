@@ -173,11 +173,7 @@ impl VehicleSpec {
 
     /// Parses a TOML document; `origin` names it in errors.
     pub fn from_toml(text: &str, origin: &str) -> Result<Self, ConfigError> {
-        let spec: VehicleSpec = toml::from_str(text).map_err(|e| ConfigError::Parse {
-            origin: origin.into(),
-            message: toml_message(text, &e),
-            key: error_key(text, &e),
-        })?;
+        let spec: VehicleSpec = toml::from_str(text).map_err(|e| ConfigError::parse(origin, text, &e))?;
         spec.validate()?;
         Ok(spec)
     }
@@ -189,11 +185,7 @@ impl VehicleSpec {
             ConfigError::Io { path: path.display().to_string(), source: std::io::Error::other(e.reason) }
         })?;
         let origin = path.display().to_string();
-        let mut spec: VehicleSpec = toml::from_str(&text).map_err(|e| ConfigError::Parse {
-            origin,
-            message: toml_message(&text, &e),
-            key: error_key(&text, &e),
-        })?;
+        let mut spec: VehicleSpec = toml::from_str(&text).map_err(|e| ConfigError::parse(&origin, &text, &e))?;
         spec.resolve_road_files(path.parent().unwrap_or(std::path::Path::new("")));
         spec.validate()?;
         Ok(spec)
@@ -207,7 +199,9 @@ impl VehicleSpec {
         // that the error names the dotted key (`body.mas`), not only the last part.
         let mut spec: VehicleSpec = table.clone().try_into().map_err(|e: toml::de::Error| {
             let text = toml::to_string(&table).unwrap_or_default();
-            let key = toml::from_str::<VehicleSpec>(&text).err().and_then(|t| error_key(&text, &t));
+            let rendered = toml::from_str::<VehicleSpec>(&text).err();
+            let key = rendered.as_ref().and_then(|t| error_key(&text, t));
+            let value = rendered.as_ref().and_then(|t| crate::error::quoted_literal(t.message()));
             let message = in_config_words(e.to_string().trim_end().to_string());
             ConfigError::Parse {
                 origin: origin.into(),
@@ -216,6 +210,9 @@ impl VehicleSpec {
                     _ => message,
                 },
                 key,
+                value: value.unwrap_or_default(),
+                // A table has no lines of its own.
+                line: None,
             }
         })?;
         spec.resolve_road_files(dir);
@@ -291,11 +288,11 @@ impl VehicleSpec {
             Some(name) => self.load_case.iter().enumerate().find(|(_, l)| l.name == name).map(Some).ok_or_else(|| {
                 let mut known: Vec<&str> = vec![DESIGN_LOAD];
                 known.extend(self.load_case.iter().map(|l| l.name.as_str()));
-                ConfigError::Invalid {
-                    key: "load".into(),
-                    value: name.into(),
-                    reason: format!("no such load case; the config has: {}", known.join(", ")),
-                }
+                ConfigError::Invalid(jounce_mbd::ParamError::new(
+                    "load",
+                    name,
+                    format!("no such load case; the config has: {}", known.join(", ")),
+                ))
             }),
         }
     }
@@ -360,11 +357,11 @@ impl VehicleSpec {
         let half = 0.5 * b.track_front.min(b.track_rear);
         chk("body", finite("y_cg", b.y_cg))?;
         if b.y_cg.abs() >= half {
-            return Err(ConfigError::Invalid {
-                key: "body.y_cg".into(),
-                value: b.y_cg.to_string(),
-                reason: format!("the CG must lie between the wheels (|y_cg| < {half} m, half the narrower track)"),
-            });
+            return Err(ConfigError::Invalid(jounce_mbd::ParamError::new(
+                "body.y_cg",
+                b.y_cg.to_string(),
+                format!("the CG must lie between the wheels (|y_cg| < {half} m, half the narrower track)"),
+            )));
         }
         chk("body", non_negative("overhang_front", b.overhang_front, "m"))?;
         chk("body", non_negative("overhang_rear", b.overhang_rear, "m"))?;
@@ -378,14 +375,14 @@ impl VehicleSpec {
         for (i, l) in self.load_case.iter().enumerate() {
             let key = format!("load_case[{i}].name");
             if l.name.is_empty() || l.name == DESIGN_LOAD {
-                return Err(ConfigError::Invalid {
+                return Err(ConfigError::Invalid(jounce_mbd::ParamError::new(
                     key,
-                    value: l.name.clone(),
-                    reason: format!("a load case needs a name other than `{DESIGN_LOAD}` (the design load's)"),
-                });
+                    l.name.clone(),
+                    format!("a load case needs a name other than `{DESIGN_LOAD}` (the design load's)"),
+                )));
             }
             if self.load_case[..i].iter().any(|o| o.name == l.name) {
-                return Err(ConfigError::Invalid { key, value: l.name.clone(), reason: "named twice".into() });
+                return Err(ConfigError::Invalid(jounce_mbd::ParamError::new(key, l.name.clone(), "named twice")));
             }
         }
         for (i, seat) in self.seat.iter().enumerate() {
@@ -393,11 +390,11 @@ impl VehicleSpec {
             seat.validate(&key, self.gravity)?;
             self.on_body(&key, seat.x, seat.y, a, bb)?;
             if self.seat[..i].iter().any(|o| o.name == seat.name) {
-                return Err(ConfigError::Invalid {
-                    key: format!("{key}.name"),
-                    value: seat.name.clone(),
-                    reason: "named twice".into(),
-                });
+                return Err(ConfigError::Invalid(jounce_mbd::ParamError::new(
+                    format!("{key}.name"),
+                    seat.name.clone(),
+                    "named twice",
+                )));
             }
         }
         self.selected_load_case()?;
@@ -406,23 +403,23 @@ impl VehicleSpec {
         chk("design", finite("roll_deg", d.roll_deg))?;
         for (what, v) in [("pitch_deg", d.pitch_deg), ("roll_deg", d.roll_deg)] {
             if d.attitude == AttitudeSpec::Gravity && v != 0.0 {
-                return Err(ConfigError::Invalid {
-                    key: format!("design.{what}"),
-                    value: v.to_string(),
-                    reason: "with attitude = \"gravity\" gravity sets the attitude; give it only with \"given\"".into(),
-                });
+                return Err(ConfigError::Invalid(jounce_mbd::ParamError::new(
+                    format!("design.{what}"),
+                    v.to_string(),
+                    "with attitude = \"gravity\" gravity sets the attitude; give it only with \"given\"",
+                )));
             }
             // Struts, tires and wheels move vertically (docs/conventions.md): a design
             // attitude beyond a few degrees is outside what a ride model represents.
             if v.abs() > MAX_ATTITUDE_DEG {
-                return Err(ConfigError::Invalid {
-                    key: format!("design.{what}"),
-                    value: v.to_string(),
-                    reason: format!(
+                return Err(ConfigError::Invalid(jounce_mbd::ParamError::new(
+                    format!("design.{what}"),
+                    v.to_string(),
+                    format!(
                         "beyond ±{MAX_ATTITUDE_DEG}°: struts and tires of a ride model act vertically, so a \
                          design attitude is a few degrees at most"
                     ),
-                });
+                )));
             }
         }
         Ok(())
@@ -455,25 +452,25 @@ impl VehicleSpec {
         let p = PayloadSpec { mass: 0.0, x, y };
         let (front, rear) = (a + body.overhang_front, -(b + body.overhang_rear));
         if p.x > front || p.x < rear {
-            return Err(ConfigError::Invalid {
-                key: format!("{key}.x"),
-                value: p.x.to_string(),
-                reason: format!(
+            return Err(ConfigError::Invalid(jounce_mbd::ParamError::new(
+                format!("{key}.x"),
+                p.x.to_string(),
+                format!(
                     "outside the body: it runs from {rear} m (rear axle + body.overhang_rear) to {front} m (front axle \
                      + body.overhang_front) from the empty body's CG"
                 ),
-            });
+            )));
         }
         let half_wide = 0.5 * body.track_front.max(body.track_rear);
         if (p.y + body.y_cg).abs() > half_wide {
-            return Err(ConfigError::Invalid {
-                key: format!("{key}.y"),
-                value: p.y.to_string(),
-                reason: format!(
+            return Err(ConfigError::Invalid(jounce_mbd::ParamError::new(
+                format!("{key}.y"),
+                p.y.to_string(),
+                format!(
                     "outside the body: {} m from the centreline, beyond half the wider track ({half_wide} m)",
                     p.y + body.y_cg
                 ),
-            });
+            )));
         }
         Ok(())
     }
@@ -483,11 +480,11 @@ impl VehicleSpec {
 /// corner (axle or override) and every payload.
 fn at_most_mass(key: &str, m: f64) -> Result<(), ConfigError> {
     if m > MAX_MASS {
-        return Err(ConfigError::Invalid {
-            key: key.into(),
-            value: format!("{m:e}"),
-            reason: format!("heavier than any road vehicle (at most {MAX_MASS:e} kg): is it in kg?"),
-        });
+        return Err(ConfigError::Invalid(jounce_mbd::ParamError::new(
+            key,
+            format!("{m:e}"),
+            format!("heavier than any road vehicle (at most {MAX_MASS:e} kg): is it in kg?"),
+        )));
     }
     Ok(())
 }
@@ -499,8 +496,8 @@ fn is_zero(v: &f64) -> bool {
 
 fn strip_root(e: ConfigError) -> ConfigError {
     match e {
-        ConfigError::Invalid { key, value, reason } => {
-            ConfigError::Invalid { key: key.trim_start_matches('.').to_string(), value, reason }
+        ConfigError::Invalid(jounce_mbd::ParamError { key, value, reason, .. }) => {
+            ConfigError::Invalid(jounce_mbd::ParamError::new(key.trim_start_matches('.').to_string(), value, reason))
         }
         other => other,
     }

@@ -183,41 +183,45 @@ impl ProfileSpec {
                 (Some(f), None) => {
                     chk(key, positive("frequency", f, "Hz"))?;
                     if speed <= 0.0 {
-                        return Err(ConfigError::Invalid {
-                            key: format!("{key}.frequency"),
-                            value: f.to_string(),
-                            reason: "a frequency needs a positive speed_kmh; give `wavelength` instead".into(),
-                        });
+                        return Err(ConfigError::Invalid(jounce_mbd::ParamError::new(
+                            format!("{key}.frequency"),
+                            f.to_string(),
+                            "a frequency needs a positive speed_kmh; give `wavelength` instead",
+                        )));
                     }
                     Profile::sine_at_speed(amplitude, f, speed, start).map_err(at)?
                 }
                 (None, Some(w)) => Profile::Sine { amplitude, wavelength: w, start },
                 _ => {
-                    return Err(ConfigError::Invalid {
-                        key: format!("{key}.frequency"),
-                        value: match (frequency, wavelength) {
-                            (None, None) => "neither given".into(),
+                    return Err(ConfigError::Invalid(jounce_mbd::ParamError::new(
+                        format!("{key}.frequency"),
+                        match (frequency, wavelength) {
+                            (None, None) => "neither given".to_string(),
                             (Some(f), Some(w)) => format!("{f} Hz and wavelength = {w} m"),
                             _ => unreachable!("the other arms take one of them"),
                         },
-                        reason: "give exactly one of `frequency` [Hz] and `wavelength` [m]".into(),
-                    })
+                        "give exactly one of `frequency` [Hz] and `wavelength` [m]",
+                    )))
                 }
             },
             ProfileSpec::Bump { height, length, start } => Profile::Bump { height, length, start },
             ProfileSpec::SmoothStep { height, length, start } => Profile::SmoothStep { height, length, start },
             ProfileSpec::File { ref path, ref column, footprint } => {
                 let road = jounce_roads::file::read(std::path::Path::new(path), column.as_deref()).map_err(|e| {
-                    ConfigError::Invalid { key: format!("{key}.path"), value: path.clone(), reason: e.to_string() }
+                    ConfigError::Invalid(jounce_mbd::ParamError::new(
+                        format!("{key}.path"),
+                        path.clone(),
+                        e.to_string(),
+                    ))
                 })?;
                 Profile::Sampled(enveloped(road, footprint, key)?)
             }
             ProfileSpec::Iso8608Parallel { .. } => {
-                return Err(ConfigError::Invalid {
-                    key: format!("{key}.type"),
-                    value: "iso8608_parallel".into(),
-                    reason: "only road.right can be the track beside an iso8608 road.left".into(),
-                })
+                return Err(ConfigError::Invalid(jounce_mbd::ParamError::new(
+                    format!("{key}.type"),
+                    "iso8608_parallel",
+                    "only road.right can be the track beside an iso8608 road.left",
+                )))
             }
             ProfileSpec::Iso8608 { footprint, .. } => {
                 let road = self.iso8608(key)?;
@@ -247,22 +251,24 @@ impl ProfileSpec {
             } => {
                 let gd_n0 = match (class, gd_n0) {
                     (Some(c), None) => jounce_roads::RoadClass::from_letter(c)
-                        .ok_or_else(|| ConfigError::Invalid {
-                            key: format!("{key}.class"),
-                            value: c.clone(),
-                            reason: "must be one of the ISO 8608 classes A, B, C, D, E, F, G, H".into(),
+                        .ok_or_else(|| {
+                            ConfigError::Invalid(jounce_mbd::ParamError::new(
+                                format!("{key}.class"),
+                                c.clone(),
+                                "must be one of the ISO 8608 classes A, B, C, D, E, F, G, H",
+                            ))
                         })?
                         .gd_n0(),
                     (None, Some(g)) => g,
                     _ => {
-                        return Err(ConfigError::Invalid {
-                            key: format!("{key}.class"),
-                            value: match (class, gd_n0) {
+                        return Err(ConfigError::Invalid(jounce_mbd::ParamError::new(
+                            format!("{key}.class"),
+                            match (class, gd_n0) {
                                 (Some(c), Some(g)) => format!("class = \"{c}\" and gd_n0 = {g}"),
-                                _ => "neither".into(),
+                                _ => "neither".to_string(),
                             },
-                            reason: "give exactly one of `class` (A–H) and `gd_n0` [m^3]".into(),
-                        })
+                            "give exactly one of `class` (A–H) and `gd_n0` [m^3]",
+                        )))
                     }
                 };
                 jounce_roads::Iso8608 { gd_n0, waviness, n_min, n_max, length, spacing, start, seed, amplitudes }
@@ -311,11 +317,11 @@ impl RoadSpec {
         }
         if let ProfileSpec::Iso8608Parallel { track_width: w } = r {
             if !matches!(self.left, ProfileSpec::Iso8608 { .. }) {
-                return Err(ConfigError::Invalid {
-                    key: "road.right.type".into(),
-                    value: "iso8608_parallel".into(),
-                    reason: "needs an iso8608 road.left to stand beside".into(),
-                });
+                return Err(ConfigError::Invalid(jounce_mbd::ParamError::new(
+                    "road.right.type",
+                    "iso8608_parallel",
+                    "needs an iso8608 road.left to stand beside",
+                )));
             }
             let road = self.left.iso8608("road.left")?;
             let width = w.unwrap_or(track_width);
