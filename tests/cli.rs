@@ -4,6 +4,8 @@
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
+use jounce_testkit::edit::{replaced, with};
+
 fn jounce(args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_jounce")).args(args).output().expect("the binary runs")
 }
@@ -250,13 +252,14 @@ fn an_unreachable_design_position_is_refused_naming_the_design() {
 /// body level.
 #[test]
 fn info_gives_the_closed_form_corner_loads_of_an_asymmetric_car() {
-    let text = example_config()
-        .replace("# y_cg = 0.0 ", "y_cg = 0.04 ")
-        .replace("# [[payload]]\n# mass = 75.0", "[[payload]]\nmass = 90.0")
-        .replace("# x = 0.2 ", "x = 0.25 ")
-        .replace("# y = 0.35 ", "y = 0.37 ")
-        .replace("# [front_left]\n# spring", "[front_left]\nspring")
-        .replace("# antiroll = 0.0 ", "antiroll = 15000.0 ");
+    let text = [
+        ("body.y_cg", "0.04"),
+        ("payload", "[{ mass = 90.0, x = 0.25, y = 0.37 }]"),
+        ("front_left.spring", "{ type = \"linear\", stiffness = 32000.0 }"),
+        ("front.antiroll", "15000.0"),
+    ]
+    .iter()
+    .fold(example_config(), |t, (k, v)| with(&t, k, v));
     let spec = jounce::vehicles::VehicleSpec::from_toml(&text, "test").unwrap();
     assert!(
         spec.body.y_cg == 0.04 && spec.payload.len() == 1 && spec.front_left.is_some() && spec.front.antiroll.is_some()
@@ -414,7 +417,7 @@ fn a_skyhook_damper_from_the_command_line_lists_and_records_its_commands() {
     // list the stops first, 128 GB): the one cost guard refuses it, with the estimate,
     // on every command that runs the car (the front and rear controllers share their
     // period, so their samples are one list of stops: 16 s × 1e9 + 1).
-    let fast = std::fs::read_to_string(cfg).unwrap().replace("sample_hz = 500.0", "sample_hz = 1e9");
+    let fast = replaced(&std::fs::read_to_string(cfg).unwrap(), &[("sample_hz = 500.0", "sample_hz = 1e9")]);
     std::fs::write(cfg, fast).unwrap();
     std::fs::remove_file(&out).unwrap();
     let figs = dir.path().join("figs");
@@ -734,9 +737,13 @@ fn the_stiff_preset_validates_and_an_unbuildable_car_is_an_error_not_a_panic() {
     let cfg = String::from_utf8(jounce(&["example-config", "--preset", "stiff"]).stdout).unwrap();
     // With the attitude from gravity the body's own coordinates are unknowns of the
     // solve beside the bushing's, and Newton fails on the 1e14 conditioning.
-    let cfg = cfg
-        .replace("stiffness = 3.0e8", "stiffness = 1.0e14")
-        .replace("attitude = \"given\"", "attitude = \"gravity\"");
+    let cfg = [
+        ("front.top_mount.stiffness", "1.0e14"),
+        ("rear.top_mount.stiffness", "1.0e14"),
+        ("design.attitude", "\"gravity\""),
+    ]
+    .iter()
+    .fold(cfg, |t, (k, v)| with(&t, k, v));
     let (_dir, path, _) = config(&cfg);
     let o = jounce(&["validate", "--config", path.to_str().unwrap(), "--out-dir", d]);
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
@@ -782,7 +789,7 @@ fn a_written_road_reproduces_the_run_bitwise() {
     assert!(a.len() > 1000 && a == b, "the runs differ");
     // Negative control: another seed is another road, and another run.
     let seed8 = dir.path().join("seed8.toml");
-    std::fs::write(&seed8, generated.replace("seed = 7", "seed = 8")).unwrap();
+    std::fs::write(&seed8, with(&generated, "road.left.seed", "8")).unwrap();
     let r = jounce(&["simulate", "--config", seed8.to_str().unwrap(), "--t-end", "3", "-o", other.to_str().unwrap()]);
     assert!(r.status.success());
     assert_ne!(std::fs::read(&other).unwrap(), a);
@@ -810,8 +817,11 @@ fn bad_roads_are_refused() {
     let o = jounce(&["simulate", "--config", bad.to_str().unwrap(), "--t-end", "0.1"]);
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
     let e = stderr(&o);
-    assert!(e.contains("road.left.path") && e.contains("road.csv, line 4") && e.contains("does not increase"), "{e}");
-    std::fs::write(&bad, generated.replace("class = \"C\"", "class = \"K\"")).unwrap();
+    assert!(
+        e.contains("road.left.path") && e.contains("road.csv:4: station [m] = 5") && e.contains("does not increase"),
+        "{e}"
+    );
+    std::fs::write(&bad, with(&generated, "road.left.class", "\"K\"")).unwrap();
     let o = jounce(&["simulate", "--config", bad.to_str().unwrap(), "--t-end", "0.1"]);
     assert_eq!(o.status.code(), Some(2));
     assert!(stderr(&o).contains("road.left.class") && stderr(&o).contains("A, B, C"), "{}", stderr(&o));
@@ -837,11 +847,10 @@ fn bad_roads_are_refused() {
     // Messages in the config's words, not Rust's debug text: both `class` and `gd_n0`
     // (was `Some("C") and gd_n0 = Some(0.001)`), a second track on the bicycle (was
     // `Iso8608 { class: ... }`), `jounce road` on a sine (was `Sine { amplitude: ... }`).
-    std::fs::write(&bad, generated.replace("class = \"C\"", "class = \"C\", gd_n0 = 0.001")).unwrap();
+    std::fs::write(&bad, with(&generated, "road.left.gd_n0", "0.001")).unwrap();
     let o = jounce(&["simulate", "--config", bad.to_str().unwrap(), "--t-end", "0.1"]);
     assert!(stderr(&o).contains("road.left.class = class = \"C\" and gd_n0 = 0.001"), "{}", stderr(&o));
-    std::fs::write(&bad, format!("{generated}\n").replacen("[road]\n", "[road]\nright = { type = \"flat\" }\n", 1))
-        .unwrap();
+    std::fs::write(&bad, with(&generated, "road.right", "{ type = \"flat\" }")).unwrap();
     let o = jounce(&["simulate", "--config", bad.to_str().unwrap(), "--t-end", "0.1"]);
     let e = stderr(&o);
     assert!(e.contains("road.right = { type = \"flat\" }: differs from road.left") && !e.contains("Flat"), "{e}");
@@ -896,19 +905,18 @@ fn ride_predicts_in_the_frequency_domain_on_an_iso_road() {
     let table = String::from_utf8_lossy(&o.stdout).into_owned();
     assert!(table.contains("equivalently linearised") && table.contains("seat  cg "), "{table}");
     // Linear dampers: a prediction, numbers and no note.
-    let linear =
-        text.replace("damper = { type = \"quadratic\", c = 3000.0 }", "damper = { type = \"linear\", c = 1500.0 }");
+    let linear = ["front", "rear"]
+        .iter()
+        .fold(text.clone(), |t, axle| with(&t, &format!("{axle}.damper"), "{ type = \"linear\", c = 1500.0 }"));
     std::fs::write(&cfg, &linear).unwrap();
     let o = jounce(&["ride", "--config", cfg.to_str().unwrap(), "--t-end", "10", "--json"]);
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     assert!(v["frequency_domain"]["seats"][0]["wk_rms"].as_f64().is_some_and(|a| a > 0.0), "{v}");
     assert!(v.get("frequency_domain_note").is_none(), "{v}");
     // Skyhook: controlled, no prediction.
-    let sky = text.replace(
-        "damper = { type = \"quadratic\", c = 3000.0 }",
-        "damper = { type = \"skyhook\", law = \"linear\", rule = \"continuous\", c_min = 300.0, c_max = 3500.0, \
-         c_sky = 2500.0, sample_hz = 500.0, bandwidth_hz = 40.0 }",
-    );
+    let skyhook = "{ type = \"skyhook\", law = \"linear\", rule = \"continuous\", c_min = 300.0, c_max = 3500.0, \
+                   c_sky = 2500.0, sample_hz = 500.0, bandwidth_hz = 40.0 }";
+    let sky = ["front", "rear"].iter().fold(text.clone(), |t, axle| with(&t, &format!("{axle}.damper"), skyhook));
     std::fs::write(&cfg, &sky).unwrap();
     let o = jounce(&["ride", "--config", cfg.to_str().unwrap(), "--t-end", "10", "--json"]);
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
@@ -1117,10 +1125,9 @@ fn ride_reports_a_config_seat_and_its_health_guidance() {
     for (bad, key) in
         [("mass = 15.0", "seat[0].mass"), ("stiffness = 45000.0", "seat[0].stiffness"), ("x = 0.5", "seat[0].x")]
     {
-        let broken = seat.replace(
-            bad,
-            &format!("{} = {}", bad.split(" =").next().unwrap(), if key.ends_with('x') { "9.0" } else { "-1.0" }),
-        );
+        let field =
+            format!("{} = {}", bad.split(" =").next().unwrap(), if key.ends_with('x') { "9.0" } else { "-1.0" });
+        let broken = replaced(seat, &[(bad, &field)]);
         let (_d, c, _) = config(&format!("{text}{broken}"));
         let o = jounce(&["ride", "--config", c.to_str().unwrap(), "--t-end", "3"]);
         assert_eq!(o.status.code(), Some(2), "{bad}");

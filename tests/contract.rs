@@ -149,10 +149,10 @@ fn fixture() -> tempfile::TempDir {
     let d = dir.path();
     let car = jounce(d, &["example-config"], None).stdout;
     std::fs::write(d.join("car.toml"), &car).unwrap();
-    let iso = String::from_utf8(car).unwrap().replacen(
-        "left = { type = \"sine\", amplitude = 0.03, frequency = 3.0, start = 0.0 }",
-        "left = { type = \"iso8608\", class = \"C\", length = 100.0, seed = 1 }",
-        1,
+    let iso = jounce_testkit::edit::with(
+        &String::from_utf8(car).unwrap(),
+        "road.left",
+        "{ type = \"iso8608\", class = \"C\", length = 100.0, seed = 1 }",
     );
     std::fs::write(d.join("iso.toml"), iso).unwrap();
     std::fs::write(

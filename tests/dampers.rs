@@ -152,7 +152,11 @@ fn the_energy_books_close_across_the_switches() {
 #[test]
 fn the_toml_form_and_its_errors() {
     let base = jounce::vehicles::PRESETS.iter().find(|(n, _)| *n == "reference").unwrap().1;
-    let with = |damper: &str| base.replacen("damper = { type = \"quadratic\", c = 3000.0 }", damper, 1);
+    // `damper = { ... }` of the front axle.
+    let with = |damper: &str| {
+        let value = damper.strip_prefix("damper = ").unwrap_or_else(|| panic!("`{damper}` is a damper line"));
+        jounce_testkit::edit::with(base, "front.damper", value)
+    };
     let ok = with(
         r#"damper = { type = "position_stepped", law = "quadratic", holes = [-0.008, 0.002, 0.009], c = [4500.0, 3000.0, 2200.0, 1800.0], rebound = [6000.0, 4200.0, 3200.0, 2600.0] }"#,
     );

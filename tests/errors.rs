@@ -26,13 +26,12 @@ fn a_bad_key_or_value_has_the_same_fields_wherever_it_is() {
     let dir = tempfile::tempdir().unwrap();
     let car = jounce::vehicles::REFERENCE_TOML;
     // A car config: an unknown key, with its dotted path, file and line.
-    let text = car.replacen("[body]\n", "[body]\nmas = 1.0\n", 1);
-    assert_ne!(text, car, "the edit found its place");
+    let text = jounce_testkit::edit::replaced(car, &[("[body]\n", "[body]\nmas = 1.0\n")]);
     let line = text.lines().position(|l| l == "mas = 1.0").unwrap() as u64 + 1;
     let e = jounce::vehicles::VehicleSpec::from_file(&write(dir.path(), "car.toml", &text)).unwrap_err();
     assert_eq!(fields(e.fields()), ("body.mas".into(), String::new(), Some("car.toml".into()), Some(line)), "{e}");
     // A value of the wrong type: its key and the value.
-    let text = car.replacen("mass = ", "mass = \"heavy\" # ", 1);
+    let text = jounce_testkit::edit::replaced(car, &[("mass = ", "mass = \"heavy\" # ")]);
     let e = jounce::vehicles::VehicleSpec::from_file(&write(dir.path(), "car.toml", &text)).unwrap_err();
     let (key, value, file, _) = fields(e.fields());
     assert_eq!((key.as_str(), value.as_str(), file.as_deref()), ("body.mass", "\"heavy\"", Some("car.toml")), "{e}");

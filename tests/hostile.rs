@@ -2,6 +2,7 @@
 //! no panic, no hang, no destroyed or left-behind file, no nonsense written with exit 0.
 //! Each test runs the issue's example and one more.
 
+use jounce_testkit::edit::{replaced, with};
 use std::path::Path;
 use std::process::{Command, Output, Stdio};
 
@@ -117,11 +118,11 @@ fn a_closed_pipe_is_a_quiet_success_and_a_full_disk_an_error() {
 fn the_cost_estimate_is_its_definition() {
     use jounce::solvers::cost::{Plan, RunCost, MAX_ROWS, MAX_STEPS, MAX_STOPS, MAX_TRACE_BYTES};
     use jounce::vehicles::{build, Layout, VehicleSpec};
-    let text = jounce::vehicles::REFERENCE_TOML.replace(
-        "damper = { type = \"quadratic\", c = 3000.0 }",
-        "damper = { type = \"skyhook\", law = \"linear\", rule = \"continuous\", c_min = 300.0, c_max = 3500.0, \
-         c_sky = 2500.0, sample_hz = 500.0, bandwidth_hz = 40.0 }",
-    );
+    let skyhook = "{ type = \"skyhook\", law = \"linear\", rule = \"continuous\", c_min = 300.0, c_max = 3500.0, \
+                   c_sky = 2500.0, sample_hz = 500.0, bandwidth_hz = 40.0 }";
+    let text = ["front", "rear"]
+        .iter()
+        .fold(jounce::vehicles::REFERENCE_TOML.to_string(), |t, a| with(&t, &format!("{a}.damper"), skyhook));
     let m = build(&VehicleSpec::from_toml(&text, "skyhook").unwrap(), Layout::Bicycle).unwrap();
     assert_eq!(m.sample_periods().len(), 1, "the two controllers share their period");
     let plan = Plan { fixed_dt: Some(1e-3), dt_out: 1e-3, t_end: 2.0, keep_trace: true };
@@ -181,16 +182,12 @@ fn tolerances_and_steps_that_give_nonsense_are_refused() {
 
 #[test]
 fn static_states_that_no_car_has_are_refused() {
-    let soft = example().replacen(
-        "spring = { type = \"linear\", stiffness = 30570.0 }",
-        "spring = { type = \"linear\", stiffness = 1.0 }",
-        1,
-    );
+    let soft = with(&example(), "front.spring.stiffness", "1.0");
     let dir = tempfile::tempdir().unwrap();
     for (name, text) in [
         ("given", soft.clone()),
-        ("gravity", soft.replace("attitude = \"given\"", "attitude = \"gravity\"")),
-        ("soft tire", example().replacen("tire = { stiffness = 228000.0", "tire = { stiffness = 100.0", 1)),
+        ("gravity", with(&soft, "design.attitude", "\"gravity\"")),
+        ("soft tire", with(&example(), "front.tire.stiffness", "100.0")),
     ] {
         let cfg = dir.path().join(format!("{}.toml", name.replace(' ', "_")));
         std::fs::write(&cfg, text).unwrap();
@@ -248,17 +245,13 @@ fn keys_and_options_are_never_silently_ignored_or_misnamed() {
         std::fs::write(&p, text).unwrap();
         p
     };
-    let sine = "left = { type = \"sine\", amplitude = 0.03, frequency = 3.0, start = 0.0 }";
-    let flat = write("flat.toml", example().replace(sine, "left = { type = \"flat\", colour = 1 }"));
+    let flat = write("flat.toml", with(&example(), "road.left", "{ type = \"flat\", colour = 1 }"));
     refused(&jounce(&["info", "--config", flat.to_str().unwrap()]), &["unknown field `colour`"]);
-    let both = write(
-        "both.toml",
-        example().replace(sine, "left = { type = \"sine\", amplitude = 0.03, frequency = 3.0, wavelength = 2.0 }"),
-    );
+    let both = write("both.toml", with(&example(), "road.left.wavelength", "2.0"));
     let o = jounce(&["info", "--config", both.to_str().unwrap()]);
     refused(&o, &["road.left.frequency", "3 Hz and wavelength = 2 m"]);
     assert!(!stderr(&o).contains("Some("), "{}", stderr(&o));
-    let three = write("three.toml", example().replace(sine, "left = 3"));
+    let three = write("three.toml", with(&example(), "road.left", "3"));
     let o = jounce(&["info", "--config", three.to_str().unwrap()]);
     refused(&o, &["a road profile table"]);
     assert!(!stderr(&o).contains("internally tagged"), "{}", stderr(&o));
@@ -278,7 +271,7 @@ fn keys_and_options_are_never_silently_ignored_or_misnamed() {
     refused(&jounce(&["frf", "--f-min", "-1"]), &["f_min = -1"]);
     // The real culprit named.
     refused(&jounce(&["frf", "--points", "0"]), &["points = 0"]);
-    let heavy = write("heavy.toml", example().replace("mass = 1276.0", "mass = 1e300"));
+    let heavy = write("heavy.toml", with(&example(), "body.mass", "1e300"));
     refused(
         &jounce(&["info", "--config", heavy.to_str().unwrap()]),
         &["body.mass = 1e300", "heavier than any road vehicle"],
@@ -292,9 +285,13 @@ fn keys_and_options_are_never_silently_ignored_or_misnamed() {
     let stiff = String::from_utf8(jounce(&["example-config", "--preset", "stiff"]).stdout).unwrap();
     let stiff = write(
         "stiff.toml",
-        stiff
-            .replace("stiffness = 3.0e8", "stiffness = 1.0e14")
-            .replace("attitude = \"given\"", "attitude = \"gravity\""),
+        [
+            ("front.top_mount.stiffness", "1.0e14"),
+            ("rear.top_mount.stiffness", "1.0e14"),
+            ("design.attitude", "\"gravity\""),
+        ]
+        .iter()
+        .fold(stiff, |t, (k, v)| with(&t, k, v)),
     );
     refused(&jounce(&["info", "--config", stiff.to_str().unwrap()]), &["the stiffest element is `bushing.front`"]);
     let file = write("a_file", String::new());
@@ -304,7 +301,8 @@ fn keys_and_options_are_never_silently_ignored_or_misnamed() {
     let fs: Vec<String> = (0..100_000).map(|i| format!("{}", if i == 5 { 1.0 } else { -(i as f64) })).collect();
     let table =
         format!("spring = {{ type = \"table\", extension = [{}], force = [{}] }}", xs.join(", "), fs.join(", "));
-    let big = write("big.toml", example().replacen("spring = { type = \"linear\", stiffness = 30570.0 }", &table, 1));
+    let big =
+        write("big.toml", replaced(&example(), &[("spring = { type = \"linear\", stiffness = 30570.0 }", &table)]));
     let o = jounce(&["info", "--config", big.to_str().unwrap()]);
     assert_eq!(o.status.code(), Some(2), "{}", &stderr(&o)[..stderr(&o).len().min(500)]);
     assert!(stderr(&o).len() < 2000, "{} bytes of message", stderr(&o).len());
@@ -499,7 +497,8 @@ fn adaptive_runs_that_blow_up_stop_with_an_error() {
 fn validate_agrees_with_simulate_on_a_soft_tire() {
     let dir = tempfile::tempdir().unwrap();
     let cfg = dir.path().join("soft_tire.toml");
-    std::fs::write(&cfg, example().replace("tire = { stiffness = 228000.0", "tire = { stiffness = 25000.0")).unwrap();
+    let soft = ["front", "rear"].iter().fold(example(), |t, a| with(&t, &format!("{a}.tire.stiffness"), "25000.0"));
+    std::fs::write(&cfg, soft).unwrap();
     let c = cfg.to_str().unwrap();
     let o = jounce(&["simulate", "--config", c, "-o", "/dev/null"]);
     assert!(o.status.success(), "{}", stderr(&o));

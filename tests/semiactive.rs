@@ -10,6 +10,7 @@ use jounce::mbd::{Actuation, Command, Controller, DamperShape, ElementOptions, M
 use jounce::ride::{ride_metrics, Seat};
 use jounce::solvers::{Adaptive, Method, Rk4, Trace};
 use jounce::vehicles::{assemble, Layout, VehicleSpec, PRESETS};
+use jounce_testkit::edit::with;
 
 const C_MIN: f64 = 300.0; // [N s/m] the valve fully open
 const C_MAX: f64 = 3500.0; // [N s/m] fully closed
@@ -21,14 +22,11 @@ const BANDWIDTH_HZ: f64 = 40.0;
 /// The reference preset with `damper` (a TOML inline table) on both axles and, with
 /// `class_c`, at 80 km/h on an ISO 8608 class-C road.
 fn car(damper: &str, class_c: bool) -> VehicleSpec {
-    let passive = "damper = { type = \"quadratic\", c = 3000.0 }";
-    assert_eq!(PRESETS[0].1.matches(passive).count(), 2, "the preset's two dampers");
-    let mut text = PRESETS[0].1.replace(passive, &format!("damper = {damper}"));
+    let mut text =
+        ["front", "rear"].iter().fold(PRESETS[0].1.to_string(), |t, a| with(&t, &format!("{a}.damper"), damper));
     if class_c {
-        text = text.replace("speed_kmh = 60.0", "speed_kmh = 80.0");
-        let start = text.find("\n[road]").unwrap();
-        text.truncate(start);
-        text.push_str("\n[road]\nleft = { type = \"iso8608\", class = \"C\", length = 500.0, seed = 1 }\n");
+        text = with(&text, "speed_kmh", "80.0");
+        text = with(&text, "road", "{ left = { type = \"iso8608\", class = \"C\", length = 500.0, seed = 1 } }");
     }
     VehicleSpec::from_toml(&text, "test car").unwrap()
 }
@@ -215,14 +213,13 @@ fn the_controlled_damper_only_dissipates_and_the_books_close() {
     }
 }
 
-const ACTIVE: &str =
-    "actuator = { type = \"skyhook\", c_sky = 2000.0, f_max = 1500.0, sample_hz = 500.0, bandwidth_hz = 30.0 }";
+const ACTIVE: &str = "{ type = \"skyhook\", c_sky = 2000.0, f_max = 1500.0, sample_hz = 500.0, bandwidth_hz = 30.0 }";
 
 /// The reference car with an active skyhook actuator beside each axle's damper.
 fn active_car(class_c: bool) -> VehicleSpec {
     let mut text = toml::to_string(&car("{ type = \"quadratic\", c = 3000.0 }", class_c)).unwrap();
-    for axle in ["[front]", "[rear]"] {
-        text = text.replacen(&format!("{axle}\n"), &format!("{axle}\n{ACTIVE}\n"), 1);
+    for axle in ["front", "rear"] {
+        text = with(&text, &format!("{axle}.actuator"), ACTIVE);
     }
     VehicleSpec::from_toml(&text, "active car").unwrap()
 }
@@ -284,8 +281,7 @@ fn channels_name_the_commands() {
 #[test]
 fn bad_semi_active_configs_name_the_key() {
     let bad = |damper: &str, key: &str| {
-        let text =
-            PRESETS[0].1.replacen("damper = { type = \"quadratic\", c = 3000.0 }", &format!("damper = {damper}"), 1);
+        let text = with(PRESETS[0].1, "front.damper", damper);
         let err = VehicleSpec::from_toml(&text, "test").map(|_| ()).unwrap_err().to_string();
         assert!(err.contains(key), "{damper}: `{err}` should name {key}");
     };
@@ -310,7 +306,7 @@ fn bad_semi_active_configs_name_the_key() {
         "front.damper.alpha",
     );
     let with_actuator = |a: &str| {
-        let text = PRESETS[0].1.replacen("[front]\n", &format!("[front]\nactuator = {a}\n"), 1);
+        let text = with(PRESETS[0].1, "front.actuator", a);
         VehicleSpec::from_toml(&text, "test").map(|_| ()).unwrap_err().to_string()
     };
     assert!(with_actuator("{ type = \"external\", f_max = 0.0, bandwidth_hz = 10.0 }").contains("front.actuator.f_max"));

@@ -3,6 +3,7 @@
 //! study killed mid-run (SIGKILL) and rerun gives the uninterrupted table and loses no
 //! finished design; bad study files exit 2 naming the key, with no results written.
 
+use jounce_testkit::edit::replaced;
 use std::path::Path;
 use std::process::{Command, Output};
 
@@ -214,28 +215,28 @@ fn a_killed_study_resumes_to_the_uninterrupted_table() {
 fn bad_study_files_exit_2_naming_the_key_and_write_nothing() {
     let dir = tempfile::tempdir().unwrap();
     for (body, want) in [
-        (GRID.replace("front.damper.c", "front.damper.k"), "front.damper.k"),
-        (GRID.replace("levels = 4", "levels = 1"), "factors[0].levels = 1"),
+        (replaced(&GRID, &[("front.damper.c", "front.damper.k")]), "front.damper.k"),
+        (replaced(&GRID, &[("levels = 4", "levels = 1")]), "factors[0].levels = 1"),
         (lhs(0), "sampling.n = 0"),
         // A value of the wrong kind inside [sampling] is named by its key (serde reports
         // it at the table, having read the tagged table whole).
-        (lhs(4).replace("n = 4", "n = -1"), "sampling.n = -1: TOML parse error"),
-        (lhs(4).replace("seed = 11", "seed = \"x\""), "sampling.seed = \"x\""),
+        (replaced(&lhs(4), &[("n = 4", "n = -1")]), "sampling.n = -1: TOML parse error"),
+        (replaced(&lhs(4), &[("seed = 11", "seed = \"x\"")]), "sampling.seed = \"x\""),
         (
-            GRID.replace("range = [1000.0, 6000.0]\nlevels = 3", "range = [6000.0, 1000.0]\nlevels = 3"),
+            replaced(&GRID, &[("range = [1000.0, 6000.0]\nlevels = 3", "range = [6000.0, 1000.0]\nlevels = 3")]),
             "factors[1].range = [6000, 1000]: an empty range",
         ),
         // Accepted without a word before: the extra ends of a range, `n` on a grid.
         (
-            GRID.replace(
-                "range = [1000.0, 6000.0]\nlevels = 3",
-                "range = [1000.0, 6000.0, 7000.0, 8000.0]\nlevels = 3",
+            replaced(
+                GRID,
+                &[("range = [1000.0, 6000.0]\nlevels = 3", "range = [1000.0, 6000.0, 7000.0, 8000.0]\nlevels = 3")],
             ),
             "factors[1].range = [1000.0, 6000.0, 7000.0, 8000.0]: a range is [low, high]: two numbers, not 4",
         ),
-        (GRID.replace("type = \"grid\"", "type = \"grid\"\nn = 4"), "unknown field `n`"),
+        (replaced(&GRID, &[("type = \"grid\"", "type = \"grid\"\nn = 4")]), "unknown field `n`"),
         (
-            GRID.replace("range = [1000.0, 6000.0]\nlevels = 3", "range = [-1e308, 1e308]\nlevels = 3"),
+            replaced(&GRID, &[("range = [1000.0, 6000.0]\nlevels = 3", "range = [-1e308, 1e308]\nlevels = 3")]),
             "factors[1].range = [-1e308, 1e308]: its width is beyond a double",
         ),
     ] {
@@ -256,7 +257,7 @@ fn bad_study_files_exit_2_naming_the_key_and_write_nothing() {
     assert!(String::from_utf8_lossy(&o.stderr).contains("nope.toml"));
     // A typo in the base car is the base car's: its file and key, not "the factors".
     let car = String::from_utf8(jounce(&["example-config"]).stdout).unwrap();
-    std::fs::write(dir.path().join("typo.toml"), car.replacen("speed_kmh =", "sped_kmh =", 1)).unwrap();
+    std::fs::write(dir.path().join("typo.toml"), replaced(&car, &[("speed_kmh =", "sped_kmh =")])).unwrap();
     std::fs::write(&missing_base, format!("base = \"typo.toml\"\n{HEAD}{GRID}")).unwrap();
     let o = jounce(&["study", "run", &missing_base]);
     let e = stderr(&o);
@@ -264,7 +265,7 @@ fn bad_study_files_exit_2_naming_the_key_and_write_nothing() {
     assert!(e.contains("typo.toml") && e.contains("sped_kmh") && !e.contains("the factors"), "{e}");
     // A seat off the body (50 m ahead of the CG: a Wk of 3e6 m/s² before), by its key.
     let far = write_study(dir.path(), "far.toml", GRID);
-    std::fs::write(&far, std::fs::read_to_string(&far).unwrap().replace("x = 0.5", "x = 50.0")).unwrap();
+    std::fs::write(&far, replaced(&std::fs::read_to_string(&far).unwrap(), &[("x = 0.5", "x = 50.0")])).unwrap();
     let o = jounce(&["study", "run", &far]);
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("seats[0].x = 50: outside the body"), "{}", stderr(&o));
@@ -298,7 +299,8 @@ fn a_changed_setup_an_output_over_an_input_and_a_second_writer_are_refused() {
         assert_eq!(o.status.code(), Some(2), "{args:?}: {err}");
         assert!(err.contains(what), "{args:?}: {err}");
     };
-    std::fs::write(&study, std::fs::read_to_string(&study).unwrap().replace("t_end = 2.0", "t_end = 3.0")).unwrap();
+    std::fs::write(&study, replaced(&std::fs::read_to_string(&study).unwrap(), &[("t_end = 2.0", "t_end = 3.0")]))
+        .unwrap();
     refused(&["study", "run", &study], "case.t_end (file: 2, now: 3)");
     refused(&["study", "merge", &study, results.to_str().unwrap(), "-o", "all.csv"], "case.t_end");
     assert_eq!(std::fs::read(&results).unwrap(), before, "the results are kept as they were");
@@ -347,15 +349,18 @@ fn studies_beyond_the_cost_guards_are_refused_before_they_start() {
         // A 50 000-s bicycle: every running design would keep a 20 GB trace.
         (base.clone(), vec!["--threads", "2"], "trace"),
         (lhs(1_000_000_000), vec![], "more than a study's 1000000 designs"),
-        (GRID.replace("levels = 3", "levels = 1000000000000000000"), vec![], "more levels than"),
+        (replaced(&GRID, &[("levels = 3", "levels = 1000000000000000000")]), vec![], "more levels than"),
         (base.clone(), vec!["--threads", "100000"], "threads = 100000: at most 4 per core"),
     ];
     for (k, (body, extra, what)) in cases.into_iter().enumerate() {
         let name = format!("g{k}.toml");
         let study = write_study(dir.path(), &name, &body);
         if k == 0 {
-            std::fs::write(&study, std::fs::read_to_string(&study).unwrap().replace("t_end = 2.0", "t_end = 50000.0"))
-                .unwrap();
+            std::fs::write(
+                &study,
+                replaced(&std::fs::read_to_string(&study).unwrap(), &[("t_end = 2.0", "t_end = 50000.0")]),
+            )
+            .unwrap();
         }
         let mut args = vec!["study", "run", study.as_str()];
         args.extend(extra);

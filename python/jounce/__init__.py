@@ -17,8 +17,6 @@ the batch it is on) and raises ``KeyboardInterrupt``.
 
 from __future__ import annotations
 
-import csv
-import json
 import os
 from typing import Any, Dict, Iterable, List, Mapping, Optional, Sequence, Tuple, Union
 
@@ -271,28 +269,20 @@ def read_road(path: Union[str, "os.PathLike[str]"], column: Optional[str] = None
     return _jounce.read_road(os.fspath(path), column)
 
 
-def _float(s: str) -> float:
-    return float(s) if s != "" else float("nan")
-
-
 def read_results(path: Union[str, "os.PathLike[str]"], as_frame: bool = False):
-    """A study's results table (CSV, as ``jounce study run`` writes it): column ->
-    numpy array (``design`` as integers, factors and outputs as floats, NaN where a
-    design failed; ``error`` as strings), or a pandas DataFrame with ``as_frame``."""
-    with open(path, newline="") as f:
-        rows = list(csv.reader(f))
-    if not rows:
-        raise StudyError(f"{path}: empty results file")
-    head, body = rows[0], rows[1:]
-    out: Dict[str, Any] = {}
-    for j, name in enumerate(head):
-        col = [r[j] for r in body]
-        if name == "design":
-            out[name] = np.array([int(v) for v in col], dtype=np.int64)
-        elif name == "error":
-            out[name] = np.array(col, dtype=object)
-        else:
-            out[name] = np.array([_float(v) for v in col])
+    """A study's results table (``jounce study run`` writes it, with its identity file
+    beside it), read by the Rust reader with the checks a resume makes (its columns the
+    identity's, designs increasing, every number a number): column -> numpy array
+    (``design`` as integers, factors and outputs as floats, NaN where a design failed;
+    ``error`` as strings, None where it ran), or a pandas DataFrame with ``as_frame``.
+    Raises :class:`StudyError` naming the file, the line and the reason."""
+    factors, outputs, designs, fvals, ovals, errors = _jounce.read_results(os.fspath(path))
+    out: Dict[str, Any] = {"design": designs}
+    for j, name in enumerate(factors):
+        out[name] = fvals[:, j]
+    for j, name in enumerate(outputs):
+        out[name] = ovals[:, j]
+    out["error"] = np.array(errors, dtype=object)
     if as_frame:
         import pandas as pd
 

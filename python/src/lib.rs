@@ -483,6 +483,35 @@ fn metrics_dict<'py>(py: Python<'py>, r: &jounce_ride::RideMetrics) -> PyResult<
     Ok(out)
 }
 
+/// A study's results file read by the Rust reader (its columns from its identity file,
+/// its rows checked as a resume checks them): (factor names, output names, designs,
+/// factor values (designs × factors), outputs (designs × outputs, NaN where a design
+/// failed), errors (None where it ran)).
+#[pyfunction]
+#[allow(clippy::type_complexity)]
+fn read_results<'py>(
+    py: Python<'py>,
+    path: PathBuf,
+) -> PyResult<(
+    Vec<String>,
+    Vec<String>,
+    Bound<'py, PyArray1<i64>>,
+    Bound<'py, PyArray2<f64>>,
+    Bound<'py, PyArray2<f64>>,
+    Vec<Option<String>>,
+)> {
+    let t = py.detach(|| jounce_study::Table::read_file(&path)).map_err(study_error)?;
+    let (nf, no) = (t.factors.len(), t.outputs.len());
+    let designs: Vec<i64> = t.rows.iter().map(|r| r.design as i64).collect();
+    let factors = numpy::ndarray::Array2::from_shape_fn((t.rows.len(), nf), |(i, j)| t.rows[i].factors[j]);
+    let outputs = numpy::ndarray::Array2::from_shape_fn((t.rows.len(), no), |(i, j)| match &t.rows[i].outcome {
+        Ok(v) => v[j],
+        Err(_) => f64::NAN,
+    });
+    let errors = t.rows.iter().map(|r| r.outcome.as_ref().err().cloned()).collect();
+    Ok((t.factors, t.outputs, designs.into_pyarray(py), factors.into_pyarray(py), outputs.into_pyarray(py), errors))
+}
+
 /// The metric table: each ride metric's `name`, what it is `of` (`seats`, `rotations`,
 /// `tires`, `struts`), its `unit` and `description`, as `jounce outputs` lists them.
 #[pyfunction]
@@ -714,6 +743,7 @@ fn _jounce(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(validate, m)?)?;
     m.add_function(wrap_pyfunction!(ride, m)?)?;
     m.add_function(wrap_pyfunction!(outputs, m)?)?;
+    m.add_function(wrap_pyfunction!(read_results, m)?)?;
     m.add_function(wrap_pyfunction!(iso8608, m)?)?;
     m.add_function(wrap_pyfunction!(iso8608_psd, m)?)?;
     m.add_function(wrap_pyfunction!(read_road, m)?)?;

@@ -202,7 +202,7 @@ def test_a_study_runs_resumes_shards_and_reads_like_the_cli(tmp_path):
     table = s.results(ours)
     assert list(table) == ["design", *s.factors, *s.outputs, "error"]
     assert np.array_equal(table["front.damper.c"], s.points[:, 0])
-    assert all(e == "" for e in table["error"])
+    assert all(e is None for e in table["error"])
     pd = pytest.importorskip("pandas")
     assert isinstance(s.results(ours, as_frame=True), pd.DataFrame)
     # A design a controller of the cluster would send twice is refused.
@@ -427,3 +427,62 @@ def tomllib_loads(text):
     import tomllib
 
     return tomllib.loads(text)
+
+
+def test_one_error_shape_for_a_car_a_study_a_road_file_and_a_dict(tmp_path):
+    """Every refused input raises with the same fields — key (dotted), value, reason,
+    unit, file, line — as tests/errors.rs checks the Rust errors (one ParamError)."""
+    fields = ("key", "value", "reason", "unit", "file", "line")
+    text = jounce.car("reference").to_toml().replace("[body]\n", "[body]\nmas = 1.0\n", 1)
+    assert "mas = 1.0" in text
+    car = tmp_path / "car.toml"
+    car.write_text(text)
+    line = text.splitlines().index("mas = 1.0") + 1
+    with pytest.raises(jounce.ConfigError) as e:
+        jounce.Car.from_file(str(car))
+    assert (e.value.key, e.value.file, e.value.line) == ("body.mas", str(car), line)
+    # The same key in a dict: no file, no line.
+    import tomllib
+
+    d = tomllib.loads(text)
+    with pytest.raises(jounce.ConfigError) as e:
+        jounce.car(d)
+    assert e.value.key == "body.mas" and e.value.line is None
+    # A value out of range carries its unit.
+    with pytest.raises(jounce.ConfigError) as e:
+        jounce.car(jounce.car("reference").to_toml().replace("mass = 1276.0", "mass = -5.0", 1))
+    assert (e.value.key, e.value.value, e.value.unit) == ("body.mass", "-5", "kg")
+    # A study file.
+    study = tmp_path / "s.toml"
+    study.write_text('[case]\nt_end = 2.0\n[[factors]]\nkey = "front.damper.c"\nvaluez = [1.0]\n')
+    with pytest.raises(jounce.StudyError) as e:
+        jounce.Study(study)
+    assert e.value.key.endswith("valuez") and e.value.file == str(study) and e.value.line == 5
+    # A road file.
+    road = tmp_path / "road.csv"
+    road.write_text("station [m],z [m]\n0,0\n1,abc\n")
+    with pytest.raises(jounce.ConfigError) as e:
+        jounce.read_road(road)
+    assert (e.value.key, e.value.value, e.value.file, e.value.line) == ("z [m]", "abc", str(road), 3)
+    # A call's keyword (a case dict).
+    with pytest.raises(jounce.SolverError) as e:
+        jounce.simulate("reference", dt=-1e-3)
+    assert e.value.key == "dt" and e.value.value == "-0.001"
+    for err in (e.value,):
+        assert all(hasattr(err, f) for f in fields)
+    # The negative control: a good file raises nothing.
+    car.write_text(jounce.car("reference").to_toml())
+    assert jounce.Car.from_file(str(car))
+
+
+def test_the_metric_names_are_the_cli_s_and_a_study_s():
+    """ride()'s keys are the metric table's names (`jounce outputs`), the JSON's and a
+    study's; the strut's compression and rebound peaks are among them."""
+    names = {m["name"]: m for m in jounce.outputs()}
+    assert names["strut_compression"]["unit"] == "m" and names["strut_compression"]["of"] == "struts"
+    m = jounce.ride("reference", t_end=3.0)
+    for kind in ("seats", "rotations", "tires", "struts"):
+        for item in m[kind].values():
+            assert {k for k, v in names.items() if v["of"] == kind} <= set(item), (kind, item)
+    s = m["struts"]["front"]
+    assert s["strut_peak"] == max(s["strut_compression"], s["strut_rebound"])

@@ -87,6 +87,20 @@ impl Table {
         self.csv_of(true, &self.rows)
     }
 
+    /// Reads the results file `path` on its own, without its study file: its columns
+    /// from its identity (`<results>.identity`, which names the factors and outputs),
+    /// its rows checked as a resume checks them (the columns the identity's, designs
+    /// increasing, every number a number). What Python's `read_results` reads.
+    pub fn read_file(path: &Path) -> Result<Table, StudyError> {
+        let id = crate::identity::Identity::read(path)?;
+        let list = |k: &str| -> Vec<String> {
+            id.0.get(k).map(|v| v.split(' ').filter(|s| !s.is_empty()).map(String::from).collect()).unwrap_or_default()
+        };
+        let mut t = Table { factors: list("factors"), outputs: list("outputs"), rows: vec![] };
+        t.read_csv(path)?;
+        Ok(t)
+    }
+
     /// Reads a results CSV that must have exactly this table's columns; its rows
     /// replace this table's. Rows must be in increasing design order.
     pub fn read_csv(&mut self, path: &Path) -> Result<(), StudyError> {

@@ -2,6 +2,7 @@
 //! depend on threads, batches, shards or interruptions, bad study files are refused
 //! before anything runs, and designs the car cannot take are rows with their reason.
 
+use jounce_testkit::edit::replaced;
 use std::path::Path;
 
 use jounce_study::{RunOptions, Shard, Study, StudyError, Table};
@@ -325,7 +326,7 @@ fn bad_study_files_are_refused_naming_the_key() {
             "[[factors]]\nkey = \"front.damper.c\"\nvalues = [1.0]\n[design]\ntype = \"grid\"\n".into(),
             "design = [design]: a study's sampling is `[sampling]`",
         ),
-        ("[[factors]]\nkey = \"front.damper.c\"\nvalues = [1.0]\n".into(), "sampling = : missing"),
+        ("[[factors]]\nkey = \"front.damper.c\"\nvalues = [1.0]\n".into(), "sampling: missing"),
     ];
     for (text, want) in cases {
         let e = try_study(&text).map(|_| ()).unwrap_err().to_string();
@@ -335,13 +336,13 @@ fn bad_study_files_are_refused_naming_the_key() {
     assert!(e.to_string().contains("at least one factor"), "{e}");
     // Outputs and seats are checked against the car.
     let f = "[[factors]]\nkey = \"front.damper.c\"\nvalues = [1.0]\n[sampling]\ntype = \"grid\"\n";
-    let text = format!("{CASE}\n{f}").replace("\"peak.body.z\"", "\"peak.body.zz\"");
+    let text = replaced(&format!("{CASE}\n{f}"), &[("\"peak.body.z\"", "\"peak.body.zz\"")]);
     let e = Study::from_toml(&text, "t", Path::new(".")).unwrap_err().to_string();
     assert!(e.contains("outputs[3] = peak.body.zz: no channel"), "{e}");
-    let text = format!("{CASE}\n{f}").replace("wk_rms.driver", "wk_rms.rear");
+    let text = replaced(&format!("{CASE}\n{f}"), &[("wk_rms.driver", "wk_rms.rear")]);
     let e = Study::from_toml(&text, "t", Path::new(".")).unwrap_err().to_string();
     assert!(e.contains("no seat `rear`"), "{e}");
-    let text = format!("{CASE}\n{f}").replace("strut_rms.front", "strut_rms.front_left");
+    let text = replaced(&format!("{CASE}\n{f}"), &[("strut_rms.front", "strut_rms.front_left")]);
     let e = Study::from_toml(&text, "t", Path::new(".")).unwrap_err().to_string();
     assert!(e.contains("no corner `front_left` in this model (has: front, rear, or max)"), "{e}");
     // A valid one passes (the control of the above).
@@ -354,10 +355,10 @@ fn bad_study_files_are_refused_naming_the_key() {
 #[test]
 fn an_array_element_is_a_factor() {
     let dir = tempfile::tempdir().unwrap();
-    let base = jounce_vehicles::PRESETS[0].1.replacen(
-        "damper = { type = \"quadratic\", c = 3000.0 }",
-        "damper = { type = \"position_stepped\", law = \"quadratic\", holes = [-0.008, 0.002, 0.009], c = [4500.0, 3000.0, 2200.0, 1800.0] }",
-        1,
+    let base = jounce_testkit::edit::with(
+        jounce_vehicles::PRESETS[0].1,
+        "front.damper",
+        "{ type = \"position_stepped\", law = \"quadratic\", holes = [-0.008, 0.002, 0.009], c = [4500.0, 3000.0, 2200.0, 1800.0] }",
     );
     std::fs::write(dir.path().join("stepped.toml"), base).unwrap();
     let factors = |key: &str| {
@@ -398,10 +399,10 @@ fn an_array_element_is_a_factor() {
 #[test]
 fn an_integer_factor_takes_whole_numbers_a_double_holds() {
     let dir = tempfile::tempdir().unwrap();
-    let base = jounce_vehicles::PRESETS[0].1.replacen(
-        "left = { type = \"sine\", amplitude = 0.03, frequency = 3.0, start = 0.0 }",
-        "left = { type = \"iso8608\", class = \"C\", length = 200.0, seed = 1 }",
-        1,
+    let base = jounce_testkit::edit::with(
+        jounce_vehicles::PRESETS[0].1,
+        "road.left",
+        "{ type = \"iso8608\", class = \"C\", length = 200.0, seed = 1 }",
     );
     std::fs::write(dir.path().join("iso.toml"), base).unwrap();
     let text = |factor: &str, design: &str| {

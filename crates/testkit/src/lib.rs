@@ -4,9 +4,11 @@
 //! `PROPTEST_RNG_SEED` to explore others), and the random-car strategies that the
 //! property tests of the root package and of `jounce-validation` draw from; and the
 //! counting allocator of the allocation tests and the real-time examples ([`alloc`]);
-//! the stable text of a trace for snapshot tests ([`snapshot`]).
+//! the stable text of a trace for snapshot tests ([`snapshot`]); config edits that cannot
+//! silently miss ([`edit`]).
 
 pub mod alloc;
+pub mod edit;
 pub mod snapshot;
 
 use jounce_vehicles::spec::{DamperSpec, ProfileSpec, SpringSpec};

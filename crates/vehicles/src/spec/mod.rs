@@ -6,6 +6,7 @@
 mod body;
 mod corner;
 mod damper;
+pub mod dotted;
 mod road;
 
 pub use body::*;
@@ -507,19 +508,24 @@ fn strip_root(e: ConfigError) -> ConfigError {
 mod message_tests {
     use super::*;
 
+    /// The reference config with `from` replaced by `to` once: these tests are of the
+    /// parser's messages at a place in the text, so they edit the text, and the edit must
+    /// find its place (`jounce_testkit::edit::replaced`, which this crate cannot depend on).
+    fn edited(from: &str, to: &str) -> String {
+        assert!(crate::REFERENCE_TOML.contains(from), "the reference config has no `{from}`");
+        crate::REFERENCE_TOML.replacen(from, to, 1)
+    }
+
     /// A wrong value inside an inline tagged table, or under a header, is named by its
     /// dotted key; a value found at two keys, or a message that quotes none, is left as
     /// the parser gave it.
     #[test]
     fn a_value_in_a_tagged_table_is_named_by_its_key() {
-        let car = crate::REFERENCE_TOML.replacen("amplitude = 0.03", "amplitude = \"big\"", 1);
+        let car = edited("amplitude = 0.03", "amplitude = \"big\"");
         let e = VehicleSpec::from_toml(&car, "car.toml").unwrap_err().to_string();
         assert!(e.contains("road.left.amplitude = \"big\": TOML parse error at line"), "{e}");
-        let car = crate::REFERENCE_TOML.replacen(
-            "damper = { type = \"quadratic\", c = 3000.0 }",
-            "damper = { type = \"quadratic\", c = true }",
-            1,
-        );
+        let car =
+            edited("damper = { type = \"quadratic\", c = 3000.0 }", "damper = { type = \"quadratic\", c = true }");
         let e = VehicleSpec::from_toml(&car, "car.toml").unwrap_err().to_string();
         assert!(e.contains("front.damper.c = true"), "{e}");
     }
@@ -536,14 +542,13 @@ mod message_tests {
     #[test]
     fn an_unknown_or_missing_key_is_named_by_its_path() {
         let table = |text: &str| -> toml::Table { toml::from_str(text).unwrap() };
-        let typo = crate::REFERENCE_TOML.replacen("mass = 1276.0", "mas = 1276.0", 1);
+        let typo = edited("mass = 1276.0", "mas = 1276.0");
         assert_eq!(key(VehicleSpec::from_toml(&typo, "car.toml").unwrap_err()).as_deref(), Some("body.mas"));
         let e = VehicleSpec::from_table(table(&typo), "dict", std::path::Path::new("")).unwrap_err();
         assert!(e.to_string().starts_with("dict: body.mas: unknown field `mas`"), "{e}");
         assert_eq!(key(e).as_deref(), Some("body.mas"));
         // In an inline table, and a missing one.
-        let typo =
-            crate::REFERENCE_TOML.replacen("type = \"quadratic\", c = 3000.0", "type = \"quadratic\", cc = 3000.0", 1);
+        let typo = edited("type = \"quadratic\", c = 3000.0", "type = \"quadratic\", cc = 3000.0");
         let e = VehicleSpec::from_table(table(&typo), "dict", std::path::Path::new("")).unwrap_err();
         let k = key(e);
         assert_eq!(k.as_deref(), Some("front.damper.cc"));
