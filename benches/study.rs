@@ -112,11 +112,11 @@ fn throughput(c: &mut Criterion) {
 /// after each batch). Elements are designs: the journal's time per design is flat from
 /// 1 000 to 10 000 designs, the rewrite's grows with the design count.
 fn table_writes(c: &mut Criterion) {
-    use jounce::study::table::{write_atomic, Journal};
-    use jounce::study::{Row, Table};
+    use jounce::study::results::{write_atomic, Journal};
+    use jounce::study::{Results, Row};
     const BATCH: usize = 16;
     let dir = tempfile::tempdir().unwrap();
-    let empty = || Table {
+    let empty = || Results {
         factors: (0..4).map(|k| format!("f{k}")).collect(),
         outputs: (0..3).map(|k| format!("o{k}")).collect(),
         rows: vec![],

@@ -23,10 +23,10 @@ fn the_counter_counts() {
 /// The reference car, the car with stroke-stepped dampers (a law that searches its
 /// hole edges on every evaluation), and the car with skyhook valves and an actuator.
 fn cars() -> [jounce::vehicles::VehicleSpec; 3] {
-    use jounce::vehicles::spec::{ActuatorSpec, DamperSpec, RateLaw};
+    use jounce::vehicles::spec::{ActuatorSpec, DamperShape, DamperSpec};
     let mut stepped = reference_case();
     stepped.front.damper = DamperSpec::PositionStepped {
-        law: RateLaw::Quadratic,
+        law: DamperShape::Quadratic,
         holes: vec![-0.008, 0.002, 0.009],
         c: vec![4500.0, 3000.0, 2200.0, 1800.0],
         rebound: None,

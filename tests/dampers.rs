@@ -5,7 +5,7 @@
 use crate::common;
 
 use jounce::solvers::{Adaptive, Atol, Method, Rk4, Trace};
-use jounce::vehicles::spec::{DamperSpec, RateLaw};
+use jounce::vehicles::spec::{DamperShape, DamperSpec};
 use jounce::vehicles::{reference_case, Layout, VehicleSpec};
 
 const HOLES: [f64; 3] = [-0.008, 0.002, 0.009];
@@ -15,7 +15,7 @@ const REBOUND: [f64; 4] = [6000.0, 4200.0, 3200.0, 2600.0];
 
 fn stepped() -> DamperSpec {
     DamperSpec::PositionStepped {
-        law: RateLaw::Quadratic,
+        law: DamperShape::Quadratic,
         holes: HOLES.to_vec(),
         c: COMPRESSION.to_vec(),
         rebound: Some(REBOUND.to_vec()),

@@ -339,10 +339,10 @@ fn jounce_info_prints_the_load_case_statics() {
 /// shows, `−force/rate` from its channels (the axle's, so ÷2), over the run's samples
 /// that move. Each such sample must be one zone's.
 fn rear_coefficients(edge: f64) -> Vec<f64> {
-    use jounce::vehicles::spec::{DamperSpec, ProfileSpec, RateLaw};
+    use jounce::vehicles::spec::{DamperShape, DamperSpec, ProfileSpec};
     let mut spec = laden(300.0, -2.0, false, true);
     spec.rear.damper = DamperSpec::PositionStepped {
-        law: RateLaw::Linear,
+        law: DamperShape::Linear,
         holes: vec![edge],
         c: vec![4000.0, 1500.0],
         rebound: None,

@@ -27,17 +27,17 @@ fn every_law_spec(kin: KinematicsSpec) -> VehicleSpec {
 /// The stroke-dependent dampers (the generated code calls back into their law):
 /// stepped in front, a smooth table behind.
 fn stroke_damper_spec() -> VehicleSpec {
-    use jounce::vehicles::spec::{DamperSpec, RateLaw};
+    use jounce::vehicles::spec::{DamperShape, DamperSpec};
     let mut s = reference_case();
     s.front.damper = DamperSpec::PositionStepped {
-        law: RateLaw::Quadratic,
+        law: DamperShape::Quadratic,
         holes: vec![-0.008, 0.002, 0.009],
         c: vec![4500.0, 3000.0, 2200.0, 1800.0],
         rebound: None,
         hole_width: 0.0,
     };
     s.rear.damper = DamperSpec::PositionTable {
-        law: RateLaw::Linear,
+        law: DamperShape::Linear,
         stroke: vec![-0.02, 0.0, 0.02],
         c: vec![2500.0, 1500.0, 1200.0],
         rebound: Some(vec![3000.0, 1800.0, 1500.0]),

@@ -500,7 +500,7 @@ fn read_results<'py>(
     Bound<'py, PyArray2<f64>>,
     Vec<Option<String>>,
 )> {
-    let t = py.detach(|| jounce_study::Table::read_file(&path)).map_err(study_error)?;
+    let t = py.detach(|| jounce_study::Results::read_file(&path)).map_err(study_error)?;
     let (nf, no) = (t.factors.len(), t.outputs.len());
     let designs: Vec<i64> = t.rows.iter().map(|r| r.design as i64).collect();
     let factors = numpy::ndarray::Array2::from_shape_fn((t.rows.len(), nf), |(i, j)| t.rows[i].factors[j]);
@@ -721,8 +721,8 @@ impl PyStudy {
             return Err(StudyError_::new_err(format!("design {} is given twice", w[0].design)));
         }
         let parquet = results.with_extension("parquet");
-        jounce_study::table::write_atomic(&results, &t.to_csv()).map_err(study_error)?;
-        jounce_study::table::write_atomic(&parquet, &t.to_parquet(&parquet).map_err(study_error)?)
+        jounce_study::results::write_atomic(&results, &t.to_csv()).map_err(study_error)?;
+        jounce_study::results::write_atomic(&parquet, &t.to_parquet(&parquet).map_err(study_error)?)
             .map_err(study_error)?;
         Ok(())
     }

@@ -64,7 +64,7 @@ pub fn smooth_but_holes(spec: &VehicleSpec) -> Option<(VehicleSpec, bool)> {
     let linear = |d: &DamperSpec| match d {
         DamperSpec::PositionStepped { holes, c, hole_width, .. } => Some((
             DamperSpec::PositionStepped {
-                law: jounce_vehicles::spec::RateLaw::Linear,
+                law: jounce_vehicles::spec::DamperShape::Linear,
                 holes: holes.clone(),
                 // Coefficients of a linear damper of the car's size [N·s/m]: the zones'
                 // ratios as configured in compression, the middle one at the smooth

@@ -15,7 +15,7 @@
 use std::fmt;
 
 use crate::error::{non_negative, positive, ParamError};
-use crate::table::MonotoneTable;
+use crate::pchip::Pchip;
 
 /// A law's force and its partial derivatives.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -79,14 +79,14 @@ impl ForceLaw for LinearSpring {
 /// A nonlinear spring from a force–extension table (monotone cubic interpolation).
 #[derive(Clone, Debug, PartialEq)]
 pub struct TableSpring {
-    table: MonotoneTable,
+    table: Pchip,
 }
 
 impl TableSpring {
     /// `extension` \[m\] strictly increasing, `force` \[N\] push force, non-increasing
     /// (the spring pushes harder the more it is compressed).
     pub fn new(extension: Vec<f64>, force: Vec<f64>) -> Result<Self, ParamError> {
-        let table = MonotoneTable::new(extension, force, ("extension", "force"))?;
+        let table = Pchip::new(extension, force, ("extension", "force"))?;
         if !table.is_non_increasing() {
             return Err(ParamError::new(
                 "force",
@@ -113,8 +113,10 @@ impl ForceLaw for TableSpring {
     }
 }
 
-/// Damper laws: force from rate only.
-#[derive(Clone, Copy, Debug, PartialEq)]
+/// Damper laws: force from rate only. In a config, `law = "linear" | "quadratic"` (a
+/// stroke-dependent or semi-active damper's).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Deserialize, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
 pub enum DamperShape {
     /// `f = −c·v`.
     Linear,
@@ -175,14 +177,14 @@ impl ForceLaw for Damper {
 /// A damper from a force–rate table (monotone cubic interpolation).
 #[derive(Clone, Debug, PartialEq)]
 pub struct TableDamper {
-    table: MonotoneTable,
+    table: Pchip,
 }
 
 impl TableDamper {
     /// `rate` [m/s] strictly increasing and containing 0, `force` \[N\] push force,
     /// non-increasing and 0 at rate 0, so the damper only dissipates.
     pub fn new(rate: Vec<f64>, force: Vec<f64>) -> Result<Self, ParamError> {
-        let table = MonotoneTable::new(rate, force, ("rate", "force"))?;
+        let table = Pchip::new(rate, force, ("rate", "force"))?;
         if !table.is_non_increasing() {
             return Err(ParamError::new(
                 "force",
@@ -242,7 +244,7 @@ pub enum Schedule {
     /// values beyond the first and last stroke.
     Table {
         /// The compression and rebound coefficients' interpolants over the strokes.
-        tables: Box<(MonotoneTable, MonotoneTable)>,
+        tables: Box<(Pchip, Pchip)>,
     },
 }
 
@@ -335,8 +337,8 @@ impl PositionDamper {
         let (n, unit) = (stroke.len(), Self::unit(shape));
         Self::check("c", &compression, n, unit, "one per stroke point")?;
         Self::check("rebound", &rebound, n, unit, "one per stroke point")?;
-        let c = MonotoneTable::new(stroke.clone(), compression.clone(), ("stroke", "c"))?;
-        let r = MonotoneTable::new(stroke, rebound.clone(), ("stroke", "rebound"))?;
+        let c = Pchip::new(stroke.clone(), compression.clone(), ("stroke", "c"))?;
+        let r = Pchip::new(stroke, rebound.clone(), ("stroke", "rebound"))?;
         Ok(PositionDamper { shape, schedule: Schedule::Table { tables: Box::new((c, r)) }, compression, rebound })
     }
 

@@ -23,9 +23,9 @@ pub mod ids;
 mod jacobian;
 pub mod law;
 pub mod model;
+pub mod pchip;
 pub mod road;
 mod sampling;
-pub mod table;
 mod workspace;
 
 pub use body::{Body, Inertia, Kinematics, PointState, Trig};

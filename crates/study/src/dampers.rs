@@ -9,7 +9,7 @@
 
 use std::path::PathBuf;
 
-use jounce_vehicles::spec::{DamperSpec, RateLaw, SwitchRule};
+use jounce_vehicles::spec::{DamperShape, DamperSpec, SwitchRule};
 
 use crate::output::Output;
 use crate::spec::Study;
@@ -56,14 +56,14 @@ impl Family {
             Family::PassiveLinear => DamperSpec::Linear { c: 1200.0 * scale },
             Family::PassiveQuadratic => DamperSpec::Quadratic { c: 3000.0 * scale },
             Family::Stepped => DamperSpec::PositionStepped {
-                law: RateLaw::Quadratic,
+                law: DamperShape::Quadratic,
                 holes: HOLES.to_vec(),
                 c: STEPPED.0.iter().map(|c| c * scale).collect(),
                 rebound: Some(STEPPED.1.iter().map(|c| c * scale).collect()),
                 hole_width: 0.0,
             },
             Family::Skyhook => DamperSpec::Skyhook {
-                law: RateLaw::Linear,
+                law: DamperShape::Linear,
                 rule: SwitchRule::Continuous,
                 c_min: 300.0 * scale,
                 c_max: 3500.0 * scale,

@@ -21,12 +21,12 @@ pub mod error;
 pub mod identity;
 pub mod output;
 pub mod pareto;
+pub mod results;
 pub mod run;
 pub mod spec;
-pub mod table;
 
 pub use error::StudyError;
 pub use jounce_case::CaseSpec;
+pub use results::{Results, Row};
 pub use run::{RunOptions, Shard, Summary};
 pub use spec::Study;
-pub use table::{Row, Table};

@@ -17,8 +17,8 @@ use rayon::prelude::*;
 
 use crate::case::{recorded, study_error};
 use crate::error::StudyError;
+use crate::results::{write_atomic, Journal, Results, Row};
 use crate::spec::Study;
-use crate::table::{write_atomic, Journal, Row, Table};
 use jounce_case::Allow;
 use jounce_solvers::cost::RunCost;
 
@@ -197,8 +197,8 @@ impl Study {
     }
 
     /// An empty results table with this study's columns.
-    pub fn empty_table(&self) -> Table {
-        Table { factors: self.keys(), outputs: self.output_names(), rows: vec![] }
+    pub fn empty_table(&self) -> Results {
+        Results { factors: self.keys(), outputs: self.output_names(), rows: vec![] }
     }
 
     /// Reads a results file of this study, checking that every row is a design of it
@@ -208,10 +208,10 @@ impl Study {
     /// setup is refused, naming what differs.
     /// The rows of a journal beside it (a run in progress, or killed) are taken in; where
     /// a design is in both, the table's row stands (the journal outlived its table's write).
-    pub fn read_results(&self, path: &Path, shard: Option<Shard>) -> Result<Table, StudyError> {
+    pub fn read_results(&self, path: &Path, shard: Option<Shard>) -> Result<Results, StudyError> {
         self.identity().check(path)?;
         let mut t = self.empty_table();
-        if path.exists() || !crate::table::journal_path(path).exists() {
+        if path.exists() || !crate::results::journal_path(path).exists() {
             t.read_csv(path)?;
         }
         let journal = Journal::read(path, &t)?;
@@ -265,7 +265,7 @@ impl Study {
         let mine: Vec<usize> = (0..self.points.len()).filter(|&i| opts.shard.has(i)).collect();
         self.cost(mine.len(), opts.threads)?.check(opts.allow_large)?;
         let _lock = lock(results)?;
-        let started = results.exists() || crate::table::journal_path(results).exists();
+        let started = results.exists() || crate::results::journal_path(results).exists();
         let mut table = if started { self.read_results(results, Some(opts.shard))? } else { self.empty_table() };
         // A new results file gets its identity just before its first rows (a killed run
         // leaves both or neither; a run refused before any design leaves nothing).
@@ -321,7 +321,7 @@ impl Study {
 
     /// Joins shard result files into the whole study's table: every design exactly once,
     /// none missing, each with this study's values.
-    pub fn merge(&self, shards: &[&Path]) -> Result<Table, StudyError> {
+    pub fn merge(&self, shards: &[&Path]) -> Result<Results, StudyError> {
         let mut all = self.empty_table();
         // Each row with the shard it came from, for the message about a repeated design.
         let mut rows: Vec<(Row, &Path)> = vec![];

@@ -5,7 +5,7 @@
 use jounce_testkit::edit::replaced;
 use std::path::Path;
 
-use jounce_study::{RunOptions, Shard, Study, StudyError, Table};
+use jounce_study::{Results, RunOptions, Shard, Study, StudyError};
 
 /// The reference bicycle for 2 s (the metrics from 0.5 s): ~4 ms a design.
 const CASE: &str = r#"
@@ -160,7 +160,7 @@ fn shards_merge_into_the_single_run() {
 /// table's bytes and no journal.
 #[test]
 fn a_journal_with_a_torn_record_resumes_to_the_uninterrupted_table() {
-    use jounce_study::table::journal_path;
+    use jounce_study::results::journal_path;
     let s = study(LHS4);
     let dir = tempfile::tempdir().unwrap();
     let full = run(&s, dir.path(), "full", 2, Shard::ALL, 4);
@@ -185,7 +185,7 @@ fn a_journal_with_a_torn_record_resumes_to_the_uninterrupted_table() {
     // A table of rows 0-7 and a journal of rows 4-9 (the journal outlived the write).
     let q = dir.path().join("both.csv");
     std::fs::copy(ident(&dir.path().join("full.csv")), ident(&q)).unwrap();
-    std::fs::write(&q, Table { rows: t.rows[..8].to_vec(), ..t.clone() }.to_csv()).unwrap();
+    std::fs::write(&q, Results { rows: t.rows[..8].to_vec(), ..t.clone() }.to_csv()).unwrap();
     std::fs::write(journal_path(&q), format!("{}\n{}\n", lines[0], lines[5..11].join("\n"))).unwrap();
     assert_eq!(s.read_results(&q, None).unwrap().rows, t.rows[..10].to_vec());
     let sum = s.run(&q, &dir.path().join("both.parquet"), &opts).unwrap();
@@ -207,7 +207,7 @@ fn a_rerun_resumes_and_refuses_another_studys_file() {
     let full = run(&s, dir.path(), "full", 2, Shard::ALL, 4);
     let t = s.read_results(&dir.path().join("full.csv"), None).unwrap();
     // As a killed run leaves it: the first batches' rows only.
-    let partial = Table { rows: t.rows[..5].to_vec(), ..t.clone() };
+    let partial = Results { rows: t.rows[..5].to_vec(), ..t.clone() };
     let p = dir.path().join("part.csv");
     std::fs::write(&p, partial.to_csv()).unwrap();
     let ident = |p: &Path| jounce_study::identity::identity_path(p);

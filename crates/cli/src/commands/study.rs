@@ -3,7 +3,7 @@
 use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result};
-use jounce_study::{Shard, Study, Table};
+use jounce_study::{Results, Shard, Study};
 
 use crate::args::{FormatArg, StudyCommand};
 use crate::BadInput;
@@ -85,12 +85,12 @@ pub(crate) fn study(what: StudyCommand) -> Result<()> {
             jounce_study::run::distinct_outputs(&[&output, &parquet], &inputs)?;
             let t = s.merge(&paths)?;
             // The merged table is this study's whole run: it carries its identity too.
-            jounce_study::table::write_atomic(
+            jounce_study::results::write_atomic(
                 &jounce_study::identity::identity_path(&output),
                 s.identity().to_json().as_bytes(),
             )?;
-            jounce_study::table::write_atomic(&output, &t.to_csv())?;
-            jounce_study::table::write_atomic(&parquet, &t.to_parquet(&parquet)?)?;
+            jounce_study::results::write_atomic(&output, &t.to_csv())?;
+            jounce_study::results::write_atomic(&parquet, &t.to_parquet(&parquet)?)?;
             crate::output::note(&format!(
                 "{} shards, {} designs -> {}, {}",
                 shards.len(),
@@ -104,7 +104,7 @@ pub(crate) fn study(what: StudyCommand) -> Result<()> {
             let (s, t) = load(&study, results)?;
             let obj = objectives_or_default(&s, objectives)?;
             let front = front(&t, &obj);
-            let shown = Table { rows: front.into_iter().map(|i| t.rows[i].clone()).collect(), ..t };
+            let shown = Results { rows: front.into_iter().map(|i| t.rows[i].clone()).collect(), ..t };
             crate::output::stdout(&String::from_utf8_lossy(&shown.to_csv()))?;
             Ok(())
         }
@@ -138,7 +138,7 @@ fn dampers(out_dir: &Path, levels: usize, threads: usize, redraw: bool) -> Resul
     let (data, figs) = (out_dir.join("dampers"), out_dir.join("figures").join("dampers"));
     let csv_path = data.join("results.csv");
     let points = if redraw {
-        let text = jounce_io::read_text(&csv_path, jounce_study::table::RESULTS_LIMIT, "a damper comparison table")
+        let text = jounce_io::read_text(&csv_path, jounce_study::results::RESULTS_LIMIT, "a damper comparison table")
             .map_err(|e| BadInput(format!("--redraw: {e}")))?;
         dampers::from_csv(&text).map_err(|e| BadInput(format!("{}: {e}", csv_path.display())))?
     } else {
@@ -147,11 +147,11 @@ fn dampers(out_dir: &Path, levels: usize, threads: usize, redraw: bool) -> Resul
         let points = dampers::comparison(&dampers::scales(levels), threads).map_err(BadInput)?;
         pb.finish_and_clear();
         std::fs::create_dir_all(&data).with_context(|| format!("cannot create {}", data.display()))?;
-        jounce_study::table::write_atomic(&csv_path, dampers::to_csv(&points).as_bytes())?;
+        jounce_study::results::write_atomic(&csv_path, dampers::to_csv(&points).as_bytes())?;
         points
     };
     std::fs::create_dir_all(&figs).with_context(|| format!("cannot create {}", figs.display()))?;
-    jounce_study::table::write_atomic(&data.join("table.md"), dampers::table(&points).as_bytes())?;
+    jounce_study::results::write_atomic(&data.join("table.md"), dampers::table(&points).as_bytes())?;
     for (load, road) in Load::ALL.iter().flat_map(|&l| Road::ALL.iter().map(move |&r| (l, r))) {
         let ok = |f: Family| {
             let mut pts: Vec<(f64, (f64, f64))> = points
@@ -193,8 +193,8 @@ fn dampers(out_dir: &Path, levels: usize, threads: usize, redraw: bool) -> Resul
             Load::Design => figs.join(format!("pareto_{}", road.name())),
             Load::Laden => figs.join(format!("pareto_{}_laden", road.name())),
         };
-        jounce_study::table::write_atomic(&stem.with_extension("svg"), fig.svg()?.as_bytes())?;
-        jounce_study::table::write_atomic(&stem.with_extension("png"), &fig.png()?)?;
+        jounce_study::results::write_atomic(&stem.with_extension("svg"), fig.svg()?.as_bytes())?;
+        jounce_study::results::write_atomic(&stem.with_extension("png"), &fig.png()?)?;
     }
     let failed = points.iter().filter(|p| p.values.is_err()).count();
     crate::output::note(&format!(
@@ -208,7 +208,7 @@ fn dampers(out_dir: &Path, levels: usize, threads: usize, redraw: bool) -> Resul
 }
 
 /// The study and its results (by default where `study run` writes them).
-fn load(study: &Path, results: Option<PathBuf>) -> Result<(Study, Table)> {
+fn load(study: &Path, results: Option<PathBuf>) -> Result<(Study, Results)> {
     let s = Study::from_file(study)?;
     let path = results.unwrap_or_else(|| default_results(study, Shard::ALL));
     if !path.exists() {
@@ -234,7 +234,7 @@ fn objectives_or_default(s: &Study, given: Vec<String>) -> Result<Vec<String>> {
 }
 
 /// The rows (indices into `t.rows`) no other row dominates over `obj`.
-fn front(t: &Table, obj: &[String]) -> Vec<usize> {
+fn front(t: &Results, obj: &[String]) -> Vec<usize> {
     let cols: Vec<usize> = obj.iter().map(|o| t.outputs.iter().position(|n| n == o).expect("checked")).collect();
     let pts: Vec<Vec<f64>> = t
         .rows
@@ -255,7 +255,7 @@ fn factor_index(s: &Study, key: &str, option: &str) -> Result<usize> {
 
 fn plot(
     s: &Study,
-    t: &Table,
+    t: &Results,
     objectives: Vec<String>,
     colour: Option<String>,
     carpet: Vec<String>,

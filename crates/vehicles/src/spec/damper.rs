@@ -43,7 +43,7 @@ pub enum DamperSpec {
     /// positive in rebound), a real discontinuity located as a state event.
     PositionStepped {
         /// `linear` [N·s/m] or `quadratic` [N·s²/m²] in rate.
-        law: RateLaw,
+        law: DamperShape,
         /// Hole edges \[m\] along the stroke, strictly increasing.
         holes: Vec<f64>,
         /// Coefficient per zone (one more than the holes, lowest stroke first), in
@@ -63,7 +63,7 @@ pub enum DamperSpec {
     /// points, held at the end values beyond them).
     PositionTable {
         /// `linear` [N·s/m] or `quadratic` [N·s²/m²] in rate.
-        law: RateLaw,
+        law: DamperShape,
         /// Stroke points \[m\], strictly increasing.
         stroke: Vec<f64>,
         /// Coefficient at each point, in compression, and in rebound unless `rebound` is given.
@@ -77,7 +77,7 @@ pub enum DamperSpec {
     /// body against its absolute velocity where it can (`v_body·v_rel > 0`).
     Skyhook {
         /// The valve's rate law (`linear`: c in N·s/m; `quadratic`: N·s²/m²).
-        law: RateLaw,
+        law: DamperShape,
         /// `on_off` or `continuous` (needs `c_sky`).
         rule: SwitchRule,
         /// Fully open coefficient.
@@ -96,7 +96,7 @@ pub enum DamperSpec {
     /// where it can (`v_wheel·v_rel < 0`), for road holding.
     Groundhook {
         /// The valve's rate law.
-        law: RateLaw,
+        law: DamperShape,
         /// `on_off` or `continuous` (needs `c_ground`).
         rule: SwitchRule,
         /// Fully open coefficient.
@@ -114,7 +114,7 @@ pub enum DamperSpec {
     /// Semi-active hybrid: `alpha` of skyhook and `1 − alpha` of groundhook, gain `c_h`.
     Hybrid {
         /// The valve's rate law.
-        law: RateLaw,
+        law: DamperShape,
         /// Fully open coefficient.
         c_min: f64,
         /// Fully closed coefficient.
@@ -181,25 +181,6 @@ pub enum ActuatorSpec {
     },
 }
 
-/// How a stroke-dependent damper's force grows with rate.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize, Serialize)]
-#[serde(rename_all = "snake_case")]
-pub enum RateLaw {
-    /// `F = c·v`.
-    Linear,
-    /// `F = c·v·|v|`.
-    Quadratic,
-}
-
-impl RateLaw {
-    pub(super) fn shape(self) -> DamperShape {
-        match self {
-            RateLaw::Linear => DamperShape::Linear,
-            RateLaw::Quadratic => DamperShape::Quadratic,
-        }
-    }
-}
-
 /// A controller's sample period from its rate \[Hz\], checked.
 pub(super) fn sample_period(key: &str, sample_hz: f64) -> Result<f64, ConfigError> {
     Ok(1.0 / chk(key, positive("sample_hz", sample_hz, "Hz"))?)
@@ -245,7 +226,7 @@ impl DamperSpec {
             }
             _ => return Ok(DamperParts::Passive(self.to_law(key)?)),
         };
-        let shape = law.shape();
+        let shape = law;
         let rule = SemiActive::new(rule, c_min, c_max, shape).map_err(at)?;
         let command = Command::new(Actuation::Valve(shape), c_min, c_max, c_min, bandwidth_hz).map_err(at)?;
         Ok(DamperParts::SemiActive { command, rule, period: sample_period(key, sample_hz)? })
@@ -273,14 +254,14 @@ impl DamperSpec {
             DamperSpec::Table { rate, force } => TableDamper::new(rate.clone(), force.clone()).map_err(at)?.into(),
             DamperSpec::PositionStepped { law, holes, c, rebound, hole_width } => {
                 let r = rebound.clone().unwrap_or_else(|| c.clone());
-                PositionDamper::stepped(law.shape(), holes.clone(), c.clone(), r)
+                PositionDamper::stepped(*law, holes.clone(), c.clone(), r)
                     .and_then(|d| d.with_hole_width(*hole_width))
                     .map_err(at)?
                     .into()
             }
             DamperSpec::PositionTable { law, stroke, c, rebound } => {
                 let r = rebound.clone().unwrap_or_else(|| c.clone());
-                PositionDamper::table(law.shape(), stroke.clone(), c.clone(), r).map_err(at)?.into()
+                PositionDamper::table(*law, stroke.clone(), c.clone(), r).map_err(at)?.into()
             }
             DamperSpec::Skyhook { .. } | DamperSpec::Groundhook { .. } | DamperSpec::Hybrid { .. } => {
                 return Err(ConfigError::Invalid(jounce_mbd::ParamError::new(

@@ -15,10 +15,12 @@ pub use damper::*;
 pub use road::*;
 
 use jounce_mbd::error::{finite, non_negative, positive};
+/// A damper's rate law (`law = "linear" | "quadratic"`): the core's own type.
+pub use jounce_mbd::DamperShape;
 
 use jounce_mbd::{
-    ActiveSkyhook, Actuation, Bumper, BumperSide, Command, Damper, DamperShape, Kinematics, Law, LinearSpring,
-    ParamError, PositionDamper, Profile, SemiActive, SemiActiveRule, TableDamper, TableSpring, Tire,
+    ActiveSkyhook, Actuation, Bumper, BumperSide, Command, Damper, Kinematics, Law, LinearSpring, ParamError,
+    PositionDamper, Profile, SemiActive, SemiActiveRule, TableDamper, TableSpring, Tire,
 };
 
 use serde::{Deserialize, Serialize};

@@ -8,7 +8,7 @@ use crate::error::ParamError;
 
 /// A monotone cubic Hermite interpolant through `(x[i], y[i])`.
 #[derive(Clone, Debug, PartialEq)]
-pub struct MonotoneTable {
+pub struct Pchip {
     x: Vec<f64>,
     y: Vec<f64>,
     /// Slopes dy/dx at the knots.
@@ -17,7 +17,7 @@ pub struct MonotoneTable {
     cum: Vec<f64>,
 }
 
-impl MonotoneTable {
+impl Pchip {
     /// Builds the interpolant. `x` must be strictly increasing, with at least two
     /// points, and every value finite. `names` names the two columns in errors.
     pub fn new(x: Vec<f64>, y: Vec<f64>, names: (&str, &str)) -> Result<Self, ParamError> {
@@ -61,7 +61,7 @@ impl MonotoneTable {
         for i in 0..n - 1 {
             cum[i + 1] = cum[i] + h[i] * (0.5 * (y[i] + y[i + 1]) + h[i] * (m[i] - m[i + 1]) / 12.0);
         }
-        Ok(MonotoneTable { x, y, m, cum })
+        Ok(Pchip { x, y, m, cum })
     }
 
     /// Knots.
@@ -159,7 +159,7 @@ mod tests {
     #[test]
     fn reproduces_linear_data_exactly() {
         // PCHIP is exact for linear data: every secant slope equals the line's slope.
-        let t = MonotoneTable::new(vec![-1.0, 0.0, 0.5, 2.0], vec![3.0, 1.0, 0.0, -3.0], ("x", "y")).unwrap();
+        let t = Pchip::new(vec![-1.0, 0.0, 0.5, 2.0], vec![3.0, 1.0, 0.0, -3.0], ("x", "y")).unwrap();
         for &x in &[-2.0, -0.3, 0.2, 1.7, 3.0] {
             let (v, d) = t.eval(x);
             assert!((v - (1.0 - 2.0 * x)).abs() < 1e-14, "x={x} v={v}");
@@ -172,8 +172,7 @@ mod tests {
     #[test]
     fn stays_monotone_and_integral_matches_quadrature() {
         let t =
-            MonotoneTable::new(vec![-1.0, -0.1, 0.0, 0.1, 1.0], vec![4000.0, 900.0, 0.0, -500.0, -1500.0], ("v", "f"))
-                .unwrap();
+            Pchip::new(vec![-1.0, -0.1, 0.0, 0.1, 1.0], vec![4000.0, 900.0, 0.0, -500.0, -1500.0], ("v", "f")).unwrap();
         let mut prev = f64::INFINITY;
         let mut quad = 0.0;
         let n = 20000;
@@ -200,9 +199,9 @@ mod tests {
 
     #[test]
     fn rejects_bad_tables() {
-        assert!(MonotoneTable::new(vec![0.0, 0.0], vec![1.0, 2.0], ("x", "y")).is_err());
-        assert!(MonotoneTable::new(vec![0.0], vec![1.0], ("x", "y")).is_err());
-        assert!(MonotoneTable::new(vec![0.0, 1.0], vec![1.0], ("x", "y")).is_err());
-        assert!(MonotoneTable::new(vec![0.0, f64::NAN], vec![1.0, 2.0], ("x", "y")).is_err());
+        assert!(Pchip::new(vec![0.0, 0.0], vec![1.0, 2.0], ("x", "y")).is_err());
+        assert!(Pchip::new(vec![0.0], vec![1.0], ("x", "y")).is_err());
+        assert!(Pchip::new(vec![0.0, 1.0], vec![1.0], ("x", "y")).is_err());
+        assert!(Pchip::new(vec![0.0, f64::NAN], vec![1.0, 2.0], ("x", "y")).is_err());
     }
 }

@@ -22,7 +22,7 @@ pub struct Row {
 
 /// A study's results, rows in design order.
 #[derive(Clone, Debug, PartialEq)]
-pub struct Table {
+pub struct Results {
     /// Factor columns.
     pub factors: Vec<String>,
     /// Output columns.
@@ -43,7 +43,7 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), StudyError> {
 /// The largest results file (CSV) read \[bytes\]: a million designs of 50 outputs.
 pub const RESULTS_LIMIT: u64 = 1 << 30;
 
-impl Table {
+impl Results {
     /// The header: `design`, factors, outputs, `error`.
     pub fn header(&self) -> Vec<String> {
         let mut h = vec!["design".to_string()];
@@ -91,12 +91,12 @@ impl Table {
     /// from its identity (`<results>.identity`, which names the factors and outputs),
     /// its rows checked as a resume checks them (the columns the identity's, designs
     /// increasing, every number a number). What Python's `read_results` reads.
-    pub fn read_file(path: &Path) -> Result<Table, StudyError> {
+    pub fn read_file(path: &Path) -> Result<Results, StudyError> {
         let id = crate::identity::Identity::read(path)?;
         let list = |k: &str| -> Vec<String> {
             id.0.get(k).map(|v| v.split(' ').filter(|s| !s.is_empty()).map(String::from).collect()).unwrap_or_default()
         };
-        let mut t = Table { factors: list("factors"), outputs: list("outputs"), rows: vec![] };
+        let mut t = Results { factors: list("factors"), outputs: list("outputs"), rows: vec![] };
         t.read_csv(path)?;
         Ok(t)
     }
@@ -262,7 +262,7 @@ pub fn journal_path(results: &Path) -> PathBuf {
 impl Journal {
     /// The rows of `results`' journal, if it has one (none if not), its torn last
     /// record dropped; `table` gives the columns.
-    pub fn read(results: &Path, table: &Table) -> Result<Vec<Row>, StudyError> {
+    pub fn read(results: &Path, table: &Results) -> Result<Vec<Row>, StudyError> {
         let path = journal_path(results);
         if !path.exists() {
             return Ok(vec![]);
@@ -276,7 +276,7 @@ impl Journal {
 
     /// Opens (or makes, with the header) the journal of `results` for appending, cut
     /// back to its last whole record.
-    pub fn open(results: &Path, table: &Table) -> Result<Self, StudyError> {
+    pub fn open(results: &Path, table: &Results) -> Result<Self, StudyError> {
         use std::io::Write;
         let path = journal_path(results);
         let io = |source| StudyError::Io { path: path.display().to_string(), source };
@@ -294,7 +294,7 @@ impl Journal {
     }
 
     /// Appends `rows` and syncs them to disk: once this returns, a kill loses none of them.
-    pub fn append(&mut self, table: &Table, rows: &[Row]) -> Result<(), StudyError> {
+    pub fn append(&mut self, table: &Results, rows: &[Row]) -> Result<(), StudyError> {
         use std::io::Write;
         let io = |source| StudyError::Io { path: self.path.display().to_string(), source };
         self.file.write_all(&table.csv_of(false, rows)).map_err(io)?;
@@ -303,7 +303,7 @@ impl Journal {
 
     /// Writes the whole sorted `table` to `results` (atomically) and removes the
     /// journal: the rows are then in the table alone.
-    pub fn finish(self, results: &Path, table: &Table) -> Result<(), StudyError> {
+    pub fn finish(self, results: &Path, table: &Results) -> Result<(), StudyError> {
         write_atomic(results, &table.to_csv())?;
         std::fs::remove_file(&self.path)
             .map_err(|source| StudyError::Io { path: self.path.display().to_string(), source })
