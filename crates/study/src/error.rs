@@ -23,19 +23,8 @@ pub enum StudyError {
         source: std::io::Error,
     },
     /// The study file is not valid TOML or has an unknown or missing key.
-    #[error("{origin}: {message}")]
-    Parse {
-        /// The file.
-        origin: String,
-        /// The parser's message (it names the key and line).
-        message: String,
-        /// The dotted key it is about (`factors[0].kye`), where the text shows it.
-        key: Option<String>,
-        /// The value it is about (a literal of the wrong type), or empty.
-        value: String,
-        /// The line it is about, where the parser says it.
-        line: Option<u64>,
-    },
+    #[error(transparent)]
+    Parse(jounce_vehicles::error::ParseError),
     /// A setting of the study with a value it cannot take (its key dotted in the study
     /// file: `factors[1].range`).
     #[error(transparent)]
@@ -88,12 +77,7 @@ impl StudyError {
     /// The study file's error `e` in `text` (read from `origin`), with the key, value and
     /// line it is about where they can be found, as a car config's are.
     pub fn parse(origin: &str, text: &str, e: &toml::de::Error) -> Self {
-        match jounce_vehicles::ConfigError::parse(origin, text, e) {
-            jounce_vehicles::ConfigError::Parse { origin, message, key, value, line } => {
-                StudyError::Parse { origin, message, key, value, line }
-            }
-            other => unreachable!("ConfigError::parse makes a Parse: {other}"),
-        }
+        StudyError::Parse(jounce_vehicles::error::ParseError::new(origin, text, e))
     }
 
     /// The error in the one parameter-error shape (key, value, reason, unit, where it was
@@ -103,9 +87,7 @@ impl StudyError {
         use jounce_mbd::ParamError;
         match self {
             StudyError::Invalid(e) => Some(e.clone()),
-            StudyError::Parse { origin, message, key, value, line } => Some(
-                ParamError::new(key.clone().unwrap_or_default(), value, message.clone()).read_at(origin.clone(), *line),
-            ),
+            StudyError::Parse(p) => Some(p.fields()),
             StudyError::Factor { source, .. } | StudyError::Base { source } => source.fields(),
             StudyError::Read { path, source } => {
                 Some(ParamError::new("", "", source.to_string()).read_at(path.clone(), None))

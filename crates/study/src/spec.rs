@@ -282,9 +282,9 @@ impl Study {
         let first = study.points[0].clone();
         let table = study.table(&first).map_err(|(k, reason)| invalid(k, "", reason))?;
         let model = match jounce_vehicles::VehicleSpec::from_table(table, origin, &study.dir) {
-            Err(e @ jounce_vehicles::ConfigError::Parse { .. }) => {
+            Err(e @ jounce_vehicles::ConfigError::Parse(_)) => {
                 // A typo in the base car is the base car's, not the factors'.
-                if let Err(b @ jounce_vehicles::ConfigError::Parse { .. }) =
+                if let Err(b @ jounce_vehicles::ConfigError::Parse(_)) =
                     jounce_vehicles::VehicleSpec::from_table(study.base.clone(), &base_origin, &study.dir)
                 {
                     return Err(StudyError::Base { source: Box::new(b) });
@@ -540,7 +540,7 @@ fn categorical(i: usize, f: &FactorSpec, names: &[String], base: &toml::Table) -
             Err(jounce_vehicles::ConfigError::Invalid(jounce_mbd::ParamError { key, reason, .. })) if key == f.key => {
                 return Err(invalid(at("names"), n, reason))
             }
-            Err(e @ jounce_vehicles::ConfigError::Parse { .. }) => return Err(invalid(at("names"), n, e.to_string())),
+            Err(e @ jounce_vehicles::ConfigError::Parse(_)) => return Err(invalid(at("names"), n, e.to_string())),
             _ => {}
         }
     }

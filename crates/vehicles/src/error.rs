@@ -5,6 +5,44 @@
 use jounce_mbd::ParamError;
 use thiserror::Error;
 
+/// A TOML document (a car config, a study file) the parser refused: not TOML, an unknown
+/// key, a missing field or a value of the wrong type, in the config's words, with the key,
+/// value and line it is about where they can be found.
+#[derive(Debug, Clone, PartialEq, Error)]
+#[error("{origin}: {}", cut_lines(message))]
+pub struct ParseError {
+    /// File path, or what stands for it (`dict`, `reference preset`).
+    pub origin: String,
+    /// The parser's message (it names the key and the line).
+    pub message: String,
+    /// The dotted key the message is about (`body.mas` for an unknown key `mas` of
+    /// `[body]`, `body.mass` for a missing one), where the text shows it.
+    pub key: Option<String>,
+    /// The value the message is about (a literal of the wrong type), or empty.
+    pub value: String,
+    /// The line of the text it is about (1 the first), where the parser says it.
+    pub line: Option<u64>,
+}
+
+impl ParseError {
+    /// The parser's error `e` in `text` (read from `origin`).
+    pub fn new(origin: &str, text: &str, e: &toml::de::Error) -> Self {
+        ParseError {
+            origin: origin.into(),
+            message: toml_message(text, e),
+            key: error_key(text, e),
+            value: quoted_literal(e.message()).unwrap_or_default(),
+            line: line_of(text, e),
+        }
+    }
+
+    /// In the one parameter-error shape.
+    pub fn fields(&self) -> ParamError {
+        ParamError::new(self.key.clone().unwrap_or_default(), &self.value, self.message.clone())
+            .read_at(self.origin.clone(), self.line)
+    }
+}
+
 /// Why a config was refused.
 #[derive(Debug, Error)]
 pub enum ConfigError {
@@ -17,20 +55,8 @@ pub enum ConfigError {
         source: std::io::Error,
     },
     /// Not valid TOML, an unknown key, a missing field or a value of the wrong type.
-    #[error("{origin}: {}", cut_lines(message))]
-    Parse {
-        /// File path or `config`.
-        origin: String,
-        /// The parser's message (it names the key and the line).
-        message: String,
-        /// The dotted key the message is about (`body.mas` for an unknown key `mas` of
-        /// `[body]`, `body.mass` for a missing one), where the text shows it.
-        key: Option<String>,
-        /// The value the message is about (a literal of the wrong type), or empty.
-        value: String,
-        /// The line of the text it is about (1 the first), where the parser says it.
-        line: Option<u64>,
-    },
+    #[error(transparent)]
+    Parse(ParseError),
     /// A value that is not physical (its key the dotted path, e.g. `front.spring.stiffness`).
     #[error(transparent)]
     Invalid(ParamError),
@@ -178,13 +204,7 @@ impl ConfigError {
     /// The parser's error `e` in `text` (read from `origin`), in the config's words, with
     /// the key, value and line it is about where they can be found.
     pub fn parse(origin: &str, text: &str, e: &toml::de::Error) -> Self {
-        ConfigError::Parse {
-            origin: origin.into(),
-            message: toml_message(text, e),
-            key: error_key(text, e),
-            value: quoted_literal(e.message()).unwrap_or_default(),
-            line: line_of(text, e),
-        }
+        ConfigError::Parse(ParseError::new(origin, text, e))
     }
 
     /// The error in the one parameter-error shape (key, value, reason, unit, where it was
@@ -193,9 +213,7 @@ impl ConfigError {
     pub fn fields(&self) -> Option<ParamError> {
         match self {
             ConfigError::Invalid(e) => Some(e.clone()),
-            ConfigError::Parse { origin, message, key, value, line } => Some(
-                ParamError::new(key.clone().unwrap_or_default(), value, message.clone()).read_at(origin.clone(), *line),
-            ),
+            ConfigError::Parse(p) => Some(p.fields()),
             ConfigError::Io { path, source } => {
                 Some(ParamError::new("", "", source.to_string()).read_at(path.clone(), None))
             }

@@ -206,7 +206,7 @@ impl VehicleSpec {
             let key = rendered.as_ref().and_then(|t| error_key(&text, t));
             let value = rendered.as_ref().and_then(|t| crate::error::quoted_literal(t.message()));
             let message = in_config_words(e.to_string().trim_end().to_string());
-            ConfigError::Parse {
+            ConfigError::Parse(crate::error::ParseError {
                 origin: origin.into(),
                 message: match &key {
                     Some(k) if !message.contains(k.as_str()) => format!("{k}: {message}"),
@@ -216,7 +216,7 @@ impl VehicleSpec {
                 value: value.unwrap_or_default(),
                 // A table has no lines of its own.
                 line: None,
-            }
+            })
         })?;
         spec.resolve_road_files(dir);
         spec.validate()?;
@@ -534,7 +534,7 @@ mod message_tests {
 
     fn key(e: ConfigError) -> Option<String> {
         match e {
-            ConfigError::Parse { key, .. } => key,
+            ConfigError::Parse(p) => p.key,
             other => panic!("not a parse error: {other}"),
         }
     }
