@@ -40,7 +40,7 @@ fn a_bad_key_or_value_has_the_same_fields_wherever_it_is() {
     spec.front.unsprung_mass = -1.0;
     let e = jounce::vehicles::build(&spec, jounce::vehicles::Layout::Bicycle).unwrap_err();
     let f = e.fields().unwrap();
-    assert_eq!((f.key.as_str(), f.value.as_str(), f.unit.as_deref()), ("front.unsprung_mass", "-1", Some("kg")), "{e}");
+    assert_eq!((f.key.as_str(), f.value.as_str(), f.unit), ("front.unsprung_mass", "-1", Some("kg")), "{e}");
     // A study file: an unknown key in a factor, its file and line.
     let study = "[case]\nt_end = 2.0\n[[factors]]\nkey = \"front.damper.c\"\nvaluez = [1.0]\n";
     let p = write(dir.path(), "study.toml", study);

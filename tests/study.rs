@@ -215,15 +215,15 @@ fn a_killed_study_resumes_to_the_uninterrupted_table() {
 fn bad_study_files_exit_2_naming_the_key_and_write_nothing() {
     let dir = tempfile::tempdir().unwrap();
     for (body, want) in [
-        (replaced(&GRID, &[("front.damper.c", "front.damper.k")]), "front.damper.k"),
-        (replaced(&GRID, &[("levels = 4", "levels = 1")]), "factors[0].levels = 1"),
+        (replaced(GRID, &[("front.damper.c", "front.damper.k")]), "front.damper.k"),
+        (replaced(GRID, &[("levels = 4", "levels = 1")]), "factors[0].levels = 1"),
         (lhs(0), "sampling.n = 0"),
         // A value of the wrong kind inside [sampling] is named by its key (serde reports
         // it at the table, having read the tagged table whole).
         (replaced(&lhs(4), &[("n = 4", "n = -1")]), "sampling.n = -1: TOML parse error"),
         (replaced(&lhs(4), &[("seed = 11", "seed = \"x\"")]), "sampling.seed = \"x\""),
         (
-            replaced(&GRID, &[("range = [1000.0, 6000.0]\nlevels = 3", "range = [6000.0, 1000.0]\nlevels = 3")]),
+            replaced(GRID, &[("range = [1000.0, 6000.0]\nlevels = 3", "range = [6000.0, 1000.0]\nlevels = 3")]),
             "factors[1].range = [6000, 1000]: an empty range",
         ),
         // Accepted without a word before: the extra ends of a range, `n` on a grid.
@@ -234,9 +234,9 @@ fn bad_study_files_exit_2_naming_the_key_and_write_nothing() {
             ),
             "factors[1].range = [1000.0, 6000.0, 7000.0, 8000.0]: a range is [low, high]: two numbers, not 4",
         ),
-        (replaced(&GRID, &[("type = \"grid\"", "type = \"grid\"\nn = 4")]), "unknown field `n`"),
+        (replaced(GRID, &[("type = \"grid\"", "type = \"grid\"\nn = 4")]), "unknown field `n`"),
         (
-            replaced(&GRID, &[("range = [1000.0, 6000.0]\nlevels = 3", "range = [-1e308, 1e308]\nlevels = 3")]),
+            replaced(GRID, &[("range = [1000.0, 6000.0]\nlevels = 3", "range = [-1e308, 1e308]\nlevels = 3")]),
             "factors[1].range = [-1e308, 1e308]: its width is beyond a double",
         ),
     ] {
@@ -349,7 +349,7 @@ fn studies_beyond_the_cost_guards_are_refused_before_they_start() {
         // A 50 000-s bicycle: every running design would keep a 20 GB trace.
         (base.clone(), vec!["--threads", "2"], "trace"),
         (lhs(1_000_000_000), vec![], "more than a study's 1000000 designs"),
-        (replaced(&GRID, &[("levels = 3", "levels = 1000000000000000000")]), vec![], "more levels than"),
+        (replaced(GRID, &[("levels = 3", "levels = 1000000000000000000")]), vec![], "more levels than"),
         (base.clone(), vec!["--threads", "100000"], "threads = 100000: at most 4 per core"),
     ];
     for (k, (body, extra, what)) in cases.into_iter().enumerate() {

@@ -537,9 +537,8 @@ type Profile<'py> = (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>);
 #[pyo3(signature = (road_class, length, seed = 1))]
 fn iso8608<'py>(py: Python<'py>, road_class: &str, length: f64, seed: u64) -> PyResult<Profile<'py>> {
     use jounce_roads::iso8608::{Iso8608, RoadClass};
-    let c = RoadClass::from_letter(road_class).ok_or_else(|| {
-        refused::<ConfigError>("road_class", road_class, "one of A to H")
-    })?;
+    let c = RoadClass::from_letter(road_class)
+        .ok_or_else(|| refused::<ConfigError>("road_class", road_class, "one of A to H"))?;
     let road = Iso8608::class(c, length, seed);
     let bad = |e: jounce_mbd::ParamError| raise_fields::<ConfigError>(e.to_string(), Some(e));
     road.validate().map_err(bad)?;
@@ -553,7 +552,8 @@ fn iso8608<'py>(py: Python<'py>, road_class: &str, length: f64, seed: u64) -> Py
 #[pyfunction]
 #[pyo3(signature = (path, column = None))]
 fn read_road<'py>(py: Python<'py>, path: PathBuf, column: Option<&str>) -> PyResult<Profile<'py>> {
-    let road = jounce_roads::file::read(&path, column).map_err(|e| raise_fields::<ConfigError>(e.to_string(), Some(e)))?;
+    let road =
+        jounce_roads::file::read(&path, column).map_err(|e| raise_fields::<ConfigError>(e.to_string(), Some(e)))?;
     Ok((road.stations().to_vec().into_pyarray(py), road.heights().to_vec().into_pyarray(py)))
 }
 
@@ -579,9 +579,8 @@ fn psd<'py>(py: Python<'py>, x: Vec<f64>, dx: f64, segment: usize) -> PyResult<P
 #[pyfunction]
 fn iso8608_psd<'py>(py: Python<'py>, road_class: &str, n: Vec<f64>) -> PyResult<Bound<'py, PyArray1<f64>>> {
     use jounce_roads::iso8608::{Iso8608, RoadClass};
-    let c = RoadClass::from_letter(road_class).ok_or_else(|| {
-        refused::<ConfigError>("road_class", road_class, "one of A to H")
-    })?;
+    let c = RoadClass::from_letter(road_class)
+        .ok_or_else(|| refused::<ConfigError>("road_class", road_class, "one of A to H"))?;
     let road = Iso8608::class(c, 100.0, 1);
     Ok(n.iter().map(|&v| road.psd(v)).collect::<Vec<f64>>().into_pyarray(py))
 }
@@ -636,9 +635,9 @@ impl PyStudy {
     ) -> PyResult<(usize, usize, usize, usize)> {
         let shard = match shard {
             None => Shard::ALL,
-            Some((k, n)) => Shard::parse(&format!("{k}/{n}")).map_err(|e| {
-                refused::<StudyError_>("shard", format!("{k}/{n}"), e)
-            })?,
+            Some((k, n)) => {
+                Shard::parse(&format!("{k}/{n}")).map_err(|e| refused::<StudyError_>("shard", format!("{k}/{n}"), e))?
+            }
         };
         let parquet = results.with_extension("parquet");
         let stop = AtomicBool::new(false);

@@ -37,8 +37,7 @@ impl Actuation {
     /// The command's unit.
     pub fn unit(self) -> &'static str {
         match self {
-            Actuation::Valve(DamperShape::Linear) => "N*s/m",
-            Actuation::Valve(DamperShape::Quadratic) => "N*s^2/m^2",
+            Actuation::Valve(shape) => shape.unit(),
             Actuation::Force => "N",
         }
     }
@@ -175,13 +174,13 @@ impl SemiActive {
         }
         match rule {
             SemiActiveRule::Skyhook { c_sky } => {
-                non_negative("c_sky", c_sky, "N*s/m")?;
+                non_negative("c_sky", c_sky, DamperShape::Linear.unit())?;
             }
             SemiActiveRule::Groundhook { c_ground } => {
-                non_negative("c_ground", c_ground, "N*s/m")?;
+                non_negative("c_ground", c_ground, DamperShape::Linear.unit())?;
             }
             SemiActiveRule::Hybrid { c_h, alpha } => {
-                non_negative("c_h", c_h, "N*s/m")?;
+                non_negative("c_h", c_h, DamperShape::Linear.unit())?;
                 if !(0.0..=1.0).contains(&alpha) {
                     return Err(ParamError::new("alpha", alpha, "must lie in [0, 1] (1: skyhook, 0: groundhook)"));
                 }
@@ -255,7 +254,7 @@ pub struct ActiveSkyhook {
 impl ActiveSkyhook {
     /// Checks `c_sky ≥ 0`.
     pub fn new(c_sky: f64) -> Result<Self, ParamError> {
-        Ok(ActiveSkyhook { c_sky: non_negative("c_sky", c_sky, "N*s/m")? })
+        Ok(ActiveSkyhook { c_sky: non_negative("c_sky", c_sky, DamperShape::Linear.unit())? })
     }
 }
 

@@ -19,9 +19,10 @@ pub struct ParamError {
     /// Why it is refused.
     pub reason: String,
     /// The value's SI unit (`N/m`), where it has one.
-    pub unit: Option<String>,
-    /// Where it was read (a file, and a line where one applies).
-    pub at: Option<Place>,
+    pub unit: Option<&'static str>,
+    /// Where it was read (a file, and a line where one applies); boxed, so that a
+    /// `Result` of it stays small.
+    pub at: Option<Box<Place>>,
 }
 
 /// Where a value was read: a file (or `dict`, `preset`, `--flag`) and its line.
@@ -56,8 +57,8 @@ impl ParamError {
     }
 
     /// The same, with the value's unit.
-    pub fn with_unit(mut self, unit: &str) -> Self {
-        self.unit = Some(unit.to_string());
+    pub fn with_unit(mut self, unit: &'static str) -> Self {
+        self.unit = Some(unit);
         self
     }
 
@@ -82,7 +83,7 @@ impl ParamError {
 
     /// The error, read from `file` at `line`.
     pub fn read_at(mut self, file: impl Into<String>, line: Option<u64>) -> Self {
-        self.at = Some(Place { file: file.into(), line });
+        self.at = Some(Box::new(Place { file: file.into(), line }));
         self
     }
 }
@@ -102,7 +103,7 @@ pub fn cut(value: &str) -> String {
 }
 
 /// Checks that `value` is finite and strictly positive.
-pub fn positive(what: &str, value: f64, unit: &str) -> Result<f64, ParamError> {
+pub fn positive(what: &str, value: f64, unit: &'static str) -> Result<f64, ParamError> {
     finite(what, value)?;
     if value > 0.0 {
         Ok(value)
@@ -112,7 +113,7 @@ pub fn positive(what: &str, value: f64, unit: &str) -> Result<f64, ParamError> {
 }
 
 /// Checks that `value` is finite and not negative.
-pub fn non_negative(what: &str, value: f64, unit: &str) -> Result<f64, ParamError> {
+pub fn non_negative(what: &str, value: f64, unit: &'static str) -> Result<f64, ParamError> {
     finite(what, value)?;
     if value >= 0.0 {
         Ok(value)

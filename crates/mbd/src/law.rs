@@ -124,6 +124,17 @@ pub enum DamperShape {
     Quadratic,
 }
 
+impl DamperShape {
+    /// The unit of its coefficient, as every unit of jounce is spelled (ASCII, the
+    /// channels' `m/s^2`): `N*s/m` or `N*s^2/m^2`.
+    pub fn unit(self) -> &'static str {
+        match self {
+            DamperShape::Linear => "N*s/m",
+            DamperShape::Quadratic => "N*s^2/m^2",
+        }
+    }
+}
+
 /// A damper with separate compression (`v < 0`) and rebound (`v > 0`) coefficients;
 /// symmetric when both are equal.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -144,10 +155,7 @@ impl Damper {
 
     /// An asymmetric damper.
     pub fn asymmetric(shape: DamperShape, compression: f64, rebound: f64) -> Result<Self, ParamError> {
-        let unit = match shape {
-            DamperShape::Linear => "N·s/m",
-            DamperShape::Quadratic => "N·s²/m²",
-        };
+        let unit = shape.unit();
         Ok(Damper {
             shape,
             compression: non_negative("compression", compression, unit)?,
@@ -267,14 +275,7 @@ pub struct PositionDamper {
 }
 
 impl PositionDamper {
-    fn unit(shape: DamperShape) -> &'static str {
-        match shape {
-            DamperShape::Linear => "N·s/m",
-            DamperShape::Quadratic => "N·s²/m²",
-        }
-    }
-
-    fn check(what: &str, c: &[f64], n: usize, unit: &str, reason: &str) -> Result<(), ParamError> {
+    fn check(what: &str, c: &[f64], n: usize, unit: &'static str, reason: &str) -> Result<(), ParamError> {
         if c.len() != n {
             return Err(ParamError::new(what, format!("{c:?}"), format!("needs {n} coefficients, {reason}")));
         }
@@ -299,7 +300,7 @@ impl PositionDamper {
         if edges.iter().any(|e| !e.is_finite()) || edges.windows(2).any(|w| w[1] <= w[0]) {
             return Err(ParamError::new("holes", format!("{edges:?}"), "must be finite and strictly increasing [m]"));
         }
-        let (n, unit) = (edges.len() + 1, Self::unit(shape));
+        let (n, unit) = (edges.len() + 1, shape.unit());
         Self::check("c", &compression, n, unit, "one per zone between and beyond the holes")?;
         Self::check("rebound", &rebound, n, unit, "one per zone between and beyond the holes")?;
         Ok(PositionDamper { shape, schedule: Schedule::Steps { edges, width: 0.0 }, compression, rebound })
@@ -334,7 +335,7 @@ impl PositionDamper {
         compression: Vec<f64>,
         rebound: Vec<f64>,
     ) -> Result<Self, ParamError> {
-        let (n, unit) = (stroke.len(), Self::unit(shape));
+        let (n, unit) = (stroke.len(), shape.unit());
         Self::check("c", &compression, n, unit, "one per stroke point")?;
         Self::check("rebound", &rebound, n, unit, "one per stroke point")?;
         let c = Pchip::new(stroke.clone(), compression.clone(), ("stroke", "c"))?;
@@ -602,7 +603,7 @@ impl Tire {
     pub fn new(stiffness: f64, damping: f64) -> Result<Self, ParamError> {
         Ok(Tire {
             stiffness: positive("stiffness", stiffness, "N/m")?,
-            damping: non_negative("damping", damping, "N·s/m")?,
+            damping: non_negative("damping", damping, DamperShape::Linear.unit())?,
         })
     }
 }

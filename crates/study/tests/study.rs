@@ -7,7 +7,8 @@ use std::path::Path;
 
 use jounce_study::{Results, RunOptions, Shard, Study, StudyError};
 
-/// The reference bicycle for 2 s (the metrics from 0.5 s): ~4 ms a design.
+/// The reference bicycle for 2 s (the metrics from 0.5 s): short enough that a grid of
+/// designs stays a unit test (docs/performance.md has what a design costs).
 const CASE: &str = r#"
 outputs = ["wk_rms.driver", "tire_dynamic.max", "strut_rms.front", "peak.body.z"]
 

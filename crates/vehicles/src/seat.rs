@@ -106,7 +106,7 @@ impl SeatSpec {
         }
         chk(positive("mass", self.mass, "kg"))?;
         chk(positive("stiffness", self.stiffness, "N/m"))?;
-        chk(non_negative("damping", self.damping, "N s/m"))?;
+        chk(non_negative("damping", self.damping, jounce_mbd::DamperShape::Linear.unit()))?;
         if let Some(o) = &self.occupant {
             let key = format!("{key}.occupant");
             let chk = |r: Result<f64, jounce_mbd::ParamError>| -> Result<f64, ConfigError> {

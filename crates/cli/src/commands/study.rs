@@ -124,7 +124,7 @@ fn dampers(out_dir: &Path, levels: usize, threads: usize, redraw: bool) -> Resul
         if levels == 0 {
             return Err(BadInput("--levels = 0: at least one scale per family".into()).into());
         }
-        // 4 families × 2 loads × 2 roads runs per scale, each a 20-s full run (~10 ms).
+        // 4 families × 2 loads × 2 roads runs per scale, each a 20-s full run.
         const MAX_LEVELS: usize = 1000;
         if levels > MAX_LEVELS {
             return Err(BadInput(format!(

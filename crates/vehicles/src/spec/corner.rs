@@ -173,7 +173,7 @@ impl CornerSpec {
             chk(&key, positive("mass", m.mass, "kg"))?;
             at_most_mass(&format!("{key}.mass"), m.mass)?;
             chk(&key, positive("stiffness", m.stiffness, "N/m"))?;
-            chk(&key, non_negative("damping", m.damping, "N s/m"))?;
+            chk(&key, non_negative("damping", m.damping, jounce_mbd::DamperShape::Linear.unit()))?;
         }
         Ok(())
     }

@@ -197,7 +197,7 @@ impl DamperSpec {
                 (SwitchRule::Continuous, None) => Err(ConfigError::Invalid(jounce_mbd::ParamError::new(
                     format!("{key}.{name}"),
                     "missing",
-                    "the continuous rule needs it [N s/m]",
+                    "the continuous rule needs it [N*s/m]",
                 ))),
                 (SwitchRule::OnOff, Some(g)) => Err(ConfigError::Invalid(jounce_mbd::ParamError::new(
                     format!("{key}.{name}"),
@@ -238,11 +238,11 @@ impl DamperSpec {
         let at = |e| ConfigError::at(key, e);
         Ok(match self {
             DamperSpec::Linear { c } => {
-                chk(key, non_negative("c", *c, "N s/m"))?;
+                chk(key, non_negative("c", *c, DamperShape::Linear.unit()))?;
                 Damper::new(DamperShape::Linear, *c).map_err(at)?.into()
             }
             DamperSpec::Quadratic { c } => {
-                chk(key, non_negative("c", *c, "N s^2/m^2"))?;
+                chk(key, non_negative("c", *c, DamperShape::Quadratic.unit()))?;
                 Damper::new(DamperShape::Quadratic, *c).map_err(at)?.into()
             }
             DamperSpec::AsymmetricLinear { compression, rebound } => {
