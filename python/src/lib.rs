@@ -719,11 +719,7 @@ impl PyStudy {
         if let Some(w) = t.rows.windows(2).find(|w| w[0].design == w[1].design) {
             return Err(StudyError_::new_err(format!("design {} is given twice", w[0].design)));
         }
-        let parquet = results.with_extension("parquet");
-        jounce_study::results::write_atomic(&results, &t.to_csv()).map_err(study_error)?;
-        jounce_study::results::write_atomic(&parquet, &t.to_parquet(&parquet).map_err(study_error)?)
-            .map_err(study_error)?;
-        Ok(())
+        self.study.write_table(&results, &results.with_extension("parquet"), &t).map_err(study_error)
     }
 }
 

@@ -360,7 +360,7 @@ def test_a_config_seat_rides_on_its_cushion():
     assert list(metrics["seats"]) == ["cushion", "floor"]
     seat, floor = metrics["seats"]["cushion"], metrics["seats"]["floor"]
     assert abs(seat["seat_value"] - seat["wk_rms"] / floor["wk_rms"]) < 1e-12
-    assert "seat_value" not in floor
+    assert floor["seat_value"] is None, "a point of the body has no SEAT value"
     with pytest.raises(jounce.JounceError):
         jounce.ride(text, seats=[("cushion", 0.5, 0.0)], t_end=2.0)
 

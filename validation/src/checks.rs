@@ -91,9 +91,9 @@ pub fn trace_residual(a: &Trace, b: &Trace, pairs: &[(String, String, f64)]) -> 
     for (na, nb, fac) in pairs {
         let ca = a.column(na);
         let cb = b.column(nb);
-        let peak = cb.iter().fold(0.0f64, |m, v| m.max(v.abs())).max(1e-300);
+        let scale = peak(&cb).max(1e-300);
         let d = ca.iter().zip(&cb).fold(0.0f64, |m, (x, y)| m.max((fac * x - y).abs()));
-        worst = worst.max(d / peak);
+        worst = worst.max(d / scale);
     }
     worst
 }
@@ -244,17 +244,17 @@ pub fn index_one_residual(spec: &VehicleSpec, kin: KinematicsSpec, factor: f64) 
                 KinematicsSpec::SmallAngle => z + arm * p,
             })
             .collect();
-        let peak = zq.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        let scale = peak(&zq);
         let d = point.iter().zip(&zq).fold(0.0f64, |m, (x, y)| m.max((x - y).abs()));
-        worst = worst.max(d / peak);
+        worst = worst.max(d / scale);
         // The axle's wheel in each model, by its handle.
         let wheel = |car: &CarModel| {
             let c = car.handles.corner(axle.name()).expect("the bicycle and the quarter car have this axle");
             car.channels()[car.body_channel(c.wheel, 0, 0).expect("a wheel records its z")].name.clone()
         };
         let (wb, wq) = (tb.column(&wheel(&bike)), tq.column(&wheel(&q)));
-        let peak = wq.iter().fold(0.0f64, |m, v| m.max(v.abs()));
-        worst = worst.max(wb.iter().zip(&wq).fold(0.0f64, |m, (x, y)| m.max((x - y).abs())) / peak);
+        let scale = peak(&wq);
+        worst = worst.max(wb.iter().zip(&wq).fold(0.0f64, |m, (x, y)| m.max((x - y).abs())) / scale);
     }
     Ok(worst)
 }
@@ -771,4 +771,9 @@ fn lever_rule(spec: &VehicleSpec, layout: Layout, car: &CarModel) -> Vec<CheckRe
         ));
     }
     out
+}
+
+/// The largest magnitude of `a` (0 for none): the scale a check's difference is told against.
+fn peak(a: &[f64]) -> f64 {
+    a.iter().fold(0.0f64, |m, v| m.max(v.abs()))
 }

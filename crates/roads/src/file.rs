@@ -47,7 +47,7 @@ fn column(field: &str) -> Result<(String, f64), ParamError> {
 /// a writer came and `/dev/zero` would be read until memory ran out.
 pub fn read(path: &Path, column: Option<&str>) -> Result<Sampled, RoadFileError> {
     let name = path.display().to_string();
-    let refuse = |reason: String| ParamError::new("", "", reason).read_at(name.clone(), None);
+    let refuse = |reason: String| ParamError::new("path", &name, reason);
     // jounce_io opens regular files only, within the bound (a FIFO is not waited on,
     // /dev/zero not read), as every input of jounce is.
     let file =

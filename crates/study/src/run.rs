@@ -196,6 +196,16 @@ impl Study {
         }
     }
 
+    /// Writes `table`, rows of this study computed elsewhere (a cluster's tasks), as its
+    /// results file would be after a run: its identity beside it, the CSV and the Parquet
+    /// (`parquet`), each written whole and renamed, so that every reader — a resume, a
+    /// merge, `Results::read_file` — takes it as a run's.
+    pub fn write_table(&self, results: &Path, parquet: &Path, table: &Results) -> Result<(), StudyError> {
+        write_atomic(&crate::identity::identity_path(results), self.identity().to_json().as_bytes())?;
+        write_atomic(results, &table.to_csv())?;
+        write_atomic(parquet, &table.to_parquet(parquet)?)
+    }
+
     /// An empty results table with this study's columns.
     pub fn empty_table(&self) -> Results {
         Results { factors: self.keys(), outputs: self.output_names(), rows: vec![] }
