@@ -5,7 +5,7 @@
 //! duration; optionally speed and road), factors (any numeric config key by its dotted
 //! name, with a range or values), a design (full grid, Latin hypercube, Sobol; seeded)
 //! and outputs (ride metrics, channel peaks: [`output::Output`]). [`Study::run`] runs
-//! it into a tidy results table ([`table::Table`]: CSV and Parquet), resumably and
+//! it into a tidy results table ([`results::Results`]: CSV and Parquet), resumably and
 //! shardably; [`pareto::pareto_front`] finds its non-dominated designs.
 //!
 //! A design that cannot be built (a factor value the car cannot take) or run (a solver
