@@ -185,14 +185,32 @@ def modes(car: CarLike, model: str = "bicycle", corner: Optional[str] = None) ->
 
 
 def frf(
-    car: CarLike, model: str = "bicycle", f_min: float = 0.5, f_max: float = 30.0, n: int = 200, corner: Optional[str] = None
-) -> Dict[str, np.ndarray]:
-    """Transmissibility |X / z_road| of every coordinate (``jounce frf``) at ``n``
-    log-spaced frequencies from ``f_min`` to ``f_max`` [Hz]: ``{"f_hz": ..., "body.z": ...}``
-    (coordinates in m/m or rad/m, the rear road delayed by wheelbase/speed)."""
-    names, freqs, mags = _jounce.frf(_as_car(car), model, f_min, f_max, n, corner)
-    out = {"f_hz": freqs}
-    out.update({name: mags[:, i] for i, name in enumerate(names)})
+    car: CarLike,
+    model: str = "bicycle",
+    f_min: float = 0.5,
+    f_max: float = 30.0,
+    n: int = 200,
+    corner: Optional[str] = None,
+    input: str = "in-phase",
+    outputs: Sequence[str] = (),
+    seats: Iterable[Tuple[str, float, float]] = (),
+    allow_undamped: bool = False,
+) -> Dict[str, Any]:
+    """Frequency responses per metre of road (``jounce frf``), the car linearised about
+    static equilibrium, at ``n`` log-spaced frequencies from ``f_min`` to ``f_max`` [Hz]:
+    ``{"f_hz": ..., "units": {name: unit}, name: complex response, ...}`` for ``outputs``
+    (channel names; none: the body's coordinates, each wheel, each strut's travel and tire's
+    load) and each seat ``(name, x, y)``'s vertical acceleration (``"seat NAME
+    acceleration"``), driven by ``input``: ``"left"``, ``"right"``, ``"in-phase"`` (both
+    tracks; the one track of the bicycle and quarter car) or ``"anti-phase"`` (left up,
+    right down: roll). ``abs()`` is the magnitude, ``np.angle(h, deg=True)`` the phase. A
+    car whose dampers have no damping at rest (quadratic) is refused with
+    :class:`SolverError` unless ``allow_undamped``."""
+    names, units, freqs, mags, phases = _jounce.frf(
+        _as_car(car), model, f_min, f_max, n, corner, input, list(outputs), list(seats), allow_undamped
+    )
+    out: Dict[str, Any] = {"f_hz": freqs, "units": dict(zip(names, units))}
+    out.update({name: mags[:, i] * np.exp(1j * np.deg2rad(phases[:, i])) for i, name in enumerate(names)})
     return out
 
 

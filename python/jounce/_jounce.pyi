@@ -43,8 +43,17 @@ def modes(
     car: Car, model: str = "bicycle", corner: Optional[str] = None
 ) -> List[Tuple[float, float, float, List[Tuple[str, float, float]]]]: ...
 def frf(
-    car: Car, model: str = "bicycle", f_min: float = 0.5, f_max: float = 30.0, n: int = 200, corner: Optional[str] = None
-) -> Tuple[List[str], np.ndarray, np.ndarray]: ...
+    car: Car,
+    model: str = "bicycle",
+    f_min: float = 0.5,
+    f_max: float = 30.0,
+    n: int = 200,
+    corner: Optional[str] = None,
+    input: str = "in-phase",
+    outputs: List[str] = ...,
+    seats: List[Tuple[str, float, float]] = ...,
+    allow_undamped: bool = False,
+) -> Tuple[List[str], List[str], np.ndarray, np.ndarray, np.ndarray]: ...
 def validate(car: Car, model: str = "bicycle", corner: Optional[str] = None) -> List[Dict[str, Any]]: ...
 def ride(
     car: Car,

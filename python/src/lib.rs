@@ -352,11 +352,15 @@ fn modes(car: &Car, model: &str, corner: Option<&str>) -> PyResult<Vec<ModeOut>>
         .collect())
 }
 
-/// Transmissibility |X/z_road| of every coordinate at `n` log-spaced frequencies from
-/// `f_min` to `f_max` [Hz]: (coordinate names, frequencies, magnitudes rows × coordinates).
+/// Frequency responses per metre of road (`jounce frf`): at `n` log-spaced frequencies
+/// from `f_min` to `f_max` [Hz], for `outputs` (channel names; none: the body's
+/// coordinates, wheels, strut travels and tire loads) and `seats` (name, x, y [m]: their
+/// vertical acceleration), driven by `input` (`left`, `right`, `in-phase`, `anti-phase`):
+/// (output names, units, frequencies, magnitudes rows × outputs, phases [deg] rows ×
+/// outputs). A car without damping at rest is refused unless `allow_undamped`.
 #[pyfunction]
-#[pyo3(signature = (car, model = "bicycle", f_min = 0.5, f_max = 30.0, n = 200, corner = None))]
-#[allow(clippy::type_complexity)]
+#[pyo3(signature = (car, model = "bicycle", f_min = 0.5, f_max = 30.0, n = 200, corner = None, input = "in-phase", outputs = vec![], seats = vec![], allow_undamped = false))]
+#[allow(clippy::type_complexity, clippy::too_many_arguments)]
 fn frf<'py>(
     py: Python<'py>,
     car: &Car,
@@ -365,7 +369,12 @@ fn frf<'py>(
     f_max: f64,
     n: usize,
     corner: Option<&str>,
-) -> PyResult<(Vec<String>, Bound<'py, PyArray1<f64>>, Bound<'py, PyArray2<f64>>)> {
+    input: &str,
+    outputs: Vec<String>,
+    seats: Vec<(String, f64, f64)>,
+    allow_undamped: bool,
+) -> PyResult<(Vec<String>, Vec<String>, Bound<'py, PyArray1<f64>>, Bound<'py, PyArray2<f64>>, Bound<'py, PyArray2<f64>>)> {
+    use jounce_linear::frf::{phase_deg, unit, Frf, RoadInput};
     if !(f_min.is_finite() && f_min > 0.0 && f_max.is_finite() && f_max > f_min && n >= 2) {
         return Err(refused::<ConfigError>(
             "f_min",
@@ -373,14 +382,32 @@ fn frf<'py>(
             format!("with f_max = {f_max}, n = {n}: need 0 < f_min < f_max and n ≥ 2"),
         ));
     }
+    let road = RoadInput::parse(input).ok_or_else(|| {
+        let known: Vec<&str> = RoadInput::ALL.iter().map(|r| r.name()).collect();
+        refused::<SolverError>("input", input, format!("one of {}", known.join(", ")))
+    })?;
     let m = car.build(model, corner)?;
-    let names: Vec<String> =
-        m.bodies().flat_map(|(_, b, body)| body.dof_names().iter().map(move |d| format!("{b}.{d}"))).collect();
+    if let Some(reason) = jounce_ride::spectral::undamped_at_rest(&m) {
+        if !allow_undamped {
+            return Err(refused::<SolverError>("allow_undamped", "False", format!("{reason}; allow_undamped=True gives it anyway")));
+        }
+    }
+    let seats: Vec<jounce_ride::Seat> = seats.into_iter().map(|(s, x, y)| jounce_ride::Seat::floor(&s, x, y)).collect();
+    let named = jounce_ride::spectral::frf_outputs(&m, &outputs, &seats)
+        .map_err(|e| raise_fields::<ConfigError>(e.to_string(), Some(e.fields())))?;
+    let frf = Frf::new(&m).with_sides(m.contact_sides());
+    let road = if frf.tracks() < 2 && road == RoadInput::InPhase { RoadInput::Left } else { road };
     let freqs: Vec<f64> = (0..n).map(|i| f_min * (f_max / f_min).powf(i as f64 / (n - 1) as f64)).collect();
-    let rows = py.detach(|| jounce_linear::transmissibility(&m, &freqs));
-    let width = names.len();
-    let flat: Vec<f64> = rows.into_iter().flat_map(|(_, v)| v).collect();
-    Ok((names, freqs.into_pyarray(py), flat.into_pyarray(py).reshape([n, width])?))
+    let list: Vec<jounce_linear::Output> = named.iter().map(|o| o.1).collect();
+    let h = py
+        .detach(|| frf.responses(road, &list, &freqs))
+        .map_err(|e| refused::<SolverError>("input", input, e.to_string()))?;
+    let k = named.len();
+    let mag = numpy::ndarray::Array2::from_shape_fn((n, k), |(i, j)| h[i][j].norm());
+    let phase = numpy::ndarray::Array2::from_shape_fn((n, k), |(i, j)| phase_deg(h[i][j]));
+    let units = named.iter().map(|o| unit(&m, o.1)).collect();
+    let names = named.into_iter().map(|o| o.0).collect();
+    Ok((names, units, freqs.into_pyarray(py), mag.into_pyarray(py), phase.into_pyarray(py)))
 }
 
 /// The validation checks (`jounce validate`) as dicts, the JSON report's fields: every

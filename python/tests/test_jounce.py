@@ -124,11 +124,19 @@ def test_modes_frf_validate_ride_and_roads():
     printed = run_cli("modes").stdout.splitlines()
     f_cli = [float(l.split()[0]) for l in printed if l and not l.startswith("#") and l.split()[0][0].isdigit()]
     assert [round(x["f_n_hz"], 4) for x in m] == f_cli
-    r = jounce.frf("reference", f_min=1.0, f_max=20.0, n=50)
-    assert r["f_hz"].shape == (50,) and r["body.z"].shape == (50,)
-    # Below the body's bounce the body follows the road: transmissibility → 1 at low frequency.
-    low = jounce.frf("reference", f_min=0.01, f_max=0.02, n=2)
-    assert abs(low["body.z"][0] - 1.0) < 1e-3
+    # The reference car's quadratic dampers have no damping at rest: refused, unless asked.
+    with pytest.raises(jounce.SolverError) as e:
+        jounce.frf("reference")
+    assert "no damping at rest" in str(e.value) and e.value.key == "allow_undamped"
+    r = jounce.frf("reference", f_min=1.0, f_max=20.0, n=50, allow_undamped=True)
+    assert r["f_hz"].shape == (50,) and r["body.z"].shape == (50,) and r["units"]["tire.front.load"] == "N/m"
+    # Below the body's bounce the body follows the road: transmissibility → 1, phase → 0.
+    low = jounce.frf("reference", f_min=0.01, f_max=0.02, n=2, allow_undamped=True)
+    assert abs(abs(low["body.z"][0]) - 1.0) < 1e-3 and abs(np.angle(low["body.z"][0], deg=True)) < 0.1
+    # A seat's acceleration is −ω² times the height of its point (here the CG: body.z).
+    r = jounce.frf("reference", f_min=1.0, f_max=5.0, n=3, seats=[("cg", 0.0, 0.0)], allow_undamped=True)
+    w = 2 * np.pi * r["f_hz"]
+    assert np.allclose(r["seat cg acceleration"], -(w**2) * r["body.z"], rtol=1e-12, atol=0)
     checks = jounce.validate("reference")
     assert checks and all(c["passed"] for c in checks), [c["id"] for c in checks if not c["passed"]]
     assert {c["status"] for c in checks} == {"pass"}, "the reference car: every check applies and runs"

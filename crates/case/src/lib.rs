@@ -107,6 +107,26 @@ impl Case {
         Ok((solver, warnings))
     }
 
+    /// What this case runs, in one line, for a figure's caption or a report: the layout,
+    /// the load, the road as the config writes it, the speed, the solver and the time.
+    pub fn describe(&self) -> String {
+        let road = |p: &jounce_vehicles::spec::ProfileSpec| {
+            toml::Value::try_from(p).map_or_else(|_| "?".to_string(), |v| v.to_string())
+        };
+        let mut roads = format!("road {}", road(&self.car.road.left));
+        if let Some(r) = self.car.road.right.as_ref().filter(|r| **r != self.car.road.left) {
+            roads += &format!(", right track {}", road(r));
+        }
+        let load = self.car.load.as_deref().map_or_else(String::new, |l| format!(", load case {l}"));
+        format!(
+            "{}{load}; {roads} at {} km/h; {}; 0–{} s",
+            self.layout,
+            self.car.speed_kmh,
+            self.settings.describe(),
+            self.t_end
+        )
+    }
+
     /// The columns of `model`'s output rows this case records (`t` first, or none).
     pub fn columns(&self, model: &Model) -> Result<Vec<usize>, CaseError> {
         self.record.columns(model)

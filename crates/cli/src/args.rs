@@ -144,11 +144,33 @@ pub(crate) enum Command {
         #[command(flatten)]
         case: CaseArgs,
     },
-    /// Transmissibility: |response / road height| of every coordinate against frequency
-    /// (linearised about static equilibrium, rear contacts delayed by wheelbase/speed).
+    /// Frequency responses (magnitude and phase, per metre of road) of the body's
+    /// coordinates, each strut's travel and tire's load, seats' accelerations and any
+    /// channel, to a road input (one track, both in phase or in anti-phase), the car
+    /// linearised about static equilibrium (rear contacts delayed by wheelbase/speed). A car
+    /// whose dampers have no damping at rest (quadratic) is refused: its linearisation is
+    /// undamped.
     Frf {
         #[command(flatten)]
         case: CaseArgs,
+        /// The road input: `left` (the one track of the bicycle and quarter car), `right`,
+        /// `in-phase` (both tracks) or `anti-phase` (left up, right down: roll).
+        #[arg(long, default_value = "in-phase")]
+        input: String,
+        /// An output channel (repeatable; `jounce channels` lists them); default: the
+        /// body's coordinates, each wheel, strut travel and tire load.
+        #[arg(long = "output")]
+        outputs: Vec<String>,
+        /// A seat whose vertical acceleration is an output: NAME=X,Y [m] from the body's datum.
+        #[arg(long, value_parser = parse_seat)]
+        seat: Vec<jounce_ride::Seat>,
+        /// Also draw the Bode diagram to this file (.svg or .png).
+        #[arg(long)]
+        plot: Option<PathBuf>,
+        /// Give the response of a car linearised without the damping its dampers lack at
+        /// rest (a flagged, undamped response).
+        #[arg(long)]
+        allow_undamped: bool,
         /// Lowest frequency \[Hz\].
         #[arg(long, default_value_t = 0.5, allow_negative_numbers = true)]
         f_min: f64,

@@ -111,7 +111,9 @@ fn execute(cli: Cli) -> Result<()> {
             commands::bench::work_precision(case, t_end, allow_large, output, plot)
         }
         Command::Modes { case } => commands::linear::modes(case),
-        Command::Frf { case, f_min, f_max, points } => commands::linear::frf(case, f_min, f_max, points),
+        Command::Frf { case, f_min, f_max, points, input, outputs, seat, plot, allow_undamped } => {
+            commands::linear::frf(case, (f_min, f_max, points), &input, outputs, seat, plot, allow_undamped)
+        }
         Command::Plot { run: args, fig, all, out_dir, format, data } => {
             commands::plot::plot(args, fig, all, out_dir, format, data)
         }

@@ -13,8 +13,6 @@ use thiserror::Error;
 /// The figure numbers, the seed paper's Figs. 3–11.
 pub const NUMBERS: [u8; 9] = [3, 4, 5, 6, 7, 8, 9, 10, 11];
 
-const MM: f64 = 1e3;
-const KN: f64 = 1e-3;
 const DEG: f64 = 180.0 / PI;
 
 /// Why a figure cannot be made.
@@ -157,10 +155,13 @@ pub struct Figure {
     pub panels: Vec<Panel>,
     /// (rows, columns) of panels.
     pub grid: (usize, usize),
+    /// The line under the title that says what was run: the case, the road, the solver
+    /// ([`Figure::with_caption`]; empty until a caller that knows the case sets it).
+    pub caption: String,
 }
 
-/// Height of the title strip \[px\].
-pub(crate) const TITLE_H: u32 = 44;
+/// Height of the title strip (title and caption) \[px\].
+pub(crate) const TITLE_H: u32 = 64;
 /// Height of one panel \[px\] when there are several rows, and of a lone row.
 pub(crate) const PANEL_H: u32 = 340;
 const LONE_ROW_H: u32 = 480;
@@ -172,6 +173,13 @@ impl Figure {
         let w = if self.grid.1 == 1 { 1100 } else { 1500 };
         let rows = self.grid.0 as u32;
         (w, TITLE_H + if rows == 1 { LONE_ROW_H } else { PANEL_H * rows })
+    }
+
+    /// The figure with its caption: what was run (`bicycle, reference preset, road: sine
+    /// 30 mm at 3 Hz, 60 km/h, RK4 at 1 ms`).
+    pub fn with_caption(mut self, caption: impl Into<String>) -> Self {
+        self.caption = caption.into();
+        self
     }
 
     /// File stem, e.g. `fig03_displacements`.
@@ -329,7 +337,15 @@ impl<'a> Builder<'a> {
     fn finish(self, slug: &'static str, title: String, panels: Vec<Panel>, cols: usize) -> Figure {
         let cols = cols.clamp(1, panels.len().max(1));
         let rows = panels.len().div_ceil(cols);
-        Figure { number: self.number, slug, title, columns: self.columns, panels, grid: (rows, cols) }
+        Figure {
+            number: self.number,
+            slug,
+            title,
+            columns: self.columns,
+            panels,
+            grid: (rows, cols),
+            caption: String::new(),
+        }
     }
 }
 
@@ -395,28 +411,36 @@ pub fn figure(car: &CarModel, trace: &Trace, number: i64) -> Result<Figure, Figu
     match n {
         3 | 4 => {
             let (order, what, unit, label) = if n == 3 {
-                (0, "height", "mm", "vertical displacement")
+                (0, "height", "m", "vertical displacement")
             } else {
-                (2, "acceleration", "mm/s²", "vertical acceleration")
+                (2, "acceleration", "m/s²", "vertical acceleration")
             };
             let z = |id| body_channel(model, id, 0, order).expect("every body has its z");
+            // The body in a panel of its own above the wheels: on a rough road the wheels
+            // move ten times as much and would hide it on a common axis. Every trace is
+            // named by its channel, as `jounce channels` lists it.
+            let named = |ch: String| (ch.clone(), ch);
             let mut panels = vec![];
+            for _ in &sides {
+                let t = format!("body CG {what}{}", if sides.len() > 1 { " (the same above each side)" } else { "" });
+                panels.push(b.time_panel(t, label, unit, 1.0, &[named(z(body))])?);
+            }
             for s in &sides {
-                let mut items = vec![(format!("body CG {what}"), z(body))];
+                let mut items = vec![];
                 for a in &axles {
                     if let Some(c) = at(a, s) {
-                        items.push((format!("wheel {}", c.name), z(c.handles.wheel)));
+                        items.push(named(z(c.handles.wheel)));
                     }
                 }
                 if n == 3 {
                     for a in &axles {
                         if let Some(c) = at(a, s) {
-                            items.push((format!("road {}", c.name), road_channel(model, c.handles)));
+                            items.push(named(road_channel(model, c.handles)));
                         }
                     }
                 }
-                let t = format!("body CG, wheels{}{}", if n == 3 { " and road" } else { "" }, side_title(s));
-                panels.push(b.time_panel(t, label, unit, MM, &items)?);
+                let t = format!("wheels{}{}", if n == 3 { " and road" } else { "" }, side_title(s));
+                panels.push(b.time_panel(t, label, unit, 1.0, &items)?);
             }
             Ok(b.finish(if n == 3 { "displacements" } else { "accelerations" }, fig_title, panels, sides.len()))
         }
@@ -462,9 +486,9 @@ pub fn figure(car: &CarModel, trace: &Trace, number: i64) -> Result<Figure, Figu
                     }
                 }
                 let t = format!("forces on wheel {} (change from static; + pushes apart)", c.name);
-                forces.push(b.time_panel(t, "force", "kN", KN, &items)?);
-                let m_zdd: Vec<f64> = balance.inertial.iter().map(|r| r[o] * KN).collect();
-                let sum: Vec<f64> = balance.applied.iter().map(|r| (r[o] - balance.weight[o]) * KN).collect();
+                forces.push(b.time_panel(t, "force", "N", 1.0, &items)?);
+                let m_zdd: Vec<f64> = balance.inertial.iter().map(|r| r[o]).collect();
+                let sum: Vec<f64> = balance.applied.iter().map(|r| r[o] - balance.weight[o]).collect();
                 let diff: Vec<f64> = balance
                     .inertial
                     .iter()
@@ -472,15 +496,15 @@ pub fn figure(car: &CarModel, trace: &Trace, number: i64) -> Result<Figure, Figu
                     .map(|(i, a)| i[o] + balance.weight[o] - a[o])
                     .collect();
                 let how = "from the recorded channels: the wheel's mass times its recorded acceleration";
-                let xi = b.derived(format!("{wheel}.m_zddot"), "kN", m_zdd, how.into());
+                let xi = b.derived(format!("{wheel}.m_zddot"), "N", m_zdd, how.into());
                 let how = "sum of the recorded total element forces along the wheel's vertical, minus its weight";
-                let yi = b.derived(format!("{wheel}.sum_forces"), "kN", sum, how.into());
+                let yi = b.derived(format!("{wheel}.sum_forces"), "N", sum, how.into());
                 let how = "m·z̈ − (ΣF − m·g), the force-balance residual";
                 let di = b.derived(format!("{wheel}.balance_difference"), "N", diff, how.into());
                 sums.push(Panel {
                     title: format!("force balance of wheel {}", c.name),
                     x_label: "time t [s]".into(),
-                    y_label: "force [kN]".into(),
+                    y_label: "force [N]".into(),
                     series: vec![
                         Series { label: "m·z̈".into(), x: 0, y: xi, style: Style::Under },
                         Series { label: "ΣF − m·g".into(), x: 0, y: yi, style: Style::Line },
@@ -510,7 +534,7 @@ pub fn figure(car: &CarModel, trace: &Trace, number: i64) -> Result<Figure, Figu
                     ("tire".to_string(), element_channel(model, c.handles.tire, ElementChannel::Deflection)),
                 ];
                 let t = format!("corner {}: deflection from static (+ extended, − jounce)", c.name);
-                panels.push(b.time_panel(t, "deflection", "mm", MM, &items)?);
+                panels.push(b.time_panel(t, "deflection", "m", 1.0, &items)?);
             }
             Ok(b.finish("deflections", fig_title, panels, sides.len()))
         }
@@ -525,7 +549,7 @@ pub fn figure(car: &CarModel, trace: &Trace, number: i64) -> Result<Figure, Figu
                     })
                     .collect();
                 let t = format!("damper extension rates (+ rebound, − compression){}", side_title(s));
-                panels.push(b.time_panel(t, "rate", "mm/s", MM, &items)?);
+                panels.push(b.time_panel(t, "rate", "m/s", 1.0, &items)?);
             }
             Ok(b.finish("damper_rates", fig_title, panels, sides.len()))
         }
@@ -534,31 +558,41 @@ pub fn figure(car: &CarModel, trace: &Trace, number: i64) -> Result<Figure, Figu
             for c in &cs {
                 let id = c.handles.damper;
                 let name = model.element_name(id).to_string();
-                let vi = b.channel(&element_channel(model, id, ElementChannel::Rate), MM, "mm/s")?;
-                let fi = b.channel(&element_channel(model, id, ElementChannel::Force), KN, "kN")?;
+                let vi = b.channel(&element_channel(model, id, ElementChannel::Rate), 1.0, "m/s")?;
+                let fi = b.channel(&element_channel(model, id, ElementChannel::Force), 1.0, "N")?;
                 let di = b.channel(&element_channel(model, id, ElementChannel::Deflection), 1.0, "m")?;
                 let (e0, f0) = (model.static_extension(id), model.static_force(id));
                 let at_points: Vec<f64> = b.columns[vi]
                     .values
                     .iter()
                     .zip(&b.columns[di].values)
-                    .map(|(v, d)| (model.law_eval(id, e0 + d, v / MM).force - f0) * KN)
+                    .map(|(v, d)| model.law_eval(id, e0 + d, *v).force - f0)
                     .collect();
                 let how =
                     format!("the configured law of {name} at each recorded (extension, rate), change from static");
-                b.derived(format!("{name}.law_force"), "kN", at_points, how);
+                b.derived(format!("{name}.law_force"), "N", at_points, how);
+                // The damper-dyno view: one damper (the bicycle's element is an axle's two:
+                // its scale), force positive in rebound, resisting extension — the opposite
+                // sign of the channel's (+ pushes the anchors apart).
+                let per = model.elements()[id.index()].options.scale;
+                let dyno: Vec<f64> = b.columns[fi].values.iter().map(|f| -f / per).collect();
+                let how = format!(
+                    "−{name}.force / {per} (its scale): one damper's force, + in rebound (the damper-dyno convention)"
+                );
+                let yi = b.derived(format!("{name}.dyno_force"), "N", dyno, how);
                 let (lo, hi) = b.columns[vi].values.iter().fold((0.0f64, 0.0f64), |(l, h), v| (l.min(*v), h.max(*v)));
-                let pad = 0.1 * (hi - lo).max(1.0);
+                let pad = 0.1 * (hi - lo).max(1e-3);
                 let (lo, hi) = (lo - pad, hi + pad);
                 let curve = (0..=200)
                     .map(|k| lo + (hi - lo) * k as f64 / 200.0)
-                    .map(|v| (v, (model.law_eval(id, e0, v / MM).force - f0) * KN))
+                    .map(|v| (v, -(model.law_eval(id, e0, v).force - f0) / per))
                     .collect();
+                let one = if per == 1.0 { String::new() } else { format!(", one of the axle's {per}") };
                 panels.push(Panel {
-                    title: format!("{name}: force against rate"),
-                    x_label: "extension rate [mm/s] (+ rebound)".into(),
-                    y_label: "damper force [kN] (+ pushes apart)".into(),
-                    series: vec![Series { label: "simulated points".into(), x: vi, y: fi, style: Style::Points }],
+                    title: format!("{name}{one}: force against rate (damper-dyno convention)"),
+                    x_label: "extension rate [m/s] (+ rebound, − compression)".into(),
+                    y_label: "damper force [N] (+ in rebound)".into(),
+                    series: vec![Series { label: "simulated points".into(), x: vi, y: yi, style: Style::Points }],
                     curves: vec![Curve { label: "configured law (at static extension)".into(), points: curve }],
                 });
             }

@@ -16,11 +16,13 @@
 //! (`assets/DejaVuSans.ttf`, free licence in `assets/DejaVuSans-LICENSE.txt`) so the
 //! figures look the same on every machine and nothing is looked up at run time.
 
+mod bode;
 mod figure;
 mod loglog;
 mod render;
 pub mod study;
 
+pub use bode::{Bode, BodeLine};
 pub use figure::{applies, figure, Column, Curve, Figure, FigureError, Panel, Series, Source, Style, NUMBERS};
 pub use loglog::{LogLog, LOGLOG_SIZE};
 pub use render::{render_png, render_svg};

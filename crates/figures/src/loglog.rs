@@ -56,7 +56,7 @@ fn draw<DB: DrawingBackend>(p: &LogLog, root: &DrawingArea<DB, plotters::coord::
         .y_label_area_size(80)
         .build_cartesian_2d((x0..x1).log_scale(), (y0..y1).log_scale())
         .map_err(err)?;
-    let fmt = |v: &f64| format!("{v:.0e}");
+    let fmt = |v: &f64| crate::render::log_tick(*v);
     house_style(&mut chart.configure_mesh(), &p.x_label, &p.y_label)
         .x_label_formatter(&fmt)
         .y_label_formatter(&fmt)

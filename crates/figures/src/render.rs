@@ -120,7 +120,10 @@ fn draw<DB: DrawingBackend>(fig: &Figure, root: &DrawingArea<DB, Shift>) -> Resu
     root.fill(&WHITE).map_err(|e| err(fig, e))?;
     let (title, body) = root.split_vertically(TITLE_H);
     title
-        .draw(&Text::new(fig.title.clone(), (16, 10), ("sans-serif", 24).into_font().color(&BLACK)))
+        .draw(&Text::new(fig.title.clone(), (16, 8), ("sans-serif", 24).into_font().color(&BLACK)))
+        .map_err(|e| err(fig, e))?;
+    title
+        .draw(&Text::new(fig.caption.clone(), (16, 40), ("sans-serif", 14).into_font().color(&RGBColor(60, 60, 60))))
         .map_err(|e| err(fig, e))?;
     for (panel, area) in fig.panels.iter().zip(body.split_evenly(fig.grid)) {
         draw_panel(fig, panel, &area).map_err(|e| err(fig, e))?;
@@ -143,20 +146,101 @@ fn range(values: impl Iterator<Item = f64>) -> (f64, f64) {
     (lo - pad, hi + pad)
 }
 
-/// Tick labels readable at any magnitude: plain for 1e-2…1e5, scientific otherwise
-/// (the force-balance difference lives near 1e-12 N).
-fn tick(v: f64, span: f64) -> String {
-    let m = v.abs().max(span);
-    if v == 0.0 || v.abs() < 1e-3 * span {
-        "0".into()
-    } else if !(1e-2..1e5).contains(&m) {
-        format!("{v:.1e}")
-    } else if span < 1.0 {
-        format!("{v:.3}")
-    } else if span < 100.0 {
-        format!("{v:.1}")
+/// Tick labels on a linear axis, without exponents: the decimals the tick step needs.
+/// (The renderer puts every panel's values in a unit with an SI prefix that brings them
+/// to 0.1…1000 first, [`si_prefix`], so plain numbers suffice.)
+pub(crate) fn plain_tick(v: f64, span: f64) -> String {
+    if v == 0.0 || v.abs() < 1e-9 * span {
+        return "0".into();
+    }
+    // Ticks fall on multiples of 1, 2 or 5 × 10^k, about a tenth of the span apart.
+    let step = span / 10.0;
+    let decimals = if step >= 1.0 { 0 } else { (-step.log10().floor()) as usize };
+    format!("{v:.decimals$}")
+}
+
+/// Tick labels on a log axis: plain numbers from 0.001 to 10 000, powers of ten as
+/// `10⁻⁶`, `10⁸` beyond (never `1e-6`).
+pub(crate) fn log_tick(v: f64) -> String {
+    if !(v.is_finite() && v > 0.0) {
+        return String::new();
+    }
+    let k = v.log10().round();
+    let is_decade = (v / 10f64.powf(k) - 1.0).abs() < 1e-9;
+    if (1e-3..=1e4).contains(&v) {
+        let decimals = if v >= 1.0 { 0 } else { (-v.log10().floor()) as usize };
+        return format!("{v:.decimals$}");
+    }
+    let sup = |s: String| -> String {
+        s.chars()
+            .map(|c| match c {
+                '-' => '⁻',
+                '0' => '⁰',
+                '1' => '¹',
+                '2' => '²',
+                '3' => '³',
+                '4' => '⁴',
+                '5' => '⁵',
+                '6' => '⁶',
+                '7' => '⁷',
+                '8' => '⁸',
+                '9' => '⁹',
+                c => c,
+            })
+            .collect()
+    };
+    if is_decade {
+        format!("10{}", sup(format!("{}", k as i64)))
     } else {
-        format!("{v:.0}")
+        let m = v / 10f64.powf(v.log10().floor());
+        format!("{m:.0}·10{}", sup(format!("{}", v.log10().floor() as i64)))
+    }
+}
+
+/// The SI prefix that puts `peak` (the largest |value| of a panel, in `unit`) in
+/// [0.1, 1000): `(factor to divide by, the prefixed unit)`. Units without a prefix —
+/// angles in degrees, ratios `-`, units that already have one — are left as they are.
+pub(crate) fn si_prefix(unit: &str, peak: f64) -> (f64, String) {
+    const PREFIXABLE: [&str; 6] = ["m", "m/s", "m/s^2", "m/s²", "N", "m/s^3"];
+    if !PREFIXABLE.contains(&unit) || !(peak.is_finite() && peak > 0.0) {
+        return (1.0, unit.to_string());
+    }
+    const PREFIXES: [(f64, &str); 9] = [
+        (1e-15, "f"),
+        (1e-12, "p"),
+        (1e-9, "n"),
+        (1e-6, "µ"),
+        (1e-3, "m"),
+        (1.0, ""),
+        (1e3, "k"),
+        (1e6, "M"),
+        (1e9, "G"),
+    ];
+    // A length in km reads oddly for a car: lengths stop at metres.
+    let top = if unit == "m" { 1.0 } else { 1e9 };
+    let (f, p) = PREFIXES
+        .iter()
+        .rev()
+        .filter(|(f, _)| *f <= top)
+        .find(|(f, _)| peak / f >= 0.1 * 1.0001)
+        .copied()
+        .unwrap_or(PREFIXES[0]);
+    (f, format!("{p}{unit}"))
+}
+
+/// `label` with its unit (the first `[...]`) replaced, and the unit it had.
+fn with_unit(label: &str, unit: &str) -> String {
+    match (label.find('['), label.find(']')) {
+        (Some(a), Some(b)) if b > a => format!("{}[{unit}]{}", &label[..a], &label[b + 1..]),
+        _ => label.to_string(),
+    }
+}
+
+/// The unit in `label`'s first `[...]`.
+fn unit_of(label: &str) -> &str {
+    match (label.find('['), label.find(']')) {
+        (Some(a), Some(b)) if b > a => &label[a + 1..b],
+        _ => "",
     }
 }
 
@@ -166,12 +250,28 @@ fn draw_panel<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
 ) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
     let col = |i: usize| &fig.columns[i].values;
+    let peak = |v: &mut dyn Iterator<Item = f64>| v.filter(|x| x.is_finite()).fold(0.0f64, |m, x| m.max(x.abs()));
+    let time_axis = panel.series.iter().all(|s| s.x == 0);
+    // Each axis in the unit with the SI prefix that puts its values in 0.1…1000, so the
+    // ticks are plain numbers (a class-C wheel acceleration in m/s², not 8.0e4 mm/s²).
+    let (fx, x_unit) = if time_axis {
+        (1.0, unit_of(&panel.x_label).to_string())
+    } else {
+        let mut xs = panel.series.iter().flat_map(|s| col(s.x).iter().copied());
+        si_prefix(unit_of(&panel.x_label), peak(&mut xs))
+    };
+    let mut ys = panel
+        .series
+        .iter()
+        .flat_map(|s| col(s.y).iter().copied())
+        .chain(panel.curves.iter().flat_map(|c| c.points.iter().map(|p| p.1)));
+    let (fy, y_unit) = si_prefix(unit_of(&panel.y_label), peak(&mut ys));
     let xs = panel
         .series
         .iter()
-        .flat_map(|s| col(s.x).iter().copied())
-        .chain(panel.curves.iter().flat_map(|c| c.points.iter().map(|p| p.0)));
-    let (x0, x1) = if panel.series.iter().all(|s| s.x == 0) {
+        .flat_map(|s| col(s.x).iter().map(move |v| v / fx))
+        .chain(panel.curves.iter().flat_map(|c| c.points.iter().map(move |p| p.0 / fx)));
+    let (x0, x1) = if time_axis {
         // Time axes run exactly over the run.
         let t = col(0);
         (t[0], t[t.len() - 1].max(t[0] + 1e-9))
@@ -181,19 +281,19 @@ fn draw_panel<DB: DrawingBackend>(
     let ys = panel
         .series
         .iter()
-        .flat_map(|s| col(s.y).iter().copied())
-        .chain(panel.curves.iter().flat_map(|c| c.points.iter().map(|p| p.1)));
+        .flat_map(|s| col(s.y).iter().map(move |v| v / fy))
+        .chain(panel.curves.iter().flat_map(|c| c.points.iter().map(move |p| p.1 / fy)));
     let (y0, y1) = range(ys);
     let (xspan, yspan) = (x1 - x0, y1 - y0);
-    let xf = move |v: &f64| tick(*v, xspan);
-    let yf = move |v: &f64| tick(*v, yspan);
+    let xf = move |v: &f64| plain_tick(*v, xspan);
+    let yf = move |v: &f64| plain_tick(*v, yspan);
     let mut chart = ChartBuilder::on(area)
         .caption(panel.title.clone(), ("sans-serif", 17))
         .margin(12)
         .x_label_area_size(46)
         .y_label_area_size(78)
         .build_cartesian_2d(x0..x1, y0..y1)?;
-    house_style(&mut chart.configure_mesh(), &panel.x_label, &panel.y_label)
+    house_style(&mut chart.configure_mesh(), &with_unit(&panel.x_label, &x_unit), &with_unit(&panel.y_label, &y_unit))
         .x_label_formatter(&xf)
         .y_label_formatter(&yf)
         .max_light_lines(4)
@@ -202,14 +302,14 @@ fn draw_panel<DB: DrawingBackend>(
     for c in &panel.curves {
         let color = RGBColor(120, 120, 120);
         chart
-            .draw_series(LineSeries::new(c.points.iter().copied(), color.stroke_width(2)))?
+            .draw_series(LineSeries::new(c.points.iter().map(|p| (p.0 / fx, p.1 / fy)), color.stroke_width(2)))?
             .label(c.label.clone())
             .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 22, y)], color.stroke_width(2)));
     }
     for s in &panel.series {
         let color = PALETTE[k % PALETTE.len()];
         k += 1;
-        let pts = col(s.x).iter().copied().zip(col(s.y).iter().copied());
+        let pts = col(s.x).iter().map(|v| v / fx).zip(col(s.y).iter().map(|v| v / fy));
         match s.style {
             Style::Under => {
                 let pale = color.mix(0.35);

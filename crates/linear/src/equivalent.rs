@@ -75,6 +75,12 @@ impl Inputs {
         Inputs { tracks, delays: model.contact_delays(), n_tracks }
     }
 
+    /// The contacts of `model`, contact `c` taken as on track `tracks[c]`.
+    pub fn with_tracks(model: &Model, tracks: Vec<usize>) -> Self {
+        let n_tracks = tracks.iter().max().map_or(0, |m| m + 1);
+        Inputs { tracks, delays: model.contact_delays(), n_tracks }
+    }
+
     /// A unit height of track `track` at the front station at `w` \[rad/s\], as each
     /// contact sees it (`e^{−iωτ_c}` on that track, 0 on the other).
     pub fn of_track(&self, track: usize, w: f64) -> Vec<c64> {

@@ -4,7 +4,8 @@
 //! judge it (those are `jounce-validation`'s): the state matrix `∂ẋ/∂x` and the road's
 //! input matrices from the model's analytic Jacobian, at the static equilibrium; modes
 //! (faer's eigen-decomposition of the non-symmetric state matrix); frequency responses
-//! to road inputs with the contacts' delays as phases ([`Linearised`]); and the
+//! to road inputs with the contacts' delays as phases ([`Linearised`]), of any linear
+//! output to a chosen road input ([`frf`]: a Bode diagram's data); and the
 //! statistical equivalent linearisation of every law on a random road
 //! ([`equivalent()`]), whose gains replace the tangents at static where these say nothing
 //! of the motion (a quadratic damper has none at rest).
@@ -13,6 +14,7 @@
 //! the Python package and the checks use it.
 
 pub mod equivalent;
+pub mod frf;
 
 use std::f64::consts::PI;
 
@@ -21,6 +23,7 @@ use faer::linalg::solvers::Solve;
 use jounce_mbd::Model;
 
 pub use equivalent::{equivalent, Equivalent, EquivalentGains, RandomRoad};
+pub use frf::{Frf, FrfError, Output, RoadInput};
 
 /// One mode of the linearised model.
 #[derive(Clone, Debug, PartialEq)]

@@ -120,6 +120,76 @@ pub fn no_prediction(model: &Model) -> Option<String> {
     None
 }
 
+/// Why the car's linearisation about static is not its response, if it is not: a
+/// controlled car ([`no_prediction`]), or dampers without damping at rest — a quadratic
+/// law's tangent is zero there, so the linearisation leaves the damper out and the body
+/// resonates undamped (the reference car's bounce FRF peaks near 200 at 1.38 Hz). The
+/// dampers are found by the car's handles and named; the equivalent linearisation on a
+/// random road gives them their gains ([`jounce_linear::equivalent`]).
+pub fn undamped_at_rest(car: &CarModel) -> Option<String> {
+    if let Some(reason) = no_prediction(car) {
+        return Some(reason);
+    }
+    let none: Vec<&str> = car
+        .handles
+        .corners
+        .iter()
+        .filter(|c| car.law_eval(c.damper, car.static_extension(c.damper), 0.0).d_rate == 0.0)
+        .map(|c| car.element_name(c.damper))
+        .collect();
+    (!none.is_empty()).then(|| {
+        format!(
+            "{} {} no damping at rest (a quadratic law's tangent is zero there): linearised about static, the car \
+             is undamped and its response has no meaning at resonance; linearise it on its random road instead \
+             (the equivalent linearisation), or give linear dampers",
+            none.join(", "),
+            if none.len() == 1 { "has" } else { "have" }
+        )
+    })
+}
+
+/// The outputs of a frequency response ([`jounce_linear::frf`]), named: the channels
+/// `channels` (by name, as `jounce channels` lists them) or, when none is given, the body's
+/// coordinates, each wheel's height, each strut's travel and each tire's load (by the
+/// car's handles); then each of `seats`' vertical acceleration (`seat NAME acceleration`).
+pub fn frf_outputs(
+    car: &CarModel,
+    channels: &[String],
+    seats: &[Seat],
+) -> Result<Vec<(String, jounce_linear::Output)>, RideError> {
+    use jounce_linear::Output;
+    use jounce_mbd::ElementChannel;
+    let named = |i: usize| (car.channels()[i].name.clone(), Output::Channel(i));
+    let mut out = vec![];
+    for name in channels {
+        let i = car.channel_index(name).ok_or_else(|| {
+            RideError::Invalid(jounce_mbd::ParamError::new(
+                "output",
+                name,
+                "no such channel (`jounce channels` lists them)",
+            ))
+        })?;
+        out.push(named(i));
+    }
+    if channels.is_empty() {
+        let body = car.handles.body;
+        out.extend((0..car.body(body).ndof()).filter_map(|dof| car.body_channel(body, dof, 0)).map(named));
+        out.extend(car.handles.corners.iter().filter_map(|c| car.body_channel(c.wheel, 0, 0)).map(named));
+        for c in &car.handles.corners {
+            for (id, what) in [(c.spring, ElementChannel::Deflection), (c.tire, ElementChannel::Load)] {
+                out.extend(car.element_channel(id, what).map(named));
+            }
+        }
+    }
+    crate::run::check_seats(car, seats)?;
+    let body = car.handles.body;
+    for s in seats {
+        let (x, y) = s.floor_point(car, body, car.body(body));
+        out.push((format!("seat {} acceleration", s.name), Output::Point { body, x, y, order: 2 }));
+    }
+    Ok(out)
+}
+
 /// The transmissibility of `seat` (on its cushion) at each of `freqs` \[Hz\]: its seat
 /// mass's vertical motion over its floor's, complex, for the car linearised about static
 /// (a seat's elements are linear) and driven by one road under every contact. The

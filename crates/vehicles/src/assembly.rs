@@ -138,6 +138,22 @@ pub struct CarModel {
     pub layout: Layout,
 }
 
+impl CarModel {
+    /// Each road contact's side, in the model's contact order: 0 left (and the one track
+    /// of the bicycle and the quarter car), 1 right — what a two-track road input (a
+    /// frequency response's anti-phase) drives, whether or not the two sides read one
+    /// road profile.
+    pub fn contact_sides(&self) -> Vec<usize> {
+        let mut sides = vec![0; self.model.ncontacts()];
+        for c in &self.handles.corners {
+            if c.name.ends_with("_right") {
+                sides[c.contact.index()] = 1;
+            }
+        }
+        sides
+    }
+}
+
 impl std::ops::Deref for CarModel {
     type Target = Model;
     fn deref(&self) -> &Model {

@@ -6,6 +6,7 @@ use anyhow::Result;
 
 use crate::args::*;
 use crate::solver::setting;
+use crate::BadInput;
 
 /// `jounce modes`: natural and damped frequencies, damping ratios and shapes.
 pub(crate) fn modes(case: CaseArgs) -> Result<()> {
@@ -42,8 +43,18 @@ pub(crate) fn modes(case: CaseArgs) -> Result<()> {
     Ok(())
 }
 
-/// `jounce frf`: transmissibility as CSV on stdout.
-pub(crate) fn frf(case: CaseArgs, f_min: f64, f_max: f64, points: usize) -> Result<()> {
+/// `jounce frf`: frequency responses as CSV on stdout (magnitude and phase of each output
+/// per metre of road, units in the header), and the Bode diagram with `--plot`.
+pub(crate) fn frf(
+    case: CaseArgs,
+    (f_min, f_max, points): (f64, f64, usize),
+    input: &str,
+    outputs: Vec<String>,
+    seats: Vec<jounce_ride::Seat>,
+    plot: Option<std::path::PathBuf>,
+    allow_undamped: bool,
+) -> Result<()> {
+    use jounce_linear::frf::{phase_deg, unit, Frf, Output, RoadInput};
     if !(f_min.is_finite() && f_min > 0.0) {
         return Err(setting("f_min", f_min, "must be a positive, finite frequency [Hz]"));
     }
@@ -53,15 +64,75 @@ pub(crate) fn frf(case: CaseArgs, f_min: f64, f_max: f64, points: usize) -> Resu
     if points < 2 {
         return Err(setting("points", points, "needs at least 2 frequencies"));
     }
-    let model = case.model()?;
-    let names: Vec<String> =
-        model.bodies().flat_map(|(_, n, b)| b.dof_names().iter().map(move |d| format!("{n}.{d}"))).collect();
+    let road = RoadInput::parse(input).ok_or_else(|| {
+        let known: Vec<&str> = RoadInput::ALL.iter().map(|r| r.name()).collect();
+        setting("input", input, &format!("one of {}", known.join(", ")))
+    })?;
+    let car = case.model()?;
+    let mut note = None;
+    if let Some(reason) = jounce_ride::spectral::undamped_at_rest(&car) {
+        if !allow_undamped {
+            return Err(BadInput(format!("{reason}; --allow-undamped gives its response anyway")).into());
+        }
+        crate::warn(&format!("{reason}: its response is given undamped (--allow-undamped)"));
+        note = Some("UNDAMPED: the dampers' damping at rest is zero".to_string());
+    }
+    let frf = Frf::new(&car).with_sides(car.contact_sides());
+    // A bicycle or quarter car has one track: its in-phase input is its left track's.
+    let road = if frf.tracks() < 2 && road == RoadInput::InPhase { RoadInput::Left } else { road };
+    let named = jounce_ride::spectral::frf_outputs(&car, &outputs, &seats).map_err(|e| {
+        let f = e.fields();
+        BadInput(if f.key == "output" { format!("--output {}: {}", f.value, f.reason) } else { e.to_string() })
+    })?;
+    let list: Vec<Output> = named.iter().map(|n| n.1).collect();
+    for (name, o) in &named {
+        frf.check_output(*o).map_err(|e| BadInput(format!("--output {name}: {e}")))?;
+    }
     let freqs: Vec<f64> = (0..points).map(|i| f_min * (f_max / f_min).powf(i as f64 / (points - 1) as f64)).collect();
-    let mut out = io::stdout().lock();
-    writeln!(out, "f_hz,{}", names.join(","))?;
-    for (f, mags) in jounce_linear::transmissibility(&model, &freqs) {
-        let cols: Vec<String> = mags.iter().map(|m| format!("{m:e}")).collect();
-        writeln!(out, "{f:e},{}", cols.join(","))?;
+    let h = frf.responses(road, &list, &freqs).map_err(|e| BadInput(format!("--input {input}: {e}")))?;
+    let mut text = format!(
+        "# frequency responses per metre of road height, input {} ({}), linearised about static equilibrium{}\n",
+        road.name(),
+        case.case_name(),
+        note.as_ref().map_or_else(String::new, |n| format!("; {n}"))
+    );
+    text += "f [Hz]";
+    for (name, o) in &named {
+        text += &format!(",{name} |H| [{}],{name} phase [deg]", unit(&car, *o));
+    }
+    text += "\n";
+    for (f, row) in freqs.iter().zip(&h) {
+        text += &format!("{f:e}");
+        for v in row {
+            text += &format!(",{:e},{:e}", v.norm(), phase_deg(*v));
+        }
+        text += "\n";
+    }
+    crate::output::stdout(&text)?;
+    if let Some(p) = plot {
+        let bode = jounce_figures::Bode {
+            title: format!("frequency response to the road, input {}", road.name()),
+            caption: format!(
+                "{}: {}, linearised about static equilibrium{}",
+                case.case_name(),
+                case.layout(),
+                note.map_or_else(String::new, |n| format!("; {n}"))
+            ),
+            freqs: freqs.clone(),
+            lines: named
+                .iter()
+                .enumerate()
+                .map(|(k, (name, o))| jounce_figures::BodeLine {
+                    label: name.clone(),
+                    unit: unit(&car, *o),
+                    magnitude: h.iter().map(|r| r[k].norm()).collect(),
+                    phase_deg: h.iter().map(|r| phase_deg(r[k])).collect(),
+                })
+                .collect(),
+        };
+        let png = p.extension().is_some_and(|e| e == "png");
+        let bytes = if png { bode.png()? } else { bode.svg()?.into_bytes() };
+        crate::output::write_output(&p, |w| Ok(w.write_all(&bytes)?))?;
     }
     Ok(())
 }

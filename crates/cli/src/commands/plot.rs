@@ -31,7 +31,7 @@ pub(crate) fn plot(
     };
     for n in numbers {
         let f = match jounce_figures::figure(&model, &trace, n) {
-            Ok(f) => f,
+            Ok(f) => f.with_caption(caption(&args, &case)),
             Err(e @ jounce_figures::FigureError::NotApplicable { .. }) if all => {
                 crate::output::note(&format!("skipped: {e}"));
                 continue;
@@ -53,4 +53,9 @@ pub(crate) fn plot(
         crate::output::note(&format!("wrote {}.*", stem.display()));
     }
     Ok(())
+}
+
+/// A figure's caption: the config the case came from, and what it ran.
+pub(crate) fn caption(args: &RunArgs, case: &jounce_case::Case) -> String {
+    format!("{}: {}", args.case.case_name(), case.describe())
 }

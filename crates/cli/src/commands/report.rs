@@ -21,6 +21,7 @@ pub(crate) fn report(args: RunArgs, output: PathBuf, no_validation: bool) -> Res
     for &n in &jounce_figures::NUMBERS {
         match jounce_figures::figure(&model, &trace, i64::from(n)) {
             Ok(f) => {
+                let f = f.with_caption(super::plot::caption(&args, &run_case));
                 let svg = jounce_figures::render_svg(&f)?;
                 figures.push((f, svg));
             }
