@@ -43,15 +43,12 @@ fn span(v: impl Iterator<Item = f64>, pad: f64) -> (f64, f64) {
     (lo - d, hi + d)
 }
 
-/// A colour bar's end label: four significant figures.
+/// A colour bar's end label: four significant figures, without an exponent.
 fn tick(v: f64) -> String {
     if v == 0.0 || !v.is_finite() {
         return format!("{v}");
     }
-    if v.abs() >= 1e5 || v.abs() < 1e-4 {
-        return format!("{v:.3e}");
-    }
-    let digits = (3 - v.abs().log10().floor() as i32).clamp(0, 12) as usize;
+    let digits = (3 - v.abs().log10().floor() as i32).clamp(0, 15) as usize;
     format!("{v:.digits$}")
 }
 
@@ -133,7 +130,14 @@ fn draw_scatter<DB: DrawingBackend>(p: &Scatter, root: &DrawingArea<DB, Shift>) 
     let (y0, y1) = span(p.points.iter().map(|q| q.1), 0.05);
     let (c0, c1) = span(p.points.iter().map(|q| q.2), 0.0);
     let mut chart = chart(&plot, &p.title, (x0, x1), (y0, y1))?;
-    house_style(&mut chart.configure_mesh(), &p.x_label, &p.y_label).draw().map_err(err)?;
+    let (xs, ys) = (x1 - x0, y1 - y0);
+    let xf = |v: &f64| crate::render::plain_tick(*v, xs);
+    let yf = |v: &f64| crate::render::plain_tick(*v, ys);
+    house_style(&mut chart.configure_mesh(), &p.x_label, &p.y_label)
+        .x_label_formatter(&xf)
+        .y_label_formatter(&yf)
+        .draw()
+        .map_err(err)?;
     let log = p.colour_log && c0 > 0.0;
     let scale = |c: f64| match (c1 > c0, log) {
         (false, _) => 0.5,
@@ -233,6 +237,10 @@ pub struct Carpet {
     pub value_label: String,
     /// (x, y, value) per design.
     pub points: Vec<(f64, f64, f64)>,
+    /// Draw the first factor's axis logarithmic (a factor sampled on a log scale).
+    pub x_log: bool,
+    /// The same for the second.
+    pub y_log: bool,
 }
 
 impl Draw for Carpet {
@@ -252,14 +260,41 @@ fn levels(v: impl Iterator<Item = f64>) -> Vec<f64> {
     l
 }
 
+/// `v` on an axis drawn logarithmic (`log`: its log10) or linear.
+fn axis(v: f64, log: bool) -> f64 {
+    if log {
+        v.log10()
+    } else {
+        v
+    }
+}
+
+/// Tick labels of an axis of [`axis`] coordinates: the value (10^v on a log axis) without
+/// exponents.
+fn axis_tick(v: f64, log: bool, span: f64) -> String {
+    if log {
+        crate::render::log_tick(10f64.powf(v))
+    } else {
+        crate::render::plain_tick(v, span)
+    }
+}
+
+/// Cells of the interpolated surface of a sampled (not gridded) design, per axis.
+const SURFACE_CELLS: usize = 48;
+
 fn draw_carpet<DB: DrawingBackend>(p: &Carpet, root: &DrawingArea<DB, Shift>) -> Result<(), FigureError> {
     root.fill(&WHITE).map_err(err)?;
     let (plot, bar) = root.split_horizontally(STUDY_SIZE.0 - 130);
     let (c0, c1) = span(p.points.iter().map(|q| q.2), 0.0);
     let scale = |c: f64| if c1 > c0 { (c - c0) / (c1 - c0) } else { 0.5 };
-    let (lx, ly) = (levels(p.points.iter().map(|q| q.0)), levels(p.points.iter().map(|q| q.1)));
+    // The design in axis coordinates (log10 of a log factor).
+    // A log axis only over positive values (log10 of 0 would make the axis infinite).
+    let x_log = p.x_log && p.points.iter().all(|q| q.0 > 0.0 && q.0.is_finite());
+    let y_log = p.y_log && p.points.iter().all(|q| q.1 > 0.0 && q.1.is_finite());
+    let pts: Vec<(f64, f64, f64)> = p.points.iter().map(|&(x, y, c)| (axis(x, x_log), axis(y, y_log), c)).collect();
+    let (lx, ly) = (levels(pts.iter().map(|q| q.0)), levels(pts.iter().map(|q| q.1)));
     // A grid: every (x level, y level) pair once. Cells span halfway to the neighbours.
-    let grid = lx.len() * ly.len() == p.points.len() && lx.len() > 1 && ly.len() > 1;
+    let grid = lx.len() * ly.len() == pts.len() && lx.len() > 1 && ly.len() > 1;
     let edges = |l: &[f64]| -> Vec<f64> {
         let mut e = vec![l[0] - (l[1] - l[0]) / 2.0];
         e.extend(l.windows(2).map(|w| (w[0] + w[1]) / 2.0));
@@ -270,23 +305,63 @@ fn draw_carpet<DB: DrawingBackend>(p: &Carpet, root: &DrawingArea<DB, Shift>) ->
         let (ex, ey) = (edges(&lx), edges(&ly));
         (ex[0], ex[ex.len() - 1], ey[0], ey[ey.len() - 1])
     } else {
-        let ((a, b), (c, d)) = (span(p.points.iter().map(|q| q.0), 0.05), span(p.points.iter().map(|q| q.1), 0.05));
+        let ((a, b), (c, d)) = (span(pts.iter().map(|q| q.0), 0.02), span(pts.iter().map(|q| q.1), 0.02));
         (a, b, c, d)
     };
     let mut chart = chart(&plot, &p.title, (x0, x1), (y0, y1))?;
-    house_style(&mut chart.configure_mesh(), &p.x_label, &p.y_label).disable_mesh().draw().map_err(err)?;
+    let (xs, ys) = (x1 - x0, y1 - y0);
+    let xf = |v: &f64| axis_tick(*v, x_log, xs);
+    let yf = |v: &f64| axis_tick(*v, y_log, ys);
+    house_style(&mut chart.configure_mesh(), &p.x_label, &p.y_label)
+        .x_label_formatter(&xf)
+        .y_label_formatter(&yf)
+        .disable_mesh()
+        .draw()
+        .map_err(err)?;
     if grid {
         let (ex, ey) = (edges(&lx), edges(&ly));
         chart
-            .draw_series(p.points.iter().map(|&(x, y, c)| {
+            .draw_series(pts.iter().map(|&(x, y, c)| {
                 let i = lx.iter().position(|v| *v == x).expect("a level");
                 let j = ly.iter().position(|v| *v == y).expect("a level");
                 Rectangle::new([(ex[i], ey[j]), (ex[i + 1], ey[j + 1])], viridis(scale(c)).filled())
             }))
             .map_err(err)?;
     } else {
+        // A sampled design: the surface interpolated between the designs (inverse-distance
+        // weighting, power 2, in axis coordinates scaled to the unit square), the designs
+        // drawn on it.
+        let n = SURFACE_CELLS;
+        let (dx, dy) = ((x1 - x0) / n as f64, (y1 - y0) / n as f64);
+        let value = |x: f64, y: f64| {
+            let (mut num, mut den) = (0.0, 0.0);
+            for &(px, py, c) in &pts {
+                let d2 = ((x - px) / (x1 - x0)).powi(2) + ((y - py) / (y1 - y0)).powi(2);
+                if d2 < 1e-24 {
+                    return c;
+                }
+                num += c / d2;
+                den += 1.0 / d2;
+            }
+            num / den
+        };
+        let cells = (0..n).flat_map(|i| (0..n).map(move |j| (i, j)));
         chart
-            .draw_series(p.points.iter().map(|&(x, y, c)| Circle::new((x, y), 6, viridis(scale(c)).filled())))
+            .draw_series(cells.map(|(i, j)| {
+                let (x, y) = (x0 + (i as f64 + 0.5) * dx, y0 + (j as f64 + 0.5) * dy);
+                let c = value(x, y);
+                Rectangle::new(
+                    [(x0 + i as f64 * dx, y0 + j as f64 * dy), (x0 + (i + 1) as f64 * dx, y0 + (j + 1) as f64 * dy)],
+                    viridis(scale(c)).filled(),
+                )
+            }))
+            .map_err(err)?;
+        chart
+            .draw_series(pts.iter().map(|&(x, y, c)| {
+                EmptyElement::at((x, y))
+                    + Circle::new((0, 0), 5, viridis(scale(c)).filled())
+                    + Circle::new((0, 0), 5, BLACK.stroke_width(1))
+            }))
             .map_err(err)?;
     }
     colour_bar(&bar, &p.value_label, c0, c1)
@@ -304,6 +379,8 @@ pub struct Effects {
     pub outputs: Vec<String>,
     /// `curves[row][column]`: (factor value, mean output) points.
     pub curves: Vec<Vec<Vec<(f64, f64)>>>,
+    /// Per factor (column): draw its axis logarithmic (a factor sampled on a log scale).
+    pub factor_log: Vec<bool>,
 }
 
 impl Draw for Effects {
@@ -325,6 +402,8 @@ fn draw_effects<DB: DrawingBackend>(p: &Effects, root: &DrawingArea<DB, Shift>) 
         let (y0, y1) = span(row.iter().flatten().map(|q| q.1), 0.1);
         for (c, pts) in row.iter().enumerate() {
             let area = &cells[r * p.factors.len() + c];
+            let log = p.factor_log.get(c).copied().unwrap_or(false) && pts.iter().all(|q| q.0 > 0.0 && q.0.is_finite());
+            let pts: Vec<(f64, f64)> = pts.iter().map(|&(x, y)| (axis(x, log), y)).collect();
             let (x0, x1) = span(pts.iter().map(|q| q.0), 0.05);
             let mut chart = ChartBuilder::on(area)
                 .margin(8)
@@ -333,7 +412,12 @@ fn draw_effects<DB: DrawingBackend>(p: &Effects, root: &DrawingArea<DB, Shift>) 
                 .build_cartesian_2d(x0..x1, y0..y1)
                 .map_err(err)?;
             let ylab = if c == 0 { p.outputs[r].as_str() } else { "" };
+            let (xs, ys) = (x1 - x0, y1 - y0);
+            let xf = |v: &f64| axis_tick(*v, log, xs);
+            let yf = |v: &f64| crate::render::plain_tick(*v, ys);
             house_style(&mut chart.configure_mesh(), &p.factors[c], ylab)
+                .x_label_formatter(&xf)
+                .y_label_formatter(&yf)
                 .x_labels(4)
                 .y_labels(5)
                 .draw()
@@ -399,6 +483,8 @@ mod tests {
             y_label: "y".into(),
             value_label: "v".into(),
             points: pts,
+            x_log: false,
+            y_log: true,
         };
         assert!(c.svg().unwrap().contains("carpet"));
         let e = Effects {
@@ -406,6 +492,7 @@ mod tests {
             factors: vec!["f".into(), "g".into()],
             outputs: vec!["o".into()],
             curves: vec![vec![vec![(0.0, 1.0), (1.0, 2.0)], vec![(0.0, 1.5), (1.0, 1.4)]]],
+            factor_log: vec![false, false],
         };
         assert!(e.svg().unwrap().contains("effects"));
         let f = Families {
@@ -420,10 +507,11 @@ mod tests {
         };
         let svg = f.svg().unwrap();
         assert!(svg.contains("families") && svg.contains("two") && svg.contains("non-dominated (2)"));
-        // Four significant figures at the colour bar's ends, zero and extremes included.
+        // Four significant figures at the colour bar's ends, zero and extremes included,
+        // never in exponent notation.
         assert_eq!(
             [tick(0.0), tick(6000.0), tick(0.7280), tick(1.2e-6), tick(2.5e7)],
-            ["0", "6000", "0.7280", "1.200e-6", "2.500e7"]
+            ["0", "6000", "0.7280", "0.000001200", "25000000"]
         );
     }
 }

@@ -61,11 +61,12 @@ fn every_figure_is_drawn_for_every_model_at_its_size() {
             }
             let f = r.unwrap_or_else(|e| panic!("{layout:?} fig {n}: {e}"));
             let (w, h) = f.size();
-            // One panel column, or one per side of the full car; 340 px a row, 480 a lone row.
+            // One panel column, or one per side of the full car; 340 px a row, 480 a lone row,
+            // under a 64-px strip of title and caption.
             let cols = if matches!(layout, Layout::Full) { 2 } else { 1 };
             assert_eq!(f.grid.1, cols, "{layout:?} fig {n}");
             assert_eq!(w, if cols == 1 { 1100 } else { 1500 });
-            assert_eq!(h, 44 + if f.grid.0 == 1 { 480 } else { 340 * f.grid.0 as u32 });
+            assert_eq!(h, 64 + if f.grid.0 == 1 { 480 } else { 340 * f.grid.0 as u32 });
             assert!(f.panels.len() <= f.grid.0 * f.grid.1 && f.panels.len() > (f.grid.0 - 1) * f.grid.1);
             let svg = render_svg(&f).unwrap();
             assert_eq!(svg_size(&svg), (w, h), "{layout:?} fig {n}");
@@ -97,9 +98,8 @@ fn figure_data_are_the_simulated_channels() {
                     // A unit conversion only: the same product of the same numbers.
                     let want: Vec<f64> = channel(&trace, name).iter().map(|v| v * scale).collect();
                     assert_eq!(c.values, want, "{layout:?} fig {n} column {}", c.name);
+                    // The data stay in SI (the renderer picks a prefix per panel); angles in degrees.
                     let expected = match c.unit {
-                        "mm" | "mm/s" | "mm/s²" => 1e3,
-                        "kN" => 1e-3,
                         "°" | "°/s" => 180.0 / std::f64::consts::PI,
                         _ => 1.0,
                     };
@@ -141,8 +141,8 @@ fn the_force_balance_panel_shows_a_zero_difference_and_fails_a_wrong_mass() {
         // Round-off of sums of ~5 forces of up to 1e4 N (static loads included): < 1e-10 N.
         assert!(peak(diff) < 1e-10, "fig {n}: {}", peak(diff));
         // The dynamic force is kN-sized, so the panel is not trivially zero.
-        assert!(peak(sum) > 0.5, "fig {n}: {}", peak(sum));
-        let d: Vec<f64> = m_zdd.iter().zip(sum).map(|(a, b)| (a - b) * 1e3).collect();
+        assert!(peak(sum) > 500.0, "fig {n}: {}", peak(sum));
+        let d: Vec<f64> = m_zdd.iter().zip(sum).map(|(a, b)| a - b).collect();
         assert!(peak(&d) < 1e-10);
         // The tire, damper and spring are on the forces panel (the stops never engage).
         let labels: Vec<&str> = f.panels[0].series.iter().map(|s| s.label.as_str()).collect();
@@ -172,14 +172,18 @@ fn the_damping_points_lie_on_the_law_and_a_wrong_law_shows() {
         let d: Vec<f64> = force.iter().zip(law).map(|(a, b)| a - b).collect();
         assert!(peak(&d) <= 1e-12 * peak(force), "{corner}: {}", peak(&d));
         // Both directions visited: compression and rebound points.
-        assert!(rate.iter().any(|v| *v < -100.0) && rate.iter().any(|v| *v > 100.0));
-        // The drawn law is the quadratic c·v·|v| with the preset's c (per corner): F = −c·v|v|.
+        assert!(rate.iter().any(|v| *v < -0.1) && rate.iter().any(|v| *v > 0.1));
+        // The drawn law in the damper-dyno convention is +c·v·|v| with the preset's c (one
+        // damper, + in rebound): the element's force is −c·v|v| (+ pushes apart).
         let p = f.panels.iter().find(|p| p.title.starts_with(&format!("damper.{corner}:"))).unwrap();
         let DamperSpec::Quadratic { c } = spec.front.damper else { panic!("the reference damper is quadratic") };
-        for &(v_mm, f_kn) in &p.curves[0].points {
-            let v = v_mm * 1e-3;
-            assert!((f_kn * 1e3 + c * v * v.abs()).abs() <= 1e-9 * (1.0 + c * v * v), "{corner} at {v_mm} mm/s");
+        for &(v, f_dyno) in &p.curves[0].points {
+            assert!((f_dyno - c * v * v.abs()).abs() <= 1e-9 * (1.0 + c * v * v), "{corner} at {v} m/s");
         }
+        // The points drawn are the recorded force, sign-flipped: rebound (v > 0) is + force.
+        let dyno = column(&f, &format!("damper.{corner}.dyno_force"));
+        assert!(force.iter().zip(dyno).all(|(a, b)| *b == -*a));
+        assert!(rate.iter().zip(dyno).filter(|(v, _)| v.abs() > 0.05).all(|(v, f)| v.signum() == f.signum()));
     }
     // Negative control: the trace read with 10 % more damping is off the law.
     let mut stiffer = spec.clone();
@@ -208,12 +212,12 @@ fn the_rear_road_starts_a_wheelbase_later_on_fig_3() {
         if tk <= delay {
             assert_eq!(rear[k], 0.0, "flat before A/v at t = {tk}");
         } else {
-            // z02(t) = z01(t − A/v): 30 mm · sin(2π·3·(t − A/v)) [mm].
-            let want = 30.0 * (2.0 * std::f64::consts::PI * 3.0 * (tk - delay)).sin();
-            assert!((rear[k] - want).abs() < 1e-9, "t = {tk}: {} vs {want}", rear[k]);
+            // z02(t) = z01(t − A/v): 30 mm · sin(2π·3·(t − A/v)) [m].
+            let want = 0.03 * (2.0 * std::f64::consts::PI * 3.0 * (tk - delay)).sin();
+            assert!((rear[k] - want).abs() < 1e-12, "t = {tk}: {} vs {want}", rear[k]);
         }
-        let want = 30.0 * (2.0 * std::f64::consts::PI * 3.0 * tk).sin();
-        assert!((front[k] - want).abs() < 1e-9);
+        let want = 0.03 * (2.0 * std::f64::consts::PI * 3.0 * tk).sin();
+        assert!((front[k] - want).abs() < 1e-12);
     }
 }
 
@@ -311,4 +315,91 @@ fn applicability_is_decided_from_the_model_alone() {
         }
         assert_eq!(applies(&model, 2), Err(FigureError::Unknown { number: 2 }));
     }
+}
+
+/// The text of an SVG's `<text>` elements (tick labels, axis labels, titles, legends).
+fn texts(svg: &str) -> Vec<String> {
+    let mut out = vec![];
+    let mut rest = svg;
+    while let Some(i) = rest.find("<text") {
+        let after = &rest[i..];
+        let (Some(a), Some(b)) = (after.find('>'), after.find("</text>")) else { break };
+        out.push(after[a + 1..b].trim().to_string());
+        rest = &after[b..];
+    }
+    out
+}
+
+/// A number in exponent notation (`8.0e4`, `1e-1`, `3E+2`) anywhere in `s`.
+fn has_exponent(s: &str) -> bool {
+    let c: Vec<char> = s.chars().collect();
+    (1..c.len().saturating_sub(1)).any(|i| {
+        let next = if matches!(c[i + 1], '-' | '+') { c.get(i + 2) } else { Some(&c[i + 1]) };
+        matches!(c[i], 'e' | 'E') && c[i - 1].is_ascii_digit() && next.is_some_and(|d| d.is_ascii_digit())
+    })
+}
+
+/// Every figure kind, for the quarter car, the bicycle and the full car, on the paper's
+/// sine and on an ISO 8608 class-C road at 80 km/h (where a wheel's acceleration is tens
+/// of m/s² and the body's a tenth of it): every text the SVG holds is free of exponent
+/// notation (the renderer picks a prefixed unit per axis, and log axes write 10⁻⁶), and
+/// every axis label carries its unit.
+#[test]
+fn every_figure_kind_has_plain_ticks_and_units_on_the_sine_and_on_class_c() {
+    let mut rough = reference_case();
+    rough.speed_kmh = 80.0;
+    rough.road.left = jounce_vehicles::spec::ProfileSpec::iso8608_class("C", 300.0, 1);
+    let layouts = [Layout::Quarter(Axle::Front), Layout::Bicycle, Layout::Full];
+    let mut drawn = 0;
+    for (road, spec) in [("sine", reference_case()), ("class C", rough)] {
+        for layout in layouts {
+            let model = build(&spec, layout).unwrap();
+            let trace = Trace::record(&model, &mut Rk4::new(1e-3), 3.0).unwrap();
+            for n in NUMBERS {
+                let Ok(f) = figure(&model, &trace, i64::from(n)) else { continue };
+                let svg = render_svg(&f.clone().with_caption("a caption")).unwrap();
+                for t in texts(&svg) {
+                    assert!(!has_exponent(&t), "{road} {layout:?} fig {n}: `{t}`");
+                }
+                for p in &f.panels {
+                    assert!(
+                        p.x_label.contains('[') && p.y_label.contains('['),
+                        "{road} {layout:?} fig {n}: {}",
+                        p.title
+                    );
+                }
+                drawn += 1;
+            }
+        }
+    }
+    assert_eq!(drawn, 2 * (6 + 9 + 9), "every figure that applies, twice");
+    // The renderer's units: a class-C wheel acceleration of ~30 m/s² is drawn in m/s²,
+    // a force-balance residual of ~1e-12 N in pN — plain numbers either way.
+    let (model, trace) = run(&reference_case(), Layout::Bicycle);
+    let svg = render_svg(&figure(&model, &trace, 7).unwrap()).unwrap();
+    let t = texts(&svg);
+    assert!(t.iter().any(|s| s.contains("[pN]") || s.contains("[fN]") || s.contains("[nN]")), "{t:?}");
+    // The negative control: the detector finds what the old tick labels wrote.
+    assert!(has_exponent("8.0e4") && has_exponent("1e-1") && !has_exponent("10⁻⁶") && !has_exponent("base"));
+}
+
+/// Bode diagrams and log–log plots write powers of ten as 10ⁿ, and their axes carry units.
+#[test]
+fn log_axes_write_powers_of_ten_without_exponents() {
+    let freqs: Vec<f64> = (0..40).map(|k| 0.1 * 1.2f64.powi(k)).collect();
+    let b = jounce_figures::Bode {
+        title: "t".into(),
+        caption: "c".into(),
+        freqs: freqs.clone(),
+        lines: vec![jounce_figures::BodeLine {
+            label: "body.z".into(),
+            unit: "m/m".into(),
+            magnitude: freqs.iter().map(|f| 1e-7 / f).collect(),
+            phase_deg: freqs.iter().map(|f| -90.0 + f).collect(),
+        }],
+    };
+    let t = texts(&b.svg().unwrap());
+    assert!(t.iter().all(|s| !has_exponent(s)), "{t:?}");
+    assert!(t.iter().any(|s| s == "magnitude [m/m]") && t.iter().any(|s| s == "phase [deg]"), "{t:?}");
+    assert!(t.iter().any(|s| s.starts_with("10⁻")), "{t:?}");
 }

@@ -190,6 +190,7 @@ pub fn study(family: Family, road: Road, load: Load, scale: f64) -> Result<Study
         .map_err(|e| e.to_string())?;
     let model = jounce_vehicles::build(&spec, case.layout().map_err(|e| e.to_string())?).map_err(|e| e.to_string())?;
     let outputs = OUTPUTS.iter().map(|o| Output::parse(o, &model, &seats)).collect::<Result<Vec<_>, _>>()?;
+    let labels = outputs.iter().map(|o| o.describe(&model)).map(|(u, w)| format!("{w} [{u}]")).collect();
     Ok(Study {
         origin: format!("{} on {}, {} load, at {scale}", family.name(), road.name(), load.name()),
         dir: PathBuf::new(),
@@ -199,6 +200,7 @@ pub fn study(family: Family, road: Road, load: Load, scale: f64) -> Result<Study
         factors: vec![],
         points: vec![vec![]],
         outputs,
+        labels,
         inputs: vec![],
     })
 }

@@ -94,7 +94,11 @@ impl Output {
     /// Its unit, and what it is in words: from the metric table, or the channel's own.
     pub fn describe(&self, model: &Model) -> (String, String) {
         match self {
-            Output::Metric(m, what) => (m.unit.to_string(), format!("{what}, {}", m.description)),
+            Output::Metric(m, what) => {
+                // The metric's meaning without its standard's clause (the axis has no room).
+                let d = m.description.split(" (").next().unwrap_or(m.description);
+                (m.unit.to_string(), format!("{what}: {d}"))
+            }
             Output::Peak(ch) | Output::Rms(ch) => {
                 let c = model.channels().iter().find(|c| &c.name == ch).expect("checked in parse");
                 let how = if matches!(self, Output::Peak(_)) { "peak |value|" } else { "r.m.s." };

@@ -168,6 +168,9 @@ pub struct Study {
     pub points: Vec<Vec<f64>>,
     /// Outputs, in column order.
     pub outputs: Vec<Output>,
+    /// Each output's axis label: what it is and its unit, from the metric table or the
+    /// channel (`driver, Wk-weighted r.m.s. vertical acceleration … [m/s^2]`).
+    pub labels: Vec<String>,
     /// The files this study reads (the study file, its base config, their road files): no
     /// output may be one of them.
     pub inputs: Vec<PathBuf>,
@@ -274,8 +277,18 @@ impl Study {
                 inputs.push(base_dir.join(f));
             }
         }
-        let mut study =
-            Study { origin: origin.into(), dir: base_dir, base, case, seats, factors, points, outputs: vec![], inputs };
+        let mut study = Study {
+            origin: origin.into(),
+            dir: base_dir,
+            base,
+            case,
+            seats,
+            factors,
+            points,
+            outputs: vec![],
+            labels: vec![],
+            inputs,
+        };
         // The factors must be config keys: set at their first design's values, the base
         // car must still parse (an unknown key, a string where a number goes, fail here);
         // a value the car cannot take (a negative mass) fails that design's row instead.
@@ -348,6 +361,8 @@ impl Study {
             if study.outputs.contains(&out) {
                 return Err(invalid(format!("outputs[{i}]"), o, "listed twice"));
             }
+            let (unit, what) = out.describe(&model);
+            study.labels.push(format!("{what} [{unit}]"));
             study.outputs.push(out);
         }
         Ok(study)

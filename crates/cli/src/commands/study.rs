@@ -266,7 +266,6 @@ fn plot(
     crate::output::prepare_dir(out_dir, "--out-dir")?;
     let obj = objectives_or_default(s, objectives)?;
     let keys = s.keys();
-    let name = Path::new(&s.origin).file_name().map_or(s.origin.clone(), |n| n.to_string_lossy().into_owned());
     let colour = factor_index(s, colour.as_deref().unwrap_or(&keys[0]), "--colour")?;
     let ran: Vec<(&[f64], &[f64])> =
         t.rows.iter().filter_map(|r| r.outcome.as_ref().ok().map(|o| (r.factors.as_slice(), o.as_slice()))).collect();
@@ -274,6 +273,10 @@ fn plot(
         return Err(BadInput("no design of the results ran: nothing to plot".into()).into());
     }
     let col = |o: &str| t.outputs.iter().position(|n| n == o).expect("checked");
+    // Axes labelled by what the output is and its unit (the metric table's), titles by
+    // what is plotted; a factor sampled on a log scale gets a log axis.
+    let label = |o: &str| s.labels[s.output_names().iter().position(|n| n == o).expect("checked")].clone();
+    let is_log = |i: usize| matches!(s.factors[i].range, Some((_, jounce_study::spec::Scale::Log)));
     let mut written = vec![];
     let mut save = |stem: &str, svg: String, png: Vec<u8>| -> Result<()> {
         if format != FormatArg::Png {
@@ -295,12 +298,12 @@ fn plot(
             .filter_map(|i| t.rows[i].outcome.as_ref().ok().map(|o| (o[a], o[b])))
             .collect();
         let sc = Scatter {
-            title: format!("{name}: {} against {} ({} designs)", obj[1], obj[0], ran.len()),
-            x_label: obj[0].clone(),
-            y_label: obj[1].clone(),
+            title: format!("{} against {} ({} designs; ringed: the non-dominated)", obj[1], obj[0], ran.len()),
+            x_label: label(&obj[0]),
+            y_label: label(&obj[1]),
             colour_label: keys[colour].clone(),
             points: ran.iter().map(|(f, o)| (o[a], o[b], f[colour])).collect(),
-            colour_log: matches!(s.factors[colour].range, Some((_, jounce_study::spec::Scale::Log))),
+            colour_log: is_log(colour),
             front,
         };
         save("pareto", sc.svg()?, sc.png()?)?;
@@ -313,11 +316,13 @@ fn plot(
         let (i, j) = (factor_index(s, &pair[0], "--carpet")?, factor_index(s, &pair[1], "--carpet")?);
         let k = col(&obj[0]);
         let c = Carpet {
-            title: format!("{name}: {} over {} and {}", obj[0], pair[0], pair[1]),
+            title: format!("{} over {} and {}", obj[0], pair[0], pair[1]),
             x_label: pair[0].clone(),
             y_label: pair[1].clone(),
-            value_label: obj[0].clone(),
+            value_label: format!("{} [{}]", obj[0], unit_of(&label(&obj[0]))),
             points: ran.iter().map(|(f, o)| (f[i], f[j], o[k])).collect(),
+            x_log: is_log(i),
+            y_log: is_log(j),
         };
         save("carpet", c.svg()?, c.png()?)?;
     }
@@ -334,9 +339,20 @@ fn plot(
                 .collect()
         })
         .collect();
-    let e = Effects { title: format!("{name}: main effects"), factors: keys.clone(), outputs: obj.clone(), curves };
+    let e = Effects {
+        title: format!("main effects ({} designs)", ran.len()),
+        factors: keys.clone(),
+        outputs: obj.iter().map(|o| format!("{o} [{}]", unit_of(&label(o)))).collect(),
+        curves,
+        factor_log: (0..keys.len()).map(is_log).collect(),
+    };
     save("effects", e.svg()?, e.png()?)?;
     let list: String = written.iter().map(|p| format!("{}\n", p.display())).collect();
     crate::output::stdout(&list)?;
     Ok(())
+}
+
+/// The unit in a label's last `[...]`.
+fn unit_of(label: &str) -> &str {
+    label.rsplit_once('[').and_then(|(_, u)| u.strip_suffix(']')).unwrap_or("")
 }
