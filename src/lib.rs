@@ -24,6 +24,7 @@
 //! ```
 
 pub use jounce_case as case;
+pub mod gallery;
 pub use jounce_figures as figures;
 #[cfg(feature = "jit")]
 pub use jounce_jit as jit;

@@ -6,38 +6,46 @@
 
 use std::path::Path;
 
-use jounce::figures::{figure, render_png, NUMBERS};
-use jounce::solvers::{Rk4, Trace};
-use jounce::vehicles::{build, reference_case, Layout};
+use jounce::figures::NUMBERS;
 
 #[test]
 fn committed_figures_are_current() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let readme = std::fs::read_to_string(root.join("README.md")).unwrap();
-    for (layout, dir) in [(Layout::Bicycle, "bicycle"), (Layout::Full, "full")] {
-        let model = build(&reference_case(), layout).unwrap();
-        // What `jounce plot --all` runs by default: RK4 at 1 ms over 0–5 s.
-        let trace = Trace::record(&model, &mut Rk4::new(1e-3), 5.0).unwrap();
-        let mut expected = vec![];
-        for n in NUMBERS {
-            let f = figure(&model, &trace, i64::from(n)).unwrap();
-            let name = format!("{}.png", f.stem());
-            let path = root.join("docs/figures").join(dir).join(&name);
-            let committed = std::fs::read(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
-            let drawn = render_png(&f).unwrap();
-            assert!(committed == drawn, "{} is stale: regenerate it (README, Figures)", path.display());
-            if layout == Layout::Bicycle {
+    for (model, dir) in [("bicycle", "bicycle"), ("full", "full")] {
+        // The README's command: `jounce plot --all`, RK4 at 1 ms over 0–5 s, with its caption.
+        let out = tempfile::tempdir().unwrap();
+        let o = std::process::Command::new(env!("CARGO_BIN_EXE_jounce"))
+            .args(["plot", "--all", "--format", "png", "--model", model, "--out-dir", out.path().to_str().unwrap()])
+            .current_dir(root)
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let names = |d: &Path| -> Vec<String> {
+            let mut v: Vec<String> =
+                std::fs::read_dir(d).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).collect();
+            v.sort();
+            v
+        };
+        let drawn = names(out.path());
+        assert_eq!(drawn.len(), NUMBERS.len(), "{drawn:?}");
+        assert_eq!(
+            names(&root.join("docs/figures").join(dir)),
+            drawn,
+            "docs/figures/{dir} holds exactly the current figures"
+        );
+        for name in &drawn {
+            let path = root.join("docs/figures").join(dir).join(name);
+            let committed = std::fs::read(&path).unwrap();
+            assert!(
+                committed == std::fs::read(out.path().join(name)).unwrap(),
+                "{} is stale: regenerate it (README, Figures)",
+                path.display()
+            );
+            if dir == "bicycle" {
                 assert!(readme.contains(&format!("docs/figures/{dir}/{name}")), "README shows {name}");
             }
-            expected.push(name);
         }
-        let mut present: Vec<String> = std::fs::read_dir(root.join("docs/figures").join(dir))
-            .unwrap()
-            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-            .collect();
-        present.sort();
-        expected.sort();
-        assert_eq!(present, expected, "docs/figures/{dir} holds exactly the current figures");
     }
 }
 
@@ -191,4 +199,29 @@ fn the_outputs_table_is_the_metric_table() {
         body.lines().skip(1).filter(|l| !l.trim().is_empty()).map(|l| format!("{}\n", l.trim_start())).collect();
     let want = jounce::ride::catalog::markdown();
     assert!(table == want, "docs/studies.md's outputs table is stale; it must read (indented by two spaces):\n{want}");
+}
+
+/// The figure gallery (docs/figures.md and docs/figures/gallery/) is what
+/// `cargo run --release --example gallery` draws today, byte for byte, and every figure
+/// the page shows exists.
+#[test]
+fn the_figure_gallery_is_current() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let files = jounce::gallery::files().unwrap();
+    for (name, bytes) in &files {
+        let committed = std::fs::read(root.join(name)).unwrap_or_else(|e| panic!("{name}: {e}"));
+        assert!(committed == *bytes, "{name} is stale: run `cargo run --release --example gallery`");
+    }
+    let page = std::fs::read_to_string(root.join("docs/figures.md")).unwrap();
+    for link in page.split("](").skip(1).filter_map(|s| s.split(')').next()) {
+        assert!(root.join("docs").join(link).is_file(), "docs/figures.md shows {link}, which is missing");
+    }
+    let mut present: Vec<String> = std::fs::read_dir(root.join(jounce::gallery::DIR).join("full_class_c"))
+        .unwrap()
+        .map(|e| format!("{}/full_class_c/{}", jounce::gallery::DIR, e.unwrap().file_name().to_string_lossy()))
+        .collect();
+    present.sort();
+    let mut made: Vec<String> = files.iter().map(|f| f.0.clone()).filter(|f| f.contains("/full_class_c/")).collect();
+    made.sort();
+    assert_eq!(present, made, "the gallery's folder holds exactly its figures");
 }

@@ -6,7 +6,9 @@
 use plotters::prelude::*;
 
 use crate::figure::FigureError;
-use crate::render::{house_legend, house_style, log_tick, plain_tick, to_png, to_svg, Draw, PALETTE};
+use crate::render::{
+    emptiest_corner, house_legend_at, house_style, log_tick, plain_tick, to_png, to_svg, Draw, PALETTE,
+};
 
 /// One output's response.
 #[derive(Clone, Debug, PartialEq)]
@@ -122,7 +124,15 @@ fn draw<DB: DrawingBackend>(b: &Bode, root: &DrawingArea<DB, plotters::coord::Sh
                 .label(l.label.clone())
                 .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 22, y)], color.stroke_width(3)));
         }
-        house_legend(&mut chart).map_err(err)?;
+        let (lx, ly) = ((f1 / f0).log10(), (y1 / y0).log10());
+        let pts = b.lines.iter().filter(|l| l.unit == *unit).flat_map(|l| {
+            b.freqs
+                .iter()
+                .zip(&l.magnitude)
+                .filter(|p| *p.1 > 0.0)
+                .map(|(f, m)| ((f / f0).log10() / lx, (m / y0).log10() / ly))
+        });
+        house_legend_at(&mut chart, emptiest_corner(pts)).map_err(err)?;
     }
     let area = &areas[units.len()];
     let mut chart = ChartBuilder::on(area)
@@ -159,6 +169,11 @@ fn draw<DB: DrawingBackend>(b: &Bode, root: &DrawingArea<DB, plotters::coord::Sh
             }
         }
     }
-    house_legend(&mut chart).map_err(err)?;
+    let lx = (f1 / f0).log10();
+    let pts = b
+        .lines
+        .iter()
+        .flat_map(|l| b.freqs.iter().zip(&l.phase_deg).map(|(f, p)| ((f / f0).log10() / lx, (p + 180.0) / 360.0)));
+    house_legend_at(&mut chart, emptiest_corner(pts)).map_err(err)?;
     Ok(())
 }

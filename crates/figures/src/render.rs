@@ -159,7 +159,7 @@ pub(crate) fn plain_tick(v: f64, span: f64) -> String {
     format!("{v:.decimals$}")
 }
 
-/// Tick labels on a log axis: plain numbers from 0.001 to 10 000, powers of ten as
+/// Tick labels on a log axis: plain numbers from 0.001 to 1000, powers of ten as
 /// `10⁻⁶`, `10⁸` beyond (never `1e-6`).
 pub(crate) fn log_tick(v: f64) -> String {
     if !(v.is_finite() && v > 0.0) {
@@ -167,7 +167,7 @@ pub(crate) fn log_tick(v: f64) -> String {
     }
     let k = v.log10().round();
     let is_decade = (v / 10f64.powf(k) - 1.0).abs() < 1e-9;
-    if (1e-3..=1e4).contains(&v) {
+    if (1e-3..=1e3).contains(&v) {
         let decimals = if v >= 1.0 { 0 } else { (-v.log10().floor()) as usize };
         return format!("{v:.decimals$}");
     }
@@ -337,7 +337,48 @@ fn draw_panel<DB: DrawingBackend>(
             }
         }
     }
-    house_legend(&mut chart)
+    // The legend in the corner the data leave emptiest, so it hides no trace (the
+    // damping law runs through the upper right corner, a time trace often through all).
+    let unit = |(x, y): (f64, f64)| ((x - x0) / (x1 - x0), (y - y0) / (y1 - y0));
+    let series = panel.series.iter().flat_map(|s| col(s.x).iter().map(|v| v / fx).zip(col(s.y).iter().map(|v| v / fy)));
+    let curves = panel.curves.iter().flat_map(|c| c.points.iter().map(|p| (p.0 / fx, p.1 / fy)));
+    house_legend_at(&mut chart, emptiest_corner(series.chain(curves).map(unit)))
+}
+
+/// The corner of a plot (upper right first) that the fewest of `points` (in the plot's
+/// unit square, x right, y up) fall in: where a legend hides the least.
+pub(crate) fn emptiest_corner(points: impl Iterator<Item = (f64, f64)>) -> SeriesLabelPosition {
+    let mut hits = [0usize; 4];
+    for (u, v) in points {
+        let (left, right, top, bottom) = (u < 0.4, u > 0.6, v > 0.7, v < 0.3);
+        if let Some(k) = [top && right, top && left, bottom && right, bottom && left].iter().position(|c| *c) {
+            hits[k] += 1;
+        }
+    }
+    match (0..4).min_by_key(|&k| hits[k]).unwrap_or(0) {
+        0 => SeriesLabelPosition::UpperRight,
+        1 => SeriesLabelPosition::UpperLeft,
+        2 => SeriesLabelPosition::LowerRight,
+        _ => SeriesLabelPosition::LowerLeft,
+    }
+}
+
+/// The house legend at `at`, on a translucent white box.
+pub(crate) fn house_legend_at<'a, DB, CT>(
+    chart: &mut ChartContext<'a, DB, CT>,
+    at: SeriesLabelPosition,
+) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>>
+where
+    DB: DrawingBackend + 'a,
+    CT: CoordTranslate,
+{
+    chart
+        .configure_series_labels()
+        .position(at)
+        .background_style(WHITE.mix(0.85))
+        .border_style(RGBColor(160, 160, 160))
+        .label_font(("sans-serif", 14))
+        .draw()
 }
 
 /// The house legend: upper right, on a translucent white box.
