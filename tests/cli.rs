@@ -498,8 +498,14 @@ fn validate_prints_the_table_and_writes_json_and_markdown() {
     // About the design position (level body); natural and damped frequencies labelled.
     assert!(text.contains("design position") && text.contains("f_n [Hz]") && text.contains("f_d [Hz]"), "{text}");
     assert!(text.contains("1.3790"), "bounce mode of the reference bicycle: {text}");
+    // The reference car's quadratic dampers have no damping at rest: refused, with why.
     let o = jounce(&["frf", "--points", "3"]);
-    assert_eq!(String::from_utf8(o.stdout).unwrap().lines().count(), 4);
+    assert!(o.status.code() == Some(2) && stderr(&o).contains("no damping at rest"), "{}", stderr(&o));
+    let o = jounce(&["frf", "--points", "3", "--allow-undamped"]);
+    let text = String::from_utf8(o.stdout).unwrap();
+    // A comment saying what it is (and that it is undamped), the header with units, 3 rows.
+    assert_eq!(text.lines().count(), 5, "{text}");
+    assert!(text.starts_with('#') && text.contains("UNDAMPED") && text.contains("body.z |H| [m/m]"), "{text}");
     let o = jounce(&["frf", "--f-min", "0"]);
     assert_eq!(o.status.code(), Some(2));
 }
@@ -620,19 +626,19 @@ fn plot_writes_every_figure_and_its_data_from_the_simulated_channels() {
     let mut want: Vec<String> = stems.iter().flat_map(|s| ["csv", "png", "svg"].map(|e| format!("{s}.{e}"))).collect();
     want.sort();
     assert_eq!(names, want);
-    // Fig. 3 has one panel (1100 × 44 + 480); Fig. 7 three rows (1100 × 44 + 3·340).
-    assert_eq!(png_dims(&dir.path().join("fig03_displacements.png")), (1100, 524));
-    assert_eq!(png_dims(&dir.path().join("fig07_front_forces.png")), (1100, 1064));
+    // Fig. 3 has two rows, the body above the wheels (1100 × 64 + 2·340); Fig. 7 three.
+    assert_eq!(png_dims(&dir.path().join("fig03_displacements.png")), (1100, 744));
+    assert_eq!(png_dims(&dir.path().join("fig07_front_forces.png")), (1100, 1084));
     let svg = std::fs::read_to_string(dir.path().join("fig07_front_forces.svg")).unwrap();
-    assert!(svg.contains("width=\"1100\"") && svg.contains("height=\"1064\""));
-    // The data behind Fig. 3 is `jounce simulate`'s output in millimetres.
+    assert!(svg.contains("width=\"1100\"") && svg.contains("height=\"1084\""));
+    // The data behind Fig. 3 is `jounce simulate`'s output, in SI as the channels are
+    // (the drawing picks the axis's prefix: mm here).
     let sim = jounce(&["simulate"]);
     assert!(sim.status.success());
     let sim = String::from_utf8(sim.stdout).unwrap();
     let fig = std::fs::read_to_string(dir.path().join("fig03_displacements.csv")).unwrap();
     for ch in ["body.z", "wheel.front.z", "wheel.rear.z", "road.rear.z"] {
-        let mm: Vec<f64> = csv_column(&sim, ch).iter().map(|v| v * 1e3).collect();
-        assert_eq!(csv_column(&fig, &format!("{ch} [mm]")), mm, "{ch}");
+        assert_eq!(csv_column(&fig, &format!("{ch} [m]")), csv_column(&sim, ch), "{ch}");
     }
     assert_eq!(csv_column(&fig, "t [s]"), csv_column(&sim, "t"));
 
@@ -643,7 +649,7 @@ fn plot_writes_every_figure_and_its_data_from_the_simulated_channels() {
     assert!(o.status.success(), "{}", stderr(&o));
     only_file_is(dir2.path(), "fig07_front_forces.png");
     // Two corners side by side, three rows.
-    assert_eq!(png_dims(&dir2.path().join("fig07_front_forces.png")), (1500, 1064));
+    assert_eq!(png_dims(&dir2.path().join("fig07_front_forces.png")), (1500, 1084));
 }
 
 #[test]
@@ -1017,7 +1023,7 @@ fn every_case_command_takes_a_load_case() {
         vec!["info"],
         vec!["channels"],
         vec!["modes"],
-        vec!["frf", "--points", "5"],
+        vec!["frf", "--points", "5", "--allow-undamped"],
         vec!["validate", "--out-dir", &figs],
         vec!["plot", "--fig", "3", "--t-end", "0.5", "--out-dir", &figs],
         vec!["report", "--t-end", "0.5", "-o", &html],

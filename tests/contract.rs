@@ -96,7 +96,13 @@ fn table() -> Vec<Row> {
             input: Some("--config"),
         },
         Row { words: "modes", args: |_| vec![], stdout: true, out: None, input: Some("--config") },
-        Row { words: "frf", args: |_| s(&["--points", "5"]), stdout: true, out: None, input: Some("--config") },
+        Row {
+            words: "frf",
+            args: |_| s(&["--points", "5", "--allow-undamped"]),
+            stdout: true,
+            out: None,
+            input: Some("--config"),
+        },
         Row {
             words: "bench work-precision",
             args: |_| s(&["--model", "quarter", "--t-end", "0.05"]),

@@ -373,7 +373,8 @@ fn frf<'py>(
     outputs: Vec<String>,
     seats: Vec<(String, f64, f64)>,
     allow_undamped: bool,
-) -> PyResult<(Vec<String>, Vec<String>, Bound<'py, PyArray1<f64>>, Bound<'py, PyArray2<f64>>, Bound<'py, PyArray2<f64>>)> {
+) -> PyResult<(Vec<String>, Vec<String>, Bound<'py, PyArray1<f64>>, Bound<'py, PyArray2<f64>>, Bound<'py, PyArray2<f64>>)>
+{
     use jounce_linear::frf::{phase_deg, unit, Frf, RoadInput};
     if !(f_min.is_finite() && f_min > 0.0 && f_max.is_finite() && f_max > f_min && n >= 2) {
         return Err(refused::<ConfigError>(
@@ -389,7 +390,11 @@ fn frf<'py>(
     let m = car.build(model, corner)?;
     if let Some(reason) = jounce_ride::spectral::undamped_at_rest(&m) {
         if !allow_undamped {
-            return Err(refused::<SolverError>("allow_undamped", "False", format!("{reason}; allow_undamped=True gives it anyway")));
+            return Err(refused::<SolverError>(
+                "allow_undamped",
+                "False",
+                format!("{reason}; allow_undamped=True gives it anyway"),
+            ));
         }
     }
     let seats: Vec<jounce_ride::Seat> = seats.into_iter().map(|(s, x, y)| jounce_ride::Seat::floor(&s, x, y)).collect();

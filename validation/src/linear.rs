@@ -5,7 +5,7 @@
 use std::f64::consts::PI;
 
 use faer::c64;
-use jounce_linear::{eigenvalues, frf, frf_with_delays, modes};
+use jounce_linear::{eigenvalues, modes, state_response, state_response_with_delays};
 use jounce_mbd::Model;
 use jounce_solvers::{Rk4, Trace};
 use jounce_vehicles::spec::{KinematicsSpec, ProfileSpec};
@@ -155,7 +155,11 @@ pub fn frf_residual(spec: &VehicleSpec, layout: Layout, ignore_delays: bool) -> 
     let f = 1.6;
     let s = frf_spec(spec, f);
     let model = build(&s, layout)?;
-    let x = if ignore_delays { frf_with_delays(&model, f, &vec![0.0; model.ncontacts()]) } else { frf(&model, f) };
+    let x = if ignore_delays {
+        state_response_with_delays(&model, f, &vec![0.0; model.ncontacts()])
+    } else {
+        state_response(&model, f)
+    };
     let period = 1.0 / f;
     // Long enough for every transient to decay to e^-25 (~1e-11) of its start: the
     // slowest mode's decay rate σ = −max Re λ sets it, and 20 periods are the least

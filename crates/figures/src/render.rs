@@ -202,7 +202,7 @@ pub(crate) fn log_tick(v: f64) -> String {
 /// angles in degrees, ratios `-`, units that already have one — are left as they are.
 pub(crate) fn si_prefix(unit: &str, peak: f64) -> (f64, String) {
     const PREFIXABLE: [&str; 6] = ["m", "m/s", "m/s^2", "m/s²", "N", "m/s^3"];
-    if !PREFIXABLE.contains(&unit) || !(peak.is_finite() && peak > 0.0) {
+    if !(PREFIXABLE.contains(&unit) && peak.is_finite() && peak > 0.0) {
         return (1.0, unit.to_string());
     }
     const PREFIXES: [(f64, &str); 9] = [

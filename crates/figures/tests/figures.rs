@@ -403,3 +403,41 @@ fn log_axes_write_powers_of_ten_without_exponents() {
     assert!(t.iter().any(|s| s == "magnitude [m/m]") && t.iter().any(|s| s == "phase [deg]"), "{t:?}");
     assert!(t.iter().any(|s| s.starts_with("10⁻")), "{t:?}");
 }
+
+/// A study's plots of small outputs (metres of strut travel, 1e-5-sized values) on a log
+/// factor write plain numbers too: their axes, colour bars and log factor axes.
+#[test]
+fn study_plots_write_plain_numbers() {
+    use jounce_figures::study::{Carpet, Effects, Scatter};
+    let pts: Vec<(f64, f64, f64)> =
+        (0..16).map(|i| (1e-5 * (1.0 + i as f64), 2e-3 + 1e-4 * (i % 4) as f64, 100.0 * 1.5f64.powi(i))).collect();
+    let s = Scatter {
+        title: "t".into(),
+        x_label: "a [m]".into(),
+        y_label: "b [m]".into(),
+        colour_label: "c".into(),
+        points: pts.clone(),
+        colour_log: true,
+        front: vec![],
+    };
+    let c = Carpet {
+        title: "t".into(),
+        x_label: "c".into(),
+        y_label: "d".into(),
+        value_label: "a [m]".into(),
+        points: pts.iter().map(|&(a, b, c)| (c, b, a)).collect(),
+        x_log: true,
+        y_log: false,
+    };
+    let e = Effects {
+        title: "t".into(),
+        factors: vec!["c".into()],
+        outputs: vec!["a [m]".into()],
+        curves: vec![vec![pts.iter().map(|&(a, _, c)| (c, a)).collect()]],
+        factor_log: vec![true],
+    };
+    for svg in [s.svg().unwrap(), c.svg().unwrap(), e.svg().unwrap()] {
+        let t = texts(&svg);
+        assert!(t.iter().all(|x| !has_exponent(x)), "{t:?}");
+    }
+}

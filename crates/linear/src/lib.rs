@@ -99,20 +99,20 @@ pub fn modes(model: &Model) -> Vec<Mode> {
 /// The frequency response of every state to a unit road height at the front station
 /// at `f` \[Hz\]: `X = (iω·I − A)⁻¹·Σ_c e^{−iωτ_c}·(b_h,c + iω·b_r,c)`, the rear contacts
 /// delayed by τ_c = wheelbase / v (a phase).
-pub fn frf(model: &Model, f: f64) -> Vec<c64> {
-    frf_with_delays(model, f, &model.contact_delays())
+pub fn state_response(model: &Model, f: f64) -> Vec<c64> {
+    state_response_with_delays(model, f, &model.contact_delays())
 }
 
-/// [`frf`] with the contacts' delays given \[s\] (a negative control passes zeros).
-pub fn frf_with_delays(model: &Model, f: f64, delays: &[f64]) -> Vec<c64> {
+/// [`state_response`] with the contacts' delays given \[s\] (a negative control passes zeros).
+pub fn state_response_with_delays(model: &Model, f: f64, delays: &[f64]) -> Vec<c64> {
     Linearised::new(model).delayed(f, delays)
 }
 
 /// The response of every state at `f` \[Hz\] to road heights of complex amplitude
-/// `inputs[c]` under each contact `c` ([`Linearised::response`]). [`frf`] is the case
+/// `inputs[c]` under each contact `c` ([`Linearised::response`]). [`state_response`] is the case
 /// `u_c = e^{−iωτ_c}`; a road of two tracks drives each side's contacts with its own
 /// amplitude.
-pub fn frf_inputs(model: &Model, f: f64, inputs: &[c64]) -> Vec<c64> {
+pub fn state_response_to(model: &Model, f: f64, inputs: &[c64]) -> Vec<c64> {
     Linearised::new(model).response(f, inputs)
 }
 
@@ -218,5 +218,5 @@ impl Linearised {
 
 /// Transmissibility: |X_i / z_road| of every coordinate at each frequency \[Hz\].
 pub fn transmissibility(model: &Model, freqs: &[f64]) -> Vec<(f64, Vec<f64>)> {
-    freqs.iter().map(|&f| (f, frf(model, f)[..model.ndof()].iter().map(|v| v.norm()).collect())).collect()
+    freqs.iter().map(|&f| (f, state_response(model, f)[..model.ndof()].iter().map(|v| v.norm()).collect())).collect()
 }

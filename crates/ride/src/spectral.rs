@@ -125,7 +125,7 @@ pub fn no_prediction(model: &Model) -> Option<String> {
 /// law's tangent is zero there, so the linearisation leaves the damper out and the body
 /// resonates undamped (the reference car's bounce FRF peaks near 200 at 1.38 Hz). The
 /// dampers are found by the car's handles and named; the equivalent linearisation on a
-/// random road gives them their gains ([`jounce_linear::equivalent`]).
+/// random road gives them their gains ([`jounce_linear::equivalent()`]).
 pub fn undamped_at_rest(car: &CarModel) -> Option<String> {
     if let Some(reason) = no_prediction(car) {
         return Some(reason);
