@@ -130,9 +130,11 @@ def test_modes_frf_validate_ride_and_roads():
     assert "no damping at rest" in str(e.value) and e.value.key == "allow_undamped"
     r = jounce.frf("reference", f_min=1.0, f_max=20.0, n=50, allow_undamped=True)
     assert r["f_hz"].shape == (50,) and r["body.z"].shape == (50,) and r["units"]["tire.front.load"] == "N/m"
-    # Below the body's bounce the body follows the road: transmissibility → 1, phase → 0.
+    # Below the body's bounce the body follows the road: transmissibility → 1, and its phase
+    # lags by less than the rear road's own delay (τ = wheelbase/v = 0.155 s: 360°·f·τ).
     low = jounce.frf("reference", f_min=0.01, f_max=0.02, n=2, allow_undamped=True)
-    assert abs(abs(low["body.z"][0]) - 1.0) < 1e-3 and abs(np.angle(low["body.z"][0], deg=True)) < 0.1
+    lag = -np.angle(low["body.z"][0], deg=True)
+    assert abs(abs(low["body.z"][0]) - 1.0) < 1e-3 and 0 < lag < 360 * 0.01 * 2.578 / (60 / 3.6)
     # A seat's acceleration is −ω² times the height of its point (here the CG: body.z).
     r = jounce.frf("reference", f_min=1.0, f_max=5.0, n=3, seats=[("cg", 0.0, 0.0)], allow_undamped=True)
     w = 2 * np.pi * r["f_hz"]
