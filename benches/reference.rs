@@ -242,5 +242,26 @@ fn ride(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, rhs, jacobian, rk4_step, whole_run, every_solver, bdf_backend, ride);
+/// A sampled road's lookup: a 100 000-station road (5 km at 5 cm, as generated roads are)
+/// evaluated at 1000 stations along it, evenly spaced (the O(1) guess of the piece) against
+/// the same road with one station nudged off the grid (the binary search): the ratio is the
+/// lookup's share of a road evaluation.
+fn road_lookup(c: &mut Criterion) {
+    use jounce::mbd::road::Sampled;
+    use jounce::mbd::Profile;
+    let mut g = c.benchmark_group("road_lookup");
+    let n = 100_000;
+    let xs: Vec<f64> = (0..n).map(|k| 0.05 * k as f64).collect();
+    let zs: Vec<f64> = (0..n).map(|k| (k as f64 * 0.37).sin() * 1e-3).collect();
+    let mut nudged = xs.clone();
+    nudged[n / 2] += 0.01;
+    let probes: Vec<f64> = (0..1000).map(|k| 4999.0 * k as f64 / 999.0 + 0.013).collect();
+    for (name, stations) in [("even", xs), ("uneven", nudged)] {
+        let p = Profile::Sampled(Sampled::new(stations, zs.clone()).unwrap());
+        g.bench_function(name, |b| b.iter(|| probes.iter().map(|&x| p.eval(black_box(x), x).0).sum::<f64>()));
+    }
+    g.finish();
+}
+
+criterion_group!(benches, rhs, jacobian, rk4_step, whole_run, every_solver, bdf_backend, ride, road_lookup);
 criterion_main!(benches);

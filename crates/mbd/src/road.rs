@@ -66,6 +66,11 @@ pub struct Sampled {
     heights: Vec<f64>,
     /// The spline's second derivatives at the stations \[1/m\].
     curvature: Vec<f64>,
+    /// `(first station, 1 / spacing)` when the stations are evenly spaced (to 1e-9 of the
+    /// spacing, as generated and resampled roads are): the piece holding `x` is then
+    /// guessed in O(1) and confirmed by the same comparisons a search makes
+    /// ([`Sampled::piece`]); `None`: a binary search.
+    uniform: Option<(f64, f64)>,
 }
 
 impl Sampled {
@@ -94,7 +99,36 @@ impl Sampled {
             }
         }
         let curvature = clamped_spline(&stations, &heights);
-        Ok(Sampled { stations, heights, curvature })
+        let n = stations.len();
+        let dx = (stations[n - 1] - stations[0]) / (n - 1) as f64;
+        let even = stations.windows(2).all(|w| ((w[1] - w[0]) / dx - 1.0).abs() < 1e-9);
+        let uniform = even.then(|| (stations[0], 1.0 / dx));
+        Ok(Sampled { stations, heights, curvature, uniform })
+    }
+
+    /// The piece `i` (between stations `i` and `i + 1`) that holds `x`: the largest
+    /// `i ≤ n − 2` with `stations[i] ≤ x`, or 0 — the binary search's answer
+    /// (`partition_point(|s| s ≤ x)`, clamped). On evenly spaced stations the guess from
+    /// the spacing is off by at most one piece (round-off), and stepping to where the same
+    /// two comparisons hold gives the same `i`, so every result is bitwise the search's.
+    #[inline]
+    fn piece(&self, x: f64) -> usize {
+        let xs = &self.stations;
+        let last = xs.len() - 1;
+        match self.uniform {
+            Some((x0, inv)) => {
+                // A NaN or far-off x saturates to 0 or beyond the end, then clamps.
+                let mut i = (((x - x0) * inv).floor() as usize).min(last - 1);
+                while i + 1 < last && xs[i + 1] <= x {
+                    i += 1;
+                }
+                while i > 0 && xs[i] > x {
+                    i -= 1;
+                }
+                i
+            }
+            None => xs.partition_point(|&s| s <= x).clamp(1, last) - 1,
+        }
     }
 
     /// The stations \[m\].
@@ -119,7 +153,7 @@ impl Sampled {
         if branch >= xs[last] {
             return (ys[last], 0.0);
         }
-        let i = xs.partition_point(|&s| s <= x).clamp(1, last) - 1;
+        let i = self.piece(x);
         let h = xs[i + 1] - xs[i];
         let (a, b) = ((xs[i + 1] - x) / h, (x - xs[i]) / h);
         let z = a * ys[i] + b * ys[i + 1] + ((a * a * a - a) * m[i] + (b * b * b - b) * m[i + 1]) * (h * h / 6.0);
@@ -439,5 +473,34 @@ mod tests {
         // On the breakpoint: the right piece by default, the left piece when asked.
         assert!(p.eval(0.0, 0.0).1 > 0.0);
         assert_eq!(p.eval(0.0, -1e-3).1, 0.0);
+    }
+
+    /// The O(1) guess on evenly spaced stations finds the binary search's piece for every
+    /// x: on the stations, halfway, a hair either side of each (where round-off of the
+    /// guess matters), beyond both ends and NaN; the negative control is a profile whose one
+    /// nudged station makes it uneven, which takes the search.
+    #[test]
+    fn the_even_spacing_guess_is_the_search() {
+        let n = 2001;
+        let xs: Vec<f64> = (0..n).map(|k| -3.7 + 0.05 * k as f64).collect();
+        let zs: Vec<f64> = (0..n).map(|k| (k as f64 * 0.37).sin() * 1e-3).collect();
+        let s = Sampled::new(xs.clone(), zs.clone()).unwrap();
+        assert!(s.uniform.is_some());
+        let search = |x: f64| xs.partition_point(|&v| v <= x).clamp(1, n - 1) - 1;
+        let mut probes = vec![f64::NAN, -1e300, 1e300, xs[0] - 1.0, xs[n - 1] + 1.0];
+        for &x in &xs {
+            probes.extend([x, x + 0.025, x * (1.0 + f64::EPSILON), x * (1.0 - f64::EPSILON), x + 1e-300]);
+        }
+        for x in probes {
+            assert_eq!(s.piece(x), search(x), "at {x}");
+            assert_eq!(s.eval(x, x).0.to_bits(), {
+                let mut t = s.clone();
+                t.uniform = None;
+                t.eval(x, x).0.to_bits()
+            });
+        }
+        let mut uneven = xs;
+        uneven[1000] += 0.01;
+        assert!(Sampled::new(uneven, zs).unwrap().uniform.is_none());
     }
 }
