@@ -6,6 +6,7 @@
 use plotters::prelude::*;
 
 use crate::figure::FigureError;
+use crate::loglog::decades;
 use crate::render::{
     emptiest_corner, house_legend_at, house_style, log_tick, plain_tick, to_png, to_svg, Draw, PALETTE,
 };
@@ -66,18 +67,6 @@ impl Bode {
     pub fn png(&self) -> Result<Vec<u8>, FigureError> {
         to_png(self).map_err(|message| FigureError::Plot { message })
     }
-}
-
-/// Whole decades around the positive, finite values.
-fn decades(values: impl Iterator<Item = f64>) -> (f64, f64) {
-    let (lo, hi) = values
-        .filter(|v| v.is_finite() && *v > 0.0)
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), v| (l.min(v), h.max(v)));
-    if !lo.is_finite() {
-        return (1e-3, 1.0);
-    }
-    let (a, b) = (lo.log10().floor(), hi.log10().ceil());
-    (10f64.powf(a), 10f64.powf(if b > a { b } else { a + 1.0 }))
 }
 
 impl Draw for Bode {

@@ -33,7 +33,7 @@ fn err(e: impl std::fmt::Display) -> FigureError {
 }
 
 /// Whole decades around the positive, finite values (one decade at least).
-fn decades(values: impl Iterator<Item = f64>) -> (f64, f64) {
+pub(crate) fn decades(values: impl Iterator<Item = f64>) -> (f64, f64) {
     let (lo, hi) = values
         .filter(|v| v.is_finite() && *v > 0.0)
         .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), v| (l.min(v), h.max(v)));

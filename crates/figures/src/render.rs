@@ -389,11 +389,5 @@ where
     DB: DrawingBackend + 'a,
     CT: CoordTranslate,
 {
-    chart
-        .configure_series_labels()
-        .position(SeriesLabelPosition::UpperRight)
-        .background_style(WHITE.mix(0.85))
-        .border_style(RGBColor(160, 160, 160))
-        .label_font(("sans-serif", 14))
-        .draw()
+    house_legend_at(chart, SeriesLabelPosition::UpperRight)
 }
