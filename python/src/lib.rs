@@ -402,7 +402,7 @@ fn frf<'py>(
         .map_err(|e| raise_fields::<ConfigError>(e.to_string(), Some(e.fields())))?;
     let frf = Frf::new(&m).with_sides(m.contact_sides());
     let road = if frf.tracks() < 2 && road == RoadInput::InPhase { RoadInput::Left } else { road };
-    let freqs: Vec<f64> = (0..n).map(|i| f_min * (f_max / f_min).powf(i as f64 / (n - 1) as f64)).collect();
+    let freqs = jounce_linear::frf::log_spaced(f_min, f_max, n);
     let list: Vec<jounce_linear::Output> = named.iter().map(|o| o.1).collect();
     let h = py
         .detach(|| frf.responses(road, &list, &freqs))

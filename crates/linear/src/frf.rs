@@ -240,6 +240,12 @@ pub fn unit(model: &Model, o: Output) -> String {
     }
 }
 
+/// `n ≥ 2` frequencies from `f_min` to `f_max` \[Hz\], evenly spaced on a log scale (the
+/// grid of `jounce frf` and Python's `frf`).
+pub fn log_spaced(f_min: f64, f_max: f64, n: usize) -> Vec<f64> {
+    (0..n).map(|i| f_min * (f_max / f_min).powf(i as f64 / (n - 1) as f64)).collect()
+}
+
 /// The phase of `h` \[deg\], in (−180, 180].
 pub fn phase_deg(h: c64) -> f64 {
     h.im.atan2(h.re).to_degrees()

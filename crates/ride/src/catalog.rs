@@ -228,26 +228,21 @@ impl RideMetrics {
     /// Every item with its metrics from [`METRICS`], in the order of [`Of::ALL`]: what
     /// the CLI's table and JSON and Python's dict are written from.
     pub fn items(&self) -> Vec<Item<'_>> {
+        let names = |kind: Of| -> Vec<&str> {
+            match kind {
+                Of::Seat => self.seats.iter().map(|s| s.seat.name.as_str()).collect(),
+                Of::Rotation => self.rotations.iter().map(|r| r.name.as_str()).collect(),
+                Of::Tire => self.tires.iter().map(|t| t.name.as_str()).collect(),
+                Of::Strut => self.struts.iter().map(|s| s.name.as_str()).collect(),
+            }
+        };
+        // Each item's values read as `value` reads them (the items of a kind have distinct
+        // names: seats are checked so, the others are the car's angles and corners).
         let mut out = vec![];
-        for s in &self.seats {
-            out.push(Item { of: Of::Seat, name: &s.seat.name, values: of(Of::Seat).map(|m| (m, m.seat(s))).collect() });
-        }
-        for r in &self.rotations {
-            out.push(Item {
-                of: Of::Rotation,
-                name: &r.name,
-                values: of(Of::Rotation).map(|m| (m, m.read_rotation(r))).collect(),
-            });
-        }
-        for t in &self.tires {
-            out.push(Item { of: Of::Tire, name: &t.name, values: of(Of::Tire).map(|m| (m, m.read_tire(t))).collect() });
-        }
-        for s in &self.struts {
-            out.push(Item {
-                of: Of::Strut,
-                name: &s.name,
-                values: of(Of::Strut).map(|m| (m, m.read_strut(s))).collect(),
-            });
+        for kind in Of::ALL {
+            for name in names(kind) {
+                out.push(Item { of: kind, name, values: of(kind).map(|m| (m, self.value(m, name))).collect() });
+            }
         }
         out
     }
@@ -274,31 +269,6 @@ fn pick<T>(items: &[T], name_of: fn(&T) -> &String, read: fn(&T) -> f64, name: &
 }
 
 impl Metric {
-    fn seat(&self, s: &SeatMetrics) -> Option<f64> {
-        match self.read {
-            Read::Seat(f) => f(s),
-            _ => None,
-        }
-    }
-    fn read_rotation(&self, r: &RotationMetrics) -> Option<f64> {
-        match self.read {
-            Read::Rotation(f) => Some(f(r)),
-            _ => None,
-        }
-    }
-    fn read_tire(&self, t: &TireMetrics) -> Option<f64> {
-        match self.read {
-            Read::Tire(f) => Some(f(t)),
-            _ => None,
-        }
-    }
-    fn read_strut(&self, s: &StrutMetrics) -> Option<f64> {
-        match self.read {
-            Read::Strut(f) => Some(f(s)),
-            _ => None,
-        }
-    }
-
     /// Its column in a study's results, for the item `what` (`wk_rms.driver`).
     pub fn column(&self, what: &str) -> String {
         format!("{}.{what}", self.name)

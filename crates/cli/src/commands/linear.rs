@@ -54,7 +54,7 @@ pub(crate) fn frf(
     plot: Option<std::path::PathBuf>,
     allow_undamped: bool,
 ) -> Result<()> {
-    use jounce_linear::frf::{phase_deg, unit, Frf, Output, RoadInput};
+    use jounce_linear::frf::{log_spaced, phase_deg, unit, Frf, Output, RoadInput};
     if !(f_min.is_finite() && f_min > 0.0) {
         return Err(setting("f_min", f_min, "must be a positive, finite frequency [Hz]"));
     }
@@ -88,7 +88,7 @@ pub(crate) fn frf(
     for (name, o) in &named {
         frf.check_output(*o).map_err(|e| BadInput(format!("--output {name}: {e}")))?;
     }
-    let freqs: Vec<f64> = (0..points).map(|i| f_min * (f_max / f_min).powf(i as f64 / (points - 1) as f64)).collect();
+    let freqs = log_spaced(f_min, f_max, points);
     let h = frf.responses(road, &list, &freqs).map_err(|e| BadInput(format!("--input {input}: {e}")))?;
     let mut text = format!(
         "# frequency responses per metre of road height, input {} ({}), linearised about static equilibrium{}\n",
