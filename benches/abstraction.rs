@@ -1,6 +1,6 @@
 //! The cost of abstraction: the generic bicycle against the same bicycle typed out
-//! (benches/common/handwritten.rs), RHS and a whole 5 s RK4 run at 1 ms, measured in
-//! the same run. Report the ratio generic / hand-written (target ≤ 1.3). "generic" is
+//! (benches/common/handwritten.rs, and for the whole run also in C, benches/c-baseline,
+//! -O3 -march=native), RHS and a whole 5 s RK4 run at 1 ms, measured in the same run. Report the ratio generic / hand-written (target ≤ 1.3). "generic" is
 //! the model's right-hand side compiled to machine code (`Model::compile_rhs`, done
 //! outside the timed region); "interpreted" is its tape, what a model runs until it is
 //! compiled.
@@ -76,6 +76,15 @@ fn run(c: &mut Criterion) {
             hand.run(black_box(1e-3), 5.0, &mut x, |_t, x| {
                 black_box(x);
             });
+            x
+        })
+    });
+    // The peer: the same run in C, -O3 -march=native (benches/c-baseline).
+    g.bench_function("c_o3_native", |b| {
+        b.iter(|| {
+            let mut x = [0.0; 8];
+            x.copy_from_slice(&x0);
+            jounce_c_baseline::run(&mut x, black_box(1e-3), 5.0, None);
             x
         })
     });
