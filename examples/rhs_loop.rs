@@ -1,6 +1,7 @@
 //! A tight loop over the bicycle's right-hand side — generic (compiled), the core's evaluation (uncompiled)
-//! with `tape`, or the benchmarks' hand-written baseline with `hand` — for instruction-count profiling:
-//! `cargo build --profile profiling --examples`, then `valgrind --tool=callgrind target/profiling/examples/rhs_loop [tape|hand]`.
+//! with `tape`, the structure's shared code with `shared` (parameters loaded from the model's array), or the
+//! benchmarks' hand-written baseline with `hand` — for instruction-count profiling:
+//! `cargo build --profile profiling --examples`, then `valgrind --tool=callgrind target/profiling/examples/rhs_loop [tape|shared|hand]`.
 #[path = "../benches/common/handwritten.rs"]
 mod handwritten;
 
@@ -32,7 +33,11 @@ fn main() {
             acc += std::hint::black_box(&mut dx)[5];
         }
     } else {
-        jounce_jit::compile(&model);
+        if std::env::args().nth(1).as_deref() == Some("shared") {
+            jounce_jit::compile_shared(&model);
+        } else {
+            jounce_jit::compile(&model);
+        }
         let mut ws = model.workspace();
         let mut dx = vec![0.0; x.len()];
         for i in 0..n {

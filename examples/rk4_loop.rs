@@ -1,7 +1,8 @@
 //! Whole 5-s RK4 runs (dt 1 ms) of the bicycle — generic, or the benchmarks' hand-written
 //! baseline with `hand` — for instruction-count profiling, the reproducible companion of
 //! `cargo bench --bench abstraction -- abstraction_run_5s`:
-//! `cargo build --profile profiling --examples`, then `valgrind --tool=callgrind target/profiling/examples/rk4_loop [hand|plain|tape] [runs]`.
+//! `cargo build --profile profiling --examples`, then `valgrind --tool=callgrind target/profiling/examples/rk4_loop [hand|plain|tape|shared] [runs]`.
+//! `shared`: the code of the model's structure (`jounce_jit::compile_shared`).
 //! Divide the total by runs × 5000 steps for instructions per step.
 //!
 //! With `plain`, the generic (compiled) right-hand side is driven by the hand-written
@@ -21,7 +22,9 @@ fn main() {
     let runs: usize = args.iter().find_map(|a| a.parse().ok()).unwrap_or(20);
     let model = build(&reference_case(), Layout::Bicycle).unwrap();
     // `tape`: the core's evaluation, uncompiled (`Model::rhs_interpreted`).
-    if !args.iter().any(|a| a == "tape") {
+    if args.iter().any(|a| a == "shared") {
+        jounce_jit::compile_shared(&model);
+    } else if !args.iter().any(|a| a == "tape") {
         jounce_jit::compile(&model);
     }
     let x0 = model.static_state();

@@ -12,7 +12,8 @@ fn phases(name: &str, base: jounce::vehicles::VehicleSpec, layout: jounce::vehic
         spec.front.damper = jounce::vehicles::spec::DamperSpec::Quadratic { c: 1000.0 + i as f64 };
         let model = jounce::vehicles::build(&spec, layout).unwrap();
         let t1 = Instant::now();
-        jounce_jit::compile(&model);
+        // As a study compiles each design: the structure's code, compiled for the first.
+        jounce_jit::compile_shared(&model);
         let t2 = Instant::now();
         let trace = jounce::solvers::Trace::record(&model, &mut jounce::solvers::Rk4::new(1e-3), t_end).unwrap();
         let t3 = Instant::now();

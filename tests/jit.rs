@@ -86,28 +86,39 @@ fn custom_law_model() -> Model {
     asm.builder.build().unwrap()
 }
 
+/// Every test model, compiled where it can be (`built_in_models_run_compiled`): `rhs`
+/// is then the machine code, `rhs_interpreted` the evaluation. Each model twice: with
+/// code of its own (parameters as immediates) and with its structure's (`… shared`:
+/// parameters loaded from its array; the "reference" and "stiff" cars of one layout
+/// share one function).
 fn models() -> Vec<(String, Model)> {
-    let mut specs = vec![
-        ("reference".to_string(), reference_case()),
-        ("stiff".to_string(), preset("stiff").unwrap()),
-        ("flat-linear".to_string(), flat_linear_spec()),
-        ("every-law-exact".to_string(), every_law_spec(KinematicsSpec::Exact)),
-        ("every-law-small".to_string(), every_law_spec(KinematicsSpec::SmallAngle)),
-        ("stroke-dampers".to_string(), stroke_damper_spec()),
-    ];
-    let mut out = vec![
-        ("custom-law".to_string(), custom_law_model()),
-        ("two-track".to_string(), build(&two_track_spec(), Layout::Full).unwrap().model),
-    ];
-    for (name, spec) in specs.drain(..) {
-        for layout in LAYOUTS {
-            out.push((format!("{name} {layout:?}"), build(&spec, layout).unwrap().model));
+    let mut out = Vec::new();
+    for shared in [false, true] {
+        let mut these = vec![
+            ("custom-law".to_string(), custom_law_model()),
+            ("two-track".to_string(), build(&two_track_spec(), Layout::Full).unwrap().model),
+        ];
+        for (name, spec) in [
+            ("reference", reference_case()),
+            ("stiff", preset("stiff").unwrap()),
+            ("flat-linear", flat_linear_spec()),
+            ("every-law-exact", every_law_spec(KinematicsSpec::Exact)),
+            ("every-law-small", every_law_spec(KinematicsSpec::SmallAngle)),
+            ("stroke-dampers", stroke_damper_spec()),
+        ] {
+            for layout in LAYOUTS {
+                these.push((format!("{name} {layout:?}"), build(&spec, layout).unwrap().model));
+            }
         }
-    }
-    // Compiled where it can be (`built_in_models_run_compiled`): `rhs` is then the
-    // machine code, `rhs_interpreted` the evaluation.
-    for (_, m) in &out {
-        jounce_jit::compile(m);
+        for (name, m) in these {
+            if shared {
+                jounce_jit::compile_shared(&m);
+                out.push((format!("{name} shared"), m));
+            } else {
+                jounce_jit::compile(&m);
+                out.push((name, m));
+            }
+        }
     }
     out
 }
@@ -219,8 +230,9 @@ fn a_one_percent_change_is_seen() {
 #[cfg(all(any(target_arch = "x86_64", target_arch = "aarch64"), not(windows)))]
 fn built_in_models_run_compiled() {
     for (name, m) in models() {
-        assert_eq!(m.rhs_is_compiled(), name != "custom-law", "{name}");
-        assert_eq!(jounce_jit::compile(&m), name != "custom-law", "{name}: a second call answers the same");
+        let custom = name.starts_with("custom-law");
+        assert_eq!(m.rhs_is_compiled(), !custom, "{name}");
+        assert_eq!(jounce_jit::compile(&m), !custom, "{name}: a second call answers the same");
     }
     // Not compiled until asked: a model's build stays cheap for short runs.
     assert!(!build(&reference_case(), Layout::Bicycle).unwrap().rhs_is_compiled());
@@ -296,4 +308,53 @@ fn compiled_code_refuses_another_model_of_the_same_sizes() {
     let x = b.static_state();
     let (mut dx, mut gen) = (vec![0.0; x.len()], vec![0.0; b.ndof()]);
     code.rhs(&b, 0.0, 0.0, &x, &mut dx, &mut gen);
+}
+
+/// A study's designs differ in parameter values only: each runs the code compiled for
+/// the first, reading its own values, bitwise its own evaluation; a change of structure
+/// (a linear damper where a quadratic was) gets code of its own.
+#[test]
+fn designs_of_one_structure_share_one_compiled_function() {
+    use jounce::vehicles::spec::SpringSpec;
+    let code_of = |m: &Model| {
+        assert!(jounce_jit::compile_shared(m));
+        m.compiled_rhs().expect("compiled").code_id()
+    };
+    let design = |i: f64| {
+        let mut s = reference_case();
+        s.body.mass = 1276.0 + 40.0 * i;
+        s.body.i_xx = 536.6 + 10.0 * i;
+        s.body.a = 1.016 + 0.01 * i;
+        s.front.spring = SpringSpec::Linear { stiffness: 30570.0 * (1.0 + 0.1 * i) };
+        s.front.damper = DamperSpec::Quadratic { c: 3000.0 + 250.0 * i };
+        s.rear.tire.stiffness = 228000.0 - 1000.0 * i;
+        s.speed_kmh = 60.0 + i;
+        s
+    };
+    for layout in LAYOUTS {
+        let first = build(&design(0.0), layout).unwrap().model;
+        let shared = code_of(&first);
+        for i in 1..4 {
+            let m = build(&design(i as f64), layout).unwrap().model;
+            assert_eq!(code_of(&m), shared, "{layout:?}, design {i}: compiled again");
+            let x = state(&m, &[0.01, -0.02, 0.003, 0.1, -0.2]);
+            compare(&m, 0.37, &x, Some((0.3, 0.4))).unwrap_or_else(|e| panic!("{layout:?}, design {i}: {e}"));
+            // Negative control: its values are read, not the first design's.
+            let (mut w1, mut w2) = (first.workspace(), m.workspace());
+            let (mut d1, mut d2) = (vec![0.0; x.len()], vec![0.0; x.len()]);
+            first.rhs(&mut w1, 0.37, &x, &mut d1);
+            m.rhs(&mut w2, 0.37, &x, &mut d2);
+            assert_ne!(bits(&d1), bits(&d2), "{layout:?}, design {i}");
+        }
+        let mut linear = design(0.0);
+        linear.front.damper = DamperSpec::Linear { c: 1500.0 };
+        linear.rear.damper = DamperSpec::Linear { c: 1500.0 };
+        let other = build(&linear, layout).unwrap().model;
+        assert_ne!(code_of(&other), shared, "{layout:?}: another structure, other code");
+        compare(&other, 0.37, &state(&other, &[0.01, -0.02]), None).unwrap();
+        // Code of its own is its own, even for a structure compiled before.
+        let own = build(&design(2.0), layout).unwrap().model;
+        assert!(jounce_jit::compile(&own));
+        assert_ne!(own.compiled_rhs().unwrap().code_id(), shared, "{layout:?}: code of its own");
+    }
 }

@@ -101,9 +101,26 @@ impl Case {
     /// the right-hand side compiled where it pays; and the warnings a front end prints
     /// (RK4 beyond its bound with `allow.unstable`).
     pub fn start(&self, model: &Model, keep_trace: bool, allow: Allow) -> Result<(Run, Vec<String>), CaseError> {
+        self.start_with(model, keep_trace, allow, false)
+    }
+
+    /// [`Case::start`] for one of many designs of one structure (a study's): where it
+    /// compiles, the code is the structure's, compiled once per process and shared by
+    /// every design (`jounce_jit::compile_shared`). Bitwise the same results.
+    pub fn start_design(&self, model: &Model, keep_trace: bool, allow: Allow) -> Result<(Run, Vec<String>), CaseError> {
+        self.start_with(model, keep_trace, allow, true)
+    }
+
+    fn start_with(
+        &self,
+        model: &Model,
+        keep_trace: bool,
+        allow: Allow,
+        shared: bool,
+    ) -> Result<(Run, Vec<String>), CaseError> {
         let solver = self.settings.build(self.t_end)?;
         let warnings = self.settings.guard(model, self.t_end, keep_trace, allow)?;
-        self.settings.prepare(model, self.t_end);
+        self.settings.prepare(model, self.t_end, shared);
         Ok((solver, warnings))
     }
 

@@ -237,14 +237,20 @@ impl SolverSettings {
     /// right-hand side where a fixed-step run makes enough evaluations to pay for it
     /// (`jounce_jit::COMPILE_BREAK_EVEN`; four a step for RK4, about as many for the
     /// trapezoid's Newton; bitwise the same results). An adaptive run does not know its
-    /// count and stays interpreted.
-    pub fn prepare(&self, model: &Model, t_end: f64) {
+    /// count and stays interpreted. `shared`: the code of the model's structure, shared
+    /// with every model of it (`jounce_jit::compile_shared`), for one of many designs.
+    pub fn prepare(&self, model: &Model, t_end: f64, shared: bool) {
         #[cfg(feature = "jit")]
         if self.kind.fixed() {
-            jounce_jit::compile_for(model, (4.0 * t_end / self.dt) as u64);
+            let evaluations = (4.0 * t_end / self.dt) as u64;
+            if shared {
+                jounce_jit::compile_shared_for(model, evaluations);
+            } else {
+                jounce_jit::compile_for(model, evaluations);
+            }
         }
         #[cfg(not(feature = "jit"))]
-        let _ = (model, t_end);
+        let _ = (model, t_end, shared);
     }
 }
 

@@ -35,7 +35,9 @@
 //! commands live in the workspace, and any model on a host Cranelift does not support.
 
 use cranelift_codegen::ir::condcodes::FloatCC;
-use cranelift_codegen::ir::{types, AbiParam, InstBuilder, MemFlagsData, Signature, Value};
+use std::sync::{Arc, Mutex, OnceLock};
+
+use cranelift_codegen::ir::{types, AbiParam, Function, InstBuilder, MemFlagsData, Signature, UserFuncName, Value};
 use cranelift_codegen::settings::{self, Configurable};
 use cranelift_frontend::{FunctionBuilder, FunctionBuilderContext};
 use cranelift_jit::{JITBuilder, JITModule};
@@ -48,16 +50,34 @@ use jounce_mbd::{Body, BumperSide, CompiledRhs, DamperShape, ForceLaw, Kinematic
 /// compiles.
 pub const COMPILE_BREAK_EVEN: u64 = 20_000;
 
-/// Compiles `model`'s right-hand side to machine code and installs it (once; later
-/// calls return at once); whether [`Model::rhs`](jounce_mbd::Model::rhs) now runs it.
-/// Results are bitwise those of `Model::rhs_interpreted`. `false` (and the evaluation
-/// runs) for a model with a law of your own or commanded elements, or on a host
-/// Cranelift does not support.
+/// Compiles `model`'s right-hand side to machine code of its own and installs it (once;
+/// later calls return at once); whether [`Model::rhs`](jounce_mbd::Model::rhs) now runs
+/// it. Results are bitwise those of `Model::rhs_interpreted`. `false` (and the
+/// evaluation runs) for a model with a law of your own or commanded elements, or on a
+/// host Cranelift does not support. The model's parameters are immediates in the code:
+/// the fastest code for one long run (see [`compile_shared`] for many models).
 pub fn compile(model: &Model) -> bool {
+    install(model, false)
+}
+
+/// As [`compile`], but with the code of the model's *structure*: the function reads the
+/// parameters (law coefficients, masses, inertias, points, preloads, the speed, the
+/// road's constants) from an array of the model's, so that every model of the same
+/// structure — a study's designs — runs one function compiled once per process
+/// ([`CompiledRhs::code_id`] is the same). The first model of a structure costs a
+/// compile as [`compile`] does; each later one the translation to IR and its comparison
+/// (about a quarter of a compile), and each evaluation a few per cent more than code of
+/// its own (its loads; docs/performance.md). Bitwise the evaluation's results, as
+/// [`compile`]'s.
+pub fn compile_shared(model: &Model) -> bool {
+    install(model, true)
+}
+
+fn install(model: &Model, shared: bool) -> bool {
     if model.rhs_is_compiled() {
         return true;
     }
-    if let Some(code) = Jit::compile(model) {
+    if let Some(code) = Jit::compile(model, shared) {
         // Another thread may have installed its copy first: either runs the same code.
         model.install_compiled(Box::new(code));
     }
@@ -75,42 +95,76 @@ pub fn compile_for(model: &Model, evaluations: u64) -> bool {
     }
 }
 
-/// `f(x, dx, gen, scratch, model, t, t_branch)`.
-type RhsFn = unsafe extern "C" fn(*const f64, *mut f64, *mut f64, *mut f64, *const Model, f64, f64);
+/// [`compile_shared`] if a run is expected to make at least [`COMPILE_BREAK_EVEN`]
+/// evaluations (the break-even of the structure's first model; the later ones break
+/// even sooner); whether the model runs compiled.
+pub fn compile_shared_for(model: &Model, evaluations: u64) -> bool {
+    if evaluations >= COMPILE_BREAK_EVEN {
+        compile_shared(model)
+    } else {
+        model.rhs_is_compiled()
+    }
+}
+
+/// `f(x, dx, gen, scratch, model, params, t, t_branch)`.
+type RhsFn = unsafe extern "C" fn(*const f64, *mut f64, *mut f64, *mut f64, *const Model, *const f64, f64, f64);
 
 /// Doubles of scratch the generated code needs (one `sin_cos` or road result).
 const SCRATCH: usize = 2;
 
-/// The compiled right-hand side of one model and the module that owns its code.
-struct Jit {
+/// Compiled functions kept for reuse, at most (the oldest is dropped first; models
+/// holding it keep it alive).
+const CACHE: usize = 64;
+
+/// One compiled function and the module that owns its code, shared by every model of
+/// its structure: the code reads each model's parameters from that model's array, so
+/// models that differ only in parameter values (a study's designs) run the same code.
+/// Two models share it when their functions' IR, printed, is the same text: the text
+/// has every instruction, constant and parameter slot, and no parameter value, so equal
+/// text is equal code for both.
+struct Code {
     module: Option<JITModule>,
     func: RhsFn,
-    /// [`Model::id`] of the model it was compiled from, and its coordinates.
-    model: u64,
-    ndof: usize,
+    /// The function's IR as text: what another model's must equal to share it.
+    ir: String,
 }
 
 // SAFETY: the generated code is immutable after `finalize_definitions` and is a pure
 // function of its arguments; the module is only touched again to free it, in `drop`.
-unsafe impl Send for Jit {}
-unsafe impl Sync for Jit {}
+unsafe impl Send for Code {}
+unsafe impl Sync for Code {}
 
-impl std::fmt::Debug for Jit {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        write!(f, "Jit {{ model: {}, ndof: {} }}", self.model, self.ndof)
-    }
-}
-
-impl Drop for Jit {
+impl Drop for Code {
     fn drop(&mut self) {
         if let Some(m) = self.module.take() {
-            // SAFETY: `func` is only reachable through `self`, which is being dropped.
+            // SAFETY: `func` is only reachable through `self`, which is being dropped
+            // (every model holding it has let go of its `Arc`).
             unsafe { m.free_memory() }
         }
     }
 }
 
+/// The compiled right-hand side installed in one model: the shared code, and this
+/// model's values of its parameters.
+struct Jit {
+    code: Arc<Code>,
+    params: Box<[f64]>,
+    /// [`Model::id`] of the model it was made for, and its coordinates.
+    model: u64,
+    ndof: usize,
+}
+
+impl std::fmt::Debug for Jit {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "Jit {{ model: {}, ndof: {}, parameters: {} }}", self.model, self.ndof, self.params.len())
+    }
+}
+
 impl CompiledRhs for Jit {
+    fn code_id(&self) -> usize {
+        Arc::as_ptr(&self.code) as usize
+    }
+
     fn rhs(&self, model: &Model, t: f64, t_branch: f64, x: &[f64], dx: &mut [f64], gen: &mut [f64]) {
         let n = self.ndof;
         assert!(
@@ -118,10 +172,22 @@ impl CompiledRhs for Jit {
             "compiled code: state, derivative or workspace of another model"
         );
         let mut scratch = [0.0f64; SCRATCH];
-        // SAFETY: `model` is the model the code was compiled from (its id, just checked:
-        // ids are unique per process), so every index and constant in the code is that
-        // model's, and the buffers have the lengths it was compiled for.
-        unsafe { (self.func)(x.as_ptr(), dx.as_mut_ptr(), gen.as_mut_ptr(), scratch.as_mut_ptr(), model, t, t_branch) }
+        // SAFETY: `model` is the model this was made for (its id, just checked: ids are
+        // unique per process), whose IR is the code's (compared as text when it was
+        // made), so every index in the code is that model's and `params` holds every
+        // slot the code loads; the buffers have the lengths it was compiled for.
+        unsafe {
+            (self.code.func)(
+                x.as_ptr(),
+                dx.as_mut_ptr(),
+                gen.as_mut_ptr(),
+                scratch.as_mut_ptr(),
+                model,
+                self.params.as_ptr(),
+                t,
+                t_branch,
+            )
+        }
     }
 }
 
@@ -151,10 +217,28 @@ extern "C" fn road(model: *const Model, track: usize, xs: f64, xb: f64, out: *mu
     }
 }
 
+/// The host's instruction set, set up once (probing the CPU is not free).
+fn isa() -> Option<&'static cranelift_codegen::isa::OwnedTargetIsa> {
+    static ISA: OnceLock<Option<cranelift_codegen::isa::OwnedTargetIsa>> = OnceLock::new();
+    ISA.get_or_init(|| {
+        let mut flags = settings::builder();
+        flags.set("opt_level", "speed").ok()?;
+        cranelift_native::builder().ok()?.finish(settings::Flags::new(flags)).ok()
+    })
+    .as_ref()
+}
+
+/// The compiled functions kept for reuse, newest last.
+fn cache() -> &'static Mutex<Vec<Arc<Code>>> {
+    static CODES: Mutex<Vec<Arc<Code>>> = Mutex::new(Vec::new());
+    &CODES
+}
+
 impl Jit {
-    /// Compiles `model`; `None` where the evaluation must run instead (a law of your
-    /// own, or a host or a failure of Cranelift).
-    fn compile(model: &Model) -> Option<Jit> {
+    /// Compiles `model`, or reuses the code of a model of the same structure; `None`
+    /// where the evaluation must run instead (a law of your own, or a host or a failure
+    /// of Cranelift).
+    fn compile(model: &Model, shared: bool) -> Option<Jit> {
         if model.groups().iter().flat_map(|g| model.group_members(g)).any(|m| matches!(m.law, Law::Custom(_))) {
             return None;
         }
@@ -169,29 +253,65 @@ impl Jit {
         if cfg!(windows) {
             return None;
         }
-        let mut flags = settings::builder();
-        flags.set("opt_level", "speed").ok()?;
-        let isa = cranelift_native::builder().ok()?.finish(settings::Flags::new(flags)).ok()?;
-        let mut module = JITModule::new(JITBuilder::with_isa(isa, default_libcall_names()));
-        let ptr = module.target_config().pointer_type();
-        let call_conv = module.isa().default_call_conv();
-        let frontend = module.isa().frontend_config();
-        let mut ctx = module.make_context();
-        for _ in 0..5 {
-            ctx.func.signature.params.push(AbiParam::new(ptr));
+        let isa = isa()?;
+        let ptr = isa.pointer_type();
+        let call_conv = isa.default_call_conv();
+        let mut sig = Signature::new(call_conv);
+        for _ in 0..6 {
+            sig.params.push(AbiParam::new(ptr));
         }
-        ctx.func.signature.params.push(AbiParam::new(types::F64));
-        ctx.func.signature.params.push(AbiParam::new(types::F64));
+        sig.params.push(AbiParam::new(types::F64));
+        sig.params.push(AbiParam::new(types::F64));
+        let mut func = Function::with_name_signature(UserFuncName::user(0, 0), sig);
         let mut fbc = FunctionBuilderContext::new();
-        let mut b = FunctionBuilder::new(&mut ctx.func, &mut fbc);
+        let mut b = FunctionBuilder::new(&mut func, &mut fbc);
         let block = b.create_block();
         b.append_block_params_for_function_params(block);
         b.switch_to_block(block);
         b.seal_block(block);
         let p: Vec<Value> = b.block_params(block).to_vec();
-        let mut e = Emit { b, ptr, call_conv, x: p[0], dx: p[1], gen: p[2], scratch: p[3], model: p[4] };
-        e.body(model, p[5], p[6]);
-        e.b.finalize(frontend);
+        let mut e = Emit {
+            b,
+            ptr,
+            call_conv,
+            x: p[0],
+            dx: p[1],
+            gen: p[2],
+            scratch: p[3],
+            model: p[4],
+            shared,
+            params: p[5],
+            values: vec![],
+        };
+        e.body(model, p[6], p[7]);
+        e.b.finalize(isa.frontend_config());
+        let params = e.values.into_boxed_slice();
+        if !shared {
+            let code = Arc::new(Self::machine_code(isa, func, String::new())?);
+            return Some(Jit { code, params, model: model.id(), ndof: model.ndof() });
+        }
+        let ir = func.display().to_string();
+        let cached = cache().lock().ok().and_then(|c| c.iter().find(|k| k.ir == ir).cloned());
+        let code = match cached {
+            Some(code) => code,
+            None => {
+                let code = Arc::new(Self::machine_code(isa, func, ir)?);
+                if let Ok(mut c) = cache().lock() {
+                    if c.len() == CACHE {
+                        c.remove(0);
+                    }
+                    c.push(code.clone());
+                }
+                code
+            }
+        };
+        Some(Jit { code, params, model: model.id(), ndof: model.ndof() })
+    }
+
+    /// `func` as machine code in a module of its own.
+    fn machine_code(isa: &cranelift_codegen::isa::OwnedTargetIsa, func: Function, ir: String) -> Option<Code> {
+        let mut module = JITModule::new(JITBuilder::with_isa(isa.clone(), default_libcall_names()));
+        let mut ctx = cranelift_codegen::Context::for_function(func);
         let id = module.declare_function("jounce_rhs", Linkage::Local, &ctx.func.signature).ok()?;
         module.define_function(id, &mut ctx).ok()?;
         module.clear_context(&mut ctx);
@@ -199,7 +319,7 @@ impl Jit {
         let code = module.get_finalized_function(id);
         // SAFETY: `code` is the function just defined with exactly `RhsFn`'s signature.
         let func = unsafe { std::mem::transmute::<*const u8, RhsFn>(code) };
-        Some(Jit { module: Some(module), func, model: model.id(), ndof: model.ndof() })
+        Some(Code { module: Some(module), func, ir })
     }
 }
 
@@ -212,11 +332,54 @@ struct Emit<'a> {
     gen: Value,
     scratch: Value,
     model: Value,
+    /// Code shared by the models of one structure (parameters loaded from the array)
+    /// or of its own (parameters as immediates).
+    shared: bool,
+    /// The parameter array's address, and the values its slots take for this model,
+    /// in the order the code loads them.
+    params: Value,
+    values: Vec<f64>,
 }
 
 impl Emit<'_> {
+    /// A constant of the code's structure (0, 1, −0, −½: what any model of this
+    /// structure has), as an immediate.
     fn c(&mut self, v: f64) -> Value {
         self.b.ins().f64const(v)
+    }
+    /// A parameter of the model (a law's coefficient, a mass, a point's coordinate, a
+    /// preload, the speed): loaded from the parameter array at run time, so that models
+    /// which differ only in such values share one compiled function (see [`Code`]).
+    fn p(&mut self, v: f64) -> Value {
+        if !self.shared {
+            return self.c(v);
+        }
+        let i = self.values.len();
+        self.values.push(v);
+        self.b.ins().load(
+            types::F64,
+            MemFlagsData::trusted().with_readonly().with_can_move(),
+            self.params,
+            (8 * i) as i32,
+        )
+    }
+    /// `k·a` for a parameter `k` (folded as [`Emit::kmul`] folds it in code of its own).
+    fn pmul(&mut self, k: f64, a: Value) -> Value {
+        if !self.shared {
+            return self.kmul(k, a);
+        }
+        let k = self.p(k);
+        self.mul(k, a)
+    }
+    /// `k·a` for a coefficient of the model's kinematics (a measure's term, a scatter
+    /// entry, a member's scale): ±1 — what joints and struts have — is structure, folded
+    /// as [`Emit::kmul`] folds it; any other value is a parameter.
+    fn cmul(&mut self, k: f64, a: Value) -> Value {
+        if k == 1.0 || k == -1.0 {
+            self.kmul(k, a)
+        } else {
+            self.pmul(k, a)
+        }
     }
     fn add(&mut self, a: Value, b: Value) -> Value {
         self.b.ins().fadd(a, b)
@@ -243,13 +406,13 @@ impl Emit<'_> {
     /// subtraction: `x + (−1)·y` is `x − y` exactly (and the sum commutes exactly).
     fn lin2(&mut self, c: [f64; 2], a: Value, b: Value) -> Value {
         if c[1] == -1.0 {
-            let ta = self.kmul(c[0], a);
+            let ta = self.cmul(c[0], a);
             self.sub(ta, b)
         } else if c[0] == -1.0 {
-            let tb = self.kmul(c[1], b);
+            let tb = self.cmul(c[1], b);
             self.sub(tb, a)
         } else {
-            let (ta, tb) = (self.kmul(c[0], a), self.kmul(c[1], b));
+            let (ta, tb) = (self.cmul(c[0], a), self.cmul(c[1], b));
             self.add(ta, tb)
         }
     }
@@ -298,26 +461,34 @@ impl Emit<'_> {
         // the state (the previous stage's result) is still on its way.
         let speed = model.speed();
         for c in model.contacts() {
-            let st = self.kmul(speed, t);
-            let x0 = self.c(c.x0);
-            let xs = self.add(x0, st);
-            let sb = self.kmul(speed, tb);
-            let xb = self.add(x0, sb);
+            // The station under the contact now (`xs`) and at the branch time (`xb`).
+            // A parameter used on both sides of a call is loaded again after it (each
+            // load a slot of its own): a loaded value would be kept on the stack across
+            // the call, where an immediate was simply written again.
+            let station = |e: &mut Self, time: Value| {
+                let st = e.pmul(speed, time);
+                let x0 = e.p(c.x0);
+                e.add(x0, st)
+            };
+            let xs = station(self, t);
             let track = &model.tracks()[c.track];
             let (z, slope) = match *track.profile() {
                 Profile::Flat => (zero, zero),
                 Profile::Sine { amplitude, start, .. } => {
                     let [k, ak] = track.sine_constants();
-                    let st = self.c(start);
+                    let st = self.p(start);
                     let d = self.sub(xs, st);
-                    let arg = self.kmul(k, d);
+                    let arg = self.pmul(k, d);
                     let (s, co) = self.sin_cos(arg);
-                    let z = self.kmul(amplitude, s);
-                    let sl = self.kmul(ak, co);
+                    let z = self.pmul(amplitude, s);
+                    let sl = self.pmul(ak, co);
+                    let xb = station(self, tb);
+                    let st = self.p(start);
                     let before = self.lt(xb, st);
                     (self.select(before, zero, z), self.select(before, zero, sl))
                 }
                 _ => {
+                    let xb = station(self, tb);
                     let (ptr, model_ptr, scratch) = (self.ptr, self.model, self.scratch);
                     let tr = self.usize(c.track);
                     self.call(
@@ -330,7 +501,7 @@ impl Emit<'_> {
                 }
             };
             // `slope * speed` in the evaluation: the product commutes exactly.
-            let rate = self.kmul(speed, slope);
+            let rate = self.pmul(speed, slope);
             anchors[c.anchor] = Some((z, rate));
         }
         // The angles' sines next, each loading only its own coordinate; the state is
@@ -375,8 +546,8 @@ impl Emit<'_> {
                 Body::PointMass { .. } => unreachable!("a point mass has only its origin (checked when added)"),
                 Body::Planar { .. } => {
                     let [sa, ca, _, _] = trig[b];
-                    let j = self.kmul(x, ca);
-                    let xs = self.kmul(x, sa);
+                    let j = self.pmul(x, ca);
+                    let xs = self.pmul(x, sa);
                     let z = self.add(q[dof], xs);
                     let jw = self.mul(j, qd[dof + 1]);
                     let zd = self.add(qd[dof], jw);
@@ -385,22 +556,22 @@ impl Emit<'_> {
                 }
                 Body::Rigid { kinematics, .. } => {
                     let [sa, ca, sp, cp] = trig[b];
-                    let xs = self.kmul(x, sa);
+                    let xs = self.pmul(x, sa);
                     let z0 = self.add(q[dof], xs);
                     let (z, a, bb) = if kinematics == Kinematics::Exact {
-                        let yc = self.kmul(y, ca);
+                        let yc = self.pmul(y, ca);
                         let ycs = self.mul(yc, sp);
                         let z = self.add(z0, ycs);
-                        let xc = self.kmul(x, ca);
-                        let ys = self.kmul(y, sa);
+                        let xc = self.pmul(x, ca);
+                        let ys = self.pmul(y, sa);
                         let yss = self.mul(ys, sp);
                         let a = self.sub(xc, yss);
                         let bb = self.mul(yc, cp);
                         (z, a, bb)
                     } else {
-                        let ysp = self.kmul(y, sp);
+                        let ysp = self.pmul(y, sp);
                         let z = self.add(z0, ysp);
-                        (z, self.c(x), self.c(y))
+                        (z, self.p(x), self.p(y))
                     };
                     let w1 = self.mul(a, qd[dof + 1]);
                     let s1 = self.add(qd[dof], w1);
@@ -421,7 +592,7 @@ impl Emit<'_> {
                 [(c0, (z0, zd0)), (c1, (z1, zd1))] => (self.lin2([c0, c1], z0, z1), self.lin2([c0, c1], zd0, zd1)),
                 _ => {
                     let (c0, (z0, zd0)) = terms[0];
-                    let (mut raw, mut v) = (self.kmul(c0, z0), self.kmul(c0, zd0));
+                    let (mut raw, mut v) = (self.cmul(c0, z0), self.cmul(c0, zd0));
                     for &(c, (z, zd)) in &terms[1..] {
                         raw = self.add_term(raw, c, z);
                         v = self.add_term(v, c, zd);
@@ -431,10 +602,10 @@ impl Emit<'_> {
             };
             let mut f_sum: Option<Value> = None;
             for (k, m) in model.group_members(g).iter().enumerate() {
-                let er = self.c(m.e_ref);
+                let er = self.p(m.e_ref);
                 let e = self.sub(raw, er);
                 let f = self.law(&m.law, g.members.0 + k, e, v);
-                let f = self.kmul(m.scale, f);
+                let f = self.cmul(m.scale, f);
                 f_sum = Some(match f_sum {
                     Some(prev) => self.add(prev, f),
                     None => f,
@@ -445,7 +616,7 @@ impl Emit<'_> {
                 // `(f·c)·1` is `f·c` exactly; with c = −1, `g + (−f)·j` is `g − f·j` exactly.
                 let prev = gen[s.dof];
                 let (c, subtract) = if s.coeff == -1.0 && prev.is_some() { (1.0, true) } else { (s.coeff, false) };
-                let fc = self.kmul(c, f);
+                let fc = self.cmul(c, f);
                 let df = if s.slot == 0 { fc } else { self.mul(fc, jac[s.slot].expect("a Jacobian entry")) };
                 gen[s.dof] = Some(match prev {
                     Some(prev) if subtract => self.sub(prev, df),
@@ -463,25 +634,25 @@ impl Emit<'_> {
         for (i, &v) in qd.iter().enumerate() {
             self.store(v, dx, i);
         }
-        let gravity = self.c(model.gravity());
+        let gravity = self.p(model.gravity());
         for (bi, def) in bodies.iter().enumerate() {
             let o = def.offset;
             // `Body::accelerations_with`: `(f − h)/m`, `h = 0` (exactly `f/m`) but for the
             // exact rigid body's pitch and roll, then `− g` on the heave.
             let (mass, pitch, roll) = match def.body {
                 Body::PointMass { mass } => (mass, None, None),
-                Body::Planar { mass, i_yy, .. } => (mass, Some((self.c(i_yy), None)), None),
+                Body::Planar { mass, i_yy, .. } => (mass, Some((self.p(i_yy), None)), None),
                 Body::Rigid { mass, i_xx, i_yy, kinematics: Kinematics::SmallAngle, .. } => {
-                    (mass, Some((self.c(i_yy), None)), Some((i_xx, None)))
+                    (mass, Some((self.p(i_yy), None)), Some((i_xx, None)))
                 }
                 Body::Rigid { mass, i_xx, i_yy, i_zz, kinematics: Kinematics::Exact } => {
                     // `Body::mass_h`, operation for operation.
                     let [_, _, sp, cp] = trig[bi];
-                    let dm = self.kmul((i_zz - i_yy) * 2.0, sp);
+                    let dm = self.pmul((i_zz - i_yy) * 2.0, sp);
                     let dm = self.mul(dm, cp);
-                    let a = self.kmul(i_yy, cp);
+                    let a = self.pmul(i_yy, cp);
                     let a = self.mul(a, cp);
-                    let bb = self.kmul(i_zz, sp);
+                    let bb = self.pmul(i_zz, sp);
                     let bb = self.mul(bb, sp);
                     let m1 = self.add(a, bb);
                     let h1 = self.mul(dm, qd[o + 2]);
@@ -492,7 +663,7 @@ impl Emit<'_> {
                     (mass, Some((m1, Some(h1))), Some((i_xx, Some(h2))))
                 }
             };
-            let mv = self.c(mass);
+            let mv = self.p(mass);
             let a0 = self.b.ins().fdiv(gen[o], mv);
             let a0 = self.sub(a0, gravity);
             self.store(a0, dx, n + o);
@@ -509,7 +680,7 @@ impl Emit<'_> {
                     Some(h) => self.sub(gen[o + 2], h),
                     None => gen[o + 2],
                 };
-                let ix = self.c(ix);
+                let ix = self.p(ix);
                 let a2 = self.b.ins().fdiv(f2, ix);
                 self.store(a2, dx, n + o + 2);
             }
@@ -522,7 +693,7 @@ impl Emit<'_> {
         if c == -1.0 {
             return self.sub(acc, z);
         }
-        let cz = self.kmul(c, z);
+        let cz = self.cmul(c, z);
         self.add(acc, cz)
     }
 
@@ -532,25 +703,25 @@ impl Emit<'_> {
         let zero = self.c(0.0);
         match law {
             // `−k·e`.
-            Law::Linear(l) => self.kmul(-l.stiffness, e),
+            Law::Linear(l) => self.pmul(-l.stiffness, e),
             Law::Damper(d) => self.damper(v, d.compression, d.rebound, d.shape == DamperShape::Quadratic),
             // The law's `sign·k·p` with sign ±1: `(±1·k)·p` is `(±k)·p` exactly.
             Law::Bumper(b) if b.side == BumperSide::Jounce => {
                 let ne = self.b.ins().fneg(e);
-                let g = self.c(b.gap);
+                let g = self.p(b.gap);
                 let p = self.sub(ne, g);
                 let p = self.max0(p);
-                self.kmul(b.stiffness, p)
+                self.pmul(b.stiffness, p)
             }
             Law::Bumper(b) => {
-                let g = self.c(b.gap);
+                let g = self.p(b.gap);
                 let p = self.sub(e, g);
                 let p = self.max0(p);
-                self.kmul(-b.stiffness, p)
+                self.pmul(-b.stiffness, p)
             }
             Law::Tire(t) => {
-                let ke = self.kmul(-t.stiffness, e);
-                let cv = self.kmul(t.damping, v);
+                let ke = self.pmul(-t.stiffness, e);
+                let cv = self.pmul(t.damping, v);
                 let f = self.sub(ke, cv);
                 let in_contact = self.lt(e, zero);
                 let pushes = self.b.ins().fcmp(FloatCC::GreaterThan, f, zero);
@@ -575,7 +746,7 @@ impl Emit<'_> {
         let zero = self.c(0.0);
         let neg = self.lt(v, zero);
         // `−(c)` of the selected constant is the selected negated constant, exactly.
-        let (cc, cr) = (self.c(-compression), self.c(-rebound));
+        let (cc, cr) = (self.p(-compression), self.p(-rebound));
         let nc = self.select(neg, cc, cr);
         let f = self.mul(nc, v);
         if quadratic {

@@ -288,6 +288,11 @@ pub struct Channel {
 pub trait CompiledRhs: Send + Sync + std::fmt::Debug {
     /// `ẋ = f(t, x)` at time `t` \[s\], road pieces chosen at `t_branch` \[s\].
     fn rhs(&self, model: &Model, t: f64, t_branch: f64, x: &[f64], dx: &mut [f64], gen: &mut [f64]);
+
+    /// Which machine code runs: models whose parameters differ but whose structure is
+    /// the same share one compiled function (`jounce-jit` compiles once per structure),
+    /// and give the same id here.
+    fn code_id(&self) -> usize;
 }
 
 /// An immutable, validated model at static equilibrium.

@@ -37,7 +37,7 @@ pub fn evaluate(study: &Study, point: &[f64], allow_large: bool, trace_to: Optio
     let case = study.case.case(spec, recorded(&study.case)).map_err(|e| study_error(e).to_string())?;
     let model = case.model().map_err(|e| e.to_string())?;
     let (mut solver, _) =
-        case.start(&model, true, Allow { large: allow_large, unstable: false }).map_err(|e| e.to_string())?;
+        case.start_design(&model, true, Allow { large: allow_large, unstable: false }).map_err(|e| e.to_string())?;
     let trace = solver.record(&model, case.t_end, |_| {}).map_err(|e| format!("the run failed: {e}"))?;
     if let Some(path) = trace_to {
         write_trace(&model, &trace, &case.columns(&model).map_err(|e| study_error(e).to_string())?, path)?;
