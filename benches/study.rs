@@ -155,5 +155,77 @@ fn table_writes(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, throughput, table_writes);
+/// The issue "throughput"'s targets, each a ratio of two benches of this group:
+/// - `reference_design/…`: one design of the reference study (bicycle, 5 s, RK4 at
+///   1 ms, three outputs) as `study run` evaluates it (`jounce::study::run::evaluate`:
+///   config, build, the structure's compiled code, run, metrics), against one run of the
+///   same case in C (`c_o3_native`, benches/c-baseline: -O3 -march=native).
+/// - `ride_design/…`: one design of a ride study (full car, 45 s on class C at 80 km/h,
+///   a seat and the tires), against its right-hand side evaluations (RK4 at 1 ms: 4 a
+///   step, 180 000) times one compiled evaluation of the same model (`rhs_compiled`,
+///   ×180 000 in the ratio).
+fn targets(c: &mut Criterion) {
+    use jounce::study::run::evaluate;
+    let dir = tempfile::tempdir().unwrap();
+    let reference = study(
+        dir.path(),
+        "[case]\nmodel = \"bicycle\"\nt_end = 5.0\nskip = 1.0",
+        "\"wk_rms.driver\", \"tire_dynamic.max\", \"strut_rms.max\"",
+    );
+    let ride = study(
+        dir.path(),
+        "[case]\nmodel = \"full\"\nt_end = 45.0\nskip = 1.0\nspeed_kmh = 80.0\n\
+         [case.road]\nleft = { type = \"iso8608\", class = \"C\", length = 1100.0, seed = 1 }\n\
+         right = { type = \"iso8608_parallel\" }",
+        "\"wk_rms.driver\", \"tire_dynamic.max\", \"lift_off.max\"",
+    );
+    let mut g = c.benchmark_group("throughput");
+    g.sample_size(20);
+    let point = reference.points[0].clone();
+    // Its structure compiled once, as in a study of many designs.
+    evaluate(&reference, &point, false, None).unwrap();
+    g.bench_function("reference_design/jounce", |b| b.iter(|| evaluate(&reference, &point, false, None).unwrap()));
+    let x0 = {
+        let m =
+            jounce::vehicles::build(&jounce::vehicles::reference_case(), jounce::vehicles::Layout::Bicycle).unwrap();
+        let mut x = [0.0; 8];
+        x.copy_from_slice(&m.static_state());
+        x
+    };
+    g.bench_function("reference_design/c_o3_native", |b| {
+        b.iter(|| {
+            let mut x = x0;
+            jounce_c_baseline::run(&mut x, std::hint::black_box(1e-3), 5.0, None);
+            x
+        })
+    });
+    g.sample_size(10);
+    let point = ride.points[0].clone();
+    evaluate(&ride, &point, false, None).unwrap();
+    g.bench_function("ride_design/jounce", |b| b.iter(|| evaluate(&ride, &point, false, None).unwrap()));
+    // One evaluation of the same design's model, compiled as the design runs it.
+    let table = ride.table(&point).unwrap();
+    let spec = jounce::vehicles::VehicleSpec::from_table(table, &ride.origin, &ride.dir).unwrap();
+    let case = ride.case.case(spec, jounce::case::Record::Nothing).unwrap();
+    let model = case.model().unwrap();
+    assert!(jounce_jit::compile_shared(&model));
+    let mut ws = model.workspace();
+    let mut x = model.static_state();
+    let n = model.ndof();
+    x[n..].iter_mut().for_each(|v| *v = 0.05);
+    let mut dx = vec![0.0; x.len()];
+    let mut k = 0u32;
+    g.bench_function("ride_design/rhs_compiled", |b| {
+        b.iter(|| {
+            // Along the road as a run goes, 1 to 41 s (its lookup is part of the cost).
+            k = (k + 1) % 160_000;
+            let t = 1.0 + 2.5e-4 * f64::from(k);
+            model.rhs(&mut ws, std::hint::black_box(t), std::hint::black_box(&x), &mut dx);
+            std::hint::black_box(&dx);
+        })
+    });
+    g.finish();
+}
+
+criterion_group!(benches, throughput, table_writes, targets);
 criterion_main!(benches);

@@ -1,6 +1,7 @@
-//! Where a study design's time goes (build, compile, run, metrics): the reference case
-//! (bicycle, 5 s) and a ride case (full car, 20 s, class-C road at 80 km/h).
-//! `cargo run --release --example study_phases`
+//! Where a study design's time goes (build, compile, run with the metrics taken as it
+//! goes, the weighted metrics at the end): the reference case (bicycle, 5 s) and a ride
+//! case (full car, 20 s, class-C road at 80 km/h).
+//! `cargo run --release --example study_phases [reference|ride]`
 use std::time::Instant;
 
 fn phases(name: &str, base: jounce::vehicles::VehicleSpec, layout: jounce::vehicles::Layout, t_end: f64) {
@@ -15,10 +16,18 @@ fn phases(name: &str, base: jounce::vehicles::VehicleSpec, layout: jounce::vehic
         // As a study compiles each design: the structure's code, compiled for the first.
         jounce_jit::compile_shared(&model);
         let t2 = Instant::now();
-        let trace = jounce::solvers::Trace::record(&model, &mut jounce::solvers::Rk4::new(1e-3), t_end).unwrap();
-        let t3 = Instant::now();
+        // As a study runs a design: the metrics taken as the run goes, nothing stored
+        // but the signals a weighting needs (`RideAccumulator`).
         let seat = jounce::ride::Seat::floor("d", 0.5, 0.0);
-        std::hint::black_box(jounce::ride::ride_metrics(&model, &trace, &[seat], 1.0).unwrap());
+        let mut acc = jounce::ride::RideAccumulator::new(&model, std::slice::from_ref(&seat), 1.0, &[]).unwrap();
+        acc.reserve((t_end / 1e-3) as usize + 1);
+        jounce::solvers::simulate_states(&model, &mut jounce::solvers::Rk4::new(1e-3), t_end, |row, x| {
+            acc.push(row, x);
+            Ok(())
+        })
+        .unwrap();
+        let t3 = Instant::now();
+        std::hint::black_box(acc.finish().unwrap());
         let t4 = Instant::now();
         tb += (t1 - t0).as_secs_f64();
         tc += (t2 - t1).as_secs_f64();
@@ -27,7 +36,7 @@ fn phases(name: &str, base: jounce::vehicles::VehicleSpec, layout: jounce::vehic
     }
     let ms = |t: f64| t / n as f64 * 1e3;
     println!(
-        "{name}: build {:.2} ms, compile {:.2} ms, run {:.2} ms, metrics {:.2} ms",
+        "{name}: build {:.2} ms, compile {:.2} ms, run and running metrics {:.2} ms, weighted metrics {:.2} ms",
         ms(tb),
         ms(tc),
         ms(tr),
@@ -37,7 +46,14 @@ fn phases(name: &str, base: jounce::vehicles::VehicleSpec, layout: jounce::vehic
 
 fn main() {
     use jounce::vehicles::{reference_case, Layout};
-    phases("reference bicycle 5 s", reference_case(), Layout::Bicycle, 5.0);
+    // `reference` or `ride` runs only that case (for a profiler).
+    let only = std::env::args().nth(1);
+    if only.as_deref() != Some("ride") {
+        phases("reference bicycle 5 s", reference_case(), Layout::Bicycle, 5.0);
+    }
+    if only.as_deref() == Some("reference") {
+        return;
+    }
     let mut ride = reference_case();
     ride.speed_kmh = 80.0;
     let text = "left = { type = \"iso8608\", class = \"C\", length = 600.0, seed = 1 }\nright = { type = \"iso8608_parallel\" }";

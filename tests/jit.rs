@@ -151,18 +151,32 @@ fn compare(m: &Model, t: f64, x: &[f64], segment: Option<(f64, f64)>) -> Result<
     // Both leave the same generalized forces behind (`Model::generalized_forces`), and
     // the recording evaluation's accelerations are the right-hand side's.
     let gen = |w| bits(m.generalized_forces(w));
-    if bits(&dc) == bits(&di)
+    if !(bits(&dc) == bits(&di)
         && gen(&wc) == gen(&wi)
         && gen(&wr) == gen(&wi)
-        && bits(m.accelerations(&wr)) == bits(&di[n..])
+        && bits(m.accelerations(&wr)) == bits(&di[n..]))
     {
-        Ok(())
-    } else {
-        Err(format!(
+        return Err(format!(
             "t = {t}, x = {x:?}:\n compiled    {dc:?}\n interpreted {di:?}\n recorded    {:?}",
             m.accelerations(&wr)
-        ))
+        ));
     }
+    // Every channel of the compiled outputs (which store the records as they go) is the
+    // evaluation's.
+    let (mut oc, mut oi) = (vec![f64::NAN; m.channels().len()], vec![f64::NAN; m.channels().len()]);
+    m.outputs(&mut wc, t, x, &mut oc);
+    m.outputs_interpreted(&mut wi, t, x, &mut oi);
+    if bits(&oc) != bits(&oi) {
+        let differ: Vec<&str> = m
+            .channels()
+            .iter()
+            .zip(oc.iter().zip(&oi))
+            .filter(|(_, (a, b))| a.to_bits() != b.to_bits())
+            .map(|(c, _)| c.name.as_str())
+            .collect();
+        return Err(format!("t = {t}, x = {x:?}: outputs differ in {differ:?}"));
+    }
+    Ok(())
 }
 
 /// 64 random states, times and solver intervals, each against every model: the models
@@ -221,6 +235,18 @@ fn a_one_percent_change_is_seen() {
     m2.rhs(&mut m2.workspace(), 0.1, &x, &mut a);
     m.rhs_interpreted(&mut m.workspace(), 0.1, &x, &mut b);
     assert_ne!(a, b);
+    // And in the outputs: the rear dampers' forces among them.
+    let (mut oa, mut ob) = (vec![0.0; m.channels().len()], vec![0.0; m.channels().len()]);
+    m2.outputs(&mut m2.workspace(), 0.1, &x, &mut oa);
+    m.outputs_interpreted(&mut m.workspace(), 0.1, &x, &mut ob);
+    let differ: Vec<&str> = m
+        .channels()
+        .iter()
+        .zip(oa.iter().zip(&ob))
+        .filter(|(_, (a, b))| a != b)
+        .map(|(c, _)| c.name.as_str())
+        .collect();
+    assert!(!differ.is_empty() && differ.iter().any(|c| c.starts_with("damper.rear")), "{differ:?}");
 }
 
 /// The comparisons above are of compiled code wherever it can be compiled: every

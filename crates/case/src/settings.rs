@@ -313,6 +313,7 @@ fn rk4_beyond_bound(model: &Model, dt: f64) -> Option<String> {
 
 /// An observer of a run's rows: an error from it stops the run.
 type RowFn<'a> = dyn FnMut(&[f64]) -> Result<(), Box<dyn std::error::Error + Send + Sync>> + 'a;
+type StateRowFn<'a> = dyn FnMut(&[f64], &[f64]) -> Result<(), Box<dyn std::error::Error + Send + Sync>> + 'a;
 
 /// A case's run: its solver of any kind, configured, one per run (a solver keeps its
 /// workspace between steps); [`crate::Case::start`] makes it.
@@ -376,10 +377,28 @@ impl Run {
     }
 
     fn simulate_dyn(&mut self, model: &Model, t_end: f64, row: &mut RowFn<'_>) -> Result<SolverStats, SolverError> {
+        self.simulate_states_dyn(model, t_end, &mut |r, _| row(r))
+    }
+
+    /// As [`Run::simulate`], handing each output row with the state it was evaluated at
+    /// (`jounce_solvers::simulate_states`; what a ride-metrics accumulator reads).
+    pub fn simulate_states<F>(&mut self, model: &Model, t_end: f64, mut row: F) -> Result<SolverStats, SolverError>
+    where
+        F: FnMut(&[f64], &[f64]) -> Result<(), Box<dyn std::error::Error + Send + Sync>>,
+    {
+        self.simulate_states_dyn(model, t_end, &mut row)
+    }
+
+    fn simulate_states_dyn(
+        &mut self,
+        model: &Model,
+        t_end: f64,
+        row: &mut StateRowFn<'_>,
+    ) -> Result<SolverStats, SolverError> {
         match self {
-            Run::Rk4(s) => jounce_solvers::simulate(model, s, t_end, row),
-            Run::Trapezoid(s) => jounce_solvers::simulate(model, s, t_end, row),
-            Run::Adaptive(s) => jounce_solvers::simulate(model, s.as_mut(), t_end, row),
+            Run::Rk4(s) => jounce_solvers::simulate_states(model, s, t_end, row),
+            Run::Trapezoid(s) => jounce_solvers::simulate_states(model, s, t_end, row),
+            Run::Adaptive(s) => jounce_solvers::simulate_states(model, s.as_mut(), t_end, row),
         }
     }
 }

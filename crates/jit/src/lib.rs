@@ -109,6 +109,22 @@ pub fn compile_shared_for(model: &Model, evaluations: u64) -> bool {
 /// `f(x, dx, gen, scratch, model, params, t, t_branch)`.
 type RhsFn = unsafe extern "C" fn(*const f64, *mut f64, *mut f64, *mut f64, *const Model, *const f64, f64, f64);
 
+/// `f(x, dx, gen, scratch, model, params, t, t_branch, fields, roads)`: the right-hand
+/// side, storing each element's `[extension, rate, force]` and each contact's `[height,
+/// rate]` as it goes.
+type OutputsFn = unsafe extern "C" fn(
+    *const f64,
+    *mut f64,
+    *mut f64,
+    *mut f64,
+    *const Model,
+    *const f64,
+    f64,
+    f64,
+    *mut f64,
+    *mut f64,
+);
+
 /// Doubles of scratch the generated code needs (one `sin_cos` or road result).
 const SCRATCH: usize = 2;
 
@@ -125,6 +141,7 @@ const CACHE: usize = 64;
 struct Code {
     module: Option<JITModule>,
     func: RhsFn,
+    outputs: OutputsFn,
     /// The function's IR as text: what another model's must equal to share it.
     ir: String,
 }
@@ -163,6 +180,46 @@ impl std::fmt::Debug for Jit {
 impl CompiledRhs for Jit {
     fn code_id(&self) -> usize {
         Arc::as_ptr(&self.code) as usize
+    }
+
+    fn outputs(
+        &self,
+        model: &Model,
+        t: f64,
+        t_branch: f64,
+        x: &[f64],
+        dx: &mut [f64],
+        gen: &mut [f64],
+        fields: &mut [[f64; 3]],
+        roads: &mut [[f64; 2]],
+    ) {
+        let n = self.ndof;
+        assert!(
+            model.id() == self.model
+                && x.len() == 2 * n
+                && dx.len() == 2 * n
+                && gen.len() == n
+                && fields.len() == model.elements().len()
+                && roads.len() == model.contacts().len(),
+            "compiled code: state, derivative or workspace of another model"
+        );
+        let mut scratch = [0.0f64; SCRATCH];
+        // SAFETY: as `rhs`; `fields` holds 3 doubles an element and `roads` 2 a contact
+        // (checked above), contiguous, which is where the code stores them.
+        unsafe {
+            (self.code.outputs)(
+                x.as_ptr(),
+                dx.as_mut_ptr(),
+                gen.as_mut_ptr(),
+                scratch.as_mut_ptr(),
+                model,
+                self.params.as_ptr(),
+                t,
+                t_branch,
+                fields.as_mut_ptr().cast::<f64>(),
+                roads.as_mut_ptr().cast::<f64>(),
+            )
+        }
     }
 
     fn rhs(&self, model: &Model, t: f64, t_branch: f64, x: &[f64], dx: &mut [f64], gen: &mut [f64]) {
@@ -254,6 +311,44 @@ impl Jit {
             return None;
         }
         let isa = isa()?;
+        let (rhs, params) = Self::function(isa, model, shared, false);
+        let records = || Self::function(isa, model, shared, true).0;
+        if !shared {
+            let code = Arc::new(Self::machine_code(isa, rhs, records(), String::new())?);
+            return Some(Jit { code, params, model: model.id(), ndof: model.ndof() });
+        }
+        // The outputs' function is the right-hand side's with the records stored: at
+        // each member's element, in member order, and at each contact. Its key is the
+        // right-hand side's IR and those elements.
+        let mut ir = rhs.display().to_string();
+        let elements: Vec<usize> =
+            model.groups().iter().flat_map(|g| model.group_members(g)).map(|m| m.element).collect();
+        ir += &format!("; records of elements {elements:?}, {} contacts", model.contacts().len());
+        let cached = cache().lock().ok().and_then(|c| c.iter().find(|k| k.ir == ir).cloned());
+        let code = match cached {
+            Some(code) => code,
+            None => {
+                let code = Arc::new(Self::machine_code(isa, rhs, records(), ir)?);
+                if let Ok(mut c) = cache().lock() {
+                    if c.len() == CACHE {
+                        c.remove(0);
+                    }
+                    c.push(code.clone());
+                }
+                code
+            }
+        };
+        Some(Jit { code, params, model: model.id(), ndof: model.ndof() })
+    }
+
+    /// The IR of `model`'s right-hand side (or with `records`, of its outputs), and the
+    /// values of the parameters it loads (none unless `shared`).
+    fn function(
+        isa: &cranelift_codegen::isa::OwnedTargetIsa,
+        model: &Model,
+        shared: bool,
+        records: bool,
+    ) -> (Function, Box<[f64]>) {
         let ptr = isa.pointer_type();
         let call_conv = isa.default_call_conv();
         let mut sig = Signature::new(call_conv);
@@ -262,7 +357,11 @@ impl Jit {
         }
         sig.params.push(AbiParam::new(types::F64));
         sig.params.push(AbiParam::new(types::F64));
-        let mut func = Function::with_name_signature(UserFuncName::user(0, 0), sig);
+        if records {
+            sig.params.push(AbiParam::new(ptr));
+            sig.params.push(AbiParam::new(ptr));
+        }
+        let mut func = Function::with_name_signature(UserFuncName::user(0, u32::from(records)), sig);
         let mut fbc = FunctionBuilderContext::new();
         let mut b = FunctionBuilder::new(&mut func, &mut fbc);
         let block = b.create_block();
@@ -282,44 +381,37 @@ impl Jit {
             shared,
             params: p[5],
             values: vec![],
+            records: records.then(|| (p[8], p[9])),
         };
         e.body(model, p[6], p[7]);
         e.b.finalize(isa.frontend_config());
-        let params = e.values.into_boxed_slice();
-        if !shared {
-            let code = Arc::new(Self::machine_code(isa, func, String::new())?);
-            return Some(Jit { code, params, model: model.id(), ndof: model.ndof() });
-        }
-        let ir = func.display().to_string();
-        let cached = cache().lock().ok().and_then(|c| c.iter().find(|k| k.ir == ir).cloned());
-        let code = match cached {
-            Some(code) => code,
-            None => {
-                let code = Arc::new(Self::machine_code(isa, func, ir)?);
-                if let Ok(mut c) = cache().lock() {
-                    if c.len() == CACHE {
-                        c.remove(0);
-                    }
-                    c.push(code.clone());
-                }
-                code
-            }
-        };
-        Some(Jit { code, params, model: model.id(), ndof: model.ndof() })
+        let values = e.values.into_boxed_slice();
+        (func, values)
     }
 
-    /// `func` as machine code in a module of its own.
-    fn machine_code(isa: &cranelift_codegen::isa::OwnedTargetIsa, func: Function, ir: String) -> Option<Code> {
+    /// The right-hand side and the outputs as machine code in a module of their own.
+    fn machine_code(
+        isa: &cranelift_codegen::isa::OwnedTargetIsa,
+        rhs: Function,
+        outputs: Function,
+        ir: String,
+    ) -> Option<Code> {
         let mut module = JITModule::new(JITBuilder::with_isa(isa.clone(), default_libcall_names()));
-        let mut ctx = cranelift_codegen::Context::for_function(func);
-        let id = module.declare_function("jounce_rhs", Linkage::Local, &ctx.func.signature).ok()?;
-        module.define_function(id, &mut ctx).ok()?;
-        module.clear_context(&mut ctx);
+        let mut ids = vec![];
+        for (name, func) in [("jounce_rhs", rhs), ("jounce_outputs", outputs)] {
+            let mut ctx = cranelift_codegen::Context::for_function(func);
+            let id = module.declare_function(name, Linkage::Local, &ctx.func.signature).ok()?;
+            module.define_function(id, &mut ctx).ok()?;
+            module.clear_context(&mut ctx);
+            ids.push(id);
+        }
         module.finalize_definitions().ok()?;
-        let code = module.get_finalized_function(id);
-        // SAFETY: `code` is the function just defined with exactly `RhsFn`'s signature.
-        let func = unsafe { std::mem::transmute::<*const u8, RhsFn>(code) };
-        Some(Code { module: Some(module), func, ir })
+        let (rhs, outputs) = (module.get_finalized_function(ids[0]), module.get_finalized_function(ids[1]));
+        // SAFETY: each is the function just defined with exactly that signature.
+        let (func, outputs) = unsafe {
+            (std::mem::transmute::<*const u8, RhsFn>(rhs), std::mem::transmute::<*const u8, OutputsFn>(outputs))
+        };
+        Some(Code { module: Some(module), func, outputs, ir })
     }
 }
 
@@ -339,6 +431,9 @@ struct Emit<'a> {
     /// in the order the code loads them.
     params: Value,
     values: Vec<f64>,
+    /// For the outputs: where each element's `[extension, rate, force]` and each
+    /// contact's `[height, rate]` go.
+    records: Option<(Value, Value)>,
 }
 
 impl Emit<'_> {
@@ -460,7 +555,7 @@ impl Emit<'_> {
         // Roads first: they depend on the time only, so their sine calls can start while
         // the state (the previous stage's result) is still on its way.
         let speed = model.speed();
-        for c in model.contacts() {
+        for (ci, c) in model.contacts().iter().enumerate() {
             // The station under the contact now (`xs`) and at the branch time (`xb`).
             // A parameter used on both sides of a call is loaded again after it (each
             // load a slot of its own): a loaded value would be kept on the stack across
@@ -503,6 +598,10 @@ impl Emit<'_> {
             // `slope * speed` in the evaluation: the product commutes exactly.
             let rate = self.pmul(speed, slope);
             anchors[c.anchor] = Some((z, rate));
+            if let Some((_, roads)) = self.records {
+                self.store(z, roads, 2 * ci);
+                self.store(rate, roads, 2 * ci + 1);
+            }
         }
         // The angles' sines next, each loading only its own coordinate; the state is
         // loaded after the last call, so none of it is kept (spilled) across one: every
@@ -606,6 +705,12 @@ impl Emit<'_> {
                 let e = self.sub(raw, er);
                 let f = self.law(&m.law, g.members.0 + k, e, v);
                 let f = self.cmul(m.scale, f);
+                if let Some((fields, _)) = self.records {
+                    // `ElementRecord { ext: e, rate: v, force: f, .. }` of the evaluation.
+                    for (k, val) in [e, v, f].into_iter().enumerate() {
+                        self.store(val, fields, 3 * m.element + k);
+                    }
+                }
                 f_sum = Some(match f_sum {
                     Some(prev) => self.add(prev, f),
                     None => f,

@@ -105,24 +105,67 @@ pub(crate) fn channel_list(model: &Model) -> Vec<Channel> {
 
 impl Model {
     /// Fills `out` (length `channels().len()`) with the channels at `(t, x)`.
-    /// Does not allocate.
+    /// Does not allocate. Runs compiled code where some is installed (as
+    /// [`Model::rhs`]), the evaluation otherwise ([`Model::outputs_interpreted`]); the
+    /// two agree bitwise.
     pub fn outputs(&self, ws: &mut Workspace, t: f64, x: &[f64], out: &mut [f64]) {
         assert_eq!(out.len(), self.channels.len(), "output row length");
+        match self.compiled.get() {
+            // The compiled code reads the tracks; driven roads are the evaluation's.
+            Some(code) if !ws.driven => {
+                let tb = ws.branch_time(t);
+                let Workspace { out_dx, out_fields, out_roads, gen_force, held, actual, .. } = ws;
+                code.outputs(self, t, tb, x, out_dx, gen_force, out_fields, out_roads);
+                let n = self.ndof;
+                self.write_outputs(t, x, &out_dx[n..], |i| out_fields[i], |c| out_roads[c], held, actual, out);
+            }
+            _ => self.outputs_interpreted(ws, t, x, out),
+        }
+    }
+
+    /// [`Model::outputs`] by the evaluation, whether or not compiled code is installed
+    /// (what the compiled outputs are checked against).
+    pub fn outputs_interpreted(&self, ws: &mut Workspace, t: f64, x: &[f64], out: &mut [f64]) {
+        assert_eq!(out.len(), self.channels.len(), "output row length");
         self.evaluate(ws, t, x);
+        let Workspace { records, anchors, qdd, held, actual, .. } = ws;
+        let field = |i: usize| {
+            let r = &records[i];
+            [r.ext, r.rate, r.force]
+        };
+        let road = |c: usize| anchors[self.contacts[c].anchor];
+        self.write_outputs(t, x, qdd, field, road, held, actual, out);
+    }
+
+    /// The channels from an evaluation's accelerations `qdd`, element `field`s
+    /// (`[extension, rate, force]`) and contact `road`s (`[height, rate]`).
+    #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
+    fn write_outputs(
+        &self,
+        t: f64,
+        x: &[f64],
+        qdd: &[f64],
+        field: impl Fn(usize) -> [f64; 3],
+        road: impl Fn(usize) -> [f64; 2],
+        held: &[[f64; 3]],
+        actual: &[f64],
+        out: &mut [f64],
+    ) {
         let n = self.ndof;
         for (o, c) in out.iter_mut().zip(&self.channels) {
             *o = match c.quantity {
                 Quantity::Time => t,
                 Quantity::Body { coord, order: 0 } => x[coord] - self.q_static[coord],
                 Quantity::Body { coord, order: 1 } => x[n + coord],
-                Quantity::Body { coord, .. } => ws.qdd[coord],
-                Quantity::Road { contact, order } => ws.anchors[self.contacts[contact].anchor][order as usize],
-                Quantity::Deflection(i) => ws.records[i].ext - self.e_static[i],
-                Quantity::Rate(i) => ws.records[i].rate,
-                Quantity::Force(i) => ws.records[i].force - self.f_static[i],
-                Quantity::Load(i) => ws.records[i].force,
-                Quantity::Command(k) => ws.held[k][1],
-                Quantity::Actual(k) => ws.actual[k],
+                Quantity::Body { coord, .. } => qdd[coord],
+                Quantity::Road { contact, order } => road(contact)[order as usize],
+                Quantity::Deflection(i) => field(i)[0] - self.e_static[i],
+                Quantity::Rate(i) => field(i)[1],
+                Quantity::Force(i) => field(i)[2] - self.f_static[i],
+                Quantity::Load(i) => field(i)[2],
+                Quantity::Command(k) => held[k][1],
+                Quantity::Actual(k) => actual[k],
             };
         }
     }

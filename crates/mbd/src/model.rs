@@ -293,6 +293,23 @@ pub trait CompiledRhs: Send + Sync + std::fmt::Debug {
     /// the same share one compiled function (`jounce-jit` compiles once per structure),
     /// and give the same id here.
     fn code_id(&self) -> usize;
+
+    /// What [`Model::outputs`] reads of an evaluation at `(t, x)`: `ẋ` into `dx`, the
+    /// generalized forces into `gen`, each element's `[extension, rate, force]` (as the
+    /// evaluation's records hold them) into `fields`, each contact's `[height, rate]`
+    /// into `roads`; bitwise the evaluation's, under the same rules as [`CompiledRhs::rhs`].
+    #[allow(clippy::too_many_arguments)]
+    fn outputs(
+        &self,
+        model: &Model,
+        t: f64,
+        t_branch: f64,
+        x: &[f64],
+        dx: &mut [f64],
+        gen: &mut [f64],
+        fields: &mut [[f64; 3]],
+        roads: &mut [[f64; 2]],
+    );
 }
 
 /// An immutable, validated model at static equilibrium.

@@ -50,6 +50,11 @@ pub struct Workspace {
     pub(crate) records: Vec<ElementRecord>,
     pub(crate) gen_force: Vec<f64>,
     pub(crate) qdd: Vec<f64>,
+    /// What compiled outputs write (`CompiledRhs::outputs`): `ẋ`, each element's
+    /// extension, rate and force, each contact's road height and rate.
+    pub(crate) out_dx: Vec<f64>,
+    pub(crate) out_fields: Vec<[f64; 3]>,
+    pub(crate) out_roads: Vec<[f64; 2]>,
     pub(crate) jacobian: JacobianScratch,
     /// The midpoint of the current solver interval \[s\], which picks road pieces at
     /// breakpoints, and whether there is one. Kept as a plain number (0 when there is
@@ -108,6 +113,9 @@ impl Workspace {
             records: vec![ElementRecord::default(); elements],
             gen_force: vec![0.0; ndof],
             qdd: vec![0.0; ndof],
+            out_dx: vec![0.0; 2 * ndof],
+            out_fields: vec![[0.0; 3]; elements],
+            out_roads: vec![[0.0; 2]; contacts],
             jacobian: JacobianScratch {
                 g: vec![0.0; ndof],
                 w: vec![0.0; ndof],

@@ -28,5 +28,8 @@ pub use metrics::{crest_factor, mtvv, rms, vdv};
 /// spent before the window). Bump it whenever a metric's value for the same run changes.
 pub const METRICS_REVISION: u32 = 2;
 pub use catalog::{Metric, METRICS};
-pub use run::{ride_metrics, RideError, RideMetrics, RotationMetrics, Seat, SeatMetrics, StrutMetrics, TireMetrics};
+pub use run::{
+    ride_metrics, ChannelStats, RideAccumulator, RideError, RideMetrics, RotationMetrics, Seat, SeatMetrics,
+    StrutMetrics, TireMetrics,
+};
 pub use weighting::Weighting;

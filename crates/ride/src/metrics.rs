@@ -2,10 +2,45 @@
 
 /// Root mean square.
 pub fn rms(a: &[f64]) -> f64 {
-    if a.is_empty() {
-        return 0.0;
+    a.iter().fold(Running::default(), |r, &v| r.push(v)).rms()
+}
+
+/// The r.m.s. and the peak of samples taken one at a time: what [`rms`] and [`peak`] are
+/// made of, so that a metric kept as a run goes (no column stored) is bitwise the one
+/// taken over the stored column.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Running {
+    /// Σ v², in the order the samples came (from −0.0, as `Iterator::sum` starts).
+    sum_sq: f64,
+    /// max |v| (from 0).
+    peak: f64,
+    /// Samples.
+    n: usize,
+}
+
+impl Default for Running {
+    fn default() -> Self {
+        Running { sum_sq: -0.0, peak: 0.0, n: 0 }
     }
-    (a.iter().map(|v| v * v).sum::<f64>() / a.len() as f64).sqrt()
+}
+
+impl Running {
+    /// With one more sample.
+    #[must_use]
+    pub fn push(self, v: f64) -> Self {
+        Running { sum_sq: self.sum_sq + v * v, peak: self.peak.max(v.abs()), n: self.n + 1 }
+    }
+    /// The r.m.s. of the samples (0 for none).
+    pub fn rms(&self) -> f64 {
+        if self.n == 0 {
+            return 0.0;
+        }
+        (self.sum_sq / self.n as f64).sqrt()
+    }
+    /// The largest magnitude (0 for none).
+    pub fn peak(&self) -> f64 {
+        self.peak
+    }
 }
 
 /// Vibration dose value `(∫ a⁴ dt)^{1/4}` \[m/s^1.75 for a in m/s²\] (rectangle rule).
@@ -32,7 +67,7 @@ pub fn mtvv(a: &[f64], dt: f64, window: f64) -> f64 {
 
 /// The largest magnitude, `max |a|` (0 for no samples).
 pub fn peak(a: &[f64]) -> f64 {
-    a.iter().fold(0.0f64, |m, v| m.max(v.abs()))
+    a.iter().fold(Running::default(), |r, &v| r.push(v)).peak()
 }
 
 /// Crest factor: the peak magnitude over the r.m.s. (ISO 2631-1: above 9 the r.m.s. method

@@ -21,7 +21,7 @@ use thiserror::Error;
 /// MTVV's integration time \[s\]: ISO 2631-1 6.3.3 recommends τ = 1 s.
 pub const MTVV_WINDOW: f64 = 1.0;
 
-use crate::metrics::{crest_factor, mtvv, peak, rms, vdv};
+use crate::metrics::{crest_factor, mtvv, rms, vdv, Running};
 use crate::weighting::Weighting;
 
 /// A point on the body where comfort is judged.
@@ -220,56 +220,237 @@ impl RideError {
     }
 }
 
-/// The vertical acceleration \[m/s²\] of `seat` on body `b` (first coordinate `o`, `n`
-/// coordinates in the model) at each of `states`, with the body's accelerations `qdd`
-/// (per coordinate, per sample): `J·q̈ + q̇ᵀ·H·q̇` from the body's point kinematics.
-fn seat_acceleration(b: &Body, o: usize, n: usize, states: &[Vec<f64>], qdd: &[Vec<f64>], at: (f64, f64)) -> Vec<f64> {
+/// The vertical acceleration \[m/s²\] of the point `at` of body `b` (first coordinate
+/// `o`, `n` coordinates in the model) in state `x`, with the body's accelerations `qdd`
+/// (its coordinates'): `J·q̈ + q̇ᵀ·H·q̇` from the body's point kinematics.
+fn seat_acceleration(b: &Body, o: usize, n: usize, x: &[f64], qdd: &[f64], at: (f64, f64)) -> f64 {
     let nb = b.ndof();
     let (px, py) = at;
-    states
-        .iter()
-        .enumerate()
-        .map(|(k, x)| {
-            let (q, qd) = (&x[o..o + nb], &x[n + o..n + o + nb]);
-            let jac = b.point(px, py, q, qd).jac;
-            let h = b.point_hessian(px, py, q);
-            let mut acc = 0.0;
-            for i in 0..nb {
-                acc += jac[i] * qdd[i][k];
-                for j in 0..nb {
-                    acc += qd[i] * h[i][j] * qd[j];
-                }
-            }
-            acc
-        })
-        .collect()
+    let (q, qd) = (&x[o..o + nb], &x[n + o..n + o + nb]);
+    let jac = b.point(px, py, q, qd).jac;
+    let h = b.point_hessian(px, py, q);
+    let mut acc = 0.0;
+    for i in 0..nb {
+        acc += jac[i] * qdd[i];
+        for j in 0..nb {
+            acc += qd[i] * h[i][j] * qd[j];
+        }
+    }
+    acc
 }
 
-/// The samples a run's metrics are taken over, and what every metric reads there.
-struct Window<'a> {
+/// What a seat's comfort is taken from, sample by sample over the whole run (the
+/// weightings run over all of it: see [`RideAccumulator::weighted`]).
+#[derive(Debug)]
+struct SeatSignals {
+    seat: Seat,
+    /// The seat mass's acceleration channel, for a seat on its cushion.
+    mass: Option<usize>,
+    /// Where the floor under it is on the body.
+    floor_at: (f64, f64),
+    /// The seat's vertical acceleration \[m/s²\] (of its seat mass on a cushion).
+    whole: Vec<f64>,
+    /// The floor's under a seat on its cushion (for its SEAT value).
+    floor: Vec<f64>,
+}
+
+/// One tire's road holding as the run goes.
+#[derive(Debug)]
+struct TireSums {
+    load: usize,
+    static_load: f64,
+    dynamic: Running,
+    lifted: usize,
+}
+
+/// One strut's working space as the run goes.
+#[derive(Debug)]
+struct StrutSums {
+    deflection: usize,
+    stops: Vec<usize>,
+    travel: Running,
+    /// Most compressed and most extended deflection so far (from 0).
+    lo: f64,
+    hi: f64,
+    touching: usize,
+}
+
+/// The ride metrics of a run taken as it goes, one output row at a time
+/// ([`RideAccumulator::push`]): what is not weighted (tire loads, strut travel, contact
+/// times, the peak and r.m.s. of channels asked for) is kept as running sums over the
+/// window, and only the signals a weighting needs (each seat's acceleration, the body's
+/// angular accelerations) are kept, one value a row. [`ride_metrics`] of a stored trace
+/// is this, fed its rows: one implementation, so a study that never stores a trace gets
+/// the metrics bitwise.
+#[derive(Debug)]
+pub struct RideAccumulator<'a> {
     car: &'a CarModel,
-    id: BodyId,
     body: &'a Body,
     /// The body's first coordinate, and the model's coordinates.
     offset: usize,
     ndof: usize,
-    /// The first sample counted.
-    first: usize,
-    /// The (uniform) sample interval \[s\].
-    dt: f64,
-    /// The body's accelerations per coordinate, per sample of the whole run (the
-    /// weightings run over all of it: see [`Window::weighted`]).
-    qdd: Vec<Vec<f64>>,
+    skip: f64,
+    /// The body's acceleration channels, per coordinate.
+    qdd_channels: Vec<usize>,
+    /// The body's accelerations of the row being taken.
+    qdd_row: Vec<f64>,
+    /// Rows taken, and the first counted (its time `≥ skip`).
+    rows: usize,
+    first: Option<usize>,
+    /// Times of the first counted row and of the last row, and the previous row's \[s\].
+    t_from: f64,
+    t_last: f64,
+    /// The smallest and largest step between rows \[s\] (uniform grid check).
+    gap: (f64, f64),
+    seats: Vec<SeatSignals>,
+    /// The body's angular accelerations (its coordinates 1.., pitch and roll) per row.
+    rotations: Vec<Vec<f64>>,
+    tires: Vec<TireSums>,
+    struts: Vec<StrutSums>,
+    /// Channels whose peak and r.m.s. over the window were asked for.
+    channels: Vec<(usize, Running)>,
 }
 
-impl<'a> Window<'a> {
-    /// The samples of `trace` (a run of `car`) from `skip` \[s\] on, evenly spaced.
-    fn new(car: &'a CarModel, trace: &Trace, skip: f64) -> Result<Self, RideError> {
+/// The peak and r.m.s. of one channel over the metrics' window.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ChannelStats {
+    /// max |value|.
+    pub peak: f64,
+    /// r.m.s. value.
+    pub rms: f64,
+}
+
+impl<'a> RideAccumulator<'a> {
+    /// Metrics of a run of `car` at `seats` from `skip` \[s\] on, with the peak and
+    /// r.m.s. of output `channels` (indices of the car's channels) over the same window;
+    /// checks the seats as [`check_seats`].
+    pub fn new(car: &'a CarModel, seats: &[Seat], skip: f64, channels: &[usize]) -> Result<Self, RideError> {
+        check_seats(car, seats)?;
         let id = car.handles.body;
-        let b = car.body(id);
-        let t = trace.column("t");
-        let first = t.partition_point(|&ti| ti < skip);
-        let count = t.len().saturating_sub(first);
+        let body = car.body(id);
+        let mut signals = Vec::with_capacity(seats.len());
+        for s in seats {
+            let mass = seat_mass(car, s)?.map(|b| body_channel(car, b, 0, 2));
+            signals.push(SeatSignals {
+                seat: s.clone(),
+                mass,
+                floor_at: s.floor_point(car, id, body),
+                whole: vec![],
+                floor: vec![],
+            });
+        }
+        let tires = car
+            .handles
+            .corners
+            .iter()
+            .map(|c| TireSums {
+                load: element_channel(car, c.tire, ElementChannel::Load),
+                static_load: car.static_force(c.tire),
+                dynamic: Running::default(),
+                lifted: 0,
+            })
+            .collect();
+        let struts = car
+            .handles
+            .corners
+            .iter()
+            .map(|c| StrutSums {
+                deflection: element_channel(car, c.spring, ElementChannel::Deflection),
+                stops: c.stops().map(|id| element_channel(car, id, ElementChannel::Force)).collect(),
+                travel: Running::default(),
+                lo: 0.0,
+                hi: 0.0,
+                touching: 0,
+            })
+            .collect();
+        Ok(RideAccumulator {
+            car,
+            body,
+            offset: car.body_offset(id),
+            ndof: car.ndof(),
+            skip,
+            qdd_channels: (0..body.ndof()).map(|k| body_channel(car, id, k, 2)).collect(),
+            qdd_row: vec![0.0; body.ndof()],
+            rows: 0,
+            first: None,
+            t_from: f64::NAN,
+            t_last: f64::NAN,
+            gap: (f64::INFINITY, f64::NEG_INFINITY),
+            seats: signals,
+            rotations: vec![vec![]; body.ndof().saturating_sub(1)],
+            tires,
+            struts,
+            channels: channels.iter().map(|&c| (c, Running::default())).collect(),
+        })
+    }
+
+    /// Room for `rows` output rows in the signals kept (the run's rows, where known).
+    pub fn reserve(&mut self, rows: usize) {
+        for s in &mut self.seats {
+            s.whole.reserve(rows);
+            if s.mass.is_some() {
+                s.floor.reserve(rows);
+            }
+        }
+        self.rotations.iter_mut().for_each(|r| r.reserve(rows));
+    }
+
+    /// Takes one output row (the car's channels, `t` first, times increasing) and the
+    /// state it was evaluated at.
+    pub fn push(&mut self, row: &[f64], x: &[f64]) {
+        let t = row[0];
+        if self.rows > 0 {
+            let g = t - self.t_last;
+            self.gap = (self.gap.0.min(g), self.gap.1.max(g));
+        }
+        self.t_last = t;
+        if self.first.is_none() && t >= self.skip {
+            self.first = Some(self.rows);
+            self.t_from = t;
+        }
+        self.rows += 1;
+        for (q, &c) in self.qdd_row.iter_mut().zip(&self.qdd_channels) {
+            *q = row[c];
+        }
+        for (r, q) in self.rotations.iter_mut().zip(&self.qdd_row[1..]) {
+            r.push(*q);
+        }
+        for s in &mut self.seats {
+            let floor = seat_acceleration(self.body, self.offset, self.ndof, x, &self.qdd_row, s.floor_at);
+            match s.mass {
+                Some(c) => {
+                    s.whole.push(row[c]);
+                    s.floor.push(floor);
+                }
+                None => s.whole.push(floor),
+            }
+        }
+        if self.first.is_none() {
+            return;
+        }
+        for tire in &mut self.tires {
+            let load = row[tire.load];
+            tire.dynamic = tire.dynamic.push(load - tire.static_load);
+            tire.lifted += usize::from(load <= 0.0);
+        }
+        for strut in &mut self.struts {
+            let d = row[strut.deflection];
+            strut.travel = strut.travel.push(d);
+            // The deflection is positive extended: compression is its negative side.
+            (strut.lo, strut.hi) = (strut.lo.min(d), strut.hi.max(d));
+            strut.touching += usize::from(strut.stops.iter().any(|&f| row[f] != 0.0));
+        }
+        for (c, r) in &mut self.channels {
+            *r = r.push(row[*c]);
+        }
+    }
+
+    /// The counted samples' first row and their (uniform) interval \[s\], or why the
+    /// rows taken cannot be measured.
+    fn window(&self) -> Result<(usize, f64), RideError> {
+        let skip = self.skip;
+        let first = self.first.unwrap_or(self.rows);
+        let count = self.rows - first;
         if count < 3 {
             return Err(RideError::Invalid(
                 jounce_mbd::ParamError::new(
@@ -282,9 +463,12 @@ impl<'a> Window<'a> {
                 .with_unit("s"),
             ));
         }
-        let dt = (t[t.len() - 1] - t[first]) / (count - 1) as f64;
-        // The whole run is weighted, so the whole run must be on the grid.
-        if t.windows(2).any(|w| ((w[1] - w[0]) / dt - 1.0).abs() > 1e-6) {
+        let dt = (self.t_last - self.t_from) / (count - 1) as f64;
+        // The whole run is weighted, so the whole run must be on the grid. `|g/dt − 1|`
+        // falls and then rises with the step g (every operation rounds monotonically),
+        // so its largest value over the steps is at the smallest or the largest step.
+        let off = |g: f64| (g / dt - 1.0).abs() > 1e-6;
+        if off(self.gap.0) || off(self.gap.1) {
             return Err(RideError::Invalid(jounce_mbd::ParamError::new(
                 "every",
                 "",
@@ -303,30 +487,14 @@ impl<'a> Window<'a> {
                         "the metrics window from t = {skip} s to {} s holds {:.4} s of samples: MTVV is the largest \
                          {MTVV_WINDOW}-s running r.m.s. (ISO 2631-1 6.3.3), so the window needs at least \
                          {MTVV_WINDOW} s; run longer or skip less",
-                        t[t.len() - 1],
+                        self.t_last,
                         count as f64 * dt
                     ),
                 )
                 .with_unit("s"),
             ));
         }
-        let qdd = (0..b.ndof()).map(|k| column(trace, 0, body_channel(car, id, k, 2))).collect();
-        Ok(Window { car, id, body: b, offset: car.body_offset(id), ndof: car.ndof(), first, dt, qdd })
-    }
-
-    /// The vertical acceleration of `seat` at every sample of the run: of its seat mass
-    /// for a seat on its cushion, else of its point of the body.
-    fn seat_whole(&self, trace: &Trace, seat: &Seat) -> Result<Vec<f64>, RideError> {
-        Ok(match seat_mass(self.car, seat)? {
-            Some(b) => column(trace, 0, body_channel(self.car, b, 0, 2)),
-            None => self.floor_whole(trace, seat),
-        })
-    }
-
-    /// The vertical acceleration of the body's point under `seat` at every sample.
-    fn floor_whole(&self, trace: &Trace, seat: &Seat) -> Vec<f64> {
-        let at = seat.floor_point(self.car, self.id, self.body);
-        seat_acceleration(self.body, self.offset, self.ndof, &trace.states, &self.qdd, at)
+        Ok((first, dt))
     }
 
     /// `signal` (one value per sample of the whole run) through `weighting`, the samples
@@ -335,19 +503,95 @@ impl<'a> Window<'a> {
     /// weighting the window alone started the filter from rest on a signal already
     /// moving (3 m/s² at 1 s on the reference car), and its 2-s transient biased MTVV by
     /// +4.5 % and the crest factor by −3.1 % on a 44-s window.
-    fn weighted(&self, weighting: &Weighting, signal: &[f64]) -> Vec<f64> {
-        weighting.apply(signal, self.dt).split_off(self.first)
+    fn weighted(weighting: &Weighting, signal: &[f64], first: usize, dt: f64) -> Vec<f64> {
+        weighting.apply(signal, dt).split_off(first)
     }
 
-    /// Output column `i` of `trace` over the window.
-    fn column(&self, trace: &Trace, i: usize) -> Vec<f64> {
-        column(trace, self.first, i)
+    /// The metrics of the rows taken, and the peak and r.m.s. of the channels asked for
+    /// (in their order).
+    pub fn finish(self) -> Result<(RideMetrics, Vec<ChannelStats>), RideError> {
+        let (first, dt) = self.window()?;
+        let rotations: Vec<RotationMetrics> = self
+            .body
+            .dof_names()
+            .iter()
+            .skip(1)
+            .zip(&self.rotations)
+            .map(|(d, qdd)| RotationMetrics {
+                name: d.to_string(),
+                we_rms: rms(&Self::weighted(&Weighting::WE, qdd, first, dt)),
+            })
+            .collect();
+        let mut seat_metrics = vec![];
+        for s in &self.seats {
+            let wk = Self::weighted(&Weighting::WK, &s.whole, first, dt);
+            // The SEAT value: the seat's Wk r.m.s. over its floor's, both weighted over the run.
+            let seat_value = s.mass.map(|_| rms(&wk) / rms(&Self::weighted(&Weighting::WK, &s.floor, first, dt)));
+            let a = &s.whole[first..];
+            let w = wk;
+            seat_metrics.push(SeatMetrics {
+                seat: s.seat.clone(),
+                wk_rms: rms(&w),
+                unweighted_rms: rms(a),
+                vdv: vdv(&w, dt),
+                mtvv: mtvv(&w, dt, MTVV_WINDOW),
+                crest: crest_factor(&w),
+                evdv: 1.4 * rms(&w) * (w.len() as f64 * dt).powf(0.25),
+                vtv: (rms(&w).powi(2)
+                    + rotations
+                        .iter()
+                        .filter_map(|r| rotation_factor(&r.name).map(|k| (k * r.we_rms).powi(2)))
+                        .sum::<f64>())
+                .sqrt(),
+                seat_value,
+            });
+        }
+        let corners = &self.car.handles.corners;
+        let tires = corners
+            .iter()
+            .zip(&self.tires)
+            .map(|(c, t)| TireMetrics {
+                name: c.name.clone(),
+                static_load: t.static_load,
+                tire_dynamic: t.dynamic.rms() / t.static_load,
+                lift_off: t.lifted as f64 * dt,
+            })
+            .collect();
+        let struts = corners
+            .iter()
+            .zip(&self.struts)
+            .map(|(c, s)| StrutMetrics {
+                name: c.name.clone(),
+                strut_rms: s.travel.rms(),
+                strut_peak: s.travel.peak(),
+                strut_compression: 0.0 - s.lo, // not −0 when it never compresses
+                strut_rebound: s.hi,
+                stop_contact: s.touching as f64 * dt,
+            })
+            .collect();
+        let count = self.rows - first;
+        let channels = self.channels.iter().map(|(_, r)| ChannelStats { peak: r.peak(), rms: r.rms() }).collect();
+        let metrics = RideMetrics {
+            from: self.t_from,
+            first,
+            duration: (count - 1) as f64 * dt,
+            dt,
+            seats: seat_metrics,
+            rotations,
+            tires,
+            struts,
+        };
+        Ok((metrics, channels))
     }
-}
 
-/// Output column `i` of `trace` from sample `first` on.
-fn column(trace: &Trace, first: usize, i: usize) -> Vec<f64> {
-    trace.rows[first..].iter().map(|r| r[i]).collect()
+    /// Feeds every row of `trace` (a run of the car).
+    fn take(mut self, trace: &Trace) -> Self {
+        self.reserve(trace.rows.len());
+        for (r, x) in trace.rows.iter().zip(&trace.states) {
+            self.push(r, x);
+        }
+        self
+    }
 }
 
 /// The column of body `id`'s coordinate `dof`, derivative `order`: every body records
@@ -405,86 +649,14 @@ pub fn check_seats(car: &CarModel, seats: &[Seat]) -> Result<(), RideError> {
 /// The vertical acceleration \[m/s²\] of `seat` on the car's body at every output
 /// sample from `skip` \[s\] on (evenly spaced), and the sample interval \[s\].
 pub fn seat_signal(car: &CarModel, trace: &Trace, seat: &Seat, skip: f64) -> Result<(Vec<f64>, f64), RideError> {
-    check_seats(car, std::slice::from_ref(seat))?;
-    let w = Window::new(car, trace, skip)?;
-    Ok((w.seat_whole(trace, seat)?.split_off(w.first), w.dt))
+    let acc = RideAccumulator::new(car, std::slice::from_ref(seat), skip, &[])?.take(trace);
+    let (first, dt) = acc.window()?;
+    let mut s = acc.seats.into_iter().next().expect("one seat");
+    Ok((s.whole.split_off(first), dt))
 }
 
 /// The metrics of `trace` (a run of `car` on a uniform output grid) at `seats`, over the
-/// samples from `skip` \[s\] on.
+/// samples from `skip` \[s\] on: a [`RideAccumulator`] fed the trace's rows.
 pub fn ride_metrics(car: &CarModel, trace: &Trace, seats: &[Seat], skip: f64) -> Result<RideMetrics, RideError> {
-    check_seats(car, seats)?;
-    let w = Window::new(car, trace, skip)?;
-    let (first, dt) = (w.first, w.dt);
-    let rotations: Vec<RotationMetrics> = w
-        .body
-        .dof_names()
-        .iter()
-        .enumerate()
-        .skip(1)
-        .map(|(i, d)| RotationMetrics { name: d.to_string(), we_rms: rms(&w.weighted(&Weighting::WE, &w.qdd[i])) })
-        .collect();
-    let mut seat_metrics = vec![];
-    for s in seats {
-        let whole = w.seat_whole(trace, s)?;
-        let wk = w.weighted(&Weighting::WK, &whole);
-        // The SEAT value: the seat's Wk r.m.s. over its floor's, both weighted over the run.
-        let seat_value = s.cushion.then(|| rms(&wk) / rms(&w.weighted(&Weighting::WK, &w.floor_whole(trace, s))));
-        let a = &whole[first..];
-        let w = wk;
-        seat_metrics.push(SeatMetrics {
-            seat: s.clone(),
-            wk_rms: rms(&w),
-            unweighted_rms: rms(a),
-            vdv: vdv(&w, dt),
-            mtvv: mtvv(&w, dt, MTVV_WINDOW),
-            crest: crest_factor(&w),
-            evdv: 1.4 * rms(&w) * (w.len() as f64 * dt).powf(0.25),
-            vtv: (rms(&w).powi(2)
-                + rotations
-                    .iter()
-                    .filter_map(|r| rotation_factor(&r.name).map(|k| (k * r.we_rms).powi(2)))
-                    .sum::<f64>())
-            .sqrt(),
-            seat_value,
-        });
-    }
-    let mut tires = vec![];
-    let mut struts = vec![];
-    for c in &car.handles.corners {
-        let load = w.column(trace, element_channel(car, c.tire, ElementChannel::Load));
-        let static_load = car.static_force(c.tire);
-        let dynamic: Vec<f64> = load.iter().map(|l| l - static_load).collect();
-        tires.push(TireMetrics {
-            name: c.name.clone(),
-            static_load,
-            tire_dynamic: rms(&dynamic) / static_load,
-            lift_off: load.iter().filter(|l| **l <= 0.0).count() as f64 * dt,
-        });
-        let d = w.column(trace, element_channel(car, c.spring, ElementChannel::Deflection));
-        let stops: Vec<Vec<f64>> =
-            c.stops().map(|id| w.column(trace, element_channel(car, id, ElementChannel::Force))).collect();
-        let contact = (0..d.len()).filter(|&k| stops.iter().any(|f| f[k] != 0.0)).count() as f64 * dt;
-        // The deflection is positive extended: compression is its negative side.
-        let (lo, hi) = d.iter().fold((0.0f64, 0.0f64), |(lo, hi), v| (lo.min(*v), hi.max(*v)));
-        struts.push(StrutMetrics {
-            name: c.name.clone(),
-            strut_rms: rms(&d),
-            strut_peak: peak(&d),
-            strut_compression: 0.0 - lo, // not −0 when it never compresses
-            strut_rebound: hi,
-            stop_contact: contact,
-        });
-    }
-    let (from, count) = (trace.rows[first][0], trace.rows.len() - first);
-    Ok(RideMetrics {
-        from,
-        first,
-        duration: (count - 1) as f64 * dt,
-        dt,
-        seats: seat_metrics,
-        rotations,
-        tires,
-        struts,
-    })
+    Ok(RideAccumulator::new(car, seats, skip, &[])?.take(trace).finish()?.0)
 }

@@ -186,3 +186,55 @@ fn combined_and_estimated_values_are_their_definitions() {
         assert!((r / gaussian - 1.0).abs() > 0.04, "{what} is not Gaussian: VDV/eVDV {r}");
     }
 }
+
+/// A study's designs take their metrics as the run goes (`RideAccumulator`, no trace
+/// stored): bitwise the stored trace's (`ride_metrics`), and a channel's peak and r.m.s.
+/// over the window are `metrics::peak` and `rms` of its stored column there.
+#[test]
+fn metrics_taken_as_the_run_goes_are_the_stored_traces() {
+    use jounce_ride::RideAccumulator;
+    let model = build(&reference_case(), Layout::Full).unwrap();
+    let seats = [seat("driver", 0.6, 0.4), seat("rear", -0.5, -0.3)];
+    let trace = Trace::record(&model, &mut Rk4::new(1e-3), 3.0).unwrap();
+    let stored = ride_metrics(&model, &trace, &seats, 1.0).unwrap();
+    let channels = [model.channel_index("body.z").unwrap(), model.channel_index("tire.front_left.load").unwrap()];
+    let mut acc = RideAccumulator::new(&model, &seats, 1.0, &channels).unwrap();
+    jounce_solvers::simulate_states(&model, &mut Rk4::new(1e-3), 3.0, |row, x| {
+        acc.push(row, x);
+        Ok(())
+    })
+    .unwrap();
+    let (online, stats) = acc.finish().unwrap();
+    assert_eq!(online, stored);
+    for (c, s) in channels.iter().zip(&stats) {
+        let column: Vec<f64> = trace.rows[stored.first..].iter().map(|r| r[*c]).collect();
+        assert_eq!(s.peak.to_bits(), jounce_ride::metrics::peak(&column).to_bits());
+        assert_eq!(s.rms.to_bits(), jounce_ride::rms(&column).to_bits());
+    }
+    // Negative control: the window starts at `skip`, so another skip is another r.m.s.
+    let mut later = RideAccumulator::new(&model, &seats, 1.5, &channels).unwrap();
+    trace.rows.iter().zip(&trace.states).for_each(|(r, x)| later.push(r, x));
+    assert_ne!(later.finish().unwrap().1, stats);
+}
+
+/// The grid check, kept as the smallest and largest step, is the definition's (every
+/// step within 1e-6 of the interval): a step off by 2e-6 of it is refused wherever it
+/// is — the first, one inside, the last —, one off by 0.5e-6 is not.
+#[test]
+fn an_uneven_grid_is_refused_wherever_its_step_is() {
+    let model = build(&reference_case(), Layout::Bicycle).unwrap();
+    let trace = Trace::record(&model, &mut Rk4::new(1e-3), 2.0).unwrap();
+    let last = trace.rows.len() - 1;
+    for row in [1, 700, last] {
+        for (by, refused) in [(2e-6, true), (0.5e-6, false)] {
+            let mut t = trace.clone();
+            t.rows[row][0] += by * 1e-3;
+            let r = ride_metrics(&model, &t, &[seat("s", 0.3, 0.0)], 1.0);
+            assert_eq!(
+                matches!(&r, Err(RideError::Invalid(e)) if e.key == "every"),
+                refused,
+                "row {row} moved by {by} of a step: {r:?}"
+            );
+        }
+    }
+}

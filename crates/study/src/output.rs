@@ -5,8 +5,7 @@ use std::fmt;
 
 use jounce_mbd::Model;
 use jounce_ride::catalog::{metric, Metric, Of};
-use jounce_ride::{RideMetrics, Seat};
-use jounce_solvers::Trace;
+use jounce_ride::{ChannelStats, RideMetrics, Seat};
 use jounce_vehicles::CarModel;
 
 /// One output column.
@@ -70,24 +69,26 @@ impl Output {
         }
     }
 
-    /// This output of a run: its `metrics`, and for the channel outputs the `trace` over
-    /// the metrics' window. Checked against the car by [`Output::parse`], so every item
-    /// it names is in the metrics.
-    pub fn value(&self, model: &Model, metrics: &RideMetrics, trace: &Trace) -> f64 {
+    /// The channel of a channel output (`peak.…`, `rms.…`), whose peak and r.m.s. the
+    /// run's metrics must keep.
+    pub fn channel(&self, model: &Model) -> Option<usize> {
+        match self {
+            Output::Metric(..) => None,
+            Output::Peak(ch) | Output::Rms(ch) => Some(model.channel_index(ch).expect("checked in parse")),
+        }
+    }
+
+    /// This output of a run: its `metrics`, and for a channel output its channel's peak
+    /// and r.m.s. over the metrics' window. Checked against the car by [`Output::parse`],
+    /// so every item it names is in the metrics.
+    pub fn value(&self, metrics: &RideMetrics, channel: Option<ChannelStats>) -> f64 {
+        let stats = || channel.expect("a channel output's peak and r.m.s. (Output::channel)");
         match self {
             Output::Metric(m, what) => {
                 metrics.value(m, what).expect("an item of this car's metrics, checked when the output was parsed")
             }
-            Output::Peak(ch) | Output::Rms(ch) => {
-                let i = model.channel_index(ch).expect("checked in parse");
-                // The metrics' own window and helpers.
-                let column: Vec<f64> = trace.rows[metrics.first..].iter().map(|r| r[i]).collect();
-                if matches!(self, Output::Peak(_)) {
-                    jounce_ride::metrics::peak(&column)
-                } else {
-                    jounce_ride::metrics::rms(&column)
-                }
-            }
+            Output::Peak(_) => stats().peak,
+            Output::Rms(_) => stats().rms,
         }
     }
 

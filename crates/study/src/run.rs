@@ -38,43 +38,49 @@ pub fn evaluate(study: &Study, point: &[f64], allow_large: bool, trace_to: Optio
     let model = case.model().map_err(|e| e.to_string())?;
     let (mut solver, _) =
         case.start_design(&model, true, Allow { large: allow_large, unstable: false }).map_err(|e| e.to_string())?;
-    let trace = solver.record(&model, case.t_end, |_| {}).map_err(|e| format!("the run failed: {e}"))?;
-    if let Some(path) = trace_to {
-        write_trace(&model, &trace, &case.columns(&model).map_err(|e| study_error(e).to_string())?, path)?;
-    }
     // The study's points of the body, and the design's own seats on their cushions (a
     // factor may move or soften them).
     let seats: Vec<jounce_ride::Seat> =
         study.seats.iter().cloned().chain(jounce_ride::Seat::of_config(&case.car)).collect();
-    let metrics = jounce_ride::ride_metrics(&model, &trace, &seats, case.skip).map_err(|e| e.to_string())?;
+    // Nothing is stored but what a weighting needs: the metrics are taken as the run
+    // goes (`RideAccumulator`), and the trace's channels only where asked (`case.record`).
+    let channels: Vec<usize> = study.outputs.iter().filter_map(|o| o.channel(&model)).collect();
+    let mut metrics =
+        jounce_ride::RideAccumulator::new(&model, &seats, case.skip, &channels).map_err(|e| e.to_string())?;
+    // Room for the run's rows up front (at most a million: beyond, the buffers grow).
+    metrics.reserve(((case.t_end / case.settings.dt_out()).ceil() as usize + 1).min(1 << 20));
+    let cols = match trace_to {
+        Some(_) => case.columns(&model).map_err(|e| study_error(e).to_string())?,
+        None => vec![],
+    };
+    let mut text = Vec::new();
+    if !cols.is_empty() {
+        jounce_case::write_csv_header(&model, &cols, &mut text).map_err(|e| e.to_string())?;
+    }
+    solver
+        .simulate_states(&model, case.t_end, |row, x| {
+            metrics.push(row, x);
+            if !cols.is_empty() {
+                jounce_case::write_csv_row(row, &cols, &mut text)?;
+            }
+            Ok(())
+        })
+        .map_err(|e| format!("the run failed: {e}"))?;
+    if let (Some(path), false) = (trace_to, cols.is_empty()) {
+        write_atomic(path, &text).map_err(|e| format!("its trace {}: {e}", path.display()))?;
+    }
+    let (metrics, stats) = metrics.finish().map_err(|e| e.to_string())?;
+    let mut stats = stats.into_iter();
     let mut out = Vec::with_capacity(study.outputs.len());
     for o in &study.outputs {
-        let v = o.value(&model, &metrics, &trace);
+        let channel = o.channel(&model).map(|_| stats.next().expect("one for each channel output"));
+        let v = o.value(&metrics, channel);
         if !v.is_finite() {
             return Err(format!("{o} = {v}: not finite"));
         }
         out.push(v);
     }
     Ok(out)
-}
-
-/// Writes a design's recorded channels as CSV (the bytes `jounce simulate --record`
-/// writes for the same run), whole and renamed into place.
-fn write_trace(
-    model: &jounce_mbd::Model,
-    trace: &jounce_solvers::Trace,
-    cols: &[usize],
-    path: &Path,
-) -> Result<(), String> {
-    if cols.is_empty() {
-        return Ok(());
-    }
-    let mut text = Vec::with_capacity(trace.rows.len() * cols.len() * 24);
-    jounce_case::write_csv_header(model, cols, &mut text).map_err(|e| e.to_string())?;
-    for r in &trace.rows {
-        jounce_case::write_csv_row(r, cols, &mut text).map_err(|e| e.to_string())?;
-    }
-    write_atomic(path, &text).map_err(|e| format!("its trace {}: {e}", path.display()))
 }
 
 /// The folder of a study's traces (`case.record`): beside its results, `<results>.traces`,
