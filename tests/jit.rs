@@ -333,7 +333,59 @@ fn compiled_code_refuses_another_model_of_the_same_sizes() {
     let code = a.compiled_rhs().expect("installed");
     let x = b.static_state();
     let (mut dx, mut gen) = (vec![0.0; x.len()], vec![0.0; b.ndof()]);
-    code.rhs(&b, 0.0, 0.0, &x, &mut dx, &mut gen);
+    let mut memo = vec![0.0; jounce::mbd::road_memo_len(&b)];
+    code.rhs(&b, 0.0, 0.0, &x, &mut dx, &mut gen, &mut memo);
+}
+
+/// A workspace is its model's: compiled code keeps the roads of the last times in it,
+/// so another model's (of the same sizes) is refused.
+#[test]
+#[should_panic(expected = "a workspace of another model")]
+fn compiled_code_refuses_a_workspace_of_another_model_of_the_same_sizes() {
+    let (a, b) =
+        (build(&reference_case(), Layout::Bicycle).unwrap(), build(&reference_case(), Layout::Bicycle).unwrap());
+    assert!(jounce_jit::compile(&a));
+    let x = a.static_state();
+    a.rhs(&mut b.workspace(), 0.0, &x, &mut vec![0.0; x.len()]);
+}
+
+/// The roads of the last times are kept in the workspace and read back at the same
+/// times (RK4's stages 2 and 3, and 4 and the next step's 1): one workspace through a
+/// sequence of evaluations that repeat, move and return in time and in solver interval,
+/// every one bitwise the evaluation's — the outputs' too, which share the memo. A memo that ignored the branch time would fail at the sine's
+/// start and on the sampled roads' pieces (`every-law` models: a bump).
+#[test]
+fn kept_roads_are_the_roads_of_those_times() {
+    for (name, m) in models() {
+        let mut w = m.workspace();
+        let x = state(&m, &[0.01, -0.02, 0.03]);
+        // Each time four times running: in the interval after it, before it, none, after
+        // it again (the branch time moves while the time stays).
+        let times: Vec<f64> = [0.31, 0.3105, 0.0, 1.2, 0.31].into_iter().chain(m.breakpoint_times().to_vec()).collect();
+        let segment = |t: f64, k: usize| match k % 4 {
+            0 | 3 => Some((t, t + 1e-3)),
+            1 => Some((t - 1e-3, t)),
+            _ => None,
+        };
+        for (k, (t, seg)) in times.iter().flat_map(|&t| (0..4).map(move |k| (t, segment(t, k)))).enumerate() {
+            match seg {
+                Some((a, b)) => m.set_segment(&mut w, a, b),
+                None => m.clear_segment(&mut w),
+            }
+            let mut fresh = m.workspace();
+            if let Some((a, b)) = seg {
+                m.set_segment(&mut fresh, a, b);
+            }
+            let (mut a, mut b) = (vec![0.0; x.len()], vec![0.0; x.len()]);
+            m.rhs(&mut w, t, &x, &mut a);
+            m.rhs_interpreted(&mut fresh, t, &x, &mut b);
+            assert_eq!(bits(&a), bits(&b), "{name}: evaluation {k} at t = {t}");
+            let (mut oa, mut ob) = (vec![0.0; m.channels().len()], vec![0.0; m.channels().len()]);
+            m.outputs(&mut w, t, &x, &mut oa);
+            m.outputs_interpreted(&mut fresh, t, &x, &mut ob);
+            assert_eq!(bits(&oa), bits(&ob), "{name}: outputs {k} at t = {t}");
+        }
+    }
 }
 
 /// A study's designs differ in parameter values only: each runs the code compiled for

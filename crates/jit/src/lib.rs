@@ -34,10 +34,12 @@
 //! So does a model with commanded elements (semi-active dampers, actuators), whose held
 //! commands live in the workspace, and any model on a host Cranelift does not support.
 
-use cranelift_codegen::ir::condcodes::FloatCC;
+use cranelift_codegen::ir::condcodes::{FloatCC, IntCC};
 use std::sync::{Arc, Mutex, OnceLock};
 
-use cranelift_codegen::ir::{types, AbiParam, Function, InstBuilder, MemFlagsData, Signature, UserFuncName, Value};
+use cranelift_codegen::ir::{
+    types, AbiParam, BlockArg, Function, InstBuilder, MemFlagsData, Signature, UserFuncName, Value,
+};
 use cranelift_codegen::settings::{self, Configurable};
 use cranelift_frontend::{FunctionBuilder, FunctionBuilderContext};
 use cranelift_jit::{JITBuilder, JITModule};
@@ -106,10 +108,11 @@ pub fn compile_shared_for(model: &Model, evaluations: u64) -> bool {
     }
 }
 
-/// `f(x, dx, gen, scratch, model, params, t, t_branch)`.
-type RhsFn = unsafe extern "C" fn(*const f64, *mut f64, *mut f64, *mut f64, *const Model, *const f64, f64, f64);
+/// `f(x, dx, gen, scratch, model, params, memo, t, t_branch)`.
+type RhsFn =
+    unsafe extern "C" fn(*const f64, *mut f64, *mut f64, *mut f64, *const Model, *const f64, *mut f64, f64, f64);
 
-/// `f(x, dx, gen, scratch, model, params, t, t_branch, fields, roads)`: the right-hand
+/// `f(x, dx, gen, scratch, model, params, memo, t, t_branch, fields, roads)`: the right-hand
 /// side, storing each element's `[extension, rate, force]` and each contact's `[height,
 /// rate]` as it goes.
 type OutputsFn = unsafe extern "C" fn(
@@ -119,6 +122,7 @@ type OutputsFn = unsafe extern "C" fn(
     *mut f64,
     *const Model,
     *const f64,
+    *mut f64,
     f64,
     f64,
     *mut f64,
@@ -190,6 +194,7 @@ impl CompiledRhs for Jit {
         x: &[f64],
         dx: &mut [f64],
         gen: &mut [f64],
+        memo: &mut [f64],
         fields: &mut [[f64; 3]],
         roads: &mut [[f64; 2]],
     ) {
@@ -199,6 +204,7 @@ impl CompiledRhs for Jit {
                 && x.len() == 2 * n
                 && dx.len() == 2 * n
                 && gen.len() == n
+                && memo.len() == jounce_mbd::road_memo_len(model)
                 && fields.len() == model.elements().len()
                 && roads.len() == model.contacts().len(),
             "compiled code: state, derivative or workspace of another model"
@@ -214,6 +220,7 @@ impl CompiledRhs for Jit {
                 scratch.as_mut_ptr(),
                 model,
                 self.params.as_ptr(),
+                memo.as_mut_ptr(),
                 t,
                 t_branch,
                 fields.as_mut_ptr().cast::<f64>(),
@@ -222,10 +229,14 @@ impl CompiledRhs for Jit {
         }
     }
 
-    fn rhs(&self, model: &Model, t: f64, t_branch: f64, x: &[f64], dx: &mut [f64], gen: &mut [f64]) {
+    fn rhs(&self, model: &Model, t: f64, t_branch: f64, x: &[f64], dx: &mut [f64], gen: &mut [f64], memo: &mut [f64]) {
         let n = self.ndof;
         assert!(
-            model.id() == self.model && x.len() == 2 * n && dx.len() == 2 * n && gen.len() == n,
+            model.id() == self.model
+                && x.len() == 2 * n
+                && dx.len() == 2 * n
+                && gen.len() == n
+                && memo.len() == jounce_mbd::road_memo_len(model),
             "compiled code: state, derivative or workspace of another model"
         );
         let mut scratch = [0.0f64; SCRATCH];
@@ -241,6 +252,7 @@ impl CompiledRhs for Jit {
                 scratch.as_mut_ptr(),
                 model,
                 self.params.as_ptr(),
+                memo.as_mut_ptr(),
                 t,
                 t_branch,
             )
@@ -352,7 +364,7 @@ impl Jit {
         let ptr = isa.pointer_type();
         let call_conv = isa.default_call_conv();
         let mut sig = Signature::new(call_conv);
-        for _ in 0..6 {
+        for _ in 0..7 {
             sig.params.push(AbiParam::new(ptr));
         }
         sig.params.push(AbiParam::new(types::F64));
@@ -378,12 +390,13 @@ impl Jit {
             gen: p[2],
             scratch: p[3],
             model: p[4],
+            memo: p[6],
             shared,
             params: p[5],
             values: vec![],
-            records: records.then(|| (p[8], p[9])),
+            records: records.then(|| (p[9], p[10])),
         };
-        e.body(model, p[6], p[7]);
+        e.body(model, p[7], p[8]);
         e.b.finalize(isa.frontend_config());
         let values = e.values.into_boxed_slice();
         (func, values)
@@ -424,6 +437,8 @@ struct Emit<'a> {
     gen: Value,
     scratch: Value,
     model: Value,
+    /// The workspace's road memo (see [`Emit::memoized_roads`]).
+    memo: Value,
     /// Code shared by the models of one structure (parameters loaded from the array)
     /// or of its own (parameters as immediates).
     shared: bool,
@@ -555,45 +570,31 @@ impl Emit<'_> {
         // Roads first: they depend on the time only, so their sine calls can start while
         // the state (the previous stage's result) is still on its way.
         let speed = model.speed();
-        for (ci, c) in model.contacts().iter().enumerate() {
-            // The station under the contact now (`xs`) and at the branch time (`xb`).
-            // A parameter used on both sides of a call is loaded again after it (each
-            // load a slot of its own): a loaded value would be kept on the stack across
-            // the call, where an immediate was simply written again.
-            let station = |e: &mut Self, time: Value| {
-                let st = e.pmul(speed, time);
-                let x0 = e.p(c.x0);
-                e.add(x0, st)
-            };
-            let xs = station(self, t);
+        let contacts = model.contacts();
+        // The station under contact `c` at `time`. A parameter used on both sides of a
+        // call is loaded again after it (each load a slot of its own): a loaded value
+        // would be kept on the stack across the call, where an immediate was simply
+        // written again.
+        let station = |e: &mut Self, c: &jounce_mbd::ContactDef, time: Value| {
+            let st = e.pmul(speed, time);
+            let x0 = e.p(c.x0);
+            e.add(x0, st)
+        };
+        let raw = self.memoized_roads(model, t, tb, station);
+        for (ci, c) in contacts.iter().enumerate() {
             let track = &model.tracks()[c.track];
-            let (z, slope) = match *track.profile() {
-                Profile::Flat => (zero, zero),
-                Profile::Sine { amplitude, start, .. } => {
-                    let [k, ak] = track.sine_constants();
-                    let st = self.p(start);
-                    let d = self.sub(xs, st);
-                    let arg = self.pmul(k, d);
-                    let (s, co) = self.sin_cos(arg);
+            let (z, slope) = match (track.profile(), raw[ci]) {
+                (&Profile::Sine { amplitude, start, .. }, Some((s, co))) => {
+                    let [_, ak] = track.sine_constants();
                     let z = self.pmul(amplitude, s);
                     let sl = self.pmul(ak, co);
-                    let xb = station(self, tb);
+                    let xb = station(self, c, tb);
                     let st = self.p(start);
                     let before = self.lt(xb, st);
                     (self.select(before, zero, z), self.select(before, zero, sl))
                 }
-                _ => {
-                    let xb = station(self, tb);
-                    let (ptr, model_ptr, scratch) = (self.ptr, self.model, self.scratch);
-                    let tr = self.usize(c.track);
-                    self.call(
-                        road as *const () as usize,
-                        &[ptr, ptr, types::F64, types::F64, ptr],
-                        &[],
-                        &[model_ptr, tr, xs, xb, scratch],
-                    );
-                    (self.load(scratch, 0), self.load(scratch, 1))
-                }
+                (_, Some(zs)) => zs,
+                (_, None) => (zero, zero),
             };
             // `slope * speed` in the evaluation: the product commutes exactly.
             let rate = self.pmul(speed, slope);
@@ -791,6 +792,114 @@ impl Emit<'_> {
             }
         }
         self.b.ins().return_(&[]);
+    }
+
+    /// What each contact's road gives before the branch time picks its piece: the
+    /// sine's `(sin, cos)` of its argument, another profile's `(height, slope)` (its
+    /// callback, which takes the branch time), nothing for a flat road. They depend on
+    /// `t` (and for a callback on `t_branch`) only, so they are kept in the workspace's
+    /// memo with the times' bits, and an evaluation at the same times reads them back:
+    /// RK4's second and third stages share their time, and its fourth is mostly the next
+    /// step's first. The same values as computing them, bit for bit (the key is the
+    /// times' bits; a memo is one workspace's, which is one model's).
+    ///
+    /// Memo layout (`f64` slots): `[valid, t, t_branch, a₀, b₀, a₁, b₁, …]`, a contact's
+    /// pair at `3 + 2·index`; `valid` and the times compared as integers.
+    fn memoized_roads(
+        &mut self,
+        model: &Model,
+        t: Value,
+        tb: Value,
+        station: impl Fn(&mut Self, &jounce_mbd::ContactDef, Value) -> Value,
+    ) -> Vec<Option<(Value, Value)>> {
+        let contacts = model.contacts();
+        let live: Vec<bool> =
+            contacts.iter().map(|c| !matches!(model.tracks()[c.track].profile(), Profile::Flat)).collect();
+        let n_live = live.iter().filter(|l| **l).count();
+        if n_live == 0 {
+            return vec![None; contacts.len()];
+        }
+        let by_branch =
+            contacts.iter().any(|c| !matches!(model.tracks()[c.track].profile(), Profile::Flat | Profile::Sine { .. }));
+        let memo = self.memo;
+        let flags = MemFlagsData::trusted();
+        let valid = self.b.ins().load(types::I64, flags, memo, 0);
+        let kt = self.b.ins().load(types::I64, flags, memo, 8);
+        let tbits = self.b.ins().bitcast(types::I64, MemFlagsData::new(), t);
+        let one = self.b.ins().iconst(types::I64, 1);
+        let is_valid = self.b.ins().icmp(IntCC::Equal, valid, one);
+        let same_t = self.b.ins().icmp(IntCC::Equal, kt, tbits);
+        let mut hit = self.b.ins().band(is_valid, same_t);
+        let tbbits = self.b.ins().bitcast(types::I64, MemFlagsData::new(), tb);
+        if by_branch {
+            let ktb = self.b.ins().load(types::I64, flags, memo, 16);
+            let same_tb = self.b.ins().icmp(IntCC::Equal, ktb, tbbits);
+            hit = self.b.ins().band(hit, same_tb);
+        }
+        let (hit_block, miss_block, merge) = (self.b.create_block(), self.b.create_block(), self.b.create_block());
+        for _ in 0..2 * n_live {
+            self.b.append_block_param(merge, types::F64);
+        }
+        self.b.ins().brif(hit, hit_block, &[], miss_block, &[]);
+        // Hit: the memo's values.
+        self.b.switch_to_block(hit_block);
+        self.b.seal_block(hit_block);
+        let mut vals = vec![];
+        for (ci, _) in contacts.iter().enumerate().filter(|(ci, _)| live[*ci]) {
+            vals.push(self.load(memo, 3 + 2 * ci));
+            vals.push(self.load(memo, 4 + 2 * ci));
+        }
+        let args: Vec<BlockArg> = vals.iter().map(|v| BlockArg::Value(*v)).collect();
+        self.b.ins().jump(merge, &args);
+        // Miss: compute them, and keep them with the times.
+        self.b.switch_to_block(miss_block);
+        self.b.seal_block(miss_block);
+        let mut vals = vec![];
+        for (ci, c) in contacts.iter().enumerate().filter(|(ci, _)| live[*ci]) {
+            let track = &model.tracks()[c.track];
+            let xs = station(self, c, t);
+            let (a, b) = match *track.profile() {
+                Profile::Sine { start, .. } => {
+                    let [k, _] = track.sine_constants();
+                    let st = self.p(start);
+                    let d = self.sub(xs, st);
+                    let arg = self.pmul(k, d);
+                    self.sin_cos(arg)
+                }
+                _ => {
+                    let xb = station(self, c, tb);
+                    let (ptr, model_ptr, scratch) = (self.ptr, self.model, self.scratch);
+                    let tr = self.usize(c.track);
+                    self.call(
+                        road as *const () as usize,
+                        &[ptr, ptr, types::F64, types::F64, ptr],
+                        &[],
+                        &[model_ptr, tr, xs, xb, scratch],
+                    );
+                    (self.load(scratch, 0), self.load(scratch, 1))
+                }
+            };
+            self.store(a, memo, 3 + 2 * ci);
+            self.store(b, memo, 4 + 2 * ci);
+            vals.extend([a, b]);
+        }
+        self.b.ins().store(flags, tbits, memo, 8);
+        self.b.ins().store(flags, tbbits, memo, 16);
+        self.b.ins().store(flags, one, memo, 0);
+        let args: Vec<BlockArg> = vals.iter().map(|v| BlockArg::Value(*v)).collect();
+        self.b.ins().jump(merge, &args);
+        self.b.switch_to_block(merge);
+        self.b.seal_block(merge);
+        let params = self.b.block_params(merge).to_vec();
+        let mut out = vec![None; contacts.len()];
+        let mut k = 0;
+        for (ci, l) in live.iter().enumerate() {
+            if *l {
+                out[ci] = Some((params[k], params[k + 1]));
+                k += 2;
+            }
+        }
+        out
     }
 
     /// `acc + c·z` as the evaluation adds a term; `acc + (−1)·z` is `acc − z` exactly.

@@ -113,9 +113,10 @@ impl Model {
         match self.compiled.get() {
             // The compiled code reads the tracks; driven roads are the evaluation's.
             Some(code) if !ws.driven => {
+                assert_eq!(ws.owner, self.id, "a workspace of another model");
                 let tb = ws.branch_time(t);
-                let Workspace { out_dx, out_fields, out_roads, gen_force, held, actual, .. } = ws;
-                code.outputs(self, t, tb, x, out_dx, gen_force, out_fields, out_roads);
+                let Workspace { out_dx, out_fields, out_roads, gen_force, road_memo, held, actual, .. } = ws;
+                code.outputs(self, t, tb, x, out_dx, gen_force, road_memo, out_fields, out_roads);
                 let n = self.ndof;
                 self.write_outputs(t, x, &out_dx[n..], |i| out_fields[i], |c| out_roads[c], held, actual, out);
             }

@@ -165,8 +165,10 @@ impl Model {
         if let Some(code) = self.compiled.get() {
             // The compiled code reads the tracks; driven roads are the evaluation's.
             if !ws.driven {
+                // Its road memo is this model's only if the workspace is.
+                assert_eq!(ws.owner, self.id, "a workspace of another model");
                 let tb = ws.branch_time(t);
-                code.rhs(self, t, tb, x, dx, &mut ws.gen_force);
+                code.rhs(self, t, tb, x, dx, &mut ws.gen_force, &mut ws.road_memo);
                 return;
             }
         }

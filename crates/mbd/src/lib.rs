@@ -39,8 +39,8 @@ pub use law::{
     Schedule, TableDamper, TableSpring, Tire,
 };
 pub use model::{
-    BodyDef, Channel, CommandDef, CompiledRhs, ContactDef, ControllerDef, ElementChannel, ElementDef, Energy, Group,
-    Model, Pin, PointDef, Quantity, RoadGap, Scatter, Term, Tie,
+    road_memo_len, BodyDef, Channel, CommandDef, CompiledRhs, ContactDef, ControllerDef, ElementChannel, ElementDef,
+    Energy, Group, Model, Pin, PointDef, Quantity, RoadGap, Scatter, Term, Tie,
 };
 pub use road::{Profile, Track};
 pub use workspace::Workspace;

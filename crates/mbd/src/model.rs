@@ -287,7 +287,12 @@ pub struct Channel {
 /// from (by [`Model::id`]) before it runs code that relies on it.
 pub trait CompiledRhs: Send + Sync + std::fmt::Debug {
     /// `ẋ = f(t, x)` at time `t` \[s\], road pieces chosen at `t_branch` \[s\].
-    fn rhs(&self, model: &Model, t: f64, t_branch: f64, x: &[f64], dx: &mut [f64], gen: &mut [f64]);
+    ///
+    /// `memo` is the workspace's scratch for values that depend on the times only (the
+    /// roads'), [`road_memo_len`] long; the code may keep them there and read them back
+    /// at the same times, so a workspace must be its model's ([`Model::rhs`] checks).
+    #[allow(clippy::too_many_arguments)]
+    fn rhs(&self, model: &Model, t: f64, t_branch: f64, x: &[f64], dx: &mut [f64], gen: &mut [f64], memo: &mut [f64]);
 
     /// Which machine code runs: models whose parameters differ but whose structure is
     /// the same share one compiled function (`jounce-jit` compiles once per structure),
@@ -307,9 +312,16 @@ pub trait CompiledRhs: Send + Sync + std::fmt::Debug {
         x: &[f64],
         dx: &mut [f64],
         gen: &mut [f64],
+        memo: &mut [f64],
         fields: &mut [[f64; 3]],
         roads: &mut [[f64; 2]],
     );
+}
+
+/// The length of a workspace's road memo for compiled code ([`CompiledRhs::rhs`]): a
+/// flag, two times, and two values a contact.
+pub fn road_memo_len(model: &Model) -> usize {
+    3 + 2 * model.contacts.len()
 }
 
 /// An immutable, validated model at static equilibrium.
@@ -392,6 +404,8 @@ impl Model {
             self.elements.len(),
             self.contacts.len(),
         );
+        ws.owner = self.id;
+        ws.road_memo = vec![0.0; road_memo_len(self)];
         ws.held = self.commands.iter().map(|c| [c.command.initial, c.command.initial, 0.0]).collect();
         ws.actual = self.commands.iter().map(|c| c.command.initial).collect();
         ws.memory = vec![0.0; self.controllers.last().map_or(0, |c| c.memory.1)];

@@ -55,6 +55,10 @@ pub struct Workspace {
     pub(crate) out_dx: Vec<f64>,
     pub(crate) out_fields: Vec<[f64; 3]>,
     pub(crate) out_roads: Vec<[f64; 2]>,
+    /// The model it is for ([`Model::id`](crate::Model::id)).
+    pub(crate) owner: u64,
+    /// Compiled code's memo of the roads at the last times (`CompiledRhs::rhs`).
+    pub(crate) road_memo: Vec<f64>,
     pub(crate) jacobian: JacobianScratch,
     /// The midpoint of the current solver interval \[s\], which picks road pieces at
     /// breakpoints, and whether there is one. Kept as a plain number (0 when there is
@@ -116,6 +120,8 @@ impl Workspace {
             out_dx: vec![0.0; 2 * ndof],
             out_fields: vec![[0.0; 3]; elements],
             out_roads: vec![[0.0; 2]; contacts],
+            owner: u64::MAX,
+            road_memo: vec![],
             jacobian: JacobianScratch {
                 g: vec![0.0; ndof],
                 w: vec![0.0; ndof],
