@@ -16,12 +16,13 @@ fn phases(name: &str, base: jounce::vehicles::VehicleSpec, layout: jounce::vehic
         // As a study compiles each design: the structure's code, compiled for the first.
         jounce_jit::compile_shared(&model);
         let t2 = Instant::now();
-        // As a study runs a design: the metrics taken as the run goes, nothing stored
-        // but the signals a weighting needs (`RideAccumulator`).
+        // As a study runs a design: the metrics taken as the run goes from rows of the
+        // channels they read, nothing stored but the signals a weighting needs.
         let seat = jounce::ride::Seat::floor("d", 0.5, 0.0);
         let mut acc = jounce::ride::RideAccumulator::new(&model, std::slice::from_ref(&seat), 1.0, &[]).unwrap();
         acc.reserve((t_end / 1e-3) as usize + 1);
-        jounce::solvers::simulate_states(&model, &mut jounce::solvers::Rk4::new(1e-3), t_end, |row, x| {
+        let columns = acc.columns().to_vec();
+        jounce::solvers::simulate_states_of(&model, &mut jounce::solvers::Rk4::new(1e-3), t_end, &columns, |row, x| {
             acc.push(row, x);
             Ok(())
         })

@@ -176,6 +176,13 @@ fn compare(m: &Model, t: f64, x: &[f64], segment: Option<(f64, f64)>) -> Result<
             .collect();
         return Err(format!("t = {t}, x = {x:?}: outputs differ in {differ:?}"));
     }
+    // A few channels alone, in another order, are those of the whole row.
+    let cols: Vec<usize> = (0..m.channels().len()).rev().step_by(3).collect();
+    let mut some = vec![f64::NAN; cols.len()];
+    m.outputs_of(&mut wc, t, x, &cols, &mut some);
+    if bits(&some) != bits(&cols.iter().map(|&c| oi[c]).collect::<Vec<_>>()) {
+        return Err(format!("t = {t}, x = {x:?}: outputs_of differs"));
+    }
     Ok(())
 }
 

@@ -389,6 +389,26 @@ impl Run {
         self.simulate_states_dyn(model, t_end, &mut row)
     }
 
+    /// As [`Run::simulate_states`], each row holding only the channels `cols`
+    /// (`jounce_solvers::simulate_states_of`).
+    pub fn simulate_states_of<F>(
+        &mut self,
+        model: &Model,
+        t_end: f64,
+        cols: &[usize],
+        mut row: F,
+    ) -> Result<SolverStats, SolverError>
+    where
+        F: FnMut(&[f64], &[f64]) -> Result<(), Box<dyn std::error::Error + Send + Sync>>,
+    {
+        let row: &mut StateRowFn<'_> = &mut row;
+        match self {
+            Run::Rk4(s) => jounce_solvers::simulate_states_of(model, s, t_end, cols, row),
+            Run::Trapezoid(s) => jounce_solvers::simulate_states_of(model, s, t_end, cols, row),
+            Run::Adaptive(s) => jounce_solvers::simulate_states_of(model, s.as_mut(), t_end, cols, row),
+        }
+    }
+
     fn simulate_states_dyn(
         &mut self,
         model: &Model,

@@ -110,6 +110,27 @@ impl Model {
     /// two agree bitwise.
     pub fn outputs(&self, ws: &mut Workspace, t: f64, x: &[f64], out: &mut [f64]) {
         assert_eq!(out.len(), self.channels.len(), "output row length");
+        self.outputs_in(ws, t, x, self.channels.iter(), out);
+    }
+
+    /// [`Model::outputs`] of the channels `cols` only (indices into
+    /// [`Model::channels`]), in their order: what a consumer that reads a few channels of
+    /// every row (a study's metrics) asks for, bitwise those channels of the whole row.
+    /// Does not allocate; panics if `out` is not one value per column or a column is
+    /// not a channel (the caller's buffers, checked when they were made).
+    pub fn outputs_of(&self, ws: &mut Workspace, t: f64, x: &[f64], cols: &[usize], out: &mut [f64]) {
+        assert_eq!(out.len(), cols.len(), "output row length");
+        self.outputs_in(ws, t, x, cols.iter().map(|&c| &self.channels[c]), out);
+    }
+
+    fn outputs_in<'a>(
+        &'a self,
+        ws: &mut Workspace,
+        t: f64,
+        x: &[f64],
+        channels: impl Iterator<Item = &'a Channel>,
+        out: &mut [f64],
+    ) {
         match self.compiled.get() {
             // The compiled code reads the tracks; driven roads are the evaluation's.
             Some(code) if !ws.driven => {
@@ -118,9 +139,10 @@ impl Model {
                 let Workspace { out_dx, out_fields, out_roads, gen_force, road_memo, held, actual, .. } = ws;
                 code.outputs(self, t, tb, x, out_dx, gen_force, road_memo, out_fields, out_roads);
                 let n = self.ndof;
-                self.write_outputs(t, x, &out_dx[n..], |i| out_fields[i], |c| out_roads[c], held, actual, out);
+                let (field, road) = (|i: usize| out_fields[i], |c: usize| out_roads[c]);
+                self.write_outputs(t, x, &out_dx[n..], field, road, held, actual, channels, out);
             }
-            _ => self.outputs_interpreted(ws, t, x, out),
+            _ => self.interpreted_in(ws, t, x, channels, out),
         }
     }
 
@@ -128,6 +150,17 @@ impl Model {
     /// (what the compiled outputs are checked against).
     pub fn outputs_interpreted(&self, ws: &mut Workspace, t: f64, x: &[f64], out: &mut [f64]) {
         assert_eq!(out.len(), self.channels.len(), "output row length");
+        self.interpreted_in(ws, t, x, self.channels.iter(), out);
+    }
+
+    fn interpreted_in<'a>(
+        &'a self,
+        ws: &mut Workspace,
+        t: f64,
+        x: &[f64],
+        channels: impl Iterator<Item = &'a Channel>,
+        out: &mut [f64],
+    ) {
         self.evaluate(ws, t, x);
         let Workspace { records, anchors, qdd, held, actual, .. } = ws;
         let field = |i: usize| {
@@ -135,14 +168,14 @@ impl Model {
             [r.ext, r.rate, r.force]
         };
         let road = |c: usize| anchors[self.contacts[c].anchor];
-        self.write_outputs(t, x, qdd, field, road, held, actual, out);
+        self.write_outputs(t, x, qdd, field, road, held, actual, channels, out);
     }
 
-    /// The channels from an evaluation's accelerations `qdd`, element `field`s
+    /// `channels` from an evaluation's accelerations `qdd`, element `field`s
     /// (`[extension, rate, force]`) and contact `road`s (`[height, rate]`).
     #[allow(clippy::too_many_arguments)]
     #[inline(always)]
-    fn write_outputs(
+    fn write_outputs<'a>(
         &self,
         t: f64,
         x: &[f64],
@@ -151,10 +184,11 @@ impl Model {
         road: impl Fn(usize) -> [f64; 2],
         held: &[[f64; 3]],
         actual: &[f64],
+        channels: impl Iterator<Item = &'a Channel>,
         out: &mut [f64],
     ) {
         let n = self.ndof;
-        for (o, c) in out.iter_mut().zip(&self.channels) {
+        for (o, c) in out.iter_mut().zip(channels) {
             *o = match c.quantity {
                 Quantity::Time => t,
                 Quantity::Body { coord, order: 0 } => x[coord] - self.q_static[coord],

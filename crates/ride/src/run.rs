@@ -244,7 +244,7 @@ fn seat_acceleration(b: &Body, o: usize, n: usize, x: &[f64], qdd: &[f64], at: (
 #[derive(Debug)]
 struct SeatSignals {
     seat: Seat,
-    /// The seat mass's acceleration channel, for a seat on its cushion.
+    /// The seat mass's acceleration (its column in a row), for a seat on its cushion.
     mass: Option<usize>,
     /// Where the floor under it is on the body.
     floor_at: (f64, f64),
@@ -254,7 +254,7 @@ struct SeatSignals {
     floor: Vec<f64>,
 }
 
-/// One tire's road holding as the run goes.
+/// One tire's road holding as the run goes (`load`: its column in a row).
 #[derive(Debug)]
 struct TireSums {
     load: usize,
@@ -263,7 +263,7 @@ struct TireSums {
     lifted: usize,
 }
 
-/// One strut's working space as the run goes.
+/// One strut's working space as the run goes (`deflection`, `stops`: columns in a row).
 #[derive(Debug)]
 struct StrutSums {
     deflection: usize,
@@ -279,9 +279,11 @@ struct StrutSums {
 /// ([`RideAccumulator::push`]): what is not weighted (tire loads, strut travel, contact
 /// times, the peak and r.m.s. of channels asked for) is kept as running sums over the
 /// window, and only the signals a weighting needs (each seat's acceleration, the body's
-/// angular accelerations) are kept, one value a row. [`ride_metrics`] of a stored trace
-/// is this, fed its rows: one implementation, so a study that never stores a trace gets
-/// the metrics bitwise.
+/// angular accelerations) are kept, one value a row. A row holds only the channels the
+/// metrics read ([`RideAccumulator::columns`]: a solver's rows of those alone,
+/// `jounce_solvers::simulate_states_of`); [`RideAccumulator::push_channels`] takes a
+/// whole row. [`ride_metrics`] of a stored trace is this, fed its rows: one
+/// implementation, so a study that never stores a trace gets the metrics bitwise.
 #[derive(Debug)]
 pub struct RideAccumulator<'a> {
     car: &'a CarModel,
@@ -290,7 +292,11 @@ pub struct RideAccumulator<'a> {
     offset: usize,
     ndof: usize,
     skip: f64,
-    /// The body's acceleration channels, per coordinate.
+    /// The channels a row holds, `t` first.
+    columns: Vec<usize>,
+    /// A whole row's columns, gathered ([`RideAccumulator::push_channels`]).
+    gathered: Vec<f64>,
+    /// The body's accelerations' columns, per coordinate.
     qdd_channels: Vec<usize>,
     /// The body's accelerations of the row being taken.
     qdd_row: Vec<f64>,
@@ -328,9 +334,18 @@ impl<'a> RideAccumulator<'a> {
         check_seats(car, seats)?;
         let id = car.handles.body;
         let body = car.body(id);
+        // Each channel read gets a column of the rows (once), `t` the first.
+        let mut columns: Vec<usize> = vec![0];
+        let mut col = |c: usize| match columns.iter().position(|&k| k == c) {
+            Some(p) => p,
+            None => {
+                columns.push(c);
+                columns.len() - 1
+            }
+        };
         let mut signals = Vec::with_capacity(seats.len());
         for s in seats {
-            let mass = seat_mass(car, s)?.map(|b| body_channel(car, b, 0, 2));
+            let mass = seat_mass(car, s)?.map(|b| col(body_channel(car, b, 0, 2)));
             signals.push(SeatSignals {
                 seat: s.clone(),
                 mass,
@@ -344,7 +359,7 @@ impl<'a> RideAccumulator<'a> {
             .corners
             .iter()
             .map(|c| TireSums {
-                load: element_channel(car, c.tire, ElementChannel::Load),
+                load: col(element_channel(car, c.tire, ElementChannel::Load)),
                 static_load: car.static_force(c.tire),
                 dynamic: Running::default(),
                 lifted: 0,
@@ -355,21 +370,25 @@ impl<'a> RideAccumulator<'a> {
             .corners
             .iter()
             .map(|c| StrutSums {
-                deflection: element_channel(car, c.spring, ElementChannel::Deflection),
-                stops: c.stops().map(|id| element_channel(car, id, ElementChannel::Force)).collect(),
+                deflection: col(element_channel(car, c.spring, ElementChannel::Deflection)),
+                stops: c.stops().map(|id| col(element_channel(car, id, ElementChannel::Force))).collect(),
                 travel: Running::default(),
                 lo: 0.0,
                 hi: 0.0,
                 touching: 0,
             })
             .collect();
+        let qdd_channels = (0..body.ndof()).map(|k| col(body_channel(car, id, k, 2))).collect();
+        let channels = channels.iter().map(|&c| (col(c), Running::default())).collect();
         Ok(RideAccumulator {
             car,
             body,
             offset: car.body_offset(id),
             ndof: car.ndof(),
             skip,
-            qdd_channels: (0..body.ndof()).map(|k| body_channel(car, id, k, 2)).collect(),
+            gathered: vec![0.0; columns.len()],
+            columns,
+            qdd_channels,
             qdd_row: vec![0.0; body.ndof()],
             rows: 0,
             first: None,
@@ -380,8 +399,24 @@ impl<'a> RideAccumulator<'a> {
             rotations: vec![vec![]; body.ndof().saturating_sub(1)],
             tires,
             struts,
-            channels: channels.iter().map(|&c| (c, Running::default())).collect(),
+            channels,
         })
+    }
+
+    /// The channels (indices into the car's [`jounce_mbd::Model::channels`]) a row given
+    /// to [`RideAccumulator::push`] holds, in order; `t` first.
+    pub fn columns(&self) -> &[usize] {
+        &self.columns
+    }
+
+    /// Takes one whole output row (every channel of the car) and its state.
+    pub fn push_channels(&mut self, row: &[f64], x: &[f64]) {
+        let mut g = std::mem::take(&mut self.gathered);
+        for (v, &c) in g.iter_mut().zip(&self.columns) {
+            *v = row[c];
+        }
+        self.push(&g, x);
+        self.gathered = g;
     }
 
     /// Room for `rows` output rows in the signals kept (the run's rows, where known).
@@ -395,8 +430,8 @@ impl<'a> RideAccumulator<'a> {
         self.rotations.iter_mut().for_each(|r| r.reserve(rows));
     }
 
-    /// Takes one output row (the car's channels, `t` first, times increasing) and the
-    /// state it was evaluated at.
+    /// Takes one output row — the channels of [`RideAccumulator::columns`], in that
+    /// order, times increasing — and the state it was evaluated at.
     pub fn push(&mut self, row: &[f64], x: &[f64]) {
         let t = row[0];
         if self.rows > 0 {
@@ -588,7 +623,7 @@ impl<'a> RideAccumulator<'a> {
     fn take(mut self, trace: &Trace) -> Self {
         self.reserve(trace.rows.len());
         for (r, x) in trace.rows.iter().zip(&trace.states) {
-            self.push(r, x);
+            self.push_channels(r, x);
         }
         self
     }

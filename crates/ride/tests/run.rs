@@ -188,8 +188,9 @@ fn combined_and_estimated_values_are_their_definitions() {
 }
 
 /// A study's designs take their metrics as the run goes (`RideAccumulator`, no trace
-/// stored): bitwise the stored trace's (`ride_metrics`), and a channel's peak and r.m.s.
-/// over the window are `metrics::peak` and `rms` of its stored column there.
+/// stored, rows of the channels it reads alone): bitwise the stored trace's
+/// (`ride_metrics`), and a channel's peak and r.m.s. over the window are
+/// `metrics::peak` and `rms` of its stored column there.
 #[test]
 fn metrics_taken_as_the_run_goes_are_the_stored_traces() {
     use jounce_ride::RideAccumulator;
@@ -199,7 +200,10 @@ fn metrics_taken_as_the_run_goes_are_the_stored_traces() {
     let stored = ride_metrics(&model, &trace, &seats, 1.0).unwrap();
     let channels = [model.channel_index("body.z").unwrap(), model.channel_index("tire.front_left.load").unwrap()];
     let mut acc = RideAccumulator::new(&model, &seats, 1.0, &channels).unwrap();
-    jounce_solvers::simulate_states(&model, &mut Rk4::new(1e-3), 3.0, |row, x| {
+    // The rows of the channels it reads alone (`Model::outputs_of`), as a study runs.
+    let columns = acc.columns().to_vec();
+    assert!(columns.len() < model.channels().len() / 2, "{} of {}", columns.len(), model.channels().len());
+    jounce_solvers::simulate_states_of(&model, &mut Rk4::new(1e-3), 3.0, &columns, |row, x| {
         acc.push(row, x);
         Ok(())
     })
@@ -213,7 +217,7 @@ fn metrics_taken_as_the_run_goes_are_the_stored_traces() {
     }
     // Negative control: the window starts at `skip`, so another skip is another r.m.s.
     let mut later = RideAccumulator::new(&model, &seats, 1.5, &channels).unwrap();
-    trace.rows.iter().zip(&trace.states).for_each(|(r, x)| later.push(r, x));
+    trace.rows.iter().zip(&trace.states).for_each(|(r, x)| later.push_channels(r, x));
     assert_ne!(later.finish().unwrap().1, stats);
 }
 

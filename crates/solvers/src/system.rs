@@ -67,21 +67,26 @@ impl OdeSystem for ModelSystem<'_> {
 
 /// The observer of [`simulate_states`]: a row of outputs per state, evaluated with a
 /// workspace of its own that follows the system's held commands.
-struct Rows<'m, F> {
+struct Rows<'m, 'c, F> {
     model: &'m Model,
     ws: Workspace,
     buf: Vec<f64>,
+    /// The channels a row holds, or all of them.
+    cols: Option<&'c [usize]>,
     row: F,
 }
 
-impl<F> crate::Observer for Rows<'_, F>
+impl<F> crate::Observer for Rows<'_, '_, F>
 where
     F: FnMut(&[f64], &[f64]) -> Result<(), Box<dyn StdError + Send + Sync>>,
 {
     fn observe(&mut self, t: f64, x: &[f64]) -> Result<(), Box<dyn StdError + Send + Sync>> {
         // Outputs at a grid time are evaluated pointwise: at a breakpoint the
         // accelerations are those of the piece that starts there.
-        self.model.outputs(&mut self.ws, t, x, &mut self.buf);
+        match self.cols {
+            Some(cols) => self.model.outputs_of(&mut self.ws, t, x, cols, &mut self.buf),
+            None => self.model.outputs(&mut self.ws, t, x, &mut self.buf),
+        }
         (self.row)(&self.buf, x)
     }
     fn held(&mut self, held: &[f64]) {
@@ -105,9 +110,42 @@ where
     S: Solver,
     F: FnMut(&[f64], &[f64]) -> Result<(), Box<dyn StdError + Send + Sync>>,
 {
+    run_rows(model, solver, t_end, None, row)
+}
+
+/// As [`simulate_states`], each row holding only the channels `cols` (indices into
+/// [`Model::channels`], in their order; [`Model::outputs_of`]): for a consumer that
+/// reads a few channels of every row. Panics if a column is not a channel.
+pub fn simulate_states_of<S, F>(
+    model: &Model,
+    solver: &mut S,
+    t_end: f64,
+    cols: &[usize],
+    row: F,
+) -> Result<SolverStats, SolverError>
+where
+    S: Solver,
+    F: FnMut(&[f64], &[f64]) -> Result<(), Box<dyn StdError + Send + Sync>>,
+{
+    assert!(cols.iter().all(|&c| c < model.channels().len()), "a column that is not a channel");
+    run_rows(model, solver, t_end, Some(cols), row)
+}
+
+fn run_rows<S, F>(
+    model: &Model,
+    solver: &mut S,
+    t_end: f64,
+    cols: Option<&[usize]>,
+    row: F,
+) -> Result<SolverStats, SolverError>
+where
+    S: Solver,
+    F: FnMut(&[f64], &[f64]) -> Result<(), Box<dyn StdError + Send + Sync>>,
+{
     let mut x = model.static_state();
     let mut sys = ModelSystem::new(model);
-    let mut obs = Rows { model, ws: model.workspace(), buf: vec![0.0; model.channels().len()], row };
+    let width = cols.map_or(model.channels().len(), <[usize]>::len);
+    let mut obs = Rows { model, ws: model.workspace(), buf: vec![0.0; width], cols, row };
     solver.solve(&mut sys, 0.0, t_end, &mut x, &mut obs)
 }
 

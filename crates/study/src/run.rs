@@ -57,15 +57,21 @@ pub fn evaluate(study: &Study, point: &[f64], allow_large: bool, trace_to: Optio
     if !cols.is_empty() {
         jounce_case::write_csv_header(&model, &cols, &mut text).map_err(|e| e.to_string())?;
     }
-    solver
-        .simulate_states(&model, case.t_end, |row, x| {
+    let run = if cols.is_empty() {
+        // Rows of the channels the metrics read, and nothing else.
+        let columns = metrics.columns().to_vec();
+        solver.simulate_states_of(&model, case.t_end, &columns, |row, x| {
             metrics.push(row, x);
-            if !cols.is_empty() {
-                jounce_case::write_csv_row(row, &cols, &mut text)?;
-            }
             Ok(())
         })
-        .map_err(|e| format!("the run failed: {e}"))?;
+    } else {
+        solver.simulate_states(&model, case.t_end, |row, x| {
+            metrics.push_channels(row, x);
+            jounce_case::write_csv_row(row, &cols, &mut text)?;
+            Ok(())
+        })
+    };
+    run.map_err(|e| format!("the run failed: {e}"))?;
     if let (Some(path), false) = (trace_to, cols.is_empty()) {
         write_atomic(path, &text).map_err(|e| format!("its trace {}: {e}", path.display()))?;
     }
