@@ -45,20 +45,31 @@ fn run(s: &Study, dir: &Path, threads: usize) {
     s.run(&csv, &dir.join("r.parquet"), &opts).unwrap();
 }
 
-fn throughput(c: &mut Criterion) {
-    let dir = tempfile::tempdir().unwrap();
-    let reference = study(
-        dir.path(),
+/// The reference case's study: bicycle, 5 s, the seat's Wk r.m.s., the worst tire's
+/// dynamic load and strut travel.
+fn reference_study(dir: &Path) -> Study {
+    study(
+        dir,
         "[case]\nmodel = \"bicycle\"\nt_end = 5.0\nskip = 1.0",
         "\"wk_rms.driver\", \"tire_dynamic.max\", \"strut_rms.max\"",
+    )
+}
+
+/// A ride study: the full car for `t_end` \[s\] on a class-C road of `length` \[m\]
+/// at 80 km/h, with `outputs`.
+fn ride_study(dir: &Path, t_end: f64, length: f64, outputs: &str) -> Study {
+    let case = format!(
+        "[case]\nmodel = \"full\"\nt_end = {t_end:?}\nskip = 1.0\nspeed_kmh = 80.0\n\
+         [case.road]\nleft = {{ type = \"iso8608\", class = \"C\", length = {length:?}, seed = 1 }}\n\
+         right = {{ type = \"iso8608_parallel\" }}"
     );
-    let ride = study(
-        dir.path(),
-        "[case]\nmodel = \"full\"\nt_end = 20.0\nskip = 1.0\nspeed_kmh = 80.0\n\
-         [case.road]\nleft = { type = \"iso8608\", class = \"C\", length = 600.0, seed = 1 }\n\
-         right = { type = \"iso8608_parallel\" }",
-        "\"wk_rms.driver\", \"tire_dynamic.max\", \"strut_rms.max\"",
-    );
+    study(dir, &case, outputs)
+}
+
+fn throughput(c: &mut Criterion) {
+    let dir = tempfile::tempdir().unwrap();
+    let reference = reference_study(dir.path());
+    let ride = ride_study(dir.path(), 20.0, 600.0, "\"wk_rms.driver\", \"tire_dynamic.max\", \"strut_rms.max\"");
     let mut g = c.benchmark_group("study");
     g.sample_size(10);
     g.throughput(Throughput::Elements(DESIGNS as u64));
@@ -167,18 +178,8 @@ fn table_writes(c: &mut Criterion) {
 fn targets(c: &mut Criterion) {
     use jounce::study::run::evaluate;
     let dir = tempfile::tempdir().unwrap();
-    let reference = study(
-        dir.path(),
-        "[case]\nmodel = \"bicycle\"\nt_end = 5.0\nskip = 1.0",
-        "\"wk_rms.driver\", \"tire_dynamic.max\", \"strut_rms.max\"",
-    );
-    let ride = study(
-        dir.path(),
-        "[case]\nmodel = \"full\"\nt_end = 45.0\nskip = 1.0\nspeed_kmh = 80.0\n\
-         [case.road]\nleft = { type = \"iso8608\", class = \"C\", length = 1100.0, seed = 1 }\n\
-         right = { type = \"iso8608_parallel\" }",
-        "\"wk_rms.driver\", \"tire_dynamic.max\", \"lift_off.max\"",
-    );
+    let reference = reference_study(dir.path());
+    let ride = ride_study(dir.path(), 45.0, 1100.0, "\"wk_rms.driver\", \"tire_dynamic.max\", \"lift_off.max\"");
     let mut g = c.benchmark_group("throughput");
     g.sample_size(20);
     let point = reference.points[0].clone();

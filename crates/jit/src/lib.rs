@@ -181,6 +181,22 @@ impl std::fmt::Debug for Jit {
     }
 }
 
+impl Jit {
+    /// Refuses (panics on) another model than the one this was made for, or buffers of
+    /// other lengths than the code reads and writes.
+    fn check(&self, model: &Model, x: &[f64], dx: &[f64], gen: &[f64], memo: &[f64]) {
+        let n = self.ndof;
+        assert!(
+            model.id() == self.model
+                && x.len() == 2 * n
+                && dx.len() == 2 * n
+                && gen.len() == n
+                && memo.len() == jounce_mbd::road_memo_len(model),
+            "compiled code: state, derivative or workspace of another model"
+        );
+    }
+}
+
 impl CompiledRhs for Jit {
     fn code_id(&self) -> usize {
         Arc::as_ptr(&self.code) as usize
@@ -198,65 +214,42 @@ impl CompiledRhs for Jit {
         fields: &mut [[f64; 3]],
         roads: &mut [[f64; 2]],
     ) {
-        let n = self.ndof;
+        self.check(model, x, dx, gen, memo);
         assert!(
-            model.id() == self.model
-                && x.len() == 2 * n
-                && dx.len() == 2 * n
-                && gen.len() == n
-                && memo.len() == jounce_mbd::road_memo_len(model)
-                && fields.len() == model.elements().len()
-                && roads.len() == model.contacts().len(),
-            "compiled code: state, derivative or workspace of another model"
+            fields.len() == model.elements().len() && roads.len() == model.contacts().len(),
+            "compiled code: outputs of another model"
         );
         let mut scratch = [0.0f64; SCRATCH];
+        let (fields, roads) = (fields.as_mut_ptr().cast::<f64>(), roads.as_mut_ptr().cast::<f64>());
+        let (x, dx, gen, scr, params, memo) = (
+            x.as_ptr(),
+            dx.as_mut_ptr(),
+            gen.as_mut_ptr(),
+            scratch.as_mut_ptr(),
+            self.params.as_ptr(),
+            memo.as_mut_ptr(),
+        );
         // SAFETY: as `rhs`; `fields` holds 3 doubles an element and `roads` 2 a contact
         // (checked above), contiguous, which is where the code stores them.
-        unsafe {
-            (self.code.outputs)(
-                x.as_ptr(),
-                dx.as_mut_ptr(),
-                gen.as_mut_ptr(),
-                scratch.as_mut_ptr(),
-                model,
-                self.params.as_ptr(),
-                memo.as_mut_ptr(),
-                t,
-                t_branch,
-                fields.as_mut_ptr().cast::<f64>(),
-                roads.as_mut_ptr().cast::<f64>(),
-            )
-        }
+        unsafe { (self.code.outputs)(x, dx, gen, scr, model, params, memo, t, t_branch, fields, roads) }
     }
 
     fn rhs(&self, model: &Model, t: f64, t_branch: f64, x: &[f64], dx: &mut [f64], gen: &mut [f64], memo: &mut [f64]) {
-        let n = self.ndof;
-        assert!(
-            model.id() == self.model
-                && x.len() == 2 * n
-                && dx.len() == 2 * n
-                && gen.len() == n
-                && memo.len() == jounce_mbd::road_memo_len(model),
-            "compiled code: state, derivative or workspace of another model"
-        );
+        self.check(model, x, dx, gen, memo);
         let mut scratch = [0.0f64; SCRATCH];
+        let (x, dx, gen, scr, params, memo) = (
+            x.as_ptr(),
+            dx.as_mut_ptr(),
+            gen.as_mut_ptr(),
+            scratch.as_mut_ptr(),
+            self.params.as_ptr(),
+            memo.as_mut_ptr(),
+        );
         // SAFETY: `model` is the model this was made for (its id, just checked: ids are
         // unique per process), whose IR is the code's (compared as text when it was
         // made), so every index in the code is that model's and `params` holds every
         // slot the code loads; the buffers have the lengths it was compiled for.
-        unsafe {
-            (self.code.func)(
-                x.as_ptr(),
-                dx.as_mut_ptr(),
-                gen.as_mut_ptr(),
-                scratch.as_mut_ptr(),
-                model,
-                self.params.as_ptr(),
-                memo.as_mut_ptr(),
-                t,
-                t_branch,
-            )
-        }
+        unsafe { (self.code.func)(x, dx, gen, scr, model, params, memo, t, t_branch) }
     }
 }
 
