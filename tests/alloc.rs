@@ -61,6 +61,43 @@ fn rhs_and_outputs_do_not_allocate() {
     }
 }
 
+/// Compiled code (its own, and its structure's shared code with the road memo), the
+/// outputs of chosen channels and the ride metrics taken as a run goes: no allocation
+/// per evaluation or row once the accumulator's room is reserved.
+#[test]
+fn compiled_code_chosen_outputs_and_running_metrics_do_not_allocate() {
+    for (layout, shared) in LAYOUTS.into_iter().flat_map(|l| [(l, false), (l, true)]) {
+        let model = common::model(&reference_case(), layout);
+        assert!(if shared { jounce_jit::compile_shared(&model) } else { jounce_jit::compile(&model) });
+        let seat = jounce::ride::Seat::floor("s", 0.0, 0.0);
+        let mut acc = jounce::ride::RideAccumulator::new(&model, &[seat], 0.5, &[1]).unwrap();
+        acc.reserve(2000);
+        let cols = acc.columns().to_vec();
+        let mut ws = model.workspace();
+        let mut x = model.static_state();
+        x[model.ndof()] = 0.3;
+        let (mut dx, mut row) = (vec![0.0; x.len()], vec![0.0; cols.len()]);
+        let (n, ()) = allocations(|| {
+            for i in 0..2000 {
+                // Each time twice, as RK4's middle stages: the memo is read back.
+                let t = (i / 2) as f64 * 1e-3;
+                model.set_segment(&mut ws, t, t + 1e-3);
+                model.rhs(&mut ws, t, &x, &mut dx);
+                model.outputs_of(&mut ws, t, &x, &cols, &mut row);
+                row[0] = i as f64 * 1e-3; // rows one a millisecond, for the grid
+                acc.push(&row, &x);
+            }
+        });
+        assert_eq!(n, 0, "{layout:?}, shared {shared}");
+        assert!(acc.finish().unwrap().0.tires.iter().all(|t| t.tire_dynamic.is_finite()));
+        // Negative control: without the room reserved, the kept signals grow.
+        let seat = jounce::ride::Seat::floor("s", 0.0, 0.0);
+        let mut unreserved = jounce::ride::RideAccumulator::new(&model, &[seat], 0.5, &[1]).unwrap();
+        let (n, ()) = allocations(|| (0..2000).for_each(|_| unreserved.push(&row, &x)));
+        assert!(n > 0, "{layout:?}");
+    }
+}
+
 /// The real-time loop: setting the road heights and stepping, outputs included, never
 /// allocates (the full car with stroke-stepped dampers too).
 #[test]
