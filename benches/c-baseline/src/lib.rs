@@ -14,7 +14,7 @@ pub fn steps(dt: f64, t_end: f64) -> usize {
 }
 
 /// Runs the C program's RK4 from `x` (the bicycle's state `[z, α, z_f, z_r, ż, α̇, ż_f,
-/// ż_r]`, overwritten with the final state) over `[0, t_end]` at `dt` [s]; with `states`,
+/// ż_r]`, overwritten with the final state) over `[0, t_end]` at `dt` \[s\]; with `states`,
 /// the state after every step, 8 values a step.
 ///
 /// # Panics

@@ -415,7 +415,16 @@ impl ModelBuilder {
                 elements[m.element].member = members.len();
                 members.push(m);
             }
-            groups.push(Group { terms: (t0, terms.len()), members: (m0, members.len()), scatter: (s0, scatter.len()) });
+            let pair = match &terms[t0..] {
+                [a, b] => Some([(a.anchor, a.coeff), (b.anchor, b.coeff)]),
+                _ => None,
+            };
+            groups.push(Group {
+                terms: (t0, terms.len()),
+                members: (m0, members.len()),
+                scatter: (s0, scatter.len()),
+                pair,
+            });
         }
         let breakpoint_times = breakpoint_times(&self.tracks, &contacts, self.speed);
         let rotating = (0..self.bodies.len()).filter(|&b| self.bodies[b].body.ndof() > 1).collect();

@@ -95,14 +95,31 @@ impl Model {
         gen_force.fill(-0.0);
         for g in &self.groups {
             let (mut raw, mut v) = (-0.0, -0.0);
-            for term in &self.terms[g.terms.0..g.terms.1] {
-                let [z, zd] = anchors[term.anchor];
-                raw += term.coeff * z;
-                v += term.coeff * zd;
+            if let Some([(a0, c0), (a1, c1)]) = g.pair {
+                // The same sums as the loop below, in the same order.
+                let ([z0, zd0], [z1, zd1]) = (anchors[a0], anchors[a1]);
+                raw = raw + c0 * z0 + c1 * z1;
+                v = v + c0 * zd0 + c1 * zd1;
+            } else {
+                for term in &self.terms[g.terms.0..g.terms.1] {
+                    let [z, zd] = anchors[term.anchor];
+                    raw += term.coeff * z;
+                    v += term.coeff * zd;
+                }
             }
             let mut f_sum = -0.0;
             for m in &self.members[g.members.0..g.members.1] {
                 let e = raw - m.e_ref;
+                if !M::RECORD {
+                    // The right-hand side needs the force alone (`ForceLaw::force`: the
+                    // law's `eval(e, v).force`, bit for bit), through the same products.
+                    let mut force = m.law.force(e, v);
+                    if let Some(k) = m.command {
+                        force *= actual[k];
+                    }
+                    f_sum += m.scale * force;
+                    continue;
+                }
                 let mut l = if M::AT_REST && m.from_static { LawEval::default() } else { m.law.eval(e, v) };
                 if let Some(k) = m.command {
                     // A commanded element: its unit law times the command's actual value.

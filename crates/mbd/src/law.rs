@@ -35,6 +35,12 @@ pub struct LawEval {
 pub trait ForceLaw: Send + Sync + fmt::Debug {
     /// Force and derivatives at extension `e` \[m\] and rate `v` [m/s].
     fn eval(&self, e: f64, v: f64) -> LawEval;
+    /// The force alone \[N\]: `eval(e, v).force`, bit for bit (what the right-hand
+    /// side needs; a law may give it without its derivatives).
+    #[inline]
+    fn force(&self, e: f64, v: f64) -> f64 {
+        self.eval(e, v).force
+    }
     /// Stored potential energy `V(e)` \[J\]; zero for a pure damper.
     fn potential(&self, e: f64) -> f64;
     /// Dissipated power `D(e, v)` \[W\], such that `−f·v = V'(e)·v + D`.
@@ -65,8 +71,12 @@ impl LinearSpring {
 
 impl ForceLaw for LinearSpring {
     #[inline]
-    fn eval(&self, e: f64, _v: f64) -> LawEval {
-        LawEval { force: -self.stiffness * e, d_extension: -self.stiffness, d_rate: 0.0 }
+    fn eval(&self, e: f64, v: f64) -> LawEval {
+        LawEval { force: self.force(e, v), d_extension: -self.stiffness, d_rate: 0.0 }
+    }
+    #[inline]
+    fn force(&self, e: f64, _v: f64) -> f64 {
+        -self.stiffness * e
     }
     fn potential(&self, e: f64) -> f64 {
         0.5 * self.stiffness * e * e
@@ -164,15 +174,35 @@ impl Damper {
     }
 }
 
+impl Damper {
+    /// The coefficient of the stroke's direction: compression for `v < 0`.
+    #[inline]
+    fn coefficient(&self, v: f64) -> f64 {
+        if v < 0.0 {
+            self.compression
+        } else {
+            self.rebound
+        }
+    }
+}
+
 impl ForceLaw for Damper {
     #[inline]
-    fn eval(&self, _e: f64, v: f64) -> LawEval {
-        let c = if v < 0.0 { self.compression } else { self.rebound };
-        let (force, d_rate) = match self.shape {
-            DamperShape::Linear => (-c * v, -c),
-            DamperShape::Quadratic => (-c * v * v.abs(), -2.0 * c * v.abs()),
+    fn eval(&self, e: f64, v: f64) -> LawEval {
+        let c = self.coefficient(v);
+        let d_rate = match self.shape {
+            DamperShape::Linear => -c,
+            DamperShape::Quadratic => -2.0 * c * v.abs(),
         };
-        LawEval { force, d_extension: 0.0, d_rate }
+        LawEval { force: self.force(e, v), d_extension: 0.0, d_rate }
+    }
+    #[inline]
+    fn force(&self, _e: f64, v: f64) -> f64 {
+        let c = self.coefficient(v);
+        match self.shape {
+            DamperShape::Linear => -c * v,
+            DamperShape::Quadratic => -c * v * v.abs(),
+        }
     }
     fn potential(&self, _e: f64) -> f64 {
         0.0
@@ -491,13 +521,14 @@ impl ForceLaw for Bumper {
         };
     }
     #[inline]
-    fn eval(&self, e: f64, _v: f64) -> LawEval {
+    fn force(&self, e: f64, _v: f64) -> f64 {
         let (p, sign) = self.penetration(e);
-        LawEval {
-            force: sign * self.stiffness * p,
-            d_extension: if p > 0.0 { -self.stiffness } else { 0.0 },
-            d_rate: 0.0,
-        }
+        sign * self.stiffness * p
+    }
+    #[inline]
+    fn eval(&self, e: f64, v: f64) -> LawEval {
+        let (p, _) = self.penetration(e);
+        LawEval { force: self.force(e, v), d_extension: if p > 0.0 { -self.stiffness } else { 0.0 }, d_rate: 0.0 }
     }
     fn potential(&self, e: f64) -> f64 {
         let (p, _) = self.penetration(e);
@@ -622,11 +653,22 @@ impl ForceLaw for Tire {
     }
     #[inline]
     fn eval(&self, e: f64, v: f64) -> LawEval {
-        let f = -self.stiffness * e - self.damping * v;
-        if e < 0.0 && f > 0.0 {
+        // In contact and pushing exactly where the force is positive (it is the raw
+        // force there, and +0 elsewhere).
+        let f = self.force(e, v);
+        if f > 0.0 {
             LawEval { force: f, d_extension: -self.stiffness, d_rate: -self.damping }
         } else {
             LawEval::default()
+        }
+    }
+    #[inline]
+    fn force(&self, e: f64, v: f64) -> f64 {
+        let f = -self.stiffness * e - self.damping * v;
+        if e < 0.0 && f > 0.0 {
+            f
+        } else {
+            0.0
         }
     }
     fn potential(&self, e: f64) -> f64 {
@@ -709,6 +751,10 @@ impl ForceLaw for Law {
     fn eval(&self, e: f64, v: f64) -> LawEval {
         dispatch!(self, l => l.eval(e, v))
     }
+    #[inline(always)]
+    fn force(&self, e: f64, v: f64) -> f64 {
+        dispatch!(self, l => l.force(e, v))
+    }
     fn potential(&self, e: f64) -> f64 {
         dispatch!(self, l => l.potential(e))
     }
@@ -766,6 +812,19 @@ mod tests {
     /// the tire's lift-off line), so central differences are valid.
     const POINTS: [(f64, f64); 6] =
         [(-0.15, -0.7), (-0.033, 0.21), (0.013, -0.4), (0.123, 0.77), (-0.071, -0.03), (-0.009, 0.45)];
+
+    /// The right-hand side takes a law's force alone (`ForceLaw::force`); it is the
+    /// force `eval` gives, bit for bit, at every point, kinks and exact zeros included.
+    #[test]
+    fn the_force_alone_is_evals_force() {
+        let edges = [(0.0, 0.0), (-0.0, -0.0), (-0.06, 0.0), (0.08, 0.0), (-1e-300, 1e-300), (f64::NAN, 0.0)];
+        for law in all_laws() {
+            for &(e, v) in POINTS.iter().chain(&edges) {
+                let (a, b) = (law.force(e, v), law.eval(e, v).force);
+                assert_eq!(a.to_bits(), b.to_bits(), "{law:?} at {e},{v}: {a} vs {b}");
+            }
+        }
+    }
 
     #[test]
     fn derivatives_match_central_differences() {

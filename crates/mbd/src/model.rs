@@ -191,6 +191,9 @@ pub struct Group {
     pub members: (usize, usize),
     /// Range into the model's scatter entries.
     pub scatter: (usize, usize),
+    /// A measure of two terms (every strut and tire), `(anchor, coeff)` each, kept
+    /// inline: the evaluation reads them without walking the term list.
+    pub pair: Option<[(usize, f64); 2]>,
 }
 
 /// A generalized coordinate held at a given value by the static solve (the design
