@@ -47,9 +47,9 @@ use cranelift_module::{default_libcall_names, Linkage, Module};
 use jounce_mbd::{Body, BumperSide, CompiledRhs, DamperShape, ForceLaw, Kinematics, Law, Model, Profile};
 
 /// Right-hand side evaluations beyond which compiling a model pays for itself: about
-/// a millisecond of compiling against 55–70 ns saved per evaluation of a bicycle or a
-/// full car (docs/performance.md), so a 5-s RK4 run at 1 ms (20 000 evaluations)
-/// compiles.
+/// 1.35 ms of compiling (the right-hand side and the outputs) against ~350 ns saved per
+/// RK4 step with an output row, four evaluations (docs/performance.md), so a 5-s RK4
+/// run at 1 ms (20 000 evaluations) compiles.
 pub const COMPILE_BREAK_EVEN: u64 = 20_000;
 
 /// Compiles `model`'s right-hand side to machine code of its own and installs it (once;
