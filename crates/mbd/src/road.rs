@@ -117,8 +117,11 @@ impl Sampled {
         let last = xs.len() - 1;
         match self.uniform {
             Some((x0, inv)) => {
-                // A NaN or far-off x saturates to 0 or beyond the end, then clamps.
-                let mut i = (((x - x0) * inv).floor() as usize).min(last - 1);
+                // A NaN or far-off x saturates to 0 or beyond the end, then clamps. The
+                // cast truncates, which is the floor's integer for every value it does not
+                // saturate to 0 (a negative one saturates either way), without the libm
+                // `floor` call the baseline x86-64 target makes.
+                let mut i = (((x - x0) * inv) as usize).min(last - 1);
                 while i + 1 < last && xs[i + 1] <= x {
                     i += 1;
                 }
