@@ -377,7 +377,7 @@ impl Run {
     }
 
     fn simulate_dyn(&mut self, model: &Model, t_end: f64, row: &mut RowFn<'_>) -> Result<SolverStats, SolverError> {
-        self.simulate_states_dyn(model, t_end, &mut |r, _| row(r))
+        self.simulate_states_dyn(model, t_end, None, &mut |r, _| row(r))
     }
 
     /// As [`Run::simulate`], handing each output row with the state it was evaluated at
@@ -386,7 +386,7 @@ impl Run {
     where
         F: FnMut(&[f64], &[f64]) -> Result<(), Box<dyn std::error::Error + Send + Sync>>,
     {
-        self.simulate_states_dyn(model, t_end, &mut row)
+        self.simulate_states_dyn(model, t_end, None, &mut row)
     }
 
     /// As [`Run::simulate_states`], each row holding only the channels `cols`
@@ -401,24 +401,33 @@ impl Run {
     where
         F: FnMut(&[f64], &[f64]) -> Result<(), Box<dyn std::error::Error + Send + Sync>>,
     {
-        let row: &mut StateRowFn<'_> = &mut row;
-        match self {
-            Run::Rk4(s) => jounce_solvers::simulate_states_of(model, s, t_end, cols, row),
-            Run::Trapezoid(s) => jounce_solvers::simulate_states_of(model, s, t_end, cols, row),
-            Run::Adaptive(s) => jounce_solvers::simulate_states_of(model, s.as_mut(), t_end, cols, row),
-        }
+        self.simulate_states_dyn(model, t_end, Some(cols), &mut row)
     }
 
+    /// The one dispatch over the solver kinds: rows of every channel, or of `cols`.
     fn simulate_states_dyn(
         &mut self,
         model: &Model,
         t_end: f64,
+        cols: Option<&[usize]>,
         row: &mut StateRowFn<'_>,
     ) -> Result<SolverStats, SolverError> {
+        fn rows<S: jounce_solvers::Solver>(
+            model: &Model,
+            solver: &mut S,
+            t_end: f64,
+            cols: Option<&[usize]>,
+            row: &mut StateRowFn<'_>,
+        ) -> Result<SolverStats, SolverError> {
+            match cols {
+                Some(cols) => jounce_solvers::simulate_states_of(model, solver, t_end, cols, row),
+                None => jounce_solvers::simulate_states(model, solver, t_end, row),
+            }
+        }
         match self {
-            Run::Rk4(s) => jounce_solvers::simulate_states(model, s, t_end, row),
-            Run::Trapezoid(s) => jounce_solvers::simulate_states(model, s, t_end, row),
-            Run::Adaptive(s) => jounce_solvers::simulate_states(model, s.as_mut(), t_end, row),
+            Run::Rk4(s) => rows(model, s, t_end, cols, row),
+            Run::Trapezoid(s) => rows(model, s, t_end, cols, row),
+            Run::Adaptive(s) => rows(model, s.as_mut(), t_end, cols, row),
         }
     }
 }

@@ -181,10 +181,22 @@ impl std::fmt::Debug for Jit {
     }
 }
 
+/// The raw arguments of a compiled function: `x, dx, gen, scratch, params, memo`.
+type Args = (*const f64, *mut f64, *mut f64, *mut f64, *const f64, *mut f64);
+
 impl Jit {
-    /// Refuses (panics on) another model than the one this was made for, or buffers of
-    /// other lengths than the code reads and writes.
-    fn check(&self, model: &Model, x: &[f64], dx: &[f64], gen: &[f64], memo: &[f64]) {
+    /// The arguments the code takes, once it is checked that `model` is the one this
+    /// was made for and the buffers have the lengths the code reads and writes (a panic
+    /// otherwise).
+    fn args(
+        &self,
+        model: &Model,
+        x: &[f64],
+        dx: &mut [f64],
+        gen: &mut [f64],
+        scratch: &mut [f64; SCRATCH],
+        memo: &mut [f64],
+    ) -> Args {
         let n = self.ndof;
         assert!(
             model.id() == self.model
@@ -194,6 +206,7 @@ impl Jit {
                 && memo.len() == jounce_mbd::road_memo_len(model),
             "compiled code: state, derivative or workspace of another model"
         );
+        (x.as_ptr(), dx.as_mut_ptr(), gen.as_mut_ptr(), scratch.as_mut_ptr(), self.params.as_ptr(), memo.as_mut_ptr())
     }
 }
 
@@ -214,37 +227,21 @@ impl CompiledRhs for Jit {
         fields: &mut [[f64; 3]],
         roads: &mut [[f64; 2]],
     ) {
-        self.check(model, x, dx, gen, memo);
+        let mut scratch = [0.0f64; SCRATCH];
+        let (x, dx, gen, scr, params, memo) = self.args(model, x, dx, gen, &mut scratch, memo);
         assert!(
             fields.len() == model.elements().len() && roads.len() == model.contacts().len(),
             "compiled code: outputs of another model"
         );
-        let mut scratch = [0.0f64; SCRATCH];
         let (fields, roads) = (fields.as_mut_ptr().cast::<f64>(), roads.as_mut_ptr().cast::<f64>());
-        let (x, dx, gen, scr, params, memo) = (
-            x.as_ptr(),
-            dx.as_mut_ptr(),
-            gen.as_mut_ptr(),
-            scratch.as_mut_ptr(),
-            self.params.as_ptr(),
-            memo.as_mut_ptr(),
-        );
         // SAFETY: as `rhs`; `fields` holds 3 doubles an element and `roads` 2 a contact
         // (checked above), contiguous, which is where the code stores them.
         unsafe { (self.code.outputs)(x, dx, gen, scr, model, params, memo, t, t_branch, fields, roads) }
     }
 
     fn rhs(&self, model: &Model, t: f64, t_branch: f64, x: &[f64], dx: &mut [f64], gen: &mut [f64], memo: &mut [f64]) {
-        self.check(model, x, dx, gen, memo);
         let mut scratch = [0.0f64; SCRATCH];
-        let (x, dx, gen, scr, params, memo) = (
-            x.as_ptr(),
-            dx.as_mut_ptr(),
-            gen.as_mut_ptr(),
-            scratch.as_mut_ptr(),
-            self.params.as_ptr(),
-            memo.as_mut_ptr(),
-        );
+        let (x, dx, gen, scr, params, memo) = self.args(model, x, dx, gen, &mut scratch, memo);
         // SAFETY: `model` is the model this was made for (its id, just checked: ids are
         // unique per process), whose IR is the code's (compared as text when it was
         // made), so every index in the code is that model's and `params` holds every
@@ -334,13 +331,21 @@ impl Jit {
             Some(code) => code,
             None => {
                 let code = Arc::new(Self::machine_code(isa, rhs, records(), ir)?);
-                if let Ok(mut c) = cache().lock() {
-                    if c.len() == CACHE {
-                        c.remove(0);
-                    }
-                    c.push(code.clone());
+                match cache().lock() {
+                    // Another thread may have compiled the same structure meanwhile: its
+                    // code is kept once, and this model shares it.
+                    Ok(mut c) => match c.iter().find(|k| k.ir == code.ir) {
+                        Some(first) => first.clone(),
+                        None => {
+                            if c.len() == CACHE {
+                                c.remove(0);
+                            }
+                            c.push(code.clone());
+                            code
+                        }
+                    },
+                    Err(_) => code,
                 }
-                code
             }
         };
         Some(Jit { code, params, model: model.id(), ndof: model.ndof() })

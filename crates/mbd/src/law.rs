@@ -824,6 +824,12 @@ mod tests {
                 assert_eq!(a.to_bits(), b.to_bits(), "{law:?} at {e},{v}: {a} vs {b}");
             }
         }
+        // Negative control: the comparison sees one ulp of extension (a spring's force
+        // one double nearer zero).
+        let spring = &all_laws()[0];
+        let e = POINTS[0].0;
+        let up = f64::from_bits(e.to_bits() - 1); // e < 0: its bits minus one are nearer zero
+        assert_ne!(spring.force(e, 0.0).to_bits(), spring.eval(up, 0.0).force.to_bits());
     }
 
     #[test]

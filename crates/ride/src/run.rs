@@ -297,13 +297,13 @@ pub struct RideAccumulator<'a> {
     /// A whole row's columns, gathered ([`RideAccumulator::push_channels`]).
     gathered: Vec<f64>,
     /// The body's accelerations' columns, per coordinate.
-    qdd_channels: Vec<usize>,
+    qdd_columns: Vec<usize>,
     /// The body's accelerations of the row being taken.
     qdd_row: Vec<f64>,
     /// Rows taken, and the first counted (its time `≥ skip`).
     rows: usize,
     first: Option<usize>,
-    /// Times of the first counted row and of the last row, and the previous row's \[s\].
+    /// Times of the first counted row and of the last row taken \[s\].
     t_from: f64,
     t_last: f64,
     /// The smallest and largest step between rows \[s\] (uniform grid check).
@@ -313,7 +313,7 @@ pub struct RideAccumulator<'a> {
     rotations: Vec<Vec<f64>>,
     tires: Vec<TireSums>,
     struts: Vec<StrutSums>,
-    /// Channels whose peak and r.m.s. over the window were asked for.
+    /// The columns of the channels whose peak and r.m.s. over the window were asked for.
     channels: Vec<(usize, Running)>,
 }
 
@@ -378,7 +378,7 @@ impl<'a> RideAccumulator<'a> {
                 touching: 0,
             })
             .collect();
-        let qdd_channels = (0..body.ndof()).map(|k| col(body_channel(car, id, k, 2))).collect();
+        let qdd_columns = (0..body.ndof()).map(|k| col(body_channel(car, id, k, 2))).collect();
         let channels = channels.iter().map(|&c| (col(c), Running::default())).collect();
         Ok(RideAccumulator {
             car,
@@ -388,7 +388,7 @@ impl<'a> RideAccumulator<'a> {
             skip,
             gathered: vec![0.0; columns.len()],
             columns,
-            qdd_channels,
+            qdd_columns,
             qdd_row: vec![0.0; body.ndof()],
             rows: 0,
             first: None,
@@ -444,7 +444,7 @@ impl<'a> RideAccumulator<'a> {
             self.t_from = t;
         }
         self.rows += 1;
-        for (q, &c) in self.qdd_row.iter_mut().zip(&self.qdd_channels) {
+        for (q, &c) in self.qdd_row.iter_mut().zip(&self.qdd_columns) {
             *q = row[c];
         }
         for (r, q) in self.rotations.iter_mut().zip(&self.qdd_row[1..]) {

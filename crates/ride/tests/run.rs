@@ -201,6 +201,8 @@ fn metrics_taken_as_the_run_goes_are_the_stored_traces() {
     let channels = [model.channel_index("body.z").unwrap(), model.channel_index("tire.front_left.load").unwrap()];
     let mut acc = RideAccumulator::new(&model, &seats, 1.0, &channels).unwrap();
     // The rows of the channels it reads alone (`Model::outputs_of`), as a study runs.
+    // The full car's metrics read 20 of its 95 channels (t, 3 body accelerations, 4 tire
+    // loads, 4 spring deflections, 8 stop forces), and these two asked for: well under half.
     let columns = acc.columns().to_vec();
     assert!(columns.len() < model.channels().len() / 2, "{} of {}", columns.len(), model.channels().len());
     jounce_solvers::simulate_states_of(&model, &mut Rk4::new(1e-3), 3.0, &columns, |row, x| {
