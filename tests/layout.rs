@@ -151,6 +151,7 @@ fn no_crate_has_an_import_circle() {
         ("crates/jit/src", ("", "")),
         ("crates/linear/src", ("equivalent", "")),
         ("crates/mbd/src", ("eval", "model")),
+        ("crates/optimize/src", ("nsga2", "pareto")),
         ("crates/ride/src", ("spectral", "run")),
         ("crates/roads/src", ("iso8608", "")),
         ("crates/solvers/src", ("rk4", "")),
