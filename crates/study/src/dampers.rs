@@ -207,7 +207,15 @@ pub fn study(family: Family, road: Road, load: Load, scale: f64) -> Result<Study
 
 /// Runs one point.
 pub fn point(family: Family, road: Road, load: Load, scale: f64) -> Point {
-    let values = crate::run::guarded(|| crate::run::evaluate(&study(family, road, load, scale)?, &[], false, None));
+    let values = crate::run::guarded(|| {
+        crate::run::evaluate(
+            &study(family, road, load, scale).map_err(crate::run::Failure::Infeasible)?,
+            &[],
+            false,
+            None,
+        )
+    })
+    .map_err(|f| f.to_string());
     Point { family, road, load, scale, values }
 }
 

@@ -28,5 +28,5 @@ pub mod spec;
 pub use error::StudyError;
 pub use jounce_case::CaseSpec;
 pub use results::{Results, Row};
-pub use run::{RunOptions, Shard, Summary};
+pub use run::{Failure, RunOptions, Shard, Summary};
 pub use spec::Study;

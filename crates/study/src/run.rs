@@ -26,18 +26,64 @@ fn invalid(key: &str, value: impl ToString, reason: impl Into<String>) -> StudyE
     StudyError::Invalid(jounce_mbd::ParamError::new(key, value.to_string(), reason))
 }
 
-/// Runs one design point: its outputs, or why it failed (the config's, the build's or
-/// the solver's own message, the case's guards' refusal, or the output that is not
-/// finite). Each design is guarded as any run is (`jounce_case`: the cost guard unless
+/// Why a design has no outputs, in the kinds an optimiser must tell apart. Its text
+/// (`Display`) is the message alone, as the results table's `error` column holds it.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum Failure {
+    /// The design is not a car this case can run: a value refused (a negative
+    /// stiffness, a geometry that does not add up, a seat off the body) or a case guard's
+    /// refusal (cost, stability). A property of the design: an optimiser penalises it.
+    Infeasible(String),
+    /// The run failed: the solver's own message, or an output that is not finite. It
+    /// may pass with other solver settings; an optimiser counts it as a failed design
+    /// and says how many there were.
+    Numerical(String),
+    /// A defect: a panic inside jounce, or a trace that could not be written. Not a
+    /// property of the design: a run that searches stops on it.
+    Defect(String),
+}
+
+impl Failure {
+    /// The kind's name: `infeasible`, `numerical` or `defect`.
+    pub fn kind(&self) -> &'static str {
+        match self {
+            Failure::Infeasible(_) => "infeasible",
+            Failure::Numerical(_) => "numerical",
+            Failure::Defect(_) => "defect",
+        }
+    }
+
+    /// The message.
+    pub fn message(&self) -> &str {
+        match self {
+            Failure::Infeasible(m) | Failure::Numerical(m) | Failure::Defect(m) => m,
+        }
+    }
+}
+
+impl std::fmt::Display for Failure {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.message())
+    }
+}
+
+fn infeasible(e: impl std::fmt::Display) -> Failure {
+    Failure::Infeasible(e.to_string())
+}
+
+/// Runs one design point: its outputs, or why it failed, typed ([`Failure`]): the
+/// config's, the build's or the case's guards' refusal (infeasible), the solver's own
+/// message or an output that is not finite (numerical), or a trace that could not be
+/// written (a defect). Each design is guarded as any run is (`jounce_case`: the cost guard unless
 /// `allow_large` — a factor such as a controller's `sample_hz` sets the cost design by
 /// design —, the road's length, RK4's stability bound).
-pub fn evaluate(study: &Study, point: &[f64], allow_large: bool, trace_to: Option<&Path>) -> Result<Vec<f64>, String> {
-    let table = study.table(point).map_err(|(k, r)| format!("{k}: {r}"))?;
-    let spec = VehicleSpec::from_table(table, &study.origin, &study.dir).map_err(|e| e.to_string())?;
-    let case = study.case.case(spec, recorded(&study.case)).map_err(|e| study_error(e).to_string())?;
-    let model = case.model().map_err(|e| e.to_string())?;
+pub fn evaluate(study: &Study, point: &[f64], allow_large: bool, trace_to: Option<&Path>) -> Result<Vec<f64>, Failure> {
+    let table = study.table(point).map_err(|(k, r)| Failure::Infeasible(format!("{k}: {r}")))?;
+    let spec = VehicleSpec::from_table(table, &study.origin, &study.dir).map_err(infeasible)?;
+    let case = study.case.case(spec, recorded(&study.case)).map_err(|e| infeasible(study_error(e)))?;
+    let model = case.model().map_err(infeasible)?;
     let (mut solver, _) =
-        case.start_design(&model, true, Allow { large: allow_large, unstable: false }).map_err(|e| e.to_string())?;
+        case.start_design(&model, true, Allow { large: allow_large, unstable: false }).map_err(infeasible)?;
     // The study's points of the body, and the design's own seats on their cushions (a
     // factor may move or soften them).
     let seats: Vec<jounce_ride::Seat> =
@@ -45,17 +91,16 @@ pub fn evaluate(study: &Study, point: &[f64], allow_large: bool, trace_to: Optio
     // Nothing is stored but what a weighting needs: the metrics are taken as the run
     // goes (`RideAccumulator`), and the trace's channels only where asked (`case.record`).
     let channels: Vec<usize> = study.outputs.iter().filter_map(|o| o.channel(&model)).collect();
-    let mut metrics =
-        jounce_ride::RideAccumulator::new(&model, &seats, case.skip, &channels).map_err(|e| e.to_string())?;
+    let mut metrics = jounce_ride::RideAccumulator::new(&model, &seats, case.skip, &channels).map_err(infeasible)?;
     // Room for the run's rows up front (at most a million: beyond, the buffers grow).
     metrics.reserve(((case.t_end / case.settings.dt_out()).ceil() as usize + 1).min(1 << 20));
     let cols = match trace_to {
-        Some(_) => case.columns(&model).map_err(|e| study_error(e).to_string())?,
+        Some(_) => case.columns(&model).map_err(|e| infeasible(study_error(e)))?,
         None => vec![],
     };
     let mut text = Vec::new();
     if !cols.is_empty() {
-        jounce_case::write_csv_header(&model, &cols, &mut text).map_err(|e| e.to_string())?;
+        jounce_case::write_csv_header(&model, &cols, &mut text).map_err(|e| Failure::Defect(e.to_string()))?;
     }
     let run = if cols.is_empty() {
         // Rows of the channels the metrics read, and nothing else.
@@ -71,18 +116,18 @@ pub fn evaluate(study: &Study, point: &[f64], allow_large: bool, trace_to: Optio
             Ok(())
         })
     };
-    run.map_err(|e| format!("the run failed: {e}"))?;
+    run.map_err(|e| Failure::Numerical(format!("the run failed: {e}")))?;
     if let (Some(path), false) = (trace_to, cols.is_empty()) {
-        write_atomic(path, &text).map_err(|e| format!("its trace {}: {e}", path.display()))?;
+        write_atomic(path, &text).map_err(|e| Failure::Defect(format!("its trace {}: {e}", path.display())))?;
     }
-    let (metrics, stats) = metrics.finish().map_err(|e| e.to_string())?;
+    let (metrics, stats) = metrics.finish().map_err(|e| Failure::Numerical(e.to_string()))?;
     let mut stats = stats.into_iter();
     let mut out = Vec::with_capacity(study.outputs.len());
     for o in &study.outputs {
         let channel = o.channel(&model).map(|_| stats.next().expect("one for each channel output"));
         let v = o.value(&metrics, channel);
         if !v.is_finite() {
-            return Err(format!("{o} = {v}: not finite"));
+            return Err(Failure::Numerical(format!("{o} = {v}: not finite")));
         }
         out.push(v);
     }
@@ -98,15 +143,21 @@ pub fn traces_dir(results: &Path) -> std::path::PathBuf {
 }
 
 /// Runs `f`, turning a panic (a defect, not a property of the design) into that design's
-/// failed row, so that it cannot end the study and lose the batch around it. A failure's
-/// message is made one line (a row of a table is one line, and the journal's torn-record
-/// rule relies on it).
-pub fn guarded(f: impl FnOnce() -> Result<Vec<f64>, String>) -> Result<Vec<f64>, String> {
+/// [`Failure::Defect`], so that it cannot end the study and lose the batch around it. A
+/// failure's message is made one line (a row of a table is one line, and the journal's
+/// torn-record rule relies on it).
+pub fn guarded(f: impl FnOnce() -> Result<Vec<f64>, Failure>) -> Result<Vec<f64>, Failure> {
     let outcome = std::panic::catch_unwind(std::panic::AssertUnwindSafe(f)).unwrap_or_else(|p| {
         let msg = p.downcast_ref::<&str>().map(|s| s.to_string()).or_else(|| p.downcast_ref::<String>().cloned());
-        Err(format!("internal error (please report): {}", msg.unwrap_or_else(|| "a panic".into())))
+        Err(Failure::Defect(format!("internal error (please report): {}", msg.unwrap_or_else(|| "a panic".into()))))
     });
-    outcome.map_err(|e| if e.contains(['\n', '\r']) { e.split_whitespace().collect::<Vec<_>>().join(" ") } else { e })
+    let one_line =
+        |e: String| if e.contains(['\n', '\r']) { e.split_whitespace().collect::<Vec<_>>().join(" ") } else { e };
+    outcome.map_err(|e| match e {
+        Failure::Infeasible(m) => Failure::Infeasible(one_line(m)),
+        Failure::Numerical(m) => Failure::Numerical(one_line(m)),
+        Failure::Defect(m) => Failure::Defect(one_line(m)),
+    })
 }
 
 /// Which designs this process runs: every `count`-th from `index − 1` (1-based `k/n`).
@@ -204,7 +255,8 @@ impl Study {
         Row {
             design: i,
             factors: self.points[i].clone(),
-            outcome: guarded(|| evaluate(self, &self.points[i], allow_large, trace.as_deref())),
+            outcome: guarded(|| evaluate(self, &self.points[i], allow_large, trace.as_deref()))
+                .map_err(|f| f.to_string()),
         }
     }
 
@@ -563,9 +615,14 @@ mod tests {
     fn a_panic_is_a_failed_row() {
         let e = guarded(|| panic!("index out of bounds")).unwrap_err();
         let f = guarded(|| panic!("{} of {}", 3, 4)).unwrap_err();
-        assert!(e.contains("internal error") && e.contains("index out of bounds"), "{e}");
-        assert!(f.contains("3 of 4"), "{f}");
+        assert_eq!(e.kind(), "defect");
+        assert!(e.message().contains("internal error") && e.message().contains("index out of bounds"), "{e}");
+        assert!(f.to_string().contains("3 of 4"), "{f}");
         assert_eq!(guarded(|| Ok(vec![1.0])), Ok(vec![1.0]));
-        assert_eq!(guarded(|| Err("the run failed".into())), Err("the run failed".to_string()));
+        let failed = Failure::Numerical("the run failed".into());
+        assert_eq!(guarded(|| Err(failed.clone())), Err(failed));
+        // A message is made one line, its kind kept.
+        let two = guarded(|| Err(Failure::Infeasible("a\nb".into()))).unwrap_err();
+        assert_eq!(two, Failure::Infeasible("a b".into()));
     }
 }

@@ -262,6 +262,11 @@ type = "grid"
     }
     let csv = String::from_utf8(std::fs::read(dir.path().join("bad.csv")).unwrap()).unwrap();
     assert_eq!(csv.lines().count(), 5, "{csv}");
+    // Each is a property of the design (an optimiser penalises it), with the row's text.
+    for (k, text) in e.iter().enumerate().skip(1) {
+        let f = jounce_study::run::evaluate(&s, &s.points[k], false, None).unwrap_err();
+        assert_eq!((f.kind(), f.to_string()), ("infeasible", text.clone()));
+    }
 }
 
 /// The Parquet table reads back (with the parquet crate's own reader) to the CSV's
