@@ -118,6 +118,13 @@ fn table() -> Vec<Row> {
             input: Some(""),
         },
         Row {
+            words: "study optimize",
+            args: |d| vec![p(d, "o.toml")],
+            stdout: false,
+            out: Some(Out::File("-o")),
+            input: Some(""),
+        },
+        Row {
             words: "study merge",
             args: |d| vec![p(d, "s.toml"), p(d, "done.csv")],
             stdout: false,
@@ -166,6 +173,14 @@ fn fixture() -> tempfile::TempDir {
         "outputs = [\"wk_rms.driver\", \"tire_dynamic.max\"]\n[case]\nmodel = \"quarter\"\nt_end = 1.5\nskip = 0.2\n\
          [[seats]]\nname = \"driver\"\nx = 0.0\n[[factors]]\nkey = \"front.damper.c\"\nvalues = [2000.0, 4000.0]\n\
          [sampling]\ntype = \"grid\"\n",
+    )
+    .unwrap();
+    // A search of the same car: two generations of four designs.
+    std::fs::write(
+        d.join("o.toml"),
+        "outputs = [\"wk_rms.driver\", \"tire_dynamic.max\"]\n[case]\nmodel = \"quarter\"\nt_end = 1.5\nskip = 0.2\n\
+         [[seats]]\nname = \"driver\"\nx = 0.0\n[[factors]]\nkey = \"front.damper.c\"\nrange = [1000.0, 5000.0]\n\
+         [optimizer]\ntype = \"nsga2\"\npopulation = 4\ngenerations = 1\nminimize = [\"wk_rms.driver\", \"tire_dynamic.max\"]\n",
     )
     .unwrap();
     let o = jounce(d, &["study", "run", &p(d, "s.toml"), "-o", &p(d, "done.csv")], None);
@@ -365,7 +380,7 @@ fn outputs_of_every_kind() {
 
                 let o = run("/dev/null");
                 sane(&o, &format!("{name} to /dev/null"));
-                let resumable = row.words == "study run";
+                let resumable = row.words == "study run" || row.words == "study optimize";
                 if resumable {
                     // Results are read back, journalled and locked beside themselves.
                     assert_eq!(o.status.code(), Some(2), "{name} to /dev/null: {}", text(&o.stderr));

@@ -358,6 +358,21 @@ class Study:
         total, skipped, ran, failed = self._s.run(path, threads, shard, batch, allow_large)
         return {"total": total, "skipped": skipped, "ran": ran, "failed": failed}
 
+    def optimize(
+        self,
+        results: Optional[Union[str, "os.PathLike[str]"]] = None,
+        threads: int = 0,
+        allow_large: bool = False,
+    ) -> List[Dict[str, Any]]:
+        """Runs the search of a study file with ``[optimizer]`` (NSGA-II over its factors'
+        ranges) into ``results`` (CSV; Parquet beside it), generation by generation, each
+        saved as it ends; a rerun resumes. Every evaluation is a row of the table, the bytes
+        ``jounce study optimize`` writes, for any thread count. Returns one dict per
+        generation: ``generation``, ``evaluations``, ``resumed``, ``failed``,
+        ``infeasible``, ``front`` (designs on the feasible front), ``hypervolume``."""
+        path = os.fspath(results) if results is not None else self.default_results()
+        return self._s.optimize(path, threads, allow_large)
+
     def run_designs(
         self, designs: Sequence[int], allow_large: bool = False
     ) -> List[Tuple[int, Optional[List[float]], Optional[str]]]:

@@ -617,6 +617,34 @@ fn iso8608_psd<'py>(py: Python<'py>, road_class: &str, n: Vec<f64>) -> PyResult<
     Ok(n.iter().map(|&v| road.psd(v)).collect::<Vec<f64>>().into_pyarray(py))
 }
 
+/// Runs `work` on a thread of its own while this (the main) thread waits for it and asks
+/// Python for a signal every 50 ms — only the main thread sees Ctrl-C. A signal sets the
+/// stop flag `work` is given (the running batch or generation finishes and is saved), and
+/// is raised once `work` has returned.
+fn interruptible<T: Send>(py: Python<'_>, work: impl FnOnce(&AtomicBool) -> T + Send) -> PyResult<T> {
+    let stop = AtomicBool::new(false);
+    let (out, raised) = py.detach(|| {
+        std::thread::scope(|scope| {
+            let worker = scope.spawn(|| work(&stop));
+            let mut raised = None;
+            while !worker.is_finished() {
+                std::thread::sleep(Duration::from_millis(50));
+                if raised.is_none() {
+                    raised = Python::attach(|py| py.check_signals().err());
+                    if raised.is_some() {
+                        stop.store(true, Ordering::Relaxed);
+                    }
+                }
+            }
+            (worker.join().expect("a study catches its designs' panics"), raised)
+        })
+    });
+    match raised {
+        Some(e) => Err(e),
+        None => Ok(out),
+    }
+}
+
 /// A study file, checked (`jounce study`).
 #[pyclass(module = "jounce._jounce", name = "Study", frozen)]
 struct PyStudy {
@@ -672,33 +700,47 @@ impl PyStudy {
             }
         };
         let parquet = results.with_extension("parquet");
-        let stop = AtomicBool::new(false);
-        let opts =
-            jounce_study::RunOptions { threads, shard, batch, progress: &|_, _| {}, stop: Some(&stop), allow_large };
-        // The study runs on a thread of its own; this (the main) thread waits for it and
-        // asks Python for a signal every 50 ms — only the main thread sees Ctrl-C. A signal
-        // sets the stop flag: the running batch finishes and is saved, then it raises.
-        let (sum, raised) = py.detach(|| {
-            std::thread::scope(|scope| {
-                let worker = scope.spawn(|| self.study.run(&results, &parquet, &opts));
-                let mut raised = None;
-                while !worker.is_finished() {
-                    std::thread::sleep(Duration::from_millis(50));
-                    if raised.is_none() {
-                        raised = Python::attach(|py| py.check_signals().err());
-                        if raised.is_some() {
-                            stop.store(true, Ordering::Relaxed);
-                        }
-                    }
-                }
-                (worker.join().expect("a study catches its designs' panics"), raised)
-            })
-        });
-        if let Some(e) = raised {
-            return Err(e);
-        }
+        let sum = interruptible(py, |stop| {
+            let opts =
+                jounce_study::RunOptions { threads, shard, batch, progress: &|_, _| {}, stop: Some(stop), allow_large };
+            self.study.run(&results, &parquet, &opts)
+        })?;
         let s = sum.map_err(study_error)?;
         Ok((s.total, s.skipped, s.ran, s.failed))
+    }
+
+    /// Runs the search of a study with `[optimizer]` into `results` (resuming), as
+    /// `jounce study optimize`: one dict per generation (generation, evaluations,
+    /// resumed, failed, infeasible, front, hypervolume). Ctrl-C stops after the running
+    /// generation (saved).
+    #[pyo3(signature = (results, threads = 0, allow_large = false))]
+    fn optimize<'py>(
+        &self,
+        py: Python<'py>,
+        results: PathBuf,
+        threads: usize,
+        allow_large: bool,
+    ) -> PyResult<Vec<Bound<'py, PyDict>>> {
+        let parquet = results.with_extension("parquet");
+        let gens = interruptible(py, |stop| {
+            let opts =
+                jounce_study::optimize::OptimizeOptions { threads, progress: &|_| {}, stop: Some(stop), allow_large };
+            self.study.optimize(&results, &parquet, &opts)
+        })?
+        .map_err(study_error)?;
+        gens.iter()
+            .map(|g| {
+                let d = PyDict::new(py);
+                d.set_item("generation", g.generation)?;
+                d.set_item("evaluations", g.evaluations)?;
+                d.set_item("resumed", g.resumed)?;
+                d.set_item("failed", g.failed)?;
+                d.set_item("infeasible", g.infeasible)?;
+                d.set_item("front", g.front)?;
+                d.set_item("hypervolume", g.hypervolume)?;
+                Ok(d)
+            })
+            .collect()
     }
 
     /// Runs the given designs here (a Dask task's batch): per design (index, outputs or

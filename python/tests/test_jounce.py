@@ -220,6 +220,48 @@ def test_a_study_runs_resumes_shards_and_reads_like_the_cli(tmp_path):
         s.write_results(s.run_designs([0]) * 2, tmp_path / "twice.csv")
 
 
+def test_a_search_runs_like_the_cli_and_reads_as_a_study(tmp_path):
+    study = tmp_path / "search.toml"
+    study.write_text(
+        textwrap.dedent(
+            """
+            outputs = ["wk_rms.driver", "tire_dynamic.max"]
+            [case]
+            model = "quarter"
+            t_end = 1.5
+            skip = 0.2
+            [[seats]]
+            name = "driver"
+            x = 0.0
+            [[factors]]
+            key = "front.damper.c"
+            range = [500.0, 8000.0]
+            scale = "log"
+            [optimizer]
+            type = "nsga2"
+            population = 6
+            generations = 2
+            seed = 3
+            minimize = ["wk_rms.driver", "tire_dynamic.max"]
+            """
+        )
+    )
+    s = jounce.Study(study)
+    ours = tmp_path / "ours.csv"
+    gens = s.optimize(ours, threads=2)
+    assert [g["generation"] for g in gens] == [0, 1, 2] and gens[-1]["evaluations"] == 18
+    assert all(g["hypervolume"] > 0 for g in gens)
+    cli_out = tmp_path / "cli.csv"
+    run_cli("study", "optimize", study, "-o", cli_out, "--threads", "1")
+    assert ours.read_bytes() == cli_out.read_bytes()
+    assert ours.with_suffix(".parquet").read_bytes() == cli_out.with_suffix(".parquet").read_bytes()
+    # Every evaluation is a row, read as any study's table is.
+    table = s.results(ours)
+    assert list(table["design"]) == list(range(18))
+    # A rerun resumes every generation from the file.
+    assert all(g["resumed"] == 6 for g in s.optimize(ours))
+
+
 def test_the_dask_recipe_on_a_local_cluster_is_the_cli_table_byte_for_byte(tmp_path):
     distributed = pytest.importorskip("distributed")
     from jounce.dask import run_study

@@ -231,6 +231,24 @@ pub(crate) enum StudyCommand {
         #[arg(long)]
         allow_large: bool,
     },
+    /// Runs the search of a study file with `[optimizer]` (NSGA-II over its factors'
+    /// ranges): generation by generation, each appended to the journal beside the results
+    /// and synced, every evaluation a row of the results table; a rerun resumes. Prints
+    /// each generation's front and hypervolume, and writes them to
+    /// `<results>.convergence.csv`.
+    Optimize {
+        /// The study file (TOML) with `[optimizer]`.
+        study: PathBuf,
+        /// Results (CSV; the .parquet beside it) [default: STUDY's name with .csv].
+        #[arg(short, long)]
+        output: Option<PathBuf>,
+        /// Threads [default: one per core]; the results are the same bytes for any count.
+        #[arg(long, default_value_t = 0)]
+        threads: usize,
+        /// Run beyond the cost guards (total steps, trace memory; docs/errors.md).
+        #[arg(long)]
+        allow_large: bool,
+    },
     /// Joins shard results into the whole study's table (the same bytes as one
     /// unsharded run), checking every design is there once with the study's values.
     Merge {

@@ -202,6 +202,7 @@ pub fn study(family: Family, road: Road, load: Load, scale: f64) -> Result<Study
         outputs,
         labels,
         inputs: vec![],
+        optimizer: None,
     })
 }
 

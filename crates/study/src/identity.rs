@@ -96,6 +96,10 @@ impl Study {
         m.insert("seats".into(), seats.join(" "));
         m.insert("factors".into(), self.keys().join(" "));
         m.insert("outputs".into(), self.output_names().join(" "));
+        // Only a search has this key, so a sampled study's identity is as it was.
+        if let Some(o) = &self.optimizer {
+            m.insert("optimizer".into(), format!("{:?}", o.spec));
+        }
         Identity(m)
     }
 }

@@ -19,6 +19,7 @@ pub mod design;
 pub mod effects;
 pub mod error;
 pub mod identity;
+pub mod optimize;
 pub mod output;
 pub mod pareto;
 pub mod results;

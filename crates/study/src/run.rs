@@ -282,7 +282,13 @@ impl Study {
     /// setup is refused, naming what differs.
     /// The rows of a journal beside it (a run in progress, or killed) are taken in; where
     /// a design is in both, the table's row stands (the journal outlived its table's write).
+    /// A search's (`[optimizer]`) rows are its proposals, checked as they were written.
     pub fn read_results(&self, path: &Path, shard: Option<Shard>) -> Result<Results, StudyError> {
+        if self.optimizer.is_some() {
+            // A search's designs are its proposals, checked against them bit for bit as
+            // they were written (crate::optimize); the identity ties the file to them.
+            return self.read_rows(path);
+        }
         self.identity().check(path)?;
         let mut t = self.empty_table();
         if path.exists() || !crate::results::journal_path(path).exists() {
@@ -325,17 +331,14 @@ impl Study {
     /// study's — otherwise it is refused, naming what differs. A new `results` gets this
     /// study's identity written beside it first.
     pub fn run(&self, results: &Path, parquet: &Path, opts: &RunOptions) -> Result<Summary, StudyError> {
-        distinct_outputs(&[results, parquet], &self.inputs)?;
-        if let Some(special) = [results, parquet].into_iter().find(|p| jounce_io::is_special(p)) {
-            return Err(StudyError::Results {
-                path: special.display().to_string(),
-                line: None,
-                reason: "a device or a FIFO: a study's results are read back to resume, and journalled, locked and \
-                         identified by files beside them; give the path of a file (study merge -o can write to a \
-                         device)"
-                    .into(),
-            });
+        if self.optimizer.is_some() {
+            return Err(invalid(
+                "optimizer",
+                "[optimizer]",
+                "this study searches: run it with `study optimize` (its designs are proposed as it goes)",
+            ));
         }
+        self.check_results_paths(results, parquet)?;
         let mine: Vec<usize> = (0..self.points.len()).filter(|&i| opts.shard.has(i)).collect();
         self.cost(mine.len(), opts.threads)?.check(opts.allow_large)?;
         let _lock = lock(results)?;
@@ -391,6 +394,23 @@ impl Study {
         write_atomic(parquet, &table.to_parquet(parquet)?)?;
         let failed = table.rows.iter().filter(|r| r.outcome.is_err()).count();
         Ok(Summary { total: mine.len(), skipped, ran: todo.len(), failed })
+    }
+
+    /// The results files of a run that resumes (`run`, `optimize`): two files, neither
+    /// an input of the study, neither a device nor a FIFO.
+    pub(crate) fn check_results_paths(&self, results: &Path, parquet: &Path) -> Result<(), StudyError> {
+        distinct_outputs(&[results, parquet], &self.inputs)?;
+        if let Some(special) = [results, parquet].into_iter().find(|p| jounce_io::is_special(p)) {
+            return Err(StudyError::Results {
+                path: special.display().to_string(),
+                line: None,
+                reason: "a device or a FIFO: a study's results are read back to resume, and journalled, locked and \
+                         identified by files beside them; give the path of a file (study merge -o can write to a \
+                         device)"
+                    .into(),
+            });
+        }
+        Ok(())
     }
 
     /// Joins shard result files into the whole study's table: every design exactly once,
@@ -543,7 +563,7 @@ pub fn distinct_outputs(outputs: &[&Path], inputs: &[std::path::PathBuf]) -> Res
 }
 
 /// The lock of a results file: removed, then released, when dropped.
-struct Lock {
+pub(crate) struct Lock {
     path: std::path::PathBuf,
     _file: std::fs::File,
 }
@@ -558,7 +578,7 @@ impl Drop for Lock {
 
 /// An advisory lock on `<results>.lock`, held while the returned guard lives: a second
 /// `study run` on the same results refuses at once, naming the holder's pid.
-fn lock(results: &Path) -> Result<Lock, StudyError> {
+pub(crate) fn lock(results: &Path) -> Result<Lock, StudyError> {
     use fs4::FileExt;
     use std::io::{Read, Seek, Write};
     let path = crate::identity::beside(results, ".lock");

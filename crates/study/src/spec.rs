@@ -31,6 +31,9 @@ pub struct StudySpec {
     pub design: Option<toml::Value>,
     /// The columns each design reports (crate::output).
     pub outputs: Vec<String>,
+    /// A search instead of a sampling (`[optimizer]`, crate::optimize): run by
+    /// `Study::optimize`, never with `[sampling]`.
+    pub optimizer: Option<crate::optimize::OptimizerSpec>,
 }
 
 /// A seat for the comfort outputs.
@@ -174,6 +177,10 @@ pub struct Study {
     /// The files this study reads (the study file, its base config, their road files): no
     /// output may be one of them.
     pub inputs: Vec<PathBuf>,
+    /// The search, for a study with `[optimizer]`: its designs are proposed generation
+    /// by generation (`points` then holds only the centre of the factors' box, which the
+    /// checks below build).
+    pub optimizer: Option<crate::optimize::Optimizer>,
 }
 
 /// The largest study file or base config read \[bytes\] (a config is a few kB): the
@@ -236,13 +243,26 @@ impl Study {
                  config's design position",
             ));
         }
-        let sampling = spec.sampling.clone().ok_or_else(|| {
-            invalid(
+        if spec.optimizer.is_some() && spec.sampling.is_some() {
+            return Err(invalid(
                 "sampling",
-                "",
-                "missing: how the factors are sampled, [sampling] type = \"grid\" | \"lhs\" | \"sobol\"",
-            )
-        })?;
+                "[sampling]",
+                "a study with [optimizer] searches: its designs are proposed generation by generation, not sampled",
+            ));
+        }
+        // An optimisation's factors are ranges, checked as a sampled design's are.
+        let sampling = match (&spec.sampling, &spec.optimizer) {
+            (Some(s), _) => s.clone(),
+            (None, Some(_)) => SamplingSpec::Lhs { n: 1, seed: 0 },
+            (None, None) => {
+                return Err(invalid(
+                    "sampling",
+                    "",
+                    "missing: how the factors are sampled, [sampling] type = \"grid\" | \"lhs\" | \"sobol\", or \
+                     searched, [optimizer]",
+                ))
+            }
+        };
         if spec.factors.is_empty() {
             return Err(invalid(
                 "factors",
@@ -257,7 +277,20 @@ impl Study {
                 return Err(invalid(format!("factors[{i}].key"), &f.key, "the same key is already a factor"));
             }
         }
-        let points = points(&factors, &sampling)?;
+        let points = if spec.optimizer.is_some() {
+            for (i, f) in factors.iter().enumerate() {
+                if f.range.is_none() {
+                    return Err(invalid(
+                        format!("factors[{i}]"),
+                        &f.key,
+                        "an optimised factor needs a `range` (values, levels and names are for sampled studies)",
+                    ));
+                }
+            }
+            vec![factors.iter().map(|f| f.at(0.5)).collect()]
+        } else {
+            points(&factors, &sampling)?
+        };
         let seats: Vec<jounce_ride::Seat> =
             spec.seats.iter().map(|s| jounce_ride::Seat::floor(&s.name, s.x, s.y)).collect();
         for (i, s) in seats.iter().enumerate() {
@@ -288,6 +321,7 @@ impl Study {
             outputs: vec![],
             labels: vec![],
             inputs,
+            optimizer: None,
         };
         // The factors must be config keys: set at their first design's values, the base
         // car must still parse (an unknown key, a string where a number goes, fail here);
@@ -364,6 +398,9 @@ impl Study {
             let (unit, what) = out.describe(&model);
             study.labels.push(format!("{what} [{unit}]"));
             study.outputs.push(out);
+        }
+        if let Some(o) = spec.optimizer {
+            study.optimizer = Some(crate::optimize::Optimizer::new(o, &study.output_names())?);
         }
         Ok(study)
     }

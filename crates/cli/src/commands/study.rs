@@ -75,6 +75,39 @@ pub(crate) fn study(what: StudyCommand) -> Result<()> {
             ));
             Ok(())
         }
+        StudyCommand::Optimize { study, output, threads, allow_large } => {
+            let s = Study::from_file(&study)?;
+            let results = output.unwrap_or_else(|| default_results(&study, Shard::ALL));
+            let parquet = results.with_extension("parquet");
+            let total = s.optimizer.as_ref().map_or(0, |o| o.spec.generations + 1);
+            let report = |g: &jounce_study::optimize::Generation| {
+                let hv = g.hypervolume.map_or_else(|| "n/a".to_string(), |h| format!("{h:.6e}"));
+                crate::output::note(&format!(
+                    "generation {}/{}: {} evaluations{}, {} failed, {} infeasible, front {}, hypervolume {hv}",
+                    g.generation,
+                    total.saturating_sub(1),
+                    g.evaluations,
+                    if g.resumed > 0 { format!(" ({} from the results file)", g.resumed) } else { String::new() },
+                    g.failed,
+                    g.infeasible,
+                    g.front
+                ));
+            };
+            let stop = stop_on_interrupt();
+            let opts =
+                jounce_study::optimize::OptimizeOptions { threads, progress: &report, stop: Some(&stop), allow_large };
+            let gens = s.optimize(&results, &parquet, &opts)?;
+            crate::output::note(&format!(
+                "{}: {} generations, {} evaluations -> {}, {}, {}",
+                study.display(),
+                gens.len(),
+                gens.last().map_or(0, |g| g.evaluations),
+                results.display(),
+                parquet.display(),
+                jounce_study::optimize::convergence_path(&results).display()
+            ));
+            Ok(())
+        }
         StudyCommand::Merge { study, shards, output } => {
             let s = Study::from_file(&study)?;
             let paths: Vec<&Path> = shards.iter().map(PathBuf::as_path).collect();

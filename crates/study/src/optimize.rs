@@ -1,0 +1,394 @@
+//! A study that searches: `[optimizer]` in a study file, run generation by generation
+//! by [`Study::optimize`].
+//!
+//! The optimiser (`jounce_optimize::Nsga2`) proposes a generation in the unit cube of
+//! the factors (a factor's `scale` maps it, as it maps a sampled design's coordinate);
+//! the generation runs on the study's pool, each design as a sampled study's design
+//! runs ([`crate::run::evaluate`]), and lands in the results table as a row like any
+//! other — design `g·population + k` is generation `g`'s `k`-th — so `pareto`, `plot`
+//! and Python read an optimisation as they read a study. Each generation is appended to
+//! the results' journal and synced before the next is asked for.
+//!
+//! **Resume.** A generation's proposals depend on the seed, its number and the
+//! population the earlier outcomes left; so a rerun replays: it asks, finds each proposal
+//! in the table (factor values bit for bit, or the file is refused as another study's),
+//! tells the outcomes found, and runs only the designs that are missing. A killed run
+//! resumes to the same bytes as an uninterrupted one, whatever the thread count.
+//!
+//! **Outcomes.** Objectives are outputs, minimised or maximised (a maximised one is told
+//! negated). A constraint bounds an output (`max`, `min`); its violation is the excess
+//! over the bound divided by the bound's magnitude (by 1 for a bound of 0, in the
+//! output's unit), and a design's violation the sum of its constraints'. A design that
+//! fails as a property of its values or of its run ([`Failure::Infeasible`],
+//! [`Failure::Numerical`]) is a failed design, which every evaluated one dominates; a
+//! defect ([`Failure::Defect`]) stops the optimisation (the generation's other rows are
+//! saved, and a rerun runs that design again).
+
+use std::path::Path;
+use std::sync::atomic::{AtomicBool, Ordering};
+
+use jounce_optimize::{Nsga2, Nsga2Settings, Outcome};
+use rayon::prelude::*;
+use serde::Deserialize;
+
+use crate::error::StudyError;
+use crate::results::{write_atomic, Journal, Results, Row};
+use crate::run::{evaluate, guarded, Failure};
+use crate::spec::Study;
+
+/// `[optimizer]` as written.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct OptimizerSpec {
+    /// The method: `nsga2`.
+    #[serde(rename = "type")]
+    pub method: Method,
+    /// Designs per generation (even, at least 4).
+    pub population: usize,
+    /// Generations after the initial one.
+    pub generations: usize,
+    /// Seed of every generation's stream.
+    #[serde(default)]
+    pub seed: u64,
+    /// Outputs to minimise (names as in `outputs`).
+    #[serde(default)]
+    pub minimize: Vec<String>,
+    /// Outputs to maximise.
+    #[serde(default)]
+    pub maximize: Vec<String>,
+    /// Bounds on outputs.
+    #[serde(default)]
+    pub constraints: Vec<ConstraintSpec>,
+    /// The hypervolume's reference point, one value per objective in its own unit
+    /// (`minimize` first, then `maximize`); absent: from the initial generation (each
+    /// objective's worst feasible value plus a tenth of its spread).
+    pub reference: Option<Vec<f64>>,
+}
+
+/// An optimisation method.
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum Method {
+    /// NSGA-II (`jounce_optimize::Nsga2`) with Deb's operators and their defaults.
+    Nsga2,
+}
+
+/// A bound on an output.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct ConstraintSpec {
+    /// The output (a name in `outputs`).
+    pub output: String,
+    /// Its largest allowed value, in its unit.
+    pub max: Option<f64>,
+    /// Its smallest allowed value.
+    pub min: Option<f64>,
+}
+
+/// `[optimizer]`, checked against the study's factors and outputs.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Optimizer {
+    /// As written.
+    pub spec: OptimizerSpec,
+    /// Each objective's output column and sign (+1 minimised, −1 maximised).
+    pub objectives: Vec<(usize, f64)>,
+    /// Each constraint's output column, bound and side (+1: at most, −1: at least).
+    pub constraints: Vec<(usize, f64, f64)>,
+}
+
+fn invalid(key: impl Into<String>, value: impl ToString, reason: impl Into<String>) -> StudyError {
+    StudyError::Invalid(jounce_mbd::ParamError::new(key, value.to_string(), reason))
+}
+
+impl Optimizer {
+    /// Checks `spec` against the outputs' names.
+    pub fn new(spec: OptimizerSpec, outputs: &[String]) -> Result<Optimizer, StudyError> {
+        let column = |key: String, name: &str| {
+            outputs
+                .iter()
+                .position(|o| o == name)
+                .ok_or_else(|| invalid(key, name, format!("not one of the study's outputs ({})", outputs.join(", "))))
+        };
+        let mut objectives = vec![];
+        for (list, sign, key) in [(&spec.minimize, 1.0, "minimize"), (&spec.maximize, -1.0, "maximize")] {
+            for (i, name) in list.iter().enumerate() {
+                let c = column(format!("optimizer.{key}[{i}]"), name)?;
+                if objectives.iter().any(|&(d, _)| d == c) {
+                    return Err(invalid(format!("optimizer.{key}[{i}]"), name, "already an objective"));
+                }
+                objectives.push((c, sign));
+            }
+        }
+        if objectives.is_empty() {
+            return Err(invalid(
+                "optimizer.minimize",
+                "[]",
+                "an optimisation needs at least one objective (`minimize` or `maximize`, outputs by name)",
+            ));
+        }
+        let mut constraints = vec![];
+        for (i, c) in spec.constraints.iter().enumerate() {
+            let col = column(format!("optimizer.constraints[{i}].output"), &c.output)?;
+            if c.max.is_none() && c.min.is_none() {
+                return Err(invalid(format!("optimizer.constraints[{i}]"), &c.output, "give `max`, `min` or both"));
+            }
+            for (bound, side, key) in [(c.max, 1.0, "max"), (c.min, -1.0, "min")] {
+                if let Some(b) = bound {
+                    if !b.is_finite() {
+                        return Err(invalid(format!("optimizer.constraints[{i}].{key}"), b, "must be finite"));
+                    }
+                    constraints.push((col, b, side));
+                }
+            }
+        }
+        if let Some(r) = &spec.reference {
+            if r.len() != objectives.len() || r.iter().any(|v| !v.is_finite()) {
+                return Err(invalid(
+                    "optimizer.reference",
+                    format!("{r:?}"),
+                    format!("one finite value per objective ({})", objectives.len()),
+                ));
+            }
+        }
+        // The method's own checks (population, ...), on a box of the right size.
+        Nsga2::new(vec![(0.0, 1.0)], settings(&spec)).map_err(|e| match e {
+            jounce_optimize::OptimizeError::Setting { key, value, reason } => {
+                invalid(format!("optimizer.{key}"), value, reason)
+            }
+            other => invalid("optimizer", "", other.to_string()),
+        })?;
+        Ok(Optimizer { spec, objectives, constraints })
+    }
+
+    /// How a row fared, as the optimiser is told it.
+    pub fn outcome(&self, row: &Result<Vec<f64>, String>) -> Outcome {
+        let Ok(v) = row else { return Outcome::Failed };
+        let objectives = self.objectives.iter().map(|&(c, sign)| sign * v[c]).collect();
+        let violation = self
+            .constraints
+            .iter()
+            .map(|&(c, bound, side)| {
+                let scale = if bound == 0.0 { 1.0 } else { bound.abs() };
+                (side * (v[c] - bound) / scale).max(0.0)
+            })
+            .sum();
+        Outcome::Evaluated { objectives, violation }
+    }
+}
+
+fn settings(spec: &OptimizerSpec) -> Nsga2Settings {
+    Nsga2Settings { population: spec.population, generations: spec.generations, seed: spec.seed, ..Default::default() }
+}
+
+/// What one generation left, as [`Study::optimize`] reports it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Generation {
+    /// Its number (0: the initial population).
+    pub generation: usize,
+    /// Evaluations so far.
+    pub evaluations: usize,
+    /// Of them, found in the results file (a resume).
+    pub resumed: usize,
+    /// Failed designs in this generation.
+    pub failed: usize,
+    /// Evaluated designs that break a constraint, in this generation.
+    pub infeasible: usize,
+    /// Designs on the population's feasible front.
+    pub front: usize,
+    /// The front's hypervolume for the reference point (two or three objectives).
+    pub hypervolume: Option<f64>,
+}
+
+/// How [`Study::optimize`] runs.
+pub struct OptimizeOptions<'a> {
+    /// Threads (0: one per core); the results are the same bytes for any count.
+    pub threads: usize,
+    /// Called after each generation.
+    pub progress: &'a (dyn Fn(&Generation) + Sync),
+    /// Set (e.g. by Ctrl-C) to stop after the generation running.
+    pub stop: Option<&'a AtomicBool>,
+    /// Run designs beyond the cost guards.
+    pub allow_large: bool,
+}
+
+impl Study {
+    /// Runs the optimisation of `[optimizer]` into `results` (CSV) and `parquet`,
+    /// resuming from what `results` and its journal hold; returns every generation's
+    /// report. Refused for a study without `[optimizer]`.
+    pub fn optimize(
+        &self,
+        results: &Path,
+        parquet: &Path,
+        opts: &OptimizeOptions,
+    ) -> Result<Vec<Generation>, StudyError> {
+        let opt = self.optimizer.as_ref().ok_or_else(|| {
+            invalid("optimizer", "", "missing: `study optimize` runs a study file with an [optimizer] section")
+        })?;
+        self.check_results_paths(results, parquet)?;
+        let spec = &opt.spec;
+        let n = spec.population;
+        self.cost(n * (spec.generations + 1), opts.threads)?.check(opts.allow_large)?;
+        let _lock = crate::run::lock(results)?;
+        let started = results.exists() || crate::results::journal_path(results).exists();
+        let mut table = if started { self.read_rows(results)? } else { self.empty_table() };
+        if !started {
+            write_atomic(&crate::identity::identity_path(results), self.identity().to_json().as_bytes())?;
+        }
+        let mut journal = Journal::open(results, &table)?;
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(opts.threads)
+            .build()
+            .map_err(|e| invalid("threads", opts.threads, e.to_string()))?;
+        let bad = |reason: String| StudyError::Results { path: results.display().to_string(), line: None, reason };
+        let mut nsga = Nsga2::new(vec![(0.0, 1.0); self.factors.len()], settings(spec))
+            .map_err(|e| invalid("optimizer", "", e.to_string()))?;
+        let mut reference = spec
+            .reference
+            .clone()
+            .map(|r| r.iter().zip(&opt.objectives).map(|(v, &(_, sign))| sign * v).collect::<Vec<f64>>());
+        let mut reports = vec![];
+        let mut evaluations = 0;
+        while !nsga.done() {
+            let g = nsga.generation();
+            let designs: Vec<Vec<f64>> =
+                nsga.ask().iter().map(|u| self.factors.iter().zip(u).map(|(f, &u)| f.at(u)).collect()).collect();
+            let first = g * n;
+            // This generation's rows already in the file, checked against the proposals.
+            let mut found: Vec<Option<Row>> = vec![None; n];
+            for r in table.rows.iter().filter(|r| (first..first + n).contains(&r.design)) {
+                let p = &designs[r.design - first];
+                if p.iter().map(|v| v.to_bits()).ne(r.factors.iter().map(|v| v.to_bits())) {
+                    return Err(bad(format!(
+                        "design {} has factor values {:?}, this optimisation proposes {:?}: the file is another \
+                         study's",
+                        r.design, r.factors, p
+                    )));
+                }
+                found[r.design - first] = Some(r.clone());
+            }
+            let resumed = found.iter().filter(|r| r.is_some()).count();
+            if resumed < n && opts.stop.is_some_and(|s| s.load(Ordering::Relaxed)) {
+                journal.finish(results, &table)?;
+                return Err(StudyError::Stopped { done: evaluations, total: n * (spec.generations + 1) });
+            }
+            let todo: Vec<usize> = (0..n).filter(|&k| found[k].is_none()).collect();
+            let ran: Vec<(usize, Result<Vec<f64>, Failure>)> = pool.install(|| {
+                todo.par_iter().map(|&k| (k, guarded(|| evaluate(self, &designs[k], opts.allow_large, None)))).collect()
+            });
+            let mut rows = vec![];
+            let mut defect = None;
+            for (k, outcome) in ran {
+                match outcome {
+                    Err(Failure::Defect(m)) => {
+                        defect.get_or_insert((first + k, m));
+                    }
+                    outcome => rows.push(Row {
+                        design: first + k,
+                        factors: designs[k].clone(),
+                        outcome: outcome.map_err(|f| f.to_string()),
+                    }),
+                }
+            }
+            journal.append(&table, &rows)?;
+            for r in &rows {
+                found[r.design - first] = Some(r.clone());
+            }
+            table.rows.extend(rows);
+            table.rows.sort_by_key(|r| r.design);
+            if let Some((design, message)) = defect {
+                journal.finish(results, &table)?;
+                return Err(StudyError::Results {
+                    path: results.display().to_string(),
+                    line: None,
+                    reason: format!(
+                        "design {design} met a defect (please report): {message}; the rows so far are saved"
+                    ),
+                });
+            }
+            let outcomes: Vec<Outcome> =
+                found.iter().map(|r| opt.outcome(&r.as_ref().expect("every design ran").outcome)).collect();
+            let failed = outcomes.iter().filter(|o| **o == Outcome::Failed).count();
+            let infeasible = outcomes
+                .iter()
+                .filter(|o| matches!(o, Outcome::Evaluated { violation, .. } if *violation > 0.0))
+                .count();
+            if reference.is_none() {
+                reference = default_reference(&outcomes);
+            }
+            nsga.tell(outcomes).map_err(|e| invalid("optimizer", "", e.to_string()))?;
+            evaluations += n;
+            let report = Generation {
+                generation: g,
+                evaluations,
+                resumed,
+                failed,
+                infeasible,
+                front: nsga.front().count(),
+                hypervolume: reference.as_deref().and_then(|r| nsga.hypervolume(r)),
+            };
+            (opts.progress)(&report);
+            reports.push(report);
+        }
+        journal.finish(results, &table)?;
+        write_atomic(parquet, &table.to_parquet(parquet)?)?;
+        write_atomic(&convergence_path(results), convergence_csv(&reports).as_bytes())?;
+        Ok(reports)
+    }
+
+    /// The rows of a results file and its journal, its identity checked, before any
+    /// design is known (an optimisation's designs are known as it replays).
+    pub(crate) fn read_rows(&self, path: &Path) -> Result<Results, StudyError> {
+        self.identity().check(path)?;
+        let mut t = self.empty_table();
+        if path.exists() || !crate::results::journal_path(path).exists() {
+            t.read_csv(path)?;
+        }
+        let journal = Journal::read(path, &t)?;
+        let fresh: Vec<Row> =
+            journal.into_iter().filter(|j| t.rows.binary_search_by_key(&j.design, |r| r.design).is_err()).collect();
+        t.rows.extend(fresh);
+        t.rows.sort_by_key(|r| r.design);
+        Ok(t)
+    }
+}
+
+/// Each objective's worst feasible value plus a tenth of its spread (or of its
+/// magnitude, or 1, where all are equal): a reference every feasible design of the
+/// initial generation lies strictly below. `None` without a feasible design.
+fn default_reference(outcomes: &[Outcome]) -> Option<Vec<f64>> {
+    let feasible: Vec<&[f64]> = outcomes.iter().filter(|o| o.is_feasible()).filter_map(|o| o.objectives()).collect();
+    let m = feasible.first()?.len();
+    Some(
+        (0..m)
+            .map(|j| {
+                let (lo, hi) = feasible
+                    .iter()
+                    .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), f| (lo.min(f[j]), hi.max(f[j])));
+                let spread = if hi > lo {
+                    hi - lo
+                } else if hi != 0.0 {
+                    hi.abs()
+                } else {
+                    1.0
+                };
+                hi + 0.1 * spread
+            })
+            .collect(),
+    )
+}
+
+/// The convergence table beside a results file: `<results>.convergence.csv`.
+pub fn convergence_path(results: &Path) -> std::path::PathBuf {
+    crate::identity::beside(results, ".convergence.csv")
+}
+
+/// One row per generation: its number, the evaluations so far, failed and infeasible
+/// designs, the front's size and hypervolume.
+fn convergence_csv(reports: &[Generation]) -> String {
+    let mut s = String::from("generation,evaluations,failed,infeasible,front,hypervolume\n");
+    for r in reports {
+        let hv = r.hypervolume.map(|h| h.to_string()).unwrap_or_default();
+        s += &format!("{},{},{},{},{},{hv}\n", r.generation, r.evaluations, r.failed, r.infeasible, r.front);
+    }
+    s
+}

@@ -1,0 +1,178 @@
+//! A study that searches (`[optimizer]`): every evaluation is a row of the results
+//! table, the same bytes for any thread count, a stopped run resumes to the uninterrupted
+//! bytes, a file of another search is refused, and bad `[optimizer]` sections are refused
+//! by key before anything runs.
+
+use std::path::Path;
+use std::sync::atomic::{AtomicBool, Ordering};
+
+use jounce_optimize::Outcome;
+use jounce_study::optimize::{Generation, OptimizeOptions};
+use jounce_study::{Study, StudyError};
+
+/// The quarter car for 1.5 s (metrics from 0.2 s), its damper and spring searched for
+/// comfort and road holding: 8 designs × 4 generations.
+const SEARCH: &str = r#"
+outputs = ["wk_rms.driver", "tire_dynamic.max", "strut_peak.max"]
+
+[case]
+model = "quarter"
+t_end = 1.5
+skip = 0.2
+
+[[seats]]
+name = "driver"
+x = 0.0
+
+[[factors]]
+key = "front.damper.c"
+range = [500.0, 8000.0]
+scale = "log"
+
+[[factors]]
+key = "front.spring.stiffness"
+range = [15000.0, 45000.0]
+
+[optimizer]
+type = "nsga2"
+population = 8
+generations = 3
+seed = 5
+minimize = ["wk_rms.driver", "tire_dynamic.max"]
+"#;
+
+fn study(text: &str) -> Result<Study, StudyError> {
+    Study::from_toml(text, "search.toml", Path::new("."))
+}
+
+fn optimize(
+    s: &Study,
+    dir: &Path,
+    name: &str,
+    threads: usize,
+    stop_after: Option<usize>,
+) -> Result<Vec<Generation>, StudyError> {
+    let stop = AtomicBool::new(false);
+    let progress = |g: &Generation| {
+        if stop_after == Some(g.generation) {
+            stop.store(true, Ordering::Relaxed);
+        }
+    };
+    let opts = OptimizeOptions { threads, progress: &progress, stop: Some(&stop), allow_large: false };
+    s.optimize(&dir.join(format!("{name}.csv")), &dir.join(format!("{name}.parquet")), &opts)
+}
+
+fn files(dir: &Path, name: &str) -> Vec<Vec<u8>> {
+    ["csv", "parquet", "csv.convergence.csv"]
+        .iter()
+        .map(|e| std::fs::read(dir.join(format!("{name}.{e}"))).unwrap())
+        .collect()
+}
+
+#[test]
+fn a_search_is_rows_of_its_table_the_same_for_any_thread_count_and_after_a_stop() {
+    let s = study(SEARCH).unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let one = optimize(&s, d, "one", 1, None).unwrap();
+    let two = optimize(&s, d, "two", 2, None).unwrap();
+    assert_eq!(one, two);
+    assert_eq!(files(d, "one"), files(d, "two"), "1 and 2 threads");
+    assert_eq!(one.len(), 4);
+    assert_eq!(one.last().unwrap().evaluations, 32);
+
+    // Every evaluation is a row, design g·8 + k, with its factors in their ranges and the
+    // outputs a design of these values gives when run alone.
+    // Read as any study's table is (pareto, plot, Python), its identity checked.
+    let t = s.read_results(&d.join("one.csv"), None).unwrap();
+    assert_eq!(t, jounce_study::Results::read_file(&d.join("one.csv")).unwrap());
+    assert_eq!(t.rows.len(), 32);
+    for (i, r) in t.rows.iter().enumerate() {
+        assert_eq!(r.design, i);
+        assert!((500.0..=8000.0).contains(&r.factors[0]) && (15000.0..=45000.0).contains(&r.factors[1]), "{r:?}");
+    }
+    for i in [0, 13, 31] {
+        let alone = jounce_study::run::evaluate(&s, &t.rows[i].factors, false, None).unwrap();
+        assert_eq!(t.rows[i].outcome.as_ref().unwrap(), &alone, "design {i}");
+    }
+    // The search moved: the last generation's front dominates more of the objective
+    // space than the first's (a hypervolume for the first generation's reference).
+    let hv: Vec<f64> = one.iter().map(|g| g.hypervolume.unwrap()).collect();
+    assert!(hv.windows(2).all(|w| w[1] >= w[0]) && hv[3] > hv[0], "{hv:?}");
+
+    // Stopped after generation 1, then resumed: the same bytes as the uninterrupted run.
+    let e = optimize(&s, d, "stopped", 1, Some(1)).unwrap_err();
+    assert!(matches!(e, StudyError::Stopped { done: 16, total: 32 }), "{e}");
+    let resumed = optimize(&s, d, "stopped", 2, None).unwrap();
+    assert_eq!(resumed[0].resumed, 8);
+    assert_eq!(resumed[1].resumed, 8);
+    assert_eq!(resumed[2].resumed, 0);
+    assert_eq!(files(d, "stopped"), files(d, "one"), "resumed after a stop");
+    // Run again on its finished file: nothing runs, the same bytes.
+    let again = optimize(&s, d, "one", 2, None).unwrap();
+    assert!(again.iter().all(|g| g.resumed == 8));
+    assert_eq!(files(d, "one"), files(d, "two"));
+
+    // Another seed is another search: its file is refused, naming what differs.
+    let other = study(&SEARCH.replace("seed = 5", "seed = 6")).unwrap();
+    let e = optimize(&other, d, "one", 1, None).unwrap_err().to_string();
+    assert!(e.contains("optimizer"), "{e}");
+}
+
+#[test]
+fn constraints_are_violations_and_failures_lose() {
+    let s = study(&SEARCH.replace(
+        "minimize = [\"wk_rms.driver\", \"tire_dynamic.max\"]",
+        "minimize = [\"wk_rms.driver\"]\nmaximize = [\"tire_dynamic.max\"]\n\
+         constraints = [{ output = \"strut_peak.max\", max = 0.05 }, { output = \"wk_rms.driver\", min = 0.5 }]",
+    ))
+    .unwrap();
+    let o = s.optimizer.as_ref().unwrap();
+    // Outputs in column order: wk_rms.driver, tire_dynamic.max, strut_peak.max.
+    assert_eq!(
+        o.outcome(&Ok(vec![0.6, 0.2, 0.04])),
+        Outcome::Evaluated { objectives: vec![0.6, -0.2], violation: 0.0 }
+    );
+    // travel 0.06 is 0.01 over 0.05 (0.2 of the bound); comfort 0.4 is 0.1 under 0.5 (0.2).
+    match o.outcome(&Ok(vec![0.4, 0.2, 0.06])) {
+        Outcome::Evaluated { violation, .. } => assert!((violation - 0.4).abs() < 1e-12, "{violation}"),
+        other => panic!("{other:?}"),
+    }
+    assert_eq!(o.outcome(&Err("the run failed".into())), Outcome::Failed);
+}
+
+#[test]
+fn bad_optimizer_sections_are_refused_by_key() {
+    let bad = |from: &str, to: &str, needle: &str| {
+        let e = study(&SEARCH.replace(from, to)).unwrap_err().to_string();
+        assert!(e.contains(needle), "{to}: {e}");
+    };
+    bad("population = 8", "population = 5", "optimizer.population");
+    bad(
+        "minimize = [\"wk_rms.driver\", \"tire_dynamic.max\"]",
+        "minimize = [\"wk_rms.nobody\"]",
+        "optimizer.minimize[0]",
+    );
+    bad("minimize = [\"wk_rms.driver\", \"tire_dynamic.max\"]", "minimize = []", "at least one objective");
+    bad("seed = 5", "seed = 5\nmaximize = [\"wk_rms.driver\"]", "already an objective");
+    bad("seed = 5", "seed = 5\nconstraints = [{ output = \"strut_peak.max\" }]", "optimizer.constraints[0]");
+    bad("seed = 5", "seed = 5\nreference = [1.0]", "optimizer.reference");
+    bad("seed = 5", "seed = 5\nsteps = 3", "unknown field `steps`");
+    bad("type = \"nsga2\"", "type = \"cmaes\"", "unknown variant `cmaes`");
+    bad("[optimizer]", "[sampling]\ntype = \"lhs\"\nn = 4\n[optimizer]", "not sampled");
+    bad("range = [15000.0, 45000.0]", "values = [15000.0, 45000.0]", "needs a `range`");
+    // A search is not run as a sampled study.
+    let s = study(SEARCH).unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let opts = jounce_study::RunOptions {
+        threads: 1,
+        shard: jounce_study::Shard::ALL,
+        batch: 4,
+        progress: &|_, _| {},
+        stop: None,
+        allow_large: false,
+    };
+    let e = s.run(&dir.path().join("r.csv"), &dir.path().join("r.parquet"), &opts).unwrap_err().to_string();
+    assert!(e.contains("study optimize"), "{e}");
+    assert!(!dir.path().join("r.csv").exists());
+}
