@@ -203,6 +203,7 @@ pub fn study(family: Family, road: Road, load: Load, scale: f64) -> Result<Study
         labels,
         inputs: vec![],
         optimizer: None,
+        scenarios: vec![],
     })
 }
 

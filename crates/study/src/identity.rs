@@ -96,7 +96,16 @@ impl Study {
         m.insert("seats".into(), seats.join(" "));
         m.insert("factors".into(), self.keys().join(" "));
         m.insert("outputs".into(), self.output_names().join(" "));
-        // Only a search has this key, so a sampled study's identity is as it was.
+        // Only a study with scenarios has this key (and only a search the next): the identity
+        // of one without is as it was.
+        if !self.scenarios.is_empty() {
+            let sc: Vec<String> = self
+                .scenarios
+                .iter()
+                .map(|s| s.iter().map(|(k, v)| format!("{k}={v}")).collect::<Vec<_>>().join(","))
+                .collect();
+            m.insert("scenarios".into(), sc.join(" "));
+        }
         if let Some(o) = &self.optimizer {
             m.insert("optimizer".into(), format!("{:?}", o.spec));
         }

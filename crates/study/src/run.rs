@@ -53,6 +53,15 @@ impl Failure {
         }
     }
 
+    /// The same failure, its message prefixed with where it happened.
+    pub fn within(self, context: &str) -> Failure {
+        match self {
+            Failure::Infeasible(m) => Failure::Infeasible(format!("{context}: {m}")),
+            Failure::Numerical(m) => Failure::Numerical(format!("{context}: {m}")),
+            Failure::Defect(m) => Failure::Defect(format!("{context}: {m}")),
+        }
+    }
+
     /// The message.
     pub fn message(&self) -> &str {
         match self {
@@ -79,6 +88,45 @@ fn infeasible(e: impl std::fmt::Display) -> Failure {
 /// design —, the road's length, RK4's stability bound).
 pub fn evaluate(study: &Study, point: &[f64], allow_large: bool, trace_to: Option<&Path>) -> Result<Vec<f64>, Failure> {
     let table = study.table(point).map_err(|(k, r)| Failure::Infeasible(format!("{k}: {r}")))?;
+    if study.scenarios.is_empty() {
+        return evaluate_car(study, table, allow_large, trace_to);
+    }
+    // Every scenario's run, then each output's aggregate over them.
+    let mut runs = Vec::with_capacity(study.scenarios.len());
+    for (k, sc) in study.scenarios.iter().enumerate() {
+        let mut t = table.clone();
+        for (key, v) in sc {
+            crate::spec::set(&mut t, key, v.clone()).map_err(|r| Failure::Infeasible(format!("{key}: {r}")))?;
+        }
+        let trace = trace_to.map(|p| p.with_extension(format!("s{k}.csv")));
+        let run = evaluate_car(study, t, allow_large, trace.as_deref()).map_err(|f| {
+            let named: Vec<String> = sc.iter().map(|(k, v)| format!("{k} = {v}")).collect();
+            f.within(&format!("scenario {k} ({})", named.join(", ")))
+        })?;
+        runs.push(run);
+    }
+    Ok(study
+        .outputs
+        .iter()
+        .enumerate()
+        .map(|(j, o)| {
+            let column: Vec<f64> = runs.iter().map(|r| r[j]).collect();
+            match o {
+                crate::output::Output::Over(agg, _) => agg.of(&column),
+                _ => column[0],
+            }
+        })
+        .collect())
+}
+
+/// One run of the car `table` describes: its outputs (for an aggregated output, its
+/// inner output's value), or why it failed.
+fn evaluate_car(
+    study: &Study,
+    table: toml::Table,
+    allow_large: bool,
+    trace_to: Option<&Path>,
+) -> Result<Vec<f64>, Failure> {
     let spec = VehicleSpec::from_table(table, &study.origin, &study.dir).map_err(infeasible)?;
     let case = study.case.case(spec, recorded(&study.case)).map_err(|e| infeasible(study_error(e)))?;
     let model = case.model().map_err(infeasible)?;
@@ -495,6 +543,8 @@ impl Study {
         };
         let steps = per_design.steps.unwrap_or(per_design.rows);
         let threads = if threads == 0 { cores } else { threads }.min(designs.max(1));
+        // A design runs once in each of its scenarios.
+        let steps = steps * self.scenarios.len().max(1) as f64;
         Ok(Cost { designs, steps_per_design: steps, trace_bytes: per_design.trace_bytes(), threads, per_design })
     }
 }

@@ -34,7 +34,32 @@ pub struct StudySpec {
     /// A search instead of a sampling (`[optimizer]`, crate::optimize): run by
     /// `Study::optimize`, never with `[sampling]`.
     pub optimizer: Option<crate::optimize::OptimizerSpec>,
+    /// Conditions every design runs under (`[scenarios]`: load cases, road seeds), its
+    /// outputs aggregated over them (`mean:`, `max:`, `min:`, `q<p>:`).
+    pub scenarios: Option<ScenariosSpec>,
 }
+
+/// `[scenarios]`: config keys and the values each takes; every combination is a
+/// scenario (the last key varying fastest), and each design runs in every one.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct ScenariosSpec {
+    /// The keys and their values.
+    pub vary: Vec<ScenarioKey>,
+}
+
+/// A config key varied over a design's scenarios.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct ScenarioKey {
+    /// Dotted config key (`load`, `road.left.seed`).
+    pub key: String,
+    /// Its values: numbers, or names (a load case's).
+    pub values: Vec<toml::Value>,
+}
+
+/// The most scenarios a design runs in.
+pub const MAX_SCENARIOS: usize = 256;
 
 /// A seat for the comfort outputs.
 #[derive(Clone, Debug, Deserialize, PartialEq)]
@@ -181,6 +206,9 @@ pub struct Study {
     /// by generation (`points` then holds only the centre of the factors' box, which the
     /// checks below build).
     pub optimizer: Option<crate::optimize::Optimizer>,
+    /// The scenarios every design runs in, each the config values it sets; empty: one
+    /// run a design, as the base config says.
+    pub scenarios: Vec<Vec<(String, toml::Value)>>,
 }
 
 /// The largest study file or base config read \[bytes\] (a config is a few kB): the
@@ -322,6 +350,7 @@ impl Study {
             labels: vec![],
             inputs,
             optimizer: None,
+            scenarios: scenarios(&spec)?,
         };
         // The factors must be config keys: set at their first design's values, the base
         // car must still parse (an unknown key, a string where a number goes, fail here);
@@ -387,11 +416,45 @@ impl Study {
         }
         let all_seats: Vec<jounce_ride::Seat> = study.seats.iter().cloned().chain(car_seats).collect();
         jounce_ride::run::check_seats(&model, &all_seats).map_err(|e| invalid("seats", "", e.to_string()))?;
+        // Each scenario's keys must be config keys: set on the first design, the car parses.
+        for sc in &study.scenarios {
+            let mut t = study.table(&first).map_err(|(k, reason)| invalid(k, "", reason))?;
+            for (k, v) in sc {
+                set(&mut t, k, v.clone()).map_err(|r| invalid("scenarios.vary", k, r))?;
+            }
+            if let Err(e @ jounce_vehicles::ConfigError::Parse(_)) =
+                jounce_vehicles::VehicleSpec::from_table(t, origin, &study.dir)
+            {
+                let keys: Vec<&str> = sc.iter().map(|(k, _)| k.as_str()).collect();
+                return Err(invalid(
+                    "scenarios.vary",
+                    keys.join(", "),
+                    format!("not all config keys of this car: {e}"),
+                ));
+            }
+        }
         if spec.outputs.is_empty() {
             return Err(invalid("outputs", "[]", "a study needs at least one output (e.g. \"wk_rms.driver\")"));
         }
         for (i, o) in spec.outputs.iter().enumerate() {
             let out = Output::parse(o, &model, &all_seats).map_err(|r| invalid(format!("outputs[{i}]"), o, r))?;
+            match (&out, study.scenarios.is_empty()) {
+                (Output::Over(..), true) => {
+                    return Err(invalid(
+                        format!("outputs[{i}]"),
+                        o,
+                        "an aggregate over scenarios needs [scenarios] (vary = [{ key = ..., values = [...] }])",
+                    ))
+                }
+                (Output::Over(..), false) | (_, true) => {}
+                (_, false) => return Err(invalid(
+                    format!("outputs[{i}]"),
+                    o,
+                    format!(
+                        "with [scenarios], say how it is aggregated over them: mean:{o}, max:{o}, min:{o} or q0.9:{o}"
+                    ),
+                )),
+            }
             if study.outputs.contains(&out) {
                 return Err(invalid(format!("outputs[{i}]"), o, "listed twice"));
             }
@@ -429,6 +492,45 @@ impl Study {
         }
         Ok(t)
     }
+}
+
+/// The scenarios of `[scenarios]`: every combination of its keys' values, the last key
+/// fastest; each key a dotted config key that is not a factor, each list non-empty.
+fn scenarios(spec: &StudySpec) -> Result<Vec<Vec<(String, toml::Value)>>, StudyError> {
+    let Some(sc) = &spec.scenarios else { return Ok(vec![]) };
+    if sc.vary.is_empty() {
+        return Err(invalid("scenarios.vary", "[]", "give at least one key and its values"));
+    }
+    let mut all: Vec<Vec<(String, toml::Value)>> = vec![vec![]];
+    for (i, k) in sc.vary.iter().enumerate() {
+        let at = |what: &str| format!("scenarios.vary[{i}].{what}");
+        if k.key.is_empty() || k.key.split('.').any(str::is_empty) {
+            return Err(invalid(at("key"), &k.key, "a dotted config key such as `road.left.seed`"));
+        }
+        if spec.factors.iter().any(|f| f.key == k.key) || sc.vary[..i].iter().any(|j| j.key == k.key) {
+            return Err(invalid(at("key"), &k.key, "already a factor or a scenario key"));
+        }
+        if k.values.is_empty() {
+            return Err(invalid(at("values"), "[]", "an empty list of values"));
+        }
+        if let Some(v) = k.values.iter().find(|v| matches!(v, toml::Value::Float(f) if !f.is_finite())) {
+            return Err(invalid(at("values"), v, "must be finite"));
+        }
+        all = all
+            .into_iter()
+            .flat_map(|s| {
+                k.values.iter().map(move |v| {
+                    let mut s = s.clone();
+                    s.push((k.key.clone(), v.clone()));
+                    s
+                })
+            })
+            .collect();
+        if all.len() > MAX_SCENARIOS {
+            return Err(invalid("scenarios.vary", all.len(), format!("more than {MAX_SCENARIOS} scenarios a design")));
+        }
+    }
+    Ok(all)
 }
 
 /// Checks factor `i` and resolves its levels or range.

@@ -176,3 +176,94 @@ fn bad_optimizer_sections_are_refused_by_key() {
     assert!(e.contains("study optimize"), "{e}");
     assert!(!dir.path().join("r.csv").exists());
 }
+
+/// The quarter car on a short class-C road at 80 km/h, two dampers, three road seeds.
+const ROADS: &str = r#"
+outputs = ["mean:wk_rms.driver", "max:tire_dynamic.max", "q0.5:strut_peak.max"]
+
+[case]
+model = "quarter"
+t_end = 2.0
+skip = 0.5
+speed_kmh = 80.0
+[case.road]
+left = { type = "iso8608", class = "C", length = 100.0, seed = 1 }
+
+[[seats]]
+name = "driver"
+x = 0.0
+
+[[factors]]
+key = "front.damper.c"
+values = [1500.0, 4000.0]
+
+[scenarios]
+vary = [{ key = "road.left.seed", values = [1, 2, 3] }]
+
+[sampling]
+type = "grid"
+"#;
+
+/// An aggregated output is its aggregate of the runs one by one: the same designs with
+/// the seed a factor instead (a grid of 2 × 3 plain rows) give the rows' mean, worst
+/// case and median, bit for bit.
+#[test]
+fn an_output_over_scenarios_is_the_aggregate_of_their_runs() {
+    let s = study(ROADS).unwrap();
+    assert_eq!(s.scenarios.len(), 3);
+    let plain = study(
+        &ROADS
+            .replace(
+                "outputs = [\"mean:wk_rms.driver\", \"max:tire_dynamic.max\", \"q0.5:strut_peak.max\"]",
+                "outputs = [\"wk_rms.driver\", \"tire_dynamic.max\", \"strut_peak.max\"]",
+            )
+            .replace(
+                "[scenarios]\nvary = [{ key = \"road.left.seed\", values = [1, 2, 3] }]",
+                "[[factors]]\nkey = \"road.left.seed\"\nvalues = [1, 2, 3]",
+            ),
+    )
+    .unwrap();
+    assert_eq!(plain.points.len(), 6);
+    for (i, p) in s.points.iter().enumerate() {
+        let agg = jounce_study::run::evaluate(&s, p, false, None).unwrap();
+        let runs: Vec<Vec<f64>> = (0..3)
+            .map(|k| jounce_study::run::evaluate(&plain, &plain.points[3 * i + k], false, None).unwrap())
+            .collect();
+        let col = |j: usize| runs.iter().map(|r| r[j]).collect::<Vec<f64>>();
+        assert_eq!(agg[0], col(0).iter().sum::<f64>() / 3.0, "the mean");
+        assert_eq!(agg[1], col(1).iter().copied().fold(f64::NEG_INFINITY, f64::max), "the worst");
+        let mut m = col(2);
+        m.sort_by(f64::total_cmp);
+        assert_eq!(agg[2], m[1], "the median");
+        // The seeds differ: the runs are not one run three times (else the test is void).
+        assert!(col(0)[0] != col(0)[1] && col(0)[1] != col(0)[2], "{:?}", col(0));
+    }
+    // A failed scenario fails the design, naming it.
+    let bad = study(&ROADS.replace("values = [1500.0, 4000.0]", "values = [-5.0]")).unwrap();
+    let e = jounce_study::run::evaluate(&bad, &bad.points[0], false, None).unwrap_err();
+    assert_eq!(e.kind(), "infeasible");
+    assert!(e.message().starts_with("scenario 0 (road.left.seed = 1)"), "{e}");
+}
+
+#[test]
+fn bad_scenarios_are_refused_by_key() {
+    let bad = |from: &str, to: &str, needle: &str| {
+        let e = study(&ROADS.replace(from, to)).unwrap_err().to_string();
+        assert!(e.contains(needle), "{to}: {e}");
+    };
+    bad("\"mean:wk_rms.driver\"", "\"wk_rms.driver\"", "say how it is aggregated");
+    bad("\"mean:wk_rms.driver\"", "\"median:wk_rms.driver\"", "no aggregate");
+    bad("values = [1, 2, 3]", "values = []", "scenarios.vary[0].values");
+    bad("key = \"road.left.seed\"", "key = \"front.damper.c\"", "already a factor");
+    bad("key = \"road.left.seed\"", "key = \"road.left.sead\"", "not all config keys");
+    bad("vary = [{ key = \"road.left.seed\", values = [1, 2, 3] }]", "vary = []", "at least one key");
+    bad("[scenarios]", "[scenarios]\nrepeat = 2", "unknown field `repeat`");
+    // An aggregate needs scenarios.
+    let e = study(&SEARCH.replace(
+        "\"wk_rms.driver\", \"tire_dynamic.max\", \"strut",
+        "\"mean:wk_rms.driver\", \"tire_dynamic.max\", \"strut",
+    ))
+    .unwrap_err()
+    .to_string();
+    assert!(e.contains("needs [scenarios]"), "{e}");
+}
