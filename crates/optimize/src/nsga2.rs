@@ -6,6 +6,9 @@ use rand_chacha::ChaCha8Rng;
 use crate::pareto::non_dominated_fronts;
 use crate::{OptimizeError, Outcome};
 
+/// Pairs of children drawn per design of the population before duplicates are let in.
+const REDRAWS: usize = 20;
+
 /// How the last front that does not fit whole is cut.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum Survival {
@@ -272,11 +275,18 @@ impl Nsga2 {
         }
     }
 
-    /// A generation of children: parents by tournament, crossed and mutated.
+    /// A generation of children: parents by tournament, crossed and mutated. A child
+    /// equal (bit for bit) to a member of the population or to an earlier child is
+    /// drawn again — an evaluation of a design already known is wasted, and with few
+    /// variables an uncrossed, unmutated copy of a parent is common — up to
+    /// [`REDRAWS`] times the population, after which copies are taken as they come.
     fn offspring(&self, rng: &mut ChaCha8Rng) -> Vec<Vec<f64>> {
         let s = &self.settings;
         let pm = s.mutation_probability.unwrap_or(1.0 / self.bounds.len() as f64);
+        let bits = |x: &[f64]| x.iter().map(|v| v.to_bits()).collect::<Vec<u64>>();
+        let mut seen: std::collections::HashSet<Vec<u64>> = self.population.iter().map(|i| bits(&i.x)).collect();
         let mut children = Vec::with_capacity(s.population);
+        let mut draws = 0;
         while children.len() < s.population {
             let (a, b) = (self.tournament(rng), self.tournament(rng));
             let (mut c1, mut c2) = (self.population[a].x.clone(), self.population[b].x.clone());
@@ -286,8 +296,13 @@ impl Nsga2 {
             for c in [&mut c1, &mut c2] {
                 self.mutate(rng, c, pm);
             }
-            children.push(c1);
-            children.push(c2);
+            draws += 1;
+            let lax = draws > REDRAWS * s.population;
+            for c in [c1, c2] {
+                if children.len() < s.population && (seen.insert(bits(&c)) || lax) {
+                    children.push(c);
+                }
+            }
         }
         children
     }
@@ -443,6 +458,34 @@ mod tests {
             o.mutate(&mut rng, &mut b, 1.0);
             for c in [&a, &b] {
                 assert!(c.iter().zip(&bounds).all(|(v, (lo, hi))| lo <= v && v <= hi), "{c:?}");
+            }
+        }
+    }
+
+    /// A generation proposes no design twice and none the population holds, even with
+    /// two variables and crossover off (where most children would be copies); the
+    /// negative control, mutation off as well, can only copy, and lets copies in after
+    /// its redraws.
+    #[test]
+    fn children_are_new_designs() {
+        for (pm, fresh) in [(None, true), (Some(0.0), false)] {
+            let s = Nsga2Settings {
+                population: 20,
+                crossover_probability: 0.0,
+                mutation_probability: pm,
+                ..Default::default()
+            };
+            let mut o = Nsga2::new(vec![(0.0, 1.0), (0.0, 1.0)], s).unwrap();
+            for _ in 0..5 {
+                let out: Vec<Outcome> = o.ask().iter().map(|x| Outcome::feasible(vec![x[0], 1.0 - x[1]])).collect();
+                o.tell(out).unwrap();
+                let bits = |x: &[f64]| (x[0].to_bits(), x[1].to_bits());
+                let mut all: Vec<(u64, u64)> = o.population().iter().map(|i| bits(&i.x)).collect();
+                all.extend(o.ask().iter().map(|x| bits(x)));
+                let n = all.len();
+                all.sort_unstable();
+                all.dedup();
+                assert_eq!(all.len() == n, fresh, "mutation {pm:?}");
             }
         }
     }

@@ -3,11 +3,11 @@
 //! worse, and for determinism and resumability.
 //!
 //! Budget: 100 designs × 251 generations = 25 100 evaluations, the literature's usual
-//! for ZDT. Bounds from `examples/calibrate.rs` (seeds 1–5): ZDT1 reaches 0.6591–0.6600
+//! for ZDT. Bounds from `examples/calibrate.rs` (seeds 1–5): ZDT1 reaches 0.6593–0.6598
 //! of its 2/3 (a front of 100 points cannot hold all of it: the dense-front test of
-//! `hypervolume` bounds the gap by 1/n), ZDT2 0.3260–0.3266 of 1/3, CONSTR 4.3957–4.3972
-//! of 4.4327. Without mutation ZDT1 stalls at 0.37–0.46 and ZDT2 collapses to its corner
-//! (0–0.07); without crowding ZDT1 ends 0.011–0.035 lower.
+//! `hypervolume` bounds the gap by 1/n), ZDT2 0.3265–0.3268 of 1/3, CONSTR 4.4007–4.4053
+//! of 4.4327. Without mutation ZDT1 stalls at 0.31–0.55 and ZDT2 collapses to its corner
+//! (0–0.05); without crowding ZDT1 ends 0.0075–0.030 lower.
 
 use jounce_optimize::problems::{constr, zdt1, zdt2, Problem};
 use jounce_optimize::{Individual, Nsga2, Nsga2Settings, Outcome, Survival};
@@ -38,7 +38,7 @@ fn zdt1_and_zdt2_reach_their_fronts_and_the_ablations_do_not() {
         let full = hv(&p, settings(seed));
         assert!(full > 0.655 && full < p.hypervolume, "ZDT1 seed {seed}: {full}");
         let frozen = hv(&p, Nsga2Settings { mutation_probability: Some(0.0), ..settings(seed) });
-        assert!(frozen < 0.5, "ZDT1 without mutation, seed {seed}: {frozen}");
+        assert!(frozen < 0.6, "ZDT1 without mutation, seed {seed}: {frozen}");
         let crowded = hv(&p, Nsga2Settings { survival: Survival::InOrder, ..settings(seed) });
         assert!(crowded < full - 0.005, "ZDT1 without crowding, seed {seed}: {crowded} vs {full}");
 
