@@ -412,3 +412,56 @@ fn the_recorded_channels_are_one_option_of_every_front_end() {
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
     assert!(stderr(&o).contains("--record = body.roll: not a channel of this model"), "{}", stderr(&o));
 }
+
+/// `study optimize` killed (SIGKILL) after some generations and rerun: the rerun finds
+/// the journalled generations (it says so) and ends with the bytes of an uninterrupted
+/// run on another thread count — table, Parquet and convergence.
+#[cfg(unix)]
+#[test]
+fn a_killed_search_resumes_to_the_uninterrupted_bytes() {
+    let dir = tempfile::tempdir().unwrap();
+    let body = r#"
+[[factors]]
+key = "front.damper.c"
+range = [500.0, 8000.0]
+scale = "log"
+[[factors]]
+key = "rear.damper.c"
+range = [500.0, 8000.0]
+scale = "log"
+[optimizer]
+type = "nsga2"
+population = 16
+generations = 40
+seed = 2
+minimize = ["wk_rms.driver", "tire_dynamic.max"]
+constraints = [{ output = "strut_rms.max", max = 0.02 }]
+"#;
+    let study = write_study(dir.path(), "o.toml", body);
+    let whole = dir.path().join("whole.csv");
+    ok(&["study", "optimize", &study, "--threads", "2", "-o", whole.to_str().unwrap()]);
+    let results = dir.path().join("o.csv");
+    let journal = dir.path().join("o.csv.journal");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_jounce"))
+        .args(["study", "optimize", &study, "--threads", "1"])
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    let rows_of = |p: &Path| std::fs::read_to_string(p).map(|s| s.lines().count().saturating_sub(1)).unwrap_or(0);
+    let start = std::time::Instant::now();
+    while rows_of(&journal) < 48 {
+        assert!(start.elapsed().as_secs() < 60, "no generation written in 60 s");
+        std::thread::sleep(std::time::Duration::from_millis(2));
+    }
+    child.kill().unwrap(); // SIGKILL
+    let status = child.wait().unwrap();
+    let done = rows_of(&journal);
+    assert!(!status.success() && done < 16 * 41, "the search finished before the kill: make it longer");
+    assert_eq!(done % 16, 0, "whole generations only: {done} rows");
+    let msg = ok(&["study", "optimize", &study, "--threads", "2"]);
+    assert!(msg.contains("generation 2/40: 48 evaluations (16 from the results file)"), "{msg}");
+    for ext in ["csv", "parquet", "csv.convergence.csv"] {
+        assert!(bytes(&results.with_extension(ext)) == bytes(&whole.with_extension(ext)), "{ext}");
+    }
+    assert!(!journal.exists());
+}

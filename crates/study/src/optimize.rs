@@ -27,157 +27,17 @@
 use std::path::Path;
 use std::sync::atomic::{AtomicBool, Ordering};
 
-use jounce_optimize::{Nsga2, Nsga2Settings, Outcome};
+use jounce_optimize::{Nsga2, Outcome};
 use rayon::prelude::*;
-use serde::Deserialize;
 
 use crate::error::StudyError;
 use crate::results::{write_atomic, Journal, Results, Row};
 use crate::run::{evaluate, guarded, Failure};
 use crate::spec::Study;
-
-/// `[optimizer]` as written.
-#[derive(Clone, Debug, Deserialize, PartialEq)]
-#[serde(deny_unknown_fields)]
-pub struct OptimizerSpec {
-    /// The method: `nsga2`.
-    #[serde(rename = "type")]
-    pub method: Method,
-    /// Designs per generation (even, at least 4).
-    pub population: usize,
-    /// Generations after the initial one.
-    pub generations: usize,
-    /// Seed of every generation's stream.
-    #[serde(default)]
-    pub seed: u64,
-    /// Outputs to minimise (names as in `outputs`).
-    #[serde(default)]
-    pub minimize: Vec<String>,
-    /// Outputs to maximise.
-    #[serde(default)]
-    pub maximize: Vec<String>,
-    /// Bounds on outputs.
-    #[serde(default)]
-    pub constraints: Vec<ConstraintSpec>,
-    /// The hypervolume's reference point, one value per objective in its own unit
-    /// (`minimize` first, then `maximize`); absent: from the initial generation (each
-    /// objective's worst feasible value plus a tenth of its spread).
-    pub reference: Option<Vec<f64>>,
-}
-
-/// An optimisation method.
-#[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq)]
-#[serde(rename_all = "snake_case")]
-pub enum Method {
-    /// NSGA-II (`jounce_optimize::Nsga2`) with Deb's operators and their defaults.
-    Nsga2,
-}
-
-/// A bound on an output.
-#[derive(Clone, Debug, Deserialize, PartialEq)]
-#[serde(deny_unknown_fields)]
-pub struct ConstraintSpec {
-    /// The output (a name in `outputs`).
-    pub output: String,
-    /// Its largest allowed value, in its unit.
-    pub max: Option<f64>,
-    /// Its smallest allowed value.
-    pub min: Option<f64>,
-}
-
-/// `[optimizer]`, checked against the study's factors and outputs.
-#[derive(Clone, Debug, PartialEq)]
-pub struct Optimizer {
-    /// As written.
-    pub spec: OptimizerSpec,
-    /// Each objective's output column and sign (+1 minimised, −1 maximised).
-    pub objectives: Vec<(usize, f64)>,
-    /// Each constraint's output column, bound and side (+1: at most, −1: at least).
-    pub constraints: Vec<(usize, f64, f64)>,
-}
+pub use crate::spec::{ConstraintSpec, Method, Optimizer, OptimizerSpec};
 
 fn invalid(key: impl Into<String>, value: impl ToString, reason: impl Into<String>) -> StudyError {
     StudyError::Invalid(jounce_mbd::ParamError::new(key, value.to_string(), reason))
-}
-
-impl Optimizer {
-    /// Checks `spec` against the outputs' names.
-    pub fn new(spec: OptimizerSpec, outputs: &[String]) -> Result<Optimizer, StudyError> {
-        let column = |key: String, name: &str| {
-            outputs
-                .iter()
-                .position(|o| o == name)
-                .ok_or_else(|| invalid(key, name, format!("not one of the study's outputs ({})", outputs.join(", "))))
-        };
-        let mut objectives = vec![];
-        for (list, sign, key) in [(&spec.minimize, 1.0, "minimize"), (&spec.maximize, -1.0, "maximize")] {
-            for (i, name) in list.iter().enumerate() {
-                let c = column(format!("optimizer.{key}[{i}]"), name)?;
-                if objectives.iter().any(|&(d, _)| d == c) {
-                    return Err(invalid(format!("optimizer.{key}[{i}]"), name, "already an objective"));
-                }
-                objectives.push((c, sign));
-            }
-        }
-        if objectives.is_empty() {
-            return Err(invalid(
-                "optimizer.minimize",
-                "[]",
-                "an optimisation needs at least one objective (`minimize` or `maximize`, outputs by name)",
-            ));
-        }
-        let mut constraints = vec![];
-        for (i, c) in spec.constraints.iter().enumerate() {
-            let col = column(format!("optimizer.constraints[{i}].output"), &c.output)?;
-            if c.max.is_none() && c.min.is_none() {
-                return Err(invalid(format!("optimizer.constraints[{i}]"), &c.output, "give `max`, `min` or both"));
-            }
-            for (bound, side, key) in [(c.max, 1.0, "max"), (c.min, -1.0, "min")] {
-                if let Some(b) = bound {
-                    if !b.is_finite() {
-                        return Err(invalid(format!("optimizer.constraints[{i}].{key}"), b, "must be finite"));
-                    }
-                    constraints.push((col, b, side));
-                }
-            }
-        }
-        if let Some(r) = &spec.reference {
-            if r.len() != objectives.len() || r.iter().any(|v| !v.is_finite()) {
-                return Err(invalid(
-                    "optimizer.reference",
-                    format!("{r:?}"),
-                    format!("one finite value per objective ({})", objectives.len()),
-                ));
-            }
-        }
-        // The method's own checks (population, ...), on a box of the right size.
-        Nsga2::new(vec![(0.0, 1.0)], settings(&spec)).map_err(|e| match e {
-            jounce_optimize::OptimizeError::Setting { key, value, reason } => {
-                invalid(format!("optimizer.{key}"), value, reason)
-            }
-            other => invalid("optimizer", "", other.to_string()),
-        })?;
-        Ok(Optimizer { spec, objectives, constraints })
-    }
-
-    /// How a row fared, as the optimiser is told it.
-    pub fn outcome(&self, row: &Result<Vec<f64>, String>) -> Outcome {
-        let Ok(v) = row else { return Outcome::Failed };
-        let objectives = self.objectives.iter().map(|&(c, sign)| sign * v[c]).collect();
-        let violation = self
-            .constraints
-            .iter()
-            .map(|&(c, bound, side)| {
-                let scale = if bound == 0.0 { 1.0 } else { bound.abs() };
-                (side * (v[c] - bound) / scale).max(0.0)
-            })
-            .sum();
-        Outcome::Evaluated { objectives, violation }
-    }
-}
-
-fn settings(spec: &OptimizerSpec) -> Nsga2Settings {
-    Nsga2Settings { population: spec.population, generations: spec.generations, seed: spec.seed, ..Default::default() }
 }
 
 /// What one generation left, as [`Study::optimize`] reports it.
@@ -240,7 +100,7 @@ impl Study {
             .build()
             .map_err(|e| invalid("threads", opts.threads, e.to_string()))?;
         let bad = |reason: String| StudyError::Results { path: results.display().to_string(), line: None, reason };
-        let mut nsga = Nsga2::new(vec![(0.0, 1.0); self.factors.len()], settings(spec))
+        let mut nsga = Nsga2::new(vec![(0.0, 1.0); self.factors.len()], spec.settings())
             .map_err(|e| invalid("optimizer", "", e.to_string()))?;
         let mut reference = spec
             .reference

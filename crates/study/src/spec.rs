@@ -33,7 +33,7 @@ pub struct StudySpec {
     pub outputs: Vec<String>,
     /// A search instead of a sampling (`[optimizer]`, crate::optimize): run by
     /// `Study::optimize`, never with `[sampling]`.
-    pub optimizer: Option<crate::optimize::OptimizerSpec>,
+    pub optimizer: Option<OptimizerSpec>,
     /// Conditions every design runs under (`[scenarios]`: load cases, road seeds), its
     /// outputs aggregated over them (`mean:`, `max:`, `min:`, `q<p>:`).
     pub scenarios: Option<ScenariosSpec>,
@@ -205,7 +205,7 @@ pub struct Study {
     /// The search, for a study with `[optimizer]`: its designs are proposed generation
     /// by generation (`points` then holds only the centre of the factors' box, which the
     /// checks below build).
-    pub optimizer: Option<crate::optimize::Optimizer>,
+    pub optimizer: Option<Optimizer>,
     /// The scenarios every design runs in, each the config values it sets; empty: one
     /// run a design, as the base config says.
     pub scenarios: Vec<Vec<(String, toml::Value)>>,
@@ -447,13 +447,15 @@ impl Study {
                     ))
                 }
                 (Output::Over(..), false) | (_, true) => {}
-                (_, false) => return Err(invalid(
-                    format!("outputs[{i}]"),
-                    o,
-                    format!(
+                (_, false) => {
+                    return Err(invalid(
+                        format!("outputs[{i}]"),
+                        o,
+                        format!(
                         "with [scenarios], say how it is aggregated over them: mean:{o}, max:{o}, min:{o} or q0.9:{o}"
                     ),
-                )),
+                    ))
+                }
             }
             if study.outputs.contains(&out) {
                 return Err(invalid(format!("outputs[{i}]"), o, "listed twice"));
@@ -463,7 +465,7 @@ impl Study {
             study.outputs.push(out);
         }
         if let Some(o) = spec.optimizer {
-            study.optimizer = Some(crate::optimize::Optimizer::new(o, &study.output_names())?);
+            study.optimizer = Some(Optimizer::new(o, &study.output_names())?);
         }
         Ok(study)
     }
@@ -762,4 +764,152 @@ fn check_n(n: usize) -> Result<(), StudyError> {
         return Err(invalid("sampling.n", n, format!("more than a study's {MAX_DESIGNS} designs")));
     }
     Ok(())
+}
+
+/// `[optimizer]` as written.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct OptimizerSpec {
+    /// The method: `nsga2`.
+    #[serde(rename = "type")]
+    pub method: Method,
+    /// Designs per generation (even, at least 4).
+    pub population: usize,
+    /// Generations after the initial one.
+    pub generations: usize,
+    /// Seed of every generation's stream.
+    #[serde(default)]
+    pub seed: u64,
+    /// Outputs to minimise (names as in `outputs`).
+    #[serde(default)]
+    pub minimize: Vec<String>,
+    /// Outputs to maximise.
+    #[serde(default)]
+    pub maximize: Vec<String>,
+    /// Bounds on outputs.
+    #[serde(default)]
+    pub constraints: Vec<ConstraintSpec>,
+    /// The hypervolume's reference point, one value per objective in its own unit
+    /// (`minimize` first, then `maximize`); absent: from the initial generation (each
+    /// objective's worst feasible value plus a tenth of its spread).
+    pub reference: Option<Vec<f64>>,
+}
+
+/// An optimisation method.
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum Method {
+    /// NSGA-II (`jounce_optimize::Nsga2`) with Deb's operators and their defaults.
+    Nsga2,
+}
+
+/// A bound on an output.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct ConstraintSpec {
+    /// The output (a name in `outputs`).
+    pub output: String,
+    /// Its largest allowed value, in its unit.
+    pub max: Option<f64>,
+    /// Its smallest allowed value.
+    pub min: Option<f64>,
+}
+
+/// `[optimizer]`, checked against the study's factors and outputs.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Optimizer {
+    /// As written.
+    pub spec: OptimizerSpec,
+    /// Each objective's output column and sign (+1 minimised, −1 maximised).
+    pub objectives: Vec<(usize, f64)>,
+    /// Each constraint's output column, bound and side (+1: at most, −1: at least).
+    pub constraints: Vec<(usize, f64, f64)>,
+}
+
+impl Optimizer {
+    /// Checks `spec` against the outputs' names.
+    pub fn new(spec: OptimizerSpec, outputs: &[String]) -> Result<Optimizer, StudyError> {
+        let column = |key: String, name: &str| {
+            outputs
+                .iter()
+                .position(|o| o == name)
+                .ok_or_else(|| invalid(key, name, format!("not one of the study's outputs ({})", outputs.join(", "))))
+        };
+        let mut objectives = vec![];
+        for (list, sign, key) in [(&spec.minimize, 1.0, "minimize"), (&spec.maximize, -1.0, "maximize")] {
+            for (i, name) in list.iter().enumerate() {
+                let c = column(format!("optimizer.{key}[{i}]"), name)?;
+                if objectives.iter().any(|&(d, _)| d == c) {
+                    return Err(invalid(format!("optimizer.{key}[{i}]"), name, "already an objective"));
+                }
+                objectives.push((c, sign));
+            }
+        }
+        if objectives.is_empty() {
+            return Err(invalid(
+                "optimizer.minimize",
+                "[]",
+                "an optimisation needs at least one objective (`minimize` or `maximize`, outputs by name)",
+            ));
+        }
+        let mut constraints = vec![];
+        for (i, c) in spec.constraints.iter().enumerate() {
+            let col = column(format!("optimizer.constraints[{i}].output"), &c.output)?;
+            if c.max.is_none() && c.min.is_none() {
+                return Err(invalid(format!("optimizer.constraints[{i}]"), &c.output, "give `max`, `min` or both"));
+            }
+            for (bound, side, key) in [(c.max, 1.0, "max"), (c.min, -1.0, "min")] {
+                if let Some(b) = bound {
+                    if !b.is_finite() {
+                        return Err(invalid(format!("optimizer.constraints[{i}].{key}"), b, "must be finite"));
+                    }
+                    constraints.push((col, b, side));
+                }
+            }
+        }
+        if let Some(r) = &spec.reference {
+            if r.len() != objectives.len() || r.iter().any(|v| !v.is_finite()) {
+                return Err(invalid(
+                    "optimizer.reference",
+                    format!("{r:?}"),
+                    format!("one finite value per objective ({})", objectives.len()),
+                ));
+            }
+        }
+        // The method's own checks (population, ...), on a box of the right size.
+        jounce_optimize::Nsga2::new(vec![(0.0, 1.0)], spec.settings()).map_err(|e| match e {
+            jounce_optimize::OptimizeError::Setting { key, value, reason } => {
+                invalid(format!("optimizer.{key}"), value, reason)
+            }
+            other => invalid("optimizer", "", other.to_string()),
+        })?;
+        Ok(Optimizer { spec, objectives, constraints })
+    }
+
+    /// How a row fared, as the optimiser is told it.
+    pub fn outcome(&self, row: &Result<Vec<f64>, String>) -> jounce_optimize::Outcome {
+        let Ok(v) = row else { return jounce_optimize::Outcome::Failed };
+        let objectives = self.objectives.iter().map(|&(c, sign)| sign * v[c]).collect();
+        let violation = self
+            .constraints
+            .iter()
+            .map(|&(c, bound, side)| {
+                let scale = if bound == 0.0 { 1.0 } else { bound.abs() };
+                (side * (v[c] - bound) / scale).max(0.0)
+            })
+            .sum();
+        jounce_optimize::Outcome::Evaluated { objectives, violation }
+    }
+}
+
+impl OptimizerSpec {
+    /// The method's settings: this section's, Deb's defaults for the rest.
+    pub fn settings(&self) -> jounce_optimize::Nsga2Settings {
+        jounce_optimize::Nsga2Settings {
+            population: self.population,
+            generations: self.generations,
+            seed: self.seed,
+            ..Default::default()
+        }
+    }
 }
