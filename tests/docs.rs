@@ -106,6 +106,50 @@ fn committed_study_results_and_figures_are_current() {
     }
 }
 
+/// The optimised passive quadratic damper of docs/dampers.md: `jounce study optimize`
+/// run afresh on two threads gives the committed table, Parquet, identity and
+/// convergence byte for byte (they were written on one), and `jounce study plot` the
+/// committed trade-off figure.
+#[test]
+fn committed_optimisation_is_current() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("optimize_quadratic.csv");
+    let run = |args: &[&str]| {
+        let o = std::process::Command::new(env!("CARGO_BIN_EXE_jounce")).args(args).current_dir(root).output().unwrap();
+        assert!(o.status.success(), "{args:?}: {}", String::from_utf8_lossy(&o.stderr));
+    };
+    let study = "docs/studies/optimize_quadratic.toml";
+    run(&["study", "optimize", study, "-o", out.to_str().unwrap(), "--threads", "2"]);
+    for ext in ["csv", "parquet", "csv.identity", "csv.convergence.csv"] {
+        let committed = std::fs::read(root.join("docs/studies").join(format!("optimize_quadratic.{ext}"))).unwrap();
+        let ran = std::fs::read(out.with_extension(ext)).unwrap();
+        assert!(
+            committed == ran,
+            "docs/studies/optimize_quadratic.{ext} is stale: rerun `jounce study optimize {study}`"
+        );
+    }
+    let figures = dir.path().join("figures");
+    run(&[
+        "study",
+        "plot",
+        study,
+        "--results",
+        out.to_str().unwrap(),
+        "--colour",
+        "rear.damper.compression",
+        "--out-dir",
+        figures.to_str().unwrap(),
+    ]);
+    for ext in ["svg", "png"] {
+        let committed = std::fs::read(root.join(format!("docs/figures/optimize/pareto.{ext}"))).unwrap();
+        let drawn = std::fs::read(figures.join(format!("pareto.{ext}"))).unwrap();
+        assert!(committed == drawn, "docs/figures/optimize/pareto.{ext} is stale: redraw it (docs/dampers.md)");
+    }
+    let doc = std::fs::read_to_string(root.join("docs/dampers.md")).unwrap();
+    assert!(doc.contains("figures/optimize/pareto.png"), "docs/dampers.md shows the front");
+}
+
 /// The damper comparison of docs/dampers.md: `jounce study dampers` run afresh (on one
 /// thread and on two) gives the committed results byte for byte, its table is the one in
 /// docs/dampers.md, and its figures are the committed ones.

@@ -136,7 +136,7 @@ pub(crate) fn study(what: StudyCommand) -> Result<()> {
         StudyCommand::Pareto { study, results, objectives } => {
             let (s, t) = load(&study, results)?;
             let obj = objectives_or_default(&s, objectives)?;
-            let front = front(&t, &obj);
+            let front = front(&s, &t, &obj);
             let shown = Results { rows: front.into_iter().map(|i| t.rows[i].clone()).collect(), ..t };
             crate::output::stdout(&String::from_utf8_lossy(&shown.to_csv()))?;
             Ok(())
@@ -255,7 +255,14 @@ fn load(study: &Path, results: Option<PathBuf>) -> Result<(Study, Results)> {
 
 fn objectives_or_default(s: &Study, given: Vec<String>) -> Result<Vec<String>> {
     let names = s.output_names();
-    let obj = if given.is_empty() { names.iter().take(2).cloned().collect() } else { given };
+    // A search's own objectives, else the first two outputs.
+    let searched: Option<Vec<String>> =
+        s.optimizer.as_ref().map(|o| o.objectives.iter().map(|&(c, _)| names[c].clone()).collect());
+    let obj = match (given.is_empty(), searched) {
+        (true, Some(o)) => o,
+        (true, None) => names.iter().take(2).cloned().collect(),
+        (false, _) => given,
+    };
     for o in &obj {
         if !names.contains(o) {
             return Err(
@@ -266,15 +273,21 @@ fn objectives_or_default(s: &Study, given: Vec<String>) -> Result<Vec<String>> {
     Ok(obj)
 }
 
-/// The rows (indices into `t.rows`) no other row dominates over `obj`.
-fn front(t: &Results, obj: &[String]) -> Vec<usize> {
+/// The rows (indices into `t.rows`) no other row dominates over `obj`, each minimised.
+/// For a search (`[optimizer]`), as it searched: its maximised objectives maximised, and
+/// only the designs that keep its constraints.
+fn front(s: &Study, t: &Results, obj: &[String]) -> Vec<usize> {
     let cols: Vec<usize> = obj.iter().map(|o| t.outputs.iter().position(|n| n == o).expect("checked")).collect();
+    let opt = s.optimizer.as_ref();
+    let sign = |c: usize| opt.and_then(|o| o.objectives.iter().find(|&&(k, _)| k == c)).map_or(1.0, |&(_, g)| g);
     let pts: Vec<Vec<f64>> = t
         .rows
         .iter()
         .map(|r| match &r.outcome {
-            Ok(v) => cols.iter().map(|&c| v[c]).collect(),
-            Err(_) => vec![f64::NAN; cols.len()],
+            Ok(v) if opt.is_none_or(|o| o.outcome(&r.outcome).is_feasible()) => {
+                cols.iter().map(|&c| sign(c) * v[c]).collect()
+            }
+            _ => vec![f64::NAN; cols.len()],
         })
         .collect();
     jounce_study::pareto::pareto_front(&pts)
@@ -326,7 +339,7 @@ fn plot(
     };
     if obj.len() >= 2 {
         let (a, b) = (col(&obj[0]), col(&obj[1]));
-        let front: Vec<(f64, f64)> = front(t, &obj[..2])
+        let front: Vec<(f64, f64)> = front(s, t, &obj[..2])
             .into_iter()
             .filter_map(|i| t.rows[i].outcome.as_ref().ok().map(|o| (o[a], o[b])))
             .collect();
