@@ -106,10 +106,10 @@ fn committed_study_results_and_figures_are_current() {
     }
 }
 
-/// The optimised passive quadratic damper of docs/dampers.md: `jounce study optimize`
-/// run afresh on two threads gives the committed table, Parquet, identity and
+/// The searched dampers of docs/dampers.md (linear, quadratic, skyhook): `jounce study
+/// optimize` run afresh on two threads gives each committed table, Parquet, identity and
 /// convergence byte for byte (they were written on one), and `jounce study plot` the
-/// committed trade-off figure.
+/// committed trade-off figure of the quadratic one.
 #[test]
 fn committed_optimisation_is_current() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
@@ -119,16 +119,21 @@ fn committed_optimisation_is_current() {
         let o = std::process::Command::new(env!("CARGO_BIN_EXE_jounce")).args(args).current_dir(root).output().unwrap();
         assert!(o.status.success(), "{args:?}: {}", String::from_utf8_lossy(&o.stderr));
     };
-    let study = "docs/studies/optimize_quadratic.toml";
-    run(&["study", "optimize", study, "-o", out.to_str().unwrap(), "--threads", "2"]);
-    for ext in ["csv", "parquet", "csv.identity", "csv.convergence.csv"] {
-        let committed = std::fs::read(root.join("docs/studies").join(format!("optimize_quadratic.{ext}"))).unwrap();
-        let ran = std::fs::read(out.with_extension(ext)).unwrap();
-        assert!(
-            committed == ran,
-            "docs/studies/optimize_quadratic.{ext} is stale: rerun `jounce study optimize {study}`"
-        );
+    // The three families searched (docs/dampers.md's table), each a function of its file.
+    for family in ["linear", "skyhook", "quadratic"] {
+        let study = format!("docs/studies/optimize_{family}.toml");
+        let out = dir.path().join(format!("optimize_{family}.csv"));
+        run(&["study", "optimize", &study, "-o", out.to_str().unwrap(), "--threads", "2"]);
+        for ext in ["csv", "parquet", "csv.identity", "csv.convergence.csv"] {
+            let committed = std::fs::read(root.join("docs/studies").join(format!("optimize_{family}.{ext}"))).unwrap();
+            let ran = std::fs::read(out.with_extension(ext)).unwrap();
+            assert!(
+                committed == ran,
+                "docs/studies/optimize_{family}.{ext} is stale: rerun `jounce study optimize {study}`"
+            );
+        }
     }
+    let study = "docs/studies/optimize_quadratic.toml";
     let figures = dir.path().join("figures");
     run(&[
         "study",
