@@ -109,7 +109,7 @@ fn committed_study_results_and_figures_are_current() {
 /// The searched dampers of docs/dampers.md (linear, quadratic, skyhook): `jounce study
 /// optimize` run afresh on two threads gives each committed table, Parquet, identity and
 /// convergence byte for byte (they were written on one), and `jounce study plot` the
-/// committed trade-off figure of the quadratic one.
+/// committed trade-off and convergence figures of the quadratic one.
 #[test]
 fn committed_optimisation_is_current() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
@@ -146,13 +146,15 @@ fn committed_optimisation_is_current() {
         "--out-dir",
         figures.to_str().unwrap(),
     ]);
-    for ext in ["svg", "png"] {
-        let committed = std::fs::read(root.join(format!("docs/figures/optimize/pareto.{ext}"))).unwrap();
-        let drawn = std::fs::read(figures.join(format!("pareto.{ext}"))).unwrap();
-        assert!(committed == drawn, "docs/figures/optimize/pareto.{ext} is stale: redraw it (docs/dampers.md)");
-    }
     let doc = std::fs::read_to_string(root.join("docs/dampers.md")).unwrap();
-    assert!(doc.contains("figures/optimize/pareto.png"), "docs/dampers.md shows the front");
+    for name in ["pareto", "convergence"] {
+        for ext in ["svg", "png"] {
+            let committed = std::fs::read(root.join(format!("docs/figures/optimize/{name}.{ext}"))).unwrap();
+            let drawn = std::fs::read(figures.join(format!("{name}.{ext}"))).unwrap();
+            assert!(committed == drawn, "docs/figures/optimize/{name}.{ext} is stale: redraw it (docs/dampers.md)");
+        }
+        assert!(doc.contains(&format!("figures/optimize/{name}.png")), "docs/dampers.md shows {name}");
+    }
 }
 
 /// The damper comparison of docs/dampers.md: `jounce study dampers` run afresh (on one

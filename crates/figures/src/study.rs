@@ -430,6 +430,44 @@ fn draw_effects<DB: DrawingBackend>(p: &Effects, root: &DrawingArea<DB, Shift>) 
     Ok(())
 }
 
+/// A search's convergence: its front's hypervolume against the evaluations so far, a
+/// point per generation (`study optimize`'s `<results>.convergence.csv`).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Convergence {
+    /// Title.
+    pub title: String,
+    /// (evaluations, hypervolume) per generation, in order.
+    pub points: Vec<(f64, f64)>,
+}
+
+impl Draw for Convergence {
+    fn size(&self) -> (u32, u32) {
+        STUDY_SIZE
+    }
+    fn draw_on<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String> {
+        draw_convergence(self, root).map_err(|e| e.to_string())
+    }
+}
+
+fn draw_convergence<DB: DrawingBackend>(p: &Convergence, root: &DrawingArea<DB, Shift>) -> Result<(), FigureError> {
+    root.fill(&WHITE).map_err(err)?;
+    let (x0, x1) = span(p.points.iter().map(|q| q.0).chain([0.0]), 0.03);
+    let (y0, y1) = span(p.points.iter().map(|q| q.1), 0.08);
+    let mut chart = chart(root, &p.title, (x0, x1), (y0, y1))?;
+    let (xs, ys) = (x1 - x0, y1 - y0);
+    let xf = |v: &f64| crate::render::plain_tick(*v, xs);
+    let yf = |v: &f64| crate::render::plain_tick(*v, ys);
+    house_style(&mut chart.configure_mesh(), "evaluations", "hypervolume of the feasible front")
+        .x_label_formatter(&xf)
+        .y_label_formatter(&yf)
+        .draw()
+        .map_err(err)?;
+    let colour = PALETTE[0];
+    chart.draw_series(LineSeries::new(p.points.iter().copied(), colour.stroke_width(2))).map_err(err)?;
+    chart.draw_series(p.points.iter().map(|&q| Circle::new(q, 4, colour.filled()))).map_err(err)?;
+    Ok(())
+}
+
 macro_rules! outputs {
     ($($t:ty),*) => {$(
         impl $t {
@@ -444,7 +482,7 @@ macro_rules! outputs {
         }
     )*};
 }
-outputs!(Scatter, Carpet, Effects, Families);
+outputs!(Scatter, Carpet, Effects, Families, Convergence);
 
 #[cfg(test)]
 mod tests {

@@ -142,8 +142,14 @@ pub(crate) fn study(what: StudyCommand) -> Result<()> {
             Ok(())
         }
         StudyCommand::Plot { study, results, objectives, colour, carpet, out_dir, format } => {
+            let path = results.clone().unwrap_or_else(|| default_results(&study, Shard::ALL));
             let (s, t) = load(&study, results)?;
-            plot(&s, &t, objectives, colour, carpet, &out_dir, format)
+            // A search's convergence, as `study optimize` wrote it beside its results.
+            let convergence = match &s.optimizer {
+                Some(_) => Some(read_convergence(&jounce_study::optimize::convergence_path(&path))?),
+                None => None,
+            };
+            plot(&s, &t, objectives, colour, carpet, &out_dir, format, convergence)
         }
         StudyCommand::Dampers { out_dir, levels, threads, redraw } => dampers(&out_dir, levels, threads, redraw),
     }
@@ -299,6 +305,26 @@ fn factor_index(s: &Study, key: &str, option: &str) -> Result<usize> {
     })
 }
 
+/// A search's convergence table: (evaluations, hypervolume) per generation with one.
+fn read_convergence(path: &Path) -> Result<Vec<(f64, f64)>> {
+    let text = jounce_io::read_text(path, jounce_io::CONFIG_LIMIT, "a convergence table")
+        .map_err(|e| BadInput(format!("{}: {} (`jounce study optimize` writes it)", path.display(), e.reason)))?;
+    let bad = |line: usize| BadInput(format!("{} line {line}: not a convergence row", path.display()));
+    let mut points = vec![];
+    for (i, line) in text.lines().enumerate().skip(1) {
+        let f: Vec<&str> = line.split(',').collect();
+        if f.len() != 6 {
+            return Err(bad(i + 1).into());
+        }
+        let n: f64 = f[1].parse().map_err(|_| bad(i + 1))?;
+        if !f[5].is_empty() {
+            points.push((n, f[5].parse().map_err(|_| bad(i + 1))?));
+        }
+    }
+    Ok(points)
+}
+
+#[allow(clippy::too_many_arguments)]
 fn plot(
     s: &Study,
     t: &Results,
@@ -307,8 +333,9 @@ fn plot(
     carpet: Vec<String>,
     out_dir: &Path,
     format: FormatArg,
+    convergence: Option<Vec<(f64, f64)>>,
 ) -> Result<()> {
-    use jounce_figures::study::{Carpet, Effects, Scatter};
+    use jounce_figures::study::{Carpet, Convergence, Effects, Scatter};
     crate::output::prepare_dir(out_dir, "--out-dir")?;
     let obj = objectives_or_default(s, objectives)?;
     let keys = s.keys();
@@ -393,6 +420,10 @@ fn plot(
         factor_log: (0..keys.len()).map(is_log).collect(),
     };
     save("effects", e.svg()?, e.png()?)?;
+    if let Some(points) = convergence {
+        let c = Convergence { title: format!("convergence ({} generations)", points.len()), points };
+        save("convergence", c.svg()?, c.png()?)?;
+    }
     let list: String = written.iter().map(|p| format!("{}\n", p.display())).collect();
     crate::output::stdout(&list)?;
     Ok(())
