@@ -124,7 +124,7 @@ fn committed_optimisation_is_current() {
         let study = format!("docs/studies/optimize_{family}.toml");
         let out = dir.path().join(format!("optimize_{family}.csv"));
         run(&["study", "optimize", &study, "-o", out.to_str().unwrap(), "--threads", "2"]);
-        for ext in ["csv", "parquet", "csv.identity", "csv.convergence.csv"] {
+        for ext in ["csv", "parquet", "csv.identity", "csv.convergence.csv", "csv.check.csv"] {
             let committed = std::fs::read(root.join("docs/studies").join(format!("optimize_{family}.{ext}"))).unwrap();
             let ran = std::fs::read(out.with_extension(ext)).unwrap();
             assert!(

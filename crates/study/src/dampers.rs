@@ -204,6 +204,7 @@ pub fn study(family: Family, road: Road, load: Load, scale: f64) -> Result<Study
         inputs: vec![],
         optimizer: None,
         scenarios: vec![],
+        check: vec![],
     })
 }
 

@@ -106,6 +106,14 @@ impl Study {
                 .collect();
             m.insert("scenarios".into(), sc.join(" "));
         }
+        if !self.check.is_empty() {
+            let sc: Vec<String> = self
+                .check
+                .iter()
+                .map(|s| s.iter().map(|(k, v)| format!("{k}={v}")).collect::<Vec<_>>().join(","))
+                .collect();
+            m.insert("check".into(), sc.join(" "));
+        }
         if let Some(o) = &self.optimizer {
             m.insert("optimizer".into(), format!("{:?}", o.spec));
         }

@@ -192,7 +192,47 @@ impl Study {
         journal.finish(results, &table)?;
         write_atomic(parquet, &table.to_parquet(parquet)?)?;
         write_atomic(&convergence_path(results), convergence_csv(&reports).as_bytes())?;
+        if !self.check.is_empty() {
+            let check = self.check_front(&nsga, &table, &pool, opts.allow_large)?;
+            write_atomic(&check_path(results), &check.to_csv())?;
+        }
         Ok(reports)
+    }
+
+    /// The final population's feasible front run again in the check's scenarios
+    /// (`[scenarios] check`: fresh road seeds): a row per design, under its index in the
+    /// search's table, in design order.
+    fn check_front(
+        &self,
+        nsga: &Nsga2,
+        table: &Results,
+        pool: &rayon::ThreadPool,
+        allow_large: bool,
+    ) -> Result<Results, StudyError> {
+        let mut checked = self.clone();
+        checked.scenarios = self.check.clone();
+        let bits = |x: &[f64]| x.iter().map(|v| v.to_bits()).collect::<Vec<u64>>();
+        let mut designs: Vec<(usize, Vec<f64>)> = nsga
+            .front()
+            .filter_map(|i| {
+                let values: Vec<f64> = self.factors.iter().zip(&i.x).map(|(f, &u)| f.at(u)).collect();
+                // Its first row in the table (a search proposes no design twice).
+                table.rows.iter().find(|r| bits(&r.factors) == bits(&values)).map(|r| (r.design, values))
+            })
+            .collect();
+        designs.sort_by_key(|d| d.0);
+        designs.dedup_by_key(|d| d.0);
+        let rows: Vec<Row> = pool.install(|| {
+            designs
+                .par_iter()
+                .map(|(design, values)| Row {
+                    design: *design,
+                    factors: values.clone(),
+                    outcome: guarded(|| evaluate(&checked, values, allow_large, None)).map_err(|f| f.to_string()),
+                })
+                .collect()
+        });
+        Ok(Results { rows, ..self.empty_table() })
     }
 
     /// The rows of a results file and its journal, its identity checked, before any
@@ -235,6 +275,12 @@ fn default_reference(outcomes: &[Outcome]) -> Option<Vec<f64>> {
             })
             .collect(),
     )
+}
+
+/// The final check's table beside a results file: `<results>.check.csv`, the search's
+/// front in `[scenarios] check`'s scenarios.
+pub fn check_path(results: &Path) -> std::path::PathBuf {
+    crate::identity::beside(results, ".check.csv")
 }
 
 /// The convergence table beside a results file: `<results>.convergence.csv`.

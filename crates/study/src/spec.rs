@@ -46,6 +46,9 @@ pub struct StudySpec {
 pub struct ScenariosSpec {
     /// The keys and their values.
     pub vary: Vec<ScenarioKey>,
+    /// Other values for some of `vary`'s keys (fresh road seeds), for the final check of
+    /// a search: its front is run again in these scenarios (`<results>.check.csv`).
+    pub check: Option<Vec<ScenarioKey>>,
 }
 
 /// A config key varied over a design's scenarios.
@@ -209,6 +212,9 @@ pub struct Study {
     /// The scenarios every design runs in, each the config values it sets; empty: one
     /// run a design, as the base config says.
     pub scenarios: Vec<Vec<(String, toml::Value)>>,
+    /// The scenarios of the final check (`[scenarios] check`): `vary` with the check's
+    /// values for its keys; empty without a check.
+    pub check: Vec<Vec<(String, toml::Value)>>,
 }
 
 /// The largest study file or base config read \[bytes\] (a config is a few kB): the
@@ -350,7 +356,8 @@ impl Study {
             labels: vec![],
             inputs,
             optimizer: None,
-            scenarios: scenarios(&spec)?,
+            scenarios: scenarios(&spec, false)?,
+            check: scenarios(&spec, true)?,
         };
         // The factors must be config keys: set at their first design's values, the base
         // car must still parse (an unknown key, a string where a number goes, fail here);
@@ -417,7 +424,7 @@ impl Study {
         let all_seats: Vec<jounce_ride::Seat> = study.seats.iter().cloned().chain(car_seats).collect();
         jounce_ride::run::check_seats(&model, &all_seats).map_err(|e| invalid("seats", "", e.to_string()))?;
         // Each scenario's keys must be config keys: set on the first design, the car parses.
-        for sc in &study.scenarios {
+        for sc in study.scenarios.iter().chain(&study.check) {
             let mut t = study.table(&first).map_err(|(k, reason)| invalid(k, "", reason))?;
             for (k, v) in sc {
                 set(&mut t, k, v.clone()).map_err(|r| invalid("scenarios.vary", k, r))?;
@@ -497,19 +504,40 @@ impl Study {
 }
 
 /// The scenarios of `[scenarios]`: every combination of its keys' values, the last key
-/// fastest; each key a dotted config key that is not a factor, each list non-empty.
-fn scenarios(spec: &StudySpec) -> Result<Vec<Vec<(String, toml::Value)>>, StudyError> {
+/// fastest; each key a dotted config key that is not a factor, each list non-empty. With
+/// `check`, those of the final check: `vary` with the check's values for its keys (each
+/// one of `vary`'s), or none without a check.
+fn scenarios(spec: &StudySpec, check: bool) -> Result<Vec<Vec<(String, toml::Value)>>, StudyError> {
     let Some(sc) = &spec.scenarios else { return Ok(vec![]) };
     if sc.vary.is_empty() {
         return Err(invalid("scenarios.vary", "[]", "give at least one key and its values"));
     }
+    let vary: Vec<ScenarioKey> = match (check, &sc.check) {
+        (false, _) => sc.vary.clone(),
+        (true, None) => return Ok(vec![]),
+        (true, Some(c)) => {
+            for (i, k) in c.iter().enumerate() {
+                if !sc.vary.iter().any(|v| v.key == k.key) || c[..i].iter().any(|j| j.key == k.key) {
+                    return Err(invalid(
+                        format!("scenarios.check[{i}].key"),
+                        &k.key,
+                        "a check gives other values to one of `vary`'s keys, once",
+                    ));
+                }
+                if k.values.is_empty() {
+                    return Err(invalid(format!("scenarios.check[{i}].values"), "[]", "an empty list of values"));
+                }
+            }
+            sc.vary.iter().map(|v| c.iter().find(|k| k.key == v.key).unwrap_or(v).clone()).collect()
+        }
+    };
     let mut all: Vec<Vec<(String, toml::Value)>> = vec![vec![]];
-    for (i, k) in sc.vary.iter().enumerate() {
+    for (i, k) in vary.iter().enumerate() {
         let at = |what: &str| format!("scenarios.vary[{i}].{what}");
         if k.key.is_empty() || k.key.split('.').any(str::is_empty) {
             return Err(invalid(at("key"), &k.key, "a dotted config key such as `road.left.seed`"));
         }
-        if spec.factors.iter().any(|f| f.key == k.key) || sc.vary[..i].iter().any(|j| j.key == k.key) {
+        if spec.factors.iter().any(|f| f.key == k.key) || vary[..i].iter().any(|j| j.key == k.key) {
             return Err(invalid(at("key"), &k.key, "already a factor or a scenario key"));
         }
         if k.values.is_empty() {

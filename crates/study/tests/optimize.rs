@@ -267,3 +267,55 @@ fn bad_scenarios_are_refused_by_key() {
     .to_string();
     assert!(e.contains("needs [scenarios]"), "{e}");
 }
+
+/// A search tuned on one road seed and checked on another: the final front's designs
+/// are run again in the check's scenarios, and each row is what a study on the check's
+/// seed gives for those values.
+#[test]
+fn the_final_front_is_checked_on_fresh_seeds() {
+    let text = ROADS
+        .replace(
+            "[[factors]]\nkey = \"front.damper.c\"\nvalues = [1500.0, 4000.0]",
+            "[[factors]]\nkey = \"front.damper.c\"\nrange = [500.0, 8000.0]\nscale = \"log\"",
+        )
+        .replace("[sampling]\ntype = \"grid\"\n", "")
+        .replace(
+            "vary = [{ key = \"road.left.seed\", values = [1, 2, 3] }]",
+            "vary = [{ key = \"road.left.seed\", values = [1] }]\ncheck = [{ key = \"road.left.seed\", values = [7] }]",
+        )
+        + "[optimizer]\ntype = \"nsga2\"\npopulation = 8\ngenerations = 2\nminimize = [\"mean:wk_rms.driver\", \"max:tire_dynamic.max\"]\n";
+    let s = study(&text).unwrap();
+    assert_eq!(s.check, vec![vec![("road.left.seed".to_string(), toml::Value::Integer(7))]]);
+    let dir = tempfile::tempdir().unwrap();
+    optimize(&s, dir.path(), "c", 2, None).unwrap();
+    // The check's table: the results table's columns, a row per front design.
+    let text_check = std::fs::read_to_string(dir.path().join("c.csv.check.csv")).unwrap();
+    let table = s.read_results(&dir.path().join("c.csv"), None).unwrap();
+    // The same search tuned on seed 7 itself, without a check: what a row of the check is.
+    let on_seven = study(&text.replace(
+        "vary = [{ key = \"road.left.seed\", values = [1] }]\ncheck = [{ key = \"road.left.seed\", values = [7] }]",
+        "vary = [{ key = \"road.left.seed\", values = [7] }]",
+    ))
+    .unwrap();
+    assert!(on_seven.check.is_empty());
+    let mut lines = text_check.lines();
+    assert_eq!(lines.next().unwrap(), table.header().join(","));
+    let mut n = 0;
+    for line in lines {
+        let f: Vec<&str> = line.split(',').collect();
+        let design: usize = f[0].parse().unwrap();
+        let row = &table.rows[design];
+        assert_eq!(f[1].parse::<f64>().unwrap(), row.factors[0], "the design's values");
+        let fresh = jounce_study::run::evaluate(&on_seven, &row.factors, false, None).unwrap();
+        let got: Vec<f64> = f[2..5].iter().map(|v| v.parse().unwrap()).collect();
+        assert_eq!(got, fresh, "design {design} on seed 7");
+        assert_ne!(got, *row.outcome.as_ref().unwrap(), "seed 7 is another road");
+        n += 1;
+    }
+    assert!(n >= 1, "the front was checked");
+    // A check key that `vary` does not have is refused.
+    let e = study(&text.replace("check = [{ key = \"road.left.seed\"", "check = [{ key = \"load\""))
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("scenarios.check[0].key"), "{e}");
+}

@@ -97,8 +97,16 @@ pub(crate) fn study(what: StudyCommand) -> Result<()> {
             let opts =
                 jounce_study::optimize::OptimizeOptions { threads, progress: &report, stop: Some(&stop), allow_large };
             let gens = s.optimize(&results, &parquet, &opts)?;
+            let check = if s.check.is_empty() {
+                String::new()
+            } else {
+                format!(
+                    ", {} (the front on the check's scenarios)",
+                    jounce_study::optimize::check_path(&results).display()
+                )
+            };
             crate::output::note(&format!(
-                "{}: {} generations, {} evaluations -> {}, {}, {}",
+                "{}: {} generations, {} evaluations -> {}, {}, {}{check}",
                 study.display(),
                 gens.len(),
                 gens.last().map_or(0, |g| g.evaluations),
