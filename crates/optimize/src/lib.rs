@@ -16,6 +16,9 @@
 //!   smaller total violation wins), so constraints on any output need no penalty weights,
 //!   and a design that could not be evaluated ([`Outcome::Failed`]) loses to every design
 //!   that could.
+//! - [`Cmaes`]: CMA-ES (Hansen's tutorial defaults) for one objective, its candidates
+//!   ranked by the same constrained domination — for "the best comfort with the dynamic
+//!   tire load at most x and the travel at most y".
 //! - [`hypervolume`]: the exact dominated hypervolume for two and three objectives.
 //! - [`problems`]: ZDT1, ZDT2 and Deb's constrained CONSTR, with their known fronts and
 //!   hypervolumes — what the optimisers are tested against.
@@ -28,12 +31,14 @@
 //! the algorithm is a few hundred lines whose every step is tested here against problems
 //! with known answers, with ablated variants as negative controls.
 
+mod cmaes;
 mod nsga2;
 mod pareto;
 
 pub mod hypervolume;
 pub mod problems;
 
+pub use cmaes::{Cmaes, CmaesSettings};
 pub use nsga2::{Individual, Nsga2, Nsga2Settings, Survival};
 pub use pareto::{constrained_dominates, non_dominated_fronts};
 
