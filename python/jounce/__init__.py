@@ -369,7 +369,8 @@ class Study:
         saved as it ends; a rerun resumes. Every evaluation is a row of the table, the bytes
         ``jounce study optimize`` writes, for any thread count. Returns one dict per
         generation: ``generation``, ``evaluations``, ``resumed``, ``failed``,
-        ``infeasible``, ``front`` (designs on the feasible front), ``hypervolume``."""
+        ``infeasible``, ``front`` (designs on the feasible front), ``hypervolume`` (NSGA-II),
+        ``best`` (the best feasible objective so far: CMA-ES)."""
         path = os.fspath(results) if results is not None else self.default_results()
         return self._s.optimize(path, threads, allow_large)
 

@@ -738,6 +738,7 @@ impl PyStudy {
                 d.set_item("infeasible", g.infeasible)?;
                 d.set_item("front", g.front)?;
                 d.set_item("hypervolume", g.hypervolume)?;
+                d.set_item("best", g.best)?;
                 Ok(d)
             })
             .collect()

@@ -430,12 +430,14 @@ fn draw_effects<DB: DrawingBackend>(p: &Effects, root: &DrawingArea<DB, Shift>) 
     Ok(())
 }
 
-/// A search's convergence: its front's hypervolume against the evaluations so far, a
-/// point per generation (`study optimize`'s `<results>.convergence.csv`).
+/// A search's convergence: its front's hypervolume (or its best objective) against the
+/// evaluations so far, a point per generation (`study optimize`'s `<results>.convergence.csv`).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Convergence {
     /// Title.
     pub title: String,
+    /// What is drawn against the evaluations (the hypervolume, or the best objective).
+    pub y_label: String,
     /// (evaluations, hypervolume) per generation, in order.
     pub points: Vec<(f64, f64)>,
 }
@@ -457,7 +459,7 @@ fn draw_convergence<DB: DrawingBackend>(p: &Convergence, root: &DrawingArea<DB, 
     let (xs, ys) = (x1 - x0, y1 - y0);
     let xf = |v: &f64| crate::render::plain_tick(*v, xs);
     let yf = |v: &f64| crate::render::plain_tick(*v, ys);
-    house_style(&mut chart.configure_mesh(), "evaluations", "hypervolume of the feasible front")
+    house_style(&mut chart.configure_mesh(), "evaluations", &p.y_label)
         .x_label_formatter(&xf)
         .y_label_formatter(&yf)
         .draw()

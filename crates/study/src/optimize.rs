@@ -1,7 +1,8 @@
 //! A study that searches: `[optimizer]` in a study file, run generation by generation
 //! by [`Study::optimize`].
 //!
-//! The optimiser (`jounce_optimize::Nsga2`) proposes a generation in the unit cube of
+//! The optimiser (`jounce_optimize::Nsga2`, or `Cmaes` for one objective) proposes a
+//! generation in the unit cube of
 //! the factors (a factor's `scale` maps it, as it maps a sampled design's coordinate);
 //! the generation runs on the study's pool, each design as a sampled study's design
 //! runs ([`crate::run::evaluate`]), and lands in the results table as a row like any
@@ -27,7 +28,7 @@
 use std::path::Path;
 use std::sync::atomic::{AtomicBool, Ordering};
 
-use jounce_optimize::{Nsga2, Outcome};
+use jounce_optimize::{Cmaes, Nsga2, OptimizeError, Outcome};
 use rayon::prelude::*;
 
 use crate::error::StudyError;
@@ -55,8 +56,83 @@ pub struct Generation {
     pub infeasible: usize,
     /// Designs on the population's feasible front.
     pub front: usize,
-    /// The front's hypervolume for the reference point (two or three objectives).
+    /// The front's hypervolume for the reference point (NSGA-II, two or three
+    /// objectives).
     pub hypervolume: Option<f64>,
+    /// The best feasible objective so far, in the output's unit (CMA-ES).
+    pub best: Option<f64>,
+}
+
+/// A search's method, asked and told alike, in the factors' unit cube.
+#[derive(Clone, Debug)]
+enum Search {
+    Nsga2(Nsga2),
+    Cmaes(Cmaes),
+}
+
+impl Search {
+    fn new(spec: &OptimizerSpec, n: usize) -> Result<Search, OptimizeError> {
+        let unit = vec![(0.0, 1.0); n];
+        Ok(match spec.method {
+            crate::spec::Method::Nsga2 => Search::Nsga2(Nsga2::new(unit, spec.settings())?),
+            crate::spec::Method::Cmaes => Search::Cmaes(Cmaes::new(unit, spec.cmaes_settings())?),
+        })
+    }
+
+    fn done(&self) -> bool {
+        match self {
+            Search::Nsga2(o) => o.done(),
+            Search::Cmaes(o) => o.done(),
+        }
+    }
+
+    fn generation(&self) -> usize {
+        match self {
+            Search::Nsga2(o) => o.generation(),
+            Search::Cmaes(o) => o.generation(),
+        }
+    }
+
+    fn ask(&mut self) -> Vec<Vec<f64>> {
+        match self {
+            Search::Nsga2(o) => o.ask().to_vec(),
+            Search::Cmaes(o) => o.ask().to_vec(),
+        }
+    }
+
+    fn tell(&mut self, outcomes: Vec<Outcome>) -> Result<(), OptimizeError> {
+        match self {
+            Search::Nsga2(o) => o.tell(outcomes),
+            Search::Cmaes(o) => o.tell(outcomes),
+        }
+    }
+
+    /// The feasible front (NSGA-II), or the best feasible design (CMA-ES).
+    fn front(&self) -> Vec<Vec<f64>> {
+        match self {
+            Search::Nsga2(o) => o.front().map(|i| i.x.clone()).collect(),
+            Search::Cmaes(o) => {
+                o.best().filter(|(_, out)| out.is_feasible()).map(|(x, _)| x.to_vec()).into_iter().collect()
+            }
+        }
+    }
+
+    fn hypervolume(&self, reference: &[f64]) -> Option<f64> {
+        match self {
+            Search::Nsga2(o) => o.hypervolume(reference),
+            Search::Cmaes(_) => None,
+        }
+    }
+
+    /// The best feasible objective told (CMA-ES; as told, i.e. minimised).
+    fn best(&self) -> Option<f64> {
+        match self {
+            Search::Nsga2(_) => None,
+            Search::Cmaes(o) => {
+                o.best().filter(|(_, out)| out.is_feasible()).and_then(|(_, out)| out.objectives().map(|f| f[0]))
+            }
+        }
+    }
 }
 
 /// How [`Study::optimize`] runs.
@@ -100,8 +176,7 @@ impl Study {
             .build()
             .map_err(|e| invalid("threads", opts.threads, e.to_string()))?;
         let bad = |reason: String| StudyError::Results { path: results.display().to_string(), line: None, reason };
-        let mut nsga = Nsga2::new(vec![(0.0, 1.0); self.factors.len()], spec.settings())
-            .map_err(|e| invalid("optimizer", "", e.to_string()))?;
+        let mut nsga = Search::new(spec, self.factors.len()).map_err(|e| invalid("optimizer", "", e.to_string()))?;
         let mut reference = spec
             .reference
             .clone()
@@ -111,7 +186,7 @@ impl Study {
         while !nsga.done() {
             let g = nsga.generation();
             let designs: Vec<Vec<f64>> =
-                nsga.ask().iter().map(|u| self.factors.iter().zip(u).map(|(f, &u)| f.at(u)).collect()).collect();
+                nsga.ask().into_iter().map(|u| self.factors.iter().zip(&u).map(|(f, &u)| f.at(u)).collect()).collect();
             let first = g * n;
             // This generation's rows already in the file, checked against the proposals.
             let mut found: Vec<Option<Row>> = vec![None; n];
@@ -172,7 +247,7 @@ impl Study {
                 .iter()
                 .filter(|o| matches!(o, Outcome::Evaluated { violation, .. } if *violation > 0.0))
                 .count();
-            if reference.is_none() {
+            if reference.is_none() && matches!(nsga, Search::Nsga2(_)) {
                 reference = default_reference(&outcomes);
             }
             nsga.tell(outcomes).map_err(|e| invalid("optimizer", "", e.to_string()))?;
@@ -183,8 +258,9 @@ impl Study {
                 resumed,
                 failed,
                 infeasible,
-                front: nsga.front().count(),
+                front: nsga.front().len(),
                 hypervolume: reference.as_deref().and_then(|r| nsga.hypervolume(r)),
+                best: nsga.best().map(|b| b * opt.objectives[0].1),
             };
             (opts.progress)(&report);
             reports.push(report);
@@ -204,7 +280,7 @@ impl Study {
     /// search's table, in design order.
     fn check_front(
         &self,
-        nsga: &Nsga2,
+        nsga: &Search,
         table: &Results,
         pool: &rayon::ThreadPool,
         allow_large: bool,
@@ -214,8 +290,9 @@ impl Study {
         let bits = |x: &[f64]| x.iter().map(|v| v.to_bits()).collect::<Vec<u64>>();
         let mut designs: Vec<(usize, Vec<f64>)> = nsga
             .front()
-            .filter_map(|i| {
-                let values: Vec<f64> = self.factors.iter().zip(&i.x).map(|(f, &u)| f.at(u)).collect();
+            .into_iter()
+            .filter_map(|x| {
+                let values: Vec<f64> = self.factors.iter().zip(&x).map(|(f, &u)| f.at(u)).collect();
                 // Its first row in the table (a search proposes no design twice).
                 table.rows.iter().find(|r| bits(&r.factors) == bits(&values)).map(|r| (r.design, values))
             })
@@ -289,12 +366,13 @@ pub fn convergence_path(results: &Path) -> std::path::PathBuf {
 }
 
 /// One row per generation: its number, the evaluations so far, failed and infeasible
-/// designs, the front's size and hypervolume.
+/// designs, the front's size and hypervolume (NSGA-II) or the best objective (CMA-ES).
 fn convergence_csv(reports: &[Generation]) -> String {
-    let mut s = String::from("generation,evaluations,failed,infeasible,front,hypervolume\n");
+    let mut s = String::from("generation,evaluations,failed,infeasible,front,hypervolume,best\n");
     for r in reports {
         let hv = r.hypervolume.map(|h| h.to_string()).unwrap_or_default();
-        s += &format!("{},{},{},{},{},{hv}\n", r.generation, r.evaluations, r.failed, r.infeasible, r.front);
+        let best = r.best.map(|h| h.to_string()).unwrap_or_default();
+        s += &format!("{},{},{},{},{},{hv},{best}\n", r.generation, r.evaluations, r.failed, r.infeasible, r.front);
     }
     s
 }

@@ -798,10 +798,11 @@ fn check_n(n: usize) -> Result<(), StudyError> {
 #[derive(Clone, Debug, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct OptimizerSpec {
-    /// The method: `nsga2`.
+    /// The method: `nsga2` (objectives against each other: a front) or `cmaes` (one
+    /// objective: the best design).
     #[serde(rename = "type")]
     pub method: Method,
-    /// Designs per generation (even, at least 4).
+    /// Designs per generation (NSGA-II: even, at least 4; CMA-ES: at least 4).
     pub population: usize,
     /// Generations after the initial one.
     pub generations: usize,
@@ -819,8 +820,11 @@ pub struct OptimizerSpec {
     pub constraints: Vec<ConstraintSpec>,
     /// The hypervolume's reference point, one value per objective in its own unit
     /// (`minimize` first, then `maximize`); absent: from the initial generation (each
-    /// objective's worst feasible value plus a tenth of its spread).
+    /// objective's worst feasible value plus a tenth of its spread). NSGA-II only.
     pub reference: Option<Vec<f64>>,
+    /// CMA-ES's initial step, a fraction of each factor's range in its scale (default
+    /// 0.3). CMA-ES only.
+    pub sigma0: Option<f64>,
 }
 
 /// An optimisation method.
@@ -829,6 +833,8 @@ pub struct OptimizerSpec {
 pub enum Method {
     /// NSGA-II (`jounce_optimize::Nsga2`) with Deb's operators and their defaults.
     Nsga2,
+    /// CMA-ES (`jounce_optimize::Cmaes`) with Hansen's defaults: one objective.
+    Cmaes,
 }
 
 /// A bound on an output.
@@ -904,8 +910,30 @@ impl Optimizer {
                 ));
             }
         }
+        let only = |key: &str, what: &str| invalid(format!("optimizer.{key}"), "", format!("a setting of {what} only"));
         // The method's own checks (population, ...), on a box of the right size.
-        jounce_optimize::Nsga2::new(vec![(0.0, 1.0)], spec.settings()).map_err(|e| match e {
+        let checked = match spec.method {
+            Method::Nsga2 => {
+                if spec.sigma0.is_some() {
+                    return Err(only("sigma0", "cmaes"));
+                }
+                jounce_optimize::Nsga2::new(vec![(0.0, 1.0)], spec.settings()).map(|_| ())
+            }
+            Method::Cmaes => {
+                if objectives.len() != 1 {
+                    return Err(invalid(
+                        "optimizer.minimize",
+                        objectives.len(),
+                        "cmaes searches for the best of one objective: give one (nsga2 weighs several)",
+                    ));
+                }
+                if spec.reference.is_some() {
+                    return Err(only("reference", "nsga2"));
+                }
+                jounce_optimize::Cmaes::new(vec![(0.0, 1.0)], spec.cmaes_settings()).map(|_| ())
+            }
+        };
+        checked.map_err(|e| match e {
             jounce_optimize::OptimizeError::Setting { key, value, reason } => {
                 invalid(format!("optimizer.{key}"), value, reason)
             }
@@ -931,7 +959,18 @@ impl Optimizer {
 }
 
 impl OptimizerSpec {
-    /// The method's settings: this section's, Deb's defaults for the rest.
+    /// CMA-ES's settings: this section's, Hansen's defaults for the rest.
+    pub fn cmaes_settings(&self) -> jounce_optimize::CmaesSettings {
+        jounce_optimize::CmaesSettings {
+            population: Some(self.population),
+            generations: self.generations,
+            seed: self.seed,
+            sigma0: self.sigma0.unwrap_or(0.3),
+            adapt_step: true,
+        }
+    }
+
+    /// NSGA-II's settings: this section's, Deb's defaults for the rest.
     pub fn settings(&self) -> jounce_optimize::Nsga2Settings {
         jounce_optimize::Nsga2Settings {
             population: self.population,

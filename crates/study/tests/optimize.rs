@@ -319,3 +319,52 @@ fn the_final_front_is_checked_on_fresh_seeds() {
         .to_string();
     assert!(e.contains("scenarios.check[0].key"), "{e}");
 }
+
+/// `type = "cmaes"`: the best comfort with the dynamic tire load bounded, over the
+/// front damper's coefficient. The grid of 48 levels of the same study is the
+/// independent answer: CMA-ES's best is feasible and at least as good as the grid's best
+/// feasible point (the grid's spacing costs it at most its step), and the convergence
+/// reports the best objective. Bad CMA-ES sections are refused by key.
+#[test]
+fn cmaes_finds_the_best_feasible_design_a_grid_brackets() {
+    let head = SEARCH.split("[optimizer]").next().unwrap().replace(
+        "[[factors]]\nkey = \"front.spring.stiffness\"\nrange = [15000.0, 45000.0]\n",
+        "",
+    );
+    let cma = format!(
+        "{head}[optimizer]\ntype = \"cmaes\"\npopulation = 6\ngenerations = 14\nseed = 4\nminimize = [\"wk_rms.driver\"]\n\
+         constraints = [{{ output = \"tire_dynamic.max\", max = 0.2 }}]\n"
+    );
+    let s = study(&cma).unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let gens = optimize(&s, dir.path(), "cma", 2, None).unwrap();
+    assert!(gens.iter().all(|g| g.hypervolume.is_none()));
+    let best = gens.last().unwrap().best.expect("a feasible design");
+    assert!(gens.windows(2).all(|w| w[1].best.unwrap_or(f64::INFINITY) <= w[0].best.unwrap_or(f64::INFINITY)));
+    let grid = study(&format!(
+        "{}[sampling]\ntype = \"grid\"\n",
+        head.replace("range = [500.0, 8000.0]\nscale = \"log\"", "range = [500.0, 8000.0]\nscale = \"log\"\nlevels = 48")
+    ))
+    .unwrap();
+    let rows: Vec<Vec<f64>> =
+        grid.points.iter().map(|p| jounce_study::run::evaluate(&grid, p, false, None).unwrap()).collect();
+    let feasible: Vec<f64> = rows.iter().filter(|r| r[1] <= 0.2).map(|r| r[0]).collect();
+    assert!(!feasible.is_empty() && feasible.len() < rows.len(), "the bound cuts the range: {}", feasible.len());
+    let grid_best = feasible.iter().copied().fold(f64::INFINITY, f64::min);
+    assert!(best <= grid_best, "CMA-ES {best} against the grid's {grid_best}");
+    // Its best row keeps the bound.
+    let t = s.read_results(&dir.path().join("cma.csv"), None).unwrap();
+    let row = t.rows.iter().find(|r| r.outcome.as_ref().is_ok_and(|v| v[0] == best)).unwrap();
+    assert!(row.outcome.as_ref().unwrap()[1] <= 0.2);
+
+    let bad = |from: &str, to: &str, needle: &str| {
+        let e = study(&cma.replace(from, to)).unwrap_err().to_string();
+        assert!(e.contains(needle), "{to}: {e}");
+    };
+    bad("minimize = [\"wk_rms.driver\"]", "minimize = [\"wk_rms.driver\", \"tire_dynamic.max\"]", "one objective");
+    bad("seed = 4", "seed = 4\nreference = [1.0]", "optimizer.reference");
+    bad("population = 6", "population = 3", "optimizer.population");
+    bad("seed = 4", "seed = 4\nsigma0 = 2.0", "optimizer.sigma0");
+    let nsga = SEARCH.replace("seed = 5", "seed = 5\nsigma0 = 0.2");
+    assert!(study(&nsga).unwrap_err().to_string().contains("optimizer.sigma0"));
+}

@@ -81,9 +81,13 @@ pub(crate) fn study(what: StudyCommand) -> Result<()> {
             let parquet = results.with_extension("parquet");
             let total = s.optimizer.as_ref().map_or(0, |o| o.spec.generations + 1);
             let report = |g: &jounce_study::optimize::Generation| {
-                let hv = g.hypervolume.map_or_else(|| "n/a".to_string(), |h| format!("{h:.6e}"));
+                let hv = match (g.hypervolume, g.best) {
+                    (Some(h), _) => format!("hypervolume {h:.6e}"),
+                    (None, Some(b)) => format!("best {b:.6e}"),
+                    (None, None) => "hypervolume n/a".to_string(),
+                };
                 crate::output::note(&format!(
-                    "generation {}/{}: {} evaluations{}, {} failed, {} infeasible, front {}, hypervolume {hv}",
+                    "generation {}/{}: {} evaluations{}, {} failed, {} infeasible, front {}, {hv}",
                     g.generation,
                     total.saturating_sub(1),
                     g.evaluations,
@@ -313,23 +317,30 @@ fn factor_index(s: &Study, key: &str, option: &str) -> Result<usize> {
     })
 }
 
-/// A search's convergence table: (evaluations, hypervolume) per generation with one.
-fn read_convergence(path: &Path) -> Result<Vec<(f64, f64)>> {
+/// A search's convergence table: (evaluations, hypervolume) per generation with one, or
+/// (evaluations, best objective) for a one-objective search; and which it is.
+fn read_convergence(path: &Path) -> Result<(Vec<(f64, f64)>, &'static str)> {
     let text = jounce_io::read_text(path, jounce_io::CONFIG_LIMIT, "a convergence table")
         .map_err(|e| BadInput(format!("{}: {} (`jounce study optimize` writes it)", path.display(), e.reason)))?;
     let bad = |line: usize| BadInput(format!("{} line {line}: not a convergence row", path.display()));
-    let mut points = vec![];
+    let (mut points, mut what) = (vec![], "hypervolume of the feasible front");
     for (i, line) in text.lines().enumerate().skip(1) {
         let f: Vec<&str> = line.split(',').collect();
-        if f.len() != 6 {
+        if f.len() != 7 {
             return Err(bad(i + 1).into());
         }
         let n: f64 = f[1].parse().map_err(|_| bad(i + 1))?;
-        if !f[5].is_empty() {
-            points.push((n, f[5].parse().map_err(|_| bad(i + 1))?));
-        }
+        let value = match (f[5], f[6]) {
+            ("", "") => continue,
+            ("", best) => {
+                what = "best feasible objective";
+                best
+            }
+            (hv, _) => hv,
+        };
+        points.push((n, value.parse().map_err(|_| bad(i + 1))?));
     }
-    Ok(points)
+    Ok((points, what))
 }
 
 #[allow(clippy::too_many_arguments)]
@@ -341,7 +352,7 @@ fn plot(
     carpet: Vec<String>,
     out_dir: &Path,
     format: FormatArg,
-    convergence: Option<Vec<(f64, f64)>>,
+    convergence: Option<(Vec<(f64, f64)>, &'static str)>,
 ) -> Result<()> {
     use jounce_figures::study::{Carpet, Convergence, Effects, Scatter};
     crate::output::prepare_dir(out_dir, "--out-dir")?;
@@ -428,8 +439,12 @@ fn plot(
         factor_log: (0..keys.len()).map(is_log).collect(),
     };
     save("effects", e.svg()?, e.png()?)?;
-    if let Some(points) = convergence {
-        let c = Convergence { title: format!("convergence ({} generations)", points.len()), points };
+    if let Some((points, what)) = convergence {
+        let c = Convergence {
+            title: format!("convergence ({} generations)", points.len()),
+            y_label: what.to_string(),
+            points,
+        };
         save("convergence", c.svg()?, c.png()?)?;
     }
     let list: String = written.iter().map(|p| format!("{}\n", p.display())).collect();
