@@ -158,7 +158,8 @@ fn bad_optimizer_sections_are_refused_by_key() {
     bad("seed = 5", "seed = 5\nconstraints = [{ output = \"strut_peak.max\" }]", "optimizer.constraints[0]");
     bad("seed = 5", "seed = 5\nreference = [1.0]", "optimizer.reference");
     bad("seed = 5", "seed = 5\nsteps = 3", "unknown field `steps`");
-    bad("type = \"nsga2\"", "type = \"cmaes\"", "unknown variant `cmaes`");
+    bad("type = \"nsga2\"", "type = \"spea2\"", "unknown variant `spea2`");
+    bad("type = \"nsga2\"", "type = \"cmaes\"", "one objective");
     bad("[optimizer]", "[sampling]\ntype = \"lhs\"\nn = 4\n[optimizer]", "not sampled");
     bad("range = [15000.0, 45000.0]", "values = [15000.0, 45000.0]", "needs a `range`");
     // A search is not run as a sampled study.
@@ -327,10 +328,11 @@ fn the_final_front_is_checked_on_fresh_seeds() {
 /// reports the best objective. Bad CMA-ES sections are refused by key.
 #[test]
 fn cmaes_finds_the_best_feasible_design_a_grid_brackets() {
-    let head = SEARCH.split("[optimizer]").next().unwrap().replace(
-        "[[factors]]\nkey = \"front.spring.stiffness\"\nrange = [15000.0, 45000.0]\n",
-        "",
-    );
+    let head = SEARCH
+        .split("[optimizer]")
+        .next()
+        .unwrap()
+        .replace("[[factors]]\nkey = \"front.spring.stiffness\"\nrange = [15000.0, 45000.0]\n", "");
     let cma = format!(
         "{head}[optimizer]\ntype = \"cmaes\"\npopulation = 6\ngenerations = 14\nseed = 4\nminimize = [\"wk_rms.driver\"]\n\
          constraints = [{{ output = \"tire_dynamic.max\", max = 0.2 }}]\n"
@@ -343,7 +345,10 @@ fn cmaes_finds_the_best_feasible_design_a_grid_brackets() {
     assert!(gens.windows(2).all(|w| w[1].best.unwrap_or(f64::INFINITY) <= w[0].best.unwrap_or(f64::INFINITY)));
     let grid = study(&format!(
         "{}[sampling]\ntype = \"grid\"\n",
-        head.replace("range = [500.0, 8000.0]\nscale = \"log\"", "range = [500.0, 8000.0]\nscale = \"log\"\nlevels = 48")
+        head.replace(
+            "range = [500.0, 8000.0]\nscale = \"log\"",
+            "range = [500.0, 8000.0]\nscale = \"log\"\nlevels = 48"
+        )
     ))
     .unwrap();
     let rows: Vec<Vec<f64>> =
