@@ -45,6 +45,12 @@ fn study(text: &str) -> Result<Study, StudyError> {
     Study::from_toml(text, "search.toml", Path::new("."))
 }
 
+/// `text` with `from` replaced by `to` is refused, the error containing `needle`.
+fn refused(text: &str, from: &str, to: &str, needle: &str) {
+    let e = study(&text.replace(from, to)).unwrap_err().to_string();
+    assert!(e.contains(needle), "{to}: {e}");
+}
+
 fn optimize(
     s: &Study,
     dir: &Path,
@@ -143,10 +149,7 @@ fn constraints_are_violations_and_failures_lose() {
 
 #[test]
 fn bad_optimizer_sections_are_refused_by_key() {
-    let bad = |from: &str, to: &str, needle: &str| {
-        let e = study(&SEARCH.replace(from, to)).unwrap_err().to_string();
-        assert!(e.contains(needle), "{to}: {e}");
-    };
+    let bad = |from: &str, to: &str, needle: &str| refused(SEARCH, from, to, needle);
     bad("population = 8", "population = 5", "optimizer.population");
     bad(
         "minimize = [\"wk_rms.driver\", \"tire_dynamic.max\"]",
@@ -248,10 +251,7 @@ fn an_output_over_scenarios_is_the_aggregate_of_their_runs() {
 
 #[test]
 fn bad_scenarios_are_refused_by_key() {
-    let bad = |from: &str, to: &str, needle: &str| {
-        let e = study(&ROADS.replace(from, to)).unwrap_err().to_string();
-        assert!(e.contains(needle), "{to}: {e}");
-    };
+    let bad = |from: &str, to: &str, needle: &str| refused(ROADS, from, to, needle);
     bad("\"mean:wk_rms.driver\"", "\"wk_rms.driver\"", "say how it is aggregated");
     bad("\"mean:wk_rms.driver\"", "\"median:wk_rms.driver\"", "no aggregate");
     bad("values = [1, 2, 3]", "values = []", "scenarios.vary[0].values");
@@ -362,10 +362,7 @@ fn cmaes_finds_the_best_feasible_design_a_grid_brackets() {
     let row = t.rows.iter().find(|r| r.outcome.as_ref().is_ok_and(|v| v[0] == best)).unwrap();
     assert!(row.outcome.as_ref().unwrap()[1] <= 0.2);
 
-    let bad = |from: &str, to: &str, needle: &str| {
-        let e = study(&cma.replace(from, to)).unwrap_err().to_string();
-        assert!(e.contains(needle), "{to}: {e}");
-    };
+    let bad = |from: &str, to: &str, needle: &str| refused(&cma, from, to, needle);
     bad("minimize = [\"wk_rms.driver\"]", "minimize = [\"wk_rms.driver\", \"tire_dynamic.max\"]", "one objective");
     bad("seed = 4", "seed = 4\nreference = [1.0]", "optimizer.reference");
     bad("population = 6", "population = 3", "optimizer.population");
