@@ -106,7 +106,7 @@ fn committed_study_results_and_figures_are_current() {
     }
 }
 
-/// The searched dampers of docs/dampers.md (linear, quadratic, skyhook): `jounce study
+/// The searched dampers of docs/dampers.md (linear, quadratic, skyhook, stepped): `jounce study
 /// optimize` run afresh on two threads gives each committed table, Parquet, identity and
 /// convergence byte for byte (they were written on one), and `jounce study plot` the
 /// committed trade-off and convergence figures of the quadratic one.
@@ -120,7 +120,7 @@ fn committed_optimisation_is_current() {
         assert!(o.status.success(), "{args:?}: {}", String::from_utf8_lossy(&o.stderr));
     };
     // The three families searched (docs/dampers.md's table), each a function of its file.
-    for family in ["linear", "skyhook", "quadratic"] {
+    for family in ["linear", "skyhook", "stepped", "quadratic"] {
         let study = format!("docs/studies/optimize_{family}.toml");
         let out = dir.path().join(format!("optimize_{family}.csv"));
         run(&["study", "optimize", &study, "-o", out.to_str().unwrap(), "--threads", "2"]);
