@@ -106,10 +106,10 @@ fn committed_study_results_and_figures_are_current() {
     }
 }
 
-/// The searched dampers of docs/dampers.md (linear, quadratic, skyhook, stepped): `jounce study
-/// optimize` run afresh on two threads gives each committed table, Parquet, identity and
-/// convergence byte for byte (they were written on one), and `jounce study plot` the
-/// committed trade-off and convergence figures of the quadratic one.
+/// The searched dampers of docs/dampers.md (linear, quadratic, skyhook, stepped; on class C
+/// and on classes B–D): `jounce study optimize` run afresh on two threads gives each
+/// committed table, Parquet, identity, convergence and check byte for byte, and `jounce
+/// study plot` the committed trade-off and convergence figures of the quadratic one.
 #[test]
 fn committed_optimisation_is_current() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
@@ -119,8 +119,11 @@ fn committed_optimisation_is_current() {
         let o = std::process::Command::new(env!("CARGO_BIN_EXE_jounce")).args(args).current_dir(root).output().unwrap();
         assert!(o.status.success(), "{args:?}: {}", String::from_utf8_lossy(&o.stderr));
     };
-    // The three families searched (docs/dampers.md's table), each a function of its file.
-    for family in ["linear", "skyhook", "stepped", "quadratic"] {
+    // The four families searched (docs/dampers.md's tables), on class C and on classes
+    // B–D, each a function of its file.
+    for family in
+        ["linear_bcd", "skyhook_bcd", "stepped_bcd", "quadratic_bcd", "linear", "skyhook", "stepped", "quadratic"]
+    {
         let study = format!("docs/studies/optimize_{family}.toml");
         let out = dir.path().join(format!("optimize_{family}.csv"));
         run(&["study", "optimize", &study, "-o", out.to_str().unwrap(), "--threads", "2"]);
@@ -275,4 +278,154 @@ fn the_figure_gallery_is_current() {
     let mut made: Vec<String> = files.iter().map(|f| f.0.clone()).filter(|f| f.contains("/full_class_c/")).collect();
     made.sort();
     assert_eq!(present, made, "the gallery's folder holds exactly its figures");
+}
+
+/// One family's search, as docs/dampers.md's tables read it.
+struct Searched {
+    family: &'static str,
+    study: jounce_study::Study,
+    table: jounce_study::Results,
+    check: jounce_study::Results,
+}
+
+impl Searched {
+    fn read(root: &Path, file: &str, family: &'static str) -> Searched {
+        let path = root.join("docs/studies").join(format!("{file}.toml"));
+        let study = jounce_study::Study::from_file(&path).unwrap();
+        let results = path.with_extension("csv");
+        let table = study.read_results(&results, None).unwrap();
+        let mut check = study.empty_table();
+        check.read_csv(&jounce_study::optimize::check_path(&results)).unwrap();
+        Searched { family, study, table, check }
+    }
+
+    /// The (comfort, road holding, strut peak) of each design of `t` on the search's
+    /// feasible front, in design order.
+    fn front(&self, t: &jounce_study::Results) -> Vec<[f64; 3]> {
+        let col = |name: &str| t.outputs.iter().position(|o| o == name).unwrap();
+        let (c, r, s) = (col("mean:wk_rms.driver"), col("max:tire_dynamic.max"), col("max:strut_peak.max"));
+        self.study
+            .front(t, &[c, r])
+            .into_iter()
+            .map(|i| {
+                let v = t.rows[i].outcome.as_ref().unwrap();
+                [v[c], v[r], v[s]]
+            })
+            .collect()
+    }
+}
+
+/// A front's hypervolume over (comfort, road holding) for `reference`.
+fn hypervolume(front: &[[f64; 3]], reference: [f64; 2]) -> f64 {
+    let pts: Vec<&[f64]> = front.iter().map(|p| &p[..2]).collect();
+    jounce_optimize::hypervolume::hypervolume(&pts, &reference).unwrap()
+}
+
+/// The best comfort on a front at no worse road holding than `holding`, and its change
+/// against `comfort` (the reference damper's).
+fn at_equal_holding(front: &[[f64; 3]], comfort: f64, holding: f64) -> String {
+    match front.iter().filter(|p| p[1] <= holding).map(|p| p[0]).min_by(f64::total_cmp) {
+        Some(c) => format!("{c:.3} ({:+.1} %)", 100.0 * (c / comfort - 1.0)).replace('-', "−"),
+        None => "none".into(),
+    }
+}
+
+/// docs/dampers.md's tables of the searched fronts, computed from the committed tables:
+/// for each family its front, the front's hypervolume for `point`, the comfort it reaches
+/// at the reference damper's road holding (that damper run in the same scenarios), its
+/// best road holding and how many of its points each other front dominates; then the
+/// same on the check's fresh roads. The reference damper is the quadratic family's design
+/// with 3000 N s^2/m^2 everywhere.
+fn searched_tables(searches: &[Searched], point: [f64; 2]) -> String {
+    let quadratic = &searches.iter().find(|s| s.family == "passive quadratic").unwrap().study;
+    let reference = vec![3000.0; 4];
+    let tuned = jounce_study::run::evaluate(quadratic, &reference, false, None).unwrap();
+    let checked = quadratic.evaluate_designs(&[reference], true, false).remove(0).unwrap();
+    // Outputs in the searches' order: comfort, road holding, strut peak, lift-off.
+    let (rc, rh) = (tuned[0], tuned[1]);
+    let fronts: Vec<Vec<[f64; 3]>> = searches.iter().map(|s| s.front(&s.table)).collect();
+    let dominates = |a: &[f64; 3], b: &[f64; 3]| jounce_study::pareto::dominates(&a[..2], &b[..2]);
+    let mut out = format!(
+        "reference damper: comfort {rc:.4} m/s², road holding {rh:.4}, strut peak {:.1} mm; hypervolume for ({}, {})\n\n",
+        1e3 * tuned[2],
+        point[0],
+        point[1]
+    );
+    out += "| family | front | hypervolume | comfort at the reference's road holding | best road holding | its points dominated by |\n";
+    out += "|---|---:|---:|---:|---:|---|\n";
+    for (k, s) in searches.iter().enumerate() {
+        let by: Vec<String> = searches
+            .iter()
+            .enumerate()
+            .filter(|&(j, _)| j != k)
+            .map(|(j, o)| {
+                let n = fronts[k].iter().filter(|p| fronts[j].iter().any(|q| dominates(q, p))).count();
+                format!("{} {n}", o.family.trim_start_matches("passive "))
+            })
+            .collect();
+        out += &format!(
+            "| {} | {} | {:.4} | {} | {:.4} | {} |\n",
+            s.family,
+            fronts[k].len(),
+            hypervolume(&fronts[k], point),
+            at_equal_holding(&fronts[k], rc, rh),
+            fronts[k].iter().map(|p| p[1]).fold(f64::INFINITY, f64::min),
+            by.join(", ")
+        );
+    }
+    let (cc, ch) = (checked[0], checked[1]);
+    out += &format!(
+        "\nOn the check's roads the reference damper gives {cc:.4} m/s², {ch:.4} and {:.1} mm.\n\n",
+        1e3 * checked[2]
+    );
+    out += "| family | front checked | keep the 60-mm travel | worst strut peak [mm] | hypervolume of those keeping it | comfort at the reference's road holding, travel aside | designs that dominate the reference |\n";
+    out += "|---|---:|---:|---:|---:|---:|---:|\n";
+    for s in searches {
+        // Every checked design, feasible or not: the check is not a search.
+        let col = |name: &str| s.check.outputs.iter().position(|o| o == name).unwrap();
+        let (c, r, t) = (col("mean:wk_rms.driver"), col("max:tire_dynamic.max"), col("max:strut_peak.max"));
+        let pts: Vec<[f64; 3]> =
+            s.check.rows.iter().filter_map(|row| row.outcome.as_ref().ok()).map(|v| [v[c], v[r], v[t]]).collect();
+        let undominated = |among: &[[f64; 3]]| -> Vec<[f64; 3]> {
+            among.iter().copied().filter(|p| !among.iter().any(|q| dominates(q, p))).collect()
+        };
+        let keep: Vec<[f64; 3]> = pts.iter().copied().filter(|p| p[2] <= 0.06).collect();
+        let hv =
+            if keep.is_empty() { "—".to_string() } else { format!("{:.4}", hypervolume(&undominated(&keep), point)) };
+        out += &format!(
+            "| {} | {} | {} | {:.1} | {hv} | {} | {} |\n",
+            s.family,
+            s.check.rows.len(),
+            keep.len(),
+            1e3 * pts.iter().map(|p| p[2]).fold(0.0, f64::max),
+            at_equal_holding(&undominated(&pts), cc, ch),
+            pts.iter().filter(|p| dominates(p, &[cc, ch, 0.0])).count(),
+        );
+    }
+    out
+}
+
+/// docs/dampers.md's tables of the searched fronts (class C, and classes B–D) are what the
+/// committed tables give (`searched_tables`); on a mismatch the expected tables are
+/// printed, to be pasted.
+#[test]
+fn searched_fronts_in_docs_are_the_committed_results() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let doc = std::fs::read_to_string(root.join("docs/dampers.md")).unwrap();
+    let families = [
+        ("quadratic", "passive quadratic"),
+        ("linear", "passive linear"),
+        ("skyhook", "skyhook"),
+        ("stepped", "stepped"),
+    ];
+    let mut missing = String::new();
+    for (suffix, point) in [("", [1.0, 0.40]), ("_bcd", [1.6, 0.8])] {
+        let searches: Vec<Searched> =
+            families.iter().map(|&(f, name)| Searched::read(root, &format!("optimize_{f}{suffix}"), name)).collect();
+        let tables = searched_tables(&searches, point);
+        if !doc.contains(&tables) {
+            missing += &format!("(optimize_*{suffix}):\n{tables}\n");
+        }
+    }
+    assert!(missing.is_empty(), "docs/dampers.md lacks the searches' tables {missing}");
 }

@@ -18,7 +18,7 @@ the batch it is on) and raises ``KeyboardInterrupt``.
 from __future__ import annotations
 
 import os
-from typing import Any, Dict, Iterable, List, Mapping, Optional, Sequence, Tuple, Union
+from typing import Any, Callable, Dict, Iterable, List, Mapping, Optional, Sequence, Tuple, Union
 
 import numpy as np
 
@@ -308,6 +308,10 @@ def read_results(path: Union[str, "os.PathLike[str]"], as_frame: bool = False):
     return out
 
 
+#: A search design's outcome: ``(outputs, None, None)`` or ``(None, kind, message)``.
+Outcome = Tuple[Optional[List[float]], Optional[str], Optional[str]]
+
+
 class Study:
     """A study file (``jounce study``), checked: its factors, designs and outputs.
 
@@ -363,16 +367,32 @@ class Study:
         results: Optional[Union[str, "os.PathLike[str]"]] = None,
         threads: int = 0,
         allow_large: bool = False,
+        evaluator: Optional[Callable[[List[List[float]], bool], List[Outcome]]] = None,
     ) -> List[Dict[str, Any]]:
-        """Runs the search of a study file with ``[optimizer]`` (NSGA-II over its factors'
-        ranges) into ``results`` (CSV; Parquet beside it), generation by generation, each
-        saved as it ends; a rerun resumes. Every evaluation is a row of the table, the bytes
-        ``jounce study optimize`` writes, for any thread count. Returns one dict per
-        generation: ``generation``, ``evaluations``, ``resumed``, ``failed``,
-        ``infeasible``, ``front`` (designs on the feasible front), ``hypervolume`` (NSGA-II),
-        ``best`` (the best feasible objective so far: CMA-ES)."""
+        """Runs the search of a study file with ``[optimizer]`` (NSGA-II or CMA-ES over its
+        factors' ranges) into ``results`` (CSV; Parquet beside it), generation by
+        generation, each saved as it ends; a rerun resumes. Every evaluation is a row of
+        the table, the bytes ``jounce study optimize`` writes, for any thread count.
+
+        ``evaluator(designs, check)``, if given, evaluates each generation's designs (lists
+        of factor values; ``check``: in the final check's scenarios) instead of this
+        process's threads, returning per design what :meth:`evaluate` returns — a cluster's
+        map (:func:`jounce.dask.optimize_study`); the bytes are the same. An exception it
+        raises stops the search, the generations before it saved, and is raised here.
+
+        Returns one dict per generation: ``generation``, ``evaluations``, ``resumed``,
+        ``failed``, ``infeasible``, ``front`` (designs on the feasible front),
+        ``hypervolume`` (NSGA-II), ``best`` (the best feasible objective so far: CMA-ES)."""
         path = os.fspath(results) if results is not None else self.default_results()
-        return self._s.optimize(path, threads, allow_large)
+        return self._s.optimize(path, threads, allow_large, evaluator)
+
+    def evaluate(self, designs: Sequence[Sequence[float]], check: bool = False, allow_large: bool = False) -> List[Outcome]:
+        """Evaluates designs of a search (factor values, in :attr:`factors`' order) in this
+        process (GIL released), in the study's scenarios or, with ``check``, its final
+        check's: per design ``(outputs, None, None)``, or ``(None, kind, message)`` with
+        ``kind`` one of ``infeasible`` (the values are not a car this case runs),
+        ``numerical`` (the run failed) and ``defect`` (please report; a search stops)."""
+        return self._s.evaluate([[float(v) for v in d] for d in designs], check, allow_large)
 
     def run_designs(
         self, designs: Sequence[int], allow_large: bool = False

@@ -1,6 +1,6 @@
 """Type stubs of the Rust extension (jounce._jounce); the documented API is jounce's."""
 
-from typing import Any, Dict, List, Optional, Sequence, Tuple
+from typing import Any, Callable, Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
 
@@ -80,6 +80,15 @@ class Study:
     def run(
         self, results: str, threads: int = 0, shard: Optional[Tuple[int, int]] = None, batch: int = 16
     ) -> Tuple[int, int, int, int]: ...
-    def optimize(self, results: str, threads: int = 0, allow_large: bool = False) -> List[Dict[str, Any]]: ...
+    def optimize(
+        self,
+        results: str,
+        threads: int = 0,
+        allow_large: bool = False,
+        evaluator: Optional[Callable[[List[List[float]], bool], List[Tuple[Optional[List[float]], Optional[str], Optional[str]]]]] = None,
+    ) -> List[Dict[str, Any]]: ...
+    def evaluate(
+        self, designs: List[List[float]], check: bool = False, allow_large: bool = False
+    ) -> List[Tuple[Optional[List[float]], Optional[str], Optional[str]]]: ...
     def run_designs(self, designs: List[int], allow_large: bool = False) -> List[Tuple[int, Optional[List[float]], Optional[str]]]: ...
     def write_results(self, rows: List[Tuple[int, Optional[List[float]], Optional[str]]], results: str) -> None: ...

@@ -1,7 +1,8 @@
 """A study spread over a Dask cluster (``dask.distributed``): the designs cut into
 batches, one task per batch, each task running its batch in Rust on a worker; the rows
 gathered and written as the study's table — byte for byte what ``jounce study run``
-writes on one machine.
+writes on one machine. A search (``[optimizer]``) is spread the same way, a generation
+at a time (:func:`optimize_study`): the optimiser asks here, the cluster evaluates.
 
 The workers must read the study file (and its base config and road files) at the same
 path: a shared filesystem on a cluster, the local disk on a ``LocalCluster``. The same
@@ -12,9 +13,9 @@ on a Slurm machine, or a Kubernetes one (docs/python.md).
 from __future__ import annotations
 
 import os
-from typing import List, Optional, Tuple, Union
+from typing import Any, Dict, List, Optional, Tuple, Union
 
-from . import Study
+from . import Outcome, Study
 
 Row = Tuple[int, Optional[List[float]], Optional[str]]
 
@@ -51,3 +52,35 @@ def run_study(
     rows: List[Row] = [row for part in client.gather(futures) for row in part]
     s.write_results(rows, out)
     return out
+
+
+def _evaluate_batch(study_path: str, designs: List[List[float]], check: bool) -> List[Outcome]:
+    """A task: one batch of a search's designs, evaluated by the worker's Rust."""
+    return Study(study_path).evaluate(designs, check)
+
+
+def optimize_study(
+    study: Union[str, "os.PathLike[str]"],
+    client,
+    results: Optional[Union[str, "os.PathLike[str]"]] = None,
+    batch: int = 4,
+) -> List[Dict[str, Any]]:
+    """Runs the search of ``study`` (a study file with ``[optimizer]``) with each
+    generation's designs evaluated on the cluster behind ``client``, ``batch`` designs a
+    task; the optimiser runs here, and the results table, its journal (a rerun resumes)
+    and the convergence and check tables are written here — byte for byte what ``jounce
+    study optimize`` writes on one machine. Returns one dict per generation
+    (:meth:`jounce.Study.optimize`). A task that fails (a worker lost) is retried by
+    Dask; one that cannot be run stops the search with the generations before it saved."""
+    path = os.path.abspath(os.fspath(study))
+    s = Study(path)  # checked here first: a bad study fails before any task is sent
+    out = os.fspath(results) if results is not None else s.default_results()
+
+    def evaluator(designs: List[List[float]], check: bool) -> List[Outcome]:
+        work = [designs[i : i + batch] for i in range(0, len(designs), max(batch, 1))]
+        futures = client.map(_evaluate_batch, [path] * len(work), work, [check] * len(work), pure=False)
+        return [o for part in client.gather(futures) for o in part]
+
+    if batch < 1:
+        raise ValueError(f"batch = {batch}: a batch needs at least one design")
+    return s.optimize(out, evaluator=evaluator)

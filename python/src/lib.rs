@@ -645,6 +645,35 @@ fn interruptible<T: Send>(py: Python<'_>, work: impl FnOnce(&AtomicBool) -> T + 
     }
 }
 
+/// A search evaluator's answer read back: per design `(outputs, None, None)` or
+/// `(None, kind, message)`, `n` of them.
+fn outcomes(r: &Bound<'_, PyAny>, n: usize) -> PyResult<Vec<Result<Vec<f64>, jounce_study::run::Failure>>> {
+    use jounce_study::run::Failure;
+    let rows: Vec<(Option<Vec<f64>>, Option<String>, Option<String>)> = r.extract()?;
+    if rows.len() != n {
+        return Err(StudyError_::new_err(format!("the evaluator returned {} outcomes for {n} designs", rows.len())));
+    }
+    rows.into_iter()
+        .enumerate()
+        .map(|(i, row)| match row {
+            (Some(v), None, None) => Ok(Ok(v)),
+            (None, Some(kind), Some(m)) => match kind.as_str() {
+                "infeasible" => Ok(Err(Failure::Infeasible(m))),
+                "numerical" => Ok(Err(Failure::Numerical(m))),
+                "defect" => Ok(Err(Failure::Defect(m))),
+                other => Err(refused::<StudyError_>(
+                    &format!("outcome[{i}].kind"),
+                    other,
+                    "one of infeasible, numerical, defect",
+                )),
+            },
+            _ => {
+                Err(StudyError_::new_err(format!("outcome[{i}]: give (outputs, None, None) or (None, kind, message)")))
+            }
+        })
+        .collect()
+}
+
 /// A study file, checked (`jounce study`).
 #[pyclass(module = "jounce._jounce", name = "Study", frozen)]
 struct PyStudy {
@@ -712,22 +741,46 @@ impl PyStudy {
     /// Runs the search of a study with `[optimizer]` into `results` (resuming), as
     /// `jounce study optimize`: one dict per generation (generation, evaluations,
     /// resumed, failed, infeasible, front, hypervolume). Ctrl-C stops after the running
-    /// generation (saved).
-    #[pyo3(signature = (results, threads = 0, allow_large = false))]
+    /// generation (saved). `evaluator(designs, check)`, if given, evaluates each
+    /// generation's designs (lists of factor values) instead of the pool, returning per
+    /// design what `evaluate` returns: a Dask cluster's map (`jounce.dask`). An exception
+    /// it raises stops the search (the generations before are saved) and is raised here.
+    #[pyo3(signature = (results, threads = 0, allow_large = false, evaluator = None))]
     fn optimize<'py>(
         &self,
         py: Python<'py>,
         results: PathBuf,
         threads: usize,
         allow_large: bool,
+        evaluator: Option<Py<PyAny>>,
     ) -> PyResult<Vec<Bound<'py, PyDict>>> {
         let parquet = results.with_extension("parquet");
+        let raised: std::sync::Mutex<Option<PyErr>> = std::sync::Mutex::new(None);
+        let elsewhere = |designs: &[Vec<f64>], check: bool| {
+            let f = evaluator.as_ref().expect("only given with an evaluator");
+            Python::attach(|py| {
+                let got = f.call1(py, (designs.to_vec(), check)).and_then(|r| outcomes(r.bind(py), designs.len()));
+                got.map_err(|e| {
+                    let text = e.to_string();
+                    raised.lock().expect("not poisoned").get_or_insert(e);
+                    text
+                })
+            })
+        };
         let gens = interruptible(py, |stop| {
-            let opts =
-                jounce_study::optimize::OptimizeOptions { threads, progress: &|_| {}, stop: Some(stop), allow_large };
+            let opts = jounce_study::optimize::OptimizeOptions {
+                threads,
+                progress: &|_| {},
+                stop: Some(stop),
+                allow_large,
+                evaluator: evaluator.as_ref().map(|_| &elsewhere as &jounce_study::optimize::Evaluator),
+            };
             self.study.optimize(&results, &parquet, &opts)
-        })?
-        .map_err(study_error)?;
+        })?;
+        if let (Err(_), Some(e)) = (&gens, raised.lock().expect("not poisoned").take()) {
+            return Err(e);
+        }
+        let gens = gens.map_err(study_error)?;
         gens.iter()
             .map(|g| {
                 let d = PyDict::new(py);
@@ -742,6 +795,39 @@ impl PyStudy {
                 Ok(d)
             })
             .collect()
+    }
+
+    /// Evaluates designs of a search (lists of factor values, in the factors' order)
+    /// here, one after another, in its scenarios or (`check`) its final check's: per
+    /// design `(outputs, None, None)` or `(None, kind, message)` with kind `infeasible`,
+    /// `numerical` or `defect` — what a search's evaluator returns (a Dask task's batch).
+    #[allow(clippy::type_complexity)]
+    #[pyo3(signature = (designs, check = false, allow_large = false))]
+    fn evaluate(
+        &self,
+        py: Python<'_>,
+        designs: Vec<Vec<f64>>,
+        check: bool,
+        allow_large: bool,
+    ) -> PyResult<Vec<(Option<Vec<f64>>, Option<&'static str>, Option<String>)>> {
+        let n = self.study.factors.len();
+        if let Some((i, d)) = designs.iter().enumerate().find(|(_, d)| d.len() != n) {
+            return Err(refused::<StudyError_>(
+                &format!("designs[{i}]"),
+                format!("{d:?}"),
+                format!("{} values for the study's {n} factors", d.len()),
+            ));
+        }
+        Ok(py.detach(|| {
+            self.study
+                .evaluate_designs(&designs, check, allow_large)
+                .into_iter()
+                .map(|o| match o {
+                    Ok(v) => (Some(v), None, None),
+                    Err(f) => (None, Some(f.kind()), Some(f.message().to_string())),
+                })
+                .collect()
+        }))
     }
 
     /// Runs the given designs here (a Dask task's batch): per design (index, outputs or

@@ -262,6 +262,82 @@ def test_a_search_runs_like_the_cli_and_reads_as_a_study(tmp_path):
     assert all(g["resumed"] == 6 for g in s.optimize(ours))
 
 
+SEARCH_ON_ROADS = """
+outputs = ["mean:wk_rms.driver", "max:tire_dynamic.max"]
+[case]
+model = "quarter"
+t_end = 1.5
+skip = 0.2
+speed_kmh = 80.0
+[case.road]
+left = { type = "iso8608", class = "C", length = 60.0, seed = 1 }
+[[seats]]
+name = "driver"
+x = 0.0
+[[factors]]
+key = "front.damper.c"
+range = [500.0, 8000.0]
+scale = "log"
+[scenarios]
+vary = [{ key = "road.left.seed", values = [1, 2] }]
+check = [{ key = "road.left.seed", values = [3] }]
+[optimizer]
+type = "nsga2"
+population = 6
+generations = 2
+seed = 3
+minimize = ["mean:wk_rms.driver", "max:tire_dynamic.max"]
+"""
+
+
+def test_a_search_evaluated_on_a_dask_cluster_is_the_cli_search_byte_for_byte(tmp_path):
+    distributed = pytest.importorskip("distributed")
+    from jounce.dask import optimize_study
+
+    study = tmp_path / "search.toml"
+    study.write_text(SEARCH_ON_ROADS)
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster:
+        with distributed.Client(cluster) as client:
+            gens = optimize_study(study, client, tmp_path / "dask.csv", batch=4)
+    assert [g["evaluations"] for g in gens] == [6, 12, 18]
+    cli_out = tmp_path / "cli.csv"
+    run_cli("study", "optimize", study, "-o", cli_out)
+    for tail in ["", ".convergence.csv", ".check.csv"]:
+        ours, theirs = Path(str(tmp_path / "dask.csv") + tail), Path(str(cli_out) + tail)
+        assert ours.read_bytes() == theirs.read_bytes(), tail
+    assert (tmp_path / "dask.parquet").read_bytes() == cli_out.with_suffix(".parquet").read_bytes()
+
+
+def test_a_search_evaluator_that_raises_stops_the_search_with_its_exception(tmp_path):
+    study = tmp_path / "search.toml"
+    study.write_text(SEARCH_ON_ROADS)
+    s = jounce.Study(study)
+    calls = []
+
+    def flaky(designs, check):
+        calls.append(len(designs))
+        if len(calls) == 2:
+            raise RuntimeError("worker lost")
+        return s.evaluate(designs, check)
+
+    with pytest.raises(RuntimeError, match="worker lost"):
+        s.optimize(tmp_path / "flaky.csv", evaluator=flaky)
+    # Generation 0 was saved: the rerun on this machine's threads resumes it, to the
+    # bytes of an uninterrupted search.
+    gens = s.optimize(tmp_path / "flaky.csv")
+    assert [g["resumed"] for g in gens] == [6, 0, 0]
+    s.optimize(tmp_path / "whole.csv")
+    assert (tmp_path / "flaky.csv").read_bytes() == (tmp_path / "whole.csv").read_bytes()
+    # A failed design crosses with its kind; an unknown kind is refused by name.
+    outputs, kind, message = s.evaluate([[-100.0]])[0]
+    assert outputs is None and kind == "infeasible" and "front.damper.c" in message, message
+    assert s.evaluate([[900.0]])[0][1:] == (None, None)
+    with pytest.raises(jounce.StudyError, match="outcome\\[0\\].kind"):
+        s.optimize(tmp_path / "bad.csv", evaluator=lambda d, c: [(None, "oops", "x")] * len(d))
+    with pytest.raises(jounce.StudyError, match="designs\\[0\\]"):
+        s.evaluate([[1.0, 2.0]])
+
+
 def test_the_dask_recipe_on_a_local_cluster_is_the_cli_table_byte_for_byte(tmp_path):
     distributed = pytest.importorskip("distributed")
     from jounce.dask import run_study

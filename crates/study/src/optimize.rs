@@ -145,7 +145,16 @@ pub struct OptimizeOptions<'a> {
     pub stop: Option<&'a AtomicBool>,
     /// Run designs beyond the cost guards.
     pub allow_large: bool,
+    /// Evaluates a generation's designs elsewhere (a Dask cluster, from Python) instead
+    /// of on the pool: given the designs' factor values and whether they are the final
+    /// check's (`[scenarios] check`), their outcomes in order, each as
+    /// [`Study::evaluate_designs`] gives it there. An evaluator that fails (a cluster
+    /// lost) stops the search as a defect does; the generations before it are saved.
+    pub evaluator: Option<&'a Evaluator<'a>>,
 }
+
+/// A generation's designs evaluated elsewhere ([`OptimizeOptions::evaluator`]).
+pub type Evaluator<'a> = dyn Fn(&[Vec<f64>], bool) -> Result<Vec<Result<Vec<f64>, Failure>>, String> + Sync + 'a;
 
 impl Study {
     /// Runs the optimisation of `[optimizer]` into `results` (CSV) and `parquet`,
@@ -207,9 +216,15 @@ impl Study {
                 return Err(StudyError::Stopped { done: evaluations, total: n * (spec.generations + 1) });
             }
             let todo: Vec<usize> = (0..n).filter(|&k| found[k].is_none()).collect();
-            let ran: Vec<(usize, Result<Vec<f64>, Failure>)> = pool.install(|| {
-                todo.par_iter().map(|&k| (k, guarded(|| evaluate(self, &designs[k], opts.allow_large, None)))).collect()
-            });
+            let asked: Vec<Vec<f64>> = todo.iter().map(|&k| designs[k].clone()).collect();
+            let ran = match self.run_generation(&asked, false, &pool, opts) {
+                Ok(ran) => ran,
+                Err(reason) => {
+                    journal.finish(results, &table)?;
+                    return Err(bad(format!("generation {g}'s designs could not be evaluated: {reason}")));
+                }
+            };
+            let ran: Vec<(usize, Result<Vec<f64>, Failure>)> = todo.iter().copied().zip(ran).collect();
             let mut rows = vec![];
             let mut defect = None;
             for (k, outcome) in ran {
@@ -269,7 +284,7 @@ impl Study {
         write_atomic(parquet, &table.to_parquet(parquet)?)?;
         write_atomic(&convergence_path(results), convergence_csv(&reports).as_bytes())?;
         if !self.check.is_empty() {
-            let check = self.check_front(&nsga, &table, &pool, opts.allow_large)?;
+            let check = self.check_front(&nsga, &table, &pool, opts).map_err(bad)?;
             write_atomic(&check_path(results), &check.to_csv())?;
         }
         Ok(reports)
@@ -283,10 +298,8 @@ impl Study {
         nsga: &Search,
         table: &Results,
         pool: &rayon::ThreadPool,
-        allow_large: bool,
-    ) -> Result<Results, StudyError> {
-        let mut checked = self.clone();
-        checked.scenarios = self.check.clone();
+        opts: &OptimizeOptions,
+    ) -> Result<Results, String> {
         let bits = |x: &[f64]| x.iter().map(|v| v.to_bits()).collect::<Vec<u64>>();
         let mut designs: Vec<(usize, Vec<f64>)> = nsga
             .front()
@@ -299,17 +312,78 @@ impl Study {
             .collect();
         designs.sort_by_key(|d| d.0);
         designs.dedup_by_key(|d| d.0);
-        let rows: Vec<Row> = pool.install(|| {
-            designs
-                .par_iter()
-                .map(|(design, values)| Row {
-                    design: *design,
-                    factors: values.clone(),
-                    outcome: guarded(|| evaluate(&checked, values, allow_large, None)).map_err(|f| f.to_string()),
-                })
-                .collect()
-        });
+        let values: Vec<Vec<f64>> = designs.iter().map(|d| d.1.clone()).collect();
+        let ran = self.run_generation(&values, true, pool, opts)?;
+        let rows = designs
+            .into_iter()
+            .zip(ran)
+            .map(|((design, factors), outcome)| Row { design, factors, outcome: outcome.map_err(|f| f.to_string()) })
+            .collect();
         Ok(Results { rows, ..self.empty_table() })
+    }
+
+    /// Designs of a search evaluated by the options' evaluator, or on the pool; an
+    /// evaluator that gives another count of outcomes is refused.
+    fn run_generation(
+        &self,
+        designs: &[Vec<f64>],
+        check: bool,
+        pool: &rayon::ThreadPool,
+        opts: &OptimizeOptions,
+    ) -> Result<Vec<Result<Vec<f64>, Failure>>, String> {
+        let Some(evaluator) = opts.evaluator else {
+            let study = if check { &self.checked() } else { self };
+            return Ok(pool.install(|| {
+                designs.par_iter().map(|x| guarded(|| evaluate(study, x, opts.allow_large, None))).collect()
+            }));
+        };
+        let ran = evaluator(designs, check)?;
+        if ran.len() != designs.len() {
+            return Err(format!("the evaluator gave {} outcomes for {} designs", ran.len(), designs.len()));
+        }
+        Ok(ran)
+    }
+
+    /// The study whose scenarios are the final check's.
+    fn checked(&self) -> Study {
+        let mut checked = self.clone();
+        checked.scenarios = self.check.clone();
+        checked
+    }
+
+    /// Designs of a search (factor values, in the factors' order) evaluated here, one
+    /// after another, in its scenarios or (`check`) in the final check's: what a search's
+    /// [`OptimizeOptions::evaluator`] runs on a cluster's worker. The same outcomes, bit
+    /// for bit, as the search's own pool gives.
+    pub fn evaluate_designs(
+        &self,
+        designs: &[Vec<f64>],
+        check: bool,
+        allow_large: bool,
+    ) -> Vec<Result<Vec<f64>, Failure>> {
+        let study = if check { &self.checked() } else { self };
+        designs.iter().map(|x| guarded(|| evaluate(study, x, allow_large, None))).collect()
+    }
+
+    /// The rows (indices into `t.rows`) no other row dominates over the output columns
+    /// `cols`, each minimised — for a search (`[optimizer]`), as it searched: its
+    /// maximised objectives maximised, and only the designs that keep its constraints
+    /// (constrained domination's feasible front). What `study pareto` and `study plot`
+    /// draw, and docs/dampers.md's tables read.
+    pub fn front(&self, t: &Results, cols: &[usize]) -> Vec<usize> {
+        let opt = self.optimizer.as_ref();
+        let sign = |c: usize| opt.and_then(|o| o.objectives.iter().find(|&&(k, _)| k == c)).map_or(1.0, |&(_, g)| g);
+        let pts: Vec<Vec<f64>> = t
+            .rows
+            .iter()
+            .map(|r| match &r.outcome {
+                Ok(v) if opt.is_none_or(|o| o.outcome(&r.outcome).is_feasible()) => {
+                    cols.iter().map(|&c| sign(c) * v[c]).collect()
+                }
+                _ => vec![f64::NAN; cols.len()],
+            })
+            .collect();
+        crate::pareto::pareto_front(&pts)
     }
 
     /// The rows of a results file and its journal, its identity checked, before any

@@ -64,7 +64,7 @@ fn optimize(
             stop.store(true, Ordering::Relaxed);
         }
     };
-    let opts = OptimizeOptions { threads, progress: &progress, stop: Some(&stop), allow_large: false };
+    let opts = OptimizeOptions { threads, progress: &progress, stop: Some(&stop), allow_large: false, evaluator: None };
     s.optimize(&dir.join(format!("{name}.csv")), &dir.join(format!("{name}.parquet")), &opts)
 }
 
@@ -123,6 +123,58 @@ fn a_search_is_rows_of_its_table_the_same_for_any_thread_count_and_after_a_stop(
     let other = study(&SEARCH.replace("seed = 5", "seed = 6")).unwrap();
     let e = optimize(&other, d, "one", 1, None).unwrap_err().to_string();
     assert!(e.contains("optimizer"), "{e}");
+}
+
+/// A search whose designs are evaluated elsewhere (as Python hands them to a Dask
+/// cluster): the same bytes as the pool's; an evaluator that fails, or that loses a
+/// design, stops the search with the generations before it saved, and a rerun on the
+/// pool resumes from them.
+#[test]
+fn an_evaluator_elsewhere_gives_the_pools_bytes_and_its_failure_stops_the_search() {
+    let s = study(SEARCH).unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    optimize(&s, d, "pool", 1, None).unwrap();
+    let calls = std::sync::Mutex::new(vec![]);
+    let run = |evaluator: &jounce_study::optimize::Evaluator, name: &str| {
+        let opts = OptimizeOptions {
+            threads: 1,
+            progress: &|_| {},
+            stop: None,
+            allow_large: false,
+            evaluator: Some(evaluator),
+        };
+        s.optimize(&d.join(format!("{name}.csv")), &d.join(format!("{name}.parquet")), &opts)
+    };
+    let elsewhere = |x: &[Vec<f64>], check: bool| {
+        calls.lock().unwrap().push((x.len(), check));
+        // Cut in two batches, the second first, as a cluster may return them.
+        let (a, b) = x.split_at(x.len() / 2);
+        let later = s.evaluate_designs(b, check, false);
+        Ok([s.evaluate_designs(a, check, false), later].concat())
+    };
+    let reports = run(&elsewhere, "elsewhere").unwrap();
+    assert_eq!(files(d, "elsewhere"), files(d, "pool"));
+    // Four generations of 8, all asked of the evaluator (SEARCH has no check).
+    assert_eq!(*calls.lock().unwrap(), vec![(8, false); 4]);
+    assert_eq!(reports.len(), 4);
+
+    // Lost on the third generation: refused, the first two saved; the pool resumes them.
+    let flaky = |x: &[Vec<f64>], check: bool| {
+        if calls.lock().unwrap().len() == 6 {
+            return Err("worker lost".to_string());
+        }
+        elsewhere(x, check)
+    };
+    let e = run(&flaky, "flaky").unwrap_err().to_string();
+    assert!(e.contains("generation 2") && e.contains("worker lost"), "{e}");
+    let resumed = optimize(&s, d, "flaky", 2, None).unwrap();
+    assert_eq!(resumed.iter().map(|g| g.resumed).collect::<Vec<_>>(), [8, 8, 0, 0]);
+    assert_eq!(files(d, "flaky"), files(d, "pool"));
+    // Negative control: an evaluator that drops a design is refused, not read short.
+    let short = |x: &[Vec<f64>], check: bool| Ok(s.evaluate_designs(&x[1..], check, false));
+    let e = run(&short, "short").unwrap_err().to_string();
+    assert!(e.contains("7 outcomes for 8 designs"), "{e}");
 }
 
 #[test]

@@ -98,8 +98,13 @@ pub(crate) fn study(what: StudyCommand) -> Result<()> {
                 ));
             };
             let stop = stop_on_interrupt();
-            let opts =
-                jounce_study::optimize::OptimizeOptions { threads, progress: &report, stop: Some(&stop), allow_large };
+            let opts = jounce_study::optimize::OptimizeOptions {
+                threads,
+                progress: &report,
+                stop: Some(&stop),
+                allow_large,
+                evaluator: None,
+            };
             let gens = s.optimize(&results, &parquet, &opts)?;
             let check = if s.check.is_empty() {
                 String::new()
@@ -291,24 +296,11 @@ fn objectives_or_default(s: &Study, given: Vec<String>) -> Result<Vec<String>> {
     Ok(obj)
 }
 
-/// The rows (indices into `t.rows`) no other row dominates over `obj`, each minimised.
-/// For a search (`[optimizer]`), as it searched: its maximised objectives maximised, and
-/// only the designs that keep its constraints.
+/// The rows (indices into `t.rows`) no other row dominates over `obj` (as
+/// [`Study::front`] takes them).
 fn front(s: &Study, t: &Results, obj: &[String]) -> Vec<usize> {
     let cols: Vec<usize> = obj.iter().map(|o| t.outputs.iter().position(|n| n == o).expect("checked")).collect();
-    let opt = s.optimizer.as_ref();
-    let sign = |c: usize| opt.and_then(|o| o.objectives.iter().find(|&&(k, _)| k == c)).map_or(1.0, |&(_, g)| g);
-    let pts: Vec<Vec<f64>> = t
-        .rows
-        .iter()
-        .map(|r| match &r.outcome {
-            Ok(v) if opt.is_none_or(|o| o.outcome(&r.outcome).is_feasible()) => {
-                cols.iter().map(|&c| sign(c) * v[c]).collect()
-            }
-            _ => vec![f64::NAN; cols.len()],
-        })
-        .collect();
-    jounce_study::pareto::pareto_front(&pts)
+    s.front(t, &cols)
 }
 
 fn factor_index(s: &Study, key: &str, option: &str) -> Result<usize> {
