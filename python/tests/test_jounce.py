@@ -270,7 +270,7 @@ t_end = 1.5
 skip = 0.2
 speed_kmh = 80.0
 [case.road]
-left = { type = "iso8608", class = "C", length = 60.0, seed = 1 }
+left = { type = "iso8608", class = "C", length = 100.0, seed = 1 }
 [[seats]]
 name = "driver"
 x = 0.0
