@@ -1140,3 +1140,50 @@ fn ride_reports_a_config_seat_and_its_health_guidance() {
         assert!(stderr(&o).contains(key), "{key}: {}", stderr(&o));
     }
 }
+
+/// An ISO 8608 surface under the full car (a track and its coherent parallel one) written
+/// by `jounce road` as an OpenCRG file and read back as two `crg` tracks gives the same
+/// run, bit for bit (KDBI keeps the heights' bits; the tracks are the long sections at
+/// v = ±half the track width). Negative control: the tracks swapped is another run.
+#[test]
+fn a_road_written_as_opencrg_reproduces_the_full_cars_run_bitwise() {
+    let generated = edit(
+        &example_config(),
+        "left = {",
+        "left = { type = \"iso8608\", class = \"C\", length = 200.0, seed = 7 }\nright = { type = \"iso8608_parallel\" }",
+    );
+    let (dir, cfg, out) = config(&generated);
+    let road = dir.path().join("surface.crg");
+    let o = jounce(&["road", "--model", "full", "--config", cfg.to_str().unwrap(), "-o", road.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = String::from_utf8_lossy(&std::fs::read(&road).unwrap()).into_owned();
+    assert!(text.starts_with("$CT") && text.contains("#:KDBI"), "an OpenCRG header");
+    let half = 0.5 * 1.539; // the example config's track_front [m]
+    let crg = |l: f64, r: f64| {
+        format!("left = {{ type = \"crg\", path = \"surface.crg\", v = {l} }}\nright = {{ type = \"crg\", path = \"surface.crg\", v = {r} }}")
+    };
+    let run = |name: &str, text: &str| {
+        let c = dir.path().join(format!("{name}.toml"));
+        std::fs::write(&c, text).unwrap();
+        let o = dir.path().join(format!("{name}.csv"));
+        let r = jounce(&[
+            "simulate",
+            "--model",
+            "full",
+            "--config",
+            c.to_str().unwrap(),
+            "--t-end",
+            "3",
+            "-o",
+            o.to_str().unwrap(),
+        ]);
+        assert!(r.status.success(), "{}", stderr(&r));
+        std::fs::read(o).unwrap()
+    };
+    let generated_run = run("generated", &generated);
+    let read_back = run("crg", &edit(&edit(&generated, "right = {", ""), "left = {", &crg(half, -half)));
+    assert!(generated_run.len() > 1000 && generated_run == read_back, "the runs differ");
+    let swapped = run("swapped", &edit(&edit(&generated, "right = {", ""), "left = {", &crg(-half, half)));
+    assert_ne!(swapped, generated_run);
+    let _ = out;
+}

@@ -11,7 +11,8 @@ fn iso(class: &str, seed: u64) -> ProfileSpec {
 }
 
 /// Every road kind: flat, sine, bump, smooth step, ISO 8608, a parallel ISO 8608 track,
-/// and a road file (written here: a 2 cm, 4 m swell sampled every 5 cm).
+/// a road file (written here: a 2 cm, 4 m swell sampled every 5 cm) and a track on an
+/// OpenCRG surface (the same swell, as a grid).
 fn roads(dir: &std::path::Path) -> Vec<(&'static str, RoadSpec)> {
     let file = dir.join("road.csv");
     let mut csv = String::from("station [m],height [mm]\n");
@@ -20,6 +21,16 @@ fn roads(dir: &std::path::Path) -> Vec<(&'static str, RoadSpec)> {
         csv += &format!("{x},{}\n", 10.0 * (1.0 - (2.0 * std::f64::consts::PI * x / 4.0).cos()));
     }
     std::fs::write(&file, csv).unwrap();
+    // And an OpenCRG surface: the swell across a 2-m wide grid, tilted 1 % to the left
+    // (so the track at v = 0.4 m is 4 mm above the reference line's swell).
+    let surface = dir.join("road.crg");
+    let swell: Vec<f64> =
+        (0..=2000).map(|i| 0.01 * (1.0 - (2.0 * std::f64::consts::PI * 0.05 * i as f64 / 4.0).cos())).collect();
+    let tilted: Vec<Vec<f64>> =
+        [-1.0, 0.0, 1.0].iter().map(|&v| swell.iter().map(|z| z + 0.01 * v).collect()).collect();
+    let tracks: Vec<&[f64]> = tilted.iter().map(|t| t.as_slice()).collect();
+    let crg = jounce_roads::crg::Crg::from_tracks(0.0, 0.05, vec![-1.0, 0.0, 1.0], &tracks).unwrap();
+    std::fs::write(&surface, crg.to_bytes(jounce_roads::crg::Format::Ldfi, "a swell, tilted")).unwrap();
     let one = |p: ProfileSpec| RoadSpec { left: p, right: None };
     vec![
         ("flat", one(ProfileSpec::Flat {})),
@@ -32,6 +43,7 @@ fn roads(dir: &std::path::Path) -> Vec<(&'static str, RoadSpec)> {
             RoadSpec { left: iso("C", 1), right: Some(ProfileSpec::Iso8608Parallel { track_width: None }) },
         ),
         ("file", one(ProfileSpec::File { path: file.to_string_lossy().into_owned(), column: None, footprint: None })),
+        ("crg", one(ProfileSpec::Crg { path: surface.to_string_lossy().into_owned(), v: 0.4, footprint: None })),
     ]
 }
 

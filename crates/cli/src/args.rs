@@ -90,7 +90,9 @@ pub(crate) enum Command {
         exposure_h: Option<f64>,
     },
     /// Writes a case's sampled road (generated or read) as a road file (CSV: station,
-    /// left and right heights), which a config can name to run the same road again.
+    /// left and right heights), which a config can name to run the same road again; to a
+    /// `.crg` path, as an ASAM OpenCRG surface (binary KDBI, the tracks at ±half the front
+    /// track width).
     Road {
         #[command(flatten)]
         case: CaseArgs,

@@ -7,6 +7,7 @@
 //! estimate that checks them ([`spectrum`]). The core
 //! depends on none of it (no FFT, no CSV in `jounce-mbd`).
 
+pub mod crg;
 pub mod envelope;
 pub mod file;
 pub mod iso8608;

@@ -223,10 +223,10 @@ impl VehicleSpec {
         Ok(spec)
     }
 
-    /// Road files named relative to the config are read from `dir`.
+    /// Road and CRG files named relative to the config are read from `dir`.
     fn resolve_road_files(&mut self, dir: &std::path::Path) {
         for track in std::iter::once(&mut self.road.left).chain(self.road.right.as_mut()) {
-            if let ProfileSpec::File { path: p, .. } = track {
+            if let ProfileSpec::File { path: p, .. } | ProfileSpec::Crg { path: p, .. } = track {
                 if std::path::Path::new(p.as_str()).is_relative() {
                     *p = dir.join(&*p).display().to_string();
                 }

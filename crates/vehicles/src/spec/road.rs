@@ -65,6 +65,19 @@ pub enum ProfileSpec {
         #[serde(default, skip_serializing_if = "Option::is_none")]
         footprint: Option<f64>,
     },
+    /// A wheel track on an ASAM OpenCRG road surface (`jounce_roads::crg`): the line at
+    /// `v` across the reference line, its station the distance along it from the
+    /// surface's first cross section; a relative `path` is taken from the config file's
+    /// folder.
+    Crg {
+        /// The `.crg` file (text LRFI/LDFI or binary KRBI/KDBI).
+        path: String,
+        /// Lateral offset of the track from the reference line, positive left \[m\].
+        v: f64,
+        /// Tire footprint \[m\] (enveloping, as for a road file).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        footprint: Option<f64>,
+    },
     /// An ISO 8608 random road (`jounce_roads::iso8608`): give `class` (A–H) or `gd_n0`.
     Iso8608 {
         /// Road class, `"A"` to `"H"`.
@@ -215,6 +228,30 @@ impl ProfileSpec {
                     ))
                 })?;
                 Profile::Sampled(enveloped(road, footprint, key)?)
+            }
+            ProfileSpec::Crg { ref path, v, footprint } => {
+                if !v.is_finite() {
+                    return Err(ConfigError::Invalid(jounce_mbd::ParamError::new(
+                        format!("{key}.v"),
+                        v,
+                        "must be a finite lateral offset [m]",
+                    )));
+                }
+                let crg = jounce_roads::crg::read(std::path::Path::new(path)).map_err(|e| {
+                    ConfigError::Invalid(jounce_mbd::ParamError::new(
+                        format!("{key}.path"),
+                        path.clone(),
+                        e.to_string(),
+                    ))
+                })?;
+                let track = crg.track(v).map_err(|e| {
+                    ConfigError::Invalid(jounce_mbd::ParamError::new(
+                        format!("{key}.v"),
+                        v,
+                        format!("{path}: {}", e.reason),
+                    ))
+                })?;
+                Profile::Sampled(enveloped(track, footprint, key)?)
             }
             ProfileSpec::Iso8608Parallel { .. } => {
                 return Err(ConfigError::Invalid(jounce_mbd::ParamError::new(
