@@ -24,8 +24,8 @@
 //! **Outside the grid** each direction has a border mode (`$ROAD_CRG_OPTS`
 //! `BORDER_MODE_U`/`_V`, default 2) and an offset (`BORDER_OFFSET_U`/`_V`, default 0):
 //! 0 refuses (NaN), 1 gives the offset alone (zero), 2 keeps the border's value (plus the
-//! offset), 3 repeats the grid, 4 reflects it (each plus the offset). The `u` border
-//! decides where both are crossed.
+//! offset), 3 repeats the grid, 4 reflects it (without the offset, as the OpenCRG C API
+//! evaluates). The `u` border decides where both are crossed.
 //!
 //! **NaN cells** (a scan's ragged edges) are treated when the file is read, by
 //! `$ROAD_CRG_MODS` `GRID_NAN_MODE` (default 2 — unless the file has a `$ROAD_CRG_MODS`
@@ -35,12 +35,26 @@
 //! the right edge, the first valid one on their left, plus the offset. The modifiers
 //! `SCALE_Z_GRID`, `SCALE_SLOPE` and `SCALE_BANKING` scale the grid, slope and banking.
 //!
+//! **Placed in z.** The surface is then shifted so that its reference point — at
+//! `REFPOINT_U` (or `REFPOINT_U_FRACTION` of the length, plus `REFPOINT_U_OFFSET`;
+//! default: the first cross section) and `REFPOINT_V` (or the fraction of the width, plus
+//! the offset; default 0) — lies at `REFPOINT_Z` (default 0). That is a default modifier:
+//! a file without a `$ROAD_CRG_MODS` block has its reference line's start at z = 0 (a
+//! scan's absolute heights come down to the road), and one with a block keeps its heights
+//! unless the block names a reference point; `REFLINE_OFFSET_Z` adds a plain offset
+//! instead.
+//!
 //! **Not read**, refused by name: file references (`$ROAD_CRG_FILE`), the smoothing
-//! options (`BORDER_SMOOTH_UBEG`/`_UEND`) and the modifiers that move or bend the
-//! reference line (`SCALE_LENGTH`, `SCALE_WIDTH`, `SCALE_CURVATURE`, `REFLINE_OFFSET_*`,
-//! `REFPOINT_*`). The reference line's heading (`reference line phi`, x and y) places the
-//! road in the plane, which a vertical-dynamics run does not need: a wheel track is a
-//! line of constant `v`, its station the distance along the reference line.
+//! options (`BORDER_SMOOTH_UBEG`/`_UEND`) and the modifiers that stretch the grid or bend
+//! the reference line (`SCALE_LENGTH`, `SCALE_WIDTH`, `SCALE_CURVATURE`). The reference
+//! line's heading (`reference line phi`, x and y, `REFPOINT_X`/`_Y`/`_PHI`,
+//! `REFLINE_OFFSET_X`/`_Y`/`_PHI`) places the road in the plane, which a
+//! vertical-dynamics run does not need: a wheel track is a line of constant `v`, its
+//! station the distance along the reference line.
+//!
+//! The ASAM reference implementation (the OpenCRG C API) holds the grid in single
+//! precision; this reader keeps what the file holds in double, so its elevations differ
+//! from the C API's by the grid's single-precision rounding (below 1e-7 of a value).
 //!
 //! Every refusal names the file, the line (where there is one) and the reason.
 
@@ -65,9 +79,9 @@ pub enum BorderMode {
     ExZero,
     /// 2: the value at the border (the default), plus the offset.
     ExKeep,
-    /// 3: the grid repeated, plus the offset.
+    /// 3: the grid repeated (no offset).
     Repeat,
-    /// 4: the grid reflected at its borders, plus the offset.
+    /// 4: the grid reflected at its borders (no offset).
     Reflect,
 }
 
@@ -144,6 +158,11 @@ struct Header {
     nan_mode: Option<f64>,
     nan_offset: Option<f64>,
     scale: [Option<f64>; 3],
+    /// REFPOINT_U, _U_FRACTION, _U_OFFSET, _V, _V_FRACTION, _V_OFFSET, _Z; and whether
+    /// any reference-point modifier (those, or _X, _Y, _PHI) is given.
+    refpoint: [Option<f64>; 7],
+    refpoint_given: bool,
+    refline_offset_z: Option<f64>,
 }
 
 /// What a `D:` channel holds.
@@ -438,7 +457,41 @@ pub fn parse(bytes: &[u8], name: &str) -> Result<Crg, CrgError> {
     };
     let border_u = (mode(h.border[0].0, "BORDER_MODE_U")?, h.border[0].1.unwrap_or(0.0));
     let border_v = (mode(h.border[1].0, "BORDER_MODE_V")?, h.border[1].1.unwrap_or(0.0));
-    Ok(Crg { u_first: h.start_u.unwrap_or(0.0), u_increment: inc, nu, v, z, z_ref, bank, border_u, border_v })
+    let mut crg =
+        Crg { u_first: h.start_u.unwrap_or(0.0), u_increment: inc, nu, v, z, z_ref, bank, border_u, border_v };
+    // The surface placed in z: by its reference point (by default — without a
+    // $ROAD_CRG_MODS block — the reference line's start, brought to z = 0), or by a plain
+    // REFLINE_OFFSET_Z.
+    let shift = if !h.mods_block || h.refpoint_given {
+        let [u_at, u_frac, u_off, v_at, v_frac, v_off, z_to] = h.refpoint;
+        let u = match (u_at, u_frac) {
+            (_, Some(f)) => crg.u_first + f * (crg.u_last() - crg.u_first) + u_off.unwrap_or(0.0),
+            (Some(u), None) => u,
+            (None, None) => crg.u_first,
+        };
+        let (v_lo, v_hi) = (crg.v[0], crg.v[crg.v.len() - 1]);
+        let v = match (v_at, v_frac) {
+            (_, Some(f)) => v_lo + f * (v_hi - v_lo) + v_off.unwrap_or(0.0),
+            (Some(v), None) => v,
+            (None, None) => 0.0,
+        };
+        let from = crg.elevation(u, v);
+        if !from.is_finite() {
+            return Err(fail(
+                None,
+                "REFPOINT",
+                &format!("u = {u}, v = {v}"),
+                "the reference point is not on the surface (a NaN cell, or beyond a border of mode 0)".into(),
+            ));
+        }
+        z_to.unwrap_or(0.0) - from
+    } else {
+        h.refline_offset_z.unwrap_or(0.0)
+    };
+    if shift != 0.0 {
+        crg.z_ref.iter_mut().for_each(|z| *z += shift);
+    }
+    Ok(crg)
 }
 
 /// Whether a format's last record is padded (with NaN) past the data.
@@ -533,15 +586,35 @@ fn keyword(h: &mut Header, block: Block, key: &str, v: f64) -> Result<(), Option
         (Block::Mods, "SCALE_Z_GRID") => &mut h.scale[0],
         (Block::Mods, "SCALE_SLOPE") => &mut h.scale[1],
         (Block::Mods, "SCALE_BANKING") => &mut h.scale[2],
-        (Block::Mods, k)
-            if ["SCALE_LENGTH", "SCALE_WIDTH", "SCALE_CURVATURE"].contains(&k)
-                || k.starts_with("REFLINE_")
-                || k.starts_with("REFPOINT_") =>
-        {
-            return unsupported("a modifier that moves or stretches the reference line")
+        (Block::Mods, "REFPOINT_U") => &mut h.refpoint[0],
+        (Block::Mods, "REFPOINT_U_FRACTION") => &mut h.refpoint[1],
+        (Block::Mods, "REFPOINT_U_OFFSET") => &mut h.refpoint[2],
+        (Block::Mods, "REFPOINT_V") => &mut h.refpoint[3],
+        (Block::Mods, "REFPOINT_V_FRACTION") => &mut h.refpoint[4],
+        (Block::Mods, "REFPOINT_V_OFFSET") => &mut h.refpoint[5],
+        (Block::Mods, "REFPOINT_Z") => &mut h.refpoint[6],
+        (Block::Mods, "REFLINE_OFFSET_Z") => &mut h.refline_offset_z,
+        // Where the road lies in the plane: nothing a u-v evaluation reads.
+        (Block::Mods, "REFPOINT_X" | "REFPOINT_Y" | "REFPOINT_PHI") => {
+            h.refpoint_given = true;
+            return Ok(());
+        }
+        (
+            Block::Mods,
+            "REFLINE_OFFSET_X"
+            | "REFLINE_OFFSET_Y"
+            | "REFLINE_OFFSET_PHI"
+            | "REFLINE_ROTCENTER_X"
+            | "REFLINE_ROTCENTER_Y",
+        ) => return Ok(()),
+        (Block::Mods, "SCALE_LENGTH" | "SCALE_WIDTH" | "SCALE_CURVATURE") => {
+            return unsupported("a modifier that stretches the grid or bends the reference line")
         }
         _ => return Err(None),
     };
+    if key.starts_with("REFPOINT_") && key != "REFPOINT_U_OFFSET" && key != "REFPOINT_V_OFFSET" {
+        h.refpoint_given = true;
+    }
     if key.starts_with("GRID_NAN_MODE") && ![0.0, 1.0, 2.0].contains(&v) {
         return Err(Some("must be 0 (keep), 1 (set to the offset) or 2 (keep the last value)".into()));
     }
@@ -667,7 +740,11 @@ impl Crg {
             if !out {
                 return Some(x);
             }
-            offset += off;
+            // The offset marks a border kept or zeroed; a repeated or reflected grid
+            // goes on without it (as the OpenCRG C API evaluates).
+            if matches!(mode, BorderMode::ExZero | BorderMode::ExKeep) {
+                offset += off;
+            }
             let span = hi - lo;
             Some(match mode {
                 BorderMode::None => return None,

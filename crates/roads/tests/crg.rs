@@ -121,16 +121,21 @@ fn the_banked_sample_tilts_by_its_banking_held_at_the_edges() {
 fn border_modes_are_the_manuals() {
     // handmade_vtest: every cross section 0, 0, 2.22, 3.33, 4.44, 5.56, 5.56 across v =
     // −1.5…1.5; v = 2.0 is 0.5 beyond the left edge, v = −2.0 beyond the right one.
-    let opts = |mode: u8, offset: f64| {
+    let opts = |mode: u8, offset: f64| -> Crg {
         with_block("handmade_vtest.crg", &format!("$ROAD_CRG_OPTS\nBORDER_MODE_V = {mode}\nBORDER_OFFSET_V = {offset}"))
     };
     let r = rows("handmade_vtest.crg");
-    let row = &r[4];
+    // Without a $ROAD_CRG_MODS block the default modifiers bring the reference line's
+    // start (u = 0, v = 0: 3.3333333 in the grid) to z = 0: every elevation is the grid's
+    // less 3.3333333 (the OpenCRG C API gives −3.3333333 at (0, −1.5) and 0 at (0, 0)).
+    let shift = -r[0][3];
+    let row: Vec<f64> = r[4].iter().map(|z| z + shift).collect();
     let default = crg::read(&sample("handmade_vtest.crg")).unwrap();
     assert_eq!(default.border_v, (BorderMode::ExKeep, 0.0));
+    assert_eq!(default.elevation(0.0, 0.0), 0.0);
     assert_eq!(default.elevation(4.0, 2.0), row[6]);
     assert!(opts(0, 0.0).elevation(4.0, 2.0).is_nan());
-    assert_eq!(opts(1, 0.1).elevation(4.0, 2.0), 0.1);
+    assert_eq!(opts(1, 0.1).elevation(4.0, 2.0), 0.1, "mode 1: the offset alone");
     assert_eq!(opts(2, 0.1).elevation(4.0, 2.0), row[6] + 0.1);
     assert_eq!(opts(2, 0.1).elevation(4.0, -2.0), row[0] + 0.1);
     // Repeat: v = 2.0 is v = −1.0 of the next copy (period 3 m); −2.0 is 1.0.
@@ -153,9 +158,10 @@ fn border_modes_are_the_manuals() {
     assert!(u(0).elevation(23.0, 0.0).is_nan());
     assert_eq!(u(1).elevation(23.0, 0.0), -1.0);
     assert_eq!(u(2).elevation(23.0, 0.0), plain.elevation(22.0, 0.0) - 1.0);
-    assert!((u(3).elevation(23.0, 0.0) - (plain.elevation(1.0, 0.0) - 1.0)).abs() < TIGHT);
-    assert!((u(4).elevation(23.0, 0.0) - (plain.elevation(21.0, 0.0) - 1.0)).abs() < TIGHT);
-    assert!((u(4).elevation(-1.0, 0.0) - (plain.elevation(1.0, 0.0) - 1.0)).abs() < TIGHT);
+    // Repeated and reflected, the grid goes on without the offset.
+    assert!((u(3).elevation(23.0, 0.0) - plain.elevation(1.0, 0.0)).abs() < TIGHT);
+    assert!((u(4).elevation(23.0, 0.0) - plain.elevation(21.0, 0.0)).abs() < TIGHT);
+    assert!((u(4).elevation(-1.0, 0.0) - plain.elevation(1.0, 0.0)).abs() < TIGHT);
     // The sloped sample with options says what the default is.
     assert_eq!(crg::read(&sample("handmade_sloped_opts.crg")).unwrap(), plain);
 }
@@ -308,4 +314,83 @@ fn the_binary_sample_is_its_floats() {
     let t = c.track(0.3).unwrap();
     assert_eq!(t.stations().len(), 1001);
     assert!((t.stations()[1000] - 10.0).abs() < 1e-9);
+}
+
+/// Elevations the ASAM OpenCRG C API gives for the samples (recorded by the
+/// libopencrg-rs project's oracle, `tests/oracle/*.txt`, Apache 2.0): grid points, points
+/// inside cells, beyond the borders. The C API holds the grid in single precision, so
+/// they match to its rounding: 2e-7 of the value (2⁻²⁴ ≈ 6e-8 of each of the few grid
+/// values a point blends, with margin).
+#[test]
+fn elevations_are_the_c_apis() {
+    let cases: &[(&str, &[(f64, f64, f64)])] = &[
+        (
+            "handmade_vtest.crg",
+            &[
+                (0.0, -1.5, -3.3333332538604736),
+                (0.0, 0.5, 1.1111109256744385),
+                (11.0, -2.25, -3.3333332538604736),
+                (-1.1, 2.25, 2.2222220897674561),
+                (23.1, 0.0, 0.0),
+                (17.888609078893719, 0.75361778307874605, 1.6747060260570699),
+                (3.2792106253929485, -0.54056138814918753, -1.2913839895665307),
+                (10.645532542162357, -0.80601394411922156, -2.4711730568902137),
+                (0.66755558632666046, 0.33596393656263324, 0.746586401094671),
+            ],
+        ),
+        (
+            "handmade_straight.crg",
+            &[
+                (2.0, -0.5, 0.01111110020428896),
+                (6.0, 1.5, 0.022222200408577919),
+                (14.0, 1.5, -0.022222200408577919),
+                (2.2775301542028461, 0.93891973522907124, 0.0040643010453485316),
+                (15.066797295569815, 1.833870243320181, -0.032591110037527904),
+                (9.5005372273738207, -1.7239127221861448, 0.0055495809149614713),
+                (13.180627055596853, 2.0452543542698276, -0.013118065518631265),
+                (6.1058576787849219, -0.0092961561210902488, 2.1868189836098977e-05),
+                (18.298609660285805, -0.3844412435472202, 0.016996951970827172),
+                (-0.14035869158821135, -0.11315631627252154, 0.0),
+            ],
+        ),
+    ];
+    // handmade_straight with both borders reflecting, offsets 0.1 and 0.2 (which a
+    // reflected grid does not add), beyond each border.
+    let reflect: &[(f64, f64, f64)] = &[
+        (8.4406685709677021, -2.0981394568682368, 0.0049949558049118825),
+        (-0.77522077042386917, 0.27232651599791202, 0.0039221564538011178),
+        (17.64428280133022, 2.1683755705218655, 0.0024106972836546348),
+        (3.0180476344740241, -2.245055094126172, 0.011008852471940745),
+        (-0.22661369271884391, 0.31679748490769333, 0.00092258128239035514),
+        (15.133122557510214, 2.1181284435410648, -0.018117988386307786),
+    ];
+    let reflecting = with_block(
+        "handmade_straight.crg",
+        "$ROAD_CRG_OPTS\nBORDER_MODE_U = 4\nBORDER_MODE_V = 4\nBORDER_OFFSET_U = 0.1\nBORDER_OFFSET_V = 0.2",
+    );
+    for &(u, v, z) in reflect {
+        let got = reflecting.elevation(u, v);
+        assert!((got - z).abs() <= 2e-7 * z.abs().max(1e-2), "reflected at ({u}, {v}): {got} against the C API's {z}");
+    }
+    // Kept borders with offsets (0.25 in u, −0.5 in v): each border crossed adds its own.
+    let offsets: &[(f64, f64, f64)] = &[
+        (22.521784495479327, -0.32875744443328925, 0.25),
+        (14.084862247754289, 2.023102935065098, -0.52316511342597116),
+        (-0.20579027650216153, -2.1044337716207067, -0.25),
+        (17.928103419033857, -1.81596129507104, -0.4992011498845394),
+        (9.5365894392303137, -1.5510672253095859, -0.49485099882356226),
+        (7.5982229909385666, 2.0331462467010812, -0.47777779959142208),
+    ];
+    let offset = with_block("handmade_straight.crg", "$ROAD_CRG_OPTS\nBORDER_OFFSET_U = 0.25\nBORDER_OFFSET_V = -0.5");
+    for &(u, v, z) in offsets {
+        let got = offset.elevation(u, v);
+        assert!((got - z).abs() <= 2e-7 * z.abs().max(1e-2), "offset at ({u}, {v}): {got} against the C API's {z}");
+    }
+    for (file, points) in cases {
+        let c = crg::read(&sample(file)).unwrap();
+        for &(u, v, z) in *points {
+            let got = c.elevation(u, v);
+            assert!((got - z).abs() <= 2e-7 * z.abs().max(1e-2), "{file} at ({u}, {v}): {got} against the C API's {z}");
+        }
+    }
 }
