@@ -4,6 +4,9 @@
 //! fields, `*…` for NaN). Then the border modes and NaN modes as the user manual defines
 //! them, the four formats written and read back, and bad files refused by line.
 
+// The C API's elevations are written as it printed them (17 significant digits).
+#![allow(clippy::excessive_precision)]
+
 use std::path::PathBuf;
 
 use jounce_roads::crg::{self, BorderMode, Crg, Format};
@@ -323,7 +326,8 @@ fn the_binary_sample_is_its_floats() {
 /// values a point blends, with margin).
 #[test]
 fn elevations_are_the_c_apis() {
-    let cases: &[(&str, &[(f64, f64, f64)])] = &[
+    type Points = &'static [(f64, f64, f64)];
+    let cases: &[(&str, Points)] = &[
         (
             "handmade_vtest.crg",
             &[
