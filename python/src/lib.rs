@@ -645,11 +645,15 @@ fn interruptible<T: Send>(py: Python<'_>, work: impl FnOnce(&AtomicBool) -> T + 
     }
 }
 
+/// One design's outcome as Python gives it: `(outputs, None, None)` or `(None, kind,
+/// message)`.
+type PyOutcome = (Option<Vec<f64>>, Option<String>, Option<String>);
+
 /// A search evaluator's answer read back: per design `(outputs, None, None)` or
 /// `(None, kind, message)`, `n` of them.
 fn outcomes(r: &Bound<'_, PyAny>, n: usize) -> PyResult<Vec<Result<Vec<f64>, jounce_study::run::Failure>>> {
     use jounce_study::run::Failure;
-    let rows: Vec<(Option<Vec<f64>>, Option<String>, Option<String>)> = r.extract()?;
+    let rows: Vec<PyOutcome> = r.extract()?;
     if rows.len() != n {
         return Err(StudyError_::new_err(format!("the evaluator returned {} outcomes for {n} designs", rows.len())));
     }
