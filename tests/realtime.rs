@@ -221,3 +221,89 @@ fn an_external_actuator_is_an_input() {
     rt.step();
     assert_eq!(rt.outputs(), [-400.0, -200.0]);
 }
+
+/// A skyhook valve that estimates the body's velocity from an accelerometer: memory (the
+/// estimate, a leaky integrator) that a rollback must carry.
+#[derive(Debug)]
+struct Estimating {
+    period: f64,
+}
+
+impl jounce::mbd::Controller for Estimating {
+    fn memory(&self) -> usize {
+        1
+    }
+    fn update(&self, _t: f64, inputs: &[f64], memory: &mut [f64], commands: &mut [f64]) {
+        memory[0] = 0.98 * memory[0] + self.period * inputs[0];
+        let (v_body, v_rel) = (memory[0], inputs[1]);
+        commands[0] = if v_body * v_rel > 0.0 { 2500.0 * v_body / v_rel } else { 300.0 };
+    }
+}
+
+/// The reference bicycle without its dampers, an estimating skyhook valve at each axle
+/// sampled every 2 ms.
+fn estimating_car() -> Model {
+    use jounce::mbd::{Actuation, Command, DamperShape, ElementOptions, Measure};
+    let mut spec = reference_case();
+    spec.front.damper = jounce::vehicles::spec::DamperSpec::Linear { c: 0.0 };
+    spec.rear.damper = jounce::vehicles::spec::DamperSpec::Linear { c: 0.0 };
+    let mut a = jounce::vehicles::assemble(&spec, Layout::Bicycle).unwrap();
+    for c in a.corners.clone() {
+        let name = format!("valve.{}", c.name);
+        let command = Command::new(Actuation::Valve(DamperShape::Linear), 300.0, 3500.0, 300.0, 40.0).unwrap();
+        let options = ElementOptions { scale: 2.0, ..ElementOptions::default() };
+        let (_, cmd) =
+            a.builder.commanded(&name, Measure::between(c.body_point, c.wheel_point), command, options).unwrap();
+        let inputs = vec![vec![("body.z_ddot".to_string(), 1.0)], vec![(format!("{name}.rate"), 1.0)]];
+        a.builder.controller(&name, Box::new(Estimating { period: 2e-3 }), 2e-3, inputs, &[cmd]).unwrap();
+    }
+    a.build().unwrap().model
+}
+
+/// Saved after 300 steps and restored after 500, the stepper repeats steps 301–500 bit
+/// for bit: the continuous state, the road heights, the held commands, the controllers'
+/// memory and their next samples all come back. Negative controls: the memory, or the
+/// next samples, left as they were at step 500 give other outputs.
+#[test]
+fn a_restored_snapshot_repeats_the_run_bit_for_bit() {
+    let model = estimating_car();
+    let table = heights(&model);
+    let outputs = ["body.z", "valve.front.command", "valve.rear.actual", "tire.front.force"];
+    let mut rt = RealTime::new(&model, DT, &outputs).unwrap();
+    let run = |rt: &mut RealTime, from: usize, to: usize| -> Vec<Vec<u64>> {
+        (from..to)
+            .map(|k| {
+                rt.road_heights_mut().copy_from_slice(&table[k + 1]);
+                rt.step().iter().map(|v| v.to_bits()).collect()
+            })
+            .collect()
+    };
+    run(&mut rt, 0, 300);
+    let saved = rt.save();
+    assert_eq!(saved.discrete.memory.len(), 2, "one estimate per valve");
+    assert!(saved.discrete.memory.iter().all(|m| *m != 0.0), "the estimates have moved");
+    let first = run(&mut rt, 300, 500);
+    let at_500 = rt.save();
+    rt.restore(&saved).unwrap();
+    assert_eq!(rt.time(), 300.0 * DT);
+    assert_eq!(rt.save(), saved);
+    assert_eq!(run(&mut rt, 300, 500), first, "steps 301–500 again");
+
+    // The memory left at step 500's: another run.
+    let mut wrong = saved.clone();
+    wrong.discrete.memory = at_500.discrete.memory.clone();
+    rt.restore(&wrong).unwrap();
+    assert_ne!(run(&mut rt, 300, 500), first, "the controllers' memory is part of the state");
+    // The next samples left at step 500's: the controllers wait 200 steps, another run.
+    let mut wrong = saved.clone();
+    wrong.discrete.next_sample = at_500.discrete.next_sample.clone();
+    rt.restore(&wrong).unwrap();
+    assert_ne!(run(&mut rt, 300, 500), first, "the next samples are part of the state");
+    // A snapshot of another model is refused, the stepper untouched.
+    let other = common::model(&reference_case(), Layout::Quarter(jounce::vehicles::Axle::Front));
+    let foreign = RealTime::new(&other, DT, &[]).unwrap().save();
+    let before = rt.save();
+    let e = rt.restore(&foreign).unwrap_err().to_string();
+    assert!(e.contains("another model"), "{e}");
+    assert_eq!(rt.save(), before);
+}

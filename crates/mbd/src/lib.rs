@@ -43,4 +43,5 @@ pub use model::{
     Energy, Group, Model, Pin, PointDef, Quantity, RoadGap, Scatter, Term, Tie,
 };
 pub use road::{Profile, Track};
+pub use sampling::DiscreteState;
 pub use workspace::Workspace;

@@ -3,9 +3,25 @@
 //! The solvers call [`Model::sample`] wherever they stop (each sample time is a
 //! breakpoint); it does nothing where no controller is due.
 
+use crate::error::ParamError;
 use crate::ids::CommandId;
 use crate::model::Model;
 use crate::workspace::Workspace;
+
+/// What a run carries from one step to the next besides the continuous state `[q, q̇]`:
+/// every command's hold (`[start, target, t0]`), the controllers' memory and each
+/// controller's next sample (`k` of `k·period`). Saved and restored with the state, it
+/// puts a run back exactly where it was (an FMU's `GetFMUstate`/`SetFMUstate`, a rollback
+/// of a co-simulation step).
+#[derive(Clone, Debug, PartialEq)]
+pub struct DiscreteState {
+    /// Per command: `[start, target, t0]` \[command unit, command unit, s\].
+    pub held: Vec<[f64; 3]>,
+    /// The controllers' memory, in their order.
+    pub memory: Vec<f64>,
+    /// Per controller: `k` of its next sample time `k·period`.
+    pub next_sample: Vec<u64>,
+}
 
 /// A sample time `k·period` counts as reached within this fraction of the period
 /// (the solvers land on it up to round-off of `k·period` against their own grid).
@@ -92,5 +108,37 @@ impl Model {
     /// is not three values per command.
     pub fn set_held(&self, ws: &mut Workspace, held: &[f64]) {
         ws.held.as_flattened_mut().copy_from_slice(held);
+    }
+
+    /// The controllers' memory in `ws`, in their order.
+    pub fn memory<'w>(&self, ws: &'w Workspace) -> &'w [f64] {
+        &ws.memory
+    }
+
+    /// Per controller, `k` of its next sample time `k·period` in `ws`.
+    pub fn next_samples<'w>(&self, ws: &'w Workspace) -> &'w [u64] {
+        &ws.next_sample
+    }
+
+    /// The whole discrete state of `ws` (allocates: a snapshot, not a step).
+    pub fn discrete_state(&self, ws: &Workspace) -> DiscreteState {
+        DiscreteState { held: ws.held.clone(), memory: ws.memory.clone(), next_sample: ws.next_sample.clone() }
+    }
+
+    /// Puts a discrete state (as [`Model::discrete_state`] gave it, for this model) into
+    /// `ws`; refused, `ws` untouched, if its sizes are another model's.
+    pub fn set_discrete_state(&self, ws: &mut Workspace, state: &DiscreteState) -> Result<(), ParamError> {
+        let sizes = [
+            ("held", state.held.len(), ws.held.len()),
+            ("memory", state.memory.len(), ws.memory.len()),
+            ("next_sample", state.next_sample.len(), ws.next_sample.len()),
+        ];
+        if let Some((key, got, want)) = sizes.into_iter().find(|(_, got, want)| got != want) {
+            return Err(ParamError::new(key, got, format!("this model's discrete state has {want}: another model's")));
+        }
+        ws.held.copy_from_slice(&state.held);
+        ws.memory.copy_from_slice(&state.memory);
+        ws.next_sample.copy_from_slice(&state.next_sample);
+        Ok(())
     }
 }

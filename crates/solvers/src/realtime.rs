@@ -6,9 +6,30 @@
 //! amount of work, no allocation, no error path (every setting is checked in
 //! [`RealTime::new`]).
 
-use jounce_mbd::{CommandId, Model, Workspace};
+use jounce_mbd::{CommandId, DiscreteState, Model, Workspace};
 
 use crate::{ModelSystem, Rk4Stepper, SolverError};
+
+/// Everything a [`RealTime`] carries from one step to the next, saved by
+/// [`RealTime::save`] and put back by [`RealTime::restore`]: the step count, the state,
+/// the road heights (the last step's end and the next step's input), the discrete state
+/// (held commands, the controllers' memory and next samples) and the outputs after the
+/// last step. Restored, the stepper continues bit for bit as it did from the save.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Snapshot {
+    /// Steps taken (the time is `steps·dt`).
+    pub steps: u64,
+    /// The state `[q, q̇]`.
+    pub x: Vec<f64>,
+    /// Road heights \[m\] per contact at the last step's end.
+    pub from: Vec<f64>,
+    /// Road heights \[m\] per contact set for the next step's end.
+    pub to: Vec<f64>,
+    /// Held commands, the controllers' memory and next samples.
+    pub discrete: DiscreteState,
+    /// Every channel after the last step.
+    pub all: Vec<f64>,
+}
 
 /// A model stepped in real time.
 pub struct RealTime<'m> {
@@ -154,5 +175,46 @@ impl<'m> RealTime<'m> {
     /// The state `[q, q̇]` after the last step.
     pub fn state(&self) -> &[f64] {
         &self.x
+    }
+
+    /// The whole stepper's state now (allocates: not for the step loop).
+    pub fn save(&self) -> Snapshot {
+        Snapshot {
+            steps: self.steps,
+            x: self.x.clone(),
+            from: self.from.clone(),
+            to: self.to.clone(),
+            discrete: self.sys.model.discrete_state(&self.sys.ws),
+            all: self.all.clone(),
+        }
+    }
+
+    /// Puts the stepper back where [`RealTime::save`] was called; refused (the stepper
+    /// untouched) for a snapshot of another model.
+    pub fn restore(&mut self, snapshot: &Snapshot) -> Result<(), SolverError> {
+        let model = self.sys.model;
+        let sizes = [
+            ("x", snapshot.x.len(), self.x.len()),
+            ("road heights", snapshot.from.len(), self.from.len()),
+            ("channels", snapshot.all.len(), self.all.len()),
+        ];
+        if let Some((key, got, want)) = sizes.into_iter().find(|(_, got, want)| got != want) {
+            return Err(SolverError::Settings(jounce_mbd::ParamError::new(
+                key,
+                got,
+                format!("this stepper has {want}: a snapshot of another model"),
+            )));
+        }
+        model.set_discrete_state(&mut self.sys.ws, &snapshot.discrete).map_err(SolverError::Settings)?;
+        model.set_held(&mut self.out_ws, model.held(&self.sys.ws));
+        self.steps = snapshot.steps;
+        self.x.copy_from_slice(&snapshot.x);
+        self.from.copy_from_slice(&snapshot.from);
+        self.to.copy_from_slice(&snapshot.to);
+        self.all.copy_from_slice(&snapshot.all);
+        for (p, &i) in self.picked.iter_mut().zip(&self.picks) {
+            *p = self.all[i];
+        }
+        Ok(())
     }
 }
