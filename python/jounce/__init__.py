@@ -39,6 +39,7 @@ __all__ = [
     "iso8608_psd",
     "psd",
     "read_road",
+    "read_crg",
     "modes",
     "outputs",
     "read_results",
@@ -285,6 +286,17 @@ def read_road(path: Union[str, "os.PathLike[str]"], column: Optional[str] = None
     ``type = "file"`` reads): ``(stations [m], heights [m])`` of ``column`` (by its name;
     it may be left out where the file has one height column)."""
     return _jounce.read_road(os.fspath(path), column)
+
+
+def read_crg(path: Union[str, "os.PathLike[str]"], v: Optional[float] = None):
+    """An ASAM OpenCRG road surface (text LRFI/LDFI or binary KRBI/KDBI; what ``type =
+    "crg"`` reads, docs/interop.md): ``(u [m], v [m], z [m])`` with ``z[i, j]`` the
+    elevation at ``(u[i], v[j])`` as the OpenCRG manual defines it; or, given ``v``
+    [m, left of the reference line positive], the wheel track there as a run reads it:
+    ``(stations [m] from the first cross section, heights [m])``. A bad file raises
+    :class:`ConfigError` naming the file, the line and the reason."""
+    u, vs, z = _jounce.read_crg(os.fspath(path), None if v is None else float(v))
+    return (u, vs) if z is None else (u, vs, z)
 
 
 def read_results(path: Union[str, "os.PathLike[str]"], as_frame: bool = False):

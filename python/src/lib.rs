@@ -589,6 +589,32 @@ fn read_road<'py>(py: Python<'py>, path: PathBuf, column: Option<&str>) -> PyRes
     Ok((road.stations().to_vec().into_pyarray(py), road.heights().to_vec().into_pyarray(py)))
 }
 
+/// An ASAM OpenCRG surface (`type = "crg"`): `(u [m], v [m], z [m])`, the elevation at
+/// every grid point (`len(u) × len(v)`) as the OpenCRG manual defines it (the grid, the
+/// reference line's integrated slope, banking, the modifiers); or, with `v`, the wheel
+/// track at that offset as a run reads it: `(stations [m] from the first cross section,
+/// heights [m])`.
+#[pyfunction]
+#[pyo3(signature = (path, v = None))]
+#[allow(clippy::type_complexity)]
+fn read_crg<'py>(
+    py: Python<'py>,
+    path: PathBuf,
+    v: Option<f64>,
+) -> PyResult<(Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>, Option<Bound<'py, PyArray2<f64>>>)> {
+    let bad = |e: jounce_mbd::ParamError| raise_fields::<ConfigError>(e.to_string(), Some(e));
+    let crg = jounce_roads::crg::read(&path).map_err(bad)?;
+    if let Some(v) = v {
+        let track = crg.track(v).map_err(|e| bad(e.read_at(path.display().to_string(), None)))?;
+        return Ok((track.stations().to_vec().into_pyarray(py), track.heights().to_vec().into_pyarray(py), None));
+    }
+    let u: Vec<f64> = (0..crg.nu).map(|i| crg.u_first + i as f64 * crg.u_increment).collect();
+    let z: Vec<f64> =
+        u.iter().flat_map(|&u| crg.v.iter().map(move |&v| (u, v))).map(|(u, v)| crg.elevation(u, v)).collect();
+    let z = z.into_pyarray(py).reshape([u.len(), crg.v.len()])?;
+    Ok((u.into_pyarray(py), crg.v.clone().into_pyarray(py), Some(z)))
+}
+
 /// Welch's one-sided PSD of `x` sampled every `dx` (Hann windows of `segment` samples
 /// overlapping by half): (frequencies [1/unit of dx], PSD [unit of x² · unit of dx]);
 /// for heights in m on stations in m, m³ against cycles/m, ISO 8608's Gd(n).
@@ -907,6 +933,7 @@ fn _jounce(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(iso8608, m)?)?;
     m.add_function(wrap_pyfunction!(iso8608_psd, m)?)?;
     m.add_function(wrap_pyfunction!(read_road, m)?)?;
+    m.add_function(wrap_pyfunction!(read_crg, m)?)?;
     m.add_function(wrap_pyfunction!(psd, m)?)?;
     Ok(())
 }

@@ -614,3 +614,18 @@ def test_the_metric_names_are_the_cli_s_and_a_study_s():
             assert {k for k, v in names.items() if v["of"] == kind} <= set(item), (kind, item)
     s = m["struts"]["front"]
     assert s["strut_peak"] == max(s["strut_compression"], s["strut_rebound"])
+
+
+def test_an_opencrg_surface_reads_as_its_grid_and_its_tracks():
+    sample = Path(__file__).resolve().parents[2] / "tests" / "data" / "opencrg" / "handmade_banked.crg"
+    u, v, z = jounce.read_crg(sample)
+    assert z.shape == (len(u), len(v)) == (23, 7)
+    # The banked sample at u = 3: its grid is 0 at both edges and its banking 0.022, so
+    # the edges stand at ±0.022 · 1.5 = ±0.033 m (to 1e-12 m).
+    stations, heights = jounce.read_crg(sample, v=1.5)
+    assert len(stations) == 23 and stations[0] == 0.0
+    assert abs(heights[3] - 0.033) < 1e-12 and abs(z[3, -1] - 0.033) < 1e-12
+    _, right = jounce.read_crg(sample, v=-1.5)
+    assert abs(right[3] + 0.033) < 1e-12
+    with pytest.raises(jounce.ConfigError, match="no_such.crg"):
+        jounce.read_crg(sample.parent / "no_such.crg")
