@@ -70,8 +70,13 @@ fn colour_bar<DB: DrawingBackend>(
     let font = ("sans-serif", 13).into_font().color(&BLACK);
     area.draw(&Text::new(tick(hi), (34, top - 6), font.clone())).map_err(err)?;
     area.draw(&Text::new(tick(lo), (34, bottom - 6), font.clone())).map_err(err)?;
-    area.draw(&Text::new(label.to_string(), (4, top - 30), font)).map_err(err)?;
-    let _ = w;
+    // The label reads upwards along the bar, right of the end labels, centred on it: a
+    // factor's dotted name with its unit is longer than the strip is wide.
+    let label_font = ("sans-serif", 14).into_font().transform(FontTransform::Rotate270).color(&BLACK);
+    let (length, _) = area.estimate_text_size(label, &label_font).map_err(err)?;
+    let x = w as i32 - 34;
+    let y = (top + bottom) / 2 + length as i32 / 2;
+    area.draw(&Text::new(label.to_string(), (x, y), label_font)).map_err(err)?;
     Ok(())
 }
 
