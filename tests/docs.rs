@@ -405,9 +405,38 @@ fn searched_tables(searches: &[Searched], point: [f64; 2]) -> String {
     out
 }
 
+/// The searched fronts of every family on one plane, with the reference damper: what
+/// docs/dampers.md shows beside its tables. Each family's front is its line (sorted by
+/// comfort), the non-dominated points of all fronts are ringed.
+fn fronts_figure(searches: &[Searched], title: &str) -> jounce_figures::study::Families {
+    let quadratic = &searches.iter().find(|s| s.family == "passive quadratic").unwrap().study;
+    let reference = jounce_study::run::evaluate(quadratic, &[3000.0; 4], false, None).unwrap();
+    let mut families: Vec<jounce_figures::study::Family> = searches
+        .iter()
+        .map(|s| {
+            let mut pts: Vec<(f64, f64)> = s.front(&s.table).iter().map(|p| (p[0], p[1])).collect();
+            pts.sort_by(|a, b| a.0.total_cmp(&b.0));
+            (format!("{}, searched", s.family), pts, None)
+        })
+        .collect();
+    let all: Vec<Vec<f64>> = families.iter().flat_map(|f| f.1.iter().map(|&(x, y)| vec![x, y])).collect();
+    let front = jounce_study::pareto::pareto_front(&all).into_iter().map(|i| (all[i][0], all[i][1])).collect();
+    let r = (reference[0], reference[1]);
+    let label = format!("the reference damper (quadratic, 3000 N s²/m²; strut peak {:.0} mm)", 1e3 * reference[2]);
+    families.push((label, vec![r], Some(r)));
+    jounce_figures::study::Families {
+        title: title.into(),
+        x_label: "comfort: the driver's Wk r.m.s., mean over the scenarios [m/s²]".into(),
+        y_label: "road holding: dynamic tire load r.m.s. / static, worse axle, worst scenario".into(),
+        families,
+        front,
+    }
+}
+
 /// docs/dampers.md's tables of the searched fronts (class C, and classes B–D) are what the
 /// committed tables give (`searched_tables`); on a mismatch the expected tables are
-/// printed, to be pasted.
+/// printed, to be pasted. Its figures of the fronts are what `fronts_figure` draws (a
+/// stale one is written beside the temporary folder's `jounce-stale/`, to be copied).
 #[test]
 fn searched_fronts_in_docs_are_the_committed_results() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
@@ -419,13 +448,35 @@ fn searched_fronts_in_docs_are_the_committed_results() {
         ("stepped", "stepped"),
     ];
     let mut missing = String::new();
-    for (suffix, point) in [("", [1.0, 0.40]), ("_bcd", [1.6, 0.8])] {
+    let mut stale = vec![];
+    let sets = [
+        ("", [1.0, 0.40], "fronts_class_c", "The dampers searched: class C at 80 km/h, design load and laden"),
+        (
+            "_bcd",
+            [1.6, 0.8],
+            "fronts_classes_b_d",
+            "The dampers searched: classes B, C and D at 80 km/h, design load and laden",
+        ),
+    ];
+    for (suffix, point, figure, title) in sets {
         let searches: Vec<Searched> =
             families.iter().map(|&(f, name)| Searched::read(root, &format!("optimize_{f}{suffix}"), name)).collect();
         let tables = searched_tables(&searches, point);
         if !doc.contains(&tables) {
             missing += &format!("(optimize_*{suffix}):\n{tables}\n");
         }
+        let fig = fronts_figure(&searches, title);
+        for (ext, drawn) in [("svg", fig.svg().unwrap().into_bytes()), ("png", fig.png().unwrap())] {
+            let name = format!("{figure}.{ext}");
+            if std::fs::read(root.join("docs/figures/optimize").join(&name)).ok().as_deref() != Some(&drawn[..]) {
+                let dir = std::env::temp_dir().join("jounce-stale");
+                std::fs::create_dir_all(&dir).unwrap();
+                std::fs::write(dir.join(&name), &drawn).unwrap();
+                stale.push(dir.join(&name).display().to_string());
+            }
+        }
+        assert!(doc.contains(&format!("figures/optimize/{figure}.png")), "docs/dampers.md shows {figure}");
     }
     assert!(missing.is_empty(), "docs/dampers.md lacks the searches' tables {missing}");
+    assert!(stale.is_empty(), "docs/figures/optimize/ has stale figures; the drawn ones: {stale:?}");
 }
