@@ -124,6 +124,15 @@ fn a_real_time_step_does_not_allocate() {
         });
         assert_eq!(n, 0, "{layout:?}");
         assert!(rt.outputs()[0].is_finite() && (rt.outputs()[1] - 1.0).abs() < 1e-12);
+        // On its own tracks, across the rear wheel's breakpoint (a split step) too.
+        let mut rt = jounce::solvers::RealTime::on_tracks(&model, 1e-3, &["body.z", "t"]).unwrap();
+        let (n, ()) = allocations(|| {
+            for _ in 0..1000 {
+                rt.step();
+            }
+        });
+        assert_eq!(n, 0, "{layout:?} on its tracks");
+        assert!(rt.outputs()[0].is_finite());
     }
 }
 

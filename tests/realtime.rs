@@ -307,3 +307,46 @@ fn a_restored_snapshot_repeats_the_run_bit_for_bit() {
     assert!(e.contains("another model"), "{e}");
     assert_eq!(rt.save(), before);
 }
+
+/// On its own tracks (the config's road carried inside), the stepper's outputs are the
+/// batch RK4 run's rows bit for bit: the same grid, split at the same road breakpoints
+/// (the rear wheel meets the sine's start at t = wheelbase/speed, inside a step), the
+/// controllers sampled where that run samples them — for the reference bicycle and for
+/// the full car with skyhook valves. Negative control: without the split (the batch run
+/// with breakpoint stepping off) the rows differ.
+#[test]
+fn on_its_own_tracks_it_is_the_batch_run_bit_for_bit() {
+    let bicycle = ["body.z", "body.pitch", "wheel.rear.z", "tire.rear.force", "damper.front.force"];
+    let full = ["body.z", "body.pitch", "wheel.rear_left.z", "tire.rear_right.force", "damper.front_left.force"];
+    for (label, model, names) in [
+        ("bicycle", common::model(&reference_case(), Layout::Bicycle), bicycle),
+        ("full car, skyhook", common::model(&common::skyhook_car(500.0), Layout::Full), full),
+    ] {
+        let t_end = STEPS as f64 * DT;
+        let trace = jounce::solvers::Trace::record(&model, &mut Rk4::new(DT), t_end).unwrap();
+        let columns: Vec<Vec<f64>> = names.iter().map(|n| trace.column(n)).collect();
+        let mut rt = RealTime::on_tracks(&model, DT, &names).unwrap();
+        let rows: Vec<Vec<f64>> =
+            (0..=STEPS).map(|k| if k == 0 { rt.outputs().to_vec() } else { rt.step().to_vec() }).collect();
+        for (j, column) in columns.iter().enumerate() {
+            assert_eq!(column.len(), rows.len(), "{label}");
+            for (k, (row, v)) in rows.iter().zip(column).enumerate() {
+                assert_eq!(row[j].to_bits(), v.to_bits(), "{label}: {} at step {k}", names[j]);
+            }
+        }
+        // Saved before the rear wheel's breakpoint (t = 0.155 s) and restored after it, it
+        // splits that step again: the same rows.
+        let mut rt = RealTime::on_tracks(&model, DT, &names).unwrap();
+        (0..100).for_each(|_| {
+            rt.step();
+        });
+        let saved = rt.save();
+        let first: Vec<Vec<u64>> = (0..200).map(|_| rt.step().iter().map(|v| v.to_bits()).collect()).collect();
+        rt.restore(&saved).unwrap();
+        let again: Vec<Vec<u64>> = (0..200).map(|_| rt.step().iter().map(|v| v.to_bits()).collect()).collect();
+        assert_eq!(first, again, "{label}: restored across the breakpoint");
+        let unsplit = Rk4 { step_onto_breakpoints: false, ..Rk4::new(DT) };
+        let plain = jounce::solvers::Trace::record(&model, &mut { unsplit }, t_end).unwrap();
+        assert_ne!(plain.column(names[2]), columns[2], "{label}: the split matters");
+    }
+}

@@ -8,7 +8,7 @@
 
 use jounce_mbd::{CommandId, DiscreteState, Model, Workspace};
 
-use crate::{ModelSystem, Rk4Stepper, SolverError};
+use crate::{ModelSystem, OdeSystem, Rk4Stepper, SolverError};
 
 /// Everything a [`RealTime`] carries from one step to the next, saved by
 /// [`RealTime::save`] and put back by [`RealTime::restore`]: the step count, the state,
@@ -45,6 +45,9 @@ pub struct RealTime<'m> {
     all: Vec<f64>,
     picks: Vec<usize>,
     picked: Vec<f64>,
+    /// On its own tracks ([`RealTime::on_tracks`]): the model's road breakpoints, and the
+    /// first not yet passed.
+    tracks: Option<(Vec<f64>, usize)>,
 }
 
 impl<'m> RealTime<'m> {
@@ -98,9 +101,22 @@ impl<'m> RealTime<'m> {
             all: vec![0.0; model.channels().len()],
             picked: vec![0.0; picks.len()],
             picks,
+            tracks: None,
         };
         rt.sample(0.0);
         rt.output(0.0, 0.0);
+        Ok(rt)
+    }
+
+    /// The same stepper on the model's own tracks (its config's road, carried inside)
+    /// instead of heights fed in: each step is the batch RK4 run's step on the same grid,
+    /// split at the road's breakpoints as that run splits it, so the outputs are `Rk4`'s
+    /// rows bit for bit. [`RealTime::road_heights_mut`] is then not read.
+    pub fn on_tracks(model: &'m Model, dt: f64, outputs: &[&str]) -> Result<Self, SolverError> {
+        let mut rt = RealTime::new(model, dt, outputs)?;
+        let mut bps: Vec<f64> = model.breakpoint_times().iter().copied().filter(|&b| b > 0.0).collect();
+        bps.sort_unstable_by(f64::total_cmp);
+        rt.tracks = Some((bps, 0));
         Ok(rt)
     }
 
@@ -119,8 +135,31 @@ impl<'m> RealTime<'m> {
         // arithmetic.
         let a = self.steps as f64 * self.dt;
         let b = (self.steps + 1) as f64 * self.dt;
-        model.drive_roads(&mut self.sys.ws, a, b - a, &self.from, &self.to);
-        self.stepper.step(&mut self.sys, a, b - a, &mut self.x);
+        if let Some((bps, next)) = self.tracks.as_mut() {
+            // The batch grid's stepping (crate::rk4): a breakpoint inside the step splits
+            // it, one within round-off of a grid point is that point.
+            let tol = 1e-9 * self.dt;
+            let mut s = a;
+            while *next < bps.len() && bps[*next] < b - tol {
+                let tb = bps[*next];
+                *next += 1;
+                if tb <= s + tol {
+                    continue;
+                }
+                self.sys.set_segment(Some((s, tb)));
+                self.stepper.step(&mut self.sys, s, tb - s, &mut self.x);
+                s = tb;
+                if model.sample(&mut self.sys.ws, tb, &self.x) {
+                    model.set_held(&mut self.out_ws, model.held(&self.sys.ws));
+                }
+            }
+            self.sys.set_segment(Some((s, b)));
+            self.stepper.step(&mut self.sys, s, b - s, &mut self.x);
+            self.sys.set_segment(None);
+        } else {
+            model.drive_roads(&mut self.sys.ws, a, b - a, &self.from, &self.to);
+            self.stepper.step(&mut self.sys, a, b - a, &mut self.x);
+        }
         self.sample(b);
         self.output(a, b);
         self.steps += 1;
@@ -148,7 +187,7 @@ impl<'m> RealTime<'m> {
 
     fn output(&mut self, a: f64, b: f64) {
         let model = self.sys.model;
-        if b > a {
+        if b > a && self.tracks.is_none() {
             model.drive_roads(&mut self.out_ws, a, b - a, &self.from, &self.to);
         }
         model.outputs(&mut self.out_ws, b, &self.x, &mut self.all);
@@ -212,6 +251,11 @@ impl<'m> RealTime<'m> {
         self.from.copy_from_slice(&snapshot.from);
         self.to.copy_from_slice(&snapshot.to);
         self.all.copy_from_slice(&snapshot.all);
+        let t = self.time();
+        let tol = 1e-9 * self.dt;
+        if let Some((bps, next)) = self.tracks.as_mut() {
+            *next = bps.partition_point(|&b| b < t - tol);
+        }
         for (p, &i) in self.picked.iter_mut().zip(&self.picks) {
             *p = self.all[i];
         }
