@@ -330,18 +330,24 @@ fn at_equal_holding(front: &[[f64; 3]], comfort: f64, holding: f64) -> String {
     }
 }
 
-/// docs/dampers.md's tables of the searched fronts, computed from the committed tables:
-/// for each family its front, the front's hypervolume for `point`, the comfort it reaches
-/// at the reference damper's road holding (that damper run in the same scenarios), its
-/// best road holding and how many of its points each other front dominates; then the
-/// same on the check's fresh roads. The reference damper is the quadratic family's design
-/// with 3000 N s^2/m^2 everywhere.
-fn searched_tables(searches: &[Searched], point: [f64; 2]) -> String {
+/// The reference damper (the quadratic family's design with 3000 N s^2/m^2 everywhere)
+/// run in the searches' scenarios and in their check's: its outputs in the searches'
+/// order (comfort, road holding, strut peak, lift-off), tuned and checked.
+fn reference_damper(searches: &[Searched]) -> (Vec<f64>, Vec<f64>) {
     let quadratic = &searches.iter().find(|s| s.family == "passive quadratic").unwrap().study;
     let reference = vec![3000.0; 4];
     let tuned = jounce_study::run::evaluate(quadratic, &reference, false, None).unwrap();
     let checked = quadratic.evaluate_designs(&[reference], true, false).remove(0).unwrap();
-    // Outputs in the searches' order: comfort, road holding, strut peak, lift-off.
+    (tuned, checked)
+}
+
+/// docs/dampers.md's tables of the searched fronts, computed from the committed tables:
+/// for each family its front, the front's hypervolume for `point`, the comfort it reaches
+/// at the reference damper's road holding (that damper run in the same scenarios), its
+/// best road holding and how many of its points each other front dominates; then the
+/// same on the check's fresh roads. `(tuned, checked)` is the reference damper
+/// ([`reference_damper`]).
+fn searched_tables(searches: &[Searched], point: [f64; 2], (tuned, checked): &(Vec<f64>, Vec<f64>)) -> String {
     let (rc, rh) = (tuned[0], tuned[1]);
     let fronts: Vec<Vec<[f64; 3]>> = searches.iter().map(|s| s.front(&s.table)).collect();
     let dominates = |a: &[f64; 3], b: &[f64; 3]| jounce_study::pareto::dominates(&a[..2], &b[..2]);
@@ -408,9 +414,7 @@ fn searched_tables(searches: &[Searched], point: [f64; 2]) -> String {
 /// The searched fronts of every family on one plane, with the reference damper: what
 /// docs/dampers.md shows beside its tables. Each family's front is its line (sorted by
 /// comfort), the non-dominated points of all fronts are ringed.
-fn fronts_figure(searches: &[Searched], title: &str) -> jounce_figures::study::Families {
-    let quadratic = &searches.iter().find(|s| s.family == "passive quadratic").unwrap().study;
-    let reference = jounce_study::run::evaluate(quadratic, &[3000.0; 4], false, None).unwrap();
+fn fronts_figure(searches: &[Searched], title: &str, reference: &[f64]) -> jounce_figures::study::Families {
     let mut families: Vec<jounce_figures::study::Family> = searches
         .iter()
         .map(|s| {
@@ -461,11 +465,12 @@ fn searched_fronts_in_docs_are_the_committed_results() {
     for (suffix, point, figure, title) in sets {
         let searches: Vec<Searched> =
             families.iter().map(|&(f, name)| Searched::read(root, &format!("optimize_{f}{suffix}"), name)).collect();
-        let tables = searched_tables(&searches, point);
+        let reference = reference_damper(&searches);
+        let tables = searched_tables(&searches, point, &reference);
         if !doc.contains(&tables) {
             missing += &format!("(optimize_*{suffix}):\n{tables}\n");
         }
-        let fig = fronts_figure(&searches, title);
+        let fig = fronts_figure(&searches, title, &reference.0);
         for (ext, drawn) in [("svg", fig.svg().unwrap().into_bytes()), ("png", fig.png().unwrap())] {
             let name = format!("{figure}.{ext}");
             if std::fs::read(root.join("docs/figures/optimize").join(&name)).ok().as_deref() != Some(&drawn[..]) {
