@@ -333,9 +333,9 @@ impl Study {
     ) -> Result<Vec<Result<Vec<f64>, Failure>>, String> {
         let Some(evaluator) = opts.evaluator else {
             let study = if check { &self.checked() } else { self };
-            return Ok(pool.install(|| {
-                designs.par_iter().map(|x| guarded(|| evaluate(study, x, opts.allow_large, None))).collect()
-            }));
+            return Ok(
+                pool.install(|| designs.par_iter().map(|x| study.evaluate_design(x, opts.allow_large)).collect())
+            );
         };
         let ran = evaluator(designs, check)?;
         if ran.len() != designs.len() {
@@ -362,7 +362,13 @@ impl Study {
         allow_large: bool,
     ) -> Vec<Result<Vec<f64>, Failure>> {
         let study = if check { &self.checked() } else { self };
-        designs.iter().map(|x| guarded(|| evaluate(study, x, allow_large, None))).collect()
+        designs.iter().map(|x| study.evaluate_design(x, allow_large)).collect()
+    }
+
+    /// One design of a search, its panics caught as defects: what the pool and an
+    /// evaluator elsewhere both run.
+    fn evaluate_design(&self, x: &[f64], allow_large: bool) -> Result<Vec<f64>, Failure> {
+        guarded(|| evaluate(self, x, allow_large, None))
     }
 
     /// The rows (indices into `t.rows`) no other row dominates over the output columns
