@@ -138,7 +138,7 @@ impl<'m> RealTime<'m> {
         if let Some((bps, next)) = self.tracks.as_mut() {
             // The batch grid's stepping (crate::rk4): a breakpoint inside the step splits
             // it, one within round-off of a grid point is that point.
-            let tol = 1e-9 * self.dt;
+            let tol = crate::rk4::BREAKPOINT_TOL * self.dt;
             let mut s = a;
             while *next < bps.len() && bps[*next] < b - tol {
                 let tb = bps[*next];
@@ -252,7 +252,7 @@ impl<'m> RealTime<'m> {
         self.to.copy_from_slice(&snapshot.to);
         self.all.copy_from_slice(&snapshot.all);
         let t = self.time();
-        let tol = 1e-9 * self.dt;
+        let tol = crate::rk4::BREAKPOINT_TOL * self.dt;
         if let Some((bps, next)) = self.tracks.as_mut() {
             *next = bps.partition_point(|&b| b < t - tol);
         }

@@ -176,6 +176,10 @@ impl Solver for Rk4 {
 /// would otherwise run on for many steps before overflowing.
 pub const BLOW_UP: f64 = 1e6;
 
+/// Breakpoints within this fraction of a step of a grid point coincide with it: the
+/// fixed-step grid's and the real-time stepper's (`RealTime::on_tracks`) one rule.
+pub(crate) const BREAKPOINT_TOL: f64 = 1e-9;
+
 /// The uniform grid `t0 + k·dt` of the fixed-step methods, with breakpoint stepping:
 /// a grid step that contains a breakpoint of the system is split there, and each
 /// piece is integrated on its own smooth interval, so the output grid stays uniform
@@ -248,8 +252,7 @@ impl FixedGrid {
         };
         sample(sys, observer, self.t0, x);
         emit(observer, self.t0, x)?;
-        // Breakpoints closer than this to a grid point coincide with it.
-        let tol = 1e-9 * self.dt;
+        let tol = BREAKPOINT_TOL * self.dt;
         let mut to_output = self.every;
         for k in 0..self.n_steps {
             let a = self.t0 + k as f64 * self.dt;
