@@ -75,12 +75,11 @@ def optimize_study(
     path = os.path.abspath(os.fspath(study))
     s = Study(path)  # checked here first: a bad study fails before any task is sent
     out = os.fspath(results) if results is not None else s.default_results()
+    batches(1, batch)  # a batch below one design is refused before the search starts
 
     def evaluator(designs: List[List[float]], check: bool) -> List[Outcome]:
-        work = [designs[i : i + batch] for i in range(0, len(designs), max(batch, 1))]
+        work = [[designs[i] for i in b] for b in batches(len(designs), batch)]
         futures = client.map(_evaluate_batch, [path] * len(work), work, [check] * len(work), pure=False)
         return [o for part in client.gather(futures) for o in part]
 
-    if batch < 1:
-        raise ValueError(f"batch = {batch}: a batch needs at least one design")
     return s.optimize(out, evaluator=evaluator)
