@@ -20,7 +20,9 @@
 mod settings;
 mod spec;
 
-pub use settings::{rk4_stable_step, Allow, Run, SolverKind, SolverSettings, MIN_STEP_FRACTION, SOLVER_NAMES};
+pub use settings::{
+    rk4_beyond_bound, rk4_stable_step, Allow, Run, SolverKind, SolverSettings, MIN_STEP_FRACTION, SOLVER_NAMES,
+};
 pub use spec::{write_csv_header, write_csv_row, CaseSpec, Record};
 
 use jounce_mbd::Model;

@@ -296,8 +296,8 @@ pub fn rk4_stable_step(eigenvalues: &[(f64, f64)]) -> Option<f64> {
 }
 
 /// Why RK4 at `dt` is beyond its stability bound for `model` at static equilibrium, if
-/// it is.
-fn rk4_beyond_bound(model: &Model, dt: f64) -> Option<String> {
+/// it is (the guard's check, also for a stepper that is not a run: an FMU's).
+pub fn rk4_beyond_bound(model: &Model, dt: f64) -> Option<String> {
     let eig = jounce_linear::eigenvalues(model);
     let h_max = rk4_stable_step(&eig)?;
     if dt <= h_max {

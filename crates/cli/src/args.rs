@@ -100,6 +100,32 @@ pub(crate) enum Command {
         #[arg(short, long)]
         output: PathBuf,
     },
+    /// Writes the case as an FMI 3.0 co-simulation FMU (for Simulink, Dymola, CarMaker, a
+    /// HIL rig, fmpy): the model in the FMU's shared library, stepped by RK4 at --dt,
+    /// its road inside or given as inputs, the config's numbers as parameters.
+    Fmu {
+        #[command(flatten)]
+        case: CaseArgs,
+        /// The internal step \[s\] (RK4; a communication step is a whole number of them).
+        #[arg(long, default_value_t = 1e-3, allow_negative_numbers = true)]
+        dt: f64,
+        /// The default experiment's stop time \[s\].
+        #[arg(long, default_value_t = 5.0, allow_negative_numbers = true)]
+        t_end: f64,
+        /// The road: the config's, carried inside, or a height and a rate per contact as inputs.
+        #[arg(long, value_enum, default_value_t = FmuRoadArg::Inside)]
+        road: FmuRoadArg,
+        /// The output channels, separated by commas (default: body, wheels, tire loads, strut travel).
+        #[arg(long, value_delimiter = ',')]
+        outputs: Option<Vec<String>>,
+        /// The FMU's shared library (default: libjounce_fmu.so beside this executable; `cargo
+        /// build --release -p jounce-fmu` makes it).
+        #[arg(long)]
+        library: Option<PathBuf>,
+        /// Output file (`.fmu`).
+        #[arg(short, long)]
+        output: PathBuf,
+    },
     /// Lists every output channel of a model with unit and sign convention.
     Channels {
         #[command(flatten)]
@@ -357,6 +383,15 @@ pub(crate) struct CaseArgs {
     /// the car keeps its hardware and settles under the added masses.
     #[arg(long, value_name = "NAME")]
     pub(crate) load_case: Option<String>,
+}
+
+/// Where an FMU's road comes from.
+#[derive(Debug, Clone, Copy, ValueEnum)]
+pub(crate) enum FmuRoadArg {
+    /// The config's road, carried inside the FMU.
+    Inside,
+    /// Inputs: the road height and rate under each contact.
+    Inputs,
 }
 
 #[derive(Debug, Clone, Copy, ValueEnum)]

@@ -90,6 +90,7 @@ fn warn_ignored_case_options(command: &Command) {
         | Command::Ride { run, .. } => &run.case,
         Command::Channels { case }
         | Command::Road { case, .. }
+        | Command::Fmu { case, .. }
         | Command::Info { case }
         | Command::Validate { case, .. }
         | Command::Modes { case }
@@ -122,6 +123,9 @@ fn execute(cli: Cli) -> Result<()> {
         Command::Channels { case } => commands::info::channels(case),
         Command::Outputs => commands::info::outputs(),
         Command::Road { case, output } => commands::road::road(case, output),
+        Command::Fmu { case, dt, t_end, road, outputs, library, output } => {
+            commands::fmu::fmu(commands::fmu::FmuArgs { case, dt, t_end, road, outputs, library, output })
+        }
         Command::Ride { run, seat, skip, json, plot_dir, exposure_h } => {
             commands::ride::ride(run, seat, skip, json, plot_dir, exposure_h)
         }

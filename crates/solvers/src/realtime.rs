@@ -126,6 +126,15 @@ impl<'m> RealTime<'m> {
         &mut self.to
     }
 
+    /// The road heights \[m\] under each contact at the start and at the end of the next
+    /// step, both set from outside: an importer that gives a height and a rate at each
+    /// communication point (an FMU's inputs) sets a line per step, which need not start
+    /// where the last step's ended. ([`RealTime::road_heights_mut`] sets the end alone,
+    /// the start being the last step's end.)
+    pub fn road_segment_mut(&mut self) -> (&mut [f64], &mut [f64]) {
+        (&mut self.from, &mut self.to)
+    }
+
     /// One step of `dt`: the roads go linearly from the last heights to the ones set,
     /// RK4 advances the state, and the outputs are evaluated at the step's end.
     pub fn step(&mut self) -> &[f64] {

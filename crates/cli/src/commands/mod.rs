@@ -2,6 +2,7 @@
 //! example-config; `linear` holds modes and frf).
 
 pub(crate) mod bench;
+pub(crate) mod fmu;
 pub(crate) mod info;
 pub(crate) mod linear;
 pub(crate) mod plot;
