@@ -84,6 +84,15 @@ fn table() -> Vec<Row> {
             out: Some(Out::File("-o")),
             input: Some("--config"),
         },
+        Row {
+            words: "fmu",
+            // A stand-in for the FMU's shared library (its first bytes an ELF header's):
+            // the contract is the command's, whichever library it packs.
+            args: |d| vec!["--library".into(), p(d, "lib.so")],
+            stdout: false,
+            out: Some(Out::File("-o")),
+            input: Some("--config"),
+        },
         Row { words: "channels", args: |_| vec![], stdout: true, out: None, input: Some("--config") },
         Row { words: "example-config", args: |_| vec![], stdout: true, out: None, input: None },
         Row { words: "outputs", args: |_| vec![], stdout: true, out: None, input: None },
@@ -185,6 +194,7 @@ fn fixture() -> tempfile::TempDir {
     .unwrap();
     let o = jounce(d, &["study", "run", &p(d, "s.toml"), "-o", &p(d, "done.csv")], None);
     assert!(o.status.success(), "the fixture's study: {}", text(&o.stderr));
+    std::fs::write(d.join("lib.so"), b"\x7fELF\x02\x01\x01 a stand-in").unwrap();
     let redraw = d.join("out").join("dampers");
     std::fs::create_dir_all(&redraw).unwrap();
     std::fs::copy(concat!(env!("CARGO_MANIFEST_DIR"), "/docs/dampers/results.csv"), redraw.join("results.csv"))

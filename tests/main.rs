@@ -17,6 +17,7 @@ mod elements;
 mod energy;
 mod equivalence;
 mod errors;
+mod fmu;
 mod handwritten;
 mod hostile;
 mod jacobian;

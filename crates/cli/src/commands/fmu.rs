@@ -43,7 +43,8 @@ fn library(given: Option<&Path>) -> Result<(PathBuf, Vec<u8>)> {
             }
         }
     };
-    let bytes = std::fs::read(&path).with_context(|| format!("--library: cannot read {}", path.display()))?;
+    let bytes =
+        std::fs::read(&path).map_err(|e| BadInput(format!("--library: cannot read {}: {e}", path.display())))?;
     if !bytes.starts_with(b"\x7fELF") {
         return Err(BadInput(format!(
             "--library = {}: not a shared library (an ELF file): the FMU's binary is jounce-fmu's cdylib",
@@ -56,21 +57,37 @@ fn library(given: Option<&Path>) -> Result<(PathBuf, Vec<u8>)> {
 
 /// `jounce fmu -o car.fmu`.
 pub(crate) fn fmu(a: FmuArgs) -> Result<()> {
-    // Everything is checked, and the archive made in memory, before the file is written.
+    // Everything is checked, and the archive made in memory, before the file is written:
+    // the car first (a config that is no file or no car is the user's error, exit 2).
+    let spec = a.case.car()?;
     let text = a.case.parameters()?;
     let origin = a.case.config.as_ref().map_or_else(|| "the preset".to_string(), |p| p.display().to_string());
     let mut car: toml::Table = toml::from_str(&text).map_err(|e| BadInput(format!("{origin}: {}", e.message())))?;
     // The road files the config names travel inside the FMU, under resources/roads/.
-    let config_dir = a.case.config.as_ref().and_then(|p| p.parent().map(Path::to_path_buf)).unwrap_or_default();
-    let spec = a.case.car()?;
+    // Each file once, under its own name (a second file of the same name gets its
+    // track's prefix).
     let mut files: Vec<(String, Vec<u8>)> = vec![];
+    let mut packed: Vec<(PathBuf, String)> = vec![];
     for (side, track) in [("left", Some(&spec.road.left)), ("right", spec.road.right.as_ref())] {
         if let Some(ProfileSpec::File { path, .. } | ProfileSpec::Crg { path, .. }) = track {
-            let name = Path::new(path).file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
-            let inside = format!("roads/{side}-{name}");
-            let from = config_dir.join(path);
-            let bytes = std::fs::read(&from).with_context(|| format!("road.{side}: cannot read {}", from.display()))?;
-            files.push((inside.clone(), bytes));
+            // The car's paths are resolved from the config's folder already.
+            let from = PathBuf::from(path);
+            let inside = match packed.iter().find(|(p, _)| *p == from) {
+                Some((_, inside)) => inside.clone(),
+                None => {
+                    let name =
+                        Path::new(path).file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+                    let mut inside = format!("roads/{name}");
+                    if packed.iter().any(|(_, i)| *i == inside) {
+                        inside = format!("roads/{side}-{name}");
+                    }
+                    let bytes = std::fs::read(&from)
+                        .map_err(|e| BadInput(format!("road.{side}.path: cannot read {}: {e}", from.display())))?;
+                    files.push((inside.clone(), bytes));
+                    packed.push((from, inside.clone()));
+                    inside
+                }
+            };
             jounce_vehicles::spec::dotted::set(&mut car, &format!("road.{side}.path"), toml::Value::String(inside))
                 .map_err(BadInput)?;
         }
