@@ -12,6 +12,8 @@ pub mod envelope;
 pub mod file;
 pub mod iso8608;
 pub mod spectrum;
+pub mod surface;
 
 pub use file::RoadFileError;
 pub use iso8608::{Amplitudes, Iso8608, RoadClass};
+pub use surface::Surface;

@@ -287,8 +287,9 @@ fn assemble_at(spec: &VehicleSpec, layout: Layout, hardware: Option<Hardware>) -
     let wheelbase = a + b;
     let speed = spec.speed();
     let mut mb = ModelBuilder::new(spec.gravity, speed)?;
-    let left = mb.track(spec.road.left.to_profile(speed, "road.left")?)?;
-    let right = match spec.road.right_profile(speed, spec.body.track_front)? {
+    let (left, right) = spec.road.tracks(speed, spec.body.track_front)?;
+    let left = mb.track(left)?;
+    let right = match right {
         Some(profile) => {
             if layout != Layout::Full {
                 // The profile as the config writes it, not as Rust prints it.

@@ -330,8 +330,7 @@ impl VehicleSpec {
     /// what is checked is exactly what will run.
     pub fn validate(&self) -> Result<(), ConfigError> {
         self.validate_but_road()?;
-        self.road.left.to_profile(self.speed(), "road.left")?;
-        self.road.right_profile(self.speed(), self.body.track_front)?;
+        self.road.tracks(self.speed(), self.body.track_front)?;
         Ok(())
     }
 

@@ -1,6 +1,8 @@
-//! Roads: the profiles a config names (`ProfileSpec`) and the two tracks (`RoadSpec`).
+//! Roads: the profiles a config names (`ProfileSpec`), each a surface
+//! ([`jounce_roads::Surface`]), and the two tracks on them (`RoadSpec`).
 
 use super::*;
+use jounce_roads::Surface;
 
 /// The road: one profile per track.
 #[derive(Clone, Debug, PartialEq, Deserialize, Serialize)]
@@ -125,23 +127,18 @@ pub enum ProfileSpec {
     },
 }
 
-/// `road` through a footprint's moving average, if one is given.
-/// A generated road's track (`width`: the parallel track at that width), made once per
-/// thread and reused while it is among the last few asked for. Generating is a pure
-/// function of the road's parameters (seeded), so the reuse changes no bit; it spares
-/// a study's designs, which share their road, an FFT of the whole road each (an eighth
-/// of a 20-s full-car ride design).
-pub(super) fn generated(
-    road: &jounce_roads::Iso8608,
-    width: Option<f64>,
-    make: impl FnOnce() -> Result<jounce_mbd::road::Sampled, ConfigError>,
-) -> Result<jounce_mbd::road::Sampled, ConfigError> {
-    type Key = (jounce_roads::Iso8608, Option<u64>);
+/// A track read or generated from a surface (an ISO 8608 road, a road file, an OpenCRG
+/// grid), made once per thread and reused while it is among the last few asked for,
+/// whatever kind of surface it comes from. Making one is a pure function of `key` (the
+/// profile as the config gives it, the speed, the line; a file's length and
+/// modification time), so the reuse changes no bit; it spares a study's designs, which
+/// share their road, an FFT of the whole road (an eighth of a 20-s full-car ride design)
+/// or the parse of a 1.4-MB OpenCRG file each.
+fn cached(key: String, make: impl FnOnce() -> Result<Profile, ConfigError>) -> Result<Profile, ConfigError> {
     thread_local! {
-        static MADE: std::cell::RefCell<Vec<(Key, jounce_mbd::road::Sampled)>> = const { std::cell::RefCell::new(Vec::new()) };
+        static MADE: std::cell::RefCell<Vec<(String, Profile)>> = const { std::cell::RefCell::new(Vec::new()) };
     }
-    let key = (road.clone(), width.map(f64::to_bits));
-    if let Some(hit) = MADE.with(|m| m.borrow().iter().find(|(k, _)| *k == key).map(|(_, s)| s.clone())) {
+    if let Some(hit) = MADE.with(|m| m.borrow().iter().find(|(k, _)| *k == key).map(|(_, p)| p.clone())) {
         return Ok(hit);
     }
     let made = make()?;
@@ -155,6 +152,7 @@ pub(super) fn generated(
     Ok(made)
 }
 
+/// `road` through a footprint's moving average, if one is given.
 pub(super) fn enveloped(
     road: jounce_mbd::road::Sampled,
     footprint: Option<f64>,
@@ -187,11 +185,19 @@ pub(super) fn default_spacing() -> f64 {
 }
 
 impl ProfileSpec {
-    /// The profile at vehicle speed `speed` [m/s].
-    pub fn to_profile(&self, speed: f64, key: &str) -> Result<Profile, ConfigError> {
+    /// The surface this profile names (`key` prefixes error keys) and the line its track
+    /// runs on: an OpenCRG track's own `v`, else `v` \[m\] (the side of the car the
+    /// config puts it under). An analytic profile or a road file's column is the same
+    /// across the road; an ISO 8608 road is the surface whose generated road runs along
+    /// that line.
+    pub fn surface(&self, speed: f64, key: &str, v: f64) -> Result<(Surface, f64), ConfigError> {
         let at = |e| ConfigError::at(key, e);
-        let p = match *self {
-            ProfileSpec::Flat {} => Profile::Flat,
+        let uniform = |p: Profile| -> Result<(Surface, f64), ConfigError> {
+            p.validate().map_err(at)?;
+            Ok((Surface::Uniform(p), v))
+        };
+        match *self {
+            ProfileSpec::Flat {} => uniform(Profile::Flat),
             ProfileSpec::Sine { amplitude, frequency, wavelength, start } => match (frequency, wavelength) {
                 (Some(f), None) => {
                     chk(key, positive("frequency", f, "Hz"))?;
@@ -202,24 +208,22 @@ impl ProfileSpec {
                             "a frequency needs a positive speed_kmh; give `wavelength` instead",
                         )));
                     }
-                    Profile::sine_at_speed(amplitude, f, speed, start).map_err(at)?
+                    uniform(Profile::sine_at_speed(amplitude, f, speed, start).map_err(at)?)
                 }
-                (None, Some(w)) => Profile::Sine { amplitude, wavelength: w, start },
-                _ => {
-                    return Err(ConfigError::Invalid(jounce_mbd::ParamError::new(
-                        format!("{key}.frequency"),
-                        match (frequency, wavelength) {
-                            (None, None) => "neither given".to_string(),
-                            (Some(f), Some(w)) => format!("{f} Hz and wavelength = {w} m"),
-                            _ => unreachable!("the other arms take one of them"),
-                        },
-                        "give exactly one of `frequency` [Hz] and `wavelength` [m]",
-                    )))
-                }
+                (None, Some(w)) => uniform(Profile::Sine { amplitude, wavelength: w, start }),
+                _ => Err(ConfigError::Invalid(jounce_mbd::ParamError::new(
+                    format!("{key}.frequency"),
+                    match (frequency, wavelength) {
+                        (None, None) => "neither given".to_string(),
+                        (Some(f), Some(w)) => format!("{f} Hz and wavelength = {w} m"),
+                        _ => unreachable!("the other arms take one of them"),
+                    },
+                    "give exactly one of `frequency` [Hz] and `wavelength` [m]",
+                ))),
             },
-            ProfileSpec::Bump { height, length, start } => Profile::Bump { height, length, start },
-            ProfileSpec::SmoothStep { height, length, start } => Profile::SmoothStep { height, length, start },
-            ProfileSpec::File { ref path, ref column, footprint } => {
+            ProfileSpec::Bump { height, length, start } => uniform(Profile::Bump { height, length, start }),
+            ProfileSpec::SmoothStep { height, length, start } => uniform(Profile::SmoothStep { height, length, start }),
+            ProfileSpec::File { ref path, ref column, .. } => {
                 let road = jounce_roads::file::read(std::path::Path::new(path), column.as_deref()).map_err(|e| {
                     ConfigError::Invalid(jounce_mbd::ParamError::new(
                         format!("{key}.path"),
@@ -227,13 +231,13 @@ impl ProfileSpec {
                         e.to_string(),
                     ))
                 })?;
-                Profile::Sampled(enveloped(road, footprint, key)?)
+                uniform(Profile::Sampled(road))
             }
-            ProfileSpec::Crg { ref path, v, footprint } => {
-                if !v.is_finite() {
+            ProfileSpec::Crg { ref path, v: line, .. } => {
+                if !line.is_finite() {
                     return Err(ConfigError::Invalid(jounce_mbd::ParamError::new(
                         format!("{key}.v"),
-                        v,
+                        line,
                         "must be a finite lateral offset [m]",
                     )));
                 }
@@ -244,29 +248,74 @@ impl ProfileSpec {
                         e.to_string(),
                     ))
                 })?;
-                let track = crg.track(v).map_err(|e| {
-                    ConfigError::Invalid(jounce_mbd::ParamError::new(
-                        format!("{key}.v"),
-                        v,
-                        format!("{path}: {}", e.reason),
-                    ))
-                })?;
-                Profile::Sampled(enveloped(track, footprint, key)?)
+                Ok((Surface::Crg(crg), line))
             }
-            ProfileSpec::Iso8608Parallel { .. } => {
-                return Err(ConfigError::Invalid(jounce_mbd::ParamError::new(
-                    format!("{key}.type"),
-                    "iso8608_parallel",
-                    "only road.right can be the track beside an iso8608 road.left",
-                )))
-            }
-            ProfileSpec::Iso8608 { footprint, .. } => {
-                let road = self.iso8608(key)?;
-                Profile::Sampled(enveloped(generated(&road, None, || road.profile().map_err(at))?, footprint, key)?)
-            }
+            ProfileSpec::Iso8608Parallel { .. } => Err(ConfigError::Invalid(jounce_mbd::ParamError::new(
+                format!("{key}.type"),
+                "iso8608_parallel",
+                "only road.right can be the track beside an iso8608 road.left",
+            ))),
+            ProfileSpec::Iso8608 { .. } => Ok((Surface::Iso8608 { road: self.iso8608(key)?, v0: v }, v)),
+        }
+    }
+
+    /// Tire footprint \[m\] of a sampled road's contacts (enveloping), if the profile gives one.
+    fn footprint(&self) -> Option<f64> {
+        match *self {
+            ProfileSpec::File { footprint, .. }
+            | ProfileSpec::Crg { footprint, .. }
+            | ProfileSpec::Iso8608 { footprint, .. } => footprint,
+            _ => None,
+        }
+    }
+
+    /// The track along the line at `line` \[m\] (its own line where `None`) of the surface
+    /// this profile names, its side's line being `v`, enveloped by `footprint`; made once
+    /// per thread ([`cached`]).
+    fn track(
+        &self,
+        speed: f64,
+        key: &str,
+        v: f64,
+        line: Option<f64>,
+        footprint: Option<f64>,
+    ) -> Result<Profile, ConfigError> {
+        let make = || {
+            let (surface, own) = self.surface(speed, key, v)?;
+            let line = line.unwrap_or(own);
+            let p = surface.track(line).map_err(|e| match (&surface, self) {
+                (jounce_roads::Surface::Crg(_), ProfileSpec::Crg { path, .. }) => ConfigError::Invalid(
+                    jounce_mbd::ParamError::new(format!("{key}.v"), line, format!("{path}: {}", e.reason)),
+                ),
+                _ => ConfigError::at(key, e),
+            })?;
+            let p = match p {
+                Profile::Sampled(s) => Profile::Sampled(enveloped(s, footprint, key)?),
+                other => other,
+            };
+            p.validate().map_err(|e| ConfigError::at(key, e))?;
+            Ok(p)
         };
-        p.validate().map_err(at)?;
-        Ok(p)
+        // A file's identity is its path, length and modification time.
+        let stamp = match self {
+            ProfileSpec::File { path, .. } | ProfileSpec::Crg { path, .. } => {
+                match std::fs::metadata(path).and_then(|m| Ok((m.len(), m.modified()?))) {
+                    Ok(s) => format!("{s:?}"),
+                    Err(_) => return make(),
+                }
+            }
+            ProfileSpec::Iso8608 { .. } => String::new(),
+            _ => return make(),
+        };
+        let key_of =
+            format!("{self:?}|{}|{}|{:?}|{footprint:?}|{stamp}", speed.to_bits(), v.to_bits(), line.map(f64::to_bits));
+        cached(key_of, make)
+    }
+
+    /// The profile at vehicle speed `speed` [m/s]: the track along its own line (an
+    /// OpenCRG track's `v`; the line at 0 of any other surface).
+    pub fn to_profile(&self, speed: f64, key: &str) -> Result<Profile, ConfigError> {
+        self.track(speed, key, 0.0, None, self.footprint())
     }
 
     /// The generator of an `iso8608` profile (`key` prefixes error keys); panics for
@@ -344,36 +393,69 @@ impl ProfileSpec {
 }
 
 impl RoadSpec {
-    /// The right track's profile, where it differs from the left one (`None`: the same
-    /// road under both tracks); `track_width` \[m\] is the default distance of an
-    /// `iso8608_parallel` track.
-    pub fn right_profile(&self, speed: f64, track_width: f64) -> Result<Option<Profile>, ConfigError> {
-        let Some(r) = &self.right else { return Ok(None) };
-        if *r == self.left {
-            return Ok(None);
-        }
-        if let ProfileSpec::Iso8608Parallel { track_width: w } = r {
-            if !matches!(self.left, ProfileSpec::Iso8608 { .. }) {
-                return Err(ConfigError::Invalid(jounce_mbd::ParamError::new(
-                    "road.right.type",
-                    "iso8608_parallel",
-                    "needs an iso8608 road.left to stand beside",
-                )));
+    /// The profiles under the left and the right wheels, a car's tracks `track_width` \[m\]
+    /// apart: each the track of its surface along its line (the left at `+track_width/2`,
+    /// the right at `−track_width/2`, an OpenCRG track at its own `v`). The right is
+    /// `None` where it is the left's road (left out, or the same profile); an
+    /// `iso8608_parallel` right track is the left's surface along the right's line (its
+    /// `track_width` from the left's), read with the left's footprint.
+    pub fn tracks(&self, speed: f64, track_width: f64) -> Result<(Profile, Option<Profile>), ConfigError> {
+        let half = 0.5 * track_width;
+        let left = self.left.track(speed, "road.left", half, None, self.left.footprint())?;
+        let right = match &self.right {
+            None => None,
+            Some(r) if *r == self.left => None,
+            Some(ProfileSpec::Iso8608Parallel { track_width: w }) => {
+                if !matches!(self.left, ProfileSpec::Iso8608 { .. }) {
+                    return Err(ConfigError::Invalid(jounce_mbd::ParamError::new(
+                        "road.right.type",
+                        "iso8608_parallel",
+                        "needs an iso8608 road.left to stand beside",
+                    )));
+                }
+                let line = half - w.unwrap_or(track_width);
+                Some(self.left.track(speed, "road.right", half, Some(line), self.left.footprint())?)
             }
-            let road = self.left.iso8608("road.left")?;
-            let width = w.unwrap_or(track_width);
-            let right = generated(&road, Some(width), || {
-                let (_, right) = road.parallel_tracks(width).map_err(|e| ConfigError::at("road.right", e))?;
-                let stations = road.stations(right.len());
-                jounce_mbd::road::Sampled::new(stations, right).map_err(|e| ConfigError::at("road.right", e))
-            })?;
-            // The left track's tires read this one too.
-            let footprint = match self.left {
-                ProfileSpec::Iso8608 { footprint, .. } => footprint,
-                _ => None,
-            };
-            return Ok(Some(Profile::Sampled(enveloped(right, footprint, "road.right")?)));
+            Some(r) => Some(r.track(speed, "road.right", -half, None, r.footprint())?),
+        };
+        Ok((left, right))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn file_road(path: &std::path::Path, top: f64) {
+        let stations: Vec<f64> = (0..200).map(|i| i as f64 * 0.5).collect();
+        let heights: Vec<f64> = stations.iter().map(|x| top * (x / 10.0).sin()).collect();
+        let mut bytes = vec![];
+        jounce_roads::file::write(&mut bytes, &stations, &[("z", &heights)]).unwrap();
+        std::fs::write(path, bytes).unwrap();
+    }
+
+    fn peak(p: &Profile) -> f64 {
+        match p {
+            Profile::Sampled(s) => s.heights().iter().fold(0.0, |m: f64, h| m.max(h.abs())),
+            _ => panic!("a sampled road"),
         }
-        Ok(Some(r.to_profile(speed, "road.right")?))
+    }
+
+    #[test]
+    fn a_cached_track_is_read_again_when_its_file_changes() {
+        // The cache keys a file's track on its length and modification time too: a file
+        // rewritten (here 2 cm → 4.5 cm, one more digit per height: another length) is
+        // read again, not served from the cache.
+        let path = std::env::temp_dir().join(format!("jounce-cache-{}.csv", std::process::id()));
+        let spec = ProfileSpec::File { path: path.display().to_string(), column: None, footprint: None };
+        file_road(&path, 0.02);
+        let first = spec.to_profile(10.0, "road.left").unwrap();
+        assert!((peak(&first) - 0.02).abs() < 1e-4);
+        // Negative control: asked again, the same track (from the cache or not, the same bits).
+        assert_eq!(format!("{:?}", spec.to_profile(10.0, "road.left").unwrap()), format!("{first:?}"));
+        file_road(&path, 0.045);
+        let second = spec.to_profile(10.0, "road.left").unwrap();
+        assert!((peak(&second) - 0.045).abs() < 1e-4, "the rewritten file: peak {}", peak(&second));
+        let _ = std::fs::remove_file(&path);
     }
 }
