@@ -147,6 +147,7 @@ fn no_crate_has_an_import_circle() {
         ("crates/case/src", ("", "")),
         ("crates/cli/src", ("commands", "args")),
         ("crates/figures/src", ("study", "render")),
+        ("crates/fmu/src", ("ffi", "instance")),
         ("crates/io/src", ("", "")),
         ("crates/jit/src", ("", "")),
         ("crates/linear/src", ("equivalent", "")),
