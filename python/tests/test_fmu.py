@@ -49,11 +49,13 @@ def assert_bitwise(result, sim, names):
 FULL = ["body.z", "body.pitch", "body.roll", "wheel.rear_left.z", "tire.front_right.load", "damper.rear_right.deflection"]
 
 
-def test_the_fmu_validates_and_its_run_is_jounce_simulate_bit_for_bit(tmp_path):
-    fmu = export(tmp_path, "full.fmu", "--model", "full")
+@pytest.mark.parametrize("version", ["3", "2"])
+def test_the_fmu_validates_and_its_run_is_jounce_simulate_bit_for_bit(tmp_path, version):
+    # FMI 3.0 and 2.0: one library, two descriptions, the same run.
+    fmu = export(tmp_path, "full.fmu", "--model", "full", "--fmi-version", version)
     assert validate_fmu(str(fmu)) == []
     md = read_model_description(str(fmu), validate=True)
-    assert md.fmiVersion == "3.0" and md.coSimulation is not None
+    assert md.fmiVersion == f"{version}.0" and md.coSimulation is not None
     names = {v.name: v for v in md.modelVariables}
     # The default outputs (body, wheels, tire loads, strut travel) with the channels'
     # units and descriptions; the config's numbers as parameters with start values.
@@ -179,3 +181,18 @@ def test_bad_inputs_give_an_error_status_with_a_message_and_the_fmu_resets(tmp_p
     assert c.steps(50, t0=0.1) == after
     c.slave.freeFMUState(state)
     c.close()
+
+
+def test_an_fmi2_fmu_reports_a_refused_parameter_through_its_logger(tmp_path):
+    # FMI 2.0's logger is a printf-style variadic callback: the reason arrives whole.
+    fmu = export(tmp_path, "quarter2.fmu", "--model", "quarter", "--fmi-version", "2")
+    messages = []
+
+    def logger(env, instance, status, category, message):
+        messages.append((status, message.decode()))
+
+    with pytest.raises(FMICallException, match="fmi2ExitInitializationMode"):
+        simulate_fmu(str(fmu), stop_time=0.1, start_values={"front.tire.stiffness": 2.28e9}, logger=logger)
+    assert any(s == 3 and "stability bound" in m for s, m in messages), messages
+    # The same FMU with the exported tire runs.
+    assert len(simulate_fmu(str(fmu), step_size=1e-3, output_interval=1e-3, stop_time=0.1)) == 101

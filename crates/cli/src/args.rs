@@ -118,6 +118,9 @@ pub(crate) enum Command {
         /// The output channels, separated by commas (default: body, wheels, tire loads, strut travel).
         #[arg(long, value_delimiter = ',')]
         outputs: Option<Vec<String>>,
+        /// The FMI standard: 3 (3.0), or 2 (2.0, for the tools that still need it).
+        #[arg(long, value_enum, default_value_t = FmiVersionArg::V3)]
+        fmi_version: FmiVersionArg,
         /// The FMU's shared library (default: libjounce_fmu.so beside this executable; `cargo
         /// build --release -p jounce-fmu` makes it).
         #[arg(long)]
@@ -383,6 +386,17 @@ pub(crate) struct CaseArgs {
     /// the car keeps its hardware and settles under the added masses.
     #[arg(long, value_name = "NAME")]
     pub(crate) load_case: Option<String>,
+}
+
+/// The FMI standard of an FMU.
+#[derive(Debug, Clone, Copy, ValueEnum)]
+pub(crate) enum FmiVersionArg {
+    /// FMI 2.0.
+    #[value(name = "2")]
+    V2,
+    /// FMI 3.0.
+    #[value(name = "3")]
+    V3,
 }
 
 /// Where an FMU's road comes from.

@@ -123,8 +123,8 @@ fn execute(cli: Cli) -> Result<()> {
         Command::Channels { case } => commands::info::channels(case),
         Command::Outputs => commands::info::outputs(),
         Command::Road { case, output } => commands::road::road(case, output),
-        Command::Fmu { case, dt, t_end, road, outputs, library, output } => {
-            commands::fmu::fmu(commands::fmu::FmuArgs { case, dt, t_end, road, outputs, library, output })
+        Command::Fmu { case, dt, t_end, road, outputs, fmi_version, library, output } => {
+            commands::fmu::fmu(commands::fmu::FmuArgs { case, dt, t_end, road, outputs, fmi_version, library, output })
         }
         Command::Ride { run, seat, skip, json, plot_dir, exposure_h } => {
             commands::ride::ride(run, seat, skip, json, plot_dir, exposure_h)

@@ -22,13 +22,13 @@ use crate::{FmuError, Instance as Fmu};
 type Instance = *mut c_void;
 type Environment = *mut c_void;
 type FmuState = *mut c_void;
-type Status = c_int;
-type Vr = u32;
+pub(crate) type Status = c_int;
+pub(crate) type Vr = u32;
 type LogMessage = Option<unsafe extern "C" fn(Environment, Status, *const c_char, *const c_char)>;
 
-const OK: Status = 0;
-const ERROR: Status = 3;
-const FATAL: Status = 4;
+pub(crate) const OK: Status = 0;
+pub(crate) const ERROR: Status = 3;
+pub(crate) const FATAL: Status = 4;
 
 /// What an instance pointer points to.
 struct Handle {
@@ -39,7 +39,14 @@ struct Handle {
     logging: bool,
 }
 
-impl Handle {
+/// An instance behind a C pointer that reports through its importer's logger (FMI 3.0's
+/// or FMI 2.0's callback).
+pub(crate) trait Logs {
+    /// Sends `message` about instance `name` with `status` to the importer.
+    fn log(&self, status: Status, category: &str, message: &str);
+}
+
+impl Logs for Handle {
     fn log(&self, status: Status, category: &str, message: &str) {
         log_to(self.log, self.env, status, category, &format!("{}: {message}", self.name));
     }
@@ -56,19 +63,23 @@ fn log_to(log: LogMessage, env: Environment, status: Status, category: &str, mes
 }
 
 /// Runs `f` on the instance behind `instance`, the status its result's; a null pointer
-/// or a panic is `fmi3Fatal` (the panic's message logged where the logger is known).
-fn with(instance: Instance, what: &str, f: impl FnOnce(&mut Handle) -> Result<(), FmuError>) -> Status {
+/// or a panic is `Fatal` (the panic's message logged where the logger is known). The
+/// statuses are numbered alike in FMI 2.0 and 3.0.
+pub(crate) fn with<H: Logs>(
+    instance: *mut c_void,
+    what: &str,
+    f: impl FnOnce(&mut H) -> Result<(), FmuError>,
+) -> Status {
     if instance.is_null() {
         return FATAL;
     }
-    // SAFETY: a non-null instance is a pointer this library returned from
-    // fmi3InstantiateCoSimulation and the importer has not freed (FMI's contract).
-    let handle = unsafe { &mut *(instance as *mut Handle) };
-    let (log, env, name) = (handle.log, handle.env, handle.name.clone());
-    match catch_unwind(AssertUnwindSafe(|| f(handle))) {
+    // SAFETY: a non-null instance is a pointer this library returned from its
+    // instantiate function as a `Box<H>` and the importer has not freed (FMI's contract).
+    let handle = unsafe { &mut *(instance as *mut H) };
+    match catch_unwind(AssertUnwindSafe(|| f(&mut *handle))) {
         Ok(Ok(())) => OK,
         Ok(Err(e)) => {
-            log_to(log, env, ERROR, "logStatusError", &format!("{name}: {what}: {e}"));
+            handle.log(ERROR, "logStatusError", &format!("{what}: {e}"));
             ERROR
         }
         Err(panic) => {
@@ -77,14 +88,14 @@ fn with(instance: Instance, what: &str, f: impl FnOnce(&mut Handle) -> Result<()
                 .map(|s| s.to_string())
                 .or_else(|| panic.downcast_ref::<String>().cloned())
                 .unwrap_or_default();
-            log_to(log, env, FATAL, "logStatusFatal", &format!("{name}: {what}: internal error: {msg}"));
+            handle.log(FATAL, "logStatusFatal", &format!("{what}: internal error: {msg}"));
             FATAL
         }
     }
 }
 
 /// A slice from an importer's pointer and count (a null pointer with count 0 is empty).
-unsafe fn slice<'a, T>(p: *const T, n: usize) -> Result<&'a [T], FmuError> {
+pub(crate) unsafe fn slice<'a, T>(p: *const T, n: usize) -> Result<&'a [T], FmuError> {
     if n == 0 {
         return Ok(&[]);
     }
@@ -95,7 +106,7 @@ unsafe fn slice<'a, T>(p: *const T, n: usize) -> Result<&'a [T], FmuError> {
     Ok(unsafe { std::slice::from_raw_parts(p, n) })
 }
 
-unsafe fn slice_mut<'a, T>(p: *mut T, n: usize) -> Result<&'a mut [T], FmuError> {
+pub(crate) unsafe fn slice_mut<'a, T>(p: *mut T, n: usize) -> Result<&'a mut [T], FmuError> {
     if n == 0 {
         return Ok(&mut []);
     }
@@ -106,7 +117,7 @@ unsafe fn slice_mut<'a, T>(p: *mut T, n: usize) -> Result<&'a mut [T], FmuError>
     Ok(unsafe { std::slice::from_raw_parts_mut(p, n) })
 }
 
-fn scalars(nvr: usize, nvalues: usize) -> Result<(), FmuError> {
+pub(crate) fn scalars(nvr: usize, nvalues: usize) -> Result<(), FmuError> {
     if nvr != nvalues {
         return Err(FmuError::new(format!(
             "{nvr} value references and {nvalues} values: every variable of this FMU is a scalar"
@@ -115,7 +126,7 @@ fn scalars(nvr: usize, nvalues: usize) -> Result<(), FmuError> {
     Ok(())
 }
 
-unsafe fn c_str(p: *const c_char) -> Option<String> {
+pub(crate) unsafe fn c_str(p: *const c_char) -> Option<String> {
     if p.is_null() {
         return None;
     }
@@ -135,7 +146,7 @@ pub unsafe extern "C" fn fmi3SetDebugLogging(
     _n_categories: usize,
     _categories: *const *const c_char,
 ) -> Status {
-    with(instance, "fmi3SetDebugLogging", |h| {
+    with::<Handle>(instance, "fmi3SetDebugLogging", |h| {
         h.logging = logging_on;
         Ok(())
     })
@@ -230,24 +241,24 @@ pub unsafe extern "C" fn fmi3EnterInitializationMode(
     stop_time_defined: bool,
     stop_time: f64,
 ) -> Status {
-    with(instance, "fmi3EnterInitializationMode", |h| {
+    with::<Handle>(instance, "fmi3EnterInitializationMode", |h| {
         h.fmu.enter_initialization(start_time, stop_time_defined.then_some(stop_time))
     })
 }
 
 #[no_mangle]
 pub unsafe extern "C" fn fmi3ExitInitializationMode(instance: Instance) -> Status {
-    with(instance, "fmi3ExitInitializationMode", |h| h.fmu.exit_initialization())
+    with::<Handle>(instance, "fmi3ExitInitializationMode", |h| h.fmu.exit_initialization())
 }
 
 #[no_mangle]
 pub unsafe extern "C" fn fmi3Terminate(instance: Instance) -> Status {
-    with(instance, "fmi3Terminate", |h| h.fmu.terminate())
+    with::<Handle>(instance, "fmi3Terminate", |h| h.fmu.terminate())
 }
 
 #[no_mangle]
 pub unsafe extern "C" fn fmi3Reset(instance: Instance) -> Status {
-    with(instance, "fmi3Reset", |h| {
+    with::<Handle>(instance, "fmi3Reset", |h| {
         h.fmu.reset();
         if h.logging {
             h.log(OK, "logEvents", "reset to its start values");
@@ -264,7 +275,7 @@ pub unsafe extern "C" fn fmi3GetFloat64(
     values: *mut f64,
     n_values: usize,
 ) -> Status {
-    with(instance, "fmi3GetFloat64", |h| {
+    with::<Handle>(instance, "fmi3GetFloat64", |h| {
         scalars(n_vrs, n_values)?;
         // SAFETY: the importer's arrays of the lengths it gives.
         let (vrs, values) = unsafe { (slice(vrs, n_vrs)?, slice_mut(values, n_values)?) };
@@ -283,7 +294,7 @@ pub unsafe extern "C" fn fmi3SetFloat64(
     values: *const f64,
     n_values: usize,
 ) -> Status {
-    with(instance, "fmi3SetFloat64", |h| {
+    with::<Handle>(instance, "fmi3SetFloat64", |h| {
         scalars(n_vrs, n_values)?;
         // SAFETY: the importer's arrays of the lengths it gives.
         let (vrs, values) = unsafe { (slice(vrs, n_vrs)?, slice(values, n_values)?) };
@@ -302,7 +313,7 @@ pub unsafe extern "C" fn fmi3GetInt64(
     values: *mut i64,
     n_values: usize,
 ) -> Status {
-    with(instance, "fmi3GetInt64", |h| {
+    with::<Handle>(instance, "fmi3GetInt64", |h| {
         scalars(n_vrs, n_values)?;
         // SAFETY: the importer's arrays of the lengths it gives.
         let (vrs, values) = unsafe { (slice(vrs, n_vrs)?, slice_mut(values, n_values)?) };
@@ -321,7 +332,7 @@ pub unsafe extern "C" fn fmi3SetInt64(
     values: *const i64,
     n_values: usize,
 ) -> Status {
-    with(instance, "fmi3SetInt64", |h| {
+    with::<Handle>(instance, "fmi3SetInt64", |h| {
         scalars(n_vrs, n_values)?;
         // SAFETY: the importer's arrays of the lengths it gives.
         let (vrs, values) = unsafe { (slice(vrs, n_vrs)?, slice(values, n_values)?) };
@@ -335,7 +346,7 @@ pub unsafe extern "C" fn fmi3SetInt64(
 /// A get or set of a type this FMU has no variable of: fine for no variables, else an
 /// error naming the first.
 fn no_variable_of(instance: Instance, what: &str, ty: &str, vrs: *const Vr, n_vrs: usize) -> Status {
-    with(instance, what, |h| {
+    with::<Handle>(instance, what, |h| {
         // SAFETY: the importer's array of the length it gives.
         let vrs = unsafe { slice(vrs, n_vrs)? };
         match vrs.first() {
@@ -429,7 +440,7 @@ pub unsafe extern "C" fn fmi3DoStep(
     early_return: *mut bool,
     last_successful_time: *mut f64,
 ) -> Status {
-    with(instance, "fmi3DoStep", |h| {
+    with::<Handle>(instance, "fmi3DoStep", |h| {
         let result = h.fmu.do_step(current, step);
         let t = h.fmu.time();
         // SAFETY: the importer's out-parameters, each written where it is not null.
@@ -452,7 +463,7 @@ pub unsafe extern "C" fn fmi3DoStep(
 
 #[no_mangle]
 pub unsafe extern "C" fn fmi3EnterStepMode(instance: Instance) -> Status {
-    with(instance, "fmi3EnterStepMode", |h| match h.fmu.mode() {
+    with::<Handle>(instance, "fmi3EnterStepMode", |h| match h.fmu.mode() {
         crate::Mode::Step => Ok(()),
         m => Err(FmuError::new(format!("fmi3EnterStepMode in {m:?} mode: this FMU has no event mode"))),
     })
@@ -460,7 +471,7 @@ pub unsafe extern "C" fn fmi3EnterStepMode(instance: Instance) -> Status {
 
 #[no_mangle]
 pub unsafe extern "C" fn fmi3GetFMUState(instance: Instance, state: *mut FmuState) -> Status {
-    with(instance, "fmi3GetFMUState", |h| {
+    with::<Handle>(instance, "fmi3GetFMUState", |h| {
         if state.is_null() {
             return Err(FmuError::new("FMUState is a null pointer"));
         }
@@ -481,7 +492,7 @@ pub unsafe extern "C" fn fmi3GetFMUState(instance: Instance, state: *mut FmuStat
 
 #[no_mangle]
 pub unsafe extern "C" fn fmi3SetFMUState(instance: Instance, state: FmuState) -> Status {
-    with(instance, "fmi3SetFMUState", |h| {
+    with::<Handle>(instance, "fmi3SetFMUState", |h| {
         if state.is_null() {
             return Err(FmuError::new("FMUState is a null pointer"));
         }
@@ -493,7 +504,7 @@ pub unsafe extern "C" fn fmi3SetFMUState(instance: Instance, state: FmuState) ->
 
 #[no_mangle]
 pub unsafe extern "C" fn fmi3FreeFMUState(instance: Instance, state: *mut FmuState) -> Status {
-    with(instance, "fmi3FreeFMUState", |_| {
+    with::<Handle>(instance, "fmi3FreeFMUState", |_| {
         if !state.is_null() {
             // SAFETY: the importer's pointer to a state this library made, freed once.
             unsafe {
@@ -509,7 +520,7 @@ pub unsafe extern "C" fn fmi3FreeFMUState(instance: Instance, state: *mut FmuSta
 
 /// A function of an interface or capability this FMU does not declare.
 fn unsupported(instance: Instance, what: &str) -> Status {
-    with(instance, what, |_| {
+    with::<Handle>(instance, what, |_| {
         Err(FmuError::new(
             "not supported: this FMU is FMI 3.0 co-simulation without event mode, clocks, serialised states or \
              derivatives (its modelDescription.xml declares what it does)",

@@ -1,7 +1,8 @@
-//! # jounce-fmu — a jounce case as an FMI 3.0 co-simulation FMU
+//! # jounce-fmu — a jounce case as an FMI 3.0 (or 2.0) co-simulation FMU
 //!
 //! An FMU is a zip archive: `modelDescription.xml` (the variables an importer sees),
-//! `binaries/x86_64-linux/jounce.so` (this crate built as a `cdylib`) and
+//! `binaries/x86_64-linux/jounce.so` (FMI 2.0: `binaries/linux64/`; this crate built as a
+//! `cdylib`, which exports both standards' functions) and
 //! `resources/jounce-fmu.toml` (the case: the car's config, the layout, the load case,
 //! the internal step, the road mode, the outputs). The shared library reads the resource
 //! file when instantiated and builds the model with the same code as every other front
@@ -17,9 +18,9 @@
 //!   step mode), the model rebuilt from the parameters at the end of initialization,
 //!   stepped by [`RealTime`] at the fixed internal step, substepping each communication
 //!   step, without allocating in [`Instance::do_step`].
-//! - `ffi` (private): the FMI 3.0 C functions, each a thin shell around [`Instance`]
-//!   that never lets a panic cross the boundary and reports every error through the
-//!   status and the logger.
+//! - `ffi`, `ffi2` (private): the FMI 3.0 and 2.0 C functions, each a thin shell around
+//!   [`Instance`] that never lets a panic cross the boundary and reports every error
+//!   through the status and the logger.
 //!
 //! Why no FMI crate: `fmi-export` (rust-fmi) defines an FMU's variables at compile time
 //! by a derive macro on a Rust struct, whereas a jounce FMU's variables come from a
@@ -31,6 +32,7 @@
 //! [`RealTime::on_tracks`]: jounce_solvers::RealTime::on_tracks
 
 mod ffi;
+mod ffi2;
 mod instance;
 
 pub use instance::{Instance, Mode, StepState};
@@ -48,8 +50,13 @@ use thiserror::Error;
 pub const MODEL_IDENTIFIER: &str = "jounce";
 /// The resource file's name under `resources/`.
 pub const RESOURCE_FILE: &str = "jounce-fmu.toml";
-/// The platform folder of the binary (FMI 3.0's `<arch>-<os>` tuple).
-pub const PLATFORM: &str = "x86_64-linux";
+/// The platform folder of the binary: FMI 3.0's `<arch>-<os>` tuple, FMI 2.0's name.
+pub fn platform(version: FmiVersion) -> &'static str {
+    match version {
+        FmiVersion::V3 => "x86_64-linux",
+        FmiVersion::V2 => "linux64",
+    }
+}
 
 /// An error of the FMU: what was refused, in words naming the variable, key or value.
 #[derive(Debug, Error)]
@@ -60,6 +67,16 @@ impl FmuError {
     fn new(message: impl Into<String>) -> FmuError {
         FmuError(message.into())
     }
+}
+
+/// Which FMI standard an archive follows (one library serves both: their functions
+/// are named apart).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum FmiVersion {
+    /// FMI 2.0, for the tools that still need it.
+    V2,
+    /// FMI 3.0.
+    V3,
 }
 
 /// Where the road heights come from.
@@ -364,24 +381,18 @@ fn base_unit(unit: &str) -> Option<[i32; 4]> {
     })
 }
 
-/// `modelDescription.xml` of a described FMU (FMI 3.0, co-simulation).
-pub fn model_description(d: &Described) -> String {
-    let mut x = String::new();
+/// `modelDescription.xml` of a described FMU, co-simulation, in `version`'s schema.
+pub fn model_description(d: &Described, version: FmiVersion) -> String {
+    match version {
+        FmiVersion::V3 => model_description_3(d),
+        FmiVersion::V2 => model_description_2(d),
+    }
+}
+
+/// `<UnitDefinitions>` of every unit the variables use, each with its SI base units
+/// where jounce knows them (the same element in FMI 2.0 and 3.0).
+fn unit_definitions(x: &mut String, d: &Described) {
     let e = xml_escape;
-    let _ = writeln!(x, r#"<?xml version="1.0" encoding="UTF-8"?>"#);
-    let _ = writeln!(
-        x,
-        r#"<fmiModelDescription fmiVersion="3.0" modelName="jounce {layout}" instantiationToken="{token}" description="{desc}" generationTool="jounce {version}" variableNamingConvention="flat">"#,
-        layout = e(&d.model.layout.to_string()),
-        token = e(&d.spec.token()),
-        desc = e(&d.describe),
-        version = env!("CARGO_PKG_VERSION"),
-    );
-    let _ = writeln!(
-        x,
-        r#"  <CoSimulation modelIdentifier="{MODEL_IDENTIFIER}" canHandleVariableCommunicationStepSize="true" fixedInternalStepSize="{dt:e}" canGetAndSetFMUState="true" canSerializeFMUState="false" providesIntermediateUpdate="false" hasEventMode="false" canReturnEarlyAfterIntermediateUpdate="false"/>"#,
-        dt = d.dt
-    );
     let mut units: Vec<&str> = d.variables.list.iter().map(|v| v.unit).filter(|u| !u.is_empty()).collect();
     units.sort_unstable();
     units.dedup();
@@ -403,6 +414,26 @@ pub fn model_description(d: &Described) -> String {
         }
     }
     let _ = writeln!(x, "  </UnitDefinitions>");
+}
+
+fn model_description_3(d: &Described) -> String {
+    let mut x = String::new();
+    let e = xml_escape;
+    let _ = writeln!(x, r#"<?xml version="1.0" encoding="UTF-8"?>"#);
+    let _ = writeln!(
+        x,
+        r#"<fmiModelDescription fmiVersion="3.0" modelName="jounce {layout}" instantiationToken="{token}" description="{desc}" generationTool="jounce {version}" variableNamingConvention="flat">"#,
+        layout = e(&d.model.layout.to_string()),
+        token = e(&d.spec.token()),
+        desc = e(&d.describe),
+        version = env!("CARGO_PKG_VERSION"),
+    );
+    let _ = writeln!(
+        x,
+        r#"  <CoSimulation modelIdentifier="{MODEL_IDENTIFIER}" canHandleVariableCommunicationStepSize="true" fixedInternalStepSize="{dt:e}" canGetAndSetFMUState="true" canSerializeFMUState="false" providesIntermediateUpdate="false" hasEventMode="false" canReturnEarlyAfterIntermediateUpdate="false"/>"#,
+        dt = d.dt
+    );
+    unit_definitions(&mut x, d);
     let _ = writeln!(x, r#"  <DefaultExperiment startTime="0" stopTime="{}" stepSize="{:e}"/>"#, d.t_end, d.dt);
     let _ = writeln!(x, "  <ModelVariables>");
     for v in &d.variables.list {
@@ -446,10 +477,103 @@ pub fn model_description(d: &Described) -> String {
     x
 }
 
-/// The `.fmu` archive of a described FMU: its description, the shared library `library`
+fn model_description_2(d: &Described) -> String {
+    let mut x = String::new();
+    let e = xml_escape;
+    let _ = writeln!(x, r#"<?xml version="1.0" encoding="UTF-8"?>"#);
+    let _ = writeln!(
+        x,
+        r#"<fmiModelDescription fmiVersion="2.0" modelName="jounce {layout}" guid="{token}" description="{desc}" generationTool="jounce {version}" variableNamingConvention="flat" numberOfEventIndicators="0">"#,
+        layout = e(&d.model.layout.to_string()),
+        token = e(&d.spec.token()),
+        desc = e(&d.describe),
+        version = env!("CARGO_PKG_VERSION"),
+    );
+    let _ = writeln!(
+        x,
+        r#"  <CoSimulation modelIdentifier="{MODEL_IDENTIFIER}" canHandleVariableCommunicationStepSize="true" canGetAndSetFMUstate="true" canSerializeFMUstate="false" canNotUseMemoryManagementFunctions="true"/>"#
+    );
+    unit_definitions(&mut x, d);
+    let _ = writeln!(x, r#"  <DefaultExperiment startTime="0" stopTime="{}" stepSize="{:e}"/>"#, d.t_end, d.dt);
+    let _ = writeln!(x, "  <ModelVariables>");
+    for v in &d.variables.list {
+        let unit = if v.unit.is_empty() { String::new() } else { format!(r#" unit="{}""#, e(v.unit)) };
+        let start = v.start.unwrap_or(0.0);
+        let (attrs, element) = match &v.role {
+            Role::Time => {
+                (r#" causality="independent" variability="continuous""#.to_string(), format!("<Real{unit}/>"))
+            }
+            Role::Output(_) => (
+                r#" causality="output" variability="continuous" initial="calculated""#.to_string(),
+                format!("<Real{unit}/>"),
+            ),
+            Role::RoadHeight(_) | Role::RoadRate(_) | Role::Command(_) => (
+                r#" causality="input" variability="continuous""#.to_string(),
+                format!(r#"<Real start="{start:e}"{unit}/>"#),
+            ),
+            Role::Real(_) => (
+                r#" causality="parameter" variability="fixed" initial="exact""#.to_string(),
+                format!(r#"<Real start="{start:e}"{unit}/>"#),
+            ),
+            Role::Integer(_) => (
+                r#" causality="parameter" variability="fixed" initial="exact""#.to_string(),
+                format!(r#"<Integer start="{}"/>"#, start as i64),
+            ),
+        };
+        let _ = writeln!(
+            x,
+            r#"    <ScalarVariable name="{}" valueReference="{}" description="{}"{attrs}>{element}</ScalarVariable>"#,
+            e(&v.name),
+            v.vr,
+            e(&v.description)
+        );
+    }
+    let _ = writeln!(x, "  </ModelVariables>");
+    // FMI 2.0 names variables in the structure by their 1-based place in the list.
+    let outputs: Vec<usize> = d
+        .variables
+        .list
+        .iter()
+        .enumerate()
+        .filter(|(_, v)| matches!(v.role, Role::Output(_)))
+        .map(|(i, _)| i + 1)
+        .collect();
+    let _ = writeln!(x, "  <ModelStructure>");
+    for tag in ["Outputs", "InitialUnknowns"] {
+        let _ = writeln!(x, "    <{tag}>");
+        for i in &outputs {
+            let _ = writeln!(x, r#"      <Unknown index="{i}"/>"#);
+        }
+        let _ = writeln!(x, "    </{tag}>");
+    }
+    let _ = writeln!(x, "  </ModelStructure>");
+    let _ = writeln!(x, "</fmiModelDescription>");
+    x
+}
+
+/// The `.fmu` archive of a described FMU in `version`'s schema: its description, the shared library `library`
 /// (this crate's cdylib) as the platform's binary, the resource file and the road files
 /// `files` (name under `resources/`, bytes) the car's config names.
-pub fn package(d: &Described, library: &[u8], files: &[(String, Vec<u8>)]) -> Result<Vec<u8>, FmuError> {
+pub fn package(
+    d: &Described,
+    version: FmiVersion,
+    library: &[u8],
+    files: &[(String, Vec<u8>)],
+) -> Result<Vec<u8>, FmuError> {
+    if version == FmiVersion::V2 {
+        if let Some(v) = d
+            .variables
+            .list
+            .iter()
+            .find(|v| matches!(v.role, Role::Integer(_)) && i32::try_from(v.start.unwrap_or(0.0) as i64).is_err())
+        {
+            return Err(FmuError::new(format!(
+                "{} = {}: beyond FMI 2.0's 32-bit Integer (export FMI 3.0, whose Int64 holds it)",
+                v.name,
+                v.start.unwrap_or(0.0)
+            )));
+        }
+    }
     let zip_err = |e: zip::result::ZipError| FmuError::new(format!("writing the archive: {e}"));
     let mut w = zip::ZipWriter::new(std::io::Cursor::new(Vec::new()));
     let opts = zip::write::SimpleFileOptions::default().compression_method(zip::CompressionMethod::Deflated);
@@ -457,8 +581,8 @@ pub fn package(d: &Described, library: &[u8], files: &[(String, Vec<u8>)]) -> Re
         w.start_file(name, opts).map_err(zip_err)?;
         w.write_all(bytes).map_err(|e| FmuError::new(format!("writing the archive: {e}")))
     };
-    put("modelDescription.xml", model_description(d).as_bytes())?;
-    put(&format!("binaries/{PLATFORM}/{MODEL_IDENTIFIER}.so"), library)?;
+    put("modelDescription.xml", model_description(d, version).as_bytes())?;
+    put(&format!("binaries/{}/{MODEL_IDENTIFIER}.so", platform(version)), library)?;
     put(&format!("resources/{RESOURCE_FILE}"), d.spec.to_text().as_bytes())?;
     for (name, bytes) in files {
         put(&format!("resources/{name}"), bytes)?;

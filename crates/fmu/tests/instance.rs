@@ -4,7 +4,7 @@
 //! the line they give, bad calls are refused with reasons and a reset starts over, a
 //! saved state repeats the run, and a communication step allocates nothing.
 
-use jounce_fmu::{describe, model_description, FmuSpec, Instance, Mode, RoadMode, Role};
+use jounce_fmu::{describe, model_description, FmiVersion, FmuSpec, Instance, Mode, RoadMode, Role};
 use jounce_solvers::{Rk4, Trace};
 use jounce_testkit::alloc::{allocations, Counting};
 use jounce_vehicles::Layout;
@@ -251,7 +251,7 @@ fn a_communication_step_allocates_nothing() {
 #[test]
 fn the_description_names_every_variable_once_with_units() {
     let d = describe(spec("full", RoadMode::Inputs, &FULL, car()), ".".as_ref()).unwrap();
-    let xml = model_description(&d);
+    let xml = model_description(&d, FmiVersion::V3);
     for v in &d.variables.list {
         assert_eq!(xml.matches(&format!("name=\"{}\"", v.name)).count(), 1, "{}", v.name);
     }
@@ -261,6 +261,13 @@ fn the_description_names_every_variable_once_with_units() {
     assert!(xml.contains(r#"name="body.roll" valueReference="2""#) && xml.contains(r#"unit="rad""#));
     assert!(xml.contains(r#"<Unit name="N"><BaseUnit kg="1" m="1" s="-2"/></Unit>"#));
     assert!(xml.contains(&format!(r#"instantiationToken="{}""#, d.spec.token())));
+    // FMI 2.0: the same variables as ScalarVariables, the structure by 1-based index
+    // (body.roll, vr 2, is the third variable).
+    let xml2 = model_description(&d, FmiVersion::V2);
+    assert!(xml2.contains(r#"fmiVersion="2.0""#) && xml2.contains(&format!(r#"guid="{}""#, d.spec.token())));
+    assert!(xml2.contains(r#"<ScalarVariable name="body.roll" valueReference="2""#));
+    assert!(xml2.contains(r#"<Unknown index="3"/>"#));
+    assert_eq!(xml2.matches("<ScalarVariable ").count(), d.variables.list.len());
     // An output that is not a channel is refused by name.
     let e = describe(spec("full", RoadMode::Inside, &["body.zz"], car()), ".".as_ref()).err().unwrap().to_string();
     assert!(e.contains("body.zz"), "{e}");

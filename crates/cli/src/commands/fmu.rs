@@ -7,7 +7,7 @@ use anyhow::{Context, Result};
 use jounce_fmu::{FmuSpec, RoadMode};
 use jounce_vehicles::spec::ProfileSpec;
 
-use crate::args::{CaseArgs, FmuRoadArg};
+use crate::args::{CaseArgs, FmiVersionArg, FmuRoadArg};
 use crate::{output, BadInput};
 
 /// What `jounce fmu` was asked for.
@@ -17,6 +17,7 @@ pub(crate) struct FmuArgs {
     pub(crate) t_end: f64,
     pub(crate) road: FmuRoadArg,
     pub(crate) outputs: Option<Vec<String>>,
+    pub(crate) fmi_version: FmiVersionArg,
     pub(crate) library: Option<PathBuf>,
     pub(crate) output: PathBuf,
 }
@@ -126,6 +127,10 @@ pub(crate) fn fmu(a: FmuArgs) -> Result<()> {
     }
     let described = jounce_fmu::describe(fmu_spec, staging.path()).map_err(|e| BadInput(e.to_string()))?;
     let (_, lib) = library(a.library.as_deref())?;
-    let bytes = jounce_fmu::package(&described, &lib, &files).map_err(|e| BadInput(e.to_string()))?;
+    let version = match a.fmi_version {
+        FmiVersionArg::V2 => jounce_fmu::FmiVersion::V2,
+        FmiVersionArg::V3 => jounce_fmu::FmiVersion::V3,
+    };
+    let bytes = jounce_fmu::package(&described, version, &lib, &files).map_err(|e| BadInput(e.to_string()))?;
     output::write_output(&a.output, |w| Ok(w.write_all(&bytes)?))
 }
