@@ -271,57 +271,61 @@ impl Instance {
         self.vars.get(vr).ok_or_else(|| FmuError::new(format!("no variable has value reference {vr}")))
     }
 
-    /// `fmi3GetFloat64` of one variable.
+    /// `fmi3GetFloat64` of one variable. Allocates nothing in step mode.
     pub fn get_f64(&mut self, vr: u32) -> Result<f64, FmuError> {
-        let role = self.variable(vr)?.role.clone();
-        match role {
+        let i = vr as usize;
+        match self.variable(vr)?.role {
             Role::Time => Ok(self.time()),
-            Role::Output(i) => {
+            Role::Output(c) => {
                 if matches!(self.mode, Mode::Instantiated) {
                     return Err(FmuError::new(format!(
                         "output {:?} is computed from initialization mode on",
-                        self.vars.list[vr as usize].name
+                        self.vars.list[i].name
                     )));
                 }
                 if self.mode == Mode::Initialization {
                     self.build()?;
                 }
-                Ok(self.sim.as_ref().map_or(f64::NAN, |s| s.borrow_dependent().channels()[i]))
+                Ok(self.sim.as_ref().map_or(f64::NAN, |s| s.borrow_dependent().channels()[c]))
             }
-            Role::Integer(_) => Err(FmuError::new(format!(
-                "{:?} is an Int64 parameter (fmi3GetInt64)",
-                self.vars.list[vr as usize].name
-            ))),
-            _ => Ok(self.values[vr as usize]),
+            Role::Integer(_) => {
+                Err(FmuError::new(format!("{:?} is an Int64 parameter (fmi3GetInt64)", self.vars.list[i].name)))
+            }
+            _ => Ok(self.values[i]),
         }
     }
 
     /// `fmi3SetFloat64` of one variable: inputs at any time before termination,
     /// parameters before the end of initialization; a value that is not finite refused.
+    /// Allocates nothing unless it refuses.
     pub fn set_f64(&mut self, vr: u32, value: f64) -> Result<(), FmuError> {
+        let i = vr as usize;
         let v = self.variable(vr)?;
-        let name = v.name.clone();
-        match &v.role {
-            Role::Time | Role::Output(_) => Err(FmuError::new(format!("{name:?} is not an input or a parameter"))),
-            Role::Integer(_) => Err(FmuError::new(format!("{name:?} is an Int64 parameter (fmi3SetInt64)"))),
-            role => {
-                let parameter = matches!(role, Role::Real(_));
-                if !value.is_finite() {
-                    return Err(FmuError::new(format!("{name} = {value}: must be a finite number")));
-                }
-                if parameter && !matches!(self.mode, Mode::Instantiated | Mode::Initialization) {
-                    return Err(FmuError::new(format!(
-                        "{name} is a fixed parameter: set it before fmi3ExitInitializationMode (or reset)"
-                    )));
-                }
-                if !parameter && matches!(self.mode, Mode::Terminated | Mode::Failed) {
-                    return Err(self.refuse("setting an input"));
-                }
-                self.values[vr as usize] = value;
-                self.dirty |= parameter;
-                Ok(())
+        let parameter = match v.role {
+            Role::Time | Role::Output(_) => {
+                return Err(FmuError::new(format!("{:?} is not an input or a parameter", v.name)))
             }
+            Role::Integer(_) => {
+                return Err(FmuError::new(format!("{:?} is an Int64 parameter (fmi3SetInt64)", v.name)))
+            }
+            Role::Real(_) => true,
+            _ => false,
+        };
+        if !value.is_finite() {
+            return Err(FmuError::new(format!("{} = {value}: must be a finite number", v.name)));
         }
+        if parameter && !matches!(self.mode, Mode::Instantiated | Mode::Initialization) {
+            return Err(FmuError::new(format!(
+                "{} is a fixed parameter: set it before fmi3ExitInitializationMode (or reset)",
+                v.name
+            )));
+        }
+        if !parameter && matches!(self.mode, Mode::Terminated | Mode::Failed) {
+            return Err(self.refuse("setting an input"));
+        }
+        self.values[i] = value;
+        self.dirty |= parameter;
+        Ok(())
     }
 
     /// `fmi3GetInt64` of one variable.

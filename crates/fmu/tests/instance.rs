@@ -231,17 +231,27 @@ fn run_from(fmu: &mut Instance, k: usize) -> Vec<Vec<f64>> {
 
 #[test]
 fn a_communication_step_allocates_nothing() {
+    // What a rig does every step: set the inputs, step, read the outputs.
     for road in [RoadMode::Inside, RoadMode::Inputs] {
         let mut fmu = started(spec("full", road, &FULL, car()));
-        let body = vr(&fmu, "body.z");
-        fmu.do_step(0.0, 10.0 * DT).unwrap();
-        let (n, _) = allocations(|| {
-            for k in 1..100 {
-                fmu.do_step(k as f64 * 10.0 * DT, 10.0 * DT).unwrap();
-                std::hint::black_box(fmu.get_f64(body).unwrap());
+        let outputs: Vec<u32> = FULL.iter().map(|n| vr(&fmu, n)).collect();
+        let inputs: Vec<u32> =
+            fmu.variables().list.iter().filter(|v| v.name.starts_with("input.")).map(|v| v.vr).collect();
+        assert_eq!(inputs.len(), if road == RoadMode::Inputs { 8 } else { 0 });
+        let mut sink = [0.0; 5];
+        let mut one = |fmu: &mut Instance, k: usize| {
+            for (j, &i) in inputs.iter().enumerate() {
+                fmu.set_f64(i, 1e-3 * (k + j) as f64).unwrap();
             }
-        });
+            fmu.do_step(k as f64 * 10.0 * DT, 10.0 * DT).unwrap();
+            for (s, &o) in sink.iter_mut().zip(&outputs) {
+                *s = fmu.get_f64(o).unwrap();
+            }
+        };
+        one(&mut fmu, 0);
+        let (n, _) = allocations(|| (1..100).for_each(|k| one(&mut fmu, k)));
         assert_eq!(n, 0, "{road:?}: {n} allocations in 99 communication steps");
+        std::hint::black_box(sink);
     }
     // Negative control: the counter sees an instance's save.
     let fmu = started(spec("full", RoadMode::Inside, &FULL, car()));
