@@ -311,8 +311,15 @@ impl Instance {
             Role::Real(_) => true,
             _ => false,
         };
-        if !value.is_finite() {
-            return Err(FmuError::new(format!("{} = {value}: must be a finite number", v.name)));
+        // An input must be a number the step can use; a parameter may be infinite where
+        // the config allows it (a lag's `inf` bandwidth: none), its checks made when the
+        // car is built.
+        if value.is_nan() || (!parameter && value.is_infinite()) {
+            return Err(FmuError::new(format!(
+                "{} = {value}: must be a {}number",
+                v.name,
+                if parameter { "" } else { "finite " }
+            )));
         }
         if parameter && !matches!(self.mode, Mode::Instantiated | Mode::Initialization) {
             return Err(FmuError::new(format!(

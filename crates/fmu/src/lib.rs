@@ -348,6 +348,18 @@ pub fn describe(spec: FmuSpec, dir: &Path) -> Result<Described, FmuError> {
     Ok(Described { variables, dt: case.settings.dt, t_end: case.t_end, describe: case.describe(), model, spec })
 }
 
+/// A double as XML Schema writes it (`INF`, `-INF`, `NaN` for the specials: a config's
+/// `inf` bandwidth is a parameter's start value).
+fn xml_double(v: f64) -> String {
+    if v.is_nan() {
+        "NaN".into()
+    } else if v.is_infinite() {
+        if v > 0.0 { "INF" } else { "-INF" }.into()
+    } else {
+        format!("{v:e}")
+    }
+}
+
 fn xml_escape(s: &str) -> String {
     let mut out = String::with_capacity(s.len());
     for c in s.chars() {
@@ -443,11 +455,14 @@ fn model_description_3(d: &Described) -> String {
             Role::Output(_) => ("Float64", r#" causality="output" variability="continuous""#.to_string()),
             Role::RoadHeight(_) | Role::RoadRate(_) | Role::Command(_) => (
                 "Float64",
-                format!(r#" causality="input" variability="continuous" start="{:e}""#, v.start.unwrap_or(0.0)),
+                format!(
+                    r#" causality="input" variability="continuous" start="{}""#,
+                    xml_double(v.start.unwrap_or(0.0))
+                ),
             ),
             Role::Real(_) => (
                 "Float64",
-                format!(r#" causality="parameter" variability="fixed" start="{:e}""#, v.start.unwrap_or(0.0)),
+                format!(r#" causality="parameter" variability="fixed" start="{}""#, xml_double(v.start.unwrap_or(0.0))),
             ),
             Role::Integer(_) => (
                 "Int64",
@@ -509,11 +524,11 @@ fn model_description_2(d: &Described) -> String {
             ),
             Role::RoadHeight(_) | Role::RoadRate(_) | Role::Command(_) => (
                 r#" causality="input" variability="continuous""#.to_string(),
-                format!(r#"<Real start="{start:e}"{unit}/>"#),
+                format!(r#"<Real start="{}"{unit}/>"#, xml_double(start)),
             ),
             Role::Real(_) => (
                 r#" causality="parameter" variability="fixed" initial="exact""#.to_string(),
-                format!(r#"<Real start="{start:e}"{unit}/>"#),
+                format!(r#"<Real start="{}"{unit}/>"#, xml_double(start)),
             ),
             Role::Integer(_) => (
                 r#" causality="parameter" variability="fixed" initial="exact""#.to_string(),

@@ -212,6 +212,33 @@ fn a_state_that_is_no_longer_finite_fails_the_step() {
 }
 
 #[test]
+fn an_external_actuator_is_an_input() {
+    // The bicycle with an external actuator at the front axle (±500 N, no lag): its
+    // command is an input, held from the next step, clamped to its bound; the axle's
+    // force is the two corners' (tests/realtime.rs asks RealTime the same).
+    let mut with = car();
+    let actuator: toml::Table = toml::from_str("type = \"external\"\nf_max = 500.0\nbandwidth_hz = inf").unwrap();
+    jounce_vehicles::spec::dotted::set(&mut with, "front.actuator", toml::Value::Table(actuator)).unwrap();
+    let names = ["actuator.front.force"];
+    let d = describe(spec("bicycle", RoadMode::Inside, &names, with.clone()), ".".as_ref()).unwrap();
+    let xml = model_description(&d, FmiVersion::V3);
+    assert!(xml.contains(r#"name="front.actuator.bandwidth_hz""#) && xml.contains(r#"start="INF""#), "{xml}");
+    let mut fmu = started(spec("bicycle", RoadMode::Inside, &names, with));
+    let (cmd, force) = (vr(&fmu, "input.actuator.front"), vr(&fmu, "actuator.front.force"));
+    fmu.do_step(0.0, DT).unwrap();
+    assert_eq!(fmu.get_f64(force).unwrap(), 0.0);
+    fmu.set_f64(cmd, 800.0).unwrap();
+    fmu.do_step(DT, DT).unwrap();
+    assert_eq!(fmu.get_f64(force).unwrap(), 1000.0);
+    fmu.set_f64(cmd, -200.0).unwrap();
+    fmu.do_step(2.0 * DT, DT).unwrap();
+    assert_eq!(fmu.get_f64(force).unwrap(), -400.0);
+    // An infinite command is refused (an input must be finite); an infinite parameter
+    // is not (the bandwidth's `inf`).
+    assert!(fmu.set_f64(cmd, f64::INFINITY).unwrap_err().to_string().contains("finite"));
+}
+
+#[test]
 fn a_saved_state_repeats_the_run() {
     let mut fmu = started(spec("full", RoadMode::Inside, &FULL, car()));
     run(&mut fmu, &FULL, DT, 100);
