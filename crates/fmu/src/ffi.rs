@@ -21,7 +21,7 @@ use crate::{FmuError, Instance as Fmu};
 
 type Instance = *mut c_void;
 type Environment = *mut c_void;
-type FmuState = *mut c_void;
+pub(crate) type FmuState = *mut c_void;
 pub(crate) type Status = c_int;
 pub(crate) type Vr = u32;
 type LogMessage = Option<unsafe extern "C" fn(Environment, Status, *const c_char, *const c_char)>;
@@ -132,6 +132,80 @@ pub(crate) unsafe fn c_str(p: *const c_char) -> Option<String> {
     }
     // SAFETY: a NUL-terminated string from the importer.
     Some(unsafe { CStr::from_ptr(p) }.to_string_lossy().into_owned())
+}
+
+/// Each variable of `vrs` read by `get` into `values` (the importer's arrays).
+pub(crate) unsafe fn get_each<T>(
+    fmu: &mut Fmu,
+    (vrs, n_vrs): (*const Vr, usize),
+    (values, n_values): (*mut T, usize),
+    get: impl Fn(&mut Fmu, Vr) -> Result<T, FmuError>,
+) -> Result<(), FmuError> {
+    scalars(n_vrs, n_values)?;
+    // SAFETY: the importer's arrays of the lengths it gives.
+    let (vrs, values) = unsafe { (slice(vrs, n_vrs)?, slice_mut(values, n_values)?) };
+    for (v, &vr) in values.iter_mut().zip(vrs) {
+        *v = get(fmu, vr)?;
+    }
+    Ok(())
+}
+
+/// Each variable of `vrs` set by `set` from `values` (the importer's arrays).
+pub(crate) unsafe fn set_each<T: Copy>(
+    fmu: &mut Fmu,
+    (vrs, n_vrs): (*const Vr, usize),
+    (values, n_values): (*const T, usize),
+    set: impl Fn(&mut Fmu, Vr, T) -> Result<(), FmuError>,
+) -> Result<(), FmuError> {
+    scalars(n_vrs, n_values)?;
+    // SAFETY: the importer's arrays of the lengths it gives.
+    let (vrs, values) = unsafe { (slice(vrs, n_vrs)?, slice(values, n_values)?) };
+    for (&v, &vr) in values.iter().zip(vrs) {
+        set(fmu, vr, v)?;
+    }
+    Ok(())
+}
+
+/// `fmi*GetFMUState`: the instance's state saved into `*state` (a new one where it is
+/// null, else the one there overwritten).
+pub(crate) unsafe fn save_state(fmu: &Fmu, state: *mut FmuState) -> Result<(), FmuError> {
+    if state.is_null() {
+        return Err(FmuError::new("FMUState is a null pointer"));
+    }
+    let saved = fmu.save()?;
+    // SAFETY: the importer's out-parameter; a state it passes back is one this library
+    // made (or null for a new one).
+    unsafe {
+        let old = *state as *mut StepState;
+        if old.is_null() {
+            *state = Box::into_raw(Box::new(saved)) as FmuState;
+        } else {
+            *old = saved;
+        }
+    }
+    Ok(())
+}
+
+/// `fmi*SetFMUState`.
+pub(crate) unsafe fn restore_state(fmu: &mut Fmu, state: FmuState) -> Result<(), FmuError> {
+    if state.is_null() {
+        return Err(FmuError::new("FMUState is a null pointer"));
+    }
+    // SAFETY: a state this library made by save_state and has not freed.
+    fmu.restore(unsafe { &*(state as *const StepState) })
+}
+
+/// `fmi*FreeFMUState`: `*state` freed and set to null.
+pub(crate) unsafe fn free_state(state: *mut FmuState) {
+    if !state.is_null() {
+        // SAFETY: the importer's pointer to a state this library made, freed once.
+        unsafe {
+            if !(*state).is_null() {
+                drop(Box::from_raw(*state as *mut StepState));
+            }
+            *state = std::ptr::null_mut();
+        }
+    }
 }
 
 #[no_mangle]
@@ -275,14 +349,9 @@ pub unsafe extern "C" fn fmi3GetFloat64(
     values: *mut f64,
     n_values: usize,
 ) -> Status {
-    with::<Handle>(instance, "fmi3GetFloat64", |h| {
-        scalars(n_vrs, n_values)?;
-        // SAFETY: the importer's arrays of the lengths it gives.
-        let (vrs, values) = unsafe { (slice(vrs, n_vrs)?, slice_mut(values, n_values)?) };
-        for (v, &vr) in values.iter_mut().zip(vrs) {
-            *v = h.fmu.get_f64(vr)?;
-        }
-        Ok(())
+    // SAFETY: the importer's arrays.
+    with::<Handle>(instance, "fmi3GetFloat64", |h| unsafe {
+        get_each(&mut h.fmu, (vrs, n_vrs), (values, n_values), Fmu::get_f64)
     })
 }
 
@@ -294,14 +363,9 @@ pub unsafe extern "C" fn fmi3SetFloat64(
     values: *const f64,
     n_values: usize,
 ) -> Status {
-    with::<Handle>(instance, "fmi3SetFloat64", |h| {
-        scalars(n_vrs, n_values)?;
-        // SAFETY: the importer's arrays of the lengths it gives.
-        let (vrs, values) = unsafe { (slice(vrs, n_vrs)?, slice(values, n_values)?) };
-        for (&v, &vr) in values.iter().zip(vrs) {
-            h.fmu.set_f64(vr, v)?;
-        }
-        Ok(())
+    // SAFETY: the importer's arrays.
+    with::<Handle>(instance, "fmi3SetFloat64", |h| unsafe {
+        set_each(&mut h.fmu, (vrs, n_vrs), (values, n_values), Fmu::set_f64)
     })
 }
 
@@ -313,14 +377,9 @@ pub unsafe extern "C" fn fmi3GetInt64(
     values: *mut i64,
     n_values: usize,
 ) -> Status {
-    with::<Handle>(instance, "fmi3GetInt64", |h| {
-        scalars(n_vrs, n_values)?;
-        // SAFETY: the importer's arrays of the lengths it gives.
-        let (vrs, values) = unsafe { (slice(vrs, n_vrs)?, slice_mut(values, n_values)?) };
-        for (v, &vr) in values.iter_mut().zip(vrs) {
-            *v = h.fmu.get_i64(vr)?;
-        }
-        Ok(())
+    // SAFETY: the importer's arrays.
+    with::<Handle>(instance, "fmi3GetInt64", |h| unsafe {
+        get_each(&mut h.fmu, (vrs, n_vrs), (values, n_values), |f, vr| f.get_i64(vr))
     })
 }
 
@@ -332,14 +391,9 @@ pub unsafe extern "C" fn fmi3SetInt64(
     values: *const i64,
     n_values: usize,
 ) -> Status {
-    with::<Handle>(instance, "fmi3SetInt64", |h| {
-        scalars(n_vrs, n_values)?;
-        // SAFETY: the importer's arrays of the lengths it gives.
-        let (vrs, values) = unsafe { (slice(vrs, n_vrs)?, slice(values, n_values)?) };
-        for (&v, &vr) in values.iter().zip(vrs) {
-            h.fmu.set_i64(vr, v)?;
-        }
-        Ok(())
+    // SAFETY: the importer's arrays.
+    with::<Handle>(instance, "fmi3SetInt64", |h| unsafe {
+        set_each(&mut h.fmu, (vrs, n_vrs), (values, n_values), Fmu::set_i64)
     })
 }
 
@@ -471,49 +525,21 @@ pub unsafe extern "C" fn fmi3EnterStepMode(instance: Instance) -> Status {
 
 #[no_mangle]
 pub unsafe extern "C" fn fmi3GetFMUState(instance: Instance, state: *mut FmuState) -> Status {
-    with::<Handle>(instance, "fmi3GetFMUState", |h| {
-        if state.is_null() {
-            return Err(FmuError::new("FMUState is a null pointer"));
-        }
-        let saved = h.fmu.save()?;
-        // SAFETY: the importer's out-parameter; a state it passes back is one this
-        // library made (or null for a new one).
-        unsafe {
-            let old = *state as *mut StepState;
-            if old.is_null() {
-                *state = Box::into_raw(Box::new(saved)) as FmuState;
-            } else {
-                *old = saved;
-            }
-        }
-        Ok(())
-    })
+    // SAFETY: the importer's out-parameter.
+    with::<Handle>(instance, "fmi3GetFMUState", |h| unsafe { save_state(&h.fmu, state) })
 }
 
 #[no_mangle]
 pub unsafe extern "C" fn fmi3SetFMUState(instance: Instance, state: FmuState) -> Status {
-    with::<Handle>(instance, "fmi3SetFMUState", |h| {
-        if state.is_null() {
-            return Err(FmuError::new("FMUState is a null pointer"));
-        }
-        // SAFETY: a state this library made by fmi3GetFMUState and has not freed.
-        let saved = unsafe { &*(state as *const StepState) };
-        h.fmu.restore(saved)
-    })
+    // SAFETY: a state of this library's.
+    with::<Handle>(instance, "fmi3SetFMUState", |h| unsafe { restore_state(&mut h.fmu, state) })
 }
 
 #[no_mangle]
 pub unsafe extern "C" fn fmi3FreeFMUState(instance: Instance, state: *mut FmuState) -> Status {
     with::<Handle>(instance, "fmi3FreeFMUState", |_| {
-        if !state.is_null() {
-            // SAFETY: the importer's pointer to a state this library made, freed once.
-            unsafe {
-                if !(*state).is_null() {
-                    drop(Box::from_raw(*state as *mut StepState));
-                }
-                *state = std::ptr::null_mut();
-            }
-        }
+        // SAFETY: the importer's pointer to a state of this library's.
+        unsafe { free_state(state) };
         Ok(())
     })
 }

@@ -11,13 +11,14 @@ use std::ffi::{c_char, c_int, c_void, CString};
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::path::PathBuf;
 
-use crate::ffi::{c_str, scalars, slice, slice_mut, with, Logs, Status, Vr, ERROR, FATAL};
-use crate::instance::StepState;
+use crate::ffi::{
+    c_str, free_state, get_each, restore_state, save_state, set_each, slice, with, FmuState, Logs, Status, Vr, ERROR,
+    FATAL,
+};
 use crate::{FmuError, Instance as Fmu};
 
 type Component = *mut c_void;
 type Environment = *mut c_void;
-type FmuState = *mut c_void;
 /// `fmi2CallbackLogger`: printf-style, the message a format.
 type Logger = Option<unsafe extern "C" fn(Environment, *const c_char, Status, *const c_char, *const c_char, ...)>;
 
@@ -204,52 +205,32 @@ pub unsafe extern "C" fn fmi2Reset(c: Component) -> Status {
 
 #[no_mangle]
 pub unsafe extern "C" fn fmi2GetReal(c: Component, vrs: *const Vr, n: usize, values: *mut f64) -> Status {
-    with::<Handle2>(c, "fmi2GetReal", |h| {
-        // SAFETY: the importer's arrays of `n` elements.
-        let (vrs, values) = unsafe { (slice(vrs, n)?, slice_mut(values, n)?) };
-        for (v, &vr) in values.iter_mut().zip(vrs) {
-            *v = h.fmu.get_f64(vr)?;
-        }
-        Ok(())
-    })
+    // SAFETY: the importer's arrays of `n` elements.
+    with::<Handle2>(c, "fmi2GetReal", |h| unsafe { get_each(&mut h.fmu, (vrs, n), (values, n), Fmu::get_f64) })
 }
 
 #[no_mangle]
 pub unsafe extern "C" fn fmi2SetReal(c: Component, vrs: *const Vr, n: usize, values: *const f64) -> Status {
-    with::<Handle2>(c, "fmi2SetReal", |h| {
-        // SAFETY: the importer's arrays of `n` elements.
-        let (vrs, values) = unsafe { (slice(vrs, n)?, slice(values, n)?) };
-        for (&v, &vr) in values.iter().zip(vrs) {
-            h.fmu.set_f64(vr, v)?;
-        }
-        Ok(())
-    })
+    // SAFETY: the importer's arrays of `n` elements.
+    with::<Handle2>(c, "fmi2SetReal", |h| unsafe { set_each(&mut h.fmu, (vrs, n), (values, n), Fmu::set_f64) })
 }
 
 #[no_mangle]
 pub unsafe extern "C" fn fmi2GetInteger(c: Component, vrs: *const Vr, n: usize, values: *mut c_int) -> Status {
-    with::<Handle2>(c, "fmi2GetInteger", |h| {
-        // SAFETY: the importer's arrays of `n` elements.
-        let (vrs, values) = unsafe { (slice(vrs, n)?, slice_mut(values, n)?) };
-        for (v, &vr) in values.iter_mut().zip(vrs) {
-            let i = h.fmu.get_i64(vr)?;
-            *v = c_int::try_from(i)
-                .map_err(|_| FmuError::new(format!("value reference {vr}: {i} exceeds fmi2Integer")))?;
-        }
-        Ok(())
+    // SAFETY: the importer's arrays of `n` elements.
+    with::<Handle2>(c, "fmi2GetInteger", |h| unsafe {
+        get_each(&mut h.fmu, (vrs, n), (values, n), |f, vr| {
+            let i = f.get_i64(vr)?;
+            c_int::try_from(i).map_err(|_| FmuError::new(format!("value reference {vr}: {i} exceeds fmi2Integer")))
+        })
     })
 }
 
 #[no_mangle]
 pub unsafe extern "C" fn fmi2SetInteger(c: Component, vrs: *const Vr, n: usize, values: *const c_int) -> Status {
-    with::<Handle2>(c, "fmi2SetInteger", |h| {
-        // SAFETY: the importer's arrays of `n` elements.
-        let (vrs, values) = unsafe { (slice(vrs, n)?, slice(values, n)?) };
-        scalars(vrs.len(), values.len())?;
-        for (&v, &vr) in values.iter().zip(vrs) {
-            h.fmu.set_i64(vr, i64::from(v))?;
-        }
-        Ok(())
+    // SAFETY: the importer's arrays of `n` elements.
+    with::<Handle2>(c, "fmi2SetInteger", |h| unsafe {
+        set_each(&mut h.fmu, (vrs, n), (values, n), |f, vr, v: c_int| f.set_i64(vr, i64::from(v)))
     })
 }
 
@@ -307,48 +288,21 @@ pub unsafe extern "C" fn fmi2GetRealStatus(c: Component, kind: c_int, value: *mu
 
 #[no_mangle]
 pub unsafe extern "C" fn fmi2GetFMUstate(c: Component, state: *mut FmuState) -> Status {
-    with::<Handle2>(c, "fmi2GetFMUstate", |h| {
-        if state.is_null() {
-            return Err(FmuError::new("FMUstate is a null pointer"));
-        }
-        let saved = h.fmu.save()?;
-        // SAFETY: the importer's out-parameter; a state it passes back is one this
-        // library made (or null for a new one).
-        unsafe {
-            let old = *state as *mut StepState;
-            if old.is_null() {
-                *state = Box::into_raw(Box::new(saved)) as FmuState;
-            } else {
-                *old = saved;
-            }
-        }
-        Ok(())
-    })
+    // SAFETY: the importer's out-parameter.
+    with::<Handle2>(c, "fmi2GetFMUstate", |h| unsafe { save_state(&h.fmu, state) })
 }
 
 #[no_mangle]
 pub unsafe extern "C" fn fmi2SetFMUstate(c: Component, state: FmuState) -> Status {
-    with::<Handle2>(c, "fmi2SetFMUstate", |h| {
-        if state.is_null() {
-            return Err(FmuError::new("FMUstate is a null pointer"));
-        }
-        // SAFETY: a state this library made by fmi2GetFMUstate and has not freed.
-        h.fmu.restore(unsafe { &*(state as *const StepState) })
-    })
+    // SAFETY: a state of this library's.
+    with::<Handle2>(c, "fmi2SetFMUstate", |h| unsafe { restore_state(&mut h.fmu, state) })
 }
 
 #[no_mangle]
 pub unsafe extern "C" fn fmi2FreeFMUstate(c: Component, state: *mut FmuState) -> Status {
     with::<Handle2>(c, "fmi2FreeFMUstate", |_| {
-        if !state.is_null() {
-            // SAFETY: the importer's pointer to a state this library made, freed once.
-            unsafe {
-                if !(*state).is_null() {
-                    drop(Box::from_raw(*state as *mut StepState));
-                }
-                *state = std::ptr::null_mut();
-            }
-        }
+        // SAFETY: the importer's pointer to a state of this library's.
+        unsafe { free_state(state) };
         Ok(())
     })
 }
