@@ -32,7 +32,7 @@ pub enum Mode {
     Step,
     /// Terminated: outputs may be read; only reset or free.
     Terminated,
-    /// A step failed (a state that is no longer finite): reset or free.
+    /// A step failed (a state that blew up): reset or free.
     Failed,
 }
 
@@ -396,13 +396,14 @@ impl Instance {
                 }
                 rt.step();
             }
-            rt.state().iter().all(|x| x.is_finite())
+            rt.state().iter().all(|&x| jounce_solvers::sound(x))
         });
         if !finite {
             self.mode = Mode::Failed;
             return Err(FmuError::new(format!(
-                "the state is no longer finite at t = {} s: the motion left what RK4 at dt = {} s can follow (an \
-                 input too violent, or a parameter past the stability bound); reset the FMU",
+                "the state blew up (non-finite, or beyond {:e} in SI units) by t = {} s: the motion left what RK4 at \
+                 dt = {} s can follow (an input too violent, or a parameter past the stability bound); reset the FMU",
+                jounce_solvers::BLOW_UP,
                 self.time(),
                 self.dt
             )));

@@ -188,7 +188,7 @@ fn bad_calls_are_refused_with_reasons_and_a_reset_starts_over() {
 }
 
 #[test]
-fn a_state_that_is_no_longer_finite_fails_the_step() {
+fn a_state_that_blows_up_fails_the_step() {
     // RK4's bound is checked at static equilibrium, where a quadratic damper's rate
     // 2·c·|v| is zero: c = 1e8 N·s²/m² passes that check, and the first motion on the
     // sine makes the damping rate far beyond RK4's reach at 1 ms. The step fails, saying
@@ -200,7 +200,7 @@ fn a_state_that_is_no_longer_finite_fails_the_step() {
     fmu.exit_initialization().unwrap();
     let failed = (0..1000).find_map(|k| fmu.do_step(k as f64 * DT, DT).err().map(|e| (k, e.to_string())));
     let (k, e) = failed.expect("the stiff damper diverges");
-    assert!(e.contains("no longer finite"), "{e}");
+    assert!(e.contains("blew up"), "{e}");
     assert!(k >= 1, "the car at rest is finite: the first step from it succeeds");
     assert_eq!(fmu.mode(), Mode::Failed);
     assert!(fmu.do_step(fmu.time(), DT).is_err(), "a failed FMU steps no further");

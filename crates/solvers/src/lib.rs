@@ -22,7 +22,7 @@ use thiserror::Error;
 
 pub use adaptive::{start_step, Adaptive, Atol, Backend, Event, Method, ATOL_RANGE, RTOL_RANGE};
 pub use realtime::{RealTime, Snapshot};
-pub use rk4::{Rk4, Rk4Stepper, BLOW_UP};
+pub use rk4::{sound, Rk4, Rk4Stepper, BLOW_UP};
 pub use system::{simulate, simulate_states, simulate_states_of, ModelSystem, Trace};
 pub use trapezoid::{StepFailure, Trapezoid, TrapezoidStepper};
 

@@ -84,9 +84,9 @@ fn update(x: &mut [f64], w: f64, k1: &[f64], k2: &[f64], k3: &[f64], k4: &[f64])
 }
 
 /// Whether a state entry is sound: not NaN, and within [`BLOW_UP`] in magnitude (a NaN
-/// compares false).
+/// compares false): the one test of a blown-up state, the fixed-step runs' and an FMU's.
 #[inline]
-fn sound(v: f64) -> bool {
+pub fn sound(v: f64) -> bool {
     v.abs() <= BLOW_UP
 }
 
