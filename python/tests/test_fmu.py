@@ -13,13 +13,14 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-fmpy = pytest.importorskip("fmpy")
-from fmpy import extract, read_model_description, simulate_fmu  # noqa: E402
-from fmpy.fmi1 import FMICallException  # noqa: E402
-from fmpy.fmi3 import FMU3Slave, fmi3LogMessageCallback  # noqa: E402
-from fmpy.validation import validate_fmu  # noqa: E402
+# fmpy is in the package's `test` extra: imported, not skipped, so that a missing client
+# fails the suite instead of passing it by leaving these tests out.
+from fmpy import extract, read_model_description, simulate_fmu
+from fmpy.fmi1 import FMICallException
+from fmpy.fmi3 import FMU3Slave
+from fmpy.validation import validate_fmu
 
-from _cli import ROOT, run_cli  # noqa: E402
+from _cli import ROOT, run_cli
 
 
 def export(tmp_path, name, *args):
