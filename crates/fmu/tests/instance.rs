@@ -239,6 +239,30 @@ fn an_external_actuator_is_an_input() {
 }
 
 #[test]
+fn instances_are_independent() {
+    // Two instances of one FMU in one process, stepped in turn, one with a parameter
+    // changed: each run is what it is alone (no state shared between instances, not the
+    // road cache, not the model).
+    let alone = |c: f64| {
+        let mut fmu = Instance::from_spec(spec("full", RoadMode::Inside, &FULL, car()), ".".as_ref()).unwrap();
+        fmu.set_f64(vr(&fmu, "front.damper.c"), c).unwrap();
+        fmu.enter_initialization(0.0, None).unwrap();
+        fmu.exit_initialization().unwrap();
+        fmu
+    };
+    let solo: Vec<Vec<Vec<f64>>> = [3000.0, 1500.0].iter().map(|&c| run(&mut alone(c), &FULL, DT, 300)).collect();
+    let (mut a, mut b) = (alone(3000.0), alone(1500.0));
+    let (mut ra, mut rb) = (vec![], vec![]);
+    for k in 0..300 {
+        ra.extend(run_from(&mut a, k));
+        rb.extend(run_from(&mut b, k));
+    }
+    assert_eq!(ra, solo[0]);
+    assert_eq!(rb, solo[1]);
+    assert_ne!(solo[0], solo[1], "the two dampers give two runs");
+}
+
+#[test]
 fn a_saved_state_repeats_the_run() {
     let mut fmu = started(spec("full", RoadMode::Inside, &FULL, car()));
     run(&mut fmu, &FULL, DT, 100);
