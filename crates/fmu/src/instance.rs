@@ -373,6 +373,15 @@ impl Instance {
                 "currentCommunicationPoint = {t} s is not the FMU's time, {now} s (restore a saved state to go back)"
             )));
         }
+        // A step past the experiment's end is refused (FMI's stop time), so that one
+        // call cannot run unbounded: the run to the stop time is what was guarded.
+        if let Some(stop) = self.stop {
+            if t + h > stop + 1e-9 * stop.abs().max(1.0) {
+                return Err(FmuError::new(format!(
+                    "a step from {t} s by {h} s passes stopTime = {stop} s (set at fmi3EnterInitializationMode)"
+                )));
+            }
+        }
         let n = (h / self.dt).round();
         if !(h.is_finite() && n >= 1.0 && (n * self.dt - h).abs() <= 1e-9 * h) {
             return Err(FmuError::new(format!(

@@ -183,6 +183,11 @@ fn bad_calls_are_refused_with_reasons_and_a_reset_starts_over() {
     assert!(e.contains("whole number"), "{e}");
     let e = fmu.do_step(0.2, DT).unwrap_err().to_string();
     assert!(e.contains("not the FMU's time"), "{e}");
+    // Past the stop time, where one was given (`started` gives 2 s).
+    let mut stopped = started(spec("quarter", RoadMode::Inputs, &names, car()));
+    let e = stopped.do_step(0.0, 2.5).unwrap_err().to_string();
+    assert!(e.contains("stopTime"), "{e}");
+    assert!(stopped.do_step(0.0, 2.0).is_ok(), "a step onto the stop time is the last one");
     // A value reference that is none, and a parameter read as the wrong type.
     assert!(fmu.get_f64(100_000).unwrap_err().to_string().contains("100000"));
 }
