@@ -200,3 +200,112 @@ fn negative_control_a_loose_solver_fails_the_tight_bound() {
     let ratio = (0..err.len()).map(|i| err[i] / (rtol * peak[i] + 1e-2 * rtol)).fold(0.0, f64::max);
     assert!(ratio > K_TOL, "{ratio}");
 }
+
+/// A fixed-step run whose observer hands back the right-hand side it evaluated for an
+/// output row (`Observer::derivative`, what `Trace::record`'s rows do) starts the next
+/// step from it instead of evaluating it again: the states are bit for bit those of the
+/// same run with an observer that hands back nothing, for RK4 and the trapezoid, with
+/// rows every step and every third, on cars with breakpoints (the rear axle's sine
+/// start), controllers (skyhook valves sampled at 500 Hz), every law kind, a sampled
+/// ISO 8608 road, compiled and evaluated; and the evaluations saved are counted.
+#[test]
+fn a_rows_derivative_starts_the_next_step_bit_for_bit() {
+    let mut iso = reference_case();
+    iso.road.left = ProfileSpec::iso8608_class("C", 200.0, 5);
+    iso.road.right = Some(ProfileSpec::Iso8608Parallel { track_width: None });
+    let cars = [
+        ("bicycle", reference_case(), Layout::Bicycle, true),
+        ("bicycle, evaluated", reference_case(), Layout::Bicycle, false),
+        ("full car, skyhook", common::skyhook_car(500.0), Layout::Full, true),
+        ("every law", common::every_law_spec(KinematicsSpec::Exact), Layout::Full, false),
+        ("full car, ISO 8608 C", iso, Layout::Full, true),
+    ];
+    let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+    for (label, spec, layout, compiled) in cars {
+        let model = common::model(&spec, layout).model;
+        if compiled {
+            jounce_jit::compile(&model);
+        }
+        for every in [1, 3] {
+            for trapezoid in [false, true] {
+                let t_end = 2.0;
+                let mut rk4 = Rk4::new(1e-3).with_every(every);
+                let mut tr = Trapezoid::new(1e-3);
+                tr.every = every;
+                let trace = if trapezoid {
+                    jounce::solvers::Trace::record(&model, &mut tr, t_end).unwrap()
+                } else {
+                    jounce::solvers::Trace::record(&model, &mut rk4, t_end).unwrap()
+                };
+                // The same run, its observer a closure keeping the states (no derivative).
+                let mut states = vec![];
+                let mut x = model.static_state();
+                let mut sys = ModelSystem::new(&model);
+                let mut keep = |_t: f64, x: &[f64]| -> Result<(), Box<dyn std::error::Error + Send + Sync>> {
+                    states.push(x.to_vec());
+                    Ok(())
+                };
+                let plain = if trapezoid {
+                    tr.solve(&mut sys, 0.0, t_end, &mut x, &mut keep).unwrap()
+                } else {
+                    rk4.solve(&mut sys, 0.0, t_end, &mut x, &mut keep).unwrap()
+                };
+                let what = format!("{label}, every {every}, {}", if trapezoid { "trapezoid" } else { "rk4" });
+                assert_eq!(states.len(), trace.states.len(), "{what}");
+                for (k, (a, b)) in states.iter().zip(&trace.states).enumerate() {
+                    assert_eq!(bits(a), bits(b), "{what}: row {k}");
+                }
+                // A row's derivative saves one evaluation of the step it starts: every
+                // row but the last, less the steps that start at a breakpoint (the rear
+                // axle's sine start; the skyhook's samples, every other millisecond,
+                // are breakpoints too: half of its rows).
+                let saved = plain.rhs_evals - trace.stats.rhs_evals;
+                let rows = (trace.states.len() - 1) as u64;
+                let least = if label.contains("skyhook") { rows / 2 - 1 } else { rows - 2 };
+                assert!(saved >= least && saved <= rows, "{what}: saved {saved} for {rows} rows");
+            }
+        }
+    }
+}
+
+/// The negative control of the test above: an observer that hands back a derivative a
+/// part in 1e12 off moves the run (the driver uses what it is given), and one that hands
+/// back another time's is not used.
+#[test]
+fn a_derivative_handed_back_is_used_only_at_its_time() {
+    struct Off {
+        model: Model,
+        ws: jounce::mbd::Workspace,
+        dx: Vec<f64>,
+        t: f64,
+        shift: f64,
+        scale: f64,
+        last: Vec<f64>,
+    }
+    impl jounce::solvers::Observer for Off {
+        fn observe(&mut self, t: f64, x: &[f64]) -> Result<(), Box<dyn std::error::Error + Send + Sync>> {
+            self.model.rhs(&mut self.ws, t, x, &mut self.dx);
+            self.dx.iter_mut().for_each(|d| *d *= self.scale);
+            self.t = t + self.shift;
+            self.last = x.to_vec();
+            Ok(())
+        }
+        fn derivative(&self) -> Option<(f64, &[f64])> {
+            Some((self.t, &self.dx))
+        }
+    }
+    let run = |shift: f64, scale: f64| {
+        let model = common::model(&reference_case(), Layout::Bicycle).model;
+        let ws = model.workspace();
+        let n = model.nstates();
+        let mut obs = Off { model, ws, dx: vec![0.0; n], t: 0.0, shift, scale, last: vec![] };
+        let model = common::model(&reference_case(), Layout::Bicycle).model;
+        let mut sys = ModelSystem::new(&model);
+        let mut x = model.static_state();
+        Rk4::new(1e-3).solve(&mut sys, 0.0, 1.0, &mut x, &mut obs).unwrap();
+        x
+    };
+    let exact = run(0.0, 1.0);
+    assert_ne!(run(0.0, 1.0 + 1e-12), exact, "a wrong derivative at the row's time is used");
+    assert_eq!(run(1e-3, 1.0 + 1e-12), exact, "a derivative of another time is not");
+}

@@ -103,6 +103,14 @@ pub(crate) fn channel_list(model: &Model) -> Vec<Channel> {
     ch
 }
 
+/// Where an output row's accelerations are left in the workspace.
+enum Accelerations {
+    /// `out_dx[n..]`, by the compiled outputs.
+    Compiled,
+    /// `qdd`, by the evaluation.
+    Evaluated,
+}
+
 impl Model {
     /// Fills `out` (length `channels().len()`) with the channels at `(t, x)`.
     /// Does not allocate. Runs compiled code where some is installed (as
@@ -123,6 +131,33 @@ impl Model {
         self.outputs_in(ws, t, x, cols.iter().map(|&c| &self.channels[c]), out);
     }
 
+    /// [`Model::outputs_of`], and the state's derivative at `(t, x)` into `dx` (length
+    /// [`Model::nstates`]): the right-hand side an output row evaluates anyway, bitwise
+    /// [`Model::rhs`] at the same point — what a fixed-step driver can start its next
+    /// step from instead of evaluating it again.
+    pub fn outputs_and_derivative(
+        &self,
+        ws: &mut Workspace,
+        t: f64,
+        x: &[f64],
+        cols: &[usize],
+        out: &mut [f64],
+        dx: &mut [f64],
+    ) {
+        assert_eq!(out.len(), cols.len(), "output row length");
+        assert_eq!(dx.len(), 2 * self.ndof, "derivative length");
+        let n = self.ndof;
+        let qdd = self.outputs_in(ws, t, x, cols.iter().map(|&c| &self.channels[c]), out);
+        let (dq, dqd) = dx.split_at_mut(n);
+        dq.copy_from_slice(&x[n..]);
+        dqd.copy_from_slice(match qdd {
+            Accelerations::Compiled => &ws.out_dx[n..],
+            Accelerations::Evaluated => &ws.qdd,
+        });
+    }
+
+    /// Writes `channels` at `(t, x)` into `out`; says where the accelerations it used
+    /// are left in `ws`.
     fn outputs_in<'a>(
         &'a self,
         ws: &mut Workspace,
@@ -130,7 +165,7 @@ impl Model {
         x: &[f64],
         channels: impl Iterator<Item = &'a Channel>,
         out: &mut [f64],
-    ) {
+    ) -> Accelerations {
         match self.compiled.get() {
             // The compiled code reads the tracks; driven roads are the evaluation's.
             Some(code) if !ws.driven => {
@@ -141,8 +176,12 @@ impl Model {
                 let n = self.ndof;
                 let (field, road) = (|i: usize| out_fields[i], |c: usize| out_roads[c]);
                 self.write_outputs(t, x, &out_dx[n..], field, road, held, actual, channels, out);
+                Accelerations::Compiled
             }
-            _ => self.interpreted_in(ws, t, x, channels, out),
+            _ => {
+                self.interpreted_in(ws, t, x, channels, out);
+                Accelerations::Evaluated
+            }
         }
     }
 

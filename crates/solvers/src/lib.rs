@@ -108,6 +108,13 @@ pub trait Observer {
     /// The system's discrete part changed ([`OdeSystem::sample`]) to `held`, before
     /// the next [`Observer::observe`]; an observer with a workspace of its own copies it.
     fn held(&mut self, _held: &[f64]) {}
+    /// The state's derivative at the last observed point, `(t, ẋ)`, where observing it
+    /// computed one (an output row evaluates the right-hand side): a fixed-step driver
+    /// starts its next step from it instead of evaluating it again. It must be bitwise
+    /// the system's right-hand side at that point.
+    fn derivative(&self) -> Option<(f64, &[f64])> {
+        None
+    }
 }
 
 impl<F> Observer for F

@@ -29,8 +29,18 @@ impl Rk4Stepper {
     /// One step of size `h` from `(t, x)`, in place. Does not allocate.
     #[inline]
     pub fn step<S: OdeSystem>(&mut self, sys: &mut S, t: f64, h: f64, x: &mut [f64]) {
+        self.step_from(sys, t, h, x, None);
+    }
+
+    /// [`Rk4Stepper::step`], its first stage `k1` given where the caller has the
+    /// right-hand side at `(t, x)` already (bitwise the system's there).
+    #[inline]
+    pub fn step_from<S: OdeSystem>(&mut self, sys: &mut S, t: f64, h: f64, x: &mut [f64], k1: Option<&[f64]>) {
         assert_eq!(x.len(), self.k1.len(), "state length");
-        sys.rhs(t, x, &mut self.k1);
+        match k1 {
+            Some(k1) => self.k1.copy_from_slice(k1),
+            None => sys.rhs(t, x, &mut self.k1),
+        }
         stage(&mut self.tmp, x, 0.5 * h, &self.k1);
         sys.rhs(t + 0.5 * h, &self.tmp, &mut self.k2);
         stage(&mut self.tmp, x, 0.5 * h, &self.k2);
@@ -162,12 +172,14 @@ impl Solver for Rk4 {
         let grid = FixedGrid::new(self.dt, self.every, t0, t_end)?;
         let mut stepper = Rk4Stepper::new(x.len());
         let mut steps = 0u64;
-        grid.run(sys, x, observer, self.step_onto_breakpoints, |sys, s, h, x| {
-            stepper.step(sys, s, h, x);
+        let mut reused = 0u64;
+        grid.run(sys, x, observer, self.step_onto_breakpoints, |sys, s, h, x, k1| {
+            reused += u64::from(k1.is_some());
+            stepper.step_from(sys, s, h, x, k1);
             steps += 1;
             Ok(())
         })?;
-        Ok(SolverStats { steps, rhs_evals: 4 * steps, wall_time: start.elapsed(), ..SolverStats::default() })
+        Ok(SolverStats { steps, rhs_evals: 4 * steps - reused, wall_time: start.elapsed(), ..SolverStats::default() })
     }
 }
 
@@ -230,7 +242,7 @@ impl FixedGrid {
     where
         S: OdeSystem,
         O: Observer,
-        F: FnMut(&mut S, f64, f64, &mut [f64]) -> Result<(), String>,
+        F: FnMut(&mut S, f64, f64, &mut [f64], Option<&[f64]>) -> Result<(), String>,
     {
         // The state at the start of the current grid step, kept in two buffers used in
         // turn: `keep` below checks a new state and saves it into the spare one in a
@@ -253,12 +265,29 @@ impl FixedGrid {
         sample(sys, observer, self.t0, x);
         emit(observer, self.t0, x)?;
         let tol = BREAKPOINT_TOL * self.dt;
+        // The last row's derivative, copied out of the observer (which the breakpoints'
+        // samples borrow again within the step).
+        let mut hint = vec![0.0; x.len()];
         let mut to_output = self.every;
         for k in 0..self.n_steps {
             let a = self.t0 + k as f64 * self.dt;
             let b = if k + 1 == self.n_steps { self.t_end } else { self.t0 + (k + 1) as f64 * self.dt };
             let mut s = a;
             let mut outcome = Ok(());
+            // The row at `a` evaluated the right-hand side there: the step's first stage,
+            // where it is the same evaluation — the same time, and no breakpoint within
+            // round-off of it (where the row's pointwise piece and the step's interval
+            // could be told apart).
+            let near = |t: f64| (t - a).abs() <= tol;
+            let at_break = breakpoints
+                && (bps.get(bp).is_some_and(|&t| near(t)) || bp.checked_sub(1).is_some_and(|i| near(bps[i])));
+            let mut first = match observer.derivative() {
+                Some((t, dx)) if t.to_bits() == a.to_bits() && !at_break => {
+                    hint.copy_from_slice(dx);
+                    Some(&hint[..])
+                }
+                _ => None,
+            };
             if breakpoints {
                 while bp < bps.len() && bps[bp] < b - tol && outcome.is_ok() {
                     let tb = bps[bp];
@@ -267,7 +296,7 @@ impl FixedGrid {
                         continue;
                     }
                     sys.set_segment(Some((s, tb)));
-                    outcome = step(sys, s, tb - s, x);
+                    outcome = step(sys, s, tb - s, x, first.take());
                     s = tb;
                     if outcome.is_ok() {
                         sample(sys, observer, tb, x);
@@ -278,7 +307,7 @@ impl FixedGrid {
                 sys.set_segment(None);
             }
             if outcome.is_ok() {
-                outcome = step(sys, s, b - s, x);
+                outcome = step(sys, s, b - s, x, first.take());
             }
             if let Err(message) = outcome {
                 let last_good = std::mem::take(&mut good[cur]);

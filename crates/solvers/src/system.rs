@@ -74,6 +74,11 @@ struct Rows<'m, 'c, F> {
     /// The channels a row holds, or all of them.
     cols: Option<&'c [usize]>,
     row: F,
+    /// Every channel's index, for a row of all of them.
+    all: Vec<usize>,
+    /// The derivative at the last row, and its time.
+    dx: Vec<f64>,
+    t: f64,
 }
 
 impl<F> crate::Observer for Rows<'_, '_, F>
@@ -83,14 +88,16 @@ where
     fn observe(&mut self, t: f64, x: &[f64]) -> Result<(), Box<dyn StdError + Send + Sync>> {
         // Outputs at a grid time are evaluated pointwise: at a breakpoint the
         // accelerations are those of the piece that starts there.
-        match self.cols {
-            Some(cols) => self.model.outputs_of(&mut self.ws, t, x, cols, &mut self.buf),
-            None => self.model.outputs(&mut self.ws, t, x, &mut self.buf),
-        }
+        let cols = self.cols.unwrap_or(&self.all);
+        self.model.outputs_and_derivative(&mut self.ws, t, x, cols, &mut self.buf, &mut self.dx);
+        self.t = t;
         (self.row)(&self.buf, x)
     }
     fn held(&mut self, held: &[f64]) {
         self.model.set_held(&mut self.ws, held);
+    }
+    fn derivative(&self) -> Option<(f64, &[f64])> {
+        Some((self.t, &self.dx))
     }
 }
 
@@ -145,7 +152,9 @@ where
     let mut x = model.static_state();
     let mut sys = ModelSystem::new(model);
     let width = cols.map_or(model.channels().len(), <[usize]>::len);
-    let mut obs = Rows { model, ws: model.workspace(), buf: vec![0.0; width], cols, row };
+    let all = (0..model.channels().len()).collect();
+    let dx = vec![0.0; model.nstates()];
+    let mut obs = Rows { model, ws: model.workspace(), buf: vec![0.0; width], cols, row, all, dx, t: f64::NAN };
     solver.solve(&mut sys, 0.0, t_end, &mut x, &mut obs)
 }
 

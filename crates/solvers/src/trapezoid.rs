@@ -101,9 +101,27 @@ impl TrapezoidStepper {
 
     /// One step of size `h` from `(t, x)`, in place; on failure `x` is unchanged.
     pub fn step<S: OdeSystem>(&mut self, sys: &mut S, t: f64, h: f64, x: &mut [f64]) -> Result<(), StepFailure> {
+        self.step_from(sys, t, h, x, None)
+    }
+
+    /// [`TrapezoidStepper::step`], the right-hand side at `(t, x)` given where the caller
+    /// has it already (bitwise the system's there).
+    pub fn step_from<S: OdeSystem>(
+        &mut self,
+        sys: &mut S,
+        t: f64,
+        h: f64,
+        x: &mut [f64],
+        f0: Option<&[f64]>,
+    ) -> Result<(), StepFailure> {
         assert_eq!(x.len(), self.n, "state length");
-        sys.rhs(t, x, &mut self.f0);
-        self.counts[0] += 1;
+        match f0 {
+            Some(f0) => self.f0.copy_from_slice(f0),
+            None => {
+                sys.rhs(t, x, &mut self.f0);
+                self.counts[0] += 1;
+            }
+        }
         // Predictor: explicit Euler.
         for i in 0..self.n {
             self.y[i] = x[i] + h * self.f0[i];
@@ -170,9 +188,9 @@ impl Solver for Trapezoid {
         stepper.max_iter = self.max_iter;
         let mut steps = 0u64;
         let grid = crate::rk4::FixedGrid::new(self.dt, self.every, t0, t_end)?;
-        let result = grid.run(sys, x, observer, self.step_onto_breakpoints, |sys, s, h, x| {
+        let result = grid.run(sys, x, observer, self.step_onto_breakpoints, |sys, s, h, x, f0| {
             steps += 1;
-            stepper.step(sys, s, h, x).map_err(|f| {
+            stepper.step_from(sys, s, h, x, f0).map_err(|f| {
                 let why = match f {
                     StepFailure::Singular => "the Newton matrix I − h/2·J is singular",
                     StepFailure::NoConvergence => "Newton did not converge (step too large for this nonlinearity?)",
