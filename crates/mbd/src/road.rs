@@ -9,6 +9,7 @@
 //! pieces and lose an order of accuracy.
 
 use std::f64::consts::PI;
+use std::sync::Arc;
 
 use crate::error::{finite, non_negative, positive, ParamError};
 
@@ -62,10 +63,16 @@ pub enum Profile {
 /// (a curb), where a monotone cubic would not overshoot; resample such a profile finely.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Sampled {
-    stations: Vec<f64>,
-    heights: Vec<f64>,
+    // Shared, not copied, by clones: a study's every design holds its road, built once
+    // per thread (the roads crate's cache), and a copy of a 1-km road at 5 cm was
+    // 2 MB of memory traffic a design.
+    stations: Arc<[f64]>,
+    heights: Arc<[f64]>,
     /// The spline's second derivatives at the stations \[1/m\].
-    curvature: Vec<f64>,
+    curvature: Arc<[f64]>,
+    /// Piece `i`'s constants, side by side ([`Piece`]): what an evaluation reads besides
+    /// the search, computed once by the same operations it made at every call.
+    pieces: Arc<[Piece]>,
     /// `(first station, 1 / spacing)` when the stations are evenly spaced (to 1e-9 of the
     /// spacing, as generated and resampled roads are): the piece holding `x` is then
     /// guessed in O(1) and confirmed by the same comparisons a search makes
@@ -103,7 +110,21 @@ impl Sampled {
         let dx = (stations[n - 1] - stations[0]) / (n - 1) as f64;
         let even = stations.windows(2).all(|w| ((w[1] - w[0]) / dx - 1.0).abs() < 1e-9);
         let uniform = even.then(|| (stations[0], 1.0 / dx));
-        Ok(Sampled { stations, heights, curvature, uniform })
+        let pieces = (0..n - 1)
+            .map(|i| {
+                let h = stations[i + 1] - stations[i];
+                Piece {
+                    x: [stations[i], stations[i + 1]],
+                    y: [heights[i], heights[i + 1]],
+                    m: [curvature[i], curvature[i + 1]],
+                    h,
+                    h2_6: h * h / 6.0,
+                    h_6: h / 6.0,
+                    chord: (heights[i + 1] - heights[i]) / h,
+                }
+            })
+            .collect();
+        Ok(Sampled { stations: stations.into(), heights: heights.into(), curvature: curvature.into(), pieces, uniform })
     }
 
     /// The piece `i` (between stations `i` and `i + 1`) that holds `x`: the largest
@@ -148,7 +169,7 @@ impl Sampled {
     /// the first station and after the last, the spline between.
     #[inline]
     fn eval(&self, x: f64, branch: f64) -> (f64, f64) {
-        let (xs, ys, m) = (&self.stations, &self.heights, &self.curvature);
+        let (xs, ys) = (&self.stations, &self.heights);
         let last = xs.len() - 1;
         if branch < xs[0] {
             return (ys[0], 0.0);
@@ -156,13 +177,33 @@ impl Sampled {
         if branch >= xs[last] {
             return (ys[last], 0.0);
         }
-        let i = self.piece(x);
-        let h = xs[i + 1] - xs[i];
-        let (a, b) = ((xs[i + 1] - x) / h, (x - xs[i]) / h);
-        let z = a * ys[i] + b * ys[i + 1] + ((a * a * a - a) * m[i] + (b * b * b - b) * m[i + 1]) * (h * h / 6.0);
-        let slope = (ys[i + 1] - ys[i]) / h + ((1.0 - 3.0 * a * a) * m[i] + (3.0 * b * b - 1.0) * m[i + 1]) * (h / 6.0);
+        let Piece { x: [x0, x1], y: [y0, y1], m: [m0, m1], h, h2_6, h_6, chord } = self.pieces[self.piece(x)];
+        let (a, b) = ((x1 - x) / h, (x - x0) / h);
+        let z = a * y0 + b * y1 + ((a * a * a - a) * m0 + (b * b * b - b) * m1) * h2_6;
+        let slope = chord + ((1.0 - 3.0 * a * a) * m0 + (3.0 * b * b - 1.0) * m1) * h_6;
         (z, slope)
     }
+}
+
+/// One piece of a sampled road's spline, between stations `i` and `i + 1`: its ends and
+/// the constants of its evaluation — the spacing `h`, `h²/6`, `h/6` and the chord's slope
+/// `(y₁ − y₀)/h` — so an evaluation makes two divisions, not five, and one bounds check.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Piece {
+    /// The stations at its ends \[m\].
+    x: [f64; 2],
+    /// The heights there \[m\].
+    y: [f64; 2],
+    /// The spline's second derivatives there \[1/m\].
+    m: [f64; 2],
+    /// `x₁ − x₀` \[m\].
+    h: f64,
+    /// `h·h/6` \[m²\].
+    h2_6: f64,
+    /// `h/6` \[m\].
+    h_6: f64,
+    /// `(y₁ − y₀)/h` \[-\].
+    chord: f64,
 }
 
 /// Second derivatives of the cubic spline through `(x, y)` with zero end slopes: the
@@ -359,6 +400,8 @@ impl Track {
                 let [k, ak] = self.constants;
                 sine(amplitude, k, ak, start, x, branch)
             }
+            // Directly, not through `Profile::eval`'s second match.
+            Profile::Sampled(ref s) => s.eval(x, branch),
             _ => self.profile.eval(x, branch),
         }
     }
@@ -505,5 +548,45 @@ mod tests {
         let mut uneven = xs;
         uneven[1000] += 0.01;
         assert!(Sampled::new(uneven, zs).unwrap().uniform.is_none());
+    }
+
+    /// The pieces' constants are the formula's own operations done once: the evaluation
+    /// is bit for bit the spline written out from the stations, heights and curvatures
+    /// (every station, between stations, beyond both ends, on an even and an uneven
+    /// profile). Negative control: the same check sees `h·(h/6)` for `h·h/6`, a
+    /// reordering that rounds differently.
+    #[test]
+    fn the_pieces_constants_are_the_formulas_own() {
+        let formula = |s: &Sampled, x: f64, h2_6: fn(f64) -> f64| -> (f64, f64) {
+            let (xs, ys, m) = (&s.stations, &s.heights, &s.curvature);
+            let i = s.piece(x);
+            let h = xs[i + 1] - xs[i];
+            let (a, b) = ((xs[i + 1] - x) / h, (x - xs[i]) / h);
+            let z = a * ys[i] + b * ys[i + 1] + ((a * a * a - a) * m[i] + (b * b * b - b) * m[i + 1]) * h2_6(h);
+            let slope =
+                (ys[i + 1] - ys[i]) / h + ((1.0 - 3.0 * a * a) * m[i] + (3.0 * b * b - 1.0) * m[i + 1]) * (h / 6.0);
+            (z, slope)
+        };
+        let even = {
+            let xs: Vec<f64> = (0..400).map(|k| 0.3 + 0.05 * k as f64).collect();
+            let zs: Vec<f64> = (0..400).map(|k| (k as f64 * 0.61).sin() * 7e-3).collect();
+            Sampled::new(xs, zs).unwrap()
+        };
+        let mut moved = 0;
+        for s in [sampled(), even] {
+            let xs = s.stations().to_vec();
+            let inside = xs.windows(2).flat_map(|w| [w[0], w[0] + 0.37 * (w[1] - w[0]), w[0] + 0.9 * (w[1] - w[0])]);
+            for x in inside.chain([xs[xs.len() - 1]]) {
+                let (z, slope) = s.eval(x, x);
+                let (zf, sf) = formula(&s, x, |h| h * h / 6.0);
+                if x < xs[xs.len() - 1] {
+                    assert_eq!((z.to_bits(), slope.to_bits()), (zf.to_bits(), sf.to_bits()), "at {x}");
+                    moved += usize::from(formula(&s, x, |h| h * (h / 6.0)).0.to_bits() != z.to_bits());
+                }
+            }
+            assert_eq!(s.eval(xs[0] - 1.0, xs[0] - 1.0), (s.heights()[0], 0.0));
+            assert_eq!(s.eval(xs[xs.len() - 1] + 1.0, xs[xs.len() - 1] + 1.0), (s.heights()[xs.len() - 1], 0.0));
+        }
+        assert!(moved > 0, "the negative control must move some heights");
     }
 }

@@ -110,24 +110,49 @@ impl Weighting {
     }
 
     /// The weighted signal of `x` sampled every `dt` \[s\].
+    ///
+    /// The transform's buffer and rustfft's scratch are the thread's, reused from call to
+    /// call (a study's thousands of equal windows allocate and zero them once): the same
+    /// algorithm on the same input, so the same bits as fresh buffers give.
     pub fn apply(&self, x: &[f64], dt: f64) -> Vec<f64> {
         let n = fast_length(2 * x.len().max(1));
-        let mut buf: Vec<Complex64> = x.iter().map(|&v| Complex64::new(v, 0.0)).collect();
-        buf.resize(n, Complex64::new(0.0, 0.0));
-        let (forward, inverse, h) = PLANS.with(|p| p.borrow_mut().get(self, n, dt));
-        forward.process(&mut buf);
-        buf[0] = Complex64::new(0.0, 0.0);
-        for k in 1..=n / 2 {
-            buf[k] *= h[k - 1];
-            if k != n - k {
-                buf[n - k] *= h[k - 1].conj();
+        let zero = Complex64::new(0.0, 0.0);
+        PLANS.with(|p| {
+            let mut p = p.borrow_mut();
+            let (forward, inverse, h) = p.get(self, n, dt);
+            let Plans { buf, scratch, .. } = &mut *p;
+            buf.clear();
+            buf.extend(x.iter().map(|&v| Complex64::new(v, 0.0)));
+            buf.resize(n, zero);
+            let scratch_len = forward.get_inplace_scratch_len().max(inverse.get_inplace_scratch_len());
+            if scratch.len() < scratch_len {
+                scratch.resize(scratch_len, zero);
             }
-        }
-        inverse.process(&mut buf);
-        buf.truncate(x.len());
-        buf.into_iter().map(|c| c.re / n as f64).collect()
+            forward.process_with_scratch(buf, &mut scratch[..forward.get_inplace_scratch_len()]);
+            buf[0] = zero;
+            for k in 1..=n / 2 {
+                buf[k] *= h[k - 1];
+                if k != n - k {
+                    buf[n - k] *= h[k - 1].conj();
+                }
+            }
+            inverse.process_with_scratch(buf, &mut scratch[..inverse.get_inplace_scratch_len()]);
+            let out = buf[..x.len()].iter().map(|c| c.re / n as f64).collect();
+            // A run's windows are kept for the next; an hour's signal is not held on to.
+            if buf.capacity() > KEEP {
+                *buf = Vec::new();
+            }
+            if scratch.capacity() > KEEP {
+                *scratch = Vec::new();
+            }
+            out
+        })
     }
 }
+
+/// The largest transform buffer a thread keeps between calls \[complex values\]: 2²¹
+/// (32 MiB), a weighted signal of ~17 minutes at 1 kHz.
+const KEEP: usize = 1 << 21;
 
 /// The smallest `2^a·3^b·5^c ≥ n`: an FFT length rustfft does with its fast radices
 /// (a length of 2·prime, as 2·4001 for a 4-s window at 1 kHz, would send it to
@@ -157,6 +182,10 @@ type ResponseKey = (Weighting, usize, u64);
 struct Plans {
     planner: Option<rustfft::FftPlannerScalar<f64>>,
     responses: Vec<(ResponseKey, std::rc::Rc<Vec<Complex64>>)>,
+    /// The transform's buffer, reused.
+    buf: Vec<Complex64>,
+    /// rustfft's scratch, reused.
+    scratch: Vec<Complex64>,
 }
 
 impl Plans {
