@@ -443,3 +443,98 @@ fn designs_of_one_structure_share_one_compiled_function() {
         assert_ne!(own.compiled_rhs().unwrap().code_id(), shared, "{layout:?}: code of its own");
     }
 }
+
+/// An output row at a step's end reads the roads the step's last stage kept (the solver
+/// hands its observer the system's memo, `Observer::memo`; `Model::adopt_memo`): the
+/// row is bit for bit the row computed afresh, for every model, both kinds of code, and a
+/// full car on a short sampled road at the times its wheels cross the road's ends, where
+/// the stage's branch station (the step's midpoint) and the row's (its own time) lie on
+/// either side of an end. Controls, each of which must bite: the row there differs from
+/// the row with the stage's branch time (a memo read by the time alone would be wrong);
+/// a memo with its values poisoned is read where the key says it may be and not where
+/// it may not; another design's memo (same structure, other roads) is refused.
+#[test]
+fn a_row_reads_the_roads_its_step_kept_only_where_they_are_its_own() {
+    use jounce::mbd::ROAD_MEMO_HEAD;
+    let short_road = |seed: u64, layout: Layout| {
+        let mut s = reference_case();
+        s.road.left = ProfileSpec::iso8608_class("C", 100.0, seed);
+        if layout == Layout::Full {
+            s.road.right = Some(ProfileSpec::Iso8608Parallel { track_width: None });
+        }
+        s
+    };
+    let mut cars = models();
+    for shared in [false, true] {
+        for layout in [Layout::Bicycle, Layout::Full] {
+            let m = build(&short_road(5, layout), layout).unwrap().model;
+            assert!(if shared { jounce_jit::compile_shared(&m) } else { jounce_jit::compile(&m) });
+            cars.push((format!("short ISO road {layout:?}, shared {shared}"), m));
+        }
+    }
+    let row = |m: &Model, w: &mut jounce::mbd::Workspace, t: f64, x: &[f64]| {
+        let mut out = vec![f64::NAN; m.channels().len()];
+        m.outputs(w, t, x, &mut out);
+        bits(&out)
+    };
+    let (mut crossings, mut poisoned_read, mut poisoned_refused) = (0, 0, 0);
+    for (name, m) in &cars {
+        let x = state(m, &[0.01, -0.02, 0.03]);
+        // Where each contact's station meets each end of its sampled road; and times in
+        // the middle of everything.
+        let mut ends: Vec<f64> = vec![0.31, 1.2];
+        for c in m.contacts() {
+            if let Some((first, last)) = m.tracks()[c.track].profile().extent() {
+                ends.extend([first, last].map(|s| (s - c.x0) / m.speed()));
+            }
+        }
+        for &te in &ends {
+            // A step ending just past the end, whose midpoint is before it.
+            let (a, b) = (te - 1e-3, te + 1e-4);
+            let mut sys = m.workspace();
+            m.set_segment(&mut sys, a, b);
+            let mut dx = vec![0.0; x.len()];
+            m.rhs(&mut sys, b, &x, &mut dx);
+            let fresh = row(m, &mut m.workspace(), b, &x);
+            let mut obs = m.workspace();
+            m.adopt_memo(&mut obs, m.road_memo(&sys));
+            assert_eq!(row(m, &mut obs, b, &x), fresh, "{name}: row at {b} after the stage's memo");
+            let mut staged = m.workspace();
+            m.set_segment(&mut staged, a, b);
+            if m.compiled_rhs().is_some() && row(m, &mut staged, b, &x) != fresh {
+                crossings += 1;
+            }
+            // Poisoned values: read when they are keyed for this row, else computed.
+            let mut poison = m.road_memo(&sys).to_vec();
+            if poison.len() > ROAD_MEMO_HEAD && m.compiled_rhs().is_some() {
+                poison[ROAD_MEMO_HEAD..].iter_mut().for_each(|v| *v += 0.125);
+                let mut obs = m.workspace();
+                m.adopt_memo(&mut obs, &poison);
+                if row(m, &mut obs, b, &x) == fresh {
+                    poisoned_refused += 1;
+                } else {
+                    poisoned_read += 1;
+                }
+            }
+        }
+    }
+    assert!(crossings > 0, "no row whose branch class differs from its stage's: the check cannot bite");
+    assert!(poisoned_read > 0, "a memo keyed for the row is never read: nothing is saved");
+    assert!(poisoned_refused > 0, "a memo of another branch class is always read");
+    // Another design's memo: same structure (shared code), another road at the same times.
+    let (one, two) = (
+        build(&short_road(5, Layout::Full), Layout::Full).unwrap().model,
+        build(&short_road(6, Layout::Full), Layout::Full).unwrap().model,
+    );
+    assert!(jounce_jit::compile_shared(&one) && jounce_jit::compile_shared(&two));
+    assert_eq!(one.compiled_rhs().unwrap().code_id(), two.compiled_rhs().unwrap().code_id());
+    let x = state(&one, &[0.01, -0.02]);
+    let mut w1 = one.workspace();
+    let mut dx = vec![0.0; x.len()];
+    one.rhs(&mut w1, 0.5, &x, &mut dx);
+    let mut w2 = two.workspace();
+    two.adopt_memo(&mut w2, one.road_memo(&w1));
+    assert_eq!(row(&two, &mut w2, 0.5, &x), row(&two, &mut two.workspace(), 0.5, &x), "another design's memo was read");
+    // Negative control: it would have mattered (the roads differ there).
+    assert_ne!(row(&one, &mut one.workspace(), 0.5, &x), row(&two, &mut two.workspace(), 0.5, &x));
+}

@@ -792,6 +792,57 @@ impl Emit<'_> {
         self.b.ins().return_(&[]);
     }
 
+    /// What [`Emit::branch_classes`] reads, for each sampled contact: its index and the
+    /// parameters `[speed, x₀, first station, last station]`. Taken at the same place in
+    /// the right-hand side and the outputs (before the memo is looked at), so that both
+    /// functions load the parameter array's slots in one order whichever of them uses
+    /// them where; a load is placed at its use, so the right-hand side pays for them
+    /// only where it computes the roads.
+    fn class_parameters(&mut self, model: &Model) -> Vec<(usize, [Value; 4])> {
+        let mut out = vec![];
+        for (k, c) in model.contacts().iter().enumerate() {
+            if let Some((first, last)) = model.tracks()[c.track].profile().extent() {
+                let vals = [model.speed(), c.x0, first, last].map(|v| self.p(v));
+                out.push((k, vals));
+            }
+        }
+        out
+    }
+
+    /// Where each sampled contact's branch station lies, as an `i64` of two bits a
+    /// contact: 0 before the road's first station, 2 at or past its last, 1 between —
+    /// the three cases of [`jounce_mbd::road::Sampled`]'s evaluation, by its own
+    /// comparisons (`<` the first, `>=` the last; a NaN station is neither, as there).
+    /// The branch station is the roads' own (`station`, by the same operations).
+    fn branch_classes(
+        &mut self,
+        model: &Model,
+        tb: Value,
+        params: &[(usize, [Value; 4])],
+        station: &impl Fn(&mut Self, &jounce_mbd::ContactDef, Value) -> Value,
+    ) -> Value {
+        let mut code = self.b.ins().iconst(types::I64, 0);
+        let one = self.b.ins().iconst(types::I64, 1);
+        for &(k, [speed, x0, first, last]) in params {
+            // Code of its own folds the speed as `station` does; shared code multiplies
+            // by the loaded speed and adds the loaded station, `station`'s two operations.
+            let xb = if self.shared {
+                let st = self.mul(speed, tb);
+                self.add(x0, st)
+            } else {
+                station(self, &model.contacts()[k], tb)
+            };
+            let before = self.b.ins().fcmp(FloatCC::LessThan, xb, first);
+            let past = self.b.ins().fcmp(FloatCC::GreaterThanOrEqual, xb, last);
+            let (before, past) = (self.b.ins().uextend(types::I64, before), self.b.ins().uextend(types::I64, past));
+            let class = self.b.ins().isub(one, before);
+            let class = self.b.ins().iadd(class, past);
+            let class = self.b.ins().ishl_imm_u(class, (2 * k) as i64);
+            code = self.b.ins().bor(code, class);
+        }
+        code
+    }
+
     /// What each contact's road gives before the branch time picks its piece: the
     /// sine's `(sin, cos)` of its argument, another profile's `(height, slope)` (its
     /// callback, which takes the branch time), nothing for a flat road. They depend on
@@ -801,8 +852,18 @@ impl Emit<'_> {
     /// step's first. The same values as computing them, bit for bit (the key is the
     /// times' bits; a memo is one workspace's, which is one model's).
     ///
-    /// Memo layout (`f64` slots): `[valid, t, t_branch, a₀, b₀, a₁, b₁, …]`, a contact's
-    /// pair at `3 + 2·index`; `valid` and the times compared as integers.
+    /// The outputs also accept values of another branch time where every callback is a
+    /// sampled road's: a sampled road's piece is its station's, and the branch time only
+    /// says whether the branch station is before the first station, past the last or
+    /// between ([`jounce_mbd::road::Sampled`]'s three cases), so values kept with the same
+    /// three-way class of every contact's branch station are the values at this branch
+    /// time. An output row at the end of a step, pointwise, then reads what the step's
+    /// last stage (the same time, the step's midpoint as its branch time) computed, when
+    /// its observer is handed the system's memo (`Observer::memo`).
+    ///
+    /// Memo layout (`f64` slots): `[valid, t, t_branch, classes, a₀, b₀, a₁, b₁, …]`, a
+    /// contact's pair at `jounce_mbd::ROAD_MEMO_HEAD + 2·index`; `valid`, the times and the classes (two
+    /// bits a sampled contact, [`Emit::branch_classes`]) compared as integers.
     fn memoized_roads(
         &mut self,
         model: &Model,
@@ -817,8 +878,16 @@ impl Emit<'_> {
         if n_live == 0 {
             return vec![None; contacts.len()];
         }
-        let by_branch =
-            contacts.iter().any(|c| !matches!(model.tracks()[c.track].profile(), Profile::Flat | Profile::Sine { .. }));
+        let callback = |c: &jounce_mbd::ContactDef| {
+            !matches!(model.tracks()[c.track].profile(), Profile::Flat | Profile::Sine { .. })
+        };
+        let by_branch = contacts.iter().any(callback);
+        let by_class = by_branch
+            && contacts.len() <= 32
+            && contacts
+                .iter()
+                .filter(|c| callback(c))
+                .all(|c| matches!(model.tracks()[c.track].profile(), Profile::Sampled(_)));
         let memo = self.memo;
         let flags = MemFlagsData::trusted();
         let valid = self.b.ins().load(types::I64, flags, memo, 0);
@@ -829,10 +898,20 @@ impl Emit<'_> {
         let same_t = self.b.ins().icmp(IntCC::Equal, kt, tbits);
         let mut hit = self.b.ins().band(is_valid, same_t);
         let tbbits = self.b.ins().bitcast(types::I64, MemFlagsData::new(), tb);
+        // The outputs compute the classes before they look (an output row is one
+        // evaluation a step); the right-hand side only where it computes the values.
+        let class_params = if by_class { self.class_parameters(model) } else { vec![] };
+        let row_classes =
+            (by_class && self.records.is_some()).then(|| self.branch_classes(model, tb, &class_params, &station));
         if by_branch {
             let ktb = self.b.ins().load(types::I64, flags, memo, 16);
-            let same_tb = self.b.ins().icmp(IntCC::Equal, ktb, tbbits);
-            hit = self.b.ins().band(hit, same_tb);
+            let mut same = self.b.ins().icmp(IntCC::Equal, ktb, tbbits);
+            if let Some(classes) = row_classes {
+                let kc = self.b.ins().load(types::I64, flags, memo, 24);
+                let same_classes = self.b.ins().icmp(IntCC::Equal, kc, classes);
+                same = self.b.ins().bor(same, same_classes);
+            }
+            hit = self.b.ins().band(hit, same);
         }
         let (hit_block, miss_block, merge) = (self.b.create_block(), self.b.create_block(), self.b.create_block());
         for _ in 0..2 * n_live {
@@ -844,8 +923,8 @@ impl Emit<'_> {
         self.b.seal_block(hit_block);
         let mut vals = vec![];
         for (ci, _) in contacts.iter().enumerate().filter(|(ci, _)| live[*ci]) {
-            vals.push(self.load(memo, 3 + 2 * ci));
-            vals.push(self.load(memo, 4 + 2 * ci));
+            vals.push(self.load(memo, jounce_mbd::ROAD_MEMO_HEAD + 2 * ci));
+            vals.push(self.load(memo, jounce_mbd::ROAD_MEMO_HEAD + 1 + 2 * ci));
         }
         let args: Vec<BlockArg> = vals.iter().map(|v| BlockArg::Value(*v)).collect();
         self.b.ins().jump(merge, &args);
@@ -877,9 +956,16 @@ impl Emit<'_> {
                     (self.load(scratch, 0), self.load(scratch, 1))
                 }
             };
-            self.store(a, memo, 3 + 2 * ci);
-            self.store(b, memo, 4 + 2 * ci);
+            self.store(a, memo, jounce_mbd::ROAD_MEMO_HEAD + 2 * ci);
+            self.store(b, memo, jounce_mbd::ROAD_MEMO_HEAD + 1 + 2 * ci);
             vals.extend([a, b]);
+        }
+        if by_class {
+            let classes = match row_classes {
+                Some(c) => c,
+                None => self.branch_classes(model, tb, &class_params, &station),
+            };
+            self.b.ins().store(flags, classes, memo, 24);
         }
         self.b.ins().store(flags, tbits, memo, 8);
         self.b.ins().store(flags, tbbits, memo, 16);

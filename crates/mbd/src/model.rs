@@ -322,10 +322,20 @@ pub trait CompiledRhs: Send + Sync + std::fmt::Debug {
 }
 
 /// The length of a workspace's road memo for compiled code ([`CompiledRhs::rhs`]): a
-/// flag, two times, and two values a contact.
+/// head of [`ROAD_MEMO_HEAD`] slots (a flag, two times and the branch stations' classes,
+/// which the code keeps; the model's id, which it never writes), and two values a
+/// contact.
 pub fn road_memo_len(model: &Model) -> usize {
-    3 + 2 * model.contacts.len()
+    ROAD_MEMO_HEAD + 2 * model.contacts.len()
 }
+
+/// The slots of a road memo before the contacts' values ([`road_memo_len`]).
+pub const ROAD_MEMO_HEAD: usize = 5;
+
+/// The memo slot holding its model's id, as the bits of an `f64`: a memo names the
+/// model whose roads it holds, so one handed to another model's workspace is refused
+/// ([`Model::adopt_memo`]).
+const MEMO_OWNER: usize = 4;
 
 /// An immutable, validated model at static equilibrium.
 #[derive(Debug)]
@@ -409,6 +419,7 @@ impl Model {
         );
         ws.owner = self.id;
         ws.road_memo = vec![0.0; road_memo_len(self)];
+        ws.road_memo[MEMO_OWNER] = f64::from_bits(self.id);
         ws.held = self.commands.iter().map(|c| [c.command.initial, c.command.initial, 0.0]).collect();
         ws.actual = self.commands.iter().map(|c| c.command.initial).collect();
         ws.memory = vec![0.0; self.controllers.last().map_or(0, |c| c.memory.1)];
@@ -608,6 +619,25 @@ impl Model {
     pub fn set_segment(&self, ws: &mut Workspace, t0: f64, t1: f64) {
         ws.branch_mid = 0.5 * (t0 + t1);
         ws.in_segment = true;
+    }
+
+    /// What compiled code keeps in `ws` of the roads at the last times it evaluated
+    /// ([`CompiledRhs::rhs`]'s memo, keyed by the times): a second workspace of this
+    /// model evaluating at one of those times may start from it ([`Model::adopt_memo`]).
+    pub fn road_memo<'w>(&self, ws: &'w Workspace) -> &'w [f64] {
+        &ws.road_memo
+    }
+
+    /// Starts `ws`'s road memo from another workspace's ([`Model::road_memo`]): an output
+    /// row's workspace reading what the solver's last stage computed at the row's time.
+    /// The memo is keyed by the times' bits, so this changes no result, only what is
+    /// computed again. A memo that is not this model's (it names its model) is ignored:
+    /// another design of the same structure has other roads at the same times.
+    pub fn adopt_memo(&self, ws: &mut Workspace, from: &[f64]) {
+        let ours = from.len() == ws.road_memo.len() && from.get(MEMO_OWNER).map(|v| v.to_bits()) == Some(self.id);
+        if ws.owner == self.id && ours {
+            ws.road_memo.copy_from_slice(from);
+        }
     }
 
     /// Clears the solver interval.

@@ -71,6 +71,13 @@ pub trait OdeSystem {
     fn held(&self) -> &[f64] {
         &[]
     }
+    /// What the system's evaluations keep of values that depend on the time only, keyed
+    /// by the times (a model's road memo, [`jounce_mbd::Model::road_memo`]): an observer
+    /// evaluating the same system may start from it ([`Observer::memo`]), which changes
+    /// what it computes again, never a result.
+    fn memo(&self) -> &[f64] {
+        &[]
+    }
 }
 
 /// The times in `(t0, t_end)` where a solver must stop: the system's breakpoints and
@@ -108,6 +115,11 @@ pub trait Observer {
     /// The system's discrete part changed ([`OdeSystem::sample`]) to `held`, before
     /// the next [`Observer::observe`]; an observer with a workspace of its own copies it.
     fn held(&mut self, _held: &[f64]) {}
+    /// The system's memo ([`OdeSystem::memo`]) before an [`Observer::observe`] at the end
+    /// of a step: an observer with a workspace of the same model may adopt it, reading
+    /// the roads the step's last stage computed at that time instead of computing them
+    /// again.
+    fn memo(&mut self, _memo: &[f64]) {}
     /// The state's derivative at the last observed point, `(t, ẋ)`, where observing it
     /// computed one (an output row evaluates the right-hand side): a fixed-step driver
     /// starts its next step from it instead of evaluating it again. It must be bitwise

@@ -326,6 +326,7 @@ impl FixedGrid {
             // A countdown, not `(k + 1) % every`: a 64-bit division every step.
             to_output -= 1;
             if to_output == 0 || k + 1 == self.n_steps {
+                observer.memo(sys.memo());
                 emit(observer, b, x)?;
                 to_output = self.every;
             }

@@ -63,6 +63,9 @@ impl OdeSystem for ModelSystem<'_> {
     fn held(&self) -> &[f64] {
         self.model.held(&self.ws)
     }
+    fn memo(&self) -> &[f64] {
+        self.model.road_memo(&self.ws)
+    }
 }
 
 /// The observer of [`simulate_states`]: a row of outputs per state, evaluated with a
@@ -95,6 +98,9 @@ where
     }
     fn held(&mut self, held: &[f64]) {
         self.model.set_held(&mut self.ws, held);
+    }
+    fn memo(&mut self, memo: &[f64]) {
+        self.model.adopt_memo(&mut self.ws, memo);
     }
     fn derivative(&self) -> Option<(f64, &[f64])> {
         Some((self.t, &self.dx))
