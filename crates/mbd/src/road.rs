@@ -138,11 +138,13 @@ impl Sampled {
         let last = xs.len() - 1;
         match self.uniform {
             Some((x0, inv)) => {
-                // A NaN or far-off x saturates to 0 or beyond the end, then clamps. The
-                // cast truncates, which is the floor's integer for every value it does not
-                // saturate to 0 (a negative one saturates either way), without the libm
-                // `floor` call the baseline x86-64 target makes.
-                let mut i = (((x - x0) * inv) as usize).min(last - 1);
+                // A NaN or far-off x saturates to 0, below 0 or beyond the end, then
+                // clamps. The cast truncates, which is the floor's integer for every value
+                // it does not saturate (a negative one clamps to 0 either way), without the
+                // libm `floor` call the baseline x86-64 target makes; to `i64`, which x86-64
+                // converts in one instruction (to `usize` it takes a second conversion
+                // for the upper half of the range), then clamped: the same guess.
+                let mut i = (((x - x0) * inv) as i64).clamp(0, (last - 1) as i64) as usize;
                 while i + 1 < last && xs[i + 1] <= x {
                     i += 1;
                 }

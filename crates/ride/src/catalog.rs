@@ -5,6 +5,7 @@
 //! Adding a metric is one row here and its computation in [`crate::ride_metrics`].
 
 use crate::run::{RideMetrics, RotationMetrics, SeatMetrics, StrutMetrics, TireMetrics};
+use crate::weighting::Weighs;
 
 /// What a metric is taken of, and what its `WHAT` names in a study's `NAME.WHAT`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -63,6 +64,8 @@ pub struct Metric {
     pub unit: &'static str,
     /// What it is, in a line.
     pub description: &'static str,
+    /// The weighted signals it is computed from.
+    pub weighs: Weighs,
     read: Read,
 }
 
@@ -87,6 +90,7 @@ pub const METRICS: &[Metric] = &[
         of: Of::Seat,
         unit: "m/s^2",
         description: "Wk-weighted r.m.s. vertical acceleration (ISO 2631-1 6.4)",
+        weighs: Weighs::SEATS,
         read: Read::Seat(|s| Some(s.wk_rms)),
     },
     Metric {
@@ -94,6 +98,7 @@ pub const METRICS: &[Metric] = &[
         of: Of::Seat,
         unit: "m/s^2",
         description: "unweighted r.m.s. vertical acceleration",
+        weighs: Weighs::NOTHING,
         read: Read::Seat(|s| Some(s.unweighted_rms)),
     },
     Metric {
@@ -101,6 +106,7 @@ pub const METRICS: &[Metric] = &[
         of: Of::Seat,
         unit: "m/s^1.75",
         description: "vibration dose value of the Wk-weighted acceleration (ISO 2631-1 6.3.2)",
+        weighs: Weighs::SEATS,
         read: Read::Seat(|s| Some(s.vdv)),
     },
     Metric {
@@ -108,6 +114,7 @@ pub const METRICS: &[Metric] = &[
         of: Of::Seat,
         unit: "m/s^2",
         description: "maximum transient vibration value, the largest 1-s running r.m.s. (ISO 2631-1 6.3.3)",
+        weighs: Weighs::SEATS,
         read: Read::Seat(|s| Some(s.mtvv)),
     },
     Metric {
@@ -115,6 +122,7 @@ pub const METRICS: &[Metric] = &[
         of: Of::Seat,
         unit: "-",
         description: "crest factor of the Wk-weighted acceleration, peak over r.m.s. (ISO 2631-1 6.2.1)",
+        weighs: Weighs::SEATS,
         read: Read::Seat(|s| Some(s.crest)),
     },
     Metric {
@@ -122,6 +130,7 @@ pub const METRICS: &[Metric] = &[
         of: Of::Seat,
         unit: "m/s^1.75",
         description: "estimated vibration dose value, 1.4·a_w·T^¼ (ISO 2631-1 6.3)",
+        weighs: Weighs::SEATS,
         read: Read::Seat(|s| Some(s.evdv)),
     },
     Metric {
@@ -129,6 +138,7 @@ pub const METRICS: &[Metric] = &[
         of: Of::Seat,
         unit: "m/s^2",
         description: "vibration total value for comfort: z with the body's roll and pitch (ISO 2631-1 6.5, 8.2)",
+        weighs: Weighs { seats: true, floors: false, rotations: true },
         read: Read::Seat(|s| Some(s.vtv)),
     },
     Metric {
@@ -136,6 +146,7 @@ pub const METRICS: &[Metric] = &[
         of: Of::Seat,
         unit: "-",
         description: "SEAT value of a seat on its cushion: its Wk r.m.s. over its floor's",
+        weighs: Weighs { seats: true, floors: true, rotations: false },
         read: Read::Seat(|s| s.seat_value),
     },
     Metric {
@@ -143,6 +154,7 @@ pub const METRICS: &[Metric] = &[
         of: Of::Rotation,
         unit: "rad/s^2",
         description: "We-weighted r.m.s. angular acceleration of the body",
+        weighs: Weighs { seats: false, floors: false, rotations: true },
         read: Read::Rotation(|r| r.we_rms),
     },
     Metric {
@@ -150,6 +162,7 @@ pub const METRICS: &[Metric] = &[
         of: Of::Tire,
         unit: "N",
         description: "static tire load (the axle's for the bicycle)",
+        weighs: Weighs::NOTHING,
         read: Read::Tire(|t| t.static_load),
     },
     Metric {
@@ -157,6 +170,7 @@ pub const METRICS: &[Metric] = &[
         of: Of::Tire,
         unit: "-",
         description: "r.m.s. dynamic tire load over the static load",
+        weighs: Weighs::NOTHING,
         read: Read::Tire(|t| t.tire_dynamic),
     },
     Metric {
@@ -164,6 +178,7 @@ pub const METRICS: &[Metric] = &[
         of: Of::Tire,
         unit: "s",
         description: "time the tire is off the road (load 0)",
+        weighs: Weighs::NOTHING,
         read: Read::Tire(|t| t.lift_off),
     },
     Metric {
@@ -171,6 +186,7 @@ pub const METRICS: &[Metric] = &[
         of: Of::Strut,
         unit: "m",
         description: "r.m.s. suspension deflection from static",
+        weighs: Weighs::NOTHING,
         read: Read::Strut(|s| s.strut_rms),
     },
     Metric {
@@ -178,6 +194,7 @@ pub const METRICS: &[Metric] = &[
         of: Of::Strut,
         unit: "m",
         description: "largest |suspension deflection| from static",
+        weighs: Weighs::NOTHING,
         read: Read::Strut(|s| s.strut_peak),
     },
     Metric {
@@ -185,6 +202,7 @@ pub const METRICS: &[Metric] = &[
         of: Of::Strut,
         unit: "m",
         description: "largest compression from static (bump travel used)",
+        weighs: Weighs::NOTHING,
         read: Read::Strut(|s| s.strut_compression),
     },
     Metric {
@@ -192,6 +210,7 @@ pub const METRICS: &[Metric] = &[
         of: Of::Strut,
         unit: "m",
         description: "largest extension from static (rebound travel used)",
+        weighs: Weighs::NOTHING,
         read: Read::Strut(|s| s.strut_rebound),
     },
     Metric {
@@ -199,6 +218,7 @@ pub const METRICS: &[Metric] = &[
         of: Of::Strut,
         unit: "s",
         description: "time a bump or rebound stop is in contact",
+        weighs: Weighs::NOTHING,
         read: Read::Strut(|s| s.stop_contact),
     },
 ];

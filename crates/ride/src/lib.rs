@@ -32,4 +32,4 @@ pub use run::{
     ride_metrics, ChannelStats, RideAccumulator, RideError, RideMetrics, RotationMetrics, Seat, SeatMetrics,
     StrutMetrics, TireMetrics,
 };
-pub use weighting::Weighting;
+pub use weighting::{Weighs, Weighting};

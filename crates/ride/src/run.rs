@@ -22,7 +22,7 @@ use thiserror::Error;
 pub const MTVV_WINDOW: f64 = 1.0;
 
 use crate::metrics::{crest_factor, mtvv, rms, vdv, Running};
-use crate::weighting::Weighting;
+use crate::weighting::{Weighs, Weighting};
 
 /// A point on the body where comfort is judged.
 #[derive(Clone, Debug, PartialEq)]
@@ -545,6 +545,15 @@ impl<'a> RideAccumulator<'a> {
     /// The metrics of the rows taken, and the peak and r.m.s. of the channels asked for
     /// (in their order).
     pub fn finish(self) -> Result<(RideMetrics, Vec<ChannelStats>), RideError> {
+        self.finish_weighing(Weighs::ALL)
+    }
+
+    /// [`RideAccumulator::finish`], weighting only the signals `weighs` names: the
+    /// metrics computed from the others are NaN (a SEAT value without its floor's
+    /// signal: `Some(NaN)`), every other metric bitwise `finish`'s. What a study asks
+    /// of a design: the weighted signals its outputs read (each metric's
+    /// [`crate::Metric::weighs`]), a full-window FFT each saved for the rest.
+    pub fn finish_weighing(self, weighs: Weighs) -> Result<(RideMetrics, Vec<ChannelStats>), RideError> {
         let (first, dt) = self.window()?;
         let rotations: Vec<RotationMetrics> = self
             .body
@@ -554,16 +563,34 @@ impl<'a> RideAccumulator<'a> {
             .zip(&self.rotations)
             .map(|(d, qdd)| RotationMetrics {
                 name: d.to_string(),
-                we_rms: rms(&Self::weighted(&Weighting::WE, qdd, first, dt)),
+                we_rms: if weighs.rotations { rms(&Self::weighted(&Weighting::WE, qdd, first, dt)) } else { f64::NAN },
             })
             .collect();
         let mut seat_metrics = vec![];
         for s in &self.seats {
-            let wk = Self::weighted(&Weighting::WK, &s.whole, first, dt);
-            // The SEAT value: the seat's Wk r.m.s. over its floor's, both weighted over the run.
-            let seat_value = s.mass.map(|_| rms(&wk) / rms(&Self::weighted(&Weighting::WK, &s.floor, first, dt)));
             let a = &s.whole[first..];
-            let w = wk;
+            if !weighs.seats {
+                // Not weighted: what the Wk-weighted signal gives is NaN.
+                let nan = f64::NAN;
+                seat_metrics.push(SeatMetrics {
+                    seat: s.seat.clone(),
+                    wk_rms: nan,
+                    unweighted_rms: rms(a),
+                    vdv: nan,
+                    mtvv: nan,
+                    crest: nan,
+                    evdv: nan,
+                    vtv: nan,
+                    seat_value: s.mass.map(|_| nan),
+                });
+                continue;
+            }
+            let w = Self::weighted(&Weighting::WK, &s.whole, first, dt);
+            // The SEAT value: the seat's Wk r.m.s. over its floor's, both weighted over the run.
+            let seat_value = s.mass.map(|_| match weighs.floors {
+                true => rms(&w) / rms(&Self::weighted(&Weighting::WK, &s.floor, first, dt)),
+                false => f64::NAN,
+            });
             seat_metrics.push(SeatMetrics {
                 seat: s.seat.clone(),
                 wk_rms: rms(&w),

@@ -15,6 +15,36 @@
 
 use rustfft::num_complex::Complex64;
 
+/// The weighted signals a metric is computed from: each is an FFT of the whole window
+/// ([`crate::Weighting::apply`]), the largest part of a design's metrics, so a study
+/// weights only the signals its outputs read ([`crate::RideAccumulator::finish_weighing`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default)]
+pub struct Weighs {
+    /// The seats' Wk-weighted accelerations.
+    pub seats: bool,
+    /// The floors' under the seats on cushions (the SEAT value's denominator).
+    pub floors: bool,
+    /// The body's We-weighted angular accelerations.
+    pub rotations: bool,
+}
+
+impl Weighs {
+    /// No weighted signal (an unweighted, tire or strut metric).
+    pub const NOTHING: Weighs = Weighs { seats: false, floors: false, rotations: false };
+    /// Every weighted signal: what [`crate::RideAccumulator::finish`] computes.
+    pub const ALL: Weighs = Weighs { seats: true, floors: true, rotations: true };
+    pub(crate) const SEATS: Weighs = Weighs { seats: true, floors: false, rotations: false };
+
+    /// What either needs.
+    pub fn and(self, other: Weighs) -> Weighs {
+        Weighs {
+            seats: self.seats || other.seats,
+            floors: self.floors || other.floors,
+            rotations: self.rotations || other.rotations,
+        }
+    }
+}
+
 /// A frequency weighting of ISO 2631-1.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Weighting {

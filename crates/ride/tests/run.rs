@@ -244,3 +244,61 @@ fn an_uneven_grid_is_refused_wherever_its_step_is() {
         }
     }
 }
+
+/// A study weights only the signals its outputs read (`finish_weighing`, each metric's
+/// `weighs` in the catalog): over every metric of the catalog, finishing with that
+/// metric's own `weighs` gives its every item's value bitwise as `finish` does — a full
+/// car with a seat of the body and a seat on a cushion (the SEAT value), both rotations
+/// (the VTV). Negative control: finishing with nothing weighted leaves every metric that
+/// declares a weighted signal NaN, and every other bitwise — so a metric declaring less
+/// than it reads fails here.
+#[test]
+fn a_metric_computed_from_its_declared_signals_alone_is_finishs() {
+    use jounce_ride::{RideAccumulator, Weighs, METRICS};
+    use jounce_vehicles::seat::{OccupantSpec, SeatSpec};
+    let mut spec = reference_case();
+    spec.seat = vec![SeatSpec {
+        name: "cushion".into(),
+        x: 0.5,
+        y: 0.3,
+        mass: 15.0,
+        stiffness: 90_000.0,
+        damping: 600.0,
+        occupant: Some(OccupantSpec { mass: 45.0, frequency: 5.0, damping_ratio: 0.475 }),
+    }];
+    let model = build(&spec, Layout::Full).unwrap();
+    let seats: Vec<Seat> = Seat::of_config(&spec).into_iter().chain([seat("driver", 0.6, 0.4)]).collect();
+    let trace = Trace::record(&model, &mut Rk4::new(1e-3), 3.0).unwrap();
+    let finish = |w: Weighs| {
+        let mut acc = RideAccumulator::new(&model, &seats, 1.0, &[]).unwrap();
+        trace.rows.iter().zip(&trace.states).for_each(|(r, x)| acc.push_channels(r, x));
+        acc.finish_weighing(w).unwrap().0
+    };
+    let all = finish(Weighs::ALL);
+    let none = finish(Weighs::NOTHING);
+    let values = |m: &jounce_ride::RideMetrics, metric| -> Vec<Option<u64>> {
+        m.items()
+            .into_iter()
+            .flat_map(|i| i.values)
+            .filter(|(k, _)| *k == metric)
+            .map(|(_, v)| v.map(f64::to_bits))
+            .collect()
+    };
+    let mut weighted = 0;
+    for metric in METRICS {
+        let own = finish(metric.weighs);
+        let expected = values(&all, metric);
+        assert!(expected.iter().any(Option::is_some), "{}: no item has it", metric.name);
+        assert!(expected.iter().flatten().all(|&b| f64::from_bits(b).is_finite()), "{}", metric.name);
+        assert_eq!(values(&own, metric), expected, "{} from its declared signals", metric.name);
+        let bare = values(&none, metric);
+        if metric.weighs == Weighs::NOTHING {
+            assert_eq!(bare, expected, "{}: weighs nothing", metric.name);
+        } else {
+            weighted += 1;
+            assert!(bare.iter().flatten().all(|&b| f64::from_bits(b).is_nan()), "{}: computed unweighted", metric.name);
+        }
+    }
+    // wk_rms, vdv, mtvv, crest, evdv, vtv, seat_value, we_rms.
+    assert_eq!(weighted, 8);
+}

@@ -151,6 +151,17 @@ impl Output {
         }
     }
 
+    /// The weighted signals its value is computed from (its metric's,
+    /// [`jounce_ride::Metric::weighs`]; none for a channel output): a design weights the
+    /// union over the study's outputs and no more.
+    pub fn weighs(&self) -> jounce_ride::Weighs {
+        match self {
+            Output::Over(_, inner) => inner.weighs(),
+            Output::Metric(m, _) => m.weighs,
+            Output::Peak(_) | Output::Rms(_) => jounce_ride::Weighs::NOTHING,
+        }
+    }
+
     /// This output of a run: its `metrics`, and for a channel output its channel's peak
     /// and r.m.s. over the metrics' window. Checked against the car by [`Output::parse`],
     /// so every item it names is in the metrics. An aggregated output's value of one run

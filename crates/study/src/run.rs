@@ -168,7 +168,9 @@ fn evaluate_car(
     if let (Some(path), false) = (trace_to, cols.is_empty()) {
         write_atomic(path, &text).map_err(|e| Failure::Defect(format!("its trace {}: {e}", path.display())))?;
     }
-    let (metrics, stats) = metrics.finish().map_err(|e| Failure::Numerical(e.to_string()))?;
+    // Only the weighted signals the outputs read: a full-window FFT each.
+    let weighs = study.outputs.iter().fold(jounce_ride::Weighs::NOTHING, |w, o| w.and(o.weighs()));
+    let (metrics, stats) = metrics.finish_weighing(weighs).map_err(|e| Failure::Numerical(e.to_string()))?;
     let mut stats = stats.into_iter();
     let mut out = Vec::with_capacity(study.outputs.len());
     for o in &study.outputs {
