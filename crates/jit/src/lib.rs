@@ -792,18 +792,24 @@ impl Emit<'_> {
         self.b.ins().return_(&[]);
     }
 
-    /// What [`Emit::branch_classes`] reads, for each sampled contact: its index and the
-    /// parameters `[speed, x₀, first station, last station]`. Taken at the same place in
-    /// the right-hand side and the outputs (before the memo is looked at), so that both
-    /// functions load the parameter array's slots in one order whichever of them uses
-    /// them where; a load is placed at its use, so the right-hand side pays for them
-    /// only where it computes the roads.
-    fn class_parameters(&mut self, model: &Model) -> Vec<(usize, [Value; 4])> {
+    /// What [`Emit::branch_classes`] compares, for each sampled contact: its branch
+    /// station (`station` at the branch time, the roads' own operations) and its road's
+    /// first and last stations. Taken at the same place in the right-hand side and the
+    /// outputs (before the memo is looked at), so that both functions load the parameter
+    /// array's slots in one order whichever of them uses them where; pure operations
+    /// and loads are placed at their use, so the right-hand side pays for them only
+    /// where it computes the roads.
+    fn class_inputs(
+        &mut self,
+        model: &Model,
+        tb: Value,
+        station: &impl Fn(&mut Self, &jounce_mbd::ContactDef, Value) -> Value,
+    ) -> Vec<(usize, [Value; 3])> {
         let mut out = vec![];
         for (k, c) in model.contacts().iter().enumerate() {
             if let Some((first, last)) = model.tracks()[c.track].profile().extent() {
-                let vals = [model.speed(), c.x0, first, last].map(|v| self.p(v));
-                out.push((k, vals));
+                let xb = station(self, c, tb);
+                out.push((k, [xb, self.p(first), self.p(last)]));
             }
         }
         out
@@ -813,25 +819,10 @@ impl Emit<'_> {
     /// contact: 0 before the road's first station, 2 at or past its last, 1 between —
     /// the three cases of [`jounce_mbd::road::Sampled`]'s evaluation, by its own
     /// comparisons (`<` the first, `>=` the last; a NaN station is neither, as there).
-    /// The branch station is the roads' own (`station`, by the same operations).
-    fn branch_classes(
-        &mut self,
-        model: &Model,
-        tb: Value,
-        params: &[(usize, [Value; 4])],
-        station: &impl Fn(&mut Self, &jounce_mbd::ContactDef, Value) -> Value,
-    ) -> Value {
+    fn branch_classes(&mut self, inputs: &[(usize, [Value; 3])]) -> Value {
         let mut code = self.b.ins().iconst(types::I64, 0);
         let one = self.b.ins().iconst(types::I64, 1);
-        for &(k, [speed, x0, first, last]) in params {
-            // Code of its own folds the speed as `station` does; shared code multiplies
-            // by the loaded speed and adds the loaded station, `station`'s two operations.
-            let xb = if self.shared {
-                let st = self.mul(speed, tb);
-                self.add(x0, st)
-            } else {
-                station(self, &model.contacts()[k], tb)
-            };
+        for &(k, [xb, first, last]) in inputs {
             let before = self.b.ins().fcmp(FloatCC::LessThan, xb, first);
             let past = self.b.ins().fcmp(FloatCC::GreaterThanOrEqual, xb, last);
             let (before, past) = (self.b.ins().uextend(types::I64, before), self.b.ins().uextend(types::I64, past));
@@ -900,9 +891,8 @@ impl Emit<'_> {
         let tbbits = self.b.ins().bitcast(types::I64, MemFlagsData::new(), tb);
         // The outputs compute the classes before they look (an output row is one
         // evaluation a step); the right-hand side only where it computes the values.
-        let class_params = if by_class { self.class_parameters(model) } else { vec![] };
-        let row_classes =
-            (by_class && self.records.is_some()).then(|| self.branch_classes(model, tb, &class_params, &station));
+        let class_inputs = if by_class { self.class_inputs(model, tb, &station) } else { vec![] };
+        let row_classes = (by_class && self.records.is_some()).then(|| self.branch_classes(&class_inputs));
         if by_branch {
             let ktb = self.b.ins().load(types::I64, flags, memo, 16);
             let mut same = self.b.ins().icmp(IntCC::Equal, ktb, tbbits);
@@ -963,7 +953,7 @@ impl Emit<'_> {
         if by_class {
             let classes = match row_classes {
                 Some(c) => c,
-                None => self.branch_classes(model, tb, &class_params, &station),
+                None => self.branch_classes(&class_inputs),
             };
             self.b.ins().store(flags, classes, memo, 24);
         }
