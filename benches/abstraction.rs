@@ -88,6 +88,16 @@ fn run(c: &mut Criterion) {
             x
         })
     });
+    // The same C source built with `-ffp-contract=off`: every product rounded before it
+    // is added, as the generic model and the hand-written Rust compute.
+    g.bench_function("c_o3_native_unfused", |b| {
+        b.iter(|| {
+            let mut x = [0.0; 8];
+            x.copy_from_slice(&x0);
+            jounce_c_baseline::run_unfused(&mut x, black_box(1e-3), 5.0, None);
+            x
+        })
+    });
     g.finish();
 }
 

@@ -170,7 +170,8 @@ fn table_writes(c: &mut Criterion) {
 /// - `reference_design/…`: one design of the reference study (bicycle, 5 s, RK4 at
 ///   1 ms, three outputs) as `study run` evaluates it (`jounce::study::run::evaluate`:
 ///   config, build, the structure's compiled code, run, metrics), against one run of the
-///   same case in C (`c_o3_native`, benches/c-baseline: -O3 -march=native).
+///   same case in C (`c_o3_native`, benches/c-baseline: -O3 -march=native; and
+///   `c_o3_native_unfused`, the same with `-ffp-contract=off`, no fused multiply-adds).
 /// - `ride_design/…`: one design of a ride study (full car, 45 s on class C at 80 km/h,
 ///   a seat and the tires), against its right-hand side evaluations (RK4 at 1 ms: 4 a
 ///   step, 180 000) times one compiled evaluation of the same model (`rhs_compiled`,
@@ -197,6 +198,14 @@ fn targets(c: &mut Criterion) {
         b.iter(|| {
             let mut x = x0;
             jounce_c_baseline::run(&mut x, std::hint::black_box(1e-3), 5.0, None);
+            x
+        })
+    });
+    // The same C without fused multiply-adds: what C does with jounce's arithmetic.
+    g.bench_function("reference_design/c_o3_native_unfused", |b| {
+        b.iter(|| {
+            let mut x = x0;
+            jounce_c_baseline::run_unfused(&mut x, std::hint::black_box(1e-3), 5.0, None);
             x
         })
     });

@@ -1,8 +1,9 @@
 //! Whole 5-s RK4 runs (dt 1 ms) of the bicycle — generic, or the benchmarks' hand-written
 //! baseline with `hand` — for instruction-count profiling, the reproducible companion of
 //! `cargo bench --bench abstraction -- abstraction_run_5s`:
-//! `cargo build --profile profiling --examples`, then `valgrind --tool=callgrind target/profiling/examples/rk4_loop [hand|plain|tape|shared|c] [runs]`.
-//! `c`: the same run in C (benches/c-baseline, -O3 -march=native).
+//! `cargo build --profile profiling --examples`, then `valgrind --tool=callgrind target/profiling/examples/rk4_loop [hand|plain|tape|shared|c|c_unfused] [runs]`.
+//! `c`: the same run in C (benches/c-baseline, -O3 -march=native); `c_unfused`: the same
+//! built with -ffp-contract=off (no fused multiply-adds).
 //! `shared`: the code of the model's structure (`jounce_jit::compile_shared`).
 //! Divide the total by runs × 5000 steps for instructions per step.
 //!
@@ -71,11 +72,16 @@ fn main() {
                 std::hint::black_box(&x);
             }
             acc += x[0];
-        } else if args.iter().any(|a| a == "c") {
-            // The C peer (benches/c-baseline, -O3 -march=native).
+        } else if args.iter().any(|a| a == "c" || a == "c_unfused") {
+            // The C peer (benches/c-baseline, -O3 -march=native; `c_unfused` with
+            // -ffp-contract=off).
             let mut x = [0.0; 8];
             x.copy_from_slice(&x0);
-            jounce_c_baseline::run(&mut x, std::hint::black_box(1e-3), 5.0, None);
+            if args.iter().any(|a| a == "c") {
+                jounce_c_baseline::run(&mut x, std::hint::black_box(1e-3), 5.0, None);
+            } else {
+                jounce_c_baseline::run_unfused(&mut x, std::hint::black_box(1e-3), 5.0, None);
+            }
             acc += x[0];
         } else if hand_mode {
             let hand = handwritten::Bicycle::reference();

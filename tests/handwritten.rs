@@ -50,21 +50,34 @@ fn the_handwritten_bicycle_is_the_generic_one() {
 
 #[test]
 fn the_c_bicycle_is_the_generic_one() {
+    the_c_program_is_the_generic_one(jounce_c_baseline::run);
+}
+
+/// The C source built without contraction (`-ffp-contract=off`, the bench's unfused
+/// peer) follows the generic model as closely: the same equations, each product rounded.
+#[test]
+fn the_unfused_c_bicycle_is_the_generic_one() {
+    the_c_program_is_the_generic_one(jounce_c_baseline::run_unfused);
+}
+
+type CRun = fn(&mut [f64; 8], f64, f64, Option<&mut [f64]>) -> usize;
+
+fn the_c_program_is_the_generic_one(run: CRun) {
     let (trace, xs) = generic();
     let n = jounce_c_baseline::steps(1e-3, 5.0);
     let mut flat = vec![0.0; 8 * n];
     let mut x = start(&xs);
-    assert_eq!(jounce_c_baseline::run(&mut x, 1e-3, 5.0, Some(&mut flat)), n);
+    assert_eq!(run(&mut x, 1e-3, 5.0, Some(&mut flat)), n);
     let states: Vec<[f64; 8]> = flat.chunks_exact(8).map(start).collect();
     assert_eq!(x, states[n - 1], "the final state is the last row");
     // The same equations; C may fuse multiply-adds and order sums its own way, so
-    // round-off grows along 5000 steps (3.5e-15 observed, the Rust one 1.7e-15): allowed 1e-10 of the peaks, as for the Rust one
+    // round-off grows along 5000 steps (3.5e-15 observed, 1.7e-15 unfused as the Rust one): allowed 1e-10 of the peaks, as for the Rust one
     // above, whose negative control (1 % stiffer springs, > 1e-3) shows the measure tells.
     let r = residual(&trace, &xs, &states);
     assert!(r < 1e-10, "{r:e}");
     // And the C run is not the Rust one copied: a started-late run (one step fewer) fails.
     let mut short = vec![0.0; 8 * (n - 1)];
-    jounce_c_baseline::run(&mut start(&xs), 1e-3, 5.0 - 1e-3, Some(&mut short));
+    run(&mut start(&xs), 1e-3, 5.0 - 1e-3, Some(&mut short));
     let shifted: Vec<[f64; 8]> = std::iter::once(start(&xs)).chain(short.chunks_exact(8).map(start)).collect();
     assert!(residual(&trace, &xs, &shifted) > 1e-3, "a run a step behind is visibly different");
 }
