@@ -538,3 +538,133 @@ fn a_row_reads_the_roads_its_step_kept_only_where_they_are_its_own() {
     // Negative control: it would have mattered (the roads differ there).
     assert_ne!(row(&one, &mut one.workspace(), 0.5, &x), row(&two, &mut two.workspace(), 0.5, &x));
 }
+
+/// The system of a model stepped stage by stage: every call goes to the model's own
+/// system but `rk4_step`, which keeps the trait's default (no step of its own), so
+/// `Rk4Stepper` runs the four stages over the compiled right-hand side.
+struct Staged<'m>(jounce::solvers::ModelSystem<'m>);
+
+impl jounce::solvers::OdeSystem for Staged<'_> {
+    fn dim(&self) -> usize {
+        self.0.dim()
+    }
+    fn rhs(&mut self, t: f64, x: &[f64], dx: &mut [f64]) {
+        self.0.rhs(t, x, dx)
+    }
+    fn jacobian(&mut self, t: f64, x: &[f64], jac: &mut [f64]) {
+        self.0.jacobian(t, x, jac)
+    }
+    fn set_segment(&mut self, segment: Option<(f64, f64)>) {
+        self.0.set_segment(segment)
+    }
+    fn breakpoints(&self) -> &[f64] {
+        self.0.breakpoints()
+    }
+    fn sample_periods(&self) -> &[f64] {
+        self.0.sample_periods()
+    }
+    fn sample(&mut self, t: f64, x: &[f64]) -> bool {
+        self.0.sample(t, x)
+    }
+    fn held(&self) -> &[f64] {
+        self.0.held()
+    }
+    fn memo(&self) -> &[f64] {
+        self.0.memo()
+    }
+}
+
+/// Rows of states, and — when `derivative` — the right-hand side at each row from a
+/// workspace of its own, offered to the driver as the next step's first stage (as an
+/// output row does), so that the step runs from a given `k1`.
+struct States<'m> {
+    model: &'m Model,
+    ws: jounce::mbd::Workspace,
+    derivative: bool,
+    t: f64,
+    dx: Vec<f64>,
+    rows: Vec<u64>,
+}
+
+impl jounce::solvers::Observer for States<'_> {
+    fn observe(&mut self, t: f64, x: &[f64]) -> Result<(), Box<dyn std::error::Error + Send + Sync>> {
+        self.rows.push(t.to_bits());
+        self.rows.extend(bits(x));
+        if self.derivative {
+            self.model.rhs(&mut self.ws, t, x, &mut self.dx);
+            self.t = t;
+        }
+        Ok(())
+    }
+    fn derivative(&self) -> Option<(f64, &[f64])> {
+        self.derivative.then_some((self.t, &self.dx[..]))
+    }
+}
+
+/// A compiled model's RK4 step of its own (`Model::rk4_step`: the generated step
+/// function, four calls of the compiled right-hand side and the stage sums
+/// straight-line) is bit for bit `Rk4Stepper`'s stages over the same right-hand side:
+/// every compiled model of `models()` (both kinds of code, every law, both kinematics,
+/// the reference case's kink, which splits a step) and full cars on sampled ISO roads,
+/// with `k1` computed and given (a row's derivative), rows every step and every third,
+/// over 1 s. The step is taken (`rk4_step` says so), and the comparison bites: a step
+/// one ulp longer moves the states.
+#[test]
+fn a_compiled_step_is_the_stepper_s_stages() {
+    use jounce::solvers::{ModelSystem, Rk4, Solver};
+    let mut cars = models();
+    for shared in [false, true] {
+        let mut s = reference_case();
+        s.road.left = ProfileSpec::iso8608_class("C", 200.0, 3);
+        s.road.right = Some(ProfileSpec::Iso8608Parallel { track_width: None });
+        let m = build(&s, Layout::Full).unwrap().model;
+        assert!(if shared { jounce_jit::compile_shared(&m) } else { jounce_jit::compile(&m) });
+        cars.push((format!("ISO road full car, shared {shared}"), m));
+    }
+    let run = |m: &Model, staged: bool, derivative: bool, every: usize, dt: f64| {
+        let mut x = state(m, &[0.01, -0.02, 0.03]);
+        let mut obs =
+            States { model: m, ws: m.workspace(), derivative, t: f64::NAN, dx: vec![0.0; x.len()], rows: vec![] };
+        let mut rk4 = Rk4::new(dt).with_every(every);
+        let stats = if staged {
+            rk4.solve(&mut Staged(ModelSystem::new(m)), 0.0, 1.0, &mut x, &mut obs)
+        } else {
+            rk4.solve(&mut ModelSystem::new(m), 0.0, 1.0, &mut x, &mut obs)
+        };
+        stats.map(|_| obs.rows).map_err(|e| format!("{e:?}"))
+    };
+    // A step every model is stable at (the stiff preset's quarter car is not at 1 ms),
+    // the reference case's kink inside one.
+    const DT: f64 = 2.5e-4;
+    let (mut compared, mut completed) = (0, 0);
+    for (name, m) in &cars {
+        if m.compiled_rhs().is_none() {
+            continue;
+        }
+        // The compiled step is there, and steps.
+        let mut x = state(m, &[0.01, -0.02, 0.03]);
+        let mut k = vec![0.0; 5 * x.len()];
+        assert!(m.rk4_step(&mut m.workspace(), 0.1, 1e-3, &mut x, false, &mut k), "{name}: no compiled step");
+        for derivative in [false, true] {
+            for every in [1, 3] {
+                let fused = run(m, false, derivative, every, DT);
+                assert_eq!(fused, run(m, true, derivative, every, DT), "{name}, k1 given {derivative}, every {every}");
+                compared += 1;
+            }
+        }
+        // A run that blows up blows up alike (its error says where, with the state): the
+        // stiff preset's, which explicit RK4 cannot take at this step (it is the stiff
+        // solvers' case). Every other run goes the whole way and moves with its step.
+        match run(m, false, false, 1, DT) {
+            Ok(rows) => {
+                let longer = run(m, false, false, 1, f64::from_bits(DT.to_bits() + 1));
+                assert_ne!(Ok(rows), longer, "{name}: a step one ulp longer");
+                completed += 1;
+            }
+            Err(e) => assert!(name.starts_with("stiff"), "{name}: {e}"),
+        }
+    }
+    // Every compiled model of the list was compared (the custom law's is not compiled).
+    assert!(compared >= 4 * (cars.len() - 2), "{compared} comparisons of {} models", cars.len());
+    assert!(completed >= cars.len() / 2, "{completed} of {} runs went the whole way", cars.len());
+}

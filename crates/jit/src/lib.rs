@@ -129,6 +129,22 @@ type OutputsFn = unsafe extern "C" fn(
     *mut f64,
 );
 
+/// `f(x, k, gen, scratch, model, params, memo, times, rhs, k1_given)`: one RK4 step in
+/// place, calling `rhs` (the structure's [`RhsFn`]) for its stages (see
+/// [`CompiledRhs::rk4_step`] for `k` and `times`).
+type StepFn = unsafe extern "C" fn(
+    *mut f64,
+    *mut f64,
+    *mut f64,
+    *mut f64,
+    *const Model,
+    *const f64,
+    *mut f64,
+    *const f64,
+    RhsFn,
+    usize,
+);
+
 /// Doubles of scratch the generated code needs (one `sin_cos` or road result).
 const SCRATCH: usize = 2;
 
@@ -146,6 +162,8 @@ struct Code {
     module: Option<JITModule>,
     func: RhsFn,
     outputs: OutputsFn,
+    /// A whole RK4 step, its stages calling `func`.
+    step: StepFn,
     /// The function's IR as text: what another model's must equal to share it.
     ir: String,
 }
@@ -213,6 +231,33 @@ impl Jit {
 impl CompiledRhs for Jit {
     fn code_id(&self) -> usize {
         Arc::as_ptr(&self.code) as usize
+    }
+
+    fn rk4_step(
+        &self,
+        model: &Model,
+        times: &[f64; jounce_mbd::RK4_TIMES],
+        k1_given: bool,
+        x: &mut [f64],
+        k: &mut [f64],
+        gen: &mut [f64],
+        memo: &mut [f64],
+    ) -> bool {
+        let mut scratch = [0.0f64; SCRATCH];
+        let n = 2 * self.ndof;
+        assert!(k.len() == 5 * n, "compiled code: RK4 buffers of another model");
+        // The checks `rhs` makes, on the state and on `k1` (each stage's derivative has
+        // its length, and the stage state too).
+        let (_, _, gen, scr, params, memo) = self.args(model, x, &mut k[..n], gen, &mut scratch, memo);
+        let (x, k) = (x.as_mut_ptr(), k.as_mut_ptr());
+        // SAFETY: as `rhs`, for each of the four calls the step makes: `x` and the five
+        // buffers of `k` have the model's `n` states each (checked above and by `args`),
+        // `times` holds the nine values the code loads, and `func` is this code's own
+        // right-hand side, whose signature the step was generated with.
+        unsafe {
+            (self.code.step)(x, k, gen, scr, model, params, memo, times.as_ptr(), self.code.func, usize::from(k1_given))
+        };
+        true
     }
 
     fn outputs(
@@ -316,7 +361,7 @@ impl Jit {
         let (rhs, params) = Self::function(isa, model, shared, false);
         let records = || Self::function(isa, model, shared, true).0;
         if !shared {
-            let code = Arc::new(Self::machine_code(isa, rhs, records(), String::new())?);
+            let code = Arc::new(Self::machine_code(isa, rhs, records(), String::new(), model.nstates())?);
             return Some(Jit { code, params, model: model.id(), ndof: model.ndof() });
         }
         // The outputs' function is the right-hand side's with the records stored: at
@@ -330,7 +375,7 @@ impl Jit {
         let code = match cached {
             Some(code) => code,
             None => {
-                let code = Arc::new(Self::machine_code(isa, rhs, records(), ir)?);
+                let code = Arc::new(Self::machine_code(isa, rhs, records(), ir, model.nstates())?);
                 match cache().lock() {
                     // Another thread may have compiled the same structure meanwhile: its
                     // code is kept once, and this model shares it.
@@ -400,16 +445,94 @@ impl Jit {
         (func, values)
     }
 
+    /// One classical RK4 step of `n` states as IR: the four right-hand sides as calls of
+    /// `rhs` (the structure's function, its signature `rhs_sig`, passed in at run time),
+    /// the stage states and the update as straight-line sums — each the very operation
+    /// `jounce_solvers::Rk4Stepper` makes (`x + a·k`; `x + w·((k1 + 2·(k2 + k3)) + k4)`),
+    /// in its order, none fused, so the step is bitwise the stepper's over
+    /// [`CompiledRhs::rhs`]. What it saves is the stepper's per-stage work: three calls
+    /// through the model, their checks, and the stage loops.
+    fn step_function(isa: &cranelift_codegen::isa::OwnedTargetIsa, rhs_sig: Signature, n: usize) -> Function {
+        let ptr = isa.pointer_type();
+        let mut sig = Signature::new(isa.default_call_conv());
+        sig.params.extend(std::iter::repeat_n(AbiParam::new(ptr), 10));
+        let mut func = Function::with_name_signature(UserFuncName::user(0, 2), sig);
+        let mut fbc = FunctionBuilderContext::new();
+        let mut b = FunctionBuilder::new(&mut func, &mut fbc);
+        let (entry, first, stages) = (b.create_block(), b.create_block(), b.create_block());
+        b.append_block_params_for_function_params(entry);
+        b.switch_to_block(entry);
+        let p: Vec<Value> = b.block_params(entry).to_vec();
+        let [x, k, gen, scratch, model, params, memo, times, rhs, k1_given] = p[..] else {
+            unreachable!("ten parameters")
+        };
+        let sig_ref = b.import_signature(rhs_sig);
+        let flags = MemFlagsData::trusted();
+        let time = |b: &mut FunctionBuilder, i: usize| b.ins().load(types::F64, flags, times, (8 * i) as i32);
+        // The j-th of the buffers in `k` (k1, k2, k3, k4, the stage state).
+        let buf = |b: &mut FunctionBuilder, j: usize| b.ins().iadd_imm_s(k, (8 * n * j) as i64);
+        let call = |b: &mut FunctionBuilder, state: Value, out: Value, t: Value, tb: Value| {
+            b.ins().call_indirect(sig_ref, rhs, &[state, out, gen, scratch, model, params, memo, t, tb]);
+        };
+        // Every buffer address in the entry block, which dominates both paths.
+        let [k1, k2, k3, k4, tmp] = [0, 1, 2, 3, 4].map(|j| buf(&mut b, j));
+        b.ins().brif(k1_given, stages, &[], first, &[]);
+        b.seal_block(first);
+        b.switch_to_block(first);
+        let (t, tb) = (time(&mut b, 3), time(&mut b, 6));
+        call(&mut b, x, k1, t, tb);
+        b.ins().jump(stages, &[]);
+        b.seal_block(stages);
+        b.switch_to_block(stages);
+        let (half, h, w) = (time(&mut b, 0), time(&mut b, 1), time(&mut b, 2));
+        let (t2, t4, tb2, tb4) = (time(&mut b, 4), time(&mut b, 5), time(&mut b, 7), time(&mut b, 8));
+        let load =
+            |b: &mut FunctionBuilder, base: Value, i: usize| b.ins().load(types::F64, flags, base, (8 * i) as i32);
+        // tmp = x + a·kj
+        let stage = |b: &mut FunctionBuilder, a: Value, kj: Value| {
+            for i in 0..n {
+                let (xi, ki) = (load(b, x, i), load(b, kj, i));
+                let ak = b.ins().fmul(a, ki);
+                let v = b.ins().fadd(xi, ak);
+                b.ins().store(flags, v, tmp, (8 * i) as i32);
+            }
+        };
+        stage(&mut b, half, k1);
+        call(&mut b, tmp, k2, t2, tb2);
+        stage(&mut b, half, k2);
+        call(&mut b, tmp, k3, t2, tb2);
+        stage(&mut b, h, k3);
+        call(&mut b, tmp, k4, t4, tb4);
+        let two = b.ins().f64const(2.0);
+        for i in 0..n {
+            let (a1, a2, a3, a4) = (load(&mut b, k1, i), load(&mut b, k2, i), load(&mut b, k3, i), load(&mut b, k4, i));
+            let s23 = b.ins().fadd(a2, a3);
+            let d23 = b.ins().fmul(two, s23);
+            let s = b.ins().fadd(a1, d23);
+            let s = b.ins().fadd(s, a4);
+            let ws = b.ins().fmul(w, s);
+            let xi = load(&mut b, x, i);
+            let v = b.ins().fadd(xi, ws);
+            b.ins().store(flags, v, x, (8 * i) as i32);
+        }
+        b.ins().return_(&[]);
+        b.seal_block(entry);
+        b.finalize(isa.frontend_config());
+        func
+    }
+
     /// The right-hand side and the outputs as machine code in a module of their own.
     fn machine_code(
         isa: &cranelift_codegen::isa::OwnedTargetIsa,
         rhs: Function,
         outputs: Function,
         ir: String,
+        n_states: usize,
     ) -> Option<Code> {
+        let step = Self::step_function(isa, rhs.signature.clone(), n_states);
         let mut module = JITModule::new(JITBuilder::with_isa(isa.clone(), default_libcall_names()));
         let mut ids = vec![];
-        for (name, func) in [("jounce_rhs", rhs), ("jounce_outputs", outputs)] {
+        for (name, func) in [("jounce_rhs", rhs), ("jounce_outputs", outputs), ("jounce_step", step)] {
             let mut ctx = cranelift_codegen::Context::for_function(func);
             let id = module.declare_function(name, Linkage::Local, &ctx.func.signature).ok()?;
             module.define_function(id, &mut ctx).ok()?;
@@ -417,12 +540,16 @@ impl Jit {
             ids.push(id);
         }
         module.finalize_definitions().ok()?;
-        let (rhs, outputs) = (module.get_finalized_function(ids[0]), module.get_finalized_function(ids[1]));
+        let [rhs, outputs, step] = [0, 1, 2].map(|i| module.get_finalized_function(ids[i]));
         // SAFETY: each is the function just defined with exactly that signature.
-        let (func, outputs) = unsafe {
-            (std::mem::transmute::<*const u8, RhsFn>(rhs), std::mem::transmute::<*const u8, OutputsFn>(outputs))
+        let (func, outputs, step) = unsafe {
+            (
+                std::mem::transmute::<*const u8, RhsFn>(rhs),
+                std::mem::transmute::<*const u8, OutputsFn>(outputs),
+                std::mem::transmute::<*const u8, StepFn>(step),
+            )
         };
-        Some(Code { module: Some(module), func, outputs, ir })
+        Some(Code { module: Some(module), func, outputs, step, ir })
     }
 }
 

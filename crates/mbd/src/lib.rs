@@ -40,7 +40,7 @@ pub use law::{
 };
 pub use model::{
     road_memo_len, BodyDef, Channel, CommandDef, CompiledRhs, ContactDef, ControllerDef, ElementChannel, ElementDef,
-    Energy, Group, Model, Pin, PointDef, Quantity, RoadGap, Scatter, Term, Tie, ROAD_MEMO_HEAD,
+    Energy, Group, Model, Pin, PointDef, Quantity, RoadGap, Scatter, Term, Tie, RK4_TIMES, ROAD_MEMO_HEAD,
 };
 pub use road::{Profile, Track};
 pub use sampling::DiscreteState;

@@ -319,7 +319,32 @@ pub trait CompiledRhs: Send + Sync + std::fmt::Debug {
         fields: &mut [[f64; 3]],
         roads: &mut [[f64; 2]],
     );
+
+    /// One classical RK4 step in place, by code of its own, bitwise the stages
+    /// `jounce_solvers::Rk4Stepper` runs with [`CompiledRhs::rhs`] (the same calls, the
+    /// same sums in the same order): `times` is `[½h, h, h/6, t, t + ½h, t + h]` and the
+    /// three stage times' branch times, as the stepper computes them; `k` holds `k1`,
+    /// `k2`, `k3`, `k4` and the stage state, `x.len()` each, `k1` already there when
+    /// `k1_given`. Returns whether it stepped: code without a step of its own (the
+    /// default) leaves everything untouched and the stepper runs the stages.
+    #[allow(clippy::too_many_arguments)]
+    fn rk4_step(
+        &self,
+        _model: &Model,
+        _times: &[f64; RK4_TIMES],
+        _k1_given: bool,
+        _x: &mut [f64],
+        _k: &mut [f64],
+        _gen: &mut [f64],
+        _memo: &mut [f64],
+    ) -> bool {
+        false
+    }
 }
+
+/// The times an RK4 step hands [`CompiledRhs::rk4_step`]: `½h, h, h/6`, the three stage
+/// times and their branch times.
+pub const RK4_TIMES: usize = 9;
 
 /// The length of a workspace's road memo for compiled code ([`CompiledRhs::rhs`]): a
 /// head of [`ROAD_MEMO_HEAD`] slots (a flag, two times and the branch stations' classes,

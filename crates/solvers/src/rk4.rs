@@ -7,23 +7,16 @@ use crate::{Observer, OdeSystem, Solver, SolverError, SolverStats};
 /// The work buffers of one RK4 step; [`Rk4Stepper::step`] does not allocate.
 #[derive(Clone, Debug)]
 pub struct Rk4Stepper {
-    k1: Vec<f64>,
-    k2: Vec<f64>,
-    k3: Vec<f64>,
-    k4: Vec<f64>,
-    tmp: Vec<f64>,
+    /// `k1, k2, k3, k4` and the stage state, `dim` each, in one buffer: what a system's
+    /// own step ([`OdeSystem::rk4_step`]) is handed.
+    k: Vec<f64>,
+    dim: usize,
 }
 
 impl Rk4Stepper {
     /// Buffers for a state of length `dim`.
     pub fn new(dim: usize) -> Self {
-        Rk4Stepper {
-            k1: vec![0.0; dim],
-            k2: vec![0.0; dim],
-            k3: vec![0.0; dim],
-            k4: vec![0.0; dim],
-            tmp: vec![0.0; dim],
-        }
+        Rk4Stepper { k: vec![0.0; 5 * dim], dim }
     }
 
     /// One step of size `h` from `(t, x)`, in place. Does not allocate.
@@ -34,20 +27,34 @@ impl Rk4Stepper {
 
     /// [`Rk4Stepper::step`], its first stage `k1` given where the caller has the
     /// right-hand side at `(t, x)` already (bitwise the system's there).
+    ///
+    /// A system with a step of its own ([`OdeSystem::rk4_step`]: a compiled model's) runs
+    /// it, bitwise these stages in one call; otherwise the stages run here.
     #[inline]
     pub fn step_from<S: OdeSystem>(&mut self, sys: &mut S, t: f64, h: f64, x: &mut [f64], k1: Option<&[f64]>) {
-        assert_eq!(x.len(), self.k1.len(), "state length");
-        match k1 {
-            Some(k1) => self.k1.copy_from_slice(k1),
-            None => sys.rhs(t, x, &mut self.k1),
+        assert_eq!(x.len(), self.dim, "state length");
+        let n = self.dim;
+        let given = k1.is_some();
+        if let Some(k1) = k1 {
+            self.k[..n].copy_from_slice(k1);
         }
-        stage(&mut self.tmp, x, 0.5 * h, &self.k1);
-        sys.rhs(t + 0.5 * h, &self.tmp, &mut self.k2);
-        stage(&mut self.tmp, x, 0.5 * h, &self.k2);
-        sys.rhs(t + 0.5 * h, &self.tmp, &mut self.k3);
-        stage(&mut self.tmp, x, h, &self.k3);
-        sys.rhs(t + h, &self.tmp, &mut self.k4);
-        update(x, h / 6.0, &self.k1, &self.k2, &self.k3, &self.k4);
+        if sys.rk4_step(t, h, x, given, &mut self.k) {
+            return;
+        }
+        let (k1, rest) = self.k.split_at_mut(n);
+        let (k2, rest) = rest.split_at_mut(n);
+        let (k3, rest) = rest.split_at_mut(n);
+        let (k4, tmp) = rest.split_at_mut(n);
+        if !given {
+            sys.rhs(t, x, k1);
+        }
+        stage(tmp, x, 0.5 * h, k1);
+        sys.rhs(t + 0.5 * h, tmp, k2);
+        stage(tmp, x, 0.5 * h, k2);
+        sys.rhs(t + 0.5 * h, tmp, k3);
+        stage(tmp, x, h, k3);
+        sys.rhs(t + h, tmp, k4);
+        update(x, h / 6.0, k1, k2, k3, k4);
     }
 }
 
