@@ -327,6 +327,11 @@ fn isa() -> Option<&'static cranelift_codegen::isa::OwnedTargetIsa> {
     ISA.get_or_init(|| {
         let mut flags = settings::builder();
         flags.set("opt_level", "speed").ok()?;
+        // Cranelift's IR verifier was a third of a compile (callgrind: 4.4 of 12.5 M
+        // instructions for the bicycle's two functions). The IR is a function of the
+        // model's lists alone and is verified in every build with debug assertions — the
+        // tests', over every model they compile — so an optimised build skips it.
+        flags.set("enable_verifier", if cfg!(debug_assertions) { "true" } else { "false" }).ok()?;
         cranelift_native::builder().ok()?.finish(settings::Flags::new(flags)).ok()
     })
     .as_ref()
