@@ -27,6 +27,13 @@
 //!   is evaluated before its start and then discarded, and `max(·, 0)` is a compare and
 //!   select.
 //!
+//! Beside it, a whole classical RK4 step as a function of its own
+//! ([`CompiledRhs::rk4_step`], run by `Rk4Stepper` through `Model::rk4_step`): the four
+//! right-hand sides as calls of the compiled one and the stage sums straight-line, the
+//! stepper's own operations in its order, so the step is bitwise the stepper's four
+//! stages over the compiled right-hand side (`tests/jit.rs`) in one call instead of
+//! four, without the stage loops.
+//!
 //! It calls back into Rust only for `sin_cos` (the same libm call as the evaluation),
 //! road profiles other than the sine, and laws it does not translate (tables) — none of
 //! which panic. Laws of your own (`Law::Custom`) could panic, and a panic cannot unwind
