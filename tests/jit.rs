@@ -644,7 +644,9 @@ fn a_compiled_step_is_the_stepper_s_stages() {
         // The compiled step is there, and steps.
         let mut x = state(m, &[0.01, -0.02, 0.03]);
         let mut k = vec![0.0; 5 * x.len()];
-        assert!(m.rk4_step(&mut m.workspace(), 0.1, 1e-3, &mut x, false, &mut k), "{name}: no compiled step");
+        let (t, h) = (0.1, 1e-3);
+        let c = [0.5 * h, h, h / 6.0, t, t + 0.5 * h, t + h];
+        assert!(m.rk4_step(&mut m.workspace(), &c, &mut x, false, &mut k), "{name}: no compiled step");
         for derivative in [false, true] {
             for every in [1, 3] {
                 let fused = run(m, false, derivative, every, DT);

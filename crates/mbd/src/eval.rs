@@ -192,23 +192,24 @@ impl Model {
         self.rhs_interpreted(ws, t, x, dx);
     }
 
-    /// One classical RK4 step of size `h` \[s\] from `(t, x)` in place by the installed
-    /// compiled code, where it has a step of its own (`jounce-jit`'s): bitwise the four
-    /// [`Model::rhs`] calls and the stage sums `jounce_solvers::Rk4Stepper` makes, in one
-    /// call instead of four, the stage sums straight-line. `k` is the stepper's buffers
-    /// (`k1, k2, k3, k4`, the stage state: `5·x.len()`), `k1` already in place when
-    /// `k1_given`. Returns `false`, having touched nothing, where no such code runs (none
-    /// installed, or driven roads): then the stepper runs the stages itself.
+    /// One classical RK4 step from `(t, x)` in place by the installed compiled code,
+    /// where it has a step of its own (`jounce-jit`'s): bitwise the four [`Model::rhs`]
+    /// calls and the stage sums `jounce_solvers::Rk4Stepper` makes, in one call instead
+    /// of four, the stage sums straight-line. `c` is the stepper's weights and stage
+    /// times, `[½h, h, h/6, t, t + ½h, t + h]` (its own arithmetic, computed once there);
+    /// `k` is its buffers (`k1, k2, k3, k4`, the stage state: `5·x.len()`), `k1` already
+    /// in place when `k1_given`. Returns `false`, having touched nothing, where no such
+    /// code runs (none installed, or driven roads): then the stepper runs the stages.
     #[inline]
-    pub fn rk4_step(&self, ws: &mut Workspace, t: f64, h: f64, x: &mut [f64], k1_given: bool, k: &mut [f64]) -> bool {
+    pub fn rk4_step(&self, ws: &mut Workspace, c: &[f64; 6], x: &mut [f64], k1_given: bool, k: &mut [f64]) -> bool {
         let Some(code) = self.compiled.get() else { return false };
         if ws.driven {
             return false;
         }
         assert_eq!(ws.owner, self.id, "a workspace of another model");
-        // The stepper's own arithmetic for its stage times and weights.
-        let (t2, t4) = (t + 0.5 * h, t + h);
-        let times = [0.5 * h, h, h / 6.0, t, t2, t4, ws.branch_time(t), ws.branch_time(t2), ws.branch_time(t4)];
+        // Each stage time's branch time, as each of the stepper's `rhs` calls takes it.
+        let tb = |t: f64| ws.branch_time(t);
+        let times = [c[0], c[1], c[2], c[3], c[4], c[5], tb(c[3]), tb(c[4]), tb(c[5])];
         code.rk4_step(self, &times, k1_given, x, k, &mut ws.gen_force, &mut ws.road_memo)
     }
 

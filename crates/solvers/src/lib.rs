@@ -78,13 +78,13 @@ pub trait OdeSystem {
     fn memo(&self) -> &[f64] {
         &[]
     }
-    /// One classical RK4 step of size `h` from `(t, x)` in place by the system's own
-    /// code, bitwise what [`Rk4Stepper`] computes from [`OdeSystem::rhs`] (a model's
-    /// compiled step: [`jounce_mbd::Model::rk4_step`]). `k` holds the stepper's `k1`,
-    /// `k2`, `k3`, `k4` and stage state, `dim` each, with `k1` in place when `k1_given`.
-    /// Returns whether it stepped; the default has no such code, and the stepper runs
-    /// the stages. Must not allocate or fail.
-    fn rk4_step(&mut self, _t: f64, _h: f64, _x: &mut [f64], _k1_given: bool, _k: &mut [f64]) -> bool {
+    /// One classical RK4 step from `(t, x)` in place by the system's own code, bitwise
+    /// what [`Rk4Stepper`] computes from [`OdeSystem::rhs`] (a model's compiled step:
+    /// [`jounce_mbd::Model::rk4_step`]). `c` is the stepper's `[½h, h, h/6, t, t + ½h,
+    /// t + h]`; `k` holds its `k1`, `k2`, `k3`, `k4` and stage state, `dim` each, with
+    /// `k1` in place when `k1_given`. Returns whether it stepped; the default has no such
+    /// code, and the stepper runs the stages. Must not allocate or fail.
+    fn rk4_step(&mut self, _c: &[f64; 6], _x: &mut [f64], _k1_given: bool, _k: &mut [f64]) -> bool {
         false
     }
 }

@@ -38,9 +38,13 @@ impl Rk4Stepper {
         if let Some(k1) = k1 {
             self.k[..n].copy_from_slice(k1);
         }
-        if sys.rk4_step(t, h, x, given, &mut self.k) {
+        // The step's weights and stage times, computed here once for both the stages
+        // below and a system's own step.
+        let c = [0.5 * h, h, h / 6.0, t, t + 0.5 * h, t + h];
+        if sys.rk4_step(&c, x, given, &mut self.k) {
             return;
         }
+        let [half, h, w, t, t_mid, t_end] = c;
         let (k1, rest) = self.k.split_at_mut(n);
         let (k2, rest) = rest.split_at_mut(n);
         let (k3, rest) = rest.split_at_mut(n);
@@ -48,13 +52,13 @@ impl Rk4Stepper {
         if !given {
             sys.rhs(t, x, k1);
         }
-        stage(tmp, x, 0.5 * h, k1);
-        sys.rhs(t + 0.5 * h, tmp, k2);
-        stage(tmp, x, 0.5 * h, k2);
-        sys.rhs(t + 0.5 * h, tmp, k3);
+        stage(tmp, x, half, k1);
+        sys.rhs(t_mid, tmp, k2);
+        stage(tmp, x, half, k2);
+        sys.rhs(t_mid, tmp, k3);
         stage(tmp, x, h, k3);
-        sys.rhs(t + h, tmp, k4);
-        update(x, h / 6.0, k1, k2, k3, k4);
+        sys.rhs(t_end, tmp, k4);
+        update(x, w, k1, k2, k3, k4);
     }
 }
 

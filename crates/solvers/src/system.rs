@@ -31,8 +31,8 @@ impl OdeSystem for ModelSystem<'_> {
         self.model.rhs(&mut self.ws, t, x, dx);
     }
     #[inline]
-    fn rk4_step(&mut self, t: f64, h: f64, x: &mut [f64], k1_given: bool, k: &mut [f64]) -> bool {
-        self.model.rk4_step(&mut self.ws, t, h, x, k1_given, k)
+    fn rk4_step(&mut self, c: &[f64; 6], x: &mut [f64], k1_given: bool, k: &mut [f64]) -> bool {
+        self.model.rk4_step(&mut self.ws, c, x, k1_given, k)
     }
     #[inline]
     fn jacobian(&mut self, t: f64, x: &[f64], jac: &mut [f64]) {
