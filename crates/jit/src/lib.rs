@@ -159,9 +159,10 @@ const SCRATCH: usize = 2;
 /// holding it keep it alive).
 const CACHE: usize = 64;
 
-/// One compiled function and the module that owns its code, shared by every model of
-/// its structure: the code reads each model's parameters from that model's array, so
-/// models that differ only in parameter values (a study's designs) run the same code.
+/// The compiled functions of one structure and the module that owns their code, shared
+/// by every model of that structure: the code reads each model's parameters from that
+/// model's array, so models that differ only in parameter values (a study's designs)
+/// run the same code.
 /// Two models share it when their functions' IR, printed, is the same text: the text
 /// has every instruction, constant and parameter slot, and no parameter value, so equal
 /// text is equal code for both.
@@ -533,7 +534,9 @@ impl Jit {
         func
     }
 
-    /// The right-hand side and the outputs as machine code in a module of their own.
+    /// The right-hand side, the outputs and the RK4 step of `n_states` states (the
+    /// structure's, as the right-hand side's IR fixes them) as machine code in a module
+    /// of their own.
     fn machine_code(
         isa: &cranelift_codegen::isa::OwnedTargetIsa,
         rhs: Function,
