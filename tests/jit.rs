@@ -602,10 +602,11 @@ impl jounce::solvers::Observer for States<'_> {
 }
 
 /// A compiled model's RK4 step of its own (`Model::rk4_step`: the generated step
-/// function, four calls of the compiled right-hand side and the stage sums
-/// straight-line) is bit for bit `Rk4Stepper`'s stages over the same right-hand side:
-/// every compiled model of `models()` (both kinds of code, every law, both kinematics,
-/// the reference case's kink, which splits a step) and full cars on sampled ISO roads,
+/// function, the compiled right-hand side four times in line, or four calls of it, and
+/// the stage sums straight-line) is bit for bit `Rk4Stepper`'s stages over the same
+/// right-hand side: every compiled model of `models()` (both kinds of code, every law,
+/// both kinematics, the reference case's kink, which splits a step), the reference case
+/// with the step that calls, and full cars on sampled ISO roads,
 /// with `k1` computed and given (a row's derivative), rows every step and every third,
 /// over 1 s. The step is taken (`rk4_step` says so), and the comparison bites: a step
 /// one ulp longer moves the states.
@@ -620,6 +621,13 @@ fn a_compiled_step_is_the_stepper_s_stages() {
         let m = build(&s, Layout::Full).unwrap().model;
         assert!(if shared { jounce_jit::compile_shared(&m) } else { jounce_jit::compile(&m) });
         cars.push((format!("ISO road full car, shared {shared}"), m));
+    }
+    // The step that calls the right-hand side, what `compile_for` compiles for a run
+    // below `STEP_IN_LINE_BREAK_EVEN` (every other model here has them in line).
+    for layout in LAYOUTS {
+        let m = build(&reference_case(), layout).unwrap().model;
+        assert!(jounce_jit::compile_for(&m, jounce_jit::COMPILE_BREAK_EVEN));
+        cars.push((format!("reference {layout:?}, its step calling the right-hand side"), m));
     }
     let run = |m: &Model, staged: bool, derivative: bool, every: usize, dt: f64| {
         let mut x = state(m, &[0.01, -0.02, 0.03]);

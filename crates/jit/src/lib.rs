@@ -29,10 +29,11 @@
 //!
 //! Beside it, a whole classical RK4 step as a function of its own
 //! ([`CompiledRhs::rk4_step`], run by `Rk4Stepper` through `Model::rk4_step`): the four
-//! right-hand sides as calls of the compiled one and the stage sums straight-line, the
-//! stepper's own operations in its order, so the step is bitwise the stepper's four
-//! stages over the compiled right-hand side (`tests/jit.rs`) in one call instead of
-//! four, without the stage loops.
+//! right-hand sides — the right-hand side's body emitted in line four times, or, for a
+//! run too short to pay for that compile ([`STEP_IN_LINE_BREAK_EVEN`]), four calls of it
+//! — and the stage sums straight-line, the stepper's own operations in its order, so the
+//! step is bitwise the stepper's four stages over the compiled right-hand side
+//! (`tests/jit.rs`) in one call instead of four, without the stage loops.
 //!
 //! It calls back into Rust only for `sin_cos` (the same libm call as the evaluation),
 //! road profiles other than the sine, and laws it does not translate (tables) — none of
@@ -59,14 +60,23 @@ use jounce_mbd::{Body, BumperSide, CompiledRhs, DamperShape, ForceLaw, Kinematic
 /// run at 1 ms (20 000 evaluations) compiles.
 pub const COMPILE_BREAK_EVEN: u64 = 20_000;
 
+/// Right-hand side evaluations beyond which an RK4 step with its four right-hand sides
+/// in line pays for itself: it doubles the compile (callgrind, the bicycle: 13.0 M →
+/// 24.8 M instructions) and saves about 31 instructions an evaluation (125 a step; the
+/// calls' arguments, saved registers and reloaded pointers), so about 380 000
+/// evaluations, nineteen 5-s runs at 1 ms. Below it, [`compile_for`] compiles a step
+/// that calls the right-hand side.
+pub const STEP_IN_LINE_BREAK_EVEN: u64 = 400_000;
+
 /// Compiles `model`'s right-hand side to machine code of its own and installs it (once;
 /// later calls return at once); whether [`Model::rhs`](jounce_mbd::Model::rhs) now runs
 /// it. Results are bitwise those of `Model::rhs_interpreted`. `false` (and the
 /// evaluation runs) for a model with a law of your own or commanded elements, or on a
 /// host Cranelift does not support. The model's parameters are immediates in the code:
-/// the fastest code for one long run (see [`compile_shared`] for many models).
+/// the fastest code for one long run (see [`compile_shared`] for many models), its RK4
+/// step with the right-hand sides in line ([`STEP_IN_LINE_BREAK_EVEN`]).
 pub fn compile(model: &Model) -> bool {
-    install(model, false)
+    install(model, false, true)
 }
 
 /// As [`compile`], but with the code of the model's *structure*: the function reads the
@@ -77,16 +87,17 @@ pub fn compile(model: &Model) -> bool {
 /// compile as [`compile`] does; each later one the translation to IR and its comparison
 /// (about a quarter of a compile), and each evaluation a few per cent more than code of
 /// its own (its loads; docs/performance.md). Bitwise the evaluation's results, as
-/// [`compile`]'s.
+/// [`compile`]'s. Its RK4 step has the right-hand sides in line: the code serves every
+/// design of the structure.
 pub fn compile_shared(model: &Model) -> bool {
-    install(model, true)
+    install(model, true, true)
 }
 
-fn install(model: &Model, shared: bool) -> bool {
+fn install(model: &Model, shared: bool, in_line: bool) -> bool {
     if model.rhs_is_compiled() {
         return true;
     }
-    if let Some(code) = Jit::compile(model, shared) {
+    if let Some(code) = Jit::compile(model, shared, in_line) {
         // Another thread may have installed its copy first: either runs the same code.
         model.install_compiled(Box::new(code));
     }
@@ -94,11 +105,12 @@ fn install(model: &Model, shared: bool) -> bool {
 }
 
 /// Compiles ([`compile`]) if a run is expected to make at least
-/// [`COMPILE_BREAK_EVEN`] evaluations, where compiling pays for itself; whether the
+/// [`COMPILE_BREAK_EVEN`] evaluations, where compiling pays for itself, its RK4 step
+/// with the right-hand sides in line from [`STEP_IN_LINE_BREAK_EVEN`] on; whether the
 /// model runs compiled.
 pub fn compile_for(model: &Model, evaluations: u64) -> bool {
     if evaluations >= COMPILE_BREAK_EVEN {
-        compile(model)
+        install(model, false, evaluations >= STEP_IN_LINE_BREAK_EVEN)
     } else {
         model.rhs_is_compiled()
     }
@@ -137,8 +149,8 @@ type OutputsFn = unsafe extern "C" fn(
 );
 
 /// `f(x, k, gen, scratch, model, params, memo, times, rhs, k1_given)`: one RK4 step in
-/// place, calling `rhs` (the structure's [`RhsFn`]) for its stages (see
-/// [`CompiledRhs::rk4_step`] for `k` and `times`).
+/// place, its stages calls of `rhs` (the structure's [`RhsFn`]) or that function's body
+/// in line (see [`CompiledRhs::rk4_step`] for `k` and `times`).
 type StepFn = unsafe extern "C" fn(
     *mut f64,
     *mut f64,
@@ -170,7 +182,7 @@ struct Code {
     module: Option<JITModule>,
     func: RhsFn,
     outputs: OutputsFn,
-    /// A whole RK4 step, its stages calling `func`.
+    /// A whole RK4 step, its stages calls of `func` or its body in line.
     step: StepFn,
     /// The function's IR as text: what another model's must equal to share it.
     ir: String,
@@ -258,7 +270,7 @@ impl CompiledRhs for Jit {
         // its length, and the stage state too).
         let (_, _, gen, scr, params, memo) = self.args(model, x, &mut k[..n], gen, &mut scratch, memo);
         let (x, k) = (x.as_mut_ptr(), k.as_mut_ptr());
-        // SAFETY: as `rhs`, for each of the four calls the step makes: `x` and the five
+        // SAFETY: as `rhs`, for each of the four stages the step makes: `x` and the five
         // buffers of `k` have the model's `n` states each (checked above and by `args`),
         // `times` holds the nine values the code loads, and `func` is this code's own
         // right-hand side, whose signature the step was generated with.
@@ -355,7 +367,7 @@ impl Jit {
     /// Compiles `model`, or reuses the code of a model of the same structure; `None`
     /// where the evaluation must run instead (a law of your own, or a host or a failure
     /// of Cranelift).
-    fn compile(model: &Model, shared: bool) -> Option<Jit> {
+    fn compile(model: &Model, shared: bool, in_line: bool) -> Option<Jit> {
         if model.groups().iter().flat_map(|g| model.group_members(g)).any(|m| matches!(m.law, Law::Custom(_))) {
             return None;
         }
@@ -373,8 +385,11 @@ impl Jit {
         let isa = isa()?;
         let (rhs, params) = Self::function(isa, model, shared, false);
         let records = || Self::function(isa, model, shared, true).0;
+        let step = |rhs: &Function| {
+            Self::step_function(isa, model, rhs.signature.clone(), in_line.then_some((shared, &params[..])))
+        };
         if !shared {
-            let code = Arc::new(Self::machine_code(isa, rhs, records(), String::new(), model.nstates())?);
+            let code = Arc::new(Self::machine_code(isa, step(&rhs), rhs, records(), String::new())?);
             return Some(Jit { code, params, model: model.id(), ndof: model.ndof() });
         }
         // The outputs' function is the right-hand side's with the records stored: at
@@ -388,7 +403,7 @@ impl Jit {
         let code = match cached {
             Some(code) => code,
             None => {
-                let code = Arc::new(Self::machine_code(isa, rhs, records(), ir, model.nstates())?);
+                let code = Arc::new(Self::machine_code(isa, step(&rhs), rhs, records(), ir)?);
                 match cache().lock() {
                     // Another thread may have compiled the same structure meanwhile: its
                     // code is kept once, and this model shares it.
@@ -453,21 +468,35 @@ impl Jit {
             records: records.then(|| (p[9], p[10])),
         };
         e.body(model, p[7], p[8]);
+        e.b.ins().return_(&[]);
         e.b.finalize(isa.frontend_config());
         let values = e.values.into_boxed_slice();
         (func, values)
     }
 
-    /// One classical RK4 step of `n` states as IR: the four right-hand sides as calls of
-    /// `rhs` (the structure's function, its signature `rhs_sig`, passed in at run time),
-    /// the stage states and the update as straight-line sums — each the very operation
+    /// One classical RK4 step of `model`'s states as IR: the four right-hand sides, the
+    /// stage states and the update as straight-line sums — each the very operation
     /// `jounce_solvers::Rk4Stepper` makes (`x + a·k`; `x + w·((k1 + 2·(k2 + k3)) + k4)`),
     /// in its order, none fused, so the step is bitwise the stepper's over
     /// [`CompiledRhs::rhs`]. What it saves is the stepper's per-stage work: three calls
     /// through the model, their checks, and the stage loops.
-    fn step_function(isa: &cranelift_codegen::isa::OwnedTargetIsa, rhs_sig: Signature, n: usize) -> Function {
+    ///
+    /// The right-hand sides are calls of the structure's function (`rhs_sig`, passed in
+    /// at run time), or with `in_line` that function's body emitted in the step four
+    /// times ([`Emit::body`] over the stage state and into its buffer; `values` are the
+    /// parameters it loads, the same slots each time), which saves each call's arguments,
+    /// the saving and restoring of registers and the reloading of the pointers, at about
+    /// twice the compile (docs/performance.md).
+    fn step_function(
+        isa: &cranelift_codegen::isa::OwnedTargetIsa,
+        model: &Model,
+        rhs_sig: Signature,
+        in_line: Option<(bool, &[f64])>,
+    ) -> Function {
+        let n = model.nstates();
         let ptr = isa.pointer_type();
-        let mut sig = Signature::new(isa.default_call_conv());
+        let call_conv = isa.default_call_conv();
+        let mut sig = Signature::new(call_conv);
         sig.params.extend(std::iter::repeat_n(AbiParam::new(ptr), 10));
         let mut func = Function::with_name_signature(UserFuncName::user(0, 2), sig);
         let mut fbc = FunctionBuilderContext::new();
@@ -476,7 +505,7 @@ impl Jit {
         b.append_block_params_for_function_params(entry);
         b.switch_to_block(entry);
         let p: Vec<Value> = b.block_params(entry).to_vec();
-        let [x, k, gen, scratch, model, params, memo, times, rhs, k1_given] = p[..] else {
+        let [x, k, gen, scratch, model_ptr, params, memo, times, rhs_fn, k1_given] = p[..] else {
             unreachable!("ten parameters")
         };
         let sig_ref = b.import_signature(rhs_sig);
@@ -484,16 +513,38 @@ impl Jit {
         let time = |b: &mut FunctionBuilder, i: usize| b.ins().load(types::F64, flags, times, (8 * i) as i32);
         // The j-th of the buffers in `k` (k1, k2, k3, k4, the stage state).
         let buf = |b: &mut FunctionBuilder, j: usize| b.ins().iadd_imm_s(k, (8 * n * j) as i64);
-        let call = |b: &mut FunctionBuilder, state: Value, out: Value, t: Value, tb: Value| {
-            b.ins().call_indirect(sig_ref, rhs, &[state, out, gen, scratch, model, params, memo, t, tb]);
-        };
+        // The right-hand side at `(t, tb, state)` into `out`.
+        let rhs = builder_through(|mut b, state, out, t, tb| {
+            let Some((shared, values)) = in_line else {
+                b.ins().call_indirect(sig_ref, rhs_fn, &[state, out, gen, scratch, model_ptr, params, memo, t, tb]);
+                return b;
+            };
+            let mut e = Emit {
+                b,
+                ptr,
+                call_conv,
+                x: state,
+                dx: out,
+                gen,
+                scratch,
+                model: model_ptr,
+                memo,
+                shared,
+                params,
+                values: vec![],
+                records: None,
+            };
+            e.body(model, t, tb);
+            debug_assert_eq!(e.values, values, "each stage loads the right-hand side's parameters");
+            e.b
+        });
         // Every buffer address in the entry block, which dominates both paths.
         let [k1, k2, k3, k4, tmp] = [0, 1, 2, 3, 4].map(|j| buf(&mut b, j));
         b.ins().brif(k1_given, stages, &[], first, &[]);
         b.seal_block(first);
         b.switch_to_block(first);
         let (t, tb) = (time(&mut b, 3), time(&mut b, 6));
-        call(&mut b, x, k1, t, tb);
+        let mut b = rhs(b, x, k1, t, tb);
         b.ins().jump(stages, &[]);
         b.seal_block(stages);
         b.switch_to_block(stages);
@@ -511,11 +562,11 @@ impl Jit {
             }
         };
         stage(&mut b, half, k1);
-        call(&mut b, tmp, k2, t2, tb2);
+        let mut b = rhs(b, tmp, k2, t2, tb2);
         stage(&mut b, half, k2);
-        call(&mut b, tmp, k3, t2, tb2);
+        let mut b = rhs(b, tmp, k3, t2, tb2);
         stage(&mut b, h, k3);
-        call(&mut b, tmp, k4, t4, tb4);
+        let mut b = rhs(b, tmp, k4, t4, tb4);
         let two = b.ins().f64const(2.0);
         for i in 0..n {
             let (a1, a2, a3, a4) = (load(&mut b, k1, i), load(&mut b, k2, i), load(&mut b, k3, i), load(&mut b, k4, i));
@@ -539,12 +590,11 @@ impl Jit {
     /// of their own.
     fn machine_code(
         isa: &cranelift_codegen::isa::OwnedTargetIsa,
+        step: Function,
         rhs: Function,
         outputs: Function,
         ir: String,
-        n_states: usize,
     ) -> Option<Code> {
-        let step = Self::step_function(isa, rhs.signature.clone(), n_states);
         let mut module = JITModule::new(JITBuilder::with_isa(isa.clone(), default_libcall_names()));
         let mut ids = vec![];
         for (name, func) in [("jounce_rhs", rhs), ("jounce_outputs", outputs), ("jounce_step", step)] {
@@ -566,6 +616,15 @@ impl Jit {
         };
         Some(Code { module: Some(module), func, outputs, step, ir })
     }
+}
+
+/// `f` as a closure that hands back the builder it is given, whatever its lifetime
+/// (which a closure's own signature cannot say).
+fn builder_through<F>(f: F) -> F
+where
+    F: for<'a> Fn(FunctionBuilder<'a>, Value, Value, Value, Value) -> FunctionBuilder<'a>,
+{
+    f
 }
 
 struct Emit<'a> {
@@ -619,7 +678,7 @@ impl Emit<'_> {
             return self.kmul(k, a);
         }
         let k = self.p(k);
-        self.mul(k, a)
+        self.mul(a, k)
     }
     /// `k·a` for a coefficient of the model's kinematics (a measure's term, a scatter
     /// entry, a member's scale): ±1 — what joints and struts have — is structure, folded
@@ -642,6 +701,12 @@ impl Emit<'_> {
     }
     /// `k·a` for a constant `k`. By ±1 it is `a` or `−a` exactly, so no multiply is
     /// emitted: each would add its latency to the right-hand side's dependency chain.
+    ///
+    /// It is emitted as `a·k` (so is [`Emit::pmul`]'s): the product commutes exactly (a
+    /// NaN `a` gives the result its payload in either order, `k` is never NaN), and x86
+    /// takes a memory operand only as the second factor, so a constant or a parameter
+    /// used once goes into the multiply itself instead of through a register first (an
+    /// immediate took two instructions: `movabs` to an integer register, then `vmovq`).
     fn kmul(&mut self, k: f64, a: Value) -> Value {
         if k == 1.0 {
             return a;
@@ -650,7 +715,7 @@ impl Emit<'_> {
             return self.b.ins().fneg(a);
         }
         let k = self.c(k);
-        self.mul(k, a)
+        self.mul(a, k)
     }
     /// `c₀·a + c₁·b` as the evaluation computes it, with a coefficient −1 turned into a
     /// subtraction: `x + (−1)·y` is `x − y` exactly (and the sum commutes exactly).
@@ -718,7 +783,7 @@ impl Emit<'_> {
         let station = |e: &mut Self, c: &jounce_mbd::ContactDef, time: Value| {
             let st = e.pmul(speed, time);
             let x0 = e.p(c.x0);
-            e.add(x0, st)
+            e.add(st, x0)
         };
         let raw = self.memoized_roads(model, t, tb, station);
         for (ci, c) in contacts.iter().enumerate() {
@@ -931,7 +996,6 @@ impl Emit<'_> {
                 self.store(a2, dx, n + o + 2);
             }
         }
-        self.b.ins().return_(&[]);
     }
 
     /// What [`Emit::branch_classes`] compares, for each sampled contact: its branch
