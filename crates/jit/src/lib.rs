@@ -85,7 +85,7 @@ pub fn compile(model: &Model) -> bool {
 /// structure — a study's designs — runs one function compiled once per process
 /// ([`CompiledRhs::code_id`] is the same). The first model of a structure costs a
 /// compile as [`compile`] does; each later one the translation to IR and its comparison
-/// (about a quarter of a compile), and each evaluation a few per cent more than code of
+/// (a tenth of the first's compile; callgrind, the bicycle), and each evaluation a few per cent more than code of
 /// its own (its loads; docs/performance.md). Bitwise the evaluation's results, as
 /// [`compile`]'s. Its RK4 step has the right-hand sides in line: the code serves every
 /// design of the structure.
@@ -175,17 +175,29 @@ const CACHE: usize = 64;
 /// by every model of that structure: the code reads each model's parameters from that
 /// model's array, so models that differ only in parameter values (a study's designs)
 /// run the same code.
-/// Two models share it when their functions' IR, printed, is the same text: the text
-/// has every instruction, constant and parameter slot, and no parameter value, so equal
-/// text is equal code for both.
+/// Two models share it when their right-hand sides' IR is the same ([`Key`]): the IR has
+/// every instruction, constant and parameter slot, and no parameter value, so equal IR is
+/// equal code for both.
 struct Code {
     module: Option<JITModule>,
     func: RhsFn,
     outputs: OutputsFn,
     /// A whole RK4 step, its stages calls of `func` or its body in line.
     step: StepFn,
-    /// The function's IR as text: what another model's must equal to share it.
-    ir: String,
+    /// What another model's must equal to share it (`None` for code of a model's own).
+    key: Option<Key>,
+}
+
+/// The key of a structure's code: the right-hand side's IR, compared as Cranelift's
+/// data (`Function`'s equality: every instruction, operand, immediate and block, which
+/// is all that its printed text shows, so equal IR prints equal), and the elements and
+/// contacts the outputs' function stores records at. Printing the IR to compare it was
+/// three quarters of a later design's compile.
+#[derive(PartialEq)]
+struct Key {
+    rhs: Function,
+    /// The members' elements in member order, and the number of contacts.
+    records: (Vec<usize>, usize),
 }
 
 // SAFETY: the generated code is immutable after `finalize_definitions` and is a pure
@@ -308,7 +320,7 @@ impl CompiledRhs for Jit {
         let mut scratch = [0.0f64; SCRATCH];
         let (x, dx, gen, scr, params, memo) = self.args(model, x, dx, gen, &mut scratch, memo);
         // SAFETY: `model` is the model this was made for (its id, just checked: ids are
-        // unique per process), whose IR is the code's (compared as text when it was
+        // unique per process), whose IR is the code's (compared when it was
         // made), so every index in the code is that model's and `params` holds every
         // slot the code loads; the buffers have the lengths it was compiled for.
         unsafe { (self.code.func)(x, dx, gen, scr, model, params, memo, t, t_branch) }
@@ -389,25 +401,25 @@ impl Jit {
             Self::step_function(isa, model, rhs.signature.clone(), in_line.then_some((shared, &params[..])))
         };
         if !shared {
-            let code = Arc::new(Self::machine_code(isa, step(&rhs), rhs, records(), String::new())?);
+            let code = Arc::new(Self::machine_code(isa, step(&rhs), rhs, records(), None)?);
             return Some(Jit { code, params, model: model.id(), ndof: model.ndof() });
         }
         // The outputs' function is the right-hand side's with the records stored: at
         // each member's element, in member order, and at each contact. Its key is the
         // right-hand side's IR and those elements.
-        let mut ir = rhs.display().to_string();
         let elements: Vec<usize> =
             model.groups().iter().flat_map(|g| model.group_members(g)).map(|m| m.element).collect();
-        ir += &format!("; records of elements {elements:?}, {} contacts", model.contacts().len());
-        let cached = cache().lock().ok().and_then(|c| c.iter().find(|k| k.ir == ir).cloned());
+        let key = Key { rhs, records: (elements, model.contacts().len()) };
+        let cached = cache().lock().ok().and_then(|c| c.iter().find(|k| k.key.as_ref() == Some(&key)).cloned());
         let code = match cached {
             Some(code) => code,
             None => {
-                let code = Arc::new(Self::machine_code(isa, step(&rhs), rhs, records(), ir)?);
+                let rhs = key.rhs.clone();
+                let code = Arc::new(Self::machine_code(isa, step(&rhs), rhs, records(), Some(key))?);
                 match cache().lock() {
                     // Another thread may have compiled the same structure meanwhile: its
                     // code is kept once, and this model shares it.
-                    Ok(mut c) => match c.iter().find(|k| k.ir == code.ir) {
+                    Ok(mut c) => match c.iter().find(|k| k.key == code.key) {
                         Some(first) => first.clone(),
                         None => {
                             if c.len() == CACHE {
@@ -593,7 +605,7 @@ impl Jit {
         step: Function,
         rhs: Function,
         outputs: Function,
-        ir: String,
+        key: Option<Key>,
     ) -> Option<Code> {
         let mut module = JITModule::new(JITBuilder::with_isa(isa.clone(), default_libcall_names()));
         let mut ids = vec![];
@@ -614,7 +626,7 @@ impl Jit {
                 std::mem::transmute::<*const u8, StepFn>(step),
             )
         };
-        Some(Code { module: Some(module), func, outputs, step, ir })
+        Some(Code { module: Some(module), func, outputs, step, key })
     }
 }
 
