@@ -236,9 +236,11 @@ impl SolverSettings {
     /// Readies `model` for a run to `t_end` \[s\]: with the `jit` feature, compiles its
     /// right-hand side where a fixed-step run makes enough evaluations to pay for it
     /// (`jounce_jit::COMPILE_BREAK_EVEN`; four a step for RK4, about as many for the
-    /// trapezoid's Newton; bitwise the same results). An adaptive run does not know its
-    /// count and stays interpreted. `shared`: the code of the model's structure, shared
-    /// with every model of it (`jounce_jit::compile_shared`), for one of many designs.
+    /// trapezoid's Newton; bitwise the same results), its RK4 step with the right-hand
+    /// sides in line from `jounce_jit::STEP_IN_LINE_BREAK_EVEN` on. An adaptive run does
+    /// not know its count and stays interpreted. `shared`: the code of the model's
+    /// structure, shared with every model of it (`jounce_jit::compile_shared`, its step
+    /// always in line: the designs share its compile), for one of many designs.
     pub fn prepare(&self, model: &Model, t_end: f64, shared: bool) {
         #[cfg(feature = "jit")]
         if self.kind.fixed() {
