@@ -85,8 +85,8 @@ pub fn compile(model: &Model) -> bool {
 /// structure — a study's designs — runs one function compiled once per process
 /// ([`CompiledRhs::code_id`] is the same). The first model of a structure costs a
 /// compile as [`compile`] does; each later one the translation to IR and its comparison
-/// (a tenth of the first's compile; callgrind, the bicycle), and each evaluation a few per cent more than code of
-/// its own (its loads; docs/performance.md). Bitwise the evaluation's results, as
+/// (a tenth of the first's compile; callgrind, the bicycle), and each evaluation a few
+/// per cent more than code of its own (its loads; docs/performance.md). Bitwise the evaluation's results, as
 /// [`compile`]'s. Its RK4 step has the right-hand sides in line: the code serves every
 /// design of the structure.
 pub fn compile_shared(model: &Model) -> bool {
@@ -464,21 +464,8 @@ impl Jit {
         b.switch_to_block(block);
         b.seal_block(block);
         let p: Vec<Value> = b.block_params(block).to_vec();
-        let mut e = Emit {
-            b,
-            ptr,
-            call_conv,
-            x: p[0],
-            dx: p[1],
-            gen: p[2],
-            scratch: p[3],
-            model: p[4],
-            memo: p[6],
-            shared,
-            params: p[5],
-            values: vec![],
-            records: records.then(|| (p[9], p[10])),
-        };
+        let args = [p[0], p[1], p[2], p[3], p[4], p[5], p[6]];
+        let mut e = Emit::new(b, isa, args, shared, records.then(|| (p[9], p[10])));
         e.body(model, p[7], p[8]);
         e.b.ins().return_(&[]);
         e.b.finalize(isa.frontend_config());
@@ -527,25 +514,12 @@ impl Jit {
         let buf = |b: &mut FunctionBuilder, j: usize| b.ins().iadd_imm_s(k, (8 * n * j) as i64);
         // The right-hand side at `(t, tb, state)` into `out`.
         let rhs = builder_through(|mut b, state, out, t, tb| {
+            let args = [state, out, gen, scratch, model_ptr, params, memo];
             let Some((shared, values)) = in_line else {
-                b.ins().call_indirect(sig_ref, rhs_fn, &[state, out, gen, scratch, model_ptr, params, memo, t, tb]);
+                b.ins().call_indirect(sig_ref, rhs_fn, &[&args[..], &[t, tb]].concat());
                 return b;
             };
-            let mut e = Emit {
-                b,
-                ptr,
-                call_conv,
-                x: state,
-                dx: out,
-                gen,
-                scratch,
-                model: model_ptr,
-                memo,
-                shared,
-                params,
-                values: vec![],
-                records: None,
-            };
+            let mut e = Emit::new(b, isa, args, shared, None);
             e.body(model, t, tb);
             debug_assert_eq!(e.values, values, "each stage loads the right-hand side's parameters");
             e.b
@@ -597,9 +571,8 @@ impl Jit {
         func
     }
 
-    /// The right-hand side, the outputs and the RK4 step of `n_states` states (the
-    /// structure's, as the right-hand side's IR fixes them) as machine code in a module
-    /// of their own.
+    /// The RK4 step, the right-hand side and the outputs as machine code in a module of
+    /// their own, kept under `key` (`None`: code of a model's own, never shared).
     fn machine_code(
         isa: &cranelift_codegen::isa::OwnedTargetIsa,
         step: Function,
@@ -662,7 +635,22 @@ struct Emit<'a> {
     records: Option<(Value, Value)>,
 }
 
-impl Emit<'_> {
+impl<'a> Emit<'a> {
+    /// An emitter into `b` of the right-hand side over `args`, the right-hand side's
+    /// pointer arguments in [`RhsFn`]'s order (`x, dx, gen, scratch, model, params,
+    /// memo`), with the outputs' record pointers where it emits the outputs.
+    fn new(
+        b: FunctionBuilder<'a>,
+        isa: &cranelift_codegen::isa::OwnedTargetIsa,
+        args: [Value; 7],
+        shared: bool,
+        records: Option<(Value, Value)>,
+    ) -> Self {
+        let [x, dx, gen, scratch, model, params, memo] = args;
+        let (ptr, call_conv) = (isa.pointer_type(), isa.default_call_conv());
+        Emit { b, ptr, call_conv, x, dx, gen, scratch, model, memo, shared, params, values: vec![], records }
+    }
+
     /// A constant of the code's structure (0, 1, −0, −½: what any model of this
     /// structure has), as an immediate.
     fn c(&mut self, v: f64) -> Value {

@@ -13,7 +13,7 @@
 use crate::control::Actuation;
 use crate::ids::ElementId;
 use crate::law::{ForceLaw, LawEval};
-use crate::model::{Energy, Member, Model};
+use crate::model::{CompiledRhs, Energy, Member, Model};
 use crate::workspace::{ElementRecord, Workspace};
 
 /// What an evaluation keeps and how it sees the road.
@@ -179,17 +179,22 @@ impl Model {
         // Only the compiled branch is inlined into callers: with the evaluation inlined
         // too, every caller (a solver's `OdeSystem::rhs`) would set up the evaluation's
         // large frame to run only the compiled code.
-        if let Some(code) = self.compiled.get() {
-            // The compiled code reads the tracks; driven roads are the evaluation's.
-            if !ws.driven {
-                // Its road memo is this model's only if the workspace is.
-                assert_eq!(ws.owner, self.id, "a workspace of another model");
-                let tb = ws.branch_time(t);
-                code.rhs(self, t, tb, x, dx, &mut ws.gen_force, &mut ws.road_memo);
-                return;
-            }
+        if let Some(code) = self.compiled_with(ws) {
+            let tb = ws.branch_time(t);
+            code.rhs(self, t, tb, x, dx, &mut ws.gen_force, &mut ws.road_memo);
+            return;
         }
         self.rhs_interpreted(ws, t, x, dx);
+    }
+
+    /// The installed compiled code where it runs with `ws`: it reads the tracks, so not
+    /// while `ws` has driven roads (those are the evaluation's). Panics for a workspace of
+    /// another model, whose road memo the code would read as this model's.
+    #[inline]
+    fn compiled_with(&self, ws: &Workspace) -> Option<&dyn CompiledRhs> {
+        let code = self.compiled.get().filter(|_| !ws.driven)?;
+        assert_eq!(ws.owner, self.id, "a workspace of another model");
+        Some(code.as_ref())
     }
 
     /// One classical RK4 step from `(t, x)` in place by the installed compiled code,
@@ -202,11 +207,7 @@ impl Model {
     /// code runs (none installed, or driven roads): then the stepper runs the stages.
     #[inline]
     pub fn rk4_step(&self, ws: &mut Workspace, c: &[f64; 6], x: &mut [f64], k1_given: bool, k: &mut [f64]) -> bool {
-        let Some(code) = self.compiled.get() else { return false };
-        if ws.driven {
-            return false;
-        }
-        assert_eq!(ws.owner, self.id, "a workspace of another model");
+        let Some(code) = self.compiled_with(ws) else { return false };
         // Each stage time's branch time, as each of the stepper's `rhs` calls takes it.
         let tb = |t: f64| ws.branch_time(t);
         let times = [c[0], c[1], c[2], c[3], c[4], c[5], tb(c[3]), tb(c[4]), tb(c[5])];

@@ -321,8 +321,8 @@ pub trait CompiledRhs: Send + Sync + std::fmt::Debug {
     );
 
     /// One classical RK4 step in place, by code of its own, bitwise the stages
-    /// `jounce_solvers::Rk4Stepper` runs with [`CompiledRhs::rhs`] (the same calls, the
-    /// same sums in the same order): `times` is `[½h, h, h/6, t, t + ½h, t + h]` and the
+    /// `jounce_solvers::Rk4Stepper` runs with [`CompiledRhs::rhs`] (the same right-hand
+    /// sides, the same sums in the same order): `times` is `[½h, h, h/6, t, t + ½h, t + h]` and the
     /// three stage times' branch times, as the stepper computes them; `k` holds `k1`,
     /// `k2`, `k3`, `k4` and the stage state, `x.len()` each, `k1` already there when
     /// `k1_given`. Returns whether it stepped: code without a step of its own (the
