@@ -1,10 +1,11 @@
 //! Whole 5-s RK4 runs (dt 1 ms) of the bicycle — generic, or the benchmarks' hand-written
 //! baseline with `hand` — for instruction-count profiling, the reproducible companion of
 //! `cargo bench --bench abstraction -- abstraction_run_5s`:
-//! `cargo build --profile profiling --examples`, then `valgrind --tool=callgrind target/profiling/examples/rk4_loop [hand|plain|tape|shared|c|c_unfused] [runs]`.
+//! `cargo build --profile profiling --examples`, then `valgrind --tool=callgrind target/profiling/examples/rk4_loop [hand|plain|tape|shared|called|c|c_unfused] [runs]`.
 //! `c`: the same run in C (benches/c-baseline, -O3 -march=native); `c_unfused`: the same
 //! built with -ffp-contract=off (no fused multiply-adds).
-//! `shared`: the code of the model's structure (`jounce_jit::compile_shared`).
+//! `shared`: the code of the model's structure (`jounce_jit::compile_shared`); `called`: an
+//! RK4 step that calls the right-hand side (`compile_for` a 5-s run's evaluations).
 //! Divide the total by runs × 5000 steps for instructions per step.
 //!
 //! With `plain`, the generic (compiled) right-hand side is driven by the hand-written
@@ -26,6 +27,8 @@ fn main() {
     // `tape`: the core's evaluation, uncompiled (`Model::rhs_interpreted`).
     if args.iter().any(|a| a == "shared") {
         jounce_jit::compile_shared(&model);
+    } else if args.iter().any(|a| a == "called") {
+        jounce_jit::compile_for(&model, jounce_jit::COMPILE_BREAK_EVEN);
     } else if !args.iter().any(|a| a == "tape") {
         jounce_jit::compile(&model);
     }

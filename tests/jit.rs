@@ -52,6 +52,15 @@ fn two_track_spec() -> VehicleSpec {
     s
 }
 
+/// A sine that started 2000 km back: its argument (~2·10⁶ rad) is beyond
+/// `trig::LIMIT`, where the evaluation's sine is the C library's and the compiled code
+/// leaves its in-line sine for the helper.
+fn far_sine_spec() -> VehicleSpec {
+    let mut s = reference_case();
+    s.road.left = ProfileSpec::Sine { amplitude: 0.03, frequency: None, wavelength: Some(6.0), start: -2.0e6 };
+    s
+}
+
 fn flat_linear_spec() -> VehicleSpec {
     let mut s = reference_case();
     s.road.left = ProfileSpec::Flat {};
@@ -102,6 +111,7 @@ fn models() -> Vec<(String, Model)> {
             ("reference", reference_case()),
             ("stiff", preset("stiff").unwrap()),
             ("flat-linear", flat_linear_spec()),
+            ("far-sine", far_sine_spec()),
             ("every-law-exact", every_law_spec(KinematicsSpec::Exact)),
             ("every-law-small", every_law_spec(KinematicsSpec::SmallAngle)),
             ("stroke-dampers", stroke_damper_spec()),
@@ -187,7 +197,7 @@ fn compare(m: &Model, t: f64, x: &[f64], segment: Option<(f64, f64)>) -> Result<
 }
 
 /// 64 random states, times and solver intervals, each against every model: the models
-/// are built and compiled once (`proptest!` would build the 26 of them for every case),
+/// are built and compiled once (`proptest!` would build the 30 of them for every case),
 /// the runner keeps `proptest!`'s regression file beside this one.
 #[test]
 fn compiled_code_equals_the_evaluation() {

@@ -54,19 +54,22 @@ use cranelift_jit::{JITBuilder, JITModule};
 use cranelift_module::{default_libcall_names, Linkage, Module};
 use jounce_mbd::{Body, BumperSide, CompiledRhs, DamperShape, ForceLaw, Kinematics, Law, Model, Profile};
 
-/// Right-hand side evaluations beyond which compiling a model pays for itself: about
-/// 1.35 ms of compiling (the right-hand side and the outputs) against ~350 ns saved per
-/// RK4 step with an output row, four evaluations (docs/performance.md), so a 5-s RK4
-/// run at 1 ms (20 000 evaluations) compiles.
+/// Right-hand side evaluations beyond which compiling a model pays for itself: the
+/// compile of the right-hand side, the outputs and the calling step (callgrind, the
+/// bicycle: 24.1 M instructions with the sine and cosine in line) against ~4 500
+/// instructions saved per RK4 step, four evaluations (6 484 evaluated, 1 961 compiled;
+/// docs/performance.md), so ~21 000 evaluations: a 5-s RK4 run at 1 ms (20 000) is at
+/// the break-even and compiles.
 pub const COMPILE_BREAK_EVEN: u64 = 20_000;
 
 /// Right-hand side evaluations beyond which an RK4 step with its four right-hand sides
-/// in line pays for itself: it doubles the compile (callgrind, the bicycle: 13.0 M →
-/// 24.8 M instructions) and saves about 31 instructions an evaluation (125 a step; the
-/// calls' arguments, saved registers and reloaded pointers), so about 380 000
-/// evaluations, nineteen 5-s runs at 1 ms. Below it, [`compile_for`] compiles a step
+/// in line pays for itself: its twelve in-line sines and cosines make the compile
+/// 2.7 times the calling step's (callgrind, the bicycle, build included: 24.8 M → 64.7 M
+/// instructions) and it saves about 34 instructions an evaluation (136 a step, 1 961 →
+/// 1 825; the calls' arguments, saved registers and reloaded pointers), so about
+/// 1.2 M evaluations, sixty 5-s runs at 1 ms. Below it, [`compile_for`] compiles a step
 /// that calls the right-hand side.
-pub const STEP_IN_LINE_BREAK_EVEN: u64 = 400_000;
+pub const STEP_IN_LINE_BREAK_EVEN: u64 = 1_200_000;
 
 /// Compiles `model`'s right-hand side to machine code of its own and installs it (once;
 /// later calls return at once); whether [`Model::rhs`](jounce_mbd::Model::rhs) now runs
@@ -334,7 +337,7 @@ impl CompiledRhs for Jit {
 struct Pair(f64, f64);
 
 extern "C" fn sin_cos(x: f64) -> Pair {
-    let (s, c) = x.sin_cos();
+    let (s, c) = jounce_mbd::trig::sin_cos(x);
     Pair(s, c)
 }
 
@@ -758,9 +761,140 @@ impl<'a> Emit<'a> {
         let inst = self.b.ins().call_indirect(sig, callee, args);
         self.b.inst_results(inst).to_vec()
     }
-    fn sin_cos(&mut self, a: Value) -> (Value, Value) {
-        let r = self.call(sin_cos as *const () as usize, &[types::F64], &[types::F64, types::F64], &[a]);
-        (r[0], r[1])
+    /// [`jounce_mbd::trig::sin_cos`] in line: the same operations in the same order (below
+    /// `trig::SMALL` the kernels alone; else the reduction, the kernels and the quadrant;
+    /// the quadrant's swaps and the signs as bit operations, which are exact), so the same
+    /// bits, with no call and nothing spilled across one. Beyond
+    /// [`trig::LIMIT`](jounce_mbd::trig::LIMIT), and for NaN, the helper, which takes the
+    /// C library's values there as the evaluation does.
+    fn sin_cos(&mut self, x: Value) -> (Value, Value) {
+        use jounce_mbd::trig::{C, LIMIT, P1, P2, P3, ROUND, S, SMALL, TWO_OVER_PI};
+        let [small, large, fast, slow, merge] = [(); 5].map(|_| self.b.create_block());
+        self.b.append_block_param(merge, types::F64);
+        self.b.append_block_param(merge, types::F64);
+        let a = self.b.ins().fabs(x);
+        let flags = MemFlagsData::new();
+        let x_bits = self.b.ins().bitcast(types::I64, flags, x);
+        let sign_x = self.b.ins().band_imm_u(x_bits, 1 << 63);
+        let small_limit = self.c(SMALL);
+        let is_small = self.lt(a, small_limit);
+        self.b.ins().brif(is_small, small, &[], large, &[]);
+        let k = |e: &mut Self, v: f64| e.c(v);
+        let horner = |e: &mut Self, z: Value, coeffs: &[f64; 6]| {
+            let mut acc = e.c(coeffs[5]);
+            for &ck in coeffs[..5].iter().rev() {
+                let zt = e.mul(z, acc);
+                let ck = e.c(ck);
+                acc = e.add(zt, ck);
+            }
+            acc
+        };
+
+        // |x| < SMALL: `trig`'s `small`, quadrant 0.
+        self.b.switch_to_block(small);
+        self.b.seal_block(small);
+        let z = self.mul(a, a);
+        let half = k(self, 0.5);
+        let hz = self.mul(z, half);
+        let (ps, pc) = (horner(self, z, &S), horner(self, z, &C));
+        let zps = self.mul(z, ps);
+        let azps = self.mul(a, zps);
+        let s = self.add(a, azps);
+        let zz = self.mul(z, z);
+        let zzpc = self.mul(zz, pc);
+        let bracket = self.sub(hz, zzpc);
+        let one = k(self, 1.0);
+        let c = self.sub(one, bracket);
+        let s_bits = self.b.ins().bitcast(types::I64, flags, s);
+        let s_bits = self.b.ins().bxor(s_bits, sign_x);
+        let s = self.b.ins().bitcast(types::F64, flags, s_bits);
+        self.b.ins().jump(merge, &[BlockArg::Value(s), BlockArg::Value(c)]);
+
+        self.b.switch_to_block(large);
+        self.b.seal_block(large);
+        let limit = self.c(LIMIT);
+        let inside = self.lt(a, limit);
+        self.b.ins().brif(inside, fast, &[], slow, &[]);
+
+        self.b.switch_to_block(slow);
+        self.b.seal_block(slow);
+        let r = self.call(sin_cos as *const () as usize, &[types::F64], &[types::F64, types::F64], &[x]);
+        self.b.ins().jump(merge, &[BlockArg::Value(r[0]), BlockArg::Value(r[1])]);
+
+        self.b.switch_to_block(fast);
+        self.b.seal_block(fast);
+        // Constants go second: x86 takes them from memory into the operation.
+        let (two_over_pi, round) = (k(self, TWO_OVER_PI), k(self, ROUND));
+        let scaled = self.mul(a, two_over_pi);
+        let big = self.add(scaled, round);
+        let round = k(self, ROUND);
+        let n = self.sub(big, round);
+        let p1 = k(self, P1);
+        let np1 = self.mul(n, p1);
+        let r1 = self.sub(a, np1);
+        let p2 = k(self, P2);
+        let u = self.mul(n, p2);
+        let (r2, e2) = self.two_diff(r1, u);
+        let p3 = k(self, P3);
+        let np3 = self.mul(n, p3);
+        let v = self.sub(np3, e2);
+        let (r, r_lo) = self.two_diff(r2, v);
+        let z = self.mul(r, r);
+        let half = k(self, 0.5);
+        let hz = self.mul(z, half);
+        let (ps, pc) = (horner(self, z, &S), horner(self, z, &C));
+        // s = r + (r·(z·ps) + r_lo·(1 − z/2))
+        let zps = self.mul(z, ps);
+        let rzps = self.mul(r, zps);
+        let one = k(self, 1.0);
+        let one_hz = self.sub(one, hz);
+        let tail = self.mul(r_lo, one_hz);
+        let corr = self.add(rzps, tail);
+        let s = self.add(r, corr);
+        // c = 1 − (z/2 − (z²·pc − r·r_lo))
+        let zz = self.mul(z, z);
+        let zzpc = self.mul(zz, pc);
+        let rr = self.mul(r, r_lo);
+        let inner = self.sub(zzpc, rr);
+        let bracket = self.sub(hz, inner);
+        let one = k(self, 1.0);
+        let c = self.sub(one, bracket);
+        // Quadrant n mod 4 from the rounding sum's low bits: odd swaps sine and cosine;
+        // the sine is negated in quadrants 2 and 3, the cosine in 1 and 2, and the sine
+        // takes x's sign — each a flip of the sign bit.
+        let big_bits = self.b.ins().bitcast(types::I64, flags, big);
+        let q = self.b.ins().band_imm_u(big_bits, 3);
+        let odd = self.b.ins().band_imm_u(q, 1);
+        let (sin_q, cos_q) = (self.select(odd, c, s), self.select(odd, s, c));
+        let q2 = self.b.ins().band_imm_u(q, 2);
+        let sign_s = self.b.ins().ishl_imm_u(q2, 62);
+        let q1 = self.b.ins().iadd_imm_u(q, 1);
+        let q12 = self.b.ins().band_imm_u(q1, 2);
+        let sign_c = self.b.ins().ishl_imm_u(q12, 62);
+        let sign_s = self.b.ins().bxor(sign_s, sign_x);
+        let sin_bits = self.b.ins().bitcast(types::I64, flags, sin_q);
+        let sin_bits = self.b.ins().bxor(sin_bits, sign_s);
+        let cos_bits = self.b.ins().bitcast(types::I64, flags, cos_q);
+        let cos_bits = self.b.ins().bxor(cos_bits, sign_c);
+        let sin = self.b.ins().bitcast(types::F64, flags, sin_bits);
+        let cos = self.b.ins().bitcast(types::F64, flags, cos_bits);
+        self.b.ins().jump(merge, &[BlockArg::Value(sin), BlockArg::Value(cos)]);
+
+        self.b.switch_to_block(merge);
+        self.b.seal_block(merge);
+        let out = self.b.block_params(merge);
+        (out[0], out[1])
+    }
+    /// `a − b` and its rounding error, as `trig`'s two-sum computes them.
+    fn two_diff(&mut self, a: Value, b: Value) -> (Value, Value) {
+        let d = self.sub(a, b);
+        let bb = self.sub(d, a);
+        let dbb = self.sub(d, bb);
+        let hi = self.sub(a, dbb);
+        let nb = self.b.ins().fneg(b);
+        let lo = self.sub(nb, bb);
+        let err = self.add(hi, lo);
+        (d, err)
     }
     fn usize(&mut self, i: usize) -> Value {
         self.b.ins().iconst(self.ptr, i as i64)

@@ -15,6 +15,7 @@
 //! small-angle kinematics.
 
 use crate::error::{positive, ParamError};
+use crate::trig::sin_cos;
 
 /// How rotations map to point heights.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
@@ -184,15 +185,15 @@ impl Body {
             Body::PointMass { .. } => Trig([0.0, 1.0, 0.0, 1.0]),
             Body::Planar { kinematics, .. } => match kinematics {
                 Kinematics::Exact => {
-                    let (s, c) = q[1].sin_cos();
+                    let (s, c) = sin_cos(q[1]);
                     Trig([s, c, 0.0, 1.0])
                 }
                 Kinematics::SmallAngle => Trig([q[1], 1.0, 0.0, 1.0]),
             },
             Body::Rigid { kinematics, .. } => match kinematics {
                 Kinematics::Exact => {
-                    let (sa, ca) = q[1].sin_cos();
-                    let (sp, cp) = q[2].sin_cos();
+                    let (sa, ca) = sin_cos(q[1]);
+                    let (sp, cp) = sin_cos(q[2]);
                     Trig([sa, ca, sp, cp])
                 }
                 Kinematics::SmallAngle => Trig([q[1], 1.0, q[2], 1.0]),
@@ -288,10 +289,10 @@ impl Body {
     pub fn point_hessian(&self, x: f64, y: f64, q: &[f64]) -> [[f64; 3]; 3] {
         let mut h = [[0.0; 3]; 3];
         match self {
-            Body::Planar { kinematics: Kinematics::Exact, .. } => h[1][1] = -x * q[1].sin(),
+            Body::Planar { kinematics: Kinematics::Exact, .. } => h[1][1] = -x * sin_cos(q[1]).0,
             Body::Rigid { kinematics: Kinematics::Exact, .. } => {
-                let (sa, ca) = q[1].sin_cos();
-                let (sp, cp) = q[2].sin_cos();
+                let (sa, ca) = sin_cos(q[1]);
+                let (sp, cp) = sin_cos(q[2]);
                 h[1][1] = -x * sa - y * ca * sp;
                 h[1][2] = -y * sa * cp;
                 h[2][1] = h[1][2];

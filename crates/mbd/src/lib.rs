@@ -26,6 +26,7 @@ pub mod model;
 pub mod pchip;
 pub mod road;
 mod sampling;
+pub mod trig;
 mod workspace;
 
 pub use body::{Body, Inertia, Kinematics, PointState, Trig};

@@ -12,6 +12,7 @@ use std::f64::consts::PI;
 use std::sync::Arc;
 
 use crate::error::{finite, non_negative, positive, ParamError};
+use crate::trig::sin_cos;
 
 /// A road profile.
 #[derive(Clone, Debug, PartialEq)]
@@ -329,7 +330,7 @@ impl Profile {
                     (0.0, 0.0)
                 } else {
                     let k = 2.0 * PI / length;
-                    let (s, c) = (k * (x - start)).sin_cos();
+                    let (s, c) = sin_cos(k * (x - start));
                     (0.5 * height * (1.0 - c), 0.5 * height * k * s)
                 }
             }
@@ -355,7 +356,7 @@ fn sine(amplitude: f64, k: f64, ak: f64, start: f64, x: f64, branch: f64) -> (f6
     if branch < start {
         (0.0, 0.0)
     } else {
-        let (s, c) = (k * (x - start)).sin_cos();
+        let (s, c) = sin_cos(k * (x - start));
         (amplitude * s, ak * c)
     }
 }
