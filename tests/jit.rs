@@ -222,6 +222,20 @@ fn compiled_code_equals_the_evaluation() {
         .unwrap_or_else(|e| panic!("{e}"));
 }
 
+/// Large angles, where the in-line sine and cosine take their reduction (at or beyond
+/// `trig::SMALL`), in every quadrant and of both signs: the random states above perturb
+/// pitch and roll by less than 0.08 rad, which stays on the short path. The physics of
+/// such states is beside the point; the two codes must agree on them bit for bit.
+#[test]
+fn compiled_code_equals_the_evaluation_at_large_angles() {
+    for (name, m) in models() {
+        for a in [-4.0, -2.5, -1.0, -0.78, 0.78, 0.9, 2.0, 3.3, 5.5] {
+            let x = state(&m, &[a]);
+            compare(&m, 0.4, &x, None).unwrap_or_else(|e| panic!("{name}, angles + {a}: {e}"));
+        }
+    }
+}
+
 /// On the road's kinks (station 0 of the sine, the ends of the bump and ramp) the
 /// interval picks the piece; the compiled code must pick the same one.
 #[test]
