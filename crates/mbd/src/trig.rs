@@ -98,8 +98,7 @@ pub fn sin_cos(x: f64) -> (f64, f64) {
 fn small(a: f64) -> (f64, f64) {
     let z = a * a;
     let hz = 0.5 * z;
-    let ps = S[0] + z * (S[1] + z * (S[2] + z * (S[3] + z * (S[4] + z * S[5]))));
-    let pc = C[0] + z * (C[1] + z * (C[2] + z * (C[3] + z * (C[4] + z * C[5]))));
+    let (ps, pc) = polynomials(z);
     (a + a * (z * ps), 1.0 - (hz - z * z * pc))
 }
 
@@ -117,8 +116,7 @@ fn reduced(a: f64) -> (f64, f64) {
     let (r, r_lo) = two_diff(r2, v);
     let z = r * r;
     let hz = 0.5 * z;
-    let ps = S[0] + z * (S[1] + z * (S[2] + z * (S[3] + z * (S[4] + z * S[5]))));
-    let pc = C[0] + z * (C[1] + z * (C[2] + z * (C[3] + z * (C[4] + z * C[5]))));
+    let (ps, pc) = polynomials(z);
     let s = r + (r * (z * ps) + r_lo * (1.0 - hz));
     let c = 1.0 - (hz - (z * z * pc - r * r_lo));
     match big.to_bits() & 3 {
@@ -127,6 +125,14 @@ fn reduced(a: f64) -> (f64, f64) {
         2 => (-s, -c),
         _ => (-c, s),
     }
+}
+
+/// The kernels' polynomials `(S(z), C(z))`, by Horner's rule.
+#[inline(always)]
+fn polynomials(z: f64) -> (f64, f64) {
+    let ps = S[0] + z * (S[1] + z * (S[2] + z * (S[3] + z * (S[4] + z * S[5]))));
+    let pc = C[0] + z * (C[1] + z * (C[2] + z * (C[3] + z * (C[4] + z * C[5]))));
+    (ps, pc)
 }
 
 /// `a − b` and its rounding error (Knuth's two-sum, valid whatever the magnitudes).
@@ -195,8 +201,7 @@ mod tests {
             let n = big - ROUND;
             let r = ((a - n * P1) - n * P2) - n * P3;
             let z = r * r;
-            let ps = S[0] + z * (S[1] + z * (S[2] + z * (S[3] + z * (S[4] + z * S[5]))));
-            let pc = C[0] + z * (C[1] + z * (C[2] + z * (C[3] + z * (C[4] + z * C[5]))));
+            let (ps, pc) = polynomials(z);
             let (s, c) = (r + r * (z * ps), 1.0 - (0.5 * z - z * z * pc));
             let (s, c) = match big.to_bits() & 3 {
                 0 => (s, c),
