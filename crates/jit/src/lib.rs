@@ -768,7 +768,7 @@ impl<'a> Emit<'a> {
     /// [`trig::LIMIT`](jounce_mbd::trig::LIMIT), and for NaN, the helper, which takes the
     /// C library's values there as the evaluation does.
     fn sin_cos(&mut self, x: Value) -> (Value, Value) {
-        use jounce_mbd::trig::{C, LIMIT, P1, P2, P3, ROUND, S, SMALL, TWO_OVER_PI};
+        use jounce_mbd::trig::{LIMIT, P1, P2, P3, ROUND, SMALL, TWO_OVER_PI};
         let [small, large, fast, slow, merge] = [(); 5].map(|_| self.b.create_block());
         self.b.append_block_param(merge, types::F64);
         self.b.append_block_param(merge, types::F64);
@@ -779,32 +779,11 @@ impl<'a> Emit<'a> {
         let small_limit = self.c(SMALL);
         let is_small = self.lt(a, small_limit);
         self.b.ins().brif(is_small, small, &[], large, &[]);
-        let k = |e: &mut Self, v: f64| e.c(v);
-        let horner = |e: &mut Self, z: Value, coeffs: &[f64; 6]| {
-            let mut acc = e.c(coeffs[5]);
-            for &ck in coeffs[..5].iter().rev() {
-                let zt = e.mul(z, acc);
-                let ck = e.c(ck);
-                acc = e.add(zt, ck);
-            }
-            acc
-        };
 
         // |x| < SMALL: `trig`'s `small`, quadrant 0.
         self.b.switch_to_block(small);
         self.b.seal_block(small);
-        let z = self.mul(a, a);
-        let half = k(self, 0.5);
-        let hz = self.mul(z, half);
-        let (ps, pc) = (horner(self, z, &S), horner(self, z, &C));
-        let zps = self.mul(z, ps);
-        let azps = self.mul(a, zps);
-        let s = self.add(a, azps);
-        let zz = self.mul(z, z);
-        let zzpc = self.mul(zz, pc);
-        let bracket = self.sub(hz, zzpc);
-        let one = k(self, 1.0);
-        let c = self.sub(one, bracket);
+        let (s, c) = self.trig_kernels(a, None);
         let s_bits = self.b.ins().bitcast(types::I64, flags, s);
         let s_bits = self.b.ins().bxor(s_bits, sign_x);
         let s = self.b.ins().bitcast(types::F64, flags, s_bits);
@@ -821,44 +800,26 @@ impl<'a> Emit<'a> {
         let r = self.call(sin_cos as *const () as usize, &[types::F64], &[types::F64, types::F64], &[x]);
         self.b.ins().jump(merge, &[BlockArg::Value(r[0]), BlockArg::Value(r[1])]);
 
+        // `trig`'s `reduced`. Constants go second: x86 takes them from memory into the
+        // operation (so each use has a constant of its own).
         self.b.switch_to_block(fast);
         self.b.seal_block(fast);
-        // Constants go second: x86 takes them from memory into the operation.
-        let (two_over_pi, round) = (k(self, TWO_OVER_PI), k(self, ROUND));
+        let (two_over_pi, round) = (self.c(TWO_OVER_PI), self.c(ROUND));
         let scaled = self.mul(a, two_over_pi);
         let big = self.add(scaled, round);
-        let round = k(self, ROUND);
+        let round = self.c(ROUND);
         let n = self.sub(big, round);
-        let p1 = k(self, P1);
+        let p1 = self.c(P1);
         let np1 = self.mul(n, p1);
         let r1 = self.sub(a, np1);
-        let p2 = k(self, P2);
+        let p2 = self.c(P2);
         let u = self.mul(n, p2);
         let (r2, e2) = self.two_diff(r1, u);
-        let p3 = k(self, P3);
+        let p3 = self.c(P3);
         let np3 = self.mul(n, p3);
         let v = self.sub(np3, e2);
         let (r, r_lo) = self.two_diff(r2, v);
-        let z = self.mul(r, r);
-        let half = k(self, 0.5);
-        let hz = self.mul(z, half);
-        let (ps, pc) = (horner(self, z, &S), horner(self, z, &C));
-        // s = r + (r·(z·ps) + r_lo·(1 − z/2))
-        let zps = self.mul(z, ps);
-        let rzps = self.mul(r, zps);
-        let one = k(self, 1.0);
-        let one_hz = self.sub(one, hz);
-        let tail = self.mul(r_lo, one_hz);
-        let corr = self.add(rzps, tail);
-        let s = self.add(r, corr);
-        // c = 1 − (z/2 − (z²·pc − r·r_lo))
-        let zz = self.mul(z, z);
-        let zzpc = self.mul(zz, pc);
-        let rr = self.mul(r, r_lo);
-        let inner = self.sub(zzpc, rr);
-        let bracket = self.sub(hz, inner);
-        let one = k(self, 1.0);
-        let c = self.sub(one, bracket);
+        let (s, c) = self.trig_kernels(r, Some(r_lo));
         // Quadrant n mod 4 from the rounding sum's low bits: odd swaps sine and cosine;
         // the sine is negated in quadrants 2 and 3, the cosine in 1 and 2, and the sine
         // takes x's sign — each a flip of the sign bit.
@@ -884,6 +845,46 @@ impl<'a> Emit<'a> {
         self.b.seal_block(merge);
         let out = self.b.block_params(merge);
         (out[0], out[1])
+    }
+    /// `trig`'s kernels at the reduced argument `r`: `(sin r, cos r)` before the quadrant.
+    /// With the reduction's tail `r_lo` as `reduced` computes them,
+    /// `r + (r·(z·S) + r_lo·(1 − z/2))` and `1 − (z/2 − (z²·C − r·r_lo))`; without (the
+    /// short path, where the tail is +0) as `small` does, `r + r·(z·S)` and
+    /// `1 − (z/2 − z²·C)`.
+    fn trig_kernels(&mut self, r: Value, r_lo: Option<Value>) -> (Value, Value) {
+        use jounce_mbd::trig::{C, S};
+        let z = self.mul(r, r);
+        let half = self.c(0.5);
+        let hz = self.mul(z, half);
+        let (ps, pc) = (self.horner(z, &S), self.horner(z, &C));
+        let zps = self.mul(z, ps);
+        let rzps = self.mul(r, zps);
+        let zz = self.mul(z, z);
+        let zzpc = self.mul(zz, pc);
+        let (s, bracket) = match r_lo {
+            None => (self.add(r, rzps), self.sub(hz, zzpc)),
+            Some(r_lo) => {
+                let one = self.c(1.0);
+                let one_hz = self.sub(one, hz);
+                let tail = self.mul(r_lo, one_hz);
+                let corr = self.add(rzps, tail);
+                let rr = self.mul(r, r_lo);
+                let inner = self.sub(zzpc, rr);
+                (self.add(r, corr), self.sub(hz, inner))
+            }
+        };
+        let one = self.c(1.0);
+        (s, self.sub(one, bracket))
+    }
+    /// `c[0] + z·(c[1] + z·(… + z·c[5]))`, as `trig`'s `polynomials` computes it.
+    fn horner(&mut self, z: Value, coeffs: &[f64; 6]) -> Value {
+        let mut acc = self.c(coeffs[5]);
+        for &ck in coeffs[..5].iter().rev() {
+            let zt = self.mul(z, acc);
+            let ck = self.c(ck);
+            acc = self.add(zt, ck);
+        }
+        acc
     }
     /// `a − b` and its rounding error, as `trig`'s two-sum computes them.
     fn two_diff(&mut self, a: Value, b: Value) -> (Value, Value) {

@@ -119,6 +119,13 @@ fn reduced(a: f64) -> (f64, f64) {
     let (ps, pc) = polynomials(z);
     let s = r + (r * (z * ps) + r_lo * (1.0 - hz));
     let c = 1.0 - (hz - (z * z * pc - r * r_lo));
+    by_quadrant(big, s, c)
+}
+
+/// `(sin, cos)` of `r + n·π/2` from `(sin r, cos r)`, `n mod 4` the low bits of the
+/// rounding sum `big`: exact swaps and negations.
+#[inline(always)]
+fn by_quadrant(big: f64, s: f64, c: f64) -> (f64, f64) {
     match big.to_bits() & 3 {
         0 => (s, c),
         1 => (c, -s),
@@ -202,13 +209,7 @@ mod tests {
             let r = ((a - n * P1) - n * P2) - n * P3;
             let z = r * r;
             let (ps, pc) = polynomials(z);
-            let (s, c) = (r + r * (z * ps), 1.0 - (0.5 * z - z * z * pc));
-            let (s, c) = match big.to_bits() & 3 {
-                0 => (s, c),
-                1 => (c, -s),
-                2 => (-s, -c),
-                _ => (-c, s),
-            };
+            let (s, c) = by_quadrant(big, r + r * (z * ps), 1.0 - (0.5 * z - z * z * pc));
             (if x < 0.0 { -s } else { s }, c)
         };
         assert!(worst(no_tail) > 1.5, "{}", worst(no_tail));
