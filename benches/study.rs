@@ -209,6 +209,33 @@ fn targets(c: &mut Criterion) {
             x
         })
     });
+    // Two parts of the design, each timed alone, for the floor under its ratio: the run
+    // (the design's own model and compiled structure, RK4 at 1 ms for 5 s, no output
+    // rows) and the Wk weighting of one 5-s signal at 1 kHz (the seat's; 5 001 samples,
+    // transforms of 10 125 points). A design costs at least their sum, however its rows
+    // and metrics are taken.
+    let table = reference.table(&reference.points[0]).unwrap();
+    let spec = jounce::vehicles::VehicleSpec::from_table(table, &reference.origin, &reference.dir).unwrap();
+    let model = reference.case.case(spec, jounce::case::Record::Nothing).unwrap().model().unwrap();
+    assert!(jounce_jit::compile_shared(&model));
+    let x0 = model.static_state();
+    g.bench_function("reference_design/part_run", |b| {
+        b.iter(|| {
+            use jounce::solvers::{ModelSystem, Rk4, Solver};
+            let mut x = x0.clone();
+            let mut sys = ModelSystem::new(&model);
+            let mut obs = |_t: f64, x: &[f64]| -> Result<(), Box<dyn std::error::Error + Send + Sync>> {
+                std::hint::black_box(x);
+                Ok(())
+            };
+            Rk4::new(std::hint::black_box(1e-3)).solve(&mut sys, 0.0, 5.0, &mut x, &mut obs).unwrap();
+            x
+        })
+    });
+    let signal: Vec<f64> = (0..5001).map(|i| (0.0188 * f64::from(i)).sin()).collect();
+    g.bench_function("reference_design/part_weighting", |b| {
+        b.iter(|| jounce::ride::Weighting::WK.apply(std::hint::black_box(&signal), 1e-3))
+    });
     g.sample_size(10);
     let point = ride.points[0].clone();
     evaluate(&ride, &point, false, None).unwrap();

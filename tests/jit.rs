@@ -468,6 +468,43 @@ fn designs_of_one_structure_share_one_compiled_function() {
     }
 }
 
+/// A structure's code is compiled for the designs it serves (`compile_shared_for`): a
+/// design's run below `COMPILE_BREAK_EVEN` is not compiled; a few designs share code
+/// whose step calls the right-hand side, many share code with it in line (their total
+/// evaluations from `STEP_IN_LINE_BREAK_EVEN`); the two are kept apart, and a design
+/// runs bitwise alike under either.
+#[test]
+#[cfg(all(any(target_arch = "x86_64", target_arch = "aarch64"), not(windows)))]
+fn a_structure_s_step_is_in_line_for_many_designs_and_calls_for_few() {
+    use jounce::solvers::{ModelSystem, Rk4, Solver};
+    use jounce_jit::{compile_shared_for, COMPILE_BREAK_EVEN, STEP_IN_LINE_BREAK_EVEN};
+    let design = |c: f64| {
+        let mut s = reference_case();
+        s.front.damper = DamperSpec::Quadratic { c };
+        build(&s, Layout::Bicycle).unwrap().model
+    };
+    let per_run = COMPILE_BREAK_EVEN;
+    // Designs whose runs together stay below the step's break-even, and as many as reach it.
+    let few = STEP_IN_LINE_BREAK_EVEN / per_run - 1;
+    let many = STEP_IN_LINE_BREAK_EVEN.div_ceil(per_run);
+    let short = design(1000.0);
+    assert!(!compile_shared_for(&short, per_run - 1, many * per_run));
+    let id = |m: &Model| m.compiled_rhs().expect("compiled").code_id();
+    let (a, b, c) = (design(1100.0), design(1100.0), design(1200.0));
+    assert!(compile_shared_for(&a, per_run, few) && compile_shared_for(&b, per_run, many));
+    assert!(compile_shared_for(&c, per_run, few));
+    assert_eq!(id(&a), id(&c), "a few designs share one code");
+    assert_ne!(id(&a), id(&b), "the calling step's code and the in-line step's are kept apart");
+    let run = |m: &Model| {
+        let mut x = state(m, &[0.01, -0.02, 0.03]);
+        let mut obs = |_t: f64, _x: &[f64]| -> Result<(), Box<dyn std::error::Error + Send + Sync>> { Ok(()) };
+        Rk4::new(1e-3).solve(&mut ModelSystem::new(m), 0.0, 1.0, &mut x, &mut obs).unwrap();
+        bits(&x)
+    };
+    assert_eq!(run(&a), run(&b), "the same design under either step");
+    assert_ne!(run(&a), run(&c), "another design's values are read");
+}
+
 /// An output row at a step's end reads the roads the step's last stage kept (the solver
 /// hands its observer the system's memo, `Observer::memo`; `Model::adopt_memo`): the
 /// row is bit for bit the row computed afresh, for every model, both kinds of code, and a

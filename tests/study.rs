@@ -465,3 +465,41 @@ constraints = [{ output = "strut_rms.max", max = 0.02 }]
     }
     assert!(!journal.exists());
 }
+
+/// The runs a study makes (`Study::runs`, what decides how its structure's code is
+/// compiled): each design in each scenario; a search's every generation, the initial
+/// one included, and its front (at most a generation) in each scenario of its check.
+#[test]
+fn a_study_counts_the_runs_it_makes() {
+    let dir = tempfile::tempdir().unwrap();
+    let of = |head: &str, body: &str| {
+        jounce::study::Study::from_toml(&format!("{head}{body}"), "s.toml", dir.path()).unwrap().runs()
+    };
+    // With scenarios, the outputs say how they are aggregated over them.
+    let outputs = "outputs = [\"wk_rms.driver\", \"tire_dynamic.max\", \"strut_rms.max\"]";
+    assert!(HEAD.contains(outputs));
+    let over = HEAD.replace(outputs, "outputs = [\"max:wk_rms.driver\", \"max:tire_dynamic.max\"]");
+    assert_eq!(of(HEAD, GRID), 4 * 3);
+    assert_eq!(of(HEAD, &lhs(7)), 7);
+    let scenarios = "[scenarios]\nvary = [{ key = \"speed_kmh\", values = [50.0, 60.0, 70.0] }]\n";
+    assert_eq!(of(&over, &format!("{GRID}{scenarios}")), 4 * 3 * 3);
+    let search = |objectives: &str| {
+        format!(
+            r#"
+[[factors]]
+key = "front.damper.c"
+range = [500.0, 8000.0]
+[optimizer]
+type = "nsga2"
+population = 16
+generations = 40
+seed = 2
+minimize = [{objectives}]
+"#
+        )
+    };
+    assert_eq!(of(HEAD, &search("\"wk_rms.driver\", \"tire_dynamic.max\"")), 16 * 41);
+    let checked = "[scenarios]\nvary = [{ key = \"speed_kmh\", values = [50.0, 60.0] }]\ncheck = [{ key = \"speed_kmh\", values = [55.0, 65.0] }]\n";
+    let objectives = "\"max:wk_rms.driver\", \"max:tire_dynamic.max\"";
+    assert_eq!(of(&over, &format!("{}{checked}", search(objectives))), 16 * 41 * 2 + 16 * 2);
+}

@@ -103,14 +103,21 @@ impl Case {
     /// the right-hand side compiled where it pays; and the warnings a front end prints
     /// (RK4 beyond its bound with `allow.unstable`).
     pub fn start(&self, model: &Model, keep_trace: bool, allow: Allow) -> Result<(Run, Vec<String>), CaseError> {
-        self.start_with(model, keep_trace, allow, false)
+        self.start_with(model, keep_trace, allow, None)
     }
 
-    /// [`Case::start`] for one of many designs of one structure (a study's): where it
-    /// compiles, the code is the structure's, compiled once per process and shared by
-    /// every design (`jounce_jit::compile_shared`). Bitwise the same results.
-    pub fn start_design(&self, model: &Model, keep_trace: bool, allow: Allow) -> Result<(Run, Vec<String>), CaseError> {
-        self.start_with(model, keep_trace, allow, true)
+    /// [`Case::start`] for one of `designs` designs of one structure (a study's): where
+    /// it compiles, the code is the structure's, compiled once per process and shared by
+    /// every design (`jounce_jit::compile_shared_for`, its RK4 step in line where the
+    /// designs together pay for it). Bitwise the same results.
+    pub fn start_design(
+        &self,
+        model: &Model,
+        keep_trace: bool,
+        allow: Allow,
+        designs: u64,
+    ) -> Result<(Run, Vec<String>), CaseError> {
+        self.start_with(model, keep_trace, allow, Some(designs))
     }
 
     fn start_with(
@@ -118,11 +125,11 @@ impl Case {
         model: &Model,
         keep_trace: bool,
         allow: Allow,
-        shared: bool,
+        designs: Option<u64>,
     ) -> Result<(Run, Vec<String>), CaseError> {
         let solver = self.settings.build(self.t_end)?;
         let warnings = self.settings.guard(model, self.t_end, keep_trace, allow)?;
-        self.settings.prepare(model, self.t_end, shared);
+        self.settings.prepare(model, self.t_end, designs);
         Ok((solver, warnings))
     }
 

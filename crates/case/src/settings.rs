@@ -238,21 +238,21 @@ impl SolverSettings {
     /// (`jounce_jit::COMPILE_BREAK_EVEN`; four a step for RK4, about as many for the
     /// trapezoid's Newton; bitwise the same results), its RK4 step with the right-hand
     /// sides in line from `jounce_jit::STEP_IN_LINE_BREAK_EVEN` on. An adaptive run does
-    /// not know its count and stays interpreted. `shared`: the code of the model's
-    /// structure, shared with every model of it (`jounce_jit::compile_shared`, its step
-    /// always in line: the designs share its compile), for one of many designs.
-    pub fn prepare(&self, model: &Model, t_end: f64, shared: bool) {
+    /// not know its count and stays interpreted. `designs`: the model is one of that
+    /// many designs of its structure (a study's), and runs the structure's code, shared
+    /// with every model of it (`jounce_jit::compile_shared_for`: the designs share its
+    /// compile, so their total count of evaluations decides the step in line).
+    pub fn prepare(&self, model: &Model, t_end: f64, designs: Option<u64>) {
         #[cfg(feature = "jit")]
         if self.kind.fixed() {
             let evaluations = (4.0 * t_end / self.dt) as u64;
-            if shared {
-                jounce_jit::compile_shared_for(model, evaluations);
-            } else {
-                jounce_jit::compile_for(model, evaluations);
-            }
+            match designs {
+                Some(n) => jounce_jit::compile_shared_for(model, evaluations, n),
+                None => jounce_jit::compile_for(model, evaluations),
+            };
         }
         #[cfg(not(feature = "jit"))]
-        let _ = (model, t_end, shared);
+        let _ = (model, t_end, designs);
     }
 }
 

@@ -35,8 +35,9 @@
 //! step is bitwise the stepper's four stages over the compiled right-hand side
 //! (`tests/jit.rs`) in one call instead of four, without the stage loops.
 //!
-//! It calls back into Rust only for `sin_cos` (the same libm call as the evaluation),
-//! road profiles other than the sine, and laws it does not translate (tables) — none of
+//! It calls back into Rust only for `sin_cos` beyond `jounce_mbd::trig::LIMIT` (where
+//! the evaluation's is the C library's; below it the same operations are in line), road
+//! profiles other than the sine, and laws it does not translate (tables) — none of
 //! which panic. Laws of your own (`Law::Custom`) could panic, and a panic cannot unwind
 //! through generated code, so a model with one is not compiled: the evaluation runs it.
 //! So does a model with commanded elements (semi-active dampers, actuators), whose held
@@ -119,12 +120,20 @@ pub fn compile_for(model: &Model, evaluations: u64) -> bool {
     }
 }
 
-/// [`compile_shared`] if a run is expected to make at least [`COMPILE_BREAK_EVEN`]
+/// The structure's code ([`compile_shared`]) for one of `designs` models of it (a
+/// study's designs), if each run is expected to make at least [`COMPILE_BREAK_EVEN`]
 /// evaluations (the break-even of the structure's first model; the later ones break
-/// even sooner); whether the model runs compiled.
-pub fn compile_shared_for(model: &Model, evaluations: u64) -> bool {
+/// even sooner); whether the model runs compiled. Its RK4 step has the right-hand
+/// sides in line where all the designs together make [`STEP_IN_LINE_BREAK_EVEN`]
+/// evaluations: the designs share one compile, so it is their total that pays for the
+/// in-line step's larger one, and below it (a study of fewer than about sixty 5-s
+/// designs) the calling step's compile is the smaller serial part of the study (two
+/// threads each compile the structure before their first design). Either step gives
+/// the same bits; the two are kept apart, a structure's code of each kind compiled at
+/// most once.
+pub fn compile_shared_for(model: &Model, evaluations: u64, designs: u64) -> bool {
     if evaluations >= COMPILE_BREAK_EVEN {
-        compile_shared(model)
+        install(model, true, evaluations.saturating_mul(designs) >= STEP_IN_LINE_BREAK_EVEN)
     } else {
         model.rhs_is_compiled()
     }
@@ -199,6 +208,8 @@ struct Code {
 #[derive(PartialEq)]
 struct Key {
     rhs: Function,
+    /// Whether the RK4 step has the right-hand sides in line (else it calls them).
+    in_line: bool,
     /// The members' elements in member order, and the number of contacts.
     records: (Vec<usize>, usize),
 }
@@ -412,7 +423,7 @@ impl Jit {
         // right-hand side's IR and those elements.
         let elements: Vec<usize> =
             model.groups().iter().flat_map(|g| model.group_members(g)).map(|m| m.element).collect();
-        let key = Key { rhs, records: (elements, model.contacts().len()) };
+        let key = Key { rhs, in_line, records: (elements, model.contacts().len()) };
         let cached = cache().lock().ok().and_then(|c| c.iter().find(|k| k.key.as_ref() == Some(&key)).cloned());
         let code = match cached {
             Some(code) => code,

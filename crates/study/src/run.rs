@@ -130,8 +130,9 @@ fn evaluate_car(
     let spec = VehicleSpec::from_table(table, &study.origin, &study.dir).map_err(infeasible)?;
     let case = study.case.case(spec, recorded(&study.case)).map_err(|e| infeasible(study_error(e)))?;
     let model = case.model().map_err(infeasible)?;
-    let (mut solver, _) =
-        case.start_design(&model, true, Allow { large: allow_large, unstable: false }).map_err(infeasible)?;
+    let (mut solver, _) = case
+        .start_design(&model, true, Allow { large: allow_large, unstable: false }, study.runs())
+        .map_err(infeasible)?;
     // The study's points of the body, and the design's own seats on their cushions (a
     // factor may move or soften them).
     let seats: Vec<jounce_ride::Seat> =

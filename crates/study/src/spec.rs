@@ -237,6 +237,21 @@ fn invalid(key: impl Into<String>, value: impl ToString, reason: impl Into<Strin
 pub use jounce_vehicles::spec::dotted::{get, set};
 
 impl Study {
+    /// The runs this study makes, at most: each design in each scenario (a search's
+    /// every generation, the initial one included, and its final check's). What the
+    /// structure's compiled code is expected to serve, so what decides how it is
+    /// compiled (`jounce_case::Case::start_design`); a shard runs fewer, a study resumed
+    /// from its results fewer still.
+    pub fn runs(&self) -> u64 {
+        // The check runs the front, at most a generation, in each of its scenarios.
+        let (designs, front) = match &self.optimizer {
+            Some(o) => (o.spec.population.saturating_mul(o.spec.generations + 1), o.spec.population),
+            None => (self.points.len(), 0),
+        };
+        let runs = designs.saturating_mul(self.scenarios.len().max(1)).saturating_add(front * self.check.len());
+        u64::try_from(runs).unwrap_or(u64::MAX)
+    }
+
     /// Reads and checks the study file at `path`.
     pub fn from_file(path: &Path) -> Result<Self, StudyError> {
         let text = read_config(path, "a study file")?;
