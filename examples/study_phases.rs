@@ -13,8 +13,9 @@ fn phases(name: &str, base: jounce::vehicles::VehicleSpec, layout: jounce::vehic
         spec.front.damper = jounce::vehicles::spec::DamperSpec::Quadratic { c: 1000.0 + i as f64 };
         let model = jounce::vehicles::build(&spec, layout).unwrap();
         let t1 = Instant::now();
-        // As a study compiles each design: the structure's code, compiled for the first.
-        jounce_jit::compile_shared(&model);
+        // As a study of `n` designs compiles each: the structure's code, compiled for the
+        // first (its step in line only where the designs' runs together pay for it).
+        jounce_jit::compile_shared_for(&model, (4.0 * t_end / 1e-3) as u64, n as u64);
         let t2 = Instant::now();
         // As a study runs a design: the metrics taken as the run goes from rows of the
         // channels they read, nothing stored but the signals a weighting needs.
