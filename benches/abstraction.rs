@@ -5,13 +5,15 @@
 //! outside the timed region); "interpreted" is its tape, what a model runs until it is
 //! compiled.
 
+#[path = "common/generic_run.rs"]
+mod generic_run;
 #[path = "common/handwritten.rs"]
 mod handwritten;
 
 use std::hint::black_box;
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use jounce::solvers::{Adaptive, Method, ModelSystem, Rk4, Solver};
+use jounce::solvers::{Adaptive, Method, ModelSystem, Solver};
 use jounce::vehicles::{build, reference_case, Layout};
 
 fn rhs(c: &mut Criterion) {
@@ -57,18 +59,7 @@ fn run(c: &mut Criterion) {
     let x0 = model.static_state();
     let mut g = c.benchmark_group("abstraction_run_5s");
     g.sample_size(20);
-    g.bench_function("generic", |b| {
-        b.iter(|| {
-            let mut x = x0.clone();
-            let mut sys = ModelSystem::new(&model);
-            let mut obs = |_t: f64, x: &[f64]| -> Result<(), Box<dyn std::error::Error + Send + Sync>> {
-                black_box(x);
-                Ok(())
-            };
-            Rk4::new(black_box(1e-3)).solve(&mut sys, 0.0, 5.0, &mut x, &mut obs).unwrap();
-            x
-        })
-    });
+    g.bench_function("generic", |b| b.iter(|| generic_run::reference_run(&model, &x0)));
     g.bench_function("handwritten", |b| {
         b.iter(|| {
             let mut x = [0.0; 8];

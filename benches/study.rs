@@ -9,6 +9,9 @@ use std::path::Path;
 use std::process::Command;
 
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
+
+#[path = "common/generic_run.rs"]
+mod generic_run;
 use jounce::study::{RunOptions, Shard, Study};
 
 const DESIGNS: usize = 32;
@@ -219,19 +222,7 @@ fn targets(c: &mut Criterion) {
     let model = reference.case.case(spec, jounce::case::Record::Nothing).unwrap().model().unwrap();
     assert!(jounce_jit::compile_shared(&model));
     let x0 = model.static_state();
-    g.bench_function("reference_design/part_run", |b| {
-        b.iter(|| {
-            use jounce::solvers::{ModelSystem, Rk4, Solver};
-            let mut x = x0.clone();
-            let mut sys = ModelSystem::new(&model);
-            let mut obs = |_t: f64, x: &[f64]| -> Result<(), Box<dyn std::error::Error + Send + Sync>> {
-                std::hint::black_box(x);
-                Ok(())
-            };
-            Rk4::new(std::hint::black_box(1e-3)).solve(&mut sys, 0.0, 5.0, &mut x, &mut obs).unwrap();
-            x
-        })
-    });
+    g.bench_function("reference_design/part_run", |b| b.iter(|| generic_run::reference_run(&model, &x0)));
     let signal: Vec<f64> = (0..5001).map(|i| (0.0188 * f64::from(i)).sin()).collect();
     g.bench_function("reference_design/part_weighting", |b| {
         b.iter(|| jounce::ride::Weighting::WK.apply(std::hint::black_box(&signal), 1e-3))

@@ -13,10 +13,11 @@
 //! default is the generic driver's, the time between `hand` and `plain` the right-hand
 //! side's. For wall time, `perf stat -e task-clock` over a few hundred runs, alternating the
 //! modes (the VM's noise is ±15 %).
+#[path = "../benches/common/generic_run.rs"]
+mod generic_run;
 #[path = "../benches/common/handwritten.rs"]
 mod handwritten;
 
-use jounce::solvers::{ModelSystem, Rk4, Solver};
 use jounce::vehicles::{build, reference_case, Layout};
 
 fn main() {
@@ -95,14 +96,7 @@ fn main() {
             });
             acc += x[0];
         } else {
-            let mut x = x0.clone();
-            let mut sys = ModelSystem::new(&model);
-            let mut obs = |_t: f64, x: &[f64]| -> Result<(), Box<dyn std::error::Error + Send + Sync>> {
-                std::hint::black_box(x);
-                Ok(())
-            };
-            Rk4::new(std::hint::black_box(1e-3)).solve(&mut sys, 0.0, 5.0, &mut x, &mut obs).unwrap();
-            acc += x[0];
+            acc += generic_run::reference_run(&model, &x0)[0];
         }
     }
     println!("{acc}");
