@@ -248,7 +248,8 @@ impl Study {
             Some(o) => (o.spec.population.saturating_mul(o.spec.generations + 1), o.spec.population),
             None => (self.points.len(), 0),
         };
-        let runs = designs.saturating_mul(self.scenarios.len().max(1)).saturating_add(front * self.check.len());
+        let runs =
+            designs.saturating_mul(self.scenarios.len().max(1)).saturating_add(front.saturating_mul(self.check.len()));
         u64::try_from(runs).unwrap_or(u64::MAX)
     }
 
